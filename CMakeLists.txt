@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.25)
+project(aerowatch VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(AW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AW_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(AW_BUILD_GUI "Build the GLFW window executable aerowatch-gui" ON)
+
+# Warnings on for our own code; third-party headers come in as SYSTEM includes.
+add_library(aw_warnings INTERFACE)
+target_compile_options(aw_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                             -Wold-style-cast -Wcast-align -Woverloaded-virtual)
+if(AW_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc video calib3d imgcodecs videoio)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
+
+add_subdirectory(core)
+add_subdirectory(ui)
+add_subdirectory(src)
+
+if(AW_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,11 @@
+# aerowatch_core: video, features, homography, detection, tracking, evaluation, synthetic scenes.
+# OpenCV, Eigen and FFmpeg only: never a GL, GLFW, ImGui or OSMesa header (tests/layering_test).
+file(GLOB_RECURSE AW_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(aerowatch_core STATIC ${AW_CORE_SOURCES})
+target_include_directories(aerowatch_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(aerowatch_core PUBLIC AW_VERSION="${PROJECT_VERSION}"
+                                                 AW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(aerowatch_core
+  PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE PkgConfig::FFMPEG aw_warnings)
+target_include_directories(aerowatch_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

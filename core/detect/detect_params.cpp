@@ -1,0 +1,38 @@
+#include "core/detect/detect_params.hpp"
+
+namespace aw {
+
+const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
+  using S = DetectParams;
+  using K = ParamKind;
+  static const std::vector<FieldDesc<S>> fields = {
+      AW_PARAM_CHOICE(S, threshold_mode, "fixed grey level (paper) or adaptive k x MAD noise",
+                      "fixed", "adaptive"),
+      AW_PARAM(S, threshold, K::kFloat, 1.0, 255.0, 1.0,
+               "fixed mode: |difference| above this is motion (grey levels)"),
+      AW_PARAM(S, adaptive_k, K::kFloat, 1.0, 50.0, 0.1,
+               "adaptive mode: threshold in units of the robust noise sigma"),
+      AW_PARAM(S, adaptive_min_threshold, K::kFloat, 0.0, 255.0, 1.0,
+               "adaptive mode: floor of the threshold (grey levels)"),
+      AW_PARAM(S, brightness_compensation, K::kBool, 0, 1, 1,
+               "remove a global gain/offset between the two frames before differencing"),
+      AW_PARAM_CHOICE(S, kernel_shape, "morphology kernel shape", "rect", "ellipse", "cross"),
+      AW_PARAM(S, erode_size_px, K::kInt, 1, 31, 1, "erosion kernel side (px)"),
+      AW_PARAM(S, erode_iterations, K::kInt, 0, 10, 1, "erosion passes (0 = off)"),
+      AW_PARAM(S, dilate_size_px, K::kInt, 1, 31, 1, "dilation kernel side (px)"),
+      AW_PARAM(S, dilate_iterations, K::kInt, 0, 10, 1, "dilation passes (0 = off)"),
+      AW_PARAM(S, min_area_px, K::kInt, 1, 100000, 1, "smallest blob kept (px^2)"),
+      AW_PARAM(S, max_area_px, K::kInt, 1, 10000000, 1, "largest blob kept (px^2)"),
+  };
+  return fields;
+}
+
+bool DetectParams::Check(std::vector<std::string>* errors) const {
+  const size_t before = errors->size();
+  CheckFieldRanges(*this, kStage, errors);
+  if (min_area_px > max_area_px)
+    errors->push_back("detect.min_area_px must not exceed detect.max_area_px");
+  return errors->size() == before;
+}
+
+}  // namespace aw

@@ -1,0 +1,40 @@
+#include "core/features/feature_params.hpp"
+
+namespace aw {
+
+const std::vector<FieldDesc<FeatureParams>>& FeatureParams::Fields() {
+  using S = FeatureParams;
+  using K = ParamKind;
+  static const std::vector<FieldDesc<S>> fields = {
+      AW_PARAM(S, target_total, K::kInt, 8, 4000, 1, "features kept alive in the frame (count)"),
+      AW_PARAM(S, min_per_quadrant, K::kInt, 1, 1000, 1,
+               "a quadrant below this many features is replenished (count; paper: 1)"),
+      AW_PARAM(S, quality_level, K::kFloat, 0.0001, 1.0, 0.0001,
+               "Shi-Tomasi min eigenvalue relative to the strongest corner (ratio)"),
+      AW_PARAM(S, min_distance_px, K::kFloat, 1.0, 200.0, 0.5,
+               "minimum distance between corners (px)"),
+      AW_PARAM(S, block_size_px, K::kInt, 3, 31, 2, "Shi-Tomasi gradient window (px, odd)"),
+      AW_PARAM(S, border_margin_px, K::kInt, 0, 500, 1,
+               "features this close to the image edge are discarded (px)"),
+      AW_PARAM(S, lk_levels, K::kInt, 0, 8, 1, "LK pyramid levels above the base image (count)"),
+      AW_PARAM(S, lk_window_px, K::kInt, 5, 101, 2, "LK search window side (px, odd)"),
+      AW_PARAM(S, lk_iterations, K::kInt, 1, 200, 1, "LK iterations per pyramid level (count)"),
+      AW_PARAM(S, lk_epsilon_px, K::kFloat, 0.0001, 1.0, 0.0001,
+               "LK stops when the update is below this (px)"),
+      AW_PARAM(S, fb_max_error_px, K::kFloat, 0.0, 50.0, 0.1,
+               "forward-backward error above which a feature is dropped (px; 0 = off)"),
+  };
+  return fields;
+}
+
+bool FeatureParams::Check(std::vector<std::string>* errors) const {
+  const size_t before = errors->size();
+  CheckFieldRanges(*this, kStage, errors);
+  if (block_size_px % 2 == 0) errors->push_back("features.block_size_px must be odd");
+  if (lk_window_px % 2 == 0) errors->push_back("features.lk_window_px must be odd");
+  if (4 * min_per_quadrant > target_total)
+    errors->push_back("features.min_per_quadrant x 4 must not exceed features.target_total");
+  return errors->size() == before;
+}
+
+}  // namespace aw

@@ -1,0 +1,44 @@
+// Parameters of the features stage (paper §II.A, Fig. 1): Shi-Tomasi corners, pyramidal
+// Lucas-Kanade tracking with a forward-backward check, border/quadrant feature management.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/params/param_desc.hpp"
+
+namespace aw {
+
+struct FeatureParams {
+  // Total number of features the manager keeps alive across the frame.
+  int target_total = 300;
+  // A quadrant with fewer live features than this is replenished (the paper replenishes only
+  // when a quadrant is empty, i.e. 1).
+  int min_per_quadrant = 30;
+  // Shi-Tomasi: minimum eigenvalue relative to the best corner's, 0..1.
+  double quality_level = 0.01;
+  // Shi-Tomasi: minimum distance between corners, in pixels.
+  double min_distance_px = 10.0;
+  // Shi-Tomasi: gradient covariance window, in pixels (odd).
+  int block_size_px = 5;
+  // Features closer than this to the image edge are discarded (the "bounded area" of Fig. 1).
+  int border_margin_px = 16;
+  // Pyramidal LK: number of pyramid levels above the base image (0 = no pyramid).
+  int lk_levels = 3;
+  // Pyramidal LK: search window side, in pixels (odd).
+  int lk_window_px = 21;
+  // Pyramidal LK: iteration cap per level.
+  int lk_iterations = 30;
+  // Pyramidal LK: stop when the update is below this, in pixels.
+  double lk_epsilon_px = 0.01;
+  // Forward-backward check: a feature whose back-tracked position misses its start by more
+  // than this, in pixels, is discarded. 0 disables the check.
+  double fb_max_error_px = 1.0;
+
+  static constexpr const char* kStage = "features";
+  static const std::vector<FieldDesc<FeatureParams>>& Fields();
+  // Appends one message per bad field (range and cross-field rules); true when none were added.
+  bool Check(std::vector<std::string>* errors) const;
+};
+
+}  // namespace aw

@@ -1,0 +1,32 @@
+#include "core/homography/homography_params.hpp"
+
+namespace aw {
+
+const std::vector<FieldDesc<HomographyParams>>& HomographyParams::Fields() {
+  using S = HomographyParams;
+  using K = ParamKind;
+  static const std::vector<FieldDesc<S>> fields = {
+      AW_PARAM_CHOICE(S, method, "robust estimator around the DLT", "ransac", "msac"),
+      AW_PARAM(S, inlier_threshold_px, K::kFloat, 0.1, 20.0, 0.1,
+               "reprojection error below which a match is an inlier (px)"),
+      AW_PARAM(S, confidence, K::kFloat, 0.5, 0.99999, 0.001,
+               "stop sampling at this probability of an outlier-free sample (0..1)"),
+      AW_PARAM(S, max_iterations, K::kInt, 10, 100000, 10, "robust sampling iterations cap"),
+      AW_PARAM(S, min_inliers, K::kInt, 4, 10000, 1,
+               "fewer inliers than this flags the frame (count)"),
+      AW_PARAM(S, max_scale_change, K::kFloat, 1.0, 10.0, 0.01,
+               "largest frame-to-frame scale change accepted (ratio)"),
+      AW_PARAM(S, max_anisotropy, K::kFloat, 1.0, 10.0, 0.01,
+               "largest frame-to-frame shear, singular-value ratio of the affine part"),
+      AW_PARAM(S, seed, K::kInt, 0, 1000000, 1, "random seed of the robust sampler"),
+  };
+  return fields;
+}
+
+bool HomographyParams::Check(std::vector<std::string>* errors) const {
+  const size_t before = errors->size();
+  CheckFieldRanges(*this, kStage, errors);
+  return errors->size() == before;
+}
+
+}  // namespace aw

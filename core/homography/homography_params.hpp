@@ -1,0 +1,37 @@
+// Parameters of the frame-to-frame homography stage (paper §II.B): normalised DLT inside a
+// robust estimator, with plausibility checks that flag a frame instead of producing garbage.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/params/param_desc.hpp"
+
+namespace aw {
+
+enum class RobustMethod { kRansac = 0, kMsac = 1 };
+
+struct HomographyParams {
+  RobustMethod method = RobustMethod::kMsac;
+  // A correspondence is an inlier when its reprojection error is below this, in pixels.
+  double inlier_threshold_px = 1.5;
+  // Adaptive iteration count stops once this confidence of an outlier-free sample is reached.
+  double confidence = 0.995;
+  // Upper bound on robust-estimator iterations.
+  int max_iterations = 500;
+  // Fewer inliers than this and the frame is flagged as having no usable homography.
+  int min_inliers = 12;
+  // Largest accepted change of scale between consecutive frames (ratio, >1): sqrt|det A|.
+  double max_scale_change = 1.3;
+  // Largest accepted shear/anisotropy between consecutive frames: ratio of the singular values
+  // of the affine part.
+  double max_anisotropy = 1.3;
+  // Seed of the robust estimator's random sampler (results are deterministic for a seed).
+  int seed = 1;
+
+  static constexpr const char* kStage = "homography";
+  static const std::vector<FieldDesc<HomographyParams>>& Fields();
+  bool Check(std::vector<std::string>* errors) const;
+};
+
+}  // namespace aw

@@ -1,0 +1,62 @@
+// All pipeline parameters, one plain struct per stage, and the flattened descriptor table over
+// them that the GUI sliders, the CLI `--set`, the params file and the report all read.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/detect/detect_params.hpp"
+#include "core/features/feature_params.hpp"
+#include "core/homography/homography_params.hpp"
+#include "core/params/param_desc.hpp"
+#include "core/track/track_params.hpp"
+
+namespace aw {
+
+// Every stage's parameters. Order of members = pipeline order (a change to a stage invalidates
+// the cached results of that stage and every stage after it).
+struct Params {
+  FeatureParams features;
+  HomographyParams homography;
+  DetectParams detect;
+  TrackParams track;
+
+  // Every bad field of every stage, one message each naming "stage.field" and the allowed
+  // range. Empty when the parameters are valid.
+  std::vector<std::string> Check() const;
+};
+
+// One row of the flattened table: a stage field addressed as "stage.field".
+struct ParamInfo {
+  std::string key;         // "detect.threshold"
+  std::string stage;       // "detect"
+  std::string_view field;  // "threshold"
+  int stage_index = 0;     // position of the stage in pipeline order (0 = features)
+  ParamKind kind = ParamKind::kFloat;
+  double min = 0, max = 0, step = 0;
+  std::string_view help;
+  std::vector<std::string_view> choices;
+  std::function<double(const Params&)> get;
+  std::function<void(Params&, double)> set;
+};
+
+// All rows, in pipeline order and in each struct's declaration order.
+const std::vector<ParamInfo>& ParamTable();
+// The row for "stage.field", or nullptr.
+const ParamInfo* FindParam(std::string_view key);
+// Stage names in pipeline order.
+const std::vector<std::string>& ParamStages();
+
+// A value as a person writes it: choice name, true/false, integer, or shortest real.
+std::string FormatParamValue(const ParamInfo& info, double value);
+// Parses text written as FormatParamValue writes it. False (and *error set) when it does not
+// parse for this row's kind; the range is not checked here.
+bool ParseParamValue(const ParamInfo& info, std::string_view text, double* value,
+                     std::string* error);
+
+// True when a's and b's value of this row differ.
+bool ParamDiffers(const ParamInfo& info, const Params& a, const Params& b);
+
+}  // namespace aw

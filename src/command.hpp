@@ -1,0 +1,67 @@
+// Subcommand registry of the `aerowatch` executable. Each src/cmd_*.cpp registers itself:
+//
+//   AW_REGISTER_COMMAND(20, [](CLI::App& app) {
+//     auto opts = std::make_shared<Opts>();
+//     auto* sub = app.add_subcommand("detect", "...");
+//     sub->add_option(...);
+//     return Runner{sub, [opts] { return RunDetect(*opts); }};
+//   });
+//
+// Runners return a process exit code (aw::ExitCode) or throw aw::Error; main() turns the
+// error into one line on stderr and its exit code.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/params/params.hpp"
+
+namespace aw::cli {
+
+struct Runner {
+  CLI::App* sub = nullptr;
+  std::function<int()> run;
+};
+
+struct CommandSpec {
+  int order;  // position in `aerowatch --help`
+  std::function<Runner(CLI::App&)> setup;
+};
+
+std::vector<CommandSpec>& Registry();
+bool RegisterCommand(CommandSpec spec);
+
+// --params FILE and --set stage.field=value (repeatable) on a subcommand.
+struct ParamsOptions {
+  std::string params_file;
+  std::vector<std::string> overrides;
+};
+void AddParamsOptions(CLI::App* sub, ParamsOptions* opts);
+// Defaults, then the file, then the overrides; throws aw::Error(kBadParams) before any work.
+Params ResolveParams(const ParamsOptions& opts);
+
+// Progress on stderr: a one-line bar on a TTY, otherwise a line every 10%.
+class Progress {
+ public:
+  Progress(std::string label, long long total);
+  void Update(long long done);
+  void Finish();
+
+ private:
+  std::string label_;
+  long long total_;
+  bool tty_;
+  int last_decile_ = -1;
+  int last_percent_ = -1;
+};
+
+}  // namespace aw::cli
+
+#define AW_CONCAT_INNER(a, b) a##b
+#define AW_CONCAT(a, b) AW_CONCAT_INNER(a, b)
+#define AW_REGISTER_COMMAND(order, ...)                \
+  static const bool AW_CONCAT(aw_registered_, __LINE__) = \
+      ::aw::cli::RegisterCommand(::aw::cli::CommandSpec{order, __VA_ARGS__})

@@ -1,0 +1,39 @@
+// aerowatch: detection and tracking of approaching aircraft in onboard video.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+
+#include "core/common/error.hpp"
+#include "src/command.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"aerowatch: finds approaching aircraft in onboard video and shows why"};
+  app.set_version_flag("--version", std::string("aerowatch ") + AW_VERSION);
+  app.require_subcommand(1);
+
+  auto& registry = aw::cli::Registry();
+  std::stable_sort(registry.begin(), registry.end(),
+                   [](const auto& a, const auto& b) { return a.order < b.order; });
+  std::vector<aw::cli::Runner> runners;
+  runners.reserve(registry.size());
+  for (const auto& spec : registry) runners.push_back(spec.setup(app));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : aw::ToInt(aw::ExitCode::kUsage);
+  }
+  try {
+    for (const auto& r : runners)
+      if (r.sub->parsed()) return r.run();
+  } catch (const aw::Error& e) {
+    std::fprintf(stderr, "aerowatch: error: %s\n", e.what());
+    return aw::ToInt(e.code());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "aerowatch: internal error: %s\n", e.what());
+    return aw::ToInt(aw::ExitCode::kFailure);
+  }
+  return aw::ToInt(aw::ExitCode::kUsage);
+}

@@ -1,0 +1,182 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+
+#include "core/common/error.hpp"
+#include "core/params/params.hpp"
+#include "core/params/params_io.hpp"
+#include "tests/test_support.hpp"
+
+namespace aw {
+namespace {
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kBadParams);
+    return e.what();
+  }
+  ADD_FAILURE() << "expected aw::Error";
+  return {};
+}
+
+TEST(ParamTable, KeysAreUniqueQualifiedAndDocumented) {
+  std::set<std::string> keys;
+  for (const ParamInfo& p : ParamTable()) {
+    EXPECT_TRUE(keys.insert(p.key).second) << "duplicate key " << p.key;
+    EXPECT_EQ(p.key, p.stage + "." + std::string(p.field));
+    EXPECT_LT(p.min, p.max) << p.key;
+    EXPECT_GT(p.step, 0) << p.key;
+    EXPECT_FALSE(p.help.empty()) << p.key;
+    if (p.kind == ParamKind::kChoice) {
+      EXPECT_EQ(p.choices.size(), p.max + 1) << p.key;
+    }
+  }
+  EXPECT_GT(keys.size(), 20u);
+}
+
+TEST(ParamTable, DefaultsAreValidAndInsideTheirRanges) {
+  const Params defaults;
+  EXPECT_TRUE(defaults.Check().empty());
+  for (const ParamInfo& p : ParamTable()) {
+    EXPECT_GE(p.get(defaults), p.min) << p.key;
+    EXPECT_LE(p.get(defaults), p.max) << p.key;
+  }
+}
+
+TEST(ParamsIo, SaveThenLoadGivesBackTheSameValues) {
+  // Move every field away from its default (to a random point of its range), save, load.
+  Params changed;
+  unsigned seed = 7;
+  for (const ParamInfo& p : ParamTable()) {
+    seed = seed * 1103515245u + 12345u;
+    const double t = (seed >> 8) / double(1u << 24);
+    double v = p.min + t * (p.max - p.min);
+    if (p.kind != ParamKind::kFloat) v = std::round(v);
+    p.set(changed, v);
+  }
+  // Cross-field rules may reject some random combinations; fix those to defaults.
+  const Params defaults;
+  changed.features.min_per_quadrant = defaults.features.min_per_quadrant;
+  changed.features.target_total = defaults.features.target_total;
+  changed.features.block_size_px = 7;
+  changed.features.lk_window_px = 15;
+  changed.detect.min_area_px = 5;
+  changed.detect.max_area_px = 5000;
+  ASSERT_TRUE(changed.Check().empty());
+
+  test::TempDir dir("params");
+  const std::string path = dir / "p.json";
+  SaveParamsFile(changed, path);
+  const Params loaded = LoadParamsFile(path);
+  for (const ParamInfo& p : ParamTable())
+    EXPECT_EQ(p.get(loaded), p.get(changed)) << p.key;
+}
+
+TEST(ParamsIo, PartialFileKeepsDefaultsForAbsentFields) {
+  const Params p = LoadParamsText(R"({"detect": {"threshold": 40, "threshold_mode": "fixed"}})",
+                                  "x.json");
+  EXPECT_EQ(p.detect.threshold, 40);
+  EXPECT_EQ(p.detect.threshold_mode, ThresholdMode::kFixed);
+  EXPECT_EQ(p.features.target_total, Params{}.features.target_total);
+}
+
+TEST(ParamsIo, RejectsEveryBadKeyInOneMessage) {
+  const std::string msg = ErrorOf([] {
+    LoadParamsText(R"({"detect": {"threshold": "high", "bogus": 1, "min_area_px": -5},
+                       "nosuchstage": {}, "features": {"lk_levels": 2.5}})",
+                   "bad.json");
+  });
+  EXPECT_NE(msg.find("bad.json"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("detect.threshold"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("detect.bogus: unknown key"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("detect.min_area_px"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("nosuchstage: unknown stage"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("features.lk_levels: expects an integer"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line: " << msg;
+}
+
+TEST(ParamsIo, RejectsNotJsonEmptyDuplicateAndNonFinite) {
+  EXPECT_NE(ErrorOf([] { LoadParamsText("{not json", "f.json"); }).find("not valid JSON"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { LoadParamsText("  \n", "f.json"); }).find("empty"), std::string::npos);
+  EXPECT_NE(ErrorOf([] {
+              LoadParamsText(R"({"detect": {"threshold": 10, "threshold": 20}})", "f.json");
+            }).find("duplicate key 'threshold'"),
+            std::string::npos);
+  // JSON has no NaN literal; 1e999 overflows to infinity.
+  EXPECT_NE(ErrorOf([] { LoadParamsText(R"({"detect": {"threshold": NaN}})", "f.json"); })
+                .find("not valid JSON"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { LoadParamsText(R"({"detect": {"threshold": 1e999}})", "f.json"); })
+                .find("number overflow parsing '1e999'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { LoadParamsText("[1, 2]", "f.json"); }).find("top level"),
+            std::string::npos);
+}
+
+TEST(ParamsIo, MissingFileIsNamed) {
+  const std::string msg = ErrorOf([] { LoadParamsFile("/nonexistent/p.json"); });
+  EXPECT_NE(msg.find("/nonexistent/p.json"), std::string::npos) << msg;
+}
+
+TEST(ParamsIo, OverridesApplyAndRejectWithKeyNamed) {
+  Params p;
+  ApplyOverrides({"detect.threshold=33", "detect.threshold_mode=fixed",
+                  "detect.brightness_compensation=false", "features.lk_levels=2"},
+                 &p);
+  EXPECT_EQ(p.detect.threshold, 33);
+  EXPECT_EQ(p.detect.threshold_mode, ThresholdMode::kFixed);
+  EXPECT_FALSE(p.detect.brightness_compensation);
+  EXPECT_EQ(p.features.lk_levels, 2);
+
+  const std::string msg = ErrorOf([] {
+    Params q;
+    ApplyOverrides({"detect.threshold=nan", "detect.threshold=inf", "detect.threshold=999",
+                    "nokey=1", "detect.threshold_mode=magic", "features.lk_levels=1.5", "junk"},
+                   &q);
+  });
+  EXPECT_NE(msg.find("detect.threshold: expects a finite number"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("detect.threshold=999 is out of range"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("nokey: unknown key"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("detect.threshold_mode: expects one of fixed|adaptive"), std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("features.lk_levels: expects an integer"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'junk'"), std::string::npos) << msg;
+}
+
+TEST(ParamsIo, CrossFieldRulesAreChecked) {
+  const std::string msg = ErrorOf([] {
+    Params q;
+    ApplyOverrides({"detect.min_area_px=500", "detect.max_area_px=100"}, &q);
+  });
+  EXPECT_NE(msg.find("detect.min_area_px must not exceed detect.max_area_px"), std::string::npos)
+      << msg;
+}
+
+TEST(ParamsIo, BundledDefaultParamsFileMatchesTheCodeDefaults) {
+  const Params file = LoadParamsFile(test::SourceDir() + "/assets/params/default.json");
+  const Params defaults;
+  for (const ParamInfo& p : ParamTable()) EXPECT_EQ(p.get(file), p.get(defaults)) << p.key;
+  // And every field is present in the file (it documents the full set).
+  std::ifstream in(test::SourceDir() + "/assets/params/default.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const ParamInfo& p : ParamTable()) {
+    std::string quoted = "\"";
+    quoted.append(p.field).push_back('"');
+    EXPECT_NE(text.find(quoted), std::string::npos) << p.key;
+  }
+}
+
+TEST(ParamsCli, SetIsRejectedBeforeWorkWithExitCode3) {
+  const auto r = test::RunAerowatch("params --set detect.threshold=abc --set bogus.key=1");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("detect.threshold"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bogus.key"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace aw

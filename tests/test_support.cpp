@@ -1,0 +1,53 @@
+#include "tests/test_support.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+namespace aw::test {
+
+TempDir::TempDir(const std::string& tag) {
+  std::random_device rd;
+  const auto base = std::filesystem::temp_directory_path() / "aerowatch-tests";
+  std::filesystem::create_directories(base);
+  path_ = (base / (tag + "-" + std::to_string(::getpid()) + "-" + std::to_string(rd()))).string();
+  std::filesystem::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+CommandResult RunAerowatch(const std::string& args) {
+  CommandResult result;
+  const std::string cmd = ShellQuote(AW_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buf{};
+  size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) result.output.append(buf.data(), n);
+  const int status = ::pclose(pipe);
+  if (WIFEXITED(status)) {
+    result.exit_code = WEXITSTATUS(status);
+  } else if (WIFSIGNALED(status)) {
+    result.exit_code = 128 + WTERMSIG(status);
+  }
+  return result;
+}
+
+std::string TestDataDir() { return AW_TEST_DATA_DIR; }
+std::string SourceDir() { return AW_SOURCE_DIR; }
+std::string SharedDir() { return AW_SHARED_DIR; }
+
+}  // namespace aw::test

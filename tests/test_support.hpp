@@ -1,0 +1,38 @@
+// Helpers shared by the test suites: scratch folders, running the real binary, paths.
+#pragma once
+
+#include <string>
+
+namespace aw::test {
+
+// A fresh empty folder under the build's temp area, removed when the object dies.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& tag);
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+struct CommandResult {
+  int exit_code = -1;   // the process exit status (128+N when killed by signal N)
+  std::string output;   // stdout and stderr, interleaved
+};
+
+// Runs `aerowatch ARGS` (ARGS already shell-quoted where needed) and captures its output.
+CommandResult RunAerowatch(const std::string& args);
+
+// Quotes a string for /bin/sh.
+std::string ShellQuote(const std::string& s);
+
+// tests/ source folder, the repository root, and ../shared (may not exist).
+std::string TestDataDir();
+std::string SourceDir();
+std::string SharedDir();
+
+}  // namespace aw::test

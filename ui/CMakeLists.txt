@@ -1,0 +1,1 @@
+# ui/: ImGui views (issue 5/6); nothing built yet.
