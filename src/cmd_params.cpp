@@ -28,7 +28,8 @@ int Run(const Opts& o) {
   const aw::Params defaults;
   std::printf("%-36s %-12s %-12s %-22s %s\n", "key", "value", "default", "range", "help");
   for (const aw::ParamInfo& p : aw::ParamTable()) {
-    const std::string range = aw::FormatParamValue(p, p.min) + ".." + aw::FormatParamValue(p, p.max);
+    const std::string range =
+        aw::FormatParamValue(p, p.min) + ".." + aw::FormatParamValue(p, p.max);
     std::printf("%-36s %-12s %-12s %-22s %.*s%s\n", p.key.c_str(),
                 aw::FormatParamValue(p, p.get(params)).c_str(),
                 aw::FormatParamValue(p, p.get(defaults)).c_str(), range.c_str(),

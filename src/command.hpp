@@ -62,6 +62,6 @@ class Progress {
 
 #define AW_CONCAT_INNER(a, b) a##b
 #define AW_CONCAT(a, b) AW_CONCAT_INNER(a, b)
-#define AW_REGISTER_COMMAND(order, ...)                \
+#define AW_REGISTER_COMMAND(order, ...)                   \
   static const bool AW_CONCAT(aw_registered_, __LINE__) = \
       ::aw::cli::RegisterCommand(::aw::cli::CommandSpec{order, __VA_ARGS__})

@@ -72,13 +72,12 @@ TEST(ParamsIo, SaveThenLoadGivesBackTheSameValues) {
   const std::string path = dir / "p.json";
   SaveParamsFile(changed, path);
   const Params loaded = LoadParamsFile(path);
-  for (const ParamInfo& p : ParamTable())
-    EXPECT_EQ(p.get(loaded), p.get(changed)) << p.key;
+  for (const ParamInfo& p : ParamTable()) EXPECT_EQ(p.get(loaded), p.get(changed)) << p.key;
 }
 
 TEST(ParamsIo, PartialFileKeepsDefaultsForAbsentFields) {
-  const Params p = LoadParamsText(R"({"detect": {"threshold": 40, "threshold_mode": "fixed"}})",
-                                  "x.json");
+  const Params p =
+      LoadParamsText(R"({"detect": {"threshold": 40, "threshold_mode": "fixed"}})", "x.json");
   EXPECT_EQ(p.detect.threshold, 40);
   EXPECT_EQ(p.detect.threshold_mode, ThresholdMode::kFixed);
   EXPECT_EQ(p.features.target_total, Params{}.features.target_total);
@@ -108,11 +107,13 @@ TEST(ParamsIo, RejectsNotJsonEmptyDuplicateAndNonFinite) {
             }).find("duplicate key 'threshold'"),
             std::string::npos);
   // JSON has no NaN literal; 1e999 overflows to infinity.
-  EXPECT_NE(ErrorOf([] { LoadParamsText(R"({"detect": {"threshold": NaN}})", "f.json"); })
-                .find("not valid JSON"),
+  EXPECT_NE(ErrorOf([] {
+              LoadParamsText(R"({"detect": {"threshold": NaN}})", "f.json");
+            }).find("not valid JSON"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([] { LoadParamsText(R"({"detect": {"threshold": 1e999}})", "f.json"); })
-                .find("number overflow parsing '1e999'"),
+  EXPECT_NE(ErrorOf([] {
+              LoadParamsText(R"({"detect": {"threshold": 1e999}})", "f.json");
+            }).find("number overflow parsing '1e999'"),
             std::string::npos);
   EXPECT_NE(ErrorOf([] { LoadParamsText("[1, 2]", "f.json"); }).find("top level"),
             std::string::npos);

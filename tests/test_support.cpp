@@ -46,8 +46,14 @@ CommandResult RunAerowatch(const std::string& args) {
   return result;
 }
 
-std::string TestDataDir() { return AW_TEST_DATA_DIR; }
-std::string SourceDir() { return AW_SOURCE_DIR; }
-std::string SharedDir() { return AW_SHARED_DIR; }
+std::string TestDataDir() {
+  return AW_TEST_DATA_DIR;
+}
+std::string SourceDir() {
+  return AW_SOURCE_DIR;
+}
+std::string SharedDir() {
+  return AW_SHARED_DIR;
+}
 
 }  // namespace aw::test

@@ -20,8 +20,8 @@ class TempDir {
 };
 
 struct CommandResult {
-  int exit_code = -1;   // the process exit status (128+N when killed by signal N)
-  std::string output;   // stdout and stderr, interleaved
+  int exit_code = -1;  // the process exit status (128+N when killed by signal N)
+  std::string output;  // stdout and stderr, interleaved
 };
 
 // Runs `aerowatch ARGS` (ARGS already shell-quoted where needed) and captures its output.

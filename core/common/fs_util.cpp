@@ -22,7 +22,8 @@ std::string ReadFileText(const std::string& path) {
   if (std::filesystem::is_directory(status))
     throw Error(ExitCode::kInputError, path + ": is a directory, expected a file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(ExitCode::kInputError, path + ": cannot read (" + std::strerror(errno) + ")");
+  if (!in)
+    throw Error(ExitCode::kInputError, path + ": cannot read (" + std::strerror(errno) + ")");
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw Error(ExitCode::kInputError, path + ": read error");
@@ -60,8 +61,8 @@ void WriteFileAtomic(const std::string& path, std::string_view data) {
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());
-    throw Error(ExitCode::kOutputError, path + ": cannot rename into place (" +
-                                            std::strerror(err) + ")");
+    throw Error(ExitCode::kOutputError,
+                path + ": cannot rename into place (" + std::strerror(err) + ")");
   }
 }
 
@@ -69,7 +70,8 @@ void EnsureOutputDir(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec)
-    throw Error(ExitCode::kOutputError, dir + ": cannot create output folder (" + ec.message() + ")");
+    throw Error(ExitCode::kOutputError,
+                dir + ": cannot create output folder (" + ec.message() + ")");
   if (!std::filesystem::is_directory(dir))
     throw Error(ExitCode::kOutputError, dir + ": exists and is not a folder");
   if (::access(dir.c_str(), W_OK) != 0)

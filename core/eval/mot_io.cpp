@@ -49,8 +49,8 @@ std::vector<MotRow> ParseMotCsv(std::string_view text, const std::string& source
       const std::string field = line.substr(start, comma - start);
       char* stop = nullptr;
       const double v = std::strtod(field.c_str(), &stop);
-      const bool trailing_ok = stop != field.c_str() &&
-                               std::string(stop).find_first_not_of(" \t") == std::string::npos;
+      const bool trailing_ok =
+          stop != field.c_str() && std::string(stop).find_first_not_of(" \t") == std::string::npos;
       if (!trailing_ok || !std::isfinite(v)) {
         bad = true;
         break;

@@ -70,19 +70,21 @@ void CheckFieldRanges(const S& s, std::string_view stage, std::vector<std::strin
 }  // namespace aw
 
 // One descriptor row for field `name` of struct `S`. Used inside S::Fields().
-#define AW_PARAM(S, name, kind, lo, hi, step, help)                                        \
-  ::aw::FieldDesc<S> {                                                                     \
-    #name, kind, lo, hi, step, help,                                                       \
+#define AW_PARAM(S, name, kind, lo, hi, step, help)                                      \
+  ::aw::FieldDesc<S> {                                                                   \
+#name, kind, lo, hi, step, help,                                                       \
         [](const S& s) { return ::aw::ToParamValue(s.name); },                             \
         [](S& s, double v) { s.name = ::aw::FromParamValue<decltype(S::name)>(v); }, {} \
   }
 
 // A row for an enum field whose values 0..n-1 are named by the string list that follows.
-#define AW_PARAM_CHOICE(S, name, help, ...)                                                   \
-  ::aw::FieldDesc<S> {                                                                        \
-    #name, ::aw::ParamKind::kChoice, 0, static_cast<double>(std::vector<std::string_view>{    \
+#define AW_PARAM_CHOICE(S, name, help, ...)                                                 \
+  ::aw::FieldDesc<S> {                                                                      \
+#name, ::aw::ParamKind::kChoice, 0, static_cast<double>(std::vector<std::string_view>{    \
                                                                 __VA_ARGS__}.size() - 1),     \
         1, help, [](const S& s) { return ::aw::ToParamValue(s.name); },                       \
         [](S& s, double v) { s.name = ::aw::FromParamValue<decltype(S::name)>(v); },          \
-        std::vector<std::string_view>{__VA_ARGS__}                                            \
+        std::vector<std::string_view>{ \
+      __VA_ARGS__                                                                           \
+    }                                                                                       \
   }
