@@ -2,9 +2,9 @@
 // all stand on it, and a GL header there would tie the core to one of the two GL libraries.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -12,10 +12,26 @@
 
 namespace {
 
+// The header named by an #include line, or "" when the line is not one.
+std::string IncludedHeader(const std::string& line) {
+  size_t i = line.find_first_not_of(" \t");
+  if (i == std::string::npos || line[i] != '#') return "";
+  i = line.find_first_not_of(" \t", i + 1);
+  if (i == std::string::npos || line.compare(i, 7, "include") != 0) return "";
+  i = line.find_first_of("<\"", i + 7);
+  if (i == std::string::npos) return "";
+  const size_t end = line.find_first_of(">\"", i + 1);
+  return end == std::string::npos ? "" : line.substr(i + 1, end - i - 1);
+}
+
+bool IsForbidden(std::string header) {
+  for (char& c : header) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* prefix : {"gl/", "glfw/", "imgui", "backends/", "osmesa", "gles", "egl/"})
+    if (header.rfind(prefix, 0) == 0) return true;
+  return false;
+}
+
 std::vector<std::string> ForbiddenIncludes(const std::filesystem::path& root) {
-  const std::regex forbidden(
-      R"(^\s*#\s*include\s*[<"](GL/|GLFW/|imgui|backends/|OSMesa|osmesa|GLES|EGL/)[^>"]*[>"])",
-      std::regex::icase);
   std::vector<std::string> hits;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
     if (!entry.is_regular_file()) continue;
@@ -26,7 +42,7 @@ std::vector<std::string> ForbiddenIncludes(const std::filesystem::path& root) {
     int n = 0;
     while (std::getline(in, line)) {
       ++n;
-      if (std::regex_search(line, forbidden))
+      if (IsForbidden(IncludedHeader(line)))
         hits.push_back(entry.path().string() + ":" + std::to_string(n) + ": " + line);
     }
   }
