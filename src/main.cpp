@@ -19,6 +19,16 @@ int main(int argc, char** argv) {
   runners.reserve(registry.size());
   for (const auto& spec : registry) runners.push_back(spec.setup(app));
 
+  const auto is_command = [&](const char* name) {
+    for (const auto& r : runners)
+      if (r.sub->check_name(name)) return true;
+    return false;
+  };
+  if (argc > 1 && argv[1][0] != '-' && !is_command(argv[1])) {
+    std::fprintf(stderr, "aerowatch: error: unknown command '%s' (see aerowatch --help)\n",
+                 argv[1]);
+    return aw::ToInt(aw::ExitCode::kUsage);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
