@@ -148,6 +148,8 @@ struct VideoWriter::Impl {
     } else if (opts.codec == "ffv1") {
       enc->level = 3;
       enc->gop_size = 1;
+      // Level 3 slices lose pixels on tiny frames (FFmpeg 5.1); level 1 has no slices.
+      if (width < 64 || height < 64) enc->level = 1;
     }
     if (fmt->oformat->flags & AVFMT_GLOBALHEADER) enc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
     err = avcodec_open2(enc, codec, nullptr);
@@ -205,7 +207,8 @@ struct VideoWriter::Impl {
     const bool is_gray_fmt = desc->nb_components == 1;
     if (in.type() == CV_8UC3) {
       const AVPixelFormat src = AV_PIX_FMT_BGR24;
-      sws = sws_getCachedContext(sws, width, height, src, width, height, pix, SWS_BICUBIC, nullptr,
+      sws = sws_getCachedContext(sws, width, height, src, width, height, pix,
+                                 SWS_BICUBIC | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT, nullptr,
                                  nullptr, nullptr);
       if (!sws) Fail("cannot convert BGR to " + std::string(desc->name));
       const int* coefs = sws_getCoefficients(SWS_CS_ITU601);

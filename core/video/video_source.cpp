@@ -1,0 +1,840 @@
+#include "core/video/video_source.hpp"
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavformat/avformat.h>
+#include <libavutil/pixdesc.h>
+#include <libswscale/swscale.h>
+}
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <list>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <unordered_map>
+
+#include "core/common/error.hpp"
+#include "core/video/image_header.hpp"
+
+namespace aw {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string AvErr(int err) {
+  char buf[AV_ERROR_MAX_STRING_SIZE] = {0};
+  av_strerror(err, buf, sizeof(buf));
+  return buf;
+}
+
+bool ValidRate(AVRational r) {
+  return r.num > 0 && r.den > 0 && av_q2d(r) > 0.0 && av_q2d(r) < 10000.0;
+}
+
+struct PacketInfo {
+  int64_t pts = AV_NOPTS_VALUE;  // presentation timestamp (dts for intra-only streams)
+  int64_t dts = AV_NOPTS_VALUE;
+  int64_t pos = -1;
+  int size = 0;
+  bool key = false;
+};
+
+}  // namespace
+
+struct VideoSource::Impl {
+  VideoInfo info;
+  VideoSourceOptions opts;
+
+  // Image folders.
+  std::vector<std::string> files;
+  std::vector<int64_t> numbers;
+
+  // Video files.
+  AVFormatContext* fmt = nullptr;
+  AVCodecContext* dec = nullptr;
+  const AVCodec* codec = nullptr;
+  int stream = -1;
+  AVPacket* pkt = nullptr;
+  AVFrame* av_frame = nullptr;
+  SwsContext* sws_gray = nullptr;
+  SwsContext* sws_bgr = nullptr;
+  double tb_s = 0.0;  // stream time base in seconds
+  bool has_pts = false;
+  std::vector<PacketInfo> packets;  // decode order
+  std::vector<int64_t> pts_sorted;  // presentation order: frame index -> pts
+  std::vector<int64_t> decode_pos;  // frame index -> position in `packets`
+  std::vector<int64_t> last_key;    // decode position -> last keyframe position at or before
+
+  // Decoder cursor.
+  bool cursor_valid = false;
+  int64_t last_out = -1;   // frame index of the last frame the decoder produced
+  int64_t read_pos = 0;    // position in `packets` of the next packet to be read
+  int64_t min_accept = 0;  // frames before this index after a seek are not trusted
+  bool eof_sent = false;
+  cv::Mat held_gray, held_bgr;  // last decoded picture, for frames that fail to decode
+
+  // Luma conversion state.
+  int lut_format = -1;
+  int lut_range = -1;
+  std::vector<uint8_t> lut;
+  bool direct_luma = false;
+  int luma_bytes = 1;
+
+  // LRU cache.
+  struct Entry {
+    Frame frame;
+    std::list<int64_t>::iterator it;
+  };
+  std::unordered_map<int64_t, Entry> cache;
+  std::list<int64_t> lru;  // front = most recently used
+  int64_t cache_bytes_used = 0;
+  std::vector<cv::Mat> pool_gray, pool_bgr;
+
+  int64_t seq_next = 0;
+
+  [[noreturn]] void Fail(const std::string& what) const {
+    throw Error(ExitCode::kInputError, info.path + ": " + what);
+  }
+
+  ~Impl() { CloseAv(); }
+
+  void CloseAv() {
+    if (sws_gray) sws_freeContext(sws_gray);
+    if (sws_bgr) sws_freeContext(sws_bgr);
+    sws_gray = sws_bgr = nullptr;
+    av_frame_free(&av_frame);
+    av_packet_free(&pkt);
+    avcodec_free_context(&dec);
+    if (fmt) avformat_close_input(&fmt);
+  }
+
+  // ---------------------------------------------------------------- opening
+  void Open(const std::string& path) {
+    info.path = path;
+    if (opts.cache_frames < 1) opts.cache_frames = 1;
+    if (!(opts.default_fps > 0.0) || !std::isfinite(opts.default_fps)) opts.default_fps = 30.0;
+    struct stat st_buf {};
+    if (::stat(path.c_str(), &st_buf) != 0) {
+      if (errno == ENOENT || errno == ENOTDIR) Fail("no such file or folder");
+      Fail(std::string("cannot access (") + std::strerror(errno) + ")");
+    }
+    if (S_ISDIR(st_buf.st_mode)) {
+      if (::access(path.c_str(), R_OK | X_OK) != 0)
+        Fail(std::string("cannot read folder (") + std::strerror(errno) + ")");
+      OpenImages();
+      return;
+    }
+    if (!S_ISREG(st_buf.st_mode)) Fail("not a regular file or folder");
+    if (::access(path.c_str(), R_OK) != 0)
+      Fail(std::string("cannot read (") + std::strerror(errno) + ")");
+    if (st_buf.st_size == 0) Fail("empty file");
+    OpenVideo();
+  }
+
+  void OpenImages() {
+    info.kind = SourceKind::kImages;
+    std::map<int64_t, std::string> by_number;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(info.path, ec)) {
+      std::error_code ec2;
+      if (!e.is_regular_file(ec2)) continue;
+      std::string ext = e.path().extension().string();
+      for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      static const char* kExts[] = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"};
+      if (std::find_if(std::begin(kExts), std::end(kExts),
+                       [&](const char* x) { return ext == x; }) == std::end(kExts)) {
+        ++info.ignored_files;
+        continue;
+      }
+      const std::string stem = e.path().stem().string();
+      size_t end = stem.size();
+      while (end > 0 && !std::isdigit(static_cast<unsigned char>(stem[end - 1]))) --end;
+      size_t begin = end;
+      while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
+      if (begin == end || end - begin > 15) {
+        ++info.ignored_files;
+        continue;
+      }
+      const int64_t number = std::stoll(stem.substr(begin, end - begin));
+      const std::string name = e.path().filename().string();
+      auto [it, inserted] = by_number.emplace(number, name);
+      if (!inserted)
+        Fail("two images have the number " + std::to_string(number) + ": " + it->second + " and " +
+             name);
+    }
+    if (ec) Fail("cannot list folder (" + ec.message() + ")");
+    if (by_number.empty())
+      Fail("folder has no numbered images (png, jpg, bmp, tif with a number in the name)");
+    for (const auto& [number, name] : by_number) {
+      numbers.push_back(number);
+      files.push_back((fs::path(info.path) / name).string());
+    }
+    // Sizes from the file headers, so opening does not decode every image.
+    ImageHeader first;
+    for (size_t i = 0; i < files.size(); ++i) {
+      ImageHeader h;
+      std::string why;
+      if (!ReadImageHeader(files[i], &h, &why))
+        Fail("image " + fs::path(files[i]).filename().string() + ": " + why);
+      if (i == 0) {
+        first = h;
+        if (h.width_px < 1 || h.height_px < 1 || h.width_px > kMaxSidePx ||
+            h.height_px > kMaxSidePx)
+          Fail("images are " + std::to_string(h.width_px) + "x" + std::to_string(h.height_px) +
+               ", outside the supported 1..8192 per side");
+      } else if (h.width_px != first.width_px || h.height_px != first.height_px) {
+        Fail("images of mixed sizes: " + fs::path(files[i]).filename().string() + " is " +
+             std::to_string(h.width_px) + "x" + std::to_string(h.height_px) + ", " +
+             fs::path(files[0]).filename().string() + " is " + std::to_string(first.width_px) +
+             "x" + std::to_string(first.height_px));
+      }
+    }
+    info.codec = first.format;
+    info.width_px = first.width_px;
+    info.height_px = first.height_px;
+    info.bit_depth = first.bit_depth;
+    info.pixel_format = first.channels == 1 ? (first.bit_depth > 8 ? "gray16" : "gray8")
+                                            : (first.bit_depth > 8 ? "bgr48" : "bgr24");
+    info.frame_count = static_cast<int64_t>(files.size());
+    info.fps = opts.default_fps;
+    info.fps_assumed = true;
+    info.first_number = numbers.front();
+    int shown = 0;
+    for (size_t i = 1; i < numbers.size(); ++i) {
+      const int64_t a = numbers[i - 1] + 1, b = numbers[i] - 1;
+      if (b < a) continue;
+      info.missing_numbers += b - a + 1;
+      if (shown < 5) {
+        if (!info.gaps.empty()) info.gaps += ", ";
+        info.gaps += a == b ? std::to_string(a) : std::to_string(a) + "-" + std::to_string(b);
+      } else if (shown == 5) {
+        info.gaps += ", ...";
+      }
+      ++shown;
+    }
+    info.variable_frame_rate = info.missing_numbers > 0;
+    info.duration_s = static_cast<double>(numbers.back() - numbers.front() + 1) / info.fps;
+  }
+
+  int OpenInput() {
+    fmt = nullptr;
+    const int err = avformat_open_input(&fmt, info.path.c_str(), nullptr, nullptr);
+    if (err < 0) {
+      fmt = nullptr;
+      return err;
+    }
+    return 0;
+  }
+
+  void OpenVideo() {
+    if (av_log_get_level() > AV_LOG_FATAL) av_log_set_level(AV_LOG_FATAL);
+    info.kind = SourceKind::kVideo;
+    int err = OpenInput();
+    if (err < 0) Fail("not a video FFmpeg can read (" + AvErr(err) + ")");
+    err = avformat_find_stream_info(fmt, nullptr);
+    if (err < 0) Fail("cannot read the stream information (" + AvErr(err) + ")");
+    std::string kinds;
+    for (unsigned i = 0; i < fmt->nb_streams; ++i) {
+      const AVStream* s = fmt->streams[i];
+      if (s->codecpar->codec_type == AVMEDIA_TYPE_VIDEO &&
+          !(s->disposition & AV_DISPOSITION_ATTACHED_PIC)) {
+        stream = static_cast<int>(i);
+        break;
+      }
+      const char* t = av_get_media_type_string(s->codecpar->codec_type);
+      if (!kinds.empty()) kinds += ", ";
+      kinds += t ? t : "unknown";
+    }
+    if (stream < 0)
+      Fail("has no video stream" + (kinds.empty() ? std::string() : " (only " + kinds + ")"));
+    AVStream* st = fmt->streams[stream];
+    const AVCodecParameters* par = st->codecpar;
+    codec = avcodec_find_decoder(par->codec_id);
+    if (!codec) {
+      std::string name = avcodec_get_name(par->codec_id);
+      if (par->codec_id == AV_CODEC_ID_NONE && par->codec_tag != 0) {
+        char tag[AV_FOURCC_MAX_STRING_SIZE] = {0};
+        av_fourcc_make_string(tag, par->codec_tag);
+        name = std::string("fourcc ") + tag;
+      }
+      Fail("unsupported video codec (" + name + ")");
+    }
+    if (par->width <= 0 || par->height <= 0)
+      Fail("video stream has no frame size (damaged or unsupported stream)");
+    if (par->width > kMaxSidePx || par->height > kMaxSidePx)
+      Fail("video is " + std::to_string(par->width) + "x" + std::to_string(par->height) +
+           ", larger than the supported " + std::to_string(kMaxSidePx) + "x" +
+           std::to_string(kMaxSidePx));
+    OpenDecoder();
+    info.codec = codec->name;
+    info.width_px = par->width;
+    info.height_px = par->height;
+    const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(par->format));
+    info.pixel_format = desc ? desc->name : "unknown";
+    info.bit_depth = desc ? desc->comp[0].depth : 8;
+    tb_s = av_q2d(st->time_base);
+    BuildIndex();
+    pkt = av_packet_alloc();
+    av_frame = av_frame_alloc();
+    if (!pkt || !av_frame) Fail("out of memory");
+    Reposition(0);
+  }
+
+  void OpenDecoder() {
+    avcodec_free_context(&dec);
+    dec = avcodec_alloc_context3(codec);
+    if (!dec) Fail("out of memory");
+    int err = avcodec_parameters_to_context(dec, fmt->streams[stream]->codecpar);
+    if (err < 0) Fail("cannot set up the decoder (" + AvErr(err) + ")");
+    dec->thread_count = std::max(1, opts.decode_threads);
+    dec->thread_type = FF_THREAD_FRAME | FF_THREAD_SLICE;
+    dec->pkt_timebase = fmt->streams[stream]->time_base;
+    err = avcodec_open2(dec, codec, nullptr);
+    if (err < 0)
+      Fail("cannot open the " + std::string(codec->name) + " decoder (" + AvErr(err) + ")");
+  }
+
+  void BuildIndex() {
+    AVStream* st = fmt->streams[stream];
+    AVPacket* p = av_packet_alloc();
+    if (!p) Fail("out of memory");
+    int err = 0;
+    bool missing_pts = false;
+    for (;;) {
+      err = av_read_frame(fmt, p);
+      if (err < 0) break;
+      if (p->stream_index == stream && !(p->flags & AV_PKT_FLAG_DISCARD)) {
+        PacketInfo pi;
+        pi.pts = p->pts;
+        pi.dts = p->dts;
+        pi.pos = p->pos;
+        pi.size = p->size;
+        pi.key = (p->flags & AV_PKT_FLAG_KEY) != 0;
+        if (pi.pts == AV_NOPTS_VALUE) missing_pts = true;
+        packets.push_back(pi);
+      }
+      av_packet_unref(p);
+    }
+    av_packet_free(&p);
+    const bool read_error = err != AVERROR_EOF;
+    if (packets.empty()) {
+      if (read_error) Fail("no video frame could be read (" + AvErr(err) + ")");
+      Fail("has no video frames");
+    }
+    // Timestamps: pts, or dts for streams without reordering; otherwise decode order.
+    const bool no_reorder = st->codecpar->video_delay == 0;
+    has_pts = true;
+    for (PacketInfo& pi : packets) {
+      if (pi.pts == AV_NOPTS_VALUE && no_reorder) pi.pts = pi.dts;
+      if (pi.pts == AV_NOPTS_VALUE) has_pts = false;
+    }
+    if (missing_pts && !no_reorder) has_pts = false;
+    const int64_t n = static_cast<int64_t>(packets.size());
+    if (has_pts) {
+      std::vector<std::pair<int64_t, int64_t>> order(static_cast<size_t>(n));
+      for (int64_t i = 0; i < n; ++i)
+        order[static_cast<size_t>(i)] = {packets[static_cast<size_t>(i)].pts, i};
+      std::sort(order.begin(), order.end());
+      for (size_t i = 1; i < order.size(); ++i)
+        if (order[i].first == order[i - 1].first) has_pts = false;  // duplicate timestamps
+      if (has_pts) {
+        for (const auto& [pts, pos] : order) {
+          pts_sorted.push_back(pts);
+          decode_pos.push_back(pos);
+        }
+      }
+    }
+    if (!has_pts) {
+      pts_sorted.clear();
+      decode_pos.clear();
+    }
+    last_key.resize(static_cast<size_t>(n));
+    int64_t k = 0;
+    for (int64_t i = 0; i < n; ++i) {
+      if (packets[static_cast<size_t>(i)].key) k = i;
+      last_key[static_cast<size_t>(i)] = k;
+    }
+    info.frame_count = n;
+
+    // Frame rate.
+    const AVRational avg = st->avg_frame_rate, real = st->r_frame_rate;
+    const bool container_timing = has_pts && !(fmt->iformat->flags & AVFMT_NOTIMESTAMPS);
+    if (container_timing && ValidRate(avg)) {
+      info.fps = av_q2d(avg);
+    } else if (container_timing && ValidRate(real)) {
+      info.fps = av_q2d(real);
+    } else if (container_timing && n > 1 && pts_sorted.back() > pts_sorted.front()) {
+      info.fps = static_cast<double>(n - 1) /
+                 (static_cast<double>(pts_sorted.back() - pts_sorted.front()) * tb_s);
+    } else {
+      info.fps_assumed = true;
+      const AVRational codec_rate = dec->framerate;
+      if (ValidRate(avg))
+        info.fps = av_q2d(avg);
+      else if (ValidRate(codec_rate))
+        info.fps = av_q2d(codec_rate);
+      else
+        info.fps = opts.default_fps;
+    }
+    if (has_pts && n > 1) {
+      std::vector<double> d;
+      for (int64_t i = 1; i < n; ++i)
+        d.push_back(static_cast<double>(pts_sorted[static_cast<size_t>(i)] -
+                                        pts_sorted[static_cast<size_t>(i - 1)]) *
+                    tb_s);
+      std::vector<double> s = d;
+      std::nth_element(s.begin(), s.begin() + static_cast<long>(s.size() / 2), s.end());
+      const double med = s[s.size() / 2];
+      const double tol = std::max(0.01 * med, 1.5 * tb_s) + 1e-9;
+      for (double x : d)
+        if (std::abs(x - med) > tol) info.variable_frame_rate = true;
+      info.duration_s = static_cast<double>(pts_sorted.back() - pts_sorted.front()) * tb_s + med;
+    } else {
+      info.duration_s = static_cast<double>(n) / info.fps;
+    }
+    // Truncation: demuxing stopped with an error, or the container declared more frames.
+    if (st->nb_frames > 0)
+      info.declared_frames = st->nb_frames;
+    else if (fmt->duration > 0 && !info.fps_assumed && !info.variable_frame_rate)
+      info.declared_frames =
+          std::llround(static_cast<double>(fmt->duration) / AV_TIME_BASE * info.fps);
+    info.truncated = read_error || info.declared_frames > n + 1;
+  }
+
+  // ---------------------------------------------------------------- decoding
+  // Puts the demuxer and decoder at the keyframe at decode position `key` (0: the start).
+  void Reposition(int64_t key) {
+    cursor_valid = false;
+    eof_sent = false;
+    last_out = -1;
+    held_gray.release();
+    held_bgr.release();
+    if (!has_pts || key == 0) {
+      // From the very start: reopen, which works for every demuxer, raw streams included.
+      if (fmt) avformat_close_input(&fmt);
+      const int err = OpenInput();
+      if (err < 0) Fail("cannot reopen (" + AvErr(err) + ")");
+      if (!has_pts) {
+        const int e2 = avformat_find_stream_info(fmt, nullptr);
+        if (e2 < 0) Fail("cannot reopen (" + AvErr(e2) + ")");
+      }
+      avcodec_flush_buffers(dec);
+      read_pos = 0;
+      min_accept = 0;
+      cursor_valid = true;
+      return;
+    }
+    const PacketInfo& kp = packets[static_cast<size_t>(key)];
+    int64_t ts = kp.pts;
+    if (kp.dts != AV_NOPTS_VALUE) ts = std::min(ts, kp.dts);
+    int err = av_seek_frame(fmt, stream, ts, AVSEEK_FLAG_BACKWARD);
+    if (err < 0) {
+      Reposition(0);
+      return;
+    }
+    avcodec_flush_buffers(dec);
+    // Where did the seek land? Read the first packet and find it in the index.
+    AVPacket* first = pkt;
+    for (;;) {
+      err = av_read_frame(fmt, first);
+      if (err < 0) {
+        Reposition(0);
+        return;
+      }
+      if (first->stream_index == stream && !(first->flags & AV_PKT_FLAG_DISCARD)) break;
+      av_packet_unref(first);
+    }
+    int64_t landed = FindPacket(first);
+    if (landed < 0 || landed > key) {
+      av_packet_unref(first);
+      Reposition(0);
+      return;
+    }
+    read_pos = landed + 1;
+    const int64_t key_frame_index = FrameOfPts(packets[static_cast<size_t>(key)].pts);
+    min_accept = key_frame_index < 0 ? 0 : key_frame_index;
+    const int s = avcodec_send_packet(dec, first);
+    av_packet_unref(first);
+    (void)s;  // a failure here shows up as a missing frame, flagged corrupt
+    cursor_valid = true;
+  }
+
+  int64_t FrameOfPts(int64_t pts) const {
+    auto it = std::lower_bound(pts_sorted.begin(), pts_sorted.end(), pts);
+    if (it == pts_sorted.end() || *it != pts) return -1;
+    return it - pts_sorted.begin();
+  }
+
+  int64_t FindPacket(const AVPacket* p) const {
+    int64_t pts = p->pts;
+    if (pts == AV_NOPTS_VALUE) pts = p->dts;
+    const int64_t f = FrameOfPts(pts);
+    return f < 0 ? -1 : decode_pos[static_cast<size_t>(f)];
+  }
+
+  // Next picture out of the decoder into av_frame. False at the end of the stream.
+  bool DecodeNextPicture() {
+    for (;;) {
+      int err = avcodec_receive_frame(dec, av_frame);
+      if (err == 0) return true;
+      if (err == AVERROR_EOF) return false;
+      if (err != AVERROR(EAGAIN)) continue;  // a damaged picture: it is missing from the output
+      if (eof_sent) return false;
+      for (;;) {
+        err = av_read_frame(fmt, pkt);
+        if (err < 0) {
+          avcodec_send_packet(dec, nullptr);
+          eof_sent = true;
+          break;
+        }
+        if (pkt->stream_index != stream || (pkt->flags & AV_PKT_FLAG_DISCARD)) {
+          av_packet_unref(pkt);
+          continue;
+        }
+        ++read_pos;
+        err = avcodec_send_packet(dec, pkt);
+        av_packet_unref(pkt);
+        break;  // on error the packet's picture is missing, flagged when asked for
+      }
+    }
+  }
+
+  void PrepareLuma(const AVFrame* f) {
+    if (f->format == lut_format && f->color_range == lut_range) return;
+    lut_format = f->format;
+    lut_range = f->color_range;
+    const auto* desc = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(f->format));
+    const int depth = desc ? desc->comp[0].depth : 8;
+    direct_luma = desc && !(desc->flags & (AV_PIX_FMT_FLAG_RGB | AV_PIX_FMT_FLAG_PAL)) &&
+                  !(desc->flags & AV_PIX_FMT_FLAG_BE) && desc->comp[0].plane == 0 &&
+                  desc->comp[0].shift == 0 && desc->comp[0].offset == 0 && depth <= 16 &&
+                  desc->comp[0].step == (depth > 8 ? 2 : 1);
+    luma_bytes = depth > 8 ? 2 : 1;
+    const bool full = f->color_range == AVCOL_RANGE_JPEG ||
+                      (f->color_range == AVCOL_RANGE_UNSPECIFIED &&
+                       (f->format == AV_PIX_FMT_YUVJ420P || f->format == AV_PIX_FMT_YUVJ422P ||
+                        f->format == AV_PIX_FMT_YUVJ444P || f->format == AV_PIX_FMT_YUVJ440P ||
+                        (desc && desc->nb_components <= 2)));
+    const int size = 1 << depth;
+    lut.assign(static_cast<size_t>(size), 0);
+    const double maxv = size - 1;
+    const double lo = full ? 0.0 : 16.0 * size / 256.0;
+    const double hi = full ? maxv : 235.0 * size / 256.0;
+    for (int v = 0; v < size; ++v) {
+      const double x = (v - lo) / (hi - lo) * 255.0;
+      lut[static_cast<size_t>(v)] = static_cast<uint8_t>(std::clamp(std::lround(x), 0L, 255L));
+    }
+    identity_lut = luma_bytes == 1 && full;
+  }
+  bool identity_lut = false;
+
+  void ToGray(const AVFrame* f, cv::Mat& gray) {
+    gray.create(f->height, f->width, CV_8UC1);
+    PrepareLuma(f);
+    if (direct_luma) {
+      for (int y = 0; y < f->height; ++y) {
+        const uint8_t* src = f->data[0] + static_cast<ptrdiff_t>(y) * f->linesize[0];
+        uint8_t* dst = gray.ptr<uint8_t>(y);
+        if (identity_lut) {
+          std::memcpy(dst, src, static_cast<size_t>(f->width));
+        } else if (luma_bytes == 1) {
+          for (int x = 0; x < f->width; ++x) dst[x] = lut[src[x]];
+        } else {
+          const size_t mask = lut.size() - 1;
+          for (int x = 0; x < f->width; ++x) {
+            uint16_t v;
+            std::memcpy(&v, src + 2 * x, 2);
+            dst[x] = lut[v & mask];
+          }
+        }
+      }
+      return;
+    }
+    sws_gray = sws_getCachedContext(sws_gray, f->width, f->height,
+                                    static_cast<AVPixelFormat>(f->format), f->width, f->height,
+                                    AV_PIX_FMT_GRAY8, SWS_BILINEAR, nullptr, nullptr, nullptr);
+    if (!sws_gray) Fail("cannot convert pixel format to gray");
+    uint8_t* dst[4] = {gray.data, nullptr, nullptr, nullptr};
+    int stride[4] = {static_cast<int>(gray.step[0]), 0, 0, 0};
+    sws_scale(sws_gray, f->data, f->linesize, 0, f->height, dst, stride);
+  }
+
+  void ToBgr(const AVFrame* f, cv::Mat& bgr) {
+    bgr.create(f->height, f->width, CV_8UC3);
+    sws_bgr = sws_getCachedContext(
+        sws_bgr, f->width, f->height, static_cast<AVPixelFormat>(f->format), f->width, f->height,
+        AV_PIX_FMT_BGR24, SWS_BILINEAR | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT, nullptr, nullptr,
+        nullptr);
+    if (!sws_bgr) Fail("cannot convert pixel format to BGR");
+    const int full = f->color_range == AVCOL_RANGE_JPEG ? 1 : 0;
+    int* inv = nullptr;
+    int* tab = nullptr;
+    int src_range = 0, dst_range = 0, brightness = 0, contrast = 0, saturation = 0;
+    if (sws_getColorspaceDetails(sws_bgr, &inv, &src_range, &tab, &dst_range, &brightness,
+                                 &contrast, &saturation) >= 0 &&
+        f->color_range != AVCOL_RANGE_UNSPECIFIED && src_range != full) {
+      sws_setColorspaceDetails(sws_bgr, inv, full, tab, dst_range, brightness, contrast,
+                               saturation);
+    }
+    uint8_t* dst[4] = {bgr.data, nullptr, nullptr, nullptr};
+    int stride[4] = {static_cast<int>(bgr.step[0]), 0, 0, 0};
+    sws_scale(sws_bgr, f->data, f->linesize, 0, f->height, dst, stride);
+  }
+
+  // ---------------------------------------------------------------- cache
+  static cv::Mat Acquire(std::vector<cv::Mat>& pool, int rows, int cols, int type) {
+    for (size_t i = 0; i < pool.size(); ++i) {
+      cv::Mat& m = pool[i];
+      if (m.rows == rows && m.cols == cols && m.type() == type && m.u && m.u->refcount == 1) {
+        cv::Mat out = m;
+        pool.erase(pool.begin() + static_cast<long>(i));
+        return out;
+      }
+    }
+    return cv::Mat(rows, cols, type);
+  }
+
+  static int64_t BytesOf(const Frame& f) {
+    return static_cast<int64_t>(f.gray.total() * f.gray.elemSize() +
+                                f.bgr.total() * f.bgr.elemSize());
+  }
+
+  void Insert(const Frame& f) {
+    auto found = cache.find(f.index);
+    if (found != cache.end()) {
+      cache_bytes_used -= BytesOf(found->second.frame);
+      lru.erase(found->second.it);
+      cache.erase(found);
+    }
+    lru.push_front(f.index);
+    cache.emplace(f.index, Entry{f, lru.begin()});
+    cache_bytes_used += BytesOf(f);
+    while (lru.size() > 1 && (static_cast<int64_t>(lru.size()) > opts.cache_frames ||
+                              cache_bytes_used > opts.cache_bytes)) {
+      const int64_t victim = lru.back();
+      lru.pop_back();
+      auto v = cache.find(victim);
+      cache_bytes_used -= BytesOf(v->second.frame);
+      Recycle(v->second.frame);
+      cache.erase(v);
+    }
+  }
+
+  void Recycle(Frame& f) {
+    constexpr size_t kPoolMax = 8;
+    if (!f.gray.empty()) {
+      pool_gray.push_back(f.gray);
+      if (pool_gray.size() > kPoolMax) pool_gray.erase(pool_gray.begin());
+    }
+    if (!f.bgr.empty()) {
+      pool_bgr.push_back(f.bgr);
+      if (pool_bgr.size() > kPoolMax) pool_bgr.erase(pool_bgr.begin());
+    }
+  }
+
+  Frame MakeFromPicture(int64_t index) {
+    Frame f;
+    f.index = index;
+    f.time_s = TimeOf(index);
+    f.gray = Acquire(pool_gray, av_frame->height, av_frame->width, CV_8UC1);
+    ToGray(av_frame, f.gray);
+    if (opts.bgr) {
+      f.bgr = Acquire(pool_bgr, av_frame->height, av_frame->width, CV_8UC3);
+      ToBgr(av_frame, f.bgr);
+    }
+    f.corrupt = (av_frame->flags & AV_FRAME_FLAG_CORRUPT) != 0 || av_frame->decode_error_flags != 0;
+    held_gray = f.gray;
+    held_bgr = f.bgr;
+    return f;
+  }
+
+  Frame MakeHeld(int64_t index) {
+    Frame f;
+    f.index = index;
+    f.time_s = TimeOf(index);
+    f.corrupt = true;
+    if (!held_gray.empty())
+      f.gray = held_gray.clone();
+    else
+      f.gray = cv::Mat::zeros(info.height_px, info.width_px, CV_8UC1);
+    if (opts.bgr) {
+      if (!held_bgr.empty())
+        f.bgr = held_bgr.clone();
+      else
+        f.bgr = cv::Mat::zeros(info.height_px, info.width_px, CV_8UC3);
+    }
+    return f;
+  }
+
+  double TimeOf(int64_t index) const {
+    if (info.kind == SourceKind::kImages)
+      return static_cast<double>(numbers[static_cast<size_t>(index)] - numbers.front()) / info.fps;
+    if (has_pts)
+      return static_cast<double>(pts_sorted[static_cast<size_t>(index)] - pts_sorted.front()) *
+             tb_s;
+    return static_cast<double>(index) / info.fps;
+  }
+
+  // ---------------------------------------------------------------- reading
+  void CheckIndex(int64_t index) const {
+    if (index >= 0 && index < info.frame_count) return;
+    std::string msg = "frame " + std::to_string(index) + " is outside the video (frames 0.." +
+                      std::to_string(info.frame_count - 1) + ")";
+    if (info.truncated) {
+      msg +=
+          "; the file is truncated: it stops after frame " + std::to_string(info.frame_count - 1);
+      if (info.declared_frames > 0)
+        msg += " of the " + std::to_string(info.declared_frames) + " it declares";
+      if (!packets.empty() && packets.back().pos >= 0)
+        msg += " (last complete packet at byte " + std::to_string(packets.back().pos) + ")";
+    }
+    Fail(msg);
+  }
+
+  Frame ReadImage(int64_t index) {
+    Frame f;
+    f.index = index;
+    f.time_s = TimeOf(index);
+    const std::string& file = files[static_cast<size_t>(index)];
+    if (opts.bgr) {
+      f.bgr = cv::imread(file, cv::IMREAD_COLOR);
+      if (!f.bgr.empty()) cv::cvtColor(f.bgr, f.gray, cv::COLOR_BGR2GRAY);
+    } else {
+      f.gray = cv::imread(file, cv::IMREAD_GRAYSCALE);
+    }
+    if (f.gray.empty() || f.gray.cols != info.width_px || f.gray.rows != info.height_px) {
+      f.corrupt = true;
+      f.gray = cv::Mat::zeros(info.height_px, info.width_px, CV_8UC1);
+      if (opts.bgr) f.bgr = cv::Mat::zeros(info.height_px, info.width_px, CV_8UC3);
+    }
+    return f;
+  }
+
+  Frame Read(int64_t index) {
+    CheckIndex(index);
+    auto hit = cache.find(index);
+    if (hit != cache.end()) {
+      lru.splice(lru.begin(), lru, hit->second.it);
+      return hit->second.frame;
+    }
+    if (info.kind == SourceKind::kImages) {
+      Frame f = ReadImage(index);
+      Insert(f);
+      return f;
+    }
+    return has_pts ? ReadIndexed(index) : ReadSequential(index);
+  }
+
+  int64_t KeyFor(int64_t index) const {
+    const int64_t target_pts = pts_sorted[static_cast<size_t>(index)];
+    int64_t k = last_key[static_cast<size_t>(decode_pos[static_cast<size_t>(index)])];
+    while (k > 0 && packets[static_cast<size_t>(k)].pts > target_pts)
+      k = last_key[static_cast<size_t>(k - 1)];
+    return k;
+  }
+
+  Frame ReadIndexed(int64_t index) {
+    int64_t key = KeyFor(index);
+    const bool can_continue =
+        cursor_valid && index > last_out && key <= read_pos && last_out >= min_accept - 1;
+    if (!can_continue) Reposition(key);
+    for (int attempt = 0;; ++attempt) {
+      bool produced_any = false;
+      while (DecodeNextPicture()) {
+        int64_t pts = av_frame->best_effort_timestamp;
+        if (pts == AV_NOPTS_VALUE) pts = av_frame->pts;
+        const int64_t f_index = FrameOfPts(pts);
+        if (f_index < 0 || f_index < min_accept) continue;
+        produced_any = true;
+        if (f_index <= last_out) continue;  // already produced (should not happen)
+        const cv::Mat before_gray = held_gray, before_bgr = held_bgr;
+        Frame f = MakeFromPicture(f_index);
+        last_out = f_index;
+        Insert(f);
+        if (f_index == index) return f;
+        if (f_index > index) {
+          // The target never came out of the decoder: damaged. Flag it, keep the cursor, and
+          // show the previous picture (or this one when decoding just started here).
+          if (!before_gray.empty()) {
+            held_gray = before_gray;
+            held_bgr = before_bgr;
+          }
+          Frame bad = MakeHeld(index);
+          held_gray = f.gray;
+          held_bgr = f.bgr;
+          Insert(bad);
+          return bad;
+        }
+      }
+      // End of stream before the target.
+      if (!produced_any && attempt == 0 && key > 0) {
+        // Nothing decodable from this keyframe: try from the one before.
+        key = last_key[static_cast<size_t>(key - 1)];
+        Reposition(key);
+        continue;
+      }
+      cursor_valid = false;
+      Frame bad = MakeHeld(index);
+      Insert(bad);
+      return bad;
+    }
+  }
+
+  Frame ReadSequential(int64_t index) {
+    if (!cursor_valid || index <= last_out) Reposition(0);
+    while (DecodeNextPicture()) {
+      const int64_t f_index = last_out + 1;
+      if (f_index >= info.frame_count) break;
+      Frame f = MakeFromPicture(f_index);
+      last_out = f_index;
+      Insert(f);
+      if (f_index == index) return f;
+    }
+    cursor_valid = false;
+    Frame bad = MakeHeld(index);
+    Insert(bad);
+    return bad;
+  }
+};
+
+VideoSource::VideoSource(const std::string& path, const VideoSourceOptions& opts)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->opts = opts;
+  impl_->Open(path);
+}
+
+VideoSource::~VideoSource() = default;
+
+const VideoInfo& VideoSource::info() const {
+  return impl_->info;
+}
+
+Frame VideoSource::Read(int64_t index) {
+  return impl_->Read(index);
+}
+
+bool VideoSource::Next(Frame* frame) {
+  if (impl_->seq_next >= impl_->info.frame_count) return false;
+  *frame = impl_->Read(impl_->seq_next++);
+  return true;
+}
+
+void VideoSource::Rewind(int64_t index) {
+  impl_->seq_next = std::clamp<int64_t>(index, 0, impl_->info.frame_count);
+}
+
+double VideoSource::TimeOf(int64_t index) const {
+  impl_->CheckIndex(index);
+  return impl_->TimeOf(index);
+}
+
+}  // namespace aw
