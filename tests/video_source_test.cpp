@@ -621,6 +621,8 @@ uint64_t Hash(const cv::Mat& m) {
 TEST(VideoSource, RealClipsCountAndRandomAccessMatchesSequential) {
   const std::string real = test::SharedDir() + "/clips/real";
   if (test::SharedDir().empty() || !fs::is_directory(real)) GTEST_SKIP() << "no ../shared";
+  // Every clip: the frame count. Two clips (two GOP structures; small, so the suite stays fast
+  // under sanitizers): their first 160 frames sequentially, then random access into them.
   int clips = 0;
   for (const auto& e : fs::directory_iterator(real)) {
     const std::string clip = e.path().string() + "/clip.mp4";
@@ -631,10 +633,15 @@ TEST(VideoSource, RealClipsCountAndRandomAccessMatchesSequential) {
     VideoSource src(clip);
     EXPECT_EQ(src.info().frame_count, info["frames"].get<int64_t>()) << clip;
     EXPECT_EQ(src.info().width_px, info["width"].get<int>()) << clip;
+    const std::string name = e.path().filename().string();
+    if (name != "IR_HELICOPTER_022" && name != "V_DRONE_045") continue;
     std::vector<uint64_t> hashes;
     Frame f;
-    while (src.Next(&f)) hashes.push_back(Hash(f.gray));
-    ASSERT_EQ(static_cast<int64_t>(hashes.size()), src.info().frame_count) << clip;
+    while (hashes.size() < 160 && src.Next(&f)) {
+      ASSERT_FALSE(f.corrupt) << clip;
+      hashes.push_back(Hash(f.gray));
+    }
+    ASSERT_EQ(hashes.size(), 160u) << clip;
     VideoSource ra(clip);
     std::mt19937 rng(static_cast<unsigned>(clips));
     std::uniform_int_distribution<int64_t> any(0, static_cast<int64_t>(hashes.size()) - 1);

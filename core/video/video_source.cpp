@@ -418,19 +418,8 @@ struct VideoSource::Impl {
     last_out = -1;
     held_gray.release();
     held_bgr.release();
-    if (!has_pts || key == 0) {
-      // From the very start: reopen, which works for every demuxer, raw streams included.
-      if (fmt) avformat_close_input(&fmt);
-      const int err = OpenInput();
-      if (err < 0) Fail("cannot reopen (" + AvErr(err) + ")");
-      if (!has_pts) {
-        const int e2 = avformat_find_stream_info(fmt, nullptr);
-        if (e2 < 0) Fail("cannot reopen (" + AvErr(e2) + ")");
-      }
-      avcodec_flush_buffers(dec);
-      read_pos = 0;
-      min_accept = 0;
-      cursor_valid = true;
+    if (!has_pts) {
+      ReopenAtStart();
       return;
     }
     const PacketInfo& kp = packets[static_cast<size_t>(key)];
@@ -438,7 +427,7 @@ struct VideoSource::Impl {
     if (kp.dts != AV_NOPTS_VALUE) ts = std::min(ts, kp.dts);
     int err = av_seek_frame(fmt, stream, ts, AVSEEK_FLAG_BACKWARD);
     if (err < 0) {
-      Reposition(0);
+      ReopenAtStart();
       return;
     }
     avcodec_flush_buffers(dec);
@@ -447,7 +436,7 @@ struct VideoSource::Impl {
     for (;;) {
       err = av_read_frame(fmt, first);
       if (err < 0) {
-        Reposition(0);
+        ReopenAtStart();
         return;
       }
       if (first->stream_index == stream && !(first->flags & AV_PKT_FLAG_DISCARD)) break;
@@ -456,7 +445,7 @@ struct VideoSource::Impl {
     int64_t landed = FindPacket(first);
     if (landed < 0 || landed > key) {
       av_packet_unref(first);
-      Reposition(0);
+      ReopenAtStart();
       return;
     }
     read_pos = landed + 1;
@@ -465,6 +454,23 @@ struct VideoSource::Impl {
     const int s = avcodec_send_packet(dec, first);
     av_packet_unref(first);
     (void)s;  // a failure here shows up as a missing frame, flagged corrupt
+    cursor_valid = true;
+  }
+
+  // Back to the very start by reopening the file, which works for every demuxer, raw
+  // streams included.
+  void ReopenAtStart() {
+    if (fmt) avformat_close_input(&fmt);
+    const int err = OpenInput();
+    if (err < 0) Fail("cannot reopen (" + AvErr(err) + ")");
+    if (!has_pts) {
+      const int e2 = avformat_find_stream_info(fmt, nullptr);
+      if (e2 < 0) Fail("cannot reopen (" + AvErr(e2) + ")");
+    }
+    avcodec_flush_buffers(dec);
+    read_pos = 0;
+    min_accept = 0;
+    eof_sent = false;
     cursor_valid = true;
   }
 
@@ -544,10 +550,14 @@ struct VideoSource::Impl {
       for (int y = 0; y < f->height; ++y) {
         const uint8_t* src = f->data[0] + static_cast<ptrdiff_t>(y) * f->linesize[0];
         uint8_t* dst = gray.ptr<uint8_t>(y);
-        if (identity_lut) {
-          std::memcpy(dst, src, static_cast<size_t>(f->width));
-        } else if (luma_bytes == 1) {
-          for (int x = 0; x < f->width; ++x) dst[x] = lut[src[x]];
+        if (luma_bytes == 1) {
+          const cv::Mat plane(f->height, f->width, CV_8UC1, f->data[0],
+                              static_cast<size_t>(f->linesize[0]));
+          if (identity_lut)
+            plane.copyTo(gray);
+          else
+            cv::LUT(plane, cv::Mat(1, 256, CV_8UC1, lut.data()), gray);
+          return;
         } else {
           const size_t mask = lut.size() - 1;
           for (int x = 0; x < f->width; ++x) {
@@ -627,6 +637,15 @@ struct VideoSource::Impl {
       Recycle(v->second.frame);
       cache.erase(v);
     }
+  }
+
+  // Frames decoded for Read() go into the cache; those for Next() only feed the buffer pool.
+  bool caching = true;
+  void Keep(Frame& f) {
+    if (caching)
+      Insert(f);
+    else
+      Recycle(f);
   }
 
   void Recycle(Frame& f) {
@@ -728,7 +747,7 @@ struct VideoSource::Impl {
     }
     if (info.kind == SourceKind::kImages) {
       Frame f = ReadImage(index);
-      Insert(f);
+      if (caching) Insert(f);
       return f;
     }
     return has_pts ? ReadIndexed(index) : ReadSequential(index);
@@ -759,7 +778,7 @@ struct VideoSource::Impl {
         const cv::Mat before_gray = held_gray, before_bgr = held_bgr;
         Frame f = MakeFromPicture(f_index);
         last_out = f_index;
-        Insert(f);
+        Keep(f);
         if (f_index == index) return f;
         if (f_index > index) {
           // The target never came out of the decoder: damaged. Flag it, keep the cursor, and
@@ -771,7 +790,7 @@ struct VideoSource::Impl {
           Frame bad = MakeHeld(index);
           held_gray = f.gray;
           held_bgr = f.bgr;
-          Insert(bad);
+          Keep(bad);
           return bad;
         }
       }
@@ -784,7 +803,7 @@ struct VideoSource::Impl {
       }
       cursor_valid = false;
       Frame bad = MakeHeld(index);
-      Insert(bad);
+      Keep(bad);
       return bad;
     }
   }
@@ -796,12 +815,12 @@ struct VideoSource::Impl {
       if (f_index >= info.frame_count) break;
       Frame f = MakeFromPicture(f_index);
       last_out = f_index;
-      Insert(f);
+      Keep(f);
       if (f_index == index) return f;
     }
     cursor_valid = false;
     Frame bad = MakeHeld(index);
-    Insert(bad);
+    Keep(bad);
     return bad;
   }
 };
@@ -823,8 +842,14 @@ Frame VideoSource::Read(int64_t index) {
 }
 
 bool VideoSource::Next(Frame* frame) {
-  if (impl_->seq_next >= impl_->info.frame_count) return false;
-  *frame = impl_->Read(impl_->seq_next++);
+  Impl& d = *impl_;
+  if (d.seq_next >= d.info.frame_count) return false;
+  struct Restore {
+    bool& flag;
+    ~Restore() { flag = true; }
+  } restore{d.caching};
+  d.caching = false;
+  *frame = d.Read(d.seq_next++);
   return true;
 }
 
