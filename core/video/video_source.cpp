@@ -287,6 +287,15 @@ struct VideoSource::Impl {
     av_frame = av_frame_alloc();
     if (!pkt || !av_frame) Fail("out of memory");
     Reposition(0);
+    // Decode the first frame now: a stream that cannot produce a single picture is refused
+    // here rather than yielding black frames, and raw streams learn their rate from it.
+    const Frame first = Read(0);
+    if (first.corrupt && !produced_picture)
+      Fail("the first frame cannot be decoded (" + std::string(codec->name) + " stream damaged)");
+    if (info.fps_assumed && !has_pts) {
+      if (ValidRate(dec->framerate)) info.fps = av_q2d(dec->framerate);
+      info.duration_s = static_cast<double>(info.frame_count) / info.fps;
+    }
   }
 
   void OpenDecoder() {
@@ -376,14 +385,11 @@ struct VideoSource::Impl {
       info.fps = static_cast<double>(n - 1) /
                  (static_cast<double>(pts_sorted.back() - pts_sorted.front()) * tb_s);
     } else {
+      // No container timing. Raw streams: the rate the stream itself declares (H.264 VUI
+      // timing), known once the first picture is decoded (see OpenVideo); else the default.
       info.fps_assumed = true;
-      const AVRational codec_rate = dec->framerate;
-      if (ValidRate(avg))
-        info.fps = av_q2d(avg);
-      else if (ValidRate(codec_rate))
-        info.fps = av_q2d(codec_rate);
-      else
-        info.fps = opts.default_fps;
+      info.fps = opts.default_fps;
+      if (has_pts && ValidRate(avg)) info.fps = av_q2d(avg);
     }
     if (has_pts && n > 1) {
       std::vector<double> d;
@@ -488,10 +494,14 @@ struct VideoSource::Impl {
   }
 
   // Next picture out of the decoder into av_frame. False at the end of the stream.
+  bool produced_picture = false;
   bool DecodeNextPicture() {
     for (;;) {
       int err = avcodec_receive_frame(dec, av_frame);
-      if (err == 0) return true;
+      if (err == 0) {
+        produced_picture = true;
+        return true;
+      }
       if (err == AVERROR_EOF) return false;
       if (err != AVERROR(EAGAIN)) continue;  // a damaged picture: it is missing from the output
       if (eof_sent) return false;
@@ -661,6 +671,10 @@ struct VideoSource::Impl {
   }
 
   Frame MakeFromPicture(int64_t index) {
+    if (av_frame->width != info.width_px || av_frame->height != info.height_px) {
+      // A picture of another size (a resolution change mid-stream): not usable as this frame.
+      return MakeHeld(index);
+    }
     Frame f;
     f.index = index;
     f.time_s = TimeOf(index);

@@ -20,7 +20,8 @@
 // - Limits: width and height must each be 1..kMaxSidePx (8192); larger sources are refused.
 // - Bad input: the constructor throws aw::Error(kInputError) with one line naming the path and
 //   the problem: missing, unreadable, empty, not a video FFmpeg can read, no video stream,
-//   unsupported codec, too large, a folder with no numbered images, images of mixed sizes
+//   unsupported codec, too large, a first frame that cannot be decoded (the first frame is
+//   decoded while opening), a folder with no numbered images, images of mixed sizes
 //   (naming the first odd file), two images with the same number.
 // - Truncated files: the frames that demux are indexed (info().truncated is set when the
 //   container declared more or demuxing stopped with an error); Read() past the last frame
@@ -55,8 +56,9 @@ struct VideoInfo {
   double fps = 0.0;         // nominal frames per second (the container's, or assumed)
   double duration_s = 0.0;  // frame_count / fps for constant rate; last - first time + 1/fps
   bool variable_frame_rate = false;  // frame intervals differ by more than 1% (or image gaps)
-  bool fps_assumed = false;     // no usable rate/timestamps in the container: fps is the codec's
-                                // declared rate if any, else VideoSourceOptions::default_fps
+  // No usable rate or timestamps in the container: fps is the rate the stream itself declares
+  // (H.264 VUI timing) if any, else VideoSourceOptions::default_fps (image folders: always).
+  bool fps_assumed = false;
   int bit_depth = 8;            // bits per luma sample of the source
   std::string pixel_format;     // FFmpeg pixel format name ("yuv420p", "gray10le", ...)
   bool truncated = false;       // the file ends before the container said it would
