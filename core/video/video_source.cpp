@@ -495,6 +495,7 @@ struct VideoSource::Impl {
 
   // Next picture out of the decoder into av_frame. False at the end of the stream.
   bool produced_picture = false;
+  int64_t skip_before = 0;  // frames before this index may skip non-reference pictures
   bool DecodeNextPicture() {
     for (;;) {
       int err = avcodec_receive_frame(dec, av_frame);
@@ -517,6 +518,13 @@ struct VideoSource::Impl {
           continue;
         }
         ++read_pos;
+        // Far before the frame asked for, pictures nothing refers to need not be decoded.
+        AVDiscard skip = AVDISCARD_DEFAULT;
+        if (skip_before > 0) {
+          const int64_t f = FrameOfPts(pkt->pts != AV_NOPTS_VALUE ? pkt->pts : pkt->dts);
+          if (f >= 0 && f < skip_before) skip = AVDISCARD_NONREF;
+        }
+        dec->skip_frame = skip;
         err = avcodec_send_packet(dec, pkt);
         av_packet_unref(pkt);
         break;  // on error the packet's picture is missing, flagged when asked for
@@ -780,6 +788,7 @@ struct VideoSource::Impl {
     const bool can_continue =
         cursor_valid && index > last_out && key <= read_pos && last_out >= min_accept - 1;
     if (!can_continue) Reposition(key);
+    skip_before = caching ? index - opts.cache_frames : index;
     for (int attempt = 0;; ++attempt) {
       bool produced_any = false;
       while (DecodeNextPicture()) {
