@@ -486,6 +486,61 @@ TEST(VideoSource, CorruptFrameInTheMiddleIsFlagged) {
   EXPECT_EQ(corrupt, 1);
 }
 
+TEST(VideoSource, DamagedFilesNeverCrash) {
+  // Random bytes overwritten inside the coded data of several containers: opening may be
+  // refused with aw::Error; otherwise every frame can be asked for, sequentially and at
+  // random, and the frame count never changes.
+  test::TempDir dir("video_source");
+  VideoWriterOptions x264;
+  x264.b_frames = 2;
+  x264.gop_frames = 12;
+  VideoWriterOptions mjpeg;
+  mjpeg.codec = "mjpeg";
+  const std::vector<std::pair<std::string, VideoWriterOptions>> kinds = {
+      {"d.mp4", x264}, {"d.mkv", x264}, {"d.avi", mjpeg}};
+  for (const auto& [name, o] : kinds) {
+    const std::string clean = MakeClip(dir / ("clean_" + name), o, 96, 64, 48);
+    std::string bytes;
+    {
+      std::ifstream in(clean, std::ios::binary);
+      bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+      std::mt19937 rng(seed);
+      std::string damaged = bytes;
+      std::uniform_int_distribution<size_t> where(damaged.size() / 4, damaged.size() - 1);
+      for (int k = 0; k < 40; ++k) damaged[where(rng)] = static_cast<char>(rng() & 0xFF);
+      std::string file_name = "s";
+      file_name += std::to_string(seed);
+      file_name += "_";
+      file_name += name;
+      const std::string path = dir / file_name;
+      std::ofstream(path, std::ios::binary) << damaged;
+      try {
+        VideoSource src(path);
+        const int64_t n = src.info().frame_count;
+        EXPECT_GT(n, 0);
+        Frame f;
+        int64_t count = 0;
+        while (src.Next(&f)) {
+          EXPECT_EQ(f.gray.rows, 64);
+          ++count;
+        }
+        EXPECT_EQ(count, n) << path;
+        std::uniform_int_distribution<int64_t> any(0, n - 1);
+        for (int k = 0; k < 20; ++k) {
+          const Frame r = src.Read(any(rng));
+          EXPECT_EQ(r.gray.cols, 96);
+        }
+        EXPECT_EQ(src.info().frame_count, n);
+      } catch (const Error& e) {
+        EXPECT_EQ(e.code(), ExitCode::kInputError) << e.what();
+        EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
 // A WAV file: a container FFmpeg reads, with audio and no video.
 void WriteWav(const std::string& path) {
   std::ofstream out(path, std::ios::binary);

@@ -13,6 +13,7 @@ extern "C" {
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -236,7 +237,9 @@ struct VideoSource::Impl {
   }
 
   void OpenVideo() {
-    if (av_log_get_level() > AV_LOG_FATAL) av_log_set_level(AV_LOG_FATAL);
+    // FFmpeg's own messages would break our one-line errors (which carry FFmpeg's reason);
+    // AW_FFMPEG_LOG=1 keeps them for debugging.
+    if (!std::getenv("AW_FFMPEG_LOG")) av_log_set_level(AV_LOG_QUIET);
     info.kind = SourceKind::kVideo;
     int err = OpenInput();
     if (err < 0) Fail("not a video FFmpeg can read (" + AvErr(err) + ")");
@@ -319,7 +322,7 @@ struct VideoSource::Impl {
     int err = 0;
     bool missing_pts = false;
     for (;;) {
-      err = av_read_frame(fmt, p);
+      err = ReadPacket(p);
       if (err < 0) break;
       if (p->stream_index == stream && !(p->flags & AV_PKT_FLAG_DISCARD)) {
         PacketInfo pi;
@@ -494,7 +497,22 @@ struct VideoSource::Impl {
   }
 
   // Next picture out of the decoder into av_frame. False at the end of the stream.
+  // av_read_frame, reading past a damaged stretch: an error other than the end of the file is
+  // retried (the demuxer resynchronises) until the file ends or errors persist.
+  int ReadPacket(AVPacket* p) {
+    int err = 0;
+    for (int tries = 0; tries < 32; ++tries) {
+      err = av_read_frame(fmt, p);
+      if (err >= 0 || err == AVERROR_EOF || err == AVERROR_EXIT) return err;
+      if (fmt->pb && avio_feof(fmt->pb)) return err;
+      saw_read_error = true;
+    }
+    return err;
+  }
+  bool saw_read_error = false;
+
   bool produced_picture = false;
+  int decode_errors_in_row = 0;
   int64_t skip_before = 0;  // frames before this index may skip non-reference pictures
   bool DecodeNextPicture() {
     for (;;) {
@@ -504,10 +522,16 @@ struct VideoSource::Impl {
         return true;
       }
       if (err == AVERROR_EOF) return false;
-      if (err != AVERROR(EAGAIN)) continue;  // a damaged picture: it is missing from the output
+      if (err != AVERROR(EAGAIN)) {
+        // A damaged picture: it is missing from the output. Give up on a decoder that only
+        // reports errors.
+        if (++decode_errors_in_row > 64) return false;
+        continue;
+      }
+      decode_errors_in_row = 0;
       if (eof_sent) return false;
       for (;;) {
-        err = av_read_frame(fmt, pkt);
+        err = ReadPacket(pkt);
         if (err < 0) {
           avcodec_send_packet(dec, nullptr);
           eof_sent = true;

@@ -12,6 +12,7 @@ extern "C" {
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
@@ -265,7 +266,9 @@ VideoWriter::VideoWriter(const std::string& path, int width_px, int height_px,
   impl_->width = width_px;
   impl_->height = height_px;
   impl_->opts = opts;
-  if (av_log_get_level() > AV_LOG_ERROR) av_log_set_level(AV_LOG_ERROR);
+  // FFmpeg's own messages would break our one-line errors (which carry FFmpeg's reason);
+  // AW_FFMPEG_LOG=1 keeps them for debugging.
+  if (!std::getenv("AW_FFMPEG_LOG")) av_log_set_level(AV_LOG_QUIET);
   try {
     impl_->Open();
   } catch (...) {
