@@ -1,6 +1,9 @@
 // VideoWriter: files appear only when closed, and what is written reads back (sequentially,
 // with OpenCV's FFmpeg reader as an independent decoder) with the right count, size and content.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+
+#include <csignal>
 
 #include <filesystem>
 #include <fstream>
@@ -121,6 +124,39 @@ TEST(VideoWriter, ErrorsNameThePath) {
   // No temporary files are left behind by the failed writers.
   for (const auto& e : fs::directory_iterator(dir.path()))
     EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+}
+
+TEST(VideoWriter, FullDiskGivesAnErrorAndNoFileUnderTheFinalName) {
+  // A file size limit stands in for a full disk: writes beyond it fail with EFBIG.
+  test::TempDir dir("video_writer");
+  const std::string path = dir / "full.mkv";
+  struct rlimit old_limit {};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old_limit), 0);
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit small = old_limit;
+  small.rlim_cur = 256 * 1024;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string message;
+  try {
+    VideoWriterOptions o;
+    o.codec = "ffv1";  // lossless: noise frames stay large
+    VideoWriter w(path, 320, 240, o);
+    cv::Mat noise(240, 320, CV_8UC3);
+    for (int i = 0; i < 40; ++i) {
+      cv::randu(noise, 0, 256);
+      w.Write(noise);
+    }
+    w.Close();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kOutputError);
+    message = e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old_limit);
+  std::signal(SIGXFSZ, old_handler);
+  EXPECT_NE(message.find(path), std::string::npos) << "no error naming the path: " << message;
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 0)
+      << "temporary file left behind";
 }
 
 }  // namespace
