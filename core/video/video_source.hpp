@@ -16,7 +16,8 @@
 //   decodes forward to the frame whose pts is frame i's. Decoded frames go into an LRU cache
 //   bounded by cache_frames and cache_bytes, so stepping backwards is cheap. Streams without
 //   usable timestamps (raw .h264) are decoded from the start instead of seeking (exact, slower
-//   for backward jumps).
+//   for backward jumps; there a picture the decoder drops entirely shifts the later indices,
+//   since only the output order identifies frames).
 // - Limits: width and height must each be 1..kMaxSidePx (8192); larger sources are refused.
 // - Bad input: the constructor throws aw::Error(kInputError) with one line naming the path and
 //   the problem: missing, unreadable, empty, not a video FFmpeg can read, no video stream,
@@ -75,7 +76,9 @@ struct VideoSourceOptions {
   int64_t cache_bytes = 256LL << 20;  // and in bytes of pixel data
   double default_fps = 30.0;          // used when the source has no frame rate
   bool bgr = false;                   // also produce Frame::bgr (swscale, buffers reused)
-  int decode_threads = 1;             // FFmpeg frame threads; 2 speeds up Next() on 2 cores
+  // FFmpeg frame threads. With 2, the next packets decode on a worker thread while the caller
+  // works on the frame it has (decode-ahead); faster Next() when a core is free.
+  int decode_threads = 1;
 };
 
 struct Frame {
