@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "tests/test_support.hpp"
 
 namespace aw::test {
@@ -52,6 +54,42 @@ void MakeFixtures(const std::string& dir) {
   write("duplicate.json", R"({"detect": {"threshold": 10, "threshold": 20}})");
   write("inf.json", R"({"detect": {"threshold": 1e999}})");
   write("many_bad.json", R"({"features": {"lk_levels": 2.5}, "detect": {"bogus": 1}})");
+  write("empty.mp4", "");
+  write("text.mp4", "this is not a video\n");
+  std::string noise(20000, '\0');
+  unsigned state = 12345;
+  for (char& c : noise) c = static_cast<char>((state = state * 1664525u + 1013904223u) >> 24);
+  write("random.mp4", noise);
+  std::filesystem::create_directories(dir + "/emptydir");
+  // A WAV file: a valid container with one audio stream and no video.
+  std::string wav = "RIFF";
+  auto u32 = [&](uint32_t v) {
+    for (int i = 0; i < 4; ++i) wav.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+  };
+  auto u16 = [&](uint16_t v) {
+    for (int i = 0; i < 2; ++i) wav.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+  };
+  const uint32_t samples = 8000;
+  u32(36 + samples * 2);
+  wav += "WAVEfmt ";
+  u32(16);
+  u16(1);
+  u16(1);
+  u32(8000);
+  u32(16000);
+  u16(2);
+  u16(16);
+  wav += "data";
+  u32(samples * 2);
+  wav.append(samples * 2, '\0');
+  write("audio.wav", wav);
+  // Image folders: two sizes; a broken image among good ones.
+  std::filesystem::create_directories(dir + "/mixed");
+  cv::imwrite(dir + "/mixed/frame_001.png", cv::Mat(24, 32, CV_8UC1, cv::Scalar(10)));
+  cv::imwrite(dir + "/mixed/frame_002.png", cv::Mat(24, 40, CV_8UC1, cv::Scalar(10)));
+  std::filesystem::create_directories(dir + "/broken");
+  cv::imwrite(dir + "/broken/frame_001.png", cv::Mat(24, 32, CV_8UC1, cv::Scalar(10)));
+  write("broken/frame_002.png", "\x89PNG\r\n\x1a\n garbage");
 }
 
 std::string Expand(std::string args, const std::string& fixtures, const std::string& out) {
