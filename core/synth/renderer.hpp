@@ -1,0 +1,125 @@
+// Renders a Scenario frame by frame with exact ground truth: the camera's pose, the true
+// frame-to-frame ground homography, and each object's box, range and time to closest approach.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "core/eval/mot_io.hpp"
+#include "core/synth/camera.hpp"
+#include "core/synth/scenario.hpp"
+
+namespace aw::synth {
+
+// One object in one frame. The box is the tight pixel box of its drawn silhouette in MOT
+// convention (x, y: top-left corner, pixel i covers [i, i+1)), clipped to the image; visible is
+// false when the object is behind the camera, outside the image, or smaller than 1 px.
+struct ObjectTruth {
+  int id = 0;
+  ObjectClass cls = ObjectClass::kUnknown;
+  bool visible = false;
+  double x_px = 0, y_px = 0, w_px = 0, h_px = 0;
+  double visibility = 0;     // clipped box area / unclipped box area
+  double range_m = 0;        // distance from the camera
+  double time_to_cpa_s = 0;  // time until closest approach (negative after it)
+};
+
+struct FrameTruth {
+  int frame = 0;  // 0-based
+  double time_s = 0;
+  // Ground-plane homography: previous-frame pixels -> current-frame pixels (identity for 0).
+  Eigen::Matrix3d curr_from_prev = Eigen::Matrix3d::Identity();
+  std::vector<ObjectTruth> objects;  // in scenario order
+};
+
+struct ClosestApproach {
+  double time_s = 0;  // may lie outside the clip
+  double range_m = 0;
+};
+
+class SceneRenderer {
+ public:
+  // Builds the ground texture from the scenario (procedural or photo).
+  explicit SceneRenderer(const Scenario& scenario);
+  // Uses the given tileable BGR texture (scenario.ground.m_per_px metres per texture pixel).
+  SceneRenderer(const Scenario& scenario, const cv::Mat& ground_bgr);
+
+  const Scenario& scenario() const { return sc_; }
+  const Intrinsics& intrinsics() const { return in_; }
+  int frame_count() const { return sc_.frame_count(); }
+  double TimeOfFrame(int frame) const { return frame / sc_.fps; }
+
+  // Camera pose at time t (path, bank, mount and turbulence).
+  CameraPose PoseAt(double t_s) const;
+  // Ground (x, y metres) -> pixels at time t.
+  Eigen::Matrix3d ImageFromGroundAt(double t_s) const;
+  // The true curr_from_prev of frame `frame` (identity for frame 0).
+  Eigen::Matrix3d CurrFromPrev(int frame) const;
+  // Ground point of texture pixel (u, v) (pixel-centre convention).
+  Eigen::Vector2d GroundFromTexture(const Eigen::Vector2d& uv) const;
+
+  // World position of object k (scenario order) at time t, and its range from the camera.
+  Eigen::Vector3d ObjectPositionAt(size_t k, double t_s) const;
+  double RangeAt(size_t k, double t_s) const;
+  const std::vector<ClosestApproach>& closest_approaches() const { return cpa_; }
+
+  // Renders frame `frame` (0-based) into *out_bgr (CV_8UC3, reallocated only when its size or
+  // type differs) and fills *truth. Frames are independent: any order gives the same pixels.
+  void Render(int frame, cv::Mat* out_bgr, FrameTruth* truth);
+
+  // Truth without rendering pixels (boxes computed from the same projection).
+  FrameTruth Truth(int frame) const;
+
+  const cv::Mat& ground_texture() const { return levels_.front(); }
+
+ private:
+  struct Piece {
+    std::vector<Eigen::Vector3d> verts;  // body frame, units of span
+    double shade = 1.0;
+    int flap = 0;  // +1 left wing, -1 right wing (rotated by the wing beat)
+  };
+  struct AircraftState {
+    Eigen::Vector3d position_m;
+    double heading_rad, speed_mps, bank_rad;
+    Eigen::Vector3d velocity_mps;
+  };
+
+  void Init(const cv::Mat& ground_bgr);
+  AircraftState CameraAircraftAt(double t_s) const;
+  Eigen::Matrix3d ObjectAttitude(size_t k, double t_s) const;
+  // Projects object k; false when not drawable. pts: per piece, projected vertices.
+  bool ProjectObject(size_t k, double t_s, const CameraPose& pose,
+                     std::vector<std::vector<cv::Point2f>>* pts, std::vector<double>* depth,
+                     ObjectTruth* truth) const;
+  void RenderBackground(const CameraPose& pose, cv::Mat* out);
+  void DrawObjects(double t_s, const CameraPose& pose, cv::Mat* out);
+  void MotionBlur(double t_s, cv::Mat* out);
+  void Expose(int frame, double t_s, cv::Mat* out);
+  double Jitter(int axis, double t_s) const;
+
+  Scenario sc_;
+  Intrinsics in_;
+  Eigen::Matrix3d tex_from_ground_;
+  std::vector<cv::Mat> levels_;  // wrap-consistent texture pyramid, level 0 = texture
+  std::vector<cv::Mat> tiled_;   // levels as sampled: level 0 itself, others 2 x 2 tiled
+  cv::Mat cloud_;                // CV_32F tileable cloud density
+  double cloud_m_per_px_ = 20.0;
+  cv::Mat noise_bank_;                      // CV_16SC3, larger than the frame
+  std::vector<std::vector<Piece>> models_;  // per object
+  std::vector<ClosestApproach> cpa_;
+  struct Sine {
+    double amp_rad, hz, phase;
+  };
+  std::vector<Sine> jitter_[3];
+
+  int grid_step_ = 8;
+  cv::Mat grid_atm_, grid_lod_;  // coarse: CV_32FC4 (haze*colour, 1-haze), CV_32F level
+  cv::Mat atm_, lod_;            // full size
+  cv::Mat acc_;                  // CV_32FC3 texture accumulator
+  cv::Mat warp_tmp_;             // CV_8UC3
+  cv::Mat blur_acc_, blur_src_;  // CV_16UC3, CV_8UC3
+};
+
+}  // namespace aw::synth

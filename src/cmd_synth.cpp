@@ -1,0 +1,56 @@
+// `aerowatch synth SCENARIO.json --out DIR [--seed N] [--frames N] [--png-every N]`: renders a
+// synthetic encounter with its ground truth (core/synth/synth_clip.hpp lists the files).
+#include <cstdio>
+#include <optional>
+
+#include "core/synth/synth_clip.hpp"
+#include "src/command.hpp"
+
+namespace {
+
+struct Opts {
+  std::string scenario;
+  std::string out;
+  std::optional<unsigned long long> seed;
+  int frames = 0;
+  int png_every = 0;
+};
+
+int Run(const Opts& o) {
+  aw::synth::Scenario sc = aw::synth::LoadScenario(o.scenario);
+  if (o.seed) sc.seed = *o.seed;
+  aw::synth::SynthOptions so;
+  so.out_dir = o.out;
+  so.max_frames = o.frames;
+  so.png_every = o.png_every;
+  auto progress = std::make_shared<aw::cli::Progress>(
+      "synth " + sc.name, o.frames > 0 ? std::min(o.frames, sc.frame_count()) : sc.frame_count());
+  so.progress = [progress](int done, int) { progress->Update(done); };
+  const aw::synth::SynthStats st = aw::synth::WriteSyntheticClip(sc, so);
+  progress->Finish();
+  std::printf(
+      "wrote %s/clip.mp4 (%d frames %dx%d, seed %llu): render %.1f fps, encode %.1f fps, "
+      "setup %.2f s\n",
+      o.out.c_str(), st.frames, sc.width_px, sc.height_px, static_cast<unsigned long long>(sc.seed),
+      st.frames / std::max(st.render_s, 1e-9), st.frames / std::max(st.encode_s, 1e-9), st.setup_s);
+  return 0;
+}
+
+}  // namespace
+
+AW_REGISTER_COMMAND(15, [](CLI::App& app) {
+  auto opts = std::make_shared<Opts>();
+  auto* sub = app.add_subcommand("synth", "render a synthetic encounter clip with ground truth");
+  sub->add_option("scenario", opts->scenario, "scenario file (assets/scenarios/*.json)")
+      ->required();
+  sub->add_option("--out", opts->out,
+                  "output folder (clip.mp4, gt.csv, gt_objects.json, "
+                  "gt_frames.csv, info.json)")
+      ->required();
+  sub->add_option("--seed", opts->seed, "override the scenario's seed");
+  sub->add_option("--frames", opts->frames, "render only the first N frames")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--png-every", opts->png_every, "also write every Nth frame as PNG to OUT/frames")
+      ->check(CLI::PositiveNumber);
+  return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
+});
