@@ -33,6 +33,9 @@ int Run(const Opts& o) {
       "setup %.2f s\n",
       o.out.c_str(), st.frames, sc.width_px, sc.height_px, static_cast<unsigned long long>(sc.seed),
       st.frames / std::max(st.render_s, 1e-9), st.frames / std::max(st.encode_s, 1e-9), st.setup_s);
+  const double ms = 1000.0 / std::max(st.frames, 1);
+  std::printf("render ms/frame: ground+sky %.2f, objects %.2f, blur %.2f, exposure+noise %.2f\n",
+              st.background_s * ms, st.objects_s * ms, st.blur_s * ms, st.expose_s * ms);
   return 0;
 }
 

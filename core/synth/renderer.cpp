@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -648,8 +649,12 @@ void SceneRenderer::MotionBlur(double t, cv::Mat* out) {
   out->copyTo(blur_src_);
   blur_acc_.create(out->size(), CV_16UC3);
   blur_acc_.setTo(cv::Scalar::all(0));
-  for (const Eigen::Matrix3d& hj : hs) {
-    cv::warpPerspective(blur_src_, *out, ToCv(hj), out->size(),
+  for (size_t j = 0; j < hs.size(); ++j) {
+    if (2 * j + 1 == hs.size()) {  // the middle sample (odd counts) is the frame itself
+      cv::add(blur_acc_, blur_src_, blur_acc_, cv::noArray(), CV_16U);
+      continue;
+    }
+    cv::warpPerspective(blur_src_, *out, ToCv(hs[j]), out->size(),
                         cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
     cv::add(blur_acc_, *out, blur_acc_, cv::noArray(), CV_16U);
   }
@@ -678,10 +683,21 @@ void SceneRenderer::Expose(int frame, double t, cv::Mat* out) {
 void SceneRenderer::Render(int frame, cv::Mat* out_bgr, FrameTruth* truth) {
   const double t = TimeOfFrame(frame);
   const CameraPose pose = PoseAt(t);
+  using Clock = std::chrono::steady_clock;
+  auto t0 = Clock::now();
   RenderBackground(pose, out_bgr);
+  auto t1 = Clock::now();
   DrawObjects(t, pose, out_bgr);
+  auto t2 = Clock::now();
   MotionBlur(t, out_bgr);
+  auto t3 = Clock::now();
   Expose(frame, t, out_bgr);
+  auto t4 = Clock::now();
+  auto sec = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
+  timings_.background_s += sec(t1 - t0);
+  timings_.objects_s += sec(t2 - t1);
+  timings_.blur_s += sec(t3 - t2);
+  timings_.expose_s += sec(t4 - t3);
   if (truth) *truth = Truth(frame);
 }
 

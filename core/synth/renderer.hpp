@@ -74,6 +74,12 @@ class SceneRenderer {
 
   const cv::Mat& ground_texture() const { return levels_.front(); }
 
+  // Wall-clock seconds spent per stage over all Render() calls so far.
+  struct Timings {
+    double background_s = 0, objects_s = 0, blur_s = 0, expose_s = 0;
+  };
+  const Timings& timings() const { return timings_; }
+
  private:
   struct Piece {
     std::vector<Eigen::Vector3d> verts;  // body frame, units of span
@@ -101,6 +107,7 @@ class SceneRenderer {
 
   Scenario sc_;
   Intrinsics in_;
+  Timings timings_;
   Eigen::Matrix3d tex_from_ground_;
   std::vector<cv::Mat> levels_;  // wrap-consistent texture pyramid, level 0 = texture
   std::vector<cv::Mat> tiled_;   // levels as sampled: level 0 itself, others 2 x 2 tiled

@@ -108,7 +108,7 @@ struct ExposureSpec {
 struct ImagingSpec {
   double noise_sigma = 2.0;
   double blur_exposure = 0.5;
-  int blur_samples = 4;
+  int blur_samples = 3;
   int crf = 23;
 };
 

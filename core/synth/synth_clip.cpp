@@ -101,6 +101,10 @@ SynthStats WriteSyntheticClip(const Scenario& scenario_in, const SynthOptions& o
   writer.Close();
   st.encode_s += Since(te);
   st.frames = n;
+  st.background_s = renderer.timings().background_s;
+  st.objects_s = renderer.timings().objects_s;
+  st.blur_s = renderer.timings().blur_s;
+  st.expose_s = renderer.timings().expose_s;
 
   WriteFileAtomic(dir + "/gt.csv", FormatGtCsv(gt));
   WriteFileAtomic(dir + "/gt_frames.csv", frames_csv);

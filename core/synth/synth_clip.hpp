@@ -36,6 +36,7 @@ struct SynthStats {
   double setup_s = 0;   // ground texture, pyramid, closest approaches
   double render_s = 0;  // rendering frames (no encoding)
   double encode_s = 0;  // libx264 and file writing
+  double background_s = 0, objects_s = 0, blur_s = 0, expose_s = 0;  // parts of render_s
 };
 
 SynthStats WriteSyntheticClip(const Scenario& scenario, const SynthOptions& opts);
