@@ -497,83 +497,81 @@ void SceneRenderer::RenderBackground(const CameraPose& pose, cv::Mat* out) {
     cv::resize(grid_lod_, lod_, cv::Size(w, h), 0, 0, cv::INTER_LINEAR);
     acc_.create(h, w, CV_32FC3);
     warp_tmp_.create(h, w, CV_8UC3);
-    // Per level: the pixel rectangle whose interpolated level can give it weight.
-    std::vector<cv::Rect> rois(nlev);
-    for (int gy = 0; gy + 1 <= gh; ++gy)
-      for (int gx = 0; gx + 1 <= gw; ++gx) {
-        const int gx1 = std::min(gx + 1, gw - 1), gy1 = std::min(gy + 1, gh - 1);
-        const float l[4] = {grid_lod_.at<float>(gy, gx), grid_lod_.at<float>(gy, gx1),
-                            grid_lod_.at<float>(gy1, gx), grid_lod_.at<float>(gy1, gx1)};
-        const float b[4] = {grid_atm_.at<cv::Vec4f>(gy, gx)[3], grid_atm_.at<cv::Vec4f>(gy, gx1)[3],
-                            grid_atm_.at<cv::Vec4f>(gy1, gx)[3],
-                            grid_atm_.at<cv::Vec4f>(gy1, gx1)[3]};
-        if (std::max({b[0], b[1], b[2], b[3]}) <= 0.f) continue;
-        const float lo = std::min({l[0], l[1], l[2], l[3]}),
-                    hi = std::max({l[0], l[1], l[2], l[3]});
-        // Cell rectangle from this node's centre to the next, extended at the image edges.
-        const int x0 = gx == 0 ? 0 : gx * s + s / 2 - 1, y0 = gy == 0 ? 0 : gy * s + s / 2 - 1;
-        const int x1 = gx + 1 >= gw ? w : (gx + 1) * s + s / 2 + 1;
-        const int y1 = gy + 1 >= gh ? h : (gy + 1) * s + s / 2 + 1;
-        const cv::Rect cell(x0, y0, std::min(x1, w) - x0, std::min(y1, h) - y0);
+    std::vector<int> xmin(nlev), xmax(nlev);
+    // Row bands of s pixels: per band and level, the columns whose interpolated level can give
+    // that level weight (a pixel interpolates the nodes of its own and the neighbouring cells).
+    for (int by = 0; by < gh; ++by) {
+      const int r0 = by * s, ga = std::max(by - 1, 0), gb = std::min(by + 1, gh - 1);
+      std::fill(xmin.begin(), xmin.end(), gw);
+      std::fill(xmax.begin(), xmax.end(), -1);
+      int ux0 = gw, ux1 = -1;
+      for (int gx = 0; gx < gw; ++gx) {
+        float lo = 1e9f, hi = -1e9f, bmax = 0.f;
+        for (int gy = ga; gy <= gb; ++gy)
+          for (int cx = std::max(gx - 1, 0); cx <= std::min(gx + 1, gw - 1); ++cx) {
+            const float l = grid_lod_.at<float>(gy, cx);
+            lo = std::min(lo, l), hi = std::max(hi, l);
+            bmax = std::max(bmax, grid_atm_.at<cv::Vec4f>(gy, cx)[3]);
+          }
+        if (bmax <= 0.f) continue;
+        ux0 = std::min(ux0, gx), ux1 = std::max(ux1, gx);
         for (int k = std::max(0, static_cast<int>(std::floor(lo)));
              k <= std::min(nlev - 1, static_cast<int>(std::ceil(hi))); ++k)
-          rois[k] = rois[k].area() == 0 ? cell : (rois[k] | cell);
+          xmin[k] = std::min(xmin[k], gx), xmax[k] = std::max(xmax[k], gx);
       }
-    cv::Rect all;
-    for (const cv::Rect& r : rois)
-      if (r.area()) all = all.area() ? (all | r) : r;
-    acc_(all).setTo(cv::Scalar::all(0));
-    for (int k = 0; k < nlev; ++k) {
-      const cv::Rect r = rois[k];
-      if (r.area() == 0) continue;
-      Eigen::Matrix3d sk = Eigen::Matrix3d::Identity();
-      sk(0, 0) = sk(1, 1) = std::ldexp(1.0, -k);
-      Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
-      shift(0, 2) = r.x;
-      shift(1, 2) = r.y;
-      // Move the texture coordinates of the rectangle's centre into the stored tiles (the
-      // texture is periodic, so whole periods can be added freely).
-      Eigen::Matrix3d m = sk * tex_from_img * shift;
-      const V3 c = m * V3(0.5 * r.width, 0.5 * r.height, 1.0);
-      if (std::abs(c.z()) > 1e-12) {
-        const double lw = levels_[k].cols, lh = levels_[k].rows;
-        const double target = k == 0 ? 0.5 : 1.0;  // centre of the single tile / of the 2 x 2
-        Eigen::Matrix3d wrap = Eigen::Matrix3d::Identity();
-        wrap(0, 2) = -lw * std::floor(c.x() / c.z() / lw - target + 0.5);
-        wrap(1, 2) = -lh * std::floor(c.y() / c.z() / lh - target + 0.5);
-        if (std::isfinite(wrap(0, 2)) && std::isfinite(wrap(1, 2))) m = wrap * m;
-      }
-      cv::Mat dst = warp_tmp_(r);
-      cv::warpPerspective(tiled_[k], dst, ToCv(m), r.size(),
-                          cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_WRAP);
-      const float fk = static_cast<float>(k);
-      for (int y = r.y; y < r.y + r.height; ++y) {
-        const cv::Vec3b* src = warp_tmp_.ptr<cv::Vec3b>(y);
-        const float* lod = lod_.ptr<float>(y);
-        cv::Vec3f* acc = acc_.ptr<cv::Vec3f>(y);
-        for (int x = r.x; x < r.x + r.width; ++x) {
-          const float wgt = 1.f - std::abs(lod[x] - fk);
-          if (wgt <= 0.f) continue;
-          acc[x][0] += wgt * src[x][0];
-          acc[x][1] += wgt * src[x][1];
-          acc[x][2] += wgt * src[x][2];
+      const int px0 = ux1 >= 0 ? ux0 * s : w, px1 = ux1 >= 0 ? (ux1 + 1) * s : w;
+      if (ux1 >= 0) acc_(cv::Rect(px0, r0, px1 - px0, s)).setTo(cv::Scalar::all(0));
+      for (int k = 0; k < nlev; ++k) {
+        if (xmax[k] < 0) continue;
+        const cv::Rect r(xmin[k] * s, r0, (xmax[k] + 1 - xmin[k]) * s, s);
+        Eigen::Matrix3d sk = Eigen::Matrix3d::Identity();
+        sk(0, 0) = sk(1, 1) = std::ldexp(1.0, -k);
+        Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
+        shift(0, 2) = r.x;
+        shift(1, 2) = r.y;
+        // Move the texture coordinates of the rectangle's centre into the stored tiles (the
+        // texture is periodic, so whole periods can be added freely).
+        Eigen::Matrix3d m = sk * tex_from_img * shift;
+        const V3 c = m * V3(0.5 * r.width, 0.5 * r.height, 1.0);
+        if (std::abs(c.z()) > 1e-12) {
+          const double lw = levels_[k].cols, lh = levels_[k].rows;
+          const double target = k == 0 ? 0.5 : 1.0;  // centre of the single tile / of the 2 x 2
+          Eigen::Matrix3d wrap = Eigen::Matrix3d::Identity();
+          wrap(0, 2) = -lw * std::floor(c.x() / c.z() / lw - target + 0.5);
+          wrap(1, 2) = -lh * std::floor(c.y() / c.z() / lh - target + 0.5);
+          if (std::isfinite(wrap(0, 2)) && std::isfinite(wrap(1, 2))) m = wrap * m;
+        }
+        cv::Mat dst = warp_tmp_(r);
+        cv::warpPerspective(tiled_[k], dst, ToCv(m), r.size(),
+                            cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_WRAP);
+        const float fk = static_cast<float>(k);
+        for (int y = r.y; y < r.y + r.height; ++y) {
+          const cv::Vec3b* src = warp_tmp_.ptr<cv::Vec3b>(y);
+          const float* lod = lod_.ptr<float>(y);
+          cv::Vec3f* acc = acc_.ptr<cv::Vec3f>(y);
+          for (int x = r.x; x < r.x + r.width; ++x) {
+            const float wgt = 1.f - std::abs(lod[x] - fk);
+            if (wgt <= 0.f) continue;
+            acc[x][0] += wgt * src[x][0];
+            acc[x][1] += wgt * src[x][1];
+            acc[x][2] += wgt * src[x][2];
+          }
         }
       }
-    }
-    for (int y = 0; y < h; ++y) {
-      const cv::Vec4f* atm = atm_.ptr<cv::Vec4f>(y);
-      cv::Vec3b* o = out->ptr<cv::Vec3b>(y);
-      const bool in_rows = y >= all.y && y < all.y + all.height;
-      const cv::Vec3f* acc = acc_.ptr<cv::Vec3f>(y);
-      for (int x = 0; x < w; ++x) {
-        const bool g = in_rows && x >= all.x && x < all.x + all.width;
-        const float b = atm[x][3];
-        o[x] = g ? cv::Vec3b(cv::saturate_cast<uint8_t>(acc[x][0] * b + atm[x][0]),
-                             cv::saturate_cast<uint8_t>(acc[x][1] * b + atm[x][1]),
-                             cv::saturate_cast<uint8_t>(acc[x][2] * b + atm[x][2]))
-                 : cv::Vec3b(cv::saturate_cast<uint8_t>(atm[x][0]),
-                             cv::saturate_cast<uint8_t>(atm[x][1]),
-                             cv::saturate_cast<uint8_t>(atm[x][2]));
+      for (int y = r0; y < r0 + s; ++y) {
+        const cv::Vec4f* atm = atm_.ptr<cv::Vec4f>(y);
+        cv::Vec3b* o = out->ptr<cv::Vec3b>(y);
+        const cv::Vec3f* acc = acc_.ptr<cv::Vec3f>(y);
+        for (int x = 0; x < w; ++x) {
+          const bool g = x >= px0 && x < px1;
+          const float b = atm[x][3];
+          o[x] = g ? cv::Vec3b(cv::saturate_cast<uint8_t>(acc[x][0] * b + atm[x][0]),
+                               cv::saturate_cast<uint8_t>(acc[x][1] * b + atm[x][1]),
+                               cv::saturate_cast<uint8_t>(acc[x][2] * b + atm[x][2]))
+                   : cv::Vec3b(cv::saturate_cast<uint8_t>(atm[x][0]),
+                               cv::saturate_cast<uint8_t>(atm[x][1]),
+                               cv::saturate_cast<uint8_t>(atm[x][2]));
+        }
       }
     }
   } else {
