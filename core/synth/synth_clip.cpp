@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
@@ -14,6 +15,12 @@ namespace aw::synth {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+double ThreadCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -60,7 +67,9 @@ SynthStats WriteSyntheticClip(const Scenario& scenario_in, const SynthOptions& o
   FrameTruth truth;
   for (int i = 0; i < n; ++i) {
     auto tr = Clock::now();
+    const double c0 = ThreadCpuS();
     renderer.Render(i, &frame, &truth);
+    st.render_cpu_s += ThreadCpuS() - c0;
     st.render_s += Since(tr);
     auto te = Clock::now();
     writer.Write(frame);

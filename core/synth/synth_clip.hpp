@@ -33,9 +33,11 @@ struct SynthOptions {
 
 struct SynthStats {
   int frames = 0;
-  double setup_s = 0;   // ground texture, pyramid, closest approaches
-  double render_s = 0;  // rendering frames (no encoding)
-  double encode_s = 0;  // libx264 and file writing
+  double setup_s = 0;       // ground texture, pyramid, closest approaches
+  double render_s = 0;      // rendering frames (no encoding), wall clock
+  double render_cpu_s = 0;  // the same, CPU time of the rendering thread (with cv::setNumThreads(1)
+                            // this is the whole rendering cost, independent of machine load)
+  double encode_s = 0;      // libx264 and file writing
   double background_s = 0, objects_s = 0, blur_s = 0, expose_s = 0;  // parts of render_s
 };
 
