@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
@@ -467,6 +468,58 @@ TEST(SynthClip, CliRejectsBadFilesWithOneLine) {
                                aw::test::ShellQuote(tmp / "o"));
   EXPECT_EQ(res.exit_code, 4) << res.output;
   EXPECT_FALSE(std::filesystem::exists(tmp / "o/clip.mp4"));
+}
+
+}  // namespace
+
+namespace {
+
+TEST(SynthRender, ExposureScheduleScalesBrightness) {
+  json j = SmallScene();
+  const Scenario plain = Parse(j);
+  j["exposure"] = json::parse(R"({"steps": [{"time_s": 0.5, "gain": 1.4}]})");
+  const Scenario stepped = Parse(j);
+  const cv::Mat tex = aw::synth::MakeProceduralGround(plain.ground, 1);
+  SceneRenderer a(plain, tex), b(stepped, tex);
+  cv::Mat fa, fb;
+  a.Render(10, &fa, nullptr);  // before the step: identical
+  b.Render(10, &fb, nullptr);
+  EXPECT_EQ(cv::norm(fa, fb, cv::NORM_INF), 0.0);
+  a.Render(30, &fa, nullptr);  // after: 1.4 times brighter
+  b.Render(30, &fb, nullptr);
+  const double ratio = cv::mean(fb)[1] / cv::mean(fa)[1];
+  EXPECT_NEAR(ratio, 1.4, 0.05);
+}
+
+TEST(SynthGround, PhotographIsMirrorTiledAndAMissingOneNamesTheKey) {
+  aw::test::TempDir tmp("synth-photo");
+  cv::Mat photo(100, 130, CV_8UC3, cv::Scalar(30, 90, 60));
+  cv::rectangle(photo, cv::Rect(10, 10, 20, 30), cv::Scalar(200, 200, 200), cv::FILLED);
+  ASSERT_TRUE(cv::imwrite(tmp / "field.png", photo));
+  json j = SmallScene();
+  j["ground"] = json::parse(R"({"kind": "photo", "photo_path": "field.png", "m_per_px": 0.3})");
+  const Scenario sc = aw::synth::ParseScenario(j, tmp / "scene.json");
+  EXPECT_EQ(sc.ground.photo_path, tmp / "field.png");  // relative to the scenario file
+  const cv::Mat tex = aw::synth::MakeGroundTexture(sc.ground, 1, sc.source);
+  ASSERT_EQ(tex.cols, 2 * 128);  // cropped to a multiple of 32, mirrored
+  ASSERT_EQ(tex.rows, 2 * 96);
+  // Mirror symmetry: seamless when tiled.
+  EXPECT_EQ(tex.at<cv::Vec3b>(20, 15), tex.at<cv::Vec3b>(20, 255 - 15));
+  EXPECT_EQ(tex.at<cv::Vec3b>(20, 15), tex.at<cv::Vec3b>(191 - 20, 15));
+  SceneRenderer r(sc, tex);
+  cv::Mat img;
+  r.Render(0, &img, nullptr);
+  EXPECT_GT(cv::norm(img, cv::NORM_L1), 0.0);
+
+  j["ground"]["photo_path"] = "missing.png";
+  const Scenario bad = aw::synth::ParseScenario(j, tmp / "scene.json");
+  try {
+    aw::synth::MakeGroundTexture(bad.ground, 1, bad.source);
+    ADD_FAILURE() << "missing photo accepted";
+  } catch (const aw::Error& e) {
+    EXPECT_EQ(e.code(), aw::ExitCode::kInputError);
+    EXPECT_NE(std::string(e.what()).find("'ground.photo_path'"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
