@@ -38,6 +38,10 @@ void VisitStages(V&& visit) {
   visit(&Params::homography);
   visit(&Params::detect);
   visit(&Params::track);
+  visit(&Params::hypothesis);
+  visit(&Params::kalman);
+  visit(&Params::looming);
+  visit(&Params::warning);
 }
 
 std::vector<ParamInfo> BuildTable() {

@@ -22,6 +22,10 @@ struct Params {
   HomographyParams homography;
   DetectParams detect;
   TrackParams track;
+  HypothesisParams hypothesis;
+  KalmanParams kalman;
+  LoomingParams looming;
+  WarningParams warning;
 
   // Every bad field of every stage, one message each naming "stage.field" and the allowed
   // range. Empty when the parameters are valid.

@@ -1,5 +1,11 @@
-// Parameters of the tracking stage (paper §III.A): the multiple-target information manager.
-// The tracking work extends this file (association, lifecycle, hypothesis, Kalman, looming).
+// Parameters of the tracking stages (paper §III): association and track lifecycle (MTIM,
+// §III.A), the hypothesis probabilities (§III.B, eqs. 7-8), the Kalman filter (§III.C, eqs.
+// 9-10), looming / time to collision, and the warning decision.
+//
+// The paper's method as written is the configuration
+//   track.association=nearest track.camera_compensation=false track.lifecycle=false
+//   track.reset_on_no_growth=true warning.mode=probability
+// every other value of those switches is beyond the paper.
 #pragma once
 
 #include <string>
@@ -9,15 +15,122 @@
 
 namespace aw {
 
+enum class AssociationMode : int {
+  kNearest = 0,    // paper: greedy mutual nearest neighbour on centre distance
+  kHungarian = 1,  // Mahalanobis-gated optimal assignment on the Kalman prediction
+};
+
 struct TrackParams {
-  // Assumption 2: a detection farther than this from the track's last position is not the
-  // nearest labelled contour of that track (px).
+  AssociationMode association = AssociationMode::kHungarian;
+  // Carry each track's state through the frame's curr_from_prev homography before association.
+  bool camera_compensation = true;
+  // Assumption 2: a detection farther than this from the track's predicted (hungarian) or last
+  // (nearest) centre is never its nearest labelled contour (current-frame px).
   double max_match_distance_px = 40.0;
+  // Hungarian mode: gate on the squared Mahalanobis distance of the detection centre under the
+  // Kalman innovation covariance (chi-square, 2 dof; 9.21 = 99 %).
+  double gate_mahalanobis_sq = 9.21;
+  // Hungarian mode: a detection whose box area differs from the prediction by more than this
+  // factor (either way) is not the track's contour (ratio).
+  double max_area_ratio = 4.0;
   // Assumption 3: the area must grow by at least this ratio per frame to count as approaching.
   double min_area_growth = 1.0;
+  // Paper (Fig. 3): a track whose object breaks assumption 3 is reset (restarted as a new track
+  // from the current detection). Off: the identity is kept and only the hypothesis suffers.
+  bool reset_on_no_growth = false;
+  // Explicit lifecycle tentative -> confirmed -> coasting -> deleted. Off (paper, assumption 1):
+  // a track not detected in a frame is deleted at once.
+  bool lifecycle = true;
+  // Consecutive detections before a tentative track is confirmed (frames). Without the
+  // lifecycle a track is confirmed at its second detection (the first with Δd and ΔA).
+  int confirm_hits = 3;
+  // Frames a confirmed track may coast on its prediction before it is deleted (frames).
+  int max_coast_frames = 5;
 
   static constexpr const char* kStage = "track";
   static const std::vector<FieldDesc<TrackParams>>& Fields();
+  bool Check(std::vector<std::string>* errors) const;
+};
+
+enum class DistanceShape : int { kGaussian = 0, kExponential = 1, kLinear = 2 };
+enum class AreaShape : int { kLogistic = 0, kLinear = 1 };
+
+// Eq. 7 and 8. Normalisation functions (each maps into [0, 1], then floored at min_probability):
+//   distance d = Δd (px), scale s = distance_scale_px:
+//     gaussian     p_p = exp(-0.5 (d/s)^2)
+//     exponential  p_p = exp(-d/s)
+//     linear       p_p = max(0, 1 - d/s)
+//   relative area change r = ΔA / A(k-1), midpoint m = area_mid, scale c = area_scale:
+//     logistic     p_Δa = 1 / (1 + exp(-(r - m)/c))
+//     linear       p_Δa = clamp(0.5 + (r - m)/(2c), 0, 1)
+// Each log term of eq. 8 is taken relative to reference_probability (log p - log p_ref): with
+// p_ref = 1 eq. 8 is literal, but every term is then <= 0, l never rises and sigmoid(l) never
+// exceeds 0.5; p_ref = 0.5 (the first-detection value of p_obj) makes l a log-likelihood ratio
+// against "a chance object", starting at 0 (probability 0.5) on first detection.
+// Probability = 1 / (1 + exp(-l / sigmoid_scale)).
+struct HypothesisParams {
+  double w_area = 0.5;  // w_Δa of eq. 7
+  double w_dist = 0.5;  // w_p of eq. 7
+  DistanceShape distance_shape = DistanceShape::kGaussian;
+  double distance_scale_px = 10.0;
+  AreaShape area_shape = AreaShape::kLogistic;
+  double area_mid = 0.01;        // relative area change per frame where p_Δa = 0.5
+  double area_scale = 0.02;      // relative area change per frame
+  double p_obj_violation = 0.1;  // p_obj of a matched object that is not growing (no reset)
+  double reference_probability = 0.5;
+  double min_probability = 1e-3;
+  double sigmoid_scale = 4.0;
+  double max_abs_log_likelihood = 30.0;
+
+  static constexpr const char* kStage = "hypothesis";
+  static const std::vector<FieldDesc<HypothesisParams>>& Fields();
+  bool Check(std::vector<std::string>* errors) const;
+};
+
+// Constant-velocity model on (x, y, w, h) of the box centre and size, one step per frame.
+// Process noise: white acceleration with these standard deviations; measurement noise: the
+// detection box's centre and size errors.
+struct KalmanParams {
+  double accel_pos_px = 1.0;      // centre acceleration std (px/frame^2)
+  double accel_size_px = 0.5;     // width/height acceleration std (px/frame^2)
+  double meas_pos_px = 2.0;       // detection centre std (px)
+  double meas_size_px = 3.0;      // detection width/height std (px)
+  double init_vel_std_px = 10.0;  // velocity std before the second detection (px/frame)
+
+  static constexpr const char* kStage = "kalman";
+  static const std::vector<FieldDesc<KalmanParams>>& Fields();
+  bool Check(std::vector<std::string>* errors) const;
+};
+
+// Looming: a robust (Theil-Sen) line through log(size) against time over the last
+// window_frames detections of a track; its slope g = d log s / dt gives τ = 1/g (s), the
+// bearing rate is the Theil-Sen slope of the camera-compensated centre (px/s).
+struct LoomingParams {
+  int window_frames = 45;  // sliding window (frames with a detection)
+  int min_frames = 15;     // fewer detections in the window: τ unknown
+  static constexpr const char* kStage = "looming";
+  static const std::vector<FieldDesc<LoomingParams>>& Fields();
+  bool Check(std::vector<std::string>* errors) const;
+};
+
+enum class WarningMode : int {
+  kProbability = 0,  // paper: approach probability above probability_threshold
+  kLooming = 1,      // looming evidence: significant growth, τ short, bearing near-constant
+  kBoth = 2,         // both of the above
+};
+
+struct WarningParams {
+  WarningMode mode = WarningMode::kBoth;
+  double probability_threshold = 0.75;
+  // Looming evidence: growth rate at least min_growth_z standard errors above zero, ...
+  double min_growth_z = 3.0;
+  // ... τ at most max_ttc_s (s) ...
+  double max_ttc_s = 15.0;
+  // ... and the compensated bearing rate at most this (px/s; 0 disables the bearing test).
+  double max_bearing_rate_px_s = 40.0;
+
+  static constexpr const char* kStage = "warning";
+  static const std::vector<FieldDesc<WarningParams>>& Fields();
   bool Check(std::vector<std::string>* errors) const;
 };
 

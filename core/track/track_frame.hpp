@@ -1,0 +1,52 @@
+// The tracker's output for one frame: ONE immutable value per frame (the pipeline stores it in
+// FrameResult::tracks as std::shared_ptr<const TrackFrame>). Boxes are (top-left x, y, w, h).
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace aw {
+
+enum class TrackState : int {
+  kTentative = 0,  // seen, not yet confirmed (too few consecutive detections)
+  kConfirmed = 1,  // detected in this frame and confirmed
+  kCoasting = 2,   // confirmed, not detected this frame: the Kalman prediction carries it
+  kDeleted = 3,    // ended in this frame (missed too long, or reset by the paper's Fig. 3 rule)
+};
+const char* TrackStateName(TrackState s);
+
+struct TrackReport {
+  int id = 0;
+  TrackState state = TrackState::kTentative;
+  int first_frame = 0;  // 0-based frame of the track's first detection
+  int detections = 0;   // detections associated so far
+  // Yellow: the track's last detection before this frame, in that (previous) frame's pixels.
+  bool has_prev_box = false;
+  cv::Rect2d prev_box_px;
+  // Red: the detection associated in this frame (current-frame pixels), index into the input.
+  bool has_detection = false;
+  cv::Rect2d detection_box_px;
+  int detection_index = -1;
+  // Green: the Kalman estimate after this frame's update (current-frame pixels).
+  cv::Rect2d kalman_box_px;
+  double log_likelihood = 0;  // l_i of eq. 8
+  double probability = 0;     // sigmoid(l_i): approach probability
+  double area_growth = 1;     // current detection area / first detection area (ratio)
+  // Looming: time to collision (s) and its standard error; NaN when unknown.
+  double ttc_s = 0;
+  double ttc_sigma_s = 0;
+  double growth_per_s = 0;       // d log(size)/dt (1/s); NaN when unknown
+  double bearing_rate_px_s = 0;  // camera-compensated centre drift (px/s); NaN when unknown
+  bool warning = false;          // the warning decision holds in this frame
+  int first_warning_frame = -1;  // 0-based frame of the first warning, -1 if none yet
+};
+
+struct TrackFrame {
+  int frame_index = 0;  // 0-based
+  double time_s = 0;
+  std::vector<TrackReport> tracks;   // alive tracks and the ones ended in this frame, by id
+  int warnings = 0;                  // tracks whose warning holds in this frame
+  std::vector<int> new_warning_ids;  // tracks whose first warning is this frame
+};
+
+}  // namespace aw

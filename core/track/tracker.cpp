@@ -1,0 +1,310 @@
+#include "core/track/tracker.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/track/assignment.hpp"
+#include "core/track/hypothesis.hpp"
+
+namespace aw {
+
+const char* TrackStateName(TrackState s) {
+  switch (s) {
+    case TrackState::kTentative:
+      return "tentative";
+    case TrackState::kConfirmed:
+      return "confirmed";
+    case TrackState::kCoasting:
+      return "coasting";
+    case TrackState::kDeleted:
+      return "deleted";
+  }
+  return "unknown";
+}
+
+namespace {
+
+double AreaOf(const Detection& d) {
+  return d.area_px > 0 ? d.area_px : d.bbox_px.width * d.bbox_px.height;
+}
+
+cv::Point2d CentreOf(const Detection& d) {
+  return {d.bbox_px.x + d.bbox_px.width / 2.0, d.bbox_px.y + d.bbox_px.height / 2.0};
+}
+
+double SizeOf(const cv::Rect2d& r) {
+  return std::sqrt(std::max(r.width * r.height, 1e-6));
+}
+
+}  // namespace
+
+Tracker::Tracker(const Params& params) : params_(params) {}
+
+Tracker::Track Tracker::NewTrack(const Detection& d, int frame, double time_s) {
+  Track t;
+  t.id = next_id_++;
+  t.first_frame = frame;
+  t.detections = 1;
+  t.consecutive_hits = 1;
+  t.last_meas = MeasFromRect(d.bbox_px);
+  t.kf = KalmanBox(t.last_meas, params_.kalman);
+  t.last_box_px = d.bbox_px;
+  t.ref_centre_px = CentreOf(d);
+  t.last_area_px = t.first_area_px = AreaOf(d);
+  // First detection: p_obj = 0.5 and no connection term (p_con = p_ref contributes 0).
+  t.log_likelihood = UpdateLogLikelihood(
+      0.0, {HypothesisTerm{params_.hypothesis.reference_probability, 0.5}}, params_.hypothesis);
+  t.history.push_back({time_s, SizeOf(d.bbox_px), CentreOf(d)});
+  t.state = (!params_.track.lifecycle || params_.track.confirm_hits > 1) ? TrackState::kTentative
+                                                                         : TrackState::kConfirmed;
+  return t;
+}
+
+// Per track the index of its detection, or -1.
+void Tracker::Associate(const std::vector<Detection>& dets, std::vector<int>* track_to_det) const {
+  const TrackParams& tp = params_.track;
+  const size_t nt = tracks_.size(), nd = dets.size();
+  track_to_det->assign(nt, -1);
+  if (nt == 0 || nd == 0) return;
+  if (tp.association == AssociationMode::kNearest) {
+    // Greedy nearest neighbour on centre distance from the last detection (or the prediction
+    // of a coasting track); pairs taken in increasing distance, so each accepted pair is the
+    // mutual nearest among what is left (assumption 2).
+    struct Pair {
+      double d;
+      size_t t, k;
+    };
+    std::vector<Pair> pairs;
+    for (size_t i = 0; i < nt; ++i) {
+      const Track& t = tracks_[i];
+      const cv::Point2d ref =
+          t.misses == 0 ? t.ref_centre_px : cv::Point2d(t.kf.Centre()(0), t.kf.Centre()(1));
+      for (size_t k = 0; k < nd; ++k) {
+        const double d = cv::norm(CentreOf(dets[k]) - ref);
+        if (d <= tp.max_match_distance_px) pairs.push_back({d, i, k});
+      }
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+      return a.d < b.d || (a.d == b.d && (a.t < b.t || (a.t == b.t && a.k < b.k)));
+    });
+    std::vector<char> det_used(nd, 0);
+    for (const Pair& p : pairs) {
+      if ((*track_to_det)[p.t] >= 0 || det_used[p.k]) continue;
+      (*track_to_det)[p.t] = static_cast<int>(p.k);
+      det_used[p.k] = 1;
+    }
+    return;
+  }
+  CostMatrix cm;
+  cm.rows = static_cast<int>(nt);
+  cm.cols = static_cast<int>(nd);
+  cm.cost.assign(nt * nd, kForbiddenCost);
+  for (size_t i = 0; i < nt; ++i) {
+    const Track& t = tracks_[i];
+    const Eigen::Vector2d c = t.kf.Centre();
+    const Eigen::Matrix2d S_inv = t.kf.CentreInnovationCov(params_.kalman).inverse();
+    const cv::Rect2d pred = t.kf.Box();
+    const double pred_area = std::max(pred.width * pred.height, 1.0);
+    for (size_t k = 0; k < nd; ++k) {
+      const cv::Point2d dc = CentreOf(dets[k]);
+      const Eigen::Vector2d r(dc.x - c(0), dc.y - c(1));
+      if (r.norm() > tp.max_match_distance_px) continue;
+      const double m2 = r.dot(S_inv * r);
+      if (m2 > tp.gate_mahalanobis_sq) continue;
+      const double area = std::max(dets[k].bbox_px.width * dets[k].bbox_px.height, 1.0);
+      const double ratio = std::max(area / pred_area, pred_area / area);
+      if (ratio > tp.max_area_ratio) continue;
+      cm.at(static_cast<int>(i), static_cast<int>(k)) = m2;
+    }
+  }
+  const std::vector<int> sol = SolveAssignment(cm);
+  for (size_t i = 0; i < nt; ++i) (*track_to_det)[i] = sol[i];
+}
+
+bool Tracker::WarningDecision(const Track& t, double probability) const {
+  const WarningParams& w = params_.warning;
+  const bool prob_ok = probability > w.probability_threshold;
+  const LoomingEstimate& e = t.looming;
+  bool loom_ok = e.ok && std::isfinite(e.ttc_s) && e.ttc_s <= w.max_ttc_s &&
+                 e.growth_per_s >= w.min_growth_z * e.growth_sigma_per_s;
+  if (loom_ok && w.max_bearing_rate_px_s > 0)
+    loom_ok = std::isfinite(e.bearing_rate_px_s) && e.bearing_rate_px_s <= w.max_bearing_rate_px_s;
+  switch (w.mode) {
+    case WarningMode::kProbability:
+      return prob_ok;
+    case WarningMode::kLooming:
+      return loom_ok;
+    case WarningMode::kBoth:
+      return prob_ok && loom_ok;
+  }
+  return false;
+}
+
+TrackReport Tracker::Report(const Track& t, bool had_prev, const cv::Rect2d& prev_box,
+                            int det_index, const std::vector<Detection>& dets) const {
+  TrackReport r;
+  r.id = t.id;
+  r.state = t.state;
+  r.first_frame = t.first_frame;
+  r.detections = t.detections;
+  r.has_prev_box = had_prev;
+  r.prev_box_px = prev_box;
+  r.has_detection = det_index >= 0;
+  r.detection_index = det_index;
+  if (det_index >= 0) r.detection_box_px = dets[static_cast<size_t>(det_index)].bbox_px;
+  r.kalman_box_px = t.kf.Box();
+  r.log_likelihood = t.log_likelihood;
+  r.probability = ApproachProbability(t.log_likelihood, params_.hypothesis);
+  r.area_growth = t.first_area_px > 0 ? t.last_area_px / t.first_area_px : 1.0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r.ttc_s = t.looming.ok ? t.looming.ttc_s : nan;
+  r.ttc_sigma_s = t.looming.ok ? t.looming.ttc_sigma_s : nan;
+  r.growth_per_s = t.looming.ok ? t.looming.growth_per_s : nan;
+  r.bearing_rate_px_s = t.looming.ok ? t.looming.bearing_rate_px_s : nan;
+  r.warning = t.warning;
+  r.first_warning_frame = t.first_warning_frame;
+  return r;
+}
+
+TrackFrame Tracker::Step(const TrackerInput& in) {
+  static const std::vector<Detection> kNone;
+  const std::vector<Detection>& dets = in.detections ? *in.detections : kNone;
+  const TrackParams& tp = params_.track;
+  const HypothesisParams& hp = params_.hypothesis;
+
+  // 1. Camera motion: carry every track into the current frame's pixels.
+  for (Track& t : tracks_) {
+    if (in.homography_ok) {
+      for (Sample& s : t.history) s.centre_px = MapPoint(in.curr_from_prev, s.centre_px);
+      if (tp.camera_compensation) {
+        t.kf.ApplyHomography(in.curr_from_prev);
+        t.ref_centre_px = MapPoint(in.curr_from_prev, t.ref_centre_px);
+      }
+    }
+    t.kf.Predict(params_.kalman);
+  }
+
+  // 2. Association.
+  std::vector<int> track_to_det;
+  Associate(dets, &track_to_det);
+  std::vector<char> det_taken(dets.size(), 0);
+  for (int k : track_to_det)
+    if (k >= 0) det_taken[static_cast<size_t>(k)] = 1;
+
+  TrackFrame out;
+  out.frame_index = in.frame_index;
+  out.time_s = in.time_s;
+  std::vector<Track> next;
+  next.reserve(tracks_.size() + dets.size());
+  std::vector<TrackReport> reports;
+
+  auto finish = [&](Track& t, bool had_prev, const cv::Rect2d& prev_box, int det_index) {
+    const double prob = ApproachProbability(t.log_likelihood, hp);
+    if (det_index >= 0 && t.state == TrackState::kConfirmed) {
+      t.warning = WarningDecision(t, prob);
+      if (t.warning && t.first_warning_frame < 0) {
+        t.first_warning_frame = in.frame_index;
+        out.new_warning_ids.push_back(t.id);
+      }
+    } else if (t.state == TrackState::kDeleted || t.state == TrackState::kTentative) {
+      t.warning = false;
+    }
+    reports.push_back(Report(t, had_prev, prev_box, det_index, dets));
+  };
+
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    Track& t = tracks_[i];
+    const int k = track_to_det[i];
+    const cv::Rect2d prev_box = t.last_box_px;
+    if (k < 0) {
+      ++t.misses;
+      t.consecutive_hits = 0;
+      const bool keep =
+          tp.lifecycle && t.state != TrackState::kTentative && t.misses <= tp.max_coast_frames;
+      t.state = keep ? TrackState::kCoasting : TrackState::kDeleted;
+      finish(t, true, prev_box, -1);
+      if (keep) next.push_back(t);
+      continue;
+    }
+    const Detection& d = dets[static_cast<size_t>(k)];
+    const cv::Point2d c = CentreOf(d);
+    const double area = AreaOf(d);
+    const double delta_d = cv::norm(c - t.ref_centre_px);
+    const double rel_area = t.last_area_px > 0 ? (area - t.last_area_px) / t.last_area_px : 0.0;
+    const bool growing = area >= tp.min_area_growth * t.last_area_px;
+    if (tp.reset_on_no_growth && !growing) {
+      // Paper, Fig. 3: assumption 3 broken -> this track is reset; the detection starts anew.
+      t.state = TrackState::kDeleted;
+      finish(t, true, prev_box, -1);
+      det_taken[static_cast<size_t>(k)] = 0;  // becomes a new track below
+      continue;
+    }
+    // Nearest neighbour (assumption 2): no other detection is closer to the track's reference.
+    bool nearest = true;
+    for (size_t j = 0; j < dets.size() && nearest; ++j)
+      if (j != static_cast<size_t>(k) && cv::norm(CentreOf(dets[j]) - t.ref_centre_px) < delta_d)
+        nearest = false;
+    const double p_area = NormalizeAreaChange(rel_area, hp);
+    const double p_dist = NormalizeDistance(delta_d, hp);
+    const double p_con = ConnectionProbability(p_area, p_dist, hp);
+    const double p_obj = (growing && nearest && t.misses == 0) ? 1.0 : hp.p_obj_violation;
+    t.log_likelihood = UpdateLogLikelihood(t.log_likelihood, {HypothesisTerm{p_con, p_obj}}, hp);
+
+    const BoxMeas z = MeasFromRect(d.bbox_px);
+    if (!t.velocity_init) {
+      // Eq. 10 uses the previous detection in the current frame's pixels when compensated.
+      BoxMeas zp = t.last_meas;
+      zp(0) = t.ref_centre_px.x;
+      zp(1) = t.ref_centre_px.y;
+      t.kf.InitVelocity(zp, z, params_.kalman);
+      t.velocity_init = true;
+    } else {
+      t.kf.Update(z, params_.kalman);
+    }
+    t.last_meas = z;
+    t.last_box_px = d.bbox_px;
+    t.ref_centre_px = c;
+    t.last_area_px = area;
+    ++t.detections;
+    ++t.consecutive_hits;
+    t.misses = 0;
+    const int need = tp.lifecycle ? tp.confirm_hits : 2;
+    if (t.state == TrackState::kCoasting || t.consecutive_hits >= need ||
+        t.state == TrackState::kConfirmed)
+      t.state = TrackState::kConfirmed;
+    t.history.push_back({in.time_s, SizeOf(d.bbox_px), c});
+    while (static_cast<int>(t.history.size()) > params_.looming.window_frames)
+      t.history.pop_front();
+    {
+      std::vector<double> ts, ss, xs, ys;
+      for (const Sample& s : t.history) {
+        ts.push_back(s.time_s);
+        ss.push_back(s.size_px);
+        xs.push_back(s.centre_px.x);
+        ys.push_back(s.centre_px.y);
+      }
+      t.looming = EstimateLooming(ts, ss, xs, ys, params_.looming.min_frames);
+    }
+    finish(t, true, prev_box, k);
+    next.push_back(t);
+  }
+
+  for (size_t k = 0; k < dets.size(); ++k) {
+    if (det_taken[k]) continue;
+    Track t = NewTrack(dets[k], in.frame_index, in.time_s);
+    finish(t, false, cv::Rect2d(), static_cast<int>(k));
+    next.push_back(std::move(t));
+  }
+  tracks_ = std::move(next);
+
+  std::sort(reports.begin(), reports.end(),
+            [](const TrackReport& a, const TrackReport& b) { return a.id < b.id; });
+  for (const TrackReport& r : reports)
+    if (r.warning) ++out.warnings;
+  out.tracks = std::move(reports);
+  return out;
+}
+
+}  // namespace aw

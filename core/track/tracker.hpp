@@ -1,0 +1,76 @@
+// Multiple-target tracker (paper §III): association (MTIM), hypotheses (eqs. 7-8), a Kalman
+// filter per track (eqs. 9-10), and beyond the paper camera-motion compensation, gated optimal
+// assignment, a lifecycle, looming / time to collision and the warning decision. Which parts
+// run is chosen by Params (see core/track/track_params.hpp).
+//
+// The tracker is a plain value: copy it to checkpoint, assign the copy back to restore (the
+// GUI replays tracking from a checkpoint when a track.* slider moves).
+#pragma once
+
+#include <deque>
+#include <vector>
+
+#include "core/detect/detection.hpp"
+#include "core/params/params.hpp"
+#include "core/track/kalman_box.hpp"
+#include "core/track/looming.hpp"
+#include "core/track/track_frame.hpp"
+
+namespace aw {
+
+struct TrackerInput {
+  int frame_index = 0;  // 0-based; frames must be fed in increasing order
+  double time_s = 0;
+  const std::vector<Detection>* detections = nullptr;  // current-frame pixels (may be null)
+  cv::Matx33d curr_from_prev = cv::Matx33d::eye();     // previous -> current frame pixels
+  bool homography_ok = false;  // false: curr_from_prev is not used (treated as no motion)
+};
+
+class Tracker {
+ public:
+  explicit Tracker(const Params& params = Params{});
+
+  TrackFrame Step(const TrackerInput& in);
+
+  const Params& params() const { return params_; }
+  int next_id() const { return next_id_; }
+
+ private:
+  struct Sample {
+    double time_s;
+    double size_px;
+    cv::Point2d centre_px;  // carried into the current frame's pixels
+  };
+  struct Track {
+    int id = 0;
+    TrackState state = TrackState::kTentative;
+    int first_frame = 0;
+    int detections = 0;
+    int consecutive_hits = 0;
+    int misses = 0;
+    KalmanBox kf;
+    bool velocity_init = false;
+    BoxMeas last_meas;          // last detection, raw (its own frame's pixels)
+    cv::Rect2d last_box_px;     // same as a rectangle (the yellow box)
+    cv::Point2d ref_centre_px;  // last detection centre, compensated when enabled
+    double last_area_px = 0;
+    double first_area_px = 0;
+    double log_likelihood = 0;
+    std::deque<Sample> history;
+    LoomingEstimate looming;
+    bool warning = false;
+    int first_warning_frame = -1;
+  };
+
+  Track NewTrack(const Detection& d, int frame, double time_s);
+  void Associate(const std::vector<Detection>& dets, std::vector<int>* track_to_det) const;
+  bool WarningDecision(const Track& t, double probability) const;
+  TrackReport Report(const Track& t, bool had_prev, const cv::Rect2d& prev_box, int det_index,
+                     const std::vector<Detection>& dets) const;
+
+  Params params_;
+  std::vector<Track> tracks_;
+  int next_id_ = 1;
+};
+
+}  // namespace aw

@@ -1,0 +1,429 @@
+// Tracker: the paper's formulas, the Kalman filter, the assignment solver, the lifecycle,
+// camera-motion compensation, looming and the warning on synthetic detection sequences.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+#include <set>
+
+#include "core/track/assignment.hpp"
+#include "core/track/hypothesis.hpp"
+#include "core/track/kalman_box.hpp"
+#include "core/track/looming.hpp"
+#include "core/track/tracker.hpp"
+
+namespace aw {
+namespace {
+
+Detection Det(double cx, double cy, double w, double h) {
+  Detection d;
+  d.bbox_px = cv::Rect2d(cx - w / 2, cy - h / 2, w, h);
+  d.area_px = w * h;
+  d.centroid_px = {cx, cy};
+  d.mean_diff = 40;
+  return d;
+}
+
+// Params of the paper's method as written.
+Params PaperParams() {
+  Params p;
+  p.track.association = AssociationMode::kNearest;
+  p.track.camera_compensation = false;
+  p.track.lifecycle = false;
+  p.track.reset_on_no_growth = true;
+  p.warning.mode = WarningMode::kProbability;
+  return p;
+}
+
+TEST(Hypothesis, Eq7NormalisationsAndWeights) {
+  HypothesisParams p;  // gaussian s = 10 px; logistic mid 0.01, scale 0.02; w = 0.5 / 0.5
+  // p_p = exp(-0.5 (5/10)^2) = 0.8824969
+  EXPECT_NEAR(NormalizeDistance(5.0, p), 0.8824969, 1e-6);
+  // p_Δa = 1 / (1 + exp(-(0.05 - 0.01)/0.02)) = 1 / (1 + e^-2) = 0.8807971
+  EXPECT_NEAR(NormalizeAreaChange(0.05, p), 0.8807971, 1e-6);
+  // p_con = 0.5 * 0.8807971 + 0.5 * 0.8824969 = 0.881647
+  EXPECT_NEAR(ConnectionProbability(0.8807971, 0.8824969, p), 0.881647, 1e-6);
+  p.w_area = 0.3;
+  p.w_dist = 0.7;
+  EXPECT_NEAR(ConnectionProbability(0.2, 0.9, p), 0.3 * 0.2 + 0.7 * 0.9, 1e-12);
+  p.distance_shape = DistanceShape::kExponential;
+  EXPECT_NEAR(NormalizeDistance(5.0, p), std::exp(-0.5), 1e-12);
+  p.distance_shape = DistanceShape::kLinear;
+  EXPECT_NEAR(NormalizeDistance(5.0, p), 0.5, 1e-12);
+  EXPECT_NEAR(NormalizeDistance(50.0, p), p.min_probability, 1e-12);  // floored
+  p.area_shape = AreaShape::kLinear;  // 0.5 + (0.03 - 0.01) / 0.04 = 1.0
+  EXPECT_NEAR(NormalizeAreaChange(0.03, p), 1.0, 1e-12);
+  EXPECT_NEAR(NormalizeAreaChange(0.0, p), 0.25, 1e-12);
+}
+
+TEST(Hypothesis, Eq8AndSigmoid) {
+  HypothesisParams p;
+  p.reference_probability = 1.0;  // literal eq. 8
+  // l = 0.2 + ((log 0.8 + log 1) + (log 0.6 + log 0.5)) / 2
+  const double l = UpdateLogLikelihood(0.2, {{0.8, 1.0}, {0.6, 0.5}}, p);
+  EXPECT_NEAR(l, 0.2 + (std::log(0.8) + std::log(0.6) + std::log(0.5)) / 2.0, 1e-12);
+  EXPECT_NEAR(l, -0.513558, 1e-5);
+  p.reference_probability = 0.5;  // each log term relative to 0.5: adds 2 log 2 per object
+  EXPECT_NEAR(UpdateLogLikelihood(0.2, {{0.8, 1.0}, {0.6, 0.5}}, p), l + 2.0 * std::log(2.0),
+              1e-12);
+  // First detection: p_con = p_ref, p_obj = 0.5 -> l = 0 -> probability 0.5.
+  EXPECT_NEAR(UpdateLogLikelihood(0.0, {{0.5, 0.5}}, p), 0.0, 1e-12);
+  p.sigmoid_scale = 1.0;
+  EXPECT_NEAR(ApproachProbability(0.0, p), 0.5, 1e-12);
+  EXPECT_NEAR(ApproachProbability(std::log(3.0), p), 0.75, 1e-12);  // 1/(1+1/3)
+  p.sigmoid_scale = 2.0;
+  EXPECT_NEAR(ApproachProbability(2.0, p), 1.0 / (1.0 + std::exp(-1.0)), 1e-12);
+  p.max_abs_log_likelihood = 1.0;
+  EXPECT_NEAR(UpdateLogLikelihood(0.9, {{1.0, 1.0}}, p), 1.0, 1e-12);  // clamped
+}
+
+TEST(Kalman, ConvergesOnConstantVelocityBox) {
+  // Truth: centre (100 + 3k, 200 - 1.5k), size (20 + 0.2k, 12 + 0.1k); detections with 1 px
+  // Gaussian noise on every coordinate. After 60 frames the estimate must be within 1 px in
+  // position and size and 0.25 px/frame in velocity.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  KalmanParams kp;
+  kp.meas_pos_px = 1.0;
+  kp.meas_size_px = 1.0;
+  kp.accel_pos_px = 0.05;
+  kp.accel_size_px = 0.05;
+  auto truth = [](int k) {
+    return BoxMeas(100 + 3.0 * k, 200 - 1.5 * k, 20 + 0.2 * k, 12 + 0.1 * k);
+  };
+  auto meas = [&](int k) {
+    BoxMeas z = truth(k);
+    for (int i = 0; i < 4; ++i) z(i) += noise(rng);
+    return z;
+  };
+  BoxMeas z0 = meas(0);
+  KalmanBox kf(z0, kp);
+  kf.Predict(kp);
+  kf.InitVelocity(z0, meas(1), kp);
+  for (int k = 2; k <= 60; ++k) {
+    kf.Predict(kp);
+    kf.Update(meas(k), kp);
+  }
+  const BoxState& s = kf.state();
+  const BoxMeas t = truth(60);
+  EXPECT_NEAR(s(0), t(0), 1.0);
+  EXPECT_NEAR(s(2), t(1), 1.0);
+  EXPECT_NEAR(s(4), t(2), 1.0);
+  EXPECT_NEAR(s(6), t(3), 1.0);
+  EXPECT_NEAR(s(1), 3.0, 0.25);
+  EXPECT_NEAR(s(3), -1.5, 0.25);
+  EXPECT_NEAR(s(5), 0.2, 0.25);
+  EXPECT_NEAR(s(7), 0.1, 0.25);
+}
+
+TEST(Kalman, HomographyCarriesCentreAndScalesSize) {
+  KalmanParams kp;
+  KalmanBox kf(BoxMeas(50, 60, 10, 8), kp);
+  cv::Matx33d h(2, 0, 5, 0, 2, -3, 0, 0, 1);  // zoom x2 and shift
+  kf.ApplyHomography(h);
+  EXPECT_NEAR(kf.state()(0), 105, 1e-9);
+  EXPECT_NEAR(kf.state()(2), 117, 1e-9);
+  EXPECT_NEAR(kf.state()(4), 20, 1e-6);
+  EXPECT_NEAR(kf.state()(6), 16, 1e-6);
+}
+
+// Brute force over all injective partial assignments: max allowed pairs, then min cost.
+void BruteForce(const CostMatrix& m, int row, std::vector<char>* used, int pairs, double cost,
+                int* best_pairs, double* best_cost) {
+  if (row == m.rows) {
+    if (pairs > *best_pairs || (pairs == *best_pairs && cost < *best_cost - 1e-12)) {
+      *best_pairs = pairs;
+      *best_cost = cost;
+    }
+    return;
+  }
+  BruteForce(m, row + 1, used, pairs, cost, best_pairs, best_cost);
+  for (int c = 0; c < m.cols; ++c) {
+    if ((*used)[static_cast<size_t>(c)] || m.at(row, c) >= kForbiddenCost) continue;
+    (*used)[static_cast<size_t>(c)] = 1;
+    BruteForce(m, row + 1, used, pairs + 1, cost + m.at(row, c), best_pairs, best_cost);
+    (*used)[static_cast<size_t>(c)] = 0;
+  }
+}
+
+TEST(Assignment, EqualsBruteForceOnRandomMatrices) {
+  std::mt19937 rng(123);
+  std::uniform_int_distribution<int> size(1, 6);
+  std::uniform_real_distribution<double> val(0.0, 10.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 400; ++trial) {
+    CostMatrix m;
+    m.rows = size(rng);
+    m.cols = size(rng);
+    const double forbid_rate = trial % 3 == 0 ? 0.0 : 0.35;
+    for (int i = 0; i < m.rows * m.cols; ++i)
+      m.cost.push_back(u(rng) < forbid_rate ? kForbiddenCost : std::round(val(rng) * 4) / 4);
+    const std::vector<int> sol = SolveAssignment(m);
+    ASSERT_EQ(sol.size(), static_cast<size_t>(m.rows));
+    std::set<int> cols;
+    int pairs = 0;
+    double cost = 0;
+    for (int r = 0; r < m.rows; ++r) {
+      if (sol[static_cast<size_t>(r)] < 0) continue;
+      const int c = sol[static_cast<size_t>(r)];
+      ASSERT_LT(c, m.cols);
+      ASSERT_TRUE(cols.insert(c).second) << "column used twice";
+      ASSERT_LT(m.at(r, c), kForbiddenCost) << "forbidden pair returned";
+      ++pairs;
+      cost += m.at(r, c);
+    }
+    std::vector<char> used(static_cast<size_t>(m.cols), 0);
+    int best_pairs = -1;
+    double best_cost = 1e300;
+    BruteForce(m, 0, &used, 0, 0.0, &best_pairs, &best_cost);
+    EXPECT_EQ(pairs, best_pairs) << "trial " << trial;
+    EXPECT_NEAR(cost, best_cost, 1e-9) << "trial " << trial;
+  }
+}
+
+TEST(Looming, TauOnNoisyInverseRangeSizes) {
+  // An object of 10 m span seen with f = 800 px closing at 30 m/s from 400 m: size = f L / R,
+  // with 3 % multiplicative size noise (seeded) and 0.5 px centre noise, 30 fps. Over a 60-frame
+  // (2 s) window, wherever the true τ is 3..10 s the estimate must be within 20 % of it, its
+  // 2-sigma interval must cover the truth in most checks, and the bearing rate stays small.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.03);
+  std::normal_distribution<double> px(0.0, 0.5);
+  const double fps = 30, v = 30, r0 = 400, f = 800, span = 10;
+  const size_t window = 60;
+  std::vector<double> t, s, x, y;
+  int checked = 0, covered = 0;
+  for (int k = 0; k < 380; ++k) {
+    const double time = k / fps;
+    const double range = r0 - v * time;
+    t.push_back(time);
+    s.push_back(f * span / range * (1 + noise(rng)));
+    x.push_back(320 + px(rng));
+    y.push_back(240 + px(rng));
+    if (t.size() > window) {
+      t.erase(t.begin());
+      s.erase(s.begin());
+      x.erase(x.begin());
+      y.erase(y.begin());
+    }
+    if (t.size() < window || k % 15 != 0) continue;
+    // The fit estimates τ at the window's centre; compare with the true τ there.
+    const double tc = (t.front() + t.back()) / 2;
+    const double tau_true = (r0 - v * tc) / v;
+    if (tau_true < 3 || tau_true > 10) continue;
+    const LoomingEstimate e = EstimateLooming(t, s, x, y, 8);
+    ASSERT_TRUE(e.ok);
+    EXPECT_NEAR(e.ttc_s, tau_true, 0.2 * tau_true) << "k=" << k;
+    if (std::abs(e.ttc_s - tau_true) <= 2 * e.ttc_sigma_s) ++covered;
+    ++checked;
+    EXPECT_LT(e.bearing_rate_px_s, 2.0);
+  }
+  EXPECT_GE(checked, 10);
+  EXPECT_GE(covered, checked * 7 / 10);
+}
+
+TEST(Looming, TheilSenIgnoresOutliers) {
+  std::vector<double> t, y;
+  for (int i = 0; i < 20; ++i) {
+    t.push_back(i);
+    y.push_back(2.0 + 0.5 * i + (i % 7 == 3 ? 40.0 : 0.0));
+  }
+  const RobustLine l = FitTheilSen(t, y);
+  EXPECT_NEAR(l.slope, 0.5, 1e-9);
+  EXPECT_NEAR(l.intercept, 2.0, 1e-9);
+}
+
+// Feeds one frame; returns the output.
+TrackFrame Feed(Tracker* tr, int k, const std::vector<Detection>& d,
+                const cv::Matx33d& h = cv::Matx33d::eye(), bool ok = true, double fps = 30) {
+  TrackerInput in;
+  in.frame_index = k;
+  in.time_s = k / fps;
+  in.detections = &d;
+  in.curr_from_prev = h;
+  in.homography_ok = ok;
+  return tr->Step(in);
+}
+
+const TrackReport* WithDetection(const TrackFrame& f) {
+  for (const TrackReport& r : f.tracks)
+    if (r.has_detection) return &r;
+  return nullptr;
+}
+
+TEST(Tracker, OneMissedDetectionCoastsAndRecoversTheSameId) {
+  Tracker tr{Params{}};
+  int id = -1;
+  for (int k = 0; k < 30; ++k) {
+    std::vector<Detection> d;
+    if (k != 15) d.push_back(Det(100 + 2.0 * k, 80 + 1.0 * k, 12, 8));
+    const TrackFrame f = Feed(&tr, k, d);
+    if (k == 15) {
+      ASSERT_EQ(f.tracks.size(), 1u);
+      EXPECT_EQ(f.tracks[0].state, TrackState::kCoasting);
+      EXPECT_EQ(f.tracks[0].id, id);
+      EXPECT_FALSE(f.tracks[0].has_detection);
+      EXPECT_TRUE(f.tracks[0].has_prev_box);
+      continue;
+    }
+    const TrackReport* r = WithDetection(f);
+    ASSERT_NE(r, nullptr);
+    if (k == 0) id = r->id;
+    EXPECT_EQ(r->id, id) << "frame " << k;
+    if (k >= 3) {
+      EXPECT_EQ(r->state, TrackState::kConfirmed);
+    }
+  }
+  // Without the lifecycle (paper, assumption 1) the miss ends the track.
+  Params p;
+  p.track.lifecycle = false;
+  Tracker paper(p);
+  std::set<int> ids;
+  for (int k = 0; k < 30; ++k) {
+    std::vector<Detection> d;
+    if (k != 15) d.push_back(Det(100 + 2.0 * k, 80 + 1.0 * k, 12, 8));
+    const TrackFrame f = Feed(&paper, k, d);
+    if (const TrackReport* r = WithDetection(f)) ids.insert(r->id);
+  }
+  EXPECT_EQ(ids.size(), 2u);
+}
+
+// A static object while the camera suddenly starts panning 55 px/frame (the image content moves
+// left by 55 px per frame; curr_from_prev is that translation).
+std::set<int> IdsThroughPan(bool compensation) {
+  Params p;
+  p.track.camera_compensation = compensation;
+  Tracker tr(p);
+  std::set<int> ids;
+  double x = 600;
+  for (int k = 0; k < 20; ++k) {
+    const double pan = k >= 8 ? 55.0 : 0.0;
+    x -= pan;
+    const cv::Matx33d h(1, 0, -pan, 0, 1, 0, 0, 0, 1);
+    const TrackFrame f = Feed(&tr, k, {Det(x, 200, 14, 10)}, h, true);
+    const TrackReport* r = WithDetection(f);
+    if (r) ids.insert(r->id);
+  }
+  return ids;
+}
+
+TEST(Tracker, CameraCompensationKeepsIdThroughLargePan) {
+  EXPECT_EQ(IdsThroughPan(true).size(), 1u);
+  EXPECT_GT(IdsThroughPan(false).size(), 1u);
+}
+
+TEST(Tracker, HungarianResolvesCrossingPairThatGreedyWouldSwap) {
+  // Two objects passing close to each other on parallel lines 6 px apart, one faster; the
+  // Kalman-gated assignment keeps both ids on their own objects.
+  Tracker tr{Params{}};
+  std::map<int, std::set<int>> ids_per_object;
+  for (int k = 0; k < 30; ++k) {
+    std::vector<Detection> d = {Det(100 + 4.0 * k, 100, 10, 10), Det(220 - 4.0 * k, 106, 10, 10)};
+    const TrackFrame f = Feed(&tr, k, d);
+    for (const TrackReport& r : f.tracks)
+      if (r.has_detection) ids_per_object[r.detection_index].insert(r.id);
+  }
+  EXPECT_EQ(ids_per_object[0].size(), 1u);
+  EXPECT_EQ(ids_per_object[1].size(), 1u);
+}
+
+// An object at range R(t) = r0 - v t with size f L / R and 3 % noise, on a constant bearing.
+std::vector<Detection> ApproachDet(int k, double fps, double r0, double v, std::mt19937* rng) {
+  std::normal_distribution<double> n(0.0, 0.03);
+  const double range = r0 - v * k / fps;
+  const double s = 800.0 * 8.0 / range * (1 + n(*rng));
+  return {Det(400, 300, s, s * 0.4)};
+}
+
+TEST(Tracker, WarnsOnApproachAndNotOnCrossingObject) {
+  for (int mode = 0; mode < 3; ++mode) {
+    Params p;
+    p.warning.mode = static_cast<WarningMode>(mode);
+    // Approach: 400 m at 30 m/s (collision at 13.3 s), 30 fps.
+    Tracker tr(p);
+    std::mt19937 rng(5);
+    int first_warn = -1;
+    for (int k = 0; k < 360 && first_warn < 0; ++k) {
+      const TrackFrame f = Feed(&tr, k, ApproachDet(k, 30, 400, 30, &rng));
+      if (!f.new_warning_ids.empty()) first_warn = k;
+    }
+    ASSERT_GE(first_warn, 0) << "mode " << mode;
+    EXPECT_LT(first_warn / 30.0, 13.3 - 2.0) << "mode " << mode;
+    // Crossing at constant range: size constant with 3 % noise, 3 px/frame across.
+    Tracker cross(p);
+    std::normal_distribution<double> n(0.0, 0.03);
+    int warnings = 0;
+    for (int k = 0; k < 200; ++k) {
+      const double s = 20 * (1 + n(rng));
+      const TrackFrame f = Feed(&cross, k, {Det(50 + 3.0 * k, 200, s, s * 0.4)});
+      warnings += static_cast<int>(f.new_warning_ids.size());
+    }
+    // The paper's probability alone integrates frame-to-frame area noise (half the frames of a
+    // constant-size object "grow") and can cross the threshold on a crossing object; only the
+    // looming-based decisions must stay silent here.
+    if (p.warning.mode != WarningMode::kProbability) {
+      EXPECT_EQ(warnings, 0) << "mode " << mode;
+    }
+  }
+}
+
+TEST(Tracker, PaperModeResetsTrackWhenAreaStopsGrowing) {
+  Tracker tr(PaperParams());
+  std::set<int> ids;
+  for (int k = 0; k < 10; ++k) {
+    const double s = (k % 2 == 0) ? 20 : 18;  // alternately shrinks
+    const TrackFrame f = Feed(&tr, k, {Det(100, 100, s, s)});
+    if (const TrackReport* r = WithDetection(f)) ids.insert(r->id);
+  }
+  EXPECT_GE(ids.size(), 5u);
+  // Steady growth keeps one id and raises the probability above the threshold.
+  Tracker grow(PaperParams());
+  ids.clear();
+  double prob = 0;
+  for (int k = 0; k < 20; ++k) {
+    const double s = 10 * std::pow(1.03, k);
+    const TrackFrame f = Feed(&grow, k, {Det(100, 100, s, s)});
+    const TrackReport* r = WithDetection(f);
+    ASSERT_NE(r, nullptr);
+    ids.insert(r->id);
+    prob = r->probability;
+  }
+  EXPECT_EQ(ids.size(), 1u);
+  EXPECT_GT(prob, 0.75);
+}
+
+TEST(Tracker, CopyIsACheckpoint) {
+  Tracker a{Params{}};
+  std::mt19937 rng(9);
+  for (int k = 0; k < 40; ++k) Feed(&a, k, ApproachDet(k, 30, 300, 25, &rng));
+  Tracker b = a;  // checkpoint
+  std::mt19937 rng_a = rng, rng_b = rng;
+  for (int k = 40; k < 80; ++k) {
+    const TrackFrame fa = Feed(&a, k, ApproachDet(k, 30, 300, 25, &rng_a));
+    const TrackFrame fb = Feed(&b, k, ApproachDet(k, 30, 300, 25, &rng_b));
+    ASSERT_EQ(fa.tracks.size(), fb.tracks.size());
+    for (size_t i = 0; i < fa.tracks.size(); ++i) {
+      EXPECT_EQ(fa.tracks[i].id, fb.tracks[i].id);
+      EXPECT_EQ(fa.tracks[i].probability, fb.tracks[i].probability);
+      EXPECT_EQ(fa.tracks[i].kalman_box_px, fb.tracks[i].kalman_box_px);
+    }
+  }
+}
+
+TEST(Tracker, NoHomographyAndNoDetectionsAreHarmless) {
+  Tracker tr{Params{}};
+  for (int k = 0; k < 5; ++k) {
+    TrackerInput in;
+    in.frame_index = k;
+    in.time_s = k / 30.0;
+    const TrackFrame f = tr.Step(in);
+    EXPECT_TRUE(f.tracks.empty());
+  }
+  const TrackFrame f = Feed(&tr, 5, {Det(10, 10, 4, 4)}, cv::Matx33d::zeros(), false);
+  ASSERT_EQ(f.tracks.size(), 1u);
+  EXPECT_TRUE(std::isfinite(f.tracks[0].kalman_box_px.x));
+}
+
+}  // namespace
+}  // namespace aw
