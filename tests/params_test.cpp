@@ -66,6 +66,8 @@ TEST(ParamsIo, SaveThenLoadGivesBackTheSameValues) {
   changed.features.lk_window_px = 15;
   changed.detect.min_area_px = 5;
   changed.detect.max_area_px = 5000;
+  changed.looming.min_frames = defaults.looming.min_frames;
+  changed.looming.window_frames = defaults.looming.window_frames;
   ASSERT_TRUE(changed.Check().empty());
 
   test::TempDir dir("params");

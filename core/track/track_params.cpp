@@ -71,8 +71,6 @@ bool HypothesisParams::Check(std::vector<std::string>* errors) const {
   CheckFieldRanges(*this, kStage, errors);
   if (w_area + w_dist <= 0.0)
     errors->push_back("hypothesis.w_area + hypothesis.w_dist must be > 0 (eq. 7)");
-  if (w_area + w_dist > 1.0 + 1e-9)
-    errors->push_back("hypothesis.w_area + hypothesis.w_dist must be <= 1 (p_con in [0, 1])");
   return errors->size() == before;
 }
 

@@ -60,6 +60,7 @@ enum class AreaShape : int { kLogistic = 0, kLinear = 1 };
 //     gaussian     p_p = exp(-0.5 (d/s)^2)
 //     exponential  p_p = exp(-d/s)
 //     linear       p_p = max(0, 1 - d/s)
+// p_con of eq. 7 is clamped to [min_probability, 1] (weights summing above 1 saturate).
 //   relative area change r = ΔA / A(k-1), midpoint m = area_mid, scale c = area_scale:
 //     logistic     p_Δa = 1 / (1 + exp(-(r - m)/c))
 //     linear       p_Δa = clamp(0.5 + (r - m)/(2c), 0, 1)
