@@ -9,6 +9,8 @@ const std::vector<FieldDesc<FeatureParams>>& FeatureParams::Fields() {
       AW_PARAM(S, target_total, K::kInt, 8, 4000, 1, "features kept alive in the frame (count)"),
       AW_PARAM(S, min_per_quadrant, K::kInt, 1, 1000, 1,
                "a quadrant below this many features is replenished (count; paper: 1)"),
+      AW_PARAM(S, replenish_fraction, K::kFloat, 0.0, 1.0, 0.05,
+               "below this fraction of target_total, quadrants under their share are topped up"),
       AW_PARAM(S, quality_level, K::kFloat, 0.0001, 1.0, 0.0001,
                "Shi-Tomasi min eigenvalue relative to the strongest corner (ratio)"),
       AW_PARAM(S, min_distance_px, K::kFloat, 1.0, 200.0, 0.5,

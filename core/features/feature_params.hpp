@@ -15,6 +15,9 @@ struct FeatureParams {
   // A quadrant with fewer live features than this is replenished (the paper replenishes only
   // when a quadrant is empty, i.e. 1).
   int min_per_quadrant = 30;
+  // When the live features fall below this fraction of target_total, every quadrant under its
+  // share (target_total / 4) is topped up; otherwise only starved quadrants are.
+  double replenish_fraction = 0.7;
   // Shi-Tomasi: minimum eigenvalue relative to the best corner's, 0..1.
   double quality_level = 0.01;
   // Shi-Tomasi: minimum distance between corners, in pixels.

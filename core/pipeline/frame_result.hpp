@@ -36,7 +36,6 @@ enum class DiscardReason : std::uint8_t {
   kLost = 0,             // pyramidal LK found no match (status 0, or left the image)
   kForwardBackward = 1,  // tracking back from the current position missed the start
   kBorder = 2,           // moved into the border margin (outside the bounded area of Fig. 1)
-  kCrowded = 3,          // too close to another kept feature (merged duplicates)
 };
 const char* DiscardReasonName(DiscardReason r);
 
@@ -80,8 +79,8 @@ const char* HomographyStatusName(HomographyStatus s);
 
 // Output of the homography stage (§II.B) for frame k.
 struct HomographyResult {
-  // Maps previous-frame pixels to current-frame pixels (homogeneous, h22 = 1). Identity when
-  // !ok; never use it then.
+  // Maps previous-frame pixels to current-frame pixels (homogeneous, h22 = 1). When !ok it is
+  // identity or the rejected estimate (for inspection only); never warp with it then.
   cv::Matx33d curr_from_prev = cv::Matx33d::eye();
   bool ok = false;
   HomographyStatus status = HomographyStatus::kNotComputed;

@@ -1,0 +1,184 @@
+#include "core/features/feature_tracker.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+namespace aw {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+QuadrantLayout QuadrantLayout::For(cv::Size image, int border_margin_px) {
+  QuadrantLayout q;
+  const int m = std::max(0, std::min(border_margin_px, std::min(image.width, image.height) / 4));
+  q.bounded = cv::Rect(m, m, std::max(2, image.width - 2 * m), std::max(2, image.height - 2 * m));
+  const int hw = q.bounded.width / 2, hh = q.bounded.height / 2;
+  const int x0 = q.bounded.x, y0 = q.bounded.y;
+  q.quadrants[0] = cv::Rect(x0, y0, hw, hh);
+  q.quadrants[1] = cv::Rect(x0 + hw, y0, q.bounded.width - hw, hh);
+  q.quadrants[2] = cv::Rect(x0, y0 + hh, hw, q.bounded.height - hh);
+  q.quadrants[3] = cv::Rect(x0 + hw, y0 + hh, q.bounded.width - hw, q.bounded.height - hh);
+  return q;
+}
+
+int QuadrantLayout::QuadrantOf(cv::Point2f p) const {
+  if (!(p.x >= bounded.x && p.y >= bounded.y && p.x < bounded.x + bounded.width &&
+        p.y < bounded.y + bounded.height))
+    return -1;
+  const int right = p.x >= quadrants[1].x ? 1 : 0;
+  const int bottom = p.y >= quadrants[2].y ? 1 : 0;
+  return bottom * 2 + right;
+}
+
+void FeatureTracker::Reset() {
+  has_prev_ = false;
+  points_.clear();
+  prev_gray_ = cv::Mat();
+}
+
+void FeatureTracker::BuildPyramid(const cv::Mat& gray, const FeatureParams& params,
+                                  std::vector<cv::Mat>* pyr) {
+  // Reuses the vector's buffers when the size is unchanged (OpenCV re-creates only on change).
+  cv::buildOpticalFlowPyramid(gray, *pyr, cv::Size(params.lk_window_px, params.lk_window_px),
+                              params.lk_levels, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT,
+                              true);
+}
+
+void FeatureTracker::Process(const cv::Mat& gray, const FeatureParams& params, FeatureFrame* out,
+                             StageTimings* timings) {
+  CV_Assert(gray.type() == CV_8UC1);
+  out->kept_prev_px.clear();
+  out->kept_curr_px.clear();
+  out->new_px.clear();
+  out->discarded.clear();
+  out->per_quadrant = {0, 0, 0, 0};
+  out->replenished_quadrants = 0;
+  if (has_prev_ && prev_gray_.size() != gray.size()) Reset();
+
+  auto t0 = std::chrono::steady_clock::now();
+  const int next = 1 - cur_;
+  BuildPyramid(gray, params, &pyramids_[next]);
+  if (timings) timings->pyramid_ms = MsSince(t0);
+
+  const QuadrantLayout layout = QuadrantLayout::For(gray.size(), params.border_margin_px);
+  t0 = std::chrono::steady_clock::now();
+  if (has_prev_ && !points_.empty()) {
+    const cv::Size win(params.lk_window_px, params.lk_window_px);
+    const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                params.lk_iterations, params.lk_epsilon_px);
+    cv::calcOpticalFlowPyrLK(pyramids_[cur_], pyramids_[next], points_, fwd_, status_, err_, win,
+                             params.lk_levels, crit);
+    const bool fb = params.fb_max_error_px > 0;
+    if (fb) {
+      back_ = points_;  // initial guess: where the features started
+      cv::calcOpticalFlowPyrLK(pyramids_[next], pyramids_[cur_], fwd_, back_, back_status_, err_,
+                               win, params.lk_levels, crit, cv::OPTFLOW_USE_INITIAL_FLOW);
+    }
+    const float fb2 = static_cast<float>(params.fb_max_error_px * params.fb_max_error_px);
+    for (size_t i = 0; i < points_.size(); ++i) {
+      const cv::Point2f p = points_[i], c = fwd_[i];
+      if (!status_[i] || !std::isfinite(c.x) || !std::isfinite(c.y)) {
+        out->discarded.push_back({p, p, DiscardReason::kLost});
+        continue;
+      }
+      if (fb) {
+        const cv::Point2f d = back_[i] - p;
+        if (!back_status_[i] || !(d.x * d.x + d.y * d.y <= fb2)) {
+          out->discarded.push_back({p, c, DiscardReason::kForwardBackward});
+          continue;
+        }
+      }
+      const int q = layout.QuadrantOf(c);
+      if (q < 0) {
+        out->discarded.push_back({p, c, DiscardReason::kBorder});
+        continue;
+      }
+      out->kept_prev_px.push_back(p);
+      out->kept_curr_px.push_back(c);
+      ++out->per_quadrant[static_cast<size_t>(q)];
+    }
+  }
+  if (timings) timings->flow_ms = MsSince(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  Replenish(gray, params, layout, out);
+  points_.assign(out->kept_curr_px.begin(), out->kept_curr_px.end());
+  points_.insert(points_.end(), out->new_px.begin(), out->new_px.end());
+  if (timings) timings->features_ms = MsSince(t0);
+
+  cur_ = next;
+  prev_gray_ = gray;
+  has_prev_ = true;
+}
+
+void FeatureTracker::Replenish(const cv::Mat& gray, const FeatureParams& params,
+                               const QuadrantLayout& layout, FeatureFrame* out) {
+  // Fig. 1 extended: a quadrant below min_per_quadrant is always topped up to its share of the
+  // target; when the frame as a whole falls below replenish_fraction x target, every quadrant
+  // under its share is topped up. Other quadrants are left alone (no detector run there).
+  const int share = std::max(params.min_per_quadrant, params.target_total / 4);
+  int total = 0;
+  for (int c : out->per_quadrant) total += c;
+  const bool frame_low = total < params.replenish_fraction * params.target_total;
+  std::array<int, 4> need{0, 0, 0, 0};
+  bool any = false;
+  for (size_t q = 0; q < 4; ++q) {
+    const int have = out->per_quadrant[q];
+    if (have < params.min_per_quadrant || (frame_low && have < share)) {
+      need[q] = share - have;
+      any = true;
+    }
+  }
+  if (!any) return;
+
+  // Mask: the quadrants to replenish, minus a disc of min_distance around every kept feature.
+  if (mask_.size() != gray.size()) mask_.create(gray.size(), CV_8UC1);
+  const int r = std::max(1, static_cast<int>(params.min_distance_px));
+  for (size_t q = 0; q < 4; ++q) {
+    if (need[q] <= 0) continue;
+    const cv::Rect roi = layout.quadrants[q];
+    if (roi.width < 3 || roi.height < 3) continue;
+    cv::Mat m = mask_(roi);
+    m.setTo(255);
+    for (const cv::Point2f& p : out->kept_curr_px) {
+      if (p.x < roi.x - r || p.y < roi.y - r || p.x > roi.x + roi.width + r ||
+          p.y > roi.y + roi.height + r)
+        continue;
+      cv::circle(m, cv::Point(cvRound(p.x) - roi.x, cvRound(p.y) - roi.y), r, cv::Scalar(0),
+                 cv::FILLED);
+    }
+    // Only this quadrant's pixels are searched (ROI of the frame, restricted by its mask).
+    cv::goodFeaturesToTrack(gray(roi), corners_, need[q], params.quality_level,
+                            params.min_distance_px, m, params.block_size_px, false);
+    for (const cv::Point2f& c : corners_) out->new_px.emplace_back(c.x + roi.x, c.y + roi.y);
+    out->per_quadrant[q] += static_cast<int>(corners_.size());
+    out->replenished_quadrants = static_cast<std::uint8_t>(out->replenished_quadrants | (1u << q));
+  }
+}
+
+FeatureTracker::Checkpoint FeatureTracker::Save() const {
+  Checkpoint c;
+  if (has_prev_) {
+    c.gray = prev_gray_.clone();
+    c.points = points_;
+  }
+  return c;
+}
+
+void FeatureTracker::Restore(const Checkpoint& c, const FeatureParams& params) {
+  Reset();
+  if (c.gray.empty()) return;
+  prev_gray_ = c.gray;
+  points_ = c.points;
+  BuildPyramid(prev_gray_, params, &pyramids_[cur_]);
+  has_prev_ = true;
+}
+
+}  // namespace aw

@@ -1,0 +1,69 @@
+// The features stage (paper §II.A, Fig. 1): Shi-Tomasi corners, pyramidal Lucas-Kanade tracking
+// with a forward-backward check, and the border/quadrant manager that keeps the homography fed.
+//
+// Stateful: it keeps the live features and the previous frame's pyramid across calls. Frames
+// must be given in order; a seek needs Reset() (then the next frame only seeds features) or
+// Restore() of a checkpoint taken at the previous frame.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/features/feature_params.hpp"
+#include "core/pipeline/frame_result.hpp"
+
+namespace aw {
+
+// The bounded area of Fig. 1 (image minus the border margin) and its four quadrants, in the
+// order top-left, top-right, bottom-left, bottom-right.
+struct QuadrantLayout {
+  cv::Rect bounded;
+  std::array<cv::Rect, 4> quadrants;
+  static QuadrantLayout For(cv::Size image, int border_margin_px);
+  // Quadrant of a point inside `bounded` (0..3), or -1 outside it.
+  int QuadrantOf(cv::Point2f p) const;
+};
+
+class FeatureTracker {
+ public:
+  // Everything needed to continue tracking from the frame it was taken at.
+  struct Checkpoint {
+    cv::Mat gray;                     // the frame the features live in (a private copy)
+    std::vector<cv::Point2f> points;  // live features in that frame, pixels
+  };
+
+  // Tracks the live features from the previous frame into `gray` (CV_8U), discards lost,
+  // forward-backward-inconsistent and border-crossing ones, replenishes the quadrants the
+  // manager names, and fills `out` (cleared first). Timings go into pyramid/flow/features_ms.
+  void Process(const cv::Mat& gray, const FeatureParams& params, FeatureFrame* out,
+               StageTimings* timings);
+
+  // Forgets the previous frame: the next Process() only seeds features.
+  void Reset();
+  bool has_previous() const { return has_prev_; }
+  // Live features in the last processed frame.
+  const std::vector<cv::Point2f>& points() const { return points_; }
+
+  Checkpoint Save() const;
+  void Restore(const Checkpoint& c, const FeatureParams& params);
+
+ private:
+  void BuildPyramid(const cv::Mat& gray, const FeatureParams& params, std::vector<cv::Mat>* pyr);
+  void Replenish(const cv::Mat& gray, const FeatureParams& params, const QuadrantLayout& layout,
+                 FeatureFrame* out);
+
+  std::vector<cv::Mat> pyramids_[2];  // double buffer: [cur_] = last frame, [1 - cur_] = scratch
+  int cur_ = 0;
+  bool has_prev_ = false;
+  cv::Mat prev_gray_;  // header of the last frame (shared with its FrameResult; never written)
+  std::vector<cv::Point2f> points_;
+
+  // Scratch reused every frame.
+  std::vector<cv::Point2f> fwd_, back_, corners_;
+  std::vector<unsigned char> status_, back_status_;
+  std::vector<float> err_;
+  cv::Mat mask_;
+};
+
+}  // namespace aw

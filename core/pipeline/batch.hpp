@@ -1,0 +1,36 @@
+// Sequential batch driver: reads frames in order, runs the Pipeline on each, keeps the small
+// per-frame rows for the whole clip and hands each FrameResult to an optional observer.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/pipeline/detect_io.hpp"
+#include "core/pipeline/pipeline.hpp"
+
+namespace aw {
+
+// One decoded frame: CV_8UC1 (or BGR, converted), presentation time, and whether decoding
+// failed (then gray is empty and the frame is flagged).
+struct DecodedFrame {
+  cv::Mat gray;
+  double time_s = 0;
+  bool decode_error = false;
+  double decode_ms = 0;
+};
+
+// Fills `frame` with frame `index` and returns true, false at the end of the stream. May throw
+// aw::Error when the input breaks (the rows produced so far stay in the output).
+using FrameSource = std::function<bool(int index, DecodedFrame* frame)>;
+
+struct BatchOutput {
+  std::vector<FrameRow> frames;
+  std::vector<DetectionRow> detections;
+};
+
+// Runs the pipeline over the whole source. `on_frame` (may be empty) sees every result.
+void RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
+              const std::function<void(const FrameResultPtr&)>& on_frame = {});
+
+}  // namespace aw

@@ -1,0 +1,224 @@
+#include "core/pipeline/detect_io.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/common/error.hpp"
+#include "core/common/fs_util.hpp"
+
+namespace aw {
+namespace {
+
+void Append(std::string* s, const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  *s += buf;
+}
+
+}  // namespace
+
+FrameRow SummarizeFrame(const FrameResult& r) {
+  FrameRow row;
+  row.frame_index = r.frame_index;
+  row.time_s = r.time_s;
+  row.features = r.features.total();
+  row.new_features = static_cast<int>(r.features.new_px.size());
+  row.discarded_features = static_cast<int>(r.features.discarded.size());
+  row.inliers = r.homography.inliers;
+  row.homography_ok = r.homography.ok;
+  row.status = r.homography.status;
+  row.residual_px = r.homography.residual_px;
+  row.detections = static_cast<int>(r.detection.detections.size());
+  row.threshold = r.detection.threshold_used;
+  row.decode_error = r.decode_error;
+  row.curr_from_prev = r.homography.curr_from_prev;
+  row.timings = r.timings;
+  return row;
+}
+
+std::string FormatFramesCsv(const std::vector<FrameRow>& rows) {
+  std::string s =
+      "frame,time_s,features,new_features,discarded_features,inliers,homography_ok,"
+      "homography_status,reprojection_error_px,detections,threshold,decode_error,"
+      "h00,h01,h02,h10,h11,h12,h20,h21,h22,"
+      "pyramid_ms,flow_ms,features_ms,homography_ms,warp_ms,difference_ms,threshold_ms,"
+      "morphology_ms,blobs_ms,total_ms\n";
+  for (const FrameRow& r : rows) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%d,%.6f,%d,%d,%d,%d,%d,%d,%.4f,%d,%.3f,%d", r.frame_index + 1,
+                  r.time_s, r.features, r.new_features, r.discarded_features, r.inliers,
+                  r.homography_ok ? 1 : 0, static_cast<int>(r.status), r.residual_px, r.detections,
+                  r.threshold, r.decode_error ? 1 : 0);
+    s += buf;
+    for (int i = 0; i < 9; ++i) Append(&s, ",%.10g", r.curr_from_prev.val[i]);
+    const StageTimings& t = r.timings;
+    for (double v :
+         {t.pyramid_ms, t.flow_ms, t.features_ms, t.homography_ms, t.warp_ms, t.difference_ms,
+          t.threshold_ms, t.morphology_ms, t.blobs_ms, t.FrameStageMs() + t.DetectionStageMs()})
+      Append(&s, ",%.4f", v);
+    s += '\n';
+  }
+  return s;
+}
+
+std::string FormatDetectionsCsv(const std::vector<DetectionRow>& rows) {
+  std::string s = "frame,x,y,w,h,area,mean_diff\n";
+  for (const DetectionRow& r : rows) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%d,%.0f,%.0f,%.0f,%.0f,%.0f,%.3f\n", r.frame_index + 1,
+                  r.det.bbox_px.x, r.det.bbox_px.y, r.det.bbox_px.width, r.det.bbox_px.height,
+                  r.det.area_px, r.det.mean_diff);
+    s += buf;
+  }
+  return s;
+}
+
+int CsvTable::Column(const std::string& name) const {
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+CsvTable ParseCsvTable(const std::string& text, const std::string& source) {
+  CsvTable t;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    std::vector<std::string> cells;
+    std::string cell;
+    std::istringstream ls(line);
+    while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    if (t.header.empty()) {
+      for (auto& c : cells) {
+        while (!c.empty() && c.front() == ' ') c.erase(c.begin());
+        while (!c.empty() && c.back() == ' ') c.pop_back();
+      }
+      t.header = cells;
+      continue;
+    }
+    if (cells.size() != t.header.size())
+      throw Error(ExitCode::kInputError, source + ":" + std::to_string(line_no) + ": expected " +
+                                             std::to_string(t.header.size()) + " fields, got " +
+                                             std::to_string(cells.size()));
+    std::vector<double> row;
+    for (const std::string& c : cells) {
+      if (c.empty()) {
+        row.push_back(std::nan(""));
+        continue;
+      }
+      char* end = nullptr;
+      const double v = std::strtod(c.c_str(), &end);
+      if (end == c.c_str() || *end != '\0')
+        throw Error(ExitCode::kInputError,
+                    source + ":" + std::to_string(line_no) + ": not a number: '" + c + "'");
+      row.push_back(v);
+    }
+    t.rows.push_back(std::move(row));
+  }
+  if (t.header.empty()) throw Error(ExitCode::kInputError, source + ": empty file (no header)");
+  return t;
+}
+
+namespace {
+int Need(const CsvTable& t, const std::string& col, const std::string& path) {
+  const int c = t.Column(col);
+  if (c < 0) throw Error(ExitCode::kInputError, path + ": no column '" + col + "'");
+  return c;
+}
+}  // namespace
+
+std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
+  const CsvTable t = ParseCsvTable(ReadFileText(path), path);
+  const int cf = Need(t, "frame", path), cok = Need(t, "homography_ok", path);
+  const int cdet = Need(t, "detections", path);
+  const int ch = t.Column("h00"), cerr = t.Column("reprojection_error_px");
+  const int cin = t.Column("inliers");
+  std::vector<FrameRow> rows;
+  for (const auto& r : t.rows) {
+    FrameRow f;
+    f.frame_index = static_cast<int>(r[static_cast<size_t>(cf)]) - 1;
+    f.homography_ok = r[static_cast<size_t>(cok)] != 0;
+    f.detections = static_cast<int>(r[static_cast<size_t>(cdet)]);
+    if (ch >= 0 && ch + 8 < static_cast<int>(r.size()))
+      for (int i = 0; i < 9; ++i) f.curr_from_prev.val[i] = r[static_cast<size_t>(ch + i)];
+    if (cerr >= 0) f.residual_px = r[static_cast<size_t>(cerr)];
+    if (cin >= 0) f.inliers = static_cast<int>(r[static_cast<size_t>(cin)]);
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+std::vector<DetectionRow> ReadDetectionsCsv(const std::string& path) {
+  const CsvTable t = ParseCsvTable(ReadFileText(path), path);
+  const int cf = Need(t, "frame", path), cx = Need(t, "x", path), cy = Need(t, "y", path);
+  const int cw = Need(t, "w", path), chh = Need(t, "h", path);
+  const int ca = t.Column("area"), cm = t.Column("mean_diff");
+  std::vector<DetectionRow> rows;
+  for (const auto& r : t.rows) {
+    DetectionRow d;
+    d.frame_index = static_cast<int>(r[static_cast<size_t>(cf)]) - 1;
+    d.det.bbox_px = cv::Rect2d(r[static_cast<size_t>(cx)], r[static_cast<size_t>(cy)],
+                               r[static_cast<size_t>(cw)], r[static_cast<size_t>(chh)]);
+    d.det.centroid_px = (d.det.bbox_px.tl() + d.det.bbox_px.br()) * 0.5;
+    if (ca >= 0) d.det.area_px = r[static_cast<size_t>(ca)];
+    if (cm >= 0) d.det.mean_diff = r[static_cast<size_t>(cm)];
+    rows.push_back(d);
+  }
+  return rows;
+}
+
+namespace {
+void WritePng(const std::string& path, const cv::Mat& img) {
+  std::vector<uchar> buf;
+  if (!cv::imencode(".png", img, buf))
+    throw Error(ExitCode::kOutputError, path + ": PNG encoding failed");
+  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
+}
+}  // namespace
+
+void DumpFrameStages(const FrameResult& r, const std::string& dir) {
+  EnsureOutputDir(dir);
+  char prefix[64];
+  std::snprintf(prefix, sizeof prefix, "/frame_%06d_", r.frame_index + 1);
+  const std::string base = dir + prefix;
+  if (r.gray.empty()) return;
+  cv::Mat color;
+  cv::cvtColor(r.gray, color, cv::COLOR_GRAY2BGR);
+  cv::Mat feat = color.clone();
+  const cv::Scalar kept(255, 255, 0), green(0, 255, 0), red(0, 0, 255);
+  for (size_t i = 0; i < r.features.kept_curr_px.size(); ++i) {
+    cv::line(feat, r.features.kept_prev_px[i], r.features.kept_curr_px[i], kept, 1, cv::LINE_AA);
+    cv::circle(feat, r.features.kept_curr_px[i], 3, kept, 1, cv::LINE_AA);
+  }
+  for (const auto& p : r.features.new_px) cv::circle(feat, p, 3, green, 1, cv::LINE_AA);
+  for (const auto& d : r.features.discarded) cv::circle(feat, d.curr_px, 3, red, 1, cv::LINE_AA);
+  WritePng(base + "features.png", feat);
+  if (r.detection.ran) {
+    cv::Mat heat, scaled;
+    // Stretch so the threshold sits at mid-scale; the colour map shows how far above it is.
+    const double s = r.detection.threshold_used > 0 ? 128.0 / r.detection.threshold_used : 1.0;
+    r.detection.diff.convertTo(scaled, CV_8U, s);
+    cv::applyColorMap(scaled, heat, cv::COLORMAP_INFERNO);
+    WritePng(base + "difference.png", heat);
+    WritePng(base + "mask_raw.png", r.detection.mask_raw);
+    WritePng(base + "mask.png", r.detection.mask);
+  }
+  cv::Mat det = color.clone();
+  for (const Detection& d : r.detection.detections) cv::rectangle(det, cv::Rect(d.bbox_px), red, 1);
+  if (!r.homography.ok)
+    cv::putText(det, "no homography: " + r.homography.reason, {8, 20}, cv::FONT_HERSHEY_SIMPLEX,
+                0.5, red, 1, cv::LINE_AA);
+  WritePng(base + "detections.png", det);
+}
+
+}  // namespace aw

@@ -1,0 +1,65 @@
+// Files written by `aerowatch detect` and read by `aerowatch eval-detect`.
+//
+// DIR/frames.csv, one row per frame with a header (frame is 1-based):
+//   frame,time_s,features,new_features,discarded_features,inliers,homography_ok,
+//   homography_status,reprojection_error_px,detections,threshold,decode_error,
+//   h00,h01,h02,h10,h11,h12,h20,h21,h22,            (estimated curr_from_prev, row-major)
+//   pyramid_ms,flow_ms,features_ms,homography_ms,warp_ms,difference_ms,threshold_ms,
+//   morphology_ms,blobs_ms,total_ms
+// DIR/detections.csv, one row per detection with a header:
+//   frame,x,y,w,h,area,mean_diff        (bbox top-left and size in current-frame pixels)
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/pipeline/frame_result.hpp"
+
+namespace aw {
+
+// The small, per-frame summary kept for a whole clip (the images are not).
+struct FrameRow {
+  int frame_index = 0;  // 0-based
+  double time_s = 0;
+  int features = 0, new_features = 0, discarded_features = 0, inliers = 0;
+  bool homography_ok = false;
+  HomographyStatus status = HomographyStatus::kNotComputed;
+  double residual_px = 0;
+  int detections = 0;
+  double threshold = 0;
+  bool decode_error = false;
+  cv::Matx33d curr_from_prev = cv::Matx33d::eye();
+  StageTimings timings;
+};
+FrameRow SummarizeFrame(const FrameResult& r);
+
+struct DetectionRow {
+  int frame_index = 0;  // 0-based
+  Detection det;
+};
+
+std::string FormatFramesCsv(const std::vector<FrameRow>& rows);
+std::string FormatDetectionsCsv(const std::vector<DetectionRow>& rows);
+
+// Readers (throw aw::Error(kInputError) naming the file and line). Columns are found by
+// header name; unknown extra columns are ignored.
+std::vector<FrameRow> ReadFramesCsv(const std::string& path);
+std::vector<DetectionRow> ReadDetectionsCsv(const std::string& path);
+
+// A small CSV table with a header row: column lookup by name, numeric cells.
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  int Column(const std::string& name) const;  // -1 when absent
+};
+// Parses text with a header line; every other cell must be numeric (empty = NaN).
+CsvTable ParseCsvTable(const std::string& text, const std::string& source);
+
+// Writes PNGs of one frame's stages into `dir` (prefix frame_NNNNNN_, 1-based): the frame
+// with features (green = new, red = discarded, cyan = kept with flow lines), the warped
+// difference as a heat map, the raw and final masks, and the detections.
+void DumpFrameStages(const FrameResult& r, const std::string& dir);
+
+}  // namespace aw

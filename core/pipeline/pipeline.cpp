@@ -1,0 +1,87 @@
+#include "core/pipeline/pipeline.hpp"
+
+#include <chrono>
+
+#include <opencv2/imgproc.hpp>
+
+namespace aw {
+
+void FrameStage::Run(const cv::Mat& gray, const FeatureParams& fp, const HomographyParams& hp,
+                     FeatureFrame* features, HomographyResult* homography, StageTimings* timings) {
+  const bool had_prev = tracker_.has_previous();
+  tracker_.Process(gray, fp, features, timings);
+  const auto t0 = std::chrono::steady_clock::now();
+  if (had_prev) {
+    estimator_.Estimate(features->kept_prev_px, features->kept_curr_px, gray.size(), hp,
+                        homography);
+  } else {
+    *homography = HomographyResult{};
+    homography->reason = "first frame: nothing to compare with";
+  }
+  if (timings)
+    timings->homography_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+FrameResultPtr Pipeline::Process(int frame_index, double time_s, const cv::Mat& gray_in) {
+  auto r = std::make_shared<FrameResult>();
+  r->frame_index = frame_index;
+  r->time_s = time_s;
+  cv::Mat gray = gray_in;
+  if (gray.type() != CV_8UC1) {
+    if (gray.channels() == 3)
+      cv::cvtColor(gray_in, gray, cv::COLOR_BGR2GRAY);
+    else if (gray.channels() == 4)
+      cv::cvtColor(gray_in, gray, cv::COLOR_BGRA2GRAY);
+    if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U);
+  }
+  if (last_index_ >= 0 && frame_index != last_index_ + 1) Reset();
+  if (!prev_gray_.empty() && prev_gray_.size() != gray.size()) Reset();
+  r->gray = gray;
+  r->prev_gray = prev_gray_;
+  frame_stage_.Run(gray, params_.features, params_.homography, &r->features, &r->homography,
+                   &r->timings);
+  detector_.Run(prev_gray_, gray, r->homography, params_.detect, &r->detection, &r->timings);
+  prev_gray_ = gray;
+  last_index_ = frame_index;
+  return r;
+}
+
+FrameResultPtr Pipeline::ProcessDecodeError(int frame_index, double time_s) {
+  auto r = std::make_shared<FrameResult>();
+  r->frame_index = frame_index;
+  r->time_s = time_s;
+  r->decode_error = true;
+  r->homography.reason = "frame could not be decoded";
+  Reset();
+  last_index_ = frame_index;
+  return r;
+}
+
+FrameResultPtr Pipeline::Redetect(const FrameResult& r, const DetectParams& detect) {
+  auto out = std::make_shared<FrameResult>(r);
+  detector_.Run(r.prev_gray, r.gray, r.homography, detect, &out->detection, &out->timings);
+  return out;
+}
+
+void Pipeline::Reset() {
+  frame_stage_.Reset();
+  prev_gray_ = cv::Mat();
+  last_index_ = -1;
+}
+
+Pipeline::Checkpoint Pipeline::Save() const {
+  Checkpoint c;
+  c.frame_index = last_index_;
+  c.features = frame_stage_.Save();
+  return c;
+}
+
+void Pipeline::Restore(const Checkpoint& c) {
+  Reset();
+  frame_stage_.Restore(c.features, params_.features);
+  prev_gray_ = c.features.gray;
+  last_index_ = c.frame_index;
+}
+
+}  // namespace aw

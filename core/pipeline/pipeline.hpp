@@ -1,0 +1,81 @@
+// The frame-local pipeline of /work/shared/design/pipeline.md:
+//
+//   frame stage     (features, flow, homography)          params: features.*, homography.*
+//   detection stage (warp, difference, mask, blobs)       params: detect.*
+//
+// Each stage is callable on its own (FrameStage::Run, Detector::Run) with its params and its
+// inputs; Pipeline chains them for sequential processing and publishes one immutable
+// FrameResult per frame. Redetect() reruns only the detection stage of an existing result (a
+// detect.* slider in the GUI), from its cached gray frames and homography.
+//
+// State: only the features stage carries state across frames (the feature manager). Save a
+// Checkpoint after frame k and Restore it to continue at frame k+1 after a seek, or Reset() and
+// accept that the first frame after the seek only seeds features (it is flagged kNotComputed).
+#pragma once
+
+#include <functional>
+#include <memory>
+
+#include <opencv2/core.hpp>
+
+#include "core/detect/detector.hpp"
+#include "core/features/feature_tracker.hpp"
+#include "core/homography/homography.hpp"
+#include "core/params/params.hpp"
+#include "core/pipeline/frame_result.hpp"
+
+namespace aw {
+
+// Features + flow + homography for one frame, given the tracker's state at the previous frame.
+class FrameStage {
+ public:
+  void Run(const cv::Mat& gray, const FeatureParams& fp, const HomographyParams& hp,
+           FeatureFrame* features, HomographyResult* homography, StageTimings* timings);
+  void Reset() { tracker_.Reset(); }
+  FeatureTracker::Checkpoint Save() const { return tracker_.Save(); }
+  void Restore(const FeatureTracker::Checkpoint& c, const FeatureParams& fp) {
+    tracker_.Restore(c, fp);
+  }
+  const FeatureTracker& tracker() const { return tracker_; }
+
+ private:
+  FeatureTracker tracker_;
+  HomographyEstimator estimator_;
+};
+
+class Pipeline {
+ public:
+  explicit Pipeline(const Params& params = Params{}) : params_(params) {}
+
+  // Changing features.* or homography.* takes effect from the next frame; the tracker state is
+  // kept (call Reset() for a clean restart).
+  void SetParams(const Params& params) { params_ = params; }
+  const Params& params() const { return params_; }
+
+  // Processes the next frame of a sequence (CV_8UC1; other types are converted). Frames must
+  // come in order; a gap in frame_index resets the features stage first.
+  FrameResultPtr Process(int frame_index, double time_s, const cv::Mat& gray);
+  // Records a frame that could not be decoded (flagged; resets the features stage so the next
+  // good frame starts afresh).
+  FrameResultPtr ProcessDecodeError(int frame_index, double time_s);
+
+  // A copy of `r` whose detection stage is rerun with `detect` (features and homography kept).
+  FrameResultPtr Redetect(const FrameResult& r, const DetectParams& detect);
+
+  void Reset();
+  struct Checkpoint {
+    int frame_index = -1;  // the last frame processed before the checkpoint
+    FeatureTracker::Checkpoint features;
+  };
+  Checkpoint Save() const;
+  void Restore(const Checkpoint& c);
+
+ private:
+  Params params_;
+  FrameStage frame_stage_;
+  Detector detector_;
+  int last_index_ = -1;
+  cv::Mat prev_gray_;
+};
+
+}  // namespace aw
