@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -365,6 +366,68 @@ RealClipMetrics EvaluateRealClip(const std::vector<MotRow>& gt, const std::vecto
   for (const auto& [id, s] : ids) sum += static_cast<double>(s.size());
   m.ids_per_object = ids.empty() ? 0.0 : sum / static_cast<double>(ids.size());
   return m;
+}
+
+}  // namespace aw
+
+namespace aw {
+
+RunEvaluation EvaluateRunDirs(const std::string& gt_dir, const std::string& run_dir) {
+  namespace fs = std::filesystem;
+  RunEvaluation e;
+  const std::vector<MotRow> gt = ReadMotCsv(gt_dir + "/gt.csv");
+  const std::vector<MotRow> tracks = ReadMotCsv(run_dir + "/tracks.csv");
+  const EventsFile events = ReadEventsJson(run_dir + "/events.json");
+  e.mot = EvaluateMot(gt, tracks);
+  e.real = EvaluateRealClip(gt, tracks, events.frames);
+  if (fs::exists(gt_dir + "/gt_objects.json")) {
+    e.has_events = true;
+    const std::vector<GtObject> objects = ReadGtObjects(gt_dir + "/gt_objects.json");
+    GtFrames frames;
+    if (fs::exists(gt_dir + "/gt_frames.csv")) frames = ReadGtFrames(gt_dir + "/gt_frames.csv");
+    e.events = EvaluateEvents(objects, frames, gt, tracks, events);
+  }
+  return e;
+}
+
+std::string RunEvaluationJson(const RunEvaluation& e) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  nlohmann::ordered_json j;
+  j["mota"] = num(e.mot.mota);
+  j["idf1"] = num(e.mot.idf1);
+  j["id_switches"] = e.mot.id_switches;
+  j["matches"] = e.mot.matches;
+  j["misses"] = e.mot.misses;
+  j["false_positives"] = e.mot.false_positives;
+  j["gt_boxes"] = e.mot.gt_boxes;
+  j["track_boxes"] = e.mot.track_boxes;
+  j["recall"] = num(e.real.recall);
+  j["false_boxes_per_frame"] = num(e.real.false_boxes_per_frame);
+  j["ids_per_object"] = num(e.real.ids_per_object);
+  if (e.has_events) {
+    nlohmann::ordered_json ev;
+    ev["approaching"] = e.events.approaching;
+    ev["approaching_warned"] = e.events.approaching_warned;
+    ev["false_warnings"] = e.events.false_warnings;
+    ev["false_warnings_per_min"] = num(e.events.false_warnings_per_min);
+    ev["duration_min"] = num(e.events.duration_min);
+    nlohmann::ordered_json objs = nlohmann::ordered_json::array();
+    for (const ObjectEventResult& o : e.events.objects) {
+      nlohmann::ordered_json oj;
+      oj["id"] = o.gt_id;
+      oj["class"] = o.cls;
+      oj["approaching"] = o.approaching;
+      oj["warned"] = o.warned;
+      oj["first_warning_frame"] =
+          o.warned ? nlohmann::json(o.first_warning_frame) : nlohmann::json();
+      oj["time_to_closest_at_warning_s"] = num(o.time_to_closest_at_warning_s);
+      oj["range_at_warning_m"] = num(o.range_at_warning_m);
+      objs.push_back(oj);
+    }
+    ev["objects"] = objs;
+    j["events"] = ev;
+  }
+  return j.dump(2) + "\n";
 }
 
 }  // namespace aw

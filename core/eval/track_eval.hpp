@@ -121,3 +121,20 @@ RealClipMetrics EvaluateRealClip(const std::vector<MotRow>& gt, const std::vecto
                                  long long frames, double iou_threshold = kMatchIoU);
 
 }  // namespace aw
+
+namespace aw {
+
+// Everything `aerowatch eval` reports for one run against one ground-truth folder.
+struct RunEvaluation {
+  MotMetrics mot;
+  RealClipMetrics real;
+  bool has_events = false;  // gt_objects.json present (synthetic clip)
+  EventMetrics events;
+};
+// gt_dir: gt.csv, optional gt_objects.json and gt_frames.csv. run_dir: tracks.csv,
+// events.json and frames.csv as `aerowatch track` writes them. Throws aw::Error naming the file.
+RunEvaluation EvaluateRunDirs(const std::string& gt_dir, const std::string& run_dir);
+// The same numbers as JSON text (NaN as null).
+std::string RunEvaluationJson(const RunEvaluation& e);
+
+}  // namespace aw

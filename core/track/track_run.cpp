@@ -1,0 +1,192 @@
+#include "core/track/track_run.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <sstream>
+
+#include "core/common/error.hpp"
+#include "core/common/fs_util.hpp"
+#include "core/pipeline/image_pool.hpp"
+
+namespace aw {
+
+void TrackRecorder::Add(const TrackFrame& f) {
+  int shown = 0;
+  for (const TrackReport& t : f.tracks) {
+    if (t.state == TrackState::kConfirmed || t.state == TrackState::kCoasting) {
+      ++shown;
+      MotRow r;
+      r.frame = f.frame_index + 1;
+      r.id = t.id;
+      r.x_px = t.kalman_box_px.x;
+      r.y_px = t.kalman_box_px.y;
+      r.w_px = t.kalman_box_px.width;
+      r.h_px = t.kalman_box_px.height;
+      r.conf = t.probability;
+      r.cls = -1;
+      r.visibility = -1;
+      rows.push_back(r);
+    }
+    for (int id : f.new_warning_ids) {
+      if (id != t.id) continue;
+      WarningEvent w;
+      w.track_id = t.id;
+      w.frame = f.frame_index + 1;
+      w.time_s = f.time_s;
+      w.probability = t.probability;
+      w.box_px = t.kalman_box_px;
+      w.ttc_s = t.ttc_s;
+      events.warnings.push_back(w);
+    }
+  }
+  tracks_per_frame.push_back(shown);
+  warnings_per_frame.push_back(f.warnings);
+}
+
+std::string FormatTrackFramesCsv(const std::vector<FrameRow>& frames, const TrackRecorder& rec) {
+  const std::string base = FormatFramesCsv(frames);
+  std::string out;
+  out.reserve(base.size() + frames.size() * 8 + 32);
+  std::istringstream in(base);
+  std::string line;
+  size_t i = 0;
+  bool header = true;
+  while (std::getline(in, line)) {
+    out += line;
+    if (header) {
+      out += ",tracks,warnings\n";
+      header = false;
+      continue;
+    }
+    const int t = i < rec.tracks_per_frame.size() ? rec.tracks_per_frame[i] : 0;
+    const int w = i < rec.warnings_per_frame.size() ? rec.warnings_per_frame[i] : 0;
+    char buf[48];
+    std::snprintf(buf, sizeof buf, ",%d,%d\n", t, w);
+    out += buf;
+    ++i;
+  }
+  return out;
+}
+
+void WriteTrackOutputs(const std::string& dir, const std::vector<FrameRow>& frames,
+                       const TrackRecorder& rec) {
+  WriteFileAtomic(dir + "/tracks.csv", FormatTracksCsv(rec.rows));
+  WriteFileAtomic(dir + "/events.json", FormatEventsJson(rec.events));
+  WriteFileAtomic(dir + "/frames.csv", FormatTrackFramesCsv(frames, rec));
+}
+
+namespace {
+
+// Sequential reader (frames in order, never a seek) until the `video` branch's VideoSource
+// lands.
+class SequentialReader {
+ public:
+  explicit SequentialReader(const std::string& path) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec))
+      throw Error(ExitCode::kInputError, path + ": no such file");
+    if (std::filesystem::is_directory(path, ec))
+      throw Error(ExitCode::kInputError, path + ": is a directory, not a video");
+    if (!cap_.open(path, cv::CAP_FFMPEG) || !cap_.isOpened())
+      throw Error(ExitCode::kInputError, path + ": cannot open as a video");
+    fps_ = cap_.get(cv::CAP_PROP_FPS);
+    if (!(fps_ > 0 && fps_ < 1000)) fps_ = 30.0;
+    frames_ = static_cast<long long>(cap_.get(cv::CAP_PROP_FRAME_COUNT));
+  }
+  bool Read(int index, DecodedFrame* f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!cap_.read(bgr_) || bgr_.empty()) return false;
+    f->gray = pool_.Acquire(bgr_.size(), CV_8UC1);
+    if (bgr_.channels() == 1)
+      bgr_.copyTo(f->gray);
+    else
+      cv::cvtColor(bgr_, f->gray, cv::COLOR_BGR2GRAY);
+    f->time_s = index / fps_;
+    f->decode_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return true;
+  }
+  double fps() const { return fps_; }
+  long long frames() const { return frames_; }
+
+ private:
+  cv::VideoCapture cap_;
+  cv::Mat bgr_;
+  ImagePool pool_;
+  double fps_ = 30;
+  long long frames_ = 0;
+};
+
+}  // namespace
+
+void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* run,
+                     const std::function<void(long long, long long)>& progress) {
+  SequentialReader reader(video);
+  run->frame_count = reader.frames();
+  run->recorder.events.video = video;
+  run->recorder.events.fps = reader.fps();
+  Pipeline pipeline(params);
+  Tracker tracker(params);
+  auto on_frame = [&](const FrameResultPtr& r) {
+    TrackerInput in;
+    in.frame_index = r->frame_index;
+    in.time_s = r->time_s;
+    in.detections = &r->detection.detections;
+    in.curr_from_prev = r->homography.curr_from_prev;
+    in.homography_ok = r->homography.ok;
+    run->recorder.Add(tracker.Step(in));
+    run->recorder.events.frames = r->frame_index + 1;
+    if (progress) progress(r->frame_index + 1, reader.frames());
+  };
+  RunBatch([&](int index, DecodedFrame* f) { return reader.Read(index, f); }, &pipeline,
+           &run->batch, on_frame);
+}
+
+void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,
+                   std::vector<DetectionRow>* detections) {
+  const std::string fpath = dir + "/frames.csv";
+  *frames = ReadFramesCsv(fpath);
+  *detections = ReadDetectionsCsv(dir + "/detections.csv");
+  const CsvTable t = ParseCsvTable(ReadFileText(fpath), fpath);
+  const int ct = t.Column("time_s");
+  if (ct < 0) throw Error(ExitCode::kInputError, fpath + ": no time_s column");
+  for (size_t i = 0; i < frames->size() && i < t.rows.size(); ++i)
+    (*frames)[i].time_s = t.rows[i][static_cast<size_t>(ct)];
+}
+
+FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks) {
+  auto copy = std::make_shared<FrameResult>(*r);
+  copy->tracks = std::make_shared<const TrackFrame>(std::move(tracks));
+  return copy;
+}
+
+void RunTrackOnDetections(const std::vector<FrameRow>& frames,
+                          const std::vector<DetectionRow>& detections, const Params& params,
+                          TrackRecorder* rec) {
+  Tracker tracker(params);
+  size_t di = 0;
+  std::vector<Detection> dets;
+  for (const FrameRow& f : frames) {
+    dets.clear();
+    while (di < detections.size() && detections[di].frame_index < f.frame_index) ++di;
+    while (di < detections.size() && detections[di].frame_index == f.frame_index)
+      dets.push_back(detections[di++].det);
+    TrackerInput in;
+    in.frame_index = f.frame_index;
+    in.time_s = f.time_s;
+    in.detections = &dets;
+    in.curr_from_prev = f.curr_from_prev;
+    in.homography_ok = f.homography_ok;
+    rec->Add(tracker.Step(in));
+    rec->events.frames = f.frame_index + 1;
+  }
+  if (frames.size() > 1 && rec->events.fps <= 0) {
+    const double span = frames.back().time_s - frames.front().time_s;
+    if (span > 0) rec->events.fps = static_cast<double>(frames.size() - 1) / span;
+  }
+}
+
+}  // namespace aw

@@ -1,0 +1,61 @@
+// Running the tracker over a clip and writing what `aerowatch track` writes:
+//   DIR/tracks.csv  MOTChallenge rows frame,id,x,y,w,h,conf,-1,-1,-1 (1-based frames; box =
+//                   Kalman estimate; conf = approach probability) for confirmed and coasting
+//                   tracks;
+//   DIR/events.json one entry per track at its first warning (core/eval/track_eval.hpp);
+//   DIR/frames.csv  the `detect` columns plus tracks (confirmed + coasting) and warnings.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/eval/mot_io.hpp"
+#include "core/eval/track_eval.hpp"
+#include "core/pipeline/batch.hpp"
+#include "core/track/tracker.hpp"
+
+namespace aw {
+
+// Collects the file rows from each frame's tracker output.
+struct TrackRecorder {
+  std::vector<MotRow> rows;
+  EventsFile events;
+  std::vector<int> tracks_per_frame;    // per recorded frame
+  std::vector<int> warnings_per_frame;  // per recorded frame
+  void Add(const TrackFrame& f);
+};
+
+// The detect frames.csv text with two columns appended (tracks, warnings; 0 past the end).
+std::string FormatTrackFramesCsv(const std::vector<FrameRow>& frames, const TrackRecorder& rec);
+
+// Writes the three files atomically into dir (which must exist).
+void WriteTrackOutputs(const std::string& dir, const std::vector<FrameRow>& frames,
+                       const TrackRecorder& rec);
+
+struct TrackRun {
+  BatchOutput batch;
+  TrackRecorder recorder;
+  long long frame_count = 0;  // from the container (0 = unknown)
+};
+
+// Detection (the frame-local pipeline) and tracking over a video, in frame order. On an error
+// (aw::Error) the frames processed so far stay in *run; the error is rethrown.
+void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* run,
+                     const std::function<void(long long done, long long total)>& progress = {});
+
+// Reads an `aerowatch detect` output folder (frames.csv with time_s and homographies,
+// detections.csv).
+void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,
+                   std::vector<DetectionRow>* detections);
+
+// A copy of r whose `tracks` slot holds this frame's tracker output (images stay shared).
+FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks);
+
+// Tracking alone over the outputs of `aerowatch detect` (frames.csv with the estimated
+// homographies, detections.csv).
+void RunTrackOnDetections(const std::vector<FrameRow>& frames,
+                          const std::vector<DetectionRow>& detections, const Params& params,
+                          TrackRecorder* rec);
+
+}  // namespace aw

@@ -1,0 +1,198 @@
+// `aerowatch eval-suite [--out DIR] [--real] [--config NAME...]`: renders (or reuses) every
+// bundled scenario of assets/scenarios with `aerowatch synth`, runs detection once per clip and
+// tracking per configuration, scores each run (core/eval/track_eval.hpp) and prints the table.
+// Configurations: "paper" (the method as written), "beyond" (every beyond-the-paper part on),
+// "default" (the parameters given by --params/--set, i.e. the shipped defaults).
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+
+#include "core/common/error.hpp"
+#include "core/common/fs_util.hpp"
+#include "core/params/params_io.hpp"
+#include "core/track/track_run.hpp"
+#include "src/command.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Opts {
+  std::string out = "eval-suite";
+  bool real = false;
+  std::vector<std::string> configs = {"paper", "beyond", "default"};
+  std::vector<std::string> only;  // scenario names (empty = all)
+  aw::cli::ParamsOptions params;
+};
+
+aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
+  aw::Params p = base;
+  if (name == "paper") {
+    aw::ApplyOverrides(
+        {"track.association=nearest", "track.camera_compensation=false", "track.lifecycle=false",
+         "track.reset_on_no_growth=true", "warning.mode=probability"},
+        &p);
+  } else if (name == "beyond") {
+    aw::ApplyOverrides(
+        {"track.association=hungarian", "track.camera_compensation=true", "track.lifecycle=true",
+         "track.reset_on_no_growth=false", "warning.mode=both"},
+        &p);
+  } else if (name != "default") {
+    throw aw::Error(aw::ExitCode::kUsage,
+                    "eval-suite: unknown configuration '" + name + "' (paper|beyond|default)");
+  }
+  return p;
+}
+
+std::string SelfExe() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("aerowatch") : p.string();
+}
+
+std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// Detection rows of a clip: reused from DIR/detect when present, else computed and saved.
+void DetectClip(const std::string& video, const std::string& det_dir, const aw::Params& params,
+                std::vector<aw::FrameRow>* frames, std::vector<aw::DetectionRow>* dets) {
+  if (fs::exists(det_dir + "/frames.csv") && fs::exists(det_dir + "/detections.csv")) {
+    aw::ReadDetectRun(det_dir, frames, dets);
+    return;
+  }
+  aw::TrackRun run;
+  aw::RunTrackOnVideo(video, params, &run);
+  aw::EnsureOutputDir(det_dir);
+  aw::WriteFileAtomic(det_dir + "/frames.csv", aw::FormatFramesCsv(run.batch.frames));
+  aw::WriteFileAtomic(det_dir + "/detections.csv", aw::FormatDetectionsCsv(run.batch.detections));
+  *frames = run.batch.frames;
+  *dets = run.batch.detections;
+}
+
+std::string Fmt(const char* f, double v) {
+  if (!std::isfinite(v)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+int Run(const Opts& o) {
+  const aw::Params base = aw::cli::ResolveParams(o.params);
+  for (const std::string& c : o.configs) ConfigParams(c, base);  // validate names first
+  aw::EnsureOutputDir(o.out);
+  struct Clip {
+    std::string name, video, gt_dir;
+    bool synthetic;
+  };
+  std::vector<Clip> clips;
+  const std::string scen_dir = std::string(AW_SOURCE_DIR) + "/assets/scenarios";
+  std::vector<fs::path> scenarios;
+  if (fs::is_directory(scen_dir))
+    for (const auto& e : fs::directory_iterator(scen_dir))
+      if (e.path().extension() == ".json") scenarios.push_back(e.path());
+  std::sort(scenarios.begin(), scenarios.end());
+  for (const fs::path& s : scenarios) {
+    const std::string name = s.stem().string();
+    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), name) == o.only.end()) continue;
+    const std::string dir = o.out + "/scenes/" + name;
+    if (!fs::exists(dir + "/clip.mp4") || !fs::exists(dir + "/gt_objects.json")) {
+      std::fprintf(stderr, "rendering %s\n", name.c_str());
+      const std::string cmd =
+          Quote(SelfExe()) + " synth " + Quote(s.string()) + " --out " + Quote(dir) + " >/dev/null";
+      if (std::system(cmd.c_str()) != 0)
+        throw aw::Error(aw::ExitCode::kFailure, s.string() + ": `aerowatch synth` failed");
+    }
+    clips.push_back({name, dir + "/clip.mp4", dir, true});
+  }
+  if (o.real) {
+    const std::string real = std::string(AW_SOURCE_DIR) + "/../shared/clips/real";
+    std::vector<fs::path> dirs;
+    if (fs::is_directory(real))
+      for (const auto& e : fs::directory_iterator(real))
+        if (fs::exists(e.path() / "clip.mp4")) dirs.push_back(e.path());
+    std::sort(dirs.begin(), dirs.end());
+    for (const fs::path& d : dirs)
+      clips.push_back(
+          {"real/" + d.filename().string(), (d / "clip.mp4").string(), d.string(), false});
+  }
+  if (clips.empty())
+    throw aw::Error(aw::ExitCode::kInputError,
+                    scen_dir + ": no scenario to evaluate (and --real not given)");
+
+  std::string table =
+      "clip                                config   warned  tca_s   range_m  false  false/min  "
+      "MOTA     IDF1   IDSW\n";
+  std::string real_table =
+      "clip                                config   recall  false/frame  ids/object  MOTA     "
+      "IDF1\n";
+  for (const Clip& c : clips) {
+    std::fprintf(stderr, "%s\n", c.name.c_str());
+    std::vector<aw::FrameRow> frames;
+    std::vector<aw::DetectionRow> dets;
+    DetectClip(c.video, o.out + "/detect/" + c.name, base, &frames, &dets);
+    for (const std::string& cfg : o.configs) {
+      aw::TrackRecorder rec;
+      rec.events.video = c.video;
+      aw::RunTrackOnDetections(frames, dets, ConfigParams(cfg, base), &rec);
+      const std::string run_dir = o.out + "/runs/" + cfg + "/" + c.name;
+      aw::EnsureOutputDir(run_dir);
+      aw::WriteTrackOutputs(run_dir, frames, rec);
+      const aw::RunEvaluation e = aw::EvaluateRunDirs(c.gt_dir, run_dir);
+      aw::WriteFileAtomic(run_dir + "/eval.json", aw::RunEvaluationJson(e));
+      char line[512];
+      if (c.synthetic) {
+        double tca = NAN, range = NAN;
+        for (const aw::ObjectEventResult& r : e.events.objects)
+          if (r.approaching && r.warned && !(r.time_to_closest_at_warning_s >= tca)) {
+            tca = r.time_to_closest_at_warning_s;
+            range = r.range_at_warning_m;
+          }
+        const std::string warned = e.events.approaching == 0
+                                       ? "n/a"
+                                       : std::to_string(e.events.approaching_warned) + "/" +
+                                             std::to_string(e.events.approaching);
+        std::snprintf(line, sizeof line, "%-35s %-8s %-7s %-7s %-8s %-6d %-10s %-8s %-6s %lld\n",
+                      c.name.c_str(), cfg.c_str(), warned.c_str(), Fmt("%.2f", tca).c_str(),
+                      Fmt("%.0f", range).c_str(), e.events.false_warnings,
+                      Fmt("%.2f", e.events.false_warnings_per_min).c_str(),
+                      Fmt("%.3f", e.mot.mota).c_str(), Fmt("%.3f", e.mot.idf1).c_str(),
+                      e.mot.id_switches);
+        table += line;
+      } else {
+        std::snprintf(line, sizeof line, "%-35s %-8s %-7s %-12s %-11s %-8s %s\n", c.name.c_str(),
+                      cfg.c_str(), Fmt("%.3f", e.real.recall).c_str(),
+                      Fmt("%.2f", e.real.false_boxes_per_frame).c_str(),
+                      Fmt("%.2f", e.real.ids_per_object).c_str(), Fmt("%.3f", e.mot.mota).c_str(),
+                      Fmt("%.3f", e.mot.idf1).c_str());
+        real_table += line;
+      }
+    }
+  }
+  std::string all;
+  if (table.find('\n') + 1 < table.size()) all += table;
+  if (o.real) all += (all.empty() ? "" : "\n") + real_table;
+  std::fputs(all.c_str(), stdout);
+  aw::WriteFileAtomic(o.out + "/table.txt", all);
+  return 0;
+}
+
+}  // namespace
+
+AW_REGISTER_COMMAND(55, [](CLI::App& app) {
+  auto opts = std::make_shared<Opts>();
+  auto* sub = app.add_subcommand(
+      "eval-suite", "render every bundled scenario, track it in each configuration, score it");
+  sub->add_option("--out", opts->out, "working folder (renders, detections, runs, table.txt)");
+  sub->add_flag("--real", opts->real, "also evaluate the real clips in ../shared/clips/real");
+  sub->add_option("--config", opts->configs, "configurations (paper, beyond, default)")->take_all();
+  sub->add_option("--scenario", opts->only, "only these scenario names")->take_all();
+  aw::cli::AddParamsOptions(sub, &opts->params);
+  return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
+});

@@ -1,0 +1,86 @@
+// `aerowatch track VIDEO --out DIR`: detection and tracking (paper §II-III) with the approach
+// warning; writes DIR/tracks.csv, DIR/events.json, DIR/frames.csv (core/track/track_run.hpp).
+// With --from-detect DETECT_DIR the detection stage is not rerun: the tracker reads that
+// folder's frames.csv (estimated homographies) and detections.csv.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "core/common/error.hpp"
+#include "core/common/fs_util.hpp"
+#include "core/track/track_run.hpp"
+#include "src/command.hpp"
+
+namespace {
+
+struct Opts {
+  std::string video;
+  std::string out;
+  std::string from_detect;
+  aw::cli::ParamsOptions params;
+};
+
+void PrintSummary(const aw::TrackRecorder& rec, size_t frames, const std::string& out) {
+  std::printf("%zu frames, %zu track rows, %zu warnings -> %s\n", frames, rec.rows.size(),
+              rec.events.warnings.size(), out.c_str());
+  for (const aw::WarningEvent& w : rec.events.warnings) {
+    if (std::isfinite(w.ttc_s))
+      std::printf("  warning: track %d at frame %d (%.2f s), p=%.2f, ttc %.1f s\n", w.track_id,
+                  w.frame, w.time_s, w.probability, w.ttc_s);
+    else
+      std::printf("  warning: track %d at frame %d (%.2f s), p=%.2f, ttc unknown\n", w.track_id,
+                  w.frame, w.time_s, w.probability);
+  }
+}
+
+int Run(const Opts& o) {
+  const aw::Params params = aw::cli::ResolveParams(o.params);
+  aw::EnsureOutputDir(o.out);
+  if (!o.from_detect.empty()) {
+    std::vector<aw::FrameRow> frames;
+    std::vector<aw::DetectionRow> dets;
+    aw::ReadDetectRun(o.from_detect, &frames, &dets);
+    aw::TrackRecorder rec;
+    rec.events.video = o.video;
+    aw::RunTrackOnDetections(frames, dets, params, &rec);
+    aw::WriteTrackOutputs(o.out, frames, rec);
+    PrintSummary(rec, frames.size(), o.out);
+    return 0;
+  }
+  aw::TrackRun run;
+  std::unique_ptr<aw::cli::Progress> bar;
+  try {
+    aw::RunTrackOnVideo(o.video, params, &run, [&](long long done, long long total) {
+      if (!bar) bar = std::make_unique<aw::cli::Progress>("track", total);
+      bar->Update(done);
+    });
+  } catch (const aw::Error& e) {
+    if (bar) bar->Finish();
+    if (run.batch.frames.empty()) throw;
+    aw::WriteTrackOutputs(o.out, run.batch.frames, run.recorder);
+    throw aw::Error(e.code() == aw::ExitCode::kInputError ? aw::ExitCode::kPartial : e.code(),
+                    std::string(e.what()) + " (stopped after frame " +
+                        std::to_string(run.batch.frames.size()) + "; results so far written)");
+  }
+  if (bar) bar->Finish();
+  if (run.batch.frames.empty())
+    throw aw::Error(aw::ExitCode::kInputError, o.video + ": no decodable frame");
+  aw::WriteTrackOutputs(o.out, run.batch.frames, run.recorder);
+  PrintSummary(run.recorder, run.batch.frames.size(), o.out);
+  return 0;
+}
+
+}  // namespace
+
+AW_REGISTER_COMMAND(40, [](CLI::App& app) {
+  auto opts = std::make_shared<Opts>();
+  auto* sub =
+      app.add_subcommand("track", "detect, track and warn of approaching aircraft (paper §II-III)");
+  sub->add_option("video", opts->video, "input video")->required();
+  sub->add_option("--out", opts->out, "output folder (tracks.csv, events.json, frames.csv)")
+      ->required();
+  sub->add_option("--from-detect", opts->from_detect,
+                  "reuse this `aerowatch detect` output folder instead of running detection");
+  aw::cli::AddParamsOptions(sub, &opts->params);
+  return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
+});

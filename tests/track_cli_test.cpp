@@ -1,0 +1,125 @@
+// `aerowatch track --from-detect` and `aerowatch eval` end to end on a synthetic detection
+// sequence: an approaching object (size ~ 1/range) and a constant-size crossing object.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "core/common/fs_util.hpp"
+#include "core/eval/track_eval.hpp"
+#include "core/pipeline/detect_io.hpp"
+#include "test_support.hpp"
+
+namespace aw {
+namespace {
+
+struct Scene {
+  std::vector<FrameRow> frames;
+  std::vector<DetectionRow> dets;
+  std::vector<MotRow> gt;
+};
+
+// 30 fps, 300 frames (10 s). Object 1 closes from 330 m at 30 m/s (closest approach, 30 m, at
+// t = 10 s); object 2 crosses at constant size. 3 % size noise, seeded.
+Scene MakeScene() {
+  Scene s;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 0.03);
+  for (int k = 0; k < 300; ++k) {
+    FrameRow f;
+    f.frame_index = k;
+    f.time_s = k / 30.0;
+    f.homography_ok = k > 0;
+    s.frames.push_back(f);
+    const double range = 330.0 - 30.0 * f.time_s;
+    const double a = 800.0 * 6.0 / range * (1 + n(rng));
+    Detection d1;
+    d1.bbox_px = {300 - a / 2, 200 - a / 4, a, a / 2};
+    d1.area_px = a * a / 2 * 0.7;
+    const double b = 16 * (1 + n(rng));
+    Detection d2;
+    d2.bbox_px = {40 + 2.0 * k, 400, b, b / 2};
+    d2.area_px = b * b / 2 * 0.7;
+    s.dets.push_back({k, d1});
+    s.dets.push_back({k, d2});
+    s.gt.push_back({k + 1, 1, d1.bbox_px.x, d1.bbox_px.y, a, a / 2, 1, 1, 1});
+    s.gt.push_back({k + 1, 2, d2.bbox_px.x, d2.bbox_px.y, b, b / 2, 1, 1, 1});
+  }
+  return s;
+}
+
+TEST(TrackCli, FromDetectWritesTracksEventsFramesAndEvalScoresThem) {
+  test::TempDir dir("track_cli");
+  const Scene s = MakeScene();
+  const std::string det = dir / "det", gt = dir / "gt", run = dir / "run";
+  EnsureOutputDir(det);
+  EnsureOutputDir(gt);
+  WriteFileAtomic(det + "/frames.csv", FormatFramesCsv(s.frames));
+  WriteFileAtomic(det + "/detections.csv", FormatDetectionsCsv(s.dets));
+  WriteFileAtomic(gt + "/gt.csv", FormatGtCsv(s.gt));
+  WriteFileAtomic(gt + "/gt_objects.json", R"({"objects": [
+      {"id": 1, "class": 1, "approaching": true, "closest_approach": {"time_s": 10.0, "range_m": 30.0}},
+      {"id": 2, "class": 1, "approaching": false, "closest_approach": {"time_s": 0.0, "range_m": 300.0}}]})");
+  std::string frames_csv =
+      "frame,time_s,h00,h01,h02,h10,h11,h12,h20,h21,h22,range_m_1,tca_s_1,range_m_2,tca_s_2\n";
+  for (const FrameRow& f : s.frames) {
+    char line[200];
+    std::snprintf(line, sizeof line, "%d,%.6f,1,0,0,0,1,0,0,0,1,%.3f,%.3f,300,0\n",
+                  f.frame_index + 1, f.time_s, 330 - 30 * f.time_s, 10 - f.time_s);
+    frames_csv += line;
+  }
+  WriteFileAtomic(gt + "/gt_frames.csv", frames_csv);
+
+  const auto r = test::RunAerowatch("track x --from-detect " + test::ShellQuote(det) + " --out " +
+                                    test::ShellQuote(run));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::vector<MotRow> tracks = ReadMotCsv(run + "/tracks.csv");
+  EXPECT_GT(tracks.size(), 500u);
+  for (const MotRow& t : tracks) {
+    EXPECT_GE(t.frame, 1);
+    EXPECT_LE(t.frame, 300);
+    EXPECT_GE(t.conf, 0.0);
+    EXPECT_LE(t.conf, 1.0);
+  }
+  const EventsFile ev = ReadEventsJson(run + "/events.json");
+  EXPECT_EQ(ev.frames, 300);
+  ASSERT_EQ(ev.warnings.size(), 1u) << ReadFileText(run + "/events.json");
+  EXPECT_LT(ev.warnings[0].time_s, 8.0);  // at least 2 s before closest approach
+  EXPECT_TRUE(std::isfinite(ev.warnings[0].ttc_s));
+  const CsvTable fr = ParseCsvTable(ReadFileText(run + "/frames.csv"), "frames.csv");
+  ASSERT_GE(fr.Column("tracks"), 0);
+  ASSERT_GE(fr.Column("warnings"), 0);
+  ASSERT_EQ(fr.rows.size(), 300u);
+  EXPECT_EQ(fr.rows.back()[static_cast<size_t>(fr.Column("tracks"))], 2);
+
+  const std::string json = dir / "eval.json";
+  const auto e = test::RunAerowatch("eval --gt " + test::ShellQuote(gt) + " --run " +
+                                    test::ShellQuote(run) + " --json " + test::ShellQuote(json));
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  const nlohmann::json j = nlohmann::json::parse(ReadFileText(json));
+  EXPECT_EQ(j["events"]["approaching_warned"], 1);
+  EXPECT_EQ(j["events"]["false_warnings"], 0);
+  EXPECT_GT(j["events"]["objects"][0]["time_to_closest_at_warning_s"].get<double>(), 2.0);
+  EXPECT_GT(j["mota"].get<double>(), 0.9);
+  EXPECT_GT(j["idf1"].get<double>(), 0.9);
+  EXPECT_EQ(j["id_switches"], 0);
+}
+
+TEST(TrackCli, BadInputsGiveOneLineErrors) {
+  test::TempDir dir("track_cli_bad");
+  auto r = test::RunAerowatch("track " + test::ShellQuote(dir / "missing.mp4") + " --out " +
+                              test::ShellQuote(dir / "o"));
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("missing.mp4"), std::string::npos);
+  r = test::RunAerowatch("eval --gt " + test::ShellQuote(dir.path()) + " --run " +
+                         test::ShellQuote(dir.path()));
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("gt.csv"), std::string::npos);
+  r = test::RunAerowatch("track x --out " + test::ShellQuote(dir / "o") +
+                         " --set warning.mode=sometimes");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+}
+
+}  // namespace
+}  // namespace aw
