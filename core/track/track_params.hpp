@@ -121,7 +121,7 @@ enum class WarningMode : int {
 };
 
 struct WarningParams {
-  WarningMode mode = WarningMode::kBoth;
+  WarningMode mode = WarningMode::kProbability;
   double probability_threshold = 0.75;
   // Looming evidence: growth rate at least min_growth_z standard errors above zero, ...
   double min_growth_z = 3.0;
