@@ -1,0 +1,99 @@
+// aerowatch-gui: the analysis tool's window (GLFW + libGL). Started by `aerowatch gui`, with the
+// same options; never links libOSMesa.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/common/error.hpp"
+#include "core/common/fs_util.hpp"
+#include "src/gui_options.hpp"
+#include "ui/app.hpp"
+#include "ui/glfw_target.hpp"
+
+namespace {
+
+std::string IniPath() {
+  const char* xdg = std::getenv("XDG_CONFIG_HOME");
+  const char* home = std::getenv("HOME");
+  std::filesystem::path dir;
+  if (xdg != nullptr && *xdg != '\0')
+    dir = std::filesystem::path(xdg) / "aerowatch";
+  else if (home != nullptr && *home != '\0')
+    dir = std::filesystem::path(home) / ".config" / "aerowatch";
+  else
+    return "";
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  return ec ? "" : (dir / "imgui.ini").string();
+}
+
+void WriteScreenshot(const cv::Mat& rgba, const std::string& path) {
+  cv::Mat bgra;
+  cv::cvtColor(rgba, bgra, cv::COLOR_RGBA2BGRA);
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", bgra, png))
+    throw aw::Error(aw::ExitCode::kOutputError, path + ": PNG encoding failed");
+  aw::WriteFileAtomic(path,
+                      std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+}
+
+int Run(const aw::cli::GuiOptions& o) {
+  const aw::Params params = aw::cli::ResolveParams(o.params);
+  const bool scripted = o.quit_after_frames > 0;
+  aw::ui::GlfwTarget target(cv::Size(o.width, o.height), "aerowatch", scripted ? "" : IniPath());
+  aw::ui::App app(&target);
+  app.state().params = params;
+  if (!o.video.empty() && !app.Open(o.video))
+    throw aw::Error(aw::ExitCode::kInputError, app.state().status);
+  if (scripted && app.state().frame_count > 0) app.Apply(aw::ui::cmd::TogglePlay{});
+
+  double last = target.Time();
+  while (true) {
+    const double now = target.Time();
+    const double dt = std::max(1e-4, now - last);
+    last = now;
+    if (!app.RunFrame(dt)) break;
+    for (const std::string& path : target.TakeDroppedPaths())
+      app.Apply(aw::ui::cmd::OpenFile{path});
+    if (scripted) {
+      const bool done = app.frames_displayed() >= o.quit_after_frames ||
+                        (app.state().frame_count == 0) ||
+                        (!app.state().playing && app.frames_displayed() > 0 &&
+                         app.session() != nullptr && !app.session()->Busy());
+      if (done) {
+        if (!o.screenshot.empty()) {
+          WriteScreenshot(target.ReadPixels(), o.screenshot);
+          std::printf("wrote %s (%d frames shown)\n", o.screenshot.c_str(), app.frames_displayed());
+        }
+        break;
+      }
+    }
+    target.Present();
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"aerowatch-gui: the analysis tool's window (start it as `aerowatch gui`)"};
+  aw::cli::GuiOptions opts;
+  aw::cli::AddGuiOptions(&cli, &opts);
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = cli.exit(e);
+    return code == 0 ? 0 : aw::ToInt(aw::ExitCode::kUsage);
+  }
+  try {
+    return Run(opts);
+  } catch (const aw::Error& e) {
+    std::fprintf(stderr, "aerowatch: error: %s\n", e.what());
+    return aw::ToInt(e.code());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "aerowatch: internal error: %s\n", e.what());
+    return aw::ToInt(aw::ExitCode::kFailure);
+  }
+}

@@ -1,0 +1,389 @@
+#include "ui/app.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/common/error.hpp"
+#include "core/common/fs_util.hpp"
+#include "core/params/params_io.hpp"
+#include "ui/key_bindings.hpp"
+
+namespace aw::ui {
+namespace {
+
+constexpr ImGuiWindowFlags kPanelFlags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                                         ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoTitleBar |
+                                         ImGuiWindowFlags_NoSavedSettings |
+                                         ImGuiWindowFlags_NoBringToFrontOnFocus;
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+
+}  // namespace
+
+App::App(RenderTarget* target) : target_(target), state_(DefaultUiState()), textures_(target) {}
+
+App::~App() = default;
+
+bool App::Open(const std::string& path) {
+  try {
+    OpenProcessor(OpenClip(path), path);
+  } catch (const Error& e) {
+    state_.status = e.what();
+    return false;
+  }
+  // Ground truth beside the clip.
+  truth_.clear();
+  const auto gt = std::filesystem::path(path).parent_path() / "gt.csv";
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(gt, ec)) {
+    try {
+      truth_.assign(static_cast<size_t>(state_.frame_count), {});
+      for (const MotRow& r : ReadMotCsv(gt.string()))
+        if (r.frame >= 1 && r.frame <= state_.frame_count)
+          truth_[static_cast<size_t>(r.frame - 1)].push_back(r);
+    } catch (const Error& e) {
+      truth_.clear();
+      state_.status = e.what();
+    }
+  }
+  auto& recent = state_.recent_files;
+  recent.erase(std::remove(recent.begin(), recent.end(), path), recent.end());
+  recent.insert(recent.begin(), path);
+  if (recent.size() > 8) recent.resize(8);
+  return true;
+}
+
+void App::OpenProcessor(std::unique_ptr<FrameProcessor> processor, const std::string& label) {
+  session_.reset();
+  shown_.reset();
+  truth_.clear();
+  session_ = std::make_unique<Session>(std::move(processor));
+  const ClipInfo& info = session_->info();
+  state_.video_path = label;
+  state_.frame_count = info.frame_count;
+  state_.fps = info.fps;
+  state_.width_px = info.width_px;
+  state_.height_px = info.height_px;
+  state_.current_frame = 0;
+  state_.playing = false;
+  state_.view.fit = true;
+  state_.status = label + ": " + std::to_string(info.frame_count) + " frames, " +
+                  std::to_string(info.width_px) + "x" + std::to_string(info.height_px);
+  requested_frame_ = -1;
+  RequestCurrent();
+}
+
+void App::RequestCurrent() {
+  if (!session_) return;
+  if (requested_frame_ == state_.current_frame && requested_version_ == params_version_) return;
+  const int prefetch = state_.playing ? (state_.shuttle > 0 ? 1 : -1) : 0;
+  session_->Request(state_.current_frame, state_.params, params_version_, prefetch);
+  requested_frame_ = state_.current_frame;
+  requested_version_ = params_version_;
+}
+
+bool App::WaitForCurrent(double timeout_s) {
+  if (!session_) return false;
+  RequestCurrent();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < deadline) {
+    ShownFramePtr f = session_->Latest();
+    if (f && f->result && f->result->frame_index == state_.current_frame &&
+        f->params_version == params_version_)
+      return true;
+    session_->WaitIdle(0.05);
+  }
+  return false;
+}
+
+void App::ParamsChanged() {
+  ++params_version_;
+  RequestCurrent();
+}
+
+void App::Apply(const Command& c) {
+  const int last = std::max(0, state_.frame_count - 1);
+  std::visit(Overloaded{
+                 [&](const cmd::Seek& s) { state_.current_frame = std::clamp(s.frame, 0, last); },
+                 [&](const cmd::Step& s) {
+                   state_.playing = false;
+                   state_.current_frame = std::clamp(state_.current_frame + s.delta, 0, last);
+                 },
+                 [&](const cmd::TogglePlay&) {
+                   state_.playing = !state_.playing;
+                   state_.play_accumulator_frames = 0;
+                   if (state_.playing) {
+                     state_.shuttle = 1;
+                     if (state_.current_frame >= last) state_.current_frame = 0;
+                   }
+                 },
+                 [&](const cmd::Shuttle& s) {
+                   const int dir = s.direction >= 0 ? 1 : -1;
+                   if (!state_.playing || (state_.shuttle > 0) != (dir > 0)) {
+                     state_.playing = true;
+                     state_.shuttle = dir;
+                     state_.play_accumulator_frames = 0;
+                   } else {
+                     state_.shuttle = std::clamp(state_.shuttle * 2, -8, 8);
+                   }
+                 },
+                 [&](const cmd::SpeedStep& s) {
+                   state_.speed = std::clamp(s.direction > 0 ? state_.speed * 2 : state_.speed / 2,
+                                             0.125, 8.0);
+                 },
+                 [&](const cmd::ToggleHelp&) { state_.show_help = !state_.show_help; },
+                 [&](const cmd::CloseHelp&) { state_.show_help = false; },
+                 [&](const cmd::SetLayer& s) {
+                   LayerState& l = state_.layers[static_cast<size_t>(s.layer)];
+                   l.visible = s.visible;
+                   l.opacity = std::clamp(s.opacity, 0.0f, 1.0f);
+                 },
+                 [&](const cmd::SetView& s) { state_.view = s.view; },
+                 [&](const cmd::SetSideBySide& s) {
+                   state_.side_by_side = s.on;
+                   state_.side_layer = s.layer;
+                 },
+                 [&](const cmd::SetParam& s) {
+                   const ParamInfo* info = FindParam(s.key);
+                   if (info == nullptr) {
+                     state_.status = "unknown parameter " + s.key;
+                     return;
+                   }
+                   Params next = state_.params;
+                   info->set(next, std::clamp(s.value, info->min, info->max));
+                   const auto errors = next.Check();
+                   if (!errors.empty()) {
+                     state_.status = errors.front();
+                     return;
+                   }
+                   if (info->get(next) == info->get(state_.params)) return;
+                   state_.params = next;
+                   ParamsChanged();
+                 },
+                 [&](const cmd::ResetParams& s) {
+                   const Params defaults;
+                   Params next = state_.params;
+                   for (const ParamInfo& p : ParamTable()) {
+                     if (!s.key.empty() ? p.key == s.key : (s.stage.empty() || p.stage == s.stage))
+                       p.set(next, p.get(defaults));
+                   }
+                   if (!next.Check().empty()) return;
+                   state_.params = next;
+                   ParamsChanged();
+                 },
+                 [&](const cmd::LoadParams& s) {
+                   try {
+                     state_.params = LoadParamsFile(s.path);
+                     state_.params_path = s.path;
+                     state_.status = "loaded parameters from " + s.path;
+                     ParamsChanged();
+                   } catch (const Error& e) {
+                     state_.status = e.what();
+                   }
+                 },
+                 [&](const cmd::SaveParams& s) {
+                   try {
+                     SaveParamsFile(state_.params, s.path);
+                     state_.params_path = s.path;
+                     state_.status = "saved parameters to " + s.path;
+                   } catch (const Error& e) {
+                     state_.status = e.what();
+                   }
+                 },
+                 [&](const cmd::RerunFrom&) { ParamsChanged(); },
+                 [&](const cmd::OpenFile& s) { Open(s.path); },
+                 [&](const cmd::ExportPng& s) { pending_export_ = s.path; },
+                 [&](const cmd::SelectTrack& s) { state_.selected_track = s.id; },
+             },
+             c);
+  RequestCurrent();
+}
+
+void App::AdvancePlayback(double dt_s) {
+  if (!state_.playing || state_.frame_count <= 0) return;
+  // Playback waits for the frame on screen: never run ahead of the worker.
+  const bool caught_up =
+      shown_ && shown_->result && shown_->result->frame_index == state_.current_frame;
+  if (!caught_up) return;
+  const double rate = state_.fps * state_.speed * std::abs(state_.shuttle);
+  state_.play_accumulator_frames = std::min(state_.play_accumulator_frames + dt_s * rate, 8.0);
+  const int whole = static_cast<int>(std::floor(state_.play_accumulator_frames));
+  if (whole <= 0) return;
+  state_.play_accumulator_frames -= whole;
+  const int dir = state_.shuttle > 0 ? 1 : -1;
+  const int next = state_.current_frame + dir * whole;
+  const int last = state_.frame_count - 1;
+  state_.current_frame = std::clamp(next, 0, last);
+  if (next <= 0 || next >= last) state_.playing = false;
+  RequestCurrent();
+}
+
+void App::ExportViewport(const std::string& path) {
+  cv::Mat rgba = target_->ReadPixels();
+  const cv::Rect r(
+      cv::Point(static_cast<int>(readout_.canvas_min.x), static_cast<int>(readout_.canvas_min.y)),
+      cv::Point(static_cast<int>(readout_.canvas_max.x), static_cast<int>(readout_.canvas_max.y)));
+  const cv::Rect crop = r & cv::Rect(0, 0, rgba.cols, rgba.rows);
+  cv::Mat bgra;
+  cv::cvtColor(crop.area() > 0 ? rgba(crop) : rgba, bgra, cv::COLOR_RGBA2BGRA);
+  std::vector<unsigned char> png;
+  cv::imencode(".png", bgra, png);
+  try {
+    WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    state_.status = "exported the view to " + path;
+  } catch (const Error& e) {
+    state_.status = e.what();
+  }
+}
+
+bool App::RunFrame(double dt_s) {
+  if (session_) {
+    ShownFramePtr latest = session_->Latest();
+    if (latest) shown_ = latest;
+  }
+  if (!target_->BeginFrame(dt_s)) return false;
+  HandleKeys(state_, &queue_);
+  Draw();
+  target_->EndFrame();
+  if (!pending_export_.empty()) {
+    ExportViewport(pending_export_);
+    pending_export_.clear();
+  }
+  if (shown_ && shown_->serial != last_shown_serial_) {
+    last_shown_serial_ = shown_->serial;
+    ++frames_displayed_;
+  }
+  last_commands_.swap(queue_);
+  queue_.clear();
+  for (const Command& c : last_commands_) Apply(c);
+  AdvancePlayback(dt_s);
+  RequestCurrent();
+  return true;
+}
+
+void App::Draw() {
+  const ImVec2 display = ImGui::GetIO().DisplaySize;
+  const float side_w = display.x >= 1800 ? 440.0f : 372.0f;
+  const float status_h = 22.0f;
+  const float bottom_h = display.y >= 1000 ? 250.0f : 178.0f;
+  const float main_w = display.x - side_w;
+  const float view_h = display.y - bottom_h - status_h;
+
+  ViewInput in;
+  in.state = &state_;
+  in.frame = shown_.get();
+  in.stale = !shown_ || !shown_->result || shown_->result->frame_index != state_.current_frame ||
+             shown_->params_version != params_version_;
+  in.busy = session_ && session_->Busy();
+  const std::vector<FrameSummary> summaries =
+      session_ ? session_->Summaries() : std::vector<FrameSummary>{};
+  in.summaries = &summaries;
+  if (shown_ && shown_->result && !truth_.empty() &&
+      state_.layers[static_cast<size_t>(Layer::kTruth)].visible) {
+    const int k = shown_->result->frame_index;
+    if (k >= 0 && k < static_cast<int>(truth_.size())) in.truth = &truth_[static_cast<size_t>(k)];
+  }
+  if (session_) in.error = session_->LastError();
+
+  ImGui::SetNextWindowPos(ImVec2(0, 0));
+  ImGui::SetNextWindowSize(ImVec2(main_w, view_h));
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
+  if (ImGui::Begin("Viewport", nullptr,
+                   kPanelFlags | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse))
+    DrawViewport(in, &textures_, &queue_, &readout_);
+  ImGui::End();
+  ImGui::PopStyleVar();
+
+  ImGui::SetNextWindowPos(ImVec2(0, view_h));
+  ImGui::SetNextWindowSize(ImVec2(main_w, bottom_h));
+  if (ImGui::Begin("Timeline", nullptr, kPanelFlags)) {
+    DrawScrubber(in, &queue_);
+    const ImVec2 avail = ImGui::GetContentRegionAvail();
+    DrawProbabilityPlot(in, ImVec2(avail.x, std::max(40.0f, avail.y)), &queue_);
+  }
+  ImGui::End();
+
+  ImGui::SetNextWindowPos(ImVec2(main_w, 0));
+  ImGui::SetNextWindowSize(ImVec2(side_w, display.y - status_h));
+  if (ImGui::Begin("Side", nullptr, kPanelFlags)) {
+    // Open a clip: path field with recent files (also drag and drop onto the window).
+    ImGui::SetNextItemWidth(side_w - 70);
+    const bool enter =
+        ImGui::InputTextWithHint("##open", "video path (or drop a file)", open_path_,
+                                 sizeof open_path_, ImGuiInputTextFlags_EnterReturnsTrue);
+    ImGui::SameLine();
+    if ((ImGui::Button("Open") || enter) && open_path_[0] != '\0')
+      queue_.push_back(cmd::OpenFile{open_path_});
+    if (!state_.recent_files.empty() && ImGui::BeginCombo("##recent", "recent files")) {
+      for (const std::string& f : state_.recent_files)
+        if (ImGui::Selectable(f.c_str())) queue_.push_back(cmd::OpenFile{f});
+      ImGui::EndCombo();
+    }
+    if (ImGui::BeginTabBar("tabs")) {
+      if (ImGui::BeginTabItem("Layers")) {
+        DrawLayersPanel(in, &queue_);
+        ImGui::EndTabItem();
+      }
+      if (ImGui::BeginTabItem("Parameters")) {
+        DrawParamsPanel(in, &params_mem_, &queue_);
+        ImGui::EndTabItem();
+      }
+      if (ImGui::BeginTabItem("Tracks")) {
+        DrawTracksPanel(in, &queue_);
+        ImGui::EndTabItem();
+      }
+      if (ImGui::BeginTabItem("Inspector")) {
+        DrawInspector(in);
+        ImGui::EndTabItem();
+      }
+      ImGui::EndTabBar();
+    }
+  }
+  ImGui::End();
+
+  // Status bar.
+  ImGui::SetNextWindowPos(ImVec2(0, display.y - status_h));
+  ImGui::SetNextWindowSize(ImVec2(display.x, status_h));
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(8, 3));
+  if (ImGui::Begin("Status", nullptr, kPanelFlags | ImGuiWindowFlags_NoScrollbar)) {
+    if (readout_.hovered && readout_.pixel_x >= 0) {
+      ImGui::Text("x %4d  y %4d  gray %3d", readout_.pixel_x, readout_.pixel_y, readout_.gray);
+      if (readout_.diff >= 0) {
+        ImGui::SameLine();
+        ImGui::Text(" diff %3d", readout_.diff);
+      }
+      if (readout_.mask >= 0) {
+        ImGui::SameLine();
+        ImGui::Text(" mask %s", readout_.mask > 0 ? "on" : "off");
+      }
+      ImGui::SameLine();
+      ImGui::TextUnformatted("  |  ");
+      ImGui::SameLine();
+    }
+    if (in.busy) {
+      ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1), "computing...");
+      ImGui::SameLine();
+    }
+    const std::string& msg = !in.error.empty() ? in.error : state_.status;
+    ImGui::TextUnformatted(msg.c_str());
+    const char* hint = "? help";
+    ImGui::SameLine(display.x - ImGui::CalcTextSize(hint).x - 12);
+    ImGui::TextDisabled("%s", hint);
+  }
+  ImGui::End();
+  ImGui::PopStyleVar();
+
+  help_lines_.clear();
+  if (state_.show_help) DrawHelpOverlay(in, &queue_, &help_lines_);
+}
+
+}  // namespace aw::ui

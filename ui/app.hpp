@@ -1,0 +1,82 @@
+// The analysis tool: UI state, the pipeline worker, the panels laid out in one window, and the
+// command loop. The same App runs in the GLFW window (aerowatch-gui) and headless in OSMesa
+// (tests, report): only the RenderTarget differs.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ui/commands.hpp"
+#include "ui/panels.hpp"
+#include "ui/render_target.hpp"
+#include "ui/session.hpp"
+#include "ui/ui_state.hpp"
+
+namespace aw::ui {
+
+class App {
+ public:
+  explicit App(RenderTarget* target);
+  ~App();
+  App(const App&) = delete;
+  App& operator=(const App&) = delete;
+
+  // Opens a clip (the pipeline over it), or any processor (tests). A gt.csv beside the clip
+  // becomes the truth layer. Open() reports a bad file in the status line and returns false.
+  bool Open(const std::string& path);
+  void OpenProcessor(std::unique_ptr<FrameProcessor> processor, const std::string& label);
+
+  // One UI frame: BeginFrame, keys, panels, EndFrame, then the queued commands are applied and
+  // playback advances by dt_s. False when the window was closed.
+  bool RunFrame(double dt_s);
+
+  // Carries out one command (panels' and keys' commands go through here too).
+  void Apply(const Command& c);
+
+  // Blocks until the worker has the current frame under the current parameters (or timeout).
+  bool WaitForCurrent(double timeout_s);
+
+  UiState& state() { return state_; }
+  const UiState& state() const { return state_; }
+  Session* session() { return session_.get(); }
+  // The ShownFrame drawn by the last RunFrame (null before the first result).
+  ShownFramePtr shown() const { return shown_; }
+  // Distinct (frame, params) results put on screen so far.
+  int frames_displayed() const { return frames_displayed_; }
+  const ViewportReadout& viewport() const { return readout_; }
+  // Lines the help overlay drew in the last frame (empty when hidden).
+  const std::vector<std::string>& help_lines() const { return help_lines_; }
+  // Commands applied in the last RunFrame (for tests).
+  const CommandQueue& last_commands() const { return last_commands_; }
+  std::uint64_t params_version() const { return params_version_; }
+
+ private:
+  void Draw();
+  void AdvancePlayback(double dt_s);
+  void RequestCurrent();
+  void ParamsChanged();
+  void ExportViewport(const std::string& path);
+
+  RenderTarget* target_;
+  UiState state_;
+  std::unique_ptr<Session> session_;
+  TextureCache textures_;
+  ParamsPanelMemory params_mem_;
+  std::vector<std::vector<MotRow>> truth_;  // per 0-based frame
+  ShownFramePtr shown_;
+  std::uint64_t last_shown_serial_ = 0;
+  int frames_displayed_ = 0;
+  ViewportReadout readout_;
+  std::vector<std::string> help_lines_;
+  CommandQueue queue_;
+  CommandQueue last_commands_;
+  std::uint64_t params_version_ = 1;
+  int requested_frame_ = -1;
+  std::uint64_t requested_version_ = 0;
+  std::string pending_export_;
+  char open_path_[512] = "";
+};
+
+}  // namespace aw::ui

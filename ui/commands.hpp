@@ -1,0 +1,77 @@
+// What panels ask for. Views never change state: they emit commands into a queue, and
+// App::Apply() carries them out after the frame is drawn. Tests can assert on the queue.
+#pragma once
+
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "ui/ui_state.hpp"
+
+namespace aw::ui {
+
+namespace cmd {
+struct Seek {
+  int frame;  // 0-based, clamped to the clip
+};
+struct Step {
+  int delta;  // frames, negative = back; pauses playback
+};
+struct TogglePlay {};
+struct Shuttle {
+  int direction;  // +1 (L) or -1 (J): starts or speeds up playback that way
+};
+struct SpeedStep {
+  int direction;  // +1 faster (]), -1 slower ([)
+};
+struct ToggleHelp {};
+struct CloseHelp {};
+struct SetLayer {
+  Layer layer;
+  bool visible;
+  float opacity;
+};
+struct SetView {
+  ViewTransform view;
+};
+struct SetSideBySide {
+  bool on;
+  Layer layer;
+};
+struct SetParam {
+  std::string key;  // "detect.threshold"
+  double value;
+};
+struct ResetParams {
+  std::string stage;  // "" = all stages
+  std::string key;    // one field ("detect.threshold"); overrides stage when set
+};
+struct LoadParams {
+  std::string path;
+};
+struct SaveParams {
+  std::string path;
+};
+struct RerunFrom {
+  int frame;  // recompute results from this frame on
+};
+struct OpenFile {
+  std::string path;
+};
+struct ExportPng {
+  std::string path;
+};
+struct SelectTrack {
+  int id;  // -1 = none
+};
+}  // namespace cmd
+
+using Command =
+    std::variant<cmd::Seek, cmd::Step, cmd::TogglePlay, cmd::Shuttle, cmd::SpeedStep,
+                 cmd::ToggleHelp, cmd::CloseHelp, cmd::SetLayer, cmd::SetView, cmd::SetSideBySide,
+                 cmd::SetParam, cmd::ResetParams, cmd::LoadParams, cmd::SaveParams, cmd::RerunFrom,
+                 cmd::OpenFile, cmd::ExportPng, cmd::SelectTrack>;
+
+using CommandQueue = std::vector<Command>;
+
+}  // namespace aw::ui

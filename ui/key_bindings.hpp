@@ -1,0 +1,69 @@
+// The one table of keyboard bindings. It drives both the key handling and the help overlay, so
+// the two cannot disagree.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "ui/commands.hpp"
+
+namespace aw::ui {
+
+// Key codes as io.KeysDown indexes: GLFW's codes (the GLFW backend writes them; the headless
+// target maps the same). ImGui 1.86 has no named letter keys.
+enum class Key : int {
+  kSpace = 32,
+  kComma = 44,
+  kPeriod = 46,
+  kSlash = 47,
+  kJ = 74,
+  kK = 75,
+  kL = 76,
+  kLeftBracket = 91,
+  kRightBracket = 93,
+  kEscape = 256,
+  kRight = 262,
+  kLeft = 263,
+  kHome = 268,
+  kEnd = 269,
+  kF1 = 290,
+};
+
+enum class Action {
+  kPlayPause,
+  kStepForward,
+  kStepBack,
+  kStepForward10,
+  kStepBack10,
+  kFirstFrame,
+  kLastFrame,
+  kShuttleBack,
+  kShuttleForward,
+  kSlower,
+  kFaster,
+  kToggleHelp,
+  kCloseHelp,
+};
+
+struct KeyBinding {
+  Key key;
+  bool shift;  // Shift must be held (true) or must not be (false)
+  Action action;
+  const char* keys;  // as printed in the help, e.g. "Shift+Right"
+  const char* what;  // one line for the help
+  bool repeat;       // fires again while held
+};
+
+const std::vector<KeyBinding>& KeyBindings();
+
+// Commands for the bindings pressed this frame. Ignores everything while a text field has focus
+// (io.WantTextInput) and while Ctrl/Alt/Super is held.
+void HandleKeys(const UiState& state, CommandQueue* out);
+
+// The command a binding stands for, given the state (e.g. End needs the frame count).
+Command CommandFor(Action action, const UiState& state);
+
+// "key+shift" collisions in the table, as human-readable lines (empty = none).
+std::vector<std::string> DuplicateBindings(const std::vector<KeyBinding>& table);
+
+}  // namespace aw::ui

@@ -1,0 +1,38 @@
+// The headless render target: an offscreen RGBA buffer rendered by OSMesa (llvmpipe, no display,
+// no GPU). Links libOSMesa; never link it into a binary that links libGL.
+//
+// Deterministic pixels for golden images: built-in font, no imgui.ini, fixed size, fixed dt.
+// Input for scripted tests goes straight into ImGui::GetIO() before BeginFrame (KeysDown uses
+// GLFW key codes, as in the window, see ui/key_bindings.hpp).
+#pragma once
+
+#include <memory>
+
+#include "ui/render_target.hpp"
+
+namespace aw::ui {
+
+class OsmesaTarget : public RenderTarget {
+ public:
+  // Makes the GL context and the ImGui context. Throws aw::Error(ExitCode::kNoDisplay) when
+  // OSMesa cannot make a context.
+  explicit OsmesaTarget(cv::Size size);
+  ~OsmesaTarget() override;
+  OsmesaTarget(const OsmesaTarget&) = delete;
+  OsmesaTarget& operator=(const OsmesaTarget&) = delete;
+
+  cv::Size size() const override { return size_; }
+  void UploadTexture(const cv::Mat& image, Texture* tex, TextureFormat format) override;
+  void ReleaseTexture(Texture* tex) override;
+  bool BeginFrame(double dt_s) override;
+  void EndFrame() override;
+  cv::Mat ReadPixels() override;
+  void Present() override {}
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  cv::Size size_;
+};
+
+}  // namespace aw::ui

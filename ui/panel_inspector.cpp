@@ -1,0 +1,141 @@
+// Stage inspector: what each stage did on the shown frame.
+#include <cstdio>
+
+#include "ui/panels.hpp"
+
+namespace aw::ui {
+
+const char* HomographyStatusText(HomographyStatus s) {
+  switch (s) {
+    case HomographyStatus::kOk:
+      return "ok";
+    case HomographyStatus::kNotComputed:
+      return "not computed";
+    case HomographyStatus::kTooFewMatches:
+      return "too few matches";
+    case HomographyStatus::kTooFewInliers:
+      return "too few inliers";
+    case HomographyStatus::kDegenerate:
+      return "degenerate";
+    case HomographyStatus::kImplausible:
+      return "implausible";
+  }
+  return "?";
+}
+
+const char* DiscardReasonText(DiscardReason r) {
+  switch (r) {
+    case DiscardReason::kLost:
+      return "lost";
+    case DiscardReason::kForwardBackward:
+      return "forward-backward";
+    case DiscardReason::kBorder:
+      return "border";
+    case DiscardReason::kCrowded:
+      return "crowded";
+  }
+  return "?";
+}
+
+namespace {
+void Section(const char* title) {
+  ImGui::Spacing();
+  ImGui::TextColored(ImVec4(0.55f, 0.75f, 1.0f, 1), "%s", title);
+  ImGui::Separator();
+}
+}  // namespace
+
+void DrawInspector(const ViewInput& in) {
+  if (in.frame == nullptr || !in.frame->result) {
+    ImGui::TextDisabled("no frame computed yet");
+    return;
+  }
+  const FrameResult& r = *in.frame->result;
+  ImGui::Text("frame %d   t = %.3f s%s", r.frame_index + 1, r.time_s, in.stale ? "   (stale)" : "");
+  if (r.decode_error) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "decode error: nothing ran");
+
+  Section("homography  curr_from_prev");
+  const HomographyResult& h = r.homography;
+  ImGui::Text("status: %s", HomographyStatusText(h.status));
+  if (!h.reason.empty()) ImGui::TextWrapped("%s", h.reason.c_str());
+  if (ImGui::BeginTable("H", 3, ImGuiTableFlags_Borders)) {
+    for (int i = 0; i < 3; ++i) {
+      ImGui::TableNextRow();
+      for (int j = 0; j < 3; ++j) {
+        ImGui::TableNextColumn();
+        ImGui::Text("%+.5f", h.curr_from_prev(i, j));
+      }
+    }
+    ImGui::EndTable();
+  }
+  ImGui::Text("inliers %d / %d matches   residual %.3f px   %d iterations", h.inliers, h.matches,
+              h.residual_px, h.iterations);
+
+  Section("features");
+  const FeatureFrame& f = r.features;
+  ImGui::Text("kept %zu   new %zu   discarded %zu   alive %d", f.kept_curr_px.size(),
+              f.new_px.size(), f.discarded.size(), f.total());
+  int reasons[4] = {0, 0, 0, 0};
+  for (const DiscardedFeature& d : f.discarded) ++reasons[static_cast<int>(d.reason) & 3];
+  ImGui::Text("discarded: lost %d  fb %d  border %d  crowded %d", reasons[0], reasons[1],
+              reasons[2], reasons[3]);
+  if (ImGui::BeginTable("quad", 2, ImGuiTableFlags_Borders)) {
+    const char* names[4] = {"top-left", "top-right", "bottom-left", "bottom-right"};
+    for (int row = 0; row < 2; ++row) {
+      ImGui::TableNextRow();
+      for (int col = 0; col < 2; ++col) {
+        const int q = row * 2 + col;
+        ImGui::TableNextColumn();
+        ImGui::Text("%-12s %4d%s", names[q], f.per_quadrant[static_cast<size_t>(q)],
+                    (f.replenished_quadrants >> q) & 1 ? "  +new" : "");
+      }
+    }
+    ImGui::EndTable();
+  }
+
+  Section("detection");
+  const DetectionFrame& d = r.detection;
+  if (!d.ran) {
+    ImGui::TextDisabled("did not run on this frame");
+  } else {
+    ImGui::Text("threshold %.1f   noise sigma %.2f   gain %.3f  offset %+.2f", d.threshold_used,
+                d.noise_sigma, d.gain, d.offset);
+    ImGui::Text("%zu detections", d.detections.size());
+  }
+
+  Section("stage timings (ms)");
+  const StageTimings& t = r.timings;
+  const struct {
+    const char* name;
+    double ms;
+  } rows[] = {{"decode", t.decode_ms},
+              {"pyramid", t.pyramid_ms},
+              {"flow", t.flow_ms},
+              {"features", t.features_ms},
+              {"homography", t.homography_ms},
+              {"warp", t.warp_ms},
+              {"difference", t.difference_ms},
+              {"threshold", t.threshold_ms},
+              {"morphology", t.morphology_ms},
+              {"blobs", t.blobs_ms}};
+  double total = 0;
+  for (const auto& row : rows) total += row.ms;
+  if (ImGui::BeginTable("timings", 3, ImGuiTableFlags_RowBg)) {
+    ImGui::TableSetupColumn("stage");
+    ImGui::TableSetupColumn("ms", ImGuiTableColumnFlags_WidthFixed, 60);
+    ImGui::TableSetupColumn("share");
+    for (const auto& row : rows) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(row.name);
+      ImGui::TableNextColumn();
+      ImGui::Text("%7.2f", row.ms);
+      ImGui::TableNextColumn();
+      ImGui::ProgressBar(total > 0 ? static_cast<float>(row.ms / total) : 0.0f, ImVec2(-1, 10), "");
+    }
+    ImGui::EndTable();
+  }
+  ImGui::Text("total %.2f ms", total);
+}
+
+}  // namespace aw::ui

@@ -1,0 +1,147 @@
+// Parameters: every field of every stage from the descriptor tables, grouped by stage, with
+// range, help tooltip, reset per field and per stage, and a mark on fields changed from default.
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "ui/panels.hpp"
+
+namespace aw::ui {
+namespace {
+
+// A slider for one row; emits SetParam when the user changes it.
+void ParamWidget(const ParamInfo& p, double value, CommandQueue* cmds) {
+  const std::string id = "##" + p.key;
+  ImGui::SetNextItemWidth(-1);
+  switch (p.kind) {
+    case ParamKind::kBool: {
+      bool b = value != 0.0;
+      if (ImGui::Checkbox(id.c_str(), &b)) cmds->push_back(cmd::SetParam{p.key, b ? 1.0 : 0.0});
+      break;
+    }
+    case ParamKind::kChoice: {
+      const int cur = static_cast<int>(std::lround(value));
+      const std::string preview = cur >= 0 && cur < static_cast<int>(p.choices.size())
+                                      ? std::string(p.choices[static_cast<size_t>(cur)])
+                                      : "?";
+      if (ImGui::BeginCombo(id.c_str(), preview.c_str())) {
+        for (size_t i = 0; i < p.choices.size(); ++i) {
+          const std::string name(p.choices[i]);
+          if (ImGui::Selectable(name.c_str(), static_cast<int>(i) == cur))
+            cmds->push_back(cmd::SetParam{p.key, static_cast<double>(i)});
+        }
+        ImGui::EndCombo();
+      }
+      break;
+    }
+    case ParamKind::kInt: {
+      int v = static_cast<int>(std::lround(value));
+      const int lo = static_cast<int>(p.min);
+      const int hi = static_cast<int>(p.max);
+      const ImGuiSliderFlags flags =
+          ImGuiSliderFlags_AlwaysClamp |
+          (p.min > 0 && p.max / p.min > 1000 ? ImGuiSliderFlags_Logarithmic : 0);
+      if (ImGui::SliderInt(id.c_str(), &v, lo, hi, "%d", flags))
+        cmds->push_back(cmd::SetParam{p.key, static_cast<double>(v)});
+      break;
+    }
+    case ParamKind::kFloat: {
+      float v = static_cast<float>(value);
+      const ImGuiSliderFlags flags =
+          ImGuiSliderFlags_AlwaysClamp |
+          (p.min > 0 && p.max / p.min > 1000 ? ImGuiSliderFlags_Logarithmic : 0);
+      const char* fmt = p.step >= 1      ? "%.0f"
+                        : p.step >= 0.1  ? "%.1f"
+                        : p.step >= 0.01 ? "%.2f"
+                                         : "%.4f";
+      if (ImGui::SliderFloat(id.c_str(), &v, static_cast<float>(p.min), static_cast<float>(p.max),
+                             fmt, flags)) {
+        double snapped = v;
+        if (p.step > 0) snapped = p.min + std::round((v - p.min) / p.step) * p.step;
+        cmds->push_back(cmd::SetParam{p.key, snapped});
+      }
+      break;
+    }
+  }
+}
+
+}  // namespace
+
+void DrawParamsPanel(const ViewInput& in, ParamsPanelMemory* mem, CommandQueue* cmds) {
+  const UiState& s = *in.state;
+  const Params defaults;
+  ImGui::SetNextItemWidth(-150);
+  ImGui::InputText("##ppath", mem->path, sizeof mem->path);
+  ImGui::SameLine();
+  if (ImGui::Button("Load")) cmds->push_back(cmd::LoadParams{mem->path});
+  ImGui::SameLine();
+  if (ImGui::Button("Save")) cmds->push_back(cmd::SaveParams{mem->path});
+  ImGui::SameLine();
+  if (ImGui::Button("Reset all")) cmds->push_back(cmd::ResetParams{"", ""});
+  int changed_total = 0;
+  for (const ParamInfo& p : ParamTable())
+    changed_total += ParamDiffers(p, s.params, defaults) ? 1 : 0;
+  if (changed_total > 0)
+    ImGui::TextColored(ImVec4(1.0f, 0.78f, 0.3f, 1), "%d changed from default (marked *)",
+                       changed_total);
+  else
+    ImGui::TextDisabled("all at defaults");
+
+  ImGui::BeginChild("params", ImVec2(0, 0), false);
+  for (const std::string& stage : ParamStages()) {
+    int changed = 0;
+    for (const ParamInfo& p : ParamTable())
+      if (p.stage == stage && ParamDiffers(p, s.params, defaults)) ++changed;
+    char header[96];
+    std::snprintf(header, sizeof header, "%s%s###%s", stage.c_str(), changed ? "  *" : "",
+                  stage.c_str());
+    ImGui::SetNextItemOpen(stage == "detect", ImGuiCond_Once);
+    if (!ImGui::CollapsingHeader(header)) continue;
+    ImGui::PushID(stage.c_str());
+    if (changed > 0) {
+      if (ImGui::SmallButton("reset stage")) cmds->push_back(cmd::ResetParams{stage, ""});
+    }
+    if (ImGui::BeginTable("fields", 3, ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg)) {
+      ImGui::TableSetupColumn("name", ImGuiTableColumnFlags_WidthStretch, 1.15f);
+      ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch, 1.0f);
+      ImGui::TableSetupColumn("reset", ImGuiTableColumnFlags_WidthFixed, 18.0f);
+      for (const ParamInfo& p : ParamTable()) {
+        if (p.stage != stage) continue;
+        const double v = p.get(s.params);
+        const bool differs = ParamDiffers(p, s.params, defaults);
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        const std::string name = std::string(p.field) + (differs ? " *" : "");
+        if (differs)
+          ImGui::TextColored(ImVec4(1.0f, 0.78f, 0.3f, 1), "%s", name.c_str());
+        else
+          ImGui::TextUnformatted(name.c_str());
+        if (ImGui::IsItemHovered()) {
+          ImGui::BeginTooltip();
+          ImGui::TextUnformatted(p.key.c_str());
+          ImGui::TextUnformatted(std::string(p.help).c_str());
+          ImGui::TextDisabled("range %s .. %s, default %s", FormatParamValue(p, p.min).c_str(),
+                              FormatParamValue(p, p.max).c_str(),
+                              FormatParamValue(p, p.get(defaults)).c_str());
+          ImGui::EndTooltip();
+        }
+        ImGui::TableNextColumn();
+        ParamWidget(p, v, cmds);
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", std::string(p.help).c_str());
+        ImGui::TableNextColumn();
+        if (differs) {
+          ImGui::PushID(p.key.c_str());
+          if (ImGui::SmallButton("x")) cmds->push_back(cmd::ResetParams{"", p.key});
+          if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("reset to %s", FormatParamValue(p, p.get(defaults)).c_str());
+          ImGui::PopID();
+        }
+      }
+      ImGui::EndTable();
+    }
+    ImGui::PopID();
+  }
+  ImGui::EndChild();
+}
+
+}  // namespace aw::ui

@@ -1,0 +1,99 @@
+// Scrubber: transport buttons, a slider over all frames, and the timeline strip marking frames
+// with detections, warnings and no usable homography; click or drag on the strip to jump.
+#include <algorithm>
+#include <cstdio>
+
+#include "ui/panels.hpp"
+#include "ui/style.hpp"
+
+namespace aw::ui {
+
+void DrawScrubber(const ViewInput& in, CommandQueue* cmds) {
+  const UiState& s = *in.state;
+  const int last = std::max(0, s.frame_count - 1);
+  if (ImGui::Button("|<")) cmds->push_back(cmd::Seek{0});
+  ImGui::SameLine();
+  if (ImGui::Button("<")) cmds->push_back(cmd::Step{-1});
+  ImGui::SameLine();
+  if (ImGui::Button(s.playing ? " pause " : " play  ")) cmds->push_back(cmd::TogglePlay{});
+  ImGui::SameLine();
+  if (ImGui::Button(">")) cmds->push_back(cmd::Step{1});
+  ImGui::SameLine();
+  if (ImGui::Button(">|")) cmds->push_back(cmd::Seek{last});
+  ImGui::SameLine();
+  char rate[48];
+  if (s.playing)
+    std::snprintf(rate, sizeof rate, "%s %gx", s.shuttle > 0 ? ">>" : "<<",
+                  s.speed * std::abs(s.shuttle));
+  else
+    std::snprintf(rate, sizeof rate, "speed %gx", s.speed);
+  ImGui::TextUnformatted(rate);
+  ImGui::SameLine(190);
+  int shown = s.current_frame + 1;
+  ImGui::SetNextItemWidth(-1);
+  if (ImGui::SliderInt("##frame", &shown, 1, std::max(1, s.frame_count), "frame %d",
+                       ImGuiSliderFlags_AlwaysClamp))
+    cmds->push_back(cmd::Seek{shown - 1});
+
+  // Timeline strip.
+  const float strip_h = 18;
+  const ImVec2 p0 = ImGui::GetCursorScreenPos();
+  const float width = std::max(ImGui::GetContentRegionAvail().x, 10.0f);
+  ImGui::InvisibleButton("timeline", ImVec2(width, strip_h));
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  dl->AddRectFilled(p0, ImVec2(p0.x + width, p0.y + strip_h), IM_COL32(30, 32, 36, 255));
+  if (s.frame_count > 0 && in.summaries != nullptr) {
+    const auto& sum = *in.summaries;
+    const float per = width / static_cast<float>(s.frame_count);
+    // Merge frames into columns of at least one pixel.
+    const int columns = std::max(1, static_cast<int>(width));
+    for (int c = 0; c < columns; ++c) {
+      const int k0 =
+          static_cast<int>(static_cast<float>(c) / width * static_cast<float>(s.frame_count));
+      const int k1 = std::max(k0 + 1, static_cast<int>(static_cast<float>(c + 1) / width *
+                                                       static_cast<float>(s.frame_count)));
+      bool computed = false, det = false, warn = false, noh = false, err = false, stale = false;
+      for (int k = k0; k < k1 && k < static_cast<int>(sum.size()); ++k) {
+        const FrameSummary& f = sum[static_cast<size_t>(k)];
+        computed |= f.computed;
+        det |= f.detections > 0;
+        warn |= f.warning;
+        noh |= f.no_homography;
+        err |= f.decode_error;
+        stale |= f.stale;
+      }
+      const float x = p0.x + static_cast<float>(c);
+      if (computed)
+        dl->AddLine(ImVec2(x, p0.y + strip_h - 3), ImVec2(x, p0.y + strip_h),
+                    IM_COL32(90, 96, 104, 255));
+      if (det)
+        dl->AddLine(ImVec2(x, p0.y + 6), ImVec2(x, p0.y + 12),
+                    stale ? IM_COL32(0, 120, 120, 255) : colors::kDetection);
+      if (noh || err)
+        dl->AddLine(ImVec2(x, p0.y + 12), ImVec2(x, p0.y + 15), colors::kNoHomography);
+      if (warn) dl->AddLine(ImVec2(x, p0.y), ImVec2(x, p0.y + 6), colors::kWarning);
+    }
+    const float cx = p0.x + (static_cast<float>(s.current_frame) + 0.5f) * per;
+    dl->AddLine(ImVec2(cx, p0.y - 1), ImVec2(cx, p0.y + strip_h + 1), colors::kCursor, 2.0f);
+    if (ImGui::IsItemActive() ||
+        (ImGui::IsItemHovered() && ImGui::IsMouseClicked(ImGuiMouseButton_Left))) {
+      const float mx = ImGui::GetIO().MousePos.x - p0.x;
+      const int k = std::clamp(static_cast<int>(mx / per), 0, last);
+      if (k != s.current_frame) cmds->push_back(cmd::Seek{k});
+    }
+    if (ImGui::IsItemHovered()) {
+      const int k = std::clamp(static_cast<int>((ImGui::GetIO().MousePos.x - p0.x) / per), 0, last);
+      ImGui::SetTooltip("frame %d  (%.2f s)", k + 1, k / (s.fps > 0 ? s.fps : 30.0));
+    }
+  }
+  ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kWarning), "| warning");
+  ImGui::SameLine();
+  ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kDetection), "| detections");
+  ImGui::SameLine();
+  ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kNoHomography),
+                     "| no homography / decode error");
+  ImGui::SameLine();
+  ImGui::TextDisabled("  (marks appear as frames are computed)");
+}
+
+}  // namespace aw::ui

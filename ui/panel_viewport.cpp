@@ -1,0 +1,432 @@
+// The viewport: the current frame with zoom around the cursor, pan by drag, fit and 1:1, the
+// overlay layers, the warning banner, and the side-by-side linked view.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "ui/panels.hpp"
+#include "ui/style.hpp"
+
+namespace aw::ui {
+
+TextureCache::~TextureCache() {
+  for (Texture& t : textures_) target_->ReleaseTexture(&t);
+}
+
+const Texture* TextureCache::Get(Slot slot, std::uint64_t serial, const cv::Mat& image,
+                                 TextureFormat format) {
+  if (image.empty()) return nullptr;
+  if (serials_[slot] != serial || textures_[slot].handle == 0) {
+    target_->UploadTexture(image, &textures_[slot], format);
+    serials_[slot] = serial;
+    ++uploads_;
+  }
+  return &textures_[slot];
+}
+
+namespace {
+
+ImU32 WithAlpha(ImU32 c, float a) {
+  const unsigned alpha =
+      static_cast<unsigned>(std::clamp(a, 0.0f, 1.0f) * ((c >> IM_COL32_A_SHIFT) & 0xFF));
+  return (c & ~IM_COL32_A_MASK) | (alpha << IM_COL32_A_SHIFT);
+}
+
+ImVec4 TintOf(ImU32 c, float a) {
+  ImVec4 v = ImGui::ColorConvertU32ToFloat4(c);
+  v.w = std::clamp(a, 0.0f, 1.0f);
+  return v;
+}
+
+// Image pixel centres at integer coordinates (OpenCV). Screen = origin + size/2 + (p - c) z.
+struct Transform {
+  ImVec2 origin, size;
+  float zoom = 1;
+  float cx = 0, cy = 0;
+  ImVec2 ToScreen(float x, float y) const {
+    return ImVec2(origin.x + size.x * 0.5f + (x - cx) * zoom,
+                  origin.y + size.y * 0.5f + (y - cy) * zoom);
+  }
+  ImVec2 ToScreen(cv::Point2f p) const { return ToScreen(p.x, p.y); }
+  cv::Point2f ToImage(ImVec2 s) const {
+    return {cx + (s.x - origin.x - size.x * 0.5f) / zoom,
+            cy + (s.y - origin.y - size.y * 0.5f) / zoom};
+  }
+};
+
+Transform MakeTransform(const ViewTransform& v, ImVec2 origin, ImVec2 size, int w, int h) {
+  Transform t;
+  t.origin = origin;
+  t.size = size;
+  if (v.fit || w <= 0 || h <= 0) {
+    t.zoom = (w > 0 && h > 0)
+                 ? std::min(size.x / static_cast<float>(w), size.y / static_cast<float>(h))
+                 : 1.0f;
+    t.cx = (static_cast<float>(w) - 1) * 0.5f;
+    t.cy = (static_cast<float>(h) - 1) * 0.5f;
+  } else {
+    t.zoom = v.zoom;
+    t.cx = v.center_x_px;
+    t.cy = v.center_y_px;
+  }
+  return t;
+}
+
+void DrawImageLayer(ImDrawList* dl, const Transform& t, const Texture* tex, ImVec4 tint) {
+  if (tex == nullptr) return;
+  const ImVec2 a = t.ToScreen(-0.5f, -0.5f);
+  const ImVec2 b =
+      t.ToScreen(static_cast<float>(tex->width) - 0.5f, static_cast<float>(tex->height) - 0.5f);
+  dl->AddImage(tex->id, a, b, ImVec2(0, 0), ImVec2(1, 1), ImGui::ColorConvertFloat4ToU32(tint));
+}
+
+void DrawRect(ImDrawList* dl, const Transform& t, const cv::Rect2d& r, ImU32 col, float thickness) {
+  const ImVec2 a = t.ToScreen(static_cast<float>(r.x) - 0.5f, static_cast<float>(r.y) - 0.5f);
+  const ImVec2 b = t.ToScreen(static_cast<float>(r.x + r.width) - 0.5f,
+                              static_cast<float>(r.y + r.height) - 0.5f);
+  dl->AddRect(a, b, col, 0, 0, thickness);
+}
+
+void Label(ImDrawList* dl, ImVec2 at, ImU32 col, const char* text) {
+  const ImVec2 sz = ImGui::CalcTextSize(text);
+  dl->AddRectFilled(ImVec2(at.x - 1, at.y - 1), ImVec2(at.x + sz.x + 3, at.y + sz.y + 1),
+                    IM_COL32(0, 0, 0, 170));
+  dl->AddText(ImVec2(at.x + 1, at.y), col, text);
+}
+
+const LayerState& L(const UiState& s, Layer l) {
+  return s.layers[static_cast<size_t>(l)];
+}
+
+// The frame and every visible layer through transform t.
+void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t, ImDrawList* dl) {
+  const UiState& s = *in.state;
+  const ShownFrame* f = in.frame;
+  if (f == nullptr || !f->result) return;
+  const FrameResult& r = *f->result;
+  const float stale_dim = in.stale ? 0.5f : 1.0f;
+
+  DrawImageLayer(dl, t,
+                 textures->Get(TextureCache::kFrame, f->serial, r.gray, TextureFormat::kAuto),
+                 ImVec4(1, 1, 1, 1));
+  if (L(s, Layer::kDifference).visible)
+    DrawImageLayer(dl, t,
+                   textures->Get(TextureCache::kHeat, f->serial, f->heat_bgr, TextureFormat::kAuto),
+                   ImVec4(1, 1, 1, L(s, Layer::kDifference).opacity * stale_dim));
+  if (L(s, Layer::kMaskRaw).visible)
+    DrawImageLayer(dl, t,
+                   textures->Get(TextureCache::kMaskRaw, f->serial, r.detection.mask_raw,
+                                 TextureFormat::kAlpha),
+                   TintOf(colors::kMaskRaw, L(s, Layer::kMaskRaw).opacity * stale_dim));
+  if (L(s, Layer::kMask).visible)
+    DrawImageLayer(
+        dl, t,
+        textures->Get(TextureCache::kMask, f->serial, r.detection.mask, TextureFormat::kAlpha),
+        TintOf(colors::kMask, L(s, Layer::kMask).opacity * stale_dim));
+
+  const float radius = std::clamp(t.zoom * 2.5f, 2.0f, 6.0f);
+  if (L(s, Layer::kFlow).visible) {
+    const float a = L(s, Layer::kFlow).opacity * stale_dim;
+    const auto& fp = r.features;
+    for (size_t i = 0; i < fp.kept_curr_px.size() && i < fp.kept_prev_px.size(); ++i) {
+      const ImVec2 p0 = t.ToScreen(fp.kept_prev_px[i]);
+      const ImVec2 p1 = t.ToScreen(fp.kept_curr_px[i]);
+      const bool inlier =
+          i < r.homography.inlier_mask.size() ? r.homography.inlier_mask[i] != 0 : true;
+      dl->AddLine(p0, p1, WithAlpha(inlier ? colors::kFlow : colors::kFeatureDiscarded, a), 1.5f);
+      dl->AddCircleFilled(p1, 1.5f, WithAlpha(colors::kFlow, a));
+    }
+  }
+  if (L(s, Layer::kFeatures).visible) {
+    const float a = L(s, Layer::kFeatures).opacity * stale_dim;
+    for (const cv::Point2f& p : r.features.kept_curr_px)
+      dl->AddCircle(t.ToScreen(p), radius, WithAlpha(colors::kFeatureKept, a), 8, 1.2f);
+    for (const cv::Point2f& p : r.features.new_px)
+      dl->AddCircle(t.ToScreen(p), radius, WithAlpha(colors::kFeatureNew, a), 8, 1.6f);
+    for (const DiscardedFeature& d : r.features.discarded) {
+      const ImVec2 c = t.ToScreen(d.curr_px);
+      const ImU32 col = WithAlpha(colors::kFeatureDiscarded, a);
+      dl->AddLine(ImVec2(c.x - radius, c.y - radius), ImVec2(c.x + radius, c.y + radius), col,
+                  1.6f);
+      dl->AddLine(ImVec2(c.x - radius, c.y + radius), ImVec2(c.x + radius, c.y - radius), col,
+                  1.6f);
+    }
+  }
+  if (L(s, Layer::kDetections).visible) {
+    const float a = L(s, Layer::kDetections).opacity * stale_dim;
+    for (const Detection& d : r.detection.detections) {
+      DrawRect(dl, t, d.bbox_px, WithAlpha(colors::kDetection, a), 1.5f);
+    }
+  }
+  if (in.truth != nullptr && L(s, Layer::kTruth).visible) {
+    const float a = L(s, Layer::kTruth).opacity;
+    char buf[32];
+    for (const MotRow& g : *in.truth) {
+      const cv::Rect2d box(g.x_px, g.y_px, g.w_px, g.h_px);
+      DrawRect(dl, t, box, WithAlpha(colors::kTruth, a), 1.0f);
+      std::snprintf(buf, sizeof buf, "gt %d", g.id);
+      const ImVec2 at = t.ToScreen(static_cast<float>(g.x_px), static_cast<float>(g.y_px + g.h_px));
+      Label(dl, ImVec2(at.x, at.y + 2), WithAlpha(colors::kTruth, a), buf);
+    }
+  }
+}
+
+// Only the chosen layer, on black (right-hand view of side-by-side).
+void DrawSingleLayer(const ViewInput& in, TextureCache* textures, const Transform& t, Layer layer,
+                     ImDrawList* dl) {
+  const ShownFrame* f = in.frame;
+  if (f == nullptr || !f->result) return;
+  const FrameResult& r = *f->result;
+  const ImVec2 a = t.ToScreen(-0.5f, -0.5f);
+  const ImVec2 b =
+      t.ToScreen(static_cast<float>(r.gray.cols) - 0.5f, static_cast<float>(r.gray.rows) - 0.5f);
+  dl->AddRectFilled(a, b, IM_COL32(0, 0, 0, 255));
+  switch (layer) {
+    case Layer::kDifference:
+      DrawImageLayer(
+          dl, t, textures->Get(TextureCache::kHeat, f->serial, f->heat_bgr, TextureFormat::kAuto),
+          ImVec4(1, 1, 1, 1));
+      break;
+    case Layer::kMaskRaw:
+      DrawImageLayer(dl, t,
+                     textures->Get(TextureCache::kMaskRaw, f->serial, r.detection.mask_raw,
+                                   TextureFormat::kAlpha),
+                     ImVec4(1, 1, 1, 1));
+      break;
+    case Layer::kMask:
+      DrawImageLayer(
+          dl, t,
+          textures->Get(TextureCache::kMask, f->serial, r.detection.mask, TextureFormat::kAlpha),
+          ImVec4(1, 1, 1, 1));
+      break;
+    default:
+      DrawImageLayer(dl, t,
+                     textures->Get(TextureCache::kFrame, f->serial, r.gray, TextureFormat::kAuto),
+                     ImVec4(1, 1, 1, 1));
+      break;
+  }
+  if (layer == Layer::kMask || layer == Layer::kMaskRaw || layer == Layer::kDifference) {
+    for (const Detection& d : r.detection.detections)
+      DrawRect(dl, t, d.bbox_px, colors::kDetection, 1.0f);
+  }
+}
+
+// Zoom by the wheel around the cursor, pan by dragging, double-click to fit.
+void HandleViewInput(const UiState& s, const Transform& t, bool hovered, bool active,
+                     CommandQueue* cmds) {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (hovered && io.MouseWheel != 0.0f) {
+    const cv::Point2f p = t.ToImage(io.MousePos);
+    const float z = std::clamp(t.zoom * std::pow(1.25f, io.MouseWheel), 0.05f, 64.0f);
+    ViewTransform v;
+    v.fit = false;
+    v.zoom = z;
+    v.center_x_px = p.x - (io.MousePos.x - t.origin.x - t.size.x * 0.5f) / z;
+    v.center_y_px = p.y - (io.MousePos.y - t.origin.y - t.size.y * 0.5f) / z;
+    cmds->push_back(cmd::SetView{v});
+  } else if (active && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0) &&
+             (ImGui::IsMouseDragging(ImGuiMouseButton_Left, 1.0f) ||
+              ImGui::IsMouseDragging(ImGuiMouseButton_Middle, 1.0f))) {
+    ViewTransform v;
+    v.fit = false;
+    v.zoom = t.zoom;
+    v.center_x_px = t.cx - io.MouseDelta.x / t.zoom;
+    v.center_y_px = t.cy - io.MouseDelta.y / t.zoom;
+    cmds->push_back(cmd::SetView{v});
+  } else if (hovered && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
+    ViewTransform v = s.view;
+    v.fit = true;
+    cmds->push_back(cmd::SetView{v});
+  }
+}
+
+}  // namespace
+
+void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmds,
+                  ViewportReadout* out) {
+  const UiState& s = *in.state;
+  *out = ViewportReadout{};
+
+  // Toolbar.
+  ImGui::SetCursorPos(ImVec2(8, 5));
+  if (ImGui::Button("Fit")) {
+    ViewTransform v = s.view;
+    v.fit = true;
+    cmds->push_back(cmd::SetView{v});
+  }
+  ImGui::SameLine();
+  const ImVec2 full_size = ImGui::GetContentRegionAvail();
+  if (ImGui::Button("1:1")) {
+    ViewTransform v;
+    v.fit = false;
+    v.zoom = 1.0f;
+    v.center_x_px = (static_cast<float>(s.width_px) - 1) * 0.5f;
+    v.center_y_px = (static_cast<float>(s.height_px) - 1) * 0.5f;
+    if (!s.view.fit) {
+      v.center_x_px = s.view.center_x_px;
+      v.center_y_px = s.view.center_y_px;
+    }
+    cmds->push_back(cmd::SetView{v});
+  }
+  ImGui::SameLine();
+  bool sbs = s.side_by_side;
+  if (ImGui::Checkbox("side by side", &sbs)) cmds->push_back(cmd::SetSideBySide{sbs, s.side_layer});
+  if (s.side_by_side) {
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(190);
+    if (ImGui::BeginCombo("##sidelayer", LayerName(s.side_layer))) {
+      for (Layer l : {Layer::kMask, Layer::kMaskRaw, Layer::kDifference})
+        if (ImGui::Selectable(LayerName(l), l == s.side_layer))
+          cmds->push_back(cmd::SetSideBySide{true, l});
+      ImGui::EndCombo();
+    }
+  }
+  ImGui::SameLine();
+  // Frame and time, right-aligned in the toolbar.
+  char info[160];
+  if (s.frame_count > 0) {
+    const double t_s = s.current_frame / (s.fps > 0 ? s.fps : 30.0);
+    std::snprintf(info, sizeof info, "frame %d / %d   %.2f s   %dx%d", s.current_frame + 1,
+                  s.frame_count, t_s, s.width_px, s.height_px);
+  } else {
+    std::snprintf(info, sizeof info, "no clip open");
+  }
+  ImGui::SameLine(
+      std::max(ImGui::GetCursorPosX() + 8, full_size.x - ImGui::CalcTextSize(info).x - 8));
+  ImGui::TextUnformatted(info);
+
+  // Canvas.
+  ImGui::SetCursorPos(ImVec2(0, 30));
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  const ImVec2 canvas(std::max(avail.x, 16.0f), std::max(avail.y, 16.0f));
+  ImGui::InvisibleButton("canvas", canvas,
+                         ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonMiddle);
+  const bool hovered = ImGui::IsItemHovered();
+  const bool active = ImGui::IsItemActive();
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  dl->AddRectFilled(origin, ImVec2(origin.x + canvas.x, origin.y + canvas.y),
+                    IM_COL32(14, 15, 17, 255));
+
+  const int w = in.frame && in.frame->result ? in.frame->result->gray.cols : s.width_px;
+  const int h = in.frame && in.frame->result ? in.frame->result->gray.rows : s.height_px;
+  const float gap = 4;
+  const ImVec2 view_size = s.side_by_side ? ImVec2((canvas.x - gap) * 0.5f, canvas.y) : canvas;
+  const Transform left = MakeTransform(s.view, origin, view_size, w, h);
+  out->canvas_min = origin;
+  out->canvas_max = ImVec2(origin.x + view_size.x, origin.y + view_size.y);
+
+  dl->PushClipRect(origin, out->canvas_max, true);
+  DrawLayers(in, textures, left, dl);
+  dl->PopClipRect();
+  Transform right = left;
+  if (s.side_by_side) {
+    right.origin = ImVec2(origin.x + view_size.x + gap, origin.y);
+    const ImVec2 rmax(right.origin.x + view_size.x, right.origin.y + view_size.y);
+    dl->PushClipRect(right.origin, rmax, true);
+    DrawSingleLayer(in, textures, right, s.side_layer, dl);
+    dl->PopClipRect();
+    Label(dl, ImVec2(right.origin.x + 6, right.origin.y + 6), IM_COL32(230, 230, 230, 255),
+          LayerName(s.side_layer));
+  }
+
+  // Which view is under the cursor, for zoom/pan and the readout (views are linked).
+  const ImGuiIO& io = ImGui::GetIO();
+  const bool in_right = s.side_by_side && io.MousePos.x >= right.origin.x;
+  const Transform& under = in_right ? right : left;
+  HandleViewInput(s, under, hovered, active, cmds);
+  if (hovered && in.frame && in.frame->result) {
+    const FrameResult& r = *in.frame->result;
+    const cv::Point2f p = under.ToImage(io.MousePos);
+    const int x = static_cast<int>(std::lround(p.x));
+    const int y = static_cast<int>(std::lround(p.y));
+    if (x >= 0 && y >= 0 && x < r.gray.cols && y < r.gray.rows) {
+      out->hovered = true;
+      out->pixel_x = x;
+      out->pixel_y = y;
+      out->gray = r.gray.at<unsigned char>(y, x);
+      if (!r.detection.diff.empty()) out->diff = r.detection.diff.at<unsigned char>(y, x);
+      if (!r.detection.mask.empty()) out->mask = r.detection.mask.at<unsigned char>(y, x);
+    }
+  }
+
+  // Stale marker, no-homography notice.
+  if (in.frame && in.frame->result) {
+    const FrameResult& r = *in.frame->result;
+    float y = origin.y + 8;
+    if (in.stale) {
+      Label(dl, ImVec2(origin.x + 8, y), IM_COL32(255, 190, 70, 255),
+            r.frame_index != s.current_frame ? "decoding / recomputing... (showing an older frame)"
+                                             : "recomputing with the new parameters... (stale)");
+      y += 18;
+    }
+    if (r.frame_index > 0 && !r.homography.ok &&
+        r.homography.status != HomographyStatus::kNotComputed) {
+      char msg[200];
+      std::snprintf(msg, sizeof msg, "no usable homography: %s%s%s",
+                    HomographyStatusText(r.homography.status),
+                    r.homography.reason.empty() ? "" : " - ", r.homography.reason.c_str());
+      Label(dl, ImVec2(origin.x + 8, y), IM_COL32(200, 200, 200, 255), msg);
+    }
+  } else if (s.frame_count == 0) {
+    const char* msg = "Open a video: type its path on the right, or drop the file on the window.";
+    const ImVec2 sz = ImGui::CalcTextSize(msg);
+    dl->AddText(ImVec2(origin.x + (canvas.x - sz.x) * 0.5f, origin.y + canvas.y * 0.5f),
+                IM_COL32(170, 170, 170, 255), msg);
+  }
+}
+
+void DrawLayersPanel(const ViewInput& in, CommandQueue* cmds) {
+  const UiState& s = *in.state;
+  ImGui::TextDisabled("Overlays on the viewport (drawn bottom to top)");
+  if (ImGui::BeginTable("layers", 3, ImGuiTableFlags_SizingStretchProp)) {
+    ImGui::TableSetupColumn("layer", ImGuiTableColumnFlags_WidthStretch, 1.6f);
+    ImGui::TableSetupColumn("opacity", ImGuiTableColumnFlags_WidthStretch, 1.0f);
+    ImGui::TableSetupColumn("key", ImGuiTableColumnFlags_WidthFixed, 26.0f);
+    const ImU32 swatch[kLayerCount] = {
+        IM_COL32(250, 140, 30, 255), colors::kMaskRaw,   colors::kMask,         colors::kFlow,
+        colors::kFeatureNew,         colors::kDetection, colors::kTrackCurrent, colors::kTruth};
+    for (int i = 0; i < kLayerCount; ++i) {
+      const Layer layer = static_cast<Layer>(i);
+      const LayerState& l = s.layers[static_cast<size_t>(i)];
+      ImGui::PushID(i);
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      bool vis = l.visible;
+      if (ImGui::Checkbox(LayerName(layer), &vis))
+        cmds->push_back(cmd::SetLayer{layer, vis, l.opacity});
+      ImGui::TableNextColumn();
+      float op = l.opacity;
+      ImGui::SetNextItemWidth(-1);
+      if (ImGui::SliderFloat("##op", &op, 0.0f, 1.0f, "%.2f"))
+        cmds->push_back(cmd::SetLayer{layer, l.visible, op});
+      ImGui::TableNextColumn();
+      const ImVec2 p = ImGui::GetCursorScreenPos();
+      ImGui::GetWindowDrawList()->AddRectFilled(ImVec2(p.x + 4, p.y + 4),
+                                                ImVec2(p.x + 20, p.y + 14), swatch[i]);
+      ImGui::Dummy(ImVec2(22, 16));
+      ImGui::PopID();
+    }
+    ImGui::EndTable();
+  }
+  ImGui::Separator();
+  ImGui::TextDisabled("Features:");
+  ImGui::SameLine();
+  ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kFeatureNew), "o new");
+  ImGui::SameLine();
+  ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kFeatureKept), "o kept");
+  ImGui::SameLine();
+  ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kFeatureDiscarded), "x discarded");
+  ImGui::TextDisabled("Tracks:");
+  ImGui::SameLine();
+  ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kTrackPrevious), "previous");
+  ImGui::SameLine();
+  ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kTrackCurrent), "current");
+  ImGui::SameLine();
+  ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kTrackKalman), "Kalman");
+  ImGui::Separator();
+  ImGui::TextDisabled("Wheel: zoom at the cursor.  Drag: pan.  Double-click: fit.");
+  if (ImGui::Button("Export view as PNG")) cmds->push_back(cmd::ExportPng{"aerowatch-view.png"});
+}
+
+}  // namespace aw::ui

@@ -1,0 +1,83 @@
+// The panels of the analysis tool. Each is a function of (results, UI state) that draws with
+// ImGui and emits commands; none changes state. One file per panel (ui/panel_*.cpp).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/eval/mot_io.hpp"
+#include "ui/commands.hpp"
+#include "ui/render_target.hpp"
+#include "ui/session.hpp"
+
+namespace aw::ui {
+
+// Uploads a panel's images once per (slot, ShownFrame serial) and hands out ImGui texture ids.
+class TextureCache {
+ public:
+  enum Slot { kFrame = 0, kHeat, kMaskRaw, kMask, kSlotCount };
+  explicit TextureCache(RenderTarget* target) : target_(target) {}
+  ~TextureCache();
+  TextureCache(const TextureCache&) = delete;
+  TextureCache& operator=(const TextureCache&) = delete;
+  // The texture of `image` for `slot`; uploads only when `serial` changed. Null for an empty image.
+  const Texture* Get(Slot slot, std::uint64_t serial, const cv::Mat& image, TextureFormat format);
+  int uploads() const { return uploads_; }  // textures uploaded so far (for tests, benchmarks)
+
+ private:
+  RenderTarget* target_;
+  Texture textures_[kSlotCount];
+  std::uint64_t serials_[kSlotCount] = {};
+  int uploads_ = 0;
+};
+
+// What every panel reads this frame.
+struct ViewInput {
+  const UiState* state = nullptr;
+  const ShownFrame* frame = nullptr;  // the newest result on hand (null before the first)
+  bool stale = false;  // `frame` is not the current frame under the current parameters
+  bool busy = false;   // the worker is computing
+  const std::vector<FrameSummary>* summaries = nullptr;
+  const std::vector<MotRow>* truth = nullptr;  // ground-truth rows of the shown frame, or null
+  std::string error;                           // last worker error, one line
+};
+
+// What the viewport measured while drawing (for the status bar and for tests).
+struct ViewportReadout {
+  ImVec2 canvas_min, canvas_max;  // screen rectangle of the (left) view
+  bool hovered = false;
+  int pixel_x = -1, pixel_y = -1;  // image pixel under the cursor
+  int gray = -1, diff = -1, mask = -1;
+};
+
+// Frame with zoom/pan, layers, banner; `out` gets the cursor readout.
+void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmds,
+                  ViewportReadout* out);
+// Layer toggles and opacities, side-by-side choice.
+void DrawLayersPanel(const ViewInput& in, CommandQueue* cmds);
+// Transport buttons, frame slider, timeline strip (detections, warnings, no-homography frames).
+void DrawScrubber(const ViewInput& in, CommandQueue* cmds);
+
+// Text fields of the parameters panel that persist between frames.
+struct ParamsPanelMemory {
+  char path[512] = "params.json";
+  std::string filter;
+};
+void DrawParamsPanel(const ViewInput& in, ParamsPanelMemory* mem, CommandQueue* cmds);
+
+// Tracks table and the probability-against-frame plot (paper Fig. 8).
+void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds);
+void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds);
+
+// Homography, inliers, residual, features per quadrant, stage timings of the shown frame.
+void DrawInspector(const ViewInput& in);
+
+// Every key binding, drawn from the table. Appends each line it draws to `drawn` when not null.
+void DrawHelpOverlay(const ViewInput& in, CommandQueue* cmds, std::vector<std::string>* drawn);
+
+// Helpers shared by panels.
+const char* HomographyStatusText(HomographyStatus s);
+const char* DiscardReasonText(DiscardReason r);
+
+}  // namespace aw::ui

@@ -1,0 +1,100 @@
+// The pipeline worker: one thread that computes frame results off the UI thread. The UI thread
+// posts requests (frame, parameters) and picks up finished, immutable results; no lock is held
+// while a stage runs.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ui/frame_source.hpp"
+
+namespace aw::ui {
+
+// One frame ready to draw: the pipeline's result plus the images derived from it for the
+// viewport, made on the worker so the UI thread only uploads.
+struct ShownFrame {
+  FrameResultPtr result;
+  cv::Mat heat_bgr;  // result->detection.diff as a heat map (CV_8UC3); empty without a diff
+  std::uint64_t params_version = 0;  // the parameter version it was computed with
+  std::uint64_t serial = 0;          // unique per ShownFrame (texture caches key on it)
+};
+using ShownFramePtr = std::shared_ptr<const ShownFrame>;
+
+// Derives the viewport images from a result (what the worker does after each Compute).
+ShownFramePtr MakeShownFrame(FrameResultPtr result, std::uint64_t params_version);
+
+// Per-frame marks for the timeline strip. Small; kept for the whole clip.
+struct FrameSummary {
+  bool computed = false;
+  bool stale = false;  // computed with parameters other than the current ones
+  bool no_homography = false;
+  bool decode_error = false;
+  bool warning = false;  // a track was above the warning threshold
+  int detections = 0;
+};
+
+class Session {
+ public:
+  explicit Session(std::unique_ptr<FrameProcessor> processor);
+  ~Session();  // stops and joins the worker
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  const ClipInfo& info() const { return info_; }
+
+  // Asks for frame k under `params` (identified by `version`, increasing). Replaces any
+  // request not yet started. `prefetch` (+1/-1/0): after k, compute k+prefetch ahead.
+  void Request(int k, const Params& params, std::uint64_t version, int prefetch = 0);
+
+  // The newest finished frame for the latest request, or the previous one while it is being
+  // computed (then it is stale: compare its index and params_version). Null before the first.
+  ShownFramePtr Latest() const;
+
+  // True while a request is queued or running.
+  bool Busy() const;
+  // Blocks until no request is queued or running, at most `timeout_s`. True when idle.
+  bool WaitIdle(double timeout_s) const;
+
+  // Timeline marks, one per frame (copy).
+  std::vector<FrameSummary> Summaries() const;
+  // The last error the processor threw, one line ("" = none).
+  std::string LastError() const;
+
+ private:
+  struct Request_ {
+    int frame = 0;
+    Params params;
+    std::uint64_t version = 0;
+    int prefetch = 0;
+    bool prefetch_only = false;  // computed ahead: cached, not put on screen
+  };
+  void Run();
+  ShownFramePtr Cached(int k, std::uint64_t version) const;  // lock held
+  void Store(const ShownFramePtr& f);                        // lock held
+
+  std::unique_ptr<FrameProcessor> processor_;
+  ClipInfo info_;
+  mutable std::mutex mu_;
+  mutable std::condition_variable cv_;
+  mutable std::condition_variable idle_cv_;
+  bool has_request_ = false;
+  bool running_ = false;
+  bool stop_ = false;
+  Request_ pending_;
+  Request_ running_req_;
+  bool adopt_running_ = false;
+  ShownFramePtr latest_;
+  std::deque<ShownFramePtr> cache_;  // a few recent frames (prefetch, stepping back and forth)
+  std::vector<FrameSummary> summaries_;
+  std::uint64_t summaries_version_ = 0;
+  std::string last_error_;
+  std::thread worker_;
+};
+
+}  // namespace aw::ui
