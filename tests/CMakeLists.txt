@@ -1,5 +1,10 @@
 # Every tests/*_test.cpp is one GoogleTest executable, its tests discovered by ctest.
 find_package(GTest REQUIRED)
+# xvfb-run, when present, lets the window test open the real GLFW window without a display.
+find_program(AW_XVFB_RUN xvfb-run)
+if(NOT AW_XVFB_RUN)
+  set(AW_XVFB_RUN "")
+endif()
 include(GoogleTest)
 
 add_library(aw_test_support STATIC test_support.cpp)
@@ -7,13 +12,18 @@ target_link_libraries(aw_test_support PUBLIC aerowatch_core GTest::gtest aw_warn
 target_compile_definitions(aw_test_support PUBLIC
   AW_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   AW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
-  AW_BINARY="$<TARGET_FILE:aerowatch>")
+  AW_BINARY="$<TARGET_FILE:aerowatch>"
+  AW_XVFB_RUN="${AW_XVFB_RUN}")
 
 file(GLOB AW_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${AW_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE aw_test_support GTest::gtest_main aw_warnings)
+  # ui_*_test: the real views, rendered headless through OSMesa (never libGL).
+  if(name MATCHES "^ui_")
+    target_link_libraries(${name} PRIVATE aerowatch_ui_osmesa)
+  endif()
   add_dependencies(${name} aerowatch)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()

@@ -1,0 +1,265 @@
+// The analysis tool's real views and key handling, driven headless through OSMesa with scripted
+// ImGui input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "tests/test_support.hpp"
+#include "tests/ui_support.hpp"
+#include "ui/osmesa_target.hpp"
+
+namespace {
+
+using aw::ui::App;
+using aw::ui::Key;
+using aw::ui::Layer;
+
+class UiApp : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    target_ = std::make_unique<aw::ui::OsmesaTarget>(cv::Size(1280, 800));
+    app_ = std::make_unique<App>(target_.get());
+    app_->OpenProcessor(std::make_unique<aw::test::SyntheticProcessor>(40), "synthetic");
+    ASSERT_TRUE(app_->WaitForCurrent(10));
+    app_->RunFrame(1.0 / 60);
+  }
+  void TearDown() override {
+    app_.reset();
+    target_.reset();
+  }
+  // Renders until the worker has the current frame on screen.
+  void Settle() {
+    ASSERT_TRUE(app_->WaitForCurrent(10));
+    app_->RunFrame(1.0 / 60);
+    app_->RunFrame(1.0 / 60);
+  }
+  cv::Mat ViewportPixels() {
+    const cv::Mat all = target_->ReadPixels();
+    const auto& v = app_->viewport();
+    const cv::Rect r(cv::Point(static_cast<int>(v.canvas_min.x), static_cast<int>(v.canvas_min.y)),
+                     cv::Point(static_cast<int>(v.canvas_max.x), static_cast<int>(v.canvas_max.y)));
+    return all(r & cv::Rect(0, 0, all.cols, all.rows)).clone();
+  }
+  std::unique_ptr<aw::ui::OsmesaTarget> target_;
+  std::unique_ptr<App> app_;
+};
+
+TEST(UiKeys, NoKeyIsBoundTwice) {
+  const auto dups = aw::ui::DuplicateBindings(aw::ui::KeyBindings());
+  std::string all;
+  for (const auto& d : dups) all += d + "\n";
+  EXPECT_TRUE(dups.empty()) << all;
+}
+
+TEST(UiKeys, DuplicateDetectorFindsACollision) {
+  auto table = aw::ui::KeyBindings();
+  table.push_back({Key::kRight, false, aw::ui::Action::kLastFrame, "Right", "clash", false});
+  table.push_back({Key::kRight, true, aw::ui::Action::kFirstFrame, "Shift+Right", "clash", false});
+  EXPECT_EQ(aw::ui::DuplicateBindings(table).size(), 2u);
+}
+
+TEST_F(UiApp, RightArrowAdvancesExactlyOneFrame) {
+  ASSERT_EQ(app_->state().current_frame, 0);
+  aw::test::PressKey(app_.get(), Key::kRight);
+  EXPECT_EQ(app_->state().current_frame, 1);
+  aw::test::PressKey(app_.get(), Key::kPeriod);
+  EXPECT_EQ(app_->state().current_frame, 2);
+  aw::test::PressKey(app_.get(), Key::kComma);
+  EXPECT_EQ(app_->state().current_frame, 1);
+  aw::test::PressKey(app_.get(), Key::kRight, /*shift=*/true);
+  EXPECT_EQ(app_->state().current_frame, 11);
+  aw::test::PressKey(app_.get(), Key::kLeft, /*shift=*/true);
+  EXPECT_EQ(app_->state().current_frame, 1);
+  aw::test::PressKey(app_.get(), Key::kLeft);
+  EXPECT_EQ(app_->state().current_frame, 0);
+  aw::test::PressKey(app_.get(), Key::kLeft);  // clamped at the first frame
+  EXPECT_EQ(app_->state().current_frame, 0);
+}
+
+TEST_F(UiApp, HomeReturnsToFirstFrameAndEndGoesToLast) {
+  aw::test::PressKey(app_.get(), Key::kEnd);
+  EXPECT_EQ(app_->state().current_frame, 39);
+  Settle();
+  EXPECT_EQ(app_->shown()->result->frame_index, 39);
+  aw::test::PressKey(app_.get(), Key::kHome);
+  EXPECT_EQ(app_->state().current_frame, 0);
+  Settle();
+  EXPECT_EQ(app_->shown()->result->frame_index, 0);
+}
+
+TEST_F(UiApp, SpaceAndShuttleKeysDrivePlayback) {
+  aw::test::PressKey(app_.get(), Key::kSpace);
+  EXPECT_TRUE(app_->state().playing);
+  aw::test::PressKey(app_.get(), Key::kK);
+  EXPECT_FALSE(app_->state().playing);
+  aw::test::PressKey(app_.get(), Key::kL);
+  EXPECT_TRUE(app_->state().playing);
+  EXPECT_EQ(app_->state().shuttle, 1);
+  aw::test::PressKey(app_.get(), Key::kL);
+  EXPECT_EQ(app_->state().shuttle, 2);
+  aw::test::PressKey(app_.get(), Key::kJ);
+  EXPECT_EQ(app_->state().shuttle, -1);
+  aw::test::PressKey(app_.get(), Key::kRightBracket);
+  EXPECT_DOUBLE_EQ(app_->state().speed, 2.0);
+  aw::test::PressKey(app_.get(), Key::kLeftBracket);
+  aw::test::PressKey(app_.get(), Key::kLeftBracket);
+  EXPECT_DOUBLE_EQ(app_->state().speed, 0.5);
+}
+
+TEST_F(UiApp, PlaybackAdvancesWithTimeAndWaitsForTheWorker) {
+  app_->Apply(aw::ui::cmd::TogglePlay{});
+  // 25 fps: every 40 ms of UI time is one frame once the previous one is on screen.
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(app_->WaitForCurrent(10));
+    app_->RunFrame(0.001);  // picks up the result
+    app_->RunFrame(0.040);  // one frame of time
+  }
+  EXPECT_EQ(app_->state().current_frame, 5);
+}
+
+TEST_F(UiApp, KeysAreIgnoredWhileATextFieldHasFocus) {
+  // The "open a video" path field at the top of the side panel (1280 wide: side x >= 908).
+  aw::test::Click(app_.get(), ImVec2(1000, 15));
+  app_->RunFrame(1.0 / 60);
+  ASSERT_TRUE(ImGui::GetIO().WantTextInput) << "the click did not focus the text field";
+  aw::test::PressKey(app_.get(), Key::kRight);
+  aw::test::PressKey(app_.get(), Key::kEnd);
+  EXPECT_EQ(app_->state().current_frame, 0);
+}
+
+TEST_F(UiApp, HelpOverlayListsEveryBinding) {
+  EXPECT_TRUE(app_->help_lines().empty());
+  const cv::Mat before = target_->ReadPixels();
+  aw::test::PressKey(app_.get(), Key::kSlash, /*shift=*/true);  // '?'
+  ASSERT_TRUE(app_->state().show_help);
+  app_->RunFrame(1.0 /
+                 60);  // an auto-sized window is measured on its first frame, drawn on the next
+  const auto& lines = app_->help_lines();
+  for (const auto& b : aw::ui::KeyBindings()) {
+    const std::string want = std::string(b.keys) + "  " + b.what;
+    EXPECT_NE(std::find(lines.begin(), lines.end(), want), lines.end()) << want;
+  }
+  EXPECT_EQ(lines.size(), aw::ui::KeyBindings().size());
+  // And it is really on screen: the centre of the window changed.
+  const cv::Mat after = target_->ReadPixels();
+  if (const char* dir = std::getenv("AW_UI_SCREENSHOTS")) {
+    cv::Mat bgr;
+    cv::cvtColor(after, bgr, cv::COLOR_RGBA2BGR);
+    cv::imwrite(std::string(dir) + "/help_overlay.png", bgr);
+  }
+  const cv::Rect centre(540, 300, 200, 200);
+  EXPECT_GT(aw::test::MeanAbsDiff(before(centre), after(centre)), 5.0);
+  aw::test::PressKey(app_.get(), Key::kEscape);
+  EXPECT_FALSE(app_->state().show_help);
+}
+
+TEST_F(UiApp, TogglingTheMaskLayerChangesViewportPixels) {
+  Settle();
+  ASSERT_TRUE(app_->state().layers[static_cast<size_t>(Layer::kMask)].visible);
+  const cv::Mat with_mask = ViewportPixels();
+  app_->Apply(aw::ui::cmd::SetLayer{Layer::kMask, false, 0.55f});
+  app_->RunFrame(1.0 / 60);
+  const cv::Mat without_mask = ViewportPixels();
+  ASSERT_EQ(with_mask.size(), without_mask.size());
+  cv::Mat diff;
+  cv::absdiff(with_mask, without_mask, diff);
+  cv::Mat gray;
+  cv::cvtColor(diff, gray, cv::COLOR_RGBA2GRAY);
+  const int changed = cv::countNonZero(gray > 20);
+  // The square (40x30 image px) at fit zoom ~1.41: about 2400 screen pixels, and nothing else.
+  EXPECT_GT(changed, 1500);
+  EXPECT_LT(changed, 4000);
+  app_->Apply(aw::ui::cmd::SetLayer{Layer::kMask, true, 0.55f});
+  app_->RunFrame(1.0 / 60);
+  EXPECT_LT(aw::test::MeanAbsDiff(ViewportPixels(), with_mask), 1e-9);
+}
+
+TEST_F(UiApp, WheelZoomsAroundTheCursor) {
+  Settle();
+  ImGuiIO& io = ImGui::GetIO();
+  io.MousePos = ImVec2(300, 300);
+  app_->RunFrame(1.0 / 60);
+  const int x0 = app_->viewport().pixel_x;
+  const int y0 = app_->viewport().pixel_y;
+  ASSERT_GE(x0, 0);
+  io.MouseWheel = 2;
+  app_->RunFrame(1.0 / 60);
+  io.MouseWheel = 0;
+  app_->RunFrame(1.0 / 60);
+  EXPECT_FALSE(app_->state().view.fit);
+  EXPECT_GT(app_->state().view.zoom, 2.0f);
+  // The image pixel under the cursor stays under the cursor.
+  EXPECT_NEAR(app_->viewport().pixel_x, x0, 1);
+  EXPECT_NEAR(app_->viewport().pixel_y, y0, 1);
+}
+
+TEST_F(UiApp, ParameterChangeReachesTheWorkerAndMarksFramesStale) {
+  Settle();
+  const auto v0 = app_->params_version();
+  app_->Apply(aw::ui::cmd::SetParam{"detect.threshold", 40});
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, 40);
+  EXPECT_GT(app_->params_version(), v0);
+  ASSERT_TRUE(app_->WaitForCurrent(10));
+  EXPECT_EQ(app_->session()->Latest()->params_version, app_->params_version());
+  // Out of range is clamped to the descriptor's range; a rejected combination changes nothing.
+  app_->Apply(aw::ui::cmd::SetParam{"detect.threshold", 1e9});
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, 255);
+  app_->Apply(aw::ui::cmd::SetParam{"detect.min_area_px", 1e7});
+  EXPECT_EQ(app_->state().params.detect.min_area_px, aw::Params{}.detect.min_area_px);
+  EXPECT_NE(app_->state().status.find("min_area_px"), std::string::npos);
+  app_->Apply(aw::ui::cmd::ResetParams{"detect", ""});
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, aw::Params{}.detect.threshold);
+}
+
+// Golden image: a fixed synthetic frame through the viewport, headless. Tolerance: mean
+// absolute difference <= 0.5 grey levels per channel and < 0.2 % of pixels off by more than 24
+// (llvmpipe versions may differ in rasterisation of anti-aliased edges). Regenerate with
+// AW_UPDATE_GOLDEN=1 after an intended change to the views.
+TEST_F(UiApp, ViewportMatchesGoldenImage) {
+  app_->Apply(aw::ui::cmd::Seek{10});
+  app_->Apply(aw::ui::cmd::SetLayer{Layer::kFlow, true, 0.9f});
+  Settle();
+  cv::Mat rgba = ViewportPixels();
+  cv::Mat bgr;
+  cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
+  const std::string golden = aw::test::TestDataDir() + "/golden/viewport_synthetic.png";
+  if (std::getenv("AW_UPDATE_GOLDEN") != nullptr) {
+    ASSERT_TRUE(cv::imwrite(golden, bgr));
+    GTEST_SKIP() << "wrote " << golden;
+  }
+  const cv::Mat want = cv::imread(golden, cv::IMREAD_COLOR);
+  ASSERT_FALSE(want.empty()) << golden << " missing: run with AW_UPDATE_GOLDEN=1 once";
+  ASSERT_EQ(want.size(), bgr.size());
+  cv::Mat diff;
+  cv::absdiff(want, bgr, diff);
+  const cv::Scalar m = cv::mean(diff);
+  EXPECT_LE((m[0] + m[1] + m[2]) / 3.0, 0.5);
+  cv::Mat gray;
+  cv::cvtColor(diff, gray, cv::COLOR_BGR2GRAY);
+  EXPECT_LT(cv::countNonZero(gray > 24), static_cast<int>(0.002 * gray.total()));
+}
+
+TEST(UiOsmesa, TextureRoundTripThroughTheFramebuffer) {
+  aw::ui::OsmesaTarget target(cv::Size(64, 48));
+  cv::Mat img(16, 16, CV_8UC3, cv::Scalar(10, 20, 200));  // BGR: red-ish
+  aw::ui::Texture tex;
+  target.UploadTexture(img, &tex, aw::ui::TextureFormat::kAuto);
+  ASSERT_NE(tex.id, nullptr);
+  target.BeginFrame(1.0 / 60);
+  ImGui::GetForegroundDrawList()->AddImage(tex.id, ImVec2(8, 8), ImVec2(24, 24));
+  target.EndFrame();
+  const cv::Mat px = target.ReadPixels();
+  ASSERT_EQ(px.type(), CV_8UC4);
+  const cv::Vec4b c = px.at<cv::Vec4b>(16, 16);  // RGBA, top row first
+  EXPECT_EQ(c[0], 200);
+  EXPECT_EQ(c[1], 20);
+  EXPECT_EQ(c[2], 10);
+  const cv::Vec4b bg = px.at<cv::Vec4b>(40, 40);
+  EXPECT_LT(bg[0], 40);
+  target.ReleaseTexture(&tex);
+  EXPECT_EQ(tex.handle, 0u);
+}
+
+}  // namespace
