@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
 #include "core/pipeline/batch.hpp"
@@ -41,6 +43,7 @@ class SequentialReader {
   bool Read(int index, aw::DecodedFrame* f) {
     const auto t0 = std::chrono::steady_clock::now();
     if (!cap_.read(bgr_) || bgr_.empty()) return false;
+    size_ = bgr_.size();
     // A pooled buffer: results keep earlier frames, and a free one is reused.
     f->gray = pool_.Acquire(bgr_.size(), CV_8UC1);
     if (bgr_.channels() == 1)
@@ -53,6 +56,8 @@ class SequentialReader {
     return true;
   }
   long long frames() const { return frames_; }
+  double fps() const { return fps_; }
+  cv::Size size() const { return size_; }
 
  private:
   std::string path_;
@@ -60,10 +65,18 @@ class SequentialReader {
   cv::Mat bgr_;
   aw::ImagePool pool_;
   double fps_ = 30;
+  cv::Size size_;
   long long frames_ = 0;
 };
 
-void WriteOutputs(const std::string& dir, const aw::BatchOutput& out) {
+void WriteOutputs(const std::string& dir, const std::string& video, cv::Size size, double fps,
+                  const aw::BatchOutput& out) {
+  const nlohmann::json run = {{"video", video},
+                              {"width", size.width},
+                              {"height", size.height},
+                              {"fps", fps},
+                              {"frames", out.frames.size()}};
+  aw::WriteFileAtomic(dir + "/run.json", run.dump(2) + "\n");
   aw::WriteFileAtomic(dir + "/frames.csv", aw::FormatFramesCsv(out.frames));
   aw::WriteFileAtomic(dir + "/detections.csv", aw::FormatDetectionsCsv(out.detections));
 }
@@ -84,13 +97,13 @@ int Run(const Opts& o) {
                  });
   } catch (const aw::Error& e) {
     progress.Finish();
-    WriteOutputs(o.out, out);
+    WriteOutputs(o.out, o.video, reader.size(), reader.fps(), out);
     throw aw::Error(e.code() == aw::ExitCode::kInputError ? aw::ExitCode::kPartial : e.code(),
                     std::string(e.what()) + " (stopped after frame " +
                         std::to_string(out.frames.size()) + "; results so far written)");
   }
   progress.Finish();
-  WriteOutputs(o.out, out);
+  WriteOutputs(o.out, o.video, reader.size(), reader.fps(), out);
   if (out.frames.empty())
     throw aw::Error(aw::ExitCode::kInputError, o.video + ": no decodable frame");
   if (o.dump_frame > static_cast<int>(out.frames.size()))
