@@ -215,8 +215,15 @@ void App::AdvancePlayback(double dt_s) {
       shown_ && shown_->result && shown_->result->frame_index == state_.current_frame;
   if (!caught_up) return;
   const double rate = state_.fps * state_.speed * std::abs(state_.shuttle);
-  state_.play_accumulator_frames = std::min(state_.play_accumulator_frames + dt_s * rate, 8.0);
-  const int whole = static_cast<int>(std::floor(state_.play_accumulator_frames));
+  state_.play_accumulator_frames =
+      std::min(state_.play_accumulator_frames + dt_s * rate,
+               2.0 * std::max(1.0, state_.speed * std::abs(state_.shuttle)));
+  // When drawing or computing cannot keep up, slow down rather than skip frames: at most the
+  // shuttle/speed multiple per UI frame.
+  const int max_step =
+      std::max(1, static_cast<int>(std::ceil(state_.speed * std::abs(state_.shuttle))));
+  const int whole =
+      std::min(max_step, static_cast<int>(std::floor(state_.play_accumulator_frames)));
   if (whole <= 0) return;
   state_.play_accumulator_frames -= whole;
   const int dir = state_.shuttle > 0 ? 1 : -1;
@@ -287,6 +294,10 @@ void App::Draw() {
   const std::vector<FrameSummary> summaries =
       session_ ? session_->Summaries() : std::vector<FrameSummary>{};
   in.summaries = &summaries;
+  const std::shared_ptr<const ClipHistory> history = session_ ? session_->History() : nullptr;
+  in.history = history.get();
+  in.history_stale = history && (history->params_version != params_version_ ||
+                                 history->frames_done < history->frame_count);
   if (shown_ && shown_->result && !truth_.empty() &&
       state_.layers[static_cast<size_t>(Layer::kTruth)].visible) {
     const int k = shown_->result->frame_index;
@@ -307,8 +318,12 @@ void App::Draw() {
   ImGui::SetNextWindowSize(ImVec2(main_w, bottom_h));
   if (ImGui::Begin("Timeline", nullptr, kPanelFlags)) {
     DrawScrubber(in, &queue_);
+    // Own child window = own draw list (ImGui 1.86 + opengl2 backend: 16-bit indices per list).
     const ImVec2 avail = ImGui::GetContentRegionAvail();
-    DrawProbabilityPlot(in, ImVec2(avail.x, std::max(40.0f, avail.y)), &queue_);
+    ImGui::BeginChild("plot", ImVec2(avail.x, std::max(40.0f, avail.y)), false,
+                      ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
+    DrawProbabilityPlot(in, ImGui::GetContentRegionAvail(), &queue_);
+    ImGui::EndChild();
   }
   ImGui::End();
 

@@ -2,8 +2,11 @@
 // FrameProcessor and calls it off the UI thread only.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/params/params.hpp"
 #include "core/pipeline/frame_result.hpp"
@@ -17,6 +20,38 @@ struct ClipInfo {
   int height_px = 0;
 };
 
+// Per-frame marks for the timeline strip. Small; kept for the whole clip.
+struct FrameSummary {
+  bool computed = false;
+  bool stale = false;  // computed with parameters other than the current ones
+  bool no_homography = false;
+  bool decode_error = false;
+  bool warning = false;  // a track was above the warning threshold
+  int detections = 0;
+};
+
+// One track over the whole clip (tracks table, probability plot).
+struct TrackSummary {
+  int id = 0;
+  int first_frame = 0;  // 0-based
+  int last_frame = 0;
+  double max_probability = 0;
+  double last_probability = 0;
+  double area_growth = 1;  // last / first detection area
+  double ttc_s = 0;        // last known time to collision (NaN when unknown)
+  int first_warning_frame = -1;
+  std::vector<std::pair<int, float>> probability;  // (frame, probability) per frame alive
+};
+
+// The whole-clip pass: every frame's marks and every track, as far as it has got.
+struct ClipHistory {
+  int frames_done = 0;  // frames 0..frames_done-1 are in
+  int frame_count = 0;
+  std::vector<FrameSummary> frames;
+  std::vector<TrackSummary> tracks;  // by id
+  std::uint64_t params_version = 0;  // set by the Session: the parameters it was made with
+};
+
 // Computes the result of frame k for a parameter set. Called from one worker thread at a time;
 // may keep caches (decoded frames, per-stage results) between calls.
 class FrameProcessor {
@@ -25,6 +60,12 @@ class FrameProcessor {
   virtual ClipInfo Info() const = 0;
   // Result for 0-based frame k under `params`. Throws aw::Error on bad input.
   virtual FrameResultPtr Compute(int k, const Params& params) = 0;
+  // Background work over the whole clip (tracking, timeline marks) under `params`, at most
+  // `max_frames` frames per call; restarts by itself when parameters it depends on changed.
+  // True while work remains.
+  virtual bool Background(const Params& /*params*/, int /*max_frames*/) { return false; }
+  // Snapshot of the background pass (null for processors without one).
+  virtual std::shared_ptr<const ClipHistory> History() const { return nullptr; }
 };
 
 // Opens a clip for the tool: the pipeline over the clip's frames. Throws aw::Error(kInputError)

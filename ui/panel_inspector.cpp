@@ -1,41 +1,10 @@
 // Stage inspector: what each stage did on the shown frame.
+#include <algorithm>
 #include <cstdio>
 
 #include "ui/panels.hpp"
 
 namespace aw::ui {
-
-const char* HomographyStatusText(HomographyStatus s) {
-  switch (s) {
-    case HomographyStatus::kOk:
-      return "ok";
-    case HomographyStatus::kNotComputed:
-      return "not computed";
-    case HomographyStatus::kTooFewMatches:
-      return "too few matches";
-    case HomographyStatus::kTooFewInliers:
-      return "too few inliers";
-    case HomographyStatus::kDegenerate:
-      return "degenerate";
-    case HomographyStatus::kImplausible:
-      return "implausible";
-  }
-  return "?";
-}
-
-const char* DiscardReasonText(DiscardReason r) {
-  switch (r) {
-    case DiscardReason::kLost:
-      return "lost";
-    case DiscardReason::kForwardBackward:
-      return "forward-backward";
-    case DiscardReason::kBorder:
-      return "border";
-    case DiscardReason::kCrowded:
-      return "crowded";
-  }
-  return "?";
-}
 
 namespace {
 void Section(const char* title) {
@@ -56,7 +25,7 @@ void DrawInspector(const ViewInput& in) {
 
   Section("homography  curr_from_prev");
   const HomographyResult& h = r.homography;
-  ImGui::Text("status: %s", HomographyStatusText(h.status));
+  ImGui::Text("status: %s", HomographyStatusName(h.status));
   if (!h.reason.empty()) ImGui::TextWrapped("%s", h.reason.c_str());
   if (ImGui::BeginTable("H", 3, ImGuiTableFlags_Borders)) {
     for (int i = 0; i < 3; ++i) {
@@ -75,10 +44,11 @@ void DrawInspector(const ViewInput& in) {
   const FeatureFrame& f = r.features;
   ImGui::Text("kept %zu   new %zu   discarded %zu   alive %d", f.kept_curr_px.size(),
               f.new_px.size(), f.discarded.size(), f.total());
-  int reasons[4] = {0, 0, 0, 0};
-  for (const DiscardedFeature& d : f.discarded) ++reasons[static_cast<int>(d.reason) & 3];
-  ImGui::Text("discarded: lost %d  fb %d  border %d  crowded %d", reasons[0], reasons[1],
-              reasons[2], reasons[3]);
+  int reasons[3] = {0, 0, 0};
+  for (const DiscardedFeature& d : f.discarded)
+    ++reasons[std::min<int>(2, static_cast<int>(d.reason))];
+  ImGui::Text("discarded: lost %d  forward-backward %d  border %d", reasons[0], reasons[1],
+              reasons[2]);
   if (ImGui::BeginTable("quad", 2, ImGuiTableFlags_Borders)) {
     const char* names[4] = {"top-left", "top-right", "bottom-left", "bottom-right"};
     for (int row = 0; row < 2; ++row) {

@@ -44,34 +44,46 @@ void DrawScrubber(const ViewInput& in, CommandQueue* cmds) {
   dl->AddRectFilled(p0, ImVec2(p0.x + width, p0.y + strip_h), IM_COL32(30, 32, 36, 255));
   if (s.frame_count > 0 && in.summaries != nullptr) {
     const auto& sum = *in.summaries;
+    const std::vector<FrameSummary>* hist = in.history ? &in.history->frames : nullptr;
     const float per = width / static_cast<float>(s.frame_count);
-    // Merge frames into columns of at least one pixel.
+    // One mark per run of pixel columns in the same state (keeps the vertex count small).
     const int columns = std::max(1, static_cast<int>(width));
-    for (int c = 0; c < columns; ++c) {
+    auto column_state = [&](int c) {
       const int k0 =
           static_cast<int>(static_cast<float>(c) / width * static_cast<float>(s.frame_count));
       const int k1 = std::max(k0 + 1, static_cast<int>(static_cast<float>(c + 1) / width *
                                                        static_cast<float>(s.frame_count)));
-      bool computed = false, det = false, warn = false, noh = false, err = false, stale = false;
+      int bits = 0;
       for (int k = k0; k < k1 && k < static_cast<int>(sum.size()); ++k) {
-        const FrameSummary& f = sum[static_cast<size_t>(k)];
-        computed |= f.computed;
-        det |= f.detections > 0;
-        warn |= f.warning;
-        noh |= f.no_homography;
-        err |= f.decode_error;
-        stale |= f.stale;
+        // The whole-clip pass where it has the frame, the worker's own result otherwise.
+        FrameSummary f = sum[static_cast<size_t>(k)];
+        if (hist != nullptr && k < static_cast<int>(hist->size()) &&
+            (*hist)[static_cast<size_t>(k)].computed &&
+            !(f.computed && !f.stale && in.history_stale))
+          f = (*hist)[static_cast<size_t>(k)];
+        bits |= (f.computed ? 1 : 0) | (f.detections > 0 ? 2 : 0) | (f.warning ? 4 : 0) |
+                (f.no_homography || f.decode_error ? 8 : 0) | (f.stale ? 16 : 0);
       }
-      const float x = p0.x + static_cast<float>(c);
-      if (computed)
-        dl->AddLine(ImVec2(x, p0.y + strip_h - 3), ImVec2(x, p0.y + strip_h),
-                    IM_COL32(90, 96, 104, 255));
-      if (det)
-        dl->AddLine(ImVec2(x, p0.y + 6), ImVec2(x, p0.y + 12),
-                    stale ? IM_COL32(0, 120, 120, 255) : colors::kDetection);
-      if (noh || err)
-        dl->AddLine(ImVec2(x, p0.y + 12), ImVec2(x, p0.y + 15), colors::kNoHomography);
-      if (warn) dl->AddLine(ImVec2(x, p0.y), ImVec2(x, p0.y + 6), colors::kWarning);
+      return bits;
+    };
+    int run_start = 0;
+    int run_bits = column_state(0);
+    for (int c = 1; c <= columns; ++c) {
+      const int bits = c < columns ? column_state(c) : -1;
+      if (bits == run_bits) continue;
+      const float x0 = p0.x + static_cast<float>(run_start);
+      const float x1 = p0.x + static_cast<float>(c);
+      if (run_bits & 1)
+        dl->AddRectFilled(ImVec2(x0, p0.y + strip_h - 3), ImVec2(x1, p0.y + strip_h),
+                          IM_COL32(90, 96, 104, 255));
+      if (run_bits & 2)
+        dl->AddRectFilled(ImVec2(x0, p0.y + 6), ImVec2(x1, p0.y + 12),
+                          (run_bits & 16) ? IM_COL32(0, 120, 120, 255) : colors::kDetection);
+      if (run_bits & 8)
+        dl->AddRectFilled(ImVec2(x0, p0.y + 12), ImVec2(x1, p0.y + 15), colors::kNoHomography);
+      if (run_bits & 4) dl->AddRectFilled(ImVec2(x0, p0.y), ImVec2(x1, p0.y + 6), colors::kWarning);
+      run_start = c;
+      run_bits = bits;
     }
     const float cx = p0.x + (static_cast<float>(s.current_frame) + 0.5f) * per;
     dl->AddLine(ImVec2(cx, p0.y - 1), ImVec2(cx, p0.y + strip_h + 1), colors::kCursor, 2.0f);
@@ -86,6 +98,15 @@ void DrawScrubber(const ViewInput& in, CommandQueue* cmds) {
       ImGui::SetTooltip("frame %d  (%.2f s)", k + 1, k / (s.fps > 0 ? s.fps : 30.0));
     }
   }
+  if (in.history != nullptr && in.history->frames_done < in.history->frame_count) {
+    char label[80];
+    std::snprintf(label, sizeof label, "tracking pass %d / %d", in.history->frames_done,
+                  in.history->frame_count);
+    ImGui::ProgressBar(static_cast<float>(in.history->frames_done) /
+                           static_cast<float>(std::max(1, in.history->frame_count)),
+                       ImVec2(220, 14), label);
+    ImGui::SameLine();
+  }
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kWarning), "| warning");
   ImGui::SameLine();
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kDetection), "| detections");
@@ -93,7 +114,10 @@ void DrawScrubber(const ViewInput& in, CommandQueue* cmds) {
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kNoHomography),
                      "| no homography / decode error");
   ImGui::SameLine();
-  ImGui::TextDisabled("  (marks appear as frames are computed)");
+  if (in.history_stale) {
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1), "  tracks: pass running, shown where done");
+  }
 }
 
 }  // namespace aw::ui

@@ -1,6 +1,8 @@
 // Tracks table and the probability-against-frame plot (paper Fig. 8), drawn with ImDrawList.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "ui/panels.hpp"
 #include "ui/style.hpp"
@@ -8,22 +10,59 @@
 namespace aw::ui {
 
 void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds) {
-  (void)cmds;
+  const UiState& s = *in.state;
+  if (in.history == nullptr) {
+    ImGui::TextDisabled("No tracking pass for this source.");
+    return;
+  }
+  const ClipHistory& h = *in.history;
+  ImGui::Text("%zu tracks in frames 1..%d of %d%s", h.tracks.size(), h.frames_done, h.frame_count,
+              in.history_stale ? "  (recomputing)" : "");
+  ImGui::TextDisabled("Click a row: select the track and jump to its warning (or first) frame.");
   if (ImGui::BeginTable("tracks", 8,
                         ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders | ImGuiTableFlags_ScrollY |
-                            ImGuiTableFlags_SizingFixedFit,
-                        ImVec2(0, 240))) {
-    for (const char* h : {"id", "first", "last", "age", "growth", "p", "tau s", "warned"})
-      ImGui::TableSetupColumn(h);
+                            ImGuiTableFlags_SizingStretchProp,
+                        ImVec2(0, ImGui::GetContentRegionAvail().y))) {
+    for (const char* name : {"id", "first", "last", "age", "growth", "p max", "tau s", "warned"})
+      ImGui::TableSetupColumn(name);
     ImGui::TableSetupScrollFreeze(0, 1);
     ImGui::TableHeadersRow();
+    for (const TrackSummary& t : h.tracks) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      char id[24];
+      std::snprintf(id, sizeof id, "%d", t.id);
+      const bool warned = t.first_warning_frame >= 0;
+      if (warned)
+        ImGui::PushStyleColor(ImGuiCol_Text, ImGui::ColorConvertU32ToFloat4(colors::kWarning));
+      if (ImGui::Selectable(id, t.id == s.selected_track, ImGuiSelectableFlags_SpanAllColumns)) {
+        cmds->push_back(cmd::SelectTrack{t.id});
+        cmds->push_back(cmd::Seek{warned ? t.first_warning_frame : t.first_frame});
+      }
+      if (warned) ImGui::PopStyleColor();
+      ImGui::TableNextColumn();
+      ImGui::Text("%d", t.first_frame + 1);
+      ImGui::TableNextColumn();
+      ImGui::Text("%d", t.last_frame + 1);
+      ImGui::TableNextColumn();
+      ImGui::Text("%d", t.last_frame - t.first_frame + 1);
+      ImGui::TableNextColumn();
+      ImGui::Text("%.2f", t.area_growth);
+      ImGui::TableNextColumn();
+      ImGui::Text("%.2f", t.max_probability);
+      ImGui::TableNextColumn();
+      if (std::isfinite(t.ttc_s) && t.ttc_s > 0)
+        ImGui::Text("%.1f", t.ttc_s);
+      else
+        ImGui::TextDisabled("-");
+      ImGui::TableNextColumn();
+      if (warned)
+        ImGui::Text("%d", t.first_warning_frame + 1);
+      else
+        ImGui::TextDisabled("-");
+    }
     ImGui::EndTable();
   }
-  int detections = 0;
-  if (in.summaries != nullptr)
-    for (const FrameSummary& s : *in.summaries) detections += s.detections;
-  ImGui::TextDisabled("No tracks: the tracker's output is not available in this build.");
-  ImGui::Text("%d detections in the frames computed so far.", detections);
 }
 
 void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
@@ -38,7 +77,6 @@ void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
   dl->AddRect(a, b, IM_COL32(70, 74, 80, 255));
   const float plot_h = b.y - a.y;
   const float plot_w = b.x - a.x;
-  // Probability grid 0, 0.5, 1.
   for (float v : {0.0f, 0.5f, 1.0f}) {
     const float y = b.y - v * plot_h;
     dl->AddLine(ImVec2(a.x, y), ImVec2(b.x, y), IM_COL32(45, 48, 53, 255));
@@ -46,26 +84,59 @@ void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
     std::snprintf(buf, sizeof buf, "%.1f", v);
     dl->AddText(ImVec2(p0.x + 6, y - 6), IM_COL32(140, 140, 140, 255), buf);
   }
-  dl->AddText(ImVec2(a.x + 6, a.y + 2), IM_COL32(150, 150, 150, 255),
-              "approach probability per track vs frame (Fig. 8)");
-  if (s.frame_count > 0) {
-    const float per = plot_w / static_cast<float>(s.frame_count);
-    const float cx = a.x + (static_cast<float>(s.current_frame) + 0.5f) * per;
-    dl->AddLine(ImVec2(cx, a.y), ImVec2(cx, b.y), colors::kCursor, 1.0f);
-    // Frame ticks along the bottom: about every 100 px.
-    const int step = std::max(1, static_cast<int>(100.0f / std::max(per, 1e-3f)));
-    for (int k = 0; k < s.frame_count; k += step) {
-      const float x = a.x + static_cast<float>(k) * per;
-      char buf[16];
-      std::snprintf(buf, sizeof buf, "%d", k + 1);
-      dl->AddText(ImVec2(x, b.y + 1), IM_COL32(120, 120, 120, 255), buf);
+  if (s.frame_count <= 0) return;
+  const float per = plot_w / static_cast<float>(s.frame_count);
+  auto X = [&](int k) { return a.x + (static_cast<float>(k) + 0.5f) * per; };
+  auto Y = [&](double p) { return b.y - static_cast<float>(std::clamp(p, 0.0, 1.0)) * plot_h; };
+  // Threshold line.
+  const double thr = s.params.warning.probability_threshold;
+  for (float x = a.x; x < b.x; x += 8)
+    dl->AddLine(ImVec2(x, Y(thr)), ImVec2(std::min(x + 4, b.x), Y(thr)), colors::kWarning, 1.0f);
+  dl->PushClipRect(a, b, true);
+  if (in.history != nullptr) {
+    const ImU32 dim = in.history_stale ? IM_COL32(90, 110, 130, 160) : IM_COL32(110, 170, 230, 220);
+    for (int pass = 0; pass < 2; ++pass) {  // selected track last, on top
+      for (const TrackSummary& t : in.history->tracks) {
+        const bool selected = t.id == s.selected_track;
+        if ((pass == 1) != selected) continue;
+        const ImU32 col = selected                     ? IM_COL32(255, 255, 255, 255)
+                          : t.first_warning_frame >= 0 ? IM_COL32(255, 110, 90, 230)
+                                                       : dim;
+        if (t.probability.size() < 3 && !selected) continue;  // one-frame blips: noise
+        std::vector<ImVec2> run;
+        auto flush = [&] {
+          if (run.size() >= 2)
+            dl->AddPolyline(run.data(), static_cast<int>(run.size()), col, 0,
+                            selected ? 2.5f : 1.3f);
+          run.clear();
+        };
+        for (size_t i = 0; i < t.probability.size(); ++i) {
+          const auto& [k, v] = t.probability[i];
+          if (i > 0 && k - t.probability[i - 1].first > 1) flush();  // a gap: do not join
+          run.emplace_back(X(k), Y(v));
+        }
+        flush();
+      }
     }
-    if (ImGui::IsItemActive() ||
-        (ImGui::IsItemHovered() && ImGui::IsMouseClicked(ImGuiMouseButton_Left))) {
-      const int k = std::clamp(static_cast<int>((ImGui::GetIO().MousePos.x - a.x) / per), 0,
-                               s.frame_count - 1);
-      if (k != s.current_frame) cmds->push_back(cmd::Seek{k});
-    }
+  }
+  dl->PopClipRect();
+  char title[96];
+  std::snprintf(title, sizeof title,
+                "approach probability per track vs frame (Fig. 8), threshold %.2f", thr);
+  dl->AddText(ImVec2(a.x + 6, a.y + 2), IM_COL32(150, 150, 150, 255), title);
+  const float cx = X(s.current_frame);
+  dl->AddLine(ImVec2(cx, a.y), ImVec2(cx, b.y), colors::kCursor, 1.0f);
+  const int step = std::max(1, static_cast<int>(100.0f / std::max(per, 1e-3f)));
+  for (int k = 0; k < s.frame_count; k += step) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%d", k + 1);
+    dl->AddText(ImVec2(X(k), b.y + 1), IM_COL32(120, 120, 120, 255), buf);
+  }
+  if (ImGui::IsItemActive() ||
+      (ImGui::IsItemHovered() && ImGui::IsMouseClicked(ImGuiMouseButton_Left))) {
+    const int k =
+        std::clamp(static_cast<int>((ImGui::GetIO().MousePos.x - a.x) / per), 0, s.frame_count - 1);
+    if (k != s.current_frame) cmds->push_back(cmd::Seek{k});
   }
 }
 

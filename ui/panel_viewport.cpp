@@ -158,6 +158,28 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
       DrawRect(dl, t, d.bbox_px, WithAlpha(colors::kDetection, a), 1.5f);
     }
   }
+  if (r.tracks && L(s, Layer::kTracks).visible) {
+    const float a = L(s, Layer::kTracks).opacity * stale_dim;
+    char buf[96];
+    for (const TrackReport& tr : r.tracks->tracks) {
+      if (tr.state == TrackState::kDeleted) continue;
+      const bool selected = tr.id == s.selected_track;
+      const float thick = selected ? 3.0f : 1.6f;
+      if (tr.has_prev_box)
+        DrawRect(dl, t, tr.prev_box_px, WithAlpha(colors::kTrackPrevious, a), 1.2f);
+      if (tr.has_detection)
+        DrawRect(dl, t, tr.detection_box_px, WithAlpha(colors::kTrackCurrent, a), thick);
+      DrawRect(dl, t, tr.kalman_box_px, WithAlpha(colors::kTrackKalman, a), thick);
+      if (std::isfinite(tr.ttc_s) && tr.ttc_s > 0)
+        std::snprintf(buf, sizeof buf, "#%d p %.2f tau %.1fs", tr.id, tr.probability, tr.ttc_s);
+      else
+        std::snprintf(buf, sizeof buf, "#%d p %.2f", tr.id, tr.probability);
+      const cv::Rect2d& k = tr.kalman_box_px;
+      const ImVec2 at = t.ToScreen(static_cast<float>(k.x) - 0.5f, static_cast<float>(k.y) - 0.5f);
+      Label(dl, ImVec2(at.x, at.y - 16),
+            tr.warning ? colors::kWarning : WithAlpha(IM_COL32(235, 235, 235, 255), a), buf);
+    }
+  }
   if (in.truth != nullptr && L(s, Layer::kTruth).visible) {
     const float a = L(s, Layer::kTruth).opacity;
     char buf[32];
@@ -350,6 +372,30 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
     }
   }
 
+  // Warning banner and red frame border while any track is above the warning threshold.
+  if (in.frame && in.frame->result && in.frame->result->tracks &&
+      in.frame->result->tracks->warnings > 0) {
+    const TrackFrame& tf = *in.frame->result->tracks;
+    dl->AddRect(origin, ImVec2(origin.x + canvas.x, origin.y + canvas.y), colors::kWarning, 0, 0,
+                5.0f);
+    std::string msg = "WARNING  approaching:";
+    char buf[80];
+    for (const TrackReport& tr : tf.tracks) {
+      if (!tr.warning) continue;
+      if (std::isfinite(tr.ttc_s) && tr.ttc_s > 0)
+        std::snprintf(buf, sizeof buf, "  #%d p %.2f tau %.1f s", tr.id, tr.probability, tr.ttc_s);
+      else
+        std::snprintf(buf, sizeof buf, "  #%d p %.2f", tr.id, tr.probability);
+      msg += buf;
+    }
+    const ImVec2 sz = ImGui::CalcTextSize(msg.c_str());
+    const float bx = origin.x + (canvas.x - sz.x) * 0.5f;
+    const float by = origin.y + canvas.y - sz.y - 24;
+    dl->AddRectFilled(ImVec2(bx - 14, by - 7), ImVec2(bx + sz.x + 14, by + sz.y + 7),
+                      IM_COL32(200, 20, 20, 235), 3);
+    dl->AddText(ImVec2(bx, by), IM_COL32(255, 255, 255, 255), msg.c_str());
+  }
+
   // Stale marker, no-homography notice.
   if (in.frame && in.frame->result) {
     const FrameResult& r = *in.frame->result;
@@ -364,7 +410,7 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
         r.homography.status != HomographyStatus::kNotComputed) {
       char msg[200];
       std::snprintf(msg, sizeof msg, "no usable homography: %s%s%s",
-                    HomographyStatusText(r.homography.status),
+                    HomographyStatusName(r.homography.status),
                     r.homography.reason.empty() ? "" : " - ", r.homography.reason.c_str());
       Label(dl, ImVec2(origin.x + 8, y), IM_COL32(200, 200, 200, 255), msg);
     }

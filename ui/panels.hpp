@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/eval/mot_io.hpp"
+#include "core/track/track_frame.hpp"
 #include "ui/commands.hpp"
 #include "ui/render_target.hpp"
 #include "ui/session.hpp"
@@ -38,7 +39,9 @@ struct ViewInput {
   const ShownFrame* frame = nullptr;  // the newest result on hand (null before the first)
   bool stale = false;  // `frame` is not the current frame under the current parameters
   bool busy = false;   // the worker is computing
-  const std::vector<FrameSummary>* summaries = nullptr;
+  const std::vector<FrameSummary>* summaries = nullptr;  // the worker's own marks
+  const ClipHistory* history = nullptr;        // whole-clip pass (tracks, marks); null if none
+  bool history_stale = false;                  // made with other parameters, or not finished
   const std::vector<MotRow>* truth = nullptr;  // ground-truth rows of the shown frame, or null
   std::string error;                           // last worker error, one line
 };
@@ -76,8 +79,5 @@ void DrawInspector(const ViewInput& in);
 // Every key binding, drawn from the table. Appends each line it draws to `drawn` when not null.
 void DrawHelpOverlay(const ViewInput& in, CommandQueue* cmds, std::vector<std::string>* drawn);
 
-// Helpers shared by panels.
-const char* HomographyStatusText(HomographyStatus s);
-const char* DiscardReasonText(DiscardReason r);
 
 }  // namespace aw::ui

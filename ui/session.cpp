@@ -64,6 +64,8 @@ void Session::Request(int k, const Params& params, std::uint64_t version, int pr
       pending_ = Request_{k, params, version, prefetch, false};
       has_request_ = true;
     }
+    if (version != last_version_) background_done_ = false;  // new parameters: a new pass
+    last_version_ = version;
     if (version != summaries_version_) {
       for (FrameSummary& s : summaries_) s.stale = s.computed;
       summaries_version_ = version;
@@ -93,6 +95,11 @@ std::vector<FrameSummary> Session::Summaries() const {
   return summaries_;
 }
 
+std::shared_ptr<const ClipHistory> Session::History() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return history_;
+}
+
 std::string Session::LastError() const {
   std::lock_guard<std::mutex> lock(mu_);
   return last_error_;
@@ -112,8 +119,34 @@ void Session::Store(const ShownFramePtr& f) {
 void Session::Run() {
   std::unique_lock<std::mutex> lock(mu_);
   while (true) {
-    cv_.wait(lock, [this] { return stop_ || has_request_; });
+    cv_.wait(lock, [this] { return stop_ || has_request_ || !background_done_; });
     if (stop_) return;
+    if (!has_request_) {
+      // Idle: advance the whole-clip pass a little, then look for requests again.
+      const Params params = running_req_.params;
+      const std::uint64_t version = running_req_.version;
+      lock.unlock();
+      bool more = false;
+      std::shared_ptr<const ClipHistory> snapshot;
+      try {
+        more = processor_->Background(params, 3);
+        snapshot = processor_->History();
+      } catch (const std::exception& e) {
+        lock.lock();
+        last_error_ = e.what();
+        lock.unlock();
+      }
+      if (snapshot) {
+        auto tagged = std::make_shared<ClipHistory>(*snapshot);
+        tagged->params_version = version;
+        snapshot = tagged;
+      }
+      lock.lock();
+      if (snapshot) history_ = snapshot;
+      background_done_ = !more;
+      if (!has_request_) idle_cv_.notify_all();
+      continue;
+    }
     running_req_ = pending_;
     has_request_ = false;
     running_ = true;

@@ -29,16 +29,6 @@ using ShownFramePtr = std::shared_ptr<const ShownFrame>;
 // Derives the viewport images from a result (what the worker does after each Compute).
 ShownFramePtr MakeShownFrame(FrameResultPtr result, std::uint64_t params_version);
 
-// Per-frame marks for the timeline strip. Small; kept for the whole clip.
-struct FrameSummary {
-  bool computed = false;
-  bool stale = false;  // computed with parameters other than the current ones
-  bool no_homography = false;
-  bool decode_error = false;
-  bool warning = false;  // a track was above the warning threshold
-  int detections = 0;
-};
-
 class Session {
  public:
   explicit Session(std::unique_ptr<FrameProcessor> processor);
@@ -63,6 +53,8 @@ class Session {
 
   // Timeline marks, one per frame (copy).
   std::vector<FrameSummary> Summaries() const;
+  // The processor's whole-clip pass (null when it has none), tagged with its params version.
+  std::shared_ptr<const ClipHistory> History() const;
   // The last error the processor threw, one line ("" = none).
   std::string LastError() const;
 
@@ -94,6 +86,9 @@ class Session {
   std::vector<FrameSummary> summaries_;
   std::uint64_t summaries_version_ = 0;
   std::string last_error_;
+  std::shared_ptr<const ClipHistory> history_;
+  bool background_done_ = false;
+  std::uint64_t last_version_ = 0;
   std::thread worker_;
 };
 
