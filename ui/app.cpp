@@ -84,6 +84,13 @@ void App::OpenProcessor(std::unique_ptr<FrameProcessor> processor, const std::st
 
 void App::RequestCurrent() {
   if (!session_) return;
+  const bool heat = state_.layers[static_cast<size_t>(Layer::kDifference)].visible ||
+                    (state_.side_by_side && state_.side_layer == Layer::kDifference);
+  if (heat != want_heat_) {
+    want_heat_ = heat;
+    session_->SetWantHeat(heat);
+    requested_frame_ = -1;  // ask again: the frame on screen may lack its heat map
+  }
   if (requested_frame_ == state_.current_frame && requested_version_ == params_version_) return;
   const int prefetch = state_.playing ? (state_.shuttle > 0 ? 1 : -1) : 0;
   session_->Request(state_.current_frame, state_.params, params_version_, prefetch);

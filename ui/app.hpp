@@ -74,6 +74,7 @@ class App {
   CommandQueue last_commands_;
   std::uint64_t params_version_ = 1;
   int requested_frame_ = -1;
+  bool want_heat_ = false;
   std::uint64_t requested_version_ = 0;
   std::string pending_export_;
   char open_path_[512] = "";

@@ -79,5 +79,4 @@ void DrawInspector(const ViewInput& in);
 // Every key binding, drawn from the table. Appends each line it draws to `drawn` when not null.
 void DrawHelpOverlay(const ViewInput& in, CommandQueue* cmds, std::vector<std::string>* drawn);
 
-
 }  // namespace aw::ui

@@ -14,11 +14,11 @@ std::atomic<std::uint64_t> g_serial{1};
 
 }  // namespace
 
-ShownFramePtr MakeShownFrame(FrameResultPtr result, std::uint64_t params_version) {
+ShownFramePtr MakeShownFrame(FrameResultPtr result, std::uint64_t params_version, bool heat) {
   auto shown = std::make_shared<ShownFrame>();
   shown->params_version = params_version;
   shown->serial = g_serial.fetch_add(1);
-  if (result && !result->detection.diff.empty()) {
+  if (heat && result && !result->detection.diff.empty()) {
     // Stretch so the threshold region is clearly visible: 0..64 grey levels -> full scale.
     cv::Mat stretched;
     result->detection.diff.convertTo(stretched, CV_8U, 4.0);
@@ -48,6 +48,7 @@ void Session::Request(int k, const Params& params, std::uint64_t version, int pr
   k = std::clamp(k, 0, info_.frame_count - 1);
   {
     std::lock_guard<std::mutex> lock(mu_);
+    last_request_time_ = std::chrono::steady_clock::now();
     if (ShownFramePtr hit = Cached(k, version)) {
       latest_ = hit;
       has_request_ = false;  // anything queued is older than this
@@ -107,7 +108,9 @@ std::string Session::LastError() const {
 
 ShownFramePtr Session::Cached(int k, std::uint64_t version) const {
   for (const ShownFramePtr& f : cache_)
-    if (f->result && f->result->frame_index == k && f->params_version == version) return f;
+    if (f->result && f->result->frame_index == k && f->params_version == version &&
+        (!want_heat_.load() || !f->heat_bgr.empty() || f->result->detection.diff.empty()))
+      return f;
   return nullptr;
 }
 
@@ -122,14 +125,19 @@ void Session::Run() {
     cv_.wait(lock, [this] { return stop_ || has_request_ || !background_done_; });
     if (stop_) return;
     if (!has_request_) {
-      // Idle: advance the whole-clip pass a little, then look for requests again.
+      // Idle: after a quiet spell (a slider being dragged sends a request per UI frame), advance
+      // the whole-clip pass by one frame, then look for requests again.
+      if (std::chrono::steady_clock::now() - last_request_time_ < std::chrono::milliseconds(250)) {
+        cv_.wait_for(lock, std::chrono::milliseconds(50));
+        continue;
+      }
       const Params params = running_req_.params;
       const std::uint64_t version = running_req_.version;
       lock.unlock();
       bool more = false;
       std::shared_ptr<const ClipHistory> snapshot;
       try {
-        more = processor_->Background(params, 3);
+        more = processor_->Background(params, 1);
         snapshot = processor_->History();
       } catch (const std::exception& e) {
         lock.lock();
@@ -157,7 +165,8 @@ void Session::Run() {
     ShownFramePtr shown;
     std::string error;
     try {
-      shown = MakeShownFrame(processor_->Compute(req.frame, req.params), req.version);
+      shown = MakeShownFrame(processor_->Compute(req.frame, req.params), req.version,
+                             want_heat_.load());
     } catch (const std::exception& e) {
       error = e.what();
     }

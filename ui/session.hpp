@@ -3,6 +3,8 @@
 // while a stage runs.
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -27,7 +29,8 @@ struct ShownFrame {
 using ShownFramePtr = std::shared_ptr<const ShownFrame>;
 
 // Derives the viewport images from a result (what the worker does after each Compute).
-ShownFramePtr MakeShownFrame(FrameResultPtr result, std::uint64_t params_version);
+// The heat map is made only when `heat` (the difference layer is on screen).
+ShownFramePtr MakeShownFrame(FrameResultPtr result, std::uint64_t params_version, bool heat = true);
 
 class Session {
  public:
@@ -45,6 +48,9 @@ class Session {
   // The newest finished frame for the latest request, or the previous one while it is being
   // computed (then it is stale: compare its index and params_version). Null before the first.
   ShownFramePtr Latest() const;
+
+  // Whether results need the difference heat map (the layer is visible). Set by the UI.
+  void SetWantHeat(bool on) { want_heat_.store(on); }
 
   // True while a request is queued or running.
   bool Busy() const;
@@ -89,6 +95,8 @@ class Session {
   std::shared_ptr<const ClipHistory> history_;
   bool background_done_ = false;
   std::uint64_t last_version_ = 0;
+  std::chrono::steady_clock::time_point last_request_time_{};
+  std::atomic<bool> want_heat_{false};
   std::thread worker_;
 };
 
