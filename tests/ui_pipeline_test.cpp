@@ -115,6 +115,16 @@ TEST_F(UiPipeline, SliderToRedrawLatencyAt1280x720) {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::sort(ms.begin(), ms.end());
+  // For scale: one UI frame (all panels, 1280x800, llvmpipe) with nothing to recompute.
+  std::vector<double> frame_ms;
+  for (int i = 0; i < 9; ++i) {
+    const auto f0 = std::chrono::steady_clock::now();
+    app_->RunFrame(1.0 / 60);
+    frame_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - f0).count());
+  }
+  std::sort(frame_ms.begin(), frame_ms.end());
+  std::printf("one UI frame (no recompute): median %.1f ms\n", frame_ms[frame_ms.size() / 2]);
   const double median = ms[ms.size() / 2];
   const double p95 = ms[static_cast<size_t>(0.95 * static_cast<double>(ms.size() - 1))];
   std::printf(
@@ -139,22 +149,25 @@ TEST_F(UiPipeline, TheMaskLayerShowsThePipelinesMask) {
   EXPECT_GT(aw::test::MeanAbsDiff(with_mask, without), 0.0);
 }
 
-// On a real clip with an approaching airplane: the frame of the first warning shows the banner
-// and the red border. Writes screenshots at 1280x800 and 1920x1080 when AW_UI_SCREENSHOTS names
-// a folder.
-TEST(UiRealClip, FirstWarningFrameShowsBannerAndRedBorder) {
-  const std::string clip = aw::test::SharedDir() + "/clips/real/V_AIRPLANE_049/clip.mp4";
+// On the bundled clip (an approaching aircraft with a crossing distractor), with the paper's
+// warning rule: the frame of the first
+// warning shows the banner and the red border. Writes screenshots at 1280x800 and 1920x1080 when
+// AW_UI_SCREENSHOTS names a folder.
+TEST(UiBundledClip, FirstWarningFrameShowsBannerAndRedBorder) {
+  const std::string clip = aw::test::SourceDir() + "/assets/clips/default/clip.mp4";
   if (!std::filesystem::exists(clip)) GTEST_SKIP() << clip << " not available";
   for (const cv::Size size : {cv::Size(1280, 800), cv::Size(1920, 1080)}) {
     aw::ui::OsmesaTarget target(size);
     App app(&target);
     ASSERT_TRUE(app.Open(clip)) << app.state().status;
+    // The paper's warning rule (probability above threshold) warns on this clip.
+    app.Apply(aw::ui::cmd::SetParam{"warning.mode", 0});
     // Let the tracking pass run through the clip.
     const auto t0 = std::chrono::steady_clock::now();
     std::shared_ptr<const aw::ui::ClipHistory> h;
     while (true) {
       h = app.session()->History();
-      if (h && h->frames_done >= h->frame_count) break;
+      if (h && h->frames_done >= h->frame_count && h->params_version == app.params_version()) break;
       ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(300));
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }

@@ -113,7 +113,6 @@ void DrawScrubber(const ViewInput& in, CommandQueue* cmds) {
   ImGui::SameLine();
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kNoHomography),
                      "| no homography / decode error");
-  ImGui::SameLine();
   if (in.history_stale) {
     ImGui::SameLine();
     ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1), "  tracks: pass running, shown where done");

@@ -110,9 +110,9 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
                  textures->Get(TextureCache::kFrame, f->serial, r.gray, TextureFormat::kAuto),
                  ImVec4(1, 1, 1, 1));
   if (L(s, Layer::kDifference).visible)
-    DrawImageLayer(dl, t,
-                   textures->Get(TextureCache::kHeat, f->serial, f->heat_bgr, TextureFormat::kAuto),
-                   ImVec4(1, 1, 1, L(s, Layer::kDifference).opacity * stale_dim));
+    DrawImageLayer(
+        dl, t, textures->Get(TextureCache::kHeat, f->serial, f->heat_rgba, TextureFormat::kAuto),
+        ImVec4(1, 1, 1, L(s, Layer::kDifference).opacity * stale_dim));
   if (L(s, Layer::kMaskRaw).visible)
     DrawImageLayer(dl, t,
                    textures->Get(TextureCache::kMaskRaw, f->serial, r.detection.mask_raw,
@@ -170,6 +170,8 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
       if (tr.has_detection)
         DrawRect(dl, t, tr.detection_box_px, WithAlpha(colors::kTrackCurrent, a), thick);
       DrawRect(dl, t, tr.kalman_box_px, WithAlpha(colors::kTrackKalman, a), thick);
+      // Labels for confirmed tracks, the selected one and warnings; tentative ones stay quiet.
+      if (tr.state == TrackState::kTentative && !selected && !tr.warning) continue;
       if (std::isfinite(tr.ttc_s) && tr.ttc_s > 0)
         std::snprintf(buf, sizeof buf, "#%d p %.2f tau %.1fs", tr.id, tr.probability, tr.ttc_s);
       else
@@ -206,7 +208,7 @@ void DrawSingleLayer(const ViewInput& in, TextureCache* textures, const Transfor
   switch (layer) {
     case Layer::kDifference:
       DrawImageLayer(
-          dl, t, textures->Get(TextureCache::kHeat, f->serial, f->heat_bgr, TextureFormat::kAuto),
+          dl, t, textures->Get(TextureCache::kHeat, f->serial, f->heat_rgba, TextureFormat::kAuto),
           ImVec4(1, 1, 1, 1));
       break;
     case Layer::kMaskRaw:

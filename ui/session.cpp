@@ -20,9 +20,18 @@ ShownFramePtr MakeShownFrame(FrameResultPtr result, std::uint64_t params_version
   shown->serial = g_serial.fetch_add(1);
   if (heat && result && !result->detection.diff.empty()) {
     // Stretch so the threshold region is clearly visible: 0..64 grey levels -> full scale.
-    cv::Mat stretched;
+    // Inferno colours, and alpha rising with the difference so the frame shows through where
+    // nothing moved.
+    cv::Mat stretched, bgr;
     result->detection.diff.convertTo(stretched, CV_8U, 4.0);
-    cv::applyColorMap(stretched, shown->heat_bgr, cv::COLORMAP_INFERNO);
+    cv::applyColorMap(stretched, bgr, cv::COLORMAP_INFERNO);
+    cv::Mat alpha;
+    stretched.convertTo(alpha, CV_8U, 2.0, 40.0);
+    alpha.setTo(0, result->detection.diff == 0);
+    cv::Mat channels[4];
+    cv::split(bgr, channels);
+    const cv::Mat rgba_planes[4] = {channels[2], channels[1], channels[0], alpha};
+    cv::merge(rgba_planes, 4, shown->heat_rgba);
   }
   shown->result = std::move(result);
   return shown;
@@ -109,7 +118,7 @@ std::string Session::LastError() const {
 ShownFramePtr Session::Cached(int k, std::uint64_t version) const {
   for (const ShownFramePtr& f : cache_)
     if (f->result && f->result->frame_index == k && f->params_version == version &&
-        (!want_heat_.load() || !f->heat_bgr.empty() || f->result->detection.diff.empty()))
+        (!want_heat_.load() || !f->heat_rgba.empty() || f->result->detection.diff.empty()))
       return f;
   return nullptr;
 }

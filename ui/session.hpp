@@ -22,7 +22,7 @@ namespace aw::ui {
 // viewport, made on the worker so the UI thread only uploads.
 struct ShownFrame {
   FrameResultPtr result;
-  cv::Mat heat_bgr;  // result->detection.diff as a heat map (CV_8UC3); empty without a diff
+  cv::Mat heat_rgba;  // result->detection.diff as a heat map (CV_8UC4 RGBA, alpha ~ diff)
   std::uint64_t params_version = 0;  // the parameter version it was computed with
   std::uint64_t serial = 0;          // unique per ShownFrame (texture caches key on it)
 };
