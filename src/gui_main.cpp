@@ -11,10 +11,12 @@
 #include "src/gui_options.hpp"
 #include "ui/app.hpp"
 #include "ui/glfw_target.hpp"
+#include "ui/settings.hpp"
 
 namespace {
 
-std::string IniPath() {
+// ~/.config/aerowatch (or $XDG_CONFIG_HOME/aerowatch), created on demand; "" when unknown.
+std::string ConfigDir() {
   const char* xdg = std::getenv("XDG_CONFIG_HOME");
   const char* home = std::getenv("HOME");
   std::filesystem::path dir;
@@ -26,7 +28,7 @@ std::string IniPath() {
     return "";
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  return ec ? "" : (dir / "imgui.ini").string();
+  return ec ? "" : dir.string();
 }
 
 void WriteScreenshot(const cv::Mat& rgba, const std::string& path) {
@@ -42,8 +44,12 @@ void WriteScreenshot(const cv::Mat& rgba, const std::string& path) {
 int Run(const aw::cli::GuiOptions& o) {
   const aw::Params params = aw::cli::ResolveParams(o.params);
   const bool scripted = o.quit_after_frames > 0;
-  aw::ui::GlfwTarget target(cv::Size(o.width, o.height), "aerowatch", scripted ? "" : IniPath());
+  // Scripted runs (CI, screenshots) neither read nor write the user's layout and settings.
+  const std::string config = scripted ? "" : ConfigDir();
+  aw::ui::GlfwTarget target(cv::Size(o.width, o.height), "aerowatch",
+                            config.empty() ? "" : config + "/imgui.ini");
   aw::ui::App app(&target);
+  if (!config.empty()) aw::ui::LoadSettingsFile(config + "/settings.json", &app.state());
   app.state().params = params;
   if (!o.video.empty() && !app.Open(o.video))
     throw aw::Error(aw::ExitCode::kInputError, app.state().status);
@@ -72,6 +78,7 @@ int Run(const aw::cli::GuiOptions& o) {
     }
     target.Present();
   }
+  if (!config.empty()) aw::ui::SaveSettingsFile(config + "/settings.json", app.state());
   return 0;
 }
 

@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "tests/test_support.hpp"
 #include "tests/ui_support.hpp"
 #include "ui/osmesa_target.hpp"
+#include "ui/settings.hpp"
 
 namespace {
 
@@ -260,6 +262,87 @@ TEST(UiOsmesa, TextureRoundTripThroughTheFramebuffer) {
   EXPECT_LT(bg[0], 40);
   target.ReleaseTexture(&tex);
   EXPECT_EQ(tex.handle, 0u);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(UiSettings, RoundTripAndToleratesJunk) {
+  aw::ui::UiState s = aw::ui::DefaultUiState();
+  s.layers[static_cast<size_t>(aw::ui::Layer::kDifference)] = {true, 0.25f};
+  s.layers[static_cast<size_t>(aw::ui::Layer::kFeatures)] = {false, 0.5f};
+  s.speed = 2.0;
+  s.side_by_side = true;
+  s.side_layer = aw::ui::Layer::kMaskRaw;
+  s.recent_files = {"/a/b.mp4", "/c.mkv"};
+  s.params_path = "p.json";
+  aw::test::TempDir dir("settings");
+  ASSERT_TRUE(aw::ui::SaveSettingsFile(dir / "settings.json", s));
+  aw::ui::UiState back = aw::ui::DefaultUiState();
+  aw::ui::LoadSettingsFile(dir / "settings.json", &back);
+  for (int i = 0; i < aw::ui::kLayerCount; ++i) {
+    EXPECT_EQ(back.layers[static_cast<size_t>(i)].visible,
+              s.layers[static_cast<size_t>(i)].visible);
+    EXPECT_FLOAT_EQ(back.layers[static_cast<size_t>(i)].opacity,
+                    s.layers[static_cast<size_t>(i)].opacity);
+  }
+  EXPECT_DOUBLE_EQ(back.speed, 2.0);
+  EXPECT_TRUE(back.side_by_side);
+  EXPECT_EQ(back.side_layer, aw::ui::Layer::kMaskRaw);
+  EXPECT_EQ(back.recent_files, s.recent_files);
+  EXPECT_EQ(back.params_path, "p.json");
+  // Junk: wrong types and unknown layers are ignored, values clamped; a broken file is ignored.
+  aw::ui::UiState junk = aw::ui::DefaultUiState();
+  aw::ui::ApplySettingsJson(nlohmann::json::parse(R"({"speed": 1000, "side_by_side": "yes",
+      "layers": {"nope": {"visible": true}, "features": {"opacity": 7}}})"),
+                            &junk);
+  EXPECT_DOUBLE_EQ(junk.speed, 8.0);
+  EXPECT_FALSE(junk.side_by_side);
+  EXPECT_FLOAT_EQ(junk.layers[static_cast<size_t>(aw::ui::Layer::kFeatures)].opacity, 1.0f);
+  std::ofstream(dir / "broken.json") << "{not json";
+  aw::ui::UiState keep = aw::ui::DefaultUiState();
+  aw::ui::LoadSettingsFile(dir / "broken.json", &keep);
+  aw::ui::LoadSettingsFile(dir / "missing.json", &keep);
+  EXPECT_DOUBLE_EQ(keep.speed, 1.0);
+}
+
+}  // namespace
+
+namespace {
+
+// libGL and libOSMesa must never share a process (their gl* names collide silently): this
+// headless test binary has OSMesa mapped and no libGL/libOpenGL (the providers of gl* names);
+// the window binary the other way. (libGLX/libGLdispatch do come in with Debian's
+// libopencv_core, built with OpenGL interop; they define glX* and dispatch symbols, no gl*.)
+TEST(UiLinking, HeadlessBinaryMapsOsmesaAndNoLibGl) {
+  aw::ui::OsmesaTarget target(cv::Size(32, 32));  // make sure the library is loaded
+  std::ifstream maps("/proc/self/maps");
+  std::string line, all;
+  while (std::getline(maps, line)) all += line + "\n";
+  EXPECT_NE(all.find("libOSMesa"), std::string::npos);
+  EXPECT_EQ(all.find("/libGL.so"), std::string::npos);
+  EXPECT_EQ(all.find("/libOpenGL.so"), std::string::npos);
+}
+
+TEST(UiLinking, WindowBinaryLinksNoOsmesaAndCliNoLibGl) {
+  const std::string gui = std::filesystem::path(AW_BINARY).parent_path() / "aerowatch-gui";
+  if (!std::filesystem::exists(gui)) GTEST_SKIP() << "built without the window (AW_BUILD_GUI=OFF)";
+  auto ldd = [](const std::string& bin) {
+    std::string out;
+    FILE* p = ::popen(("ldd " + aw::test::ShellQuote(bin) + " 2>&1").c_str(), "r");
+    char buf[512];
+    while (p != nullptr && fgets(buf, sizeof buf, p) != nullptr) out += buf;
+    if (p != nullptr) ::pclose(p);
+    return out;
+  };
+  const std::string g = ldd(gui);
+  EXPECT_NE(g.find("libglfw"), std::string::npos) << g;
+  EXPECT_EQ(g.find("libOSMesa"), std::string::npos) << g;
+  const std::string c = ldd(AW_BINARY);
+  EXPECT_EQ(c.find("libGL.so"), std::string::npos) << c;
+  EXPECT_EQ(c.find("libOpenGL"), std::string::npos) << c;
+  EXPECT_EQ(c.find("libglfw"), std::string::npos) << c;
 }
 
 }  // namespace
