@@ -207,6 +207,17 @@ TEST(UiBundledClip, FirstWarningFrameShowsBannerAndRedBorder) {
       cv::imwrite(std::string(out) + "/side_by_side_" + std::to_string(size.width) + "x" +
                       std::to_string(size.height) + ".png",
                   bgr);
+      if (size.width == 1280) {
+        // The side panel's other tabs (tab headers at y = 61 in this layout).
+        const std::pair<const char*, float> tabs[] = {
+            {"parameters", 1015.0f}, {"tracks", 1088.0f}, {"inspector", 1158.0f}};
+        for (const auto& [name, x] : tabs) {
+          aw::test::Click(&app, ImVec2(x, 61));
+          app.RunFrame(1.0 / 60);
+          cv::cvtColor(target.ReadPixels(), bgr, cv::COLOR_RGBA2BGR);
+          cv::imwrite(std::string(out) + "/tab_" + name + ".png", bgr);
+        }
+      }
     }
   }
 }

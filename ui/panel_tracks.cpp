@@ -19,15 +19,32 @@ void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds) {
   ImGui::Text("%zu tracks in frames 1..%d of %d%s", h.tracks.size(), h.frames_done, h.frame_count,
               in.history_stale ? "  (recomputing)" : "");
   ImGui::TextDisabled("Click a row: select the track and jump to its warning (or first) frame.");
+  int hidden = 0;
   if (ImGui::BeginTable("tracks", 8,
                         ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders | ImGuiTableFlags_ScrollY |
                             ImGuiTableFlags_SizingStretchProp,
-                        ImVec2(0, ImGui::GetContentRegionAvail().y))) {
+                        ImVec2(0, ImGui::GetContentRegionAvail().y - 20))) {
     for (const char* name : {"id", "first", "last", "age", "growth", "p max", "tau s", "warned"})
       ImGui::TableSetupColumn(name);
     ImGui::TableSetupScrollFreeze(0, 1);
     ImGui::TableHeadersRow();
-    for (const TrackSummary& t : h.tracks) {
+    // Warned tracks first (earliest warning first), then the longest; tracks shorter than
+    // kMinAge frames are noise for an analyst and are counted, not listed.
+    constexpr int kMinAge = 5;
+    std::vector<const TrackSummary*> rows;
+    for (const TrackSummary& t : h.tracks)
+      if (t.first_warning_frame >= 0 || t.id == s.selected_track ||
+          t.last_frame - t.first_frame + 1 >= kMinAge)
+        rows.push_back(&t);
+    std::stable_sort(rows.begin(), rows.end(), [](const TrackSummary* x, const TrackSummary* y) {
+      const bool wx = x->first_warning_frame >= 0, wy = y->first_warning_frame >= 0;
+      if (wx != wy) return wx;
+      if (wx) return x->first_warning_frame < y->first_warning_frame;
+      return x->last_frame - x->first_frame > y->last_frame - y->first_frame;
+    });
+    hidden = static_cast<int>(h.tracks.size() - rows.size());
+    for (const TrackSummary* tp : rows) {
+      const TrackSummary& t = *tp;
       ImGui::TableNextRow();
       ImGui::TableNextColumn();
       char id[24];
@@ -63,6 +80,7 @@ void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds) {
     }
     ImGui::EndTable();
   }
+  if (hidden > 0) ImGui::TextDisabled("%d tracks shorter than 5 frames not listed", hidden);
 }
 
 void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
