@@ -1,0 +1,161 @@
+// Tracks table and the probability-against-frame plot (paper Fig. 8), drawn with ImDrawList.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "ui/panels.hpp"
+#include "ui/style.hpp"
+
+namespace aw::ui {
+
+void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds) {
+  const UiState& s = *in.state;
+  if (in.history == nullptr) {
+    ImGui::TextDisabled("No tracking pass for this source.");
+    return;
+  }
+  const ClipHistory& h = *in.history;
+  ImGui::Text("%zu tracks in frames 1..%d of %d%s", h.tracks.size(), h.frames_done, h.frame_count,
+              in.history_stale ? "  (recomputing)" : "");
+  ImGui::TextDisabled("Click a row: select the track and jump to its warning (or first) frame.");
+  int hidden = 0;
+  if (ImGui::BeginTable("tracks", 8,
+                        ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders | ImGuiTableFlags_ScrollY |
+                            ImGuiTableFlags_SizingStretchProp,
+                        ImVec2(0, ImGui::GetContentRegionAvail().y - 20))) {
+    for (const char* name : {"id", "first", "last", "age", "growth", "p max", "tau s", "warned"})
+      ImGui::TableSetupColumn(name);
+    ImGui::TableSetupScrollFreeze(0, 1);
+    ImGui::TableHeadersRow();
+    // Warned tracks first (earliest warning first), then the longest; tracks shorter than
+    // kMinAge frames are noise for an analyst and are counted, not listed.
+    constexpr int kMinAge = 5;
+    std::vector<const TrackSummary*> rows;
+    for (const TrackSummary& t : h.tracks)
+      if (t.first_warning_frame >= 0 || t.id == s.selected_track ||
+          t.last_frame - t.first_frame + 1 >= kMinAge)
+        rows.push_back(&t);
+    std::stable_sort(rows.begin(), rows.end(), [](const TrackSummary* x, const TrackSummary* y) {
+      const bool wx = x->first_warning_frame >= 0, wy = y->first_warning_frame >= 0;
+      if (wx != wy) return wx;
+      if (wx) return x->first_warning_frame < y->first_warning_frame;
+      return x->last_frame - x->first_frame > y->last_frame - y->first_frame;
+    });
+    hidden = static_cast<int>(h.tracks.size() - rows.size());
+    for (const TrackSummary* tp : rows) {
+      const TrackSummary& t = *tp;
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      char id[24];
+      std::snprintf(id, sizeof id, "%d", t.id);
+      const bool warned = t.first_warning_frame >= 0;
+      if (warned)
+        ImGui::PushStyleColor(ImGuiCol_Text, ImGui::ColorConvertU32ToFloat4(colors::kWarning));
+      if (ImGui::Selectable(id, t.id == s.selected_track, ImGuiSelectableFlags_SpanAllColumns)) {
+        cmds->push_back(cmd::SelectTrack{t.id});
+        cmds->push_back(cmd::Seek{warned ? t.first_warning_frame : t.first_frame});
+      }
+      if (warned) ImGui::PopStyleColor();
+      ImGui::TableNextColumn();
+      ImGui::Text("%d", t.first_frame + 1);
+      ImGui::TableNextColumn();
+      ImGui::Text("%d", t.last_frame + 1);
+      ImGui::TableNextColumn();
+      ImGui::Text("%d", t.last_frame - t.first_frame + 1);
+      ImGui::TableNextColumn();
+      ImGui::Text("%.2f", t.area_growth);
+      ImGui::TableNextColumn();
+      ImGui::Text("%.2f", t.max_probability);
+      ImGui::TableNextColumn();
+      if (std::isfinite(t.ttc_s) && t.ttc_s > 0)
+        ImGui::Text("%.1f", t.ttc_s);
+      else
+        ImGui::TextDisabled("-");
+      ImGui::TableNextColumn();
+      if (warned)
+        ImGui::Text("%d", t.first_warning_frame + 1);
+      else
+        ImGui::TextDisabled("-");
+    }
+    ImGui::EndTable();
+  }
+  if (hidden > 0) ImGui::TextDisabled("%d tracks shorter than 5 frames not listed", hidden);
+}
+
+void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
+  const UiState& s = *in.state;
+  const ImVec2 p0 = ImGui::GetCursorScreenPos();
+  ImGui::InvisibleButton("probplot", size);
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const float left = 34, right = 8, top = 6, bottom = 14;
+  const ImVec2 a(p0.x + left, p0.y + top);
+  const ImVec2 b(p0.x + size.x - right, p0.y + size.y - bottom);
+  dl->AddRectFilled(p0, ImVec2(p0.x + size.x, p0.y + size.y), IM_COL32(20, 22, 25, 255));
+  dl->AddRect(a, b, IM_COL32(70, 74, 80, 255));
+  const float plot_h = b.y - a.y;
+  const float plot_w = b.x - a.x;
+  for (float v : {0.0f, 0.5f, 1.0f}) {
+    const float y = b.y - v * plot_h;
+    dl->AddLine(ImVec2(a.x, y), ImVec2(b.x, y), IM_COL32(45, 48, 53, 255));
+    char buf[8];
+    std::snprintf(buf, sizeof buf, "%.1f", v);
+    dl->AddText(ImVec2(p0.x + 6, y - 6), IM_COL32(140, 140, 140, 255), buf);
+  }
+  if (s.frame_count <= 0) return;
+  const float per = plot_w / static_cast<float>(s.frame_count);
+  auto X = [&](int k) { return a.x + (static_cast<float>(k) + 0.5f) * per; };
+  auto Y = [&](double p) { return b.y - static_cast<float>(std::clamp(p, 0.0, 1.0)) * plot_h; };
+  // Threshold line.
+  const double thr = s.params.warning.probability_threshold;
+  for (float x = a.x; x < b.x; x += 8)
+    dl->AddLine(ImVec2(x, Y(thr)), ImVec2(std::min(x + 4, b.x), Y(thr)), colors::kWarning, 1.0f);
+  dl->PushClipRect(a, b, true);
+  if (in.history != nullptr) {
+    const ImU32 dim = in.history_stale ? IM_COL32(90, 110, 130, 160) : IM_COL32(110, 170, 230, 220);
+    for (int pass = 0; pass < 2; ++pass) {  // selected track last, on top
+      for (const TrackSummary& t : in.history->tracks) {
+        const bool selected = t.id == s.selected_track;
+        if ((pass == 1) != selected) continue;
+        const ImU32 col = selected                     ? IM_COL32(255, 255, 255, 255)
+                          : t.first_warning_frame >= 0 ? IM_COL32(255, 110, 90, 230)
+                                                       : dim;
+        if (t.probability.size() < 3 && !selected) continue;  // one-frame blips: noise
+        std::vector<ImVec2> run;
+        auto flush = [&] {
+          if (run.size() >= 2)
+            dl->AddPolyline(run.data(), static_cast<int>(run.size()), col, 0,
+                            selected ? 2.5f : 1.3f);
+          run.clear();
+        };
+        for (size_t i = 0; i < t.probability.size(); ++i) {
+          const auto& [k, v] = t.probability[i];
+          if (i > 0 && k - t.probability[i - 1].first > 1) flush();  // a gap: do not join
+          run.emplace_back(X(k), Y(v));
+        }
+        flush();
+      }
+    }
+  }
+  dl->PopClipRect();
+  char title[96];
+  std::snprintf(title, sizeof title,
+                "approach probability per track vs frame (Fig. 8), threshold %.2f", thr);
+  dl->AddText(ImVec2(a.x + 6, a.y + 2), IM_COL32(150, 150, 150, 255), title);
+  const float cx = X(s.current_frame);
+  dl->AddLine(ImVec2(cx, a.y), ImVec2(cx, b.y), colors::kCursor, 1.0f);
+  const int step = std::max(1, static_cast<int>(100.0f / std::max(per, 1e-3f)));
+  for (int k = 0; k < s.frame_count; k += step) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%d", k + 1);
+    dl->AddText(ImVec2(X(k), b.y + 1), IM_COL32(120, 120, 120, 255), buf);
+  }
+  if (ImGui::IsItemActive() ||
+      (ImGui::IsItemHovered() && ImGui::IsMouseClicked(ImGuiMouseButton_Left))) {
+    const int k =
+        std::clamp(static_cast<int>((ImGui::GetIO().MousePos.x - a.x) / per), 0, s.frame_count - 1);
+    if (k != s.current_frame) cmds->push_back(cmd::Seek{k});
+  }
+}
+
+}  // namespace aw::ui
