@@ -16,6 +16,8 @@ const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
                "adaptive mode: floor of the threshold (grey levels)"),
       AW_PARAM(S, brightness_compensation, K::kBool, 0, 1, 1,
                "remove a global gain/offset between the two frames before differencing"),
+      AW_PARAM(S, misregistration_tolerance_px, K::kInt, 0, 3, 1,
+               "difference is taken against the warped previous frame's range within +-this (px)"),
       AW_PARAM_CHOICE(S, kernel_shape, "morphology kernel shape", "rect", "ellipse", "cross"),
       AW_PARAM(S, erode_size_px, K::kInt, 1, 31, 1, "erosion kernel side (px)"),
       AW_PARAM(S, erode_iterations, K::kInt, 0, 10, 1, "erosion passes (0 = off)"),

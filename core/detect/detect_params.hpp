@@ -25,6 +25,10 @@ struct DetectParams {
   double adaptive_min_threshold = 8.0;
   // Remove a global gain/offset between the warped previous and the current frame first.
   bool brightness_compensation = true;
+  // A current pixel counts as different only by how far it lies outside the range of the warped
+  // previous frame within +-this many px (0 = the paper's plain |difference|). Absorbs edge
+  // misregistration from parallax, rolling shutter and interpolation.
+  int misregistration_tolerance_px = 1;
   KernelShape kernel_shape = KernelShape::kEllipse;
   // Erosion kernel side (px) and iterations; 0 iterations disables erosion.
   int erode_size_px = 3;

@@ -157,7 +157,21 @@ void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
     if (g.gain != 1.0 || g.offset != 0.0) warped_.convertTo(warped_, CV_8U, g.gain, g.offset);
   }
   cv::Mat diff = pool_.Acquire(size, CV_8UC1);
-  cv::absdiff(curr_gray, warped_, diff);
+  cv::absdiff(curr_gray, warped_, plain_diff_);  // eq. 6
+  if (params.misregistration_tolerance_px > 0) {
+    // How far the current pixel lies outside the range of the warped previous frame within
+    // +-tolerance px: edges misregistered by less than that (parallax, rolling shutter,
+    // interpolation) make no difference, a new object does.
+    const int k = 2 * params.misregistration_tolerance_px + 1;
+    if (tol_kernel_.rows != k) tol_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {k, k});
+    cv::dilate(warped_, hi_, tol_kernel_);
+    cv::erode(warped_, lo_, tol_kernel_);
+    cv::subtract(curr_gray, hi_, hi_);  // saturating: 0 when inside the range
+    cv::subtract(lo_, curr_gray, lo_);
+    cv::max(hi_, lo_, diff);
+  } else {
+    plain_diff_.copyTo(diff);
+  }
   cv::bitwise_and(diff, valid, diff);
   if (timings) timings->difference_ms = MsSince(t0);
 
@@ -166,7 +180,8 @@ void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
   double thr = params.threshold;
   if (params.threshold_mode == ThresholdMode::kAdaptive) {
     // After compensation the signed difference has median ~0, so its MAD is median(|d|).
-    const int med = MaskedMedian(diff, valid);
+    // The noise level comes from the plain difference (the tolerant one is mostly 0).
+    const int med = MaskedMedian(plain_diff_, valid);
     out->noise_sigma = 1.4826 * std::max(0, med);
     thr = std::max(params.adaptive_min_threshold, params.adaptive_k * out->noise_sigma);
   }

@@ -44,7 +44,8 @@ class Detector {
 
  private:
   ImagePool pool_;
-  cv::Mat warped_, labels_, stats_, centroids_, tmp_, kernel_erode_, kernel_dilate_;
+  cv::Mat warped_, plain_diff_, hi_, lo_, tol_kernel_, labels_, stats_, centroids_, tmp_,
+      kernel_erode_, kernel_dilate_;
   int kernel_key_[3] = {-1, -1, -1};
   GainFitScratch fit_;
 };

@@ -11,12 +11,11 @@ namespace {
 
 // Hartley normalisation: translate the centroid to the origin, scale the mean distance to
 // sqrt(2). Returns T (3x3) with x_normalised = T x.
-template <class Index>
-bool Normalization(const std::vector<cv::Point2f>& pts, const Index& index, int n,
-                   Eigen::Matrix3d* t) {
+template <class Pt, class Index>
+bool Normalization(const std::vector<Pt>& pts, const Index& index, int n, Eigen::Matrix3d* t) {
   double cx = 0, cy = 0;
   for (int k = 0; k < n; ++k) {
-    const cv::Point2f& p = pts[static_cast<size_t>(index(k))];
+    const Pt& p = pts[static_cast<size_t>(index(k))];
     cx += p.x;
     cy += p.y;
   }
@@ -24,7 +23,7 @@ bool Normalization(const std::vector<cv::Point2f>& pts, const Index& index, int 
   cy /= n;
   double mean_dist = 0;
   for (int k = 0; k < n; ++k) {
-    const cv::Point2f& p = pts[static_cast<size_t>(index(k))];
+    const Pt& p = pts[static_cast<size_t>(index(k))];
     mean_dist += std::hypot(p.x - cx, p.y - cy);
   }
   mean_dist /= n;
@@ -34,9 +33,9 @@ bool Normalization(const std::vector<cv::Point2f>& pts, const Index& index, int 
   return true;
 }
 
-template <class Index>
-std::optional<cv::Matx33d> DltImpl(const std::vector<cv::Point2f>& src,
-                                   const std::vector<cv::Point2f>& dst, const Index& index, int n) {
+template <class Pt, class Index>
+std::optional<cv::Matx33d> DltImpl(const std::vector<Pt>& src, const std::vector<Pt>& dst,
+                                   const Index& index, int n) {
   if (n < 4) return std::nullopt;
   Eigen::Matrix3d ts, td;
   if (!Normalization(src, index, n, &ts) || !Normalization(dst, index, n, &td)) return std::nullopt;
@@ -102,6 +101,13 @@ bool SampleDegenerate(const std::vector<cv::Point2f>& pts, const std::vector<int
 
 std::optional<cv::Matx33d> NormalizedDlt(const std::vector<cv::Point2f>& src,
                                          const std::vector<cv::Point2f>& dst) {
+  if (src.size() != dst.size()) return std::nullopt;
+  return DltImpl(
+      src, dst, [](int k) { return k; }, static_cast<int>(src.size()));
+}
+
+std::optional<cv::Matx33d> NormalizedDlt(const std::vector<cv::Point2d>& src,
+                                         const std::vector<cv::Point2d>& dst) {
   if (src.size() != dst.size()) return std::nullopt;
   return DltImpl(
       src, dst, [](int k) { return k; }, static_cast<int>(src.size()));

@@ -18,6 +18,9 @@ namespace aw {
 // coincide, rank deficient).
 std::optional<cv::Matx33d> NormalizedDlt(const std::vector<cv::Point2f>& src,
                                          const std::vector<cv::Point2f>& dst);
+// Same in double precision (relative error ~1e-12 on exact correspondences).
+std::optional<cv::Matx33d> NormalizedDlt(const std::vector<cv::Point2d>& src,
+                                         const std::vector<cv::Point2d>& dst);
 // Same, on the pairs whose index is listed.
 std::optional<cv::Matx33d> NormalizedDlt(const std::vector<cv::Point2f>& src,
                                          const std::vector<cv::Point2f>& dst,
