@@ -1,0 +1,97 @@
+// `aerowatch detect VIDEO --out DIR`: moving-object detection (paper §II) frame by frame;
+// writes DIR/frames.csv and DIR/detections.csv (see core/pipeline/detect_io.hpp).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "core/common/error.hpp"
+#include "core/common/fs_util.hpp"
+#include "core/pipeline/batch.hpp"
+#include "core/video/video_source.hpp"
+#include "src/command.hpp"
+
+namespace {
+
+struct Opts {
+  std::string video;
+  std::string out;
+  aw::cli::ParamsOptions params;
+  int dump_frame = 0;  // 1-based; 0 = none
+};
+
+void WriteOutputs(const std::string& dir, const std::string& video, cv::Size size, double fps,
+                  const aw::BatchOutput& out) {
+  const nlohmann::json run = {{"video", video},
+                              {"width", size.width},
+                              {"height", size.height},
+                              {"fps", fps},
+                              {"frames", out.frames.size()}};
+  aw::WriteFileAtomic(dir + "/run.json", run.dump(2) + "\n");
+  aw::WriteFileAtomic(dir + "/frames.csv", aw::FormatFramesCsv(out.frames));
+  aw::WriteFileAtomic(dir + "/detections.csv", aw::FormatDetectionsCsv(out.detections));
+}
+
+int Run(const Opts& o) {
+  const aw::Params params = aw::cli::ResolveParams(o.params);
+  aw::EnsureOutputDir(o.out);
+  aw::VideoSourceOptions vopts;
+  vopts.cache_frames = 4;
+  aw::VideoSource source(o.video, vopts);
+  const aw::VideoInfo& info = source.info();
+  const cv::Size size(info.width_px, info.height_px);
+  aw::Pipeline pipeline(params);
+  aw::BatchOutput out;
+  aw::cli::Progress progress("detect", info.frame_count);
+  aw::Frame frame;
+  try {
+    const auto read = [&](int, aw::DecodedFrame* f) {
+      const auto t0 = std::chrono::steady_clock::now();
+      if (!source.Next(&frame)) return false;
+      f->gray = frame.gray;  // shared, never overwritten while held
+      f->time_s = frame.time_s;
+      f->decode_error = frame.corrupt;  // skipped and flagged; processing restarts after it
+      f->decode_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      return true;
+    };
+    aw::RunBatch(read, &pipeline, &out, [&](const aw::FrameResultPtr& r) {
+      if (r->frame_index + 1 == o.dump_frame) aw::DumpFrameStages(*r, o.out);
+      progress.Update(r->frame_index + 1);
+    });
+  } catch (const aw::Error& e) {
+    progress.Finish();
+    WriteOutputs(o.out, o.video, size, info.fps, out);
+    throw aw::Error(e.code() == aw::ExitCode::kInputError ? aw::ExitCode::kPartial : e.code(),
+                    std::string(e.what()) + " (stopped after frame " +
+                        std::to_string(out.frames.size()) + "; results so far written)");
+  }
+  progress.Finish();
+  WriteOutputs(o.out, o.video, size, info.fps, out);
+  if (out.frames.empty())
+    throw aw::Error(aw::ExitCode::kInputError, o.video + ": no decodable frame");
+  if (o.dump_frame > static_cast<int>(out.frames.size()))
+    throw aw::Error(aw::ExitCode::kUsage, "--dump-frame " + std::to_string(o.dump_frame) +
+                                              " is beyond the last frame (" +
+                                              std::to_string(out.frames.size()) + ")");
+  int ok = 0;
+  for (const auto& f : out.frames) ok += f.homography_ok ? 1 : 0;
+  std::printf("%zu frames (%d with a homography), %zu detections -> %s\n", out.frames.size(), ok,
+              out.detections.size(), o.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+AW_REGISTER_COMMAND(30, [](CLI::App& app) {
+  auto opts = std::make_shared<Opts>();
+  auto* sub = app.add_subcommand("detect", "detect moving objects frame by frame (paper §II)");
+  sub->add_option("video", opts->video, "input video")->required();
+  sub->add_option("--out", opts->out, "output folder (frames.csv, detections.csv)")->required();
+  sub->add_option("--dump-frame", opts->dump_frame,
+                  "also write PNGs of this frame's stages (1-based)")
+      ->check(CLI::PositiveNumber);
+  aw::cli::AddParamsOptions(sub, &opts->params);
+  return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
+});
