@@ -42,6 +42,7 @@ void VisitStages(V&& visit) {
   visit(&Params::kalman);
   visit(&Params::looming);
   visit(&Params::warning);
+  visit(&Params::video);
 }
 
 std::vector<ParamInfo> BuildTable() {

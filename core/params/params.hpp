@@ -12,6 +12,7 @@
 #include "core/homography/homography_params.hpp"
 #include "core/params/param_desc.hpp"
 #include "core/track/track_params.hpp"
+#include "core/video/video_params.hpp"
 
 namespace aw {
 
@@ -26,6 +27,8 @@ struct Params {
   KalmanParams kalman;
   LoomingParams looming;
   WarningParams warning;
+  // Video input: speed and memory only, never results, so it comes last (invalidates nothing).
+  VideoParams video;
 
   // Every bad field of every stage, one message each naming "stage.field" and the allowed
   // range. Empty when the parameters are valid.

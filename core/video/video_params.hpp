@@ -1,0 +1,28 @@
+// Parameters of video input (not a processing stage: they change speed and memory, never
+// results). They map onto VideoSourceOptions; the GUI's decoded-frame cache is bounded by them.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/params/param_desc.hpp"
+#include "core/video/video_source.hpp"
+
+namespace aw {
+
+struct VideoParams {
+  // LRU cache of decoded frames for random access (scrubbing), bound in frames ...
+  int cache_frames = 64;
+  // ... and in MiB of pixel data; whichever bound is hit first evicts.
+  int cache_mb = 256;
+  // FFmpeg frame threads: 2 decodes ahead on the second core while the pipeline works.
+  int decode_threads = 2;
+
+  static constexpr const char* kStage = "video";
+  static const std::vector<FieldDesc<VideoParams>>& Fields();
+  bool Check(std::vector<std::string>* errors) const;
+};
+
+VideoSourceOptions ToSourceOptions(const VideoParams& p);
+
+}  // namespace aw
