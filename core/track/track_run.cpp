@@ -3,13 +3,12 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <sstream>
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
-#include "core/pipeline/image_pool.hpp"
+#include "core/video/video_params.hpp"
+#include "core/video/video_source.hpp"
 
 namespace aw {
 
@@ -80,51 +79,35 @@ void WriteTrackOutputs(const std::string& dir, const std::vector<FrameRow>& fram
 
 namespace {
 
-// Sequential reader (frames in order, never a seek) until the `video` branch's VideoSource
-// lands.
+// Sequential reader on VideoSource::Next: luma plane straight from the decoder (no BGR, no
+// conversion), decode-ahead on a second core per video.decode_threads, buffers recycled.
 class SequentialReader {
  public:
-  explicit SequentialReader(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec))
-      throw Error(ExitCode::kInputError, path + ": no such file");
-    if (std::filesystem::is_directory(path, ec))
-      throw Error(ExitCode::kInputError, path + ": is a directory, not a video");
-    if (!cap_.open(path, cv::CAP_FFMPEG) || !cap_.isOpened())
-      throw Error(ExitCode::kInputError, path + ": cannot open as a video");
-    fps_ = cap_.get(cv::CAP_PROP_FPS);
-    if (!(fps_ > 0 && fps_ < 1000)) fps_ = 30.0;
-    frames_ = static_cast<long long>(cap_.get(cv::CAP_PROP_FRAME_COUNT));
-  }
-  bool Read(int index, DecodedFrame* f) {
+  SequentialReader(const std::string& path, const VideoParams& vp)
+      : source_(path, ToSourceOptions(vp)) {}
+  bool Read(int, DecodedFrame* f) {
     const auto t0 = std::chrono::steady_clock::now();
-    if (!cap_.read(bgr_) || bgr_.empty()) return false;
-    f->gray = pool_.Acquire(bgr_.size(), CV_8UC1);
-    if (bgr_.channels() == 1)
-      bgr_.copyTo(f->gray);
-    else
-      cv::cvtColor(bgr_, f->gray, cv::COLOR_BGR2GRAY);
-    f->time_s = index / fps_;
+    if (!source_.Next(&frame_)) return false;
+    f->gray = frame_.gray;  // shared, never overwritten while held
+    f->time_s = frame_.time_s;
+    f->decode_error = frame_.corrupt;  // flagged; processing restarts after it
     f->decode_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return true;
   }
-  double fps() const { return fps_; }
-  long long frames() const { return frames_; }
+  double fps() const { return source_.info().fps; }
+  long long frames() const { return source_.info().frame_count; }
 
  private:
-  cv::VideoCapture cap_;
-  cv::Mat bgr_;
-  ImagePool pool_;
-  double fps_ = 30;
-  long long frames_ = 0;
+  VideoSource source_;
+  Frame frame_;
 };
 
 }  // namespace
 
 void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* run,
                      const std::function<void(long long, long long)>& progress) {
-  SequentialReader reader(video);
+  SequentialReader reader(video, params.video);
   run->frame_count = reader.frames();
   run->recorder.events.video = video;
   run->recorder.events.fps = reader.fps();
