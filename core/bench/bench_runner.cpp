@@ -1,0 +1,266 @@
+#include "core/bench/bench_runner.hpp"
+
+#include <malloc.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+#include <opencv2/core.hpp>
+
+#include "core/bench/textbook_pipeline.hpp"
+#include "core/common/error.hpp"
+#include "core/pipeline/pipeline.hpp"
+#include "core/track/tracker.hpp"
+#include "core/video/video_source.hpp"
+
+namespace aw {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())));
+  return v[i];
+}
+
+VideoSourceOptions SourceOptions(int decode_threads) {
+  VideoSourceOptions o;
+  o.decode_threads = decode_threads;
+  o.cache_frames = 4;
+  o.cache_bytes = 64LL << 20;
+  return o;
+}
+
+// Frames per second of one pass (wall clock, decode included).
+double DecodePass(const std::string& path, int decode_threads, long long* frames) {
+  VideoSource src(path, SourceOptions(decode_threads));
+  Frame f;
+  long long n = 0;
+  const auto t0 = Clock::now();
+  while (src.Next(&f)) ++n;
+  const double ms = MsSince(t0);
+  *frames = n;
+  return ms > 0 ? 1000.0 * static_cast<double>(n) / ms : 0;
+}
+
+double TextbookPass(const std::string& path) {
+  VideoSource src(path, SourceOptions(1));
+  TextbookPipeline pipe;
+  Frame f;
+  long long n = 0;
+  const auto t0 = Clock::now();
+  while (src.Next(&f)) {
+    pipe.Process(f.gray);
+    ++n;
+  }
+  const double ms = MsSince(t0);
+  return ms > 0 ? 1000.0 * static_cast<double>(n) / ms : 0;
+}
+
+constexpr int kStages = 12;
+const char* const kStageNames[kStages] = {"decode",     "pyramid", "flow",       "features",
+                                          "homography", "warp",    "difference", "threshold",
+                                          "morphology", "blobs",   "track",      "total"};
+
+struct AerowatchPass {
+  double fps = 0;
+  int detections = 0;
+  int warnings = 0;
+};
+
+AerowatchPass AerowatchRun(const std::string& path, const BenchOptions& opts,
+                           std::vector<std::vector<double>>* samples) {
+  VideoSource src(path, SourceOptions(opts.decode_threads));
+  Pipeline pipeline(opts.params);
+  Tracker tracker(opts.params);
+  Frame f;
+  AerowatchPass out;
+  long long n = 0;
+  const auto t0 = Clock::now();
+  for (;;) {
+    const auto td = Clock::now();
+    if (!src.Next(&f)) break;
+    const double decode_ms = MsSince(td);
+    const int index = static_cast<int>(f.index);
+    FrameResultPtr r = f.corrupt || f.gray.empty() ? pipeline.ProcessDecodeError(index, f.time_s)
+                                                   : pipeline.Process(index, f.time_s, f.gray);
+    const auto tt = Clock::now();
+    TrackerInput in;
+    in.frame_index = index;
+    in.time_s = r->time_s;
+    in.detections = &r->detection.detections;
+    in.curr_from_prev = r->homography.curr_from_prev;
+    in.homography_ok = r->homography.ok;
+    const TrackFrame tf = tracker.Step(in);
+    const double track_ms = MsSince(tt);
+    out.detections += static_cast<int>(r->detection.detections.size());
+    out.warnings += static_cast<int>(tf.new_warning_ids.size());
+    const StageTimings& t = r->timings;
+    const double v[kStages] = {decode_ms,       t.pyramid_ms, t.flow_ms,       t.features_ms,
+                               t.homography_ms, t.warp_ms,    t.difference_ms, t.threshold_ms,
+                               t.morphology_ms, t.blobs_ms,   track_ms,        MsSince(td)};
+    for (int s = 0; s < kStages; ++s) (*samples)[static_cast<size_t>(s)].push_back(v[s]);
+    ++n;
+  }
+  const double ms = MsSince(t0);
+  out.fps = ms > 0 ? 1000.0 * static_cast<double>(n) / ms : 0;
+  return out;
+}
+
+void Finish(ModeResult* m) {
+  m->fps = Median(m->rep_fps);
+  m->ms_per_frame = m->fps > 0 ? 1000.0 / m->fps : 0;
+}
+
+}  // namespace
+
+std::string ConfigureAllocatorForBench() {
+  // 256 MiB: every image buffer of these pipelines comes from the heap (not a fresh mmap) and
+  // freed memory below 512 MiB at the top of the heap is kept rather than trimmed.
+  constexpr int kMmapThreshold = 256 << 20;
+  constexpr int kTrimThreshold = 512 << 20;
+  const bool ok = mallopt(M_MMAP_THRESHOLD, kMmapThreshold) == 1 &&
+                  mallopt(M_TRIM_THRESHOLD, kTrimThreshold) == 1;
+  return ok ? "glibc mallopt M_MMAP_THRESHOLD=256MiB M_TRIM_THRESHOLD=512MiB (all modes)"
+            : "glibc defaults (mallopt refused)";
+}
+
+double PeakRssMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is KiB on Linux
+}
+
+ClipBench BenchClip(const std::string& path, const BenchOptions& opts) {
+  ClipBench b;
+  b.path = path;
+  {
+    VideoSource probe(path, SourceOptions(1));
+    b.width_px = probe.info().width_px;
+    b.height_px = probe.info().height_px;
+  }
+  b.label = std::to_string(b.width_px) + "x" + std::to_string(b.height_px);
+  b.decode.mode = "decode";
+  b.textbook.mode = "textbook";
+  b.aerowatch.mode = "aerowatch";
+  const int cv_threads = std::max(1, cv::getNumThreads());
+  b.decode.threads = std::max(1, opts.decode_threads);
+  b.textbook.threads = cv_threads;
+  b.aerowatch.threads = cv_threads + std::max(0, opts.decode_threads - 1);
+  std::vector<std::vector<double>> samples(kStages);
+  const int reps = std::max(1, opts.reps);
+  for (int rep = 0; rep < reps; ++rep) {
+    b.decode.rep_fps.push_back(DecodePass(path, opts.decode_threads, &b.frames));
+    if (opts.textbook) b.textbook.rep_fps.push_back(TextbookPass(path));
+    const AerowatchPass a = AerowatchRun(path, opts, &samples);
+    b.aerowatch.rep_fps.push_back(a.fps);
+    b.detections = a.detections;
+    b.warnings = a.warnings;
+  }
+  Finish(&b.decode);
+  Finish(&b.textbook);
+  Finish(&b.aerowatch);
+  for (int s = 0; s < kStages; ++s) {
+    const auto& v = samples[static_cast<size_t>(s)];
+    b.stages.push_back({kStageNames[s], Median(v), Percentile(v, 0.95)});
+  }
+  if (b.textbook.fps > 0) b.speedup_vs_textbook = b.aerowatch.fps / b.textbook.fps;
+  if (b.decode.ms_per_frame > 0)
+    b.ratio_to_decode = b.aerowatch.ms_per_frame / b.decode.ms_per_frame;
+  b.peak_rss_mb = PeakRssMb();
+  return b;
+}
+
+namespace {
+
+nlohmann::json ModeJson(const ModeResult& m) {
+  return {{"fps", m.fps},
+          {"ms_per_frame", m.ms_per_frame},
+          {"rep_fps", m.rep_fps},
+          {"threads", m.threads}};
+}
+
+}  // namespace
+
+nlohmann::json BenchJson(const std::vector<ClipBench>& clips, const BenchOptions& opts,
+                         const std::string& allocator, const std::vector<double>& load_avg) {
+  nlohmann::json j;
+  j["tool"] = "aerowatch bench";
+  j["reps"] = opts.reps;
+  j["decode_threads"] = opts.decode_threads;
+  j["opencv_threads"] = cv::getNumThreads();
+  j["allocator"] = allocator;
+  j["load_average"] = load_avg;
+  j["statistic"] = "median over repetitions (fps); median and p95 over frames (stages)";
+  nlohmann::json arr = nlohmann::json::array();
+  for (const ClipBench& c : clips) {
+    nlohmann::json cj;
+    cj["path"] = c.path;
+    cj["size"] = c.label;
+    cj["width_px"] = c.width_px;
+    cj["height_px"] = c.height_px;
+    cj["frames"] = c.frames;
+    cj["decode"] = ModeJson(c.decode);
+    if (!c.textbook.rep_fps.empty()) cj["textbook"] = ModeJson(c.textbook);
+    cj["aerowatch"] = ModeJson(c.aerowatch);
+    nlohmann::json st = nlohmann::json::object();
+    for (const StageStat& s : c.stages)
+      st[s.name] = {{"median_ms", s.median_ms}, {"p95_ms", s.p95_ms}};
+    cj["aerowatch_stages"] = st;
+    cj["speedup_vs_textbook"] = c.speedup_vs_textbook;
+    cj["ratio_to_decode"] = c.ratio_to_decode;
+    cj["peak_rss_mb"] = c.peak_rss_mb;
+    cj["detections"] = c.detections;
+    cj["warnings"] = c.warnings;
+    arr.push_back(cj);
+  }
+  j["clips"] = arr;
+  return j;
+}
+
+std::string FormatBenchTable(const std::vector<ClipBench>& clips) {
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-10s %6s | %17s | %17s | %17s | %7s %7s %7s\n", "size",
+                "frames", "decode fps (ms)", "textbook fps (ms)", "aerowatch fps (ms)", "speedup",
+                "x floor", "rss MB");
+  out += line;
+  for (const ClipBench& c : clips) {
+    std::snprintf(line, sizeof line,
+                  "%-10s %6lld | %8.1f (%6.2f) | %8.1f (%6.2f) | %8.1f (%6.2f) | %6.2fx %6.2fx "
+                  "%7.1f\n",
+                  c.label.c_str(), c.frames, c.decode.fps, c.decode.ms_per_frame, c.textbook.fps,
+                  c.textbook.ms_per_frame, c.aerowatch.fps, c.aerowatch.ms_per_frame,
+                  c.speedup_vs_textbook, c.ratio_to_decode, c.peak_rss_mb);
+    out += line;
+  }
+  for (const ClipBench& c : clips) {
+    std::snprintf(line, sizeof line,
+                  "\naerowatch stages at %s (threads: %d, detections %d, warnings %d):\n",
+                  c.label.c_str(), c.aerowatch.threads, c.detections, c.warnings);
+    out += line;
+    for (const StageStat& s : c.stages) {
+      std::snprintf(line, sizeof line, "  %-11s median %7.3f ms   p95 %7.3f ms\n", s.name.c_str(),
+                    s.median_ms, s.p95_ms);
+      out += line;
+    }
+  }
+  return out;
+}
+
+}  // namespace aw
