@@ -11,6 +11,9 @@
 // $AW_BENCH_CACHE or else <system temp dir>/aerowatch-bench/<scenario>_<w>x<h>_<frames>f/clip.mp4
 // (a clip is reused when its clip.mp4 exists; the synth writer renames it into place only when
 // complete).
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -55,10 +58,28 @@ std::string EnsureClip(const std::string& scenario_file, int width, int height, 
     throw aw::Error(aw::ExitCode::kOutputError, dir + ": cannot create (" + ec.message() + ")");
   std::fprintf(stderr, "bench: rendering %s at %dx%d (%d frames) into %s\n", s.name.c_str(), width,
                height, frames, dir.c_str());
-  aw::synth::SynthOptions so;
-  so.out_dir = dir;
-  so.max_frames = frames;
-  aw::synth::WriteSyntheticClip(s, so);
+  // Rendered in a child process so the renderer's memory (ground texture pyramids) does not
+  // count in the benchmark's peak resident set.
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    int rc = 0;
+    try {
+      aw::synth::SynthOptions so;
+      so.out_dir = dir;
+      so.max_frames = frames;
+      aw::synth::WriteSyntheticClip(s, so);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      rc = 1;
+    }
+    std::fflush(nullptr);
+    _exit(rc);
+  }
+  int status = 0;
+  if (pid < 0 || waitpid(pid, &status, 0) != pid || !WIFEXITED(status) ||
+      WEXITSTATUS(status) != 0 || !fs::exists(clip))
+    throw aw::Error(aw::ExitCode::kFailure, scenario_file + ": rendering the bench clip failed");
   return clip;
 }
 
