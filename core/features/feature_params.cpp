@@ -13,6 +13,8 @@ const std::vector<FieldDesc<FeatureParams>>& FeatureParams::Fields() {
                "below this fraction of target_total, quadrants under their share are topped up"),
       AW_PARAM(S, quality_level, K::kFloat, 0.0001, 1.0, 0.0001,
                "Shi-Tomasi min eigenvalue relative to the strongest corner (ratio)"),
+      AW_PARAM(S, min_corner_strength, K::kFloat, 0.0, 10000.0, 0.5,
+               "absolute floor of the corner's min eigenvalue ((grey levels/px)^2)"),
       AW_PARAM(S, min_distance_px, K::kFloat, 1.0, 200.0, 0.5,
                "minimum distance between corners (px)"),
       AW_PARAM(S, block_size_px, K::kInt, 3, 31, 2, "Shi-Tomasi gradient window (px, odd)"),

@@ -20,6 +20,9 @@ struct FeatureParams {
   double replenish_fraction = 0.7;
   // Shi-Tomasi: minimum eigenvalue relative to the best corner's, 0..1.
   double quality_level = 0.01;
+  // Shi-Tomasi: absolute floor of the minimum eigenvalue of the mean structure tensor, in
+  // (grey levels / px)^2, so noise in featureless sky is not taken for corners.
+  double min_corner_strength = 4.0;
   // Shi-Tomasi: minimum distance between corners, in pixels.
   double min_distance_px = 10.0;
   // Shi-Tomasi: gradient covariance window, in pixels (odd).

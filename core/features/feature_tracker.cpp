@@ -15,6 +15,31 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
+double CornerStrength(const cv::Mat& gray, cv::Point2f p, int block_size_px) {
+  const int r = block_size_px / 2;
+  const int cx = cvRound(p.x), cy = cvRound(p.y);
+  if (cx - r - 1 < 0 || cy - r - 1 < 0 || cx + r + 1 >= gray.cols || cy + r + 1 >= gray.rows)
+    return 0;
+  double a = 0, b = 0, c = 0;
+  for (int y = cy - r; y <= cy + r; ++y) {
+    const uchar* up = gray.ptr<uchar>(y - 1);
+    const uchar* row = gray.ptr<uchar>(y);
+    const uchar* dn = gray.ptr<uchar>(y + 1);
+    for (int x = cx - r; x <= cx + r; ++x) {
+      const double gx = 0.5 * (row[x + 1] - row[x - 1]);
+      const double gy = 0.5 * (dn[x] - up[x]);
+      a += gx * gx;
+      b += gx * gy;
+      c += gy * gy;
+    }
+  }
+  const double n = (2.0 * r + 1) * (2.0 * r + 1);
+  a /= n;
+  b /= n;
+  c /= n;
+  return 0.5 * ((a + c) - std::sqrt((a - c) * (a - c) + 4 * b * b));
+}
+
 QuadrantLayout QuadrantLayout::For(cv::Size image, int border_margin_px) {
   QuadrantLayout q;
   const int m = std::max(0, std::min(border_margin_px, std::min(image.width, image.height) / 4));
@@ -157,8 +182,15 @@ void FeatureTracker::Replenish(const cv::Mat& gray, const FeatureParams& params,
     // Only this quadrant's pixels are searched (ROI of the frame, restricted by its mask).
     cv::goodFeaturesToTrack(gray(roi), corners_, need[q], params.quality_level,
                             params.min_distance_px, m, params.block_size_px, false);
-    for (const cv::Point2f& c : corners_) out->new_px.emplace_back(c.x + roi.x, c.y + roi.y);
-    out->per_quadrant[q] += static_cast<int>(corners_.size());
+    int added = 0;
+    for (const cv::Point2f& c : corners_) {
+      const cv::Point2f p(c.x + roi.x, c.y + roi.y);
+      // Relative quality alone takes noise for corners in featureless sky: floor it.
+      if (CornerStrength(gray, p, params.block_size_px) < params.min_corner_strength) continue;
+      out->new_px.push_back(p);
+      ++added;
+    }
+    out->per_quadrant[q] += added;
     out->replenished_quadrants = static_cast<std::uint8_t>(out->replenished_quadrants | (1u << q));
   }
 }

@@ -25,6 +25,10 @@ struct QuadrantLayout {
   int QuadrantOf(cv::Point2f p) const;
 };
 
+// Shi-Tomasi minimum eigenvalue of the mean gradient structure tensor over a block_size_px
+// window centred on p, in (grey levels / px)^2 (0 too close to the edge).
+double CornerStrength(const cv::Mat& gray, cv::Point2f p, int block_size_px);
+
 class FeatureTracker {
  public:
   // Everything needed to continue tracking from the frame it was taken at.
