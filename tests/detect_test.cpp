@@ -121,9 +121,10 @@ TEST(Detector, AdaptiveThresholdIgnoresAGlobalBrightnessJumpThatFixedDoesNot) {
   p.threshold_mode = ThresholdMode::kFixed;
   p.brightness_compensation = false;
   det.Run(s.frames[0], brighter, h, p, &fixed, nullptr);
-  int fixed_false = 0;
-  for (const auto& d : fixed.detections) fixed_false += Matches(d, s.object_box[1]) ? 0 : 1;
-  EXPECT_GT(fixed_false, 3);
+  // Fixed: the jump itself crosses the threshold over a large part of the frame (whether that
+  // ends up as many blobs or as blobs too large to keep, the mask is flooded).
+  const double valid_px = cv::countNonZero(fixed.valid);
+  EXPECT_GT(cv::countNonZero(fixed.mask_raw), 0.05 * valid_px);
 
   p.threshold_mode = ThresholdMode::kAdaptive;
   p.brightness_compensation = true;
@@ -138,6 +139,7 @@ TEST(Detector, AdaptiveThresholdIgnoresAGlobalBrightnessJumpThatFixedDoesNot) {
       ++adaptive_false;
   }
   EXPECT_EQ(adaptive_false, 0);
+  EXPECT_LT(cv::countNonZero(adaptive.mask_raw), 0.005 * valid_px);
   EXPECT_EQ(hit, 1) << "the moving object is still found";
 }
 

@@ -20,15 +20,15 @@ struct DetectParams {
   // Fixed mode: difference above this grey level (0..255) is motion.
   double threshold = 25.0;
   // Adaptive mode: threshold = k x 1.4826 x MAD of the valid difference pixels.
-  double adaptive_k = 6.0;
+  double adaptive_k = 10.0;
   // Adaptive mode: the threshold never drops below this grey level.
-  double adaptive_min_threshold = 8.0;
+  double adaptive_min_threshold = 12.0;
   // Remove a global gain/offset between the warped previous and the current frame first.
   bool brightness_compensation = true;
   // A current pixel counts as different only by how far it lies outside the range of the warped
   // previous frame within +-this many px (0 = the paper's plain |difference|). Absorbs edge
   // misregistration from parallax, rolling shutter and interpolation.
-  int misregistration_tolerance_px = 1;
+  int misregistration_tolerance_px = 0;
   KernelShape kernel_shape = KernelShape::kEllipse;
   // Erosion kernel side (px) and iterations; 0 iterations disables erosion.
   int erode_size_px = 3;
