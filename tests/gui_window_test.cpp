@@ -48,7 +48,12 @@ TEST(GuiWindow, ScreenshotOfTheRealWindowUnderXvfb) {
   aw::test::TempDir dir("gui");
   const std::string clip = MakeClip(dir, 12);
   const std::string shot = dir / "window.png";
-  const std::string cmd = aw::test::ShellQuote(AW_XVFB_RUN) + " -a -s '-screen 0 1920x1080x24' " +
+  // Under the asan preset, leak checking is off for this one process: the X/GLX/Mesa driver
+  // stack keeps process-lifetime allocations that LeakSanitizer cannot attribute (no frame
+  // pointers). Memory errors are still caught, and our own views are leak-checked through the
+  // headless OSMesa tests.
+  const std::string cmd = "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" " +
+                          aw::test::ShellQuote(AW_XVFB_RUN) + " -a -s '-screen 0 1920x1080x24' " +
                           aw::test::ShellQuote(AW_BINARY) + " gui " + aw::test::ShellQuote(clip) +
                           " --quit-after-frames 8 --screenshot " + aw::test::ShellQuote(shot) +
                           " 2>&1";
