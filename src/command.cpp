@@ -4,6 +4,7 @@
 
 #include <cstdio>
 
+#include "core/common/error.hpp"
 #include "core/params/params_io.hpp"
 
 namespace aw::cli {
@@ -16,6 +17,18 @@ std::vector<CommandSpec>& Registry() {
 bool RegisterCommand(CommandSpec spec) {
   Registry().push_back(std::move(spec));
   return true;
+}
+
+int RunReportingErrors(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const Error& e) {
+    std::fprintf(stderr, "aerowatch: error: %s\n", e.what());
+    return ToInt(e.code());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "aerowatch: internal error: %s\n", e.what());
+    return ToInt(ExitCode::kFailure);
+  }
 }
 
 void AddParamsOptions(CLI::App* sub, ParamsOptions* opts) {

@@ -34,6 +34,10 @@ struct CommandSpec {
 std::vector<CommandSpec>& Registry();
 bool RegisterCommand(CommandSpec spec);
 
+// Runs `body` and returns its exit code. An aw::Error becomes one line on stderr
+// ("aerowatch: error: ...") and its ExitCode; any other exception an internal error (kFailure).
+int RunReportingErrors(const std::function<int()>& body);
+
 // --params FILE and --set stage.field=value (repeatable) on a subcommand.
 struct ParamsOptions {
   std::string params_file;

@@ -8,6 +8,7 @@
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
+#include "src/command.hpp"
 #include "src/gui_options.hpp"
 #include "ui/app.hpp"
 #include "ui/glfw_target.hpp"
@@ -94,13 +95,5 @@ int main(int argc, char** argv) {
     const int code = cli.exit(e);
     return code == 0 ? 0 : aw::ToInt(aw::ExitCode::kUsage);
   }
-  try {
-    return Run(opts);
-  } catch (const aw::Error& e) {
-    std::fprintf(stderr, "aerowatch: error: %s\n", e.what());
-    return aw::ToInt(e.code());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "aerowatch: internal error: %s\n", e.what());
-    return aw::ToInt(aw::ExitCode::kFailure);
-  }
+  return aw::cli::RunReportingErrors([&] { return Run(opts); });
 }

@@ -2,7 +2,6 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
-#include <exception>
 
 #include "core/common/error.hpp"
 #include "src/command.hpp"
@@ -35,15 +34,7 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : aw::ToInt(aw::ExitCode::kUsage);
   }
-  try {
-    for (const auto& r : runners)
-      if (r.sub->parsed()) return r.run();
-  } catch (const aw::Error& e) {
-    std::fprintf(stderr, "aerowatch: error: %s\n", e.what());
-    return aw::ToInt(e.code());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "aerowatch: internal error: %s\n", e.what());
-    return aw::ToInt(aw::ExitCode::kFailure);
-  }
+  for (const auto& r : runners)
+    if (r.sub->parsed()) return aw::cli::RunReportingErrors(r.run);
   return aw::ToInt(aw::ExitCode::kUsage);
 }
