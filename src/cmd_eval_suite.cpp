@@ -1,18 +1,17 @@
 // `aerowatch eval-suite [--out DIR] [--real] [--config NAME...]`: renders (or reuses) every
-// bundled scenario of assets/scenarios with `aerowatch synth`, runs detection once per clip and
-// tracking per configuration, scores each run (core/eval/track_eval.hpp) and prints the table.
-// Configurations: "paper" (the method as written), "beyond" (every beyond-the-paper part on),
-// "default" (the parameters given by --params/--set, i.e. the shipped defaults).
-#include <unistd.h>
+// bundled scenario of assets/scenarios (core/synth, as `aerowatch synth` does), runs detection once
+// per clip and tracking per configuration, scores each run (core/eval/track_eval.hpp) and prints
+// the table. Configurations: "paper" (the method as written), "beyond" (every beyond-the-paper part
+// on), "default" (the parameters given by --params/--set, i.e. the shipped defaults).
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <map>
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
+#include "core/eval/suite.hpp"
 #include "core/params/params_io.hpp"
 #include "core/track/track_run.hpp"
 #include "src/command.hpp"
@@ -48,18 +47,6 @@ aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
   return p;
 }
 
-std::string SelfExe() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("aerowatch") : p.string();
-}
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 // Detection rows of a clip: reused from DIR/detect when present, else computed and saved.
 void DetectClip(const std::string& video, const std::string& det_dir, const aw::Params& params,
                 std::vector<aw::FrameRow>* frames, std::vector<aw::DetectionRow>* dets) {
@@ -92,23 +79,13 @@ int Run(const Opts& o) {
     bool synthetic;
   };
   std::vector<Clip> clips;
-  const std::string scen_dir = std::string(AW_SOURCE_DIR) + "/assets/scenarios";
-  std::vector<fs::path> scenarios;
-  if (fs::is_directory(scen_dir))
-    for (const auto& e : fs::directory_iterator(scen_dir))
-      if (e.path().extension() == ".json") scenarios.push_back(e.path());
-  std::sort(scenarios.begin(), scenarios.end());
-  for (const fs::path& s : scenarios) {
-    const std::string name = s.stem().string();
-    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), name) == o.only.end()) continue;
+  const std::string scen_dir = aw::BundledScenarioDir();
+  for (const std::string& s : aw::ListScenarioFiles(scen_dir, o.only)) {
+    const std::string name = fs::path(s).stem().string();
     const std::string dir = o.out + "/scenes/" + name;
-    if (!fs::exists(dir + "/clip.mp4") || !fs::exists(dir + "/gt_objects.json")) {
+    if (!fs::exists(dir + "/clip.mp4") || !fs::exists(dir + "/gt_objects.json"))
       std::fprintf(stderr, "rendering %s\n", name.c_str());
-      const std::string cmd =
-          Quote(SelfExe()) + " synth " + Quote(s.string()) + " --out " + Quote(dir) + " >/dev/null";
-      if (std::system(cmd.c_str()) != 0)
-        throw aw::Error(aw::ExitCode::kFailure, s.string() + ": `aerowatch synth` failed");
-    }
+    aw::EnsureScenarioClip(s, dir);
     clips.push_back({name, dir + "/clip.mp4", dir, true});
   }
   if (o.real) {
@@ -148,22 +125,13 @@ int Run(const Opts& o) {
       aw::WriteFileAtomic(run_dir + "/eval.json", aw::RunEvaluationJson(e));
       char line[512];
       if (c.synthetic) {
-        double tca = NAN, range = NAN;
-        for (const aw::ObjectEventResult& r : e.events.objects)
-          if (r.approaching && r.warned && !(r.time_to_closest_at_warning_s >= tca)) {
-            tca = r.time_to_closest_at_warning_s;
-            range = r.range_at_warning_m;
-          }
-        const std::string warned = e.events.approaching == 0
-                                       ? "n/a"
-                                       : std::to_string(e.events.approaching_warned) + "/" +
-                                             std::to_string(e.events.approaching);
+        const aw::SuiteScore sc = aw::ScoreSyntheticRun(e);
         std::snprintf(line, sizeof line, "%-35s %-8s %-7s %-7s %-8s %-6d %-10s %-8s %-6s %lld\n",
-                      c.name.c_str(), cfg.c_str(), warned.c_str(), Fmt("%.2f", tca).c_str(),
-                      Fmt("%.0f", range).c_str(), e.events.false_warnings,
-                      Fmt("%.2f", e.events.false_warnings_per_min).c_str(),
-                      Fmt("%.3f", e.mot.mota).c_str(), Fmt("%.3f", e.mot.idf1).c_str(),
-                      e.mot.id_switches);
+                      c.name.c_str(), cfg.c_str(), sc.WarnedText().c_str(),
+                      Fmt("%.2f", sc.lead_time_s).c_str(),
+                      Fmt("%.0f", sc.range_at_warning_m).c_str(), sc.false_warnings,
+                      Fmt("%.2f", sc.false_warnings_per_min).c_str(), Fmt("%.3f", sc.mota).c_str(),
+                      Fmt("%.3f", sc.idf1).c_str(), sc.id_switches);
         table += line;
       } else {
         std::snprintf(line, sizeof line, "%-35s %-8s %-7s %-12s %-11s %-8s %s\n", c.name.c_str(),

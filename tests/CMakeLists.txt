@@ -20,8 +20,8 @@ foreach(src ${AW_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE aw_test_support GTest::gtest_main aw_warnings)
-  # ui_*_test: the real views, rendered headless through OSMesa (never libGL).
-  if(name MATCHES "^ui_")
+  # ui_*_test, report_*_test: the real views, rendered headless through OSMesa (never libGL).
+  if(name MATCHES "^(ui|report)_")
     target_link_libraries(${name} PRIVATE aerowatch_ui_osmesa)
   endif()
   add_dependencies(${name} aerowatch)

@@ -106,7 +106,8 @@ class SequentialReader {
 }  // namespace
 
 void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* run,
-                     const std::function<void(long long, long long)>& progress) {
+                     const std::function<void(long long, long long)>& progress,
+                     const TrackedFrameObserver& on_tracked) {
   SequentialReader reader(video, params.video);
   run->frame_count = reader.frames();
   run->recorder.events.video = video;
@@ -120,7 +121,9 @@ void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* r
     in.detections = &r->detection.detections;
     in.curr_from_prev = r->homography.curr_from_prev;
     in.homography_ok = r->homography.ok;
-    run->recorder.Add(tracker.Step(in));
+    const TrackFrame tf = tracker.Step(in);
+    run->recorder.Add(tf);
+    if (on_tracked) on_tracked(r, tf);
     run->recorder.events.frames = r->frame_index + 1;
     if (progress) progress(r->frame_index + 1, reader.frames());
   };

@@ -39,10 +39,15 @@ struct TrackRun {
   long long frame_count = 0;  // from the container (0 = unknown)
 };
 
+// Sees each frame's pipeline result and the tracker's output for it, in frame order, on the
+// calling thread (e.g. the report keeps the few frames it will draw).
+using TrackedFrameObserver = std::function<void(const FrameResultPtr& r, const TrackFrame& t)>;
+
 // Detection (the frame-local pipeline) and tracking over a video, in frame order. On an error
 // (aw::Error) the frames processed so far stay in *run; the error is rethrown.
 void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* run,
-                     const std::function<void(long long done, long long total)>& progress = {});
+                     const std::function<void(long long done, long long total)>& progress = {},
+                     const TrackedFrameObserver& on_tracked = {});
 
 // Reads an `aerowatch detect` output folder (frames.csv with time_s and homographies,
 // detections.csv).

@@ -1,0 +1,66 @@
+#include "core/eval/suite.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "core/synth/scenario.hpp"
+#include "core/synth/synth_clip.hpp"
+
+namespace aw {
+
+namespace fs = std::filesystem;
+
+std::string BundledScenarioDir() {
+  return std::string(AW_SOURCE_DIR) + "/assets/scenarios";
+}
+
+std::vector<std::string> ListScenarioFiles(const std::string& dir,
+                                           const std::vector<std::string>& only) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return out;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().extension() != ".json") continue;
+    const std::string name = e.path().stem().string();
+    if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end()) continue;
+    out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+bool EnsureScenarioClip(const std::string& scenario_file, const std::string& dir) {
+  if (fs::exists(dir + "/clip.mp4") && fs::exists(dir + "/gt_objects.json")) return false;
+  const synth::Scenario sc = synth::LoadScenario(scenario_file);
+  synth::SynthOptions so;
+  so.out_dir = dir;
+  synth::WriteSyntheticClip(sc, so);
+  return true;
+}
+
+std::string SuiteScore::WarnedText() const {
+  if (approaching == 0) return "n/a";
+  return std::to_string(approaching_warned) + "/" + std::to_string(approaching);
+}
+
+SuiteScore ScoreSyntheticRun(const RunEvaluation& e) {
+  SuiteScore s;
+  s.lead_time_s = NAN;
+  s.range_at_warning_m = NAN;
+  for (const ObjectEventResult& r : e.events.objects)
+    if (r.approaching && r.warned && !(r.time_to_closest_at_warning_s >= s.lead_time_s)) {
+      s.lead_time_s = r.time_to_closest_at_warning_s;
+      s.range_at_warning_m = r.range_at_warning_m;
+    }
+  s.approaching = e.events.approaching;
+  s.approaching_warned = e.events.approaching_warned;
+  s.false_warnings = e.events.false_warnings;
+  s.false_warnings_per_min = e.events.false_warnings_per_min;
+  s.mota = e.mot.mota;
+  s.idf1 = e.mot.idf1;
+  s.id_switches = e.mot.id_switches;
+  return s;
+}
+
+}  // namespace aw

@@ -1,0 +1,129 @@
+// `aerowatch report VIDEO --out DIR [--params F] [--set k=v] [--gt GT_DIR] [--video]
+// [--every N]`: the pipeline and tracker over a clip, drawn headless (OSMesa) with the analysis
+// tool's own views into DIR/index.html (self-contained), DIR/summary.json, the PNGs, and
+// tracks.csv / events.json / frames.csv as `track` writes them (ui/report.hpp).
+// `aerowatch report-suite --out DIR`: the same for every bundled scenario plus an index page.
+#include <cstdio>
+#include <memory>
+
+#include "core/common/error.hpp"
+#include "src/command.hpp"
+#include "ui/osmesa_target.hpp"
+#include "ui/report.hpp"
+
+namespace {
+
+std::unique_ptr<aw::ui::RenderTarget> MakeOsmesa(cv::Size size) {
+  return std::make_unique<aw::ui::OsmesaTarget>(size);  // aw::Error(kNoDisplay) when it cannot
+}
+
+std::string ParamsSource(const aw::cli::ParamsOptions& p) {
+  std::string s = p.params_file.empty() ? "defaults" : p.params_file;
+  for (const std::string& o : p.overrides) s += " --set " + o;
+  return s;
+}
+
+// The pass's progress bar, made on the first update (the total is known then).
+struct Bar {
+  std::string label;
+  std::unique_ptr<aw::cli::Progress> bar;
+  void Update(long long done, long long total) {
+    if (!bar) bar = std::make_unique<aw::cli::Progress>(label, total);
+    bar->Update(done);
+  }
+  void Finish() {
+    if (bar) bar->Finish();
+    bar.reset();
+  }
+};
+
+struct ReportOpts {
+  std::string video;
+  std::string out;
+  std::string gt;
+  bool video_out = false;
+  int every = 0;
+  aw::cli::ParamsOptions params;
+};
+
+int RunReport(const ReportOpts& o) {
+  aw::ui::ReportOptions ro;
+  ro.params = aw::cli::ResolveParams(o.params);
+  ro.params_source = ParamsSource(o.params);
+  ro.video = o.video;
+  ro.out_dir = o.out;
+  ro.gt_dir = o.gt;
+  ro.write_video = o.video_out;
+  ro.every = o.every;
+  Bar bar{"report", nullptr};
+  aw::ui::ReportOutcome out;
+  try {
+    out = aw::ui::WriteReport(ro, MakeOsmesa,
+                              [&](long long done, long long total) { bar.Update(done, total); });
+  } catch (...) {
+    bar.Finish();
+    throw;
+  }
+  bar.Finish();
+  std::printf("%d frames, %d tracks shown, %d warnings, %.1f s -> %s\n", out.frames, out.tracks,
+              out.warnings, out.total_s, out.index_html.c_str());
+  return 0;
+}
+
+struct SuiteOpts {
+  std::string out = "report-suite";
+  std::vector<std::string> only;
+  aw::cli::ParamsOptions params;
+};
+
+int RunSuite(const SuiteOpts& o) {
+  const aw::Params params = aw::cli::ResolveParams(o.params);
+  Bar bar{"", nullptr};
+  std::vector<aw::ui::SuiteEntry> entries;
+  try {
+    entries = aw::ui::WriteReportSuite(
+        o.out, params, ParamsSource(o.params), o.only, MakeOsmesa,
+        [&](const std::string& name) {
+          bar.Finish();
+          bar.label = "report " + name;
+        },
+        [&](long long done, long long total) { bar.Update(done, total); });
+  } catch (...) {
+    bar.Finish();
+    throw;
+  }
+  bar.Finish();
+  for (const aw::ui::SuiteEntry& e : entries)
+    std::printf("%-30s warned %-5s false %d  -> %s/%s\n", e.name.c_str(),
+                e.score.WarnedText().c_str(), e.score.false_warnings, o.out.c_str(),
+                e.report.c_str());
+  std::printf("%zu reports -> %s/index.html\n", entries.size(), o.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+AW_REGISTER_COMMAND(45, [](CLI::App& app) {
+  auto opts = std::make_shared<ReportOpts>();
+  auto* sub = app.add_subcommand(
+      "report", "headless report of a clip: index.html, summary.json, PNGs (OSMesa, no display)");
+  sub->add_option("video", opts->video, "input video")->required();
+  sub->add_option("--out", opts->out, "output folder")->required();
+  sub->add_option("--gt", opts->gt, "ground-truth folder (gt.csv, gt_objects.json): adds eval");
+  sub->add_flag("--video", opts->video_out, "also write overlay.mp4 with the rectangles burned in");
+  sub->add_option("--every", opts->every, "contact sheet: every Nth frame (default: ~24 cells)")
+      ->check(CLI::PositiveNumber);
+  aw::cli::AddParamsOptions(sub, &opts->params);
+  return aw::cli::Runner{sub, [opts] { return RunReport(*opts); }};
+});
+
+AW_REGISTER_COMMAND(56, [](CLI::App& app) {
+  auto opts = std::make_shared<SuiteOpts>();
+  auto* sub = app.add_subcommand(
+      "report-suite", "reports of every bundled scenario plus an index page comparing them");
+  sub->add_option("--out", opts->out,
+                  "output folder (scenes/, one report per scenario, index.html)");
+  sub->add_option("--scenario", opts->only, "only these scenario names")->take_all();
+  aw::cli::AddParamsOptions(sub, &opts->params);
+  return aw::cli::Runner{sub, [opts] { return RunSuite(*opts); }};
+});

@@ -1,0 +1,270 @@
+// `aerowatch report` and `report-suite` through the real binary, with DISPLAY unset (the
+// child inherits this process's environment): the bundled clip's report has every section,
+// every inlined image decodes and is the PNG file of the same name, and summary.json agrees with
+// what `aerowatch track` writes for the same clip and parameters. The bundled clip's report is
+// kept in the build folder (build/release/report-default/) for CI to archive.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/common/fs_util.hpp"
+#include "core/params/params.hpp"
+#include "core/params/params_io.hpp"
+#include "core/video/video_source.hpp"
+#include "core/video/video_writer.hpp"
+#include "tests/test_support.hpp"
+#include "ui/report.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::vector<unsigned char> Unbase64(const std::string& s) {
+  auto val = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+  };
+  std::vector<unsigned char> out;
+  unsigned acc = 0;
+  int bits = 0;
+  for (char c : s) {
+    const int v = val(c);
+    if (v < 0) continue;  // '=' padding
+    acc = (acc << 6) | static_cast<unsigned>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<unsigned char>((acc >> bits) & 0xFF));
+    }
+  }
+  return out;
+}
+
+// The build folder: where the aerowatch binary is (CI keeps report-default/ there).
+std::string BuildDir() {
+  return fs::path(AW_BINARY).parent_path().string();
+}
+
+std::string ShellOut(const std::string& cmd) {
+  std::string out;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[512];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  ::pclose(p);
+  return out;
+}
+
+TEST(ReportBase64, RoundTripsEveryLength) {
+  for (size_t n = 0; n < 10; ++n) {
+    std::vector<unsigned char> bytes;
+    for (size_t i = 0; i < n; ++i) bytes.push_back(static_cast<unsigned char>(37 * i + 250));
+    const std::string b = aw::ui::Base64(bytes);
+    EXPECT_EQ(b.size() % 4, 0u);
+    EXPECT_EQ(Unbase64(b), bytes) << n;
+  }
+  EXPECT_EQ(aw::ui::Base64({'M', 'a', 'n'}), "TWFu");
+  EXPECT_EQ(aw::ui::Base64({'M', 'a'}), "TWE=");
+  EXPECT_EQ(aw::ui::HtmlEscape("<a href=\"x\">&</a>"),
+            "&lt;a href=&quot;x&quot;&gt;&amp;&lt;/a&gt;");
+}
+
+// The inlined images of a page: (alt = file name, decoded base64 bytes), in page order.
+std::vector<std::pair<std::string, std::vector<unsigned char>>> InlinedImages(
+    const std::string& html) {
+  std::vector<std::pair<std::string, std::vector<unsigned char>>> out;
+  const std::string tag = "<img alt=\"", data = "src=\"data:image/png;base64,";
+  for (size_t pos = html.find(tag); pos != std::string::npos; pos = html.find(tag, pos + 1)) {
+    const size_t a = pos + tag.size();
+    const size_t a_end = html.find('"', a);
+    const size_t d = html.find(data, a_end);
+    if (a_end == std::string::npos || d == std::string::npos) break;
+    const size_t d0 = d + data.size();
+    const size_t d_end = html.find('"', d0);
+    if (d_end == std::string::npos) break;
+    out.emplace_back(html.substr(a, a_end - a), Unbase64(html.substr(d0, d_end - d0)));
+  }
+  return out;
+}
+
+void CheckPage(const std::string& out) {
+  const std::string html = aw::ReadFileText(out + "/index.html");
+  for (const char* id : {"summary", "evaluation", "timeline", "probability", "warnings", "tracks",
+                         "contact-sheet", "timings", "parameters"})
+    EXPECT_NE(html.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
+  // Self-contained: no external script, style sheet or image.
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("<link"), std::string::npos);
+  EXPECT_EQ(html.find("src=\"http"), std::string::npos);
+  const auto images = InlinedImages(html);
+  int warning_strips = 0, key_frames = 0;
+  for (const auto& [file, png] : images) {
+    const cv::Mat decoded = cv::imdecode(png, cv::IMREAD_COLOR);
+    ASSERT_FALSE(decoded.empty()) << file;
+    EXPECT_GT(decoded.cols, 100) << file;
+    const std::string on_disk = aw::ReadFileText(out + "/" + file);
+    EXPECT_TRUE(
+        on_disk.size() == png.size() &&
+        std::equal(png.begin(), png.end(), on_disk.begin(),
+                   [](unsigned char x, char y) { return x == static_cast<unsigned char>(y); }))
+        << file << " differs from the inlined image";
+    if (file.rfind("warning_frame_", 0) == 0) {
+      ++warning_strips;
+      EXPECT_GT(decoded.cols, 3 * decoded.rows) << file << ": four views side by side";
+    }
+    if (file.rfind("track_", 0) == 0) ++key_frames;
+  }
+  size_t png_files = 0;
+  for (const auto& e : fs::directory_iterator(out))
+    if (e.path().extension() == ".png") ++png_files;
+  EXPECT_EQ(images.size(), png_files);
+  EXPECT_GE(key_frames, 2);
+  const json events = json::parse(aw::ReadFileText(out + "/events.json"));
+  EXPECT_EQ(warning_strips, static_cast<int>(std::min<size_t>(events["warnings"].size(), 24)));
+  // The parameter table lists every descriptor row; with the defaults none is marked changed.
+  for (const aw::ParamInfo& p : aw::ParamTable())
+    EXPECT_NE(html.find("<td>" + p.key), std::string::npos) << p.key;
+  EXPECT_EQ(html.find("(changed)</b></td>"), std::string::npos);
+}
+
+void CheckSummaryAgainstTrack(const std::string& clip, const std::string& out,
+                              const std::string& track_dir) {
+  const json sum = json::parse(aw::ReadFileText(out + "/summary.json"));
+  const json ev = json::parse(aw::ReadFileText(track_dir + "/events.json"));
+  ASSERT_TRUE(ev.contains("warnings"));
+  ASSERT_FALSE(ev["warnings"].empty()) << "the bundled clip warns (README)";
+  ASSERT_EQ(sum["warnings"].size(), ev["warnings"].size());
+  for (size_t i = 0; i < ev["warnings"].size(); ++i) {
+    const json& a = sum["warnings"][i];
+    const json& b = ev["warnings"][i];
+    EXPECT_EQ(a["track_id"], b["track_id"]);
+    EXPECT_EQ(a["frame"], b["frame"]);
+    EXPECT_NEAR(a["time_s"].get<double>(), b["time_s"].get<double>(), 1e-9);
+    EXPECT_NEAR(a["probability"].get<double>(), b["probability"].get<double>(), 1e-9);
+    // The warned track is in the per-track summary with that first warning and key frames.
+    bool found = false;
+    for (const json& t : sum["tracks"])
+      if (t["id"] == b["track_id"]) {
+        found = true;
+        EXPECT_EQ(t["first_warning_frame"], b["frame"]);
+        EXPECT_FALSE(t["images"].empty());
+      }
+    EXPECT_TRUE(found) << "track " << b["track_id"];
+  }
+  EXPECT_EQ(sum["input"]["frames"], ev["frames"]);
+  // The result files are the ones `track` writes (frames.csv differs only in its ms columns).
+  for (const char* f : {"tracks.csv", "events.json"})
+    EXPECT_EQ(aw::ReadFileText(out + "/" + f), aw::ReadFileText(track_dir + "/" + f)) << f;
+  const std::string fa = aw::ReadFileText(out + "/frames.csv");
+  const std::string fb = aw::ReadFileText(track_dir + "/frames.csv");
+  EXPECT_EQ(std::count(fa.begin(), fa.end(), '\n'), std::count(fb.begin(), fb.end(), '\n'));
+  EXPECT_EQ(fa.substr(0, fa.find('\n')), fb.substr(0, fb.find('\n')));
+  // Input hash: the same as sha256sum's.
+  const std::string sha = ShellOut("sha256sum " + aw::test::ShellQuote(clip));
+  EXPECT_EQ(sum["input"]["sha256"].get<std::string>(), sha.substr(0, 64));
+  EXPECT_EQ(sum["version"], AW_VERSION);
+  EXPECT_EQ(sum["params"], aw::ParamsToJson(aw::Params{}));
+  EXPECT_TRUE(sum["params_changed"].empty());
+  // Per-stage timings over the frames, and the eval block from --gt.
+  EXPECT_GT(sum["timings"]["flow"]["median_ms"].get<double>(), 0.0);
+  EXPECT_GE(sum["timings"]["detection_stage"]["p95_ms"].get<double>(),
+            sum["timings"]["detection_stage"]["median_ms"].get<double>());
+  ASSERT_TRUE(sum.contains("eval"));
+  EXPECT_EQ(sum["eval"], json::parse(aw::ReadFileText(out + "/eval.json")));
+}
+
+// One test (one process under ctest): the bundled clip's report and `track` run once each.
+TEST(ReportBundledClip, SectionsImagesAndSummaryAgreeWithTrack) {
+  ::unsetenv("DISPLAY");  // the report must not need a display
+  ::unsetenv("WAYLAND_DISPLAY");
+  const std::string clip = aw::test::SourceDir() + "/assets/clips/default/clip.mp4";
+  const std::string out = BuildDir() + "/report-default";  // kept in the build folder for CI
+  std::error_code ec;
+  fs::remove_all(out, ec);
+  const auto report = aw::test::RunAerowatch(
+      "report " + aw::test::ShellQuote(clip) + " --out " + aw::test::ShellQuote(out) + " --gt " +
+      aw::test::ShellQuote(aw::test::SourceDir() + "/assets/clips/default"));
+  ASSERT_EQ(report.exit_code, 0) << report.output;
+  EXPECT_NE(report.output.find(out + "/index.html"), std::string::npos) << report.output;
+  for (const char* f : {"index.html", "summary.json", "tracks.csv", "events.json", "frames.csv",
+                        "eval.json", "timeline.png", "probability.png", "contact_sheet.png"})
+    EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+  aw::test::TempDir track_dir("report-track");
+  const auto track = aw::test::RunAerowatch("track " + aw::test::ShellQuote(clip) + " --out " +
+                                            aw::test::ShellQuote(track_dir.path()));
+  ASSERT_EQ(track.exit_code, 0) << track.output;
+  {
+    SCOPED_TRACE("index.html");
+    CheckPage(out);
+  }
+  {
+    SCOPED_TRACE("summary.json");
+    CheckSummaryAgainstTrack(clip, out, track_dir.path());
+  }
+}
+
+// A tiny clip: changed parameters are marked, --video burns in an overlay of every frame,
+// --every sets the contact sheet.
+TEST(ReportSmallClip, SetMarksChangedValuesAndVideoWritesTheOverlay) {
+  ::unsetenv("DISPLAY");
+  aw::test::TempDir dir("report-small");
+  const std::string clip = dir / "small.mkv";
+  {
+    aw::VideoWriterOptions o;
+    o.codec = "ffv1";
+    o.gray = true;
+    aw::VideoWriter w(clip, 160, 120, o);
+    cv::RNG rng(5);
+    cv::Mat tex(30, 50, CV_8U), world, frame;
+    rng.fill(tex, cv::RNG::UNIFORM, 40, 200);
+    cv::resize(tex, world, cv::Size(200, 150), 0, 0, cv::INTER_CUBIC);
+    for (int k = 0; k < 12; ++k) {
+      world(cv::Rect(k, 0, 160, 120)).copyTo(frame);
+      cv::rectangle(frame, cv::Rect(30 + 5 * k, 40, 8, 6), cv::Scalar(255), cv::FILLED);
+      w.Write(frame);
+    }
+    w.Close();
+  }
+  const std::string out = dir / "r";
+  const auto r = aw::test::RunAerowatch("report " + aw::test::ShellQuote(clip) + " --out " +
+                                        aw::test::ShellQuote(out) +
+                                        " --set detect.threshold=31 --video --every 5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string html = aw::ReadFileText(out + "/index.html");
+  EXPECT_NE(html.find("<td>detect.threshold <b>(changed)</b></td><td>31</td>"), std::string::npos);
+  const json sum = json::parse(aw::ReadFileText(out + "/summary.json"));
+  EXPECT_EQ(sum["params_changed"], json::array({"detect.threshold"}));
+  EXPECT_EQ(sum["params"]["detect"]["threshold"], 31);
+  // Contact sheet of frames 1, 6, 11: one row of three 320-px cells.
+  const cv::Mat sheet = cv::imread(out + "/contact_sheet.png");
+  ASSERT_FALSE(sheet.empty());
+  EXPECT_EQ(sheet.cols, 3 * (320 + 4));
+  aw::VideoSource overlay(out + "/overlay.mp4");
+  EXPECT_EQ(overlay.info().frame_count, 12);
+  EXPECT_EQ(overlay.info().width_px, 160);
+  EXPECT_EQ(overlay.info().height_px, 120);
+}
+
+TEST(ReportCli, MissingVideoIsOneLineAndWritesNothing) {
+  aw::test::TempDir dir("report-bad");
+  const std::string out = dir / "out";
+  const auto r = aw::test::RunAerowatch("report " + aw::test::ShellQuote(dir / "nope.mp4") +
+                                        " --out " + aw::test::ShellQuote(out));
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("nope.mp4"), std::string::npos);
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_FALSE(fs::exists(out + "/index.html"));
+}
+
+}  // namespace
