@@ -3,7 +3,13 @@
 // tool's own views into DIR/index.html (self-contained), DIR/summary.json, the PNGs, and
 // tracks.csv / events.json / frames.csv as `track` writes them (ui/report.hpp).
 // `aerowatch report-suite --out DIR`: the same for every bundled scenario plus an index page.
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 
 #include "core/common/error.hpp"
@@ -13,7 +19,46 @@
 
 namespace {
 
+// Makes one offscreen context in a child process first: some Mesa builds crash inside
+// OSMesaCreateContextExt instead of failing (e.g. GALLIUM_DRIVER naming a driver they lack).
+// A crash there becomes one error line and exit code 7 here, not a crash of the report.
+void ProbeOsmesaOnce() {
+  static bool probed = false;
+  if (probed) return;
+  probed = true;
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) return;  // cannot probe: try in-process
+  if (pid == 0) {
+    const int null_fd = ::open("/dev/null", O_WRONLY);
+    if (null_fd >= 0) {
+      ::dup2(null_fd, STDOUT_FILENO);
+      ::dup2(null_fd, STDERR_FILENO);
+    }
+    try {
+      aw::ui::OsmesaTarget probe(cv::Size(16, 16));
+    } catch (...) {
+      ::_exit(7);
+    }
+    ::_exit(0);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status) && (WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 7))
+    return;  // works, or fails cleanly (the in-process attempt then names the reason)
+  const char* driver = std::getenv("GALLIUM_DRIVER");
+  throw aw::Error(aw::ExitCode::kNoDisplay,
+                  std::string("OSMesa: making an offscreen GL context crashed") +
+                      (WIFSIGNALED(status) ? " (signal " + std::to_string(WTERMSIG(status)) + ")"
+                                           : std::string()) +
+                      (driver != nullptr ? std::string("; GALLIUM_DRIVER=") + driver +
+                                               " (unset it or use llvmpipe)"
+                                         : std::string()));
+}
+
 std::unique_ptr<aw::ui::RenderTarget> MakeOsmesa(cv::Size size) {
+  ProbeOsmesaOnce();
   return std::make_unique<aw::ui::OsmesaTarget>(size);  // aw::Error(kNoDisplay) when it cannot
 }
 

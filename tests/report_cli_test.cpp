@@ -267,4 +267,20 @@ TEST(ReportCli, MissingVideoIsOneLineAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out + "/index.html"));
 }
 
+// When OSMesa cannot make a context (here: a Gallium driver Mesa does not have, which makes
+// some Mesa builds crash inside OSMesaCreateContextExt) the report fails with one line and
+// exit code 7, before any work.
+TEST(ReportCli, NoOsmesaContextIsExitCode7AndOneLine) {
+  aw::test::TempDir dir("report-nogl");
+  ::setenv("GALLIUM_DRIVER", "no_such_driver", 1);
+  const auto r = aw::test::RunAerowatch(
+      "report " + aw::test::ShellQuote(aw::test::SourceDir() + "/assets/clips/default/clip.mp4") +
+      " --out " + aw::test::ShellQuote(dir / "out"));
+  ::unsetenv("GALLIUM_DRIVER");
+  EXPECT_EQ(r.exit_code, 7) << r.output;
+  EXPECT_NE(r.output.find("OSMesa"), std::string::npos) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out/index.html"));
+}
+
 }  // namespace
