@@ -4,8 +4,9 @@
 // imgui.ini. An unintended change to the views or to the pipeline's output for that frame shows
 // up here.
 //
-// Tolerance: mean absolute difference <= 0.5 grey levels per channel and < 0.2 % of pixels off
-// by more than 24 (llvmpipe versions may rasterise anti-aliased edges differently).
+// Tolerance (tests/golden_support.hpp): mean absolute difference <= 0.5 grey levels per channel
+// and < 0.2 % of pixels off by more than 24 (llvmpipe versions may rasterise anti-aliased edges
+// differently).
 // Regenerate after an intended change: AW_UPDATE_GOLDEN=1 ctest --preset release -R report_golden
 // (writes tests/golden/viewport_bundled_clip.png; then look at it before committing).
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 
 #include "core/track/track_frame.hpp"
 #include "core/track/track_run.hpp"
+#include "tests/golden_support.hpp"
 #include "tests/test_support.hpp"
 #include "ui/osmesa_target.hpp"
 #include "ui/report_views.hpp"
@@ -68,21 +70,7 @@ TEST(ReportGolden, BundledClipFrameThroughTheViewportMatchesTheStoredImage) {
   cv::inRange(bgr, cv::Scalar(60, 215, 20), cv::Scalar(100, 255, 60), green);
   EXPECT_GT(cv::countNonZero(green), 20);
 
-  const std::string golden = aw::test::TestDataDir() + "/golden/viewport_bundled_clip.png";
-  if (std::getenv("AW_UPDATE_GOLDEN") != nullptr) {
-    ASSERT_TRUE(cv::imwrite(golden, bgr));
-    GTEST_SKIP() << "wrote " << golden;
-  }
-  const cv::Mat want = cv::imread(golden, cv::IMREAD_COLOR);
-  ASSERT_FALSE(want.empty()) << golden << " missing: run with AW_UPDATE_GOLDEN=1 once";
-  ASSERT_EQ(want.size(), bgr.size());
-  cv::Mat diff;
-  cv::absdiff(want, bgr, diff);
-  const cv::Scalar m = cv::mean(diff);
-  EXPECT_LE((m[0] + m[1] + m[2]) / 3.0, 0.5);
-  cv::Mat gray;
-  cv::cvtColor(diff, gray, cv::COLOR_BGR2GRAY);
-  EXPECT_LT(cv::countNonZero(gray > 24), static_cast<int>(0.002 * gray.total()));
+  aw::test::ExpectMatchesGolden(bgr, "viewport_bundled_clip.png");
 }
 
 // The same view twice gives the same pixels (what makes a golden image possible at all), and a

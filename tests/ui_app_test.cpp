@@ -7,6 +7,7 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "tests/golden_support.hpp"
 #include "tests/test_support.hpp"
 #include "tests/ui_support.hpp"
 #include "ui/osmesa_target.hpp"
@@ -226,21 +227,7 @@ TEST_F(UiApp, ViewportMatchesGoldenImage) {
   cv::Mat rgba = ViewportPixels();
   cv::Mat bgr;
   cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
-  const std::string golden = aw::test::TestDataDir() + "/golden/viewport_synthetic.png";
-  if (std::getenv("AW_UPDATE_GOLDEN") != nullptr) {
-    ASSERT_TRUE(cv::imwrite(golden, bgr));
-    GTEST_SKIP() << "wrote " << golden;
-  }
-  const cv::Mat want = cv::imread(golden, cv::IMREAD_COLOR);
-  ASSERT_FALSE(want.empty()) << golden << " missing: run with AW_UPDATE_GOLDEN=1 once";
-  ASSERT_EQ(want.size(), bgr.size());
-  cv::Mat diff;
-  cv::absdiff(want, bgr, diff);
-  const cv::Scalar m = cv::mean(diff);
-  EXPECT_LE((m[0] + m[1] + m[2]) / 3.0, 0.5);
-  cv::Mat gray;
-  cv::cvtColor(diff, gray, cv::COLOR_BGR2GRAY);
-  EXPECT_LT(cv::countNonZero(gray > 24), static_cast<int>(0.002 * gray.total()));
+  aw::test::ExpectMatchesGolden(bgr, "viewport_synthetic.png");
 }
 
 TEST(UiOsmesa, TextureRoundTripThroughTheFramebuffer) {

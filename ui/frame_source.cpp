@@ -224,21 +224,7 @@ class PipelineProcessor : public FrameProcessor {
     in.homography_ok = pf.homography_ok;
     auto tf = std::make_shared<TrackFrame>(pass_tracker_.Step(in));
     pf.summary.warning = tf->warnings > 0;
-    for (const TrackReport& t : tf->tracks) {
-      TrackSummary& s = tracks_[t.id];
-      if (s.id == 0) {
-        s.id = t.id;
-        s.first_frame = t.first_frame;
-      }
-      s.last_frame = k;
-      s.last_probability = t.probability;
-      s.max_probability = std::max(s.max_probability, t.probability);
-      s.area_growth = t.area_growth;
-      s.ttc_s = t.ttc_s;
-      if (t.first_warning_frame >= 0 && s.first_warning_frame < 0)
-        s.first_warning_frame = t.first_warning_frame;
-      s.probability.emplace_back(k, static_cast<float>(t.probability));
-    }
+    for (const TrackReport& t : tf->tracks) AddToTrackSummary(t, k, &tracks_[t.id]);
     pf.tracks = std::move(tf);
   }
 
@@ -275,6 +261,21 @@ class PipelineProcessor : public FrameProcessor {
 };
 
 }  // namespace
+
+void AddToTrackSummary(const TrackReport& t, int k, TrackSummary* s) {
+  if (s->id == 0) {
+    s->id = t.id;
+    s->first_frame = t.first_frame;
+  }
+  s->last_frame = k;
+  s->last_probability = t.probability;
+  s->max_probability = std::max(s->max_probability, t.probability);
+  s->area_growth = t.area_growth;
+  s->ttc_s = t.ttc_s;
+  if (t.first_warning_frame >= 0 && s->first_warning_frame < 0)
+    s->first_warning_frame = t.first_warning_frame;
+  s->probability.emplace_back(k, static_cast<float>(t.probability));
+}
 
 std::unique_ptr<FrameProcessor> OpenClip(const std::string& path) {
   return std::make_unique<PipelineProcessor>(path);

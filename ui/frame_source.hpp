@@ -10,6 +10,7 @@
 
 #include "core/params/params.hpp"
 #include "core/pipeline/frame_result.hpp"
+#include "core/track/track_frame.hpp"
 
 namespace aw::ui {
 
@@ -51,6 +52,10 @@ struct ClipHistory {
   std::vector<TrackSummary> tracks;  // by id
   std::uint64_t params_version = 0;  // set by the Session: the parameters it was made with
 };
+
+// Adds frame k's report of one track to that track's whole-clip summary (`*s` starts
+// value-initialised; id 0 = not seen yet).
+void AddToTrackSummary(const TrackReport& t, int k, TrackSummary* s);
 
 // Computes the result of frame k for a parameter set. Called from one worker thread at a time;
 // may keep caches (decoded frames, per-stage results) between calls.

@@ -233,19 +233,7 @@ class ReportBuilder {
       return with;
     };
     for (const TrackReport& t : tf.tracks) {
-      TrackSummary& s = tracks_[t.id];
-      if (s.id == 0) {
-        s.id = t.id;
-        s.first_frame = t.first_frame;
-      }
-      s.last_frame = k;
-      s.last_probability = t.probability;
-      s.max_probability = std::max(s.max_probability, t.probability);
-      s.area_growth = t.area_growth;
-      s.ttc_s = t.ttc_s;
-      if (t.first_warning_frame >= 0 && s.first_warning_frame < 0)
-        s.first_warning_frame = t.first_warning_frame;
-      s.probability.emplace_back(k, static_cast<float>(t.probability));
+      AddToTrackSummary(t, k, &tracks_[t.id]);
 
       TrackKeys& keys = keys_[t.id];
       if (t.state == TrackState::kConfirmed || t.state == TrackState::kCoasting)
