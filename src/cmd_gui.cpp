@@ -2,20 +2,64 @@
 // executable, aerowatch-gui, beside this one: it links GLFW and libGL, while this binary links
 // libOSMesa for headless rendering, and the two GL libraries must never share a process. This
 // command checks the arguments and the display, then execs aerowatch-gui with the same options.
+//
+// `aerowatch gui VIDEO --bench-latency N` instead runs the tool's real App and views headless
+// (OSMesa, in this process: no display, no window) and measures the slider-to-redraw latency
+// (ui/latency_bench.hpp): N detection-threshold changes on one frame, median and p95.
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
 #include "core/common/error.hpp"
+#include "core/common/fs_util.hpp"
 #include "src/command.hpp"
 #include "src/gui_options.hpp"
+#include "ui/app.hpp"
+#include "ui/latency_bench.hpp"
+#include "ui/osmesa_target.hpp"
 
 namespace {
 
-int RunGui(const aw::cli::GuiOptions& o) {
+struct BenchOptions {
+  int changes = 0;  // > 0: run the latency bench headless instead of the window
+  int frame = 0;    // 1-based frame to stand on (0 = a third into the clip)
+  double interval_s = 0.3;
+  std::string json;  // also write the numbers here
+};
+
+int RunBench(const aw::cli::GuiOptions& o, const BenchOptions& b) {
+  if (o.video.empty()) throw aw::Error(aw::ExitCode::kUsage, "--bench-latency needs a VIDEO");
+  const aw::Params params = aw::cli::ResolveParams(o.params);
+  aw::ui::OsmesaTarget target(cv::Size(o.width, o.height));
+  aw::ui::App app(&target);
+  app.state().params = params;
+  if (!app.Open(o.video)) throw aw::Error(aw::ExitCode::kInputError, app.state().status);
+  aw::ui::LatencyBenchOptions lo;
+  lo.changes = b.changes;
+  lo.frame = b.frame > 0 ? b.frame - 1 : -1;
+  lo.interval_s = b.interval_s;
+  const aw::ui::LatencyBenchResult r = aw::ui::RunLatencyBench(&app, lo);
+  std::fputs(aw::ui::FormatLatencyBench(r).c_str(), stdout);
+  if (!b.json.empty()) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "{\"key\": \"%s\", \"frame\": %d, \"video\": [%d, %d], \"window\": [%d, %d], "
+                  "\"changes\": %zu, \"median_ms\": %.2f, \"p95_ms\": %.2f, \"max_ms\": %.2f, "
+                  "\"ui_frame_ms\": %.2f, \"load_before\": %.2f, \"load_after\": %.2f}\n",
+                  r.key.c_str(), r.frame + 1, r.width_px, r.height_px, r.window_w, r.window_h,
+                  r.ms.size(), r.median_ms, r.p95_ms, r.max_ms, r.ui_frame_ms, r.load_before,
+                  r.load_after);
+    aw::WriteFileAtomic(b.json, buf);
+  }
+  return 0;
+}
+
+int RunGui(const aw::cli::GuiOptions& o, const BenchOptions& b) {
+  if (b.changes > 0) return RunBench(o, b);
   (void)aw::cli::ResolveParams(o.params);  // reject bad parameters here, before any window
   const char* display = std::getenv("DISPLAY");
   const char* wayland = std::getenv("WAYLAND_DISPLAY");
@@ -43,7 +87,19 @@ int RunGui(const aw::cli::GuiOptions& o) {
 
 AW_REGISTER_COMMAND(70, [](CLI::App& app) {
   auto opts = std::make_shared<aw::cli::GuiOptions>();
+  auto bench = std::make_shared<BenchOptions>();
   auto* sub = app.add_subcommand("gui", "the interactive analysis tool (window; needs a display)");
   aw::cli::AddGuiOptions(sub, opts.get());
-  return aw::cli::Runner{sub, [opts] { return RunGui(*opts); }};
+  sub->add_option("--bench-latency", bench->changes,
+                  "no window: run the tool headless (OSMesa) and measure the slider-to-redraw "
+                  "latency over N threshold changes (median, p95)")
+      ->check(CLI::Range(1, 10000));
+  sub->add_option("--bench-frame", bench->frame,
+                  "with --bench-latency: 1-based frame to stand on (default: a third in)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--bench-interval", bench->interval_s,
+                  "with --bench-latency: seconds between changes (the background pass runs then)")
+      ->check(CLI::Range(0.0, 10.0));
+  sub->add_option("--bench-json", bench->json, "with --bench-latency: also write the numbers here");
+  return aw::cli::Runner{sub, [opts, bench] { return RunGui(*opts, *bench); }};
 });

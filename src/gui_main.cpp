@@ -61,9 +61,7 @@ int Run(const aw::cli::GuiOptions& o) {
     const double now = target.Time();
     const double dt = std::max(1e-4, now - last);
     last = now;
-    if (!app.RunFrame(dt)) break;
-    for (const std::string& path : target.TakeDroppedPaths())
-      app.Apply(aw::ui::cmd::OpenFile{path});
+    if (!app.RunFrame(dt)) break;  // (dropped files are opened by RunFrame)
     if (scripted) {
       const bool done = app.frames_displayed() >= o.quit_after_frames ||
                         (app.state().frame_count == 0) ||
@@ -78,6 +76,13 @@ int Run(const aw::cli::GuiOptions& o) {
       }
     }
     target.Present();
+    // Redraw only when something changes: while the worker computes, wake as soon as its result
+    // is in (at most a 60 Hz frame later); when settled, sleep until input (the timeline of the
+    // background pass still refreshes 10 times a second).
+    if (app.Settled())
+      target.WaitEvents(0.1);
+    else
+      app.Pace();
   }
   if (!config.empty()) aw::ui::SaveSettingsFile(config + "/settings.json", app.state());
   return 0;

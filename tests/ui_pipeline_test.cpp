@@ -104,13 +104,15 @@ TEST_F(UiPipeline, SliderToRedrawLatencyAt1280x720) {
     app_->Apply(aw::ui::cmd::SetParam{"detect.adaptive_k", 3.0 + 0.5 * i});
     const auto version = app_->params_version();
     // UI frames until the redrawn frame is the new result (what an analyst sees).
+    // The window's loop: wait (at most App::kPaceWait_s) for the worker, then draw.
     while (true) {
+      app_->Pace();
       app_->RunFrame(1.0 / 60);
       const auto s = app_->shown();
       if (s && s->params_version == version && s->result->frame_index == 8) break;
       ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30));
-      app_->session()->WaitIdle(0.002);
     }
+    (void)target_->ReadPixels();  // the pixels are there
     ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }

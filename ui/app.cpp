@@ -35,7 +35,7 @@ App::~App() = default;
 
 bool App::Open(const std::string& path) {
   try {
-    OpenProcessor(OpenClip(path), path);
+    OpenProcessor(OpenClip(path, state_.params), path);
   } catch (const Error& e) {
     state_.status = e.what();
     return false;
@@ -91,6 +91,11 @@ void App::RequestCurrent() {
     session_->SetWantHeat(heat);
     requested_frame_ = -1;  // ask again: the frame on screen may lack its heat map
   }
+  if (state_.color != want_color_) {
+    want_color_ = state_.color;
+    session_->SetWantColor(want_color_);
+    requested_frame_ = -1;  // ask again: the frame on screen may lack its colour picture
+  }
   if (requested_frame_ == state_.current_frame && requested_version_ == params_version_) return;
   const int prefetch = state_.playing ? (state_.shuttle > 0 ? 1 : -1) : 0;
   session_->Request(state_.current_frame, state_.params, params_version_, prefetch);
@@ -110,6 +115,18 @@ bool App::WaitForCurrent(double timeout_s) {
     session_->WaitIdle(0.05);
   }
   return false;
+}
+
+bool App::Settled() const {
+  if (state_.playing || !last_commands_.empty()) return false;
+  if (!session_) return true;
+  if (session_->Busy()) return false;
+  const ShownFramePtr latest = session_->Latest();
+  return latest == shown_ && (!shown_ || !shown_->approximate);
+}
+
+void App::Pace() {
+  if (session_ && session_->Busy()) session_->WaitIdle(kPaceWait_s);
 }
 
 void App::ParamsChanged() {
@@ -210,6 +227,8 @@ void App::Apply(const Command& c) {
                  [&](const cmd::OpenFile& s) { Open(s.path); },
                  [&](const cmd::ExportPng& s) { pending_export_ = s.path; },
                  [&](const cmd::SelectTrack& s) { state_.selected_track = s.id; },
+                 [&](const cmd::SetColor& s) { state_.color = s.on; },
+                 [&](const cmd::ExportTracks& s) { ExportTracks(s.dir); },
              },
              c);
   RequestCurrent();
@@ -241,6 +260,25 @@ void App::AdvancePlayback(double dt_s) {
   RequestCurrent();
 }
 
+void App::ExportTracks(const std::string& dir) {
+  const std::shared_ptr<const ClipHistory> h = session_ ? session_->History() : nullptr;
+  if (!h || !h->track_export || h->params_version != params_version_) {
+    state_.status = "tracks are still being computed";
+    if (h && h->frame_count > 0)
+      state_.status += " (" + std::to_string(h->frames_done) + " of " +
+                       std::to_string(h->frame_count) + " frames)";
+    state_.status += "; export again when the timeline is complete";
+    return;
+  }
+  try {
+    EnsureOutputDir(dir);
+    WriteTrackOutputs(dir, h->track_export->frames, h->track_export->recorder);
+    state_.status = "exported tracks.csv, events.json and frames.csv to " + dir;
+  } catch (const Error& e) {
+    state_.status = e.what();
+  }
+}
+
 void App::ExportViewport(const std::string& path) {
   cv::Mat rgba = target_->ReadPixels();
   const cv::Rect r(
@@ -264,10 +302,17 @@ bool App::RunFrame(double dt_s) {
     ShownFramePtr latest = session_->Latest();
     if (latest) shown_ = latest;
   }
+  const auto t0 = std::chrono::steady_clock::now();
   if (!target_->BeginFrame(dt_s)) return false;
+  // Files dropped onto the window open like the path field's Open.
+  for (std::string& path : target_->TakeDroppedPaths()) queue_.push_back(cmd::OpenFile{path});
   HandleKeys(state_, &queue_);
   Draw();
+  const auto t1 = std::chrono::steady_clock::now();
   target_->EndFrame();
+  build_ms_ = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  render_ms_ =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
   if (!pending_export_.empty()) {
     ExportViewport(pending_export_);
     pending_export_.clear();

@@ -51,6 +51,24 @@ class App {
   // Commands applied in the last RunFrame (for tests).
   const CommandQueue& last_commands() const { return last_commands_; }
   std::uint64_t params_version() const { return params_version_; }
+  RenderTarget* target() const { return target_; }
+  // Ground-truth rows of 0-based frame k from the gt.csv beside the clip (null when none).
+  const std::vector<MotRow>* truth(int k) const {
+    return k >= 0 && k < static_cast<int>(truth_.size()) ? &truth_[static_cast<size_t>(k)]
+                                                         : nullptr;
+  }
+  // Textures uploaded so far (the viewport uploads only images that changed).
+  int textures_uploaded() const { return textures_.uploads(); }
+  // Nothing to redraw: not playing, the worker idle and the current frame on screen, no command
+  // in the last frame. The window sleeps until input then (see src/gui_main.cpp).
+  bool Settled() const;
+  // Pacing for the window loop: while the worker computes the frame on screen, waits for it at
+  // most kPaceWait_s (then the next frame shows the result, or the stale frame marked as such).
+  static constexpr double kPaceWait_s = 0.08;
+  void Pace();
+  // Wall time of the last RunFrame's parts: building the ImGui frame (panels) and rendering it.
+  double last_build_ms() const { return build_ms_; }
+  double last_render_ms() const { return render_ms_; }
 
  private:
   void Draw();
@@ -58,6 +76,7 @@ class App {
   void RequestCurrent();
   void ParamsChanged();
   void ExportViewport(const std::string& path);
+  void ExportTracks(const std::string& dir);
 
   RenderTarget* target_;
   UiState state_;
@@ -75,6 +94,8 @@ class App {
   std::uint64_t params_version_ = 1;
   int requested_frame_ = -1;
   bool want_heat_ = false;
+  bool want_color_ = false;
+  double build_ms_ = 0, render_ms_ = 0;
   std::uint64_t requested_version_ = 0;
   std::string pending_export_;
   char open_path_[512] = "";

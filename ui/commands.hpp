@@ -64,13 +64,19 @@ struct ExportPng {
 struct SelectTrack {
   int id;  // -1 = none
 };
+struct SetColor {
+  bool on;  // colour frame (true) or the gray plane the pipeline sees
+};
+struct ExportTracks {
+  std::string dir;  // tracks.csv, events.json, frames.csv as `aerowatch track --out DIR` writes
+};
 }  // namespace cmd
 
 using Command =
     std::variant<cmd::Seek, cmd::Step, cmd::TogglePlay, cmd::Shuttle, cmd::SpeedStep,
                  cmd::ToggleHelp, cmd::CloseHelp, cmd::SetLayer, cmd::SetView, cmd::SetSideBySide,
                  cmd::SetParam, cmd::ResetParams, cmd::LoadParams, cmd::SaveParams, cmd::RerunFrom,
-                 cmd::OpenFile, cmd::ExportPng, cmd::SelectTrack>;
+                 cmd::OpenFile, cmd::ExportPng, cmd::SelectTrack, cmd::SetColor, cmd::ExportTracks>;
 
 using CommandQueue = std::vector<Command>;
 

@@ -29,7 +29,14 @@ std::string StageKey(const Params& p, int first, int last) {
   }
   return key;
 }
-constexpr int kDetectStage = 2;  // features 0, homography 1, detect 2, tracking stages 3..
+int StageIndex(const char* stage) {
+  for (const ParamInfo& info : ParamTable())
+    if (info.stage == stage) return info.stage_index;
+  return 1000;
+}
+// features 0, homography 1, detect 2, tracking stages 3.., video last (changes no result).
+const int kDetectStage = StageIndex("detect");
+const int kVideoStage = StageIndex("video");
 std::string FrameKey(const Params& p) {
   return StageKey(p, 0, kDetectStage - 1);
 }
@@ -37,30 +44,34 @@ std::string DetectKey(const Params& p) {
   return StageKey(p, kDetectStage, kDetectStage);
 }
 std::string TrackKey(const Params& p) {
-  return StageKey(p, kDetectStage + 1, 1000);
+  return StageKey(p, kDetectStage + 1, kVideoStage - 1);
 }
 
 // The pipeline over a clip for the tool.
 //
 // Foreground (Compute): frame k's result. A detect.* change reruns only the detection stage
 // from the cached result (Pipeline::Redetect). Otherwise the frame stage continues from frame
-// k-1 when that was the last frame computed (stepping, playing), else from the nearest
-// checkpoint of the background pass (at most kMaxReplay frames of LK), else it re-seeds the
-// features at frame k-1 (said so in the homography reason of frame k-1 only; frame k is real).
+// k-1 when that was the last frame computed (stepping, playing); after a seek it restores the
+// exact state a sequential run has after frame k-1 (frame k-1's decoded picture and its live
+// features, kept by the background pass for every frame it has passed), so the result equals
+// the sequential one. Ahead of the background pass it re-seeds the features at frame k-1: that
+// result is flagged approximate and recomputed exactly once the pass has got there.
 //
 // Background: one sequential pass over the clip (pipeline + tracker), keeping the small
-// per-frame tracker inputs, pipeline checkpoints and the tracks; a track.* change replays only
-// the tracker over the kept inputs (no decoding), a change upstream restarts the pass.
+// per-frame state (live features, homography, detections, frames.csv row, tracker output). A
+// track.* change replays only the tracker over the kept inputs (no decoding); a detect.* change
+// reruns decoding + the detection stage with the kept homographies (no features, no LK); a
+// features.* / homography.* change restarts the pass.
 class PipelineProcessor : public FrameProcessor {
  public:
-  explicit PipelineProcessor(const std::string& path) : random_(path, RandomOptions()), seq_(path) {
+  PipelineProcessor(const std::string& path, const Params& params)
+      : path_(path), random_(path, RandomOptions(params)), seq_(path, SequentialOptions(params)) {
     const VideoInfo& v = random_.info();
     info_.frame_count = static_cast<int>(v.frame_count);
     info_.fps = v.fps > 0 ? v.fps : 30.0;
     info_.width_px = v.width_px;
     info_.height_px = v.height_px;
     if (info_.frame_count <= 0) throw Error(ExitCode::kInputError, path + ": no video frames");
-    checkpoint_stride_ = std::max(30, info_.frame_count / 40);
   }
 
   ClipInfo Info() const override { return info_; }
@@ -68,30 +79,44 @@ class PipelineProcessor : public FrameProcessor {
   FrameResultPtr Compute(int k, const Params& params) override {
     const std::string fkey = FrameKey(params);
     const std::string dkey = DetectKey(params);
+    const bool exact_possible = ExactPossible(k, params);
     FrameResultPtr base;
-    FrameResultPtr same_frame_stage;
+    bool approx = false;
+    const Cached* same_frame_stage = nullptr;
     for (const Cached& c : cache_) {
       if (c.result->frame_index != k || c.frame_key != fkey) continue;
+      if (c.approximate && exact_possible) continue;  // superseded by the exact result
       if (c.detect_key == dkey) {
         base = c.result;
+        approx = c.approximate;
         break;
       }
-      same_frame_stage = c.result;
+      if (same_frame_stage == nullptr) same_frame_stage = &c;
     }
-    if (!base && same_frame_stage && same_frame_stage->detection.ran) {
-      base = fg_.Redetect(*same_frame_stage, params.detect);
-      Remember(base, fkey, dkey);
+    if (!base && same_frame_stage != nullptr && same_frame_stage->result->detection.ran) {
+      approx = same_frame_stage->approximate;
+      base = fg_.Redetect(*same_frame_stage->result, params.detect);
+      Remember(base, fkey, dkey, approx);
     }
     if (!base) {
       fg_.SetParams(params);
-      if (!(fg_last_ == k - 1 && fg_key_ == fkey)) PositionBefore(k, params, fkey);
+      const bool continue_ok =
+          fg_last_ == k - 1 && fg_key_ == fkey && !(fg_approximate_ && exact_possible);
+      if (continue_ok) {
+        approx = fg_approximate_;
+      } else {
+        approx = !PositionBefore(k, fkey);
+      }
       base = ProcessOne(&fg_, k);
       fg_last_ = k;
       fg_key_ = fkey;
-      Remember(base, fkey, dkey);
+      fg_approximate_ = approx;
+      Remember(base, fkey, dkey, approx);
     }
+    last_approximate_ = approx;
     // Tracks, when the background pass has this frame under these parameters.
-    if (pass_key_ == fkey + "|" + dkey && pass_track_key_ == TrackKey(params) && k < pass_next_ &&
+    if (pass_frame_key_ == fkey && pass_detect_key_ == dkey &&
+        pass_track_key_ == TrackKey(params) && k < pass_next_ &&
         pass_[static_cast<size_t>(k)].tracks) {
       auto with_tracks = std::make_shared<FrameResult>(*base);
       with_tracks->tracks = pass_[static_cast<size_t>(k)].tracks;
@@ -100,25 +125,55 @@ class PipelineProcessor : public FrameProcessor {
     return base;
   }
 
+  bool LastComputeApproximate() const override { return last_approximate_; }
+
+  bool ExactPossible(int k, const Params& params) const override {
+    return k <= 0 || (pass_frame_key_ == FrameKey(params) && k - 1 < pass_state_next_);
+  }
+
+  cv::Mat ColorFrame(int k) override {
+    try {
+      return random_.Read(k).bgr;  // from the decoded-frame cache after Compute(k)
+    } catch (const Error&) {
+      return {};
+    }
+  }
+
   bool Background(const Params& params, int max_frames) override {
-    const std::string key = FrameKey(params) + "|" + DetectKey(params);
+    const std::string fkey = FrameKey(params);
+    const std::string dkey = DetectKey(params);
     const std::string tkey = TrackKey(params);
-    if (key != pass_key_) {
+    if (fkey != pass_frame_key_) {
+      // Upstream change: a new pass from frame 0.
       pass_pipe_ = Pipeline(params);
       pass_pipe_.Reset();
       pass_tracker_ = Tracker(params);
       seq_.Rewind(0);
       pass_next_ = 0;
+      pass_state_next_ = 0;
       pass_.assign(static_cast<size_t>(info_.frame_count), PassFrame{});
-      checkpoints_.clear();
       tracks_.clear();
-      pass_key_ = key;
+      export_.reset();
+      pass_frame_key_ = fkey;
+      pass_detect_key_ = dkey;
       pass_track_key_ = tkey;
       pass_end_ = info_.frame_count;
+    } else if (dkey != pass_detect_key_) {
+      // Detection changed: rerun decoding + detection over the kept homographies.
+      pass_pipe_.SetParams(params);
+      pass_tracker_ = Tracker(params);
+      seq_.Rewind(0);
+      pass_next_ = 0;
+      redetect_prev_ = cv::Mat();
+      tracks_.clear();
+      export_.reset();
+      pass_detect_key_ = dkey;
+      pass_track_key_ = tkey;
     } else if (tkey != pass_track_key_) {
       // Only tracking changed: replay the tracker over the kept inputs.
       pass_tracker_ = Tracker(params);
       tracks_.clear();
+      export_.reset();
       for (int k = 0; k < pass_next_; ++k) StepTracker(k);
       pass_track_key_ = tkey;
       Publish();
@@ -126,27 +181,60 @@ class PipelineProcessor : public FrameProcessor {
     if (pass_next_ >= pass_end_) return false;
     Frame f;
     for (int i = 0; i < max_frames && pass_next_ < pass_end_; ++i) {
-      const auto t0 = std::chrono::steady_clock::now();
       if (!seq_.Next(&f)) {
         pass_end_ = pass_next_;  // the stream ended early
         break;
       }
       const int k = pass_next_;
-      FrameResultPtr r = f.gray.empty() ? pass_pipe_.ProcessDecodeError(k, f.time_s)
-                                        : pass_pipe_.Process(k, f.time_s, f.gray);
-      (void)t0;
       PassFrame& pf = pass_[static_cast<size_t>(k)];
-      pf.detections = r->detection.detections;
-      pf.curr_from_prev = r->homography.curr_from_prev;
-      pf.homography_ok = r->homography.ok;
-      pf.time_s = r->time_s;
+      const bool bad = f.gray.empty() || f.corrupt;  // as `aerowatch track` (core/pipeline/batch)
+      if (k < pass_state_next_) {
+        // The frame stage of this frame is kept: only the detection stage reruns.
+        if (bad || !pf.homography.ok || redetect_prev_.empty()) {
+          pf.detections.clear();
+          pf.row.detections = 0;
+          if (!bad) pf.row.threshold = 0;
+        } else {
+          FrameResult in;
+          in.frame_index = k;
+          in.time_s = pf.time_s;
+          in.gray = f.gray;
+          in.prev_gray = redetect_prev_;
+          in.homography = pf.homography;
+          FrameResultPtr r = pass_pipe_.Redetect(in, params.detect);
+          pf.detections = r->detection.detections;
+          pf.row.detections = static_cast<int>(pf.detections.size());
+          pf.row.threshold = r->detection.threshold_used;
+          pf.row.timings.warp_ms = r->timings.warp_ms;
+          pf.row.timings.difference_ms = r->timings.difference_ms;
+          pf.row.timings.threshold_ms = r->timings.threshold_ms;
+          pf.row.timings.morphology_ms = r->timings.morphology_ms;
+          pf.row.timings.blobs_ms = r->timings.blobs_ms;
+        }
+        redetect_prev_ = bad ? cv::Mat() : f.gray;
+      } else {
+        FrameResultPtr r = bad ? pass_pipe_.ProcessDecodeError(k, f.time_s)
+                               : pass_pipe_.Process(k, f.time_s, f.gray);
+        pf.detections = r->detection.detections;
+        pf.homography = r->homography;
+        pf.time_s = r->time_s;
+        pf.row = SummarizeFrame(*r);
+        pf.has_state = !r->decode_error;
+        pf.live_px.clear();
+        if (pf.has_state) {
+          pf.live_px.reserve(r->features.kept_curr_px.size() + r->features.new_px.size());
+          pf.live_px.insert(pf.live_px.end(), r->features.kept_curr_px.begin(),
+                            r->features.kept_curr_px.end());
+          pf.live_px.insert(pf.live_px.end(), r->features.new_px.begin(), r->features.new_px.end());
+        }
+        pass_state_next_ = k + 1;
+      }
       pf.summary.computed = true;
-      pf.summary.decode_error = r->decode_error || f.corrupt;
+      pf.summary.decode_error = bad;
       pf.summary.no_homography =
-          k > 0 && !r->homography.ok && r->homography.status != HomographyStatus::kNotComputed;
+          k > 0 && !pf.homography.ok && pf.homography.status != HomographyStatus::kNotComputed;
       pf.summary.detections = static_cast<int>(pf.detections.size());
       StepTracker(k);
-      if (k % checkpoint_stride_ == checkpoint_stride_ - 1) checkpoints_[k] = pass_pipe_.Save();
       ++pass_next_;
     }
     Publish();
@@ -156,28 +244,38 @@ class PipelineProcessor : public FrameProcessor {
   std::shared_ptr<const ClipHistory> History() const override { return history_; }
 
  private:
-  static VideoSourceOptions RandomOptions() {
-    VideoSourceOptions o;
-    o.cache_frames = 48;
-    o.cache_bytes = 96LL << 20;
+  static VideoSourceOptions RandomOptions(const Params& params) {
+    VideoSourceOptions o = ToSourceOptions(params.video);
+    o.bgr = true;          // the colour frame for the viewport
+    o.decode_threads = 1;  // random access: decode-ahead would decode frames nobody asked for
+    return o;
+  }
+  static VideoSourceOptions SequentialOptions(const Params& params) {
+    VideoSourceOptions o = ToSourceOptions(params.video);
+    o.cache_frames = 2;  // sequential: the cache only holds the frames being worked on
+    o.cache_bytes = 64LL << 20;
     return o;
   }
 
   struct Cached {
     FrameResultPtr result;
     std::string frame_key, detect_key;
+    bool approximate = false;
   };
   struct PassFrame {
     std::vector<Detection> detections;
-    cv::Matx33d curr_from_prev = cv::Matx33d::eye();
-    bool homography_ok = false;
+    HomographyResult homography;
     double time_s = 0;
+    FrameRow row;                      // frames.csv row as `aerowatch track` writes it
+    bool has_state = false;            // the features stage ran (no decode error)
+    std::vector<cv::Point2f> live_px;  // features alive after this frame (kept + new)
     FrameSummary summary;
     std::shared_ptr<const TrackFrame> tracks;
   };
 
-  void Remember(const FrameResultPtr& r, const std::string& fkey, const std::string& dkey) {
-    cache_.push_front(Cached{r, fkey, dkey});
+  void Remember(const FrameResultPtr& r, const std::string& fkey, const std::string& dkey,
+                bool approximate) {
+    cache_.push_front(Cached{r, fkey, dkey, approximate});
     while (cache_.size() > 8) cache_.pop_back();
   }
 
@@ -185,33 +283,33 @@ class PipelineProcessor : public FrameProcessor {
     const auto t0 = std::chrono::steady_clock::now();
     Frame f = random_.Read(k);
     const double decode_ms = MsSince(t0);
-    FrameResultPtr r =
-        f.gray.empty() ? pipe->ProcessDecodeError(k, f.time_s) : pipe->Process(k, f.time_s, f.gray);
+    FrameResultPtr r = f.gray.empty() || f.corrupt ? pipe->ProcessDecodeError(k, f.time_s)
+                                                   : pipe->Process(k, f.time_s, f.gray);
     auto timed = std::make_shared<FrameResult>(*r);
     timed->timings.decode_ms = decode_ms;
     timed->decode_error = timed->decode_error || f.corrupt;
     return timed;
   }
 
-  // Leaves fg_ having processed frame k-1 (or reset for k = 0).
-  void PositionBefore(int k, const Params& params, const std::string& fkey) {
+  // Leaves fg_ in the state after frame k-1 (reset for k = 0). True when that state is the one
+  // a sequential run has (then frame k's result is exact), false when the features were
+  // re-seeded at k-1.
+  bool PositionBefore(int k, const std::string& fkey) {
     fg_.Reset();
-    if (k == 0) return;
-    constexpr int kMaxReplay = 45;
-    if (pass_key_.rfind(fkey + "|", 0) == 0) {
-      auto it = checkpoints_.upper_bound(k - 1);
-      if (it != checkpoints_.begin()) {
-        --it;
-        if (k - 1 - it->first <= kMaxReplay) {
-          fg_.Restore(it->second);
-          for (int j = it->first + 1; j <= k - 1; ++j) (void)ProcessOne(&fg_, j);
-          return;
-        }
-      }
+    if (k == 0) return true;
+    if (pass_frame_key_ == fkey && k - 1 < pass_state_next_) {
+      const PassFrame& pf = pass_[static_cast<size_t>(k - 1)];
+      if (!pf.has_state) return true;  // decode error at k-1: a sequential run restarts too
+      Pipeline::Checkpoint c;
+      c.frame_index = k - 1;
+      c.features.gray = random_.Read(k - 1).gray;  // shared, read-only
+      c.features.points = pf.live_px;
+      fg_.Restore(c);
+      return true;
     }
-    (void)params;
-    // Far from any checkpoint: seed the features at k-1 (frame k is then fully computed).
+    // Ahead of the background pass: seed the features at k-1 (approximate until it gets here).
     (void)ProcessOne(&fg_, k - 1);
+    return false;
   }
 
   void StepTracker(int k) {
@@ -220,8 +318,8 @@ class PipelineProcessor : public FrameProcessor {
     in.frame_index = k;
     in.time_s = pf.time_s;
     in.detections = &pf.detections;
-    in.curr_from_prev = pf.curr_from_prev;
-    in.homography_ok = pf.homography_ok;
+    in.curr_from_prev = pf.homography.curr_from_prev;
+    in.homography_ok = pf.homography.ok;
     auto tf = std::make_shared<TrackFrame>(pass_tracker_.Step(in));
     pf.summary.warning = tf->warnings > 0;
     for (const TrackReport& t : tf->tracks) {
@@ -250,34 +348,57 @@ class PipelineProcessor : public FrameProcessor {
     for (const PassFrame& pf : pass_) h->frames.push_back(pf.summary);
     h->tracks.reserve(tracks_.size());
     for (const auto& [id, t] : tracks_) h->tracks.push_back(t);
+    if (pass_next_ >= pass_end_) {
+      if (!export_) {
+        auto e = std::make_shared<TrackExport>();
+        e->recorder.events.video = path_;
+        e->recorder.events.fps = random_.info().fps;
+        e->frames.reserve(static_cast<size_t>(pass_end_));
+        for (int k = 0; k < pass_end_; ++k) {
+          const PassFrame& pf = pass_[static_cast<size_t>(k)];
+          e->frames.push_back(pf.row);
+          if (pf.tracks) e->recorder.Add(*pf.tracks);
+          e->recorder.events.frames = k + 1;
+        }
+        export_ = std::move(e);
+      }
+      h->track_export = export_;
+    }
     history_ = std::move(h);
   }
 
+  std::string path_;
   VideoSource random_;  // random access for the foreground
   VideoSource seq_;     // sequential decoding for the background pass
   ClipInfo info_;
-  int checkpoint_stride_ = 30;
 
   Pipeline fg_;
   int fg_last_ = -1;
   std::string fg_key_;
+  bool fg_approximate_ = false;
+  bool last_approximate_ = false;
   std::deque<Cached> cache_;
 
   Pipeline pass_pipe_;
   Tracker pass_tracker_;
-  std::string pass_key_, pass_track_key_;
-  int pass_next_ = 0;
+  std::string pass_frame_key_, pass_detect_key_, pass_track_key_;
+  int pass_next_ = 0;        // next frame of the pass (detections, tracks)
+  int pass_state_next_ = 0;  // frames 0..pass_state_next_-1 have their frame stage kept
   int pass_end_ = 0;
+  cv::Mat redetect_prev_;
   std::vector<PassFrame> pass_;
-  std::map<int, Pipeline::Checkpoint> checkpoints_;
   std::map<int, TrackSummary> tracks_;
+  std::shared_ptr<const TrackExport> export_;
   std::shared_ptr<const ClipHistory> history_;
 };
 
 }  // namespace
 
+std::unique_ptr<FrameProcessor> OpenClip(const std::string& path, const Params& params) {
+  return std::make_unique<PipelineProcessor>(path, params);
+}
 std::unique_ptr<FrameProcessor> OpenClip(const std::string& path) {
-  return std::make_unique<PipelineProcessor>(path);
+  return OpenClip(path, Params{});
 }
 
 }  // namespace aw::ui

@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "core/params/params.hpp"
+#include "core/pipeline/batch.hpp"
 #include "core/pipeline/frame_result.hpp"
+#include "core/track/track_run.hpp"
 
 namespace aw::ui {
 
@@ -43,6 +45,13 @@ struct TrackSummary {
   std::vector<std::pair<int, float>> probability;  // (frame, probability) per frame alive
 };
 
+// What `aerowatch track` writes, as recorded by a finished whole-clip pass (core/track/track_run:
+// WriteTrackOutputs(dir, frames, recorder) writes tracks.csv, events.json, frames.csv).
+struct TrackExport {
+  std::vector<FrameRow> frames;
+  TrackRecorder recorder;
+};
+
 // The whole-clip pass: every frame's marks and every track, as far as it has got.
 struct ClipHistory {
   int frames_done = 0;  // frames 0..frames_done-1 are in
@@ -50,6 +59,8 @@ struct ClipHistory {
   std::vector<FrameSummary> frames;
   std::vector<TrackSummary> tracks;  // by id
   std::uint64_t params_version = 0;  // set by the Session: the parameters it was made with
+  // Set once the pass has gone through the whole clip (null while it runs).
+  std::shared_ptr<const TrackExport> track_export;
 };
 
 // Computes the result of frame k for a parameter set. Called from one worker thread at a time;
@@ -66,10 +77,19 @@ class FrameProcessor {
   virtual bool Background(const Params& /*params*/, int /*max_frames*/) { return false; }
   // Snapshot of the background pass (null for processors without one).
   virtual std::shared_ptr<const ClipHistory> History() const { return nullptr; }
+  // Frame k in colour (CV_8UC3 BGR), or empty when the source has none. Called after Compute(k).
+  virtual cv::Mat ColorFrame(int /*k*/) { return {}; }
+  // Whether the result the last Compute() returned is approximate: its frame stage did not start
+  // from the state a sequential run has at frame k-1 (a far seek before the background pass got
+  // there re-seeds the features at k-1). Such a result is recomputed exactly once
+  // ExactPossible(k) holds.
+  virtual bool LastComputeApproximate() const { return false; }
+  virtual bool ExactPossible(int /*k*/, const Params& /*params*/) const { return true; }
 };
 
-// Opens a clip for the tool: the pipeline over the clip's frames. Throws aw::Error(kInputError)
-// naming the path.
-std::unique_ptr<FrameProcessor> OpenClip(const std::string& path);
+// Opens a clip for the tool: the pipeline over the clip's frames, decoding with
+// ToSourceOptions(params.video) (colour frames too). Throws aw::Error(kInputError) naming the path.
+std::unique_ptr<FrameProcessor> OpenClip(const std::string& path, const Params& params);
+std::unique_ptr<FrameProcessor> OpenClip(const std::string& path);  // default parameters
 
 }  // namespace aw::ui

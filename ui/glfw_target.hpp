@@ -30,7 +30,7 @@ class GlfwTarget : public RenderTarget {
   void Present() override;
 
   // Paths dropped onto the window since the last call.
-  std::vector<std::string> TakeDroppedPaths();
+  std::vector<std::string> TakeDroppedPaths() override;
   // Seconds since the window opened (monotonic).
   double Time() const;
   // Blocks up to `timeout_s` for an input event (idle while paused and nothing changes).

@@ -23,6 +23,8 @@ const std::vector<KeyBinding>& KeyBindings() {
       {Key::kL, false, Action::kShuttleForward, "L", "shuttle forwards (again: faster)", false},
       {Key::kLeftBracket, false, Action::kSlower, "[", "playback speed / 2", false},
       {Key::kRightBracket, false, Action::kFaster, "]", "playback speed x 2", false},
+      {Key::kC, false, Action::kToggleColor, "C", "colour frame / gray (what the pipeline sees)",
+       false},
       {Key::kSlash, true, Action::kToggleHelp, "?", "this help", false},
       {Key::kF1, false, Action::kToggleHelp, "F1", "this help", false},
       {Key::kEscape, false, Action::kCloseHelp, "Esc", "close the help", false},
@@ -58,6 +60,8 @@ Command CommandFor(Action action, const UiState& state) {
       return cmd::ToggleHelp{};
     case Action::kCloseHelp:
       return cmd::CloseHelp{};
+    case Action::kToggleColor:
+      return cmd::SetColor{!state.color};
   }
   return cmd::ToggleHelp{};
 }

@@ -16,6 +16,7 @@ enum class Key : int {
   kComma = 44,
   kPeriod = 46,
   kSlash = 47,
+  kC = 67,
   kJ = 74,
   kK = 75,
   kL = 76,
@@ -43,6 +44,7 @@ enum class Action {
   kFaster,
   kToggleHelp,
   kCloseHelp,
+  kToggleColor,
 };
 
 struct KeyBinding {

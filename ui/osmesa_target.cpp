@@ -82,4 +82,14 @@ cv::Mat OsmesaTarget::ReadPixels() {
   return gl::ReadPixels(size_);
 }
 
+std::vector<std::string> OsmesaTarget::TakeDroppedPaths() {
+  std::vector<std::string> out;
+  out.swap(dropped_);
+  return out;
+}
+
+void OsmesaTarget::Drop(std::vector<std::string> paths) {
+  dropped_.insert(dropped_.end(), paths.begin(), paths.end());
+}
+
 }  // namespace aw::ui

@@ -28,11 +28,15 @@ class OsmesaTarget : public RenderTarget {
   void EndFrame() override;
   cv::Mat ReadPixels() override;
   void Present() override {}
+  std::vector<std::string> TakeDroppedPaths() override;
+  // Scripted input: paths "dropped onto the window", handed out by the next TakeDroppedPaths().
+  void Drop(std::vector<std::string> paths);
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   cv::Size size_;
+  std::vector<std::string> dropped_;
 };
 
 }  // namespace aw::ui

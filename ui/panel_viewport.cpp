@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "ui/panels.hpp"
 #include "ui/style.hpp"
@@ -13,12 +16,17 @@ TextureCache::~TextureCache() {
   for (Texture& t : textures_) target_->ReleaseTexture(&t);
 }
 
-const Texture* TextureCache::Get(Slot slot, std::uint64_t serial, const cv::Mat& image,
+const Texture* TextureCache::Get(Slot slot, std::uint64_t /*serial*/, const cv::Mat& image,
                                  TextureFormat format) {
   if (image.empty()) return nullptr;
-  if (serials_[slot] != serial || textures_[slot].handle == 0) {
+  const cv::Mat& h = held_[slot];
+  const bool same = textures_[slot].handle != 0 && h.data == image.data && h.size == image.size &&
+                    h.type() == image.type() && h.step[0] == image.step[0] &&
+                    formats_[slot] == format;
+  if (!same) {
     target_->UploadTexture(image, &textures_[slot], format);
-    serials_[slot] = serial;
+    held_[slot] = image;  // a reference: keeps the buffer from being reused while shown
+    formats_[slot] = format;
     ++uploads_;
   }
   return &textures_[slot];
@@ -94,20 +102,81 @@ void Label(ImDrawList* dl, ImVec2 at, ImU32 col, const char* text) {
   dl->AddText(ImVec2(at.x + 1, at.y), col, text);
 }
 
+// Track labels placed so that none overlaps another: each wants to sit just above its box; when
+// that spot is taken it tries below the box, then further up and down in label-height steps,
+// and is tied to its box by a thin line when it had to move.
+class LabelLayout {
+ public:
+  void Add(ImVec2 box_min, ImVec2 box_max, ImU32 col, const char* text) {
+    items_.push_back({box_min, box_max, col, text});
+  }
+  // Rectangles the labels were drawn in (screen pixels), in Add order.
+  const std::vector<std::pair<ImVec2, ImVec2>>& Draw(ImDrawList* dl) {
+    placed_.clear();
+    const float h = ImGui::GetTextLineHeight() + 2;
+    for (const Item& it : items_) {
+      const ImVec2 sz = ImGui::CalcTextSize(it.text.c_str());
+      const float w = sz.x + 4;
+      const float above = it.box_min.y - h - 1;
+      const float below = it.box_max.y + 2;
+      float candidates[10] = {above, below};
+      int n = 2;
+      for (int step = 1; step <= 4; ++step) {
+        candidates[n++] = above - static_cast<float>(step) * h;
+        candidates[n++] = below + static_cast<float>(step) * h;
+      }
+      float y = above;
+      for (int i = 0; i < n; ++i) {
+        if (Free(it.box_min.x - 1, candidates[i], w, h)) {
+          y = candidates[i];
+          break;
+        }
+      }
+      const ImVec2 a(it.box_min.x - 1, y);
+      const ImVec2 b(a.x + w, a.y + h);
+      if (y != above && y != below) {
+        const float ly = y < it.box_min.y ? b.y : a.y;
+        const float by = y < it.box_min.y ? it.box_min.y : it.box_max.y;
+        dl->AddLine(ImVec2(a.x + 2, ly), ImVec2(it.box_min.x, by), it.col, 1.0f);
+      }
+      dl->AddRectFilled(a, b, IM_COL32(0, 0, 0, 170));
+      dl->AddText(ImVec2(a.x + 2, a.y + 1), it.col, it.text.c_str());
+      placed_.emplace_back(a, b);
+    }
+    return placed_;
+  }
+
+ private:
+  struct Item {
+    ImVec2 box_min, box_max;
+    ImU32 col;
+    std::string text;
+  };
+  bool Free(float x, float y, float w, float h) const {
+    for (const auto& [a, b] : placed_)
+      if (x < b.x && x + w > a.x && y < b.y && y + h > a.y) return false;
+    return true;
+  }
+  std::vector<Item> items_;
+  std::vector<std::pair<ImVec2, ImVec2>> placed_;
+};
+
 const LayerState& L(const UiState& s, Layer l) {
   return s.layers[static_cast<size_t>(l)];
 }
 
 // The frame and every visible layer through transform t.
-void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t, ImDrawList* dl) {
+void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t, ImDrawList* dl,
+                std::vector<std::pair<ImVec2, ImVec2>>* label_rects) {
   const UiState& s = *in.state;
   const ShownFrame* f = in.frame;
   if (f == nullptr || !f->result) return;
   const FrameResult& r = *f->result;
   const float stale_dim = in.stale ? 0.5f : 1.0f;
 
+  const cv::Mat& picture = s.color && !f->bgr.empty() ? f->bgr : r.gray;
   DrawImageLayer(dl, t,
-                 textures->Get(TextureCache::kFrame, f->serial, r.gray, TextureFormat::kAuto),
+                 textures->Get(TextureCache::kFrame, f->serial, picture, TextureFormat::kAuto),
                  ImVec4(1, 1, 1, 1));
   if (L(s, Layer::kDifference).visible)
     DrawImageLayer(
@@ -161,6 +230,7 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
   if (r.tracks && L(s, Layer::kTracks).visible) {
     const float a = L(s, Layer::kTracks).opacity * stale_dim;
     char buf[96];
+    LabelLayout labels;
     for (const TrackReport& tr : r.tracks->tracks) {
       if (tr.state == TrackState::kDeleted) continue;
       const bool selected = tr.id == s.selected_track;
@@ -178,9 +248,13 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
         std::snprintf(buf, sizeof buf, "#%d p %.2f", tr.id, tr.probability);
       const cv::Rect2d& k = tr.kalman_box_px;
       const ImVec2 at = t.ToScreen(static_cast<float>(k.x) - 0.5f, static_cast<float>(k.y) - 0.5f);
-      Label(dl, ImVec2(at.x, at.y - 16),
-            tr.warning ? colors::kWarning : WithAlpha(IM_COL32(235, 235, 235, 255), a), buf);
+      const ImVec2 bottom = t.ToScreen(static_cast<float>(k.x + k.width) - 0.5f,
+                                       static_cast<float>(k.y + k.height) - 0.5f);
+      labels.Add(at, bottom,
+                 tr.warning ? colors::kWarning : WithAlpha(IM_COL32(235, 235, 235, 255), a), buf);
     }
+    const auto& rects = labels.Draw(dl);
+    if (label_rects != nullptr) *label_rects = rects;
   }
   if (in.truth != nullptr && L(s, Layer::kTruth).visible) {
     const float a = L(s, Layer::kTruth).opacity;
@@ -341,7 +415,7 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
   out->canvas_max = ImVec2(origin.x + view_size.x, origin.y + view_size.y);
 
   dl->PushClipRect(origin, out->canvas_max, true);
-  DrawLayers(in, textures, left, dl);
+  DrawLayers(in, textures, left, dl, &out->track_labels);
   dl->PopClipRect();
   Transform right = left;
   if (s.side_by_side) {
@@ -406,6 +480,12 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
       Label(dl, ImVec2(origin.x + 8, y), IM_COL32(255, 190, 70, 255),
             r.frame_index != s.current_frame ? "decoding / recomputing... (showing an older frame)"
                                              : "recomputing with the new parameters... (stale)");
+      y += 18;
+    }
+    if (in.frame->approximate) {
+      Label(dl, ImVec2(origin.x + 8, y), IM_COL32(255, 190, 70, 255),
+            "approximate: features re-seeded at the previous frame after a far seek; exact once "
+            "the background pass reaches this frame");
       y += 18;
     }
     if (r.frame_index > 0 && !r.homography.ok &&
@@ -473,8 +553,17 @@ void DrawLayersPanel(const ViewInput& in, CommandQueue* cmds) {
   ImGui::SameLine();
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kTrackKalman), "Kalman");
   ImGui::Separator();
+  bool color = s.color;
+  if (ImGui::Checkbox("colour frame (C; off: the gray plane the pipeline sees)", &color))
+    cmds->push_back(cmd::SetColor{color});
   ImGui::TextDisabled("Wheel: zoom at the cursor.  Drag: pan.  Double-click: fit.");
   if (ImGui::Button("Export view as PNG")) cmds->push_back(cmd::ExportPng{"aerowatch-view.png"});
+  ImGui::SameLine();
+  if (ImGui::Button("Export tracks/events")) cmds->push_back(cmd::ExportTracks{"aerowatch-tracks"});
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "tracks.csv, events.json, frames.csv into ./aerowatch-tracks, as "
+        "`aerowatch track --out` writes them");
 }
 
 }  // namespace aw::ui

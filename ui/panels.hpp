@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/eval/mot_io.hpp"
@@ -22,14 +23,19 @@ class TextureCache {
   ~TextureCache();
   TextureCache(const TextureCache&) = delete;
   TextureCache& operator=(const TextureCache&) = delete;
-  // The texture of `image` for `slot`; uploads only when `serial` changed. Null for an empty image.
+  // The texture of `image` for `slot`. Uploads only when the slot last showed another image:
+  // the cache holds a reference to each image it uploaded (published images are never written
+  // while referenced), so the same buffer means the same pixels; a result that reran only the
+  // detection stage re-uploads the masks and the heat map, not the frame. `serial` (the
+  // ShownFrame's) is kept for callers; it no longer forces an upload. Null for an empty image.
   const Texture* Get(Slot slot, std::uint64_t serial, const cv::Mat& image, TextureFormat format);
   int uploads() const { return uploads_; }  // textures uploaded so far (for tests, benchmarks)
 
  private:
   RenderTarget* target_;
   Texture textures_[kSlotCount];
-  std::uint64_t serials_[kSlotCount] = {};
+  cv::Mat held_[kSlotCount];
+  TextureFormat formats_[kSlotCount] = {};
   int uploads_ = 0;
 };
 
@@ -52,6 +58,8 @@ struct ViewportReadout {
   bool hovered = false;
   int pixel_x = -1, pixel_y = -1;  // image pixel under the cursor
   int gray = -1, diff = -1, mask = -1;
+  // Screen rectangles of the track labels drawn (min, max), for tests: they never overlap.
+  std::vector<std::pair<ImVec2, ImVec2>> track_labels;
 };
 
 // Frame with zoom/pan, layers, banner; `out` gets the cursor readout.

@@ -8,6 +8,8 @@
 #include <imgui.h>
 
 #include <opencv2/core.hpp>
+#include <string>
+#include <vector>
 
 namespace aw::ui {
 
@@ -46,6 +48,9 @@ class RenderTarget {
   virtual cv::Mat ReadPixels() = 0;
   // Shows the frame (swap buffers); no-op offscreen.
   virtual void Present() = 0;
+  // Paths dropped onto the window since the last call (the window's drop callback; a headless
+  // target returns what a script handed it). App::RunFrame turns each into cmd::OpenFile.
+  virtual std::vector<std::string> TakeDroppedPaths() { return {}; }
 };
 
 }  // namespace aw::ui

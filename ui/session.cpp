@@ -1,10 +1,15 @@
 #include "ui/session.hpp"
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
+#include <cstring>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.hpp"
+#include "core/pipeline/image_pool.hpp"
 
 namespace aw::ui {
 namespace {
@@ -12,29 +17,62 @@ namespace {
 constexpr size_t kCacheFrames = 6;
 std::atomic<std::uint64_t> g_serial{1};
 
-}  // namespace
+// Heat map colours: inferno over the difference stretched x4 (0..64 grey levels -> full scale),
+// alpha rising with the difference so the frame shows through where nothing moved. One RGBA
+// word per difference value (byte order R, G, B, A in memory).
+const std::array<std::uint32_t, 256>& HeatLut() {
+  static const std::array<std::uint32_t, 256> lut = [] {
+    std::array<std::uint32_t, 256> t{};
+    cv::Mat ramp(1, 256, CV_8U);
+    for (int v = 0; v < 256; ++v) ramp.at<unsigned char>(0, v) = cv::saturate_cast<uchar>(4 * v);
+    cv::Mat bgr;
+    cv::applyColorMap(ramp, bgr, cv::COLORMAP_INFERNO);
+    for (int v = 0; v < 256; ++v) {
+      const cv::Vec3b c = bgr.at<cv::Vec3b>(0, v);
+      const int a = v == 0 ? 0 : std::min(255, 2 * ramp.at<unsigned char>(0, v) + 40);
+      const unsigned char rgba[4] = {c[2], c[1], c[0], static_cast<unsigned char>(a)};
+      std::memcpy(&t[static_cast<size_t>(v)], rgba, 4);
+    }
+    return t;
+  }();
+  return lut;
+}
 
-ShownFramePtr MakeShownFrame(FrameResultPtr result, std::uint64_t params_version, bool heat) {
+// Buffers for heat maps, reused once no ShownFrame or texture cache holds them.
+ImagePool& HeatPool() {
+  static ImagePool pool;
+  return pool;
+}
+std::mutex g_heat_mu;
+
+void MakeHeat(const cv::Mat& diff, cv::Mat* out) {
+  {
+    std::lock_guard<std::mutex> lock(g_heat_mu);
+    *out = HeatPool().Acquire(diff.size(), CV_8UC4);
+  }
+  const auto& lut = HeatLut();
+  for (int y = 0; y < diff.rows; ++y) {
+    const unsigned char* d = diff.ptr<unsigned char>(y);
+    std::uint32_t* o = out->ptr<std::uint32_t>(y);
+    for (int x = 0; x < diff.cols; ++x) o[x] = lut[d[x]];
+  }
+}
+
+std::shared_ptr<ShownFrame> NewShownFrame(FrameResultPtr result, std::uint64_t params_version,
+                                          bool heat) {
   auto shown = std::make_shared<ShownFrame>();
   shown->params_version = params_version;
   shown->serial = g_serial.fetch_add(1);
-  if (heat && result && !result->detection.diff.empty()) {
-    // Stretch so the threshold region is clearly visible: 0..64 grey levels -> full scale.
-    // Inferno colours, and alpha rising with the difference so the frame shows through where
-    // nothing moved.
-    cv::Mat stretched, bgr;
-    result->detection.diff.convertTo(stretched, CV_8U, 4.0);
-    cv::applyColorMap(stretched, bgr, cv::COLORMAP_INFERNO);
-    cv::Mat alpha;
-    stretched.convertTo(alpha, CV_8U, 2.0, 40.0);
-    alpha.setTo(0, result->detection.diff == 0);
-    cv::Mat channels[4];
-    cv::split(bgr, channels);
-    const cv::Mat rgba_planes[4] = {channels[2], channels[1], channels[0], alpha};
-    cv::merge(rgba_planes, 4, shown->heat_rgba);
-  }
+  if (heat && result && !result->detection.diff.empty())
+    MakeHeat(result->detection.diff, &shown->heat_rgba);
   shown->result = std::move(result);
   return shown;
+}
+
+}  // namespace
+
+ShownFramePtr MakeShownFrame(FrameResultPtr result, std::uint64_t params_version, bool heat) {
+  return NewShownFrame(std::move(result), params_version, heat);
 }
 
 Session::Session(std::unique_ptr<FrameProcessor> processor)
@@ -118,7 +156,8 @@ std::string Session::LastError() const {
 ShownFramePtr Session::Cached(int k, std::uint64_t version) const {
   for (const ShownFramePtr& f : cache_)
     if (f->result && f->result->frame_index == k && f->params_version == version &&
-        (!want_heat_.load() || !f->heat_rgba.empty() || f->result->detection.diff.empty()))
+        (!want_heat_.load() || !f->heat_rgba.empty() || f->result->detection.diff.empty()) &&
+        (!want_color_.load() || !f->bgr.empty() || f->result->gray.empty()))
       return f;
   return nullptr;
 }
@@ -158,9 +197,28 @@ void Session::Run() {
         tagged->params_version = version;
         snapshot = tagged;
       }
+      // An approximate result on screen is recomputed as soon as the exact one is possible.
+      bool redo = false;
+      int redo_frame = -1;
+      {
+        std::lock_guard<std::mutex> g(mu_);
+        if (latest_ && latest_->approximate && latest_->params_version == version &&
+            latest_->result) {
+          redo_frame = latest_->result->frame_index;
+        }
+      }
+      if (redo_frame >= 0) redo = processor_->ExactPossible(redo_frame, params);
       lock.lock();
       if (snapshot) history_ = snapshot;
       background_done_ = !more;
+      if (redo && !has_request_ && latest_ && latest_->approximate &&
+          latest_->result->frame_index == redo_frame) {
+        cache_.erase(std::remove_if(cache_.begin(), cache_.end(),
+                                    [](const ShownFramePtr& f) { return f->approximate; }),
+                     cache_.end());
+        pending_ = Request_{redo_frame, params, version, 0, false};
+        has_request_ = true;
+      }
       if (!has_request_) idle_cv_.notify_all();
       continue;
     }
@@ -173,16 +231,35 @@ void Session::Run() {
 
     ShownFramePtr shown;
     std::string error;
+    bool cancelled = false;
+    const auto c0 = std::chrono::steady_clock::now();
     try {
-      shown = MakeShownFrame(processor_->Compute(req.frame, req.params), req.version,
-                             want_heat_.load());
+      FrameResultPtr r = processor_->Compute(req.frame, req.params);
+      const bool approximate = processor_->LastComputeApproximate();
+      // Cancel: a newer request for this frame arrived while it ran; skip the viewport images
+      // and go straight to the newer one.
+      {
+        std::lock_guard<std::mutex> g(mu_);
+        cancelled = has_request_ && !pending_.prefetch_only && pending_.version != req.version &&
+                    pending_.frame == req.frame;
+      }
+      if (!cancelled) {
+        auto s = NewShownFrame(std::move(r), req.version, want_heat_.load());
+        s->approximate = approximate;
+        if (want_color_.load()) s->bgr = processor_->ColorFrame(req.frame);
+        shown = std::move(s);
+      }
     } catch (const std::exception& e) {
       error = e.what();
     }
 
+    last_compute_ms_.store(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - c0).count());
     lock.lock();
     running_ = false;
-    if (shown) {
+    if (cancelled) {
+      cancelled_.fetch_add(1);
+    } else if (shown) {
       Store(shown);
       // A prefetched frame goes on screen only when the UI asked for it meanwhile.
       if (adopt_running_) latest_ = shown;

@@ -23,6 +23,11 @@ namespace aw::ui {
 struct ShownFrame {
   FrameResultPtr result;
   cv::Mat heat_rgba;  // result->detection.diff as a heat map (CV_8UC4 RGBA, alpha ~ diff)
+  cv::Mat bgr;        // the frame in colour (CV_8UC3 BGR) when the source has it, else empty
+  // The frame stage did not start from a sequential run's state (far seek ahead of the
+  // background pass): features, homography and detections may differ from the exact result,
+  // which replaces this one once the pass has got there.
+  bool approximate = false;
   std::uint64_t params_version = 0;  // the parameter version it was computed with
   std::uint64_t serial = 0;          // unique per ShownFrame (texture caches key on it)
 };
@@ -51,6 +56,13 @@ class Session {
 
   // Whether results need the difference heat map (the layer is visible). Set by the UI.
   void SetWantHeat(bool on) { want_heat_.store(on); }
+  // Whether results carry the colour frame (ShownFrame::bgr). Set by the UI.
+  void SetWantColor(bool on) { want_color_.store(on); }
+
+  // Results computed and then dropped because a newer request had arrived meanwhile.
+  int cancelled() const { return cancelled_.load(); }
+  // Wall time of the last foreground computation (Compute + viewport images), milliseconds.
+  double last_compute_ms() const { return last_compute_ms_.load(); }
 
   // True while a request is queued or running.
   bool Busy() const;
@@ -97,6 +109,9 @@ class Session {
   std::uint64_t last_version_ = 0;
   std::chrono::steady_clock::time_point last_request_time_{};
   std::atomic<bool> want_heat_{false};
+  std::atomic<bool> want_color_{false};
+  std::atomic<int> cancelled_{0};
+  std::atomic<double> last_compute_ms_{0};
   std::thread worker_;
 };
 

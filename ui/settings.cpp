@@ -18,6 +18,7 @@ nlohmann::json SettingsToJson(const UiState& s) {
   j["layers"] = layers;
   j["speed"] = s.speed;
   j["side_by_side"] = s.side_by_side;
+  j["color"] = s.color;
   j["side_layer"] = LayerName(s.side_layer);
   j["recent_files"] = s.recent_files;
   j["params_path"] = s.params_path;
@@ -47,6 +48,7 @@ void ApplySettingsJson(const nlohmann::json& j, UiState* s) {
   }
   if (auto it = j.find("speed"); it != j.end() && it->is_number())
     s->speed = std::clamp(it->get<double>(), 0.125, 8.0);
+  if (auto it = j.find("color"); it != j.end() && it->is_boolean()) s->color = it->get<bool>();
   if (auto it = j.find("side_by_side"); it != j.end() && it->is_boolean())
     s->side_by_side = it->get<bool>();
   if (auto it = j.find("side_layer"); it != j.end() && it->is_string()) {

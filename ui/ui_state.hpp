@@ -60,6 +60,7 @@ struct UiState {
   bool side_by_side = false;
   Layer side_layer = Layer::kMask;  // what the right-hand linked view shows
   bool show_help = false;
+  bool color = true;        // the frame in colour (when the source has it) or its gray (luma) plane
   int selected_track = -1;  // track id, -1 = none
 
   // Parameters being edited (the pipeline runs with these) and files.

@@ -1,0 +1,388 @@
+// The analysis tool's file features and seek semantics on real clips, headless through OSMesa,
+// scripted through the real views and commands: drag and drop, the ground-truth layer, export
+// of the view as PNG and of tracks/events as `aerowatch track` writes them, far seeks that
+// show the sequential result (or say they are approximate), the colour frame, and track
+// labels that never overlap.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <thread>
+
+#include "core/common/fs_util.hpp"
+#include "core/pipeline/pipeline.hpp"
+#include "core/track/track_frame.hpp"
+#include "core/video/video_source.hpp"
+#include "core/video/video_writer.hpp"
+#include "tests/test_support.hpp"
+#include "tests/ui_support.hpp"
+#include "ui/osmesa_target.hpp"
+
+namespace {
+
+using aw::ui::App;
+using aw::ui::Layer;
+
+// A camera panning over a seeded texture (3 px/frame) with a bright box flying right and
+// growing: a moving object on a moving background. Colour: the texture is tinted green so a
+// colour frame and its gray plane differ. Lossless (ffv1) so the test sees what it drew.
+std::string MakeClip(const aw::test::TempDir& dir, const std::string& name, cv::Size size,
+                     int frames) {
+  const std::string path = dir / name;
+  aw::VideoWriterOptions o;
+  o.codec = "ffv1";
+  aw::VideoWriter w(path, size.width, size.height, o);
+  cv::RNG rng(5);
+  cv::Mat small(size.height / 6 + 2, size.width / 6 + 3 * frames / 6 + 4, CV_8U);
+  rng.fill(small, cv::RNG::UNIFORM, 30, 200);
+  cv::Mat world;
+  cv::resize(small, world, cv::Size(small.cols * 6, small.rows * 6), 0, 0, cv::INTER_CUBIC);
+  cv::Mat gray, bgr;
+  for (int k = 0; k < frames; ++k) {
+    world(cv::Rect(3 * k, 0, size.width, size.height)).copyTo(gray);
+    const int s = 8 + k / 3;
+    cv::rectangle(gray, cv::Rect(size.width / 5 + 5 * k, size.height / 3, s + 4, s),
+                  cv::Scalar(250), cv::FILLED);
+    cv::Mat planes[3] = {gray * 0.6, gray, gray * 0.7};
+    cv::merge(planes, 3, bgr);
+    w.Write(bgr);
+  }
+  w.Close();
+  return path;
+}
+
+void Settle(App* app) {
+  ASSERT_TRUE(app->WaitForCurrent(60));
+  app->RunFrame(1.0 / 60);
+  app->RunFrame(1.0 / 60);
+}
+
+// Waits until the whole-clip pass is through the clip under the current parameters.
+std::shared_ptr<const aw::ui::ClipHistory> WaitForPass(App* app) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(300)) {
+    auto h = app->session()->History();
+    if (h && h->frames_done >= h->frame_count && h->params_version == app->params_version())
+      return h;
+    app->RunFrame(1.0 / 60);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return nullptr;
+}
+
+cv::Mat ViewportPixels(App* app) {
+  const cv::Mat all = app->target()->ReadPixels();
+  const auto& v = app->viewport();
+  const cv::Rect r(cv::Point(static_cast<int>(v.canvas_min.x), static_cast<int>(v.canvas_min.y)),
+                   cv::Point(static_cast<int>(v.canvas_max.x), static_cast<int>(v.canvas_max.y)));
+  return all(r & cv::Rect(0, 0, all.cols, all.rows)).clone();
+}
+
+// Only the frame and `keep` visible.
+void OnlyLayer(App* app, Layer keep) {
+  for (int i = 0; i < aw::ui::kLayerCount; ++i) {
+    const Layer l = static_cast<Layer>(i);
+    app->Apply(aw::ui::cmd::SetLayer{l, l == keep, 1.0f});
+  }
+}
+
+class UiFeatures : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new aw::test::TempDir("ui-features");
+    clip_ = MakeClip(*dir_, "pan.mkv", cv::Size(480, 270), 36);
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  void SetUp() override {
+    target_ = std::make_unique<aw::ui::OsmesaTarget>(cv::Size(1280, 800));
+    app_ = std::make_unique<App>(target_.get());
+  }
+  static aw::test::TempDir* dir_;
+  static std::string clip_;
+  std::unique_ptr<aw::ui::OsmesaTarget> target_;
+  std::unique_ptr<App> app_;
+};
+aw::test::TempDir* UiFeatures::dir_ = nullptr;
+std::string UiFeatures::clip_;
+
+TEST_F(UiFeatures, DroppingAVideoOnTheWindowOpensIt) {
+  ASSERT_EQ(app_->state().frame_count, 0);
+  app_->RunFrame(1.0 / 60);
+  target_->Drop({clip_});
+  app_->RunFrame(1.0 / 60);
+  // The drop became an OpenFile command, and the session opened the clip.
+  bool open_cmd = false;
+  for (const auto& c : app_->last_commands())
+    if (const auto* o = std::get_if<aw::ui::cmd::OpenFile>(&c)) open_cmd = o->path == clip_;
+  EXPECT_TRUE(open_cmd);
+  EXPECT_EQ(app_->state().video_path, clip_);
+  EXPECT_EQ(app_->state().frame_count, 36);
+  EXPECT_EQ(app_->state().width_px, 480);
+  ASSERT_NE(app_->session(), nullptr);
+  Settle(app_.get());
+  EXPECT_EQ(app_->shown()->result->frame_index, 0);
+  EXPECT_EQ(app_->shown()->result->gray.cols, 480);
+  // A dropped file that is not a video: one line in the status bar, the clip stays open.
+  const std::string junk = *dir_ / "junk.mp4";
+  aw::WriteFileAtomic(junk, "not a video");
+  target_->Drop({junk});
+  app_->RunFrame(1.0 / 60);
+  EXPECT_EQ(app_->state().video_path, clip_);
+  EXPECT_NE(app_->state().status.find("junk.mp4"), std::string::npos) << app_->state().status;
+}
+
+TEST_F(UiFeatures, GroundTruthBesideTheClipIsDrawnAsALayer) {
+  aw::test::TempDir dir("ui-gt");
+  const std::string clip = MakeClip(dir, "clip.mkv", cv::Size(480, 270), 6);
+  // One truth box on frame 3 (1-based in the file), nowhere near the moving box.
+  aw::WriteFileAtomic(dir / "gt.csv", "3,7,300.0,200.0,60.0,40.0,1,1,1.0\n");
+  ASSERT_TRUE(app_->Open(clip)) << app_->state().status;
+  ASSERT_NE(app_->truth(2), nullptr);
+  ASSERT_EQ(app_->truth(2)->size(), 1u);
+  EXPECT_EQ(app_->truth(1)->size(), 0u);
+  app_->Apply(aw::ui::cmd::Seek{2});
+  OnlyLayer(app_.get(), Layer::kTruth);
+  Settle(app_.get());
+  const cv::Mat with = ViewportPixels(app_.get());
+  app_->Apply(aw::ui::cmd::SetLayer{Layer::kTruth, false, 1.0f});
+  app_->RunFrame(1.0 / 60);
+  const cv::Mat without = ViewportPixels(app_.get());
+  cv::Mat diff, changed;
+  cv::absdiff(with, without, diff);
+  cv::cvtColor(diff, diff, cv::COLOR_RGBA2GRAY);
+  cv::threshold(diff, changed, 20, 255, cv::THRESH_BINARY);
+  ASSERT_GT(cv::countNonZero(changed), 100) << "no truth box drawn";
+  // The changed pixels are the box (and its label below it): where the fitted frame puts image
+  // rectangle (300, 200, 60, 40).
+  const cv::Rect drawn = cv::boundingRect(changed);
+  const double zoom = std::min(with.cols / 480.0, with.rows / 270.0);
+  const double x0 = with.cols / 2.0 + (300 - 0.5 - 239.5) * zoom;
+  const double y0 = with.rows / 2.0 + (200 - 0.5 - 134.5) * zoom;
+  EXPECT_NEAR(drawn.x, x0, 3);
+  EXPECT_NEAR(drawn.y, y0, 3);
+  EXPECT_NEAR(drawn.width, 60 * zoom, 40);  // the "gt 7" label may stick out
+  // On a frame without truth nothing is drawn.
+  app_->Apply(aw::ui::cmd::SetLayer{Layer::kTruth, true, 1.0f});
+  app_->Apply(aw::ui::cmd::Seek{1});
+  Settle(app_.get());
+  const cv::Mat none_with = ViewportPixels(app_.get());
+  app_->Apply(aw::ui::cmd::SetLayer{Layer::kTruth, false, 1.0f});
+  app_->RunFrame(1.0 / 60);
+  EXPECT_EQ(aw::test::MeanAbsDiff(none_with, ViewportPixels(app_.get())), 0.0);
+}
+
+TEST(UiBundled, TheBundledClipsGroundTruthLoads) {
+  const std::string clip = aw::test::SourceDir() + "/assets/clips/default/clip.mp4";
+  if (!std::filesystem::exists(clip)) GTEST_SKIP() << clip << " not available";
+  aw::ui::OsmesaTarget target(cv::Size(1280, 800));
+  App app(&target);
+  ASSERT_TRUE(app.Open(clip)) << app.state().status;
+  ASSERT_NE(app.truth(0), nullptr);
+  ASSERT_EQ(app.truth(0)->size(), 2u);  // gt.csv: frame 1 has objects 1 and 2
+  EXPECT_EQ((*app.truth(0))[0].id, 1);
+  EXPECT_DOUBLE_EQ((*app.truth(0))[0].x_px, 325.0);
+}
+
+TEST_F(UiFeatures, ExportPngWritesTheViewportAsDrawn) {
+  ASSERT_TRUE(app_->Open(clip_));
+  app_->Apply(aw::ui::cmd::Seek{4});
+  Settle(app_.get());
+  const std::string png = *dir_ / "view.png";
+  std::filesystem::remove(png);
+  app_->Apply(aw::ui::cmd::ExportPng{png});
+  app_->RunFrame(1.0 / 60);  // exported after this frame is drawn
+  const cv::Mat drawn = ViewportPixels(app_.get());
+  const cv::Mat file = cv::imread(png, cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(file.empty()) << app_->state().status;
+  ASSERT_EQ(file.size(), drawn.size());
+  cv::Mat rgba;
+  cv::cvtColor(file, rgba, cv::COLOR_BGRA2RGBA);
+  EXPECT_LT(aw::test::MeanAbsDiff(rgba, drawn), 0.5);
+  EXPECT_NE(app_->state().status.find("exported"), std::string::npos);
+  // A folder that does not exist: one line in the status bar, no crash.
+  app_->Apply(aw::ui::cmd::ExportPng{*dir_ / "missing/sub/v.png"});
+  app_->RunFrame(1.0 / 60);
+  EXPECT_EQ(app_->state().status.find("exported"), std::string::npos);
+}
+
+// Columns of frames.csv that are not timings.
+std::string WithoutTimings(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line, out;
+  std::vector<bool> keep;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    std::string c;
+    while (std::getline(ls, c, ',')) cells.push_back(c);
+    if (keep.empty())
+      for (const std::string& h : cells)
+        keep.push_back(h.size() < 3 || h.substr(h.size() - 3) != "_ms");
+    for (size_t i = 0; i < cells.size(); ++i)
+      if (i < keep.size() && keep[i]) out += cells[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+TEST_F(UiFeatures, ExportTracksWritesWhatTheTrackCommandWrites) {
+  ASSERT_TRUE(app_->Open(clip_));
+  const std::string out = *dir_ / "gui-tracks";
+  // Before the pass has gone through the clip: says so, writes nothing.
+  app_->Apply(aw::ui::cmd::ExportTracks{out});
+  if (!app_->session()->History() || !app_->session()->History()->track_export) {
+    EXPECT_NE(app_->state().status.find("still being computed"), std::string::npos);
+    EXPECT_FALSE(std::filesystem::exists(out + "/tracks.csv"));
+  }
+  ASSERT_NE(WaitForPass(app_.get()), nullptr);
+  app_->Apply(aw::ui::cmd::ExportTracks{out});
+  ASSERT_TRUE(std::filesystem::exists(out + "/tracks.csv")) << app_->state().status;
+
+  const std::string ref = *dir_ / "cli-tracks";
+  const auto r = aw::test::RunAerowatch("track " + aw::test::ShellQuote(clip_) + " --out " +
+                                        aw::test::ShellQuote(ref));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string tracks = aw::ReadFileText(out + "/tracks.csv");
+  EXPECT_EQ(tracks, aw::ReadFileText(ref + "/tracks.csv"));
+  EXPECT_GT(std::count(tracks.begin(), tracks.end(), '\n'), 5) << "the moving box was not tracked";
+  EXPECT_EQ(aw::ReadFileText(out + "/events.json"), aw::ReadFileText(ref + "/events.json"));
+  EXPECT_EQ(WithoutTimings(aw::ReadFileText(out + "/frames.csv")),
+            WithoutTimings(aw::ReadFileText(ref + "/frames.csv")));
+  // After a detect.* change (the pass reruns only decoding + detection over the kept
+  // homographies) the export follows the new parameters once recomputed, and still equals
+  // `track` with those parameters.
+  app_->Apply(aw::ui::cmd::SetParam{"detect.min_area_px", 300});
+  app_->Apply(aw::ui::cmd::ExportTracks{out + "2"});
+  EXPECT_FALSE(std::filesystem::exists(out + "2/tracks.csv")) << "exported stale tracks";
+  ASSERT_NE(WaitForPass(app_.get()), nullptr);
+  app_->Apply(aw::ui::cmd::ExportTracks{out + "2"});
+  const auto r2 =
+      aw::test::RunAerowatch("track " + aw::test::ShellQuote(clip_) + " --out " +
+                             aw::test::ShellQuote(ref + "2") + " --set detect.min_area_px=300");
+  ASSERT_EQ(r2.exit_code, 0) << r2.output;
+  const std::string tracks2 = aw::ReadFileText(out + "2/tracks.csv");
+  EXPECT_EQ(tracks2, aw::ReadFileText(ref + "2/tracks.csv"));
+  EXPECT_TRUE(tracks2 != tracks) << "the change made no difference: pick another value";
+  EXPECT_EQ(WithoutTimings(aw::ReadFileText(out + "2/frames.csv")),
+            WithoutTimings(aw::ReadFileText(ref + "2/frames.csv")));
+}
+
+// The sequential reference: the pipeline over the clip in order, frame k's result.
+aw::FrameResultPtr Sequential(const std::string& clip, int k) {
+  aw::VideoSource src(clip);
+  aw::Pipeline p{aw::Params{}};
+  aw::Frame f;
+  aw::FrameResultPtr r;
+  for (int i = 0; i <= k && src.Next(&f); ++i) r = p.Process(i, f.time_s, f.gray.clone());
+  return r;
+}
+
+void ExpectSameResult(const aw::FrameResult& a, const aw::FrameResult& b) {
+  EXPECT_EQ(a.frame_index, b.frame_index);
+  EXPECT_EQ(a.features.kept_curr_px, b.features.kept_curr_px);
+  EXPECT_EQ(a.features.new_px.size(), b.features.new_px.size());
+  EXPECT_EQ(a.homography.ok, b.homography.ok);
+  EXPECT_EQ(a.homography.inliers, b.homography.inliers);
+  EXPECT_TRUE(cv::Matx33d(a.homography.curr_from_prev) == b.homography.curr_from_prev);
+  ASSERT_EQ(a.detection.detections.size(), b.detection.detections.size());
+  for (size_t i = 0; i < a.detection.detections.size(); ++i)
+    EXPECT_EQ(a.detection.detections[i].bbox_px, b.detection.detections[i].bbox_px);
+}
+
+TEST_F(UiFeatures, FarSeekShowsTheSequentialResultOrSaysItIsApproximate) {
+  ASSERT_TRUE(app_->Open(clip_));
+  // Straight to frame 30, before the background pass can have got there.
+  app_->Apply(aw::ui::cmd::Seek{30});
+  ASSERT_TRUE(app_->WaitForCurrent(60));
+  app_->RunFrame(1.0 / 60);
+  const auto first = app_->shown();
+  const auto h0 = app_->session()->History();
+  if (!h0 || h0->frames_done < 30) {
+    EXPECT_TRUE(first->approximate);
+  }
+  // Once the pass is past it, the result on screen is replaced by the exact one.
+  ASSERT_NE(WaitForPass(app_.get()), nullptr);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (app_->shown()->approximate &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(30)) {
+    app_->session()->WaitIdle(0.05);
+    app_->RunFrame(1.0 / 60);
+  }
+  ASSERT_FALSE(app_->shown()->approximate);
+  ASSERT_EQ(app_->shown()->result->frame_index, 30);
+  ExpectSameResult(*app_->shown()->result, *Sequential(clip_, 30));
+  // Far seeks behind the pass are exact at once (restored from the kept state at k-1).
+  for (int k : {12, 3, 25}) {
+    app_->Apply(aw::ui::cmd::Seek{k});
+    Settle(app_.get());
+    EXPECT_FALSE(app_->shown()->approximate);
+    ExpectSameResult(*app_->shown()->result, *Sequential(clip_, k));
+  }
+  // Stepping on from there stays exact.
+  app_->Apply(aw::ui::cmd::Step{1});
+  Settle(app_.get());
+  ExpectSameResult(*app_->shown()->result, *Sequential(clip_, 26));
+}
+
+TEST_F(UiFeatures, ColourFrameWithAGrayToggle) {
+  ASSERT_TRUE(app_->Open(clip_));
+  OnlyLayer(app_.get(), Layer::kCount);  // nothing but the frame
+  Settle(app_.get());
+  ASSERT_FALSE(app_->shown()->bgr.empty());
+  auto green_excess = [](const cv::Mat& rgba) {
+    cv::Scalar m = cv::mean(rgba);
+    return m[1] - (m[0] + m[2]) / 2;  // RGBA order
+  };
+  const double colour = green_excess(ViewportPixels(app_.get()));
+  aw::test::PressKey(app_.get(), aw::ui::Key::kC);
+  EXPECT_FALSE(app_->state().color);
+  Settle(app_.get());
+  const double gray = green_excess(ViewportPixels(app_.get()));
+  EXPECT_GT(colour, 10.0);
+  EXPECT_NEAR(gray, 0.0, 1.0);
+}
+
+// Three confirmed tracks on top of each other: their labels are laid out without overlap.
+class CrowdedTracks : public aw::test::SyntheticProcessor {
+ public:
+  aw::FrameResultPtr Compute(int k, const aw::Params& p) override {
+    auto r = std::make_shared<aw::FrameResult>(*SyntheticProcessor::Compute(k, p));
+    auto tf = std::make_shared<aw::TrackFrame>();
+    for (int i = 0; i < 3; ++i) {
+      aw::TrackReport t;
+      t.id = 10 + i;
+      t.state = aw::TrackState::kConfirmed;
+      t.kalman_box_px = cv::Rect2d(200 + 3 * i, 150 + 2 * i, 30, 20);
+      t.probability = 0.3 + 0.1 * i;
+      t.ttc_s = 4.5;
+      tf->tracks.push_back(t);
+    }
+    r->tracks = tf;
+    return r;
+  }
+};
+
+TEST(UiLabels, TrackLabelsDoNotOverlap) {
+  aw::ui::OsmesaTarget target(cv::Size(1280, 800));
+  App app(&target);
+  app.OpenProcessor(std::make_unique<CrowdedTracks>(), "crowded");
+  Settle(&app);
+  const auto& rects = app.viewport().track_labels;
+  ASSERT_EQ(rects.size(), 3u);
+  for (size_t i = 0; i < rects.size(); ++i)
+    for (size_t j = i + 1; j < rects.size(); ++j) {
+      const auto& [a0, a1] = rects[i];
+      const auto& [b0, b1] = rects[j];
+      const bool overlap = a0.x < b1.x && b0.x < a1.x && a0.y < b1.y && b0.y < a1.y;
+      EXPECT_FALSE(overlap) << "labels " << i << " and " << j << " overlap";
+    }
+}
+
+}  // namespace

@@ -1,0 +1,169 @@
+#include "ui/latency_bench.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <thread>
+
+#include "core/common/error.hpp"
+
+namespace aw::ui {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+// CPU time of the whole process (all threads, llvmpipe's too), milliseconds.
+double ProcessCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+double LoadAverage() {
+  std::ifstream f("/proc/loadavg");
+  double l = 0;
+  f >> l;
+  return l;
+}
+
+double Percentile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return 0;
+  return sorted[static_cast<size_t>(q * static_cast<double>(sorted.size() - 1) + 0.5)];
+}
+
+bool ShowsCurrent(const App& app) {
+  const ShownFramePtr s = app.shown();
+  return s && s->result && s->params_version == app.params_version() &&
+         s->result->frame_index == app.state().current_frame;
+}
+
+}  // namespace
+
+LatencyBenchResult RunLatencyBench(App* app, const LatencyBenchOptions& o) {
+  if (app->session() == nullptr || app->state().frame_count <= 0)
+    throw Error(ExitCode::kUsage, "latency bench: no clip open");
+  LatencyBenchResult res;
+  const UiState& s = app->state();
+  res.width_px = s.width_px;
+  res.height_px = s.height_px;
+  res.frame = o.frame >= 0 ? std::min(o.frame, s.frame_count - 1) : s.frame_count / 3;
+  const bool adaptive = s.params.detect.threshold_mode == ThresholdMode::kAdaptive;
+  res.key = adaptive ? "detect.adaptive_k" : "detect.threshold";
+  const double base = adaptive ? s.params.detect.adaptive_k : s.params.detect.threshold;
+  const double step = adaptive ? 0.5 : 4.0;
+
+  app->Apply(cmd::Seek{res.frame});
+  if (!app->WaitForCurrent(o.timeout_s)) throw Error(ExitCode::kFailure, "latency bench: timeout");
+  app->RunFrame(1.0 / 60);
+  app->RunFrame(1.0 / 60);
+
+  // One UI frame with nothing new, for scale.
+  std::vector<double> idle, build, render, cpu;
+  for (int i = 0; i < 7; ++i) {
+    const double c0 = ProcessCpuMs();
+    const auto t0 = Clock::now();
+    app->RunFrame(1.0 / 60);
+    (void)app->target()->ReadPixels();
+    idle.push_back(Ms(t0, Clock::now()));
+    cpu.push_back(ProcessCpuMs() - c0);
+    build.push_back(app->last_build_ms());
+    render.push_back(app->last_render_ms());
+  }
+  std::sort(idle.begin(), idle.end());
+  std::sort(build.begin(), build.end());
+  std::sort(render.begin(), render.end());
+  res.ui_frame_ms = idle[idle.size() / 2];
+  std::sort(cpu.begin(), cpu.end());
+  res.ui_frame_cpu_ms = cpu[cpu.size() / 2];
+  res.ui_build_ms = build[build.size() / 2];
+  res.ui_render_ms = render[render.size() / 2];
+
+  res.load_before = LoadAverage();
+  std::vector<int> uploads;
+  FrameResultPtr prev = app->shown()->result;
+  for (int i = 0; i < o.changes; ++i) {
+    // The background pass runs between changes, as in the window.
+    const auto gap_end = Clock::now() + std::chrono::duration<double>(o.interval_s);
+    while (Clock::now() < gap_end) {
+      app->RunFrame(1.0 / 60);
+      std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    }
+    // Alternate up and down so every change moves the result.
+    const double value = base + step * ((i % 2 == 0) ? 1 + i % 3 : -(1 + i % 3)) * 0.5;
+    const int uploads0 = app->textures_uploaded();
+    const double c0 = ProcessCpuMs();
+    const auto t0 = Clock::now();
+    app->Apply(cmd::SetParam{res.key, value});
+    // The window's loop (src/gui_main.cpp): while the worker computes, wait for its result (at
+    // most App::kPaceWait_s) before drawing, instead of redrawing the stale frame flat out.
+    while (true) {
+      app->Pace();
+      app->RunFrame(1.0 / 60);
+      if (ShowsCurrent(*app)) break;
+      if (Clock::now() - t0 > std::chrono::duration<double>(o.timeout_s))
+        throw Error(ExitCode::kFailure,
+                    "latency bench: change " + std::to_string(i + 1) + " never reached the screen");
+      app->session()->WaitIdle(1.0 / 60);
+    }
+    (void)app->target()->ReadPixels();  // the pixels are there (GL finished)
+    res.ms.push_back(Ms(t0, Clock::now()));
+    res.compute_ms.push_back(app->session()->last_compute_ms());
+    res.cpu_ms.push_back(ProcessCpuMs() - c0);
+    if (std::getenv("AW_BENCH_VERBOSE") != nullptr)
+      std::fprintf(stderr, "change %d: %.1f ms (worker %.1f ms)\n", i + 1, res.ms.back(),
+                   res.compute_ms.back());
+    uploads.push_back(app->textures_uploaded() - uploads0);
+    const FrameResultPtr now = app->shown()->result;
+    if (prev && (now->detection.detections.size() != prev->detection.detections.size() ||
+                 now->detection.threshold_used != prev->detection.threshold_used))
+      ++res.detections_changed;
+    prev = now;
+  }
+  res.load_after = LoadAverage();
+  // Leave the parameter as it was.
+  app->Apply(cmd::SetParam{res.key, base});
+  std::sort(res.ms.begin(), res.ms.end());
+  std::sort(res.compute_ms.begin(), res.compute_ms.end());
+  res.compute_median_ms = Percentile(res.compute_ms, 0.5);
+  std::sort(res.cpu_ms.begin(), res.cpu_ms.end());
+  res.cpu_median_ms = Percentile(res.cpu_ms, 0.5);
+  res.cpu_p95_ms = Percentile(res.cpu_ms, 0.95);
+  std::sort(uploads.begin(), uploads.end());
+  res.median_ms = Percentile(res.ms, 0.5);
+  res.p95_ms = Percentile(res.ms, 0.95);
+  res.max_ms = res.ms.empty() ? 0 : res.ms.back();
+  res.uploads_per_change = uploads.empty() ? 0 : uploads[uploads.size() / 2];
+  const cv::Size ws = app->target()->size();
+  res.window_w = ws.width;
+  res.window_h = ws.height;
+  return res;
+}
+
+std::string FormatLatencyBench(const LatencyBenchResult& r) {
+  char buf[640];
+  std::snprintf(
+      buf, sizeof buf,
+      "slider-to-redraw latency: %s changed %zu times on frame %d of a %dx%d video, "
+      "window %dx%d\n"
+      "  median %.1f ms   p95 %.1f ms   max %.1f ms   (worker's part: median %.1f ms)\n"
+      "  CPU time per change (all threads): median %.1f ms, p95 %.1f ms\n"
+      "  one UI frame with nothing new: %.1f ms (panels %.1f, render %.1f; CPU %.1f ms); textures "
+      "uploaded per change: %d; "
+      "changes that moved the threshold or detections: %d\n"
+      "  load average (1 min) %.2f before, %.2f after, on %u hardware threads\n",
+      r.key.c_str(), r.ms.size(), r.frame + 1, r.width_px, r.height_px, r.window_w, r.window_h,
+      r.median_ms, r.p95_ms, r.max_ms, r.compute_median_ms, r.cpu_median_ms, r.cpu_p95_ms,
+      r.ui_frame_ms, r.ui_build_ms, r.ui_render_ms, r.ui_frame_cpu_ms, r.uploads_per_change,
+      r.detections_changed, r.load_before, r.load_after, std::thread::hardware_concurrency());
+  return buf;
+}
+
+}  // namespace aw::ui
