@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -196,6 +197,12 @@ TEST(UiBundledClip, FirstWarningFrameShowsBannerAndRedBorder) {
                                             static_cast<int>(v.canvas_min.x) + 1);
     EXPECT_GT(edge[0], 200);
     EXPECT_LT(edge[1], 60);
+    // Why: features, difference, mask and rectangles are all on the frame of the warning.
+    const aw::FrameResultPtr warn = app.shown()->result;
+    EXPECT_GT(warn->features.total(), 0);
+    EXPECT_FALSE(warn->detection.diff.empty());
+    EXPECT_GT(cv::countNonZero(warn->detection.mask), 0);
+    EXPECT_FALSE(warn->detection.detections.empty());
     if (const char* out = std::getenv("AW_UI_SCREENSHOTS")) {
       cv::Mat bgr;
       cv::cvtColor(px, bgr, cv::COLOR_RGBA2BGR);
@@ -220,6 +227,52 @@ TEST(UiBundledClip, FirstWarningFrameShowsBannerAndRedBorder) {
           cv::imwrite(std::string(out) + "/tab_" + name + ".png", bgr);
         }
       }
+    }
+    if (size.width != 1280) continue;
+    // Move the threshold: the mask of this frame changes at once, and once the tracking pass
+    // has rerun with it, so does the warning.
+    const int mask_before = cv::countNonZero(warn->detection.mask);
+    const double p_before = [&] {
+      for (const auto& t : warn->tracks->tracks)
+        if (t.id == track_id) return t.probability;
+      return -1.0;
+    }();
+    app.Apply(aw::ui::cmd::SetSideBySide{false, Layer::kMask});
+    // The threshold in force here is the adaptive floor: raise it by half.
+    const double thr_before = warn->detection.threshold_used;
+    app.Apply(aw::ui::cmd::SetParam{"detect.adaptive_min_threshold", std::round(thr_before * 1.5)});
+    ASSERT_TRUE(app.WaitForCurrent(60));
+    app.RunFrame(1.0 / 60);
+    const aw::FrameResultPtr moved = app.shown()->result;
+    EXPECT_NE(cv::countNonZero(moved->detection.mask), mask_before);
+    const auto t1 = std::chrono::steady_clock::now();
+    while (true) {
+      h = app.session()->History();
+      if (h && h->frames_done >= h->frame_count && h->params_version == app.params_version()) break;
+      ASSERT_LT(std::chrono::steady_clock::now() - t1, std::chrono::seconds(300));
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    app.Apply(aw::ui::cmd::RerunFrom{first_warning});  // pick up the tracks of the new pass
+    ASSERT_TRUE(app.WaitForCurrent(60));
+    app.RunFrame(1.0 / 60);
+    app.RunFrame(1.0 / 60);
+    const aw::FrameResultPtr after = app.shown()->result;
+    ASSERT_TRUE(after->tracks);
+    double p_after = -1;
+    for (const auto& t : after->tracks->tracks)
+      if (t.id == track_id) p_after = t.probability;
+    EXPECT_TRUE(after->tracks->warnings != warn->tracks->warnings || p_after != p_before)
+        << "the warning did not change with the threshold";
+    std::printf(
+        "threshold %.0f -> %.0f at frame %d: mask %d -> %d px, warnings %d -> %d, "
+        "track #%d p %.2f -> %.2f\n",
+        thr_before, moved->detection.threshold_used, first_warning + 1, mask_before,
+        cv::countNonZero(moved->detection.mask), warn->tracks->warnings, after->tracks->warnings,
+        track_id, p_before, p_after);
+    if (const char* out = std::getenv("AW_UI_SCREENSHOTS")) {
+      cv::Mat bgr;
+      cv::cvtColor(target.ReadPixels(), bgr, cv::COLOR_RGBA2BGR);
+      cv::imwrite(std::string(out) + "/threshold_moved_1280x800.png", bgr);
     }
   }
 }

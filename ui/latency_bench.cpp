@@ -55,15 +55,28 @@ LatencyBenchResult RunLatencyBench(App* app, const LatencyBenchOptions& o) {
   res.width_px = s.width_px;
   res.height_px = s.height_px;
   res.frame = o.frame >= 0 ? std::min(o.frame, s.frame_count - 1) : s.frame_count / 3;
-  const bool adaptive = s.params.detect.threshold_mode == ThresholdMode::kAdaptive;
-  res.key = adaptive ? "detect.adaptive_k" : "detect.threshold";
-  const double base = adaptive ? s.params.detect.adaptive_k : s.params.detect.threshold;
-  const double step = adaptive ? 0.5 : 4.0;
-
   app->Apply(cmd::Seek{res.frame});
   if (!app->WaitForCurrent(o.timeout_s)) throw Error(ExitCode::kFailure, "latency bench: timeout");
   app->RunFrame(1.0 / 60);
   app->RunFrame(1.0 / 60);
+
+  // The slider that sets the threshold in force on this frame: the fixed threshold, the
+  // adaptive factor k, or the adaptive floor when k x sigma is below it.
+  const DetectParams& d = s.params.detect;
+  double base = d.threshold, step = 4.0;
+  res.key = "detect.threshold";
+  if (d.threshold_mode == ThresholdMode::kAdaptive) {
+    const double used = app->shown()->result->detection.threshold_used;
+    if (used <= d.adaptive_min_threshold) {
+      res.key = "detect.adaptive_min_threshold";
+      base = d.adaptive_min_threshold;
+      step = 2.0;
+    } else {
+      res.key = "detect.adaptive_k";
+      base = d.adaptive_k;
+      step = 0.5;
+    }
+  }
 
   // One UI frame with nothing new, for scale.
   std::vector<double> idle, build, render, cpu;
@@ -71,7 +84,7 @@ LatencyBenchResult RunLatencyBench(App* app, const LatencyBenchOptions& o) {
     const double c0 = ProcessCpuMs();
     const auto t0 = Clock::now();
     app->RunFrame(1.0 / 60);
-    (void)app->target()->ReadPixels();
+    app->target()->Present();
     idle.push_back(Ms(t0, Clock::now()));
     cpu.push_back(ProcessCpuMs() - c0);
     build.push_back(app->last_build_ms());
@@ -94,10 +107,12 @@ LatencyBenchResult RunLatencyBench(App* app, const LatencyBenchOptions& o) {
     const auto gap_end = Clock::now() + std::chrono::duration<double>(o.interval_s);
     while (Clock::now() < gap_end) {
       app->RunFrame(1.0 / 60);
+      app->target()->Present();
       std::this_thread::sleep_for(std::chrono::milliseconds(30));
     }
-    // Alternate up and down so every change moves the result.
-    const double value = base + step * ((i % 2 == 0) ? 1 + i % 3 : -(1 + i % 3)) * 0.5;
+    // Up and down around the start, every value new (no cached result to fall back on).
+    const double value = std::max(
+        1.0, base + step * 0.5 * ((i % 2 == 0) ? (i / 2 + 1) : -(i / 2 + 1)) + 0.01 * (i + 1));
     const int uploads0 = app->textures_uploaded();
     const double c0 = ProcessCpuMs();
     const auto t0 = Clock::now();
@@ -107,13 +122,13 @@ LatencyBenchResult RunLatencyBench(App* app, const LatencyBenchOptions& o) {
     while (true) {
       app->Pace();
       app->RunFrame(1.0 / 60);
+      app->target()->Present();  // the frame is on screen (rendering finished)
       if (ShowsCurrent(*app)) break;
       if (Clock::now() - t0 > std::chrono::duration<double>(o.timeout_s))
         throw Error(ExitCode::kFailure,
                     "latency bench: change " + std::to_string(i + 1) + " never reached the screen");
       app->session()->WaitIdle(1.0 / 60);
     }
-    (void)app->target()->ReadPixels();  // the pixels are there (GL finished)
     res.ms.push_back(Ms(t0, Clock::now()));
     res.compute_ms.push_back(app->session()->last_compute_ms());
     res.cpu_ms.push_back(ProcessCpuMs() - c0);

@@ -1,5 +1,6 @@
 #include "ui/osmesa_target.hpp"
 
+#include <GL/gl.h>
 #include <GL/osmesa.h>
 #include <backends/imgui_impl_opengl2.h>
 
@@ -76,6 +77,10 @@ bool OsmesaTarget::BeginFrame(double dt_s) {
 
 void OsmesaTarget::EndFrame() {
   gl::RenderImGui(size_);
+}
+
+void OsmesaTarget::Present() {
+  glFinish();
 }
 
 cv::Mat OsmesaTarget::ReadPixels() {

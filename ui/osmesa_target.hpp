@@ -27,7 +27,8 @@ class OsmesaTarget : public RenderTarget {
   bool BeginFrame(double dt_s) override;
   void EndFrame() override;
   cv::Mat ReadPixels() override;
-  void Present() override {}
+  // Offscreen there is nothing to show: finishes the rendering (glFinish), as a swap would.
+  void Present() override;
   std::vector<std::string> TakeDroppedPaths() override;
   // Scripted input: paths "dropped onto the window", handed out by the next TakeDroppedPaths().
   void Drop(std::vector<std::string> paths);

@@ -403,8 +403,6 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
   const bool hovered = ImGui::IsItemHovered();
   const bool active = ImGui::IsItemActive();
   ImDrawList* dl = ImGui::GetWindowDrawList();
-  dl->AddRectFilled(origin, ImVec2(origin.x + canvas.x, origin.y + canvas.y),
-                    IM_COL32(14, 15, 17, 255));
 
   const int w = in.frame && in.frame->result ? in.frame->result->gray.cols : s.width_px;
   const int h = in.frame && in.frame->result ? in.frame->result->gray.rows : s.height_px;
@@ -413,6 +411,26 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
   const Transform left = MakeTransform(s.view, origin, view_size, w, h);
   out->canvas_min = origin;
   out->canvas_max = ImVec2(origin.x + view_size.x, origin.y + view_size.y);
+  // Background only where the frame does not cover the canvas (fill rate is what a software
+  // renderer spends its time on).
+  {
+    const ImVec2 c1(origin.x + canvas.x, origin.y + canvas.y);
+    const bool opaque_frame = in.frame && in.frame->result && !s.side_by_side;
+    const ImVec2 a = opaque_frame ? left.ToScreen(-0.5f, -0.5f) : c1;
+    const ImVec2 b = opaque_frame
+                         ? left.ToScreen(static_cast<float>(w) - 0.5f, static_cast<float>(h) - 0.5f)
+                         : c1;
+    const ImU32 bg = IM_COL32(14, 15, 17, 255);
+    if (!opaque_frame || a.x >= c1.x || a.y >= c1.y || b.x <= origin.x || b.y <= origin.y) {
+      dl->AddRectFilled(origin, c1, bg);
+    } else {
+      if (a.y > origin.y) dl->AddRectFilled(origin, ImVec2(c1.x, a.y), bg);
+      if (b.y < c1.y) dl->AddRectFilled(ImVec2(origin.x, b.y), c1, bg);
+      const float y0 = std::max(origin.y, a.y), y1 = std::min(c1.y, b.y);
+      if (a.x > origin.x) dl->AddRectFilled(ImVec2(origin.x, y0), ImVec2(a.x, y1), bg);
+      if (b.x < c1.x) dl->AddRectFilled(ImVec2(b.x, y0), ImVec2(c1.x, y1), bg);
+    }
+  }
 
   dl->PushClipRect(origin, out->canvas_max, true);
   DrawLayers(in, textures, left, dl, &out->track_labels);
@@ -554,9 +572,10 @@ void DrawLayersPanel(const ViewInput& in, CommandQueue* cmds) {
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kTrackKalman), "Kalman");
   ImGui::Separator();
   bool color = s.color;
-  if (ImGui::Checkbox("colour frame (C; off: the gray plane the pipeline sees)", &color))
-    cmds->push_back(cmd::SetColor{color});
-  ImGui::TextDisabled("Wheel: zoom at the cursor.  Drag: pan.  Double-click: fit.");
+  if (ImGui::Checkbox("colour frame (C)", &color)) cmds->push_back(cmd::SetColor{color});
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("off: the gray (luma) plane the pipeline works on");
+  ImGui::TextDisabled("Wheel: zoom at the cursor. Drag: pan.");
+  ImGui::TextDisabled("Double-click: fit.");
   if (ImGui::Button("Export view as PNG")) cmds->push_back(cmd::ExportPng{"aerowatch-view.png"});
   ImGui::SameLine();
   if (ImGui::Button("Export tracks/events")) cmds->push_back(cmd::ExportTracks{"aerowatch-tracks"});

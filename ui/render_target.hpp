@@ -46,7 +46,7 @@ class RenderTarget {
   virtual void EndFrame() = 0;
   // The framebuffer as rendered by the last EndFrame(): CV_8UC4 RGBA, top row first.
   virtual cv::Mat ReadPixels() = 0;
-  // Shows the frame (swap buffers); no-op offscreen.
+  // Shows the frame (swap buffers); offscreen it only finishes rendering.
   virtual void Present() = 0;
   // Paths dropped onto the window since the last call (the window's drop callback; a headless
   // target returns what a script handed it). App::RunFrame turns each into cmd::OpenFile.
