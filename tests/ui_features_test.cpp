@@ -147,9 +147,13 @@ TEST_F(UiFeatures, GroundTruthBesideTheClipIsDrawnAsALayer) {
   ASSERT_NE(app_->truth(2), nullptr);
   ASSERT_EQ(app_->truth(2)->size(), 1u);
   EXPECT_EQ(app_->truth(1)->size(), 0u);
+  // Once the pass is through, nothing else on the viewport changes between the two renders
+  // (no "approximate" note being replaced).
+  ASSERT_NE(WaitForPass(app_.get()), nullptr);
   app_->Apply(aw::ui::cmd::Seek{2});
   OnlyLayer(app_.get(), Layer::kTruth);
   Settle(app_.get());
+  ASSERT_FALSE(app_->shown()->approximate);
   const cv::Mat with = ViewportPixels(app_.get());
   app_->Apply(aw::ui::cmd::SetLayer{Layer::kTruth, false, 1.0f});
   app_->RunFrame(1.0 / 60);
