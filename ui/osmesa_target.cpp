@@ -1,5 +1,6 @@
 #include "ui/osmesa_target.hpp"
 
+#include <GL/gl.h>
 #include <GL/osmesa.h>
 #include <backends/imgui_impl_opengl2.h>
 
@@ -78,8 +79,22 @@ void OsmesaTarget::EndFrame() {
   gl::RenderImGui(size_);
 }
 
+void OsmesaTarget::Present() {
+  glFinish();
+}
+
 cv::Mat OsmesaTarget::ReadPixels() {
   return gl::ReadPixels(size_);
+}
+
+std::vector<std::string> OsmesaTarget::TakeDroppedPaths() {
+  std::vector<std::string> out;
+  out.swap(dropped_);
+  return out;
+}
+
+void OsmesaTarget::Drop(std::vector<std::string> paths) {
+  dropped_.insert(dropped_.end(), paths.begin(), paths.end());
 }
 
 }  // namespace aw::ui
