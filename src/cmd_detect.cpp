@@ -75,10 +75,16 @@ int Run(const Opts& o) {
     throw aw::Error(aw::ExitCode::kUsage, "--dump-frame " + std::to_string(o.dump_frame) +
                                               " is beyond the last frame (" +
                                               std::to_string(out.frames.size()) + ")");
+  if (info.fps_assumed)
+    std::fprintf(stderr, "aerowatch: note: %s\n", aw::AssumedFpsNote(o.video, info.fps).c_str());
   int ok = 0;
   for (const auto& f : out.frames) ok += f.homography_ok ? 1 : 0;
   std::printf("%zu frames (%d with a homography), %zu detections -> %s\n", out.frames.size(), ok,
               out.detections.size(), o.out.c_str());
+  if (info.truncated)
+    throw aw::Error(aw::ExitCode::kPartial,
+                    aw::TruncatedMessage(o.video, static_cast<long long>(out.frames.size()),
+                                         info.declared_frames));
   return 0;
 }
 

@@ -66,7 +66,14 @@ int Run(const Opts& o) {
   if (run.batch.frames.empty())
     throw aw::Error(aw::ExitCode::kInputError, o.video + ": no decodable frame");
   aw::WriteTrackOutputs(o.out, run.batch.frames, run.recorder);
+  if (run.fps_assumed)
+    std::fprintf(stderr, "aerowatch: note: %s\n",
+                 aw::AssumedFpsNote(o.video, run.recorder.events.fps).c_str());
   PrintSummary(run.recorder, run.batch.frames.size(), o.out);
+  if (run.truncated)
+    throw aw::Error(aw::ExitCode::kPartial,
+                    aw::TruncatedMessage(o.video, static_cast<long long>(run.batch.frames.size()),
+                                         run.declared_frames));
   return 0;
 }
 

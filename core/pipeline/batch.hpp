@@ -29,6 +29,16 @@ struct BatchOutput {
   std::vector<DetectionRow> detections;
 };
 
+// The one-line error for a truncated input whose frames up to the cut were processed:
+// "VIDEO: the file is truncated: stopped after frame N [of the D it declares]; results for
+// frames 1-N written" (frames 1-based as in the files).
+std::string TruncatedMessage(const std::string& video, long long frames_done,
+                             long long declared_frames);
+
+// The note printed when the input has no frame rate: "VIDEO: no frame rate in the file;
+// assuming F fps for time_s".
+std::string AssumedFpsNote(const std::string& video, double fps);
+
 // Runs the pipeline over the whole source. `on_frame` (may be empty) sees every result.
 void RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
               const std::function<void(const FrameResultPtr&)>& on_frame = {});

@@ -95,7 +95,7 @@ class SequentialReader {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return true;
   }
-  double fps() const { return source_.info().fps; }
+  const VideoInfo& info() const { return source_.info(); }
   long long frames() const { return source_.info().frame_count; }
 
  private:
@@ -110,7 +110,16 @@ void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* r
   SequentialReader reader(video, params.video);
   run->frame_count = reader.frames();
   run->recorder.events.video = video;
-  run->recorder.events.fps = reader.fps();
+  run->truncated = reader.info().truncated;
+  run->declared_frames = reader.info().declared_frames;
+  run->fps_assumed = reader.info().fps_assumed;
+  RunTrackOnFrames([&](int index, DecodedFrame* f) { return reader.Read(index, f); },
+                   reader.info().fps, reader.frames(), params, run, progress);
+}
+
+void RunTrackOnFrames(const FrameSource& source, double fps, long long total, const Params& params,
+                      TrackRun* run, const std::function<void(long long, long long)>& progress) {
+  run->recorder.events.fps = fps;
   Pipeline pipeline(params);
   Tracker tracker(params);
   auto on_frame = [&](const FrameResultPtr& r) {
@@ -122,10 +131,9 @@ void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* r
     in.homography_ok = r->homography.ok;
     run->recorder.Add(tracker.Step(in));
     run->recorder.events.frames = r->frame_index + 1;
-    if (progress) progress(r->frame_index + 1, reader.frames());
+    if (progress) progress(r->frame_index + 1, total);
   };
-  RunBatch([&](int index, DecodedFrame* f) { return reader.Read(index, f); }, &pipeline,
-           &run->batch, on_frame);
+  RunBatch(source, &pipeline, &run->batch, on_frame);
 }
 
 void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,

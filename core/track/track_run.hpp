@@ -37,12 +37,24 @@ struct TrackRun {
   BatchOutput batch;
   TrackRecorder recorder;
   long long frame_count = 0;  // from the container (0 = unknown)
+  // Set by RunTrackOnVideo from the source (VideoInfo): the file ends before the container
+  // said it would (frames after the cut are not in the index), and what it declared (0 =
+  // unknown); the frame rate is not in the file (recorder.events.fps is then the assumed one).
+  bool truncated = false;
+  long long declared_frames = 0;
+  bool fps_assumed = false;
 };
 
 // Detection (the frame-local pipeline) and tracking over a video, in frame order. On an error
 // (aw::Error) the frames processed so far stay in *run; the error is rethrown.
 void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* run,
                      const std::function<void(long long done, long long total)>& progress = {});
+
+// The same over frames from any source (frame order; `fps` goes into events.json, `total` is
+// the expected frame count for `progress`, 0 = unknown).
+void RunTrackOnFrames(const FrameSource& source, double fps, long long total, const Params& params,
+                      TrackRun* run,
+                      const std::function<void(long long done, long long total)>& progress = {});
 
 // Reads an `aerowatch detect` output folder (frames.csv with time_s and homographies,
 // detections.csv).
