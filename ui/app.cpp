@@ -35,7 +35,7 @@ App::~App() = default;
 
 bool App::Open(const std::string& path) {
   try {
-    OpenProcessor(OpenClip(path), path);
+    OpenProcessor(OpenClip(path, state_.params.video), path);
   } catch (const Error& e) {
     state_.status = e.what();
     return false;

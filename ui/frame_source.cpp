@@ -9,6 +9,7 @@
 #include "core/common/error.hpp"
 #include "core/pipeline/pipeline.hpp"
 #include "core/track/tracker.hpp"
+#include "core/video/video_params.hpp"
 #include "core/video/video_source.hpp"
 
 namespace aw::ui {
@@ -53,7 +54,8 @@ std::string TrackKey(const Params& p) {
 // the tracker over the kept inputs (no decoding), a change upstream restarts the pass.
 class PipelineProcessor : public FrameProcessor {
  public:
-  explicit PipelineProcessor(const std::string& path) : random_(path, RandomOptions()), seq_(path) {
+  PipelineProcessor(const std::string& path, const VideoParams& video)
+      : random_(path, RandomOptions(video)), seq_(path) {
     const VideoInfo& v = random_.info();
     info_.frame_count = static_cast<int>(v.frame_count);
     info_.fps = v.fps > 0 ? v.fps : 30.0;
@@ -154,12 +156,14 @@ class PipelineProcessor : public FrameProcessor {
   }
 
   std::shared_ptr<const ClipHistory> History() const override { return history_; }
+  std::pair<std::int64_t, std::int64_t> DecodedCacheUse() const override {
+    return {random_.CachedFrames(), random_.CachedBytes()};
+  }
 
  private:
-  static VideoSourceOptions RandomOptions() {
-    VideoSourceOptions o;
-    o.cache_frames = 48;
-    o.cache_bytes = 96LL << 20;
+  static VideoSourceOptions RandomOptions(const VideoParams& video) {
+    VideoSourceOptions o = ToSourceOptions(video);
+    o.decode_threads = 1;  // random access: seeks would discard the decode-ahead
     return o;
   }
 
@@ -276,8 +280,8 @@ class PipelineProcessor : public FrameProcessor {
 
 }  // namespace
 
-std::unique_ptr<FrameProcessor> OpenClip(const std::string& path) {
-  return std::make_unique<PipelineProcessor>(path);
+std::unique_ptr<FrameProcessor> OpenClip(const std::string& path, const VideoParams& video) {
+  return std::make_unique<PipelineProcessor>(path, video);
 }
 
 }  // namespace aw::ui

@@ -66,10 +66,13 @@ class FrameProcessor {
   virtual bool Background(const Params& /*params*/, int /*max_frames*/) { return false; }
   // Snapshot of the background pass (null for processors without one).
   virtual std::shared_ptr<const ClipHistory> History() const { return nullptr; }
+  // Decoded frames the processor keeps for random access (scrubbing) and their pixel bytes;
+  // bounded by the video.* parameters it was opened with. Same thread as Compute.
+  virtual std::pair<std::int64_t, std::int64_t> DecodedCacheUse() const { return {0, 0}; }
 };
 
-// Opens a clip for the tool: the pipeline over the clip's frames. Throws aw::Error(kInputError)
-// naming the path.
-std::unique_ptr<FrameProcessor> OpenClip(const std::string& path);
+// Opens a clip for the tool: the pipeline over the clip's frames; the decoded-frame cache is
+// bounded by `video` (cache_frames, cache_mb). Throws aw::Error(kInputError) naming the path.
+std::unique_ptr<FrameProcessor> OpenClip(const std::string& path, const VideoParams& video = {});
 
 }  // namespace aw::ui

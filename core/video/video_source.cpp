@@ -904,6 +904,14 @@ void VideoSource::Rewind(int64_t index) {
   impl_->seq_next = std::clamp<int64_t>(index, 0, impl_->info.frame_count);
 }
 
+int64_t VideoSource::CachedFrames() const {
+  return static_cast<int64_t>(impl_->lru.size());
+}
+
+int64_t VideoSource::CachedBytes() const {
+  return impl_->cache_bytes_used;
+}
+
 double VideoSource::TimeOf(int64_t index) const {
   impl_->CheckIndex(index);
   return impl_->TimeOf(index);

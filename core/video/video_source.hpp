@@ -115,6 +115,11 @@ class VideoSource {
   // Presentation time of frame `index` from the index (no decoding).
   double TimeOf(int64_t index) const;
 
+  // What the random-access cache holds now: frames, and bytes of their pixel data. Never more
+  // than VideoSourceOptions::cache_frames, nor cache_bytes unless a single frame is larger.
+  int64_t CachedFrames() const;
+  int64_t CachedBytes() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
