@@ -291,7 +291,7 @@ void CheckOutputs(const Case& c, const std::string& out, const std::string& outp
           if (static_cast<int>(r.size()) > col && r[static_cast<size_t>(col)] == "1") ++flagged;
         EXPECT_EQ(flagged, std::stoi(value)) << "frames flagged decode_error";
       }
-    } else if (key != "skip-as-root") {
+    } else if (key != "as-user") {
       ADD_FAILURE() << "unknown check '" << check << "'";
     }
   }
@@ -301,19 +301,54 @@ bool Has(const Case& c, const std::string& check) {
   return std::find(c.checks.begin(), c.checks.end(), check) != c.checks.end();
 }
 
+// Runs `PREFIX aerowatch ARGS` through /bin/sh (PREFIX: shell commands or a wrapper).
+CommandResult RunWithPrefix(const std::string& prefix, const std::string& args) {
+  const std::string cmd = prefix + ShellQuote(AW_BINARY) + " " + args + " 2>&1";
+  CommandResult result;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buf{};
+  for (size_t n; (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0;)
+    result.output.append(buf.data(), n);
+  const int status = ::pclose(pipe);
+  if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) result.exit_code = 128 + WTERMSIG(status);
+  return result;
+}
+
+// Runs `aerowatch ARGS` with the file size limit at `limit_bytes` and SIGXFSZ ignored, so a
+// write beyond it fails with EFBIG as on a full disk (no root, no tmpfs needed).
+CommandResult RunWithFileSizeLimit(long limit_bytes, const std::string& args) {
+  // POSIX sh counts `ulimit -f` in 512-byte blocks.
+  return RunWithPrefix("ulimit -f " + std::to_string(limit_bytes / 512) + " && trap '' XFSZ && ",
+                       args);
+}
+
+// setpriv exists and user nobody can run the binary (not so when it lies under /root).
+bool NobodyCanRunAerowatch() {
+  const std::string cmd = "setpriv --reuid=65534 --regid=65534 --clear-groups test -x " +
+                          ShellQuote(AW_BINARY) + " > /dev/null 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
 TEST(BadInputs, EveryTableRowFailsCleanlyWithItsExitCodeAndMessage) {
   const std::vector<Case> cases = LoadCases();
   ASSERT_GE(cases.size(), 15u);
   TempDir fixtures("bad-inputs");
   MakeFixtures(fixtures.path());
   for (const Case& c : cases) {
-    if (Has(c, "skip-as-root") && ::geteuid() == 0) {
-      std::printf("[ skipped  ] %s: root can read any file\n", c.name.c_str());
+    // Root reads any file: such rows run as user nobody (setpriv), or are skipped.
+    const bool as_nobody = Has(c, "as-user") && ::geteuid() == 0;
+    if (as_nobody && !NobodyCanRunAerowatch()) {
+      std::printf("[ skipped  ] %s: as root, and nobody cannot run the binary\n", c.name.c_str());
       continue;
     }
     TempDir out("bad-inputs-out");
+    if (as_nobody) ::chmod(out.path().c_str(), 0777);
     const std::string args = Expand(c.args, fixtures.path(), out.path());
-    const CommandResult r = RunAerowatch(args);
+    const CommandResult r =
+        as_nobody ? RunWithPrefix("setpriv --reuid=65534 --regid=65534 --clear-groups ", args)
+                  : RunAerowatch(args);
     SCOPED_TRACE(c.name + ": aerowatch " + args + "\n" + r.output);
     EXPECT_EQ(r.exit_code, c.exit_code);
     EXPECT_NE(r.output.find(c.message), std::string::npos);
@@ -334,24 +369,6 @@ TEST(BadInputs, EveryTableRowFailsCleanlyWithItsExitCodeAndMessage) {
     }
     CheckOutputs(c, out.path(), r.output);
   }
-}
-
-// Runs `aerowatch ARGS` with the file size limit at `limit_bytes` and SIGXFSZ ignored, so a
-// write beyond it fails with EFBIG as on a full disk (no root, no tmpfs needed).
-CommandResult RunWithFileSizeLimit(long limit_bytes, const std::string& args) {
-  // POSIX sh counts `ulimit -f` in 512-byte blocks.
-  const std::string cmd = "ulimit -f " + std::to_string(limit_bytes / 512) +
-                          " && trap '' XFSZ && " + ShellQuote(AW_BINARY) + " " + args + " 2>&1";
-  CommandResult result;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buf{};
-  for (size_t n; (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0;)
-    result.output.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) result.exit_code = 128 + WTERMSIG(status);
-  return result;
 }
 
 TEST(BadInputs, FullDiskWhileWritingOutputsFailsCleanlyAndLeavesNoHalfFile) {
