@@ -9,6 +9,7 @@
 #include "core/common/error.hpp"
 #include "core/pipeline/pipeline.hpp"
 #include "core/track/tracker.hpp"
+#include "core/video/video_params.hpp"
 #include "core/video/video_source.hpp"
 
 namespace aw::ui {
@@ -242,6 +243,9 @@ class PipelineProcessor : public FrameProcessor {
   }
 
   std::shared_ptr<const ClipHistory> History() const override { return history_; }
+  std::pair<std::int64_t, std::int64_t> DecodedCacheUse() const override {
+    return {random_.CachedFrames(), random_.CachedBytes()};
+  }
 
  private:
   static VideoSourceOptions RandomOptions(const Params& params) {

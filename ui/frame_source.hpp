@@ -90,6 +90,9 @@ class FrameProcessor {
   // ExactPossible(k) holds.
   virtual bool LastComputeApproximate() const { return false; }
   virtual bool ExactPossible(int /*k*/, const Params& /*params*/) const { return true; }
+  // Decoded frames the processor keeps for random access (scrubbing) and their pixel bytes;
+  // bounded by the video.* parameters it was opened with. Same thread as Compute.
+  virtual std::pair<std::int64_t, std::int64_t> DecodedCacheUse() const { return {0, 0}; }
 };
 
 // Opens a clip for the tool: the pipeline over the clip's frames, decoding with

@@ -37,6 +37,12 @@ struct TrackRun {
   BatchOutput batch;
   TrackRecorder recorder;
   long long frame_count = 0;  // from the container (0 = unknown)
+  // Set by RunTrackOnVideo from the source (VideoInfo): the file ends before the container
+  // said it would (frames after the cut are not in the index), and what it declared (0 =
+  // unknown); the frame rate is not in the file (recorder.events.fps is then the assumed one).
+  bool truncated = false;
+  long long declared_frames = 0;
+  bool fps_assumed = false;
 };
 
 // Sees each frame's pipeline result and the tracker's output for it, in frame order, on the
@@ -48,6 +54,12 @@ using TrackedFrameObserver = std::function<void(const FrameResultPtr& r, const T
 void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* run,
                      const std::function<void(long long done, long long total)>& progress = {},
                      const TrackedFrameObserver& on_tracked = {});
+
+// The same over frames from any source (frame order; `fps` goes into events.json, `total` is
+// the expected frame count for `progress`, 0 = unknown).
+void RunTrackOnFrames(const FrameSource& source, double fps, long long total, const Params& params,
+                      TrackRun* run,
+                      const std::function<void(long long done, long long total)>& progress = {});
 
 // Reads an `aerowatch detect` output folder (frames.csv with time_s and homographies,
 // detections.csv).
