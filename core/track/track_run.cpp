@@ -115,11 +115,12 @@ void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* r
   run->declared_frames = reader.info().declared_frames;
   run->fps_assumed = reader.info().fps_assumed;
   RunTrackOnFrames([&](int index, DecodedFrame* f) { return reader.Read(index, f); },
-                   reader.info().fps, reader.frames(), params, run, progress);
+                   reader.info().fps, reader.frames(), params, run, progress, on_tracked);
 }
 
 void RunTrackOnFrames(const FrameSource& source, double fps, long long total, const Params& params,
-                      TrackRun* run, const std::function<void(long long, long long)>& progress) {
+                      TrackRun* run, const std::function<void(long long, long long)>& progress,
+                      const TrackedFrameObserver& on_tracked) {
   run->recorder.events.fps = fps;
   Pipeline pipeline(params);
   Tracker tracker(params);

@@ -59,7 +59,8 @@ void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* r
 // the expected frame count for `progress`, 0 = unknown).
 void RunTrackOnFrames(const FrameSource& source, double fps, long long total, const Params& params,
                       TrackRun* run,
-                      const std::function<void(long long done, long long total)>& progress = {});
+                      const std::function<void(long long done, long long total)>& progress = {},
+                      const TrackedFrameObserver& on_tracked = {});
 
 // Reads an `aerowatch detect` output folder (frames.csv with time_s and homographies,
 // detections.csv).
