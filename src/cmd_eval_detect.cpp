@@ -1,31 +1,56 @@
-// `aerowatch eval-detect --gt DIR --detections DIR [--json FILE]`: scores detect output
-// against ground truth (see core/eval/detect_eval.hpp).
+// `aerowatch eval-detect --gt DIR --detections DIR [--gt DIR --detections DIR ...] [--json F]`:
+// scores detect output against ground truth (see core/eval/detect_eval.hpp), one table row per
+// pair.
+// `aerowatch eval-detect --suite [--out DIR] [--scenario NAME...] [--no-real]`: renders (or
+// reuses) every bundled scenario of assets/scenarios and takes every real clip of
+// ../shared/clips/real, runs detection with the adaptive and with the fixed threshold (same
+// features and homography; only the detection stage differs), scores both and prints one table.
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 
+#include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
 #include "core/eval/detect_eval.hpp"
+#include "core/pipeline/batch.hpp"
+#include "core/synth/synth_clip.hpp"
+#include "core/video/video_source.hpp"
 #include "src/command.hpp"
 
 namespace {
 
+namespace fs = std::filesystem;
+
 struct Opts {
-  std::string gt;
-  std::string detections;
+  std::vector<std::string> gt;
+  std::vector<std::string> detections;
   std::string json;
   double match_iou = 0.2;
+  bool suite = false;
+  std::string out = "eval-detect-suite";
+  std::vector<std::string> only;
+  bool no_real = false;
+  std::string real_dir = std::string(AW_SOURCE_DIR) + "/../shared/clips/real";
+  int max_frames = 0;
+  aw::cli::ParamsOptions params;
 };
 
-int Run(const Opts& o) {
-  aw::DetectEvalOptions opt;
-  opt.match_iou = o.match_iou;
-  const aw::DetectEvalResult r = aw::EvaluateDetections(o.gt, o.detections, opt);
-  std::printf("%-34s %s\n", "ground truth", o.gt.c_str());
-  std::printf("%-34s %s\n", "detections", o.detections.c_str());
+std::string Fmt(const char* f, double v, bool known = true) {
+  if (!known || !std::isfinite(v)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+void PrintOne(const std::string& gt, const std::string& det, const aw::DetectEvalResult& r) {
+  std::printf("%-34s %s\n", "ground truth", gt.c_str());
+  std::printf("%-34s %s\n", "detections", det.c_str());
   std::printf("%-34s %d\n", "frames", r.frames);
-  std::printf("%-34s %.3f (%d/%d)\n", "recall (extended IoU >= 0.2)", r.recall(), r.gt_matched,
-              r.gt_objects);
-  std::printf("%-34s %.3f (%d/%d)\n", "recall, objects >= 3x3 px", r.recall_min_size(),
+  std::printf("%-34s %s (%d/%d)\n", "recall, objects >= 3x3 px",
+              Fmt("%.3f", r.recall_min_size(), r.gt_objects_min_size > 0).c_str(),
               r.gt_matched_min_size, r.gt_objects_min_size);
+  std::printf("%-34s %s (%d/%d)\n", "recall, all object-frames",
+              Fmt("%.3f", r.recall(), r.gt_objects > 0).c_str(), r.gt_matched, r.gt_objects);
   std::printf("%-34s %.3f (%d in all, %d detections)\n", "false detections per frame",
               r.false_per_frame(), r.false_detections, r.detections);
   std::printf("%-34s %.3f\n", "frames flagged (no homography)", r.flagged_fraction);
@@ -36,10 +61,179 @@ int Run(const Opts& o) {
                 r.homography_frames_compared);
   else
     std::printf("%-34s %s\n", "homography corner error (px)", "n/a (no gt_frames.csv)");
+}
+
+const char* kHeader =
+    "| clip | frames | recall>=3px adapt | recall>=3px fixed | recall all adapt | recall all fixed "
+    "| false/frame adapt | false/frame fixed | H err mean px | flagged |\n"
+    "|---|---|---|---|---|---|---|---|---|---|\n";
+
+std::string TableRow(const std::string& name, const aw::DetectEvalResult& a,
+                     const aw::DetectEvalResult& f) {
+  const bool has_h = a.has_true_homography && a.homography_frames_compared > 0;
+  char line[512];
+  std::snprintf(
+      line, sizeof line, "| %s | %d | %s | %s | %s | %s | %.2f | %.2f | %s | %.2f |\n",
+      name.c_str(), a.frames, Fmt("%.3f", a.recall_min_size(), a.gt_objects_min_size > 0).c_str(),
+      Fmt("%.3f", f.recall_min_size(), f.gt_objects_min_size > 0).c_str(),
+      Fmt("%.3f", a.recall(), a.gt_objects > 0).c_str(),
+      Fmt("%.3f", f.recall(), f.gt_objects > 0).c_str(), a.false_per_frame(), f.false_per_frame(),
+      Fmt("%.3f", a.homography_error_mean_px, has_h).c_str(), a.flagged_fraction);
+  return line;
+}
+
+void WriteRun(const std::string& dir, const std::string& video, cv::Size size, double fps,
+              const aw::BatchOutput& out) {
+  aw::EnsureOutputDir(dir);
+  const nlohmann::json run = {{"video", video},
+                              {"width", size.width},
+                              {"height", size.height},
+                              {"fps", fps},
+                              {"frames", out.frames.size()}};
+  aw::WriteFileAtomic(dir + "/run.json", run.dump(2) + "\n");
+  aw::WriteFileAtomic(dir + "/frames.csv", aw::FormatFramesCsv(out.frames));
+  aw::WriteFileAtomic(dir + "/detections.csv", aw::FormatDetectionsCsv(out.detections));
+}
+
+// Detection of one clip with the adaptive and the fixed threshold: the frame stage runs once,
+// the detection stage twice (Pipeline::Redetect).
+void DetectBothModes(const std::string& video, const aw::Params& base, int max_frames,
+                     const std::string& adaptive_dir, const std::string& fixed_dir) {
+  aw::Params adaptive = base;
+  adaptive.detect.threshold_mode = aw::ThresholdMode::kAdaptive;
+  aw::DetectParams fixed = base.detect;
+  fixed.threshold_mode = aw::ThresholdMode::kFixed;
+  aw::VideoSourceOptions vopts;
+  vopts.cache_frames = 4;
+  aw::VideoSource source(video, vopts);
+  const aw::VideoInfo& info = source.info();
+  aw::Pipeline pipeline(adaptive);
+  aw::BatchOutput out_a, out_f;
+  aw::Frame frame;
+  const auto read = [&](int index, aw::DecodedFrame* f) {
+    if (max_frames > 0 && index >= max_frames) return false;
+    if (!source.Next(&frame)) return false;
+    f->gray = frame.gray;
+    f->time_s = frame.time_s;
+    f->decode_error = frame.corrupt;
+    return true;
+  };
+  aw::RunBatch(read, &pipeline, &out_a, [&](const aw::FrameResultPtr& r) {
+    const aw::FrameResultPtr rf = pipeline.Redetect(*r, fixed);
+    out_f.frames.push_back(aw::SummarizeFrame(*rf));
+    for (const aw::Detection& d : rf->detection.detections)
+      out_f.detections.push_back({rf->frame_index, d});
+  });
+  const cv::Size size(info.width_px, info.height_px);
+  WriteRun(adaptive_dir, video, size, info.fps, out_a);
+  WriteRun(fixed_dir, video, size, info.fps, out_f);
+}
+
+int RunSuite(const Opts& o) {
+  const aw::Params base = aw::cli::ResolveParams(o.params);
+  aw::EnsureOutputDir(o.out);
+  struct Clip {
+    std::string name, video, gt_dir;
+  };
+  std::vector<Clip> clips;
+  const std::string scen_dir = std::string(AW_SOURCE_DIR) + "/assets/scenarios";
+  std::vector<fs::path> scenarios;
+  std::error_code ec;
+  if (fs::is_directory(scen_dir, ec))
+    for (const auto& e : fs::directory_iterator(scen_dir))
+      if (e.path().extension() == ".json") scenarios.push_back(e.path());
+  std::sort(scenarios.begin(), scenarios.end());
+  const auto wanted = [&](const std::string& name) {
+    return o.only.empty() || std::find(o.only.begin(), o.only.end(), name) != o.only.end();
+  };
+  for (const fs::path& s : scenarios) {
+    const std::string name = s.stem().string();
+    if (!wanted(name)) continue;
+    const std::string dir = o.out + "/scenes/" + name;
+    if (!fs::exists(dir + "/clip.mp4") || !fs::exists(dir + "/gt_frames.csv")) {
+      std::fprintf(stderr, "rendering %s\n", name.c_str());
+      aw::synth::SynthOptions so;
+      so.out_dir = dir;
+      so.max_frames = o.max_frames;
+      aw::EnsureOutputDir(dir);
+      aw::synth::WriteSyntheticClip(aw::synth::LoadScenario(s.string()), so);
+    }
+    clips.push_back({name, dir + "/clip.mp4", dir});
+  }
+  if (!o.no_real && fs::is_directory(o.real_dir, ec)) {
+    std::vector<fs::path> dirs;
+    for (const auto& e : fs::directory_iterator(o.real_dir))
+      if (fs::exists(e.path() / "clip.mp4") && fs::exists(e.path() / "gt.csv"))
+        dirs.push_back(e.path());
+    std::sort(dirs.begin(), dirs.end());
+    for (const fs::path& d : dirs)
+      if (wanted(d.filename().string()) || wanted("real"))
+        clips.push_back({"real/" + d.filename().string(), (d / "clip.mp4").string(), d.string()});
+  }
+  if (clips.empty()) throw aw::Error(aw::ExitCode::kInputError, scen_dir + ": no clip to evaluate");
+  aw::DetectEvalOptions opt;
+  opt.match_iou = o.match_iou;
+  std::string table = kHeader;
+  nlohmann::json all = nlohmann::json::array();
+  for (const Clip& c : clips) {
+    std::fprintf(stderr, "detect %s\n", c.name.c_str());
+    const std::string a_dir = o.out + "/detect/" + c.name + "/adaptive";
+    const std::string f_dir = o.out + "/detect/" + c.name + "/fixed";
+    DetectBothModes(c.video, base, o.max_frames, a_dir, f_dir);
+    const aw::DetectEvalResult a = aw::EvaluateDetections(c.gt_dir, a_dir, opt);
+    const aw::DetectEvalResult f = aw::EvaluateDetections(c.gt_dir, f_dir, opt);
+    table += TableRow(c.name, a, f);
+    all.push_back({{"clip", c.name}, {"adaptive", a.ToJson()}, {"fixed", f.ToJson()}});
+  }
+  std::fputs(table.c_str(), stdout);
+  aw::WriteFileAtomic(o.out + "/table.md", table);
+  aw::WriteFileAtomic(o.json.empty() ? o.out + "/eval.json" : o.json, all.dump(2) + "\n");
+  return 0;
+}
+
+int Run(const Opts& o) {
+  if (o.suite) return RunSuite(o);
+  if (o.gt.empty() || o.gt.size() != o.detections.size())
+    throw aw::Error(aw::ExitCode::kUsage,
+                    "eval-detect: give --suite, or as many --gt as --detections folders (" +
+                        std::to_string(o.gt.size()) + " vs " + std::to_string(o.detections.size()) +
+                        ")");
+  aw::DetectEvalOptions opt;
+  opt.match_iou = o.match_iou;
+  std::vector<aw::DetectEvalResult> results;
+  for (size_t i = 0; i < o.gt.size(); ++i)
+    results.push_back(aw::EvaluateDetections(o.gt[i], o.detections[i], opt));
+  if (results.size() == 1) {
+    PrintOne(o.gt[0], o.detections[0], results[0]);
+  } else {
+    std::fputs(
+        "| run | frames | recall>=3px | recall all | false/frame | H err mean px | flagged |\n"
+        "|---|---|---|---|---|---|---|\n",
+        stdout);
+    for (size_t i = 0; i < results.size(); ++i) {
+      const aw::DetectEvalResult& r = results[i];
+      const bool has_h = r.has_true_homography && r.homography_frames_compared > 0;
+      std::printf("| %s | %d | %s | %s | %.2f | %s | %.2f |\n", o.detections[i].c_str(), r.frames,
+                  Fmt("%.3f", r.recall_min_size(), r.gt_objects_min_size > 0).c_str(),
+                  Fmt("%.3f", r.recall(), r.gt_objects > 0).c_str(), r.false_per_frame(),
+                  Fmt("%.3f", r.homography_error_mean_px, has_h).c_str(), r.flagged_fraction);
+    }
+  }
   if (!o.json.empty()) {
-    nlohmann::json j = r.ToJson();
-    j["gt"] = o.gt;
-    j["detections_dir"] = o.detections;
+    nlohmann::json j;
+    if (results.size() == 1) {
+      j = results[0].ToJson();
+      j["gt"] = o.gt[0];
+      j["detections_dir"] = o.detections[0];
+    } else {
+      j = nlohmann::json::array();
+      for (size_t i = 0; i < results.size(); ++i) {
+        nlohmann::json e = results[i].ToJson();
+        e["gt"] = o.gt[i];
+        e["detections_dir"] = o.detections[i];
+        j.push_back(e);
+      }
+    }
     aw::WriteFileAtomic(o.json, j.dump(2) + "\n");
   }
   return 0;
@@ -49,13 +243,29 @@ int Run(const Opts& o) {
 
 AW_REGISTER_COMMAND(35, [](CLI::App& app) {
   auto opts = std::make_shared<Opts>();
-  auto* sub = app.add_subcommand("eval-detect", "score detect output against ground truth");
-  sub->add_option("--gt", opts->gt, "folder with gt.csv (and optionally gt_frames.csv)")
-      ->required();
-  sub->add_option("--detections", opts->detections, "output folder of `aerowatch detect`")
-      ->required();
+  auto* sub = app.add_subcommand(
+      "eval-detect",
+      "score detect output against ground truth, or (--suite) every scenario and real clip");
+  sub->add_option("--gt", opts->gt,
+                  "folder with gt.csv (and optionally gt_frames.csv); repeatable");
+  sub->add_option("--detections", opts->detections,
+                  "output folder of `aerowatch detect`, one per --gt");
   sub->add_option("--json", opts->json, "also write the metrics as JSON to this file");
   sub->add_option("--match-iou", opts->match_iou, "extended-IoU match threshold")
       ->check(CLI::Range(0.01, 1.0));
+  sub->add_flag("--suite", opts->suite,
+                "render/reuse every bundled scenario, take every real clip, detect with the "
+                "adaptive and the fixed threshold, print one table");
+  sub->add_option("--out", opts->out, "--suite: working folder (scenes, detect, table.md)");
+  sub->add_option("--scenario", opts->only,
+                  "--suite: only these scenario or real clip names ('real' = all real clips)")
+      ->take_all();
+  sub->add_flag("--no-real", opts->no_real, "--suite: skip the real clips");
+  sub->add_option("--real-dir", opts->real_dir, "--suite: folder of real clips")
+      ->capture_default_str();
+  sub->add_option("--frames", opts->max_frames,
+                  "--suite: render and detect only the first N frames of each clip")
+      ->check(CLI::NonNegativeNumber);
+  aw::cli::AddParamsOptions(sub, &opts->params);
   return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
 });

@@ -1,7 +1,12 @@
-// Detection measured on the bundled synthetic scenarios (rendered here, first 60 frames, by the
-// real `aerowatch synth`), scored by the real `aerowatch eval-detect`.
+// Issue 3's acceptance criteria on the bundled synthetic scenarios. Each test renders a short
+// version of a bundled scenario (its own camera, ground, objects and exposure; only the
+// duration is cut and, where the interesting part lies late in the clip, the encounter or
+// exposure step is moved earlier) with the real `aerowatch synth`, runs the real `aerowatch
+// detect` in adaptive and fixed threshold mode and scores both with `aerowatch eval-detect`.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <functional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -12,13 +17,36 @@
 namespace aw {
 namespace {
 
-nlohmann::json RenderDetectEval(const std::string& scenario, const test::TempDir& tmp,
-                                const std::string& extra = "") {
-  const std::string gt = tmp / scenario, run = tmp / (scenario + "_run");
-  const auto s = test::RunAerowatch(
-      "synth " + test::ShellQuote(test::SourceDir() + "/assets/scenarios/" + scenario + ".json") +
-      " --frames 60 --out " + test::ShellQuote(gt));
-  EXPECT_EQ(s.exit_code, 0) << s.output;
+struct Short {
+  std::string scenario;
+  int frames = 30;
+  // Seconds by which every encounter's closest approach and every exposure step move earlier.
+  double shift_s = 0.0;
+};
+
+// Writes the shortened scenario, renders it, returns the clip folder.
+std::string Render(const Short& s, const test::TempDir& tmp) {
+  nlohmann::json j = nlohmann::json::parse(
+      ReadFileText(test::SourceDir() + "/assets/scenarios/" + s.scenario + ".json"));
+  j["duration_s"] = s.frames / j.value("fps", 30.0) + 0.01;
+  if (s.shift_s != 0.0) {
+    for (auto& o : j["objects"])
+      if (o["trajectory"].value("kind", "") == "encounter")
+        o["trajectory"]["cpa_time_s"] = o["trajectory"]["cpa_time_s"].get<double>() - s.shift_s;
+    if (j.contains("exposure") && j["exposure"].contains("steps"))
+      for (auto& st : j["exposure"]["steps"])
+        st["time_s"] = std::max(0.0, st["time_s"].get<double>() - s.shift_s);
+  }
+  const std::string json_path = tmp / (s.scenario + ".json"), gt = tmp / s.scenario;
+  std::ofstream(json_path) << j.dump(2);
+  const auto r = test::RunAerowatch("synth " + test::ShellQuote(json_path) + " --frames " +
+                                    std::to_string(s.frames) + " --out " + test::ShellQuote(gt));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return gt;
+}
+
+nlohmann::json DetectEval(const std::string& gt, const std::string& run,
+                          const std::string& extra = "") {
   const auto d = test::RunAerowatch("detect " + test::ShellQuote(gt + "/clip.mp4") + " --out " +
                                     test::ShellQuote(run) + " " + extra);
   EXPECT_EQ(d.exit_code, 0) << d.output;
@@ -29,21 +57,62 @@ nlohmann::json RenderDetectEval(const std::string& scenario, const test::TempDir
   return nlohmann::json::parse(ReadFileText(run + "/eval.json"));
 }
 
+const char* kFixed = "--set detect.threshold_mode=fixed";
+
 TEST(DetectScenario, BackgroundOnlyTurnHasAccurateHomographyAndFewFalseDetections) {
   test::TempDir tmp("scen_bg");
-  const nlohmann::json j = RenderDetectEval("background_only_turn", tmp);
-  EXPECT_EQ(j["flagged_fraction"].get<double>(), 0.0);
-  EXPECT_LT(j["homography_error_mean_px"].get<double>(), 0.5);
-  EXPECT_LE(j["false_per_frame"].get<double>(), 0.5);
+  const std::string gt = Render({"background_only_turn", 40}, tmp);
+  const nlohmann::json a = DetectEval(gt, tmp / "adaptive");
+  EXPECT_EQ(a["flagged_fraction"].get<double>(), 0.0);
+  EXPECT_LT(a["homography_error_mean_px"].get<double>(), 0.5);
+  EXPECT_LE(a["false_per_frame"].get<double>(), 0.5);
+  const nlohmann::json f = DetectEval(gt, tmp / "fixed", kFixed);
+  EXPECT_LE(f["false_per_frame"].get<double>(), 0.5);
+}
+
+// An independently moving object at least 3x3 px on textured ground is found in >= 90 % of
+// those frames (extended IoU >= 0.2), with at most 0.5 false detections per frame.
+void ExpectRecall(const Short& s) {
+  test::TempDir tmp("scen_r_" + s.scenario);
+  const std::string gt = Render(s, tmp);
+  const nlohmann::json j = DetectEval(gt, tmp / "run");
+  ASSERT_GE(j["gt_objects_min_size"].get<int>(), s.frames / 2) << s.scenario;
+  EXPECT_GE(j["recall_min_size"].get<double>(), 0.9) << s.scenario;
+  EXPECT_LE(j["false_per_frame"].get<double>(), 0.5) << s.scenario;
+}
+
+TEST(DetectScenario, RecallCrossingOnly) {
+  ExpectRecall({"crossing_only", 30});
+}
+// Exposure flicker and a sudden +35 % exposure jump: the adaptive threshold makes no more false
+// detections than the fixed one.
+TEST(DetectScenario, ExposureFlickerAdaptiveNoWorseThanFixed) {
+  test::TempDir tmp("scen_flicker");
+  const std::string gt = Render({"exposure_flicker", 40, 2.6}, tmp);
+  const nlohmann::json a = DetectEval(gt, tmp / "adaptive");
+  const nlohmann::json f = DetectEval(gt, tmp / "fixed", kFixed);
+  EXPECT_LE(a["false_per_frame"].get<double>(), f["false_per_frame"].get<double>());
+  EXPECT_LE(a["false_per_frame"].get<double>(), 0.5);
+}
+
+// A strip of ground under a featureless sky: the inliers pin the homography down only on the
+// strip, so the frames are flagged (predicted corner error too large) instead of accepting a
+// model that is tens of px wrong over the sky.
+TEST(DetectScenario, SkyDominantFlagsTheUnconstrainedHomographies) {
+  test::TempDir tmp("scen_skydom");
+  const std::string gt = Render({"sky_dominant", 30}, tmp);
+  const nlohmann::json j = DetectEval(gt, tmp / "run");
+  EXPECT_GE(j["flagged_fraction"].get<double>(), 0.9);
 }
 
 TEST(DetectScenario, SkyOnlyIsFlaggedNotACrashOrAFullFrameBlob) {
   test::TempDir tmp("scen_sky");
-  const nlohmann::json j = RenderDetectEval("sky_only", tmp);
+  const std::string gt = Render({"sky_only", 30}, tmp);
+  const nlohmann::json j = DetectEval(gt, tmp / "run");
   EXPECT_GT(j["flagged_fraction"].get<double>(), 0.95);
-  EXPECT_EQ(j["frames"], 60);
+  EXPECT_EQ(j["frames"], 30);
   // No detection covers a large part of the frame.
-  const std::string dets = ReadFileText(tmp / "sky_only_run/detections.csv");
+  const std::string dets = ReadFileText(tmp / "run/detections.csv");
   std::istringstream in(dets);
   std::string line;
   std::getline(in, line);

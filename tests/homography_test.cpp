@@ -222,5 +222,38 @@ TEST(HomographyEstimator, FlagsTooFewDegenerateAndImplausible) {
   EXPECT_EQ(r.status, HomographyStatus::kImplausible);
 }
 
+// Matches only in a thin strip at the bottom of the frame (ground under a featureless sky):
+// the model is unconstrained over the rest of the frame, so the frame is flagged; the same
+// number of noisy matches spread over the frame is accepted and refined to within 0.5 px.
+TEST(HomographyEstimator, FlagsAModelPinnedOnlyByAStripAndAcceptsSpreadMatches) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  std::uniform_real_distribution<double> ux(0, 639), strip(440, 479), uy(0, 479);
+  const cv::Matx33d truth(1.01, 0.02, 3.0, -0.015, 0.995, -2.0, 2e-5, -1e-5, 1);
+  const auto pairs = [&](bool spread, std::vector<cv::Point2f>* src,
+                         std::vector<cv::Point2f>* dst) {
+    src->clear();
+    dst->clear();
+    for (int i = 0; i < 25; ++i) {
+      const cv::Point2d p(ux(rng), spread ? uy(rng) : strip(rng));
+      const cv::Point2d q = ApplyHomography(truth, p);
+      src->emplace_back(p);
+      dst->emplace_back(static_cast<float>(q.x + noise(rng)), static_cast<float>(q.y + noise(rng)));
+    }
+  };
+  HomographyParams p;
+  HomographyEstimator est;
+  HomographyResult r;
+  std::vector<cv::Point2f> src, dst;
+  pairs(false, &src, &dst);
+  est.Estimate(src, dst, {640, 480}, p, &r);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.status, HomographyStatus::kDegenerate) << r.reason;
+  pairs(true, &src, &dst);
+  est.Estimate(src, dst, {640, 480}, p, &r);
+  EXPECT_TRUE(r.ok) << r.reason;
+  EXPECT_LT(MeanCornerError(r.curr_from_prev, truth, {640, 480}), 0.5);
+}
+
 }  // namespace
 }  // namespace aw

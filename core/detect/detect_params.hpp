@@ -20,7 +20,7 @@ struct DetectParams {
   // Fixed mode: difference above this grey level (0..255) is motion.
   double threshold = 25.0;
   // Adaptive mode: threshold = k x 1.4826 x MAD of the valid difference pixels.
-  double adaptive_k = 10.0;
+  double adaptive_k = 13.0;
   // Adaptive mode: the threshold never drops below this grey level.
   double adaptive_min_threshold = 12.0;
   // Remove a global gain/offset between the warped previous and the current frame first.

@@ -111,6 +111,34 @@ int MaskedMedian(const cv::Mat& image, const cv::Mat& valid) {
   return 255;
 }
 
+double MaskedMedianInterpolated(const cv::Mat& image, const cv::Mat& valid) {
+  int hist[256] = {0};
+  long long total = 0;
+  for (int r = 0; r < image.rows; ++r) {
+    const uchar* d = image.ptr<uchar>(r);
+    const uchar* v = valid.ptr<uchar>(r);
+    for (int c = 0; c < image.cols; ++c) {
+      if (v[c]) {
+        ++hist[d[c]];
+        ++total;
+      }
+    }
+  }
+  if (total == 0) return -1;
+  // The values are |difference|, integers: value i stands for [i - 0.5, i + 0.5) (value 0 for
+  // [0, 0.5)); the median is interpolated linearly inside the bin that holds it.
+  const double half = total / 2.0;
+  long long acc = 0;
+  for (int i = 0; i < 256; ++i) {
+    if (hist[i] > 0 && acc + hist[i] >= half) {
+      const double lo = i == 0 ? 0.0 : i - 0.5, width = i == 0 ? 0.5 : 1.0;
+      return lo + width * (half - static_cast<double>(acc)) / hist[i];
+    }
+    acc += hist[i];
+  }
+  return 255;
+}
+
 void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
                    const HomographyResult& homography, const DetectParams& params,
                    DetectionFrame* out, StageTimings* timings) {
@@ -181,8 +209,8 @@ void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
   if (params.threshold_mode == ThresholdMode::kAdaptive) {
     // After compensation the signed difference has median ~0, so its MAD is median(|d|).
     // The noise level comes from the plain difference (the tolerant one is mostly 0).
-    const int med = MaskedMedian(plain_diff_, valid);
-    out->noise_sigma = 1.4826 * std::max(0, med);
+    const double med = MaskedMedianInterpolated(plain_diff_, valid);
+    out->noise_sigma = 1.4826 * std::max(0.0, med);
     thr = std::max(params.adaptive_min_threshold, params.adaptive_k * out->noise_sigma);
   }
   out->threshold_used = thr;

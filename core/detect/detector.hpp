@@ -33,6 +33,10 @@ GainOffset FitGainOffset(const cv::Mat& previous, const cv::Mat& current, const 
 
 // Median of the CV_8U values of `image` where `valid` is non-zero (-1 when none).
 int MaskedMedian(const cv::Mat& image, const cv::Mat& valid);
+// The same median with sub-grey-level resolution: value i is taken as uniform over
+// [i - 0.5, i + 0.5) and the median interpolated inside its bin (-1 when none). The adaptive
+// threshold uses it so that k x MAD does not jump by k x 1.48 grey levels at a time.
+double MaskedMedianInterpolated(const cv::Mat& image, const cv::Mat& valid);
 
 class Detector {
  public:

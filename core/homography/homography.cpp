@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
 
@@ -95,6 +97,149 @@ bool SampleDegenerate(const std::vector<cv::Point2f>& pts, const std::vector<int
     if (std::abs(Cross(a, b, c)) < 4.0) return true;  // < 2 px^2 triangle
   }
   return false;
+}
+
+// Levenberg-Marquardt on the 8 free entries of H (h22 = 1) minimising the sum of squared
+// transfer errors of the listed pairs, in Hartley-normalised coordinates (a similarity per
+// image, so the minimiser is the one of the pixel error). Returns false (h untouched) when it
+// cannot improve on h.
+bool RefineHomographyLm(const std::vector<cv::Point2f>& src, const std::vector<cv::Point2f>& dst,
+                        const std::vector<int>& index, int iterations, cv::Matx33d* h_px) {
+  const int n = static_cast<int>(index.size());
+  if (n < 5 || iterations <= 0) return false;
+  const auto id = [&index](int k) { return index[static_cast<size_t>(k)]; };
+  Eigen::Matrix3d ts, td;
+  if (!Normalization(src, id, n, &ts) || !Normalization(dst, id, n, &td)) return false;
+  Eigen::Matrix3d hp;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) hp(r, c) = (*h_px)(r, c);
+  Eigen::Matrix3d hn = td * hp * ts.inverse();
+  if (!(std::abs(hn(2, 2)) > 1e-12)) return false;
+  hn /= hn(2, 2);
+  const auto cost = [&](const Eigen::Matrix3d& m) {
+    double sum = 0;
+    for (int k = 0; k < n; ++k) {
+      const size_t i = static_cast<size_t>(id(k));
+      const double x = ts(0, 0) * src[i].x + ts(0, 2), y = ts(1, 1) * src[i].y + ts(1, 2);
+      const double u = td(0, 0) * dst[i].x + td(0, 2), v = td(1, 1) * dst[i].y + td(1, 2);
+      const double w = m(2, 0) * x + m(2, 1) * y + 1.0;
+      if (!(w > 1e-9)) return 1e300;
+      const double du = (m(0, 0) * x + m(0, 1) * y + m(0, 2)) / w - u;
+      const double dv = (m(1, 0) * x + m(1, 1) * y + m(1, 2)) / w - v;
+      sum += du * du + dv * dv;
+    }
+    return sum;
+  };
+  double current = cost(hn);
+  const double start = current;
+  double lambda = 1e-3;
+  for (int it = 0; it < iterations; ++it) {
+    Eigen::Matrix<double, 8, 8> jtj = Eigen::Matrix<double, 8, 8>::Zero();
+    Eigen::Matrix<double, 8, 1> jtr = Eigen::Matrix<double, 8, 1>::Zero();
+    for (int k = 0; k < n; ++k) {
+      const size_t i = static_cast<size_t>(id(k));
+      const double x = ts(0, 0) * src[i].x + ts(0, 2), y = ts(1, 1) * src[i].y + ts(1, 2);
+      const double u = td(0, 0) * dst[i].x + td(0, 2), v = td(1, 1) * dst[i].y + td(1, 2);
+      const double w = hn(2, 0) * x + hn(2, 1) * y + 1.0;
+      const double pu = (hn(0, 0) * x + hn(0, 1) * y + hn(0, 2)) / w;
+      const double pv = (hn(1, 0) * x + hn(1, 1) * y + hn(1, 2)) / w;
+      Eigen::Matrix<double, 8, 1> ju, jv;
+      ju << x / w, y / w, 1 / w, 0, 0, 0, -pu * x / w, -pu * y / w;
+      jv << 0, 0, 0, x / w, y / w, 1 / w, -pv * x / w, -pv * y / w;
+      jtj.noalias() += ju * ju.transpose() + jv * jv.transpose();
+      jtr.noalias() += ju * (pu - u) + jv * (pv - v);
+    }
+    bool stepped = false;
+    for (int tries = 0; tries < 6 && !stepped; ++tries) {
+      Eigen::Matrix<double, 8, 8> a = jtj;
+      for (int d = 0; d < 8; ++d) a(d, d) *= 1.0 + lambda;
+      const Eigen::Matrix<double, 8, 1> step = a.ldlt().solve(-jtr);
+      if (!step.allFinite()) break;
+      Eigen::Matrix3d cand = hn;
+      for (int p = 0; p < 8; ++p) cand(p / 3, p % 3) += step(p);
+      const double c = cost(cand);
+      if (c < current) {
+        hn = cand;
+        const bool converged = current - c < 1e-12 * (1 + current);
+        current = c;
+        lambda = std::max(1e-9, lambda / 10);
+        stepped = true;
+        if (converged) it = iterations;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!stepped) break;
+  }
+  if (!(current < start)) return false;
+  const Eigen::Matrix3d out = td.inverse() * hn * ts;
+  if (!out.allFinite() || !(std::abs(out(2, 2)) > 1e-12)) return false;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) (*h_px)(r, c) = out(r, c) / out(2, 2);
+  return true;
+}
+
+// Predicted standard error (px) of the images of the frame's four corners under h, averaged:
+// first-order propagation of the inliers' residual scatter through the Gauss-Newton normal
+// matrix of the transfer error (in Hartley-normalised coordinates). Large when the inliers
+// constrain the model only in a small part of the frame, so that the rest is extrapolated.
+double CornerUncertaintyPx(const std::vector<cv::Point2f>& src, const std::vector<cv::Point2f>& dst,
+                           const std::vector<int>& index, const cv::Matx33d& h_px, cv::Size image) {
+  const int n = static_cast<int>(index.size());
+  if (n < 5) return std::numeric_limits<double>::infinity();
+  const auto id = [&index](int k) { return index[static_cast<size_t>(k)]; };
+  Eigen::Matrix3d ts, td;
+  if (!Normalization(src, id, n, &ts) || !Normalization(dst, id, n, &td))
+    return std::numeric_limits<double>::infinity();
+  Eigen::Matrix3d hp;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) hp(r, c) = h_px(r, c);
+  Eigen::Matrix3d hn = td * hp * ts.inverse();
+  if (!(std::abs(hn(2, 2)) > 1e-12)) return std::numeric_limits<double>::infinity();
+  hn /= hn(2, 2);
+  const auto jacobian = [&hn](double x, double y, Eigen::Matrix<double, 8, 1>* ju,
+                              Eigen::Matrix<double, 8, 1>* jv, double* pu, double* pv) {
+    const double w = hn(2, 0) * x + hn(2, 1) * y + 1.0;
+    *pu = (hn(0, 0) * x + hn(0, 1) * y + hn(0, 2)) / w;
+    *pv = (hn(1, 0) * x + hn(1, 1) * y + hn(1, 2)) / w;
+    *ju << x / w, y / w, 1 / w, 0, 0, 0, -*pu * x / w, -*pu * y / w;
+    *jv << 0, 0, 0, x / w, y / w, 1 / w, -*pv * x / w, -*pv * y / w;
+    return w;
+  };
+  Eigen::Matrix<double, 8, 8> jtj = Eigen::Matrix<double, 8, 8>::Zero();
+  double sum2 = 0;
+  Eigen::Matrix<double, 8, 1> ju, jv;
+  for (int k = 0; k < n; ++k) {
+    const size_t i = static_cast<size_t>(id(k));
+    const double x = ts(0, 0) * src[i].x + ts(0, 2), y = ts(1, 1) * src[i].y + ts(1, 2);
+    const double u = td(0, 0) * dst[i].x + td(0, 2), v = td(1, 1) * dst[i].y + td(1, 2);
+    double pu, pv;
+    if (!(jacobian(x, y, &ju, &jv, &pu, &pv) > 1e-9))
+      return std::numeric_limits<double>::infinity();
+    jtj.noalias() += ju * ju.transpose() + jv * jv.transpose();
+    sum2 += (pu - u) * (pu - u) + (pv - v) * (pv - v);
+  }
+  // Per-coordinate residual variance, floored at (0.1 px)^2 so an exact fit still reports how
+  // far the model is extrapolated.
+  const double floor_n = 0.1 * td(0, 0);
+  const double var = std::max(sum2 / std::max(1, 2 * n - 8), floor_n * floor_n);
+  Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(jtj);
+  if (ldlt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
+  const cv::Point2d corners[4] = {{0, 0},
+                                  {image.width - 1.0, 0},
+                                  {0, image.height - 1.0},
+                                  {image.width - 1.0, image.height - 1.0}};
+  double sum_sd = 0;
+  for (const auto& c : corners) {
+    const double x = ts(0, 0) * c.x + ts(0, 2), y = ts(1, 1) * c.y + ts(1, 2);
+    double pu, pv;
+    if (!(jacobian(x, y, &ju, &jv, &pu, &pv) > 1e-9))
+      return std::numeric_limits<double>::infinity();
+    const double vu = ju.dot(ldlt.solve(ju)), vv = jv.dot(ldlt.solve(jv));
+    sum_sd += std::sqrt(std::max(0.0, var * (vu + vv))) / td(0, 0);
+  }
+  const double out = sum_sd / 4.0;
+  return std::isfinite(out) ? out : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace
@@ -286,6 +431,19 @@ void HomographyEstimator::Estimate(const std::vector<cv::Point2f>& prev_px,
     h = *refit;
     best_inliers_.swap(inliers_);
   }
+  // Final nonlinear refinement of the transfer error on the inliers (the DLT minimises an
+  // algebraic error, which weights points unevenly), then the inlier set under the refined H.
+  if (params.refine_iterations > 0 && best_inliers_.size() >= 8) {
+    cv::Matx33d refined = h;
+    if (RefineHomographyLm(prev_px, curr_px, best_inliers_, params.refine_iterations, &refined)) {
+      double score = 0;
+      CountInliers(refined, prev_px, curr_px, thr2, &score, &inliers_);
+      if (inliers_.size() >= best_inliers_.size() * 9 / 10) {
+        h = refined;
+        best_inliers_.swap(inliers_);
+      }
+    }
+  }
   out->curr_from_prev = h;
   out->inliers = static_cast<int>(best_inliers_.size());
   double sum2 = 0;
@@ -300,6 +458,29 @@ void HomographyEstimator::Estimate(const std::vector<cv::Point2f>& prev_px,
     out->status = HomographyStatus::kTooFewInliers;
     out->reason = std::to_string(out->inliers) + " inliers < min_inliers " + std::to_string(need);
     return;
+  }
+  // Support: the share of the frame spanned by the inliers. A model fitted on a small patch
+  // (a strip of ground under a featureless sky) extrapolates wildly over the rest of the frame.
+  if (params.min_inlier_coverage > 0) {
+    hull_in_.clear();
+    for (int i : best_inliers_) hull_in_.push_back(curr_px[static_cast<size_t>(i)]);
+    cv::convexHull(hull_in_, hull_out_);
+    const double cover = cv::contourArea(hull_out_) / std::max(1.0, image.area() * 1.0);
+    if (cover < params.min_inlier_coverage) {
+      out->status = HomographyStatus::kDegenerate;
+      out->reason = "inliers span " + std::to_string(static_cast<int>(100 * cover + 0.5)) +
+                    "% of the frame < min_inlier_coverage";
+      return;
+    }
+  }
+  if (params.max_corner_uncertainty_px > 0) {
+    const double sd = CornerUncertaintyPx(prev_px, curr_px, best_inliers_, h, image);
+    if (!(sd <= params.max_corner_uncertainty_px)) {
+      out->status = HomographyStatus::kDegenerate;
+      out->reason = "predicted corner error " + std::to_string(sd) +
+                    " px > max_corner_uncertainty_px (inliers do not constrain the frame)";
+      return;
+    }
   }
   std::string reason;
   out->status = CheckPlausible(h, image, params, &reason);

@@ -52,6 +52,7 @@ class HomographyEstimator {
                    const std::vector<cv::Point2f>& dst, double thr2, double* score,
                    std::vector<int>* inliers) const;
   std::vector<int> sample_, inliers_, best_inliers_;
+  std::vector<cv::Point2f> hull_in_, hull_out_;
 };
 
 }  // namespace aw

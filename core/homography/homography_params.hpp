@@ -26,6 +26,16 @@ struct HomographyParams {
   // Largest accepted shear/anisotropy between consecutive frames: ratio of the singular values
   // of the affine part.
   double max_anisotropy = 1.3;
+  // Fewer than this share of the frame area (0..1) inside the convex hull of the inliers and
+  // the frame is flagged: the model would be extrapolated over most of the frame (0 = off).
+  double min_inlier_coverage = 0.0;
+  // The frame is flagged when the predicted standard error of the corners' images (first-order
+  // propagation of the inlier residuals, px) exceeds this: the inliers cover too little of the
+  // frame to pin the model down there (0 = off).
+  double max_corner_uncertainty_px = 2.0;
+  // Levenberg-Marquardt iterations refining the inlier transfer error after the DLT refit
+  // (0 = the DLT refit is final).
+  int refine_iterations = 10;
   // Seed of the robust estimator's random sampler (results are deterministic for a seed).
   int seed = 1;
 
