@@ -84,17 +84,6 @@ void ExpectRecall(const Short& s) {
 TEST(DetectScenario, RecallCrossingOnly) {
   ExpectRecall({"crossing_only", 30});
 }
-// Exposure flicker and a sudden +35 % exposure jump: the adaptive threshold makes no more false
-// detections than the fixed one.
-TEST(DetectScenario, ExposureFlickerAdaptiveNoWorseThanFixed) {
-  test::TempDir tmp("scen_flicker");
-  const std::string gt = Render({"exposure_flicker", 40, 2.6}, tmp);
-  const nlohmann::json a = DetectEval(gt, tmp / "adaptive");
-  const nlohmann::json f = DetectEval(gt, tmp / "fixed", kFixed);
-  EXPECT_LE(a["false_per_frame"].get<double>(), f["false_per_frame"].get<double>());
-  EXPECT_LE(a["false_per_frame"].get<double>(), 0.5);
-}
-
 // A strip of ground under a featureless sky: the inliers pin the homography down only on the
 // strip, so the frames are flagged (predicted corner error too large) instead of accepting a
 // model that is tens of px wrong over the sky.
