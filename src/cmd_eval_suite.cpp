@@ -1,8 +1,9 @@
 // `aerowatch eval-suite [--out DIR] [--real] [--config NAME...]`: renders (or reuses) every
 // bundled scenario of assets/scenarios with `aerowatch synth`, runs detection once per clip and
 // tracking per configuration, scores each run (core/eval/track_eval.hpp) and prints the table.
-// Configurations: "paper" (the method as written), "beyond" (every beyond-the-paper part on),
-// "default" (the parameters given by --params/--set, i.e. the shipped defaults).
+// Configurations: "paper" (the method as written), "beyond" (every beyond-the-paper part on,
+// warning = the paper's probability above 0.75 OR the looming evidence), "default" (the
+// parameters given by --params/--set, i.e. the shipped defaults).
 #include <unistd.h>
 
 #include <cmath>
@@ -32,14 +33,17 @@ struct Opts {
 aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
   aw::Params p = base;
   if (name == "paper") {
-    aw::ApplyOverrides(
-        {"track.association=nearest", "track.camera_compensation=false", "track.lifecycle=false",
-         "track.reset_on_no_growth=true", "warning.mode=probability"},
-        &p);
+    aw::ApplyOverrides({"track.association=nearest", "track.camera_compensation=false",
+                        "track.lifecycle=false", "track.reset_on_no_growth=true",
+                        "kalman.eq10_size_velocity=true", "looming.ground_relative=false",
+                        "warning.mode=probability", "warning.probability_threshold=0.75"},
+                       &p);
   } else if (name == "beyond") {
     aw::ApplyOverrides(
         {"track.association=hungarian", "track.camera_compensation=true", "track.lifecycle=true",
-         "track.reset_on_no_growth=false", "warning.mode=both"},
+         "track.reset_on_no_growth=false", "kalman.eq10_size_velocity=false",
+         "looming.ground_relative=true", "track.max_tentative_coast_frames=8",
+         "warning.mode=either", "warning.probability_threshold=0.75"},
         &p);
   } else if (name != "default") {
     throw aw::Error(aw::ExitCode::kUsage,
@@ -139,6 +143,7 @@ int Run(const Opts& o) {
     DetectClip(c.video, o.out + "/detect/" + c.name, base, &frames, &dets);
     for (const std::string& cfg : o.configs) {
       aw::TrackRecorder rec;
+      rec.keep_log = true;
       rec.events.video = c.video;
       aw::RunTrackOnDetections(frames, dets, ConfigParams(cfg, base), &rec);
       const std::string run_dir = o.out + "/runs/" + cfg + "/" + c.name;

@@ -17,6 +17,7 @@ struct Opts {
   std::string video;
   std::string out;
   std::string from_detect;
+  bool log = false;
   aw::cli::ParamsOptions params;
 };
 
@@ -41,6 +42,7 @@ int Run(const Opts& o) {
     std::vector<aw::DetectionRow> dets;
     aw::ReadDetectRun(o.from_detect, &frames, &dets);
     aw::TrackRecorder rec;
+    rec.keep_log = o.log;
     rec.events.video = o.video;
     aw::RunTrackOnDetections(frames, dets, params, &rec);
     aw::WriteTrackOutputs(o.out, frames, rec);
@@ -48,6 +50,7 @@ int Run(const Opts& o) {
     return 0;
   }
   aw::TrackRun run;
+  run.recorder.keep_log = o.log;
   std::unique_ptr<aw::cli::Progress> bar;
   try {
     aw::RunTrackOnVideo(o.video, params, &run, [&](long long done, long long total) {
@@ -81,6 +84,9 @@ AW_REGISTER_COMMAND(40, [](CLI::App& app) {
       ->required();
   sub->add_option("--from-detect", opts->from_detect,
                   "reuse this `aerowatch detect` output folder instead of running detection");
+  sub->add_flag("--log", opts->log,
+                "also write DIR/track_log.csv: every track report of every frame (probability, "
+                "τ, growth, bearing rate)");
   aw::cli::AddParamsOptions(sub, &opts->params);
   return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
 });

@@ -32,7 +32,10 @@ Params PaperParams() {
   p.track.camera_compensation = false;
   p.track.lifecycle = false;
   p.track.reset_on_no_growth = true;
+  p.kalman.eq10_size_velocity = true;
+  p.looming.ground_relative = false;
   p.warning.mode = WarningMode::kProbability;
+  p.warning.probability_threshold = 0.75;
   return p;
 }
 
@@ -366,6 +369,81 @@ TEST(Tracker, WarnsOnApproachAndNotOnCrossingObject) {
       EXPECT_EQ(warnings, 0) << "mode " << mode;
     }
   }
+}
+
+// The camera flies towards the ground: every frame the ground expands by 1 % about the image
+// centre (curr_from_prev a scaling), and a car on it grows and drifts outwards with it. Its
+// raw image size grows like an approach (τ = 1 / (30 ln 1.01) = 3.4 s); relative to the ground
+// it does not grow at all.
+int LoomingWarningsOnGroundObject(bool ground_relative) {
+  Params p;
+  p.warning.mode = WarningMode::kLooming;
+  p.looming.ground_relative = ground_relative;
+  Tracker tr(p);
+  std::mt19937 rng(9);
+  std::normal_distribution<double> n(0.0, 0.02);
+  const double g = 1.01;
+  const cv::Matx33d h(g, 0, 320 * (1 - g), 0, g, 240 * (1 - g), 0, 0, 1);
+  double x = 400, y = 300, s = 12;
+  int warnings = 0;
+  for (int k = 0; k < 90; ++k) {
+    if (k > 0) {
+      x = 320 + g * (x - 320);
+      y = 240 + g * (y - 240);
+      s *= g;
+    }
+    const double sn = s * (1 + n(rng));
+    const TrackFrame f = Feed(&tr, k, {Det(x, y, sn, sn * 0.5)}, h, k > 0);
+    warnings += static_cast<int>(f.new_warning_ids.size());
+  }
+  return warnings;
+}
+
+TEST(Tracker, GroundRelativeGrowthDoesNotWarnOnAnObjectExpandingWithTheGround) {
+  EXPECT_EQ(LoomingWarningsOnGroundObject(true), 0);
+  EXPECT_EQ(LoomingWarningsOnGroundObject(false), 1);
+}
+
+// A small target detected only every other frame.
+std::set<int> IdsWithGappyDetections(int tentative_coast, bool* confirmed) {
+  Params p;
+  p.track.max_tentative_coast_frames = tentative_coast;
+  Tracker tr(p);
+  std::set<int> ids;
+  *confirmed = false;
+  for (int k = 0; k < 20; ++k) {
+    std::vector<Detection> d;
+    if (k % 2 == 0) d.push_back(Det(200 + 1.5 * k, 150, 8, 6));
+    const TrackFrame f = Feed(&tr, k, d);
+    for (const TrackReport& r : f.tracks) {
+      if (r.has_detection) ids.insert(r.id);
+      if (r.state == TrackState::kConfirmed) *confirmed = true;
+    }
+  }
+  return ids;
+}
+
+TEST(Tracker, TentativeCoastingAccumulatesAGappyTarget) {
+  bool confirmed = false;
+  EXPECT_EQ(IdsWithGappyDetections(0, &confirmed).size(), 10u);  // a new track per detection
+  EXPECT_FALSE(confirmed);
+  EXPECT_EQ(IdsWithGappyDetections(2, &confirmed).size(), 1u);
+  EXPECT_TRUE(confirmed);
+}
+
+TEST(Kalman, Eq10SizeVelocitySwitch) {
+  KalmanParams p;
+  p.eq10_size_velocity = true;  // the paper
+  KalmanBox a(MeasFromRect({100, 100, 9, 9}), p);
+  a.InitVelocity(MeasFromRect({100, 100, 9, 9}), MeasFromRect({100, 100, 20, 10}), p);
+  EXPECT_NEAR(a.state()(5), 11.0, 1e-9);  // ẇ = w_k - w_(k-1) (eq. 10)
+  p.eq10_size_velocity = false;
+  KalmanBox b(MeasFromRect({100, 100, 9, 9}), p);
+  b.InitVelocity(MeasFromRect({100, 100, 9, 9}), MeasFromRect({100, 100, 20, 10}), p);
+  EXPECT_EQ(b.state()(5), 0.0);
+  EXPECT_EQ(b.state()(7), 0.0);
+  EXPECT_NEAR(b.state()(1), a.state()(1), 1e-12);  // position rates unchanged
+  EXPECT_NEAR(b.state()(4), 20.0, 1e-9);
 }
 
 TEST(Tracker, PaperModeResetsTrackWhenAreaStopsGrowing) {

@@ -57,6 +57,14 @@ void KalmanBox::InitVelocity(const BoxMeas& z_prev, const BoxMeas& z, const Kalm
     const double r = k < 2 ? rp : rs;
     P_(2 * k, 2 * k + 1) = P_(2 * k + 1, 2 * k) = r;
   }
+  if (!p.eq10_size_velocity) {
+    const double q = p.accel_size_px * p.accel_size_px;
+    for (int k = 2; k < 4; ++k) {
+      x_(2 * k + 1) = 0;
+      P_(2 * k + 1, 2 * k + 1) = q;
+      P_(2 * k, 2 * k + 1) = P_(2 * k + 1, 2 * k) = 0;
+    }
+  }
 }
 
 void KalmanBox::Predict(const KalmanParams& p) {

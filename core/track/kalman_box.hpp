@@ -25,7 +25,8 @@ class KalmanBox {
   KalmanBox(const BoxMeas& z, const KalmanParams& p);
 
   // Second detection (eq. 10): velocities = z - z_first, position/size = z; covariance from the
-  // measurement noise (velocity variance = twice the measurement variance).
+  // measurement noise (velocity variance = twice the measurement variance). With
+  // p.eq10_size_velocity off the size rates start at 0 with variance accel_size_px^2.
   void InitVelocity(const BoxMeas& z_prev, const BoxMeas& z, const KalmanParams& p);
   void Predict(const KalmanParams& p);
   void Update(const BoxMeas& z, const KalmanParams& p);

@@ -35,10 +35,11 @@ struct TrackReport {
   // Looming: time to collision (s) and its standard error; NaN when unknown.
   double ttc_s = 0;
   double ttc_sigma_s = 0;
-  double growth_per_s = 0;       // d log(size)/dt (1/s); NaN when unknown
-  double bearing_rate_px_s = 0;  // camera-compensated centre drift (px/s); NaN when unknown
-  bool warning = false;          // the warning decision holds in this frame
-  int first_warning_frame = -1;  // 0-based frame of the first warning, -1 if none yet
+  double growth_per_s = 0;        // d log(size)/dt (1/s); NaN when unknown
+  double growth_sigma_per_s = 0;  // its robust standard error (1/s); NaN when unknown
+  double bearing_rate_px_s = 0;   // camera-compensated centre drift (px/s); NaN when unknown
+  bool warning = false;           // the warning decision holds in this frame
+  int first_warning_frame = -1;   // 0-based frame of the first warning, -1 if none yet
 };
 
 struct TrackFrame {

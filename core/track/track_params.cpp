@@ -27,6 +27,8 @@ const std::vector<FieldDesc<TrackParams>>& TrackParams::Fields() {
                "consecutive detections before a track is confirmed (frames)"),
       AW_PARAM(S, max_coast_frames, K::kInt, 0, 100, 1,
                "frames a confirmed track coasts without detection (frames)"),
+      AW_PARAM(S, max_tentative_coast_frames, K::kInt, 0, 100, 1,
+               "frames a tentative track survives without detection (frames; 0 = none)"),
   };
   return fields;
 }
@@ -88,6 +90,8 @@ const std::vector<FieldDesc<KalmanParams>>& KalmanParams::Fields() {
                "measurement noise: detection width/height std (px)"),
       AW_PARAM(S, init_vel_std_px, K::kFloat, 0.01, 1000.0, 0.1,
                "velocity std of a new track before eq. 10 applies (px/frame)"),
+      AW_PARAM(S, eq10_size_velocity, K::kBool, 0, 1, 1,
+               "eq. 10 for the size rates too (off: they start at 0)"),
   };
   return fields;
 }
@@ -106,6 +110,10 @@ const std::vector<FieldDesc<LoomingParams>>& LoomingParams::Fields() {
                "sliding window of the log-size fit (detections)"),
       AW_PARAM(S, min_frames, K::kInt, 3, 300, 1,
                "detections in the window needed for τ (detections)"),
+      AW_PARAM(S, ground_relative, K::kBool, 0, 1, 1,
+               "growth relative to the ground texture's expansion at the object"),
+      AW_PARAM(S, max_ground_scale_step, K::kFloat, 0.0, 0.5, 0.001,
+               "clamp of the per-frame ground scale used by ground_relative (ratio)"),
   };
   return fields;
 }
@@ -122,8 +130,9 @@ const std::vector<FieldDesc<WarningParams>>& WarningParams::Fields() {
   using S = WarningParams;
   using K = ParamKind;
   static const std::vector<FieldDesc<S>> fields = {
-      AW_PARAM_CHOICE(S, mode, "warning decision: paper probability, looming evidence, or both",
-                      "probability", "looming", "both"),
+      AW_PARAM_CHOICE(S, mode,
+                      "warning decision: paper probability, looming evidence, both, or either",
+                      "probability", "looming", "both", "either"),
       AW_PARAM(S, probability_threshold, K::kFloat, 0.5, 0.999, 0.01,
                "approach probability above which a track warns"),
       AW_PARAM(S, min_growth_z, K::kFloat, 0.0, 50.0, 0.1,

@@ -4,8 +4,10 @@
 //
 // The paper's method as written is the configuration
 //   track.association=nearest track.camera_compensation=false track.lifecycle=false
-//   track.reset_on_no_growth=true warning.mode=probability
-// every other value of those switches is beyond the paper.
+//   track.reset_on_no_growth=true kalman.eq10_size_velocity=true
+//   looming.ground_relative=false warning.mode=probability
+// every other value of those switches is beyond the paper (`aerowatch eval-suite --config
+// paper` applies exactly these).
 #pragma once
 
 #include <string>
@@ -46,6 +48,11 @@ struct TrackParams {
   int confirm_hits = 3;
   // Frames a confirmed track may coast on its prediction before it is deleted (frames).
   int max_coast_frames = 5;
+  // Frames a tentative track may go undetected before it is dropped (frames; lifecycle only).
+  // Above 0 a small target that the detector sees only every few frames still accumulates
+  // detections; it is confirmed at its confirm_hits-th detection (not necessarily
+  // consecutive). 0: a tentative track is dropped at its first miss.
+  int max_tentative_coast_frames = 0;
 
   static constexpr const char* kStage = "track";
   static const std::vector<FieldDesc<TrackParams>>& Fields();
@@ -97,6 +104,10 @@ struct KalmanParams {
   double meas_pos_px = 2.0;       // detection centre std (px)
   double meas_size_px = 3.0;      // detection width/height std (px)
   double init_vel_std_px = 10.0;  // velocity std before the second detection (px/frame)
+  // Eq. 10 also for the size rates ẇ, ḣ (paper). Off: the size rates start at 0 (std
+  // accel_size_px) — two noisy boxes of a small target (a 9 px blob, then a 20 px one) would
+  // otherwise set a growth that coasting extrapolates to a hundred pixels in ten frames.
+  bool eq10_size_velocity = false;
 
   static constexpr const char* kStage = "kalman";
   static const std::vector<FieldDesc<KalmanParams>>& Fields();
@@ -108,7 +119,15 @@ struct KalmanParams {
 // bearing rate is the Theil-Sen slope of the camera-compensated centre (px/s).
 struct LoomingParams {
   int window_frames = 45;  // sliding window (frames with a detection)
-  int min_frames = 15;     // fewer detections in the window: τ unknown
+  int min_frames = 8;      // fewer detections in the window: τ unknown
+  // Ground-relative growth: each earlier size sample is scaled, frame by frame, by the local
+  // scale of curr_from_prev at its centre (the expansion of the ground texture there), so an
+  // object that grows only as the ground under it does (a car below the horizon while the
+  // camera flies towards it) shows no growth. The per-frame scale is clamped to
+  // [1 - max_ground_scale_step, 1 + max_ground_scale_step] (the ground homography is
+  // meaningless above the horizon). Off: raw image sizes.
+  bool ground_relative = true;
+  double max_ground_scale_step = 0.02;  // ratio per frame
   static constexpr const char* kStage = "looming";
   static const std::vector<FieldDesc<LoomingParams>>& Fields();
   bool Check(std::vector<std::string>* errors) const;
@@ -118,17 +137,26 @@ enum class WarningMode : int {
   kProbability = 0,  // paper: approach probability above probability_threshold
   kLooming = 1,      // looming evidence: significant growth, τ short, bearing near-constant
   kBoth = 2,         // both of the above
+  kEither = 3,       // either of the above
 };
 
+// Defaults (chosen by `aerowatch eval-suite` score = approaching objects warned - false
+// warnings over the bundled scenarios, on the detections of the shipped detect defaults):
+// mode both with the probability above 0.5 (eq. 8 says "more likely an approach than not":
+// this rejects clutter tracks whose looming fit is a fluke of sparse detections, they have
+// l << 0) and looming with τ <= 5 s at 4 σ; the absolute bearing-rate test is off because a
+// near-miss target's bearing rate near closest approach is hundreds of px/s (heavy_shake:
+// 262 px/s at 0.3 s) while crossers are already rejected by their zero growth. The paper's
+// threshold 0.75 stays available: warning.mode=probability warning.probability_threshold=0.75.
 struct WarningParams {
-  WarningMode mode = WarningMode::kProbability;
-  double probability_threshold = 0.75;
+  WarningMode mode = WarningMode::kBoth;
+  double probability_threshold = 0.5;
   // Looming evidence: growth rate at least min_growth_z standard errors above zero, ...
-  double min_growth_z = 3.0;
+  double min_growth_z = 4.0;
   // ... τ at most max_ttc_s (s) ...
-  double max_ttc_s = 15.0;
+  double max_ttc_s = 5.0;
   // ... and the compensated bearing rate at most this (px/s; 0 disables the bearing test).
-  double max_bearing_rate_px_s = 40.0;
+  double max_bearing_rate_px_s = 0.0;
 
   static constexpr const char* kStage = "warning";
   static const std::vector<FieldDesc<WarningParams>>& Fields();

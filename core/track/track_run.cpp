@@ -1,6 +1,7 @@
 #include "core/track/track_run.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -41,6 +42,25 @@ void TrackRecorder::Add(const TrackFrame& f) {
       events.warnings.push_back(w);
     }
   }
+  if (keep_log) {
+    if (log_csv.empty()) log_csv = kTrackLogHeader;
+    auto num = [](double v) {
+      if (!std::isfinite(v)) return std::string();
+      char b[32];
+      std::snprintf(b, sizeof b, "%.4g", v);
+      return std::string(b);
+    };
+    for (const TrackReport& t : f.tracks) {
+      const cv::Rect2d& b = t.has_detection ? t.detection_box_px : t.kalman_box_px;
+      char line[160];
+      std::snprintf(line, sizeof line, "%d,%d,%s,%d,%.1f,%.1f,%.1f,%.1f,", f.frame_index + 1, t.id,
+                    TrackStateName(t.state), t.has_detection ? 1 : 0, b.x, b.y, b.width, b.height);
+      log_csv += line;
+      log_csv += num(t.probability) + "," + num(t.log_likelihood) + "," + num(t.ttc_s) + "," +
+                 num(t.growth_per_s) + "," + num(t.growth_sigma_per_s) + "," +
+                 num(t.bearing_rate_px_s) + "," + (t.warning ? "1" : "0") + "\n";
+    }
+  }
   tracks_per_frame.push_back(shown);
   warnings_per_frame.push_back(f.warnings);
 }
@@ -75,6 +95,8 @@ void WriteTrackOutputs(const std::string& dir, const std::vector<FrameRow>& fram
   WriteFileAtomic(dir + "/tracks.csv", FormatTracksCsv(rec.rows));
   WriteFileAtomic(dir + "/events.json", FormatEventsJson(rec.events));
   WriteFileAtomic(dir + "/frames.csv", FormatTrackFramesCsv(frames, rec));
+  if (rec.keep_log)
+    WriteFileAtomic(dir + "/track_log.csv", rec.log_csv.empty() ? kTrackLogHeader : rec.log_csv);
 }
 
 namespace {

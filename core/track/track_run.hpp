@@ -17,12 +17,20 @@
 
 namespace aw {
 
+// Columns of TrackRecorder::log_csv (frame 1-based, boxes in that frame's pixels, NaN empty).
+inline constexpr const char* kTrackLogHeader =
+    "frame,id,state,detected,x,y,w,h,probability,log_likelihood,ttc_s,growth_per_s,"
+    "growth_sigma_per_s,bearing_rate_px_s,warning\n";
+
 // Collects the file rows from each frame's tracker output.
 struct TrackRecorder {
   std::vector<MotRow> rows;
   EventsFile events;
   std::vector<int> tracks_per_frame;    // per recorded frame
   std::vector<int> warnings_per_frame;  // per recorded frame
+  // When keep_log: one CSV row per track report (every state), header kTrackLogHeader.
+  bool keep_log = false;
+  std::string log_csv;
   void Add(const TrackFrame& f);
 };
 

@@ -34,6 +34,16 @@ cv::Point2d CentreOf(const Detection& d) {
   return {d.bbox_px.x + d.bbox_px.width / 2.0, d.bbox_px.y + d.bbox_px.height / 2.0};
 }
 
+// Local linear scale of h at p: sqrt |det J| by central differences (1 px).
+double LocalScale(const cv::Matx33d& h, const cv::Point2d& p) {
+  const cv::Point2d dx =
+      (MapPoint(h, p + cv::Point2d(1, 0)) - MapPoint(h, p - cv::Point2d(1, 0))) * 0.5;
+  const cv::Point2d dy =
+      (MapPoint(h, p + cv::Point2d(0, 1)) - MapPoint(h, p - cv::Point2d(0, 1))) * 0.5;
+  const double det = dx.x * dy.y - dy.x * dx.y;
+  return std::isfinite(det) ? std::sqrt(std::abs(det)) : 1.0;
+}
+
 double SizeOf(const cv::Rect2d& r) {
   return std::sqrt(std::max(r.width * r.height, 1e-6));
 }
@@ -138,6 +148,8 @@ bool Tracker::WarningDecision(const Track& t, double probability) const {
       return loom_ok;
     case WarningMode::kBoth:
       return prob_ok && loom_ok;
+    case WarningMode::kEither:
+      return prob_ok || loom_ok;
   }
   return false;
 }
@@ -162,6 +174,7 @@ TrackReport Tracker::Report(const Track& t, bool had_prev, const cv::Rect2d& pre
   r.ttc_s = t.looming.ok ? t.looming.ttc_s : nan;
   r.ttc_sigma_s = t.looming.ok ? t.looming.ttc_sigma_s : nan;
   r.growth_per_s = t.looming.ok ? t.looming.growth_per_s : nan;
+  r.growth_sigma_per_s = t.looming.ok ? t.looming.growth_sigma_per_s : nan;
   r.bearing_rate_px_s = t.looming.ok ? t.looming.bearing_rate_px_s : nan;
   r.warning = t.warning;
   r.first_warning_frame = t.first_warning_frame;
@@ -177,7 +190,13 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
   // 1. Camera motion: carry every track into the current frame's pixels.
   for (Track& t : tracks_) {
     if (in.homography_ok) {
-      for (Sample& s : t.history) s.centre_px = MapPoint(in.curr_from_prev, s.centre_px);
+      const LoomingParams& lp = params_.looming;
+      for (Sample& s : t.history) {
+        if (lp.ground_relative)
+          s.size_px *= std::clamp(LocalScale(in.curr_from_prev, s.centre_px),
+                                  1.0 - lp.max_ground_scale_step, 1.0 + lp.max_ground_scale_step);
+        s.centre_px = MapPoint(in.curr_from_prev, s.centre_px);
+      }
       if (tp.camera_compensation) {
         t.kf.ApplyHomography(in.curr_from_prev);
         t.ref_centre_px = MapPoint(in.curr_from_prev, t.ref_centre_px);
@@ -221,9 +240,11 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     if (k < 0) {
       ++t.misses;
       t.consecutive_hits = 0;
-      const bool keep =
-          tp.lifecycle && t.state != TrackState::kTentative && t.misses <= tp.max_coast_frames;
-      t.state = keep ? TrackState::kCoasting : TrackState::kDeleted;
+      const bool tentative = t.state == TrackState::kTentative;
+      const bool keep = tp.lifecycle && t.misses <= (tentative ? tp.max_tentative_coast_frames
+                                                               : tp.max_coast_frames);
+      t.state = !keep ? TrackState::kDeleted
+                      : (tentative ? TrackState::kTentative : TrackState::kCoasting);
       finish(t, true, prev_box, -1);
       if (keep) next.push_back(t);
       continue;
@@ -253,7 +274,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     t.log_likelihood = UpdateLogLikelihood(t.log_likelihood, {HypothesisTerm{p_con, p_obj}}, hp);
 
     const BoxMeas z = MeasFromRect(d.bbox_px);
-    if (!t.velocity_init) {
+    if (!t.velocity_init && t.misses == 0) {
       // Eq. 10 uses the previous detection in the current frame's pixels when compensated.
       BoxMeas zp = t.last_meas;
       zp(0) = t.ref_centre_px.x;
@@ -261,7 +282,10 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
       t.kf.InitVelocity(zp, z, params_.kalman);
       t.velocity_init = true;
     } else {
+      // After a gap eq. 10 (a one-frame difference) does not apply: the filter, started with
+      // zero velocity, learns it from the updates.
       t.kf.Update(z, params_.kalman);
+      t.velocity_init = true;
     }
     t.last_meas = z;
     t.last_box_px = d.bbox_px;
@@ -271,7 +295,8 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     ++t.consecutive_hits;
     t.misses = 0;
     const int need = tp.lifecycle ? tp.confirm_hits : 2;
-    if (t.state == TrackState::kCoasting || t.consecutive_hits >= need ||
+    // Without tentative coasting every detection of a tentative track is consecutive.
+    if (t.state == TrackState::kCoasting || t.detections >= need ||
         t.state == TrackState::kConfirmed)
       t.state = TrackState::kConfirmed;
     t.history.push_back({in.time_s, SizeOf(d.bbox_px), c});

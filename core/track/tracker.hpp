@@ -38,7 +38,7 @@ class Tracker {
  private:
   struct Sample {
     double time_s;
-    double size_px;
+    double size_px;         // linear size; rescaled frame by frame when looming.ground_relative
     cv::Point2d centre_px;  // carried into the current frame's pixels
   };
   struct Track {
