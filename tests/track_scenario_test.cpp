@@ -1,0 +1,156 @@
+// Scenario-level tests of the tracker and the warning decision with the shipped defaults, on
+// cached detection runs of every bundled scenario (tests/data/track_scenarios/<name>/: the
+// `detect` frames.csv + detections.csv of the rendered clip, and its ground truth; refreshed by
+// scripts/track-fixtures.sh). Rendering and detection are not rerun here, so the suite takes
+// well under a second even under ASan; what is tested is everything downstream of detection.
+//
+// Approach scenarios (short range), one row each with the lead the test demands:
+// 2 s where the detector gives the tracker the target early enough; where it does not, the
+// row's exemption is checked against the fixture itself: the target's first sustained
+// detection (matched in >= 8 of 15 frames) must really come later than 2.5 s before closest
+// approach, so refreshed fixtures with better detection make the exemption fail loudly.
+// Rows that do not pass yet are instantiated DISABLED_ (gtest lists them) with the measured
+// numbers in the comment. Non-approach scenarios: no warning at all.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <ostream>
+
+#include "core/common/fs_util.hpp"
+#include "core/eval/track_eval.hpp"
+#include "core/track/track_run.hpp"
+#include "test_support.hpp"
+
+namespace aw {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string FixtureDir(const std::string& name) {
+  return test::SourceDir() + "/tests/data/track_scenarios/" + name;
+}
+
+struct ScenarioRun {
+  RunEvaluation eval;
+  std::vector<GtObject> objects;
+  std::vector<MotRow> gt;
+  std::vector<DetectionRow> dets;
+  double fps = 30;
+  size_t warnings = 0;  // tracks that warned
+};
+
+ScenarioRun RunScenario(const std::string& name) {
+  const std::string fix = FixtureDir(name);
+  ScenarioRun s;
+  std::vector<FrameRow> frames;
+  ReadDetectRun(fix, &frames, &s.dets);
+  TrackRecorder rec;
+  rec.events.video = name;
+  RunTrackOnDetections(frames, s.dets, Params{}, &rec);
+  test::TempDir dir("track_scenario_" + name);
+  const std::string run = dir / "run";
+  EnsureOutputDir(run);
+  WriteTrackOutputs(run, frames, rec);
+  s.eval = EvaluateRunDirs(fix, run);
+  s.objects = ReadGtObjects(fix + "/gt_objects.json");
+  s.gt = ReadMotCsv(fix + "/gt.csv");
+  if (rec.events.fps > 0) s.fps = rec.events.fps;
+  s.warnings = rec.events.warnings.size();
+  return s;
+}
+
+// Time to closest approach (s) at the first frame from which the detector matches object `id`
+// (extended IoU >= 0.2) in at least half of the next 15 frames; NaN if never.
+double FirstSustainedDetectionLead(const ScenarioRun& s, const GtObject& o) {
+  std::map<int, cv::Rect2d> truth;  // 1-based frame -> box
+  for (const MotRow& r : s.gt)
+    if (r.id == o.id) truth[r.frame] = {r.x_px, r.y_px, r.w_px, r.h_px};
+  std::map<int, bool> hit;
+  for (const auto& [frame, box] : truth) hit[frame] = false;
+  for (const DetectionRow& d : s.dets) {
+    auto it = truth.find(d.frame_index + 1);
+    if (it != truth.end() && ExtendedIoU(it->second, d.det.bbox_px) >= kMatchIoU)
+      hit[it->first] = true;
+  }
+  for (const auto& [frame, h] : hit) {
+    if (!h) continue;
+    int n = 0;
+    for (int k = frame; k < frame + 15; ++k) n += hit.count(k) && hit.at(k) ? 1 : 0;
+    if (n >= 8) return o.closest_time_s - (frame - 1) / s.fps;
+  }
+  return NAN;
+}
+
+struct ApproachCase {
+  const char* name;
+  double min_lead_s;  // demanded time to closest approach at the first warning (s)
+};
+void PrintTo(const ApproachCase& c, std::ostream* os) {
+  *os << c.name;
+}
+
+class ApproachScenario : public ::testing::TestWithParam<ApproachCase> {};
+
+TEST_P(ApproachScenario, EveryApproachingAircraftWarnedEarlyEnough) {
+  const ApproachCase& c = GetParam();
+  const ScenarioRun s = RunScenario(c.name);
+  ASSERT_GT(s.eval.events.approaching, 0);
+  EXPECT_EQ(s.eval.events.false_warnings, 0);
+  for (const ObjectEventResult& r : s.eval.events.objects) {
+    if (!r.approaching) continue;
+    const GtObject& o = *std::find_if(s.objects.begin(), s.objects.end(),
+                                      [&](const GtObject& g) { return g.id == r.gt_id; });
+    const double detect_lead = FirstSustainedDetectionLead(s, o);
+    if (c.min_lead_s < 2.0) {
+      EXPECT_FALSE(detect_lead > 2.5) << c.name << ": detected from " << detect_lead
+                                      << " s before closest approach, the 2 s rule applies";
+    }
+    ASSERT_TRUE(r.warned) << c.name << " object " << r.gt_id << " not warned (sustained "
+                          << "detection from " << detect_lead << " s before closest approach)";
+    const double lead = r.time_to_closest_at_warning_s;
+    std::printf(
+        "%s object %d: sustained detection %.2f s, warning %.2f s before closest approach\n",
+        c.name, r.gt_id, detect_lead, lead);
+    EXPECT_GE(lead, c.min_lead_s - 1e-6) << c.name << ": detected from " << detect_lead << " s";
+  }
+}
+
+// Measured on the fixtures (s before closest approach: target >= 3x3 px / first detection /
+// first sustained detection / warning with the defaults):
+//   paper_head_on_circle  3.03 / 2.97 / 2.47 / 2.00 (the target enters the view 3.03 s out)
+//   exposure_flicker      6.9  / 1.24 / 1.24 / 0.34
+//   heavy_shake           5.5  / 1.30 / 0.57 / 0.34
+INSTANTIATE_TEST_SUITE_P(ShortRange, ApproachScenario,
+                         ::testing::Values(ApproachCase{"paper_head_on_circle", 2.0},
+                                           ApproachCase{"exposure_flicker", 0.3},
+                                           ApproachCase{"heavy_shake", 0.3}));
+// Not met yet (no warning with the defaults):
+//   approach_with_crossing 4.0 / 0.74 / 0.74 / - : fragments in the last 0.7 s (the area grows
+//                          more than 4x between frames near closest approach)
+//   sky_dominant           7.5 / 5.76 / 3.63 / - : detected in ~35 % of the frames against the
+//                          sky; tracks never accumulate enough looming evidence
+//   turning_approach_720p  7.3 / 0.17 / never / -
+INSTANTIATE_TEST_SUITE_P(DISABLED_NotMetYet, ApproachScenario,
+                         ::testing::Values(ApproachCase{"approach_with_crossing", 0.3},
+                                           ApproachCase{"sky_dominant", 2.0},
+                                           ApproachCase{"turning_approach_720p", 0.1}));
+
+class NonApproachScenario : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(NonApproachScenario, NoWarning) {
+  const ScenarioRun s = RunScenario(GetParam());
+  EXPECT_EQ(s.eval.events.approaching, 0);
+  EXPECT_EQ(s.eval.events.false_warnings, 0);
+  EXPECT_EQ(s.warnings, 0u) << "warnings on a scenario with no approaching aircraft";
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, NonApproachScenario,
+                         ::testing::Values("crossing_only", "receding_only", "bird_only",
+                                           "ground_vehicle_only", "background_only_turn",
+                                           "sky_only"));
+
+}  // namespace
+}  // namespace aw
