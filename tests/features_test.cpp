@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include "core/features/feature_tracker.hpp"
 #include "tests/detect_scene.hpp"
 
@@ -104,6 +106,61 @@ TEST(FeatureTracker, ForwardBackwardCheckDropsFeaturesOnAnOccluder) {
   for (const auto& k : f.kept_prev_px) kept_inside += inner.contains(k) ? 1 : 0;
   EXPECT_GT(dropped_inside, 3);
   EXPECT_GE(dropped_inside, 4 * kept_inside);
+}
+
+TEST(CornerSelector, SameCornersInTheSameOrderAsGoodFeaturesToTrack) {
+  CornerSelector sel;  // one selector across calls: reused scratch must not leak between them
+  std::vector<cv::Point2f> ours, cv_ref;
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const cv::Mat tex = test::MakeGroundTexture({360, 270}, seed);
+    // Whole image, and an interior ROI (derivatives then use the pixels around it).
+    const cv::Rect rois[2] = {cv::Rect(0, 0, 360, 270), cv::Rect(37, 21, 150, 120)};
+    for (const cv::Rect& roi : rois) {
+      cv::Mat mask(roi.size(), CV_8UC1, cv::Scalar(255));
+      if (seed % 2 == 0) {
+        cv::circle(mask, {roi.width / 2, roi.height / 2}, 30, cv::Scalar(0), cv::FILLED);
+        mask(cv::Rect(0, 0, 20, roi.height)).setTo(0);
+      }
+      const int max_corners = seed == 3 ? 0 : 40 * static_cast<int>(seed);
+      const double min_dist = seed == 4 ? 0.5 : 7.0 + seed;
+      sel.Select(tex(roi), mask, max_corners, 0.01, min_dist, 5, &ours);
+      cv::goodFeaturesToTrack(tex(roi), cv_ref, max_corners, 0.01, min_dist, mask, 5, false);
+      ASSERT_GT(cv_ref.size(), 10u);
+      ASSERT_EQ(ours.size(), cv_ref.size()) << "seed " << seed;
+      for (size_t i = 0; i < ours.size(); ++i) EXPECT_EQ(ours[i], cv_ref[i]) << "corner " << i;
+    }
+  }
+  // Featureless: nothing, like OpenCV.
+  const cv::Mat flat(100, 100, CV_8UC1, cv::Scalar(90));
+  sel.Select(flat, cv::Mat(), 50, 0.01, 10, 5, &ours);
+  EXPECT_TRUE(ours.empty());
+}
+
+TEST(FeatureTracker, BacksOffAQuadrantThatCannotBeFilled) {
+  // The top-left quadrant is uniform sky in every frame; the rest is textured ground.
+  cv::Mat tex = test::MakeGroundTexture({320, 240}, 4);
+  tex(cv::Rect(0, 0, 175, 135)).setTo(150);
+  FeatureParams p;
+  p.replenish_backoff_frames = 3;
+  FeatureTracker t;
+  FeatureFrame f;
+  std::vector<bool> searched;
+  for (int k = 0; k < 10; ++k) {
+    t.Process(tex, p, &f, nullptr);
+    searched.push_back((f.replenished_quadrants & 1u) != 0);
+    EXPECT_LT(f.per_quadrant[0], p.min_per_quadrant);
+  }
+  // Searched, then left alone for 3 frames, then searched again.
+  const std::vector<bool> expected = {true,  false, false, false, true,
+                                      false, false, false, true,  false};
+  EXPECT_EQ(searched, expected);
+  // With the back-off off, the starved quadrant is searched every frame.
+  p.replenish_backoff_frames = 0;
+  FeatureTracker every;
+  for (int k = 0; k < 4; ++k) {
+    every.Process(tex, p, &f, nullptr);
+    EXPECT_TRUE(f.replenished_quadrants & 1u) << "frame " << k;
+  }
 }
 
 TEST(FeatureTracker, CheckpointRestoreContinuesIdentically) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
@@ -40,6 +42,92 @@ double CornerStrength(const cv::Mat& gray, cv::Point2f p, int block_size_px) {
   return 0.5 * ((a + c) - std::sqrt((a - c) * (a - c) + 4 * b * b));
 }
 
+double TextureLevel(const cv::Mat& gray, cv::Rect roi) {
+  constexpr int kStep = 4;
+  roi &= cv::Rect(0, 0, gray.cols - 1, gray.rows - 1);  // room for the +1 neighbours
+  long long sum = 0, n = 0;
+  for (int y = roi.y; y < roi.y + roi.height; y += kStep) {
+    const uchar* row = gray.ptr<uchar>(y);
+    const uchar* dn = gray.ptr<uchar>(y + 1);
+    for (int x = roi.x; x < roi.x + roi.width; x += kStep) {
+      sum += std::abs(row[x + 1] - row[x]) + std::abs(dn[x] - row[x]);
+      ++n;
+    }
+  }
+  return n > 0 ? static_cast<double>(sum) / static_cast<double>(n) : 0.0;
+}
+
+void CornerSelector::Select(const cv::Mat& image, const cv::Mat& mask, int max_corners,
+                            double quality_level, double min_distance_px, int block_size_px,
+                            std::vector<cv::Point2f>* corners) {
+  corners->clear();
+  CV_Assert(image.type() == CV_8UC1 && (mask.empty() || mask.size() == image.size()));
+  // Minimum eigenvalue map, relative-quality cut, and local maxima over 3x3 (as OpenCV does,
+  // with the same primitives, into buffers kept across calls).
+  cv::cornerMinEigenVal(image, eig_, block_size_px, 3);
+  double max_val = 0;
+  cv::minMaxLoc(eig_, nullptr, &max_val, nullptr, nullptr, mask);
+  cv::threshold(eig_, eig_, max_val * quality_level, 0, cv::THRESH_TOZERO);
+  cv::dilate(eig_, dilated_, cv::Mat());
+  candidates_.clear();
+  for (int y = 1; y < image.rows - 1; ++y) {
+    const float* e = eig_.ptr<float>(y);
+    const float* d = dilated_.ptr<float>(y);
+    const uchar* m = mask.empty() ? nullptr : mask.ptr<uchar>(y);
+    for (int x = 1; x < image.cols - 1; ++x)
+      if (e[x] != 0 && e[x] == d[x] && (m == nullptr || m[x])) candidates_.push_back(e + x);
+  }
+  if (candidates_.empty()) return;
+  // Strongest first; equal strengths by address, later first (OpenCV's deterministic order).
+  std::sort(candidates_.begin(), candidates_.end(),
+            [](const float* a, const float* b) { return *a > *b || (*a == *b && a > b); });
+  const auto position = [&](const float* c) {
+    const size_t ofs = static_cast<size_t>(reinterpret_cast<const uchar*>(c) - eig_.data);
+    const int y = static_cast<int>(ofs / eig_.step);
+    const int x = static_cast<int>((ofs - static_cast<size_t>(y) * eig_.step) / sizeof(float));
+    return cv::Point(x, y);
+  };
+  if (min_distance_px < 1) {
+    for (const float* c : candidates_) {
+      if (max_corners > 0 && static_cast<int>(corners->size()) == max_corners) break;
+      const cv::Point p = position(c);
+      corners->emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
+    }
+    return;
+  }
+  // Accepted corners bucketed in cells of min_distance_px (singly linked lists of indices into
+  // `corners`): a candidate closer than min_distance_px to an accepted one is skipped.
+  const int cell = cvRound(min_distance_px);
+  const int gw = (image.cols + cell - 1) / cell, gh = (image.rows + cell - 1) / cell;
+  cell_head_.assign(static_cast<size_t>(gw) * static_cast<size_t>(gh), -1);
+  next_.clear();
+  const double min_d2 = min_distance_px * min_distance_px;
+  for (const float* c : candidates_) {
+    const cv::Point p = position(c);
+    const int cx = p.x / cell, cy = p.y / cell;
+    bool good = true;
+    for (int yy = std::max(0, cy - 1); good && yy <= std::min(gh - 1, cy + 1); ++yy) {
+      for (int xx = std::max(0, cx - 1); good && xx <= std::min(gw - 1, cx + 1); ++xx) {
+        for (int i = cell_head_[static_cast<size_t>(yy * gw + xx)]; i >= 0;
+             i = next_[static_cast<size_t>(i)]) {
+          const cv::Point2f& o = (*corners)[static_cast<size_t>(i)];
+          const float dx = static_cast<float>(p.x) - o.x, dy = static_cast<float>(p.y) - o.y;
+          if (dx * dx + dy * dy < min_d2) {
+            good = false;
+            break;
+          }
+        }
+      }
+    }
+    if (!good) continue;
+    const size_t head = static_cast<size_t>(cy * gw + cx);
+    next_.push_back(cell_head_[head]);
+    cell_head_[head] = static_cast<int>(corners->size());
+    corners->emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
+    if (max_corners > 0 && static_cast<int>(corners->size()) == max_corners) break;
+  }
+}
+
 QuadrantLayout QuadrantLayout::For(cv::Size image, int border_margin_px) {
   QuadrantLayout q;
   const int m = std::max(0, std::min(border_margin_px, std::min(image.width, image.height) / 4));
@@ -66,6 +154,8 @@ void FeatureTracker::Reset() {
   has_prev_ = false;
   points_.clear();
   prev_gray_ = cv::Mat();
+  backoff_frames_ = {0, 0, 0, 0};
+  backoff_texture_ = {0, 0, 0, 0};
 }
 
 void FeatureTracker::BuildPyramid(const cv::Mat& gray, const FeatureParams& params,
@@ -156,10 +246,22 @@ void FeatureTracker::Replenish(const cv::Mat& gray, const FeatureParams& params,
   bool any = false;
   for (size_t q = 0; q < 4; ++q) {
     const int have = out->per_quadrant[q];
-    if (have < params.min_per_quadrant || (frame_low && have < share)) {
-      need[q] = share - have;
-      any = true;
+    if (!(have < params.min_per_quadrant || (frame_low && have < share))) {
+      backoff_frames_[q] = 0;  // no longer starved
+      continue;
     }
+    // Back-off: a quadrant that could not be filled last time (sky) is not searched again for
+    // a while, unless it has gained texture since (the camera turned to the ground).
+    if (backoff_frames_[q] > 0) {
+      const double tex = TextureLevel(gray, layout.quadrants[q]);
+      if (tex <= 1.25 * backoff_texture_[q] + 0.5) {
+        --backoff_frames_[q];
+        continue;
+      }
+      backoff_frames_[q] = 0;
+    }
+    need[q] = share - have;
+    any = true;
   }
   if (!any) return;
 
@@ -180,8 +282,8 @@ void FeatureTracker::Replenish(const cv::Mat& gray, const FeatureParams& params,
                  cv::FILLED);
     }
     // Only this quadrant's pixels are searched (ROI of the frame, restricted by its mask).
-    cv::goodFeaturesToTrack(gray(roi), corners_, need[q], params.quality_level,
-                            params.min_distance_px, m, params.block_size_px, false);
+    selector_.Select(gray(roi), m, need[q], params.quality_level, params.min_distance_px,
+                     params.block_size_px, &corners_);
     int added = 0;
     for (const cv::Point2f& c : corners_) {
       const cv::Point2f p(c.x + roi.x, c.y + roi.y);
@@ -191,6 +293,10 @@ void FeatureTracker::Replenish(const cv::Mat& gray, const FeatureParams& params,
       ++added;
     }
     out->per_quadrant[q] += added;
+    if (out->per_quadrant[q] < params.min_per_quadrant && params.replenish_backoff_frames > 0) {
+      backoff_frames_[q] = params.replenish_backoff_frames;
+      backoff_texture_[q] = TextureLevel(gray, roi);
+    }
     out->replenished_quadrants = static_cast<std::uint8_t>(out->replenished_quadrants | (1u << q));
   }
 }
@@ -200,6 +306,8 @@ FeatureTracker::Checkpoint FeatureTracker::Save() const {
   if (has_prev_) {
     c.gray = prev_gray_.clone();
     c.points = points_;
+    c.backoff_frames = backoff_frames_;
+    c.backoff_texture = backoff_texture_;
   }
   return c;
 }
@@ -209,6 +317,8 @@ void FeatureTracker::Restore(const Checkpoint& c, const FeatureParams& params) {
   if (c.gray.empty()) return;
   prev_gray_ = c.gray;
   points_ = c.points;
+  backoff_frames_ = c.backoff_frames;
+  backoff_texture_ = c.backoff_texture;
   BuildPyramid(prev_gray_, params, &pyramids_[cur_]);
   has_prev_ = true;
 }

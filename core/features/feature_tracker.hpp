@@ -6,6 +6,7 @@
 // Restore() of a checkpoint taken at the previous frame.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -29,12 +30,33 @@ struct QuadrantLayout {
 // window centred on p, in (grey levels / px)^2 (0 too close to the edge).
 double CornerStrength(const cv::Mat& gray, cv::Point2f p, int block_size_px);
 
+// Mean absolute neighbour difference (|dx| + |dy|) of `gray` inside `roi` on a 4-px grid, in
+// grey levels: a cheap texture measure used to end a quadrant's replenishment back-off.
+double TextureLevel(const cv::Mat& gray, cv::Rect roi);
+
+// Reusable Shi-Tomasi corner selection: the same corners, in the same order, as
+// cv::goodFeaturesToTrack(image, corners, max_corners, quality_level, min_distance_px, mask,
+// block_size_px, false) (points in `image` pixels; `image` may be an ROI, whose surrounding
+// pixels then feed the derivatives exactly as in OpenCV), with its scratch kept across calls.
+class CornerSelector {
+ public:
+  void Select(const cv::Mat& image, const cv::Mat& mask, int max_corners, double quality_level,
+              double min_distance_px, int block_size_px, std::vector<cv::Point2f>* corners);
+
+ private:
+  cv::Mat eig_, dilated_;
+  std::vector<const float*> candidates_;
+  std::vector<int> cell_head_, next_;
+};
+
 class FeatureTracker {
  public:
   // Everything needed to continue tracking from the frame it was taken at.
   struct Checkpoint {
     cv::Mat gray;                     // the frame the features live in (a private copy)
     std::vector<cv::Point2f> points;  // live features in that frame, pixels
+    std::array<int, 4> backoff_frames{0, 0, 0, 0};      // replenishment back-off left per quadrant
+    std::array<double, 4> backoff_texture{0, 0, 0, 0};  // TextureLevel when it was started
   };
 
   // Tracks the live features from the previous frame into `gray` (CV_8U), discards lost,
@@ -62,12 +84,17 @@ class FeatureTracker {
   bool has_prev_ = false;
   cv::Mat prev_gray_;  // header of the last frame (shared with its FrameResult; never written)
   std::vector<cv::Point2f> points_;
+  // Replenishment back-off per quadrant: frames left, and the quadrant's TextureLevel at the
+  // replenishment that started it (more texture than that ends the back-off early).
+  std::array<int, 4> backoff_frames_{0, 0, 0, 0};
+  std::array<double, 4> backoff_texture_{0, 0, 0, 0};
 
   // Scratch reused every frame.
   std::vector<cv::Point2f> fwd_, back_, corners_;
   std::vector<unsigned char> status_, back_status_;
   std::vector<float> err_;
   cv::Mat mask_;
+  CornerSelector selector_;
 };
 
 }  // namespace aw
