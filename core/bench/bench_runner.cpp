@@ -2,6 +2,7 @@
 
 #include <malloc.h>
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -22,6 +23,25 @@ using Clock = std::chrono::steady_clock;
 
 double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// Process CPU time (all threads), milliseconds.
+double CpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+struct PassTime {
+  double fps = 0;
+  double cpu_ms_per_frame = 0;
+};
+
+PassTime MakePassTime(long long frames, double wall_ms, double cpu_ms) {
+  PassTime t;
+  if (frames > 0 && wall_ms > 0) t.fps = 1000.0 * static_cast<double>(frames) / wall_ms;
+  if (frames > 0) t.cpu_ms_per_frame = cpu_ms / static_cast<double>(frames);
+  return t;
 }
 
 double Median(std::vector<double> v) {
@@ -46,30 +66,30 @@ VideoSourceOptions SourceOptions(int decode_threads) {
   return o;
 }
 
-// Frames per second of one pass (wall clock, decode included).
-double DecodePass(const std::string& path, int decode_threads, long long* frames) {
+// Frames per second of one pass (wall clock, decode included) and CPU per frame.
+PassTime DecodePass(const std::string& path, int decode_threads, long long* frames) {
   VideoSource src(path, SourceOptions(decode_threads));
   Frame f;
   long long n = 0;
   const auto t0 = Clock::now();
+  const double c0 = CpuMs();
   while (src.Next(&f)) ++n;
-  const double ms = MsSince(t0);
   *frames = n;
-  return ms > 0 ? 1000.0 * static_cast<double>(n) / ms : 0;
+  return MakePassTime(n, MsSince(t0), CpuMs() - c0);
 }
 
-double TextbookPass(const std::string& path) {
+PassTime TextbookPass(const std::string& path) {
   VideoSource src(path, SourceOptions(1));
   TextbookPipeline pipe;
   Frame f;
   long long n = 0;
   const auto t0 = Clock::now();
+  const double c0 = CpuMs();
   while (src.Next(&f)) {
     pipe.Process(f.gray);
     ++n;
   }
-  const double ms = MsSince(t0);
-  return ms > 0 ? 1000.0 * static_cast<double>(n) / ms : 0;
+  return MakePassTime(n, MsSince(t0), CpuMs() - c0);
 }
 
 constexpr int kStages = 12;
@@ -78,7 +98,7 @@ const char* const kStageNames[kStages] = {"decode",     "pyramid", "flow",      
                                           "morphology", "blobs",   "track",      "total"};
 
 struct AerowatchPass {
-  double fps = 0;
+  PassTime time;
   int detections = 0;
   int warnings = 0;
 };
@@ -92,6 +112,7 @@ AerowatchPass AerowatchRun(const std::string& path, const BenchOptions& opts,
   AerowatchPass out;
   long long n = 0;
   const auto t0 = Clock::now();
+  const double c0 = CpuMs();
   for (;;) {
     const auto td = Clock::now();
     if (!src.Next(&f)) break;
@@ -117,13 +138,18 @@ AerowatchPass AerowatchRun(const std::string& path, const BenchOptions& opts,
     for (int s = 0; s < kStages; ++s) (*samples)[static_cast<size_t>(s)].push_back(v[s]);
     ++n;
   }
-  const double ms = MsSince(t0);
-  out.fps = ms > 0 ? 1000.0 * static_cast<double>(n) / ms : 0;
+  out.time = MakePassTime(n, MsSince(t0), CpuMs() - c0);
   return out;
+}
+
+void Record(const PassTime& t, ModeResult* m) {
+  m->rep_fps.push_back(t.fps);
+  m->rep_cpu_ms.push_back(t.cpu_ms_per_frame);
 }
 
 void Finish(ModeResult* m) {
   m->fps = Median(m->rep_fps);
+  m->cpu_ms_per_frame = Median(m->rep_cpu_ms);
   m->ms_per_frame = m->fps > 0 ? 1000.0 / m->fps : 0;
 }
 
@@ -165,10 +191,10 @@ ClipBench BenchClip(const std::string& path, const BenchOptions& opts) {
   std::vector<std::vector<double>> samples(kStages);
   const int reps = std::max(1, opts.reps);
   for (int rep = 0; rep < reps; ++rep) {
-    b.decode.rep_fps.push_back(DecodePass(path, opts.decode_threads, &b.frames));
-    if (opts.textbook) b.textbook.rep_fps.push_back(TextbookPass(path));
+    Record(DecodePass(path, opts.decode_threads, &b.frames), &b.decode);
+    if (opts.textbook) Record(TextbookPass(path), &b.textbook);
     const AerowatchPass a = AerowatchRun(path, opts, &samples);
-    b.aerowatch.rep_fps.push_back(a.fps);
+    Record(a.time, &b.aerowatch);
     b.detections = a.detections;
     b.warnings = a.warnings;
   }
@@ -179,6 +205,10 @@ ClipBench BenchClip(const std::string& path, const BenchOptions& opts) {
     const auto& v = samples[static_cast<size_t>(s)];
     b.stages.push_back({kStageNames[s], Median(v), Percentile(v, 0.95)});
   }
+  if (b.aerowatch.cpu_ms_per_frame > 0)
+    b.cpu_speedup_vs_textbook = b.textbook.cpu_ms_per_frame / b.aerowatch.cpu_ms_per_frame;
+  if (b.decode.cpu_ms_per_frame > 0)
+    b.cpu_ratio_to_decode = b.aerowatch.cpu_ms_per_frame / b.decode.cpu_ms_per_frame;
   if (b.textbook.fps > 0) b.speedup_vs_textbook = b.aerowatch.fps / b.textbook.fps;
   if (b.decode.ms_per_frame > 0)
     b.ratio_to_decode = b.aerowatch.ms_per_frame / b.decode.ms_per_frame;
@@ -192,6 +222,8 @@ nlohmann::json ModeJson(const ModeResult& m) {
   return {{"fps", m.fps},
           {"ms_per_frame", m.ms_per_frame},
           {"rep_fps", m.rep_fps},
+          {"cpu_ms_per_frame", m.cpu_ms_per_frame},
+          {"rep_cpu_ms_per_frame", m.rep_cpu_ms},
           {"threads", m.threads}};
 }
 
@@ -224,6 +256,8 @@ nlohmann::json BenchJson(const std::vector<ClipBench>& clips, const BenchOptions
     cj["aerowatch_stages"] = st;
     cj["speedup_vs_textbook"] = c.speedup_vs_textbook;
     cj["ratio_to_decode"] = c.ratio_to_decode;
+    cj["cpu_speedup_vs_textbook"] = c.cpu_speedup_vs_textbook;
+    cj["cpu_ratio_to_decode"] = c.cpu_ratio_to_decode;
     cj["peak_rss_mb"] = c.peak_rss_mb;
     cj["detections"] = c.detections;
     cj["warnings"] = c.warnings;
@@ -247,6 +281,16 @@ std::string FormatBenchTable(const std::vector<ClipBench>& clips) {
                   c.label.c_str(), c.frames, c.decode.fps, c.decode.ms_per_frame, c.textbook.fps,
                   c.textbook.ms_per_frame, c.aerowatch.fps, c.aerowatch.ms_per_frame,
                   c.speedup_vs_textbook, c.ratio_to_decode, c.peak_rss_mb);
+    out += line;
+  }
+  out += "\nCPU ms per frame (process CPU time, all threads; median over repetitions):\n";
+  std::snprintf(line, sizeof line, "%-10s | %9s | %9s | %9s | %7s %7s\n", "size", "decode",
+                "textbook", "aerowatch", "speedup", "x floor");
+  out += line;
+  for (const ClipBench& c : clips) {
+    std::snprintf(line, sizeof line, "%-10s | %9.2f | %9.2f | %9.2f | %6.2fx %6.2fx\n",
+                  c.label.c_str(), c.decode.cpu_ms_per_frame, c.textbook.cpu_ms_per_frame,
+                  c.aerowatch.cpu_ms_per_frame, c.cpu_speedup_vs_textbook, c.cpu_ratio_to_decode);
     out += line;
   }
   for (const ClipBench& c : clips) {

@@ -12,6 +12,8 @@
 // - Per-stage figures (aerowatch only) are the median and the 95th percentile over every frame
 //   of every repetition, milliseconds, from FrameResult::timings plus the decode and tracking
 //   time the runner measures itself.
+// - CPU: process CPU time (every thread: decode workers, OpenCV workers, the caller) per frame,
+//   median over repetitions, milliseconds. Less sensitive to machine load than wall time.
 // - Memory: peak resident set of the process (getrusage ru_maxrss) after the clip's runs, MiB.
 //   It is a high-water mark over everything the process did before, so per-clip figures never
 //   decrease; run a clip alone to see its own peak.
@@ -45,7 +47,9 @@ struct ModeResult {
   double fps = 0;    // median over repetitions
   double ms_per_frame = 0;
   std::vector<double> rep_fps;  // every repetition, in run order
-  int threads = 1;              // OpenCV worker threads + extra decode threads used
+  double cpu_ms_per_frame = 0;  // median over repetitions of process CPU time / frames
+  std::vector<double> rep_cpu_ms;
+  int threads = 1;  // OpenCV worker threads + extra decode threads used
 };
 
 struct ClipBench {
@@ -54,9 +58,11 @@ struct ClipBench {
   int width_px = 0, height_px = 0;
   long long frames = 0;
   ModeResult decode, textbook, aerowatch;
-  std::vector<StageStat> stages;   // aerowatch per stage, pipeline order, then "total"
-  double speedup_vs_textbook = 0;  // aerowatch fps / textbook fps (0 when textbook not run)
-  double ratio_to_decode = 0;      // aerowatch ms per frame / decode ms per frame
+  std::vector<StageStat> stages;       // aerowatch per stage, pipeline order, then "total"
+  double speedup_vs_textbook = 0;      // aerowatch fps / textbook fps (0 when textbook not run)
+  double ratio_to_decode = 0;          // aerowatch ms per frame / decode ms per frame
+  double cpu_speedup_vs_textbook = 0;  // the same two ratios from CPU ms per frame
+  double cpu_ratio_to_decode = 0;
   double peak_rss_mb = 0;
   int detections = 0;  // aerowatch, last repetition (sanity: the pipeline did work)
   int warnings = 0;
