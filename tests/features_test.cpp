@@ -42,21 +42,27 @@ TEST(FeatureTracker, ReplenishesOnlyTheStarvedQuadrant) {
   const cv::Mat tex = test::MakeGroundTexture({320, 240}, 4);
   cv::Mat first = tex.clone();
   first(cv::Rect(0, 0, 180, 140)).setTo(128);
-  FeatureParams p;
-  p.target_total = 200;
-  p.min_per_quadrant = 20;
-  p.replenish_fraction = 0.5;  // the frame as a whole is not low: only the starved rule acts
-  FeatureTracker t;
-  FeatureFrame f;
-  t.Process(first, p, &f, nullptr);
-  EXPECT_EQ(f.per_quadrant[0], 0);
-  for (int q = 1; q < 4; ++q) EXPECT_GE(f.per_quadrant[static_cast<size_t>(q)], p.min_per_quadrant);
-  t.Process(tex, p, &f, nullptr);
-  EXPECT_EQ(f.replenished_quadrants, 1u) << "only quadrant 0 is starved";
-  const QuadrantLayout layout = QuadrantLayout::For(tex.size(), p.border_margin_px);
-  ASSERT_FALSE(f.new_px.empty());
-  for (const cv::Point2f& n : f.new_px) EXPECT_EQ(layout.QuadrantOf(n), 0);
-  EXPECT_GE(f.per_quadrant[0], p.min_per_quadrant);
+  // With the back-off on, texture appearing in the backed-off quadrant ends it at once.
+  for (int backoff : {0, 8}) {
+    SCOPED_TRACE(backoff);
+    FeatureParams p;
+    p.target_total = 200;
+    p.min_per_quadrant = 20;
+    p.replenish_fraction = 0.5;  // the frame as a whole is not low: only the starved rule acts
+    p.replenish_backoff_frames = backoff;
+    FeatureTracker t;
+    FeatureFrame f;
+    t.Process(first, p, &f, nullptr);
+    EXPECT_EQ(f.per_quadrant[0], 0);
+    for (int q = 1; q < 4; ++q)
+      EXPECT_GE(f.per_quadrant[static_cast<size_t>(q)], p.min_per_quadrant);
+    t.Process(tex, p, &f, nullptr);
+    EXPECT_EQ(f.replenished_quadrants, 1u) << "only quadrant 0 is starved";
+    const QuadrantLayout layout = QuadrantLayout::For(tex.size(), p.border_margin_px);
+    ASSERT_FALSE(f.new_px.empty());
+    for (const cv::Point2f& n : f.new_px) EXPECT_EQ(layout.QuadrantOf(n), 0);
+    EXPECT_GE(f.per_quadrant[0], p.min_per_quadrant);
+  }
 }
 
 TEST(FeatureTracker, DiscardsFeaturesEnteringTheBorderMargin) {
