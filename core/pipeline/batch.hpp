@@ -1,5 +1,8 @@
 // Sequential batch driver: reads frames in order, runs the Pipeline on each, keeps the small
 // per-frame rows for the whole clip and hands each FrameResult to an optional observer.
+// Decoding overlaps processing: the source is called on a second thread (always from that one
+// thread, in index order, at most two frames ahead), so it must not share state with the
+// observer; results and their order are exactly those of a sequential loop.
 #pragma once
 
 #include <functional>
@@ -21,7 +24,9 @@ struct DecodedFrame {
 };
 
 // Fills `frame` with frame `index` and returns true, false at the end of the stream. May throw
-// aw::Error when the input breaks (the rows produced so far stay in the output).
+// aw::Error when the input breaks (RunBatch rethrows it after processing every frame decoded
+// before; the rows produced so far stay in the output). A frame's gray buffer must stay valid
+// and unchanged while the caller holds it (a few frames are held ahead).
 using FrameSource = std::function<bool(int index, DecodedFrame* frame)>;
 
 struct BatchOutput {

@@ -1,0 +1,104 @@
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "core/common/error.hpp"
+#include "core/pipeline/batch.hpp"
+#include "tests/detect_scene.hpp"
+
+namespace aw {
+namespace {
+
+// A panning view of a textured ground: frame i is the texture shifted by 2 px per frame.
+cv::Mat FrameAt(const cv::Mat& tex, int i) {
+  return tex(cv::Rect(2 * i, i, 320, 240)).clone();
+}
+
+TEST(RunBatch, DecodesAheadYetGivesTheSequentialResultsInOrder) {
+  const cv::Mat tex = test::MakeGroundTexture({400, 300}, 11);
+  constexpr int kFrames = 12;
+  const std::thread::id caller = std::this_thread::get_id();
+  bool source_on_caller = false;
+  int next_expected = 0;
+  bool in_order = true;
+  const FrameSource source = [&](int index, DecodedFrame* f) {
+    if (std::this_thread::get_id() == caller) source_on_caller = true;
+    if (index != next_expected++) in_order = false;
+    if (index >= kFrames) return false;
+    f->gray = FrameAt(tex, index);
+    f->time_s = index / 30.0;
+    f->decode_error = index == 7;  // flagged frame: processing restarts after it
+    f->decode_ms = 0.25;
+    return true;
+  };
+  Pipeline pipeline;
+  BatchOutput out;
+  std::vector<int> seen;
+  RunBatch(source, &pipeline, &out,
+           [&](const FrameResultPtr& r) { seen.push_back(r->frame_index); });
+  EXPECT_TRUE(in_order);
+  EXPECT_FALSE(source_on_caller) << "the source runs on the decode thread";
+  ASSERT_EQ(out.frames.size(), static_cast<size_t>(kFrames));
+  for (int i = 0; i < kFrames; ++i) EXPECT_EQ(seen[static_cast<size_t>(i)], i);
+
+  // The same frames through the pipeline by hand.
+  Pipeline ref;
+  for (int i = 0; i < kFrames; ++i) {
+    const FrameResultPtr r =
+        i == 7 ? ref.ProcessDecodeError(i, i / 30.0) : ref.Process(i, i / 30.0, FrameAt(tex, i));
+    const FrameRow a = SummarizeFrame(*r), &b = out.frames[static_cast<size_t>(i)];
+    EXPECT_EQ(a.frame_index, b.frame_index);
+    EXPECT_EQ(a.features, b.features) << "frame " << i;
+    EXPECT_EQ(a.inliers, b.inliers) << "frame " << i;
+    EXPECT_EQ(a.homography_ok, b.homography_ok) << "frame " << i;
+    EXPECT_EQ(a.detections, b.detections) << "frame " << i;
+    EXPECT_EQ(a.decode_error, b.decode_error) << "frame " << i;
+    EXPECT_DOUBLE_EQ(b.timings.decode_ms, 0.25);
+  }
+  EXPECT_TRUE(out.frames[7].decode_error);
+  EXPECT_TRUE(out.frames[5].homography_ok);
+}
+
+TEST(RunBatch, AnInputErrorArrivesAfterTheFramesDecodedBeforeIt) {
+  const cv::Mat tex = test::MakeGroundTexture({400, 300}, 12);
+  const FrameSource source = [&](int index, DecodedFrame* f) {
+    if (index == 5) throw Error(ExitCode::kInputError, "clip.mp4: truncated at frame 6");
+    f->gray = FrameAt(tex, index);
+    f->time_s = index / 30.0;
+    return true;
+  };
+  Pipeline pipeline;
+  BatchOutput out;
+  int observed = 0;
+  try {
+    RunBatch(source, &pipeline, &out, [&](const FrameResultPtr&) { ++observed; });
+    FAIL() << "the source's error must reach the caller";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kInputError);
+    EXPECT_NE(std::string(e.what()).find("truncated at frame 6"), std::string::npos);
+  }
+  EXPECT_EQ(out.frames.size(), 5u);
+  EXPECT_EQ(observed, 5);
+}
+
+TEST(RunBatch, AnObserverErrorStopsTheDecoderCleanly) {
+  const cv::Mat tex = test::MakeGroundTexture({400, 300}, 13);
+  int decoded = 0;
+  const FrameSource source = [&](int index, DecodedFrame* f) {
+    ++decoded;
+    f->gray = FrameAt(tex, index % 20);
+    return true;  // endless
+  };
+  Pipeline pipeline;
+  BatchOutput out;
+  EXPECT_THROW(RunBatch(source, &pipeline, &out,
+                        [&](const FrameResultPtr& r) {
+                          if (r->frame_index == 3) throw std::runtime_error("observer failed");
+                        }),
+               std::runtime_error);
+  EXPECT_EQ(out.frames.size(), 4u);
+  EXPECT_LE(decoded, 4 + 3) << "at most the queue and one frame in hand run ahead";
+}
+
+}  // namespace
+}  // namespace aw
