@@ -19,6 +19,8 @@
 #include <filesystem>
 #include <memory>
 
+#include <opencv2/core.hpp>
+
 #include "core/bench/bench_runner.hpp"
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
@@ -36,6 +38,7 @@ struct Opts {
   int reps = 3;
   int frames = 150;
   bool no_textbook = false;
+  int opencv_threads = -1;  // -1: OpenCV's default
   aw::cli::ParamsOptions params;
 };
 
@@ -86,6 +89,7 @@ std::string EnsureClip(const std::string& scenario_file, int width, int height, 
 int Run(const Opts& o) {
   // Before any other work, so every mode runs under the same allocator settings.
   const std::string allocator = aw::ConfigureAllocatorForBench();
+  if (o.opencv_threads >= 0) cv::setNumThreads(o.opencv_threads);
   aw::BenchOptions bo;
   bo.params = aw::cli::ResolveParams(o.params);
   bo.reps = o.reps;
@@ -130,6 +134,9 @@ AW_REGISTER_COMMAND(90, [](CLI::App& app) {
   sub->add_option("--frames", opts->frames, "frames per rendered default clip")
       ->check(CLI::Range(10, 100000));
   sub->add_flag("--no-textbook", opts->no_textbook, "skip the textbook pipeline");
+  sub->add_option("--opencv-threads", opts->opencv_threads,
+                  "OpenCV worker threads for every mode (default: OpenCV's choice; 0 or 1 = none)")
+      ->check(CLI::Range(0, 64));
   aw::cli::AddParamsOptions(sub, &opts->params);
   return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
 });
