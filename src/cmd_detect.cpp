@@ -21,18 +21,6 @@ struct Opts {
   int dump_frame = 0;  // 1-based; 0 = none
 };
 
-void WriteOutputs(const std::string& dir, const std::string& video, cv::Size size, double fps,
-                  const aw::BatchOutput& out) {
-  const nlohmann::json run = {{"video", video},
-                              {"width", size.width},
-                              {"height", size.height},
-                              {"fps", fps},
-                              {"frames", out.frames.size()}};
-  aw::WriteFileAtomic(dir + "/run.json", run.dump(2) + "\n");
-  aw::WriteFileAtomic(dir + "/frames.csv", aw::FormatFramesCsv(out.frames));
-  aw::WriteFileAtomic(dir + "/detections.csv", aw::FormatDetectionsCsv(out.detections));
-}
-
 int Run(const Opts& o) {
   const aw::Params params = aw::cli::ResolveParams(o.params);
   aw::EnsureOutputDir(o.out);
@@ -62,13 +50,13 @@ int Run(const Opts& o) {
     });
   } catch (const aw::Error& e) {
     progress.Finish();
-    WriteOutputs(o.out, o.video, size, info.fps, out);
+    aw::WriteDetectRun(o.out, o.video, size, info.fps, out.frames, out.detections);
     throw aw::Error(e.code() == aw::ExitCode::kInputError ? aw::ExitCode::kPartial : e.code(),
                     std::string(e.what()) + " (stopped after frame " +
                         std::to_string(out.frames.size()) + "; results so far written)");
   }
   progress.Finish();
-  WriteOutputs(o.out, o.video, size, info.fps, out);
+  aw::WriteDetectRun(o.out, o.video, size, info.fps, out.frames, out.detections);
   if (out.frames.empty())
     throw aw::Error(aw::ExitCode::kInputError, o.video + ": no decodable frame");
   if (o.dump_frame > static_cast<int>(out.frames.size()))

@@ -82,19 +82,6 @@ std::string TableRow(const std::string& name, const aw::DetectEvalResult& a,
   return line;
 }
 
-void WriteRun(const std::string& dir, const std::string& video, cv::Size size, double fps,
-              const aw::BatchOutput& out) {
-  aw::EnsureOutputDir(dir);
-  const nlohmann::json run = {{"video", video},
-                              {"width", size.width},
-                              {"height", size.height},
-                              {"fps", fps},
-                              {"frames", out.frames.size()}};
-  aw::WriteFileAtomic(dir + "/run.json", run.dump(2) + "\n");
-  aw::WriteFileAtomic(dir + "/frames.csv", aw::FormatFramesCsv(out.frames));
-  aw::WriteFileAtomic(dir + "/detections.csv", aw::FormatDetectionsCsv(out.detections));
-}
-
 // Detection of one clip with the adaptive and the fixed threshold: the frame stage runs once,
 // the detection stage twice (Pipeline::Redetect).
 void DetectBothModes(const std::string& video, const aw::Params& base, int max_frames,
@@ -125,8 +112,10 @@ void DetectBothModes(const std::string& video, const aw::Params& base, int max_f
       out_f.detections.push_back({rf->frame_index, d});
   });
   const cv::Size size(info.width_px, info.height_px);
-  WriteRun(adaptive_dir, video, size, info.fps, out_a);
-  WriteRun(fixed_dir, video, size, info.fps, out_f);
+  aw::EnsureOutputDir(adaptive_dir);
+  aw::WriteDetectRun(adaptive_dir, video, size, info.fps, out_a.frames, out_a.detections);
+  aw::EnsureOutputDir(fixed_dir);
+  aw::WriteDetectRun(fixed_dir, video, size, info.fps, out_f.frames, out_f.detections);
 }
 
 int RunSuite(const Opts& o) {

@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
 
 #include "core/common/fs_util.hpp"
 #include "core/params/params.hpp"
@@ -21,6 +23,18 @@
 #include "ui/report.hpp"
 
 namespace {
+
+// The bundled clip's report is made with the paper's warning rule (probability above 0.75),
+// under which the clip's approaching aircraft is warned; the shipped default (probability and
+// looming together) does not warn on this clip (see the tracking note), and the page's warning
+// strips and summary are what this test checks.
+const std::vector<std::string> kWarnRule = {"warning.mode=probability",
+                                            "warning.probability_threshold=0.75"};
+std::string WarnRuleArgs() {
+  std::string a;
+  for (const std::string& kv : kWarnRule) a += " --set " + kv;
+  return a;
+}
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -132,10 +146,15 @@ void CheckPage(const std::string& out) {
   EXPECT_GE(key_frames, 2);
   const json events = json::parse(aw::ReadFileText(out + "/events.json"));
   EXPECT_EQ(warning_strips, static_cast<int>(std::min<size_t>(events["warnings"].size(), 24)));
-  // The parameter table lists every descriptor row; with the defaults none is marked changed.
+  // The parameter table lists every descriptor row; exactly the --set keys are marked changed.
   for (const aw::ParamInfo& p : aw::ParamTable())
     EXPECT_NE(html.find("<td>" + p.key), std::string::npos) << p.key;
-  EXPECT_EQ(html.find("(changed)</b></td>"), std::string::npos);
+  size_t changed = 0;
+  for (size_t at = html.find("(changed)</b></td>"); at != std::string::npos;
+       at = html.find("(changed)</b></td>", at + 1))
+    ++changed;
+  EXPECT_EQ(changed, kWarnRule.size());
+  EXPECT_NE(html.find("<td>warning.mode <b>(changed)</b></td>"), std::string::npos);
 }
 
 void CheckSummaryAgainstTrack(const std::string& clip, const std::string& out,
@@ -174,8 +193,10 @@ void CheckSummaryAgainstTrack(const std::string& clip, const std::string& out,
   const std::string sha = ShellOut("sha256sum " + aw::test::ShellQuote(clip));
   EXPECT_EQ(sum["input"]["sha256"].get<std::string>(), sha.substr(0, 64));
   EXPECT_EQ(sum["version"], AW_VERSION);
-  EXPECT_EQ(sum["params"], aw::ParamsToJson(aw::Params{}));
-  EXPECT_TRUE(sum["params_changed"].empty());
+  aw::Params expected;
+  aw::ApplyOverrides(kWarnRule, &expected);
+  EXPECT_EQ(sum["params"], aw::ParamsToJson(expected));
+  EXPECT_EQ(sum["params_changed"].size(), kWarnRule.size());
   // Per-stage timings over the frames, and the eval block from --gt.
   EXPECT_GT(sum["timings"]["flow"]["median_ms"].get<double>(), 0.0);
   EXPECT_GE(sum["timings"]["detection_stage"]["p95_ms"].get<double>(),
@@ -194,15 +215,16 @@ TEST(ReportBundledClip, SectionsImagesAndSummaryAgreeWithTrack) {
   fs::remove_all(out, ec);
   const auto report = aw::test::RunAerowatch(
       "report " + aw::test::ShellQuote(clip) + " --out " + aw::test::ShellQuote(out) + " --gt " +
-      aw::test::ShellQuote(aw::test::SourceDir() + "/assets/clips/default"));
+      aw::test::ShellQuote(aw::test::SourceDir() + "/assets/clips/default") + WarnRuleArgs());
   ASSERT_EQ(report.exit_code, 0) << report.output;
   EXPECT_NE(report.output.find(out + "/index.html"), std::string::npos) << report.output;
   for (const char* f : {"index.html", "summary.json", "tracks.csv", "events.json", "frames.csv",
                         "eval.json", "timeline.png", "probability.png", "contact_sheet.png"})
     EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
   aw::test::TempDir track_dir("report-track");
-  const auto track = aw::test::RunAerowatch("track " + aw::test::ShellQuote(clip) + " --out " +
-                                            aw::test::ShellQuote(track_dir.path()));
+  const auto track =
+      aw::test::RunAerowatch("track " + aw::test::ShellQuote(clip) + " --out " +
+                             aw::test::ShellQuote(track_dir.path()) + WarnRuleArgs());
   ASSERT_EQ(track.exit_code, 0) << track.output;
   {
     SCOPED_TRACE("index.html");

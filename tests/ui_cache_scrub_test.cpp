@@ -65,8 +65,8 @@ struct Bound {
 TEST(UiCacheScrub, RandomSeeksNeverExceedTheVideoCacheBound) {
   test::TempDir dir("ui_cache");
   const std::string clip = MakeClip(dir);
-  const int64_t frame_bytes = int64_t{kW} * kH;  // gray only in the tool
-  // Frames bind; bytes bind (1 MiB = 54 frames of 160x120); both loose (the clip fits).
+  const int64_t frame_bytes = int64_t{kW} * kH * 4;  // gray + BGR: the viewport shows colour
+  // Frames bind; bytes bind (1 MiB = 13 frames of 160x120); both loose (the clip fits).
   for (const Bound b : {Bound{6, 64}, Bound{1000, 1}, Bound{1000, 64}}) {
     SCOPED_TRACE("cache_frames=" + std::to_string(b.cache_frames) +
                  " cache_mb=" + std::to_string(b.cache_mb));

@@ -34,6 +34,22 @@ int MorphShape(KernelShape s) {
   return cv::MORPH_ELLIPSE;
 }
 
+// Histogram of the CV_8U values of `image` where `valid` is non-zero; returns their count.
+long long MaskedHistogram(const cv::Mat& image, const cv::Mat& valid, int (&hist)[256]) {
+  long long total = 0;
+  for (int r = 0; r < image.rows; ++r) {
+    const uchar* d = image.ptr<uchar>(r);
+    const uchar* v = valid.ptr<uchar>(r);
+    for (int c = 0; c < image.cols; ++c) {
+      if (v[c]) {
+        ++hist[d[c]];
+        ++total;
+      }
+    }
+  }
+  return total;
+}
+
 }  // namespace
 
 GainOffset FitGainOffset(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& valid,
@@ -91,17 +107,7 @@ GainOffset FitGainOffset(const cv::Mat& previous, const cv::Mat& current, const 
 
 int MaskedMedian(const cv::Mat& image, const cv::Mat& valid) {
   int hist[256] = {0};
-  long long total = 0;
-  for (int r = 0; r < image.rows; ++r) {
-    const uchar* d = image.ptr<uchar>(r);
-    const uchar* v = valid.ptr<uchar>(r);
-    for (int c = 0; c < image.cols; ++c) {
-      if (v[c]) {
-        ++hist[d[c]];
-        ++total;
-      }
-    }
-  }
+  const long long total = MaskedHistogram(image, valid, hist);
   if (total == 0) return -1;
   long long acc = 0;
   for (int i = 0; i < 256; ++i) {
@@ -113,17 +119,7 @@ int MaskedMedian(const cv::Mat& image, const cv::Mat& valid) {
 
 double MaskedMedianInterpolated(const cv::Mat& image, const cv::Mat& valid) {
   int hist[256] = {0};
-  long long total = 0;
-  for (int r = 0; r < image.rows; ++r) {
-    const uchar* d = image.ptr<uchar>(r);
-    const uchar* v = valid.ptr<uchar>(r);
-    for (int c = 0; c < image.cols; ++c) {
-      if (v[c]) {
-        ++hist[d[c]];
-        ++total;
-      }
-    }
-  }
+  const long long total = MaskedHistogram(image, valid, hist);
   if (total == 0) return -1;
   // The values are |difference|, integers: value i stands for [i - 0.5, i + 0.5) (value 0 for
   // [0, 0.5)); the median is interpolated linearly inside the bin that holds it.

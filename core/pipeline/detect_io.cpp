@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -219,6 +220,19 @@ void DumpFrameStages(const FrameResult& r, const std::string& dir) {
     cv::putText(det, "no homography: " + r.homography.reason, {8, 20}, cv::FONT_HERSHEY_SIMPLEX,
                 0.5, red, 1, cv::LINE_AA);
   WritePng(base + "detections.png", det);
+}
+
+void WriteDetectRun(const std::string& dir, const std::string& video, cv::Size size, double fps,
+                    const std::vector<FrameRow>& frames,
+                    const std::vector<DetectionRow>& detections) {
+  const nlohmann::json run = {{"video", video},
+                              {"width", size.width},
+                              {"height", size.height},
+                              {"fps", fps},
+                              {"frames", frames.size()}};
+  WriteFileAtomic(dir + "/run.json", run.dump(2) + "\n");
+  WriteFileAtomic(dir + "/frames.csv", FormatFramesCsv(frames));
+  WriteFileAtomic(dir + "/detections.csv", FormatDetectionsCsv(detections));
 }
 
 }  // namespace aw

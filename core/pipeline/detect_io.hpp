@@ -43,6 +43,12 @@ struct DetectionRow {
 std::string FormatFramesCsv(const std::vector<FrameRow>& rows);
 std::string FormatDetectionsCsv(const std::vector<DetectionRow>& rows);
 
+// Writes a `detect` output folder: DIR/run.json (video, width, height, fps, frames),
+// DIR/frames.csv and DIR/detections.csv (each to a temporary name, then renamed).
+void WriteDetectRun(const std::string& dir, const std::string& video, cv::Size size, double fps,
+                    const std::vector<FrameRow>& frames,
+                    const std::vector<DetectionRow>& detections);
+
 // Readers (throw aw::Error(kInputError) naming the file and line). Columns are found by
 // header name; unknown extra columns are ignored.
 std::vector<FrameRow> ReadFramesCsv(const std::string& path);
