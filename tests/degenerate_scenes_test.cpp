@@ -10,11 +10,11 @@
 // through the real pipeline and tracker (RunTrackOnFrames), without encoding.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -113,6 +113,22 @@ RunFiles Track(const std::vector<cv::Mat>& frames, const test::TempDir& dir) {
   return r;
 }
 
+// Whether `text` holds the word nan, inf or infinity (any case) as printf writes non-finite
+// numbers: a maximal run of letters and underscores equal to one of them.
+bool HasNonFiniteWord(const std::string& text) {
+  std::string word;
+  for (size_t i = 0; i <= text.size(); ++i) {
+    const char c = i < text.size() ? text[i] : ' ';
+    if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+      word += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      continue;
+    }
+    if (word == "nan" || word == "inf" || word == "infinity") return true;
+    word.clear();
+  }
+  return false;
+}
+
 // No warning at all, no NaN or inf in any file, every number in frames.csv finite, one row per
 // frame. Returns the run for scene-specific checks.
 RunFiles ExpectCalm(const std::string& scene, const std::vector<cv::Mat>& frames) {
@@ -121,9 +137,8 @@ RunFiles ExpectCalm(const std::string& scene, const std::vector<cv::Mat>& frames
   RunFiles r = Track(frames, dir);
   EXPECT_EQ(r.warnings, 0) << "false warnings on a scene without aircraft";
   EXPECT_EQ(r.frames.size(), frames.size());
-  const std::regex non_finite("(^|[^a-z_])(nan|inf|infinity)([^a-z_]|$)", std::regex::icase);
   for (const std::string* text : {&r.tracks_csv, &r.events_json, &r.frames_csv})
-    EXPECT_FALSE(std::regex_search(*text, non_finite)) << text->substr(0, 400);
+    EXPECT_FALSE(HasNonFiniteWord(*text)) << text->substr(0, 400);
   const CsvTable t = ParseCsvTable(r.frames_csv, scene);
   EXPECT_EQ(t.rows.size(), frames.size());
   for (size_t i = 0; i < t.rows.size(); ++i)
