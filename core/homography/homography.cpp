@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -10,6 +11,14 @@
 
 namespace aw {
 namespace {
+
+// The four corner pixels of an image of `image` size (x right, y down).
+std::array<cv::Point2d, 4> ImageCorners(cv::Size image) {
+  return {{{0, 0},
+           {image.width - 1.0, 0},
+           {0, image.height - 1.0},
+           {image.width - 1.0, image.height - 1.0}}};
+}
 
 // Hartley normalisation: translate the centroid to the origin, scale the mean distance to
 // sqrt(2). Returns T (3x3) with x_normalised = T x.
@@ -225,10 +234,7 @@ double CornerUncertaintyPx(const std::vector<cv::Point2f>& src, const std::vecto
   const double var = std::max(sum2 / std::max(1, 2 * n - 8), floor_n * floor_n);
   Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(jtj);
   if (ldlt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
-  const cv::Point2d corners[4] = {{0, 0},
-                                  {image.width - 1.0, 0},
-                                  {0, image.height - 1.0},
-                                  {image.width - 1.0, image.height - 1.0}};
+  const std::array<cv::Point2d, 4> corners = ImageCorners(image);
   double sum_sd = 0;
   for (const auto& c : corners) {
     const double x = ts(0, 0) * c.x + ts(0, 2), y = ts(1, 1) * c.y + ts(1, 2);
@@ -274,10 +280,7 @@ cv::Point2d ApplyHomography(const cv::Matx33d& h, cv::Point2d p) {
 }
 
 double MeanCornerError(const cv::Matx33d& a, const cv::Matx33d& b, cv::Size image) {
-  const cv::Point2d corners[4] = {{0, 0},
-                                  {image.width - 1.0, 0},
-                                  {0, image.height - 1.0},
-                                  {image.width - 1.0, image.height - 1.0}};
+  const std::array<cv::Point2d, 4> corners = ImageCorners(image);
   double sum = 0;
   for (const auto& c : corners) {
     const cv::Point2d d = ApplyHomography(a, c) - ApplyHomography(b, c);
@@ -290,10 +293,7 @@ HomographyStatus CheckPlausible(const cv::Matx33d& h, cv::Size image,
                                 const HomographyParams& params, std::string* reason) {
   const double cx = image.width / 2.0, cy = image.height / 2.0;
   // Every corner must stay in front (w > 0) and finite.
-  const cv::Point2d corners[4] = {{0, 0},
-                                  {image.width - 1.0, 0},
-                                  {0, image.height - 1.0},
-                                  {image.width - 1.0, image.height - 1.0}};
+  const std::array<cv::Point2d, 4> corners = ImageCorners(image);
   for (const auto& c : corners) {
     const double w = h(2, 0) * c.x + h(2, 1) * c.y + h(2, 2);
     if (!(w > 1e-6)) {
