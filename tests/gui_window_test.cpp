@@ -2,8 +2,6 @@
 // xvfb-run (skipped when xvfb-run is not installed), and the no-display error.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -34,13 +32,9 @@ TEST(GuiWindow, NoDisplayIsAOneLineErrorWithItsExitCode) {
   // RunAerowatch inherits our environment; run the binary with DISPLAY unset explicitly.
   const std::string cmd =
       "env -u DISPLAY -u WAYLAND_DISPLAY " + aw::test::ShellQuote(AW_BINARY) + " gui";
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string out;
-  char buf[512];
-  while (fgets(buf, sizeof buf, p) != nullptr) out += buf;
-  const int status = ::pclose(p);
-  EXPECT_EQ(WEXITSTATUS(status), 7) << out;
+  const aw::test::CommandResult r = aw::test::RunShell(cmd);
+  const std::string& out = r.output;
+  EXPECT_EQ(r.exit_code, 7) << out;
   EXPECT_NE(out.find("no display"), std::string::npos) << out;
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
 }
@@ -84,13 +78,9 @@ TEST(GuiWindow, ScreenshotOfTheRealWindowUnderXvfb) {
                       " --quit-after-frames 8 --screenshot " + aw::test::ShellQuote(shot);
     if (size.width != 1280)
       cmd += " --width " + std::to_string(size.width) + " --height " + std::to_string(size.height);
-    FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-    ASSERT_NE(p, nullptr);
-    std::string out;
-    char buf[512];
-    while (fgets(buf, sizeof buf, p) != nullptr) out += buf;
-    const int status = ::pclose(p);
-    ASSERT_EQ(WEXITSTATUS(status), 0) << out;
+    const aw::test::CommandResult r = aw::test::RunShell(cmd);
+    const std::string& out = r.output;
+    ASSERT_EQ(r.exit_code, 0) << out;
     const cv::Mat img = cv::imread(shot, cv::IMREAD_COLOR);
     ASSERT_FALSE(img.empty()) << out;
     EXPECT_EQ(img.cols, size.width);

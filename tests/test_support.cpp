@@ -30,8 +30,12 @@ std::string ShellQuote(const std::string& s) {
 }
 
 CommandResult RunAerowatch(const std::string& args) {
+  return RunShell(ShellQuote(AW_BINARY) + " " + args);
+}
+
+CommandResult RunShell(const std::string& command) {
   CommandResult result;
-  const std::string cmd = ShellQuote(AW_BINARY) + " " + args + " 2>&1";
+  const std::string cmd = command + " 2>&1";
   FILE* pipe = ::popen(cmd.c_str(), "r");
   if (pipe == nullptr) return result;
   std::array<char, 4096> buf{};

@@ -26,6 +26,8 @@ struct CommandResult {
 
 // Runs `aerowatch ARGS` (ARGS already shell-quoted where needed) and captures its output.
 CommandResult RunAerowatch(const std::string& args);
+// Runs a /bin/sh command line and captures its stdout and stderr the same way.
+CommandResult RunShell(const std::string& command);
 
 // Quotes a string for /bin/sh.
 std::string ShellQuote(const std::string& s);
