@@ -1,8 +1,8 @@
 // The detection stage (paper §II.C and the blobs): warp the previous frame onto the current one
-// with curr_from_prev, compensate a global brightness change, take |difference| (eq. 6),
-// threshold (fixed, or adaptive at k x robust noise sigma), erode and dilate, and label
-// connected components into Detections. Pure function of its inputs and DetectParams: the GUI
-// reruns it alone when a detect.* slider moves.
+// with curr_from_prev, compensate a global brightness change, take |difference| (eq. 6; these
+// three in core/detect/difference.hpp), threshold (fixed, or adaptive at k x robust noise sigma),
+// erode and dilate, and label connected components into Detections. Pure function of its inputs and
+// DetectParams: the GUI reruns it alone when a detect.* slider moves.
 #pragma once
 
 #include <vector>
@@ -10,26 +10,11 @@
 #include <opencv2/core.hpp>
 
 #include "core/detect/detect_params.hpp"
+#include "core/detect/difference.hpp"
 #include "core/pipeline/frame_result.hpp"
 #include "core/pipeline/image_pool.hpp"
 
 namespace aw {
-
-// Pixels this far inside the warped previous frame's outline count as valid (the border of the
-// warp, where interpolation mixes in undefined pixels, never makes detections).
-inline constexpr int kValidInsetPx = 2;
-
-// Global brightness model current ~= gain x previous + offset, fitted robustly (iteratively
-// reweighted least squares with a MAD cut) on a pixel grid inside `valid`.
-struct GainOffset {
-  double gain = 1.0;
-  double offset = 0.0;
-};
-struct GainFitScratch {
-  std::vector<float> x, y, r;
-};
-GainOffset FitGainOffset(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& valid,
-                         GainFitScratch* scratch);
 
 // Median of the CV_8U values of `image` where `valid` is non-zero (-1 when none).
 int MaskedMedian(const cv::Mat& image, const cv::Mat& valid);
@@ -48,10 +33,9 @@ class Detector {
 
  private:
   ImagePool pool_;
-  cv::Mat warped_, plain_diff_, hi_, lo_, tol_kernel_, labels_, stats_, centroids_, tmp_,
-      kernel_erode_, kernel_dilate_;
+  FrameDifferencer differencer_;
+  cv::Mat labels_, stats_, centroids_, tmp_, kernel_erode_, kernel_dilate_;
   int kernel_key_[3] = {-1, -1, -1};
-  GainFitScratch fit_;
 };
 
 }  // namespace aw

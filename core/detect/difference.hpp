@@ -1,0 +1,55 @@
+// The first half of the detection stage (paper §II.C, eq. 6): warp the previous frame onto the
+// current one with curr_from_prev, mark where the warped frame is defined, compensate a global
+// brightness change and take |difference|. The threshold, morphology and blobs that follow are
+// in core/detect/detector.cpp.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/detect/detect_params.hpp"
+#include "core/pipeline/frame_result.hpp"
+#include "core/pipeline/image_pool.hpp"
+
+namespace aw {
+
+// Pixels this far inside the warped previous frame's outline count as valid (the border of the
+// warp, where interpolation mixes in undefined pixels, never makes detections).
+inline constexpr int kValidInsetPx = 2;
+
+// Global brightness model current ~= gain x previous + offset, fitted robustly (iteratively
+// reweighted least squares with a MAD cut) on a pixel grid inside `valid`.
+struct GainOffset {
+  double gain = 1.0;
+  double offset = 0.0;
+};
+struct GainFitScratch {
+  std::vector<float> x, y, r;
+};
+GainOffset FitGainOffset(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& valid,
+                         GainFitScratch* scratch);
+
+// What the difference step hands to the threshold step; all CV_8UC1, current-frame pixels.
+struct DifferenceImages {
+  cv::Mat valid;       // 255 where the warped previous frame is defined (inset), else 0
+  cv::Mat diff;        // the difference the threshold is applied to, 0 outside `valid`
+  cv::Mat plain_diff;  // |current - compensated warped previous| everywhere (noise estimate)
+  GainOffset gain;     // the brightness model applied (identity when off or not fitted)
+};
+
+class FrameDifferencer {
+ public:
+  // Requires prev_gray and curr_gray CV_8UC1 of one size. `valid` and `diff` come from `pool`
+  // (published with the frame's result); `plain_diff` is this object's buffer, overwritten by
+  // the next call. Fills timings->warp_ms and timings->difference_ms when timings is set.
+  void Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray, const cv::Matx33d& curr_from_prev,
+           const DetectParams& params, ImagePool* pool, DifferenceImages* out,
+           StageTimings* timings);
+
+ private:
+  cv::Mat warped_, plain_diff_, hi_, lo_, tol_kernel_;
+  GainFitScratch fit_;
+};
+
+}  // namespace aw
