@@ -59,6 +59,74 @@ TEST(RunBatch, DecodesAheadYetGivesTheSequentialResultsInOrder) {
   EXPECT_TRUE(out.frames[5].homography_ok);
 }
 
+bool SameImage(const cv::Mat& a, const cv::Mat& b) {
+  if (a.empty() || b.empty()) return a.empty() == b.empty();
+  return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0;
+}
+
+// The three-thread RunBatch against Pipeline::Process frame by frame: every image, the
+// homography and every detection must be identical (not just close), frames in order, the
+// observer on the calling thread.
+TEST(RunBatch, OverlappedStagesGiveByteIdenticalResults) {
+  test::SceneOptions o;
+  o.frames = 24;
+  const test::Scene scene = test::MakeScene(o);
+  const FrameSource source = [&](int index, DecodedFrame* f) {
+    if (index >= o.frames) return false;
+    f->gray = scene.frames[static_cast<size_t>(index)];
+    f->time_s = index / 30.0;
+    f->decode_error = index == 15;
+    return true;
+  };
+  const std::thread::id caller = std::this_thread::get_id();
+  bool observer_elsewhere = false;
+  Pipeline pipeline;
+  BatchOutput out;
+  std::vector<FrameResultPtr> got;
+  RunBatch(source, &pipeline, &out, [&](const FrameResultPtr& r) {
+    if (std::this_thread::get_id() != caller) observer_elsewhere = true;
+    got.push_back(r);
+  });
+  EXPECT_FALSE(observer_elsewhere);
+  ASSERT_EQ(got.size(), static_cast<size_t>(o.frames));
+  Pipeline ref;
+  int detections = 0, detected_frames = 0;
+  for (int i = 0; i < o.frames; ++i) {
+    const FrameResultPtr e = i == 15
+                                 ? ref.ProcessDecodeError(i, i / 30.0)
+                                 : ref.Process(i, i / 30.0, scene.frames[static_cast<size_t>(i)]);
+    const FrameResult& a = *got[static_cast<size_t>(i)];
+    EXPECT_EQ(a.frame_index, i);
+    EXPECT_EQ(a.decode_error, e->decode_error) << "frame " << i;
+    EXPECT_EQ(a.homography.ok, e->homography.ok) << "frame " << i;
+    EXPECT_EQ(cv::norm(cv::Mat(a.homography.curr_from_prev), cv::Mat(e->homography.curr_from_prev),
+                       cv::NORM_INF),
+              0.0)
+        << "frame " << i;
+    EXPECT_EQ(a.features.kept_curr_px, e->features.kept_curr_px) << "frame " << i;
+    EXPECT_EQ(a.detection.ran, e->detection.ran) << "frame " << i;
+    EXPECT_EQ(a.detection.threshold_used, e->detection.threshold_used) << "frame " << i;
+    EXPECT_EQ(a.detection.gain, e->detection.gain) << "frame " << i;
+    EXPECT_EQ(a.detection.offset, e->detection.offset) << "frame " << i;
+    EXPECT_TRUE(SameImage(a.detection.diff, e->detection.diff)) << "frame " << i;
+    EXPECT_TRUE(SameImage(a.detection.valid, e->detection.valid)) << "frame " << i;
+    EXPECT_TRUE(SameImage(a.detection.mask, e->detection.mask)) << "frame " << i;
+    ASSERT_EQ(a.detection.detections.size(), e->detection.detections.size()) << "frame " << i;
+    for (size_t k = 0; k < a.detection.detections.size(); ++k) {
+      const Detection &x = a.detection.detections[k], &y = e->detection.detections[k];
+      EXPECT_EQ(x.bbox_px, y.bbox_px);
+      EXPECT_EQ(x.centroid_px, y.centroid_px);
+      EXPECT_EQ(x.area_px, y.area_px);
+      EXPECT_EQ(x.mean_diff, y.mean_diff);
+    }
+    detections += static_cast<int>(a.detection.detections.size());
+    detected_frames += a.detection.detections.empty() ? 0 : 1;
+  }
+  // The scene's moving object is found, so the comparison covers real detections.
+  EXPECT_GE(detected_frames, o.frames / 2);
+  EXPECT_EQ(out.detections.size(), static_cast<size_t>(detections));
+}
+
 TEST(RunBatch, AnInputErrorArrivesAfterTheFramesDecodedBeforeIt) {
   const cv::Mat tex = test::MakeGroundTexture({400, 300}, 12);
   const FrameSource source = [&](int index, DecodedFrame* f) {
@@ -97,7 +165,9 @@ TEST(RunBatch, AnObserverErrorStopsTheDecoderCleanly) {
                         }),
                std::runtime_error);
   EXPECT_EQ(out.frames.size(), 4u);
-  EXPECT_LE(decoded, 4 + 3) << "at most the queue and one frame in hand run ahead";
+  // Ahead of the observer: the frame stage's queue (1) and frame in hand (1), the decode queue
+  // (2) and the decoder's frame in hand (1).
+  EXPECT_LE(decoded, 4 + 5) << "only the queues and the frames in hand run ahead";
 }
 
 }  // namespace

@@ -13,7 +13,7 @@
 #include "core/bench/textbook_pipeline.hpp"
 #include "core/common/error.hpp"
 #include "core/pipeline/pipeline.hpp"
-#include "core/track/tracker.hpp"
+#include "core/track/track_run.hpp"
 #include "core/video/video_source.hpp"
 
 namespace aw {
@@ -103,42 +103,41 @@ struct AerowatchPass {
   int warnings = 0;
 };
 
+// The production path: RunTrackOnVideo (decoding, frame stage and detection stage overlapped
+// by RunBatch, then the tracker), observed per frame for the stage times.
 AerowatchPass AerowatchRun(const std::string& path, const BenchOptions& opts,
                            std::vector<std::vector<double>>* samples) {
-  VideoSource src(path, SourceOptions(opts.decode_threads));
-  Pipeline pipeline(opts.params);
-  Tracker tracker(opts.params);
-  Frame f;
+  Params params = opts.params;
+  params.video.decode_threads = opts.decode_threads;
   AerowatchPass out;
-  long long n = 0;
+  std::vector<std::vector<double>> mine(kStages);
+  TrackRun run;
   const auto t0 = Clock::now();
   const double c0 = CpuMs();
-  for (;;) {
-    const auto td = Clock::now();
-    if (!src.Next(&f)) break;
-    const double decode_ms = MsSince(td);
-    const int index = static_cast<int>(f.index);
-    FrameResultPtr r = f.corrupt || f.gray.empty() ? pipeline.ProcessDecodeError(index, f.time_s)
-                                                   : pipeline.Process(index, f.time_s, f.gray);
-    const auto tt = Clock::now();
-    TrackerInput in;
-    in.frame_index = index;
-    in.time_s = r->time_s;
-    in.detections = &r->detection.detections;
-    in.curr_from_prev = r->homography.curr_from_prev;
-    in.homography_ok = r->homography.ok;
-    const TrackFrame tf = tracker.Step(in);
-    const double track_ms = MsSince(tt);
+  RunTrackOnVideo(path, params, &run, {}, [&](const FrameResultPtr& r, const TrackFrame& tf) {
     out.detections += static_cast<int>(r->detection.detections.size());
     out.warnings += static_cast<int>(tf.new_warning_ids.size());
     const StageTimings& t = r->timings;
-    const double v[kStages] = {decode_ms,       t.pyramid_ms, t.flow_ms,       t.features_ms,
-                               t.homography_ms, t.warp_ms,    t.difference_ms, t.threshold_ms,
-                               t.morphology_ms, t.blobs_ms,   track_ms,        MsSince(td)};
-    for (int s = 0; s < kStages; ++s) (*samples)[static_cast<size_t>(s)].push_back(v[s]);
-    ++n;
-  }
+    const double v[kStages - 2] = {t.pyramid_ms, t.flow_ms,       t.features_ms,  t.homography_ms,
+                                   t.warp_ms,    t.difference_ms, t.threshold_ms, t.morphology_ms,
+                                   t.blobs_ms,   tf.step_ms};
+    for (int s = 1; s < kStages - 1; ++s) mine[static_cast<size_t>(s)].push_back(v[s - 1]);
+  });
+  const long long n = static_cast<long long>(run.batch.frames.size());
   out.time = MakePassTime(n, MsSince(t0), CpuMs() - c0);
+  // Decode times come with the rows; "total" is the work of one frame (every stage summed; the
+  // stages of consecutive frames overlap, so it is more than the wall time per frame).
+  for (long long i = 0; i < n; ++i) {
+    const size_t k = static_cast<size_t>(i);
+    mine[0].push_back(run.batch.frames[k].timings.decode_ms);
+    double total = 0;
+    for (int s = 0; s < kStages - 1; ++s) total += mine[static_cast<size_t>(s)][k];
+    mine[kStages - 1].push_back(total);
+  }
+  for (int s = 0; s < kStages; ++s)
+    (*samples)[static_cast<size_t>(s)].insert((*samples)[static_cast<size_t>(s)].end(),
+                                              mine[static_cast<size_t>(s)].begin(),
+                                              mine[static_cast<size_t>(s)].end());
   return out;
 }
 
@@ -187,7 +186,10 @@ ClipBench BenchClip(const std::string& path, const BenchOptions& opts) {
   const int cv_threads = std::max(1, cv::getNumThreads());
   b.decode.threads = std::max(1, opts.decode_threads);
   b.textbook.threads = cv_threads;
-  b.aerowatch.threads = cv_threads + std::max(0, opts.decode_threads - 1);
+  // Ours: the caller (detection stage + tracker), the frame stage, the decode thread; OpenCV's
+  // workers (shared by the three) and the decoder's extra threads on top.
+  b.aerowatch.threads =
+      3 + (cv_threads > 1 ? cv_threads : 0) + std::max(0, opts.decode_threads - 1);
   std::vector<std::vector<double>> samples(kStages);
   const int reps = std::max(1, opts.reps);
   for (int rep = 0; rep < reps; ++rep) {

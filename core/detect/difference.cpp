@@ -126,10 +126,10 @@ void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
     cv::subtract(curr_gray, hi_, hi_);  // saturating: 0 when inside the range
     cv::subtract(lo_, curr_gray, lo_);
     cv::max(hi_, lo_, diff);
+    cv::bitwise_and(diff, valid, diff);
   } else {
-    plain_diff_.copyTo(diff);
+    cv::bitwise_and(plain_diff_, valid, diff);  // one pass instead of a copy and a mask
   }
-  cv::bitwise_and(diff, valid, diff);
   if (timings) timings->difference_ms = MsSince(t0);
 
   out->valid = valid;

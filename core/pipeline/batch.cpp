@@ -4,21 +4,25 @@
 #include <cstdio>
 #include <deque>
 #include <exception>
+#include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
 
 namespace aw {
 namespace {
 
-// Frames decoded ahead on a second thread, at most kAhead waiting, handed over in order. The
-// decoder's end of stream and its exceptions are delivered after the frames before them.
-class DecodeAhead {
+// Items made ahead on a thread of their own, at most `ahead` waiting, handed over in order. The
+// producer's end (it returns false) and its exception are delivered after the items before
+// them. The destructor stops the producer once its current item is done.
+template <typename T>
+class Ahead {
  public:
-  static constexpr size_t kAhead = 2;
+  using Produce = std::function<bool(T*)>;
 
-  DecodeAhead(const FrameSource& source, int first_index)
-      : source_(source), thread_([this, first_index] { Produce(first_index); }) {}
-  ~DecodeAhead() {
+  Ahead(Produce produce, size_t ahead)
+      : produce_(std::move(produce)), ahead_(ahead), thread_([this] { Run(); }) {}
+  ~Ahead() {
     {
       std::lock_guard<std::mutex> lock(mu_);
       stop_ = true;
@@ -26,18 +30,18 @@ class DecodeAhead {
     cv_.notify_all();
     thread_.join();
   }
-  DecodeAhead(const DecodeAhead&) = delete;
-  DecodeAhead& operator=(const DecodeAhead&) = delete;
+  Ahead(const Ahead&) = delete;
+  Ahead& operator=(const Ahead&) = delete;
 
-  // The next frame; false at the end of the stream. Rethrows the source's exception.
-  bool Pop(DecodedFrame* frame) {
+  // The next item; false at the end. Rethrows the producer's exception.
+  bool Pop(T* item) {
     std::unique_lock<std::mutex> lock(mu_);
     cv_.wait(lock, [this] { return !queue_.empty() || done_; });
     if (queue_.empty()) {
       if (error_) std::rethrow_exception(error_);
       return false;
     }
-    *frame = std::move(queue_.front());
+    *item = std::move(queue_.front());
     queue_.pop_front();
     lock.unlock();
     cv_.notify_all();
@@ -45,15 +49,19 @@ class DecodeAhead {
   }
 
  private:
-  void Produce(int index) {
+  void Run() {
     try {
-      for (;; ++index) {
-        DecodedFrame f;
-        if (!source_(index, &f)) break;
+      for (;;) {
+        {
+          std::lock_guard<std::mutex> lock(mu_);
+          if (stop_) break;
+        }
+        T item;
+        if (!produce_(&item)) break;
         std::unique_lock<std::mutex> lock(mu_);
-        cv_.wait(lock, [this] { return queue_.size() < kAhead || stop_; });
-        if (stop_) return;
-        queue_.push_back(std::move(f));
+        cv_.wait(lock, [this] { return queue_.size() < ahead_ || stop_; });
+        if (stop_) break;
+        queue_.push_back(std::move(item));
         lock.unlock();
         cv_.notify_all();
       }
@@ -68,13 +76,23 @@ class DecodeAhead {
     cv_.notify_all();
   }
 
-  const FrameSource& source_;
+  Produce produce_;
+  size_t ahead_;
   std::mutex mu_;
   std::condition_variable cv_;
-  std::deque<DecodedFrame> queue_;
+  std::deque<T> queue_;
   bool done_ = false, stop_ = false;
   std::exception_ptr error_;
   std::thread thread_;  // last: starts once everything above is constructed
+};
+
+constexpr size_t kDecodeAhead = 2;  // decoded frames waiting for the frame stage
+constexpr size_t kStageAhead = 1;   // frames waiting for the detection stage
+
+// A frame after the frame stage, waiting for its detection stage.
+struct Staged {
+  std::shared_ptr<FrameResult> result;
+  double decode_ms = 0;
 };
 
 }  // namespace
@@ -98,16 +116,36 @@ std::string AssumedFpsNote(const std::string& video, double fps) {
 void RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
               const std::function<void(const FrameResultPtr&)>& on_frame) {
   const int first = static_cast<int>(out->frames.size());
-  DecodeAhead ahead(source, first);
-  DecodedFrame frame;
-  for (int index = first; ahead.Pop(&frame); ++index) {
-    FrameResultPtr r = frame.decode_error || frame.gray.empty()
-                           ? pipeline->ProcessDecodeError(index, frame.time_s)
-                           : pipeline->Process(index, frame.time_s, frame.gray);
+  // Three threads, each stage in frame order: decoding, the frame stage (which alone carries
+  // state from frame to frame), and here the detection stage and the observer. Declared in
+  // this order so that they stop in the reverse one.
+  int next_decode = first;
+  Ahead<DecodedFrame> decoded([&](DecodedFrame* f) { return source(next_decode++, f); },
+                              kDecodeAhead);
+  int next_stage = first;
+  Ahead<Staged> staged(
+      [&](Staged* s) {
+        DecodedFrame frame;
+        if (!decoded.Pop(&frame)) return false;
+        const int index = next_stage++;
+        s->decode_ms = frame.decode_ms;
+        if (frame.decode_error || frame.gray.empty()) {
+          FrameResultPtr r = pipeline->ProcessDecodeError(index, frame.time_s);
+          s->result = std::const_pointer_cast<FrameResult>(r);
+        } else {
+          s->result = pipeline->BeginFrame(index, frame.time_s, frame.gray);
+        }
+        return true;
+      },
+      kStageAhead);
+  Staged s;
+  while (staged.Pop(&s)) {
+    const FrameResultPtr r = pipeline->FinishFrame(std::move(s.result));
     FrameRow row = SummarizeFrame(*r);
-    row.timings.decode_ms = frame.decode_ms;
+    row.timings.decode_ms = s.decode_ms;
     out->frames.push_back(row);
-    for (const Detection& d : r->detection.detections) out->detections.push_back({index, d});
+    for (const Detection& d : r->detection.detections)
+      out->detections.push_back({r->frame_index, d});
     if (on_frame) on_frame(r);
   }
 }

@@ -1,8 +1,11 @@
-// Sequential batch driver: reads frames in order, runs the Pipeline on each, keeps the small
-// per-frame rows for the whole clip and hands each FrameResult to an optional observer.
-// Decoding overlaps processing: the source is called on a second thread (always from that one
-// thread, in index order, at most two frames ahead), so it must not share state with the
-// observer; results and their order are exactly those of a sequential loop.
+// Batch driver: reads frames in order, runs the Pipeline on each, keeps the small per-frame
+// rows for the whole clip and hands each FrameResult to an optional observer.
+// Three stages overlap on three threads: the source is called on a decode thread (always from
+// that one thread, in index order, at most a few frames ahead of the observer), the frame
+// stage (Pipeline::BeginFrame) runs on a second thread one frame ahead, and the detection
+// stage (Pipeline::FinishFrame) and the observer run on the calling thread. The source must
+// not share state with the observer; results and their order are exactly those of a
+// sequential loop over Pipeline::Process.
 #pragma once
 
 #include <functional>

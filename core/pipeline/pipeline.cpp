@@ -23,7 +23,12 @@ void FrameStage::Run(const cv::Mat& gray, const FeatureParams& fp, const Homogra
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-FrameResultPtr Pipeline::Process(int frame_index, double time_s, const cv::Mat& gray_in) {
+FrameResultPtr Pipeline::Process(int frame_index, double time_s, const cv::Mat& gray) {
+  return FinishFrame(BeginFrame(frame_index, time_s, gray));
+}
+
+std::shared_ptr<FrameResult> Pipeline::BeginFrame(int frame_index, double time_s,
+                                                  const cv::Mat& gray_in) {
   auto r = std::make_shared<FrameResult>();
   r->frame_index = frame_index;
   r->time_s = time_s;
@@ -41,9 +46,14 @@ FrameResultPtr Pipeline::Process(int frame_index, double time_s, const cv::Mat& 
   r->prev_gray = prev_gray_;
   frame_stage_.Run(gray, params_.features, params_.homography, &r->features, &r->homography,
                    &r->timings);
-  detector_.Run(prev_gray_, gray, r->homography, params_.detect, &r->detection, &r->timings);
   prev_gray_ = gray;
   last_index_ = frame_index;
+  return r;
+}
+
+FrameResultPtr Pipeline::FinishFrame(std::shared_ptr<FrameResult> r) {
+  if (!r->decode_error)
+    detector_.Run(r->prev_gray, r->gray, r->homography, params_.detect, &r->detection, &r->timings);
   return r;
 }
 

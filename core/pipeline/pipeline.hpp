@@ -55,6 +55,15 @@ class Pipeline {
   // Processes the next frame of a sequence (CV_8UC1; other types are converted). Frames must
   // come in order; a gap in frame_index resets the features stage first.
   FrameResultPtr Process(int frame_index, double time_s, const cv::Mat& gray);
+  // Process() in two halves, for a driver that overlaps frames (RunBatch): BeginFrame runs
+  // the frame stage (features, flow, homography; all of the cross-frame state) and returns a
+  // result whose detection stage has not run; FinishFrame runs the detection stage on it.
+  // Process(i, t, g) == FinishFrame(BeginFrame(i, t, g)). BeginFrame of later frames may run
+  // on one thread while FinishFrame of earlier ones runs on another (each half touches only
+  // its own state), but each half must be called in frame order, and params must not change
+  // meanwhile. FinishFrame leaves a decode-error result as it is.
+  std::shared_ptr<FrameResult> BeginFrame(int frame_index, double time_s, const cv::Mat& gray);
+  FrameResultPtr FinishFrame(std::shared_ptr<FrameResult> r);
   // Records a frame that could not be decoded (flagged; resets the features stage so the next
   // good frame starts afresh).
   FrameResultPtr ProcessDecodeError(int frame_index, double time_s);

@@ -48,6 +48,7 @@ struct TrackFrame {
   std::vector<TrackReport> tracks;   // alive tracks and the ones ended in this frame, by id
   int warnings = 0;                  // tracks whose warning holds in this frame
   std::vector<int> new_warning_ids;  // tracks whose first warning is this frame
+  double step_ms = 0;  // wall time of Tracker::Step for this frame (set by RunTrackOnFrames)
 };
 
 }  // namespace aw

@@ -153,7 +153,10 @@ void RunTrackOnFrames(const FrameSource& source, double fps, long long total, co
     in.detections = &r->detection.detections;
     in.curr_from_prev = r->homography.curr_from_prev;
     in.homography_ok = r->homography.ok;
-    const TrackFrame tf = tracker.Step(in);
+    const auto t0 = std::chrono::steady_clock::now();
+    TrackFrame tf = tracker.Step(in);
+    tf.step_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     run->recorder.Add(tf);
     if (on_tracked) on_tracked(r, tf);
     run->recorder.events.frames = r->frame_index + 1;
