@@ -101,8 +101,10 @@ void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
     }
     cv::fillConvexPoly(valid, poly, 4, cv::Scalar(255), cv::LINE_8);
     // The polygon's own outline row/column is interpolated at the edge: drop it too.
-    cv::polylines(valid, std::vector<std::vector<cv::Point>>{{poly[0], poly[1], poly[2], poly[3]}},
-                  true, cv::Scalar(0), 1 + 2 * kValidInsetPx, cv::LINE_8);
+    const cv::Point* outline = poly;
+    const int corners = 4;
+    cv::polylines(valid, &outline, &corners, 1, true, cv::Scalar(0), 1 + 2 * kValidInsetPx,
+                  cv::LINE_8);  // the pointer overload: no per-frame vector
   }
   if (timings) timings->warp_ms = MsSince(t0);
 
