@@ -31,11 +31,12 @@ struct Opts {
 aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
   aw::Params p = base;
   if (name == "paper") {
-    aw::ApplyOverrides({"track.association=nearest", "track.camera_compensation=false",
-                        "track.lifecycle=false", "track.reset_on_no_growth=true",
-                        "kalman.eq10_size_velocity=true", "looming.ground_relative=false",
-                        "warning.mode=probability", "warning.probability_threshold=0.75"},
-                       &p);
+    aw::ApplyOverrides(
+        {"track.association=nearest", "track.camera_compensation=false", "track.lifecycle=false",
+         "track.reset_on_no_growth=true", "kalman.eq10_size_velocity=true",
+         "kalman.meas_rel_size=0", "looming.ground_relative=false", "warning.mode=probability",
+         "warning.probability_threshold=0.75"},
+        &p);
   } else if (name == "beyond") {
     aw::ApplyOverrides(
         {"track.association=hungarian", "track.camera_compensation=true", "track.lifecycle=true",

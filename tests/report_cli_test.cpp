@@ -24,12 +24,11 @@
 
 namespace {
 
-// The bundled clip's report is made with the paper's warning rule (probability above 0.75),
-// under which the clip's approaching aircraft is warned; the shipped default (probability and
-// looming together) does not warn on this clip (see the tracking note), and the page's warning
-// strips and summary are what this test checks.
-const std::vector<std::string> kWarnRule = {"warning.mode=probability",
-                                            "warning.probability_threshold=0.75"};
+// The bundled clip's report is made with the shipped defaults, as the README's quick start
+// makes it: the default warning rule (probability and looming together) warns on the clip's
+// approaching aircraft, and the page's warning strips and summary are what this test checks.
+// kWarnRule lists the --set overrides of the run (none: nothing may be marked changed).
+const std::vector<std::string> kWarnRule = {};
 std::string WarnRuleArgs() {
   std::string a;
   for (const std::string& kv : kWarnRule) a += " --set " + kv;
@@ -154,7 +153,6 @@ void CheckPage(const std::string& out) {
        at = html.find("(changed)</b></td>", at + 1))
     ++changed;
   EXPECT_EQ(changed, kWarnRule.size());
-  EXPECT_NE(html.find("<td>warning.mode <b>(changed)</b></td>"), std::string::npos);
 }
 
 void CheckSummaryAgainstTrack(const std::string& clip, const std::string& out,

@@ -33,6 +33,7 @@ Params PaperParams() {
   p.track.lifecycle = false;
   p.track.reset_on_no_growth = true;
   p.kalman.eq10_size_velocity = true;
+  p.kalman.meas_rel_size = 0.0;
   p.looming.ground_relative = false;
   p.warning.mode = WarningMode::kProbability;
   p.warning.probability_threshold = 0.75;
@@ -90,6 +91,7 @@ TEST(Kalman, ConvergesOnConstantVelocityBox) {
   KalmanParams kp;
   kp.meas_pos_px = 1.0;
   kp.meas_size_px = 1.0;
+  kp.meas_rel_size = 0.0;  // the filter's R is the true 1 px noise
   kp.accel_pos_px = 0.05;
   kp.accel_size_px = 0.05;
   auto truth = [](int k) {
@@ -237,6 +239,34 @@ TEST(Looming, TheilSenIgnoresOutliers) {
   EXPECT_NEAR(l.intercept, 2.0, 1e-9);
 }
 
+TEST(Looming, LogSizeNoiseFloorBoundsTheGrowthError) {
+  // Six samples exactly on log s = 2 t (30 fps): the robust residual scale is 0, so without
+  // the floor the growth's standard error is 0; with it, floor / sqrt(sum (t - mean)^2).
+  std::vector<double> t, s, x, y;
+  for (int i = 0; i < 6; ++i) {
+    t.push_back(i / 30.0);
+    s.push_back(10.0 * std::exp(2.0 * i / 30.0));
+    x.push_back(100);
+    y.push_back(100);
+  }
+  const LoomingEstimate raw = EstimateLooming(t, s, x, y, 6, 0.0);
+  ASSERT_TRUE(raw.ok);
+  EXPECT_NEAR(raw.growth_per_s, 2.0, 1e-9);
+  EXPECT_LT(raw.growth_sigma_per_s, 1e-9);
+  const LoomingEstimate floored = EstimateLooming(t, s, x, y, 6, 0.12);
+  double stt = 0;
+  for (double ti : t) stt += (ti - 2.5 / 30.0) * (ti - 2.5 / 30.0);
+  EXPECT_NEAR(floored.growth_sigma_per_s, 0.12 / std::sqrt(stt), 1e-9);
+  EXPECT_NEAR(floored.growth_per_s, 2.0, 1e-9);
+  // A blob that is detected as a fragment twice and then whole (9 px -> 20 px, no growth
+  // after): with the floor its growth is not 4 sigma significant.
+  std::vector<double> step = {9, 9, 20, 20, 20, 20};
+  const LoomingEstimate st = EstimateLooming(t, step, x, y, 6, 0.12);
+  ASSERT_TRUE(st.ok);
+  EXPECT_LT(st.growth_per_s, 4.0 * st.growth_sigma_per_s);
+  EXPECT_FALSE(EstimateLooming(t, s, x, y, 7, 0.12).ok);  // fewer than min_frames
+}
+
 // Feeds one frame; returns the output.
 TrackFrame Feed(Tracker* tr, int k, const std::vector<Detection>& d,
                 const cv::Matx33d& h = cv::Matx33d::eye(), bool ok = true, double fps = 30) {
@@ -290,6 +320,44 @@ TEST(Tracker, OneMissedDetectionCoastsAndRecoversTheSameId) {
     if (const TrackReport* r = WithDetection(f)) ids.insert(r->id);
   }
   EXPECT_EQ(ids.size(), 2u);
+}
+
+// A large blob (120 x 30 px) moving 3 px/frame whose detected box is alternately the whole
+// object and a fragment of it: centre jumps of 15-25 px and width jumps of 40 px.
+std::set<int> IdsOfJitteryLargeBlob(double meas_rel_size) {
+  Params p;
+  p.kalman.meas_rel_size = meas_rel_size;
+  Tracker tr(p);
+  std::set<int> ids;
+  for (int k = 0; k < 40; ++k) {
+    const double cx = 200 + 3.0 * k;
+    const std::vector<Detection> d = {k % 2 == 0 ? Det(cx, 150, 120, 30)
+                                                 : Det(cx + (k % 4 == 1 ? 20 : -20), 150, 80, 26)};
+    const TrackFrame f = Feed(&tr, k, d);
+    if (const TrackReport* r = WithDetection(f)) ids.insert(r->id);
+  }
+  return ids;
+}
+
+TEST(Tracker, SizeRelativeMeasurementNoiseKeepsAFragmentingLargeBlob) {
+  EXPECT_EQ(IdsOfJitteryLargeBlob(0.15).size(), 1u);
+  EXPECT_GT(IdsOfJitteryLargeBlob(0.0).size(), 3u);  // fixed 2 px stds: gated out, re-born
+}
+
+TEST(Kalman, SizeRelativeNoiseScalesTheGate) {
+  KalmanParams fixed_p, rel_p;
+  fixed_p.meas_rel_size = 0.0;
+  rel_p.meas_rel_size = 0.15;
+  const KalmanBox fixed(BoxMeas(100, 100, 120, 30), fixed_p);
+  const KalmanBox rel(BoxMeas(100, 100, 120, 30), rel_p);
+  // Innovation variance of the centre = prior position variance + measurement variance, each
+  // max(meas_pos_px = 2, 0.15 x side)^2: 4 + 4 fixed; 18^2 + 18^2 along x, 4.5^2 + 4.5^2 along y.
+  EXPECT_NEAR(fixed.CentreInnovationCov(fixed_p)(0, 0), 8.0, 1e-9);
+  EXPECT_NEAR(rel.CentreInnovationCov(rel_p)(0, 0), 648.0, 1e-9);
+  EXPECT_NEAR(rel.CentreInnovationCov(rel_p)(1, 1), 40.5, 1e-9);
+  // A candidate detection larger than the prediction (200 px wide) brings its own noise.
+  EXPECT_NEAR(rel.CentreInnovationCov(rel_p, 200, 10)(0, 0), 324.0 + 900.0, 1e-9);
+  EXPECT_NEAR(rel.CentreInnovationCov(rel_p, 200, 10)(1, 1), 40.5, 1e-9);
 }
 
 // A static object while the camera suddenly starts panning 55 px/frame (the image content moves

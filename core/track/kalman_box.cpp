@@ -32,8 +32,14 @@ Eigen::Matrix<double, 4, 8> MeasMatrix() {
   return H;
 }
 
-Eigen::Matrix4d MeasNoise(const KalmanParams& p) {
-  Eigen::Vector4d d(p.meas_pos_px, p.meas_pos_px, p.meas_size_px, p.meas_size_px);
+// Measurement noise of a detection box of size (w, h): the fixed stds, raised to
+// meas_rel_size times the box side along that axis (an extended blob's box jitters with it).
+Eigen::Matrix4d MeasNoise(const KalmanParams& p, double w, double h) {
+  const double sx = std::max(p.meas_pos_px, p.meas_rel_size * std::max(w, 0.0));
+  const double sy = std::max(p.meas_pos_px, p.meas_rel_size * std::max(h, 0.0));
+  const double sw = std::max(p.meas_size_px, p.meas_rel_size * std::max(w, 0.0));
+  const double sh = std::max(p.meas_size_px, p.meas_rel_size * std::max(h, 0.0));
+  Eigen::Vector4d d(sx, sy, sw, sh);
   return d.cwiseProduct(d).asDiagonal();
 }
 
@@ -42,19 +48,20 @@ Eigen::Matrix4d MeasNoise(const KalmanParams& p) {
 KalmanBox::KalmanBox(const BoxMeas& z, const KalmanParams& p) {
   x_ << z(0), 0, z(1), 0, z(2), 0, z(3), 0;
   P_.setZero();
-  const double rp = p.meas_pos_px * p.meas_pos_px, rs = p.meas_size_px * p.meas_size_px;
+  const Eigen::Matrix4d R = MeasNoise(p, z(2), z(3));
   const double v = p.init_vel_std_px * p.init_vel_std_px;
-  P_.diagonal() << rp, v, rp, v, rs, v, rs, v;
+  P_.diagonal() << R(0, 0), v, R(1, 1), v, R(2, 2), v, R(3, 3), v;
 }
 
 void KalmanBox::InitVelocity(const BoxMeas& z_prev, const BoxMeas& z, const KalmanParams& p) {
   x_ << z(0), z(0) - z_prev(0), z(1), z(1) - z_prev(1), z(2), z(2) - z_prev(2), z(3),
       z(3) - z_prev(3);
   P_.setZero();
-  const double rp = p.meas_pos_px * p.meas_pos_px, rs = p.meas_size_px * p.meas_size_px;
-  P_.diagonal() << rp, 2 * rp, rp, 2 * rp, rs, 2 * rs, rs, 2 * rs;
+  const Eigen::Matrix4d R = MeasNoise(p, z(2), z(3));
   for (int k = 0; k < 4; ++k) {  // velocity = z - z_prev shares z's error
-    const double r = k < 2 ? rp : rs;
+    const double r = R(k, k);
+    P_(2 * k, 2 * k) = r;
+    P_(2 * k + 1, 2 * k + 1) = 2 * r;
     P_(2 * k, 2 * k + 1) = P_(2 * k + 1, 2 * k) = r;
   }
   if (!p.eq10_size_velocity) {
@@ -84,11 +91,12 @@ void KalmanBox::Predict(const KalmanParams& p) {
 
 void KalmanBox::Update(const BoxMeas& z, const KalmanParams& p) {
   const Eigen::Matrix<double, 4, 8> H = MeasMatrix();
-  const Eigen::Matrix4d S = H * P_ * H.transpose() + MeasNoise(p);
+  const Eigen::Matrix4d R = MeasNoise(p, z(2), z(3));
+  const Eigen::Matrix4d S = H * P_ * H.transpose() + R;
   const Eigen::Matrix<double, 8, 4> K = P_ * H.transpose() * S.inverse();
   x_ += K * (z - H * x_);
   const BoxCov I_KH = BoxCov::Identity() - K * H;
-  P_ = I_KH * P_ * I_KH.transpose() + K * MeasNoise(p) * K.transpose();  // Joseph form
+  P_ = I_KH * P_ * I_KH.transpose() + K * R * K.transpose();  // Joseph form
 }
 
 void KalmanBox::ApplyHomography(const cv::Matx33d& h) {
@@ -120,11 +128,13 @@ void KalmanBox::ApplyHomography(const cv::Matx33d& h) {
   P_ = A * P_ * A.transpose();
 }
 
-Eigen::Matrix2d KalmanBox::CentreInnovationCov(const KalmanParams& p) const {
+Eigen::Matrix2d KalmanBox::CentreInnovationCov(const KalmanParams& p, double det_w,
+                                               double det_h) const {
   Eigen::Matrix2d S;
   S << P_(0, 0), P_(0, 2), P_(2, 0), P_(2, 2);
-  S(0, 0) += p.meas_pos_px * p.meas_pos_px;
-  S(1, 1) += p.meas_pos_px * p.meas_pos_px;
+  const Eigen::Matrix4d R = MeasNoise(p, std::max(x_(4), det_w), std::max(x_(6), det_h));
+  S(0, 0) += R(0, 0);
+  S(1, 1) += R(1, 1);
   return S;
 }
 

@@ -51,7 +51,7 @@ RobustLine FitTheilSen(const std::vector<double>& t, const std::vector<double>& 
 LoomingEstimate EstimateLooming(const std::vector<double>& time_s,
                                 const std::vector<double>& size_px,
                                 const std::vector<double>& cx_px, const std::vector<double>& cy_px,
-                                int min_frames) {
+                                int min_frames, double min_log_size_sigma) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   LoomingEstimate e;
   e.ttc_s = e.ttc_sigma_s = e.bearing_rate_px_s = nan;
@@ -63,6 +63,14 @@ LoomingEstimate EstimateLooming(const std::vector<double>& time_s,
   e.ok = true;
   e.growth_per_s = g.slope;
   e.growth_sigma_per_s = g.slope_sigma;
+  if (min_log_size_sigma > 0) {
+    double tm = 0, stt = 0;
+    for (double t : time_s) tm += t;
+    tm /= static_cast<double>(time_s.size());
+    for (double t : time_s) stt += (t - tm) * (t - tm);
+    if (stt > 0)
+      e.growth_sigma_per_s = std::max(e.growth_sigma_per_s, min_log_size_sigma / std::sqrt(stt));
+  }
   if (g.slope > 0) {
     e.ttc_s = 1.0 / g.slope;
     e.ttc_sigma_s = g.slope_sigma / (g.slope * g.slope);

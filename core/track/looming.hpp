@@ -30,10 +30,12 @@ struct LoomingEstimate {
 
 // time_s, size_px (> 0: linear size, e.g. sqrt(w h)) and the centres (all in the CURRENT
 // frame's pixels, i.e. already carried through every later homography) of the detections in
-// the window; min_frames as LoomingParams.
+// the window; min_frames as LoomingParams. min_log_size_sigma (LoomingParams): floor of the
+// per-sample log-size noise in the growth's standard error, so a handful of samples that
+// happen to lie on a line (robust residual scale near 0) do not give an enormous z.
 LoomingEstimate EstimateLooming(const std::vector<double>& time_s,
                                 const std::vector<double>& size_px,
                                 const std::vector<double>& cx_px, const std::vector<double>& cy_px,
-                                int min_frames);
+                                int min_frames, double min_log_size_sigma = 0.0);
 
 }  // namespace aw

@@ -90,6 +90,8 @@ const std::vector<FieldDesc<KalmanParams>>& KalmanParams::Fields() {
                "measurement noise: detection width/height std (px)"),
       AW_PARAM(S, init_vel_std_px, K::kFloat, 0.01, 1000.0, 0.1,
                "velocity std of a new track before eq. 10 applies (px/frame)"),
+      AW_PARAM(S, meas_rel_size, K::kFloat, 0.0, 1.0, 0.01,
+               "measurement stds at least this fraction of the box side (0 = fixed)"),
       AW_PARAM(S, eq10_size_velocity, K::kBool, 0, 1, 1,
                "eq. 10 for the size rates too (off: they start at 0)"),
   };
@@ -114,6 +116,8 @@ const std::vector<FieldDesc<LoomingParams>>& LoomingParams::Fields() {
                "growth relative to the ground texture's expansion at the object"),
       AW_PARAM(S, max_ground_scale_step, K::kFloat, 0.0, 0.5, 0.001,
                "clamp of the per-frame ground scale used by ground_relative (ratio)"),
+      AW_PARAM(S, min_log_size_sigma, K::kFloat, 0.0, 2.0, 0.01,
+               "floor of the log-size noise in the growth's standard error (log units)"),
   };
   return fields;
 }

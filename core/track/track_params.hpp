@@ -5,7 +5,7 @@
 // The paper's method as written is the configuration
 //   track.association=nearest track.camera_compensation=false track.lifecycle=false
 //   track.reset_on_no_growth=true kalman.eq10_size_velocity=true
-//   looming.ground_relative=false warning.mode=probability
+//   looming.ground_relative=false kalman.meas_rel_size=0 warning.mode=probability
 // every other value of those switches is beyond the paper (`aerowatch eval-suite --config
 // paper` applies exactly these).
 #pragma once
@@ -104,6 +104,10 @@ struct KalmanParams {
   double meas_pos_px = 2.0;       // detection centre std (px)
   double meas_size_px = 3.0;      // detection width/height std (px)
   double init_vel_std_px = 10.0;  // velocity std before the second detection (px/frame)
+  // Size-relative measurement noise: each std above is raised to at least this fraction of
+  // the box side along its axis (an extended, fragmented blob's box jumps by a fraction of its
+  // size between frames; a 150 px wing's box by tens of px). 0 = fixed stds (paper).
+  double meas_rel_size = 0.15;
   // Eq. 10 also for the size rates ẇ, ḣ (paper). Off: the size rates start at 0 (std
   // accel_size_px) — two noisy boxes of a small target (a 9 px blob, then a 20 px one) would
   // otherwise set a growth that coasting extrapolates to a hundred pixels in ten frames.
@@ -119,7 +123,7 @@ struct KalmanParams {
 // bearing rate is the Theil-Sen slope of the camera-compensated centre (px/s).
 struct LoomingParams {
   int window_frames = 45;  // sliding window (frames with a detection)
-  int min_frames = 8;      // fewer detections in the window: τ unknown
+  int min_frames = 6;      // fewer detections in the window: τ unknown
   // Ground-relative growth: each earlier size sample is scaled, frame by frame, by the local
   // scale of curr_from_prev at its centre (the expansion of the ground texture there), so an
   // object that grows only as the ground under it does (a car below the horizon while the
@@ -128,6 +132,10 @@ struct LoomingParams {
   // meaningless above the horizon). Off: raw image sizes.
   bool ground_relative = true;
   double max_ground_scale_step = 0.02;  // ratio per frame
+  // Floor of the per-detection log-size noise used for the growth's standard error (log
+  // units; 0.1 = a 10 % box-size jitter). With few samples the robust residual scale can come
+  // out near 0 and make any slope "significant". 0 = the residual scale alone.
+  double min_log_size_sigma = 0.12;
   static constexpr const char* kStage = "looming";
   static const std::vector<FieldDesc<LoomingParams>>& Fields();
   bool Check(std::vector<std::string>* errors) const;

@@ -114,13 +114,15 @@ void Tracker::Associate(const std::vector<Detection>& dets, std::vector<int>* tr
   for (size_t i = 0; i < nt; ++i) {
     const Track& t = tracks_[i];
     const Eigen::Vector2d c = t.kf.Centre();
-    const Eigen::Matrix2d S_inv = t.kf.CentreInnovationCov(params_.kalman).inverse();
     const cv::Rect2d pred = t.kf.Box();
     const double pred_area = std::max(pred.width * pred.height, 1.0);
     for (size_t k = 0; k < nd; ++k) {
       const cv::Point2d dc = CentreOf(dets[k]);
       const Eigen::Vector2d r(dc.x - c(0), dc.y - c(1));
       if (r.norm() > tp.max_match_distance_px) continue;
+      const Eigen::Matrix2d S_inv =
+          t.kf.CentreInnovationCov(params_.kalman, dets[k].bbox_px.width, dets[k].bbox_px.height)
+              .inverse();
       const double m2 = r.dot(S_inv * r);
       if (m2 > tp.gate_mahalanobis_sq) continue;
       const double area = std::max(dets[k].bbox_px.width * dets[k].bbox_px.height, 1.0);
@@ -310,7 +312,8 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
         xs.push_back(s.centre_px.x);
         ys.push_back(s.centre_px.y);
       }
-      t.looming = EstimateLooming(ts, ss, xs, ys, params_.looming.min_frames);
+      t.looming = EstimateLooming(ts, ss, xs, ys, params_.looming.min_frames,
+                                  params_.looming.min_log_size_sigma);
     }
     finish(t, true, prev_box, k);
     next.push_back(t);
