@@ -100,5 +100,53 @@ TEST(RunBatch, AnObserverErrorStopsTheDecoderCleanly) {
   EXPECT_LE(decoded, 4 + 3) << "at most the queue and one frame in hand run ahead";
 }
 
+TEST(RunBatch, WithASinkEveryRowIsStreamedInOrderAndNoneIsKept) {
+  const cv::Mat tex = test::MakeGroundTexture({400, 300}, 14);
+  constexpr int kFrames = 9;
+  const FrameSource source = [&](int index, DecodedFrame* f) {
+    if (index >= kFrames) return false;
+    f->gray = FrameAt(tex, index);
+    f->time_s = index / 30.0;
+    f->decode_ms = 0.5;
+    return true;
+  };
+  Pipeline pipeline;
+  BatchOutput out;
+  std::vector<FrameRow> streamed;
+  int detections = 0;
+  int observed_before_row = 0;
+  out.sink = [&](const FrameRow& row, const FrameResult& r) {
+    EXPECT_EQ(row.frame_index, r.frame_index);
+    EXPECT_EQ(row.detections, static_cast<int>(r.detection.detections.size()));
+    detections += row.detections;
+    streamed.push_back(row);
+  };
+  RunBatch(source, &pipeline, &out, [&](const FrameResultPtr& r) {
+    // The sink has seen this frame's row before the observer sees its result.
+    if (streamed.empty() || streamed.back().frame_index != r->frame_index) ++observed_before_row;
+  });
+  EXPECT_TRUE(out.frames.empty());
+  EXPECT_TRUE(out.detections.empty());
+  EXPECT_EQ(out.frames_done, kFrames);
+  EXPECT_EQ(observed_before_row, 0);
+  ASSERT_EQ(streamed.size(), static_cast<size_t>(kFrames));
+  for (int i = 0; i < kFrames; ++i) {
+    EXPECT_EQ(streamed[static_cast<size_t>(i)].frame_index, i);
+    EXPECT_DOUBLE_EQ(streamed[static_cast<size_t>(i)].timings.decode_ms, 0.5);
+  }
+  EXPECT_TRUE(streamed[4].homography_ok);
+
+  // Without a sink the same rows are kept.
+  Pipeline again;
+  BatchOutput kept;
+  RunBatch(source, &again, &kept);
+  ASSERT_EQ(kept.frames.size(), static_cast<size_t>(kFrames));
+  EXPECT_EQ(kept.frames_done, kFrames);
+  EXPECT_EQ(static_cast<int>(kept.detections.size()), detections);
+  for (int i = 0; i < kFrames; ++i)
+    EXPECT_EQ(kept.frames[static_cast<size_t>(i)].inliers,
+              streamed[static_cast<size_t>(i)].inliers);
+}
+
 }  // namespace
 }  // namespace aw

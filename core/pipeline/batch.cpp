@@ -95,9 +95,19 @@ std::string AssumedFpsNote(const std::string& video, double fps) {
   return video + ": no frame rate in the file; assuming " + buf + " fps for time_s";
 }
 
+void BatchOutput::Add(const FrameRow& row, const FrameResult& r) {
+  ++frames_done;
+  if (sink) {
+    sink(row, r);
+    return;
+  }
+  frames.push_back(row);
+  for (const Detection& d : r.detection.detections) detections.push_back({row.frame_index, d});
+}
+
 void RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
               const std::function<void(const FrameResultPtr&)>& on_frame) {
-  const int first = static_cast<int>(out->frames.size());
+  const int first = static_cast<int>(out->frames_done);
   DecodeAhead ahead(source, first);
   DecodedFrame frame;
   for (int index = first; ahead.Pop(&frame); ++index) {
@@ -106,8 +116,7 @@ void RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
                            : pipeline->Process(index, frame.time_s, frame.gray);
     FrameRow row = SummarizeFrame(*r);
     row.timings.decode_ms = frame.decode_ms;
-    out->frames.push_back(row);
-    for (const Detection& d : r->detection.detections) out->detections.push_back({index, d});
+    out->Add(row, *r);
     if (on_frame) on_frame(r);
   }
 }

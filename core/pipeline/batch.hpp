@@ -1,5 +1,6 @@
-// Sequential batch driver: reads frames in order, runs the Pipeline on each, keeps the small
-// per-frame rows for the whole clip and hands each FrameResult to an optional observer.
+// Sequential batch driver: reads frames in order, runs the Pipeline on each, hands each frame's
+// small row to BatchOutput (kept for the whole clip, or streamed to a sink) and each FrameResult
+// to an optional observer.
 // Decoding overlaps processing: the source is called on a second thread (always from that one
 // thread, in index order, at most two frames ahead), so it must not share state with the
 // observer; results and their order are exactly those of a sequential loop.
@@ -29,9 +30,16 @@ struct DecodedFrame {
 // and unchanged while the caller holds it (a few frames are held ahead).
 using FrameSource = std::function<bool(int index, DecodedFrame* frame)>;
 
+// Where RunBatch puts each frame's row. Without a sink the rows of the whole clip are kept in the
+// vectors; with one, each row goes to the sink (frame order, on the calling thread, before the
+// observer sees that frame's result) and the vectors stay empty, so memory does not grow with
+// the clip (the writers stream the rows into their files).
 struct BatchOutput {
   std::vector<FrameRow> frames;
   std::vector<DetectionRow> detections;
+  std::function<void(const FrameRow& row, const FrameResult& r)> sink;
+  long long frames_done = 0;  // rows produced so far, either way
+  void Add(const FrameRow& row, const FrameResult& r);
 };
 
 // The one-line error for a truncated input whose frames up to the cut were processed:
