@@ -30,7 +30,14 @@ int Run(const Opts& o) {
   const aw::VideoInfo& info = source.info();
   const cv::Size size(info.width_px, info.height_px);
   aw::Pipeline pipeline(params);
+  // The rows go straight into the files' temporary names (nothing per frame is kept); they are
+  // renamed into place when the run ends, also when the input breaks (the frames so far). A
+  // write error (disk full) leaves no temporary file and the previous files untouched.
+  aw::DetectRunWriter writer(o.out, o.video, size, info.fps);
   aw::BatchOutput out;
+  out.sink = [&](const aw::FrameRow& row, const aw::FrameResult& r) {
+    writer.Add(row, r.detection.detections);
+  };
   aw::cli::Progress progress("detect", info.frame_count);
   aw::Frame frame;
   try {
@@ -50,29 +57,27 @@ int Run(const Opts& o) {
     });
   } catch (const aw::Error& e) {
     progress.Finish();
-    aw::WriteDetectRun(o.out, o.video, size, info.fps, out.frames, out.detections);
+    if (!writer.writable()) throw;  // a write failed (disk full): nothing is renamed
+    writer.Commit();
     throw aw::Error(e.code() == aw::ExitCode::kInputError ? aw::ExitCode::kPartial : e.code(),
                     std::string(e.what()) + " (stopped after frame " +
-                        std::to_string(out.frames.size()) + "; results so far written)");
+                        std::to_string(writer.frames()) + "; results so far written)");
   }
   progress.Finish();
-  aw::WriteDetectRun(o.out, o.video, size, info.fps, out.frames, out.detections);
-  if (out.frames.empty())
+  writer.Commit();
+  if (writer.frames() == 0)
     throw aw::Error(aw::ExitCode::kInputError, o.video + ": no decodable frame");
-  if (o.dump_frame > static_cast<int>(out.frames.size()))
+  if (o.dump_frame > writer.frames())
     throw aw::Error(aw::ExitCode::kUsage, "--dump-frame " + std::to_string(o.dump_frame) +
                                               " is beyond the last frame (" +
-                                              std::to_string(out.frames.size()) + ")");
+                                              std::to_string(writer.frames()) + ")");
   if (info.fps_assumed)
     std::fprintf(stderr, "aerowatch: note: %s\n", aw::AssumedFpsNote(o.video, info.fps).c_str());
-  int ok = 0;
-  for (const auto& f : out.frames) ok += f.homography_ok ? 1 : 0;
-  std::printf("%zu frames (%d with a homography), %zu detections -> %s\n", out.frames.size(), ok,
-              out.detections.size(), o.out.c_str());
+  std::printf("%lld frames (%lld with a homography), %lld detections -> %s\n", writer.frames(),
+              writer.homography_ok(), writer.detections(), o.out.c_str());
   if (info.truncated)
     throw aw::Error(aw::ExitCode::kPartial,
-                    aw::TruncatedMessage(o.video, static_cast<long long>(out.frames.size()),
-                                         info.declared_frames));
+                    aw::TruncatedMessage(o.video, writer.frames(), info.declared_frames));
   return 0;
 }
 

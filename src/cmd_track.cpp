@@ -21,10 +21,11 @@ struct Opts {
   aw::cli::ParamsOptions params;
 };
 
-void PrintSummary(const aw::TrackRecorder& rec, size_t frames, const std::string& out) {
-  std::printf("%zu frames, %zu track rows, %zu warnings -> %s\n", frames, rec.rows.size(),
-              rec.events.warnings.size(), out.c_str());
-  for (const aw::WarningEvent& w : rec.events.warnings) {
+void PrintSummary(const aw::EventsFile& events, long long frames, long long track_rows,
+                  const std::string& out) {
+  std::printf("%lld frames, %lld track rows, %zu warnings -> %s\n", frames, track_rows,
+              events.warnings.size(), out.c_str());
+  for (const aw::WarningEvent& w : events.warnings) {
     if (std::isfinite(w.ttc_s))
       std::printf("  warning: track %d at frame %d (%.2f s), p=%.2f, ttc %.1f s\n", w.track_id,
                   w.frame, w.time_s, w.probability, w.ttc_s);
@@ -46,11 +47,16 @@ int Run(const Opts& o) {
     rec.events.video = o.video;
     aw::RunTrackOnDetections(frames, dets, params, &rec);
     aw::WriteTrackOutputs(o.out, frames, rec);
-    PrintSummary(rec, frames.size(), o.out);
+    PrintSummary(rec.events, static_cast<long long>(frames.size()),
+                 static_cast<long long>(rec.rows.size()), o.out);
     return 0;
   }
+  // The rows stream into the files' temporary names (nothing per frame is kept) and are renamed
+  // into place when the run ends, also when the input breaks (the frames so far). A write error
+  // (disk full) leaves no temporary file and the previous files untouched.
+  aw::TrackOutputWriter writer(o.out, o.log);
   aw::TrackRun run;
-  run.recorder.keep_log = o.log;
+  run.on_row = [&](const aw::FrameRow& row, const aw::TrackFrame& tf) { writer.Add(row, tf); };
   std::unique_ptr<aw::cli::Progress> bar;
   try {
     aw::RunTrackOnVideo(o.video, params, &run, [&](long long done, long long total) {
@@ -59,24 +65,23 @@ int Run(const Opts& o) {
     });
   } catch (const aw::Error& e) {
     if (bar) bar->Finish();
-    if (run.batch.frames.empty()) throw;
-    aw::WriteTrackOutputs(o.out, run.batch.frames, run.recorder);
+    if (writer.frames() == 0 || !writer.writable()) throw;  // nothing to keep, or disk full
+    writer.Commit(run.recorder.events);
     throw aw::Error(e.code() == aw::ExitCode::kInputError ? aw::ExitCode::kPartial : e.code(),
                     std::string(e.what()) + " (stopped after frame " +
-                        std::to_string(run.batch.frames.size()) + "; results so far written)");
+                        std::to_string(writer.frames()) + "; results so far written)");
   }
   if (bar) bar->Finish();
-  if (run.batch.frames.empty())
+  if (writer.frames() == 0)
     throw aw::Error(aw::ExitCode::kInputError, o.video + ": no decodable frame");
-  aw::WriteTrackOutputs(o.out, run.batch.frames, run.recorder);
+  writer.Commit(run.recorder.events);
   if (run.fps_assumed)
     std::fprintf(stderr, "aerowatch: note: %s\n",
                  aw::AssumedFpsNote(o.video, run.recorder.events.fps).c_str());
-  PrintSummary(run.recorder, run.batch.frames.size(), o.out);
+  PrintSummary(run.recorder.events, writer.frames(), writer.track_rows(), o.out);
   if (run.truncated)
     throw aw::Error(aw::ExitCode::kPartial,
-                    aw::TruncatedMessage(o.video, static_cast<long long>(run.batch.frames.size()),
-                                         run.declared_frames));
+                    aw::TruncatedMessage(o.video, writer.frames(), run.declared_frames));
   return 0;
 }
 

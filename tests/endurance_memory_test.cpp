@@ -1,8 +1,9 @@
 // Endurance in CI (issue 8): memory of `aerowatch track` stays flat with clip length. The real
-// binary runs over a 300-frame and a 3000-frame clip (160x120, the same panning scene looped)
-// and the peak RSS of each child process (wait4) must agree within a tolerance far below what
-// keeping one decoded frame per frame would add. The full 20-minute 1280x720 run is
-// scripts/endurance.sh (too long for CI).
+// binary runs over a 300-frame and a 3000-frame clip (160x120, the same panning scene looped);
+// the peak RSS of each child process (wait4) must agree within 1.5 MiB, and the long run's RSS
+// (sampled from /proc while it runs) must not grow between 10 % and 90 % of its frames by more
+// than 0.75 MiB: the rows stream into the files, nothing per frame is kept. The full 20-minute
+// 1280x720 run is scripts/endurance.sh (too long for CI).
 //
 // Under AddressSanitizer RSS says nothing (quarantine, shadow memory), so the asan preset runs
 // only the short clip and asserts the run is clean: exit 0 and no ASan/LSan report (LeakSanitizer
@@ -15,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -64,10 +66,33 @@ struct ChildRun {
   int exit_code = -1;
   long max_rss_kib = 0;
   std::string output;
+  // VmRSS while it ran, at the first sample with at least 10 % of the frames done and at the
+  // last sample (90 % or more): what the run itself adds, past the start-up peak.
+  long rss_early_kib = 0, rss_late_kib = 0;
 };
 
-// Runs `aerowatch track CLIP --out OUT` as a direct child and takes its own peak RSS.
-ChildRun TrackChild(const std::string& clip, const std::string& out, const std::string& log) {
+// Frames done according to the last progress line "(N/TOTAL)" in the child's log.
+long FramesDone(const std::string& log) {
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t slash = text.rfind('/');
+  if (slash == std::string::npos) return 0;
+  const size_t open = text.rfind('(', slash);
+  if (open == std::string::npos) return 0;
+  return std::atol(text.c_str() + open + 1);
+}
+
+long VmRssKib(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+  return 0;
+}
+
+// Runs `aerowatch track CLIP --out OUT` as a direct child, samples its RSS while it runs and
+// takes its own peak RSS at the end.
+ChildRun TrackChild(const std::string& clip, const std::string& out, const std::string& log,
+                    int frames) {
   ChildRun r;
   const pid_t pid = ::fork();
   if (pid == 0) {
@@ -77,9 +102,21 @@ ChildRun TrackChild(const std::string& clip, const std::string& out, const std::
             static_cast<char*>(nullptr));
     ::_exit(127);
   }
+  if (pid < 0) return r;
   int status = 0;
   struct rusage usage {};
-  if (pid < 0 || ::wait4(pid, &status, 0, &usage) != pid) return r;
+  for (;;) {
+    const pid_t w = ::wait4(pid, &status, WNOHANG, &usage);
+    if (w == pid) break;
+    if (w < 0) return r;
+    const long done = FramesDone(log);
+    const long rss = VmRssKib(pid);
+    if (rss > 0 && done >= frames / 10 && done < frames) {
+      if (r.rss_early_kib == 0) r.rss_early_kib = rss;
+      if (done >= frames * 9 / 10) r.rss_late_kib = rss;
+    }
+    ::usleep(20000);
+  }
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   r.max_rss_kib = usage.ru_maxrss;
   r.output = ReadFileText(log);
@@ -96,8 +133,8 @@ int DataRows(const std::string& csv) {
 TEST(Endurance, PeakMemoryDoesNotGrowWithClipLength) {
   test::TempDir dir("endurance");
   const int short_n = 300, long_n = AW_UNDER_ASAN ? 0 : 3000;
-  const ChildRun a =
-      TrackChild(MakeClip(dir / "short.mkv", short_n), dir / "out_short", dir / "short.log");
+  const ChildRun a = TrackChild(MakeClip(dir / "short.mkv", short_n), dir / "out_short",
+                                dir / "short.log", short_n);
   EXPECT_EQ(a.exit_code, 0) << a.output;
   EXPECT_EQ(a.output.find("Sanitizer"), std::string::npos) << a.output;
   EXPECT_EQ(DataRows(dir / "out_short/frames.csv"), short_n);
@@ -107,17 +144,26 @@ TEST(Endurance, PeakMemoryDoesNotGrowWithClipLength) {
     return;
   }
   const ChildRun b =
-      TrackChild(MakeClip(dir / "long.mkv", long_n), dir / "out_long", dir / "long.log");
+      TrackChild(MakeClip(dir / "long.mkv", long_n), dir / "out_long", dir / "long.log", long_n);
   EXPECT_EQ(b.exit_code, 0) << b.output;
   EXPECT_EQ(DataRows(dir / "out_long/frames.csv"), long_n);
   const double growth_mib = (b.max_rss_kib - a.max_rss_kib) / 1024.0;
-  std::printf("[ memory   ] peak RSS: %d frames %.1f MiB, %d frames %.1f MiB (+%.1f MiB)\n",
+  std::printf("[ memory   ] peak RSS: %d frames %.1f MiB, %d frames %.1f MiB (%+.2f MiB)\n",
               short_n, a.max_rss_kib / 1024.0, long_n, b.max_rss_kib / 1024.0, growth_mib);
   ASSERT_GT(a.max_rss_kib, 0);
-  // The per-frame rows kept for the files are ~1 KiB per frame with their CSV text; one leaked
-  // 160x120 frame per frame would add 19 KiB per frame (50 MiB here).
-  EXPECT_LT(growth_mib, 8.0);
-  EXPECT_LT(static_cast<double>(b.max_rss_kib), 1.15 * a.max_rss_kib + 8 * 1024);
+  // Every output row streams into its file: nothing per frame is kept but the container's
+  // packet index (64 B per frame, built when the file is opened: 0.17 MiB for the 2700 more
+  // frames). Keeping the rows (as before: ~0.9 KiB per frame) would add 2.4 MiB; one leaked
+  // 160x120 frame per frame 50 MiB.
+  EXPECT_LT(growth_mib, 1.5);
+  // While the long run goes from 10 % to 90 % of its frames its RSS stays put (kept rows would
+  // add 2700 * 0.8 * 0.9 KiB = 1.9 MiB here).
+  ASSERT_GT(b.rss_early_kib, 0) << "no RSS sample at 10 %";
+  ASSERT_GT(b.rss_late_kib, 0) << "no RSS sample at 90 %";
+  const double in_run_mib = (b.rss_late_kib - b.rss_early_kib) / 1024.0;
+  std::printf("[ memory   ] %d frames: RSS %.2f MiB at 10 %%, %.2f MiB at 90 %% (%+.2f MiB)\n",
+              long_n, b.rss_early_kib / 1024.0, b.rss_late_kib / 1024.0, in_run_mib);
+  EXPECT_LT(in_run_mib, 0.75);
 }
 
 }  // namespace

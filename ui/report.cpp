@@ -1,6 +1,7 @@
 #include "ui/report.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
+#include "core/common/duration_stats.hpp"
 #include "core/common/error.hpp"
 #include "core/common/file_hash.hpp"
 #include "core/common/fs_util.hpp"
@@ -285,9 +287,10 @@ class ReportBuilder {
     if (overlay_) overlay_->Close();
   }
 
-  void WriteFiles(const std::string& dir, const TrackRun& run, const std::string& sha256,
-                  double pass_s, ReportOutcome* out) {
-    WriteTrackOutputs(dir, run.batch.frames, run.recorder);
+  // `tracks` holds the streamed tracks.csv, frames.csv (committed here, with events.json).
+  void WriteFiles(const std::string& dir, const TrackRun& run, TrackOutputWriter* tracks,
+                  const std::string& sha256, double pass_s, ReportOutcome* out) {
+    tracks->Commit(run.recorder.events);
     if (!o_.gt_dir.empty()) {
       out->eval = EvaluateRunDirs(o_.gt_dir, dir);
       out->has_eval = true;
@@ -302,7 +305,7 @@ class ReportBuilder {
       WriteFileAtomic(
           dir + "/" + im->file,
           std::string_view(reinterpret_cast<const char*>(im->png.data()), im->png.size()));
-    out->frames = static_cast<int>(run.batch.frames.size());
+    out->frames = static_cast<int>(run.batch.frames_done);
     out->warnings = static_cast<int>(run.recorder.events.warnings.size());
     out->tracks = static_cast<int>(rows_.size());
     out->pass_s = pass_s;
@@ -461,26 +464,13 @@ class ReportBuilder {
     return MakeImage("contact_sheet.png", title, sheet);
   }
 
-  static nlohmann::json TimingStats(std::vector<double> v) {
-    nlohmann::json j;
-    if (v.empty()) return j;
-    double sum = 0;
-    for (double x : v) sum += x;
-    std::sort(v.begin(), v.end());
-    j["mean_ms"] = sum / static_cast<double>(v.size());
-    j["median_ms"] = v[v.size() / 2];
-    j["p95_ms"] =
-        v[std::min(v.size() - 1, static_cast<size_t>(0.95 * static_cast<double>(v.size())))];
-    j["max_ms"] = v.back();
-    return j;
-  }
-
-  nlohmann::json Timings(const TrackRun& run) const {
-    struct Stage {
-      const char* name;
-      double (*get)(const StageTimings&);
-    };
-    static const Stage kStages[] = {
+  struct Stage {
+    const char* name;
+    double (*get)(const StageTimings&);
+  };
+  static constexpr int kStageCount = 12;
+  static const std::array<Stage, kStageCount>& Stages() {
+    static const std::array<Stage, kStageCount> kStages = {{
         {"decode", [](const StageTimings& t) { return t.decode_ms; }},
         {"pyramid", [](const StageTimings& t) { return t.pyramid_ms; }},
         {"flow", [](const StageTimings& t) { return t.flow_ms; }},
@@ -493,14 +483,33 @@ class ReportBuilder {
         {"blobs", [](const StageTimings& t) { return t.blobs_ms; }},
         {"frame_stage", [](const StageTimings& t) { return t.FrameStageMs(); }},
         {"detection_stage", [](const StageTimings& t) { return t.DetectionStageMs(); }},
-    };
+    }};
+    return kStages;
+  }
+
+ public:
+  // Every frame's row (frames.csv), in order: its stage timings.
+  void OnRow(const FrameRow& row) {
+    for (int i = 0; i < kStageCount; ++i)
+      timings_[static_cast<size_t>(i)].Add(Stages()[static_cast<size_t>(i)].get(row.timings));
+  }
+
+ private:
+  static nlohmann::json TimingStats(const DurationStats& d) {
+    nlohmann::json j;
+    if (d.count() == 0) return j;
+    j["mean_ms"] = d.mean_ms();
+    j["median_ms"] = d.Quantile(0.5);
+    j["p95_ms"] = d.Quantile(0.95);
+    j["max_ms"] = d.max_ms();
+    return j;
+  }
+
+  // Mean and max exact; median and p95 within 4.7 % (core/common/duration_stats.hpp).
+  nlohmann::json Timings() const {
     nlohmann::json j = nlohmann::json::object();
-    for (const Stage& s : kStages) {
-      std::vector<double> v;
-      v.reserve(run.batch.frames.size());
-      for (const FrameRow& f : run.batch.frames) v.push_back(s.get(f.timings));
-      j[s.name] = TimingStats(std::move(v));
-    }
+    for (int i = 0; i < kStageCount; ++i)
+      j[Stages()[static_cast<size_t>(i)].name] = TimingStats(timings_[static_cast<size_t>(i)]);
     return j;
   }
 
@@ -555,7 +564,7 @@ class ReportBuilder {
     nlohmann::json tracks = nlohmann::json::array();
     for (const TrackRow* r : SortedRows()) tracks.push_back(TrackJson(*r));
     j["tracks"] = tracks;
-    j["timings"] = Timings(run);
+    j["timings"] = Timings();
     j["wall_s"] = {{"pass", pass_s}, {"drawing_in_pass", render_s_}};
     if (out.has_eval) j["eval"] = nlohmann::json::parse(RunEvaluationJson(out.eval));
     nlohmann::json files = {"index.html", "tracks.csv", "events.json", "frames.csv"};
@@ -748,7 +757,7 @@ class ReportBuilder {
 
     h += "<h2 id=\"timings\">Stage timings (ms per frame)</h2>\n<table><tr><th>stage</th>"
          "<th>mean</th><th>median</th><th>p95</th><th>max</th></tr>\n";
-    const nlohmann::json t = Timings(run);
+    const nlohmann::json t = Timings();
     for (const auto& [stage, v] : t.items()) {
       if (v.is_null()) continue;
       h += "<tr><td>" + stage + "</td><td>" + Fmt("%.2f", v.value("mean_ms", NAN)) + "</td><td>" +
@@ -790,6 +799,7 @@ class ReportBuilder {
   Image plot_, timeline_;
   std::unique_ptr<VideoWriter> overlay_;
   double render_s_ = 0;
+  std::array<DurationStats, kStageCount> timings_;
 };
 
 }  // namespace
@@ -808,26 +818,32 @@ ReportOutcome WriteReport(const ReportOptions& o, const TargetFactory& make_targ
       make_target(ReportBuilder::FramebufferFor(info, o.write_video));
   ReportBuilder builder(o, info, target.get());
   if (o.write_video) builder.OpenOverlay(o.out_dir + "/overlay.mp4");
+  // tracks.csv, frames.csv stream into temporary names during the pass (no rows kept).
+  TrackOutputWriter tracks(o.out_dir, /*log=*/false);
   TrackRun run;
+  run.on_row = [&](const FrameRow& row, const TrackFrame& tf) {
+    tracks.Add(row, tf);
+    builder.OnRow(row);
+  };
   std::optional<Error> broke;
   try {
     RunTrackOnVideo(o.video, o.params, &run, progress,
                     [&](const FrameResultPtr& r, const TrackFrame& tf) { builder.OnFrame(r, tf); });
   } catch (const Error& e) {
-    if (run.batch.frames.empty()) throw;
+    if (run.batch.frames_done == 0 || !tracks.writable()) throw;
     broke = e;
   }
-  if (run.batch.frames.empty())
+  if (run.batch.frames_done == 0)
     throw Error(ExitCode::kInputError, o.video + ": no decodable frame");
   const double pass_s = std::chrono::duration<double>(Clock::now() - t0).count();
   builder.Finish();
   ReportOutcome out;
-  builder.WriteFiles(o.out_dir, run, sha256, pass_s, &out);
+  builder.WriteFiles(o.out_dir, run, &tracks, sha256, pass_s, &out);
   out.total_s = std::chrono::duration<double>(Clock::now() - t0).count();
   if (broke)
     throw Error(broke->code() == ExitCode::kInputError ? ExitCode::kPartial : broke->code(),
                 std::string(broke->what()) + " (stopped after frame " +
-                    std::to_string(run.batch.frames.size()) + "; report of the frames so far in " +
+                    std::to_string(run.batch.frames_done) + "; report of the frames so far in " +
                     o.out_dir + ")");
   return out;
 }

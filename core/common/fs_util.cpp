@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "core/common/error.hpp"
 
@@ -31,39 +32,91 @@ std::string ReadFileText(const std::string& path) {
 }
 
 void WriteFileAtomic(const std::string& path, std::string_view data) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0)
-    throw Error(ExitCode::kOutputError, path + ": cannot write (" + std::strerror(errno) + ")");
+  AtomicFileWriter w(path);
+  w.Append(data);
+  w.Commit();
+}
+
+AtomicFileWriter::AtomicFileWriter(std::string path)
+    : path_(std::move(path)), tmp_(path_ + ".tmp." + std::to_string(::getpid())) {
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    throw Error(ExitCode::kOutputError, path_ + ": cannot write (" + std::strerror(errno) + ")");
+  buffer_.reserve(kBufferBytes);
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  Abort();
+}
+
+void AtomicFileWriter::Abort() {
+  if (done_) return;
+  done_ = true;
+  aborted_ = true;
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
+  buffer_.clear();
+  buffer_.shrink_to_fit();
+}
+
+void AtomicFileWriter::Fail(const std::string& what, int err) {
+  Abort();
+  throw Error(ExitCode::kOutputError, path_ + ": " + what + " (" + std::strerror(err) + ")");
+}
+
+void AtomicFileWriter::WriteBuffer() {
   size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
+  while (done < buffer_.size()) {
+    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
     if (n < 0) {
       if (errno == EINTR) continue;
-      const int err = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw Error(ExitCode::kOutputError, path + ": write failed (" + std::strerror(err) + ")");
+      Fail("write failed", errno);
     }
     done += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0 && errno != EINVAL) {
-    const int err = errno;
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw Error(ExitCode::kOutputError, path + ": write failed (" + std::strerror(err) + ")");
+  buffer_.clear();
+}
+
+void AtomicFileWriter::Append(std::string_view data) {
+  if (done_ || finished_)
+    throw Error(ExitCode::kFailure, path_ + ": append after the file was finished");
+  bytes_ += static_cast<long long>(data.size());
+  if (buffer_.size() + data.size() > kBufferBytes) {
+    WriteBuffer();
+    if (data.size() > kBufferBytes) {  // too big to buffer: straight through
+      buffer_.assign(data);
+      WriteBuffer();
+      return;
+    }
   }
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw Error(ExitCode::kOutputError, path + ": write failed (" + std::strerror(err) + ")");
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw Error(ExitCode::kOutputError,
-                path + ": cannot rename into place (" + std::strerror(err) + ")");
-  }
+  buffer_.append(data);
+}
+
+void AtomicFileWriter::Finish() {
+  if (finished_) return;
+  if (done_) throw Error(ExitCode::kFailure, path_ + ": finish after the file was aborted");
+  WriteBuffer();
+  if (::fsync(fd_) != 0 && errno != EINVAL) Fail("write failed", errno);
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) Fail("write failed", errno);
+  finished_ = true;
+  buffer_.shrink_to_fit();
+}
+
+void AtomicFileWriter::Commit() {
+  Finish();
+  if (done_) return;
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0) Fail("cannot rename into place", errno);
+  done_ = true;
+}
+
+void CommitAll(std::initializer_list<AtomicFileWriter*> files) {
+  for (AtomicFileWriter* f : files)
+    if (f) f->Finish();
+  for (AtomicFileWriter* f : files)
+    if (f) f->Commit();
 }
 
 void EnsureOutputDir(const std::string& dir) {

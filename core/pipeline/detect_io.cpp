@@ -42,39 +42,60 @@ FrameRow SummarizeFrame(const FrameResult& r) {
   return row;
 }
 
-std::string FormatFramesCsv(const std::vector<FrameRow>& rows) {
-  std::string s =
-      "frame,time_s,features,new_features,discarded_features,inliers,homography_ok,"
-      "homography_status,reprojection_error_px,detections,threshold,decode_error,"
-      "h00,h01,h02,h10,h11,h12,h20,h21,h22,"
-      "pyramid_ms,flow_ms,features_ms,homography_ms,warp_ms,difference_ms,threshold_ms,"
-      "morphology_ms,blobs_ms,total_ms\n";
-  for (const FrameRow& r : rows) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "%d,%.6f,%d,%d,%d,%d,%d,%d,%.4f,%d,%.3f,%d", r.frame_index + 1,
-                  r.time_s, r.features, r.new_features, r.discarded_features, r.inliers,
-                  r.homography_ok ? 1 : 0, static_cast<int>(r.status), r.residual_px, r.detections,
-                  r.threshold, r.decode_error ? 1 : 0);
+const char* const kFramesCsvHeader =
+    "frame,time_s,features,new_features,discarded_features,inliers,homography_ok,"
+    "homography_status,reprojection_error_px,detections,threshold,decode_error,"
+    "h00,h01,h02,h10,h11,h12,h20,h21,h22,"
+    "pyramid_ms,flow_ms,features_ms,homography_ms,warp_ms,difference_ms,threshold_ms,"
+    "morphology_ms,blobs_ms,total_ms";
+
+std::string FormatFrameRow(const FrameRow& r) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%d,%.6f,%d,%d,%d,%d,%d,%d,%.4f,%d,%.3f,%d", r.frame_index + 1,
+                r.time_s, r.features, r.new_features, r.discarded_features, r.inliers,
+                r.homography_ok ? 1 : 0, static_cast<int>(r.status), r.residual_px, r.detections,
+                r.threshold, r.decode_error ? 1 : 0);
+  std::string s = buf;
+  for (int i = 0; i < 9; ++i) Append(&s, ",%.10g", r.curr_from_prev.val[i]);
+  const StageTimings& t = r.timings;
+  for (double v :
+       {t.pyramid_ms, t.flow_ms, t.features_ms, t.homography_ms, t.warp_ms, t.difference_ms,
+        t.threshold_ms, t.morphology_ms, t.blobs_ms, t.FrameStageMs() + t.DetectionStageMs()})
+    Append(&s, ",%.4f", v);
+  return s;
+}
+
+std::string FormatDetectionRows(int frame_index, const std::vector<Detection>& detections) {
+  std::string s;
+  for (const Detection& d : detections) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%d,%.0f,%.0f,%.0f,%.0f,%.0f,%.3f\n", frame_index + 1,
+                  d.bbox_px.x, d.bbox_px.y, d.bbox_px.width, d.bbox_px.height, d.area_px,
+                  d.mean_diff);
     s += buf;
-    for (int i = 0; i < 9; ++i) Append(&s, ",%.10g", r.curr_from_prev.val[i]);
-    const StageTimings& t = r.timings;
-    for (double v :
-         {t.pyramid_ms, t.flow_ms, t.features_ms, t.homography_ms, t.warp_ms, t.difference_ms,
-          t.threshold_ms, t.morphology_ms, t.blobs_ms, t.FrameStageMs() + t.DetectionStageMs()})
-      Append(&s, ",%.4f", v);
+  }
+  return s;
+}
+
+namespace {
+constexpr const char* kDetectionsCsvHeader = "frame,x,y,w,h,area,mean_diff\n";
+}  // namespace
+
+std::string FormatFramesCsv(const std::vector<FrameRow>& rows) {
+  std::string s = std::string(kFramesCsvHeader) + "\n";
+  for (const FrameRow& r : rows) {
+    s += FormatFrameRow(r);
     s += '\n';
   }
   return s;
 }
 
 std::string FormatDetectionsCsv(const std::vector<DetectionRow>& rows) {
-  std::string s = "frame,x,y,w,h,area,mean_diff\n";
+  std::string s = kDetectionsCsvHeader;
+  std::vector<Detection> one(1);
   for (const DetectionRow& r : rows) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%d,%.0f,%.0f,%.0f,%.0f,%.0f,%.3f\n", r.frame_index + 1,
-                  r.det.bbox_px.x, r.det.bbox_px.y, r.det.bbox_px.width, r.det.bbox_px.height,
-                  r.det.area_px, r.det.mean_diff);
-    s += buf;
+    one[0] = r.det;
+    s += FormatDetectionRows(r.frame_index, one);
   }
   return s;
 }
@@ -222,15 +243,56 @@ void DumpFrameStages(const FrameResult& r, const std::string& dir) {
   WritePng(base + "detections.png", det);
 }
 
-void WriteDetectRun(const std::string& dir, const std::string& video, cv::Size size, double fps,
-                    const std::vector<FrameRow>& frames,
-                    const std::vector<DetectionRow>& detections) {
+namespace {
+std::string RunJson(const std::string& video, cv::Size size, double fps, long long frames) {
   const nlohmann::json run = {{"video", video},
                               {"width", size.width},
                               {"height", size.height},
                               {"fps", fps},
-                              {"frames", frames.size()}};
-  WriteFileAtomic(dir + "/run.json", run.dump(2) + "\n");
+                              {"frames", frames}};
+  return run.dump(2) + "\n";
+}
+}  // namespace
+
+DetectRunWriter::DetectRunWriter(const std::string& dir, const std::string& video, cv::Size size,
+                                 double fps)
+    : dir_(dir),
+      video_(video),
+      size_(size),
+      fps_(fps),
+      frames_csv_(std::make_unique<AtomicFileWriter>(dir + "/frames.csv")),
+      detections_csv_(std::make_unique<AtomicFileWriter>(dir + "/detections.csv")) {
+  frames_csv_->Append(kFramesCsvHeader);
+  frames_csv_->Append("\n");
+  detections_csv_->Append(kDetectionsCsvHeader);
+}
+
+DetectRunWriter::~DetectRunWriter() = default;
+
+void DetectRunWriter::Add(const FrameRow& row, const std::vector<Detection>& detections) {
+  frames_csv_->Append(FormatFrameRow(row) + "\n");
+  if (!detections.empty())
+    detections_csv_->Append(FormatDetectionRows(row.frame_index, detections));
+  ++frames_;
+  detections_ += static_cast<long long>(detections.size());
+  homography_ok_ += row.homography_ok ? 1 : 0;
+}
+
+bool DetectRunWriter::writable() const {
+  return !frames_csv_->aborted() && !detections_csv_->aborted();
+}
+
+void DetectRunWriter::Commit() {
+  AtomicFileWriter run(dir_ + "/run.json");
+  run.Append(RunJson(video_, size_, fps_, frames_));
+  CommitAll({&run, frames_csv_.get(), detections_csv_.get()});
+}
+
+void WriteDetectRun(const std::string& dir, const std::string& video, cv::Size size, double fps,
+                    const std::vector<FrameRow>& frames,
+                    const std::vector<DetectionRow>& detections) {
+  WriteFileAtomic(dir + "/run.json",
+                  RunJson(video, size, fps, static_cast<long long>(frames.size())));
   WriteFileAtomic(dir + "/frames.csv", FormatFramesCsv(frames));
   WriteFileAtomic(dir + "/detections.csv", FormatDetectionsCsv(detections));
 }

@@ -10,6 +10,7 @@
 //   frame,x,y,w,h,area,mean_diff        (bbox top-left and size in current-frame pixels)
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,8 +41,43 @@ struct DetectionRow {
   Detection det;
 };
 
+// The frames.csv header (no newline) and one frame's line (no newline).
+extern const char* const kFramesCsvHeader;
+std::string FormatFrameRow(const FrameRow& r);
+// One frame's detections.csv lines (each with its newline; "" when none).
+std::string FormatDetectionRows(int frame_index, const std::vector<Detection>& detections);
+
 std::string FormatFramesCsv(const std::vector<FrameRow>& rows);
 std::string FormatDetectionsCsv(const std::vector<DetectionRow>& rows);
+
+class AtomicFileWriter;
+
+// Streams a `detect` output folder: frames.csv and detections.csv grow frame by frame under
+// temporary names (AtomicFileWriter); Commit() writes run.json (with the frame count) and renames
+// the three into place. Destroyed without Commit() (a write error, an abort), it leaves no
+// temporary file and the previous files untouched. Holds no per-frame data: the files' bytes
+// go out through a fixed buffer each. Throws aw::Error(kOutputError) naming the file.
+class DetectRunWriter {
+ public:
+  DetectRunWriter(const std::string& dir, const std::string& video, cv::Size size, double fps);
+  ~DetectRunWriter();
+  // One frame's row and its detections, in frame order.
+  void Add(const FrameRow& row, const std::vector<Detection>& detections);
+  void Commit();
+
+  long long frames() const { return frames_; }
+  long long detections() const { return detections_; }
+  long long homography_ok() const { return homography_ok_; }
+  // False once a file failed to write (then Commit() is impossible; the error said why).
+  bool writable() const;
+
+ private:
+  std::string dir_, video_;
+  cv::Size size_;
+  double fps_ = 0;
+  std::unique_ptr<AtomicFileWriter> frames_csv_, detections_csv_;
+  long long frames_ = 0, detections_ = 0, homography_ok_ = 0;
+};
 
 // Writes a `detect` output folder: DIR/run.json (video, width, height, fps, frames),
 // DIR/frames.csv and DIR/detections.csv (each to a temporary name, then renamed).

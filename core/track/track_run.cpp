@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
@@ -13,23 +12,28 @@
 
 namespace aw {
 
-void TrackRecorder::Add(const TrackFrame& f) {
+int AddTrackRows(const TrackFrame& f, std::vector<MotRow>* rows) {
   int shown = 0;
   for (const TrackReport& t : f.tracks) {
-    if (t.state == TrackState::kConfirmed || t.state == TrackState::kCoasting) {
-      ++shown;
-      MotRow r;
-      r.frame = f.frame_index + 1;
-      r.id = t.id;
-      r.x_px = t.kalman_box_px.x;
-      r.y_px = t.kalman_box_px.y;
-      r.w_px = t.kalman_box_px.width;
-      r.h_px = t.kalman_box_px.height;
-      r.conf = t.probability;
-      r.cls = -1;
-      r.visibility = -1;
-      rows.push_back(r);
-    }
+    if (t.state != TrackState::kConfirmed && t.state != TrackState::kCoasting) continue;
+    ++shown;
+    MotRow r;
+    r.frame = f.frame_index + 1;
+    r.id = t.id;
+    r.x_px = t.kalman_box_px.x;
+    r.y_px = t.kalman_box_px.y;
+    r.w_px = t.kalman_box_px.width;
+    r.h_px = t.kalman_box_px.height;
+    r.conf = t.probability;
+    r.cls = -1;
+    r.visibility = -1;
+    rows->push_back(r);
+  }
+  return shown;
+}
+
+void AddWarningEvents(const TrackFrame& f, EventsFile* events) {
+  for (const TrackReport& t : f.tracks)
     for (int id : f.new_warning_ids) {
       if (id != t.id) continue;
       WarningEvent w;
@@ -39,55 +43,92 @@ void TrackRecorder::Add(const TrackFrame& f) {
       w.probability = t.probability;
       w.box_px = t.kalman_box_px;
       w.ttc_s = t.ttc_s;
-      events.warnings.push_back(w);
+      events->warnings.push_back(w);
     }
+}
+
+void AppendTrackLog(const TrackFrame& f, std::string* log_csv) {
+  auto num = [](double v) {
+    if (!std::isfinite(v)) return std::string();
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4g", v);
+    return std::string(b);
+  };
+  for (const TrackReport& t : f.tracks) {
+    const cv::Rect2d& b = t.has_detection ? t.detection_box_px : t.kalman_box_px;
+    char line[160];
+    std::snprintf(line, sizeof line, "%d,%d,%s,%d,%.1f,%.1f,%.1f,%.1f,", f.frame_index + 1, t.id,
+                  TrackStateName(t.state), t.has_detection ? 1 : 0, b.x, b.y, b.width, b.height);
+    *log_csv += line;
+    *log_csv += num(t.probability) + "," + num(t.log_likelihood) + "," + num(t.ttc_s) + "," +
+                num(t.growth_per_s) + "," + num(t.growth_sigma_per_s) + "," +
+                num(t.bearing_rate_px_s) + "," + (t.warning ? "1" : "0") + "\n";
   }
+}
+
+std::string FormatTrackFrameRow(const FrameRow& row, int tracks, int warnings) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, ",%d,%d\n", tracks, warnings);
+  return FormatFrameRow(row) + buf;
+}
+
+void TrackRecorder::Add(const TrackFrame& f) {
+  const int shown = AddTrackRows(f, &rows);
+  AddWarningEvents(f, &events);
   if (keep_log) {
     if (log_csv.empty()) log_csv = kTrackLogHeader;
-    auto num = [](double v) {
-      if (!std::isfinite(v)) return std::string();
-      char b[32];
-      std::snprintf(b, sizeof b, "%.4g", v);
-      return std::string(b);
-    };
-    for (const TrackReport& t : f.tracks) {
-      const cv::Rect2d& b = t.has_detection ? t.detection_box_px : t.kalman_box_px;
-      char line[160];
-      std::snprintf(line, sizeof line, "%d,%d,%s,%d,%.1f,%.1f,%.1f,%.1f,", f.frame_index + 1, t.id,
-                    TrackStateName(t.state), t.has_detection ? 1 : 0, b.x, b.y, b.width, b.height);
-      log_csv += line;
-      log_csv += num(t.probability) + "," + num(t.log_likelihood) + "," + num(t.ttc_s) + "," +
-                 num(t.growth_per_s) + "," + num(t.growth_sigma_per_s) + "," +
-                 num(t.bearing_rate_px_s) + "," + (t.warning ? "1" : "0") + "\n";
-    }
+    AppendTrackLog(f, &log_csv);
   }
   tracks_per_frame.push_back(shown);
   warnings_per_frame.push_back(f.warnings);
 }
 
 std::string FormatTrackFramesCsv(const std::vector<FrameRow>& frames, const TrackRecorder& rec) {
-  const std::string base = FormatFramesCsv(frames);
-  std::string out;
-  out.reserve(base.size() + frames.size() * 8 + 32);
-  std::istringstream in(base);
-  std::string line;
-  size_t i = 0;
-  bool header = true;
-  while (std::getline(in, line)) {
-    out += line;
-    if (header) {
-      out += ",tracks,warnings\n";
-      header = false;
-      continue;
-    }
+  std::string out = std::string(kFramesCsvHeader) + ",tracks,warnings\n";
+  out.reserve(frames.size() * 300 + 400);
+  for (size_t i = 0; i < frames.size(); ++i) {
     const int t = i < rec.tracks_per_frame.size() ? rec.tracks_per_frame[i] : 0;
     const int w = i < rec.warnings_per_frame.size() ? rec.warnings_per_frame[i] : 0;
-    char buf[48];
-    std::snprintf(buf, sizeof buf, ",%d,%d\n", t, w);
-    out += buf;
-    ++i;
+    out += FormatTrackFrameRow(frames[i], t, w);
   }
   return out;
+}
+
+TrackOutputWriter::TrackOutputWriter(const std::string& dir, bool log)
+    : dir_(dir),
+      tracks_csv_(std::make_unique<AtomicFileWriter>(dir + "/tracks.csv")),
+      frames_csv_(std::make_unique<AtomicFileWriter>(dir + "/frames.csv")) {
+  frames_csv_->Append(std::string(kFramesCsvHeader) + ",tracks,warnings\n");
+  if (log) {
+    log_csv_ = std::make_unique<AtomicFileWriter>(dir + "/track_log.csv");
+    log_csv_->Append(kTrackLogHeader);
+  }
+}
+
+TrackOutputWriter::~TrackOutputWriter() = default;
+
+void TrackOutputWriter::Add(const FrameRow& row, const TrackFrame& tf) {
+  rows_.clear();
+  const int shown = AddTrackRows(tf, &rows_);
+  if (!rows_.empty()) tracks_csv_->Append(FormatTracksCsv(rows_));
+  frames_csv_->Append(FormatTrackFrameRow(row, shown, tf.warnings));
+  if (log_csv_) {
+    log_.clear();
+    AppendTrackLog(tf, &log_);
+    log_csv_->Append(log_);
+  }
+  ++frames_;
+  track_rows_ += shown;
+}
+
+bool TrackOutputWriter::writable() const {
+  return !tracks_csv_->aborted() && !frames_csv_->aborted() && !(log_csv_ && log_csv_->aborted());
+}
+
+void TrackOutputWriter::Commit(const EventsFile& events) {
+  AtomicFileWriter events_json(dir_ + "/events.json");
+  events_json.Append(FormatEventsJson(events));
+  CommitAll({tracks_csv_.get(), &events_json, frames_csv_.get(), log_csv_.get()});
 }
 
 void WriteTrackOutputs(const std::string& dir, const std::vector<FrameRow>& frames,
@@ -146,6 +187,9 @@ void RunTrackOnFrames(const FrameSource& source, double fps, long long total, co
   run->recorder.events.fps = fps;
   Pipeline pipeline(params);
   Tracker tracker(params);
+  FrameRow pending;  // with on_row: this frame's row, waiting for the tracker's output
+  if (run->on_row)
+    run->batch.sink = [&](const FrameRow& row, const FrameResult&) { pending = row; };
   auto on_frame = [&](const FrameResultPtr& r) {
     TrackerInput in;
     in.frame_index = r->frame_index;
@@ -154,12 +198,23 @@ void RunTrackOnFrames(const FrameSource& source, double fps, long long total, co
     in.curr_from_prev = r->homography.curr_from_prev;
     in.homography_ok = r->homography.ok;
     const TrackFrame tf = tracker.Step(in);
-    run->recorder.Add(tf);
+    if (run->on_row) {
+      run->on_row(pending, tf);
+      AddWarningEvents(tf, &run->recorder.events);
+    } else {
+      run->recorder.Add(tf);
+    }
     if (on_tracked) on_tracked(r, tf);
     run->recorder.events.frames = r->frame_index + 1;
     if (progress) progress(r->frame_index + 1, total);
   };
-  RunBatch(source, &pipeline, &run->batch, on_frame);
+  try {
+    RunBatch(source, &pipeline, &run->batch, on_frame);
+  } catch (...) {
+    run->batch.sink = nullptr;  // it refers to `pending`
+    throw;
+  }
+  run->batch.sink = nullptr;
 }
 
 void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,

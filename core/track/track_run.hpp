@@ -7,6 +7,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,16 @@ inline constexpr const char* kTrackLogHeader =
     "frame,id,state,detected,x,y,w,h,probability,log_likelihood,ttc_s,growth_per_s,"
     "growth_sigma_per_s,bearing_rate_px_s,warning\n";
 
-// Collects the file rows from each frame's tracker output.
+// One frame's share of the files, from the tracker's output: its tracks.csv rows (confirmed and
+// coasting tracks; returns how many), its warning events, its track_log.csv lines.
+int AddTrackRows(const TrackFrame& f, std::vector<MotRow>* rows);
+void AddWarningEvents(const TrackFrame& f, EventsFile* events);
+void AppendTrackLog(const TrackFrame& f, std::string* log_csv);
+// The frames.csv line `track` writes: the detect columns, then tracks and warnings (newline).
+std::string FormatTrackFrameRow(const FrameRow& row, int tracks, int warnings);
+
+// Collects the file rows from each frame's tracker output, in memory (the GUI's export, tracking
+// from a detect folder). RunTrackOnVideo streams them instead (TrackRun::on_row).
 struct TrackRecorder {
   std::vector<MotRow> rows;
   EventsFile events;
@@ -41,7 +51,38 @@ std::string FormatTrackFramesCsv(const std::vector<FrameRow>& frames, const Trac
 void WriteTrackOutputs(const std::string& dir, const std::vector<FrameRow>& frames,
                        const TrackRecorder& rec);
 
+class AtomicFileWriter;
+
+// Streams what `aerowatch track` writes into DIR, frame by frame: tracks.csv, frames.csv (and
+// track_log.csv with `log`) grow under temporary names (AtomicFileWriter); Commit() writes
+// events.json and renames every file into place (none when any fails to flush). Destroyed
+// without Commit(), it leaves no temporary file and the previous files untouched. Holds nothing
+// per frame. The bytes are those WriteTrackOutputs writes for the same frames.
+class TrackOutputWriter {
+ public:
+  TrackOutputWriter(const std::string& dir, bool log);
+  ~TrackOutputWriter();
+  // Frame `row` (the detect columns) and the tracker's output for that frame, in frame order.
+  void Add(const FrameRow& row, const TrackFrame& tf);
+  void Commit(const EventsFile& events);
+  bool writable() const;  // false once a file failed to write
+  long long frames() const { return frames_; }
+  long long track_rows() const { return track_rows_; }
+
+ private:
+  std::string dir_;
+  std::unique_ptr<AtomicFileWriter> tracks_csv_, frames_csv_, log_csv_;
+  std::vector<MotRow> rows_;  // this frame's (reused)
+  std::string log_;           // this frame's (reused)
+  long long frames_ = 0, track_rows_ = 0;
+};
+
 struct TrackRun {
+  // Without on_row: every frame's rows are kept (batch.frames/detections, recorder). With it,
+  // each frame's row and tracker output go to on_row (frame order, calling thread) and nothing
+  // per frame is kept: recorder holds only the warning events (recorder.events), batch only the
+  // frame count (batch.frames_done).
+  std::function<void(const FrameRow& row, const TrackFrame& tf)> on_row;
   BatchOutput batch;
   TrackRecorder recorder;
   long long frame_count = 0;  // from the container (0 = unknown)
