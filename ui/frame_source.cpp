@@ -1,5 +1,6 @@
 #include "ui/frame_source.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -53,20 +54,26 @@ std::string TrackKey(const Params& p) {
 // Foreground (Compute): frame k's result. A detect.* change reruns only the detection stage
 // from the cached result (Pipeline::Redetect). Otherwise the frame stage continues from frame
 // k-1 when that was the last frame computed (stepping, playing); after a seek it restores the
-// exact state a sequential run has after frame k-1 (frame k-1's decoded picture and its live
-// features, kept by the background pass for every frame it has passed), so the result equals
-// the sequential one. Ahead of the background pass it re-seeds the features at frame k-1: that
-// result is flagged approximate and recomputed exactly once the pass has got there.
+// exact state a sequential run has after frame k-1: the features-stage checkpoint the
+// background pass saved at the last frame j <= k-1 with j % video.checkpoint_every_frames == 0
+// (the live features and the replenishment back-off; the picture is decoded again), then
+// replays frames j+1..k-1 (at most N-1), so the result equals the sequential one. Ahead of the
+// background pass it re-seeds the features at frame k-1: that result is flagged approximate and
+// recomputed exactly once the pass has got there.
 //
 // Background: one sequential pass over the clip (pipeline + tracker), keeping the small
-// per-frame state (live features, homography, detections, frames.csv row, tracker output). A
+// per-frame state (homography, detections, frames.csv row, tracker output) and a features
+// checkpoint every N frames (~2.4 KB each, instead of every frame). A
 // track.* change replays only the tracker over the kept inputs (no decoding); a detect.* change
 // reruns decoding + the detection stage with the kept homographies (no features, no LK); a
 // features.* / homography.* change restarts the pass.
 class PipelineProcessor : public FrameProcessor {
  public:
   PipelineProcessor(const std::string& path, const Params& params)
-      : path_(path), random_(path, RandomOptions(params)), seq_(path, SequentialOptions(params)) {
+      : path_(path),
+        random_(path, RandomOptions(params)),
+        seq_(path, SequentialOptions(params)),
+        checkpoint_every_(std::max(1, params.video.checkpoint_every_frames)) {
     const VideoInfo& v = random_.info();
     info_.frame_count = static_cast<int>(v.frame_count);
     info_.fps = v.fps > 0 ? v.fps : 30.0;
@@ -153,6 +160,7 @@ class PipelineProcessor : public FrameProcessor {
       pass_next_ = 0;
       pass_state_next_ = 0;
       pass_.assign(static_cast<size_t>(info_.frame_count), PassFrame{});
+      checkpoints_.clear();
       tracks_.clear();
       export_.reset();
       pass_frame_key_ = fkey;
@@ -221,12 +229,10 @@ class PipelineProcessor : public FrameProcessor {
         pf.time_s = r->time_s;
         pf.row = SummarizeFrame(*r);
         pf.has_state = !r->decode_error;
-        pf.live_px.clear();
-        if (pf.has_state) {
-          pf.live_px.reserve(r->features.kept_curr_px.size() + r->features.new_px.size());
-          pf.live_px.insert(pf.live_px.end(), r->features.kept_curr_px.begin(),
-                            r->features.kept_curr_px.end());
-          pf.live_px.insert(pf.live_px.end(), r->features.new_px.begin(), r->features.new_px.end());
+        if (pf.has_state && k % checkpoint_every_ == 0) {
+          Pipeline::Checkpoint c = pass_pipe_.Save();
+          c.features.gray.release();  // decoded again on restore
+          checkpoints_[k] = std::move(c);
         }
         pass_state_next_ = k + 1;
       }
@@ -270,9 +276,8 @@ class PipelineProcessor : public FrameProcessor {
     std::vector<Detection> detections;
     HomographyResult homography;
     double time_s = 0;
-    FrameRow row;                      // frames.csv row as `aerowatch track` writes it
-    bool has_state = false;            // the features stage ran (no decode error)
-    std::vector<cv::Point2f> live_px;  // features alive after this frame (kept + new)
+    FrameRow row;            // frames.csv row as `aerowatch track` writes it
+    bool has_state = false;  // the features stage ran (no decode error)
     FrameSummary summary;
     std::shared_ptr<const TrackFrame> tracks;
   };
@@ -302,13 +307,23 @@ class PipelineProcessor : public FrameProcessor {
     fg_.Reset();
     if (k == 0) return true;
     if (pass_frame_key_ == fkey && k - 1 < pass_state_next_) {
-      const PassFrame& pf = pass_[static_cast<size_t>(k - 1)];
-      if (!pf.has_state) return true;  // decode error at k-1: a sequential run restarts too
-      Pipeline::Checkpoint c;
-      c.frame_index = k - 1;
-      c.features.gray = random_.Read(k - 1).gray;  // shared, read-only
-      c.features.points = pf.live_px;
-      fg_.Restore(c);
+      // Back to the nearest frame j <= k-1 whose state the pass knows: a checkpoint, or a
+      // decode error (a sequential run restarts after it); then frames j+1..k-1 again.
+      int j = k - 1;
+      for (; j >= 0; --j) {
+        if (!pass_[static_cast<size_t>(j)].has_state) {
+          (void)fg_.ProcessDecodeError(j, pass_[static_cast<size_t>(j)].time_s);
+          break;
+        }
+        const auto it = checkpoints_.find(j);
+        if (it != checkpoints_.end()) {
+          Pipeline::Checkpoint c = it->second;
+          c.features.gray = random_.Read(j).gray;  // shared, read-only
+          fg_.Restore(c);
+          break;
+        }
+      }
+      for (int i = j + 1; i <= k - 1; ++i) (void)ProcessOne(&fg_, i);
       return true;
     }
     // Ahead of the background pass: seed the features at k-1 (approximate until it gets here).
@@ -377,6 +392,8 @@ class PipelineProcessor : public FrameProcessor {
   int pass_end_ = 0;
   cv::Mat redetect_prev_;
   std::vector<PassFrame> pass_;
+  const int checkpoint_every_;                       // video.checkpoint_every_frames
+  std::map<int, Pipeline::Checkpoint> checkpoints_;  // frame -> features state after it
   std::map<int, TrackSummary> tracks_;
   std::shared_ptr<const TrackExport> export_;
   std::shared_ptr<const ClipHistory> history_;

@@ -11,6 +11,8 @@ const std::vector<FieldDesc<VideoParams>>& VideoParams::Fields() {
       AW_PARAM(S, cache_mb, K::kInt, 1, 65536, 16, "decoded-frame cache bound (MiB)"),
       AW_PARAM(S, decode_threads, K::kInt, 1, 16, 1,
                "FFmpeg decode threads; 2 decodes ahead on a second core (threads)"),
+      AW_PARAM(S, checkpoint_every_frames, K::kInt, 1, 1000, 1,
+               "GUI: features state kept every N frames; a far seek replays up to N-1 (frames)"),
   };
   return fields;
 }

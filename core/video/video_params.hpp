@@ -17,6 +17,9 @@ struct VideoParams {
   int cache_mb = 256;
   // FFmpeg frame threads: 2 decodes ahead on the second core while the pipeline works.
   int decode_threads = 2;
+  // The GUI keeps the features-stage state of every Nth frame of its background pass (~2.4 KB
+  // each) and replays at most N-1 frames of the pipeline on a far seek to be exact (frames).
+  int checkpoint_every_frames = 10;
 
   static constexpr const char* kStage = "video";
   static const std::vector<FieldDesc<VideoParams>>& Fields();
