@@ -113,9 +113,19 @@ std::string AssumedFpsNote(const std::string& video, double fps) {
   return video + ": no frame rate in the file; assuming " + buf + " fps for time_s";
 }
 
+void BatchOutput::Add(const FrameRow& row, const FrameResult& r) {
+  ++frames_done;
+  if (sink) {
+    sink(row, r);
+    return;
+  }
+  frames.push_back(row);
+  for (const Detection& d : r.detection.detections) detections.push_back({row.frame_index, d});
+}
+
 void RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
               const std::function<void(const FrameResultPtr&)>& on_frame) {
-  const int first = static_cast<int>(out->frames.size());
+  const int first = static_cast<int>(out->frames_done);
   // Three threads, each stage in frame order: decoding, the frame stage (which alone carries
   // state from frame to frame), and here the detection stage and the observer. Declared in
   // this order so that they stop in the reverse one.
@@ -143,9 +153,7 @@ void RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
     const FrameResultPtr r = pipeline->FinishFrame(std::move(s.result));
     FrameRow row = SummarizeFrame(*r);
     row.timings.decode_ms = s.decode_ms;
-    out->frames.push_back(row);
-    for (const Detection& d : r->detection.detections)
-      out->detections.push_back({r->frame_index, d});
+    out->Add(row, *r);
     if (on_frame) on_frame(r);
   }
 }

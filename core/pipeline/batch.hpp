@@ -1,5 +1,6 @@
-// Batch driver: reads frames in order, runs the Pipeline on each, keeps the small per-frame
-// rows for the whole clip and hands each FrameResult to an optional observer.
+// Batch driver: reads frames in order, runs the Pipeline on each, hands each frame's small row
+// to BatchOutput (kept for the whole clip, or streamed to a sink) and each FrameResult to an
+// optional observer.
 // Three stages overlap on three threads: the source is called on a decode thread (always from
 // that one thread, in index order, at most a few frames ahead of the observer), the frame
 // stage (Pipeline::BeginFrame) runs on a second thread one frame ahead, and the detection
@@ -32,9 +33,16 @@ struct DecodedFrame {
 // and unchanged while the caller holds it (a few frames are held ahead).
 using FrameSource = std::function<bool(int index, DecodedFrame* frame)>;
 
+// Where RunBatch puts each frame's row. Without a sink the rows of the whole clip are kept in the
+// vectors; with one, each row goes to the sink (frame order, on the calling thread, before the
+// observer sees that frame's result) and the vectors stay empty, so memory does not grow with
+// the clip (the writers stream the rows into their files).
 struct BatchOutput {
   std::vector<FrameRow> frames;
   std::vector<DetectionRow> detections;
+  std::function<void(const FrameRow& row, const FrameResult& r)> sink;
+  long long frames_done = 0;  // rows produced so far, either way
+  void Add(const FrameRow& row, const FrameResult& r);
 };
 
 // The one-line error for a truncated input whose frames up to the cut were processed:
