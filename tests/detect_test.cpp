@@ -215,5 +215,98 @@ TEST(ExtendedIou, GrowsSmallBoxesToHundredSquarePixels) {
   EXPECT_NEAR(ExtendedIou({0, 0, 20, 20}, {100, 0, 20, 20}), 0.0, 1e-12);
 }
 
+// Identity camera motion over a smooth ramp (no texture), so every difference is ours.
+struct FlatPair {
+  cv::Mat prev, curr;
+  HomographyResult h;
+  FlatPair() {
+    prev.create(240, 320, CV_8U);
+    for (int r = 0; r < prev.rows; ++r)
+      for (int c = 0; c < prev.cols; ++c) prev.at<uchar>(r, c) = static_cast<uchar>(60 + c / 8);
+    curr = prev.clone();
+    h.ok = true;
+    h.status = HomographyStatus::kOk;
+  }
+  void Add(const cv::Rect& r, int delta) { curr(r) += cv::Scalar(delta); }
+};
+
+DetectParams FixedAt25() {
+  DetectParams p;
+  p.threshold_mode = ThresholdMode::kFixed;
+  p.threshold = 25;
+  p.brightness_compensation = false;
+  return p;
+}
+
+TEST(Detector, HysteresisGrowsASeedIntoItsFaintNeighboursOnly) {
+  FlatPair f;
+  f.Add({100, 100, 3, 3}, 15);  // a faint 3x3 target (between 0.5 x and 1 x the threshold)
+  f.Add({101, 101, 1, 1}, 25);  // with one pixel above the threshold (15 + 25 = 40)
+  f.Add({200, 150, 4, 4}, 15);  // a faint patch with no seed
+  Detector det;
+  DetectionFrame plain, hyst;
+  DetectParams p = FixedAt25();
+  p.erode_iterations = 0;
+  det.Run(f.prev, f.curr, f.h, p, &plain, nullptr);
+  EXPECT_EQ(cv::countNonZero(plain.mask_raw), 1);
+  p.hysteresis_ratio = 0.5;
+  det.Run(f.prev, f.curr, f.h, p, &hyst, nullptr);
+  EXPECT_EQ(cv::countNonZero(hyst.mask_raw), 9);
+  EXPECT_EQ(cv::countNonZero(hyst.mask_raw(cv::Rect(100, 100, 3, 3))), 9);
+  ASSERT_EQ(hyst.detections.size(), 1u);
+  EXPECT_NEAR(hyst.detections[0].centroid_px.x, 101, 0.5);
+  EXPECT_NEAR(hyst.detections[0].centroid_px.y, 101, 0.5);
+}
+
+TEST(Detector, AreaFilterKeepsAThinTargetThatErosionErasesAndDropsSpecks) {
+  FlatPair f;
+  f.Add({100, 100, 6, 2}, 60);  // 6 x 2 px: a 3x3 erosion leaves nothing
+  f.Add({200, 60, 1, 1}, 60);   // a one-pixel speck
+  f.Add({40, 180, 2, 1}, 60);   // a two-pixel speck
+  Detector det;
+  DetectionFrame opened, filtered;
+  DetectParams p = FixedAt25();  // erosion on (the paper's opening)
+  det.Run(f.prev, f.curr, f.h, p, &opened, nullptr);
+  EXPECT_TRUE(opened.detections.empty());
+  p.erode_iterations = 0;
+  p.min_raw_px = 4;
+  det.Run(f.prev, f.curr, f.h, p, &filtered, nullptr);
+  ASSERT_EQ(filtered.detections.size(), 1u);
+  EXPECT_TRUE(filtered.detections[0].bbox_px.contains({102.5, 100.5}));
+}
+
+TEST(Detector, TiledNoiseHoldsSmoothRegionsToTheirOwnNoiseLevel) {
+  // The right three quarters are noisy (parallax-like clutter, difference sigma ~ 6 grey
+  // levels), the left quarter is smooth. A +30 target on the smooth part is below a global
+  // 13-sigma bar but far above the smooth part's own.
+  FlatPair f;
+  cv::RNG rng(5);
+  cv::Mat noise(240, 240, CV_16S);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 6);
+  cv::Mat right;
+  f.curr(cv::Rect(80, 0, 240, 240)).convertTo(right, CV_16S);
+  right += noise;
+  right.convertTo(f.curr(cv::Rect(80, 0, 240, 240)), CV_8U);
+  f.Add({30, 100, 5, 5}, 30);
+  Detector det;
+  DetectionFrame global, tiled;
+  DetectParams p;
+  p.brightness_compensation = false;
+  det.Run(f.prev, f.curr, f.h, p, &global, nullptr);
+  EXPECT_GT(global.threshold_used, 40.0);
+  EXPECT_EQ(cv::countNonZero(global.mask_raw(cv::Rect(30, 100, 5, 5))), 0);
+  p.noise_tile_px = 64;
+  det.Run(f.prev, f.curr, f.h, p, &tiled, nullptr);
+  EXPECT_EQ(cv::countNonZero(tiled.mask_raw(cv::Rect(30, 100, 5, 5))), 25);
+  int on_target = 0;
+  for (const Detection& d : tiled.detections)
+    if (Matches(d, cv::Rect2d(30, 100, 5, 5))) ++on_target;
+  EXPECT_EQ(on_target, 1);
+  // The noisy part is still held to its own (high) bar: no more raw pixels there than with
+  // the global estimate, give or take the tiles' sampling.
+  EXPECT_LE(cv::countNonZero(tiled.mask_raw(cv::Rect(96, 0, 224, 240))),
+            cv::countNonZero(global.mask_raw(cv::Rect(96, 0, 224, 240))) + 20);
+}
+
 }  // namespace
 }  // namespace aw

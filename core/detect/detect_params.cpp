@@ -14,6 +14,11 @@ const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
                "adaptive mode: threshold in units of the robust noise sigma"),
       AW_PARAM(S, adaptive_min_threshold, K::kFloat, 0.0, 255.0, 1.0,
                "adaptive mode: floor of the threshold (grey levels)"),
+      AW_PARAM(S, noise_tile_px, K::kInt, 0, 1024, 16,
+               "adaptive mode: tile side for a local noise estimate (px, 0 = one global)"),
+      AW_PARAM(
+          S, hysteresis_ratio, K::kFloat, 0.1, 1.0, 0.05,
+          "blobs grow from above-threshold seeds into pixels above ratio x threshold (1 = off)"),
       AW_PARAM(S, brightness_compensation, K::kBool, 0, 1, 1,
                "remove a global gain/offset between the two frames before differencing"),
       AW_PARAM(S, misregistration_tolerance_px, K::kInt, 0, 3, 1,
@@ -25,6 +30,8 @@ const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
       AW_PARAM(S, dilate_iterations, K::kInt, 0, 10, 1, "dilation passes (0 = off)"),
       AW_PARAM(S, min_area_px, K::kInt, 1, 100000, 1, "smallest blob kept (px^2)"),
       AW_PARAM(S, max_area_px, K::kInt, 1, 10000000, 1, "largest blob kept (px^2)"),
+      AW_PARAM(S, min_raw_px, K::kInt, 0, 10000, 1,
+               "fewest above-threshold pixels (before morphology) in a kept blob (0 = off)"),
   };
   return fields;
 }

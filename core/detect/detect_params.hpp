@@ -23,6 +23,15 @@ struct DetectParams {
   double adaptive_k = 13.0;
   // Adaptive mode: the threshold never drops below this grey level.
   double adaptive_min_threshold = 12.0;
+  // Adaptive mode: side (px) of the square tiles over which the noise (MAD) is estimated
+  // separately, so smooth sky is not held to the textured ground's noise level and parallax-
+  // heavy ground gets a higher bar (0 = one global estimate over the whole valid region).
+  // Tiles with too few valid pixels take the global estimate.
+  int noise_tile_px = 0;
+  // Hysteresis: pixels above the threshold seed a blob, which then grows into connected pixels
+  // above this fraction of the threshold (1 = off: a plain threshold). Keeps faint parts of a
+  // small target joined to its bright core.
+  double hysteresis_ratio = 1.0;
   // Remove a global gain/offset between the warped previous and the current frame first.
   bool brightness_compensation = true;
   // A current pixel counts as different only by how far it lies outside the range of the warped
@@ -39,6 +48,10 @@ struct DetectParams {
   // Connected components outside [min_area_px, max_area_px] are dropped (paper: size boundary).
   int min_area_px = 6;
   int max_area_px = 40000;
+  // A component must also hold at least this many above-threshold pixels of the mask before
+  // morphology (0 = off): an area filter that removes noise specks without eroding a
+  // 3-px-wide target away.
+  int min_raw_px = 0;
 
   static constexpr const char* kStage = "detect";
   static const std::vector<FieldDesc<DetectParams>>& Fields();

@@ -118,8 +118,13 @@ int MaskedMedian(const cv::Mat& image, const cv::Mat& valid) {
 }
 
 double MaskedMedianInterpolated(const cv::Mat& image, const cv::Mat& valid) {
+  return MaskedMedianInterpolatedCount(image, valid, nullptr);
+}
+
+double MaskedMedianInterpolatedCount(const cv::Mat& image, const cv::Mat& valid, long long* count) {
   int hist[256] = {0};
   const long long total = MaskedHistogram(image, valid, hist);
+  if (count) *count = total;
   if (total == 0) return -1;
   // The values are |difference|, integers: value i stands for [i - 0.5, i + 0.5) (value 0 for
   // [0, 0.5)); the median is interpolated linearly inside the bin that holds it.
@@ -201,17 +206,59 @@ void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
 
   // Threshold.
   t0 = std::chrono::steady_clock::now();
+  const bool adaptive = params.threshold_mode == ThresholdMode::kAdaptive;
+  const auto adaptive_threshold = [&](double median) {
+    return std::max(params.adaptive_min_threshold, params.adaptive_k * 1.4826 * median);
+  };
   double thr = params.threshold;
-  if (params.threshold_mode == ThresholdMode::kAdaptive) {
+  double global_median = 0;
+  if (adaptive) {
     // After compensation the signed difference has median ~0, so its MAD is median(|d|).
     // The noise level comes from the plain difference (the tolerant one is mostly 0).
-    const double med = MaskedMedianInterpolated(plain_diff_, valid);
-    out->noise_sigma = 1.4826 * std::max(0.0, med);
-    thr = std::max(params.adaptive_min_threshold, params.adaptive_k * out->noise_sigma);
+    global_median = std::max(0.0, MaskedMedianInterpolated(plain_diff_, valid));
+    out->noise_sigma = 1.4826 * global_median;
+    thr = adaptive_threshold(global_median);
   }
   out->threshold_used = thr;
+  const bool hysteresis = params.hysteresis_ratio < 1.0;
   cv::Mat mask_raw = pool_.Acquire(size, CV_8UC1);
-  cv::threshold(diff, mask_raw, thr, 255, cv::THRESH_BINARY);
+  if (hysteresis) low_.create(size, CV_8UC1);
+  const auto threshold_region = [&](const cv::Rect& r, double t) {
+    cv::threshold(diff(r), mask_raw(r), t, 255, cv::THRESH_BINARY);
+    if (hysteresis)
+      cv::threshold(diff(r), low_(r), params.hysteresis_ratio * t, 255, cv::THRESH_BINARY);
+  };
+  if (adaptive && params.noise_tile_px > 0) {
+    // Local noise: each tile is held to its own MAD; a tile with under a quarter of its
+    // pixels valid takes the global estimate.
+    const int t = params.noise_tile_px;
+    for (int y = 0; y < size.height; y += t)
+      for (int x = 0; x < size.width; x += t) {
+        const cv::Rect r(x, y, std::min(t, size.width - x), std::min(t, size.height - y));
+        long long count = 0;
+        const double med = MaskedMedianInterpolatedCount(plain_diff_(r), valid(r), &count);
+        threshold_region(r, adaptive_threshold(4 * count >= r.area() ? med : global_median));
+      }
+  } else {
+    threshold_region(cv::Rect(0, 0, size.width, size.height), thr);
+  }
+  if (hysteresis) {
+    // Keep the components of the low mask that hold at least one seed.
+    const int nl = cv::connectedComponents(low_, hyst_labels_, 8, CV_32S);
+    keep_.assign(static_cast<size_t>(nl), 0);
+    for (int r = 0; r < size.height; ++r) {
+      const uchar* m = mask_raw.ptr<uchar>(r);
+      const int* l = hyst_labels_.ptr<int>(r);
+      for (int c = 0; c < size.width; ++c)
+        if (m[c]) keep_[static_cast<size_t>(l[c])] = 1;
+    }
+    keep_[0] = 0;
+    for (int r = 0; r < size.height; ++r) {
+      uchar* m = mask_raw.ptr<uchar>(r);
+      const int* l = hyst_labels_.ptr<int>(r);
+      for (int c = 0; c < size.width; ++c) m[c] = keep_[static_cast<size_t>(l[c])] ? 255 : 0;
+    }
+  }
   if (timings) timings->threshold_ms = MsSince(t0);
 
   // Morphology.
@@ -249,12 +296,18 @@ void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
         stats_.at<int>(label, cv::CC_STAT_LEFT), stats_.at<int>(label, cv::CC_STAT_TOP),
         stats_.at<int>(label, cv::CC_STAT_WIDTH), stats_.at<int>(label, cv::CC_STAT_HEIGHT));
     double sum = 0;
+    int raw = 0;
     for (int r = box.y; r < box.y + box.height; ++r) {
       const int* l = labels_.ptr<int>(r);
       const uchar* d = diff.ptr<uchar>(r);
+      const uchar* m = mask_raw.ptr<uchar>(r);
       for (int c = box.x; c < box.x + box.width; ++c)
-        if (l[c] == label) sum += d[c];
+        if (l[c] == label) {
+          sum += d[c];
+          raw += m[c] ? 1 : 0;
+        }
     }
+    if (raw < params.min_raw_px) continue;
     Detection det;
     det.bbox_px = cv::Rect2d(box);
     det.area_px = area;

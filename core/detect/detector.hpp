@@ -37,6 +37,8 @@ int MaskedMedian(const cv::Mat& image, const cv::Mat& valid);
 // [i - 0.5, i + 0.5) and the median interpolated inside its bin (-1 when none). The adaptive
 // threshold uses it so that k x MAD does not jump by k x 1.48 grey levels at a time.
 double MaskedMedianInterpolated(const cv::Mat& image, const cv::Mat& valid);
+// The same, also giving the number of valid pixels (may be null).
+double MaskedMedianInterpolatedCount(const cv::Mat& image, const cv::Mat& valid, long long* count);
 
 class Detector {
  public:
@@ -49,7 +51,8 @@ class Detector {
  private:
   ImagePool pool_;
   cv::Mat warped_, plain_diff_, hi_, lo_, tol_kernel_, labels_, stats_, centroids_, tmp_,
-      kernel_erode_, kernel_dilate_;
+      kernel_erode_, kernel_dilate_, low_, hyst_labels_;
+  std::vector<uchar> keep_;
   int kernel_key_[3] = {-1, -1, -1};
   GainFitScratch fit_;
 };
