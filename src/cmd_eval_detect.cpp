@@ -4,7 +4,8 @@
 // `aerowatch eval-detect --suite [--out DIR] [--scenario NAME...] [--no-real]`: renders (or
 // reuses) every bundled scenario of assets/scenarios and takes every real clip of
 // ../shared/clips/real, runs detection with the adaptive and with the fixed threshold (same
-// features and homography; only the detection stage differs), scores both and prints one table.
+// features and homography; only the detection stage differs), scores both and prints one table
+// (also OUT/table.md, OUT/eval.json; per run OUT/detect/<clip>/<mode>/eval_frames.csv).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -25,6 +26,7 @@ struct Opts {
   std::vector<std::string> gt;
   std::vector<std::string> detections;
   std::string json;
+  std::vector<std::string> per_frame;
   double match_iou = 0.2;
   bool suite = false;
   std::string out = "eval-detect-suite";
@@ -49,6 +51,10 @@ void PrintOne(const std::string& gt, const std::string& det, const aw::DetectEva
   std::printf("%-34s %s (%d/%d)\n", "recall, objects >= 3x3 px",
               Fmt("%.3f", r.recall_min_size(), r.gt_objects_min_size > 0).c_str(),
               r.gt_matched_min_size, r.gt_objects_min_size);
+  if (r.has_ground_truth_region)
+    std::printf("%-34s %s (%d/%d)\n", "recall, >= 3x3 px on textured ground",
+                Fmt("%.3f", r.recall_textured_ground(), r.gt_objects_textured > 0).c_str(),
+                r.gt_matched_textured, r.gt_objects_textured);
   std::printf("%-34s %s (%d/%d)\n", "recall, all object-frames",
               Fmt("%.3f", r.recall(), r.gt_objects > 0).c_str(), r.gt_matched, r.gt_objects);
   std::printf("%-34s %.3f (%d in all, %d detections)\n", "false detections per frame",
@@ -56,29 +62,55 @@ void PrintOne(const std::string& gt, const std::string& det, const aw::DetectEva
   std::printf("%-34s %.3f\n", "frames flagged (no homography)", r.flagged_fraction);
   if (r.has_true_homography && r.homography_frames_compared > 0)
     std::printf("%-34s mean %.3f, median %.3f, max %.3f (%d frames)\n",
-                "homography corner error (px)", r.homography_error_mean_px,
+                "H error, whole-image corners (px)", r.homography_error_mean_px,
                 r.homography_error_median_px, r.homography_error_max_px,
                 r.homography_frames_compared);
   else
-    std::printf("%-34s %s\n", "homography corner error (px)", "n/a (no gt_frames.csv)");
+    std::printf("%-34s %s\n", "H error, whole-image corners (px)", "n/a (no gt_frames.csv)");
+  if (r.has_true_homography && r.ground_homography_frames_compared > 0)
+    std::printf("%-34s mean %.3f, median %.3f, max %.3f (%d frames)\n",
+                "H error, textured-ground corners", r.ground_homography_error_mean_px,
+                r.ground_homography_error_median_px, r.ground_homography_error_max_px,
+                r.ground_homography_frames_compared);
+  else
+    std::printf("%-34s %s\n", "H error, textured-ground corners",
+                "n/a (no textured ground region in gt_frames.csv)");
+}
+
+// "mean / median / max" of the whole-image or the textured-ground corner error, or "-".
+std::string HErr(const aw::DetectEvalResult& r, bool ground) {
+  const int n = ground ? r.ground_homography_frames_compared : r.homography_frames_compared;
+  if (!r.has_true_homography || n <= 0) return "-";
+  char b[64];
+  if (ground)
+    std::snprintf(b, sizeof b, "%.3f / %.3f / %.2f", r.ground_homography_error_mean_px,
+                  r.ground_homography_error_median_px, r.ground_homography_error_max_px);
+  else
+    std::snprintf(b, sizeof b, "%.3f / %.3f / %.2f", r.homography_error_mean_px,
+                  r.homography_error_median_px, r.homography_error_max_px);
+  return b;
 }
 
 const char* kHeader =
-    "| clip | frames | recall>=3px adapt | recall>=3px fixed | recall all adapt | recall all fixed "
-    "| false/frame adapt | false/frame fixed | H err mean px | flagged |\n"
-    "|---|---|---|---|---|---|---|---|---|---|\n";
+    "| clip | frames | recall>=3px adapt | recall>=3px fixed | recall textured ground adapt "
+    "| recall textured ground fixed | recall all adapt | recall all fixed | false/frame adapt "
+    "| false/frame fixed | H err whole image px mean / median / max "
+    "| H err textured ground px mean / median / max | flagged |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
 
 std::string TableRow(const std::string& name, const aw::DetectEvalResult& a,
                      const aw::DetectEvalResult& f) {
-  const bool has_h = a.has_true_homography && a.homography_frames_compared > 0;
-  char line[512];
+  char line[768];
   std::snprintf(
-      line, sizeof line, "| %s | %d | %s | %s | %s | %s | %.2f | %.2f | %s | %.2f |\n",
-      name.c_str(), a.frames, Fmt("%.3f", a.recall_min_size(), a.gt_objects_min_size > 0).c_str(),
+      line, sizeof line,
+      "| %s | %d | %s | %s | %s | %s | %s | %s | %.2f | %.2f | %s | %s | %.2f |\n", name.c_str(),
+      a.frames, Fmt("%.3f", a.recall_min_size(), a.gt_objects_min_size > 0).c_str(),
       Fmt("%.3f", f.recall_min_size(), f.gt_objects_min_size > 0).c_str(),
+      Fmt("%.3f", a.recall_textured_ground(), a.gt_objects_textured > 0).c_str(),
+      Fmt("%.3f", f.recall_textured_ground(), f.gt_objects_textured > 0).c_str(),
       Fmt("%.3f", a.recall(), a.gt_objects > 0).c_str(),
       Fmt("%.3f", f.recall(), f.gt_objects > 0).c_str(), a.false_per_frame(), f.false_per_frame(),
-      Fmt("%.3f", a.homography_error_mean_px, has_h).c_str(), a.flagged_fraction);
+      HErr(a, false).c_str(), HErr(a, true).c_str(), a.flagged_fraction);
   return line;
 }
 
@@ -139,7 +171,12 @@ int RunSuite(const Opts& o) {
     const std::string name = s.stem().string();
     if (!wanted(name)) continue;
     const std::string dir = o.out + "/scenes/" + name;
-    if (!fs::exists(dir + "/clip.mp4") || !fs::exists(dir + "/gt_frames.csv")) {
+    // Renders again when the clip is missing or its gt_frames.csv predates the textured-ground
+    // columns.
+    const bool has_region =
+        fs::exists(dir + "/gt_frames.csv") &&
+        aw::ReadFileText(dir + "/gt_frames.csv").find("textured_top_y_px_0") != std::string::npos;
+    if (!fs::exists(dir + "/clip.mp4") || !has_region) {
       std::fprintf(stderr, "rendering %s\n", name.c_str());
       aw::synth::SynthOptions so;
       so.out_dir = dir;
@@ -171,6 +208,8 @@ int RunSuite(const Opts& o) {
     DetectBothModes(c.video, base, o.max_frames, a_dir, f_dir);
     const aw::DetectEvalResult a = aw::EvaluateDetections(c.gt_dir, a_dir, opt);
     const aw::DetectEvalResult f = aw::EvaluateDetections(c.gt_dir, f_dir, opt);
+    aw::WriteFileAtomic(a_dir + "/eval_frames.csv", aw::FormatEvalFramesCsv(a.per_frame));
+    aw::WriteFileAtomic(f_dir + "/eval_frames.csv", aw::FormatEvalFramesCsv(f.per_frame));
     table += TableRow(c.name, a, f);
     all.push_back({{"clip", c.name}, {"adaptive", a.ToJson()}, {"fixed", f.ToJson()}});
   }
@@ -187,25 +226,35 @@ int Run(const Opts& o) {
                     "eval-detect: give --suite, or as many --gt as --detections folders (" +
                         std::to_string(o.gt.size()) + " vs " + std::to_string(o.detections.size()) +
                         ")");
+  if (!o.per_frame.empty() && o.per_frame.size() != o.gt.size())
+    throw aw::Error(aw::ExitCode::kUsage,
+                    "eval-detect: give one --per-frame file per --gt/--detections pair (" +
+                        std::to_string(o.per_frame.size()) + " vs " + std::to_string(o.gt.size()) +
+                        ")");
   aw::DetectEvalOptions opt;
   opt.match_iou = o.match_iou;
   std::vector<aw::DetectEvalResult> results;
-  for (size_t i = 0; i < o.gt.size(); ++i)
+  for (size_t i = 0; i < o.gt.size(); ++i) {
     results.push_back(aw::EvaluateDetections(o.gt[i], o.detections[i], opt));
+    if (!o.per_frame.empty())
+      aw::WriteFileAtomic(o.per_frame[i], aw::FormatEvalFramesCsv(results.back().per_frame));
+  }
   if (results.size() == 1) {
     PrintOne(o.gt[0], o.detections[0], results[0]);
   } else {
     std::fputs(
-        "| run | frames | recall>=3px | recall all | false/frame | H err mean px | flagged |\n"
-        "|---|---|---|---|---|---|---|\n",
+        "| run | frames | recall>=3px | recall textured ground | recall all | false/frame "
+        "| H err whole image px mean / median / max "
+        "| H err textured ground px mean / median / max | flagged |\n"
+        "|---|---|---|---|---|---|---|---|---|\n",
         stdout);
     for (size_t i = 0; i < results.size(); ++i) {
       const aw::DetectEvalResult& r = results[i];
-      const bool has_h = r.has_true_homography && r.homography_frames_compared > 0;
-      std::printf("| %s | %d | %s | %s | %.2f | %s | %.2f |\n", o.detections[i].c_str(), r.frames,
-                  Fmt("%.3f", r.recall_min_size(), r.gt_objects_min_size > 0).c_str(),
+      std::printf("| %s | %d | %s | %s | %s | %.2f | %s | %s | %.2f |\n", o.detections[i].c_str(),
+                  r.frames, Fmt("%.3f", r.recall_min_size(), r.gt_objects_min_size > 0).c_str(),
+                  Fmt("%.3f", r.recall_textured_ground(), r.gt_objects_textured > 0).c_str(),
                   Fmt("%.3f", r.recall(), r.gt_objects > 0).c_str(), r.false_per_frame(),
-                  Fmt("%.3f", r.homography_error_mean_px, has_h).c_str(), r.flagged_fraction);
+                  HErr(r, false).c_str(), HErr(r, true).c_str(), r.flagged_fraction);
     }
   }
   if (!o.json.empty()) {
@@ -240,6 +289,10 @@ AW_REGISTER_COMMAND(35, [](CLI::App& app) {
   sub->add_option("--detections", opts->detections,
                   "output folder of `aerowatch detect`, one per --gt");
   sub->add_option("--json", opts->json, "also write the metrics as JSON to this file");
+  sub->add_option("--per-frame", opts->per_frame,
+                  "write per-frame numbers (H error whole image / textured ground, inliers, "
+                  "matches) as CSV to this file; one per --gt/--detections pair (--suite: "
+                  "always written as eval_frames.csv beside each run)");
   sub->add_option("--match-iou", opts->match_iou, "extended-IoU match threshold")
       ->check(CLI::Range(0.01, 1.0));
   sub->add_flag("--suite", opts->suite,

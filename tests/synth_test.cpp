@@ -100,6 +100,50 @@ TEST(SynthCamera, BankedTurnTiltsTheHorizonTheRightWay) {
   EXPECT_LT(pr.y(), pl.y() - 5);  // right end higher (smaller row)
 }
 
+// Where the ground is: a level camera pitched 10 deg down, no shake. The horizon lies f tan 10
+// deg above the centre row; the textured ground starts where the haze leaves half the texture's
+// contrast, i.e. at depression asin(z / d) with d = -visibility ln 0.5; an object high above the
+// horizon is seen against sky, a car near the camera against textured ground.
+TEST(SynthTruth, HorizonTexturedRegionAndObjectBackground) {
+  json j = SmallScene();
+  j["camera"]["path"] = json::parse(
+      R"({"kind": "straight", "start_m": [0, 0, 200], "heading_deg": 0, "speed_mps": 20})");
+  j["camera"]["mount"] = json::parse(R"({"pitch_deg": -10})");
+  j["camera"]["jitter"] = json::parse(R"({"roll_deg": 0, "pitch_deg": 0, "yaw_deg": 0})");
+  j["sky"]["visibility_m"] = 4000;
+  j["objects"] = json::parse(R"([
+    {"id": 1, "model": "fixed_wing", "span_m": 10,
+     "trajectory": {"kind": "arc", "range_m": 500, "elevation_deg": 8, "bearing_deg": 0}},
+    {"id": 2, "model": "car", "span_m": 5,
+     "trajectory": {"kind": "ground", "start_m": [700, 0], "heading_deg": 90, "speed_mps": 0}}])");
+  const Scenario sc = Parse(j);
+  SceneRenderer r(sc, aw::synth::MakeProceduralGround(sc.ground, 1));
+  const aw::synth::FrameTruth t = r.Truth(3);
+  const aw::synth::Intrinsics& in = r.intrinsics();
+  const double horizon = in.cy_px - in.fy_px * std::tan(10 * M_PI / 180);
+  EXPECT_NEAR(t.horizon_left_y_px, horizon, 1e-6);
+  EXPECT_NEAR(t.horizon_right_y_px, horizon, 1e-6);
+  const double dep = std::asin(200 / (-4000 * std::log(aw::synth::kTexturedMinContrast)));
+  const double top = in.cy_px + in.fy_px * std::tan(dep - 10 * M_PI / 180);
+  ASSERT_EQ(t.textured_top_y_px.size(), static_cast<size_t>(aw::synth::kGroundProfileColumns));
+  // The centre column (x = cx): the first whole row at or below the boundary.
+  EXPECT_EQ(t.textured_top_y_px[4], std::ceil(top));
+  // Off-centre columns look at farther ground at the same row: their boundary is lower.
+  EXPECT_GE(t.textured_top_y_px[0], t.textured_top_y_px[4]);
+  EXPECT_EQ(t.textured_top_y_px[0], t.textured_top_y_px[8]);  // symmetric
+  // Shares: ground below the horizon, textured below the boundary (within a 4 px grid).
+  EXPECT_NEAR(t.ground_fraction, 1 - (horizon + 0.5) / in.height_px, 0.02);
+  EXPECT_LT(t.textured_fraction, t.ground_fraction);
+  EXPECT_NEAR(t.textured_fraction, 1 - (top + 0.5) / in.height_px, 0.03);
+  ASSERT_EQ(t.objects.size(), 2u);
+  ASSERT_TRUE(t.objects[0].visible);
+  EXPECT_LT(t.objects[0].y_px + t.objects[0].h_px, horizon);
+  EXPECT_EQ(t.objects[0].ground_share, 0.0);
+  ASSERT_TRUE(t.objects[1].visible);
+  EXPECT_GT(t.objects[1].y_px, top);
+  EXPECT_EQ(t.objects[1].ground_share, 1.0);
+}
+
 // The CLI's gt_frames.csv homographies, chained, carry a ground point exactly where the camera
 // projects it.
 TEST(SynthClip, ChainedTrueHomographiesFollowAGroundPoint) {

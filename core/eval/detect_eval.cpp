@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <map>
 
 #include "core/common/error.hpp"
@@ -38,6 +41,134 @@ double ExtendedIou(const cv::Rect2d& a0, const cv::Rect2d& b0, double min_area) 
   return uni > 0 ? inter / uni : 0;
 }
 
+double GroundCornerError(const cv::Matx33d& a, const cv::Matx33d& b, cv::Size image,
+                         const std::vector<double>& top_y_px) {
+  const int n = static_cast<int>(top_y_px.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (n < 2) return nan;
+  const double bottom = image.height - 1.0;
+  int first = -1, last = -1;
+  for (int k = 0; k < n; ++k)
+    if (top_y_px[static_cast<size_t>(k)] <= bottom) {
+      if (first < 0) first = k;
+      last = k;
+    }
+  if (first < 0) return nan;
+  const auto col = [&](int k) { return static_cast<double>(k) * (image.width - 1.0) / (n - 1); };
+  const cv::Point2d pts[4] = {{col(first), std::max(0.0, top_y_px[static_cast<size_t>(first)])},
+                              {col(last), std::max(0.0, top_y_px[static_cast<size_t>(last)])},
+                              {col(first), bottom},
+                              {col(last), bottom}};
+  double sum = 0;
+  for (const auto& p : pts) {
+    const cv::Point2d d = ApplyHomography(a, p) - ApplyHomography(b, p);
+    sum += std::hypot(d.x, d.y);
+  }
+  return sum / 4.0;
+}
+
+std::string FormatEvalFramesCsv(const std::vector<FrameEval>& frames) {
+  std::string out =
+      "frame,homography_ok,inliers,corner_error_px,ground_corner_error_px,textured_fraction,"
+      "gt_objects,matched,false_detections\n";
+  const auto num = [](double v, const char* f) {
+    if (!std::isfinite(v)) return std::string();
+    char b[32];
+    std::snprintf(b, sizeof b, f, v);
+    return std::string(b);
+  };
+  for (const FrameEval& f : frames) {
+    out += std::to_string(f.frame_index + 1) + "," + (f.homography_ok ? "1" : "0") + "," +
+           std::to_string(f.inliers) + "," + num(f.corner_error_px, "%.4f") + "," +
+           num(f.ground_corner_error_px, "%.4f") + "," + num(f.textured_fraction, "%.4f") + "," +
+           std::to_string(f.gt_objects) + "," + std::to_string(f.matched) + "," +
+           std::to_string(f.false_detections) + "\n";
+  }
+  return out;
+}
+
+namespace {
+
+struct Stats {
+  int n = 0;
+  double mean = -1, median = -1, max = -1;
+};
+Stats Summarize(std::vector<double> v) {
+  Stats s;
+  s.n = static_cast<int>(v.size());
+  if (v.empty()) return s;
+  double sum = 0;
+  for (double e : v) sum += e;
+  s.mean = sum / static_cast<double>(v.size());
+  std::sort(v.begin(), v.end());
+  s.median = v[v.size() / 2];
+  s.max = v.back();
+  return s;
+}
+
+// gt_frames.csv, the parts the detection evaluation uses (0-based frame index keys).
+struct GtFramesTruth {
+  std::map<int, cv::Matx33d> curr_from_prev;
+  bool has_region = false;
+  std::map<int, std::vector<double>> textured_top_y_px;
+  std::map<int, double> textured_fraction;
+  std::map<std::pair<int, int>, double> ground_share;  // (frame, object id)
+};
+
+GtFramesTruth ReadGtFramesTruth(const std::string& path) {
+  GtFramesTruth g;
+  const CsvTable t = ParseCsvTable(ReadFileText(path), path);
+  const int cf = t.Column("frame");
+  if (cf < 0 || t.Column("h00") < 0)
+    throw Error(ExitCode::kInputError, path + ": needs columns frame and h00..h22");
+  static const char* const kNames[9] = {"h00", "h01", "h02", "h10", "h11",
+                                        "h12", "h20", "h21", "h22"};
+  int hc[9];
+  for (int i = 0; i < 9; ++i) {
+    hc[i] = t.Column(kNames[i]);
+    if (hc[i] < 0) throw Error(ExitCode::kInputError, path + ": missing h columns");
+  }
+  std::vector<int> top_cols;
+  for (int k = 0;; ++k) {
+    const int c = t.Column("textured_top_y_px_" + std::to_string(k));
+    if (c < 0) break;
+    top_cols.push_back(c);
+  }
+  const int tf = t.Column("textured_fraction");
+  std::map<int, int> share_cols;  // id -> column
+  for (size_t c = 0; c < t.header.size(); ++c) {
+    const std::string& h = t.header[c];
+    const std::string prefix = "ground_share_";
+    if (h.rfind(prefix, 0) != 0) continue;
+    char* end = nullptr;
+    const long id = std::strtol(h.c_str() + prefix.size(), &end, 10);
+    if (end && *end == '\0') share_cols[static_cast<int>(id)] = static_cast<int>(c);
+  }
+  g.has_region = top_cols.size() >= 2 && tf >= 0;
+  for (const auto& r : t.rows) {
+    const int f = static_cast<int>(std::lround(r[static_cast<size_t>(cf)])) - 1;
+    cv::Matx33d h;
+    bool finite = true;
+    for (int i = 0; i < 9; ++i) {
+      h.val[i] = r[static_cast<size_t>(hc[i])];
+      finite = finite && std::isfinite(h.val[i]);
+    }
+    if (finite) g.curr_from_prev[f] = h;
+    if (g.has_region) {
+      std::vector<double> top;
+      for (int c : top_cols) top.push_back(r[static_cast<size_t>(c)]);
+      g.textured_top_y_px[f] = top;
+      g.textured_fraction[f] = r[static_cast<size_t>(tf)];
+    }
+    for (const auto& [id, c] : share_cols)
+      if (std::isfinite(r[static_cast<size_t>(c)]))
+        g.ground_share[{f, id}] = r[static_cast<size_t>(c)];
+  }
+  return g;
+}
+
+}  // namespace
+
 nlohmann::json DetectEvalResult::ToJson() const {
   nlohmann::json j = {{"frames", frames},
                       {"gt_objects", gt_objects},
@@ -50,13 +181,29 @@ nlohmann::json DetectEvalResult::ToJson() const {
                       {"false_per_frame", false_per_frame()},
                       {"frames_with_homography", frames_with_homography},
                       {"flagged_fraction", flagged_fraction}};
+  if (has_ground_truth_region) {
+    j["gt_objects_textured_ground"] = gt_objects_textured;
+    j["recall_textured_ground"] =
+        gt_objects_textured ? nlohmann::json(recall_textured_ground()) : nlohmann::json();
+  } else {
+    j["recall_textured_ground"] = nullptr;
+  }
+  const auto known = [](double v) { return v >= 0 ? nlohmann::json(v) : nlohmann::json(); };
   if (has_true_homography) {
     j["homography_frames_compared"] = homography_frames_compared;
-    j["homography_error_mean_px"] = homography_error_mean_px;
-    j["homography_error_median_px"] = homography_error_median_px;
-    j["homography_error_max_px"] = homography_error_max_px;
+    j["homography_error_mean_px"] = known(homography_error_mean_px);
+    j["homography_error_median_px"] = known(homography_error_median_px);
+    j["homography_error_max_px"] = known(homography_error_max_px);
   } else {
     j["homography_error_mean_px"] = nullptr;
+  }
+  if (has_true_homography && has_ground_truth_region) {
+    j["ground_homography_frames_compared"] = ground_homography_frames_compared;
+    j["ground_homography_error_mean_px"] = known(ground_homography_error_mean_px);
+    j["ground_homography_error_median_px"] = known(ground_homography_error_median_px);
+    j["ground_homography_error_max_px"] = known(ground_homography_error_max_px);
+  } else {
+    j["ground_homography_error_mean_px"] = nullptr;
   }
   return j;
 }
@@ -68,13 +215,30 @@ DetectEvalResult EvaluateDetections(const std::string& gt_dir, const std::string
   const std::vector<FrameRow> frames = ReadFramesCsv(run_dir + "/frames.csv");
   const std::vector<DetectionRow> dets = ReadDetectionsCsv(run_dir + "/detections.csv");
   res.frames = static_cast<int>(frames.size());
-  std::map<int, std::vector<cv::Rect2d>> gt_by_frame, det_by_frame;
+
+  const std::string gt_frames_path = gt_dir + "/gt_frames.csv";
+  std::error_code ec;
+  const bool has_gt_frames = std::filesystem::exists(gt_frames_path, ec);
+  const GtFramesTruth truth = has_gt_frames ? ReadGtFramesTruth(gt_frames_path) : GtFramesTruth{};
+  res.has_ground_truth_region = truth.has_region;
+
+  struct GtBox {
+    int id;
+    cv::Rect2d box;
+  };
+  std::map<int, std::vector<GtBox>> gt_by_frame;
+  std::map<int, std::vector<cv::Rect2d>> det_by_frame;
   for (const MotRow& r : gt)
     if (r.conf != 0 && r.frame >= 1 && r.frame <= res.frames)
-      gt_by_frame[r.frame - 1].emplace_back(r.x_px, r.y_px, r.w_px, r.h_px);
+      gt_by_frame[r.frame - 1].push_back({r.id, cv::Rect2d(r.x_px, r.y_px, r.w_px, r.h_px)});
   for (const DetectionRow& d : dets) det_by_frame[d.frame_index].push_back(d.det.bbox_px);
 
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  res.per_frame.resize(frames.size());
   for (int f = 0; f < res.frames; ++f) {
+    FrameEval& fe = res.per_frame[static_cast<size_t>(f)];
+    fe.frame_index = f;
+    fe.corner_error_px = fe.ground_corner_error_px = fe.textured_fraction = nan;
     const auto& g = gt_by_frame[f];
     const auto& d = det_by_frame[f];
     res.detections += static_cast<int>(d.size());
@@ -87,7 +251,7 @@ DetectEvalResult EvaluateDetections(const std::string& gt_dir, const std::string
     std::vector<char> det_touches(d.size(), 0);
     for (size_t gi = 0; gi < g.size(); ++gi)
       for (size_t di = 0; di < d.size(); ++di) {
-        const double iou = ExtendedIou(g[gi], d[di], opt.min_area_px);
+        const double iou = ExtendedIou(g[gi].box, d[di], opt.min_area_px);
         if (iou >= opt.match_iou) {
           pairs.push_back({iou, gi, di});
           det_touches[di] = 1;
@@ -102,12 +266,21 @@ DetectEvalResult EvaluateDetections(const std::string& gt_dir, const std::string
     }
     for (size_t gi = 0; gi < g.size(); ++gi) {
       res.gt_matched += gm[gi];
-      if (g[gi].width >= opt.min_object_side_px && g[gi].height >= opt.min_object_side_px) {
+      fe.matched += gm[gi];
+      const cv::Rect2d& b = g[gi].box;
+      if (b.width >= opt.min_object_side_px && b.height >= opt.min_object_side_px) {
         ++res.gt_objects_min_size;
         res.gt_matched_min_size += gm[gi];
+        const auto it = truth.ground_share.find({f, g[gi].id});
+        if (it != truth.ground_share.end() && it->second >= opt.min_ground_share) {
+          ++res.gt_objects_textured;
+          res.gt_matched_textured += gm[gi];
+        }
       }
     }
-    for (size_t di = 0; di < d.size(); ++di) res.false_detections += det_touches[di] ? 0 : 1;
+    fe.gt_objects = static_cast<int>(g.size());
+    for (size_t di = 0; di < d.size(); ++di) fe.false_detections += det_touches[di] ? 0 : 1;
+    res.false_detections += fe.false_detections;
   }
 
   int flagged = 0;
@@ -117,9 +290,7 @@ DetectEvalResult EvaluateDetections(const std::string& gt_dir, const std::string
   }
   res.flagged_fraction = res.frames > 1 ? static_cast<double>(flagged) / (res.frames - 1) : 0;
 
-  const std::string gt_frames_path = gt_dir + "/gt_frames.csv";
-  std::error_code ec;
-  if (std::filesystem::exists(gt_frames_path, ec)) {
+  if (has_gt_frames) {
     const nlohmann::json run = [&] {
       const std::string p = run_dir + "/run.json";
       try {
@@ -131,41 +302,42 @@ DetectEvalResult EvaluateDetections(const std::string& gt_dir, const std::string
     const cv::Size size(run.value("width", 0), run.value("height", 0));
     if (size.width <= 0 || size.height <= 0)
       throw Error(ExitCode::kInputError, run_dir + "/run.json: no width/height");
-    const CsvTable t = ParseCsvTable(ReadFileText(gt_frames_path), gt_frames_path);
-    const int cf = t.Column("frame"), ch = t.Column("h00");
-    if (cf < 0 || ch < 0)
-      throw Error(ExitCode::kInputError, gt_frames_path + ": needs columns frame and h00..h22");
-    std::map<int, cv::Matx33d> truth;
-    for (const auto& r : t.rows) {
-      cv::Matx33d h;
-      bool finite = true;
-      for (int i = 0; i < 9; ++i) {
-        static const char* const kNames[9] = {"h00", "h01", "h02", "h10", "h11",
-                                              "h12", "h20", "h21", "h22"};
-        const int c = t.Column(kNames[i]);
-        if (c < 0) throw Error(ExitCode::kInputError, gt_frames_path + ": missing h columns");
-        h.val[i] = r[static_cast<size_t>(c)];
-        finite = finite && std::isfinite(h.val[i]);
+    std::vector<double> errs, ground_errs;
+    for (size_t i = 0; i < frames.size(); ++i) {
+      const FrameRow& f = frames[i];
+      FrameEval* fe = f.frame_index >= 0 && f.frame_index < res.frames
+                          ? &res.per_frame[static_cast<size_t>(f.frame_index)]
+                          : nullptr;
+      if (fe) {
+        fe->homography_ok = f.homography_ok;
+        fe->inliers = f.inliers;
+        const auto tf = truth.textured_fraction.find(f.frame_index - 1);
+        if (tf != truth.textured_fraction.end()) fe->textured_fraction = tf->second;
       }
-      if (finite) truth[static_cast<int>(r[static_cast<size_t>(cf)]) - 1] = h;
-    }
-    std::vector<double> errs;
-    for (const FrameRow& f : frames) {
       if (f.frame_index == 0 || !f.homography_ok) continue;
-      const auto it = truth.find(f.frame_index);
-      if (it == truth.end()) continue;
-      errs.push_back(MeanCornerError(f.curr_from_prev, it->second, size));
+      const auto it = truth.curr_from_prev.find(f.frame_index);
+      if (it == truth.curr_from_prev.end()) continue;
+      const double e = MeanCornerError(f.curr_from_prev, it->second, size);
+      errs.push_back(e);
+      if (fe) fe->corner_error_px = e;
+      // The compared points lie in the previous frame: its textured region.
+      const auto top = truth.textured_top_y_px.find(f.frame_index - 1);
+      if (top == truth.textured_top_y_px.end()) continue;
+      const double ge = GroundCornerError(f.curr_from_prev, it->second, size, top->second);
+      if (!std::isfinite(ge)) continue;
+      ground_errs.push_back(ge);
+      if (fe) fe->ground_corner_error_px = ge;
     }
     res.has_true_homography = true;
-    res.homography_frames_compared = static_cast<int>(errs.size());
-    if (!errs.empty()) {
-      double sum = 0;
-      for (double e : errs) sum += e;
-      res.homography_error_mean_px = sum / static_cast<double>(errs.size());
-      std::sort(errs.begin(), errs.end());
-      res.homography_error_median_px = errs[errs.size() / 2];
-      res.homography_error_max_px = errs.back();
-    }
+    const Stats whole = Summarize(errs), ground = Summarize(ground_errs);
+    res.homography_frames_compared = whole.n;
+    res.homography_error_mean_px = whole.mean;
+    res.homography_error_median_px = whole.median;
+    res.homography_error_max_px = whole.max;
+    res.ground_homography_frames_compared = ground.n;
+    res.ground_homography_error_mean_px = ground.mean;
+    res.ground_homography_error_median_px = ground.median;
+    res.ground_homography_error_max_px = ground.max;
   }
   return res;
 }

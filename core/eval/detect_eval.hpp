@@ -5,9 +5,18 @@
 //   IoU) and a match at IoU >= match_iou;
 // - false detections per frame: detections overlapping no ground-truth object at IoU >=
 //   match_iou (a second fragment of a matched object is not counted as false);
-// - homography error: when gt_frames.csv exists, the mean corner reprojection error (px) of the
-//   estimated curr_from_prev against the true one, over frames where the estimate was usable,
+// - recall on textured ground: the same over the object-frames at least min_object_side_px
+//   wide and high whose box is seen against textured ground (gt_frames.csv ground_share_<id> >=
+//   min_ground_share; the synthetic renderer's notion of textured, core/synth/renderer.hpp);
+// - homography error: when gt_frames.csv exists, over frames where the estimate was usable
+//   (frame 1 excluded), the distance between the images of points of the previous frame under
+//   the estimated and under the true curr_from_prev, averaged over four points:
+//     whole image:     the image's four corners (extrapolates the ground plane into the sky);
+//     textured ground: the four corners of the previous frame's textured ground region
+//                      (GroundCornerError; needs gt_frames.csv's textured_top_y_px_* columns,
+//                      frames whose previous frame shows no textured ground are not compared);
 //   plus the share of frames flagged without a homography.
+// Real clips have no gt_frames.csv: their homography and textured-ground numbers are unknown.
 #pragma once
 
 #include <string>
@@ -27,20 +36,48 @@ struct DetectEvalOptions {
   double min_area_px = 100.0;
   // Recall is also reported for objects at least this size (w and h, px).
   double min_object_side_px = 3.0;
+  // An object-frame counts as "on textured ground" when at least this share of its box is.
+  double min_ground_share = 0.5;
+};
+
+// Mean distance (px) between the images under a and under b of the four corners of the
+// textured ground region of an image of this size, given its top boundary sampled at
+// top_y_px.size() >= 2 evenly spaced columns x_k = k (width - 1) / (n - 1) (the region is every
+// (x_k, y) with top_y_px[k] <= y < height; top = height: none in that column). The corners are
+// (x_l, top_l), (x_r, top_r), (x_l, height - 1), (x_r, height - 1) with x_l and x_r the first
+// and last columns that have textured ground. NaN when no column has any.
+double GroundCornerError(const cv::Matx33d& a, const cv::Matx33d& b, cv::Size image,
+                         const std::vector<double>& top_y_px);
+
+// One frame's numbers (NaN where unknown), for finding outliers.
+struct FrameEval {
+  int frame_index = 0;  // 0-based
+  bool homography_ok = false;
+  int inliers = 0;
+  double corner_error_px = 0;         // whole-image corners
+  double ground_corner_error_px = 0;  // textured-ground corners
+  double textured_fraction = 0;       // of the previous frame
+  int gt_objects = 0, matched = 0, false_detections = 0;
 };
 
 struct DetectEvalResult {
-  int frames = 0;                  // frames the detector processed
-  int gt_objects = 0;              // gt object-frames in those frames
-  int gt_matched = 0;              //
-  int gt_objects_min_size = 0;     // gt object-frames with w, h >= min_object_side_px
-  int gt_matched_min_size = 0;     //
-  int detections = 0;              //
-  int false_detections = 0;        //
-  int frames_with_homography = 0;  //
+  int frames = 0;                        // frames the detector processed
+  int gt_objects = 0;                    // gt object-frames in those frames
+  int gt_matched = 0;                    //
+  int gt_objects_min_size = 0;           // gt object-frames with w, h >= min_object_side_px
+  int gt_matched_min_size = 0;           //
+  bool has_ground_truth_region = false;  // gt_frames.csv has ground_share_<id> columns
+  int gt_objects_textured = 0;           // of the min-size object-frames, those on textured ground
+  int gt_matched_textured = 0;           //
+  int detections = 0;                    //
+  int false_detections = 0;              //
+  int frames_with_homography = 0;        //
   double recall() const { return gt_objects ? static_cast<double>(gt_matched) / gt_objects : 0; }
   double recall_min_size() const {
     return gt_objects_min_size ? static_cast<double>(gt_matched_min_size) / gt_objects_min_size : 0;
+  }
+  double recall_textured_ground() const {
+    return gt_objects_textured ? static_cast<double>(gt_matched_textured) / gt_objects_textured : 0;
   }
   double false_per_frame() const {
     return frames ? static_cast<double>(false_detections) / frames : 0;
@@ -51,12 +88,23 @@ struct DetectEvalResult {
   double homography_error_mean_px = -1;
   double homography_error_median_px = -1;
   double homography_error_max_px = -1;
-  double flagged_fraction = 0;  // frames without a usable homography / frames (excl. frame 1)
+  // Over the textured ground region (negative when not known).
+  int ground_homography_frames_compared = 0;
+  double ground_homography_error_mean_px = -1;
+  double ground_homography_error_median_px = -1;
+  double ground_homography_error_max_px = -1;
+  std::vector<FrameEval> per_frame;  // one per processed frame (not in ToJson)
+  double flagged_fraction = 0;       // frames without a usable homography / frames (excl. frame 1)
   nlohmann::json ToJson() const;
 };
 
 // gt_dir holds gt.csv (and optionally gt_frames.csv); run_dir holds frames.csv, detections.csv
 // and run.json (the frame size). Throws aw::Error(kInputError) naming a missing or bad file.
+// The per-frame numbers as CSV with a header: frame (1-based), homography_ok, inliers,
+// corner_error_px, ground_corner_error_px, textured_fraction, gt_objects, matched,
+// false_detections (empty cells where unknown).
+std::string FormatEvalFramesCsv(const std::vector<FrameEval>& frames);
+
 DetectEvalResult EvaluateDetections(const std::string& gt_dir, const std::string& run_dir,
                                     const DetectEvalOptions& options = {});
 

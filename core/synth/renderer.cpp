@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -403,6 +404,61 @@ bool SceneRenderer::ProjectObject(size_t k, double t, const CameraPose& pose,
   return true;
 }
 
+double SceneRenderer::GroundContrast(const Eigen::Matrix3d& ray_from_px, double cam_z, double x,
+                                     double y) const {
+  const V3 d = ray_from_px * V3(x, y, 1.0);
+  const double sin_el = d.z() / d.norm();
+  if (!(sin_el < -1e-4)) return 0.0;  // the renderer's sky test
+  return std::exp(-(cam_z / -sin_el) / sc_.sky.visibility_m);
+}
+
+void SceneRenderer::FillGroundTruth(const CameraPose& pose, FrameTruth* ft) const {
+  const int w = in_.width_px, h = in_.height_px;
+  const Eigen::Matrix3d ray_from_px = pose.world_from_cam * in_.K().inverse();
+  const double cam_z = pose.position_m.z();
+  // Horizon: pixels whose ray is horizontal, l . (x, y, 1) = 0 with l = row z of ray_from_px.
+  const V3 l = ray_from_px.row(2).transpose();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const bool defined = std::abs(l.y()) > 1e-12 * l.norm();
+  ft->horizon_left_y_px = defined ? -l.z() / l.y() : nan;
+  ft->horizon_right_y_px = defined ? -(l.x() * (w - 1) + l.z()) / l.y() : nan;
+  // Shares of ground and textured ground on a grid of 4 x 4 px cells (their centres).
+  const int step = 4;
+  long ground = 0, textured = 0, cells = 0;
+  for (int y = step / 2; y < h; y += step)
+    for (int x = step / 2; x < w; x += step) {
+      const double c = GroundContrast(ray_from_px, cam_z, x, y);
+      ++cells;
+      const V3 d = ray_from_px * V3(x, y, 1.0);
+      if (d.z() / d.norm() < -1e-4) ++ground;
+      if (c >= kTexturedMinContrast) ++textured;
+    }
+  ft->ground_fraction = cells ? static_cast<double>(ground) / static_cast<double>(cells) : 0.0;
+  ft->textured_fraction = cells ? static_cast<double>(textured) / static_cast<double>(cells) : 0.0;
+  ft->textured_top_y_px.assign(kGroundProfileColumns, h);
+  for (int k = 0; k < kGroundProfileColumns; ++k) {
+    const double x = static_cast<double>(k) * (w - 1) / (kGroundProfileColumns - 1);
+    int top = h;
+    while (top > 0 && GroundContrast(ray_from_px, cam_z, x, top - 1) >= kTexturedMinContrast) --top;
+    ft->textured_top_y_px[static_cast<size_t>(k)] = top;
+  }
+  for (ObjectTruth& o : ft->objects) {
+    o.ground_share = 0;
+    if (!o.visible || o.w_px < 1 || o.h_px < 1) continue;
+    const int nx = std::min(8, static_cast<int>(o.w_px)),
+              ny = std::min(8, static_cast<int>(o.h_px));
+    int on = 0;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        // Pixel centres spread over the box (pixel i covers [i, i + 1) in MOT coordinates).
+        const double px = std::floor(o.x_px + (i + 0.5) * o.w_px / nx);
+        const double py = std::floor(o.y_px + (j + 0.5) * o.h_px / ny);
+        on += GroundContrast(ray_from_px, cam_z, px, py) >= kTexturedMinContrast ? 1 : 0;
+      }
+    o.ground_share = static_cast<double>(on) / (nx * ny);
+  }
+}
+
 FrameTruth SceneRenderer::Truth(int frame) const {
   FrameTruth ft;
   ft.frame = frame;
@@ -416,6 +472,7 @@ FrameTruth SceneRenderer::Truth(int frame) const {
     ProjectObject(k, ft.time_s, pose, &pts, &depth, &ot);
     ft.objects.push_back(ot);
   }
+  FillGroundTruth(pose, &ft);
   return ft;
 }
 

@@ -24,7 +24,18 @@ struct ObjectTruth {
   double visibility = 0;     // clipped box area / unclipped box area
   double range_m = 0;        // distance from the camera
   double time_to_cpa_s = 0;  // time until closest approach (negative after it)
+  // Share (0..1) of the box's pixels whose background (what the object hides) is textured
+  // ground (see kTexturedMinContrast); 0 when not visible. Sampled on up to 8 x 8 pixel centres.
+  double ground_share = 0;
 };
+
+// Ground pixels count as textured while the haze leaves at least this share of the ground
+// texture's contrast (exp(-distance / visibility_m) >= kTexturedMinContrast); farther ground,
+// and sky, do not.
+inline constexpr double kTexturedMinContrast = 0.5;
+// Image columns at which FrameTruth::textured_top_y_px samples the textured region's top
+// boundary: x_k = k (width - 1) / (kGroundProfileColumns - 1).
+inline constexpr int kGroundProfileColumns = 9;
 
 struct FrameTruth {
   int frame = 0;  // 0-based
@@ -32,6 +43,17 @@ struct FrameTruth {
   // Ground-plane homography: previous-frame pixels -> current-frame pixels (identity for 0).
   Eigen::Matrix3d curr_from_prev = Eigen::Matrix3d::Identity();
   std::vector<ObjectTruth> objects;  // in scenario order
+  // Where the ground is in this frame's image (pixel-centre coordinates). The horizon (the
+  // image of the ground plane's line at infinity) as its row at column x = 0 and at x = width
+  // - 1 (may lie outside the image; NaN when the horizon is (nearly) vertical in the image or
+  // not defined). Ground lies on the side of the line the camera's downward rays fall on.
+  double horizon_left_y_px = 0, horizon_right_y_px = 0;
+  double ground_fraction = 0;    // share of the image's pixels that show ground (0..1)
+  double textured_fraction = 0;  // share of the image's pixels that show textured ground
+  // kGroundProfileColumns entries: at column x_k the top row of the textured ground region,
+  // i.e. the smallest row y such that every pixel (x_k, y'), y <= y' < height, shows textured
+  // ground; height when the column's bottom pixel is not textured ground.
+  std::vector<double> textured_top_y_px;
 };
 
 struct ClosestApproach {
@@ -104,6 +126,10 @@ class SceneRenderer {
   void MotionBlur(double t_s, cv::Mat* out);
   void Expose(int frame, double t_s, cv::Mat* out);
   double Jitter(int axis, double t_s) const;
+  // Contrast left to the ground texture seen at pixel (x, y) (exp(-distance / visibility));
+  // 0 for sky. ray_from_px = world_from_cam K^-1 of the pose.
+  double GroundContrast(const Eigen::Matrix3d& ray_from_px, double cam_z, double x, double y) const;
+  void FillGroundTruth(const CameraPose& pose, FrameTruth* ft) const;
 
   Scenario sc_;
   Intrinsics in_;

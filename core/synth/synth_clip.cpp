@@ -1,6 +1,7 @@
 #include "core/synth/synth_clip.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -57,6 +58,10 @@ SynthStats WriteSyntheticClip(const Scenario& scenario_in, const SynthOptions& o
   std::string frames_csv = "frame,time_s,h00,h01,h02,h10,h11,h12,h20,h21,h22";
   for (const ObjectSpec& o : sc.objects)
     frames_csv += ",range_m_" + std::to_string(o.id) + ",tca_s_" + std::to_string(o.id);
+  frames_csv += ",horizon_left_y_px,horizon_right_y_px,ground_fraction,textured_fraction";
+  for (int k = 0; k < kGroundProfileColumns; ++k)
+    frames_csv += ",textured_top_y_px_" + std::to_string(k);
+  for (const ObjectSpec& o : sc.objects) frames_csv += ",ground_share_" + std::to_string(o.id);
   frames_csv += "\n";
   struct Seen {
     int first = 0, last = 0, count = 0;
@@ -103,6 +108,15 @@ SynthStats WriteSyntheticClip(const Scenario& scenario_in, const SynthOptions& o
       seen[k].last = i + 1;
       ++seen[k].count;
     }
+    const auto finite_or_empty = [](double v, const char* f) {
+      return std::isfinite(v) ? Fmt(f, v) : std::string(",");
+    };
+    frames_csv += finite_or_empty(truth.horizon_left_y_px, ",%.3f") +
+                  finite_or_empty(truth.horizon_right_y_px, ",%.3f") +
+                  Fmt(",%.4f", truth.ground_fraction) + Fmt(",%.4f", truth.textured_fraction);
+    for (double y : truth.textured_top_y_px) frames_csv += Fmt(",%.0f", y);
+    for (const ObjectTruth& o : truth.objects)
+      frames_csv += o.visible ? Fmt(",%.3f", o.ground_share) : std::string(",");
     frames_csv += "\n";
     if (opts.progress) opts.progress(i + 1, n);
   }

@@ -10,7 +10,15 @@
 //                   curr_from_prev ground homography (previous-frame pixels -> current-frame
 //                   pixels, row-major, H(2,2) = 1, identity for frame 1), then per object
 //                   range_m_<id> (camera to object, metres) and tca_s_<id> (time to closest
-//                   approach, seconds, negative after it)
+//                   approach, seconds, negative after it), then where the ground is in this
+//                   frame's image (renderer.hpp, FrameTruth): horizon_left_y_px,
+//                   horizon_right_y_px (the horizon's row at x = 0 and x = width - 1, empty
+//                   when undefined), ground_fraction and textured_fraction (shares of the
+//                   image showing ground / textured ground, haze contrast >=
+//                   kTexturedMinContrast), textured_top_y_px_0..8 (top row of the textured
+//                   ground region at column x_k = k (width - 1) / 8; height when none), and
+//                   per object ground_share_<id> (share of its box seen against textured
+//                   ground, 0..1; empty when not visible)
 //   info.json       {"clip", "width", "height", "fps", "frames", "objects", "scenario", "seed",
 //                   "source", "note"}
 // Every file is written under a temporary name and renamed when complete.

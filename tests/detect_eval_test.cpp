@@ -1,0 +1,140 @@
+// The detection evaluation's textured-ground metrics (core/eval/detect_eval.hpp) on hand-made
+// cases with known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "core/common/fs_util.hpp"
+#include "core/eval/detect_eval.hpp"
+#include "core/eval/mot_io.hpp"
+#include "core/homography/homography.hpp"
+#include "core/pipeline/detect_io.hpp"
+#include "tests/test_support.hpp"
+
+namespace aw {
+namespace {
+
+TEST(GroundCornerError, UsesTheCornersOfTheTexturedRegion) {
+  const cv::Size size(101, 81);  // columns x_k = 12.5 k
+  // No texture in columns 0, 1 and 8; the region's top is row 50 at x = 25, row 60 at x = 87.5.
+  const std::vector<double> top = {81, 81, 50, 40, 30, 40, 50, 60, 81};
+  const double s = 1.01;  // b scales about the origin: the error at p is (s - 1) |p|
+  const cv::Matx33d a = cv::Matx33d::eye(), b(s, 0, 0, 0, s, 0, 0, 0, 1);
+  const double expected =
+      (s - 1) *
+      (std::hypot(25, 50) + std::hypot(87.5, 60) + std::hypot(25, 80) + std::hypot(87.5, 80)) / 4;
+  EXPECT_NEAR(GroundCornerError(a, b, size, top), expected, 1e-9);
+  // The whole image (every column textured from row 0) gives the image-corner error.
+  EXPECT_NEAR(GroundCornerError(a, b, size, std::vector<double>(9, 0.0)),
+              MeanCornerError(a, b, size), 1e-9);
+  // A top above the image is clamped to row 0.
+  EXPECT_NEAR(GroundCornerError(a, b, size, std::vector<double>(9, -30.0)),
+              MeanCornerError(a, b, size), 1e-9);
+  // No textured ground at all: unknown.
+  EXPECT_TRUE(std::isnan(GroundCornerError(a, b, size, std::vector<double>(9, 81.0))));
+  EXPECT_TRUE(std::isnan(GroundCornerError(a, b, size, {10.0})));
+}
+
+// A 200 x 100 clip of 3 frames: the true motion is a 2 px shift; the estimate adds a shear
+// that is exact on the bottom row and wrong by c (99 - y) px higher up; the textured ground
+// starts at row 50. Object 1 (always detected) is seen against ground, object 2 (never
+// detected) against sky.
+struct Case {
+  std::string gt, run;
+};
+Case WriteCase(const test::TempDir& tmp, bool region_columns, double c) {
+  Case k{tmp / "gt", tmp / "run"};
+  EnsureOutputDir(k.gt);
+  std::vector<MotRow> gt;
+  std::vector<FrameRow> frames;
+  std::vector<DetectionRow> dets;
+  std::string csv = "frame,time_s,h00,h01,h02,h10,h11,h12,h20,h21,h22";
+  if (region_columns) {
+    csv += ",horizon_left_y_px,horizon_right_y_px,ground_fraction,textured_fraction";
+    for (int i = 0; i < 9; ++i) csv += ",textured_top_y_px_" + std::to_string(i);
+    csv += ",ground_share_1,ground_share_2";
+  }
+  csv += "\n";
+  for (int f = 0; f < 3; ++f) {
+    const double tx = f == 0 ? 0 : 2;
+    csv += std::to_string(f + 1) + "," + std::to_string(f / 30.0) + ",1,0," + std::to_string(tx) +
+           ",0,1,0,0,0,1";
+    if (region_columns) {
+      csv += ",40,40,0.6,0.5";
+      for (int i = 0; i < 9; ++i) csv += ",50";
+      csv += ",1,0";
+    }
+    csv += "\n";
+    gt.push_back({f + 1, 1, 100, 70, 6, 6, 1, 1, 1});
+    gt.push_back({f + 1, 2, 100, 10, 6, 6, 1, 1, 1});
+    FrameRow r;
+    r.frame_index = f;
+    r.homography_ok = f > 0;
+    r.inliers = 50;
+    r.curr_from_prev =
+        f == 0 ? cv::Matx33d::eye() : cv::Matx33d(1, -c, 99 * c + tx, 0, 1, 0, 0, 0, 1);
+    frames.push_back(r);
+    DetectionRow d;
+    d.frame_index = f;
+    d.det.bbox_px = cv::Rect2d(101, 70, 6, 6);
+    dets.push_back(d);
+  }
+  WriteFileAtomic(k.gt + "/gt.csv", FormatGtCsv(gt));
+  WriteFileAtomic(k.gt + "/gt_frames.csv", csv);
+  EnsureOutputDir(k.run);
+  WriteDetectRun(k.run, "clip.mp4", cv::Size(200, 100), 30, frames, dets);
+  return k;
+}
+
+TEST(DetectEval, SeparatesTheTexturedGroundFromTheWholeImage) {
+  test::TempDir tmp("deteval_ground");
+  const Case k = WriteCase(tmp, true, 0.02);
+  const DetectEvalResult r = EvaluateDetections(k.gt, k.run);
+  ASSERT_TRUE(r.has_true_homography);
+  ASSERT_TRUE(r.has_ground_truth_region);
+  // Whole image: top corners 0.02 * 99 px off, bottom corners exact.
+  EXPECT_EQ(r.homography_frames_compared, 2);
+  EXPECT_NEAR(r.homography_error_mean_px, 0.02 * 99 / 2, 1e-6);
+  EXPECT_NEAR(r.homography_error_max_px, 0.02 * 99 / 2, 1e-6);
+  // Textured ground: its top corners (row 50) 0.02 * 49 px off.
+  EXPECT_EQ(r.ground_homography_frames_compared, 2);
+  EXPECT_NEAR(r.ground_homography_error_mean_px, 0.02 * 49 / 2, 1e-6);
+  EXPECT_NEAR(r.ground_homography_error_median_px, 0.02 * 49 / 2, 1e-6);
+  // Recall: 3 of 6 object-frames; on textured ground 3 of 3.
+  EXPECT_EQ(r.gt_objects_min_size, 6);
+  EXPECT_NEAR(r.recall_min_size(), 0.5, 1e-12);
+  EXPECT_EQ(r.gt_objects_textured, 3);
+  EXPECT_NEAR(r.recall_textured_ground(), 1.0, 1e-12);
+  // Per frame: frame 1 has no comparison, frames 2 and 3 both errors.
+  ASSERT_EQ(r.per_frame.size(), 3u);
+  EXPECT_TRUE(std::isnan(r.per_frame[0].corner_error_px));
+  EXPECT_NEAR(r.per_frame[2].corner_error_px, 0.99, 1e-6);
+  EXPECT_NEAR(r.per_frame[2].ground_corner_error_px, 0.49, 1e-6);
+  EXPECT_NEAR(r.per_frame[2].textured_fraction, 0.5, 1e-12);
+  EXPECT_EQ(r.per_frame[2].matched, 1);
+  const std::string csv = FormatEvalFramesCsv(r.per_frame);
+  EXPECT_NE(csv.find("\n3,1,50,0.9900,0.4900,0.5000,2,1,0\n"), std::string::npos) << csv;
+  const nlohmann::json j = r.ToJson();
+  EXPECT_NEAR(j["ground_homography_error_mean_px"].get<double>(), 0.49, 1e-6);
+  EXPECT_NEAR(j["recall_textured_ground"].get<double>(), 1.0, 1e-12);
+}
+
+// gt_frames.csv from before the textured-ground columns: the whole-image error as before, the
+// textured-ground numbers unknown (null in JSON), never 0.
+TEST(DetectEval, OldGroundTruthHasNoTexturedGroundNumbers) {
+  test::TempDir tmp("deteval_old");
+  const Case k = WriteCase(tmp, false, 0.02);
+  const DetectEvalResult r = EvaluateDetections(k.gt, k.run);
+  EXPECT_TRUE(r.has_true_homography);
+  EXPECT_FALSE(r.has_ground_truth_region);
+  EXPECT_NEAR(r.homography_error_mean_px, 0.99, 1e-6);
+  EXPECT_EQ(r.ground_homography_frames_compared, 0);
+  EXPECT_EQ(r.gt_objects_textured, 0);
+  const nlohmann::json j = r.ToJson();
+  EXPECT_TRUE(j["ground_homography_error_mean_px"].is_null());
+  EXPECT_TRUE(j["recall_textured_ground"].is_null());
+}
+
+}  // namespace
+}  // namespace aw
