@@ -72,10 +72,10 @@ TEST(DetectScenario, BackgroundOnlyTurnHasAccurateHomographyAndFewFalseDetection
 
 // An independently moving object at least 3x3 px on textured ground is found in >= 90 % of
 // those frames (extended IoU >= 0.2), with at most 0.5 false detections per frame.
-void ExpectRecall(const Short& s) {
+void ExpectRecall(const Short& s, const std::string& extra = "") {
   test::TempDir tmp("scen_r_" + s.scenario);
   const std::string gt = Render(s, tmp);
-  const nlohmann::json j = DetectEval(gt, tmp / "run");
+  const nlohmann::json j = DetectEval(gt, tmp / "run", extra);
   ASSERT_GE(j["gt_objects_min_size"].get<int>(), s.frames / 2) << s.scenario;
   EXPECT_GE(j["recall_min_size"].get<double>(), 0.9) << s.scenario;
   EXPECT_LE(j["false_per_frame"].get<double>(), 0.5) << s.scenario;
@@ -84,6 +84,51 @@ void ExpectRecall(const Short& s) {
 TEST(DetectScenario, RecallCrossingOnly) {
   ExpectRecall({"crossing_only", 30});
 }
+
+// Not met with the defaults (full-clip numbers from `eval-detect --suite`, adaptive, recall
+// over object-frames >= 3x3 px / false detections per frame; "D" = detect.kernel_shape=rect,
+// detect.erode_size_px=2, the 2x2 erosion that keeps 2-px-wide targets):
+// bird_only 0.878 / 0.07 (D: 0.960 / 0.83).
+TEST(DetectScenario, DISABLED_RecallBirdOnly) {
+  ExpectRecall({"bird_only", 30});
+}
+// ground_vehicle_only 0.546 / 0.07: 45 % of the object-frames are erased by the 3x3 erosion
+// (explain-misses). D: 0.898 / 0.77; erosion off + detect.min_raw_px=4: 0.956 / 3.71.
+TEST(DetectScenario, DISABLED_RecallGroundVehicleOnly) {
+  ExpectRecall({"ground_vehicle_only", 30});
+}
+// paper_head_on_circle 0.702 / 0.24 (erosion off + detect.min_raw_px=4: 0.940 / 4.80).
+TEST(DetectScenario, DISABLED_RecallPaperHeadOnCircle) {
+  ExpectRecall({"paper_head_on_circle", 30});
+}
+// The approaches: most missed object-frames are below the threshold while the target moves
+// less than 0.5 px per frame against the ground (a collision course holds its bearing) or are
+// erased by the erosion. approach_with_crossing 0.499, long_range_approach 0.131,
+// heavy_shake 0.135, exposure_flicker 0.146, turning_approach_720p 0.514.
+TEST(DetectScenario, DISABLED_RecallApproachWithCrossing) {
+  ExpectRecall({"approach_with_crossing", 30, 6.0});
+}
+// Exposure flicker does not raise false detections in the adaptive mode: on a 40-frame excerpt
+// with the +35 % exposure jump at frame 16 the adaptive mode makes no more false detections per
+// frame than the fixed threshold. Not met with the defaults: 0.47 against 0.20. The adaptive
+// false detections sit on the frames where the MAD collapses (H.264 copies static blocks, so
+// most of |difference| is exactly 0) and the threshold falls to its 12-grey floor.
+void ExpectFlickerAdaptiveNoWorseThanFixed(const std::string& adaptive_extra) {
+  test::TempDir tmp("scen_flicker");
+  const std::string gt = Render({"exposure_flicker", 40, 2.5}, tmp);
+  const nlohmann::json a = DetectEval(gt, tmp / "adaptive", adaptive_extra);
+  const nlohmann::json f = DetectEval(gt, tmp / "fixed", kFixed);
+  EXPECT_LE(a["false_per_frame"].get<double>(), f["false_per_frame"].get<double>());
+}
+TEST(DetectScenario, DISABLED_ExposureFlickerAdaptiveNoWorseThanFixed) {
+  ExpectFlickerAdaptiveNoWorseThanFixed("");
+}
+// Met with the noise taken from the 90th percentile of |difference| instead of the median
+// (not fooled by the copied blocks): 0.05 against 0.20 false detections per frame.
+TEST(DetectScenario, ExposureFlickerAdaptiveWithQuantileNoiseNoWorseThanFixed) {
+  ExpectFlickerAdaptiveNoWorseThanFixed("--set detect.noise_quantile=0.9");
+}
+
 // A strip of ground under a featureless sky: the inliers pin the homography down only on the
 // strip, so the frames are flagged (predicted corner error too large) instead of accepting a
 // model that is tens of px wrong over the sky.

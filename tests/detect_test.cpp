@@ -238,6 +238,24 @@ DetectParams FixedAt25() {
   return p;
 }
 
+TEST(Detector, QuantileNoiseEstimateMatchesTheMadAtTheMedianAndSurvivesZeroInflation) {
+  EXPECT_NEAR(HalfNormalQuantile(0.5) * 1.4826, 1.0, 1e-4);
+  EXPECT_NEAR(HalfNormalQuantile(0.9), 1.6449, 1e-3);
+  // |difference| of sigma 4 noise on 30 % of the pixels, exactly 0 on the rest (copied blocks).
+  cv::Mat d(200, 200, CV_8U, cv::Scalar(0));
+  cv::Mat noise(200, 60, CV_32F);
+  cv::RNG rng(3);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 4);
+  noise = cv::abs(noise);
+  noise.convertTo(d(cv::Rect(0, 0, 60, 200)), CV_8U);
+  const cv::Mat valid(d.size(), CV_8U, cv::Scalar(255));
+  EXPECT_LT(MaskedQuantileInterpolated(d, valid, 0.5, nullptr), 0.5);  // the MAD collapses
+  long long n = 0;
+  const double q90 = MaskedQuantileInterpolated(d, valid, 0.9, &n);
+  EXPECT_EQ(n, 200 * 200);
+  EXPECT_GT(q90, 2.0);  // the 0.67-quantile of the noisy 30 % (4 x 0.97 = 3.9)
+}
+
 TEST(Detector, HysteresisGrowsASeedIntoItsFaintNeighboursOnly) {
   FlatPair f;
   f.Add({100, 100, 3, 3}, 15);  // a faint 3x3 target (between 0.5 x and 1 x the threshold)

@@ -12,6 +12,8 @@ const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
                "fixed mode: |difference| above this is motion (grey levels)"),
       AW_PARAM(S, adaptive_k, K::kFloat, 1.0, 50.0, 0.1,
                "adaptive mode: threshold in units of the robust noise sigma"),
+      AW_PARAM(S, noise_quantile, K::kFloat, 0.05, 0.95, 0.05,
+               "adaptive mode: quantile of |difference| the noise sigma is taken from (0.5 = MAD)"),
       AW_PARAM(S, adaptive_min_threshold, K::kFloat, 0.0, 255.0, 1.0,
                "adaptive mode: floor of the threshold (grey levels)"),
       AW_PARAM(S, noise_tile_px, K::kInt, 0, 1024, 16,

@@ -21,6 +21,10 @@ struct DetectParams {
   double threshold = 25.0;
   // Adaptive mode: threshold = k x 1.4826 x MAD of the valid difference pixels.
   double adaptive_k = 13.0;
+  // Adaptive mode: the noise sigma is this quantile of |difference| divided by the same
+  // quantile of |N(0, 1)| (0.5 = the MAD). A higher quantile is not fooled when most pixels
+  // difference to exactly 0 (video coders copy static blocks), which collapses the MAD.
+  double noise_quantile = 0.5;
   // Adaptive mode: the threshold never drops below this grey level.
   double adaptive_min_threshold = 12.0;
   // Adaptive mode: side (px) of the square tiles over which the noise (MAD) is estimated

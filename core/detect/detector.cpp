@@ -56,17 +56,28 @@ int MaskedMedian(const cv::Mat& image, const cv::Mat& valid) {
 }
 
 double MaskedMedianInterpolated(const cv::Mat& image, const cv::Mat& valid) {
-  return MaskedMedianInterpolatedCount(image, valid, nullptr);
+  return MaskedQuantileInterpolated(image, valid, 0.5, nullptr);
 }
 
-double MaskedMedianInterpolatedCount(const cv::Mat& image, const cv::Mat& valid, long long* count) {
+double HalfNormalQuantile(double q) {
+  // Solves erf(z / sqrt(2)) = q by bisection (q in (0, 1)).
+  double lo = 0, hi = 10;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (std::erf(mid / std::sqrt(2.0)) < q ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double MaskedQuantileInterpolated(const cv::Mat& image, const cv::Mat& valid, double q,
+                                  long long* count) {
   int hist[256] = {0};
   const long long total = MaskedHistogram(image, valid, hist);
   if (count) *count = total;
   if (total == 0) return -1;
   // The values are |difference|, integers: value i stands for [i - 0.5, i + 0.5) (value 0 for
-  // [0, 0.5)); the median is interpolated linearly inside the bin that holds it.
-  const double half = total / 2.0;
+  // [0, 0.5)); the quantile is interpolated linearly inside the bin that holds it.
+  const double half = static_cast<double>(total) * q;
   long long acc = 0;
   for (int i = 0; i < 256; ++i) {
     if (hist[i] > 0 && acc + hist[i] >= half) {
@@ -103,16 +114,19 @@ void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
   // Threshold.
   auto t0 = std::chrono::steady_clock::now();
   const bool adaptive = params.threshold_mode == ThresholdMode::kAdaptive;
-  const auto adaptive_threshold = [&](double median) {
-    return std::max(params.adaptive_min_threshold, params.adaptive_k * 1.4826 * median);
+  // sigma = (the noise_quantile of |d|) / (that quantile of |N(0, 1)|): 1.4826 x MAD at 0.5.
+  const double z = HalfNormalQuantile(params.noise_quantile);
+  const auto adaptive_threshold = [&](double quantile) {
+    return std::max(params.adaptive_min_threshold, params.adaptive_k * quantile / z);
   };
   double thr = params.threshold;
   double global_median = 0;
   if (adaptive) {
     // After compensation the signed difference has median ~0, so its MAD is median(|d|).
     // The noise level comes from the plain difference (the tolerant one is mostly 0).
-    global_median = std::max(0.0, MaskedMedianInterpolated(plain_diff, valid));
-    out->noise_sigma = 1.4826 * global_median;
+    global_median = std::max(
+        0.0, MaskedQuantileInterpolated(plain_diff, valid, params.noise_quantile, nullptr));
+    out->noise_sigma = global_median / z;
     thr = adaptive_threshold(global_median);
   }
   out->threshold_used = thr;
@@ -132,7 +146,8 @@ void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
       for (int x = 0; x < size.width; x += t) {
         const cv::Rect r(x, y, std::min(t, size.width - x), std::min(t, size.height - y));
         long long count = 0;
-        const double med = MaskedMedianInterpolatedCount(plain_diff(r), valid(r), &count);
+        const double med =
+            MaskedQuantileInterpolated(plain_diff(r), valid(r), params.noise_quantile, &count);
         threshold_region(r, adaptive_threshold(4 * count >= r.area() ? med : global_median));
       }
   } else {

@@ -22,8 +22,12 @@ int MaskedMedian(const cv::Mat& image, const cv::Mat& valid);
 // [i - 0.5, i + 0.5) and the median interpolated inside its bin (-1 when none). The adaptive
 // threshold uses it so that k x MAD does not jump by k x 1.48 grey levels at a time.
 double MaskedMedianInterpolated(const cv::Mat& image, const cv::Mat& valid);
-// The same, also giving the number of valid pixels (may be null).
-double MaskedMedianInterpolatedCount(const cv::Mat& image, const cv::Mat& valid, long long* count);
+// The same interpolation for the q-quantile (0 < q < 1), also giving the number of valid
+// pixels (count may be null).
+double MaskedQuantileInterpolated(const cv::Mat& image, const cv::Mat& valid, double q,
+                                  long long* count);
+// z with P(|N(0, 1)| < z) = q: the q-quantile of |difference| over z estimates sigma.
+double HalfNormalQuantile(double q);
 
 class Detector {
  public:
