@@ -65,9 +65,52 @@ TEST(DetectScenario, BackgroundOnlyTurnHasAccurateHomographyAndFewFalseDetection
   const nlohmann::json a = DetectEval(gt, tmp / "adaptive");
   EXPECT_EQ(a["flagged_fraction"].get<double>(), 0.0);
   EXPECT_LT(a["homography_error_mean_px"].get<double>(), 0.5);
+  EXPECT_LE(a["ground_homography_error_mean_px"].get<double>(), 0.5);
   EXPECT_LE(a["false_per_frame"].get<double>(), 0.5);
   const nlohmann::json f = DetectEval(gt, tmp / "fixed", kFixed);
   EXPECT_LE(f["false_per_frame"].get<double>(), 0.5);
+}
+
+// The estimated homography is within 0.5 px of the truth on textured ground: the mean, over
+// the frames, of the error at the four corners of the previous frame's textured ground region
+// (eval-detect's ground_homography_error_mean_px; the whole-image corners also extrapolate
+// into the sky). Short excerpts of every textured scenario except heavy_shake (0.62 px on the
+// full clip: blur- and noise-limited flow, see the closing note).
+void ExpectGroundHomography(const Short& s) {
+  test::TempDir tmp("scen_h_" + s.scenario);
+  const std::string gt = Render(s, tmp);
+  const nlohmann::json j = DetectEval(gt, tmp / "run");
+  ASSERT_GE(j["ground_homography_frames_compared"].get<int>(), s.frames * 9 / 10) << s.scenario;
+  EXPECT_LE(j["ground_homography_error_mean_px"].get<double>(), 0.5) << s.scenario;
+}
+
+TEST(DetectScenario, GroundHomographyApproachWithCrossing) {
+  ExpectGroundHomography({"approach_with_crossing", 20});
+}
+TEST(DetectScenario, GroundHomographyBirdOnly) {
+  ExpectGroundHomography({"bird_only", 20});
+}
+TEST(DetectScenario, GroundHomographyCrossingOnly) {
+  ExpectGroundHomography({"crossing_only", 20});
+}
+// Includes the +35 % exposure jump (moved to 0.5 s) and the flicker.
+TEST(DetectScenario, GroundHomographyExposureFlicker) {
+  ExpectGroundHomography({"exposure_flicker", 30, 2.5});
+}
+TEST(DetectScenario, GroundHomographyGroundVehicleOnly) {
+  ExpectGroundHomography({"ground_vehicle_only", 20});
+}
+TEST(DetectScenario, GroundHomographyLongRangeApproach) {
+  ExpectGroundHomography({"long_range_approach", 20});
+}
+TEST(DetectScenario, GroundHomographyPaperHeadOnCircle) {
+  ExpectGroundHomography({"paper_head_on_circle", 20});
+}
+TEST(DetectScenario, GroundHomographyRecedingOnly) {
+  ExpectGroundHomography({"receding_only", 20});
+}
+TEST(DetectScenario, GroundHomographyTurningApproach720p) {
+  ExpectGroundHomography({"turning_approach_720p", 20});
 }
 
 // An independently moving object at least 3x3 px on textured ground is found in >= 90 % of

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <opencv2/imgproc.hpp>
 
 #include "core/features/feature_tracker.hpp"
@@ -35,6 +37,36 @@ TEST(FeatureTracker, TracksATranslationAccuratelyAndRecordsTheFlow) {
   }
   // Sub-pixel accuracy for nearly all; a few sit on straight edges (aperture problem).
   EXPECT_GE(good, f.kept_curr_px.size() * 95 / 100);
+}
+
+// A 12 % exposure change between two frames biases LK's flow; normalising the brightness
+// before LK (lk_gain_normalize) brings it back to the accuracy of an unchanged exposure.
+double MeanFlowErrorUnderGain(bool normalize, double gain) {
+  const cv::Mat tex = test::MakeGroundTexture({320, 240}, 3);
+  FeatureParams p;
+  p.lk_gain_normalize = normalize;
+  FeatureTracker t;
+  FeatureFrame f;
+  StageTimings tm;
+  t.Process(tex, p, &f, &tm);
+  cv::Mat next;
+  Shift(tex, 2.5, 1.25).convertTo(next, CV_8U, gain);
+  t.Process(next, p, &f, &tm);
+  EXPECT_GT(f.kept_curr_px.size(), 100u);
+  double sum = 0;
+  for (size_t i = 0; i < f.kept_curr_px.size(); ++i) {
+    const cv::Point2f d = f.kept_curr_px[i] - f.kept_prev_px[i];
+    sum += std::hypot(d.x - 2.5, d.y - 1.25);
+  }
+  return f.kept_curr_px.empty() ? 1e9 : sum / static_cast<double>(f.kept_curr_px.size());
+}
+
+TEST(FeatureTracker, BrightnessNormalisationRemovesTheFlowBiasOfAGainChange) {
+  const double same = MeanFlowErrorUnderGain(true, 1.0);
+  const double raw = MeanFlowErrorUnderGain(false, 0.88);
+  const double normalized = MeanFlowErrorUnderGain(true, 0.88);
+  EXPECT_LT(normalized, 1.5 * same + 0.02);
+  EXPECT_GT(raw, 2 * normalized);
 }
 
 TEST(FeatureTracker, ReplenishesOnlyTheStarvedQuadrant) {

@@ -46,6 +46,11 @@ struct FeatureParams {
   // Forward-backward check: a feature whose back-tracked position misses its start by more
   // than this, in pixels, is discarded. 0 disables the check.
   double fb_max_error_px = 1.0;
+  // Pyramidal LK assumes constant brightness; a gain change between frames (exposure flicker)
+  // biases every flow vector by up to a few px. When on, each frame is scaled before its LK
+  // pyramid is built so that its mean grey level matches the previous frame's pyramid.
+  // (when they differ by at least 1 %)
+  bool lk_gain_normalize = true;
 
   static constexpr const char* kStage = "features";
   static const std::vector<FieldDesc<FeatureParams>>& Fields();

@@ -156,12 +156,18 @@ void FeatureTracker::Reset() {
   prev_gray_ = cv::Mat();
   backoff_frames_ = {0, 0, 0, 0};
   backoff_texture_ = {0, 0, 0, 0};
+  lk_gain_ = 1.0;
 }
 
-void FeatureTracker::BuildPyramid(const cv::Mat& gray, const FeatureParams& params,
+void FeatureTracker::BuildPyramid(const cv::Mat& gray, double gain, const FeatureParams& params,
                                   std::vector<cv::Mat>* pyr) {
+  const cv::Mat* src = &gray;
+  if (gain != 1.0) {
+    gray.convertTo(scaled_, CV_8U, gain);
+    src = &scaled_;
+  }
   // Reuses the vector's buffers when the size is unchanged (OpenCV re-creates only on change).
-  cv::buildOpticalFlowPyramid(gray, *pyr, cv::Size(params.lk_window_px, params.lk_window_px),
+  cv::buildOpticalFlowPyramid(*src, *pyr, cv::Size(params.lk_window_px, params.lk_window_px),
                               params.lk_levels, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT,
                               true);
 }
@@ -179,7 +185,16 @@ void FeatureTracker::Process(const cv::Mat& gray, const FeatureParams& params, F
 
   auto t0 = std::chrono::steady_clock::now();
   const int next = 1 - cur_;
-  BuildPyramid(gray, params, &pyramids_[next]);
+  // Brightness normalisation for LK (not gain-invariant): scale this frame so its mean grey
+  // level matches the previous frame's as its pyramid saw it.
+  double gain = 1.0;
+  if (params.lk_gain_normalize && has_prev_) {
+    const double m_prev = cv::mean(prev_gray_)[0] * lk_gain_, m = cv::mean(gray)[0];
+    if (m > 1.0 && m_prev > 1.0) gain = std::clamp(m_prev / m, 0.5, 2.0);
+    // Below 1 % the change of mean is as likely the scene as the exposure: leave it.
+    if (std::abs(gain - 1.0) < 0.01) gain = 1.0;
+  }
+  BuildPyramid(gray, gain, params, &pyramids_[next]);
   if (timings) timings->pyramid_ms = MsSince(t0);
 
   const QuadrantLayout layout = QuadrantLayout::For(gray.size(), params.border_margin_px);
@@ -230,6 +245,7 @@ void FeatureTracker::Process(const cv::Mat& gray, const FeatureParams& params, F
 
   cur_ = next;
   prev_gray_ = gray;
+  lk_gain_ = gain;
   has_prev_ = true;
 }
 
@@ -308,6 +324,7 @@ FeatureTracker::Checkpoint FeatureTracker::Save() const {
     c.points = points_;
     c.backoff_frames = backoff_frames_;
     c.backoff_texture = backoff_texture_;
+    c.lk_gain = lk_gain_;
   }
   return c;
 }
@@ -319,7 +336,8 @@ void FeatureTracker::Restore(const Checkpoint& c, const FeatureParams& params) {
   points_ = c.points;
   backoff_frames_ = c.backoff_frames;
   backoff_texture_ = c.backoff_texture;
-  BuildPyramid(prev_gray_, params, &pyramids_[cur_]);
+  lk_gain_ = c.lk_gain;
+  BuildPyramid(prev_gray_, lk_gain_, params, &pyramids_[cur_]);
   has_prev_ = true;
 }
 

@@ -57,6 +57,7 @@ class FeatureTracker {
     std::vector<cv::Point2f> points;  // live features in that frame, pixels
     std::array<int, 4> backoff_frames{0, 0, 0, 0};      // replenishment back-off left per quadrant
     std::array<double, 4> backoff_texture{0, 0, 0, 0};  // TextureLevel when it was started
+    double lk_gain = 1.0;  // brightness scale the frame's LK pyramid was built with
   };
 
   // Tracks the live features from the previous frame into `gray` (CV_8U), discards lost,
@@ -75,7 +76,9 @@ class FeatureTracker {
   void Restore(const Checkpoint& c, const FeatureParams& params);
 
  private:
-  void BuildPyramid(const cv::Mat& gray, const FeatureParams& params, std::vector<cv::Mat>* pyr);
+  // Builds the LK pyramid of gray x gain (gain 1: gray itself).
+  void BuildPyramid(const cv::Mat& gray, double gain, const FeatureParams& params,
+                    std::vector<cv::Mat>* pyr);
   void Replenish(const cv::Mat& gray, const FeatureParams& params, const QuadrantLayout& layout,
                  FeatureFrame* out);
 
@@ -83,6 +86,8 @@ class FeatureTracker {
   int cur_ = 0;
   bool has_prev_ = false;
   cv::Mat prev_gray_;  // header of the last frame (shared with its FrameResult; never written)
+  // FeatureParams::lk_gain_normalize: the last frame's pyramid is of prev_gray_ x lk_gain_.
+  double lk_gain_ = 1.0;
   std::vector<cv::Point2f> points_;
   // Replenishment back-off per quadrant: frames left, and the quadrant's TextureLevel at the
   // replenishment that started it (more texture than that ends the back-off early).
@@ -93,7 +98,7 @@ class FeatureTracker {
   std::vector<cv::Point2f> fwd_, back_, corners_;
   std::vector<unsigned char> status_, back_status_;
   std::vector<float> err_;
-  cv::Mat mask_;
+  cv::Mat mask_, scaled_;
   CornerSelector selector_;
 };
 
