@@ -44,6 +44,16 @@ std::string Fmt(const char* f, double v, bool known = true) {
   return b;
 }
 
+// One "label  mean, median, max (n frames)" line, or `missing` when nothing was compared.
+void PrintErrorLine(const char* label, bool known, int n, double mean, double median, double max,
+                    const char* missing) {
+  if (known && n > 0)
+    std::printf("%-34s mean %.3f, median %.3f, max %.3f (%d frames)\n", label, mean, median, max,
+                n);
+  else
+    std::printf("%-34s %s\n", label, missing);
+}
+
 void PrintOne(const std::string& gt, const std::string& det, const aw::DetectEvalResult& r) {
   std::printf("%-34s %s\n", "ground truth", gt.c_str());
   std::printf("%-34s %s\n", "detections", det.c_str());
@@ -60,21 +70,13 @@ void PrintOne(const std::string& gt, const std::string& det, const aw::DetectEva
   std::printf("%-34s %.3f (%d in all, %d detections)\n", "false detections per frame",
               r.false_per_frame(), r.false_detections, r.detections);
   std::printf("%-34s %.3f\n", "frames flagged (no homography)", r.flagged_fraction);
-  if (r.has_true_homography && r.homography_frames_compared > 0)
-    std::printf("%-34s mean %.3f, median %.3f, max %.3f (%d frames)\n",
-                "H error, whole-image corners (px)", r.homography_error_mean_px,
-                r.homography_error_median_px, r.homography_error_max_px,
-                r.homography_frames_compared);
-  else
-    std::printf("%-34s %s\n", "H error, whole-image corners (px)", "n/a (no gt_frames.csv)");
-  if (r.has_true_homography && r.ground_homography_frames_compared > 0)
-    std::printf("%-34s mean %.3f, median %.3f, max %.3f (%d frames)\n",
-                "H error, textured-ground corners", r.ground_homography_error_mean_px,
-                r.ground_homography_error_median_px, r.ground_homography_error_max_px,
-                r.ground_homography_frames_compared);
-  else
-    std::printf("%-34s %s\n", "H error, textured-ground corners",
-                "n/a (no textured ground region in gt_frames.csv)");
+  PrintErrorLine("H error, whole-image corners (px)", r.has_true_homography,
+                 r.homography_frames_compared, r.homography_error_mean_px,
+                 r.homography_error_median_px, r.homography_error_max_px, "n/a (no gt_frames.csv)");
+  PrintErrorLine("H error, textured-ground corners", r.has_true_homography,
+                 r.ground_homography_frames_compared, r.ground_homography_error_mean_px,
+                 r.ground_homography_error_median_px, r.ground_homography_error_max_px,
+                 "n/a (no textured ground region in gt_frames.csv)");
 }
 
 // "mean / median / max" of the whole-image or the textured-ground corner error, or "-".
