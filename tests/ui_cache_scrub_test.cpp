@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <random>
 #include <string>
+#include <thread>
 
 #include <opencv2/imgproc.hpp>
 
@@ -121,6 +123,24 @@ TEST(UiCacheScrub, SessionServesEveryRandomSeek) {
     EXPECT_EQ(shown->result->frame_index, k) << "seek " << seek;
     EXPECT_EQ(session.LastError(), "");
   }
+}
+
+// Playing the clip (a request for the next frame every 20 ms, the parameters unchanged) does not
+// hold back the whole-clip tracking pass: only parameter changes do. Before, every request
+// restarted a 250 ms quiet period, so the pass never advanced while a clip played and no track
+// was drawn until playback stopped.
+TEST(UiCacheScrub, TrackingPassAdvancesWhileTheClipPlays) {
+  test::TempDir dir("ui_play");
+  const std::string clip = MakeClip(dir);
+  Params params;
+  ui::Session session(ui::OpenClip(clip, params));
+  for (int k = 0; k < kFrames; ++k) {
+    session.Request(k, params, 1, 1);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const std::shared_ptr<const ui::ClipHistory> history = session.History();
+  ASSERT_TRUE(history);
+  EXPECT_GT(history->frames_done, kFrames / 4);
 }
 
 }  // namespace

@@ -95,7 +95,10 @@ void Session::Request(int k, const Params& params, std::uint64_t version, int pr
   k = std::clamp(k, 0, info_.frame_count - 1);
   {
     std::lock_guard<std::mutex> lock(mu_);
-    last_request_time_ = std::chrono::steady_clock::now();
+    // Only a parameter change holds the whole-clip pass back (a slider being dragged); stepping
+    // and playing do not, so tracks appear while a clip plays.
+    if (version != last_request_version_) last_request_time_ = std::chrono::steady_clock::now();
+    last_request_version_ = version;
     if (ShownFramePtr hit = Cached(k, version)) {
       latest_ = hit;
       has_request_ = false;  // anything queued is older than this
@@ -173,8 +176,8 @@ void Session::Run() {
     cv_.wait(lock, [this] { return stop_ || has_request_ || !background_done_; });
     if (stop_) return;
     if (!has_request_) {
-      // Idle: after a quiet spell (a slider being dragged sends a request per UI frame), advance
-      // the whole-clip pass by one frame, then look for requests again.
+      // Idle: after a quiet spell in parameter changes (a slider being dragged sends a request
+      // per UI frame), advance the whole-clip pass by one frame, then look for requests again.
       if (std::chrono::steady_clock::now() - last_request_time_ < std::chrono::milliseconds(250)) {
         cv_.wait_for(lock, std::chrono::milliseconds(50));
         continue;

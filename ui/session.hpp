@@ -107,7 +107,8 @@ class Session {
   std::shared_ptr<const ClipHistory> history_;
   bool background_done_ = false;
   std::uint64_t last_version_ = 0;
-  std::chrono::steady_clock::time_point last_request_time_{};
+  std::chrono::steady_clock::time_point last_request_time_{};  // of the last parameter change
+  std::uint64_t last_request_version_ = 0;
   std::atomic<bool> want_heat_{false};
   std::atomic<bool> want_color_{false};
   std::atomic<int> cancelled_{0};
