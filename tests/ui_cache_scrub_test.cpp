@@ -125,7 +125,8 @@ TEST(UiCacheScrub, SessionServesEveryRandomSeek) {
   }
 }
 
-// Playing the clip (a request for the next frame every 20 ms, the parameters unchanged) does not
+// Playing the clip (the next frame requested 20 ms after the last is shown, the parameters
+// unchanged) does not
 // hold back the whole-clip tracking pass: only parameter changes do. Before, every request
 // restarted a 250 ms quiet period, so the pass never advanced while a clip played and no track
 // was drawn until playback stopped.
@@ -136,6 +137,8 @@ TEST(UiCacheScrub, TrackingPassAdvancesWhileTheClipPlays) {
   ui::Session session(ui::OpenClip(clip, params));
   for (int k = 0; k < kFrames; ++k) {
     session.Request(k, params, 1, 1);
+    ASSERT_TRUE(session.WaitIdle(60.0)) << "frame " << k;
+    // A gap far shorter than the 250 ms quiet period, so the test does not depend on speed.
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   const std::shared_ptr<const ui::ClipHistory> history = session.History();
