@@ -45,11 +45,10 @@ std::string Fmt(const char* f, double v, bool known = true) {
 }
 
 // One "label  mean, median, max (n frames)" line, or `missing` when nothing was compared.
-void PrintErrorLine(const char* label, bool known, int n, double mean, double median, double max,
-                    const char* missing) {
-  if (known && n > 0)
-    std::printf("%-34s mean %.3f, median %.3f, max %.3f (%d frames)\n", label, mean, median, max,
-                n);
+void PrintErrorLine(const char* label, bool known, const aw::ErrorStatsPx& e, const char* missing) {
+  if (known && e.known())
+    std::printf("%-34s mean %.3f, median %.3f, max %.3f (%d frames)\n", label, e.mean_px,
+                e.median_px, e.max_px, e.frames_compared);
   else
     std::printf("%-34s %s\n", label, missing);
 }
@@ -70,26 +69,18 @@ void PrintOne(const std::string& gt, const std::string& det, const aw::DetectEva
   std::printf("%-34s %.3f (%d in all, %d detections)\n", "false detections per frame",
               r.false_per_frame(), r.false_detections, r.detections);
   std::printf("%-34s %.3f\n", "frames flagged (no homography)", r.flagged_fraction);
-  PrintErrorLine("H error, whole-image corners (px)", r.has_true_homography,
-                 r.homography_frames_compared, r.homography_error_mean_px,
-                 r.homography_error_median_px, r.homography_error_max_px, "n/a (no gt_frames.csv)");
+  PrintErrorLine("H error, whole-image corners (px)", r.has_true_homography, r.homography_error,
+                 "n/a (no gt_frames.csv)");
   PrintErrorLine("H error, textured-ground corners", r.has_true_homography,
-                 r.ground_homography_frames_compared, r.ground_homography_error_mean_px,
-                 r.ground_homography_error_median_px, r.ground_homography_error_max_px,
-                 "n/a (no textured ground region in gt_frames.csv)");
+                 r.ground_homography_error, "n/a (no textured ground region in gt_frames.csv)");
 }
 
 // "mean / median / max" of the whole-image or the textured-ground corner error, or "-".
 std::string HErr(const aw::DetectEvalResult& r, bool ground) {
-  const int n = ground ? r.ground_homography_frames_compared : r.homography_frames_compared;
-  if (!r.has_true_homography || n <= 0) return "-";
+  const aw::ErrorStatsPx& e = ground ? r.ground_homography_error : r.homography_error;
+  if (!r.has_true_homography || !e.known()) return "-";
   char b[64];
-  if (ground)
-    std::snprintf(b, sizeof b, "%.3f / %.3f / %.2f", r.ground_homography_error_mean_px,
-                  r.ground_homography_error_median_px, r.ground_homography_error_max_px);
-  else
-    std::snprintf(b, sizeof b, "%.3f / %.3f / %.2f", r.homography_error_mean_px,
-                  r.homography_error_median_px, r.homography_error_max_px);
+  std::snprintf(b, sizeof b, "%.3f / %.3f / %.2f", e.mean_px, e.median_px, e.max_px);
   return b;
 }
 

@@ -94,13 +94,13 @@ TEST(DetectEval, SeparatesTheTexturedGroundFromTheWholeImage) {
   ASSERT_TRUE(r.has_true_homography);
   ASSERT_TRUE(r.has_ground_truth_region);
   // Whole image: top corners 0.02 * 99 px off, bottom corners exact.
-  EXPECT_EQ(r.homography_frames_compared, 2);
-  EXPECT_NEAR(r.homography_error_mean_px, 0.02 * 99 / 2, 1e-6);
-  EXPECT_NEAR(r.homography_error_max_px, 0.02 * 99 / 2, 1e-6);
+  EXPECT_EQ(r.homography_error.frames_compared, 2);
+  EXPECT_NEAR(r.homography_error.mean_px, 0.02 * 99 / 2, 1e-6);
+  EXPECT_NEAR(r.homography_error.max_px, 0.02 * 99 / 2, 1e-6);
   // Textured ground: its top corners (row 50) 0.02 * 49 px off.
-  EXPECT_EQ(r.ground_homography_frames_compared, 2);
-  EXPECT_NEAR(r.ground_homography_error_mean_px, 0.02 * 49 / 2, 1e-6);
-  EXPECT_NEAR(r.ground_homography_error_median_px, 0.02 * 49 / 2, 1e-6);
+  EXPECT_EQ(r.ground_homography_error.frames_compared, 2);
+  EXPECT_NEAR(r.ground_homography_error.mean_px, 0.02 * 49 / 2, 1e-6);
+  EXPECT_NEAR(r.ground_homography_error.median_px, 0.02 * 49 / 2, 1e-6);
   // Recall: 3 of 6 object-frames; on textured ground 3 of 3.
   EXPECT_EQ(r.gt_objects_min_size, 6);
   EXPECT_NEAR(r.recall_min_size(), 0.5, 1e-12);
@@ -128,8 +128,8 @@ TEST(DetectEval, OldGroundTruthHasNoTexturedGroundNumbers) {
   const DetectEvalResult r = EvaluateDetections(k.gt, k.run);
   EXPECT_TRUE(r.has_true_homography);
   EXPECT_FALSE(r.has_ground_truth_region);
-  EXPECT_NEAR(r.homography_error_mean_px, 0.99, 1e-6);
-  EXPECT_EQ(r.ground_homography_frames_compared, 0);
+  EXPECT_NEAR(r.homography_error.mean_px, 0.99, 1e-6);
+  EXPECT_EQ(r.ground_homography_error.frames_compared, 0);
   EXPECT_EQ(r.gt_objects_textured, 0);
   const nlohmann::json j = r.ToJson();
   EXPECT_TRUE(j["ground_homography_error_mean_px"].is_null());

@@ -89,23 +89,6 @@ std::string FormatEvalFramesCsv(const std::vector<FrameEval>& frames) {
 
 namespace {
 
-struct Stats {
-  int n = 0;
-  double mean = -1, median = -1, max = -1;
-};
-Stats Summarize(std::vector<double> v) {
-  Stats s;
-  s.n = static_cast<int>(v.size());
-  if (v.empty()) return s;
-  double sum = 0;
-  for (double e : v) sum += e;
-  s.mean = sum / static_cast<double>(v.size());
-  std::sort(v.begin(), v.end());
-  s.median = v[v.size() / 2];
-  s.max = v.back();
-  return s;
-}
-
 // gt_frames.csv, the parts the detection evaluation uses (0-based frame index keys).
 struct GtFramesTruth {
   std::map<int, cv::Matx33d> curr_from_prev;
@@ -169,6 +152,27 @@ GtFramesTruth ReadGtFramesTruth(const std::string& path) {
 
 }  // namespace
 
+ErrorStatsPx ErrorStatsPx::Of(std::vector<double> values_px) {
+  ErrorStatsPx s;
+  s.frames_compared = static_cast<int>(values_px.size());
+  if (values_px.empty()) return s;
+  double sum = 0;
+  for (double e : values_px) sum += e;
+  s.mean_px = sum / static_cast<double>(values_px.size());
+  std::sort(values_px.begin(), values_px.end());
+  s.median_px = values_px[values_px.size() / 2];
+  s.max_px = values_px.back();
+  return s;
+}
+
+void ErrorStatsPx::AddToJson(const std::string& prefix, nlohmann::json* j) const {
+  const auto value = [&](double v) { return known() ? nlohmann::json(v) : nlohmann::json(); };
+  (*j)[prefix + "_frames_compared"] = frames_compared;
+  (*j)[prefix + "_error_mean_px"] = value(mean_px);
+  (*j)[prefix + "_error_median_px"] = value(median_px);
+  (*j)[prefix + "_error_max_px"] = value(max_px);
+}
+
 nlohmann::json DetectEvalResult::ToJson() const {
   nlohmann::json j = {{"frames", frames},
                       {"gt_objects", gt_objects},
@@ -188,20 +192,13 @@ nlohmann::json DetectEvalResult::ToJson() const {
   } else {
     j["recall_textured_ground"] = nullptr;
   }
-  const auto known = [](double v) { return v >= 0 ? nlohmann::json(v) : nlohmann::json(); };
   if (has_true_homography) {
-    j["homography_frames_compared"] = homography_frames_compared;
-    j["homography_error_mean_px"] = known(homography_error_mean_px);
-    j["homography_error_median_px"] = known(homography_error_median_px);
-    j["homography_error_max_px"] = known(homography_error_max_px);
+    homography_error.AddToJson("homography", &j);
   } else {
     j["homography_error_mean_px"] = nullptr;
   }
   if (has_true_homography && has_ground_truth_region) {
-    j["ground_homography_frames_compared"] = ground_homography_frames_compared;
-    j["ground_homography_error_mean_px"] = known(ground_homography_error_mean_px);
-    j["ground_homography_error_median_px"] = known(ground_homography_error_median_px);
-    j["ground_homography_error_max_px"] = known(ground_homography_error_max_px);
+    ground_homography_error.AddToJson("ground_homography", &j);
   } else {
     j["ground_homography_error_mean_px"] = nullptr;
   }
@@ -329,15 +326,8 @@ DetectEvalResult EvaluateDetections(const std::string& gt_dir, const std::string
       if (fe) fe->ground_corner_error_px = ge;
     }
     res.has_true_homography = true;
-    const Stats whole = Summarize(errs), ground = Summarize(ground_errs);
-    res.homography_frames_compared = whole.n;
-    res.homography_error_mean_px = whole.mean;
-    res.homography_error_median_px = whole.median;
-    res.homography_error_max_px = whole.max;
-    res.ground_homography_frames_compared = ground.n;
-    res.ground_homography_error_mean_px = ground.mean;
-    res.ground_homography_error_median_px = ground.median;
-    res.ground_homography_error_max_px = ground.max;
+    res.homography_error = ErrorStatsPx::Of(std::move(errs));
+    res.ground_homography_error = ErrorStatsPx::Of(std::move(ground_errs));
   }
   return res;
 }

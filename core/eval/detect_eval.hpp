@@ -60,6 +60,20 @@ struct FrameEval {
   int gt_objects = 0, matched = 0, false_detections = 0;
 };
 
+// Mean / median / max of a per-frame error in pixels over `frames_compared` frames (the
+// statistics are -1 when no frame was compared).
+struct ErrorStatsPx {
+  int frames_compared = 0;
+  double mean_px = -1;
+  double median_px = -1;
+  double max_px = -1;
+  bool known() const { return frames_compared > 0; }
+  static ErrorStatsPx Of(std::vector<double> values_px);
+  // Adds `<prefix>_frames_compared`, `<prefix>_mean_px`, `_median_px`, `_max_px` to j (null
+  // statistics when unknown).
+  void AddToJson(const std::string& prefix, nlohmann::json* j) const;
+};
+
 struct DetectEvalResult {
   int frames = 0;                        // frames the detector processed
   int gt_objects = 0;                    // gt object-frames in those frames
@@ -82,17 +96,11 @@ struct DetectEvalResult {
   double false_per_frame() const {
     return frames ? static_cast<double>(false_detections) / frames : 0;
   }
-  // Homography against gt_frames.csv (negative when there was no truth).
+  // Homography against gt_frames.csv (has_true_homography false when there was no truth):
+  // mean corner error over the whole image, and over the textured ground region.
   bool has_true_homography = false;
-  int homography_frames_compared = 0;
-  double homography_error_mean_px = -1;
-  double homography_error_median_px = -1;
-  double homography_error_max_px = -1;
-  // Over the textured ground region (negative when not known).
-  int ground_homography_frames_compared = 0;
-  double ground_homography_error_mean_px = -1;
-  double ground_homography_error_median_px = -1;
-  double ground_homography_error_max_px = -1;
+  ErrorStatsPx homography_error;
+  ErrorStatsPx ground_homography_error;
   std::vector<FrameEval> per_frame;  // one per processed frame (not in ToJson)
   double flagged_fraction = 0;       // frames without a usable homography / frames (excl. frame 1)
   nlohmann::json ToJson() const;
