@@ -61,7 +61,7 @@ void PrintOne(const std::string& gt, const std::string& det, const aw::DetectEva
               Fmt("%.3f", r.recall_min_size(), r.gt_objects_min_size > 0).c_str(),
               r.gt_matched_min_size, r.gt_objects_min_size);
   if (r.has_ground_truth_region)
-    std::printf("%-34s %s (%d/%d)\n", "recall, >= 3x3 px on textured ground",
+    std::printf("%-34s %s (%d/%d)\n", "recall, >= 3x3 px, textured ground",
                 Fmt("%.3f", r.recall_textured_ground(), r.gt_objects_textured > 0).c_str(),
                 r.gt_matched_textured, r.gt_objects_textured);
   std::printf("%-34s %s (%d/%d)\n", "recall, all object-frames",
