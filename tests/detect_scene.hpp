@@ -47,6 +47,7 @@ struct SceneOptions {
   double noise_sigma = 1.5;     // sensor noise, grey levels
   bool object = true;           // a small dark object moving independently
   double object_side_px = 6.0;  //
+  double object_grey = 15.0;    // the object's grey level (the ground averages ~110)
   cv::Point2d object_start{80, 120};
   cv::Point2d object_velocity{3.0, -0.8};  // px per frame in image coordinates
   bool featureless = false;                // uniform grey ground (no texture at all)
@@ -88,7 +89,7 @@ inline Scene MakeScene(const SceneOptions& o) {
       cv::ellipse(f,
                   cv::RotatedRect(cv::Point2f(p),
                                   cv::Size2f(cv::Size2d(o.object_side_px, o.object_side_px)), 0),
-                  cv::Scalar(15), cv::FILLED, cv::LINE_AA);
+                  cv::Scalar(o.object_grey), cv::FILLED, cv::LINE_AA);
     }
     if (o.noise_sigma > 0) {
       for (int r = 0; r < f.rows; ++r) {

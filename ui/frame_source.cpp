@@ -36,7 +36,9 @@ int StageIndex(const char* stage) {
     if (info.stage == stage) return info.stage_index;
   return 1000;
 }
-// features 0, homography 1, detect 2, tracking stages 3.., video last (changes no result).
+// features 0, homography 1, baseline 2, detect 3, tracking stages 4.., video last (changes no
+// result). baseline.* is a frame-stage key: its base frames come from the ring the frame stage
+// fills, so a change reruns the frame stage (never a redetect of a cached result).
 const int kDetectStage = StageIndex("detect");
 const int kVideoStage = StageIndex("video");
 std::string FrameKey(const Params& p) {
@@ -57,7 +59,9 @@ std::string TrackKey(const Params& p) {
 // exact state a sequential run has after frame k-1: the features-stage checkpoint the
 // background pass saved at the last frame j <= k-1 with j % video.checkpoint_every_frames == 0
 // (the live features and the replenishment back-off; the picture is decoded again), then
-// replays frames j+1..k-1 (at most N-1), so the result equals the sequential one. Ahead of the
+// replays frames j+1..k-1, so the result equals the sequential one. With baseline.frames = B
+// the checkpoint is the last one at j <= k-B, so the replay refills the baseline ring with the
+// frames k-B..k-1 the sequential run has (at most N+B-2 frames replayed). Ahead of the
 // background pass it re-seeds the features at frame k-1: that result is flagged approximate and
 // recomputed exactly once the pass has got there.
 //
@@ -173,7 +177,7 @@ class PipelineProcessor : public FrameProcessor {
       pass_tracker_ = Tracker(params);
       seq_.Rewind(0);
       pass_next_ = 0;
-      redetect_prev_ = cv::Mat();
+      redetect_ring_ = BaselineRing(params.baseline.frames);
       tracks_.clear();
       export_.reset();
       pass_detect_key_ = dkey;
@@ -198,8 +202,14 @@ class PipelineProcessor : public FrameProcessor {
       PassFrame& pf = pass_[static_cast<size_t>(k)];
       const bool bad = f.gray.empty() || f.corrupt;  // as `aerowatch track` (core/pipeline/batch)
       if (k < pass_state_next_) {
-        // The frame stage of this frame is kept: only the detection stage reruns.
-        if (bad || !pf.homography.ok || redetect_prev_.empty()) {
+        // The frame stage of this frame is kept: only the detection stage reruns, against the
+        // baseline a ring of the last baseline.frames grays gives (the sequential run's).
+        BaselineFrame base;
+        if (bad)
+          redetect_ring_.Reset();  // as the pipeline after a decode error
+        else
+          base = redetect_ring_.Advance(f.gray, pf.homography);
+        if (bad || !base.usable()) {
           pf.detections.clear();
           pf.row.detections = 0;
           if (!bad) pf.row.threshold = 0;
@@ -208,8 +218,8 @@ class PipelineProcessor : public FrameProcessor {
           in.frame_index = k;
           in.time_s = pf.time_s;
           in.gray = f.gray;
-          in.prev_gray = redetect_prev_;
           in.homography = pf.homography;
+          in.baseline = base;
           FrameResultPtr r = pass_pipe_.Redetect(in, params.detect);
           pf.detections = r->detection.detections;
           pf.row.detections = static_cast<int>(pf.detections.size());
@@ -220,7 +230,6 @@ class PipelineProcessor : public FrameProcessor {
           pf.row.timings.morphology_ms = r->timings.morphology_ms;
           pf.row.timings.blobs_ms = r->timings.blobs_ms;
         }
-        redetect_prev_ = bad ? cv::Mat() : f.gray;
       } else {
         FrameResultPtr r = bad ? pass_pipe_.ProcessDecodeError(k, f.time_s)
                                : pass_pipe_.Process(k, f.time_s, f.gray);
@@ -307,15 +316,17 @@ class PipelineProcessor : public FrameProcessor {
     fg_.Reset();
     if (k == 0) return true;
     if (pass_frame_key_ == fkey && k - 1 < pass_state_next_) {
-      // Back to the nearest frame j <= k-1 whose state the pass knows: a checkpoint, or a
-      // decode error (a sequential run restarts after it); then frames j+1..k-1 again.
+      // Back to the nearest frame j <= k-1 whose state the pass knows: a checkpoint at least
+      // baseline.frames back (so the replay refills the baseline ring), or a decode error (a
+      // sequential run restarts after it); then frames j+1..k-1 again.
+      const int ring_frames = std::max(1, fg_.params().baseline.frames);
       int j = k - 1;
       for (; j >= 0; --j) {
         if (!pass_[static_cast<size_t>(j)].has_state) {
           (void)fg_.ProcessDecodeError(j, pass_[static_cast<size_t>(j)].time_s);
           break;
         }
-        const auto it = checkpoints_.find(j);
+        const auto it = j <= k - ring_frames ? checkpoints_.find(j) : checkpoints_.end();
         if (it != checkpoints_.end()) {
           Pipeline::Checkpoint c = it->second;
           c.features.gray = random_.Read(j).gray;  // shared, read-only
@@ -390,7 +401,7 @@ class PipelineProcessor : public FrameProcessor {
   int pass_next_ = 0;        // next frame of the pass (detections, tracks)
   int pass_state_next_ = 0;  // frames 0..pass_state_next_-1 have their frame stage kept
   int pass_end_ = 0;
-  cv::Mat redetect_prev_;
+  BaselineRing redetect_ring_;  // the detection rerun's base frames (as Pipeline's ring)
   std::vector<PassFrame> pass_;
   const int checkpoint_every_;                       // video.checkpoint_every_frames
   std::map<int, Pipeline::Checkpoint> checkpoints_;  // frame -> features state after it

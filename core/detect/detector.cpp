@@ -92,19 +92,27 @@ double MaskedQuantileInterpolated(const cv::Mat& image, const cv::Mat& valid, do
 void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
                    const HomographyResult& homography, const DetectParams& params,
                    DetectionFrame* out, StageTimings* timings) {
+  BaselineFrame base;
+  if (homography.ok) {
+    base.gray = prev_gray;
+    base.curr_from_base = homography.curr_from_prev;
+    base.frames = 1;
+  }
+  Run(curr_gray, base, params, out, timings);
+}
+
+void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const DetectParams& params,
+                   DetectionFrame* out, StageTimings* timings) {
   *out = DetectionFrame{};
   if (timings) {
     timings->warp_ms = timings->difference_ms = timings->threshold_ms = 0;
     timings->morphology_ms = timings->blobs_ms = 0;
   }
-  if (!homography.ok || prev_gray.empty() || curr_gray.empty() ||
-      prev_gray.size() != curr_gray.size())
-    return;
+  if (!base.usable() || curr_gray.empty() || base.gray.size() != curr_gray.size()) return;
   const cv::Size size = curr_gray.size();
   // Warp and |difference| (eq. 6).
   DifferenceImages images;
-  differencer_.Run(prev_gray, curr_gray, homography.curr_from_prev, params, &pool_, &images,
-                   timings);
+  differencer_.Run(base.gray, curr_gray, base.curr_from_base, params, &pool_, &images, timings);
   out->gain = images.gain.gain;
   out->offset = images.gain.offset;
   const cv::Mat& valid = images.valid;

@@ -1,5 +1,6 @@
-// The detection stage (paper §II.C and the blobs): warp the previous frame onto the current one
-// with curr_from_prev, compensate a global brightness change, take |difference| (eq. 6; these
+// The detection stage (paper §II.C and the blobs): warp the base frame (the previous one, or
+// frame t-N with baseline.frames = N: core/detect/baseline.hpp) onto the current one with
+// curr_from_base, compensate a global brightness change, take |difference| (eq. 6; these
 // three in core/detect/difference.hpp), threshold (fixed, or adaptive at k x robust noise sigma),
 // erode and dilate, and label connected components into Detections. Pure function of its inputs and
 // DetectParams: the GUI reruns it alone when a detect.* slider moves.
@@ -31,9 +32,14 @@ double HalfNormalQuantile(double q);
 
 class Detector {
  public:
-  // Runs the stage. When !homography.ok, `out` says so (ran = false, no images, no
-  // detections). Images in `out` come from this detector's pool and are never written again
-  // while anyone holds them.
+  // Runs the stage on curr_gray against its baseline frame (base.gray warped by
+  // base.curr_from_base; the threshold's noise estimate is taken from that difference, so a
+  // longer baseline's larger registration noise raises its own bar). When !base.usable(),
+  // `out` says so (ran = false, no images, no detections). Images in `out` come from this
+  // detector's pool and are never written again while anyone holds them.
+  void Run(const cv::Mat& curr_gray, const BaselineFrame& base, const DetectParams& params,
+           DetectionFrame* out, StageTimings* timings);
+  // The paper's pair: curr_gray against prev_gray (a baseline of 1 frame when homography.ok).
   void Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray, const HomographyResult& homography,
            const DetectParams& params, DetectionFrame* out, StageTimings* timings);
 

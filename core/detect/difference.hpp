@@ -40,7 +40,9 @@ struct DifferenceImages {
 
 class FrameDifferencer {
  public:
-  // Requires prev_gray and curr_gray CV_8UC1 of one size. `valid` and `diff` come from `pool`
+  // prev_gray is the base frame: the previous frame, or frame t-N for a longer baseline with
+  // curr_from_prev its chained homography (BaselineFrame). Requires prev_gray and curr_gray
+  // CV_8UC1 of one size. `valid` and `diff` come from `pool`
   // (published with the frame's result); `plain_diff` is this object's buffer, overwritten by
   // the next call. Fills timings->warp_ms and timings->difference_ms when timings is set.
   void Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray, const cv::Matx33d& curr_from_prev,

@@ -36,6 +36,7 @@ template <class V>
 void VisitStages(V&& visit) {
   visit(&Params::features);
   visit(&Params::homography);
+  visit(&Params::baseline);
   visit(&Params::detect);
   visit(&Params::track);
   visit(&Params::hypothesis);

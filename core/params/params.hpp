@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/detect/baseline_params.hpp"
 #include "core/detect/detect_params.hpp"
 #include "core/features/feature_params.hpp"
 #include "core/homography/homography_params.hpp"
@@ -21,6 +22,7 @@ namespace aw {
 struct Params {
   FeatureParams features;
   HomographyParams homography;
+  BaselineParams baseline;
   DetectParams detect;
   TrackParams track;
   HypothesisParams hypothesis;

@@ -94,6 +94,24 @@ struct HomographyResult {
   std::vector<std::uint8_t> inlier_mask;
 };
 
+// The frame the detection stage differences frame k against (baseline.frames; issue 3, beyond
+// the paper). Filled by Pipeline::BeginFrame from its ring of kept frames (core/detect/
+// baseline.hpp), so Pipeline::Redetect needs nothing but the FrameResult.
+struct BaselineFrame {
+  cv::Mat gray;  // CV_8U frame k - frames (shared, read-only); empty when frames = 0
+  // Base-frame pixels -> current-frame pixels: the chained curr_from_prev of frames
+  // k-frames+1..k (h22 = 1; = homography.curr_from_prev for frames = 1). Identity when
+  // frames = 0.
+  cv::Matx33d curr_from_base = cv::Matx33d::eye();
+  // Frames between the base and frame k: `requested` unless a homography of the chain was not
+  // usable or fewer frames were kept (a fallback, flagged by fallback()); 0 = no usable
+  // baseline (then the detection stage does not run, as for a frame without a homography).
+  int frames = 0;
+  int requested = 1;  // baseline.frames when the frame was processed
+  bool usable() const { return frames > 0 && !gray.empty(); }
+  bool fallback() const { return frames < requested; }
+};
+
 // Output of the detection stage (§II.C and blobs) for frame k.
 struct DetectionFrame {
   // |current - compensated warped previous| (eq. 6), CV_8U, current-frame size; 0 where the
@@ -142,8 +160,11 @@ struct FrameResult {
   int frame_index = 0;  // 0-based index in the video
   double time_s = 0;    // presentation time of the frame, seconds from the start
   cv::Mat gray;         // CV_8U current frame (shared, read-only)
-  cv::Mat prev_gray;    // CV_8U previous frame; empty for the first frame (lets a view or
-                        // Pipeline::Redetect rerun the detection stage without the video)
+  cv::Mat prev_gray;    // CV_8U previous frame; empty for the first frame
+  // What the detection stage differences `gray` against (lets a view or Pipeline::Redetect
+  // rerun the detection stage without the video). With baseline.frames = 1 its gray is
+  // prev_gray and its homography homography.curr_from_prev.
+  BaselineFrame baseline;
 
   FeatureFrame features;
   HomographyResult homography;

@@ -46,6 +46,7 @@ std::shared_ptr<FrameResult> Pipeline::BeginFrame(int frame_index, double time_s
   r->prev_gray = prev_gray_;
   frame_stage_.Run(gray, params_.features, params_.homography, &r->features, &r->homography,
                    &r->timings);
+  r->baseline = baseline_.Advance(gray, r->homography);
   prev_gray_ = gray;
   last_index_ = frame_index;
   return r;
@@ -53,7 +54,7 @@ std::shared_ptr<FrameResult> Pipeline::BeginFrame(int frame_index, double time_s
 
 FrameResultPtr Pipeline::FinishFrame(std::shared_ptr<FrameResult> r) {
   if (!r->decode_error)
-    detector_.Run(r->prev_gray, r->gray, r->homography, params_.detect, &r->detection, &r->timings);
+    detector_.Run(r->gray, r->baseline, params_.detect, &r->detection, &r->timings);
   return r;
 }
 
@@ -70,12 +71,13 @@ FrameResultPtr Pipeline::ProcessDecodeError(int frame_index, double time_s) {
 
 FrameResultPtr Pipeline::Redetect(const FrameResult& r, const DetectParams& detect) {
   auto out = std::make_shared<FrameResult>(r);
-  detector_.Run(r.prev_gray, r.gray, r.homography, detect, &out->detection, &out->timings);
+  detector_.Run(r.gray, r.baseline, detect, &out->detection, &out->timings);
   return out;
 }
 
 void Pipeline::Reset() {
   frame_stage_.Reset();
+  baseline_.Reset();
   prev_gray_ = cv::Mat();
   last_index_ = -1;
 }
@@ -91,6 +93,7 @@ void Pipeline::Restore(const Checkpoint& c) {
   Reset();
   frame_stage_.Restore(c.features, params_.features);
   prev_gray_ = c.features.gray;
+  baseline_.Seed(prev_gray_);
   last_index_ = c.frame_index;
 }
 

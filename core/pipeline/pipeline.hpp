@@ -1,16 +1,22 @@
 // The frame-local pipeline of /work/shared/design/pipeline.md:
 //
-//   frame stage     (features, flow, homography)          params: features.*, homography.*
+//   frame stage     (features, flow, homography, and the    params: features.*, homography.*,
+//                    base frame of the temporal baseline)           baseline.*
 //   detection stage (warp, difference, mask, blobs)       params: detect.*
 //
 // Each stage is callable on its own (FrameStage::Run, Detector::Run) with its params and its
 // inputs; Pipeline chains them for sequential processing and publishes one immutable
 // FrameResult per frame. Redetect() reruns only the detection stage of an existing result (a
-// detect.* slider in the GUI), from its cached gray frames and homography.
+// detect.* slider in the GUI), from its cached gray frame and baseline (base frame and
+// curr_from_base).
 //
-// State: only the features stage carries state across frames (the feature manager). Save a
+// State: the features stage carries state across frames (the feature manager), and so does the
+// ring of the last baseline.frames frames the base frame is taken from. Save a
 // Checkpoint after frame k and Restore it to continue at frame k+1 after a seek, or Reset() and
 // accept that the first frame after the seek only seeds features (it is flagged kNotComputed).
+// A restored pipeline keeps only the checkpoint's frame in its ring: with baseline.frames = N,
+// frame k's result equals the sequential one when the checkpoint is at frame k-N or earlier
+// (the frames after it replayed); a later checkpoint gives a shorter (fallback) baseline.
 #pragma once
 
 #include <functional>
@@ -18,6 +24,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/detect/baseline.hpp"
 #include "core/detect/detector.hpp"
 #include "core/features/feature_tracker.hpp"
 #include "core/homography/homography.hpp"
@@ -45,11 +52,15 @@ class FrameStage {
 
 class Pipeline {
  public:
-  explicit Pipeline(const Params& params = Params{}) : params_(params) {}
+  explicit Pipeline(const Params& params = Params{})
+      : params_(params), baseline_(params.baseline.frames) {}
 
-  // Changing features.* or homography.* takes effect from the next frame; the tracker state is
-  // kept (call Reset() for a clean restart).
-  void SetParams(const Params& params) { params_ = params; }
+  // Changing features.*, homography.* or baseline.* takes effect from the next frame; the
+  // tracker state and the newest kept frames are kept (call Reset() for a clean restart).
+  void SetParams(const Params& params) {
+    params_ = params;
+    baseline_.SetFrames(params.baseline.frames);
+  }
   const Params& params() const { return params_; }
 
   // Processes the next frame of a sequence (CV_8UC1; other types are converted). Frames must
@@ -68,7 +79,8 @@ class Pipeline {
   // good frame starts afresh).
   FrameResultPtr ProcessDecodeError(int frame_index, double time_s);
 
-  // A copy of `r` whose detection stage is rerun with `detect` (features and homography kept).
+  // A copy of `r` whose detection stage is rerun with `detect` (features, homography and
+  // baseline kept: a pure function of r.gray, r.baseline and `detect`).
   FrameResultPtr Redetect(const FrameResult& r, const DetectParams& detect);
 
   void Reset();
@@ -83,6 +95,7 @@ class Pipeline {
   Params params_;
   FrameStage frame_stage_;
   Detector detector_;
+  BaselineRing baseline_;
   int last_index_ = -1;
   cv::Mat prev_gray_;
 };

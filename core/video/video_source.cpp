@@ -691,7 +691,10 @@ struct VideoSource::Impl {
   }
 
   void Recycle(Frame& f) {
-    constexpr size_t kPoolMax = 8;
+    // Enough for the frames a consumer holds at once (the pipeline's baseline ring keeps up to
+    // baseline.frames = 16 grays, plus those in flight), so decoding reuses buffers instead of
+    // allocating one per frame.
+    constexpr size_t kPoolMax = 24;
     if (!f.gray.empty()) {
       pool_gray.push_back(f.gray);
       if (pool_gray.size() > kPoolMax) pool_gray.erase(pool_gray.begin());

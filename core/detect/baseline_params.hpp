@@ -1,0 +1,34 @@
+// Parameters of the temporal baseline (issue 3, beyond the paper): which earlier frame the
+// detection stage differences the current frame against. The paper differences consecutive
+// frames (1). A target on a collision course holds its bearing and moves well under a pixel
+// per frame against the ground, so its frame-to-frame difference is buried in the noise; the
+// difference against frame t-N (warped through the chained homographies) holds N frames of its
+// motion.
+//
+// A stage of its own, between homography and detect, because the base frame is chosen while
+// the frames stream in (Pipeline::BeginFrame keeps a ring of the last N frames): changing it
+// needs the ring refilled, so it belongs to the frame-stage parameters (the GUI reruns the
+// frame stage for it, never a cached-result redetect).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/params/param_desc.hpp"
+
+namespace aw {
+
+struct BaselineParams {
+  // Frame t is differenced against frame t - frames (1 = the paper: the previous frame). When
+  // a homography in the chain is not usable, or fewer frames are kept (start of the clip,
+  // after a decode error or a seek), the longest usable baseline below it is taken and the
+  // result says so (BaselineFrame::frames < requested).
+  int frames = 1;
+
+  static constexpr int kMaxFrames = 16;
+  static constexpr const char* kStage = "baseline";
+  static const std::vector<FieldDesc<BaselineParams>>& Fields();
+  bool Check(std::vector<std::string>* errors) const;
+};
+
+}  // namespace aw
