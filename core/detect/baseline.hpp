@@ -15,6 +15,17 @@
 //   curr_from_prev (bit for bit).
 // - Pipeline::BeginFrame and the GUI's background pass both advance a ring with the same
 //   frames and homographies, so both get the same baselines.
+//
+// How the detection stage uses it (core/detect/detector.hpp): the mask is formed from the
+// N-frame difference alone, not combined with the 1-frame one. OR-ing in the 1-frame mask
+// would add back its false detections and gain nothing (what moves fast enough for the
+// 1-frame difference shows in the N-frame one too); AND-ing would drop exactly the slow
+// targets the baseline is for. Brightness compensation is fitted between the warped base and
+// the current frame; the adaptive threshold's noise sigma is estimated on the N-frame
+// difference itself, so the larger registration error of a chain of N homographies (and
+// more parallax) raises its own bar; the fixed threshold applies unchanged. A moving object
+// leaves its base-frame position as a second blob (as the 1-frame difference does), now N
+// frames of motion away.
 #pragma once
 
 #include <vector>
