@@ -37,6 +37,10 @@ Params PaperParams() {
   p.looming.ground_relative = false;
   p.warning.mode = WarningMode::kProbability;
   p.warning.probability_threshold = 0.75;
+  p.track.group_margin_rel = 0;
+  p.track.group_gap_rel = 0;
+  p.looming.fit = LoomingFit::kTheilSen;
+  p.looming.size_source = SizeSource::kBox;
   return p;
 }
 

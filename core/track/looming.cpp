@@ -48,6 +48,119 @@ RobustLine FitTheilSen(const std::vector<double>& t, const std::vector<double>& 
   return line;
 }
 
+namespace {
+
+// Fills τ, its std and the bearing rate from a growth estimate.
+void Finish(double g, double g_sigma, const std::vector<double>& time_s,
+            const std::vector<double>& cx_px, const std::vector<double>& cy_px,
+            LoomingEstimate* e) {
+  e->ok = true;
+  e->growth_per_s = g;
+  e->growth_sigma_per_s = g_sigma;
+  if (g > 0) {
+    e->ttc_s = 1.0 / g;
+    e->ttc_sigma_s = g_sigma / (g * g);
+  }
+  const RobustLine bx = FitTheilSen(time_s, cx_px);
+  const RobustLine by = FitTheilSen(time_s, cy_px);
+  if (bx.ok && by.ok) e->bearing_rate_px_s = std::hypot(bx.slope, by.slope);
+}
+
+}  // namespace
+
+RobustLine FitWeightedHuber(const std::vector<double>& t, const std::vector<double>& y,
+                            const std::vector<double>& sigma) {
+  RobustLine line;
+  const size_t n = std::min({t.size(), y.size(), sigma.size()});
+  line.n = static_cast<int>(n);
+  if (n < 2) return line;
+  std::vector<double> w0(n), h(n, 1.0);
+  for (size_t i = 0; i < n; ++i) w0[i] = 1.0 / std::max(sigma[i] * sigma[i], 1e-12);
+  double a = 0, b = 0, stt_w = 0;
+  constexpr double kHuber = 1.5;
+  for (int it = 0; it < 20; ++it) {
+    double sw = 0, st = 0, sy = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const double w = w0[i] * h[i];
+      sw += w;
+      st += w * t[i];
+      sy += w * y[i];
+    }
+    const double tm = st / sw, ym = sy / sw;
+    double sty = 0;
+    stt_w = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const double w = w0[i] * h[i];
+      stt_w += w * (t[i] - tm) * (t[i] - tm);
+      sty += w * (t[i] - tm) * (y[i] - ym);
+    }
+    if (!(stt_w > 0)) return line;
+    const double nb = sty / stt_w, na = ym - nb * tm;
+    double change = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const double z = std::abs(y[i] - na - nb * t[i]) / sigma[i];
+      const double nh = z > kHuber ? kHuber / z : 1.0;
+      change = std::max(change, std::abs(nh - h[i]));
+      h[i] = nh;
+    }
+    a = na;
+    b = nb;
+    if (change < 1e-6) break;
+  }
+  std::vector<double> z(n);
+  for (size_t i = 0; i < n; ++i) z[i] = std::abs(y[i] - a - b * t[i]) / sigma[i];
+  const double scale = 1.4826 * Median(z);
+  line.intercept = a;
+  line.slope = b;
+  line.slope_sigma = std::max(1.0, scale) / std::sqrt(stt_w);
+  line.ok = true;
+  return line;
+}
+
+double LogSizeSigma(double w_px, double h_px, double meas_size_px, double meas_rel_size,
+                    double min_log_size_sigma) {
+  const double w = std::max(w_px, 1e-3), h = std::max(h_px, 1e-3);
+  const double rw = std::max(meas_size_px, meas_rel_size * w) / w;
+  const double rh = std::max(meas_size_px, meas_rel_size * h) / h;
+  return std::max(min_log_size_sigma, 0.5 * std::hypot(rw, rh));
+}
+
+LoomingEstimate EstimateLoomingWeighted(const std::vector<double>& time_s,
+                                        const std::vector<double>& size_px,
+                                        const std::vector<double>& log_size_sigma,
+                                        const std::vector<double>& cx_px,
+                                        const std::vector<double>& cy_px, int min_frames) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  LoomingEstimate e;
+  e.ttc_s = e.ttc_sigma_s = e.bearing_rate_px_s = nan;
+  if (static_cast<int>(time_s.size()) < min_frames || time_s.size() < 2) return e;
+  std::vector<double> logs(size_px.size());
+  for (size_t i = 0; i < size_px.size(); ++i) logs[i] = std::log(std::max(size_px[i], 1e-3));
+  const RobustLine g = FitWeightedHuber(time_s, logs, log_size_sigma);
+  if (!g.ok) return e;
+  Finish(g.slope, g.slope_sigma, time_s, cx_px, cy_px, &e);
+  return e;
+}
+
+LoomingEstimate EstimateLoomingKalman(double w_px, double h_px, double w_rate, double h_rate,
+                                      double var_w_rate, double var_h_rate, double cov_wh_rate,
+                                      double frame_s, const std::vector<double>& time_s,
+                                      const std::vector<double>& cx_px,
+                                      const std::vector<double>& cy_px, int min_frames) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  LoomingEstimate e;
+  e.ttc_s = e.ttc_sigma_s = e.bearing_rate_px_s = nan;
+  if (static_cast<int>(time_s.size()) < min_frames || !(frame_s > 0) || !(w_px > 0) || !(h_px > 0))
+    return e;
+  const double k = 0.5 / frame_s;
+  const double g = k * (w_rate / w_px + h_rate / h_px);
+  const double var =
+      k * k *
+      (var_w_rate / (w_px * w_px) + var_h_rate / (h_px * h_px) + 2 * cov_wh_rate / (w_px * h_px));
+  Finish(g, std::sqrt(std::max(var, 0.0)), time_s, cx_px, cy_px, &e);
+  return e;
+}
+
 LoomingEstimate EstimateLooming(const std::vector<double>& time_s,
                                 const std::vector<double>& size_px,
                                 const std::vector<double>& cx_px, const std::vector<double>& cy_px,

@@ -38,4 +38,36 @@ LoomingEstimate EstimateLooming(const std::vector<double>& time_s,
                                 const std::vector<double>& cx_px, const std::vector<double>& cy_px,
                                 int min_frames, double min_log_size_sigma = 0.0);
 
+// Weighted robust line y = a + b t with known per-sample stds sigma (> 0): weighted least
+// squares, Huber-reweighted (residuals beyond 1.5 sigma down-weighted) until it settles.
+// slope_sigma = the model's standard error sqrt(1 / sum w (t - mean_w t)^2), multiplied by the
+// residuals' robust scale (1.4826 MAD of r / sigma) when that exceeds 1 (the model never
+// claims more precision than its stds give).
+RobustLine FitWeightedHuber(const std::vector<double>& t, const std::vector<double>& y,
+                            const std::vector<double>& sigma);
+
+// The std of log(sqrt(w h)) for a box of w x h px under the Kalman measurement noise model:
+// per side max(meas_size_px, meas_rel_size * side) / side, the two halves added in quadrature,
+// floored by min_log_size_sigma (log units).
+double LogSizeSigma(double w_px, double h_px, double meas_size_px, double meas_rel_size,
+                    double min_log_size_sigma);
+
+// As EstimateLooming with the growth from FitWeightedHuber on log(size_px) with stds
+// log_size_sigma (LogSizeSigma per sample).
+LoomingEstimate EstimateLoomingWeighted(const std::vector<double>& time_s,
+                                        const std::vector<double>& size_px,
+                                        const std::vector<double>& log_size_sigma,
+                                        const std::vector<double>& cx_px,
+                                        const std::vector<double>& cy_px, int min_frames);
+
+// Growth from a Kalman size state: w, h (px), their rates ẇ, ḣ (px/frame) and the 2x2
+// covariance of (ẇ, ḣ) (px²/frame²); frame_s the frame interval (s). g = (ẇ/w + ḣ/h) / 2 /
+// frame_s, its std by first-order propagation. The bearing rate comes from the window's
+// centres as in EstimateLooming; not ok with fewer than min_frames samples.
+LoomingEstimate EstimateLoomingKalman(double w_px, double h_px, double w_rate, double h_rate,
+                                      double var_w_rate, double var_h_rate, double cov_wh_rate,
+                                      double frame_s, const std::vector<double>& time_s,
+                                      const std::vector<double>& cx_px,
+                                      const std::vector<double>& cy_px, int min_frames);
+
 }  // namespace aw

@@ -24,6 +24,8 @@ struct TrackReport {
   bool has_prev_box = false;
   cv::Rect2d prev_box_px;
   // Red: the detection associated in this frame (current-frame pixels), index into the input.
+  // With fragment grouping (TrackParams::group_*) the box is the group's union box and the
+  // index that of the group's largest piece.
   bool has_detection = false;
   cv::Rect2d detection_box_px;
   int detection_index = -1;

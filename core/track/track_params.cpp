@@ -29,6 +29,12 @@ const std::vector<FieldDesc<TrackParams>>& TrackParams::Fields() {
                "frames a confirmed track coasts without detection (frames)"),
       AW_PARAM(S, max_tentative_coast_frames, K::kInt, 0, 100, 1,
                "frames a tentative track survives without detection (frames; 0 = none)"),
+      AW_PARAM(S, group_margin_rel, K::kFloat, 0.0, 2.0, 0.01,
+               "merge detections inside a confirmed track's predicted box grown by this "
+               "fraction of its side (ratio; 0 = off)"),
+      AW_PARAM(S, group_gap_rel, K::kFloat, 0.0, 5.0, 0.01,
+               "merge detections at most this fraction of the smaller box's side apart "
+               "(ratio; 0 = off)"),
   };
   return fields;
 }
@@ -108,6 +114,11 @@ const std::vector<FieldDesc<LoomingParams>>& LoomingParams::Fields() {
   using S = LoomingParams;
   using K = ParamKind;
   static const std::vector<FieldDesc<S>> fields = {
+      AW_PARAM_CHOICE(S, fit,
+                      "growth estimate: robust line, noise-model weighted fit, Kalman size state",
+                      "theil_sen", "weighted", "kalman"),
+      AW_PARAM_CHOICE(S, size_source, "linear size: sqrt(w h) of the box, or sqrt(pixel area)",
+                      "box", "area"),
       AW_PARAM(S, window_frames, K::kInt, 3, 300, 1,
                "sliding window of the log-size fit (detections)"),
       AW_PARAM(S, min_frames, K::kInt, 3, 300, 1,

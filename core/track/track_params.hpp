@@ -6,6 +6,7 @@
 //   track.association=nearest track.camera_compensation=false track.lifecycle=false
 //   track.reset_on_no_growth=true kalman.eq10_size_velocity=true
 //   looming.ground_relative=false kalman.meas_rel_size=0 warning.mode=probability
+//   track.group_margin_rel=0 track.group_gap_rel=0 looming.fit=theil_sen looming.size_source=box
 // every other value of those switches is beyond the paper (`aerowatch eval-suite --config
 // paper` applies exactly these).
 #pragma once
@@ -53,6 +54,15 @@ struct TrackParams {
   // detections; it is confirmed at its confirm_hits-th detection (not necessarily
   // consecutive). 0: a tentative track is dropped at its first miss.
   int max_tentative_coast_frames = 0;
+  // Fragment grouping (core/track/fragments.hpp), before association. Track rule: detections
+  // lying inside a confirmed or coasting track's predicted box grown on every side by this
+  // fraction of its larger side are merged into one measurement of that track (union box,
+  // summed area), and a track left without detection whose predicted box lies inside such a
+  // grown box of a larger matched track is merged into it (ended). Ratio; 0 = off (paper).
+  double group_margin_rel = 0.25;
+  // Gap rule: two unclaimed detections whose boxes are at most this fraction of the smaller
+  // box's larger side apart are one measurement (single linkage). Ratio; 0 = off.
+  double group_gap_rel = 0.0;
 
   static constexpr const char* kStage = "track";
   static const std::vector<FieldDesc<TrackParams>>& Fields();
@@ -118,10 +128,25 @@ struct KalmanParams {
   bool Check(std::vector<std::string>* errors) const;
 };
 
-// Looming: a robust (Theil-Sen) line through log(size) against time over the last
-// window_frames detections of a track; its slope g = d log s / dt gives τ = 1/g (s), the
-// bearing rate is the Theil-Sen slope of the camera-compensated centre (px/s).
+// Looming: the growth rate g = d log s / dt of a track's linear size s (1/s) gives τ = 1/g (s);
+// the bearing rate is the Theil-Sen slope of the camera-compensated centre over the window
+// (px/s). How g and its standard error are estimated (fit):
+//   theil_sen  robust (Theil-Sen) line through log s against time over the last window_frames
+//              detections; standard error from the residuals' MAD, floored by
+//              min_log_size_sigma;
+//   weighted   weighted least squares on the same samples with each sample's log-size std
+//              from the Kalman measurement noise model (max(meas_size_px, meas_rel_size x side)
+//              per side, floored by min_log_size_sigma), Huber-reweighted (robust); standard
+//              error from the model, inflated when the residuals are larger than the model;
+//   kalman     from the Kalman filter's size state: g = (ẇ/w + ḣ/h)/2 per frame, its std from
+//              the state covariance (no window; ground_relative does not apply, the camera
+//              compensation already scales the box).
+// size_source: box = sqrt(w h) of the detection box; area = sqrt of its pixel count.
+enum class LoomingFit : int { kTheilSen = 0, kWeighted = 1, kKalman = 2 };
+enum class SizeSource : int { kBox = 0, kArea = 1 };
 struct LoomingParams {
+  LoomingFit fit = LoomingFit::kTheilSen;
+  SizeSource size_source = SizeSource::kBox;
   int window_frames = 45;  // sliding window (frames with a detection)
   int min_frames = 6;      // fewer detections in the window: τ unknown
   // Ground-relative growth: each earlier size sample is scaled, frame by frame, by the local

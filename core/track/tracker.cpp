@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "core/track/assignment.hpp"
+#include "core/track/fragments.hpp"
 #include "core/track/hypothesis.hpp"
 
 namespace aw {
@@ -52,6 +53,15 @@ double SizeOf(const cv::Rect2d& r) {
 
 Tracker::Tracker(const Params& params) : params_(params) {}
 
+Tracker::Sample Tracker::MakeSample(const Detection& d, double time_s) const {
+  const LoomingParams& lp = params_.looming;
+  const double size = lp.size_source == SizeSource::kArea ? std::sqrt(std::max(AreaOf(d), 1e-6))
+                                                          : SizeOf(d.bbox_px);
+  const double sigma = LogSizeSigma(d.bbox_px.width, d.bbox_px.height, params_.kalman.meas_size_px,
+                                    params_.kalman.meas_rel_size, lp.min_log_size_sigma);
+  return {time_s, size, sigma, CentreOf(d)};
+}
+
 Tracker::Track Tracker::NewTrack(const Detection& d, int frame, double time_s) {
   Track t;
   t.id = next_id_++;
@@ -66,14 +76,15 @@ Tracker::Track Tracker::NewTrack(const Detection& d, int frame, double time_s) {
   // First detection: p_obj = 0.5 and no connection term (p_con = p_ref contributes 0).
   t.log_likelihood = UpdateLogLikelihood(
       0.0, {HypothesisTerm{params_.hypothesis.reference_probability, 0.5}}, params_.hypothesis);
-  t.history.push_back({time_s, SizeOf(d.bbox_px), CentreOf(d)});
+  t.history.push_back(MakeSample(d, time_s));
   t.state = (!params_.track.lifecycle || params_.track.confirm_hits > 1) ? TrackState::kTentative
                                                                          : TrackState::kConfirmed;
   return t;
 }
 
 // Per track the index of its detection, or -1.
-void Tracker::Associate(const std::vector<Detection>& dets, std::vector<int>* track_to_det) const {
+void Tracker::Associate(const std::vector<Detection>& dets, const std::vector<int>& owner,
+                        std::vector<int>* track_to_det) const {
   const TrackParams& tp = params_.track;
   const size_t nt = tracks_.size(), nd = dets.size();
   track_to_det->assign(nt, -1);
@@ -93,7 +104,9 @@ void Tracker::Associate(const std::vector<Detection>& dets, std::vector<int>* tr
           t.misses == 0 ? t.ref_centre_px : cv::Point2d(t.kf.Centre()(0), t.kf.Centre()(1));
       for (size_t k = 0; k < nd; ++k) {
         const double d = cv::norm(CentreOf(dets[k]) - ref);
-        if (d <= tp.max_match_distance_px) pairs.push_back({d, i, k});
+        const bool own = owner[k] == static_cast<int>(i);
+        if (owner[k] >= 0 && !own) continue;
+        if (own || d <= tp.max_match_distance_px) pairs.push_back({d, i, k});
       }
     }
     std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
@@ -117,13 +130,20 @@ void Tracker::Associate(const std::vector<Detection>& dets, std::vector<int>* tr
     const cv::Rect2d pred = t.kf.Box();
     const double pred_area = std::max(pred.width * pred.height, 1.0);
     for (size_t k = 0; k < nd; ++k) {
+      // A fragment group lies inside its owner's grown predicted box: that is its gate.
+      const bool own = owner[k] == static_cast<int>(i);
+      if (owner[k] >= 0 && !own) continue;
       const cv::Point2d dc = CentreOf(dets[k]);
       const Eigen::Vector2d r(dc.x - c(0), dc.y - c(1));
-      if (r.norm() > tp.max_match_distance_px) continue;
       const Eigen::Matrix2d S_inv =
           t.kf.CentreInnovationCov(params_.kalman, dets[k].bbox_px.width, dets[k].bbox_px.height)
               .inverse();
       const double m2 = r.dot(S_inv * r);
+      if (own) {
+        cm.at(static_cast<int>(i), static_cast<int>(k)) = m2;
+        continue;
+      }
+      if (r.norm() > tp.max_match_distance_px) continue;
       if (m2 > tp.gate_mahalanobis_sq) continue;
       const double area = std::max(dets[k].bbox_px.width * dets[k].bbox_px.height, 1.0);
       const double ratio = std::max(area / pred_area, pred_area / area);
@@ -157,7 +177,8 @@ bool Tracker::WarningDecision(const Track& t, double probability) const {
 }
 
 TrackReport Tracker::Report(const Track& t, bool had_prev, const cv::Rect2d& prev_box,
-                            int det_index, const std::vector<Detection>& dets) const {
+                            int det_index, int input_index,
+                            const std::vector<Detection>& dets) const {
   TrackReport r;
   r.id = t.id;
   r.state = t.state;
@@ -166,7 +187,7 @@ TrackReport Tracker::Report(const Track& t, bool had_prev, const cv::Rect2d& pre
   r.has_prev_box = had_prev;
   r.prev_box_px = prev_box;
   r.has_detection = det_index >= 0;
-  r.detection_index = det_index;
+  r.detection_index = det_index >= 0 ? input_index : -1;
   if (det_index >= 0) r.detection_box_px = dets[static_cast<size_t>(det_index)].bbox_px;
   r.kalman_box_px = t.kf.Box();
   r.log_likelihood = t.log_likelihood;
@@ -185,9 +206,13 @@ TrackReport Tracker::Report(const Track& t, bool had_prev, const cv::Rect2d& pre
 
 TrackFrame Tracker::Step(const TrackerInput& in) {
   static const std::vector<Detection> kNone;
-  const std::vector<Detection>& dets = in.detections ? *in.detections : kNone;
+  const std::vector<Detection>& input = in.detections ? *in.detections : kNone;
   const TrackParams& tp = params_.track;
   const HypothesisParams& hp = params_.hypothesis;
+  if (prev_frame_ >= 0 && in.frame_index > prev_frame_ && in.time_s > prev_time_s_)
+    frame_s_ = (in.time_s - prev_time_s_) / (in.frame_index - prev_frame_);
+  prev_frame_ = in.frame_index;
+  prev_time_s_ = in.time_s;
 
   // 1. Camera motion: carry every track into the current frame's pixels.
   for (Track& t : tracks_) {
@@ -207,9 +232,36 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     t.kf.Predict(params_.kalman);
   }
 
-  // 2. Association.
+  // 2. Fragment grouping (core/track/fragments.hpp): the measurements are the groups.
+  const bool grouping = tp.group_margin_rel > 0 || tp.group_gap_rel > 0;
+  std::vector<cv::Rect2d> pred_px(tracks_.size());
+  std::vector<char> claims(tracks_.size(), 0);
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    pred_px[i] = tracks_[i].kf.Box();
+    claims[i] =
+        tracks_[i].state == TrackState::kConfirmed || tracks_[i].state == TrackState::kCoasting;
+  }
+  std::vector<Detection> grouped;
+  std::vector<int> input_index, owner;
+  if (grouping && !input.empty()) {
+    std::vector<cv::Rect2d> claim_px(tracks_.size());
+    for (size_t i = 0; i < tracks_.size(); ++i)
+      if (claims[i]) claim_px[i] = pred_px[i];
+    for (FragmentGroup& g : GroupFragments(input, claim_px, tp.group_margin_rel, tp.group_gap_rel,
+                                           tp.max_area_ratio)) {
+      grouped.push_back(g.merged);
+      input_index.push_back(g.largest_piece);
+      owner.push_back(g.pieces.size() > 1 ? g.owner : -1);
+    }
+  } else {
+    for (size_t k = 0; k < input.size(); ++k) input_index.push_back(static_cast<int>(k));
+    owner.assign(input.size(), -1);
+  }
+  const std::vector<Detection>& dets = grouping && !input.empty() ? grouped : input;
+
+  // 3. Association.
   std::vector<int> track_to_det;
-  Associate(dets, &track_to_det);
+  Associate(dets, owner, &track_to_det);
   std::vector<char> det_taken(dets.size(), 0);
   for (int k : track_to_det)
     if (k >= 0) det_taken[static_cast<size_t>(k)] = 1;
@@ -232,7 +284,9 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     } else if (t.state == TrackState::kDeleted || t.state == TrackState::kTentative) {
       t.warning = false;
     }
-    reports.push_back(Report(t, had_prev, prev_box, det_index, dets));
+    reports.push_back(Report(t, had_prev, prev_box, det_index,
+                             det_index >= 0 ? input_index[static_cast<size_t>(det_index)] : -1,
+                             dets));
   };
 
   for (size_t i = 0; i < tracks_.size(); ++i) {
@@ -243,8 +297,16 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
       ++t.misses;
       t.consecutive_hits = 0;
       const bool tentative = t.state == TrackState::kTentative;
-      const bool keep = tp.lifecycle && t.misses <= (tentative ? tp.max_tentative_coast_frames
-                                                               : tp.max_coast_frames);
+      bool keep = tp.lifecycle &&
+                  t.misses <= (tentative ? tp.max_tentative_coast_frames : tp.max_coast_frames);
+      // Merged into a larger matched track whose grown predicted box holds this one's.
+      if (keep && tp.group_margin_rel > 0)
+        for (size_t j = 0; j < tracks_.size() && keep; ++j)
+          if (j != i && claims[j] && track_to_det[j] >= 0 &&
+              pred_px[j].area() > pred_px[i].area() && pred_px[i].area() > 0) {
+            const cv::Rect2d region = GrowBox(pred_px[j], tp.group_margin_rel);
+            if ((pred_px[i] & region).area() >= pred_px[i].area() - 1e-9) keep = false;
+          }
       t.state = !keep ? TrackState::kDeleted
                       : (tentative ? TrackState::kTentative : TrackState::kCoasting);
       finish(t, true, prev_box, -1);
@@ -301,19 +363,34 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     if (t.state == TrackState::kCoasting || t.detections >= need ||
         t.state == TrackState::kConfirmed)
       t.state = TrackState::kConfirmed;
-    t.history.push_back({in.time_s, SizeOf(d.bbox_px), c});
+    t.history.push_back(MakeSample(d, in.time_s));
     while (static_cast<int>(t.history.size()) > params_.looming.window_frames)
       t.history.pop_front();
     {
-      std::vector<double> ts, ss, xs, ys;
+      const LoomingParams& lp = params_.looming;
+      std::vector<double> ts, ss, sig, xs, ys;
       for (const Sample& s : t.history) {
         ts.push_back(s.time_s);
         ss.push_back(s.size_px);
+        sig.push_back(s.log_sigma);
         xs.push_back(s.centre_px.x);
         ys.push_back(s.centre_px.y);
       }
-      t.looming = EstimateLooming(ts, ss, xs, ys, params_.looming.min_frames,
-                                  params_.looming.min_log_size_sigma);
+      switch (lp.fit) {
+        case LoomingFit::kTheilSen:
+          t.looming = EstimateLooming(ts, ss, xs, ys, lp.min_frames, lp.min_log_size_sigma);
+          break;
+        case LoomingFit::kWeighted:
+          t.looming = EstimateLoomingWeighted(ts, ss, sig, xs, ys, lp.min_frames);
+          break;
+        case LoomingFit::kKalman: {
+          const BoxState& x = t.kf.state();
+          const BoxCov& P = t.kf.cov();
+          t.looming = EstimateLoomingKalman(x(4), x(6), x(5), x(7), P(5, 5), P(7, 7), P(5, 7),
+                                            frame_s_, ts, xs, ys, lp.min_frames);
+          break;
+        }
+      }
     }
     finish(t, true, prev_box, k);
     next.push_back(t);

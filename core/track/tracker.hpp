@@ -39,6 +39,7 @@ class Tracker {
   struct Sample {
     double time_s;
     double size_px;         // linear size; rescaled frame by frame when looming.ground_relative
+    double log_sigma;       // std of log(size_px) under the measurement noise model (log units)
     cv::Point2d centre_px;  // carried into the current frame's pixels
   };
   struct Track {
@@ -63,14 +64,21 @@ class Tracker {
   };
 
   Track NewTrack(const Detection& d, int frame, double time_s);
-  void Associate(const std::vector<Detection>& dets, std::vector<int>* track_to_det) const;
+  // owner: per detection the only track that may take it (fragment groups), or -1.
+  void Associate(const std::vector<Detection>& dets, const std::vector<int>& owner,
+                 std::vector<int>* track_to_det) const;
+  Sample MakeSample(const Detection& d, double time_s) const;
   bool WarningDecision(const Track& t, double probability) const;
+  // det_index into dets (the grouped measurements); input_index the input detection reported.
   TrackReport Report(const Track& t, bool had_prev, const cv::Rect2d& prev_box, int det_index,
-                     const std::vector<Detection>& dets) const;
+                     int input_index, const std::vector<Detection>& dets) const;
 
   Params params_;
   std::vector<Track> tracks_;
   int next_id_ = 1;
+  int prev_frame_ = -1;     // frame index of the previous Step (-1 before the first)
+  double prev_time_s_ = 0;  // its time (s)
+  double frame_s_ = 0;      // frame interval seen so far (s; 0 = unknown)
 };
 
 }  // namespace aw
