@@ -115,6 +115,37 @@ TEST(EvaluateEvents, WarningsAssignedToObjects) {
   EXPECT_NEAR(m.false_warnings_per_min, 30.0, 1e-6);
 }
 
+TEST(EvaluateEvents, AWarningOnAPieceOfAnApproachingObjectIsNotFalse) {
+  // A 200 x 50 px approaching aircraft; track 7 on a 20 x 12 px piece of its wing (extended IoU
+  // 0.024, far below 0.2, but wholly inside), track 8 on clutter half outside the aircraft's
+  // box (50 % inside, below kPieceInsideFraction), track 9 on the crossing object's box.
+  std::vector<GtObject> objs(2);
+  objs[0] = {1, 1, true, 5.0, 12.0};
+  objs[1] = {2, 1, false, 1.0, 300.0};
+  GtFrames fr;
+  std::vector<MotRow> gt, tr;
+  for (int f = 1; f <= 30; ++f) {
+    fr.frame.push_back(f);
+    fr.time_s.push_back((f - 1) / 30.0);
+    gt.push_back(Row(f, 1, 100, 100, 200, 50));
+    gt.push_back(Row(f, 2, 600, 100, 20, 20));
+    tr.push_back(Row(f, 7, 250, 120, 20, 12));
+    tr.push_back(Row(f, 8, 290, 120, 20, 12));
+    tr.push_back(Row(f, 9, 601, 100, 20, 20));
+  }
+  EventsFile ev;
+  ev.fps = 30;
+  ev.frames = 30;
+  ev.warnings = {{7, 20, 19 / 30.0, 0.8, {250, 120, 20, 12}, 0.3},
+                 {8, 21, 20 / 30.0, 0.8, {290, 120, 20, 12}, 0.3},
+                 {9, 22, 21 / 30.0, 0.8, {601, 100, 20, 20}, 0.3}};
+  const EventMetrics m = EvaluateEvents(objs, fr, gt, tr, ev);
+  EXPECT_TRUE(m.objects[0].warned);
+  EXPECT_EQ(m.objects[0].first_warning_frame, 20);
+  EXPECT_EQ(m.false_warnings, 2);  // track 8 (half outside) and track 9 (not approaching)
+  EXPECT_LT(ExtendedIoU({100, 100, 200, 50}, {250, 120, 20, 12}), kMatchIoU);
+}
+
 TEST(EventsJson, RoundTripWithNullTtc) {
   EventsFile ev;
   ev.video = "clip.mp4";

@@ -122,25 +122,32 @@ TEST_P(ApproachScenario, EveryApproachingAircraftWarnedEarlyEnough) {
 // scripts/track-fixtures.sh; s before closest approach: first sustained detection / warning):
 //   approach_with_crossing 0.74 / 0.44 (the bundled clip: the README's demo must warn)
 //   exposure_flicker       0.94 / 0.54
-//   heavy_shake            0.57 / 0.30
+//   heavy_shake            0.57 / 0.34
+//   turning_approach_720p  - / 0.27  : the target (a 260 px wide aircraft at the end) is only
+//                          ever detected as pieces, never matched by a whole box (hence no
+//                          sustained detection); the tracks on its pieces warn 0.27 s out and
+//                          count as warnings of the aircraft (EvaluateEvents: a track box
+//                          inside the object's box is on that object)
 INSTANTIATE_TEST_SUITE_P(ShortRange, ApproachScenario,
                          ::testing::Values(ApproachCase{"approach_with_crossing", 0.3},
                                            ApproachCase{"exposure_flicker", 0.4},
-                                           ApproachCase{"heavy_shake", 0.25}));
+                                           ApproachCase{"heavy_shake", 0.25},
+                                           ApproachCase{"turning_approach_720p", 0.1}));
 // Not met yet:
-//   paper_head_on_circle   2.37 / 1.77 : warned, but 0.23 s short of the 2 s rule (the
-//                          detector finds the target in 70 % of its frames from 2.83 s out;
-//                          the box size jitters by tens of percent, so 4 sigma growth needs
-//                          about 20 detections)
+//   paper_head_on_circle   2.37 / 1.77 : warned, but 0.23 s short of the 2 s rule. The limit
+//                          is the track's start, not the growth test: the detections from
+//                          2.83 s out are single 9 px pieces 1-10 frames apart, so the track
+//                          that warns is born 1.93 s out and warns at its 6th detection
+//                          (looming.min_frames), the first frame its growth can be fitted.
+//                          Neither the weighted fit (1.40 s), sqrt(area) (1.73 s), the Kalman
+//                          size state (0.37 s), min_growth_z 3 or 2.5 (1.77 s) nor tentative
+//                          coasting (1.30-1.33 s) reach 2 s;
+//                          looming.min_frames 5 gives 1.80 s
 //   sky_dominant           - / -       : 98 % of its frames now flagged (no usable homography:
 //                          ground under a sky-filled view), so no detections to track
-//   turning_approach_720p  - / -       : first detected 0.17 s before closest approach; the
-//                          two warnings there are on fragments of the target (box inside the
-//                          aircraft's, IoU below 0.2), counted false by the evaluation
 INSTANTIATE_TEST_SUITE_P(DISABLED_NotMetYet, ApproachScenario,
                          ::testing::Values(ApproachCase{"paper_head_on_circle", 2.0},
-                                           ApproachCase{"sky_dominant", 2.0},
-                                           ApproachCase{"turning_approach_720p", 0.1}));
+                                           ApproachCase{"sky_dominant", 2.0}));
 
 // The bundled clip (assets/clips/default is approach_with_crossing; its fixture is the
 // detection run of that clip): the shipped default gives exactly one warning there, on the

@@ -291,6 +291,18 @@ EventMetrics EvaluateEvents(const std::vector<GtObject>& objects, const GtFrames
           best_id = g->id;
         }
       }
+      if (best_id < 0) {  // a piece of an object: the smallest gt box that holds the track box
+        const cv::Rect2d tb = BoxOf(t);
+        double smallest = 0;
+        for (const MotRow* g : it->second) {
+          const cv::Rect2d gb = BoxOf(*g);
+          if (tb.area() > 0 && (gb & tb).area() >= kPieceInsideFraction * tb.area() &&
+              (best_id < 0 || gb.area() < smallest)) {
+            smallest = gb.area();
+            best_id = g->id;
+          }
+        }
+      }
       if (best_id >= 0) ++overlap[best_id];
     }
     int gid = -1, most = 0;

@@ -19,6 +19,9 @@ namespace aw {
 
 inline constexpr double kMinBoxAreaPx2 = 100.0;
 inline constexpr double kMatchIoU = 0.2;
+// EvaluateEvents: share of a warned track's box inside a gt box that makes it a piece of that
+// object (ratio).
+inline constexpr double kPieceInsideFraction = 0.9;
 
 // IoU of a and b after growing each box with area < min_area_px2 about its centre (same
 // aspect ratio; a degenerate box becomes a square) to exactly min_area_px2.
@@ -100,8 +103,11 @@ struct EventMetrics {
   double duration_min = 0;
   double false_warnings_per_min = 0;
 };
-// A warning belongs to the gt object its track overlaps (extended IoU >= 0.2) in the most
-// frames of tracks.csv; a warning whose track overlaps no approaching object is false.
+// A warning belongs to the gt object its track is on in the most frames of tracks.csv: in a
+// frame the track is on the gt box it overlaps best (extended IoU >= 0.2) or, failing that, on
+// the smallest gt box that holds at least kPieceInsideFraction of the track box's area (a
+// track on a piece of a large object, e.g. one wing of a near aircraft, warns of that
+// object). A warning whose track is on no approaching object is false.
 EventMetrics EvaluateEvents(const std::vector<GtObject>& objects, const GtFrames& frames,
                             const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks,
                             const EventsFile& events);
