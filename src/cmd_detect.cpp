@@ -1,5 +1,7 @@
 // `aerowatch detect VIDEO --out DIR`: moving-object detection (paper §II) frame by frame;
-// writes DIR/frames.csv and DIR/detections.csv (see core/pipeline/detect_io.hpp).
+// writes DIR/frames.csv and DIR/detections.csv (see core/pipeline/detect_io.hpp). With
+// support.enabled, detections.csv holds the detections the temporal-support stage confirmed and
+// frames.csv's raw_detections column the detection stage's count before it.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -36,7 +38,7 @@ int Run(const Opts& o) {
   aw::DetectRunWriter writer(o.out, o.video, size, info.fps);
   aw::BatchOutput out;
   out.sink = [&](const aw::FrameRow& row, const aw::FrameResult& r) {
-    writer.Add(row, r.detection.detections);
+    writer.Add(row, r.confirmed_detections());  // after temporal support (RunBatch)
   };
   aw::cli::Progress progress("detect", info.frame_count);
   aw::Frame frame;

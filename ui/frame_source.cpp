@@ -9,6 +9,7 @@
 
 #include "core/common/error.hpp"
 #include "core/pipeline/pipeline.hpp"
+#include "core/support/temporal_support.hpp"
 #include "core/track/tracker.hpp"
 #include "core/video/video_params.hpp"
 #include "core/video/video_source.hpp"
@@ -36,7 +37,8 @@ int StageIndex(const char* stage) {
     if (info.stage == stage) return info.stage_index;
   return 1000;
 }
-// features 0, homography 1, detect 2, tracking stages 3.., video last (changes no result).
+// features 0, homography 1, detect 2, then the sequence stages on detection lists: support 3
+// (temporal support) and the tracking stages 4.., video last (changes no result).
 const int kDetectStage = StageIndex("detect");
 const int kVideoStage = StageIndex("video");
 std::string FrameKey(const Params& p) {
@@ -63,8 +65,9 @@ std::string TrackKey(const Params& p) {
 //
 // Background: one sequential pass over the clip (pipeline + tracker), keeping the small
 // per-frame state (homography, detections, frames.csv row, tracker output) and a features
-// checkpoint every N frames (~2.4 KB each, instead of every frame). A
-// track.* change replays only the tracker over the kept inputs (no decoding); a detect.* change
+// checkpoint every N frames (~2.4 KB each, instead of every frame). A support.* or
+// track.* change replays only the temporal-support stage and the tracker over the kept inputs
+// (the raw detections and homographies; no decoding); a detect.* change
 // reruns decoding + the detection stage with the kept homographies (no features, no LK); a
 // features.* / homography.* change restarts the pass.
 class PipelineProcessor : public FrameProcessor {
@@ -122,12 +125,18 @@ class PipelineProcessor : public FrameProcessor {
       Remember(base, fkey, dkey, approx);
     }
     last_approximate_ = approx;
-    // Tracks, when the background pass has this frame under these parameters.
+    // Temporal support and tracks, when the background pass has this frame under these
+    // parameters (both are sequence stages: only the pass's replay knows them). Otherwise the
+    // result has no support slot and shows every raw detection.
     if (pass_frame_key_ == fkey && pass_detect_key_ == dkey &&
         pass_track_key_ == TrackKey(params) && k < pass_next_ &&
         pass_[static_cast<size_t>(k)].tracks) {
+      const PassFrame& pf = pass_[static_cast<size_t>(k)];
       auto with_tracks = std::make_shared<FrameResult>(*base);
-      with_tracks->tracks = pass_[static_cast<size_t>(k)].tracks;
+      with_tracks->tracks = pf.tracks;
+      // The flags are parallel to the pass's raw detections, which equal this exact result's.
+      if (pf.support && pf.support->hits.size() == base->detection.detections.size())
+        with_tracks->support = pf.support;
       return with_tracks;
     }
     return base;
@@ -156,6 +165,7 @@ class PipelineProcessor : public FrameProcessor {
       pass_pipe_ = Pipeline(params);
       pass_pipe_.Reset();
       pass_tracker_ = Tracker(params);
+      pass_support_ = TemporalSupport(params.support);
       seq_.Rewind(0);
       pass_next_ = 0;
       pass_state_next_ = 0;
@@ -171,6 +181,7 @@ class PipelineProcessor : public FrameProcessor {
       // Detection changed: rerun decoding + detection over the kept homographies.
       pass_pipe_.SetParams(params);
       pass_tracker_ = Tracker(params);
+      pass_support_ = TemporalSupport(params.support);
       seq_.Rewind(0);
       pass_next_ = 0;
       redetect_prev_ = cv::Mat();
@@ -179,8 +190,9 @@ class PipelineProcessor : public FrameProcessor {
       pass_detect_key_ = dkey;
       pass_track_key_ = tkey;
     } else if (tkey != pass_track_key_) {
-      // Only tracking changed: replay the tracker over the kept inputs.
+      // Only temporal support or tracking changed: replay both over the kept inputs.
       pass_tracker_ = Tracker(params);
+      pass_support_ = TemporalSupport(params.support);
       tracks_.clear();
       export_.reset();
       for (int k = 0; k < pass_next_; ++k) StepTracker(k);
@@ -279,6 +291,7 @@ class PipelineProcessor : public FrameProcessor {
     FrameRow row;            // frames.csv row as `aerowatch track` writes it
     bool has_state = false;  // the features stage ran (no decode error)
     FrameSummary summary;
+    std::shared_ptr<const SupportFrame> support;  // flags parallel to `detections`
     std::shared_ptr<const TrackFrame> tracks;
   };
 
@@ -331,12 +344,20 @@ class PipelineProcessor : public FrameProcessor {
     return false;
   }
 
+  // The sequence stages of frame k: temporal support on its raw detections, then the tracker
+  // on the confirmed ones (as RunBatch + RunTrackOnFrames do in `aerowatch track`).
   void StepTracker(int k) {
     PassFrame& pf = pass_[static_cast<size_t>(k)];
+    auto support = std::make_shared<const SupportFrame>(
+        pass_support_.Step(pf.detections, pf.homography.curr_from_prev, pf.homography.ok));
+    pf.support = support;
+    pf.row.detections = static_cast<int>(support->confirmed_detections.size());
+    pf.row.raw_detections = static_cast<int>(pf.detections.size());
+    pf.summary.detections = pf.row.detections;
     TrackerInput in;
     in.frame_index = k;
     in.time_s = pf.time_s;
-    in.detections = &pf.detections;
+    in.detections = &support->confirmed_detections;
     in.curr_from_prev = pf.homography.curr_from_prev;
     in.homography_ok = pf.homography.ok;
     auto tf = std::make_shared<TrackFrame>(pass_tracker_.Step(in));
@@ -385,6 +406,7 @@ class PipelineProcessor : public FrameProcessor {
   std::deque<Cached> cache_;
 
   Pipeline pass_pipe_;
+  TemporalSupport pass_support_;
   Tracker pass_tracker_;
   std::string pass_frame_key_, pass_detect_key_, pass_track_key_;
   int pass_next_ = 0;        // next frame of the pass (detections, tracks)

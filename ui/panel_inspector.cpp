@@ -70,7 +70,11 @@ void DrawInspector(const ViewInput& in) {
   } else {
     ImGui::Text("threshold %.1f   noise sigma %.2f   gain %.3f  offset %+.2f", d.threshold_used,
                 d.noise_sigma, d.gain, d.offset);
-    ImGui::Text("%zu detections", d.detections.size());
+    if (r.support && r.support->enabled)
+      ImGui::Text("%zu detections, %zu confirmed by temporal support", d.detections.size(),
+                  r.support->confirmed_detections.size());
+    else
+      ImGui::Text("%zu detections", d.detections.size());
   }
 
   Section("stage timings (ms)");

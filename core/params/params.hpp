@@ -11,6 +11,7 @@
 #include "core/features/feature_params.hpp"
 #include "core/homography/homography_params.hpp"
 #include "core/params/param_desc.hpp"
+#include "core/support/support_params.hpp"
 #include "core/track/track_params.hpp"
 #include "core/video/video_params.hpp"
 
@@ -22,6 +23,7 @@ struct Params {
   FeatureParams features;
   HomographyParams homography;
   DetectParams detect;
+  SupportParams support;  // sequence stage on the detection lists (no images)
   TrackParams track;
   HypothesisParams hypothesis;
   KalmanParams kalman;

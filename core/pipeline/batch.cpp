@@ -9,6 +9,8 @@
 #include <mutex>
 #include <thread>
 
+#include "core/support/temporal_support.hpp"
+
 namespace aw {
 namespace {
 
@@ -120,7 +122,7 @@ void BatchOutput::Add(const FrameRow& row, const FrameResult& r) {
     return;
   }
   frames.push_back(row);
-  for (const Detection& d : r.detection.detections) detections.push_back({row.frame_index, d});
+  for (const Detection& d : r.confirmed_detections()) detections.push_back({row.frame_index, d});
 }
 
 void RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
@@ -148,9 +150,13 @@ void RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
         return true;
       },
       kStageAhead);
+  // The sequence stage on the detection lists, here with the detection stage (frame order).
+  TemporalSupport support(pipeline->params().support);
   Staged s;
   while (staged.Pop(&s)) {
+    const std::shared_ptr<FrameResult> mutable_result = s.result;  // not published yet
     const FrameResultPtr r = pipeline->FinishFrame(std::move(s.result));
+    mutable_result->support = std::make_shared<const SupportFrame>(support.Step(*r));
     FrameRow row = SummarizeFrame(*r);
     row.timings.decode_ms = s.decode_ms;
     out->Add(row, *r);

@@ -39,7 +39,7 @@ using FrameSource = std::function<bool(int index, DecodedFrame* frame)>;
 // the clip (the writers stream the rows into their files).
 struct BatchOutput {
   std::vector<FrameRow> frames;
-  std::vector<DetectionRow> detections;
+  std::vector<DetectionRow> detections;  // confirmed (FrameResult::confirmed_detections)
   std::function<void(const FrameRow& row, const FrameResult& r)> sink;
   long long frames_done = 0;  // rows produced so far, either way
   void Add(const FrameRow& row, const FrameResult& r);
@@ -55,7 +55,10 @@ std::string TruncatedMessage(const std::string& video, long long frames_done,
 // assuming F fps for time_s".
 std::string AssumedFpsNote(const std::string& video, double fps);
 
-// Runs the pipeline over the whole source. `on_frame` (may be empty) sees every result.
+// Runs the pipeline over the whole source, then the temporal-support stage
+// (core/support/temporal_support.hpp, params().support) on each frame's detections: every
+// result's `support` slot is filled, and the rows and BatchOutput::detections hold the
+// confirmed detections. `on_frame` (may be empty) sees every result.
 void RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
               const std::function<void(const FrameResultPtr&)>& on_frame = {});
 

@@ -34,7 +34,8 @@ FrameRow SummarizeFrame(const FrameResult& r) {
   row.homography_ok = r.homography.ok;
   row.status = r.homography.status;
   row.residual_px = r.homography.residual_px;
-  row.detections = static_cast<int>(r.detection.detections.size());
+  row.detections = static_cast<int>(r.confirmed_detections().size());
+  row.raw_detections = static_cast<int>(r.detection.detections.size());
   row.threshold = r.detection.threshold_used;
   row.decode_error = r.decode_error;
   row.curr_from_prev = r.homography.curr_from_prev;
@@ -47,7 +48,7 @@ const char* const kFramesCsvHeader =
     "homography_status,reprojection_error_px,detections,threshold,decode_error,"
     "h00,h01,h02,h10,h11,h12,h20,h21,h22,"
     "pyramid_ms,flow_ms,features_ms,homography_ms,warp_ms,difference_ms,threshold_ms,"
-    "morphology_ms,blobs_ms,total_ms";
+    "morphology_ms,blobs_ms,total_ms,raw_detections";
 
 std::string FormatFrameRow(const FrameRow& r) {
   char buf[256];
@@ -62,6 +63,8 @@ std::string FormatFrameRow(const FrameRow& r) {
        {t.pyramid_ms, t.flow_ms, t.features_ms, t.homography_ms, t.warp_ms, t.difference_ms,
         t.threshold_ms, t.morphology_ms, t.blobs_ms, t.FrameStageMs() + t.DetectionStageMs()})
     Append(&s, ",%.4f", v);
+  s += ',';
+  s += std::to_string(r.raw_detections);
   return s;
 }
 
@@ -165,12 +168,16 @@ std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
   const int cdet = Need(t, "detections", path);
   const int ch = t.Column("h00"), cerr = t.Column("reprojection_error_px");
   const int cin = t.Column("inliers");
+  const int craw = t.Column("raw_detections");  // absent before temporal support existed
   std::vector<FrameRow> rows;
   for (const auto& r : t.rows) {
     FrameRow f;
     f.frame_index = static_cast<int>(r[static_cast<size_t>(cf)]) - 1;
     f.homography_ok = r[static_cast<size_t>(cok)] != 0;
     f.detections = static_cast<int>(r[static_cast<size_t>(cdet)]);
+    f.raw_detections = craw >= 0 && std::isfinite(r[static_cast<size_t>(craw)])
+                           ? static_cast<int>(r[static_cast<size_t>(craw)])
+                           : f.detections;
     if (ch >= 0 && ch + 8 < static_cast<int>(r.size()))
       for (int i = 0; i < 9; ++i) f.curr_from_prev.val[i] = r[static_cast<size_t>(ch + i)];
     if (cerr >= 0) f.residual_px = r[static_cast<size_t>(cerr)];
@@ -236,7 +243,13 @@ void DumpFrameStages(const FrameResult& r, const std::string& dir) {
     WritePng(base + "mask.png", r.detection.mask);
   }
   cv::Mat det = color.clone();
-  for (const Detection& d : r.detection.detections) cv::rectangle(det, cv::Rect(d.bbox_px), red, 1);
+  // Confirmed detections red; raw detections the temporal-support stage did not confirm yellow.
+  const cv::Scalar yellow(0, 220, 255);
+  for (size_t i = 0; i < r.detection.detections.size(); ++i) {
+    const bool confirmed =
+        !r.support || i >= r.support->confirmed.size() || r.support->confirmed[i] != 0;
+    cv::rectangle(det, cv::Rect(r.detection.detections[i].bbox_px), confirmed ? red : yellow, 1);
+  }
   if (!r.homography.ok)
     cv::putText(det, "no homography: " + r.homography.reason, {8, 20}, cv::FONT_HERSHEY_SIMPLEX,
                 0.5, red, 1, cv::LINE_AA);

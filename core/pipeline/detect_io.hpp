@@ -5,8 +5,10 @@
 //   homography_status,reprojection_error_px,detections,threshold,decode_error,
 //   h00,h01,h02,h10,h11,h12,h20,h21,h22,            (estimated curr_from_prev, row-major)
 //   pyramid_ms,flow_ms,features_ms,homography_ms,warp_ms,difference_ms,threshold_ms,
-//   morphology_ms,blobs_ms,total_ms
-// DIR/detections.csv, one row per detection with a header:
+//   morphology_ms,blobs_ms,total_ms,raw_detections
+//   (detections = the confirmed detections of the temporal-support stage, raw_detections = the
+//   detection stage's count before it; equal when support.enabled is false)
+// DIR/detections.csv, one row per confirmed detection with a header:
 //   frame,x,y,w,h,area,mean_diff        (bbox top-left and size in current-frame pixels)
 #pragma once
 
@@ -28,7 +30,8 @@ struct FrameRow {
   bool homography_ok = false;
   HomographyStatus status = HomographyStatus::kNotComputed;
   double residual_px = 0;
-  int detections = 0;
+  int detections = 0;      // confirmed (reported, tracked)
+  int raw_detections = 0;  // of the detection stage, before temporal support
   double threshold = 0;
   bool decode_error = false;
   cv::Matx33d curr_from_prev = cv::Matx33d::eye();

@@ -71,6 +71,7 @@ FrameResultPtr Pipeline::ProcessDecodeError(int frame_index, double time_s) {
 FrameResultPtr Pipeline::Redetect(const FrameResult& r, const DetectParams& detect) {
   auto out = std::make_shared<FrameResult>(r);
   detector_.Run(r.prev_gray, r.gray, r.homography, detect, &out->detection, &out->timings);
+  out->support = nullptr;  // it described the old raw detections
   return out;
 }
 

@@ -68,7 +68,8 @@ class Pipeline {
   // good frame starts afresh).
   FrameResultPtr ProcessDecodeError(int frame_index, double time_s);
 
-  // A copy of `r` whose detection stage is rerun with `detect` (features and homography kept).
+  // A copy of `r` whose detection stage is rerun with `detect` (features and homography kept;
+  // the temporal-support slot, a sequence stage, is cleared).
   FrameResultPtr Redetect(const FrameResult& r, const DetectParams& detect);
 
   void Reset();

@@ -194,7 +194,7 @@ void RunTrackOnFrames(const FrameSource& source, double fps, long long total, co
     TrackerInput in;
     in.frame_index = r->frame_index;
     in.time_s = r->time_s;
-    in.detections = &r->detection.detections;
+    in.detections = &r->confirmed_detections();  // RunBatch ran the temporal-support stage
     in.curr_from_prev = r->homography.curr_from_prev;
     in.homography_ok = r->homography.ok;
     const auto t0 = std::chrono::steady_clock::now();

@@ -98,7 +98,8 @@ struct TrackRun {
 // calling thread (e.g. the report keeps the few frames it will draw).
 using TrackedFrameObserver = std::function<void(const FrameResultPtr& r, const TrackFrame& t)>;
 
-// Detection (the frame-local pipeline) and tracking over a video, in frame order. On an error
+// Detection (the frame-local pipeline), temporal support (RunBatch) and tracking of the confirmed
+// detections over a video, in frame order. On an error
 // (aw::Error) the frames processed so far stay in *run; the error is rethrown.
 void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* run,
                      const std::function<void(long long done, long long total)>& progress = {},
@@ -120,7 +121,9 @@ void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,
 FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks);
 
 // Tracking alone over the outputs of `aerowatch detect` (frames.csv with the estimated
-// homographies, detections.csv).
+// homographies, detections.csv). detections.csv holds the confirmed detections: the
+// temporal-support stage ran in `detect` with that run's support.* parameters and is not run
+// again here (params.support is not used).
 void RunTrackOnDetections(const std::vector<FrameRow>& frames,
                           const std::vector<DetectionRow>& detections, const Params& params,
                           TrackRecorder* rec);

@@ -1,0 +1,33 @@
+#include "core/support/support_params.hpp"
+
+namespace aw {
+
+const std::vector<FieldDesc<SupportParams>>& SupportParams::Fields() {
+  using S = SupportParams;
+  using K = ParamKind;
+  static const std::vector<FieldDesc<S>> fields = {
+      AW_PARAM(S, enabled, K::kBool, 0, 1, 1,
+               "report and track only detections seen at the same compensated place before "
+               "(off = the paper: every detection)"),
+      AW_PARAM(S, window_frames, K::kInt, 1, 30, 1,
+               "N: frames in the window, the current one included"),
+      AW_PARAM(S, min_hits, K::kInt, 1, 30, 1,
+               "M: frames of the window with a detection at the place, the current one included"),
+      AW_PARAM(S, radius_px, K::kFloat, 0.0, 50.0, 0.5,
+               "match gate per frame of gap: centroid distance after compensation (px)"),
+      AW_PARAM(S, size_slack, K::kFloat, 0.0, 2.0, 0.05,
+               "match gate grows by this x the larger box side (fraction)"),
+  };
+  return fields;
+}
+
+bool SupportParams::Check(std::vector<std::string>* errors) const {
+  const size_t before = errors->size();
+  CheckFieldRanges(*this, kStage, errors);
+  if (min_hits > window_frames)
+    errors->push_back("support.min_hits=" + std::to_string(min_hits) +
+                      " must not exceed support.window_frames=" + std::to_string(window_frames));
+  return errors->size() == before;
+}
+
+}  // namespace aw
