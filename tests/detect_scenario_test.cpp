@@ -151,6 +151,41 @@ TEST(DetectScenario, DISABLED_RecallPaperHeadOnCircle) {
 TEST(DetectScenario, DISABLED_RecallApproachWithCrossing) {
   ExpectRecall({"approach_with_crossing", 30, 6.0});
 }
+// Temporal support through the real binaries: the sensitive blob stage "A" (erosion off +
+// detect.min_raw_px=4) makes mostly one-frame noise on the moving background; requiring a
+// detection at the same camera-motion-compensated place in 3 of 3 frames removes it while the
+// moving object is still found. Full clips (eval-detect --suite, adaptive, recall >= 3x3 px /
+// false per frame): background_only_turn - / 3.32 -> - / 0.14, ground_vehicle_only 0.956 / 3.71
+// -> 0.917 / 0.17.
+const char* kSensitive = "--set detect.erode_iterations=0 --set detect.min_raw_px=4";
+const char* kSupport33 =
+    " --set support.enabled=true --set support.window_frames=3 --set support.min_hits=3";
+TEST(DetectScenario, TemporalSupportRemovesOneFrameNoiseOnTheMovingBackground) {
+  test::TempDir tmp("scen_support_bg");
+  const std::string gt = Render({"background_only_turn", 40}, tmp);
+  const nlohmann::json raw = DetectEval(gt, tmp / "raw", kSensitive);
+  const nlohmann::json sup = DetectEval(gt, tmp / "support", std::string(kSensitive) + kSupport33);
+  EXPECT_GT(raw["false_per_frame"].get<double>(), 1.0);
+  EXPECT_LE(sup["false_per_frame"].get<double>(), 0.5);
+  EXPECT_LE(sup["false_per_frame"].get<double>(), 0.25 * raw["false_per_frame"].get<double>());
+  // frames.csv keeps the detection stage's count beside the confirmed one.
+  const std::string frames = ReadFileText(tmp / "support/frames.csv");
+  EXPECT_NE(frames.find("raw_detections"), std::string::npos);
+}
+TEST(DetectScenario, TemporalSupportKeepsTheGroundVehicle) {
+  test::TempDir tmp("scen_support_gv");
+  const std::string gt = Render({"ground_vehicle_only", 40}, tmp);
+  const nlohmann::json raw = DetectEval(gt, tmp / "raw", kSensitive);
+  const nlohmann::json sup = DetectEval(gt, tmp / "support", std::string(kSensitive) + kSupport33);
+  ASSERT_GE(sup["gt_objects_min_size"].get<int>(), 20);
+  // The first two frames of the object cannot have 3 hits; little else is lost.
+  EXPECT_GE(sup["recall_min_size"].get<double>(), raw["recall_min_size"].get<double>() - 0.1)
+      << raw["recall_min_size"];
+  // 40-frame excerpt: 5.7 -> 0.6 false per frame (the full clip: 3.71 -> 0.17).
+  EXPECT_LE(sup["false_per_frame"].get<double>(), 0.15 * raw["false_per_frame"].get<double>())
+      << raw["false_per_frame"];
+}
+
 // Exposure flicker does not raise false detections in the adaptive mode: on a 40-frame excerpt
 // with the +35 % exposure jump at frame 16 the adaptive mode makes no more false detections per
 // frame than the fixed threshold (one detection of slack). Not met with the defaults: 0.375
