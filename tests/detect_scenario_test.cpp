@@ -132,6 +132,14 @@ TEST(DetectScenario, RecallCrossingOnly) {
 // over object-frames >= 3x3 px / false detections per frame; "D" = detect.kernel_shape=rect,
 // detect.erode_size_px=2, the 2x2 erosion that keeps 2-px-wide targets):
 // bird_only 0.878 / 0.07 (D: 0.960 / 0.83).
+// Temporal support (core/support) meets the full-clip rule with "C2" = D + detect.
+// hysteresis_ratio=0.6 + support.enabled=true, window_frames=4, min_hits=4, radius_px=1:
+// bird_only 0.931 / 0.15, ground_vehicle_only 0.958 / 0.09, paper_head_on_circle 0.917 / 0.27,
+// crossing_only 0.968 / 0.17, background_only_turn - / 0.14. Not the default: on these 30-frame
+// excerpts the first 3 frames of each object are never confirmed (4 of 4), so C2 gives
+// bird_only 0.850 / 0.03, ground_vehicle_only 0.867 / 0.13 and would break RecallCrossingOnly
+// (0.811 / 0.17); the real clips lose recall on V_BIRD_015 (0.656 -> 0.469) and gain false
+// detections on V_AIRPLANE_049 (7.1 -> 13.6 per frame).
 TEST(DetectScenario, DISABLED_RecallBirdOnly) {
   ExpectRecall({"bird_only", 30});
 }
@@ -157,13 +165,16 @@ TEST(DetectScenario, DISABLED_RecallApproachWithCrossing) {
 // moving object is still found. Full clips (eval-detect --suite, adaptive, recall >= 3x3 px /
 // false per frame): background_only_turn - / 3.32 -> - / 0.14, ground_vehicle_only 0.956 / 3.71
 // -> 0.917 / 0.17.
-const char* kSensitive = "--set detect.erode_iterations=0 --set detect.min_raw_px=4";
+const char* kSensitive =
+    "--set detect.erode_iterations=0 --set detect.min_raw_px=4 --set detect.hysteresis_ratio=1";
 const char* kSupport33 =
-    " --set support.enabled=true --set support.window_frames=3 --set support.min_hits=3";
+    " --set support.enabled=true --set support.window_frames=3 --set support.min_hits=3 --set "
+    "support.radius_px=2";
 TEST(DetectScenario, TemporalSupportRemovesOneFrameNoiseOnTheMovingBackground) {
   test::TempDir tmp("scen_support_bg");
   const std::string gt = Render({"background_only_turn", 40}, tmp);
-  const nlohmann::json raw = DetectEval(gt, tmp / "raw", kSensitive);
+  const nlohmann::json raw =
+      DetectEval(gt, tmp / "raw", std::string(kSensitive) + " --set support.enabled=false");
   const nlohmann::json sup = DetectEval(gt, tmp / "support", std::string(kSensitive) + kSupport33);
   EXPECT_GT(raw["false_per_frame"].get<double>(), 1.0);
   EXPECT_LE(sup["false_per_frame"].get<double>(), 0.5);
@@ -175,7 +186,8 @@ TEST(DetectScenario, TemporalSupportRemovesOneFrameNoiseOnTheMovingBackground) {
 TEST(DetectScenario, TemporalSupportKeepsTheGroundVehicle) {
   test::TempDir tmp("scen_support_gv");
   const std::string gt = Render({"ground_vehicle_only", 40}, tmp);
-  const nlohmann::json raw = DetectEval(gt, tmp / "raw", kSensitive);
+  const nlohmann::json raw =
+      DetectEval(gt, tmp / "raw", std::string(kSensitive) + " --set support.enabled=false");
   const nlohmann::json sup = DetectEval(gt, tmp / "support", std::string(kSensitive) + kSupport33);
   ASSERT_GE(sup["gt_objects_min_size"].get<int>(), 20);
   // The first two frames of the object cannot have 3 hits; little else is lost.

@@ -180,8 +180,9 @@ TEST(TemporalSupport, FrameWithoutHomographyRestartsTheWindow) {
 }
 
 TEST(TemporalSupport, DisabledConfirmsEveryDetectionAndStillCountsHits) {
-  TemporalSupport s;  // defaults: off (the paper)
-  EXPECT_FALSE(s.params().enabled);
+  SupportParams off;
+  off.enabled = false;  // the paper
+  TemporalSupport s(off);
   const std::vector<Detection> one = {Box({10, 10})};
   const SupportFrame f0 = s.Step(one, cv::Matx33d::eye(), false);
   EXPECT_EQ(f0.confirmed[0], 1);

@@ -1,5 +1,15 @@
 #include "core/support/support_params.hpp"
 
+// Default off (the paper). Measured on `eval-detect --suite` (recall over object-frames >= 3x3
+// px / false detections per frame, adaptive threshold): with the default blob stage support
+// only lowers recall (its false detections are few already); together with a more sensitive
+// blob stage it meets the rule, e.g. detect.kernel_shape=rect, detect.erode_size_px=2,
+// detect.hysteresis_ratio=0.6 and support.enabled=true, window_frames=4, min_hits=4,
+// radius_px=1: bird_only 0.931 / 0.15, ground_vehicle_only 0.958 / 0.09, paper_head_on_circle
+// 0.917 / 0.27, crossing_only 0.968 / 0.17, background_only_turn - / 0.14, and in `eval-suite`
+// no warned object lost and no false warning added. Not the default: an object is reported
+// only from its 4th consecutive detection (30-frame excerpts drop below 0.9), and two real
+// clips get worse; see the session 4 report.
 namespace aw {
 
 const std::vector<FieldDesc<SupportParams>>& SupportParams::Fields() {
