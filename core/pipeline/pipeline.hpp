@@ -80,7 +80,8 @@ class Pipeline {
   FrameResultPtr ProcessDecodeError(int frame_index, double time_s);
 
   // A copy of `r` whose detection stage is rerun with `detect` (features, homography and
-  // baseline kept: a pure function of r.gray, r.baseline and `detect`).
+  // baseline kept: a pure function of r.gray, r.baseline and `detect`; the temporal-support
+  // slot, a sequence stage, is cleared).
   FrameResultPtr Redetect(const FrameResult& r, const DetectParams& detect);
 
   void Reset();
