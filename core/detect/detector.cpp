@@ -74,19 +74,7 @@ double MaskedQuantileInterpolated(const cv::Mat& image, const cv::Mat& valid, do
   int hist[256] = {0};
   const long long total = MaskedHistogram(image, valid, hist);
   if (count) *count = total;
-  if (total == 0) return -1;
-  // The values are |difference|, integers: value i stands for [i - 0.5, i + 0.5) (value 0 for
-  // [0, 0.5)); the quantile is interpolated linearly inside the bin that holds it.
-  const double half = static_cast<double>(total) * q;
-  long long acc = 0;
-  for (int i = 0; i < 256; ++i) {
-    if (hist[i] > 0 && acc + hist[i] >= half) {
-      const double lo = i == 0 ? 0.0 : i - 0.5, width = i == 0 ? 0.5 : 1.0;
-      return lo + width * (half - static_cast<double>(acc)) / hist[i];
-    }
-    acc += hist[i];
-  }
-  return 255;
+  return HistogramQuantileInterpolated(hist, total, q);
 }
 
 void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
@@ -124,8 +112,12 @@ void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
   if (adaptive) {
     // After compensation the signed difference has median ~0, so its MAD is median(|d|).
     // The noise level comes from the plain difference (the tolerant one is mostly 0).
+    // The differencer's histogram of plain_diff inside valid, when it made one.
     global_median = std::max(
-        0.0, MaskedQuantileInterpolated(plain_diff, valid, params.noise_quantile, nullptr));
+        0.0, images.plain_hist
+                 ? HistogramQuantileInterpolated(images.plain_hist, images.plain_count,
+                                                 params.noise_quantile)
+                 : MaskedQuantileInterpolated(plain_diff, valid, params.noise_quantile, nullptr));
     out->noise_sigma = global_median / z;
     thr = adaptive_threshold(global_median);
   }

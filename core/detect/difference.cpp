@@ -3,9 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <iterator>
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/detect/perspective_warp.hpp"
 #include "core/homography/homography.hpp"
 
 namespace aw {
@@ -15,11 +20,68 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Median of the first n values (reorders them).
-float MedianOf(std::vector<float>* v, size_t n) {
-  auto mid = v->begin() + static_cast<long>(n / 2);
-  std::nth_element(v->begin(), mid, v->begin() + static_cast<long>(n));
-  return *mid;
+// The value nth_element would put at position n / 2 of the first n values (non-negative
+// floats): a radix select on the float bits (monotonic for non-negative floats), 12 bits per
+// pass, then nth_element on the few values left. Leaves v unordered.
+float MedianOf(std::vector<float>* v, size_t n, std::vector<float>* candidates) {
+  size_t k = n / 2;
+  const float* src = v->data();
+  size_t m = n;
+  int hist[4096];
+  for (int shift = 20; shift >= 8; shift -= 12) {
+    std::fill(std::begin(hist), std::end(hist), 0);
+    for (size_t i = 0; i < m; ++i) {
+      uint32_t b;
+      std::memcpy(&b, &src[i], sizeof b);
+      ++hist[(b >> shift) & 0xfff];
+    }
+    size_t acc = 0;
+    int bin = 0;
+    while (acc + static_cast<size_t>(hist[bin]) <= k) acc += static_cast<size_t>(hist[bin++]);
+    k -= acc;
+    // Keep the values of that bin (in the scratch buffer; the second pass compacts it in place).
+    candidates->resize(std::max(candidates->size(), static_cast<size_t>(hist[bin])));
+    float* dst = candidates->data();
+    size_t kept = 0;
+    for (size_t i = 0; i < m; ++i) {
+      uint32_t b;
+      std::memcpy(&b, &src[i], sizeof b);
+      if (static_cast<int>((b >> shift) & 0xfff) == bin) dst[kept++] = src[i];
+    }
+    src = dst;
+    m = kept;
+  }
+  float* c = candidates->data();
+  std::nth_element(c, c + k, c + m);
+  return c[k];
+}
+
+// pd = |c - w|, and d = pd where v (0 or 255) is set, else 0 (d may be null).
+__attribute__((target_clones("avx2", "default"))) void AbsDiffMask(const uchar* __restrict c,
+                                                                   const uchar* __restrict w,
+                                                                   const uchar* __restrict v,
+                                                                   uchar* __restrict pd,
+                                                                   uchar* __restrict d, int n) {
+  if (d) {
+    for (int x = 0; x < n; ++x) {
+      const uchar a = static_cast<uchar>(std::max(c[x], w[x]) - std::min(c[x], w[x]));
+      pd[x] = a;
+      d[x] = a & v[x];
+    }
+  } else {
+    for (int x = 0; x < n; ++x)
+      pd[x] = static_cast<uchar>(std::max(c[x], w[x]) - std::min(c[x], w[x]));
+  }
+}
+
+void ApplyTable(const uchar* __restrict table, uchar* __restrict row, int n) {
+  for (int x = 0; x < n; ++x) row[x] = table[row[x]];
+}
+
+// hist[0..255] counts the values of pd where v is set, hist[256..511] the others (no branch).
+void AddToHistogram(const uchar* __restrict pd, const uchar* __restrict v, int n,
+                    int* __restrict hist) {
+  for (int x = 0; x < n; ++x) ++hist[pd[x] + (v[x] ? 0 : 256)];
 }
 
 }  // namespace
@@ -41,6 +103,10 @@ GainOffset FitGainOffset(const cv::Mat& previous, const cv::Mat& current, const 
       }
     }
   }
+  return FitGainOffsetSamples(s);
+}
+
+GainOffset FitGainOffsetSamples(GainFitScratch* s) {
   GainOffset g;
   const size_t n = s->x.size();
   if (n < 50) return g;
@@ -69,7 +135,7 @@ GainOffset FitGainOffset(const cv::Mat& previous, const cv::Mat& current, const 
     s->r.resize(n);
     for (size_t i = 0; i < n; ++i)
       s->r[i] = std::abs(s->y[i] - static_cast<float>(g.gain * s->x[i] + g.offset));
-    const double sigma = 1.4826 * MedianOf(&s->r, n);
+    const double sigma = 1.4826 * MedianOf(&s->r, n, &s->candidates);
     cut = std::max(2.0, 3.0 * sigma);
   }
   if (!std::isfinite(g.gain) || !std::isfinite(g.offset) || g.gain < 0.2 || g.gain > 5.0)
@@ -77,16 +143,30 @@ GainOffset FitGainOffset(const cv::Mat& previous, const cv::Mat& current, const 
   return g;
 }
 
+double HistogramQuantileInterpolated(const int* hist, long long total, double q) {
+  if (total == 0) return -1;
+  // The values are |difference|, integers: value i stands for [i - 0.5, i + 0.5) (value 0 for
+  // [0, 0.5)); the quantile is interpolated linearly inside the bin that holds it.
+  const double half = static_cast<double>(total) * q;
+  long long acc = 0;
+  for (int i = 0; i < 256; ++i) {
+    if (hist[i] > 0 && acc + hist[i] >= half) {
+      const double lo = i == 0 ? 0.0 : i - 0.5, width = i == 0 ? 0.5 : 1.0;
+      return lo + width * (half - static_cast<double>(acc)) / hist[i];
+    }
+    acc += hist[i];
+  }
+  return 255;
+}
+
 void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
                            const cv::Matx33d& curr_from_prev, const DetectParams& params,
                            ImagePool* pool, DifferenceImages* out, StageTimings* timings) {
   *out = DifferenceImages{};
-  // Warp, and the valid region: the previous frame's outline inset by kValidInsetPx, mapped by
-  // the homography (exactly the warped, eroded all-ones mask for a plausible homography).
+  // The valid region: the previous frame's outline inset by kValidInsetPx, mapped by the
+  // homography (exactly the warped, eroded all-ones mask for a plausible homography).
   const cv::Size size = curr_gray.size();
   auto t0 = std::chrono::steady_clock::now();
-  cv::warpPerspective(prev_gray, warped_, cv::Mat(curr_from_prev), size, cv::INTER_LINEAR,
-                      cv::BORDER_CONSTANT, cv::Scalar(0));
   cv::Mat valid = pool->Acquire(size, CV_8UC1);
   valid.setTo(0);
   {
@@ -106,18 +186,76 @@ void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
     cv::polylines(valid, &outline, &corners, 1, true, cv::Scalar(0), 1 + 2 * kValidInsetPx,
                   cv::LINE_8);  // the pointer overload: no per-frame vector
   }
+  // The warp, bit for bit cv::warpPerspective(INTER_LINEAR, constant 0 border), in row strips.
+  const PerspectiveWarp warp(prev_gray, curr_from_prev, size);
+  warped_.create(size, CV_8UC1);
+  const int strips = std::clamp(size.height / 32, 1, 8);
+  const int width = size.width;
+  const auto strip_rows = [&](int strip) {
+    return cv::Range(size.height * strip / strips, size.height * (strip + 1) / strips);
+  };
+  cv::parallel_for_(
+      cv::Range(0, strips),
+      [&](const cv::Range& range) {
+        for (int strip = range.start; strip < range.end; ++strip) {
+          const cv::Range rows = strip_rows(strip);
+          for (int y = rows.start; y < rows.end; ++y) warp.Row(y, 0, width, warped_.ptr<uchar>(y));
+        }
+      },
+      strips);
   if (timings) timings->warp_ms = MsSince(t0);
 
-  // Brightness compensation and |difference| (eq. 6).
+  // Brightness compensation, |difference| (eq. 6), the mask and the noise histogram in one
+  // pass over the rows.
   t0 = std::chrono::steady_clock::now();
+  uchar lut[256];
+  bool compensate = false;
   if (params.brightness_compensation) {
     const GainOffset g = FitGainOffset(warped_, curr_gray, valid, &fit_);
     out->gain = g;
-    if (g.gain != 1.0 || g.offset != 0.0) warped_.convertTo(warped_, CV_8U, g.gain, g.offset);
+    if (g.gain != 1.0 || g.offset != 0.0) {
+      // The compensation as a table made by the very conversion that used to be applied to the
+      // warped image (saturate(gain x v + offset), OpenCV's own rounding).
+      uchar ramp[256];
+      for (int k = 0; k < 256; ++k) ramp[k] = static_cast<uchar>(k);
+      cv::Mat table(1, 256, CV_8UC1, lut);
+      cv::Mat(1, 256, CV_8UC1, ramp).convertTo(table, CV_8U, g.gain, g.offset);
+      compensate = true;
+    }
   }
+  const bool tolerant = params.misregistration_tolerance_px > 0;
   cv::Mat diff = pool->Acquire(size, CV_8UC1);
-  cv::absdiff(curr_gray, warped_, plain_diff_);  // eq. 6
-  if (params.misregistration_tolerance_px > 0) {
+  plain_diff_.create(size, CV_8UC1);
+  hist_buf_.resize(static_cast<size_t>(strips));
+  cv::parallel_for_(
+      cv::Range(0, strips),
+      [&](const cv::Range& range) {
+        for (int strip = range.start; strip < range.end; ++strip) {
+          int* hist = hist_buf_[static_cast<size_t>(strip)].data();
+          std::fill(hist, hist + 512, 0);
+          const cv::Range rows = strip_rows(strip);
+          for (int y = rows.start; y < rows.end; ++y) {
+            uchar* w = warped_.ptr<uchar>(y);
+            const uchar* v = valid.ptr<uchar>(y);
+            uchar* pd = plain_diff_.ptr<uchar>(y);
+            if (compensate) ApplyTable(lut, w, width);
+            AbsDiffMask(curr_gray.ptr<uchar>(y), w, v, pd, tolerant ? nullptr : diff.ptr<uchar>(y),
+                        width);
+            AddToHistogram(pd, v, width, hist);
+          }
+        }
+      },
+      strips);
+  hist_.fill(0);
+  long long count = 0;
+  for (int strip = 0; strip < strips; ++strip) {
+    const int* h = hist_buf_[static_cast<size_t>(strip)].data();
+    for (int k = 0; k < 256; ++k) {
+      hist_[static_cast<size_t>(k)] += h[k];
+      count += h[k];
+    }
+  }
+  if (tolerant) {
     // How far the current pixel lies outside the range of the warped previous frame within
     // +-tolerance px: edges misregistered by less than that (parallax, rolling shutter,
     // interpolation) make no difference, a new object does.
@@ -129,14 +267,14 @@ void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
     cv::subtract(lo_, curr_gray, lo_);
     cv::max(hi_, lo_, diff);
     cv::bitwise_and(diff, valid, diff);
-  } else {
-    cv::bitwise_and(plain_diff_, valid, diff);  // one pass instead of a copy and a mask
   }
   if (timings) timings->difference_ms = MsSince(t0);
 
   out->valid = valid;
   out->diff = diff;
   out->plain_diff = plain_diff_;
+  out->plain_hist = hist_.data();
+  out->plain_count = count;
 }
 
 }  // namespace aw

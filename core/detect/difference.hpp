@@ -4,6 +4,7 @@
 // in core/detect/detector.cpp.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -25,10 +26,18 @@ struct GainOffset {
   double offset = 0.0;
 };
 struct GainFitScratch {
-  std::vector<float> x, y, r;
+  std::vector<float> x, y, r, candidates;
 };
 GainOffset FitGainOffset(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& valid,
                          GainFitScratch* scratch);
+// The same fit on samples already in scratch->x (previous) and scratch->y (current), in the
+// order FitGainOffset collects them (FitGainOffset = collect + this).
+GainOffset FitGainOffsetSamples(GainFitScratch* scratch);
+
+// The q-quantile (0 < q < 1) of integer grey levels given as a 256-bin histogram holding
+// `total` values, value i taken as uniform over [i - 0.5, i + 0.5) ([0, 0.5) for 0) and the
+// quantile interpolated inside its bin; -1 when total is 0.
+double HistogramQuantileInterpolated(const int* hist, long long total, double q);
 
 // What the difference step hands to the threshold step; all CV_8UC1, current-frame pixels.
 struct DifferenceImages {
@@ -36,13 +45,19 @@ struct DifferenceImages {
   cv::Mat diff;        // the difference the threshold is applied to, 0 outside `valid`
   cv::Mat plain_diff;  // |current - compensated warped previous| everywhere (noise estimate)
   GainOffset gain;     // the brightness model applied (identity when off or not fitted)
+  // Histogram of plain_diff over the pixels of `valid` (256 bins, the differencer's buffer,
+  // valid until its next Run) and the number of those pixels; null when not computed.
+  const int* plain_hist = nullptr;
+  long long plain_count = 0;
 };
 
 class FrameDifferencer {
  public:
   // Requires prev_gray and curr_gray CV_8UC1 of one size. `valid` and `diff` come from `pool`
   // (published with the frame's result); `plain_diff` is this object's buffer, overwritten by
-  // the next call. Fills timings->warp_ms and timings->difference_ms when timings is set.
+  // the next call. Fills timings->warp_ms (the valid region and the warp) and
+  // timings->difference_ms (the brightness fit, then one pass: compensation, |difference|,
+  // mask and the noise histogram) when timings is set.
   void Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray, const cv::Matx33d& curr_from_prev,
            const DetectParams& params, ImagePool* pool, DifferenceImages* out,
            StageTimings* timings);
@@ -50,6 +65,8 @@ class FrameDifferencer {
  private:
   cv::Mat warped_, plain_diff_, hi_, lo_, tol_kernel_;
   GainFitScratch fit_;
+  std::vector<std::array<int, 512>> hist_buf_;  // per strip: bins 0-255 valid, 256-511 not
+  std::array<int, 256> hist_{};
 };
 
 }  // namespace aw

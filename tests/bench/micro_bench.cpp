@@ -12,6 +12,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "core/detect/detector.hpp"
+#include "core/detect/perspective_warp.hpp"
 #include "core/features/feature_tracker.hpp"
 #include "core/homography/homography.hpp"
 #include "core/params/params.hpp"
@@ -128,6 +129,51 @@ void BM_Warp(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Warp)->Apply(SizeArgs);
+
+// Our bit-exact re-implementation of the same warp (core/detect/perspective_warp.hpp), one thread.
+void BM_WarpExact(benchmark::State& state) {
+  const Pair& p = FramePair(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  cv::Mat warped;
+  for (auto _ : state) {
+    aw::WarpPerspectiveExact(p.prev, p.curr_from_prev, p.prev.size(), &warped);
+    benchmark::DoNotOptimize(warped.data);
+  }
+}
+BENCHMARK(BM_WarpExact)->Apply(SizeArgs);
+
+// The fused pass (FrameDifferencer: valid region, brightness fit, warp + compensation +
+// |difference| + mask + noise histogram), default params.
+void BM_FusedDifference(benchmark::State& state) {
+  const Pair& p = FramePair(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const aw::Params params;
+  aw::FrameDifferencer differencer;
+  aw::ImagePool pool;
+  aw::DifferenceImages images;
+  for (auto _ : state) {
+    differencer.Run(p.prev, p.curr, p.curr_from_prev, params.detect, &pool, &images, nullptr);
+    benchmark::DoNotOptimize(images.diff.data);
+  }
+}
+BENCHMARK(BM_FusedDifference)->Apply(SizeArgs);
+
+// What the fused pass replaces: warpPerspective, the fit on the warped image, convertTo,
+// absdiff, the mask and the masked noise histogram as separate full-image passes.
+void BM_UnfusedDifference(benchmark::State& state) {
+  const Pair& p = FramePair(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  cv::Mat warped, plain, diff;
+  cv::Mat valid(p.prev.size(), CV_8UC1, cv::Scalar(0));
+  valid(cv::Rect(8, 8, valid.cols - 16, valid.rows - 16)).setTo(255);
+  aw::GainFitScratch fit;
+  for (auto _ : state) {
+    cv::warpPerspective(p.prev, warped, cv::Mat(p.curr_from_prev), p.prev.size());
+    const aw::GainOffset g = aw::FitGainOffset(warped, p.curr, valid, &fit);
+    warped.convertTo(warped, CV_8U, g.gain, g.offset);
+    cv::absdiff(p.curr, warped, plain);
+    cv::bitwise_and(plain, valid, diff);
+    benchmark::DoNotOptimize(aw::MaskedQuantileInterpolated(plain, valid, 0.5, nullptr));
+  }
+}
+BENCHMARK(BM_UnfusedDifference)->Apply(SizeArgs);
 
 // The whole detection stage (warp, difference, threshold, morphology, labelling), default
 // params; the sub-stage times are counters.

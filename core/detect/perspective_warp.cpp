@@ -1,0 +1,193 @@
+#include "core/detect/perspective_warp.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <cstdint>
+
+#include <opencv2/core/hal/intrin.hpp>
+
+namespace aw {
+namespace {
+
+// OpenCV's bilinear warp maps destination pixels in blocks of 16 rows by 1024 / 16 columns;
+// each pixel's source position is computed from its block's left column, so the rounding (and
+// with it the output) depends on the block width.
+constexpr int kBlockArea = 32 * 32;
+constexpr int kSubBits = 5;  // INTER_BITS: 1/32 px sub-pixel positions
+constexpr int kSubMask = (1 << kSubBits) - 1;
+constexpr double kSubScale = 1 << kSubBits;
+
+// The SSE semantics of min/max/round OpenCV's vector map code has (a NaN position rounds to
+// INT_MIN, i.e. far outside): the scalar tail must give what the vector lanes give.
+inline int ClampRound(double v) {
+  const double lo = INT_MIN, hi = INT_MAX;
+  v = hi < v ? hi : v;
+  v = lo > v ? lo : v;
+  return cvRound(v);
+}
+
+inline int SaturateShort(int v) {
+  return std::clamp(v, -32768, 32767);
+}
+
+}  // namespace
+
+PerspectiveWarp::PerspectiveWarp(const cv::Mat& src, const cv::Matx33d& curr_from_prev,
+                                 cv::Size dst_size)
+    : src_(src), dst_size_(dst_size) {
+  CV_Assert(src.type() == CV_8UC1);
+  // As warpPerspective: the destination-to-source map is the inverse (LU, in place).
+  cv::Mat m(3, 3, CV_64F, m_);
+  cv::Mat(curr_from_prev).copyTo(m);
+  cv::invert(m, m);
+  const int bh = std::min(16, dst_size.height);
+  const int bw = std::min(kBlockArea / std::max(bh, 1), dst_size.width);
+  block_w_ = std::max(bw, 1);
+}
+
+void PerspectiveWarp::Coords(int y, int x, int n, int* fx, int* fy) const {
+  const int xb = x / block_w_ * block_w_;
+  const double* M = m_;
+  // Evaluated exactly as OpenCV does (left to right, no contraction on the x86-64 baseline).
+  const double X0 = M[0] * xb + M[1] * y + M[2];
+  const double Y0 = M[3] * xb + M[4] * y + M[5];
+  const double W0 = M[6] * xb + M[7] * y + M[8];
+  const int x1_begin = x - xb;
+  int k = 0;
+#if CV_SIMD128_64F
+  const cv::v_float64x2 vm0 = cv::v_setall_f64(M[0]), vm3 = cv::v_setall_f64(M[3]),
+                        vm6 = cv::v_setall_f64(M[6]), vx0 = cv::v_setall_f64(X0),
+                        vy0 = cv::v_setall_f64(Y0), vw0 = cv::v_setall_f64(W0),
+                        vscale = cv::v_setall_f64(kSubScale), vzero = cv::v_setzero_f64(),
+                        vlo = cv::v_setall_f64(INT_MIN), vhi = cv::v_setall_f64(INT_MAX),
+                        vtwo = cv::v_setall_f64(2.0), vfour = cv::v_setall_f64(4.0);
+  cv::v_float64x2 xa(x1_begin, x1_begin + 1.0);
+  cv::v_float64x2 xc = xa + vtwo;
+  for (; k + 4 <= n; k += 4) {
+    cv::v_float64x2 wa = vw0 + vm6 * xa, wc = vw0 + vm6 * xc;
+    wa = cv::v_select(wa == vzero, vzero, vscale / wa);
+    wc = cv::v_select(wc == vzero, vzero, vscale / wc);
+    const cv::v_float64x2 pxa = cv::v_max(vlo, cv::v_min(vhi, (vx0 + vm0 * xa) * wa));
+    const cv::v_float64x2 pxc = cv::v_max(vlo, cv::v_min(vhi, (vx0 + vm0 * xc) * wc));
+    const cv::v_float64x2 pya = cv::v_max(vlo, cv::v_min(vhi, (vy0 + vm3 * xa) * wa));
+    const cv::v_float64x2 pyc = cv::v_max(vlo, cv::v_min(vhi, (vy0 + vm3 * xc) * wc));
+    cv::v_store(fx + k, cv::v_round(pxa, pxc));
+    cv::v_store(fy + k, cv::v_round(pya, pyc));
+    xa = xa + vfour;
+    xc = xc + vfour;
+  }
+#endif
+  for (; k < n; ++k) {
+    const double x1 = x1_begin + k;
+    double w = W0 + M[6] * x1;
+    w = w != 0.0 ? kSubScale / w : 0.0;
+    fx[k] = ClampRound((X0 + M[0] * x1) * w);
+    fy[k] = ClampRound((Y0 + M[3] * x1) * w);
+  }
+}
+
+uchar PerspectiveWarp::Sample(int fx, int fy) const {
+  // remap's fixed point: source pixel as a short, weights (32 - a) and a per axis; the 15-bit
+  // weight table's products are these exactly (its (0, 0) entry, 32767 + 1 at the far corner,
+  // rounds to the same value), so the sum is taken in two exact integer steps.
+  const int sx = SaturateShort(fx >> kSubBits), sy = SaturateShort(fy >> kSubBits);
+  const int ax = fx & kSubMask, ay = fy & kSubMask;
+  const int w = src_.cols, h = src_.rows;
+  int v00, v01, v10, v11;
+  if (static_cast<unsigned>(sx) < static_cast<unsigned>(w - 1) &&
+      static_cast<unsigned>(sy) < static_cast<unsigned>(h - 1)) {
+    const uchar* p = src_.ptr<uchar>(sy) + sx;
+    const size_t step = src_.step[0];
+    v00 = p[0];
+    v01 = p[1];
+    v10 = p[step];
+    v11 = p[step + 1];
+  } else {
+    // Constant border 0: a neighbour outside the source contributes 0.
+    const auto at = [&](int cx, int cy) {
+      return cx >= 0 && cy >= 0 && cx < w && cy < h ? src_.ptr<uchar>(cy)[cx] : 0;
+    };
+    v00 = at(sx, sy);
+    v01 = at(sx + 1, sy);
+    v10 = at(sx, sy + 1);
+    v11 = at(sx + 1, sy + 1);
+  }
+  const int top = (v00 << kSubBits) + ax * (v01 - v00);
+  const int bottom = (v10 << kSubBits) + ax * (v11 - v10);
+  const int sum = (top << kSubBits) + ay * (bottom - top);  // weights x 1024
+  return static_cast<uchar>((sum + 512) >> 10);
+}
+
+namespace {
+
+// Sample for n pixels in three loops the compiler vectorises around the gather. Pixels whose
+// 2 x 2 neighbourhood is not inside the source read a clamped (safe) position here and are
+// marked in `border` for the caller to redo exactly; returns whether there is any.
+// Integer only (exact in any instruction set): cloned for AVX2, picked at load time.
+__attribute__((target_clones("avx2", "default"))) bool SampleBlock(
+    const uchar* __restrict src, size_t step, int max_sx, int max_sy, const int* __restrict fx,
+    const int* __restrict fy, int n, uchar* __restrict border, uchar* __restrict out) {
+  int ofs[1024];
+  int16_t ax[1024], ay[1024];
+  int any_border = 0;
+  for (int k = 0; k < n; ++k) {
+    const int sx = fx[k] >> kSubBits, sy = fy[k] >> kSubBits;
+    const int cx = std::clamp(sx, 0, max_sx), cy = std::clamp(sy, 0, max_sy);
+    const uchar b = (cx != sx) | (cy != sy);
+    border[k] = b;
+    any_border |= b;
+    ofs[k] = cy * static_cast<int>(step) + cx;
+    ax[k] = static_cast<int16_t>(fx[k] & kSubMask);
+    ay[k] = static_cast<int16_t>(fy[k] & kSubMask);
+  }
+  int16_t v00[1024], v01[1024], v10[1024], v11[1024];
+  for (int k = 0; k < n; ++k) {
+    const uchar* p = src + ofs[k];
+    v00[k] = p[0];
+    v01[k] = p[1];
+    v10[k] = p[step];
+    v11[k] = p[step + 1];
+  }
+  for (int k = 0; k < n; ++k) {
+    const int16_t top = static_cast<int16_t>((v00[k] << kSubBits) + ax[k] * (v01[k] - v00[k]));
+    const int16_t bottom = static_cast<int16_t>((v10[k] << kSubBits) + ax[k] * (v11[k] - v10[k]));
+    const int sum = (top << kSubBits) + ay[k] * (bottom - top);
+    out[k] = static_cast<uchar>((sum + 512) >> 10);
+  }
+  return any_border != 0;
+}
+
+}  // namespace
+
+void PerspectiveWarp::Row(int y, int x_begin, int x_end, uchar* out) const {
+  int fx[kBlockArea], fy[kBlockArea];
+  const int max_sx = src_.cols - 2, max_sy = src_.rows - 2;
+  for (int x = x_begin; x < x_end;) {
+    const int block_end = std::min(x / block_w_ * block_w_ + block_w_, x_end);
+    const int n = block_end - x;
+    Coords(y, x, n, fx, fy);
+    uchar* o = out + (x - x_begin);
+    uchar border[kBlockArea];
+    if (max_sx < 0 || max_sy < 0) {  // a source under 2 x 2 px: no interior at all
+      for (int k = 0; k < n; ++k) o[k] = Sample(fx[k], fy[k]);
+    } else if (SampleBlock(src_.data, src_.step[0], max_sx, max_sy, fx, fy, n, border, o))
+      for (int k = 0; k < n; ++k)
+        if (border[k]) o[k] = Sample(fx[k], fy[k]);
+    x = block_end;
+  }
+}
+
+uchar PerspectiveWarp::At(int x, int y) const {
+  int fx, fy;
+  Coords(y, x, 1, &fx, &fy);
+  return Sample(fx, fy);
+}
+
+void WarpPerspectiveExact(const cv::Mat& src, const cv::Matx33d& curr_from_prev, cv::Size size,
+                          cv::Mat* dst) {
+  dst->create(size, CV_8UC1);
+  const PerspectiveWarp warp(src, curr_from_prev, size);
+  for (int y = 0; y < size.height; ++y) warp.Row(y, 0, size.width, dst->ptr<uchar>(y));
+}
+
+}  // namespace aw
