@@ -41,6 +41,33 @@ long long MaskedHistogram(const cv::Mat& image, const cv::Mat& valid, int (&hist
   return total;
 }
 
+// The smallest rectangle holding every non-zero pixel of a CV_8UC1 image (empty when none).
+cv::Rect NonZeroBounds(const cv::Mat& mask) {
+  int top = -1, bottom = -1, left = mask.cols, right = -1;
+  for (int r = 0; r < mask.rows; ++r) {
+    const uchar* m = mask.ptr<uchar>(r);
+    int any = 0;
+    for (int c = 0; c < mask.cols; ++c) any |= m[c];
+    if (!any) continue;
+    if (top < 0) top = r;
+    bottom = r;
+    int c0 = 0, c1 = mask.cols - 1;
+    while (!m[c0]) ++c0;
+    while (!m[c1]) --c1;
+    left = std::min(left, c0);
+    right = std::max(right, c1);
+  }
+  if (top < 0) return {};
+  return cv::Rect(left, top, right - left + 1, bottom - top + 1);
+}
+
+// A component's centroid in whole-frame coordinates from its centroid in a region starting
+// `offset` px in: OpenCV's value (integer coordinate sum / area) for the whole frame, exactly.
+double ShiftedCentroid(double centroid_in_roi, int area, int offset) {
+  const long long sum = std::llround(centroid_in_roi * area);
+  return static_cast<double>(sum + static_cast<long long>(offset) * area) / area;
+}
+
 }  // namespace
 
 int MaskedMedian(const cv::Mat& image, const cv::Mat& valid) {
@@ -191,21 +218,33 @@ void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
 
   // Blobs.
   t0 = std::chrono::steady_clock::now();
-  const int n = cv::connectedComponentsWithStats(mask, labels_, stats_, centroids_, 8, CV_32S);
+  // Labelling only the bounding box of the mask's set pixels, its corner on even coordinates
+  // (OpenCV labels 2 x 2 blocks in scan order, so the label numbering, the stats and with them
+  // the detections' order stay those of the whole frame).
+  const cv::Rect set_box = NonZeroBounds(mask);
+  int n = 1;
+  cv::Rect roi;
+  if (!set_box.empty()) {
+    roi = cv::Rect(set_box.x & ~1, set_box.y & ~1, 0, 0);
+    roi.width = set_box.br().x - roi.x;
+    roi.height = set_box.br().y - roi.y;
+    n = cv::connectedComponentsWithStats(mask(roi), labels_, stats_, centroids_, 8, CV_32S);
+  }
   for (int label = 1; label < n; ++label) {
     const int area = stats_.at<int>(label, cv::CC_STAT_AREA);
     if (area < params.min_area_px || area > params.max_area_px) continue;
-    const cv::Rect box(
-        stats_.at<int>(label, cv::CC_STAT_LEFT), stats_.at<int>(label, cv::CC_STAT_TOP),
-        stats_.at<int>(label, cv::CC_STAT_WIDTH), stats_.at<int>(label, cv::CC_STAT_HEIGHT));
+    const cv::Rect box(stats_.at<int>(label, cv::CC_STAT_LEFT) + roi.x,
+                       stats_.at<int>(label, cv::CC_STAT_TOP) + roi.y,
+                       stats_.at<int>(label, cv::CC_STAT_WIDTH),
+                       stats_.at<int>(label, cv::CC_STAT_HEIGHT));
     double sum = 0;
     int raw = 0;
     for (int r = box.y; r < box.y + box.height; ++r) {
-      const int* l = labels_.ptr<int>(r);
+      const int* l = labels_.ptr<int>(r - roi.y);
       const uchar* d = diff.ptr<uchar>(r);
       const uchar* m = mask_raw.ptr<uchar>(r);
       for (int c = box.x; c < box.x + box.width; ++c)
-        if (l[c] == label) {
+        if (l[c - roi.x] == label) {
           sum += d[c];
           raw += m[c] ? 1 : 0;
         }
@@ -214,7 +253,8 @@ void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
     Detection det;
     det.bbox_px = cv::Rect2d(box);
     det.area_px = area;
-    det.centroid_px = cv::Point2d(centroids_.at<double>(label, 0), centroids_.at<double>(label, 1));
+    det.centroid_px = cv::Point2d(ShiftedCentroid(centroids_.at<double>(label, 0), area, roi.x),
+                                  ShiftedCentroid(centroids_.at<double>(label, 1), area, roi.y));
     det.mean_diff = sum / area;
     out->detections.push_back(det);
   }
