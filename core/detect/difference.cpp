@@ -3,10 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdint>
 #include <cstdlib>
 #include <cstring>
-#include <iterator>
 
 #include <opencv2/imgproc.hpp>
 
@@ -20,40 +18,11 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The value nth_element would put at position n / 2 of the first n values (non-negative
-// floats): a radix select on the float bits (monotonic for non-negative floats), 12 bits per
-// pass, then nth_element on the few values left. Leaves v unordered.
-float MedianOf(std::vector<float>* v, size_t n, std::vector<float>* candidates) {
-  size_t k = n / 2;
-  const float* src = v->data();
-  size_t m = n;
-  int hist[4096];
-  for (int shift = 20; shift >= 8; shift -= 12) {
-    std::fill(std::begin(hist), std::end(hist), 0);
-    for (size_t i = 0; i < m; ++i) {
-      uint32_t b;
-      std::memcpy(&b, &src[i], sizeof b);
-      ++hist[(b >> shift) & 0xfff];
-    }
-    size_t acc = 0;
-    int bin = 0;
-    while (acc + static_cast<size_t>(hist[bin]) <= k) acc += static_cast<size_t>(hist[bin++]);
-    k -= acc;
-    // Keep the values of that bin (in the scratch buffer; the second pass compacts it in place).
-    candidates->resize(std::max(candidates->size(), static_cast<size_t>(hist[bin])));
-    float* dst = candidates->data();
-    size_t kept = 0;
-    for (size_t i = 0; i < m; ++i) {
-      uint32_t b;
-      std::memcpy(&b, &src[i], sizeof b);
-      if (static_cast<int>((b >> shift) & 0xfff) == bin) dst[kept++] = src[i];
-    }
-    src = dst;
-    m = kept;
-  }
-  float* c = candidates->data();
-  std::nth_element(c, c + k, c + m);
-  return c[k];
+// Median of the first n values (reorders them).
+float MedianOf(std::vector<float>* v, size_t n) {
+  auto mid = v->begin() + static_cast<long>(n / 2);
+  std::nth_element(v->begin(), mid, v->begin() + static_cast<long>(n));
+  return *mid;
 }
 
 // pd = |c - w|, and d = pd where v (0 or 255) is set, else 0 (d may be null).
@@ -135,7 +104,7 @@ GainOffset FitGainOffsetSamples(GainFitScratch* s) {
     s->r.resize(n);
     for (size_t i = 0; i < n; ++i)
       s->r[i] = std::abs(s->y[i] - static_cast<float>(g.gain * s->x[i] + g.offset));
-    const double sigma = 1.4826 * MedianOf(&s->r, n, &s->candidates);
+    const double sigma = 1.4826 * MedianOf(&s->r, n);
     cut = std::max(2.0, 3.0 * sigma);
   }
   if (!std::isfinite(g.gain) || !std::isfinite(g.offset) || g.gain < 0.2 || g.gain > 5.0)

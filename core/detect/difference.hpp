@@ -26,7 +26,7 @@ struct GainOffset {
   double offset = 0.0;
 };
 struct GainFitScratch {
-  std::vector<float> x, y, r, candidates;
+  std::vector<float> x, y, r;
 };
 GainOffset FitGainOffset(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& valid,
                          GainFitScratch* scratch);
