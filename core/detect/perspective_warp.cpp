@@ -10,8 +10,8 @@ namespace aw {
 namespace {
 
 // OpenCV's bilinear warp maps destination pixels in blocks of 16 rows by 1024 / 16 columns;
-// each pixel's source position is computed from its block's left column, so the rounding (and
-// with it the output) depends on the block width.
+// each pixel's source position is computed from its block's left column, so the rounding can
+// depend on the block width (the test's homographies do not show it; kept to be safe).
 constexpr int kBlockArea = 32 * 32;
 constexpr int kSubBits = 5;  // INTER_BITS: 1/32 px sub-pixel positions
 constexpr int kSubMask = (1 << kSubBits) - 1;
