@@ -68,7 +68,10 @@ TEST(ParamsIo, SaveThenLoadGivesBackTheSameValues) {
   changed.detect.max_area_px = 5000;
   changed.looming.min_frames = defaults.looming.min_frames;
   changed.looming.window_frames = defaults.looming.window_frames;
-  ASSERT_TRUE(changed.Check().empty());
+  changed.support.window_frames = defaults.support.window_frames;
+  changed.support.min_hits = defaults.support.min_hits;
+  const std::vector<std::string> errors = changed.Check();
+  ASSERT_TRUE(errors.empty()) << errors.front();
 
   test::TempDir dir("params");
   const std::string path = dir / "p.json";
