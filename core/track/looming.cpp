@@ -51,6 +51,19 @@ RobustLine FitTheilSen(const std::vector<double>& t, const std::vector<double>& 
 namespace {
 
 // Fills τ, its std and the bearing rate from a growth estimate.
+// No estimate yet: time to collision, its sigma and the bearing rate unknown (NaN).
+LoomingEstimate UnknownLooming() {
+  LoomingEstimate e;
+  e.ttc_s = e.ttc_sigma_s = e.bearing_rate_px_s = std::numeric_limits<double>::quiet_NaN();
+  return e;
+}
+
+std::vector<double> LogSizes(const std::vector<double>& size_px) {
+  std::vector<double> logs(size_px.size());
+  for (size_t i = 0; i < size_px.size(); ++i) logs[i] = std::log(std::max(size_px[i], 1e-3));
+  return logs;
+}
+
 void Finish(double g, double g_sigma, const std::vector<double>& time_s,
             const std::vector<double>& cx_px, const std::vector<double>& cy_px,
             LoomingEstimate* e) {
@@ -130,12 +143,9 @@ LoomingEstimate EstimateLoomingWeighted(const std::vector<double>& time_s,
                                         const std::vector<double>& log_size_sigma,
                                         const std::vector<double>& cx_px,
                                         const std::vector<double>& cy_px, int min_frames) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  LoomingEstimate e;
-  e.ttc_s = e.ttc_sigma_s = e.bearing_rate_px_s = nan;
+  LoomingEstimate e = UnknownLooming();
   if (static_cast<int>(time_s.size()) < min_frames || time_s.size() < 2) return e;
-  std::vector<double> logs(size_px.size());
-  for (size_t i = 0; i < size_px.size(); ++i) logs[i] = std::log(std::max(size_px[i], 1e-3));
+  const std::vector<double> logs = LogSizes(size_px);
   const RobustLine g = FitWeightedHuber(time_s, logs, log_size_sigma);
   if (!g.ok) return e;
   Finish(g.slope, g.slope_sigma, time_s, cx_px, cy_px, &e);
@@ -147,9 +157,7 @@ LoomingEstimate EstimateLoomingKalman(double w_px, double h_px, double w_rate, d
                                       double frame_s, const std::vector<double>& time_s,
                                       const std::vector<double>& cx_px,
                                       const std::vector<double>& cy_px, int min_frames) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  LoomingEstimate e;
-  e.ttc_s = e.ttc_sigma_s = e.bearing_rate_px_s = nan;
+  LoomingEstimate e = UnknownLooming();
   if (static_cast<int>(time_s.size()) < min_frames || !(frame_s > 0) || !(w_px > 0) || !(h_px > 0))
     return e;
   const double k = 0.5 / frame_s;
@@ -165,12 +173,9 @@ LoomingEstimate EstimateLooming(const std::vector<double>& time_s,
                                 const std::vector<double>& size_px,
                                 const std::vector<double>& cx_px, const std::vector<double>& cy_px,
                                 int min_frames, double min_log_size_sigma) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  LoomingEstimate e;
-  e.ttc_s = e.ttc_sigma_s = e.bearing_rate_px_s = nan;
+  LoomingEstimate e = UnknownLooming();
   if (static_cast<int>(time_s.size()) < min_frames || time_s.size() < 2) return e;
-  std::vector<double> logs(size_px.size());
-  for (size_t i = 0; i < size_px.size(); ++i) logs[i] = std::log(std::max(size_px[i], 1e-3));
+  const std::vector<double> logs = LogSizes(size_px);
   const RobustLine g = FitTheilSen(time_s, logs);
   if (!g.ok) return e;
   e.ok = true;
