@@ -47,32 +47,131 @@ void ApplyTable(const uchar* __restrict table, uchar* __restrict row, int n) {
   for (int x = 0; x < n; ++x) row[x] = table[row[x]];
 }
 
-// hist[0..255] counts the values of pd where v is set, hist[256..511] the others (no branch).
+// Four 512-bin histograms from hist: bins 0..255 count the values of pd where v is set,
+// 256..511 the others (no branch); consecutive pixels go to different histograms, so a run of
+// equal values does not wait on its own previous increment.
 void AddToHistogram(const uchar* __restrict pd, const uchar* __restrict v, int n,
                     int* __restrict hist) {
-  for (int x = 0; x < n; ++x) ++hist[pd[x] + (v[x] ? 0 : 256)];
+  int* __restrict h0 = hist;
+  int* __restrict h1 = hist + 512;
+  int* __restrict h2 = hist + 1024;
+  int* __restrict h3 = hist + 1536;
+  const auto bin = [&](int x) { return pd[x] + (v[x] ? 0 : 256); };
+  int x = 0;
+  for (; x + 4 <= n; x += 4) {
+    ++h0[bin(x)];
+    ++h1[bin(x + 1)];
+    ++h2[bin(x + 2)];
+    ++h3[bin(x + 3)];
+  }
+  for (; x < n; ++x) ++h0[bin(x)];
 }
 
 }  // namespace
 
-GainOffset FitGainOffset(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& valid,
-                         GainFitScratch* s) {
-  s->x.clear();
-  s->y.clear();
-  constexpr int kStep = 4;
-  for (int r = 0; r < current.rows; r += kStep) {
+namespace {
+
+constexpr int kGainSampleStep = 4;
+
+// Calls f(previous, current) for each of the fit's samples, in row-major order.
+template <typename F>
+void ForEachGainSample(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& valid,
+                       F&& f) {
+  for (int r = 0; r < current.rows; r += kGainSampleStep) {
     const uchar* p = previous.ptr<uchar>(r);
     const uchar* c = current.ptr<uchar>(r);
     const uchar* v = valid.ptr<uchar>(r);
-    for (int col = (r / kStep) % 2 * 2; col < current.cols; col += kStep) {
+    for (int col = (r / kGainSampleStep) % 2 * 2; col < current.cols; col += kGainSampleStep) {
       // Saturated pixels carry no brightness information.
-      if (v[col] && p[col] > 2 && p[col] < 253 && c[col] > 2 && c[col] < 253) {
-        s->x.push_back(p[col]);
-        s->y.push_back(c[col]);
-      }
+      if (v[col] && p[col] > 2 && p[col] < 253 && c[col] > 2 && c[col] < 253) f(p[col], c[col]);
     }
   }
-  return FitGainOffsetSamples(s);
+}
+
+// FitGainOffsetSamples on the joint histogram: every sample of one (x, y) bin has the same
+// residual and inlier test, the sums are of small integers (exact in double in any order), and
+// the median of the residuals is the n/2-th of the bins sorted by residual, counted with
+// multiplicity; so the result is the reference's, bit for bit.
+GainOffset FitGainOffsetJoint(GainFitScratch* s, long long n) {
+  GainOffset g;
+  if (n < 50) return g;
+  double cut = 1e30;
+  for (int pass = 0; pass < 3; ++pass) {
+    long long sx = 0, sy = 0, sxx = 0, sxy = 0, w = 0;
+    for (const int bin : s->bins) {
+      const int xi = bin >> 8, yi = bin & 255;
+      const double x = xi, y = yi;
+      if (std::abs(y - (g.gain * x + g.offset)) > cut) continue;
+      const long long c = s->joint[static_cast<size_t>(bin)];
+      sx += c * xi;
+      sy += c * yi;
+      sxx += c * xi * xi;
+      sxy += c * xi * yi;
+      w += c;
+    }
+    if (w < 50) break;
+    const double dsx = static_cast<double>(sx), dsy = static_cast<double>(sy),
+                 dsxx = static_cast<double>(sxx), dsxy = static_cast<double>(sxy),
+                 dw = static_cast<double>(w);
+    const double var = dsxx - dsx * dsx / dw;
+    if (var < 1e-6 * dw) {
+      g.gain = 1.0;
+      g.offset = (dsy - dsx) / dw;
+    } else {
+      g.gain = (dsxy - dsx * dsy / dw) / var;
+      g.offset = (dsy - g.gain * dsx) / dw;
+    }
+    s->residuals.clear();
+    for (const int bin : s->bins) {
+      const float x = static_cast<float>(bin >> 8), y = static_cast<float>(bin & 255);
+      s->residuals.emplace_back(std::abs(y - static_cast<float>(g.gain * x + g.offset)),
+                                s->joint[static_cast<size_t>(bin)]);
+    }
+    std::sort(s->residuals.begin(), s->residuals.end());
+    const long long mid = n / 2;  // the reference's nth_element position
+    long long acc = 0;
+    float median = 0;
+    for (const auto& [r, c] : s->residuals) {
+      acc += c;
+      if (acc > mid) {
+        median = r;
+        break;
+      }
+    }
+    const double sigma = 1.4826 * median;
+    cut = std::max(2.0, 3.0 * sigma);
+  }
+  if (!std::isfinite(g.gain) || !std::isfinite(g.offset) || g.gain < 0.2 || g.gain > 5.0)
+    return GainOffset{};
+  return g;
+}
+
+}  // namespace
+
+void CollectGainSamples(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& valid,
+                        GainFitScratch* s) {
+  s->x.clear();
+  s->y.clear();
+  ForEachGainSample(previous, current, valid, [s](uchar p, uchar c) {
+    s->x.push_back(p);
+    s->y.push_back(c);
+  });
+}
+
+GainOffset FitGainOffset(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& valid,
+                         GainFitScratch* s) {
+  s->joint.resize(256 * 256);  // zero-filled once; the bins used are zeroed again below
+  s->bins.clear();
+  long long n = 0;
+  int* joint = s->joint.data();
+  ForEachGainSample(previous, current, valid, [&](uchar p, uchar c) {
+    const int bin = p << 8 | c;
+    if (joint[bin]++ == 0) s->bins.push_back(bin);
+    ++n;
+  });
+  const GainOffset g = FitGainOffsetJoint(s, n);
+  for (const int bin : s->bins) joint[bin] = 0;
+  return g;
 }
 
 GainOffset FitGainOffsetSamples(GainFitScratch* s) {
@@ -201,7 +300,7 @@ void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
       [&](const cv::Range& range) {
         for (int strip = range.start; strip < range.end; ++strip) {
           int* hist = hist_buf_[static_cast<size_t>(strip)].data();
-          std::fill(hist, hist + 512, 0);
+          std::fill(hist, hist + 4 * 512, 0);
           const cv::Range rows = strip_rows(strip);
           for (int y = rows.start; y < rows.end; ++y) {
             uchar* w = warped_.ptr<uchar>(y);
@@ -220,8 +319,9 @@ void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
   for (int strip = 0; strip < strips; ++strip) {
     const int* h = hist_buf_[static_cast<size_t>(strip)].data();
     for (int k = 0; k < 256; ++k) {
-      hist_[static_cast<size_t>(k)] += h[k];
-      count += h[k];
+      const int c = h[k] + h[512 + k] + h[1024 + k] + h[1536 + k];
+      hist_[static_cast<size_t>(k)] += c;
+      count += c;
     }
   }
   if (tolerant) {

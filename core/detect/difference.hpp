@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -26,12 +27,22 @@ struct GainOffset {
   double offset = 0.0;
 };
 struct GainFitScratch {
-  std::vector<float> x, y, r;
+  std::vector<float> x, y, r;  // samples (CollectGainSamples / FitGainOffsetSamples)
+  // FitGainOffset's joint histogram of (previous, current) grey levels, index
+  // previous x 256 + current (all zero between calls), its non-zero bins, and per-bin residuals.
+  std::vector<int> joint;
+  std::vector<int> bins;
+  std::vector<std::pair<float, int>> residuals;
 };
+// Fits on a joint histogram of the samples: exactly (bit for bit) the result of
+// CollectGainSamples + FitGainOffsetSamples, at a fraction of the cost.
 GainOffset FitGainOffset(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& valid,
                          GainFitScratch* scratch);
-// The same fit on samples already in scratch->x (previous) and scratch->y (current), in the
-// order FitGainOffset collects them (FitGainOffset = collect + this).
+// The fit's samples (every 4th row and column, staggered, inside `valid`, neither pixel
+// saturated) into scratch->x (previous) and scratch->y (current).
+void CollectGainSamples(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& valid,
+                        GainFitScratch* scratch);
+// The reference fit on samples already in scratch->x and scratch->y.
 GainOffset FitGainOffsetSamples(GainFitScratch* scratch);
 
 // The q-quantile (0 < q < 1) of integer grey levels given as a 256-bin histogram holding
@@ -67,7 +78,9 @@ class FrameDifferencer {
  private:
   cv::Mat warped_, plain_diff_, hi_, lo_, tol_kernel_;
   GainFitScratch fit_;
-  std::vector<std::array<int, 512>> hist_buf_;  // per strip: bins 0-255 valid, 256-511 not
+  // Per strip, 4 interleaved sub-histograms (no store-to-load stall on runs of equal values)
+  // of 512 bins: 0-255 valid, 256-511 not.
+  std::vector<std::array<int, 4 * 512>> hist_buf_;
   std::array<int, 256> hist_{};
 };
 

@@ -6,6 +6,10 @@
 
 #include <opencv2/core/hal/intrin.hpp>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 namespace aw {
 namespace {
 
@@ -29,6 +33,40 @@ inline int ClampRound(double v) {
 inline int SaturateShort(int v) {
   return std::clamp(v, -32768, 32767);
 }
+
+#if defined(__x86_64__)
+// The vector loop of Coords with 4 doubles a lane group instead of 2: the same IEEE operations
+// in the same order (AVX only: no FMA in the target, so no contraction), the same min/max
+// operand order (a NaN position passes through and rounds to INT_MIN) and the same
+// round-to-nearest-even conversion; so each lane's result is the SSE2 loop's. Returns how many
+// of the n pixels it did (a multiple of 4).
+__attribute__((target("avx"))) int CoordsAvx(const double* M, double X0, double Y0, double W0,
+                                             int x1_begin, int n, int* fx, int* fy) {
+  const __m256d vm0 = _mm256_set1_pd(M[0]), vm3 = _mm256_set1_pd(M[3]), vm6 = _mm256_set1_pd(M[6]),
+                vx0 = _mm256_set1_pd(X0), vy0 = _mm256_set1_pd(Y0), vw0 = _mm256_set1_pd(W0),
+                vscale = _mm256_set1_pd(kSubScale), vzero = _mm256_setzero_pd(),
+                vlo = _mm256_set1_pd(INT_MIN), vhi = _mm256_set1_pd(INT_MAX),
+                vfour = _mm256_set1_pd(4.0);
+  const double b = x1_begin;
+  __m256d xa = _mm256_set_pd(b + 3.0, b + 2.0, b + 1.0, b);
+  int k = 0;
+  for (; k + 4 <= n; k += 4) {
+    __m256d w = _mm256_add_pd(vw0, _mm256_mul_pd(vm6, xa));
+    const __m256d is_zero = _mm256_cmp_pd(w, vzero, _CMP_EQ_OQ);
+    w = _mm256_blendv_pd(_mm256_div_pd(vscale, w), vzero, is_zero);
+    const __m256d px = _mm256_max_pd(
+        vlo, _mm256_min_pd(vhi, _mm256_mul_pd(_mm256_add_pd(vx0, _mm256_mul_pd(vm0, xa)), w)));
+    const __m256d py = _mm256_max_pd(
+        vlo, _mm256_min_pd(vhi, _mm256_mul_pd(_mm256_add_pd(vy0, _mm256_mul_pd(vm3, xa)), w)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(fx + k), _mm256_cvtpd_epi32(px));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(fy + k), _mm256_cvtpd_epi32(py));
+    xa = _mm256_add_pd(xa, vfour);
+  }
+  return k;
+}
+
+const bool kHaveAvx = __builtin_cpu_supports("avx");
+#endif
 
 }  // namespace
 
@@ -54,6 +92,9 @@ void PerspectiveWarp::Coords(int y, int x, int n, int* fx, int* fy) const {
   const double W0 = M[6] * xb + M[7] * y + M[8];
   const int x1_begin = x - xb;
   int k = 0;
+#if defined(__x86_64__)
+  if (kHaveAvx) k = CoordsAvx(M, X0, Y0, W0, x1_begin, n, fx, fy);
+#endif
 #if CV_SIMD128_64F
   const cv::v_float64x2 vm0 = cv::v_setall_f64(M[0]), vm3 = cv::v_setall_f64(M[3]),
                         vm6 = cv::v_setall_f64(M[6]), vx0 = cv::v_setall_f64(X0),
@@ -61,7 +102,7 @@ void PerspectiveWarp::Coords(int y, int x, int n, int* fx, int* fy) const {
                         vscale = cv::v_setall_f64(kSubScale), vzero = cv::v_setzero_f64(),
                         vlo = cv::v_setall_f64(INT_MIN), vhi = cv::v_setall_f64(INT_MAX),
                         vtwo = cv::v_setall_f64(2.0), vfour = cv::v_setall_f64(4.0);
-  cv::v_float64x2 xa(x1_begin, x1_begin + 1.0);
+  cv::v_float64x2 xa(x1_begin + k, x1_begin + k + 1.0);
   cv::v_float64x2 xc = xa + vtwo;
   for (; k + 4 <= n; k += 4) {
     cv::v_float64x2 wa = vw0 + vm6 * xa, wc = vw0 + vm6 * xc;

@@ -1,0 +1,133 @@
+// The fast kernels of the difference step against their references: the joint-histogram gain
+// fit against the sample fit (bit for bit), and the differencer's noise histogram against a
+// recount of plain_diff inside valid.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstring>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/detect/detect_params.hpp"
+#include "core/detect/difference.hpp"
+#include "core/pipeline/image_pool.hpp"
+
+namespace {
+
+cv::Mat Textured(cv::Size size, cv::RNG* rng) {
+  cv::Mat img(size, CV_8UC1);
+  rng->fill(img, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(img, img, {0, 0}, 2.0);
+  cv::normalize(img, img, 0, 255, cv::NORM_MINMAX);
+  return img;
+}
+
+// current = gain x previous + offset + noise, a few bright outlier blobs, saturation at both
+// ends; valid a random rectangle.
+struct FitCase {
+  cv::Mat previous, current, valid;
+  double gain = 1, offset = 0;
+};
+FitCase MakeCase(cv::RNG* rng) {
+  FitCase c;
+  const cv::Size size(rng->uniform(80, 400), rng->uniform(60, 300));
+  c.previous = Textured(size, rng);
+  c.gain = rng->uniform(0.7, 1.4);
+  c.offset = rng->uniform(-20.0, 20.0);
+  cv::Mat noise(size, CV_16SC1);
+  rng->fill(noise, cv::RNG::NORMAL, 0, rng->uniform(0.5, 4.0));
+  cv::Mat cur16;
+  c.previous.convertTo(cur16, CV_16S, c.gain, c.offset);
+  cur16 += noise;
+  cur16.convertTo(c.current, CV_8U);
+  for (int k = 0; k < 5; ++k)
+    cv::circle(c.current, {rng->uniform(0, size.width), rng->uniform(0, size.height)},
+               rng->uniform(2, 12), cv::Scalar(rng->uniform(0, 256)), cv::FILLED);
+  c.valid = cv::Mat(size, CV_8UC1, cv::Scalar(0));
+  const int x0 = rng->uniform(0, size.width / 4), y0 = rng->uniform(0, size.height / 4);
+  c.valid(cv::Rect(x0, y0, size.width - x0 - rng->uniform(0, size.width / 4),
+                   size.height - y0 - rng->uniform(0, size.height / 4)))
+      .setTo(255);
+  return c;
+}
+
+TEST(GainFit, JointHistogramFitEqualsTheSampleFitBitForBit) {
+  cv::RNG rng(20261213);
+  aw::GainFitScratch fast, ref;
+  int recovered = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const FitCase c = MakeCase(&rng);
+    const aw::GainOffset g = aw::FitGainOffset(c.previous, c.current, c.valid, &fast);
+    aw::CollectGainSamples(c.previous, c.current, c.valid, &ref);
+    const aw::GainOffset r = aw::FitGainOffsetSamples(&ref);
+    // Bit for bit, not within a tolerance.
+    EXPECT_EQ(std::memcmp(&g.gain, &r.gain, sizeof(double)), 0)
+        << "trial " << trial << ": " << g.gain << " vs " << r.gain;
+    EXPECT_EQ(std::memcmp(&g.offset, &r.offset, sizeof(double)), 0)
+        << "trial " << trial << ": " << g.offset << " vs " << r.offset;
+    if (std::abs(g.gain - c.gain) < 0.03 && std::abs(g.offset - c.offset) < 3.0) ++recovered;
+  }
+  // The fit is the real one: it finds the brightness model in nearly every case.
+  EXPECT_GE(recovered, 36);
+}
+
+TEST(GainFit, TooFewSamplesGiveTheIdentityInBothFitsAndTheScratchStaysClean) {
+  cv::RNG rng(7);
+  FitCase c = MakeCase(&rng);
+  aw::GainFitScratch fast, ref;
+  c.valid.setTo(0);
+  c.valid(cv::Rect(0, 0, 8, 8)).setTo(255);  // 4 samples at most
+  const aw::GainOffset g = aw::FitGainOffset(c.previous, c.current, c.valid, &fast);
+  aw::CollectGainSamples(c.previous, c.current, c.valid, &ref);
+  const aw::GainOffset r = aw::FitGainOffsetSamples(&ref);
+  EXPECT_EQ(g.gain, 1.0);
+  EXPECT_EQ(g.offset, 0.0);
+  EXPECT_EQ(r.gain, 1.0);
+  EXPECT_EQ(r.offset, 0.0);
+  // The joint histogram is left all zero for the next call.
+  for (const int v : fast.joint) ASSERT_EQ(v, 0);
+  // And a second, full fit with the same scratch is still exact.
+  const FitCase d = MakeCase(&rng);
+  const aw::GainOffset g2 = aw::FitGainOffset(d.previous, d.current, d.valid, &fast);
+  aw::CollectGainSamples(d.previous, d.current, d.valid, &ref);
+  const aw::GainOffset r2 = aw::FitGainOffsetSamples(&ref);
+  EXPECT_EQ(g2.gain, r2.gain);
+  EXPECT_EQ(g2.offset, r2.offset);
+}
+
+TEST(FrameDifferencer, NoiseHistogramCountsPlainDiffInsideValid) {
+  cv::RNG rng(99);
+  aw::ImagePool pool;
+  aw::FrameDifferencer differencer;
+  aw::DetectParams params;
+  for (int trial = 0; trial < 6; ++trial) {
+    const cv::Size size(rng.uniform(100, 500), rng.uniform(80, 400));
+    const cv::Mat prev = Textured(size, &rng);
+    cv::Mat curr;
+    prev.convertTo(curr, CV_8U, 1.1, 5.0);
+    cv::circle(curr, {size.width / 2, size.height / 2}, 6, cv::Scalar(250), cv::FILLED);
+    const cv::Matx33d curr_from_prev(1.0, 0.01, rng.uniform(-6.0, 6.0), -0.01, 1.0,
+                                     rng.uniform(-6.0, 6.0), 1e-5, -1e-5, 1.0);
+    aw::DifferenceImages out;
+    differencer.Run(prev, curr, curr_from_prev, params, &pool, &out, nullptr);
+    ASSERT_NE(out.plain_hist, nullptr);
+    std::array<long long, 256> expect{};
+    long long count = 0;
+    for (int y = 0; y < size.height; ++y)
+      for (int x = 0; x < size.width; ++x)
+        if (out.valid.at<uchar>(y, x)) {
+          ++expect[out.plain_diff.at<uchar>(y, x)];
+          ++count;
+        }
+    EXPECT_EQ(out.plain_count, count);
+    EXPECT_GT(count, size.area() / 2);
+    for (int k = 0; k < 256; ++k) ASSERT_EQ(out.plain_hist[k], expect[static_cast<size_t>(k)]) << k;
+    // diff is plain_diff inside valid and 0 outside.
+    cv::Mat masked;
+    cv::bitwise_and(out.plain_diff, out.valid, masked);
+    EXPECT_EQ(cv::countNonZero(masked != out.diff), 0);
+  }
+}
+
+}  // namespace
