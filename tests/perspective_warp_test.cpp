@@ -84,3 +84,24 @@ TEST(PerspectiveWarp, AHomographyMappingEverythingOutsideGivesZeros) {
   aw::WarpPerspectiveExact(src, far, src.size(), &ours);
   EXPECT_EQ(cv::countNonZero(ours), 0);
 }
+
+// The vector sampler reads 4 bytes around each neighbourhood: on a source view inside a larger
+// image (rows padded by the parent) and on sources only 2 px high or wide it must still give
+// warpPerspective's bytes, and read nothing outside the image (ASan checks that part).
+TEST(PerspectiveWarp, MatchesOpenCvOnViewsAndTwoPixelSources) {
+  cv::RNG rng(42);
+  const cv::Mat parent = TexturedImage({300, 200}, &rng);
+  const cv::Mat sources[] = {parent(cv::Rect(37, 21, 181, 143)), TexturedImage({150, 2}, &rng),
+                             TexturedImage({2, 90}, &rng), TexturedImage({64, 3}, &rng)};
+  for (const cv::Mat& src : sources) {
+    for (int k = 0; k < 4; ++k) {
+      const cv::Matx33d h = k == 0 ? cv::Matx33d(1, 0, 0.4, 0, 1, 0.3, 0, 0, 1)
+                                   : RandomHomography(src.size(), &rng, k);
+      cv::Mat expected, ours;
+      cv::warpPerspective(src, expected, cv::Mat(h), src.size(), cv::INTER_LINEAR,
+                          cv::BORDER_CONSTANT, cv::Scalar(0));
+      aw::WarpPerspectiveExact(src, h, src.size(), &ours);
+      ASSERT_EQ(CountDifferent(expected, ours), 0) << src.size() << " case " << k << " h " << h;
+    }
+  }
+}

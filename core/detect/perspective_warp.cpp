@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <climits>
 #include <cstdint>
+#include <cstring>
 
 #include <opencv2/core/hal/intrin.hpp>
 
@@ -198,6 +199,67 @@ __attribute__((target_clones("avx2", "default"))) bool SampleBlock(
   return any_border != 0;
 }
 
+#if defined(__x86_64__)
+// SampleBlock's interior case, 8 pixels at a time with AVX2 gathers, for the first n / 8 x 8
+// pixels: the same clamp, border flags and integer arithmetic (exact), so the same bytes. Each
+// pixel's 2 x 2 neighbourhood comes from two 4-byte gathers: at (cx, cy), whose low bytes are
+// v00 v01, and at (cx - 2, cy + 1), whose high bytes are v10 v11. Both reads stay inside the
+// image's rows cy and cy + 1 (cy <= rows - 2, step >= 2), so never outside the buffer.
+// Returns how many pixels it did; *any_border is set when one of them is a border pixel.
+__attribute__((target("avx2"))) int SampleBlockAvx2(const uchar* src, size_t step, int max_sx,
+                                                    int max_sy, const int* fx, const int* fy, int n,
+                                                    uchar* border, uchar* out, bool* any_border) {
+  const __m256i vzero = _mm256_setzero_si256(), vmax_sx = _mm256_set1_epi32(max_sx),
+                vmax_sy = _mm256_set1_epi32(max_sy),
+                vstep = _mm256_set1_epi32(static_cast<int>(step)),
+                vmask = _mm256_set1_epi32(kSubMask), v255 = _mm256_set1_epi32(255),
+                vone = _mm256_set1_epi32(1), vhalf = _mm256_set1_epi32(512);
+  const uchar* below = src + step - 2;
+  __m256i any = vzero;
+  int k = 0;
+  for (; k + 8 <= n; k += 8) {
+    const __m256i vfx = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(fx + k));
+    const __m256i vfy = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(fy + k));
+    const __m256i sx = _mm256_srai_epi32(vfx, kSubBits), sy = _mm256_srai_epi32(vfy, kSubBits);
+    const __m256i cx = _mm256_min_epi32(_mm256_max_epi32(sx, vzero), vmax_sx);
+    const __m256i cy = _mm256_min_epi32(_mm256_max_epi32(sy, vzero), vmax_sy);
+    const __m256i same = _mm256_and_si256(_mm256_cmpeq_epi32(cx, sx), _mm256_cmpeq_epi32(cy, sy));
+    const __m256i b = _mm256_andnot_si256(same, vone);  // 1 at a border pixel
+    any = _mm256_or_si256(any, b);
+    const __m256i ofs = _mm256_add_epi32(_mm256_mullo_epi32(cy, vstep), cx);
+    const __m256i up = _mm256_i32gather_epi32(reinterpret_cast<const int*>(src), ofs, 1);
+    const __m256i down = _mm256_i32gather_epi32(reinterpret_cast<const int*>(below), ofs, 1);
+    const __m256i v00 = _mm256_and_si256(up, v255);
+    const __m256i v01 = _mm256_and_si256(_mm256_srli_epi32(up, 8), v255);
+    const __m256i v10 = _mm256_and_si256(_mm256_srli_epi32(down, 16), v255);
+    const __m256i v11 = _mm256_srli_epi32(down, 24);
+    const __m256i ax = _mm256_and_si256(vfx, vmask), ay = _mm256_and_si256(vfy, vmask);
+    const __m256i top = _mm256_add_epi32(_mm256_slli_epi32(v00, kSubBits),
+                                         _mm256_mullo_epi32(ax, _mm256_sub_epi32(v01, v00)));
+    const __m256i bottom = _mm256_add_epi32(_mm256_slli_epi32(v10, kSubBits),
+                                            _mm256_mullo_epi32(ax, _mm256_sub_epi32(v11, v10)));
+    const __m256i sum = _mm256_add_epi32(_mm256_slli_epi32(top, kSubBits),
+                                         _mm256_mullo_epi32(ay, _mm256_sub_epi32(bottom, top)));
+    const __m256i res = _mm256_srai_epi32(_mm256_add_epi32(sum, vhalf), 10);
+    // 8 x int32 (0..255) -> 8 bytes: per 128-bit lane the low 4 bytes after two packs.
+    const __m256i r8 = _mm256_packus_epi16(_mm256_packus_epi32(res, res), vzero);
+    const __m256i b8 = _mm256_packus_epi16(_mm256_packus_epi32(b, b), vzero);
+    const int r_lo = _mm_cvtsi128_si32(_mm256_castsi256_si128(r8));
+    const int r_hi = _mm_cvtsi128_si32(_mm256_extracti128_si256(r8, 1));
+    const int b_lo = _mm_cvtsi128_si32(_mm256_castsi256_si128(b8));
+    const int b_hi = _mm_cvtsi128_si32(_mm256_extracti128_si256(b8, 1));
+    std::memcpy(out + k, &r_lo, 4);
+    std::memcpy(out + k + 4, &r_hi, 4);
+    std::memcpy(border + k, &b_lo, 4);
+    std::memcpy(border + k + 4, &b_hi, 4);
+  }
+  *any_border = !_mm256_testz_si256(any, any);
+  return k;
+}
+
+const bool kHaveAvx2 = __builtin_cpu_supports("avx2");
+#endif
+
 }  // namespace
 
 void PerspectiveWarp::Row(int y, int x_begin, int x_end, uchar* out) const {
@@ -211,9 +273,21 @@ void PerspectiveWarp::Row(int y, int x_begin, int x_end, uchar* out) const {
     uchar border[kBlockArea];
     if (max_sx < 0 || max_sy < 0) {  // a source under 2 x 2 px: no interior at all
       for (int k = 0; k < n; ++k) o[k] = Sample(fx[k], fy[k]);
-    } else if (SampleBlock(src_.data, src_.step[0], max_sx, max_sy, fx, fy, n, border, o))
-      for (int k = 0; k < n; ++k)
-        if (border[k]) o[k] = Sample(fx[k], fy[k]);
+    } else {
+      int done = 0;
+      bool any_border = false;
+#if defined(__x86_64__)
+      if (kHaveAvx2)
+        done = SampleBlockAvx2(src_.data, src_.step[0], max_sx, max_sy, fx, fy, n, border, o,
+                               &any_border);
+#endif
+      if (done < n)
+        any_border |= SampleBlock(src_.data, src_.step[0], max_sx, max_sy, fx + done, fy + done,
+                                  n - done, border + done, o + done);
+      if (any_border)
+        for (int k = 0; k < n; ++k)
+          if (border[k]) o[k] = Sample(fx[k], fy[k]);
+    }
     x = block_end;
   }
 }
