@@ -175,6 +175,33 @@ void BM_UnfusedDifference(benchmark::State& state) {
 }
 BENCHMARK(BM_UnfusedDifference)->Apply(SizeArgs);
 
+// The brightness fit alone: the joint-histogram fit the differencer runs against the
+// reference fit on the sample list (same result, bit for bit; tests/difference_kernels_test).
+void GainFitInputs(const Pair& p, cv::Mat* warped, cv::Mat* valid) {
+  aw::WarpPerspectiveExact(p.prev, p.curr_from_prev, p.prev.size(), warped);
+  *valid = cv::Mat(p.prev.size(), CV_8UC1, cv::Scalar(0));
+  (*valid)(cv::Rect(8, 8, valid->cols - 16, valid->rows - 16)).setTo(255);
+}
+void BM_GainFitJoint(benchmark::State& state) {
+  const Pair& p = FramePair(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  cv::Mat warped, valid;
+  GainFitInputs(p, &warped, &valid);
+  aw::GainFitScratch fit;
+  for (auto _ : state) benchmark::DoNotOptimize(aw::FitGainOffset(warped, p.curr, valid, &fit));
+}
+BENCHMARK(BM_GainFitJoint)->Apply(SizeArgs);
+void BM_GainFitSamples(benchmark::State& state) {
+  const Pair& p = FramePair(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  cv::Mat warped, valid;
+  GainFitInputs(p, &warped, &valid);
+  aw::GainFitScratch fit;
+  for (auto _ : state) {
+    aw::CollectGainSamples(warped, p.curr, valid, &fit);
+    benchmark::DoNotOptimize(aw::FitGainOffsetSamples(&fit));
+  }
+}
+BENCHMARK(BM_GainFitSamples)->Apply(SizeArgs);
+
 // The whole detection stage (warp, difference, threshold, morphology, labelling), default
 // params; the sub-stage times are counters.
 void BM_Detection(benchmark::State& state) {
