@@ -66,7 +66,11 @@ __attribute__((target("avx"))) int CoordsAvx(const double* M, double X0, double 
   return k;
 }
 
-const bool kHaveAvx = __builtin_cpu_supports("avx");
+// Static initialisation may run before libgcc's CPU probe: run it first.
+const bool kHaveAvx = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx") != 0;
+}();
 #endif
 
 }  // namespace
@@ -257,7 +261,11 @@ __attribute__((target("avx2"))) int SampleBlockAvx2(const uchar* src, size_t ste
   return k;
 }
 
-const bool kHaveAvx2 = __builtin_cpu_supports("avx2");
+// Static initialisation may run before libgcc's CPU probe: run it first.
+const bool kHaveAvx2 = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") != 0;
+}();
 #endif
 
 }  // namespace
