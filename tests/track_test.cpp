@@ -41,6 +41,9 @@ Params PaperParams() {
   p.track.group_gap_rel = 0;
   p.looming.fit = LoomingFit::kTheilSen;
   p.looming.size_source = SizeSource::kBox;
+  p.track.rebirth_frames = 0;
+  p.track.coast_gate_px_per_frame = 0;
+  p.hypothesis.gap_per_frame = false;
   return p;
 }
 
@@ -501,6 +504,128 @@ TEST(Tracker, TentativeCoastingAccumulatesAGappyTarget) {
   EXPECT_FALSE(confirmed);
   EXPECT_EQ(IdsWithGappyDetections(2, &confirmed).size(), 1u);
   EXPECT_TRUE(confirmed);
+}
+
+// A 9 px target seen every 1-3 frames while the camera pans 12 px/frame (the ground moves
+// left), the target itself drifting 3 px/frame right over the ground: image velocity -9 px/frame.
+struct GappyRun {
+  std::set<int> ids;   // ids of tracks that took a detection
+  int detections = 0;  // detections fed
+  TrackReport last;    // report of the last detection
+};
+GappyRun RunPanningGappyTarget(const Params& p) {
+  const int gaps[] = {2, 1, 3, 2, 1, 3, 3, 1, 2, 2, 3, 1};
+  const cv::Matx33d pan(1, 0, -12, 0, 1, 0, 0, 0, 1);
+  Tracker tr(p);
+  GappyRun run;
+  int next_detected = 0, g = 0;
+  for (int k = 0; k < 60; ++k) {
+    std::vector<Detection> d;
+    if (k == next_detected) {
+      d.push_back(Det(560 - 9.0 * k, 150 + 0.5 * k, 9, 9));
+      next_detected += gaps[g++ % 12];
+      ++run.detections;
+    }
+    const TrackFrame f = Feed(&tr, k, d, pan, k > 0);
+    for (const TrackReport& r : f.tracks)
+      if (r.has_detection) {
+        run.ids.insert(r.id);
+        run.last = r;
+      }
+  }
+  return run;
+}
+
+TEST(Tracker, RebirthKeepsTheWholeHistoryOfASmallIntermittentTarget) {
+  Params p;  // defaults: a tentative track is dropped at its first miss, no re-birth
+  const GappyRun off = RunPanningGappyTarget(p);
+  EXPECT_GT(off.ids.size(), 5u);
+  EXPECT_GT(off.last.first_frame, 30);
+  p.track.rebirth_frames = 3;
+  const GappyRun on = RunPanningGappyTarget(p);
+  ASSERT_EQ(on.ids.size(), 1u);
+  EXPECT_EQ(on.last.first_frame, 0);  // the history spans the first detection
+  EXPECT_EQ(on.last.detections, on.detections);
+  EXPECT_EQ(on.last.state, TrackState::kConfirmed);
+}
+
+TEST(Tracker, RebirthOnlyWhenTheContinuationIsUnambiguous) {
+  Params p;
+  p.track.rebirth_frames = 5;
+  Tracker tr(p);
+  int first_id = -1;
+  for (int k = 0; k < 3; ++k) {
+    const TrackFrame f = Feed(&tr, k, {Det(200 + 2.0 * k, 100, 9, 9)});
+    first_id = WithDetection(f)->id;
+  }
+  for (int k = 3; k < 12; ++k) Feed(&tr, k, {});  // confirmed, coasts 5 frames, then deleted
+  // Two leftover detections inside the deleted track's gate: neither continues it.
+  const TrackFrame f = Feed(&tr, 12, {Det(222, 100, 9, 9), Det(228, 104, 9, 9)});
+  for (const TrackReport& r : f.tracks) {
+    EXPECT_NE(r.id, first_id);
+    EXPECT_EQ(r.first_frame, 12);
+  }
+  // The same with one detection: the track continues under its id, with its 3 detections.
+  Tracker tr2(p);
+  for (int k = 0; k < 3; ++k) Feed(&tr2, k, {Det(200 + 2.0 * k, 100, 9, 9)});
+  for (int k = 3; k < 12; ++k) Feed(&tr2, k, {});
+  const TrackFrame g = Feed(&tr2, 12, {Det(222, 100, 9, 9)});
+  const TrackReport* r = WithDetection(g);
+  ASSERT_NE(r, nullptr);
+  EXPECT_EQ(r->id, first_id);
+  EXPECT_EQ(r->first_frame, 0);
+  EXPECT_EQ(r->detections, 4);
+  // Past rebirth_frames after the deletion the evidence is gone: a new track.
+  Tracker tr3(p);
+  for (int k = 0; k < 3; ++k) Feed(&tr3, k, {Det(200 + 2.0 * k, 100, 9, 9)});
+  for (int k = 3; k < 16; ++k) Feed(&tr3, k, {});
+  EXPECT_EQ(WithDetection(Feed(&tr3, 16, {Det(230, 100, 9, 9)}))->first_frame, 16);
+}
+
+// A target growing 3 % in area per frame, seen every other frame (tentative coasting keeps it).
+double ProbabilityOfAGrowingTargetSeenEveryOtherFrame(bool gap_per_frame) {
+  Params p;
+  p.track.max_tentative_coast_frames = 2;
+  p.hypothesis.gap_per_frame = gap_per_frame;
+  Tracker tr(p);
+  double prob = 0;
+  for (int k = 0; k < 30; k += 1) {
+    std::vector<Detection> d;
+    const double s = 12 * std::pow(1.015, k);
+    if (k % 2 == 0) d.push_back(Det(300 + 2.0 * k, 200, s, s));
+    const TrackFrame f = Feed(&tr, k, d);
+    if (const TrackReport* r = WithDetection(f)) prob = r->probability;
+  }
+  return prob;
+}
+
+TEST(Hypothesis, GapPerFrameScoresADetectionAfterAGapPerFrame) {
+  // Paper terms: every detection after a gap is a p_obj violation and l falls.
+  EXPECT_LT(ProbabilityOfAGrowingTargetSeenEveryOtherFrame(false), 0.2);
+  // Per frame: Δd / 2 = 2 px, area ratio per frame 1.03, p_obj = 1: l rises.
+  EXPECT_GT(ProbabilityOfAGrowingTargetSeenEveryOtherFrame(true), 0.8);
+}
+
+TEST(Tracker, PaperConfigStartsANewTrackAtEveryDetectionAfterAGap) {
+  // The paper (assumption 1): no coasting, no re-birth; a target seen every other frame is a
+  // new object at every detection.
+  std::set<int> ids;
+  Tracker tr(PaperParams());
+  int n = 0;
+  for (int k = 0; k < 20; ++k) {
+    std::vector<Detection> d;
+    if (k % 2 == 0) {
+      d.push_back(Det(200 + 1.5 * k, 150, 8, 6));
+      ++n;
+    }
+    for (const TrackReport& r : Feed(&tr, k, d).tracks)
+      if (r.has_detection) ids.insert(r.id);
+  }
+  EXPECT_EQ(static_cast<int>(ids.size()), n);
+  const Params defaults;
+  EXPECT_EQ(defaults.track.rebirth_frames, 0);
+  EXPECT_EQ(defaults.track.coast_gate_px_per_frame, 0.0);
+  EXPECT_FALSE(defaults.hypothesis.gap_per_frame);
 }
 
 TEST(Kalman, Eq10SizeVelocitySwitch) {

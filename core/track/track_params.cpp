@@ -29,6 +29,11 @@ const std::vector<FieldDesc<TrackParams>>& TrackParams::Fields() {
                "frames a confirmed track coasts without detection (frames)"),
       AW_PARAM(S, max_tentative_coast_frames, K::kInt, 0, 100, 1,
                "frames a tentative track survives without detection (frames; 0 = none)"),
+      AW_PARAM(S, coast_gate_px_per_frame, K::kFloat, 0.0, 100.0, 0.5,
+               "distance gate widening per missed frame (px/frame; 0 = fixed gate)"),
+      AW_PARAM(S, rebirth_frames, K::kInt, 0, 100, 1,
+               "an unambiguous detection continues a track deleted at most this many frames "
+               "ago, keeping its history (frames; 0 = off)"),
       AW_PARAM(S, group_margin_rel, K::kFloat, 0.0, 2.0, 0.01,
                "merge detections inside a confirmed track's predicted box grown by this "
                "fraction of its side (ratio; 0 = off)"),
@@ -70,6 +75,8 @@ const std::vector<FieldDesc<HypothesisParams>>& HypothesisParams::Fields() {
                "probability = sigmoid(l / sigmoid_scale)"),
       AW_PARAM(S, max_abs_log_likelihood, K::kFloat, 1.0, 1000.0, 1.0,
                "clamp of the accumulated log-likelihood |l|"),
+      AW_PARAM(S, gap_per_frame, K::kBool, 0, 1, 1,
+               "score a detection after a gap per frame (Δd/g, ΔA per frame; gap no violation)"),
   };
   return fields;
 }

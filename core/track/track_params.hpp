@@ -7,6 +7,7 @@
 //   track.reset_on_no_growth=true kalman.eq10_size_velocity=true
 //   looming.ground_relative=false kalman.meas_rel_size=0 warning.mode=probability
 //   track.group_margin_rel=0 track.group_gap_rel=0 looming.fit=theil_sen looming.size_source=box
+//   track.rebirth_frames=0 track.coast_gate_px_per_frame=0 hypothesis.gap_per_frame=false
 // every other value of those switches is beyond the paper (`aerowatch eval-suite --config
 // paper` applies exactly these).
 #pragma once
@@ -54,6 +55,17 @@ struct TrackParams {
   // detections; it is confirmed at its confirm_hits-th detection (not necessarily
   // consecutive). 0: a tentative track is dropped at its first miss.
   int max_tentative_coast_frames = 0;
+  // Gate widening for a track that has missed detections: max_match_distance_px grows by this
+  // much per missed frame (px/frame), so a small target whose prediction is uncertain (a
+  // tentative track has no velocity yet) can still be found a few frames later. 0 = fixed gate.
+  double coast_gate_px_per_frame = 0.0;
+  // Re-birth that keeps the evidence: a detection left over after association that lies in the
+  // gate (as above, widened per frame since its last detection) of exactly one track deleted for
+  // missing detections at most this many frames ago, and is the only such detection for that
+  // track, continues it: same id, its looming history, detection count and log-likelihood. The
+  // deleted track's prediction is carried through the homographies meanwhile. Frames; 0 = off
+  // (a detection after a deletion starts a new track with no history, paper Fig. 3).
+  int rebirth_frames = 0;
   // Fragment grouping (core/track/fragments.hpp), before association. Track rule: detections
   // lying inside a confirmed or coasting track's predicted box grown on every side by this
   // fraction of its larger side are merged into one measurement of that track (union box,
@@ -99,6 +111,11 @@ struct HypothesisParams {
   double min_probability = 1e-3;
   double sigmoid_scale = 4.0;
   double max_abs_log_likelihood = 30.0;
+  // Gap-aware terms: a detection g > 1 frames after the track's previous one is scored per frame
+  // (Δd/g, relative area change (A/A_prev)^(1/g) - 1, growth against min_area_growth^g) and the
+  // gap alone does not make p_obj a violation. Off (paper, assumption 1): the raw Δd and ΔA,
+  // and any gap gives p_obj = p_obj_violation.
+  bool gap_per_frame = false;
 
   static constexpr const char* kStage = "hypothesis";
   static const std::vector<FieldDesc<HypothesisParams>>& Fields();

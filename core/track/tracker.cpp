@@ -82,6 +82,30 @@ Tracker::Track Tracker::NewTrack(const Detection& d, int frame, double time_s) {
   return t;
 }
 
+double Tracker::MatchDistancePx(int misses) const {
+  return params_.track.max_match_distance_px + params_.track.coast_gate_px_per_frame * misses;
+}
+
+bool Tracker::InGate(const Track& t, const Detection& d) const {
+  const TrackParams& tp = params_.track;
+  const cv::Point2d dc = CentreOf(d);
+  if (tp.association == AssociationMode::kNearest) {
+    const cv::Point2d ref =
+        t.misses == 0 ? t.ref_centre_px : cv::Point2d(t.kf.Centre()(0), t.kf.Centre()(1));
+    return cv::norm(dc - ref) <= MatchDistancePx(t.misses);
+  }
+  const Eigen::Vector2d c = t.kf.Centre();
+  const Eigen::Vector2d r(dc.x - c(0), dc.y - c(1));
+  if (r.norm() > MatchDistancePx(t.misses)) return false;
+  const Eigen::Matrix2d S_inv =
+      t.kf.CentreInnovationCov(params_.kalman, d.bbox_px.width, d.bbox_px.height).inverse();
+  if (r.dot(S_inv * r) > tp.gate_mahalanobis_sq) return false;
+  const cv::Rect2d pred = t.kf.Box();
+  const double pred_area = std::max(pred.width * pred.height, 1.0);
+  const double area = std::max(d.bbox_px.width * d.bbox_px.height, 1.0);
+  return std::max(area / pred_area, pred_area / area) <= tp.max_area_ratio;
+}
+
 // Per track the index of its detection, or -1.
 void Tracker::Associate(const std::vector<Detection>& dets, const std::vector<int>& owner,
                         std::vector<int>* track_to_det) const {
@@ -106,7 +130,7 @@ void Tracker::Associate(const std::vector<Detection>& dets, const std::vector<in
         const double d = cv::norm(CentreOf(dets[k]) - ref);
         const bool own = owner[k] == static_cast<int>(i);
         if (owner[k] >= 0 && !own) continue;
-        if (own || d <= tp.max_match_distance_px) pairs.push_back({d, i, k});
+        if (own || d <= MatchDistancePx(t.misses)) pairs.push_back({d, i, k});
       }
     }
     std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
@@ -143,7 +167,7 @@ void Tracker::Associate(const std::vector<Detection>& dets, const std::vector<in
         cm.at(static_cast<int>(i), static_cast<int>(k)) = m2;
         continue;
       }
-      if (r.norm() > tp.max_match_distance_px) continue;
+      if (r.norm() > MatchDistancePx(t.misses)) continue;
       if (m2 > tp.gate_mahalanobis_sq) continue;
       const double area = std::max(dets[k].bbox_px.width * dets[k].bbox_px.height, 1.0);
       const double ratio = std::max(area / pred_area, pred_area / area);
@@ -214,8 +238,16 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
   prev_frame_ = in.frame_index;
   prev_time_s_ = in.time_s;
 
+  // Deleted tracks kept for re-birth: forget those deleted too long ago; the others miss again.
+  dead_.erase(std::remove_if(dead_.begin(), dead_.end(),
+                             [&](const Track& t) {
+                               return in.frame_index - t.deleted_frame > tp.rebirth_frames;
+                             }),
+              dead_.end());
+  for (Track& t : dead_) ++t.misses;
+
   // 1. Camera motion: carry every track into the current frame's pixels.
-  for (Track& t : tracks_) {
+  auto carry = [&](Track& t) {
     if (in.homography_ok) {
       const LoomingParams& lp = params_.looming;
       for (Sample& s : t.history) {
@@ -230,7 +262,9 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
       }
     }
     t.kf.Predict(params_.kalman);
-  }
+  };
+  for (Track& t : tracks_) carry(t);
+  for (Track& t : dead_) carry(t);
 
   // 2. Fragment grouping (core/track/fragments.hpp): the measurements are the groups.
   const bool grouping = tp.group_margin_rel > 0 || tp.group_gap_rel > 0;
@@ -266,6 +300,37 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
   for (int k : track_to_det)
     if (k >= 0) det_taken[static_cast<size_t>(k)] = 1;
 
+  // 3b. Re-birth: a leftover detection that only one recently deleted track gates, and that is
+  // that track's only gated leftover, continues it (appended to the live tracks, matched).
+  if (!dead_.empty()) {
+    const size_t nd = dead_.size();
+    std::vector<int> dead_det(nd, -1), det_count(dets.size(), 0), dead_count(nd, 0);
+    for (size_t i = 0; i < nd; ++i)
+      for (size_t k = 0; k < dets.size(); ++k)
+        if (!det_taken[k] && owner[k] < 0 && InGate(dead_[i], dets[k])) {
+          ++dead_count[i];
+          ++det_count[k];
+          dead_det[i] = static_cast<int>(k);
+        }
+    std::vector<Track> still_dead;
+    for (size_t i = 0; i < nd; ++i) {
+      const int k = dead_det[i];
+      if (dead_count[i] == 1 && det_count[static_cast<size_t>(k)] == 1) {
+        Track t = std::move(dead_[i]);
+        t.state = t.was_confirmed ? TrackState::kCoasting : TrackState::kTentative;
+        t.deleted_frame = -1;
+        pred_px.push_back(t.kf.Box());
+        claims.push_back(0);
+        track_to_det.push_back(k);
+        det_taken[static_cast<size_t>(k)] = 1;
+        tracks_.push_back(std::move(t));
+      } else {
+        still_dead.push_back(std::move(dead_[i]));
+      }
+    }
+    dead_ = std::move(still_dead);
+  }
+
   TrackFrame out;
   out.frame_index = in.frame_index;
   out.time_s = in.time_s;
@@ -299,6 +364,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
       const bool tentative = t.state == TrackState::kTentative;
       bool keep = tp.lifecycle &&
                   t.misses <= (tentative ? tp.max_tentative_coast_frames : tp.max_coast_frames);
+      const bool timed_out = !keep;
       // Merged into a larger matched track whose grown predicted box holds this one's.
       if (keep && tp.group_margin_rel > 0)
         for (size_t j = 0; j < tracks_.size() && keep; ++j)
@@ -310,15 +376,29 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
       t.state = !keep ? TrackState::kDeleted
                       : (tentative ? TrackState::kTentative : TrackState::kCoasting);
       finish(t, true, prev_box, -1);
-      if (keep) next.push_back(t);
+      if (keep) {
+        next.push_back(t);
+      } else if (timed_out && tp.rebirth_frames > 0) {
+        t.was_confirmed = !tentative;
+        t.deleted_frame = in.frame_index;
+        t.warning = false;
+        dead_.push_back(t);
+      }
       continue;
     }
     const Detection& d = dets[static_cast<size_t>(k)];
     const cv::Point2d c = CentreOf(d);
     const double area = AreaOf(d);
     const double delta_d = cv::norm(c - t.ref_centre_px);
-    const double rel_area = t.last_area_px > 0 ? (area - t.last_area_px) / t.last_area_px : 0.0;
-    const bool growing = area >= tp.min_area_growth * t.last_area_px;
+    // Frames since the track's previous detection; gap-aware scoring takes the terms per frame.
+    const int gap = hp.gap_per_frame ? t.misses + 1 : 1;
+    const double delta_d_step = delta_d / gap;
+    double rel_area = t.last_area_px > 0 ? (area - t.last_area_px) / t.last_area_px : 0.0;
+    bool growing = area >= tp.min_area_growth * t.last_area_px;
+    if (gap > 1) {
+      rel_area = t.last_area_px > 0 ? std::pow(area / t.last_area_px, 1.0 / gap) - 1.0 : 0.0;
+      growing = area >= std::pow(tp.min_area_growth, gap) * t.last_area_px;
+    }
     if (tp.reset_on_no_growth && !growing) {
       // Paper, Fig. 3: assumption 3 broken -> this track is reset; the detection starts anew.
       t.state = TrackState::kDeleted;
@@ -332,9 +412,10 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
       if (j != static_cast<size_t>(k) && cv::norm(CentreOf(dets[j]) - t.ref_centre_px) < delta_d)
         nearest = false;
     const double p_area = NormalizeAreaChange(rel_area, hp);
-    const double p_dist = NormalizeDistance(delta_d, hp);
+    const double p_dist = NormalizeDistance(delta_d_step, hp);
     const double p_con = ConnectionProbability(p_area, p_dist, hp);
-    const double p_obj = (growing && nearest && t.misses == 0) ? 1.0 : hp.p_obj_violation;
+    const bool consecutive = t.misses == 0 || hp.gap_per_frame;
+    const double p_obj = (growing && nearest && consecutive) ? 1.0 : hp.p_obj_violation;
     t.log_likelihood = UpdateLogLikelihood(t.log_likelihood, {HypothesisTerm{p_con, p_obj}}, hp);
 
     const BoxMeas z = MeasFromRect(d.bbox_px);

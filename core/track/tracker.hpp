@@ -61,12 +61,19 @@ class Tracker {
     LoomingEstimate looming;
     bool warning = false;
     int first_warning_frame = -1;
+    bool was_confirmed = false;  // deleted tracks: it had been confirmed before it was deleted
+    int deleted_frame = -1;      // deleted tracks: frame index of the deletion
   };
 
   Track NewTrack(const Detection& d, int frame, double time_s);
   // owner: per detection the only track that may take it (fragment groups), or -1.
   void Associate(const std::vector<Detection>& dets, const std::vector<int>& owner,
                  std::vector<int>* track_to_det) const;
+  // Distance gate after `misses` frames without detection (px).
+  double MatchDistancePx(int misses) const;
+  // The association gate of one track for one detection (the mode's distance, Mahalanobis and
+  // area tests; fragment ownership aside).
+  bool InGate(const Track& t, const Detection& d) const;
   Sample MakeSample(const Detection& d, double time_s) const;
   bool WarningDecision(const Track& t, double probability) const;
   // det_index into dets (the grouped measurements); input_index the input detection reported.
@@ -75,6 +82,9 @@ class Tracker {
 
   Params params_;
   std::vector<Track> tracks_;
+  // Tracks deleted for missing detections within the last track.rebirth_frames frames, still
+  // carried and predicted, candidates for re-birth (empty when rebirth_frames = 0).
+  std::vector<Track> dead_;
   int next_id_ = 1;
   int prev_frame_ = -1;     // frame index of the previous Step (-1 before the first)
   double prev_time_s_ = 0;  // its time (s)
