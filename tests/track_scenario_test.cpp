@@ -134,15 +134,22 @@ INSTANTIATE_TEST_SUITE_P(ShortRange, ApproachScenario,
                                            ApproachCase{"heavy_shake", 0.25},
                                            ApproachCase{"turning_approach_720p", 0.1}));
 // Not met yet:
-//   paper_head_on_circle   2.37 / 1.77 : warned, but 0.23 s short of the 2 s rule. The limit
-//                          is the track's start, not the growth test: the detections from
-//                          2.83 s out are single 9 px pieces 1-10 frames apart, so the track
-//                          that warns is born 1.93 s out and warns at its 6th detection
-//                          (looming.min_frames), the first frame its growth can be fitted.
+//   paper_head_on_circle   2.37 / 1.77 : warned, but 0.23 s short of the 2 s rule. Session 5
+//                          measured that the track's start is not the only limit: with
+//                          track.rebirth_frames=10 (+ coast_gate_px_per_frame=6,
+//                          hypothesis.gap_per_frame) or max_tentative_coast_frames=4 the target's
+//                          track does start 2.37 s out (frame 110) and holds every later
+//                          detection, but its sizes stay those of 9 px pieces until frame 119,
+//                          so the growth fit reaches 4 sigma only at frame 127-128 (1.80 / 1.77 s:
+//                          at frame 120 it is 0.53 +- 0.44 /s) and the paper probability, without
+//                          gap_per_frame, falls to 0.1-0.3 over the gaps (1.30 s). The earlier
+//                          detections (2.83, 2.70 s) are 10 frames before the next one.
 //                          Neither the weighted fit (1.40 s), sqrt(area) (1.73 s), the Kalman
-//                          size state (0.37 s), min_growth_z 3 or 2.5 (1.77 s) nor tentative
-//                          coasting (1.30-1.33 s) reach 2 s;
-//                          looming.min_frames 5 gives 1.80 s
+//                          size state (0.37 s), min_growth_z 3 or 2.5 (1.77 s) reach 2 s;
+//                          looming.min_frames 5 gives 1.80 s. With the detector's longer
+//                          baseline (baseline.frames=3) the sustained detection starts 2.90 s out
+//                          and the default tracker warns 2.00 s out (2.20 s with
+//                          track.min_area_growth=0.8), see the issue-4 closing note.
 //   sky_dominant           - / -       : 98 % of its frames now flagged (no usable homography:
 //                          ground under a sky-filled view), so no detections to track
 INSTANTIATE_TEST_SUITE_P(DISABLED_NotMetYet, ApproachScenario,
