@@ -188,7 +188,7 @@ class PipelineProcessor : public FrameProcessor {
       pass_support_ = TemporalSupport(params.support);
       seq_.Rewind(0);
       pass_next_ = 0;
-      redetect_ring_ = BaselineRing(params.baseline.frames);
+      redetect_ring_ = BaselineRing(params.baseline);
       tracks_.clear();
       export_.reset();
       pass_detect_key_ = dkey;
@@ -330,9 +330,10 @@ class PipelineProcessor : public FrameProcessor {
     if (k == 0) return true;
     if (pass_frame_key_ == fkey && k - 1 < pass_state_next_) {
       // Back to the nearest frame j <= k-1 whose state the pass knows: a checkpoint at least
-      // baseline.frames back (so the replay refills the baseline ring), or a decode error (a
-      // sequential run restarts after it); then frames j+1..k-1 again.
-      const int ring_frames = std::max(1, fg_.params().baseline.frames);
+      // baseline.frames back (the older base's with ghost suppression, so the replay refills the
+      // baseline ring), or a decode error (a sequential run restarts after it); then frames
+      // j+1..k-1 again.
+      const int ring_frames = std::max(1, fg_.params().baseline.RingFrames());
       int j = k - 1;
       for (; j >= 0; --j) {
         if (!pass_[static_cast<size_t>(j)].has_state) {

@@ -13,6 +13,12 @@ const std::vector<FieldDesc<BaselineParams>>& BaselineParams::Fields() {
       AW_PARAM(S, frames, K::kInt, 1, BaselineParams::kMaxFrames, 1,
                "difference frame t against frame t-N through the chained homographies "
                "(1 = the paper: the previous frame)"),
+      AW_PARAM(S, ghost_suppression, K::kBool, 0, 1, 1,
+               "keep only the blob pixels that also differ from an older base frame t-M "
+               "(removes the object's ghost at its place in frame t-N; off = the paper)"),
+      AW_PARAM(S, ghost_base_frames, K::kInt, 0, BaselineParams::kMaxFrames, 1,
+               "M, the older base frame of ghost suppression (> frames; 0 = 2 x frames, "
+               "at most 16)"),
   };
   return fields;
 }
@@ -20,11 +26,32 @@ const std::vector<FieldDesc<BaselineParams>>& BaselineParams::Fields() {
 bool BaselineParams::Check(std::vector<std::string>* errors) const {
   const size_t before = errors->size();
   CheckFieldRanges(*this, kStage, errors);
+  if (ghost_suppression && GhostFrames() <= frames)
+    errors->push_back(std::string(kStage) + ".ghost_base_frames: the older base (" +
+                      std::to_string(GhostFrames()) + " frames) must lie beyond baseline.frames (" +
+                      std::to_string(frames) + ") for ghost suppression");
   return errors->size() == before;
 }
 
-void BaselineRing::SetFrames(int frames) {
-  const int n = std::clamp(frames, 1, BaselineParams::kMaxFrames);
+int BaselineParams::GhostFrames() const {
+  if (!ghost_suppression) return 0;
+  const int m = ghost_base_frames > 0 ? ghost_base_frames : 2 * frames;
+  return std::clamp(m, 1, kMaxFrames);
+}
+
+int BaselineParams::RingFrames() const {
+  return std::max(frames, GhostFrames());
+}
+
+void BaselineRing::SetFrames(int frames, int ghost_frames) {
+  requested_ = std::clamp(frames, 1, BaselineParams::kMaxFrames);
+  ghost_requested_ =
+      ghost_frames <= 0
+          ? 0
+          : std::clamp(ghost_frames, std::min(requested_ + 1, BaselineParams::kMaxFrames),
+                       BaselineParams::kMaxFrames);
+  if (ghost_requested_ <= requested_) ghost_requested_ = 0;
+  const int n = std::max(requested_, ghost_requested_);
   if (n == static_cast<int>(entries_.size())) return;
   std::vector<Entry> kept(static_cast<size_t>(n));
   const int keep = std::min(size_, n);
@@ -62,10 +89,12 @@ void BaselineRing::Seed(const cv::Mat& gray) {
 
 BaselineFrame BaselineRing::Advance(const cv::Mat& gray, const HomographyResult& homography) {
   BaselineFrame b;
-  b.requested = static_cast<int>(entries_.size());
+  b.requested = requested_;
+  b.ghost_requested = ghost_requested_;
+  const int depth = std::max(requested_, ghost_requested_);
   // Chain back from the previous frame: step d uses frame (t-d+1)'s homography and frame t-d.
   cv::Matx33d curr_from_base = homography.curr_from_prev;
-  for (int d = 1; d <= b.requested && d <= size_; ++d) {
+  for (int d = 1; d <= depth && d <= size_; ++d) {
     const bool step_ok = d == 1 ? homography.ok : Back(d - 2).homography_ok;
     const Entry& base = Back(d - 1);
     if (!step_ok || base.gray.empty() || base.gray.size() != gray.size()) break;
@@ -73,9 +102,15 @@ BaselineFrame BaselineRing::Advance(const cv::Mat& gray, const HomographyResult&
       curr_from_base = curr_from_base * Back(d - 2).curr_from_prev;
       curr_from_base *= 1.0 / curr_from_base(2, 2);
     }
-    b.gray = base.gray;
-    b.curr_from_base = curr_from_base;
-    b.frames = d;
+    if (d <= requested_) {
+      b.gray = base.gray;
+      b.curr_from_base = curr_from_base;
+      b.frames = d;
+    } else {
+      b.ghost_gray = base.gray;
+      b.curr_from_ghost_base = curr_from_base;
+      b.ghost_frames = d;
+    }
   }
   if (b.frames == 0) b.curr_from_base = cv::Matx33d::eye();
   Push(gray, homography.curr_from_prev, homography.ok);

@@ -24,6 +24,23 @@ struct BaselineParams {
   // after a decode error or a seek), the longest usable baseline below it is taken and the
   // result says so (BaselineFrame::frames < requested).
   int frames = 1;
+  // Ghost suppression (beyond the paper): a moving object shows in |I(t) - W(I(t-N))| twice, at
+  // its place in frame t and at its place in the base frame t-N (the ghost), and the two often
+  // join into one blob of twice the object's extent. With it on, each blob of the N-frame mask
+  // is checked, inside its bounding box only, against an older base frame t-M warped into frame
+  // t: the object at t differs from both bases, its ghost at t-N does not differ from t-M
+  // (unless the two old places overlap), so only the pixels set in both differences are kept
+  // (the blob may shrink, split or vanish). Without a usable older base (start of the clip, a
+  // broken chain) a blob is kept as it is, and counted (DetectionFrame::ghost).
+  bool ghost_suppression = false;
+  // M, the older base's distance in frames (> frames; 0 = 2 x frames, at most kMaxFrames).
+  // When fewer frames are kept, the oldest usable one beyond `frames` is taken.
+  int ghost_base_frames = 0;
+
+  // M when ghost suppression is on (0 when off): the older base's requested distance.
+  int GhostFrames() const;
+  // Frames the ring must keep: max(frames, GhostFrames()).
+  int RingFrames() const;
 
   static constexpr int kMaxFrames = 16;
   static constexpr const char* kStage = "baseline";

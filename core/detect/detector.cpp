@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/detect/perspective_warp.hpp"
+
 namespace aw {
 namespace {
 
@@ -66,6 +68,14 @@ cv::Rect NonZeroBounds(const cv::Mat& mask) {
 double ShiftedCentroid(double centroid_in_roi, int area, int offset) {
   const long long sum = std::llround(centroid_in_roi * area);
   return static_cast<double>(sum + static_cast<long long>(offset) * area) / area;
+}
+
+// The top-left `size` of *buf (CV `type`), growing the buffer only when it is too small, so the
+// per-blob regions of ghost suppression allocate nothing once the largest has been seen.
+cv::Mat Scratch(cv::Mat* buf, cv::Size size, int type) {
+  if (buf->type() != type || buf->cols < size.width || buf->rows < size.height)
+    buf->create(std::max(size.height, buf->rows), std::max(size.width, buf->cols), type);
+  return (*buf)(cv::Rect(0, 0, size.width, size.height));
 }
 
 }  // namespace
@@ -238,33 +248,69 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
     roi.height = set_box.br().y - roi.y;
     n = cv::connectedComponentsWithStats(mask(roi), labels_, stats_, centroids_, 8, CV_32S);
   }
-  for (int label = 1; label < n; ++label) {
-    const int area = stats_.at<int>(label, cv::CC_STAT_AREA);
-    if (area < params.min_area_px || area > params.max_area_px) continue;
-    const cv::Rect box(stats_.at<int>(label, cv::CC_STAT_LEFT) + roi.x,
-                       stats_.at<int>(label, cv::CC_STAT_TOP) + roi.y,
-                       stats_.at<int>(label, cv::CC_STAT_WIDTH),
-                       stats_.at<int>(label, cv::CC_STAT_HEIGHT));
+  // A component of `labels` (its `label`, `box` in frame pixels, the labels image starting at
+  // `offset` in the frame, its stats) becomes a detection when it passes the size filters.
+  const auto emit = [&](const cv::Mat& labels, int label, const cv::Rect& box, cv::Point offset,
+                        int area, double cx, double cy) {
+    if (area < params.min_area_px || area > params.max_area_px) return;
     double sum = 0;
     int raw = 0;
     for (int r = box.y; r < box.y + box.height; ++r) {
-      const int* l = labels_.ptr<int>(r - roi.y);
+      const int* l = labels.ptr<int>(r - offset.y);
       const uchar* d = diff.ptr<uchar>(r);
       const uchar* m = mask_raw.ptr<uchar>(r);
       for (int c = box.x; c < box.x + box.width; ++c)
-        if (l[c - roi.x] == label) {
+        if (l[c - offset.x] == label) {
           sum += d[c];
           raw += m[c] ? 1 : 0;
         }
     }
-    if (raw < params.min_raw_px) continue;
+    if (raw < params.min_raw_px) return;
     Detection det;
     det.bbox_px = cv::Rect2d(box);
     det.area_px = area;
-    det.centroid_px = cv::Point2d(ShiftedCentroid(centroids_.at<double>(label, 0), area, roi.x),
-                                  ShiftedCentroid(centroids_.at<double>(label, 1), area, roi.y));
+    det.centroid_px =
+        cv::Point2d(ShiftedCentroid(cx, area, offset.x), ShiftedCentroid(cy, area, offset.y));
     det.mean_diff = sum / area;
     out->detections.push_back(det);
+  };
+  const bool ghost = base.ghost_requested > 0;
+  ghost_ready_ = false;
+  for (int label = 1; label < n; ++label) {
+    const int area = stats_.at<int>(label, cv::CC_STAT_AREA);
+    const cv::Rect box(stats_.at<int>(label, cv::CC_STAT_LEFT) + roi.x,
+                       stats_.at<int>(label, cv::CC_STAT_TOP) + roi.y,
+                       stats_.at<int>(label, cv::CC_STAT_WIDTH),
+                       stats_.at<int>(label, cv::CC_STAT_HEIGHT));
+    // Ghost suppression can only shrink a blob: one already too small is dropped as before.
+    if (ghost && area >= params.min_area_px) {
+      if (base.ghost_usable()) {
+        // The blob's pixels that also differ from the older base, re-labelled: it may shrink,
+        // split or vanish.
+        const cv::Mat kept = GhostKept(curr_gray, base, params, thr, valid, mask_raw, label, box,
+                                       roi.tl(), &mask, out);
+        cv::Mat sub_labels = Scratch(&ghost_labels_, box.size(), CV_32S);
+        const int ns = cv::connectedComponentsWithStats(kept, sub_labels, ghost_stats_,
+                                                        ghost_centroids_, 8, CV_32S);
+        int emitted = 0;
+        const size_t before = out->detections.size();
+        for (int sl = 1; sl < ns; ++sl) {
+          const cv::Rect sbox(ghost_stats_.at<int>(sl, cv::CC_STAT_LEFT) + box.x,
+                              ghost_stats_.at<int>(sl, cv::CC_STAT_TOP) + box.y,
+                              ghost_stats_.at<int>(sl, cv::CC_STAT_WIDTH),
+                              ghost_stats_.at<int>(sl, cv::CC_STAT_HEIGHT));
+          emit(sub_labels, sl, sbox, box.tl(), ghost_stats_.at<int>(sl, cv::CC_STAT_AREA),
+               ghost_centroids_.at<double>(sl, 0), ghost_centroids_.at<double>(sl, 1));
+        }
+        emitted = static_cast<int>(out->detections.size() - before);
+        ++out->ghost.checked_blobs;
+        if (emitted == 0) ++out->ghost.dropped_blobs;
+        continue;
+      }
+      ++out->ghost.unchecked_blobs;
+    }
+    emit(labels_, label, box, roi.tl(), area, centroids_.at<double>(label, 0),
+         centroids_.at<double>(label, 1));
   }
   if (timings) timings->blobs_ms = MsSince(t0);
 
@@ -273,6 +319,123 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
   out->mask_raw = mask_raw;
   out->mask = mask;
   out->ran = true;
+}
+
+void Detector::PrepareGhostBase(const cv::Mat& curr_gray, const BaselineFrame& base,
+                                const DetectParams& params, const cv::Mat& valid) {
+  ghost_warp_ = std::make_unique<PerspectiveWarp>(base.ghost_gray, base.curr_from_ghost_base,
+                                                  curr_gray.size());
+  const cv::Matx33d ghost_from_curr = base.curr_from_ghost_base.inv();
+  for (int i = 0; i < 9; ++i) ghost_from_curr_[i] = ghost_from_curr.val[i];
+  ghost_src_size_ = base.ghost_gray.size();
+  for (int k = 0; k < 256; ++k) ghost_lut_[k] = static_cast<uchar>(k);
+  if (params.brightness_compensation) {
+    // The older base's own brightness model, fitted on a sparse grid of warped samples (the
+    // frame is never warped whole).
+    constexpr int kStep = 16;
+    ghost_fit_.x.clear();
+    ghost_fit_.y.clear();
+    for (int y = kStep / 2; y < curr_gray.rows; y += kStep) {
+      const uchar* c = curr_gray.ptr<uchar>(y);
+      const uchar* v = valid.ptr<uchar>(y);
+      for (int x = kStep / 2; x < curr_gray.cols; x += kStep) {
+        if (!v[x] || !GhostInside(x, y)) continue;
+        const uchar p = ghost_warp_->At(x, y);
+        if (p > 2 && p < 253 && c[x] > 2 && c[x] < 253) {
+          ghost_fit_.x.push_back(p);
+          ghost_fit_.y.push_back(c[x]);
+        }
+      }
+    }
+    const GainOffset g = FitGainOffsetSamples(&ghost_fit_);
+    if (g.gain != 1.0 || g.offset != 0.0) {
+      uchar ramp[256];
+      for (int k = 0; k < 256; ++k) ramp[k] = static_cast<uchar>(k);
+      cv::Mat table(1, 256, CV_8UC1, ghost_lut_);
+      cv::Mat(1, 256, CV_8UC1, ramp).convertTo(table, CV_8U, g.gain, g.offset);
+    }
+  }
+  ghost_ready_ = true;
+}
+
+bool Detector::GhostInside(int x, int y) const {
+  const double* m = ghost_from_curr_;
+  const double w = m[6] * x + m[7] * y + m[8];
+  if (!(w > 1e-12)) return false;
+  const double sx = (m[0] * x + m[1] * y + m[2]) / w;
+  const double sy = (m[3] * x + m[4] * y + m[5]) / w;
+  const double i = kValidInsetPx;
+  return sx >= i && sy >= i && sx <= ghost_src_size_.width - 1 - i &&
+         sy <= ghost_src_size_.height - 1 - i;
+}
+
+cv::Mat Detector::GhostKept(const cv::Mat& curr_gray, const BaselineFrame& base,
+                            const DetectParams& params, double threshold, const cv::Mat& valid,
+                            const cv::Mat& mask_raw, int label, const cv::Rect& box,
+                            cv::Point labels_offset, cv::Mat* mask, DetectionFrame* out) {
+  if (!ghost_ready_) PrepareGhostBase(curr_gray, base, params, valid);
+  // The region: the blob's box grown by what erosion and dilation reach, so the older
+  // difference gets the same morphology as the N-frame mask had at every pixel of the box.
+  const int reach =
+      (params.erode_iterations > 0 ? params.erode_size_px / 2 * params.erode_iterations : 0) +
+      (params.dilate_iterations > 0 ? params.dilate_size_px / 2 * params.dilate_iterations : 0) + 1;
+  const cv::Rect frame(0, 0, curr_gray.cols, curr_gray.rows);
+  const cv::Rect region =
+      cv::Rect(box.x - reach, box.y - reach, box.width + 2 * reach, box.height + 2 * reach) & frame;
+  // The raw pixels that differ from both bases: the N-frame mask before morphology AND the
+  // older difference, thresholded as the N-frame one (at the hysteresis' low level when on: a
+  // pixel that differs at all from the older base is not a ghost). Where the older base is
+  // undefined nothing can be told: the N-frame pixel is kept. The morphology of the N-frame
+  // mask then runs on that, so the kept blob has the shape the object alone would have had.
+  const double thr =
+      params.hysteresis_ratio < 1.0 ? params.hysteresis_ratio * threshold : threshold;
+  cv::Mat raw = Scratch(&ghost_raw_, region.size(), CV_8UC1);
+  ghost_row_.resize(static_cast<size_t>(region.width));
+  for (int y = region.y; y < region.br().y; ++y) {
+    ghost_warp_->Row(y, region.x, region.br().x, ghost_row_.data());
+    const uchar* c = curr_gray.ptr<uchar>(y) + region.x;
+    const uchar* m1 = mask_raw.ptr<uchar>(y) + region.x;
+    uchar* o = raw.ptr<uchar>(y - region.y);
+    for (int i = 0; i < region.width; ++i) {
+      if (!m1[i]) {
+        o[i] = 0;
+        continue;
+      }
+      const int d =
+          std::abs(static_cast<int>(c[i]) - ghost_lut_[ghost_row_[static_cast<size_t>(i)]]);
+      o[i] = (d > thr || !GhostInside(region.x + i, y)) ? 255 : 0;
+    }
+  }
+  cv::Mat eroded = raw;
+  if (params.erode_iterations > 0) {
+    eroded = Scratch(&ghost_tmp_, region.size(), CV_8UC1);
+    cv::erode(raw, eroded, kernel_erode_, cv::Point(-1, -1), params.erode_iterations,
+              cv::BORDER_CONSTANT | cv::BORDER_ISOLATED, cv::Scalar(0));
+  }
+  cv::Mat morph = eroded;
+  if (params.dilate_iterations > 0) {
+    morph = Scratch(&ghost_morph_, region.size(), CV_8UC1);
+    cv::dilate(eroded, morph, kernel_dilate_, cv::Point(-1, -1), params.dilate_iterations,
+               cv::BORDER_CONSTANT | cv::BORDER_ISOLATED, cv::Scalar(0));
+  }
+  // Keep the blob's pixels set in both; clear the others (its ghost) from the mask.
+  cv::Mat kept = Scratch(&ghost_kept_, box.size(), CV_8UC1);
+  for (int y = box.y; y < box.br().y; ++y) {
+    const int* l = labels_.ptr<int>(y - labels_offset.y);
+    const uchar* m2 = morph.ptr<uchar>(y - region.y);
+    uchar* k = kept.ptr<uchar>(y - box.y);
+    uchar* m = mask->ptr<uchar>(y);
+    for (int x = box.x; x < box.br().x; ++x) {
+      const bool in_blob = l[x - labels_offset.x] == label;
+      const bool keep = in_blob && m2[x - region.x];
+      k[x - box.x] = keep ? 255 : 0;
+      if (in_blob && !keep) {
+        m[x] = 0;
+        ++out->ghost.removed_px;
+      }
+    }
+  }
+  return kept;
 }
 
 }  // namespace aw

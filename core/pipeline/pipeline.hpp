@@ -53,13 +53,13 @@ class FrameStage {
 class Pipeline {
  public:
   explicit Pipeline(const Params& params = Params{})
-      : params_(params), baseline_(params.baseline.frames) {}
+      : params_(params), baseline_(params.baseline) {}
 
   // Changing features.*, homography.* or baseline.* takes effect from the next frame; the
   // tracker state and the newest kept frames are kept (call Reset() for a clean restart).
   void SetParams(const Params& params) {
     params_ = params;
-    baseline_.SetFrames(params.baseline.frames);
+    baseline_.SetFrames(params.baseline);
   }
   const Params& params() const { return params_; }
 
