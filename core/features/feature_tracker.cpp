@@ -150,6 +150,12 @@ int QuadrantLayout::QuadrantOf(cv::Point2f p) const {
   return bottom * 2 + right;
 }
 
+cv::Mat FeatureTracker::PyramidLevel(int level, bool previous) const {
+  const std::vector<cv::Mat>& pyr = pyramids_[previous ? 1 - cur_ : cur_];
+  const size_t index = 2 * static_cast<size_t>(level);  // built with derivatives: image, deriv
+  return index < pyr.size() ? pyr[index] : cv::Mat();
+}
+
 void FeatureTracker::Reset() {
   has_prev_ = false;
   points_.clear();

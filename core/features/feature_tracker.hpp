@@ -72,6 +72,11 @@ class FeatureTracker {
   // Live features in the last processed frame.
   const std::vector<cv::Point2f>& points() const { return points_; }
 
+  // Level `level` of the LK pyramid (gain-scaled as tracked) of the last processed frame, or of
+  // the frame before it when `previous` (valid right after Process() of a frame that had a
+  // previous one). Empty when that level was not built.
+  cv::Mat PyramidLevel(int level, bool previous) const;
+
   Checkpoint Save() const;
   void Restore(const Checkpoint& c, const FeatureParams& params);
 

@@ -24,6 +24,14 @@ const std::vector<FieldDesc<HomographyParams>>& HomographyParams::Fields() {
                "flag the frame when the predicted corner error exceeds this (px, 0 = off)"),
       AW_PARAM(S, refine_iterations, K::kInt, 0, 100, 1,
                "Levenberg-Marquardt iterations on the inlier transfer error (0 = DLT only)"),
+      AW_PARAM(S, photometric_iterations, K::kInt, 0, 50, 1,
+               "direct-alignment steps refining the feature homography (0 = off)"),
+      AW_PARAM(S, photometric_level, K::kInt, 0, 4, 1,
+               "pyramid level of the direct alignment (0 = full resolution)"),
+      AW_PARAM(S, photometric_samples, K::kInt, 200, 100000, 100,
+               "strongest-gradient pixels used by the direct alignment (count)"),
+      AW_PARAM(S, photometric_max_shift_px, K::kFloat, 0.1, 50.0, 0.1,
+               "reject a direct alignment that moves the corners more than this (px)"),
       AW_PARAM(S, seed, K::kInt, 0, 1000000, 1, "random seed of the robust sampler"),
   };
   return fields;

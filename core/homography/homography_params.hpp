@@ -36,6 +36,17 @@ struct HomographyParams {
   // Levenberg-Marquardt iterations refining the inlier transfer error after the DLT refit
   // (0 = the DLT refit is final).
   int refine_iterations = 10;
+  // Gauss-Newton steps of direct image alignment that refine the feature estimate on one
+  // pyramid level (core/homography/photometric_refine.hpp; 0 = off, the paper's feature-only
+  // homography).
+  int photometric_iterations = 0;
+  // Pyramid level of the direct alignment (0 = full resolution; each level halves the size).
+  int photometric_level = 1;
+  // Previous-frame pixels with the strongest gradient the direct alignment uses (count).
+  int photometric_samples = 3000;
+  // The direct alignment's model is rejected when it moves the image corners farther than this
+  // from the feature estimate (mean over the four corners, full-resolution px).
+  double photometric_max_shift_px = 2.0;
   // Seed of the robust estimator's random sampler (results are deterministic for a seed).
   int seed = 1;
 

@@ -90,6 +90,12 @@ struct HomographyResult {
   // RMS reprojection error of the inliers under curr_from_prev, current-frame pixels.
   double residual_px = 0;
   int iterations = 0;  // robust-estimator samples drawn
+  // homography.photometric_iterations > 0: whether the direct alignment refined the feature
+  // estimate, and how far it moved the image corners (mean, px); `photometric_note` says why it
+  // was not applied.
+  bool photometric_refined = false;
+  double photometric_shift_px = 0;
+  std::string photometric_note;
   // Per correspondence (parallel to FeatureFrame::kept_*): 1 = inlier of the final model.
   std::vector<std::uint8_t> inlier_mask;
 };

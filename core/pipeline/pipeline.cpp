@@ -14,6 +14,7 @@ void FrameStage::Run(const cv::Mat& gray, const FeatureParams& fp, const Homogra
   if (had_prev) {
     estimator_.Estimate(features->kept_prev_px, features->kept_curr_px, gray.size(), hp,
                         homography);
+    if (homography->ok && hp.photometric_iterations > 0) Refine(gray.size(), hp, homography);
   } else {
     *homography = HomographyResult{};
     homography->reason = "first frame: nothing to compare with";
@@ -21,6 +22,30 @@ void FrameStage::Run(const cv::Mat& gray, const FeatureParams& fp, const Homogra
   if (timings)
     timings->homography_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void FrameStage::Refine(cv::Size image, const HomographyParams& hp, HomographyResult* h) {
+  const cv::Mat prev = tracker_.PyramidLevel(hp.photometric_level, true);
+  const cv::Mat curr = tracker_.PyramidLevel(hp.photometric_level, false);
+  if (prev.empty() || curr.empty()) {
+    h->photometric_note = "pyramid level " + std::to_string(hp.photometric_level) + " not built";
+    return;
+  }
+  cv::Matx33d refined = h->curr_from_prev;
+  const PhotometricRefineResult r =
+      refiner_.Refine(prev, curr, hp.photometric_level, image, hp, &refined);
+  h->photometric_shift_px = r.shift_px;
+  if (!r.applied) {
+    h->photometric_note = r.reason;
+    return;
+  }
+  std::string why;
+  if (CheckPlausible(refined, image, hp, &why) != HomographyStatus::kOk) {
+    h->photometric_note = "refined model implausible: " + why;
+    return;
+  }
+  h->curr_from_prev = refined;
+  h->photometric_refined = true;
 }
 
 FrameResultPtr Pipeline::Process(int frame_index, double time_s, const cv::Mat& gray) {

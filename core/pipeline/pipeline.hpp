@@ -28,6 +28,7 @@
 #include "core/detect/detector.hpp"
 #include "core/features/feature_tracker.hpp"
 #include "core/homography/homography.hpp"
+#include "core/homography/photometric_refine.hpp"
 #include "core/params/params.hpp"
 #include "core/pipeline/frame_result.hpp"
 
@@ -46,8 +47,11 @@ class FrameStage {
   const FeatureTracker& tracker() const { return tracker_; }
 
  private:
+  // Direct alignment of the two frames' pyramid levels (homography.photometric_*).
+  void Refine(cv::Size image, const HomographyParams& hp, HomographyResult* h);
   FeatureTracker tracker_;
   HomographyEstimator estimator_;
+  PhotometricRefiner refiner_;
 };
 
 class Pipeline {

@@ -1,0 +1,259 @@
+#include "core/homography/photometric_refine.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Dense>
+
+#include "core/homography/homography.hpp"
+
+namespace aw {
+namespace {
+
+constexpr int kCellsX = 8, kCellsY = 6;
+// Smallest |dT/dx| + |dT/dy| (central differences x 2, grey) for a template pixel to be used.
+constexpr int kMinGradient = 6;
+// Fewer usable samples than this and the refinement is not attempted.
+constexpr int kMinSamples = 100;
+// Steps end when the update moves the full-resolution corners by less than this (px).
+constexpr double kConvergedPx = 0.002;
+
+struct Photometric {
+  double gain = 1, offset = 0;
+};
+
+double Bilinear(const cv::Mat& img, double x, double y) {
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const double fx = x - x0, fy = y - y0;
+  const uchar* r0 = img.ptr<uchar>(y0) + x0;
+  const uchar* r1 = img.ptr<uchar>(y0 + 1) + x0;
+  return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+}
+
+double HuberCost(double r, double k) {
+  const double a = std::abs(r);
+  return a <= k ? 0.5 * r * r : k * (a - 0.5 * k);
+}
+
+}  // namespace
+
+void PhotometricRefiner::SelectSamples(const cv::Mat& prev, int wanted, double sc, double cx,
+                                       double cy) {
+  samples_.clear();
+  const int w = prev.cols, h = prev.rows;
+  const int per_cell = std::max(1, wanted / (kCellsX * kCellsY));
+  for (int cyi = 0; cyi < kCellsY; ++cyi) {
+    const int y_lo = std::max(2, cyi * h / kCellsY),
+              y_hi = std::min(h - 3, (cyi + 1) * h / kCellsY);
+    for (int cxi = 0; cxi < kCellsX; ++cxi) {
+      const int x_lo = std::max(2, cxi * w / kCellsX);
+      const int x_hi = std::min(w - 3, (cxi + 1) * w / kCellsX);
+      cand_.clear();
+      for (int y = y_lo; y < y_hi; y += 2) {
+        const uchar* r = prev.ptr<uchar>(y);
+        const uchar* up = prev.ptr<uchar>(y - 1);
+        const uchar* dn = prev.ptr<uchar>(y + 1);
+        for (int x = x_lo; x < x_hi; x += 2) {
+          const int g = std::abs(r[x + 1] - r[x - 1]) + std::abs(dn[x] - up[x]);
+          if (g >= kMinGradient) cand_.emplace_back(g, y * w + x);
+        }
+      }
+      if (static_cast<int>(cand_.size()) > per_cell) {
+        // Strongest first; ties broken by position so the choice is deterministic.
+        std::nth_element(cand_.begin(), cand_.begin() + per_cell, cand_.end(),
+                         [](const auto& a, const auto& b) {
+                           return a.first != b.first ? a.first > b.first : a.second < b.second;
+                         });
+        cand_.resize(per_cell);
+      }
+      for (const auto& [g, idx] : cand_) {
+        const int x = idx % w, y = idx / w;
+        const uchar* r = prev.ptr<uchar>(y);
+        Sample s;
+        s.u = static_cast<float>((x - cx) / sc);
+        s.v = static_cast<float>((y - cy) / sc);
+        s.t = r[x];
+        // Gradient in normalised coordinates (x = sc u + cx).
+        const double gu = 0.5 * (r[x + 1] - r[x - 1]) * sc;
+        const double gv = 0.5 * (prev.ptr<uchar>(y + 1)[x] - prev.ptr<uchar>(y - 1)[x]) * sc;
+        const double u = s.u, v = s.v;
+        const double jx[8] = {u, v, 1, 0, 0, 0, -u * u, -u * v};
+        const double jy[8] = {0, 0, 0, u, v, 1, -u * v, -v * v};
+        for (int k = 0; k < 8; ++k) s.sd[k] = static_cast<float>(gu * jx[k] + gv * jy[k]);
+        samples_.push_back(s);
+      }
+    }
+  }
+}
+
+PhotometricRefineResult PhotometricRefiner::Refine(const cv::Mat& prev_level,
+                                                   const cv::Mat& curr_level, int level,
+                                                   cv::Size full, const HomographyParams& params,
+                                                   cv::Matx33d* curr_from_prev) {
+  PhotometricRefineResult res;
+  CV_Assert(prev_level.type() == CV_8UC1 && curr_level.type() == CV_8UC1);
+  if (prev_level.size() != curr_level.size() || prev_level.cols < 16 || prev_level.rows < 16) {
+    res.reason = "pyramid level too small or mismatched";
+    return res;
+  }
+  const double s = 1.0 / (1 << level);
+  const double cx = 0.5 * (prev_level.cols - 1), cy = 0.5 * (prev_level.rows - 1);
+  const double sc = 0.5 * std::max(prev_level.cols, prev_level.rows);
+  const cv::Matx33d S(s, 0, 0, 0, s, 0, 0, 0, 1), S_inv(1 / s, 0, 0, 0, 1 / s, 0, 0, 0, 1);
+  const cv::Matx33d N(1 / sc, 0, -cx / sc, 0, 1 / sc, -cy / sc, 0, 0, 1);
+  const cv::Matx33d N_inv(sc, 0, cx, 0, sc, cy, 0, 0, 1);
+  auto to_full = [&](const cv::Matx33d& hn) {
+    cv::Matx33d h = S_inv * N_inv * hn * N * S;
+    return h * (1.0 / h(2, 2));
+  };
+  const cv::Matx33d input = *curr_from_prev;
+  cv::Matx33d hn = N * S * input * S_inv * N_inv;
+
+  SelectSamples(prev_level, params.photometric_samples, sc, cx, cy);
+  res.samples = static_cast<int>(samples_.size());
+  if (res.samples < kMinSamples) {
+    res.reason = "too few textured pixels (" + std::to_string(res.samples) + ")";
+    return res;
+  }
+  const size_t n = samples_.size();
+  warped_.resize(n);
+  resid_.resize(n);
+  weight_.assign(n, 1.f);
+  const double x_max = curr_level.cols - 1.001, y_max = curr_level.rows - 1.001;
+
+  // Warps every sample through hn into the current level; invalid samples get NaN.
+  auto warp_all = [&](const cv::Matx33d& m) {
+    int valid = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const Sample& q = samples_[i];
+      const double z = m(2, 0) * q.u + m(2, 1) * q.v + m(2, 2);
+      const double x = sc * (m(0, 0) * q.u + m(0, 1) * q.v + m(0, 2)) / z + cx;
+      const double y = sc * (m(1, 0) * q.u + m(1, 1) * q.v + m(1, 2)) / z + cy;
+      if (z > 0 && x >= 0 && y >= 0 && x < x_max && y < y_max) {
+        warped_[i] = static_cast<float>(Bilinear(curr_level, x, y));
+        ++valid;
+      } else {
+        warped_[i] = NAN;
+      }
+    }
+    return valid;
+  };
+  // Weighted fit of current = gain x template + offset over the valid samples.
+  auto fit_photometric = [&]() {
+    double sw = 0, st = 0, si = 0, stt = 0, sti = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (std::isnan(warped_[i])) continue;
+      const double w = weight_[i], t = samples_[i].t, v = warped_[i];
+      sw += w, st += w * t, si += w * v, stt += w * t * t, sti += w * t * v;
+    }
+    Photometric p;
+    if (sw <= 0) return p;
+    const double mt = st / sw, mi = si / sw, var = stt / sw - mt * mt;
+    if (var > 1e-6) p.gain = std::clamp((sti / sw - mt * mi) / var, 0.5, 2.0);
+    p.offset = mi - p.gain * mt;
+    return p;
+  };
+  auto residuals = [&](const Photometric& p) {
+    for (size_t i = 0; i < n; ++i)
+      resid_[i] = std::isnan(warped_[i])
+                      ? NAN
+                      : static_cast<float>((warped_[i] - p.offset) / p.gain - samples_[i].t);
+  };
+  auto robust_sigma = [&]() {
+    scratch_.clear();
+    for (size_t i = 0; i < n; ++i)
+      if (!std::isnan(resid_[i])) scratch_.push_back(std::abs(resid_[i]));
+    if (scratch_.empty()) return 1.0;
+    auto mid = scratch_.begin() + static_cast<std::ptrdiff_t>(scratch_.size() / 2);
+    std::nth_element(scratch_.begin(), mid, scratch_.end());
+    return std::max(1.0, 1.4826 * *mid);
+  };
+  // Huber cost per valid sample with threshold k (the comparison before/after).
+  auto cost = [&](double k, int* valid) {
+    double c = 0;
+    *valid = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (std::isnan(resid_[i])) continue;
+      c += HuberCost(resid_[i], k);
+      ++*valid;
+    }
+    return *valid > 0 ? c / *valid : 0.0;
+  };
+
+  if (warp_all(hn) < kMinSamples) {
+    res.reason = "too few samples inside the current frame";
+    return res;
+  }
+  residuals(fit_photometric());
+  const double k = 1.345 * robust_sigma();
+  int valid0 = 0;
+  const double cost_before = cost(k, &valid0);
+  res.rms_before = std::sqrt(2 * cost_before);
+
+  const double wf = full.width - 1, hf = full.height - 1;
+  const cv::Point2d corners[4] = {{0, 0}, {wf, 0}, {0, hf}, {wf, hf}};
+  for (int it = 0; it < params.photometric_iterations; ++it) {
+    if (it > 0) {
+      if (warp_all(hn) < kMinSamples) break;
+      residuals(fit_photometric());
+    }
+    const double kk = 1.345 * robust_sigma();
+    Eigen::Matrix<double, 8, 8> a = Eigen::Matrix<double, 8, 8>::Zero();
+    Eigen::Matrix<double, 8, 1> b = Eigen::Matrix<double, 8, 1>::Zero();
+    for (size_t i = 0; i < n; ++i) {
+      const float r = resid_[i];
+      if (std::isnan(r)) {
+        weight_[i] = 0.f;
+        continue;
+      }
+      const double ar = std::abs(r);
+      const double w = ar <= kk ? 1.0 : kk / ar;
+      weight_[i] = static_cast<float>(w);
+      const Eigen::Map<const Eigen::Matrix<float, 8, 1>> sd(samples_[i].sd);
+      const Eigen::Matrix<double, 8, 1> sdd = sd.cast<double>();
+      a.selfadjointView<Eigen::Upper>().rankUpdate(sdd, w);
+      b += (w * r) * sdd;
+    }
+    a.triangularView<Eigen::Lower>() = a.transpose();
+    const Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(a);
+    if (ldlt.info() != Eigen::Success) break;
+    const Eigen::Matrix<double, 8, 1> p = ldlt.solve(b);
+    if (!p.allFinite()) break;
+    const cv::Matx33d delta(1 + p(0), p(1), p(2), p(3), 1 + p(4), p(5), p(6), p(7), 1);
+    const cv::Matx33d next = hn * delta.inv();
+    ++res.iterations;
+    const double step = MeanCornerError(to_full(next), to_full(hn), full);
+    hn = next;
+    if (!std::isfinite(step) || step < kConvergedPx) break;
+  }
+
+  const cv::Matx33d refined = to_full(hn);
+  double shift = 0;
+  for (const cv::Point2d& c : corners) {
+    const cv::Point2d d = ApplyHomography(refined, c) - ApplyHomography(input, c);
+    shift += std::hypot(d.x, d.y) / 4;
+  }
+  res.shift_px = shift;
+  if (warp_all(hn) < kMinSamples) {
+    res.reason = "refined model leaves the current frame";
+    return res;
+  }
+  std::fill(weight_.begin(), weight_.end(), 1.f);
+  residuals(fit_photometric());
+  int valid1 = 0;
+  const double cost_after = cost(k, &valid1);
+  res.rms_after = std::sqrt(2 * cost_after);
+  if (!std::isfinite(shift) || shift > params.photometric_max_shift_px) {
+    res.reason = "moved the corners " + std::to_string(shift) + " px";
+    return res;
+  }
+  if (!(cost_after <= cost_before) || valid1 < valid0 / 2) {
+    res.reason = "residual did not fall";
+    return res;
+  }
+  *curr_from_prev = refined;
+  res.applied = true;
+  return res;
+}
+
+}  // namespace aw
