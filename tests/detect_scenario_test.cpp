@@ -76,10 +76,10 @@ TEST(DetectScenario, BackgroundOnlyTurnHasAccurateHomographyAndFewFalseDetection
 // (eval-detect's ground_homography_error_mean_px; the whole-image corners also extrapolate
 // into the sky). Short excerpts of every textured scenario except heavy_shake (0.62 px on the
 // full clip: blur- and noise-limited flow, see the closing note).
-void ExpectGroundHomography(const Short& s) {
+void ExpectGroundHomography(const Short& s, const std::string& extra = "") {
   test::TempDir tmp("scen_h_" + s.scenario);
   const std::string gt = Render(s, tmp);
-  const nlohmann::json j = DetectEval(gt, tmp / "run");
+  const nlohmann::json j = DetectEval(gt, tmp / "run", extra);
   ASSERT_GE(j["ground_homography_frames_compared"].get<int>(), s.frames * 9 / 10) << s.scenario;
   EXPECT_LE(j["ground_homography_error_mean_px"].get<double>(), 0.5) << s.scenario;
 }
@@ -111,6 +111,13 @@ TEST(DetectScenario, GroundHomographyRecedingOnly) {
 }
 TEST(DetectScenario, GroundHomographyTurningApproach720p) {
   ExpectGroundHomography({"turning_approach_720p", 20});
+}
+// heavy_shake with the direct-alignment refinement of the feature homography
+// (homography.photometric_iterations; full clip, textured-ground error mean: 0.619 px with the
+// features alone, 0.490 with 3 steps at pyramid level 1; this 30-frame excerpt: 0.535 and
+// 0.435).
+TEST(DetectScenario, GroundHomographyHeavyShakeWithDirectAlignment) {
+  ExpectGroundHomography({"heavy_shake", 30}, "--set homography.photometric_iterations=3");
 }
 
 // An independently moving object at least 3x3 px on textured ground is found in >= 90 % of

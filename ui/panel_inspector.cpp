@@ -39,6 +39,10 @@ void DrawInspector(const ViewInput& in) {
   }
   ImGui::Text("inliers %d / %d matches   residual %.3f px   %d iterations", h.inliers, h.matches,
               h.residual_px, h.iterations);
+  if (h.photometric_refined)
+    ImGui::Text("refined by direct alignment: corners moved %.3f px", h.photometric_shift_px);
+  else if (!h.photometric_note.empty())
+    ImGui::TextWrapped("direct alignment not applied: %s", h.photometric_note.c_str());
 
   Section("features");
   const FeatureFrame& f = r.features;
