@@ -1,13 +1,18 @@
 // `aerowatch track VIDEO --out DIR`: detection and tracking (paper §II-III) with the approach
 // warning; writes DIR/tracks.csv, DIR/events.json, DIR/frames.csv (core/track/track_run.hpp).
 // With --from-detect DETECT_DIR the detection stage is not rerun: the tracker reads that
-// folder's frames.csv (estimated homographies) and detections.csv.
+// folder's frames.csv (estimated homographies) and detections.csv. support.* (temporal support)
+// applies to a folder whose detections.csv is the detection stage's raw list; a folder whose
+// detections already passed temporal support (raw_detections differs from detections on some
+// frame) is tracked as it is, with a note.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
+#include "core/support/temporal_support.hpp"
 #include "core/track/track_run.hpp"
 #include "src/command.hpp"
 
@@ -35,6 +40,27 @@ void PrintSummary(const aw::EventsFile& events, long long frames, long long trac
   }
 }
 
+// The temporal-support stage over a folder's raw detections (in place): keeps the confirmed ones
+// and counts them in frames[].detections.
+void ApplySupport(const aw::SupportParams& support, std::vector<aw::FrameRow>* frames,
+                  std::vector<aw::DetectionRow>* dets) {
+  aw::TemporalSupport stage(support);
+  std::vector<aw::DetectionRow> confirmed;
+  std::vector<aw::Detection> raw;
+  size_t di = 0;
+  for (aw::FrameRow& f : *frames) {
+    raw.clear();
+    while (di < dets->size() && (*dets)[di].frame_index < f.frame_index) ++di;
+    while (di < dets->size() && (*dets)[di].frame_index == f.frame_index)
+      raw.push_back((*dets)[di++].det);
+    const aw::SupportFrame sf = stage.Step(raw, f.curr_from_prev, f.homography_ok);
+    for (const aw::Detection& d : sf.confirmed_detections) confirmed.push_back({f.frame_index, d});
+    f.raw_detections = static_cast<int>(raw.size());
+    f.detections = static_cast<int>(sf.confirmed_detections.size());
+  }
+  dets->swap(confirmed);
+}
+
 int Run(const Opts& o) {
   const aw::Params params = aw::cli::ResolveParams(o.params);
   aw::EnsureOutputDir(o.out);
@@ -42,6 +68,16 @@ int Run(const Opts& o) {
     std::vector<aw::FrameRow> frames;
     std::vector<aw::DetectionRow> dets;
     aw::ReadDetectRun(o.from_detect, &frames, &dets);
+    const bool confirmed = std::any_of(frames.begin(), frames.end(), [](const aw::FrameRow& f) {
+      return f.raw_detections != f.detections;
+    });
+    if (confirmed)
+      std::fprintf(stderr,
+                   "aerowatch: note: %s: detections already passed temporal support; support.* "
+                   "is not applied again\n",
+                   o.from_detect.c_str());
+    else if (params.support.enabled)
+      ApplySupport(params.support, &frames, &dets);
     aw::TrackRecorder rec;
     rec.keep_log = o.log;
     rec.events.video = o.video;

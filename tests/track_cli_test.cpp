@@ -106,6 +106,79 @@ TEST(TrackCli, FromDetectWritesTracksEventsFramesAndEvalScoresThem) {
   EXPECT_EQ(j["id_switches"], 0);
 }
 
+// --from-detect on a folder written with temporal support off: support.* applies to its raw
+// list. One object persists; a noise detection at a new random place every frame is never
+// confirmed by 3 of 3 frames. A folder whose detections already passed support is not filtered
+// again.
+TEST(TrackCli, FromDetectAppliesTemporalSupportToARawFolder) {
+  test::TempDir dir("track_cli_support");
+  std::vector<FrameRow> frames;
+  std::vector<DetectionRow> dets;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 600.0);
+  for (int k = 0; k < 40; ++k) {
+    FrameRow f;
+    f.frame_index = k;
+    f.time_s = k / 30.0;
+    f.homography_ok = k > 0;
+    f.detections = f.raw_detections = 2;
+    frames.push_back(f);
+    Detection obj, noise;
+    obj.bbox_px = {100.0 + k, 200, 12, 8};
+    obj.area_px = 70;
+    noise.bbox_px = {u(rng), u(rng) * 0.7, 6, 6};
+    noise.area_px = 30;
+    dets.push_back({k, obj});
+    dets.push_back({k, noise});
+  }
+  const std::string raw = dir / "raw";
+  EnsureOutputDir(raw);
+  WriteFileAtomic(raw + "/frames.csv", FormatFramesCsv(frames));
+  WriteFileAtomic(raw + "/detections.csv", FormatDetectionsCsv(dets));
+  const std::string support =
+      " --set support.enabled=true --set support.window_frames=3 --set support.min_hits=3 --set "
+      "support.radius_px=2";
+  auto detections_per_frame = [](const std::string& run) {
+    const CsvTable t = ParseCsvTable(ReadFileText(run + "/frames.csv"), "frames.csv");
+    std::vector<int> n;
+    for (const auto& r : t.rows) n.push_back(static_cast<int>(r[t.Column("detections")]));
+    return n;
+  };
+  const auto off = test::RunAerowatch("track x --from-detect " + test::ShellQuote(raw) + " --out " +
+                                      test::ShellQuote(dir / "off"));
+  ASSERT_EQ(off.exit_code, 0) << off.output;
+  const auto on = test::RunAerowatch("track x --from-detect " + test::ShellQuote(raw) + " --out " +
+                                     test::ShellQuote(dir / "on") + support);
+  ASSERT_EQ(on.exit_code, 0) << on.output;
+  const std::vector<int> n_off = detections_per_frame(dir / "off");
+  const std::vector<int> n_on = detections_per_frame(dir / "on");
+  ASSERT_EQ(n_off.size(), 40u);
+  ASSERT_EQ(n_on.size(), 40u);
+  for (size_t k = 2; k < 40; ++k) {
+    EXPECT_EQ(n_off[k], 2) << k;
+    EXPECT_EQ(n_on[k], 1) << k;  // the object, from its 3rd frame on; never the noise
+  }
+
+  // The "on" run's frames.csv now says 1 confirmed of 2 raw: tracked as it is, with a note.
+  const std::string confirmed = dir / "confirmed";
+  EnsureOutputDir(confirmed);
+  for (FrameRow& f : frames) f.detections = 1;
+  std::vector<DetectionRow> kept;
+  for (const DetectionRow& d : dets)
+    if (d.det.area_px > 50) kept.push_back(d);
+  WriteFileAtomic(confirmed + "/frames.csv", FormatFramesCsv(frames));
+  WriteFileAtomic(confirmed + "/detections.csv", FormatDetectionsCsv(kept));
+  const auto again = test::RunAerowatch("track x --from-detect " + test::ShellQuote(confirmed) +
+                                        " --out " + test::ShellQuote(dir / "again") + support);
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("already passed temporal support"), std::string::npos)
+      << again.output;
+  const std::vector<int> n_again = detections_per_frame(dir / "again");
+  ASSERT_EQ(n_again.size(), 40u);
+  EXPECT_EQ(n_again[0], 1);  // the first frames are not cut again
+  EXPECT_EQ(n_again[1], 1);
+}
+
 TEST(TrackCli, BadInputsGiveOneLineErrors) {
   test::TempDir dir("track_cli_bad");
   auto r = test::RunAerowatch("track " + test::ShellQuote(dir / "missing.mp4") + " --out " +
