@@ -15,6 +15,7 @@
 #include "core/detect/perspective_warp.hpp"
 #include "core/features/feature_tracker.hpp"
 #include "core/homography/homography.hpp"
+#include "core/homography/photometric_refine.hpp"
 #include "core/params/params.hpp"
 #include "core/track/tracker.hpp"
 
@@ -118,6 +119,25 @@ void BM_Homography(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Homography)->Apply(SizeArgs);
+
+// Direct-alignment refinement (homography.photometric_*: 3 steps, 3000 samples, pyramid level
+// 1) from the true homography with a 0.7 px translation error.
+void BM_PhotometricRefine(benchmark::State& state) {
+  const Pair& p = FramePair(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  cv::Mat prev1, curr1;
+  cv::pyrDown(p.prev, prev1);
+  cv::pyrDown(p.curr, curr1);
+  aw::HomographyParams hp;
+  hp.photometric_iterations = 3;
+  aw::PhotometricRefiner refiner;
+  const cv::Matx33d start = cv::Matx33d(1, 0, 0.5, 0, 1, -0.5, 0, 0, 1) * p.curr_from_prev;
+  for (auto _ : state) {
+    cv::Matx33d h = start;
+    const aw::PhotometricRefineResult r = refiner.Refine(prev1, curr1, 1, p.prev.size(), hp, &h);
+    benchmark::DoNotOptimize(r.applied);
+  }
+}
+BENCHMARK(BM_PhotometricRefine)->Apply(SizeArgs);
 
 // One warpPerspective of the previous frame (bilinear), buffer reused.
 void BM_Warp(benchmark::State& state) {
