@@ -41,7 +41,7 @@ cv::Rect2d Grown(const cv::Rect2d& r, double px) {
 test::Scene GhostScene(bool flat) {
   test::SceneOptions o;
   o.frame = {200, 150};
-  o.frames = 12;
+  o.frames = 13;
   o.seed = 5;
   o.pan_px = 1.0;
   o.rotate_rad = 0.0;
@@ -130,7 +130,7 @@ TEST_P(GhostSuppression, TheBlobCoversTheObjectsCurrentPlaceOnlyWithItAndBothPla
     EXPECT_GT(cv::countNonZero(off.frames[k].mask(ghost_px)), 0);
     ++checked;
   }
-  EXPECT_EQ(checked, 8);
+  EXPECT_EQ(checked, 9);
 }
 
 INSTANTIATE_TEST_SUITE_P(Ground, GhostSuppression, ::testing::Values(false, true),
@@ -140,16 +140,14 @@ INSTANTIATE_TEST_SUITE_P(Ground, GhostSuppression, ::testing::Values(false, true
 
 TEST(GhostSuppression, WithoutAnOlderBaseTheBlobIsKeptAsItIsAndCounted) {
   const test::Scene s = GhostScene(false);
-  const SceneRun off = RunScene(s, 2, 0);
-  // Start of the clip: at frame 2 only frames 0 and 1 are kept (no older base at all).
-  // Broken chain: frame 8 has no homography, so frames 9 and 10 cannot reach frame t-4;
-  // frame 10 gets its full 2-frame baseline and nothing older.
+  // Start of the clip: frame 1 has only frame 0 kept (no older base at all). Broken chain:
+  // frame 8 has no homography, so frame 9 reaches frame 8 only.
   const SceneRun on = RunScene(s, 2, 4, {8});
-  const SceneRun off_broken = RunScene(s, 2, 0, {8});
-  for (const size_t k : {size_t{2}, size_t{10}}) {
+  const SceneRun off = RunScene(s, 2, 0, {8});
+  for (const size_t k : {size_t{1}, size_t{9}}) {
     SCOPED_TRACE("frame " + std::to_string(k));
-    const DetectionFrame& ref = k == 2 ? off.frames[k] : off_broken.frames[k];
-    ASSERT_EQ(on.bases[k].frames, 2);
+    const DetectionFrame& ref = off.frames[k];
+    ASSERT_EQ(on.bases[k].frames, 1);
     EXPECT_EQ(on.bases[k].ghost_frames, 0);
     EXPECT_EQ(on.bases[k].ghost_requested, 4);
     ASSERT_FALSE(ref.detections.empty());
@@ -163,8 +161,22 @@ TEST(GhostSuppression, WithoutAnOlderBaseTheBlobIsKeptAsItIsAndCounted) {
     EXPECT_EQ(on.frames[k].ghost.removed_px, 0);
     EXPECT_EQ(cv::countNonZero(on.frames[k].mask != ref.mask), 0);
   }
-  // Frame 3 has frames 0..2 kept: the oldest usable beyond the baseline (t-3) is taken.
-  EXPECT_EQ(on.bases[3].ghost_frames, 3);
+  // While the chain is shorter than M the baseline shrinks in proportion, so an older base
+  // remains: u usable frames give baseline max(1, u x 2 / 4) and older base t-u.
+  const int expect_n[] = {0, 1, 1, 1, 2};  // by usable chain length 0..4
+  for (const size_t k : {size_t{2}, size_t{3}, size_t{10}, size_t{11}}) {
+    const int u = k < 8 ? static_cast<int>(k) : static_cast<int>(k) - 8;
+    SCOPED_TRACE("frame " + std::to_string(k));
+    EXPECT_EQ(on.bases[k].frames, expect_n[u]);
+    EXPECT_EQ(on.bases[k].ghost_frames, u);
+    EXPECT_GE(on.frames[k].ghost.checked_blobs, 1);
+    EXPECT_EQ(on.frames[k].ghost.unchecked_blobs, 0);
+  }
+  EXPECT_EQ(on.bases[12].frames, 2);
+  EXPECT_EQ(on.bases[12].ghost_frames, 4);
+  // Without ghost suppression the longest usable baseline is taken, as before.
+  EXPECT_EQ(off.bases[3].frames, 2);
+  EXPECT_EQ(off.bases[10].frames, 2);
 }
 
 TEST(GhostSuppression, CheckNeedsTheOlderBaseBeyondTheBaseline) {

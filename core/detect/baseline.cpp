@@ -1,6 +1,7 @@
 #include "core/detect/baseline.hpp"
 
 #include <algorithm>
+#include <array>
 
 #include "core/detect/baseline_params.hpp"
 
@@ -92,7 +93,10 @@ BaselineFrame BaselineRing::Advance(const cv::Mat& gray, const HomographyResult&
   b.requested = requested_;
   b.ghost_requested = ghost_requested_;
   const int depth = std::max(requested_, ghost_requested_);
-  // Chain back from the previous frame: step d uses frame (t-d+1)'s homography and frame t-d.
+  // Chain back from the previous frame: step d uses frame (t-d+1)'s homography and frame t-d;
+  // chain[d] = curr_from_base of frame t-d, for d = 1..usable.
+  std::array<cv::Matx33d, BaselineParams::kMaxFrames + 1> chain;
+  int usable = 0;
   cv::Matx33d curr_from_base = homography.curr_from_prev;
   for (int d = 1; d <= depth && d <= size_; ++d) {
     const bool step_ok = d == 1 ? homography.ok : Back(d - 2).homography_ok;
@@ -102,17 +106,28 @@ BaselineFrame BaselineRing::Advance(const cv::Mat& gray, const HomographyResult&
       curr_from_base = curr_from_base * Back(d - 2).curr_from_prev;
       curr_from_base *= 1.0 / curr_from_base(2, 2);
     }
-    if (d <= requested_) {
-      b.gray = base.gray;
-      b.curr_from_base = curr_from_base;
-      b.frames = d;
-    } else {
-      b.ghost_gray = base.gray;
-      b.curr_from_ghost_base = curr_from_base;
-      b.ghost_frames = d;
-    }
+    chain[static_cast<size_t>(d)] = curr_from_base;
+    usable = d;
   }
-  if (b.frames == 0) b.curr_from_base = cv::Matx33d::eye();
+  // The baseline: the requested one when the chain reaches it. With ghost suppression and a
+  // chain too short for the older base (the start of a clip, after a break), a baseline
+  // shorter in the same proportion is taken, so the frame still gets an older base well
+  // beyond it (and blobs of one kind: while the ring fills, a baseline that lengthens frame
+  // by frame would otherwise make the object-and-ghost blob grow like an approach).
+  int n = std::min(usable, requested_);
+  if (ghost_requested_ > 0 && usable > 0 && usable < ghost_requested_)
+    n = std::min(requested_, std::max(1, usable * requested_ / ghost_requested_));
+  if (n > 0) {
+    b.gray = Back(n - 1).gray;
+    b.curr_from_base = chain[static_cast<size_t>(n)];
+    b.frames = n;
+  }
+  const int m = std::min(usable, ghost_requested_);
+  if (ghost_requested_ > 0 && m > n) {
+    b.ghost_gray = Back(m - 1).gray;
+    b.curr_from_ghost_base = chain[static_cast<size_t>(m)];
+    b.ghost_frames = m;
+  }
   Push(gray, homography.curr_from_prev, homography.ok);
   return b;
 }
