@@ -56,9 +56,11 @@ class BaselineRing {
   // state after a features-stage checkpoint is restored).
   void Seed(const cv::Mat& gray);
   // Frame t: returns its baseline from the frames kept before it, then keeps it. `homography`
-  // is frame t's (curr_from_prev from frame t-1). With an older base requested, the result's
-  // ghost_* fields hold frame t-m for the longest usable m in frames()+1..ghost_frames() (none
-  // when the chain is not usable beyond frames()).
+  // is frame t's (curr_from_prev from frame t-1). With an older base requested (ghost
+  // suppression), the result's ghost_* fields hold frame t-m for the longest usable
+  // m <= ghost_frames(); while that usable chain (u frames) is shorter than ghost_frames(), the
+  // baseline is shortened to max(1, u x frames() / ghost_frames()) so an older base remains
+  // whenever u >= 2 (a fallback); u = 1 gives baseline 1 and no older base.
   BaselineFrame Advance(const cv::Mat& gray, const HomographyResult& homography);
 
  private:
