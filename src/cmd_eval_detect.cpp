@@ -100,6 +100,7 @@ void PrintOne(const std::string& gt, const std::string& det, const aw::DetectEva
   std::printf("%-34s %.3f (%d in all, %d detections)\n", "false detections per frame",
               r.false_per_frame(), r.false_detections, r.detections);
   std::printf("%-34s %.3f\n", "frames flagged (no homography)", r.flagged_fraction);
+  std::printf("%-34s %.3f\n", "  of them detected with fallback", r.fallback_fraction);
   PrintErrorLine("H error, whole-image corners (px)", r.has_true_homography, r.homography_error,
                  "n/a (no gt_frames.csv)");
   PrintErrorLine("H error, textured-ground corners", r.has_true_homography,

@@ -36,7 +36,7 @@ aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
          "track.reset_on_no_growth=true", "kalman.eq10_size_velocity=true",
          "kalman.meas_rel_size=0", "looming.ground_relative=false", "warning.mode=probability",
          "warning.probability_threshold=0.75", "track.group_margin_rel=0", "track.group_gap_rel=0",
-         "looming.fit=theil_sen", "looming.size_source=box"},
+         "looming.fit=theil_sen", "looming.size_source=box", "homography.fallback_model=off"},
         &p);
   } else if (name == "beyond") {
     aw::ApplyOverrides(

@@ -130,6 +130,13 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
   differencer_.Run(base.gray, curr_gray, base.curr_from_base, params, &pool_, &images, timings);
   out->gain = images.gain.gain;
   out->offset = images.gain.offset;
+  if (!base.low_texture.empty()) {
+    // Homography fallback: only the smooth part of the frame (BaselineFrame::low_texture). The
+    // noise estimate is taken there too (the differencer's histogram covered the whole frame).
+    cv::bitwise_and(images.valid, base.low_texture, images.valid);
+    cv::bitwise_and(images.diff, base.low_texture, images.diff);
+    images.plain_hist = nullptr;
+  }
   const cv::Mat& valid = images.valid;
   const cv::Mat& diff = images.diff;
   const cv::Mat& plain_diff = images.plain_diff;

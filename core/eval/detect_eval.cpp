@@ -184,7 +184,8 @@ nlohmann::json DetectEvalResult::ToJson() const {
                       {"false_detections", false_detections},
                       {"false_per_frame", false_per_frame()},
                       {"frames_with_homography", frames_with_homography},
-                      {"flagged_fraction", flagged_fraction}};
+                      {"flagged_fraction", flagged_fraction},
+                      {"fallback_fraction", fallback_fraction}};
   if (has_ground_truth_region) {
     j["gt_objects_textured_ground"] = gt_objects_textured;
     j["recall_textured_ground"] =
@@ -280,12 +281,14 @@ DetectEvalResult EvaluateDetections(const std::string& gt_dir, const std::string
     res.false_detections += fe.false_detections;
   }
 
-  int flagged = 0;
+  int flagged = 0, fallback = 0;
   for (const FrameRow& f : frames) {
     res.frames_with_homography += f.homography_ok ? 1 : 0;
     if (f.frame_index > 0 && !f.homography_ok) ++flagged;
+    if (f.frame_index > 0 && !f.homography_ok && f.homography_fallback) ++fallback;
   }
   res.flagged_fraction = res.frames > 1 ? static_cast<double>(flagged) / (res.frames - 1) : 0;
+  res.fallback_fraction = res.frames > 1 ? static_cast<double>(fallback) / (res.frames - 1) : 0;
 
   if (has_gt_frames) {
     const nlohmann::json run = [&] {

@@ -103,6 +103,8 @@ struct DetectEvalResult {
   ErrorStatsPx ground_homography_error;
   std::vector<FrameEval> per_frame;  // one per processed frame (not in ToJson)
   double flagged_fraction = 0;       // frames without a usable homography / frames (excl. frame 1)
+  // Of those, the share of frames (excl. frame 1) detected with the homography fallback.
+  double fallback_fraction = 0;
   nlohmann::json ToJson() const;
 };
 

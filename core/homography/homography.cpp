@@ -331,6 +331,177 @@ HomographyStatus CheckPlausible(const cv::Matx33d& h, cv::Size image,
   return HomographyStatus::kOk;
 }
 
+namespace {
+
+int MinimalSample(FallbackModel model) {
+  switch (model) {
+    case FallbackModel::kTranslation:
+      return 1;
+    case FallbackModel::kSimilarity:
+      return 2;
+    case FallbackModel::kAffine:
+      return 3;
+    case FallbackModel::kOff:
+      break;
+  }
+  return 0;
+}
+
+}  // namespace
+
+std::optional<cv::Matx33d> FitLowDofModel(FallbackModel model, const std::vector<cv::Point2f>& src,
+                                          const std::vector<cv::Point2f>& dst,
+                                          const std::vector<int>& index) {
+  const int need = MinimalSample(model);
+  const int n = static_cast<int>(index.size());
+  if (need == 0 || n < need) return std::nullopt;
+  // Centroids, then the linear part on centred coordinates (well conditioned in pixels).
+  double sx = 0, sy = 0, dx = 0, dy = 0;
+  for (int i : index) {
+    const size_t k = static_cast<size_t>(i);
+    sx += src[k].x;
+    sy += src[k].y;
+    dx += dst[k].x;
+    dy += dst[k].y;
+  }
+  sx /= n;
+  sy /= n;
+  dx /= n;
+  dy /= n;
+  Eigen::Matrix2d a = Eigen::Matrix2d::Identity();
+  if (model == FallbackModel::kSimilarity) {
+    // u' = p x' - q y', v' = q x' + p y' in the least-squares sense.
+    double ss = 0, pn = 0, qn = 0;
+    for (int i : index) {
+      const size_t k = static_cast<size_t>(i);
+      const double x = src[k].x - sx, y = src[k].y - sy, u = dst[k].x - dx, v = dst[k].y - dy;
+      ss += x * x + y * y;
+      pn += x * u + y * v;
+      qn += x * v - y * u;
+    }
+    if (!(ss > 1e-9)) return std::nullopt;
+    a << pn / ss, -qn / ss, qn / ss, pn / ss;
+  } else if (model == FallbackModel::kAffine) {
+    Eigen::Matrix2d sst = Eigen::Matrix2d::Zero(), dst_st = Eigen::Matrix2d::Zero();
+    for (int i : index) {
+      const size_t k = static_cast<size_t>(i);
+      const Eigen::Vector2d p(src[k].x - sx, src[k].y - sy), q(dst[k].x - dx, dst[k].y - dy);
+      sst += p * p.transpose();
+      dst_st += q * p.transpose();
+    }
+    const double tr = sst.trace();
+    if (!(tr > 1e-9) || !(std::abs(sst.determinant()) > 1e-9 * tr * tr)) return std::nullopt;
+    a = dst_st * sst.inverse();
+  }
+  const Eigen::Vector2d t = Eigen::Vector2d(dx, dy) - a * Eigen::Vector2d(sx, sy);
+  const cv::Matx33d out(a(0, 0), a(0, 1), t(0), a(1, 0), a(1, 1), t(1), 0, 0, 1);
+  for (double v : out.val)
+    if (!std::isfinite(v)) return std::nullopt;
+  return out;
+}
+
+std::optional<cv::Matx33d> FitLowDofModelRobust(FallbackModel model,
+                                                const std::vector<cv::Point2f>& src,
+                                                const std::vector<cv::Point2f>& dst,
+                                                double threshold_px, int max_iterations, int seed,
+                                                std::vector<int>* inliers) {
+  inliers->clear();
+  const int need = MinimalSample(model);
+  const int n = static_cast<int>(std::min(src.size(), dst.size()));
+  if (need == 0 || n < need) return std::nullopt;
+  const double thr2 = threshold_px * threshold_px;
+  const auto count = [&](const cv::Matx33d& m, std::vector<int>* in, double* score) {
+    if (in) in->clear();
+    int c = 0;
+    double s = 0;
+    for (int i = 0; i < n; ++i) {
+      const size_t k = static_cast<size_t>(i);
+      const double du = m(0, 0) * src[k].x + m(0, 1) * src[k].y + m(0, 2) - dst[k].x;
+      const double dv = m(1, 0) * src[k].x + m(1, 1) * src[k].y + m(1, 2) - dst[k].y;
+      const double e2 = std::min(thr2, du * du + dv * dv);
+      if (e2 < thr2) {
+        ++c;
+        if (in) in->push_back(i);
+      }
+      s += e2;
+    }
+    *score = s;
+    return c;
+  };
+  std::mt19937 rng(static_cast<std::uint32_t>(seed));
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  std::vector<int> sample(static_cast<size_t>(need));
+  std::optional<cv::Matx33d> best;
+  int best_count = -1;
+  double best_score = 0;
+  long long max_iter = max_iterations;
+  for (long long it = 0; it < max_iter; ++it) {
+    for (int k = 0; k < need; ++k) {
+      int idx;
+      bool dup;
+      do {
+        idx = pick(rng);
+        dup = false;
+        for (int j = 0; j < k; ++j) dup = dup || sample[static_cast<size_t>(j)] == idx;
+      } while (dup);
+      sample[static_cast<size_t>(k)] = idx;
+    }
+    const auto m = FitLowDofModel(model, src, dst, sample);
+    if (!m) continue;
+    double score = 0;
+    const int c = count(*m, nullptr, &score);
+    if (c > best_count || (c == best_count && score < best_score)) {
+      best = m;
+      best_count = c;
+      best_score = score;
+      const double p_good = std::pow(static_cast<double>(c) / n, need);
+      if (p_good >= 1.0 - 1e-12) {
+        max_iter = std::min<long long>(max_iter, it + 1);
+      } else if (p_good > 1e-12) {
+        const double k = std::log(1.0 - 0.995) / std::log(1.0 - p_good);
+        max_iter = std::min<long long>(max_iterations,
+                                       static_cast<long long>(std::ceil(std::max(k, 1.0))));
+      }
+    }
+  }
+  if (!best) return std::nullopt;
+  double score = 0;
+  count(*best, inliers, &score);
+  std::vector<int> next;
+  for (int pass = 0; pass < 2; ++pass) {
+    const auto refit = FitLowDofModel(model, src, dst, *inliers);
+    if (!refit) break;
+    if (count(*refit, &next, &score) < static_cast<int>(inliers->size())) break;
+    best = refit;
+    inliers->swap(next);
+  }
+  return best;
+}
+
+void HomographyEstimator::TryFallback(const std::vector<cv::Point2f>& prev_px,
+                                      const std::vector<cv::Point2f>& curr_px, cv::Size image,
+                                      const HomographyParams& params, HomographyResult* out) {
+  if (params.fallback_model == FallbackModel::kOff) return;
+  const auto m = FitLowDofModelRobust(params.fallback_model, prev_px, curr_px,
+                                      params.fallback_inlier_threshold_px, params.max_iterations,
+                                      params.seed, &fallback_inliers_);
+  if (!m || static_cast<int>(fallback_inliers_.size()) < params.fallback_min_inliers) return;
+  std::string reason;
+  if (CheckPlausible(*m, image, params, &reason) != HomographyStatus::kOk) return;
+  double sum2 = 0;
+  for (int i : fallback_inliers_) {
+    const cv::Point2d d = ApplyHomography(*m, prev_px[static_cast<size_t>(i)]) -
+                          cv::Point2d(curr_px[static_cast<size_t>(i)]);
+    sum2 += d.x * d.x + d.y * d.y;
+  }
+  out->fallback = true;
+  out->fallback_curr_from_prev = *m;
+  out->fallback_inliers = static_cast<int>(fallback_inliers_.size());
+  out->fallback_residual_px = std::sqrt(sum2 / out->fallback_inliers);
+  out->reason += "; " + std::string(FallbackModelName(params.fallback_model)) +
+                 " fallback on the smooth part of the frame";
+}
+
 int HomographyEstimator::CountInliers(const cv::Matx33d& h, const std::vector<cv::Point2f>& src,
                                       const std::vector<cv::Point2f>& dst, double thr2,
                                       double* score, std::vector<int>* inliers) const {
@@ -367,6 +538,7 @@ void HomographyEstimator::Estimate(const std::vector<cv::Point2f>& prev_px,
   if (n < need) {
     out->status = HomographyStatus::kTooFewMatches;
     out->reason = std::to_string(n) + " matches < min_inliers " + std::to_string(need);
+    TryFallback(prev_px, curr_px, image, params, out);
     return;
   }
   const double thr2 = params.inlier_threshold_px * params.inlier_threshold_px;
@@ -457,6 +629,7 @@ void HomographyEstimator::Estimate(const std::vector<cv::Point2f>& prev_px,
   if (out->inliers < need) {
     out->status = HomographyStatus::kTooFewInliers;
     out->reason = std::to_string(out->inliers) + " inliers < min_inliers " + std::to_string(need);
+    TryFallback(prev_px, curr_px, image, params, out);
     return;
   }
   // Support: the share of the frame spanned by the inliers. A model fitted on a small patch
@@ -470,6 +643,7 @@ void HomographyEstimator::Estimate(const std::vector<cv::Point2f>& prev_px,
       out->status = HomographyStatus::kDegenerate;
       out->reason = "inliers span " + std::to_string(static_cast<int>(100 * cover + 0.5)) +
                     "% of the frame < min_inlier_coverage";
+      TryFallback(prev_px, curr_px, image, params, out);
       return;
     }
   }
@@ -479,6 +653,7 @@ void HomographyEstimator::Estimate(const std::vector<cv::Point2f>& prev_px,
       out->status = HomographyStatus::kDegenerate;
       out->reason = "predicted corner error " + std::to_string(sd) +
                     " px > max_corner_uncertainty_px (inliers do not constrain the frame)";
+      TryFallback(prev_px, curr_px, image, params, out);
       return;
     }
   }

@@ -40,6 +40,22 @@ double MeanCornerError(const cv::Matx33d& a, const cv::Matx33d& b, cv::Size imag
 HomographyStatus CheckPlausible(const cv::Matx33d& h, cv::Size image,
                                 const HomographyParams& params, std::string* reason);
 
+// Least-squares fit of a lower-DOF model (translation, similarity = rotation + uniform scale +
+// translation, or affine) mapping src[i] to dst[i] over the listed pairs, as a 3x3 matrix with
+// last row (0, 0, 1). nullopt for kOff, fewer pairs than the model's minimal sample (1, 2, 3)
+// or a degenerate configuration (coincident or, for affine, collinear points).
+std::optional<cv::Matx33d> FitLowDofModel(FallbackModel model, const std::vector<cv::Point2f>& src,
+                                          const std::vector<cv::Point2f>& dst,
+                                          const std::vector<int>& index);
+// The same inside RANSAC on all pairs (minimal samples, an adaptive iteration count capped at
+// max_iterations, deterministic for seed), then least-squares refits on the inliers (pairs
+// within threshold_px). *inliers gets the final inliers' indices.
+std::optional<cv::Matx33d> FitLowDofModelRobust(FallbackModel model,
+                                                const std::vector<cv::Point2f>& src,
+                                                const std::vector<cv::Point2f>& dst,
+                                                double threshold_px, int max_iterations, int seed,
+                                                std::vector<int>* inliers);
+
 // The robust estimator: prev_px[i] -> curr_px[i]. Fills everything in HomographyResult except
 // timing. Deterministic for params.seed. `image` is the frame size (for the plausibility check).
 class HomographyEstimator {
@@ -51,6 +67,10 @@ class HomographyEstimator {
   int CountInliers(const cv::Matx33d& h, const std::vector<cv::Point2f>& src,
                    const std::vector<cv::Point2f>& dst, double thr2, double* score,
                    std::vector<int>* inliers) const;
+  // After a rejection as unconstrained: the fallback model into out->fallback* (when usable).
+  void TryFallback(const std::vector<cv::Point2f>& prev_px, const std::vector<cv::Point2f>& curr_px,
+                   cv::Size image, const HomographyParams& params, HomographyResult* out);
+  std::vector<int> fallback_inliers_;
   std::vector<int> sample_, inliers_, best_inliers_;
   std::vector<cv::Point2f> hull_in_, hull_out_;
 };

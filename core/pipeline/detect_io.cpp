@@ -32,6 +32,7 @@ FrameRow SummarizeFrame(const FrameResult& r) {
   row.discarded_features = static_cast<int>(r.features.discarded.size());
   row.inliers = r.homography.inliers;
   row.homography_ok = r.homography.ok;
+  row.homography_fallback = r.homography.fallback;
   row.status = r.homography.status;
   row.residual_px = r.homography.residual_px;
   row.detections = static_cast<int>(r.confirmed_detections().size());
@@ -48,7 +49,7 @@ const char* const kFramesCsvHeader =
     "homography_status,reprojection_error_px,detections,threshold,decode_error,"
     "h00,h01,h02,h10,h11,h12,h20,h21,h22,"
     "pyramid_ms,flow_ms,features_ms,homography_ms,warp_ms,difference_ms,threshold_ms,"
-    "morphology_ms,blobs_ms,total_ms,raw_detections";
+    "morphology_ms,blobs_ms,total_ms,raw_detections,homography_fallback";
 
 std::string FormatFrameRow(const FrameRow& r) {
   char buf[256];
@@ -65,6 +66,7 @@ std::string FormatFrameRow(const FrameRow& r) {
     Append(&s, ",%.4f", v);
   s += ',';
   s += std::to_string(r.raw_detections);
+  s += r.homography_fallback ? ",1" : ",0";
   return s;
 }
 
@@ -168,7 +170,8 @@ std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
   const int cdet = Need(t, "detections", path);
   const int ch = t.Column("h00"), cerr = t.Column("reprojection_error_px");
   const int cin = t.Column("inliers");
-  const int craw = t.Column("raw_detections");  // absent before temporal support existed
+  const int craw = t.Column("raw_detections");      // absent before temporal support existed
+  const int cfb = t.Column("homography_fallback");  // absent before the fallback existed
   std::vector<FrameRow> rows;
   for (const auto& r : t.rows) {
     FrameRow f;
@@ -182,6 +185,7 @@ std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
       for (int i = 0; i < 9; ++i) f.curr_from_prev.val[i] = r[static_cast<size_t>(ch + i)];
     if (cerr >= 0) f.residual_px = r[static_cast<size_t>(cerr)];
     if (cin >= 0) f.inliers = static_cast<int>(r[static_cast<size_t>(cin)]);
+    f.homography_fallback = cfb >= 0 && r[static_cast<size_t>(cfb)] == 1;
     rows.push_back(f);
   }
   return rows;
@@ -251,8 +255,9 @@ void DumpFrameStages(const FrameResult& r, const std::string& dir) {
     cv::rectangle(det, cv::Rect(r.detection.detections[i].bbox_px), confirmed ? red : yellow, 1);
   }
   if (!r.homography.ok)
-    cv::putText(det, "no homography: " + r.homography.reason, {8, 20}, cv::FONT_HERSHEY_SIMPLEX,
-                0.5, red, 1, cv::LINE_AA);
+    cv::putText(det,
+                (r.homography.fallback ? "fallback: " : "no homography: ") + r.homography.reason,
+                {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, red, 1, cv::LINE_AA);
   WritePng(base + "detections.png", det);
 }
 

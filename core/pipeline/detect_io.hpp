@@ -5,9 +5,11 @@
 //   homography_status,reprojection_error_px,detections,threshold,decode_error,
 //   h00,h01,h02,h10,h11,h12,h20,h21,h22,            (estimated curr_from_prev, row-major)
 //   pyramid_ms,flow_ms,features_ms,homography_ms,warp_ms,difference_ms,threshold_ms,
-//   morphology_ms,blobs_ms,total_ms,raw_detections
+//   morphology_ms,blobs_ms,total_ms,raw_detections,homography_fallback
 //   (detections = the confirmed detections of the temporal-support stage, raw_detections = the
-//   detection stage's count before it; equal when support.enabled is false)
+//   detection stage's count before it; equal when support.enabled is false; homography_fallback
+//   = 1 on a frame without a usable homography (homography_ok = 0) whose detection ran on its
+//   low-texture part with the lower-DOF fallback model, homography.fallback_model)
 // DIR/detections.csv, one row per confirmed detection with a header:
 //   frame,x,y,w,h,area,mean_diff        (bbox top-left and size in current-frame pixels)
 #pragma once
@@ -28,6 +30,7 @@ struct FrameRow {
   double time_s = 0;
   int features = 0, new_features = 0, discarded_features = 0, inliers = 0;
   bool homography_ok = false;
+  bool homography_fallback = false;  // !homography_ok, detection ran with the fallback model
   HomographyStatus status = HomographyStatus::kNotComputed;
   double residual_px = 0;
   int detections = 0;      // confirmed (reported, tracked)

@@ -92,6 +92,18 @@ struct HomographyResult {
   int iterations = 0;  // robust-estimator samples drawn
   // Per correspondence (parallel to FeatureFrame::kept_*): 1 = inlier of the final model.
   std::vector<std::uint8_t> inlier_mask;
+  // Fallback (homography.fallback_model, beyond the paper): when the full model was rejected as
+  // unconstrained (the inliers cover too little of the frame, or too few matches or inliers for
+  // it: featureless sky over a strip of ground), a lower-DOF model (translation, similarity or
+  // affine) fitted robustly to the matches. ok stays false (the frame is still flagged; nothing
+  // that needs a registration of the whole frame uses it); fallback = true means
+  // fallback_curr_from_prev (previous-frame pixels -> current-frame pixels, h22 = 1) is good enough
+  // where the image is smooth, so the detection stage runs on the low-texture part of the frame
+  // only (BaselineFrame::low_texture).
+  bool fallback = false;
+  cv::Matx33d fallback_curr_from_prev = cv::Matx33d::eye();
+  int fallback_inliers = 0;         // matches within fallback_inlier_threshold_px of it
+  double fallback_residual_px = 0;  // RMS error of those, current-frame pixels
 };
 
 // The frame the detection stage differences frame k against (baseline.frames; issue 3, beyond
@@ -108,6 +120,11 @@ struct BaselineFrame {
   // baseline (then the detection stage does not run, as for a frame without a homography).
   int frames = 0;
   int requested = 1;  // baseline.frames when the frame was processed
+  // CV_8U 0/255, current-frame size: where the detection stage may run (255 = smooth, low-
+  // texture image, where a misregistration of a few px changes |difference| little). Set only
+  // on a homography fallback frame (then frames = 1, curr_from_base = the fallback model);
+  // empty = everywhere.
+  cv::Mat low_texture;
   bool usable() const { return frames > 0 && !gray.empty(); }
   bool fallback() const { return frames < requested; }
 };

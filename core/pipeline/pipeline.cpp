@@ -47,6 +47,14 @@ std::shared_ptr<FrameResult> Pipeline::BeginFrame(int frame_index, double time_s
   frame_stage_.Run(gray, params_.features, params_.homography, &r->features, &r->homography,
                    &r->timings);
   r->baseline = baseline_.Advance(gray, r->homography);
+  if (!r->baseline.usable() && r->homography.fallback && !prev_gray_.empty()) {
+    // No usable homography, but a lower-DOF model: difference against the previous frame with
+    // it, on the low-texture part of the frame only (core/detect/texture_mask.hpp).
+    r->baseline.gray = prev_gray_;
+    r->baseline.curr_from_base = r->homography.fallback_curr_from_prev;
+    r->baseline.frames = 1;
+    r->baseline.low_texture = texture_.LowTextureMask(gray, params_.homography);
+  }
   prev_gray_ = gray;
   last_index_ = frame_index;
   return r;

@@ -26,6 +26,7 @@
 
 #include "core/detect/baseline.hpp"
 #include "core/detect/detector.hpp"
+#include "core/detect/texture_mask.hpp"
 #include "core/features/feature_tracker.hpp"
 #include "core/homography/homography.hpp"
 #include "core/params/params.hpp"
@@ -97,6 +98,7 @@ class Pipeline {
   FrameStage frame_stage_;
   Detector detector_;
   BaselineRing baseline_;
+  TextureMasker texture_;  // the low-texture mask of homography-fallback frames
   int last_index_ = -1;
   cv::Mat prev_gray_;
 };
