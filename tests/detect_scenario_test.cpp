@@ -226,13 +226,26 @@ TEST(DetectScenario, ExposureFlickerAdaptiveWithQuantileNoiseNoWorseThanFixed) {
 }
 
 // A strip of ground under a featureless sky: the inliers pin the homography down only on the
-// strip, so the frames are flagged (predicted corner error too large) instead of accepting a
-// model that is tens of px wrong over the sky.
-TEST(DetectScenario, SkyDominantFlagsTheUnconstrainedHomographies) {
+// strip, so the frames are flagged (predicted corner error too large, or too few matches)
+// instead of accepting a model that is tens of px wrong over the sky. The default similarity
+// fallback (homography.fallback_model) then detects on the smooth sky only (texture mask).
+TEST(DetectScenario, SkyDominantFallsBackAndDetectsTheAircraftAgainstTheSky) {
   test::TempDir tmp("scen_skydom");
-  const std::string gt = Render({"sky_dominant", 30}, tmp);
+  // 60 frames (the strip's features build up over the first ~50), the encounter 4 s earlier.
+  const std::string gt = Render({"sky_dominant", 60, 4.0}, tmp);
   const nlohmann::json j = DetectEval(gt, tmp / "run");
-  EXPECT_GE(j["flagged_fraction"].get<double>(), 0.9);
+  EXPECT_GE(j["flagged_fraction"].get<double>(), 0.9);  // never a usable full homography
+  EXPECT_GE(j["fallback_fraction"].get<double>(), 0.85);
+  ASSERT_GE(j["gt_objects_min_size"].get<int>(), 30);
+  // Measured: fallback 0.949, recall 0.600 of 60 object-frames, 0.467 false per frame (the full
+  // clip: fallback 0.845, recall 0.365, 0.30 false per frame; off: 0 / 0 / 0.07).
+  EXPECT_GE(j["recall_min_size"].get<double>(), 0.5);
+  EXPECT_LE(j["false_per_frame"].get<double>(), 0.6);
+  // The paper (no fallback): flagged, nothing found.
+  const nlohmann::json off = DetectEval(gt, tmp / "off", "--set homography.fallback_model=off");
+  EXPECT_GE(off["flagged_fraction"].get<double>(), 0.9);
+  EXPECT_EQ(off["fallback_fraction"].get<double>(), 0.0);
+  EXPECT_EQ(off["recall_min_size"].get<double>(), 0.0);
 }
 
 TEST(DetectScenario, SkyOnlyIsFlaggedNotACrashOrAFullFrameBlob) {
@@ -241,6 +254,9 @@ TEST(DetectScenario, SkyOnlyIsFlaggedNotACrashOrAFullFrameBlob) {
   const nlohmann::json j = DetectEval(gt, tmp / "run");
   EXPECT_GT(j["flagged_fraction"].get<double>(), 0.95);
   EXPECT_EQ(j["frames"], 30);
+  // Nothing to fall back on (no matches): no detection at all.
+  EXPECT_EQ(j["fallback_fraction"].get<double>(), 0.0);
+  EXPECT_EQ(j["detections"].get<int>(), 0);
   // No detection covers a large part of the frame.
   const std::string dets = ReadFileText(tmp / "run/detections.csv");
   std::istringstream in(dets);

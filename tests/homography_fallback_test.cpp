@@ -123,7 +123,7 @@ TEST(HomographyFallback, UnconstrainedFrameGetsTheLowerDofModel) {
   std::mt19937 rng(5);
   std::vector<cv::Point2f> src, dst;
   const cv::Matx33d s = Similarity(0.004, 1.001, 2.5, -1.5);
-  Pairs(s, 120, {0, 420, 640, 60}, 0.5, 0.1, rng, &src, &dst);
+  Pairs(s, 60, {0, 470, 640, 8}, 0.5, 0.1, rng, &src, &dst);
   HomographyEstimator est;
   HomographyParams p;
   p.fallback_model = FallbackModel::kOff;
@@ -139,9 +139,17 @@ TEST(HomographyFallback, UnconstrainedFrameGetsTheLowerDofModel) {
   EXPECT_EQ(r.status, HomographyStatus::kDegenerate);
   ASSERT_TRUE(r.fallback) << r.reason;
   EXPECT_NE(r.reason.find("similarity fallback"), std::string::npos) << r.reason;
-  EXPECT_GE(r.fallback_inliers, 90);
+  EXPECT_GE(r.fallback_inliers, 45);  // 60 matches, 10 % outliers
   EXPECT_LT(r.fallback_residual_px, 1.5);
   // The similarity extrapolates over the whole frame far better than the rejected homography.
+  EXPECT_LT(MeanCornerError(r.fallback_curr_from_prev, s, {640, 480}), 1.0);
+
+  // Too few matches for the full model (min_inliers 12), enough for the similarity.
+  Pairs(s, 10, {0, 0, 640, 480}, 0.3, 0.0, rng, &src, &dst);
+  est.Estimate(src, dst, {640, 480}, p, &r);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.status, HomographyStatus::kTooFewMatches);
+  EXPECT_TRUE(r.fallback) << r.reason;
   EXPECT_LT(MeanCornerError(r.fallback_curr_from_prev, s, {640, 480}), 1.0);
 
   // A well-constrained frame never takes the fallback.
@@ -215,9 +223,9 @@ TEST(TextureMask, DetectionOnTheLowTexturePartIgnoresAMisregisteredStrip) {
   DetectionFrame plain, masked;
   det.Run(curr, base, dp, &plain, nullptr);
   ASSERT_TRUE(plain.ran);
-  int on_strip = 0;
-  for (const Detection& d : plain.detections) on_strip += d.bbox_px.y + d.bbox_px.height > 400;
-  EXPECT_GT(on_strip, 0) << "the misregistered strip should produce false blobs unmasked";
+  // Unmasked, the misregistered strip is motion (one strip-wide blob, beyond max_area_px).
+  const cv::Rect strip(0, 410, 640, 70);
+  EXPECT_GT(cv::countNonZero(plain.mask(strip)), 5000);
 
   TextureMasker masker;
   base.low_texture = masker.LowTextureMask(curr, HomographyParams{});
@@ -230,7 +238,8 @@ TEST(TextureMask, DetectionOnTheLowTexturePartIgnoresAMisregisteredStrip) {
     EXPECT_NEAR(d.centroid_px.y, 202, 8);
   }
   // Nothing is valid (so nothing can be detected) on the masked strip.
-  EXPECT_EQ(cv::countNonZero(masked.valid(cv::Rect(0, 410, 640, 70))), 0);
+  EXPECT_EQ(cv::countNonZero(masked.valid(strip)), 0);
+  EXPECT_EQ(cv::countNonZero(masked.mask(strip)), 0);
 }
 
 }  // namespace

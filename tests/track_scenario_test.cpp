@@ -143,8 +143,11 @@ INSTANTIATE_TEST_SUITE_P(ShortRange, ApproachScenario,
 //                          size state (0.37 s), min_growth_z 3 or 2.5 (1.77 s) nor tentative
 //                          coasting (1.30-1.33 s) reach 2 s;
 //                          looming.min_frames 5 gives 1.80 s
-//   sky_dominant           - / -       : 98 % of its frames now flagged (no usable homography:
-//                          ground under a sky-filled view), so no detections to track
+//   sky_dominant           - / -       : 98 % of its frames flagged (no usable homography:
+//                          ground under a sky-filled view). The homography fallback (default
+//                          similarity + texture mask) detects on 85 % of them (recall 0.365,
+//                          0.30 false per frame on the full clip), but `track` still gives no
+//                          warning; this fixture is the detection run from before the fallback
 INSTANTIATE_TEST_SUITE_P(DISABLED_NotMetYet, ApproachScenario,
                          ::testing::Values(ApproachCase{"paper_head_on_circle", 2.0},
                                            ApproachCase{"sky_dominant", 2.0}));
