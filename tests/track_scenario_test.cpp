@@ -150,8 +150,11 @@ INSTANTIATE_TEST_SUITE_P(ShortRange, ApproachScenario,
 //                          baseline (baseline.frames=3) the sustained detection starts 2.90 s out
 //                          and the default tracker warns 2.00 s out (2.20 s with
 //                          track.min_area_growth=0.8), see the issue-4 closing note.
-//   sky_dominant           - / -       : 98 % of its frames now flagged (no usable homography:
-//                          ground under a sky-filled view), so no detections to track
+//   sky_dominant           - / -       : 98 % of its frames flagged (no usable homography:
+//                          ground under a sky-filled view). The homography fallback (default
+//                          similarity + texture mask) detects on 85 % of them (recall 0.365,
+//                          0.30 false per frame on the full clip), but `track` still gives no
+//                          warning
 INSTANTIATE_TEST_SUITE_P(DISABLED_NotMetYet, ApproachScenario,
                          ::testing::Values(ApproachCase{"paper_head_on_circle", 2.0},
                                            ApproachCase{"sky_dominant", 2.0}));

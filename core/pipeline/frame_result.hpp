@@ -98,6 +98,18 @@ struct HomographyResult {
   std::string photometric_note;
   // Per correspondence (parallel to FeatureFrame::kept_*): 1 = inlier of the final model.
   std::vector<std::uint8_t> inlier_mask;
+  // Fallback (homography.fallback_model, beyond the paper): when the full model was rejected as
+  // unconstrained (the inliers cover too little of the frame, or too few matches or inliers for
+  // it: featureless sky over a strip of ground), a lower-DOF model (translation, similarity or
+  // affine) fitted robustly to the matches. ok stays false (the frame is still flagged; nothing
+  // that needs a registration of the whole frame uses it); fallback = true means
+  // fallback_curr_from_prev (previous-frame pixels -> current-frame pixels, h22 = 1) is good enough
+  // where the image is smooth, so the detection stage runs on the low-texture part of the frame
+  // only (BaselineFrame::low_texture).
+  bool fallback = false;
+  cv::Matx33d fallback_curr_from_prev = cv::Matx33d::eye();
+  int fallback_inliers = 0;         // matches within fallback_inlier_threshold_px of it
+  double fallback_residual_px = 0;  // RMS error of those, current-frame pixels
 };
 
 // The frame the detection stage differences frame k against (baseline.frames; issue 3, beyond
@@ -122,6 +134,11 @@ struct BaselineFrame {
   cv::Matx33d curr_from_ghost_base = cv::Matx33d::eye();
   int ghost_frames = 0;
   int ghost_requested = 0;
+  // CV_8U 0/255, current-frame size: where the detection stage may run (255 = smooth, low-
+  // texture image, where a misregistration of a few px changes |difference| little). Set only
+  // on a homography fallback frame (then frames = 1, curr_from_base = the fallback model);
+  // empty = everywhere.
+  cv::Mat low_texture;
   bool usable() const { return frames > 0 && !gray.empty(); }
   bool ghost_usable() const { return ghost_frames > frames && !ghost_gray.empty(); }
   bool fallback() const { return frames < requested; }
