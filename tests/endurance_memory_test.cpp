@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -66,8 +67,9 @@ struct ChildRun {
   int exit_code = -1;
   long max_rss_kib = 0;
   std::string output;
-  // VmRSS while it ran, at the first sample with at least 10 % of the frames done and at the
-  // last sample (90 % or more): what the run itself adds, past the start-up peak.
+  // VmRSS while it ran: the median of the samples taken with 10-25 % of the frames done and of
+  // those with 75-95 % done (medians, so one transient allocation of a loaded machine does not
+  // decide): what the run itself adds, past the start-up peak.
   long rss_early_kib = 0, rss_late_kib = 0;
 };
 
@@ -105,18 +107,24 @@ ChildRun TrackChild(const std::string& clip, const std::string& out, const std::
   if (pid < 0) return r;
   int status = 0;
   struct rusage usage {};
+  std::vector<long> early, late;
   for (;;) {
     const pid_t w = ::wait4(pid, &status, WNOHANG, &usage);
     if (w == pid) break;
     if (w < 0) return r;
     const long done = FramesDone(log);
     const long rss = VmRssKib(pid);
-    if (rss > 0 && done >= frames / 10 && done < frames) {
-      if (r.rss_early_kib == 0) r.rss_early_kib = rss;
-      if (done >= frames * 9 / 10) r.rss_late_kib = rss;
-    }
+    if (rss > 0 && done >= frames / 10 && done < frames / 4) early.push_back(rss);
+    if (rss > 0 && done >= frames * 3 / 4 && done < frames * 95 / 100) late.push_back(rss);
     ::usleep(20000);
   }
+  auto median = [](std::vector<long>& v) {
+    if (v.empty()) return 0L;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  r.rss_early_kib = median(early);
+  r.rss_late_kib = median(late);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   r.max_rss_kib = usage.ru_maxrss;
   r.output = ReadFileText(log);
@@ -156,13 +164,14 @@ TEST(Endurance, PeakMemoryDoesNotGrowWithClipLength) {
   // frames). Keeping the rows (as before: ~0.9 KiB per frame) would add 2.4 MiB; one leaked
   // 160x120 frame per frame 50 MiB.
   EXPECT_LT(growth_mib, 1.5);
-  // While the long run goes from 10 % to 90 % of its frames its RSS stays put (kept rows would
-  // add 2700 * 0.8 * 0.9 KiB = 1.9 MiB here).
-  ASSERT_GT(b.rss_early_kib, 0) << "no RSS sample at 10 %";
-  ASSERT_GT(b.rss_late_kib, 0) << "no RSS sample at 90 %";
+  // Between 10-25 % and 75-95 % of the long run's frames its RSS stays put (kept rows would add
+  // about 3000 * 0.68 * 0.9 KiB = 1.8 MiB between the two medians).
+  ASSERT_GT(b.rss_early_kib, 0) << "no RSS sample at 10-25 %";
+  ASSERT_GT(b.rss_late_kib, 0) << "no RSS sample at 75-95 %";
   const double in_run_mib = (b.rss_late_kib - b.rss_early_kib) / 1024.0;
-  std::printf("[ memory   ] %d frames: RSS %.2f MiB at 10 %%, %.2f MiB at 90 %% (%+.2f MiB)\n",
-              long_n, b.rss_early_kib / 1024.0, b.rss_late_kib / 1024.0, in_run_mib);
+  std::printf(
+      "[ memory   ] %d frames: RSS %.2f MiB at 10-25 %%, %.2f MiB at 75-95 %% (%+.2f MiB)\n",
+      long_n, b.rss_early_kib / 1024.0, b.rss_late_kib / 1024.0, in_run_mib);
   EXPECT_LT(in_run_mib, 0.75);
 }
 

@@ -70,6 +70,9 @@ TEST(ParamsIo, SaveThenLoadGivesBackTheSameValues) {
   changed.looming.window_frames = defaults.looming.window_frames;
   changed.support.window_frames = defaults.support.window_frames;
   changed.support.min_hits = defaults.support.min_hits;
+  changed.homography.texture_window_px = defaults.homography.texture_window_px;  // must be odd
+  changed.homography.fallback_min_inliers = defaults.homography.fallback_min_inliers;
+  changed.baseline.ghost_base_frames = defaults.baseline.ghost_base_frames;  // M > N or 0
   const std::vector<std::string> errors = changed.Check();
   ASSERT_TRUE(errors.empty()) << errors.front();
 
