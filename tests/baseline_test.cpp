@@ -18,13 +18,7 @@
 namespace aw {
 namespace {
 
-HomographyResult Usable(const cv::Matx33d& h) {
-  HomographyResult r;
-  r.curr_from_prev = h;
-  r.ok = true;
-  r.status = HomographyStatus::kOk;
-  return r;
-}
+using test::Usable;
 
 bool Hits(const std::vector<Detection>& dets, const cv::Rect2d& box) {
   for (const Detection& d : dets)

@@ -10,7 +10,18 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/pipeline/frame_result.hpp"
+
 namespace aw::test {
+
+// A usable frame-to-frame homography result holding h (curr_from_prev).
+inline HomographyResult Usable(const cv::Matx33d& h) {
+  HomographyResult r;
+  r.curr_from_prev = h;
+  r.ok = true;
+  r.status = HomographyStatus::kOk;
+  return r;
+}
 
 // Cluttered ground: multi-scale smoothed noise plus a few fields and roads.
 inline cv::Mat MakeGroundTexture(cv::Size size, unsigned seed) {

@@ -18,13 +18,7 @@
 namespace aw {
 namespace {
 
-HomographyResult Usable(const cv::Matx33d& h) {
-  HomographyResult r;
-  r.curr_from_prev = h;
-  r.ok = true;
-  r.status = HomographyStatus::kOk;
-  return r;
-}
+using test::Usable;
 
 double IoU(const cv::Rect2d& a, const cv::Rect2d& b) {
   const double i = (a & b).area();

@@ -355,12 +355,7 @@ void Detector::PrepareGhostBase(const cv::Mat& curr_gray, const BaselineFrame& b
       }
     }
     const GainOffset g = FitGainOffsetSamples(&ghost_fit_);
-    if (g.gain != 1.0 || g.offset != 0.0) {
-      uchar ramp[256];
-      for (int k = 0; k < 256; ++k) ramp[k] = static_cast<uchar>(k);
-      cv::Mat table(1, 256, CV_8UC1, ghost_lut_);
-      cv::Mat(1, 256, CV_8UC1, ramp).convertTo(table, CV_8U, g.gain, g.offset);
-    }
+    if (g.gain != 1.0 || g.offset != 0.0) GainTable(g, ghost_lut_);
   }
   ghost_ready_ = true;
 }

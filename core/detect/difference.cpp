@@ -282,12 +282,7 @@ void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
     const GainOffset g = FitGainOffset(warped_, curr_gray, valid, &fit_);
     out->gain = g;
     if (g.gain != 1.0 || g.offset != 0.0) {
-      // The compensation as a table made by the very conversion that used to be applied to the
-      // warped image (saturate(gain x v + offset), OpenCV's own rounding).
-      uchar ramp[256];
-      for (int k = 0; k < 256; ++k) ramp[k] = static_cast<uchar>(k);
-      cv::Mat table(1, 256, CV_8UC1, lut);
-      cv::Mat(1, 256, CV_8UC1, ramp).convertTo(table, CV_8U, g.gain, g.offset);
+      GainTable(g, lut);
       compensate = true;
     }
   }
@@ -344,6 +339,13 @@ void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
   out->plain_diff = plain_diff_;
   out->plain_hist = hist_.data();
   out->plain_count = count;
+}
+
+void GainTable(const GainOffset& g, unsigned char table[256]) {
+  uchar ramp[256];
+  for (int k = 0; k < 256; ++k) ramp[k] = static_cast<uchar>(k);
+  cv::Mat out(1, 256, CV_8UC1, table);
+  cv::Mat(1, 256, CV_8UC1, ramp).convertTo(out, CV_8U, g.gain, g.offset);
 }
 
 }  // namespace aw

@@ -44,6 +44,9 @@ void CollectGainSamples(const cv::Mat& previous, const cv::Mat& current, const c
                         GainFitScratch* scratch);
 // The reference fit on samples already in scratch->x and scratch->y.
 GainOffset FitGainOffsetSamples(GainFitScratch* scratch);
+// The model as a 256-entry table: table[v] = saturate(gain x v + offset) with OpenCV's own
+// rounding (the very conversion once applied to the warped image).
+void GainTable(const GainOffset& g, unsigned char table[256]);
 
 // The q-quantile (0 < q < 1) of integer grey levels given as a 256-bin histogram holding
 // `total` values, value i taken as uniform over [i - 0.5, i + 0.5) ([0, 0.5) for 0) and the
