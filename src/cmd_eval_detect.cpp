@@ -15,6 +15,7 @@
 #include "core/common/fs_util.hpp"
 #include "core/eval/detect_eval.hpp"
 #include "core/pipeline/batch.hpp"
+#include "core/support/apply_support.hpp"
 #include "core/support/temporal_support.hpp"
 #include "core/synth/synth_clip.hpp"
 #include "core/track/track_run.hpp"
@@ -48,24 +49,13 @@ struct Opts {
 void ApplySupport(const std::string& det_dir, const aw::SupportParams& support,
                   const std::string& out) {
   std::vector<aw::FrameRow> frames;
-  std::vector<aw::DetectionRow> raw, confirmed;
-  aw::ReadDetectRun(det_dir, &frames, &raw);
-  aw::TemporalSupport stage(support);
-  std::vector<aw::Detection> dets;
-  size_t di = 0;
-  for (aw::FrameRow& f : frames) {
-    dets.clear();
-    while (di < raw.size() && raw[di].frame_index < f.frame_index) ++di;
-    while (di < raw.size() && raw[di].frame_index == f.frame_index) dets.push_back(raw[di++].det);
-    const aw::SupportFrame sf = stage.Step(dets, f.curr_from_prev, f.homography_ok);
-    for (const aw::Detection& d : sf.confirmed_detections) confirmed.push_back({f.frame_index, d});
-    f.raw_detections = static_cast<int>(dets.size());
-    f.detections = static_cast<int>(sf.confirmed_detections.size());
-  }
+  std::vector<aw::DetectionRow> dets;
+  aw::ReadDetectRun(det_dir, &frames, &dets);
+  aw::ApplyTemporalSupport(support, &frames, &dets);
   aw::EnsureOutputDir(out);
   aw::WriteFileAtomic(out + "/run.json", aw::ReadFileText(det_dir + "/run.json"));
   aw::WriteFileAtomic(out + "/frames.csv", aw::FormatFramesCsv(frames));
-  aw::WriteFileAtomic(out + "/detections.csv", aw::FormatDetectionsCsv(confirmed));
+  aw::WriteFileAtomic(out + "/detections.csv", aw::FormatDetectionsCsv(dets));
 }
 
 std::string Fmt(const char* f, double v, bool known = true) {

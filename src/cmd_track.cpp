@@ -12,7 +12,7 @@
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
-#include "core/support/temporal_support.hpp"
+#include "core/support/apply_support.hpp"
 #include "core/track/track_run.hpp"
 #include "src/command.hpp"
 
@@ -40,27 +40,6 @@ void PrintSummary(const aw::EventsFile& events, long long frames, long long trac
   }
 }
 
-// The temporal-support stage over a folder's raw detections (in place): keeps the confirmed ones
-// and counts them in frames[].detections.
-void ApplySupport(const aw::SupportParams& support, std::vector<aw::FrameRow>* frames,
-                  std::vector<aw::DetectionRow>* dets) {
-  aw::TemporalSupport stage(support);
-  std::vector<aw::DetectionRow> confirmed;
-  std::vector<aw::Detection> raw;
-  size_t di = 0;
-  for (aw::FrameRow& f : *frames) {
-    raw.clear();
-    while (di < dets->size() && (*dets)[di].frame_index < f.frame_index) ++di;
-    while (di < dets->size() && (*dets)[di].frame_index == f.frame_index)
-      raw.push_back((*dets)[di++].det);
-    const aw::SupportFrame sf = stage.Step(raw, f.curr_from_prev, f.homography_ok);
-    for (const aw::Detection& d : sf.confirmed_detections) confirmed.push_back({f.frame_index, d});
-    f.raw_detections = static_cast<int>(raw.size());
-    f.detections = static_cast<int>(sf.confirmed_detections.size());
-  }
-  dets->swap(confirmed);
-}
-
 int Run(const Opts& o) {
   const aw::Params params = aw::cli::ResolveParams(o.params);
   aw::EnsureOutputDir(o.out);
@@ -77,7 +56,7 @@ int Run(const Opts& o) {
                    "is not applied again\n",
                    o.from_detect.c_str());
     else if (params.support.enabled)
-      ApplySupport(params.support, &frames, &dets);
+      aw::ApplyTemporalSupport(params.support, &frames, &dets);
     aw::TrackRecorder rec;
     rec.keep_log = o.log;
     rec.events.video = o.video;
