@@ -1,9 +1,17 @@
 // `aerowatch eval-suite [--out DIR] [--real] [--config NAME...]`: renders (or reuses) every
-// bundled scenario of assets/scenarios (core/synth, as `aerowatch synth` does), runs detection once
-// per clip and tracking per configuration, scores each run (core/eval/track_eval.hpp) and prints
-// the table. Configurations: "paper" (the method as written), "beyond" (every beyond-the-paper part
-// on), "default" (the parameters given by --params/--set, i.e. the shipped defaults).
+// bundled scenario of assets/scenarios (core/synth, as `aerowatch synth` does), runs detection
+// once per clip and per distinct set of detection parameters, tracking per configuration, scores
+// each run (core/eval/track_eval.hpp) and prints the table. Configurations: "paper" (the method as
+// written), "beyond" (every beyond-the-paper part on), "default" (the parameters given by
+// --params/--set, i.e. the shipped defaults).
+//
+// Detections are kept in DIR/detect/CLIP (the --params/--set detection parameters) and
+// DIR/detect-CONFIG/CLIP (a configuration whose overrides change a detection parameter, e.g.
+// paper's homography.fallback_model=off), each with detect_params.txt: the "stage.field=value"
+// lines of every stage up to temporal support. A later run reuses a folder only when those lines
+// match its own, so changing a detection parameter with --set detects again.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -54,20 +62,47 @@ aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
   return p;
 }
 
-// Detection rows of a clip: reused from DIR/detect when present, else computed and saved.
-void DetectClip(const std::string& video, const std::string& det_dir, const aw::Params& params,
-                std::vector<aw::FrameRow>* frames, std::vector<aw::DetectionRow>* dets) {
-  if (fs::exists(det_dir + "/frames.csv") && fs::exists(det_dir + "/detections.csv")) {
-    aw::ReadDetectRun(det_dir, frames, dets);
-    return;
+// The parameters that decide a clip's confirmed detections: every stage up to and including
+// temporal support, one "stage.field=value" line each, in table order.
+std::string DetectionParamsText(const aw::Params& p) {
+  const std::vector<std::string>& stages = aw::ParamStages();
+  const auto support = std::find(stages.begin(), stages.end(), "support");
+  const int last = static_cast<int>(support - stages.begin());
+  std::string s;
+  for (const aw::ParamInfo& r : aw::ParamTable())
+    if (r.stage_index <= last) s += r.key + "=" + aw::FormatParamValue(r, r.get(p)) + "\n";
+  return s;
+}
+
+struct Detected {
+  std::vector<aw::FrameRow> frames;
+  std::vector<aw::DetectionRow> dets;
+};
+
+// Detection rows of a clip: reused from det_dir when it holds them for these exact detection
+// parameters, else computed and saved (detect_params.txt last, so an interrupted run is redone).
+Detected DetectClip(const std::string& name, const std::string& video, const std::string& det_dir,
+                    const aw::Params& params) {
+  Detected d;
+  const std::string key = DetectionParamsText(params);
+  const std::string key_path = det_dir + "/detect_params.txt";
+  const bool have = fs::exists(det_dir + "/frames.csv") && fs::exists(det_dir + "/detections.csv");
+  if (have && fs::exists(key_path) && aw::ReadFileText(key_path) == key) {
+    aw::ReadDetectRun(det_dir, &d.frames, &d.dets);
+    return d;
   }
+  if (have)
+    std::fprintf(stderr, "%s: %s holds detections made with other parameters; detecting again\n",
+                 name.c_str(), det_dir.c_str());
   aw::TrackRun run;
   aw::RunTrackOnVideo(video, params, &run);
   aw::EnsureOutputDir(det_dir);
   aw::WriteFileAtomic(det_dir + "/frames.csv", aw::FormatFramesCsv(run.batch.frames));
   aw::WriteFileAtomic(det_dir + "/detections.csv", aw::FormatDetectionsCsv(run.batch.detections));
-  *frames = run.batch.frames;
-  *dets = run.batch.detections;
+  aw::WriteFileAtomic(key_path, key);
+  d.frames = std::move(run.batch.frames);
+  d.dets = std::move(run.batch.detections);
+  return d;
 }
 
 std::string Fmt(const char* f, double v) {
@@ -118,14 +153,22 @@ int Run(const Opts& o) {
       "IDF1\n";
   for (const Clip& c : clips) {
     std::fprintf(stderr, "%s\n", c.name.c_str());
-    std::vector<aw::FrameRow> frames;
-    std::vector<aw::DetectionRow> dets;
-    DetectClip(c.video, o.out + "/detect/" + c.name, base, &frames, &dets);
+    const std::string base_key = DetectionParamsText(base);
+    std::map<std::string, Detected> detected;  // by DetectionParamsText
     for (const std::string& cfg : o.configs) {
+      const aw::Params params = ConfigParams(cfg, base);
+      const std::string key = DetectionParamsText(params);
+      auto it = detected.find(key);
+      if (it == detected.end()) {
+        const std::string det_dir =
+            o.out + (key == base_key ? "/detect/" : "/detect-" + cfg + "/") + c.name;
+        it = detected.emplace(key, DetectClip(c.name, c.video, det_dir, params)).first;
+      }
+      const std::vector<aw::FrameRow>& frames = it->second.frames;
       aw::TrackRecorder rec;
       rec.keep_log = true;
       rec.events.video = c.video;
-      aw::RunTrackOnDetections(frames, dets, ConfigParams(cfg, base), &rec);
+      aw::RunTrackOnDetections(frames, it->second.dets, params, &rec);
       const std::string run_dir = o.out + "/runs/" + cfg + "/" + c.name;
       aw::EnsureOutputDir(run_dir);
       aw::WriteTrackOutputs(run_dir, frames, rec);

@@ -1,0 +1,76 @@
+// `aerowatch eval-suite` keeps each clip's detections with the detection parameters that made
+// them (detect_params.txt) and reuses them only for the same parameters: a --set that changes a
+// detection stage detects again, and a configuration whose overrides change a detection stage
+// (paper: homography.fallback_model=off) gets detections of its own.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "core/common/fs_util.hpp"
+#include "core/synth/scenario.hpp"
+#include "core/synth/synth_clip.hpp"
+#include "tests/test_support.hpp"
+
+namespace aw {
+namespace {
+
+int DataRows(const std::string& csv) {
+  const std::string text = ReadFileText(csv);
+  int lines = 0;
+  for (char ch : text) lines += ch == '\n';
+  return lines - 1;  // the header
+}
+
+TEST(EvalSuiteCli, DetectionsAreReusedOnlyForTheParametersThatMadeThem) {
+  test::TempDir dir("eval_suite_cli");
+  // A short, small render of a bundled scenario, placed where eval-suite looks for its render.
+  synth::Scenario s =
+      synth::LoadScenario(test::SourceDir() + "/assets/scenarios/crossing_only.json");
+  s.width_px = 320;
+  s.height_px = 240;
+  synth::SynthOptions so;
+  so.out_dir = dir / "suite/scenes/crossing_only";
+  so.max_frames = 40;
+  synth::WriteSyntheticClip(s, so);
+  const std::string suite = test::ShellQuote(dir / "suite");
+  const std::string args = "eval-suite --out " + suite + " --scenario crossing_only";
+
+  const test::CommandResult first = test::RunAerowatch(args + " --config paper default");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_EQ(first.output.find("rendering"), std::string::npos) << first.output;
+  const std::string base_key = ReadFileText(dir / "suite/detect/crossing_only/detect_params.txt");
+  EXPECT_NE(base_key.find("homography.fallback_model=similarity\n"), std::string::npos);
+  EXPECT_NE(base_key.find("support."), std::string::npos);
+  EXPECT_EQ(base_key.find("track."), std::string::npos) << "tracking does not decide detections";
+  const std::string paper_key =
+      ReadFileText(dir / "suite/detect-paper/crossing_only/detect_params.txt");
+  EXPECT_NE(paper_key.find("homography.fallback_model=off\n"), std::string::npos);
+  const int base_rows = DataRows(dir / "suite/detect/crossing_only/detections.csv");
+  ASSERT_GT(base_rows, 0) << "the crossing aircraft is detected";
+
+  // Same parameters: reused, nothing detected again.
+  const test::CommandResult again = test::RunAerowatch(args + " --config default");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(again.output.find("detecting again"), std::string::npos) << again.output;
+
+  // A detection parameter changed: detected again with it (no blob is this large).
+  const test::CommandResult changed = test::RunAerowatch(
+      args + " --config default --set detect.min_area_px=90000 --set detect.max_area_px=100000");
+  ASSERT_EQ(changed.exit_code, 0) << changed.output;
+  EXPECT_NE(changed.output.find("detecting again"), std::string::npos) << changed.output;
+  EXPECT_EQ(DataRows(dir / "suite/detect/crossing_only/detections.csv"), 0);
+  EXPECT_NE(ReadFileText(dir / "suite/detect/crossing_only/detect_params.txt")
+                .find("detect.min_area_px=90000\n"),
+            std::string::npos);
+
+  // A tracking parameter changed: the detections stay.
+  const test::CommandResult tracking = test::RunAerowatch(
+      args +
+      " --config default --set detect.min_area_px=90000 --set detect.max_area_px=100000 "
+      "--set track.min_area_growth=0.5");
+  ASSERT_EQ(tracking.exit_code, 0) << tracking.output;
+  EXPECT_EQ(tracking.output.find("detecting again"), std::string::npos) << tracking.output;
+}
+
+}  // namespace
+}  // namespace aw
