@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include "core/features/feature_tracker.hpp"
 #include "tests/detect_scene.hpp"
@@ -124,9 +125,20 @@ TEST(FeatureTracker, DiscardsFeaturesEnteringTheBorderMargin) {
   EXPECT_GT(border, 5);
 }
 
+void ExpectOccluderFeaturesDropped(const FeatureParams& p);
+
 TEST(FeatureTracker, ForwardBackwardCheckDropsFeaturesOnAnOccluder) {
+  // Also with a back-track that searches fewer pyramid levels than the forward one.
+  for (int fb_levels : {0, 1, 3}) {
+    SCOPED_TRACE(fb_levels);
+    FeatureParams p;
+    p.fb_levels = fb_levels;
+    ExpectOccluderFeaturesDropped(p);
+  }
+}
+
+void ExpectOccluderFeaturesDropped(const FeatureParams& p) {
   const cv::Mat tex = test::MakeGroundTexture({320, 240}, 6);
-  FeatureParams p;
   FeatureTracker t;
   FeatureFrame f;
   t.Process(tex, p, &f, nullptr);
@@ -144,6 +156,69 @@ TEST(FeatureTracker, ForwardBackwardCheckDropsFeaturesOnAnOccluder) {
   for (const auto& k : f.kept_prev_px) kept_inside += inner.contains(k) ? 1 : 0;
   EXPECT_GT(dropped_inside, 3);
   EXPECT_GE(dropped_inside, 4 * kept_inside);
+}
+
+// The tracker back-tracks only the features the forward pass kept, over fb_levels pyramid
+// levels: its verdicts must equal tracking every feature forward and back with OpenCV directly.
+// The scene pans 30 px left (features near the left edge leave the frame and are lost) and an
+// occluder replaces the centre (forward-backward failures), so all three verdicts occur.
+TEST(FeatureTracker, BackTrackOfTheKeptFeaturesMatchesTrackingEveryFeatureBack) {
+  const cv::Mat tex = test::MakeGroundTexture({400, 240}, 12);
+  const cv::Mat first = tex(cv::Rect(0, 0, 320, 240)).clone();
+  cv::Mat second = tex(cv::Rect(30, 0, 320, 240)).clone();
+  test::MakeGroundTexture({110, 90}, 77).copyTo(second(cv::Rect(110, 75, 110, 90)));
+  for (int fb_levels : {0, 1, 3}) {
+    SCOPED_TRACE(fb_levels);
+    FeatureParams p;
+    p.fb_levels = fb_levels;
+    p.lk_gain_normalize = false;  // the reference below builds its pyramids of the raw frames
+    p.border_margin_px = 4;       // features close to the edge, to be lost when it scrolls out
+    FeatureTracker t;
+    FeatureFrame f;
+    t.Process(first, p, &f, nullptr);
+    const std::vector<cv::Point2f> start = t.points();
+    ASSERT_GT(start.size(), 100u);
+    t.Process(second, p, &f, nullptr);
+
+    const cv::Size win(p.lk_window_px, p.lk_window_px);
+    const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, p.lk_iterations,
+                                p.lk_epsilon_px);
+    std::vector<cv::Mat> pyr0, pyr1;
+    cv::buildOpticalFlowPyramid(first, pyr0, win, p.lk_levels, true, cv::BORDER_REFLECT_101,
+                                cv::BORDER_CONSTANT, true);
+    cv::buildOpticalFlowPyramid(second, pyr1, win, p.lk_levels, true, cv::BORDER_REFLECT_101,
+                                cv::BORDER_CONSTANT, true);
+    std::vector<cv::Point2f> fwd, back = start;
+    std::vector<unsigned char> st, back_st;
+    std::vector<float> err;
+    cv::calcOpticalFlowPyrLK(pyr0, pyr1, start, fwd, st, err, win, p.lk_levels, crit);
+    cv::calcOpticalFlowPyrLK(pyr1, pyr0, fwd, back, back_st, err, win, p.fb_levels, crit,
+                             cv::OPTFLOW_USE_INITIAL_FLOW);
+    const QuadrantLayout layout = QuadrantLayout::For(second.size(), p.border_margin_px);
+    std::vector<cv::Point2f> kept;
+    int lost = 0, fb_dropped = 0;
+    for (size_t i = 0; i < start.size(); ++i) {
+      const cv::Point2f d = back[i] - start[i];
+      if (!st[i] || !std::isfinite(fwd[i].x) || !std::isfinite(fwd[i].y)) {
+        ++lost;
+      } else if (!back_st[i] || !(std::hypot(d.x, d.y) <= p.fb_max_error_px)) {
+        ++fb_dropped;
+      } else if (layout.QuadrantOf(fwd[i]) >= 0) {
+        kept.push_back(fwd[i]);
+      }
+    }
+    ASSERT_GT(lost, 0) << "the scene must make the forward pass lose features";
+    ASSERT_GT(fb_dropped, 0) << "and make the back-track reject some";
+    int t_lost = 0, t_fb = 0;
+    for (const auto& d : f.discarded) {
+      t_lost += d.reason == DiscardReason::kLost ? 1 : 0;
+      t_fb += d.reason == DiscardReason::kForwardBackward ? 1 : 0;
+    }
+    EXPECT_EQ(t_lost, lost);
+    EXPECT_EQ(t_fb, fb_dropped);
+    ASSERT_EQ(f.kept_curr_px.size(), kept.size());
+    for (size_t i = 0; i < kept.size(); ++i) EXPECT_EQ(f.kept_curr_px[i], kept[i]) << i;
+  }
 }
 
 TEST(CornerSelector, SameCornersInTheSameOrderAsGoodFeaturesToTrack) {

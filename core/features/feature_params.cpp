@@ -29,6 +29,8 @@ const std::vector<FieldDesc<FeatureParams>>& FeatureParams::Fields() {
                "LK stops when the update is below this (px)"),
       AW_PARAM(S, fb_max_error_px, K::kFloat, 0.0, 50.0, 0.1,
                "forward-backward error above which a feature is dropped (px; 0 = off)"),
+      AW_PARAM(S, fb_levels, K::kInt, 0, 8, 1,
+               "pyramid levels of the backward track (count; capped at lk_levels)"),
       AW_PARAM(S, lk_gain_normalize, K::kBool, 0, 1, 1,
                "scale each frame to the previous frame's mean brightness before LK"),
   };

@@ -46,6 +46,10 @@ struct FeatureParams {
   // Forward-backward check: a feature whose back-tracked position misses its start by more
   // than this, in pixels, is discarded. 0 disables the check.
   double fb_max_error_px = 1.0;
+  // Forward-backward check: pyramid levels above the base image searched when tracking back
+  // (count; capped at lk_levels). The back-track starts at the feature's old position, which a
+  // consistent track returns to, so it needs fewer levels than the forward search.
+  int fb_levels = 1;
   // Pyramidal LK assumes constant brightness; a gain change between frames (exposure flicker)
   // biases every flow vector by up to a few px. When on, each frame is scaled before its LK
   // pyramid is built so that its mean grey level matches the previous frame's pyramid.

@@ -209,15 +209,29 @@ void FeatureTracker::Process(const cv::Mat& gray, const FeatureParams& params, F
     const cv::Size win(params.lk_window_px, params.lk_window_px);
     const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                 params.lk_iterations, params.lk_epsilon_px);
-    cv::calcOpticalFlowPyrLK(pyramids_[cur_], pyramids_[next], points_, fwd_, status_, err_, win,
-                             params.lk_levels, crit);
+    // No error output: OpenCV would spend one more window pass per feature on a number we do
+    // not use.
+    cv::calcOpticalFlowPyrLK(pyramids_[cur_], pyramids_[next], points_, fwd_, status_,
+                             cv::noArray(), win, params.lk_levels, crit);
     const bool fb = params.fb_max_error_px > 0;
     if (fb) {
-      back_ = points_;  // initial guess: where the features started
-      cv::calcOpticalFlowPyrLK(pyramids_[next], pyramids_[cur_], fwd_, back_, back_status_, err_,
-                               win, params.lk_levels, crit, cv::OPTFLOW_USE_INITIAL_FLOW);
+      // Back-track only what the forward pass kept (each feature is tracked on its own, so the
+      // others' results do not change), starting where the feature started: a consistent track
+      // needs no coarse levels to come back, so fb_levels (<= lk_levels) of them are searched.
+      back_from_.clear();
+      back_.clear();
+      for (size_t i = 0; i < points_.size(); ++i) {
+        if (!status_[i] || !std::isfinite(fwd_[i].x) || !std::isfinite(fwd_[i].y)) continue;
+        back_from_.push_back(fwd_[i]);
+        back_.push_back(points_[i]);
+      }
+      if (!back_from_.empty())
+        cv::calcOpticalFlowPyrLK(pyramids_[next], pyramids_[cur_], back_from_, back_, back_status_,
+                                 cv::noArray(), win, std::min(params.fb_levels, params.lk_levels),
+                                 crit, cv::OPTFLOW_USE_INITIAL_FLOW);
     }
     const float fb2 = static_cast<float>(params.fb_max_error_px * params.fb_max_error_px);
+    size_t k = 0;  // index into back_ of the next forward-tracked feature
     for (size_t i = 0; i < points_.size(); ++i) {
       const cv::Point2f p = points_[i], c = fwd_[i];
       if (!status_[i] || !std::isfinite(c.x) || !std::isfinite(c.y)) {
@@ -225,8 +239,10 @@ void FeatureTracker::Process(const cv::Mat& gray, const FeatureParams& params, F
         continue;
       }
       if (fb) {
-        const cv::Point2f d = back_[i] - p;
-        if (!back_status_[i] || !(d.x * d.x + d.y * d.y <= fb2)) {
+        const cv::Point2f d = back_[k] - p;
+        const bool back_ok = back_status_[k] != 0;
+        ++k;
+        if (!back_ok || !(d.x * d.x + d.y * d.y <= fb2)) {
           out->discarded.push_back({p, c, DiscardReason::kForwardBackward});
           continue;
         }

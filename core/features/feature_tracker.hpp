@@ -100,9 +100,8 @@ class FeatureTracker {
   std::array<double, 4> backoff_texture_{0, 0, 0, 0};
 
   // Scratch reused every frame.
-  std::vector<cv::Point2f> fwd_, back_, corners_;
+  std::vector<cv::Point2f> fwd_, back_from_, back_, corners_;
   std::vector<unsigned char> status_, back_status_;
-  std::vector<float> err_;
   cv::Mat mask_, scaled_;
   CornerSelector selector_;
 };
