@@ -38,7 +38,8 @@ aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
          "warning.probability_threshold=0.75", "track.group_margin_rel=0", "track.group_gap_rel=0",
          "looming.fit=theil_sen", "looming.size_source=box", "track.rebirth_frames=0",
          "track.coast_gate_px_per_frame=0", "hypothesis.gap_per_frame=false",
-         "homography.fallback_model=off"},
+         "homography.fallback_model=off", "baseline.require_full_chain=false",
+         "warning.min_side_growth_z=0"},
         &p);
   } else if (name == "beyond") {
     aw::ApplyOverrides(

@@ -219,6 +219,44 @@ TEST(Baseline, AnUnusableHomographyInTheChainFallsBackToTheLongestUsableBaseline
   EXPECT_TRUE(out.detections.empty());
 }
 
+// baseline.require_full_chain: no baseline while the chain is shorter than requested (the
+// start of the clip, the frames after a break), instead of one that lengthens frame by frame.
+TEST(Baseline, RequireFullChainGivesNoBaselineUntilTheChainIsFull) {
+  const Chain c = MakeChain(12, 7);
+  BaselineParams bp;
+  bp.frames = 5;
+  BaselineRing lengthening(bp);
+  bp.require_full_chain = true;
+  BaselineRing full_only(bp);
+  std::vector<int> got, without;
+  for (size_t k = 0; k < c.frames.size(); ++k) {
+    got.push_back(full_only.Advance(c.frames[k], c.homographies[k]).frames);
+    without.push_back(lengthening.Advance(c.frames[k], c.homographies[k]).frames);
+  }
+  // Frame 7's homography is unusable; frames 8-11 chain back to it in 1-4 steps.
+  EXPECT_EQ(without, (std::vector<int>{0, 1, 2, 3, 4, 5, 5, 0, 1, 2, 3, 4}));
+  EXPECT_EQ(got, (std::vector<int>{0, 0, 0, 0, 0, 5, 5, 0, 0, 0, 0, 0}));
+  // Through the pipeline: the detection stage does not run on the warm-up frames.
+  const test::Scene s = test::MakeScene(SlowObjectScene());
+  Params p;
+  p.baseline.frames = 5;
+  p.baseline.require_full_chain = true;
+  p.detect = NoErosion();
+  Pipeline pipe(p);
+  int hits = 0;
+  for (size_t k = 0; k < 12; ++k) {
+    const FrameResultPtr r = pipe.Process(static_cast<int>(k), k / 30.0, s.frames[k]);
+    ASSERT_EQ(r->homography.ok, k > 0) << "frame " << k;
+    EXPECT_EQ(r->detection.ran, k >= 5) << "frame " << k;
+    EXPECT_EQ(r->baseline.frames, k >= 5 ? 5 : 0) << "frame " << k;
+    if (k < 5) {
+      EXPECT_TRUE(r->detection.detections.empty());
+    }
+    hits += Hits(r->detection.detections, s.object_box[k]) ? 1 : 0;
+  }
+  EXPECT_GE(hits, 5);
+}
+
 TEST(Baseline, RingKeepsOnlyTheNewestFramesAndSurvivesResizeAndReset) {
   const Chain c = MakeChain(10, -1);
   BaselineRing ring(3);

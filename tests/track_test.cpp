@@ -446,6 +446,50 @@ TEST(Tracker, WarnsOnApproachAndNotOnCrossingObject) {
   }
 }
 
+// warning.min_side_growth_z. A temporal baseline of N frames shows a moving object twice: where
+// it is and where it was N frames ago (its ghost). Here a 17 x 12 px object crosses at 3 px
+// per frame, its ghost 18 px behind; for the first 12 frames the blob is the object alone,
+// then for 8 frames it alternates with the object joined to its ghost (35 px long, as tall),
+// then stays joined. Its box size sqrt(w h) steps up by 1.4x like an approach; its height does
+// not grow. Tracker as configuration A (min_area_growth 0.8, τ <= 4 s).
+int WarningsOnACrosserJoiningItsGhost(double min_side_growth_z) {
+  Params p;
+  p.track.min_area_growth = 0.8;
+  p.warning.max_ttc_s = 4;
+  p.warning.min_side_growth_z = min_side_growth_z;
+  Tracker tr(p);
+  std::mt19937 rng(17);
+  std::normal_distribution<double> n(0.0, 0.03);
+  int warnings = 0;
+  for (int k = 0; k < 60; ++k) {
+    const double x = 40 + 3.0 * k;
+    const bool joined = k >= 20 || (k >= 12 && k % 2 == 0);
+    const double w = (joined ? 35 : 17) * (1 + n(rng)), h = 12 * (1 + n(rng));
+    const TrackFrame f = Feed(&tr, k, {Det(joined ? x - 9 : x, 150, w, h)});
+    warnings += static_cast<int>(f.new_warning_ids.size());
+  }
+  return warnings;
+}
+
+TEST(Tracker, IsotropicGrowthTestDoesNotWarnOnAnObjectJoiningItsGhost) {
+  EXPECT_GE(WarningsOnACrosserJoiningItsGhost(0.0), 1) << "the box size alone reads an approach";
+  EXPECT_EQ(WarningsOnACrosserJoiningItsGhost(2.5), 0);
+  // A true approach grows along both axes and is still warned early with the test on.
+  Params p;
+  p.track.min_area_growth = 0.8;
+  p.warning.max_ttc_s = 4;
+  p.warning.min_side_growth_z = 2.5;
+  Tracker tr(p);
+  std::mt19937 rng(5);
+  int first_warn = -1;
+  for (int k = 0; k < 360 && first_warn < 0; ++k) {
+    const TrackFrame f = Feed(&tr, k, ApproachDet(k, 30, 400, 30, &rng));
+    if (!f.new_warning_ids.empty()) first_warn = k;
+  }
+  ASSERT_GE(first_warn, 0);
+  EXPECT_LT(first_warn / 30.0, 13.3 - 2.0);
+}
+
 // The camera flies towards the ground: every frame the ground expands by 1 % about the image
 // centre (curr_from_prev a scaling), and a car on it grows and drifts outwards with it. Its
 // raw image size grows like an approach (τ = 1 / (30 ln 1.01) = 3.4 s); relative to the ground

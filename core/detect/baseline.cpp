@@ -14,6 +14,9 @@ const std::vector<FieldDesc<BaselineParams>>& BaselineParams::Fields() {
       AW_PARAM(S, frames, K::kInt, 1, BaselineParams::kMaxFrames, 1,
                "difference frame t against frame t-N through the chained homographies "
                "(1 = the paper: the previous frame)"),
+      AW_PARAM(S, require_full_chain, K::kBool, 0, 1, 1,
+               "no detection on a frame whose chain of homographies is shorter than frames "
+               "(clip start, after a break); off = the longest usable baseline below it"),
       AW_PARAM(S, ghost_suppression, K::kBool, 0, 1, 1,
                "keep only the blob pixels that also differ from an older base frame t-M "
                "(removes the object's ghost at its place in frame t-N; off = the paper)"),
@@ -117,13 +120,15 @@ BaselineFrame BaselineRing::Advance(const cv::Mat& gray, const HomographyResult&
   int n = std::min(usable, requested_);
   if (ghost_requested_ > 0 && usable > 0 && usable < ghost_requested_)
     n = std::min(requested_, std::max(1, usable * requested_ / ghost_requested_));
+  // baseline.require_full_chain: no baseline at all rather than a shorter one.
+  if (full_chain_only_ && n < requested_) n = 0;
   if (n > 0) {
     b.gray = Back(n - 1).gray;
     b.curr_from_base = chain[static_cast<size_t>(n)];
     b.frames = n;
   }
   const int m = std::min(usable, ghost_requested_);
-  if (ghost_requested_ > 0 && m > n) {
+  if (ghost_requested_ > 0 && n > 0 && m > n) {
     b.ghost_gray = Back(m - 1).gray;
     b.curr_from_ghost_base = chain[static_cast<size_t>(m)];
     b.ghost_frames = m;

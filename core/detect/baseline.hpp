@@ -8,7 +8,8 @@
 //   once per SetFrames() (no per-frame allocation). A kept frame is released once it is more
 //   than N frames old.
 // - n is the longest baseline <= the requested one for which every homography of the chain is
-//   usable (HomographyResult::ok) and the base frame is kept; n < requested is a fallback,
+//   usable (HomographyResult::ok) and the base frame is kept; n < requested is a fallback
+//   (with baseline.require_full_chain there is no fallback: n = 0 instead),
 //   n = 0 means no baseline (H(t) itself is not usable, or nothing is kept), the frame is then
 //   flagged as a frame without a homography is.
 // - Requested 1 gives exactly the paper's pair: base = the previous frame, curr_from_base =
@@ -42,12 +43,17 @@ class BaselineRing {
   explicit BaselineRing(int frames = 1, int ghost_frames = 0) { SetFrames(frames, ghost_frames); }
   // The ring of `params` (baseline.frames and, with ghost suppression, its older base).
   explicit BaselineRing(const BaselineParams& params)
-      : BaselineRing(params.frames, params.GhostFrames()) {}
+      : BaselineRing(params.frames, params.GhostFrames()) {
+    full_chain_only_ = params.require_full_chain;
+  }
   // The baseline asked for (clamped to 1..BaselineParams::kMaxFrames) and the older base of
   // ghost suppression (0 = none; else clamped to frames+1..kMaxFrames); keeps the newest kept
   // frames that still fit.
   void SetFrames(int frames, int ghost_frames = 0);
-  void SetFrames(const BaselineParams& params) { SetFrames(params.frames, params.GhostFrames()); }
+  void SetFrames(const BaselineParams& params) {
+    SetFrames(params.frames, params.GhostFrames());
+    full_chain_only_ = params.require_full_chain;
+  }
   int frames() const { return requested_; }
   int ghost_frames() const { return ghost_requested_; }
   // Forgets every kept frame (a gap, a decode error, a size change).
@@ -76,8 +82,9 @@ class BaselineRing {
   std::vector<Entry> entries_;  // max(requested_, ghost_requested_) slots
   int requested_ = 1;
   int ghost_requested_ = 0;
-  int newest_ = -1;  // index of the newest kept frame in entries_
-  int size_ = 0;     // frames kept
+  bool full_chain_only_ = false;  // baseline.require_full_chain
+  int newest_ = -1;               // index of the newest kept frame in entries_
+  int size_ = 0;                  // frames kept
 };
 
 }  // namespace aw

@@ -24,6 +24,16 @@ struct BaselineParams {
   // after a decode error or a seek), the longest usable baseline below it is taken and the
   // result says so (BaselineFrame::frames < requested).
   int frames = 1;
+  // Warm-up (beyond the paper): a frame whose usable chain is too short for the full baseline
+  // (`frames`; with ghost suppression, for the older base too) gets no baseline: the first frames
+  // of the clip, the frames after a break of the chain (a frame without homography, a decode
+  // error, a seek). The detection stage does not run on it, as on a frame without homography
+  // (the homography fallback's 1-frame difference still does). Off: the longest usable
+  // baseline below `frames` is taken; then while the ring refills the baseline
+  // lengthens frame by frame and a moving object's blob (joined to its ghost, N frames of motion
+  // away) lengthens with it, which the tracker's looming fit reads as an approach. No effect
+  // with frames = 1.
+  bool require_full_chain = false;
   // Ghost suppression (beyond the paper): a moving object shows in |I(t) - W(I(t-N))| twice, at
   // its place in frame t and at its place in the base frame t-N (the ghost), and the two often
   // join into one blob of twice the object's extent. With it on, each blob of the N-frame mask

@@ -8,8 +8,8 @@
 //   looming.ground_relative=false kalman.meas_rel_size=0 warning.mode=probability
 //   track.group_margin_rel=0 track.group_gap_rel=0 looming.fit=theil_sen looming.size_source=box
 //   track.rebirth_frames=0 track.coast_gate_px_per_frame=0 hypothesis.gap_per_frame=false
-// every other value of those switches is beyond the paper (`aerowatch eval-suite --config
-// paper` applies exactly these).
+//   warning.min_side_growth_z=0; every other value of those switches is beyond the paper
+// (`aerowatch eval-suite --config paper` applies exactly these).
 #pragma once
 
 #include <string>
@@ -207,6 +207,15 @@ struct WarningParams {
   double max_ttc_s = 5.0;
   // ... and the compensated bearing rate at most this (px/s; 0 disables the bearing test).
   double max_bearing_rate_px_s = 0.0;
+  // Isotropic growth (beyond the paper): the looming evidence also needs the growth of the
+  // box's smaller side, min(w, h), fitted as the size is (Theil-Sen on its log over the same
+  // window, ground-relative when looming.ground_relative), at least this many standard errors
+  // above zero. An approaching object grows along both axes; a blob that lengthens along one
+  // axis only does not: with a temporal baseline (baseline.frames > 1) a moving object's blob
+  // alternates between the object alone and the object joined to its ghost, N frames of motion
+  // behind it (twice as long along the motion, as tall), and an object entering at the image
+  // border lengthens as more of it comes in. 0 disables the test.
+  double min_side_growth_z = 0.0;
 
   static constexpr const char* kStage = "warning";
   static const std::vector<FieldDesc<WarningParams>>& Fields();

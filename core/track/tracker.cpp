@@ -59,7 +59,8 @@ Tracker::Sample Tracker::MakeSample(const Detection& d, double time_s) const {
                                                           : SizeOf(d.bbox_px);
   const double sigma = LogSizeSigma(d.bbox_px.width, d.bbox_px.height, params_.kalman.meas_size_px,
                                     params_.kalman.meas_rel_size, lp.min_log_size_sigma);
-  return {time_s, size, sigma, CentreOf(d)};
+  const double side = std::max(std::min(d.bbox_px.width, d.bbox_px.height), 1e-3);
+  return {time_s, size, side, sigma, CentreOf(d)};
 }
 
 Tracker::Track Tracker::NewTrack(const Detection& d, int frame, double time_s) {
@@ -185,6 +186,11 @@ bool Tracker::WarningDecision(const Track& t, double probability) const {
   const LoomingEstimate& e = t.looming;
   bool loom_ok = e.ok && std::isfinite(e.ttc_s) && e.ttc_s <= w.max_ttc_s &&
                  e.growth_per_s >= w.min_growth_z * e.growth_sigma_per_s;
+  if (loom_ok && w.min_side_growth_z > 0) {
+    const LoomingEstimate& side = t.side_looming;
+    loom_ok = side.ok && side.growth_per_s > 0 &&
+              side.growth_per_s >= w.min_side_growth_z * side.growth_sigma_per_s;
+  }
   if (loom_ok && w.max_bearing_rate_px_s > 0)
     loom_ok = std::isfinite(e.bearing_rate_px_s) && e.bearing_rate_px_s <= w.max_bearing_rate_px_s;
   switch (w.mode) {
@@ -251,9 +257,13 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     if (in.homography_ok) {
       const LoomingParams& lp = params_.looming;
       for (Sample& s : t.history) {
-        if (lp.ground_relative)
-          s.size_px *= std::clamp(LocalScale(in.curr_from_prev, s.centre_px),
-                                  1.0 - lp.max_ground_scale_step, 1.0 + lp.max_ground_scale_step);
+        if (lp.ground_relative) {
+          const double scale =
+              std::clamp(LocalScale(in.curr_from_prev, s.centre_px), 1.0 - lp.max_ground_scale_step,
+                         1.0 + lp.max_ground_scale_step);
+          s.size_px *= scale;
+          s.min_side_px *= scale;
+        }
         s.centre_px = MapPoint(in.curr_from_prev, s.centre_px);
       }
       if (tp.camera_compensation) {
@@ -449,10 +459,11 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
       t.history.pop_front();
     {
       const LoomingParams& lp = params_.looming;
-      std::vector<double> ts, ss, sig, xs, ys;
+      std::vector<double> ts, ss, sides, sig, xs, ys;
       for (const Sample& s : t.history) {
         ts.push_back(s.time_s);
         ss.push_back(s.size_px);
+        sides.push_back(s.min_side_px);
         sig.push_back(s.log_sigma);
         xs.push_back(s.centre_px.x);
         ys.push_back(s.centre_px.y);
@@ -472,6 +483,8 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
           break;
         }
       }
+      if (params_.warning.min_side_growth_z > 0)
+        t.side_looming = EstimateLooming(ts, sides, xs, ys, lp.min_frames, lp.min_log_size_sigma);
     }
     finish(t, true, prev_box, k);
     next.push_back(t);

@@ -39,6 +39,7 @@ class Tracker {
   struct Sample {
     double time_s;
     double size_px;         // linear size; rescaled frame by frame when looming.ground_relative
+    double min_side_px;     // min(w, h) of the box; rescaled as size_px
     double log_sigma;       // std of log(size_px) under the measurement noise model (log units)
     cv::Point2d centre_px;  // carried into the current frame's pixels
   };
@@ -59,6 +60,8 @@ class Tracker {
     double log_likelihood = 0;
     std::deque<Sample> history;
     LoomingEstimate looming;
+    // warning.min_side_growth_z > 0: the same fit on the smaller side's samples.
+    LoomingEstimate side_looming;
     bool warning = false;
     int first_warning_frame = -1;
     bool was_confirmed = false;  // deleted tracks: it had been confirmed before it was deleted
