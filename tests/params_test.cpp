@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -178,6 +179,23 @@ TEST(ParamsIo, BundledDefaultParamsFileMatchesTheCodeDefaults) {
     quoted.append(p.field).push_back('"');
     EXPECT_NE(text.find(quoted), std::string::npos) << p.key;
   }
+}
+
+// The bundled preset for the three-frame baseline (README, "Presets") loads and changes exactly
+// its five keys: a renamed key or a changed range breaks it here rather than in an analyst's run.
+TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
+  const Params preset = LoadParamsFile(test::SourceDir() + "/assets/params/long_baseline.json");
+  const Params defaults;
+  std::vector<std::string> changed;
+  for (const ParamInfo& p : ParamTable())
+    if (ParamDiffers(p, preset, defaults)) changed.push_back(p.key);
+  std::sort(changed.begin(), changed.end());
+  EXPECT_EQ(changed, (std::vector<std::string>{"baseline.frames", "baseline.require_full_chain",
+                                               "track.min_area_growth", "warning.max_ttc_s",
+                                               "warning.min_side_growth_z"}));
+  EXPECT_EQ(preset.baseline.frames, 3);
+  EXPECT_TRUE(preset.baseline.require_full_chain);
+  EXPECT_DOUBLE_EQ(preset.warning.min_side_growth_z, 2.5);
 }
 
 TEST(ParamsCli, SetIsRejectedBeforeWorkWithExitCode3) {
