@@ -3,8 +3,11 @@
 // recount of plain_diff inside valid.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <cstring>
+#include <vector>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -131,3 +134,70 @@ TEST(FrameDifferencer, NoiseHistogramCountsPlainDiffInsideValid) {
 }
 
 }  // namespace
+
+// DifferenceRow against the plain per-pixel definition: odd widths (the vector part and the
+// tail), rows starting at unaligned offsets of a larger buffer, valid rows that are empty,
+// full, one run touching either end, or broken into several runs, with and without the table
+// and the masked output.
+TEST(DifferenceRow, MatchesThePerPixelDefinition) {
+  cv::RNG rng(1213);
+  std::vector<uchar> c(600), w(600), w_ref(600), v(600), pd(600), d(600);
+  int hist[4 * 256];
+  int table[256];
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = trial < 70 ? trial + 1 : rng.uniform(1, 560);
+    const int off = rng.uniform(0, 33);  // a view into the row, any alignment
+    for (int k = 0; k < 600; ++k) {
+      c[static_cast<size_t>(k)] = static_cast<uchar>(rng.uniform(0, 256));
+      w[static_cast<size_t>(k)] = static_cast<uchar>(rng.uniform(0, 256));
+    }
+    std::fill(v.begin(), v.end(), 0);
+    const int kind = trial % 5;
+    if (kind == 1) std::fill(v.begin() + off, v.begin() + off + n, 255);
+    if (kind == 2) {  // one run touching the start or the end
+      const int len = rng.uniform(0, n + 1);
+      const int a = trial % 2 ? 0 : n - len;
+      std::fill(v.begin() + off + a, v.begin() + off + a + len, 255);
+    }
+    if (kind == 3) {  // one run inside
+      const int a = rng.uniform(0, n), b = rng.uniform(a, n + 1);
+      std::fill(v.begin() + off + a, v.begin() + off + b, 255);
+    }
+    if (kind == 4)
+      for (int k = 0; k < n; ++k) v[static_cast<size_t>(off + k)] = rng.uniform(0, 3) ? 255 : 0;
+    const bool with_table = trial % 3 != 0, with_d = trial % 7 != 0;
+    const double gain = rng.uniform(0.6, 1.6), offset = rng.uniform(-30.0, 30.0);
+    for (int k = 0; k < 256; ++k) table[k] = cv::saturate_cast<uchar>(gain * k + offset);
+    w_ref = w;
+    std::fill(std::begin(hist), std::end(hist), 0);
+    std::fill(d.begin(), d.end(), 7);  // outside [off, off + n) must stay untouched
+    const int count = aw::DifferenceRow(c.data() + off, w.data() + off, v.data() + off,
+                                        with_table ? table : nullptr, pd.data() + off,
+                                        with_d ? d.data() + off : nullptr, n, hist);
+    int ref_hist[256] = {0};
+    int ref_count = 0;
+    for (int k = off; k < off + n; ++k) {
+      const size_t i = static_cast<size_t>(k);
+      const int wk = with_table ? table[w_ref[i]] : w_ref[i];
+      const int a = std::abs(static_cast<int>(c[i]) - wk);
+      ASSERT_EQ(w[i], wk) << "trial " << trial << " x " << k - off;
+      ASSERT_EQ(pd[i], a) << "trial " << trial << " x " << k - off;
+      if (with_d) {
+        ASSERT_EQ(d[i], v[i] ? a : 0) << "trial " << trial << " x " << k - off;
+      }
+      if (v[i]) {
+        ++ref_hist[a];
+        ++ref_count;
+      }
+    }
+    EXPECT_EQ(count, ref_count) << "trial " << trial;
+    for (int k = 0; k < 256; ++k)
+      ASSERT_EQ(hist[k] + hist[256 + k] + hist[512 + k] + hist[768 + k], ref_hist[k])
+          << "trial " << trial << " bin " << k;
+    for (int k = 0; k < 600; ++k)
+      if (k < off || k >= off + n) {
+        ASSERT_EQ(d[static_cast<size_t>(k)], 7) << "trial " << trial;
+        ASSERT_EQ(w[static_cast<size_t>(k)], w_ref[static_cast<size_t>(k)]) << "trial " << trial;
+      }
+  }
+}

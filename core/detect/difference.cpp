@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 
@@ -10,6 +11,10 @@
 
 #include "core/detect/perspective_warp.hpp"
 #include "core/homography/homography.hpp"
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace aw {
 namespace {
@@ -25,46 +30,99 @@ float MedianOf(std::vector<float>* v, size_t n) {
   return *mid;
 }
 
-// pd = |c - w|, and d = pd where v (0 or 255) is set, else 0 (d may be null).
-__attribute__((target_clones("avx2", "default"))) void AbsDiffMask(const uchar* __restrict c,
-                                                                   const uchar* __restrict w,
-                                                                   const uchar* __restrict v,
-                                                                   uchar* __restrict pd,
-                                                                   uchar* __restrict d, int n) {
+// pd = |c - w|, and d = pd & v (d may be null), from x = `from` on.
+__attribute__((target_clones("avx2", "default"))) void AbsDiffMask(
+    const uchar* __restrict c, const uchar* __restrict w, const uchar* __restrict v,
+    uchar* __restrict pd, uchar* __restrict d, int from, int n) {
   if (d) {
-    for (int x = 0; x < n; ++x) {
+    for (int x = from; x < n; ++x) {
       const uchar a = static_cast<uchar>(std::max(c[x], w[x]) - std::min(c[x], w[x]));
       pd[x] = a;
       d[x] = a & v[x];
     }
   } else {
-    for (int x = 0; x < n; ++x)
+    for (int x = from; x < n; ++x)
       pd[x] = static_cast<uchar>(std::max(c[x], w[x]) - std::min(c[x], w[x]));
   }
 }
 
-void ApplyTable(const uchar* __restrict table, uchar* __restrict row, int n) {
-  for (int x = 0; x < n; ++x) row[x] = table[row[x]];
+#if defined(__x86_64__)
+// The table and AbsDiffMask for the first n / 32 x 32 pixels, 32 at a time: the table through
+// four 8-lane gathers of its 32-bit copy (values 0..255, so the packs are exact). Integer
+// only: the same bytes as the scalar loops. Returns how many pixels it did.
+__attribute__((target("avx2"))) int CompensateAbsDiffAvx2(const uchar* c, uchar* w, const uchar* v,
+                                                          const int* table, uchar* pd, uchar* d,
+                                                          int n) {
+  const __m256i order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
+  int x = 0;
+  for (; x + 32 <= n; x += 32) {
+    __m256i wv;
+    if (table) {
+      const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(w + x));
+      const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(w + x + 16));
+      const __m256i g0 = _mm256_i32gather_epi32(table, _mm256_cvtepu8_epi32(a), 4);
+      const __m256i g1 =
+          _mm256_i32gather_epi32(table, _mm256_cvtepu8_epi32(_mm_srli_si128(a, 8)), 4);
+      const __m256i g2 = _mm256_i32gather_epi32(table, _mm256_cvtepu8_epi32(b), 4);
+      const __m256i g3 =
+          _mm256_i32gather_epi32(table, _mm256_cvtepu8_epi32(_mm_srli_si128(b, 8)), 4);
+      // Per 128-bit lane the packs give dwords (g0, g1, g2, g3) of that lane's 4 pixels each;
+      // the permutation puts the 8 dwords back in pixel order.
+      const __m256i p =
+          _mm256_packus_epi16(_mm256_packus_epi32(g0, g1), _mm256_packus_epi32(g2, g3));
+      wv = _mm256_permutevar8x32_epi32(p, order);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(w + x), wv);
+    } else {
+      wv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(w + x));
+    }
+    const __m256i cv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c + x));
+    const __m256i a = _mm256_sub_epi8(_mm256_max_epu8(cv, wv), _mm256_min_epu8(cv, wv));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(pd + x), a);
+    if (d)
+      _mm256_storeu_si256(
+          reinterpret_cast<__m256i*>(d + x),
+          _mm256_and_si256(a, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v + x))));
+  }
+  return x;
 }
 
-// Four 512-bin histograms from hist: bins 0..255 count the values of pd where v is set,
-// 256..511 the others (no branch); consecutive pixels go to different histograms, so a run of
-// equal values does not wait on its own previous increment.
-void AddToHistogram(const uchar* __restrict pd, const uchar* __restrict v, int n,
-                    int* __restrict hist) {
-  int* __restrict h0 = hist;
-  int* __restrict h1 = hist + 512;
-  int* __restrict h2 = hist + 1024;
-  int* __restrict h3 = hist + 1536;
-  const auto bin = [&](int x) { return pd[x] + (v[x] ? 0 : 256); };
-  int x = 0;
-  for (; x + 4 <= n; x += 4) {
-    ++h0[bin(x)];
-    ++h1[bin(x + 1)];
-    ++h2[bin(x + 2)];
-    ++h3[bin(x + 3)];
+// Static initialisation may run before libgcc's CPU probe: run it first.
+const bool kHaveAvx2 = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") != 0;
+}();
+#endif
+
+// The number of non-zero bytes of v[0, n).
+__attribute__((target_clones("avx2", "default"))) int CountNonZero(const uchar* __restrict v,
+                                                                   int n) {
+  int count = 0;
+  for (int x = 0; x < n; ++x) count += v[x] != 0;
+  return count;
+}
+
+// The first x in [from, n) with v[x] != 0 (n when none), 8 bytes at a time.
+int FirstNonZero(const uchar* v, int from, int n) {
+  int x = from;
+  for (; x + 8 <= n; x += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, v + x, 8);
+    if (word) break;
   }
-  for (; x < n; ++x) ++h0[bin(x)];
+  while (x < n && !v[x]) ++x;
+  return x;
+}
+
+// One past the last x in [from, n) with v[x] != 0 (from when none), 8 bytes at a time.
+int EndOfNonZero(const uchar* v, int from, int n) {
+  int x = n;
+  for (; x - 8 >= from; x -= 8) {
+    std::uint64_t word;
+    std::memcpy(&word, v + x - 8, 8);
+    if (word) break;
+  }
+  while (x > from && !v[x - 1]) --x;
+  return x;
 }
 
 }  // namespace
@@ -147,6 +205,42 @@ GainOffset FitGainOffsetJoint(GainFitScratch* s, long long n) {
 }
 
 }  // namespace
+
+int DifferenceRow(const uchar* c, uchar* w, const uchar* v, const int* table, uchar* pd, uchar* d,
+                  int n, int* hist) {
+  int x = 0;
+#if defined(__x86_64__)
+  if (kHaveAvx2) x = CompensateAbsDiffAvx2(c, w, v, table, pd, d, n);
+#endif
+  if (table)
+    for (int k = x; k < n; ++k) w[k] = static_cast<uchar>(table[w[k]]);
+  AbsDiffMask(c, w, v, pd, d, x, n);
+  // The noise histogram: `valid` is, row by row, one run (the inset outline of a convex
+  // quadrilateral), counted without a test per pixel; any other row pixel by pixel. Consecutive
+  // pixels go to different sub-histograms, so a run of equal values does not wait on its own
+  // previous increment.
+  const int x0 = FirstNonZero(v, 0, n);
+  const int x1 = EndOfNonZero(v, x0, n);
+  const int count = CountNonZero(v + x0, x1 - x0);
+  int* __restrict h0 = hist;
+  int* __restrict h1 = hist + 256;
+  int* __restrict h2 = hist + 512;
+  int* __restrict h3 = hist + 768;
+  if (count == x1 - x0) {
+    int k = x0;
+    for (; k + 4 <= x1; k += 4) {
+      ++h0[pd[k]];
+      ++h1[pd[k + 1]];
+      ++h2[pd[k + 2]];
+      ++h3[pd[k + 3]];
+    }
+    for (; k < x1; ++k) ++h0[pd[k]];
+  } else {
+    for (int k = x0; k < x1; ++k)
+      if (v[k]) ++hist[(k & 3) * 256 + pd[k]];
+  }
+  return count;
+}
 
 void CollectGainSamples(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& valid,
                         GainFitScratch* s) {
@@ -290,22 +384,23 @@ void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
   cv::Mat diff = pool->Acquire(size, CV_8UC1);
   plain_diff_.create(size, CV_8UC1);
   hist_buf_.resize(static_cast<size_t>(strips));
+  strip_count_.resize(static_cast<size_t>(strips));
+  if (compensate)
+    for (int k = 0; k < 256; ++k) lut32_[static_cast<size_t>(k)] = lut[k];
+  const int* table = compensate ? lut32_.data() : nullptr;
   cv::parallel_for_(
       cv::Range(0, strips),
       [&](const cv::Range& range) {
         for (int strip = range.start; strip < range.end; ++strip) {
           int* hist = hist_buf_[static_cast<size_t>(strip)].data();
-          std::fill(hist, hist + 4 * 512, 0);
+          std::fill(hist, hist + 4 * 256, 0);
+          long long n = 0;
           const cv::Range rows = strip_rows(strip);
-          for (int y = rows.start; y < rows.end; ++y) {
-            uchar* w = warped_.ptr<uchar>(y);
-            const uchar* v = valid.ptr<uchar>(y);
-            uchar* pd = plain_diff_.ptr<uchar>(y);
-            if (compensate) ApplyTable(lut, w, width);
-            AbsDiffMask(curr_gray.ptr<uchar>(y), w, v, pd, tolerant ? nullptr : diff.ptr<uchar>(y),
-                        width);
-            AddToHistogram(pd, v, width, hist);
-          }
+          for (int y = rows.start; y < rows.end; ++y)
+            n += DifferenceRow(curr_gray.ptr<uchar>(y), warped_.ptr<uchar>(y), valid.ptr<uchar>(y),
+                               table, plain_diff_.ptr<uchar>(y),
+                               tolerant ? nullptr : diff.ptr<uchar>(y), width, hist);
+          strip_count_[static_cast<size_t>(strip)] = n;
         }
       },
       strips);
@@ -313,11 +408,9 @@ void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
   long long count = 0;
   for (int strip = 0; strip < strips; ++strip) {
     const int* h = hist_buf_[static_cast<size_t>(strip)].data();
-    for (int k = 0; k < 256; ++k) {
-      const int c = h[k] + h[512 + k] + h[1024 + k] + h[1536 + k];
-      hist_[static_cast<size_t>(k)] += c;
-      count += c;
-    }
+    for (int k = 0; k < 256; ++k)
+      hist_[static_cast<size_t>(k)] += h[k] + h[256 + k] + h[512 + k] + h[768 + k];
+    count += strip_count_[static_cast<size_t>(strip)];
   }
   if (tolerant) {
     // How far the current pixel lies outside the range of the warped previous frame within

@@ -53,6 +53,14 @@ void GainTable(const GainOffset& g, unsigned char table[256]);
 // quantile interpolated inside its bin; -1 when total is 0.
 double HistogramQuantileInterpolated(const int* hist, long long total, double q);
 
+// One row of the difference pass over n pixels (what FrameDifferencer::Run does to each row):
+// w[x] = table[w[x]] in place when table is set (256 values in 0..255), pd[x] = |c[x] - w[x]|,
+// d[x] = pd[x] & v[x] when d is set (v holds 0 or 255), and ++hist[k * 256 + pd[x]], for some k
+// in 0..3, for each x with v[x] != 0 (4 sub-histograms of 256 bins, summed by the caller).
+// Returns how many x have v[x] != 0.
+int DifferenceRow(const unsigned char* c, unsigned char* w, const unsigned char* v,
+                  const int* table, unsigned char* pd, unsigned char* d, int n, int* hist);
+
 // What the difference step hands to the threshold step; all CV_8UC1, current-frame pixels.
 struct DifferenceImages {
   cv::Mat valid;       // 255 where the warped previous frame is defined (inset), else 0
@@ -81,10 +89,11 @@ class FrameDifferencer {
  private:
   cv::Mat warped_, plain_diff_, hi_, lo_, tol_kernel_;
   GainFitScratch fit_;
-  // Per strip, 4 interleaved sub-histograms (no store-to-load stall on runs of equal values)
-  // of 512 bins: 0-255 valid, 256-511 not.
-  std::vector<std::array<int, 4 * 512>> hist_buf_;
+  // Per strip, 4 interleaved sub-histograms of 256 bins (DifferenceRow) and its valid count.
+  std::vector<std::array<int, 4 * 256>> hist_buf_;
+  std::vector<long long> strip_count_;
   std::array<int, 256> hist_{};
+  std::array<int, 256> lut32_{};  // the brightness table as 32-bit values (gathered)
 };
 
 }  // namespace aw

@@ -54,7 +54,9 @@ __attribute__((target("avx"))) int CoordsAvx(const double* M, double X0, double 
   for (; k + 4 <= n; k += 4) {
     __m256d w = _mm256_add_pd(vw0, _mm256_mul_pd(vm6, xa));
     const __m256d is_zero = _mm256_cmp_pd(w, vzero, _CMP_EQ_OQ);
-    w = _mm256_blendv_pd(_mm256_div_pd(vscale, w), vzero, is_zero);
+    // 0 where w == 0 (the bits of +0.0, as the select gives), as a mask: a blend with a
+    // constant zero lets GCC split the lanes into branches.
+    w = _mm256_andnot_pd(is_zero, _mm256_div_pd(vscale, w));
     const __m256d px = _mm256_max_pd(
         vlo, _mm256_min_pd(vhi, _mm256_mul_pd(_mm256_add_pd(vx0, _mm256_mul_pd(vm0, xa)), w)));
     const __m256d py = _mm256_max_pd(
