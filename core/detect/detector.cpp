@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/detect/perspective_warp.hpp"
+#include "core/detect/sparse_morphology.hpp"
 
 namespace aw {
 namespace {
@@ -231,12 +232,13 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
   }
   cv::Mat mask = pool_.Acquire(size, CV_8UC1);
   const cv::Mat& eroded = params.erode_iterations > 0 ? tmp_ : mask_raw;
+  // cv::erode / cv::dilate (constant 0 border) computed only near the mask's set pixels.
   if (params.erode_iterations > 0)
-    cv::erode(mask_raw, tmp_, kernel_erode_, cv::Point(-1, -1), params.erode_iterations,
-              cv::BORDER_CONSTANT, cv::Scalar(0));
+    SparseMorphology(cv::MORPH_ERODE, mask_raw, kernel_erode_, params.erode_iterations, &tmp_,
+                     &morph_scratch_);
   if (params.dilate_iterations > 0)
-    cv::dilate(eroded, mask, kernel_dilate_, cv::Point(-1, -1), params.dilate_iterations,
-               cv::BORDER_CONSTANT, cv::Scalar(0));
+    SparseMorphology(cv::MORPH_DILATE, eroded, kernel_dilate_, params.dilate_iterations, &mask,
+                     &morph_scratch_);
   else
     eroded.copyTo(mask);
   if (timings) timings->morphology_ms = MsSince(t0);

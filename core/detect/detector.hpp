@@ -14,6 +14,7 @@
 #include "core/detect/detect_params.hpp"
 #include "core/detect/difference.hpp"
 #include "core/detect/perspective_warp.hpp"
+#include "core/detect/sparse_morphology.hpp"
 #include "core/pipeline/frame_result.hpp"
 #include "core/pipeline/image_pool.hpp"
 
@@ -64,6 +65,7 @@ class Detector {
   ImagePool pool_;
   FrameDifferencer differencer_;
   cv::Mat labels_, stats_, centroids_, tmp_, kernel_erode_, kernel_dilate_, low_, hyst_labels_;
+  SparseMorphologyScratch morph_scratch_;
   std::vector<uchar> keep_;
   std::unique_ptr<PerspectiveWarp> ghost_warp_;  // holds a reference to the base frame
   double ghost_from_curr_[9] = {};
