@@ -15,6 +15,9 @@ constexpr int kCellsX = 8, kCellsY = 6;
 constexpr int kMinGradient = 6;
 // Fewer usable samples than this and the refinement is not attempted.
 constexpr int kMinSamples = 100;
+// Bins of the per-cell gradient histogram of the selection's pre-pass (the last one holds every
+// larger gradient).
+constexpr int kHistBins = 256;
 // Steps end when the update moves the full-resolution corners by less than this (px).
 constexpr double kConvergedPx = 0.002;
 
@@ -42,45 +45,99 @@ void PhotometricRefiner::SelectSamples(const cv::Mat& prev, int wanted, double s
   samples_.clear();
   const int w = prev.cols, h = prev.rows;
   const int per_cell = std::max(1, wanted / (kCellsX * kCellsY));
+  // |dT/dx| + |dT/dy| at (x, y) (central differences x 2, grey).
+  auto gradient = [&](int x, int y) {
+    const uchar* r = prev.ptr<uchar>(y);
+    return std::abs(r[x + 1] - r[x - 1]) +
+           std::abs(prev.ptr<uchar>(y + 1)[x] - prev.ptr<uchar>(y - 1)[x]);
+  };
+  // Candidates are the pixels of the stride-2 grid; each cell keeps its per_cell strongest.
+  // A pre-pass over a quarter of them (stride 4) gives each cell a gradient threshold that, on
+  // textured ground, about 2 x per_cell grid pixels pass. The full grid is then only compared
+  // with it (one vectorised gradient pass per grid row) and the few survivors ranked. The choice
+  // equals the strongest per_cell of the whole grid whenever at least per_cell pixels pass;
+  // otherwise that cell is scanned again at kMinGradient.
+  const int need_coarse = std::max(1, per_cell / 2);
+  row_grad_.resize(static_cast<size_t>(w));
+  int x_lo[kCellsX], x_hi[kCellsX], threshold[kCellsX];
+  for (int cxi = 0; cxi < kCellsX; ++cxi) {
+    x_lo[cxi] = std::max(2, cxi * w / kCellsX);
+    x_hi[cxi] = std::min(w - 3, (cxi + 1) * w / kCellsX);
+  }
+  auto collect = [&](int cxi, int y_lo, int y_hi, int t) {
+    std::vector<std::pair<int, int>>& cand = cand_[cxi];
+    for (int y = y_lo; y < y_hi; y += 2)
+      for (int x = x_lo[cxi]; x < x_hi[cxi]; x += 2) {
+        const int g = gradient(x, y);
+        if (g >= t) cand.emplace_back(g, y * w + x);
+      }
+  };
   for (int cyi = 0; cyi < kCellsY; ++cyi) {
     const int y_lo = std::max(2, cyi * h / kCellsY),
               y_hi = std::min(h - 3, (cyi + 1) * h / kCellsY);
     for (int cxi = 0; cxi < kCellsX; ++cxi) {
-      const int x_lo = std::max(2, cxi * w / kCellsX);
-      const int x_hi = std::min(w - 3, (cxi + 1) * w / kCellsX);
-      cand_.clear();
-      for (int y = y_lo; y < y_hi; y += 2) {
-        const uchar* r = prev.ptr<uchar>(y);
-        const uchar* up = prev.ptr<uchar>(y - 1);
-        const uchar* dn = prev.ptr<uchar>(y + 1);
-        for (int x = x_lo; x < x_hi; x += 2) {
-          const int g = std::abs(r[x + 1] - r[x - 1]) + std::abs(dn[x] - up[x]);
-          if (g >= kMinGradient) cand_.emplace_back(g, y * w + x);
+      hist_.fill(0);
+      for (int y = y_lo; y < y_hi; y += 4)
+        for (int x = x_lo[cxi]; x < x_hi[cxi]; x += 4)
+          ++hist_[static_cast<size_t>(std::min(gradient(x, y), kHistBins - 1))];
+      threshold[cxi] = kMinGradient;
+      for (int g = kHistBins - 1, above = 0; g > kMinGradient; --g) {
+        above += hist_[static_cast<size_t>(g)];
+        if (above >= need_coarse) {
+          threshold[cxi] = g;
+          break;
         }
       }
-      if (static_cast<int>(cand_.size()) > per_cell) {
+      cand_[cxi].clear();
+    }
+    uint16_t* grad = row_grad_.data();
+    const int gx_lo = x_lo[0], gx_hi = x_hi[kCellsX - 1];
+    for (int y = y_lo; y < y_hi; y += 2) {
+      const uchar* r = prev.ptr<uchar>(y);
+      const uchar* up = prev.ptr<uchar>(y - 1);
+      const uchar* dn = prev.ptr<uchar>(y + 1);
+      // |a - b| as max - min keeps the arithmetic in 8 bits until the sum (vectorises well).
+      for (int x = gx_lo; x < gx_hi; ++x) {
+        const uchar a = r[x + 1], b = r[x - 1], c = dn[x], d = up[x];
+        grad[x] = static_cast<uint16_t>(static_cast<uchar>(std::max(a, b) - std::min(a, b)) +
+                                        static_cast<uchar>(std::max(c, d) - std::min(c, d)));
+      }
+      for (int cxi = 0; cxi < kCellsX; ++cxi) {
+        const int t = threshold[cxi];
+        std::vector<std::pair<int, int>>& cand = cand_[cxi];
+        for (int x = x_lo[cxi]; x < x_hi[cxi]; x += 2)
+          if (grad[x] >= t) cand.emplace_back(grad[x], y * w + x);
+      }
+    }
+    for (int cxi = 0; cxi < kCellsX; ++cxi) {
+      std::vector<std::pair<int, int>>& cand = cand_[cxi];
+      if (static_cast<int>(cand.size()) < per_cell && threshold[cxi] > kMinGradient) {
+        cand.clear();
+        collect(cxi, y_lo, y_hi, kMinGradient);
+      }
+      if (static_cast<int>(cand.size()) > per_cell) {
         // Strongest first; ties broken by position so the choice is deterministic.
-        std::nth_element(cand_.begin(), cand_.begin() + per_cell, cand_.end(),
+        std::nth_element(cand.begin(), cand.begin() + per_cell, cand.end(),
                          [](const auto& a, const auto& b) {
                            return a.first != b.first ? a.first > b.first : a.second < b.second;
                          });
-        cand_.resize(per_cell);
+        cand.resize(static_cast<size_t>(per_cell));
       }
-      for (const auto& [g, idx] : cand_) {
+      for (const auto& [g, idx] : cand) {
         const int x = idx % w, y = idx / w;
         const uchar* r = prev.ptr<uchar>(y);
-        Sample s;
-        s.u = static_cast<float>((x - cx) / sc);
-        s.v = static_cast<float>((y - cy) / sc);
-        s.t = r[x];
+        Sample smp;
+        smp.u = static_cast<float>((x - cx) / sc);
+        smp.v = static_cast<float>((y - cy) / sc);
+        smp.t = r[x];
         // Gradient in normalised coordinates (x = sc u + cx).
         const double gu = 0.5 * (r[x + 1] - r[x - 1]) * sc;
         const double gv = 0.5 * (prev.ptr<uchar>(y + 1)[x] - prev.ptr<uchar>(y - 1)[x]) * sc;
-        const double u = s.u, v = s.v;
+        const double u = smp.u, v = smp.v;
         const double jx[8] = {u, v, 1, 0, 0, 0, -u * u, -u * v};
         const double jy[8] = {0, 0, 0, u, v, 1, -u * v, -v * v};
-        for (int k = 0; k < 8; ++k) s.sd[k] = static_cast<float>(gu * jx[k] + gv * jy[k]);
-        samples_.push_back(s);
+        for (int k = 0; k < 8; ++k) smp.sd[k] = static_cast<float>(gu * jx[k] + gv * jy[k]);
+        samples_.push_back(smp);
       }
     }
   }
@@ -119,6 +176,8 @@ PhotometricRefineResult PhotometricRefiner::Refine(const cv::Mat& prev_level,
   warped_.resize(n);
   resid_.resize(n);
   weight_.assign(n, 1.f);
+  wr_.resize(n);
+  wsd_.resize(8 * n);
   const double x_max = curr_level.cols - 1.001, y_max = curr_level.rows - 1.001;
 
   // Warps every sample through hn into the current level; invalid samples get NaN.
@@ -198,23 +257,29 @@ PhotometricRefineResult PhotometricRefiner::Refine(const cv::Mat& prev_level,
       residuals(fit_photometric());
     }
     const double kk = 1.345 * robust_sigma();
-    Eigen::Matrix<double, 8, 8> a = Eigen::Matrix<double, 8, 8>::Zero();
-    Eigen::Matrix<double, 8, 1> b = Eigen::Matrix<double, 8, 1>::Zero();
+    // Normal equations A = sum w sd sd^T, b = sum w r sd, as one float product over the samples
+    // (an 8 x n by n x 8 matrix product; invalid samples get weight 0).
     for (size_t i = 0; i < n; ++i) {
       const float r = resid_[i];
-      if (std::isnan(r)) {
-        weight_[i] = 0.f;
-        continue;
+      float w = 0.f;
+      if (!std::isnan(r)) {
+        const float ar = std::abs(r);
+        w = ar <= kk ? 1.f : static_cast<float>(kk / ar);
       }
-      const double ar = std::abs(r);
-      const double w = ar <= kk ? 1.0 : kk / ar;
-      weight_[i] = static_cast<float>(w);
-      const Eigen::Map<const Eigen::Matrix<float, 8, 1>> sd(samples_[i].sd);
-      const Eigen::Matrix<double, 8, 1> sdd = sd.cast<double>();
-      a.selfadjointView<Eigen::Upper>().rankUpdate(sdd, w);
-      b += (w * r) * sdd;
+      weight_[i] = w;
+      wr_[i] = std::isnan(r) ? 0.f : w * r;
+      for (int j = 0; j < 8; ++j) wsd_[8 * i + j] = w * samples_[i].sd[j];
     }
-    a.triangularView<Eigen::Lower>() = a.transpose();
+    const Eigen::Map<const Eigen::Matrix<float, 8, Eigen::Dynamic>, 0, Eigen::OuterStride<>> sd(
+        samples_[0].sd, 8, static_cast<Eigen::Index>(n),
+        Eigen::OuterStride<>(sizeof(Sample) / sizeof(float)));
+    const Eigen::Map<const Eigen::Matrix<float, 8, Eigen::Dynamic>> wsd(
+        wsd_.data(), 8, static_cast<Eigen::Index>(n));
+    const Eigen::Map<const Eigen::VectorXf> wr(wr_.data(), static_cast<Eigen::Index>(n));
+    const Eigen::Matrix<float, 8, 8> af = wsd * sd.transpose();
+    const Eigen::Matrix<float, 8, 1> bf = wsd * wr;
+    const Eigen::Matrix<double, 8, 8> a = af.cast<double>();
+    const Eigen::Matrix<double, 8, 1> b = bf.cast<double>();
     const Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(a);
     if (ldlt.info() != Eigen::Success) break;
     const Eigen::Matrix<double, 8, 1> p = ldlt.solve(b);

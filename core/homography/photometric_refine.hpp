@@ -19,6 +19,8 @@
 // - Deterministic; scratch buffers are reused across calls.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -52,10 +54,15 @@ class PhotometricRefiner {
     float t;      // template intensity
     float sd[8];  // steepest-descent row: grad T . dW/dp at p = 0 (normalised coordinates)
   };
+  static_assert(sizeof(Sample) == 11 * sizeof(float));
   void SelectSamples(const cv::Mat& prev, int wanted, double sc, double cx, double cy);
   std::vector<Sample> samples_;
-  std::vector<std::pair<int, int>> cand_;  // (gradient magnitude, pixel index) per cell
+  // (gradient magnitude, pixel index) candidates of each cell of one cell row.
+  std::array<std::vector<std::pair<int, int>>, 8> cand_;
+  std::vector<uint16_t> row_grad_;  // gradient of one level row
+  std::array<int, 256> hist_{};     // pre-pass gradient histogram of one cell
   std::vector<float> warped_, resid_, weight_, scratch_;
+  std::vector<float> wr_, wsd_;  // w r per sample; w sd, 8 per sample (normal equations)
 };
 
 }  // namespace aw
