@@ -176,7 +176,6 @@ PhotometricRefineResult PhotometricRefiner::Refine(const cv::Mat& prev_level,
   warped_.resize(n);
   resid_.resize(n);
   weight_.assign(n, 1.f);
-  wr_.resize(n);
   wsd_.resize(8 * n);
   const double x_max = curr_level.cols - 1.001, y_max = curr_level.rows - 1.001;
 
@@ -257,8 +256,10 @@ PhotometricRefineResult PhotometricRefiner::Refine(const cv::Mat& prev_level,
       residuals(fit_photometric());
     }
     const double kk = 1.345 * robust_sigma();
-    // Normal equations A = sum w sd sd^T, b = sum w r sd, as one float product over the samples
-    // (an 8 x n by n x 8 matrix product; invalid samples get weight 0).
+    // Normal equations A = sum w sd sd^T as one float matrix product over the samples (8 x n by
+    // n x 8; invalid samples get weight 0), and b = sum w r sd in double: its terms cancel near
+    // the optimum, and b = 0 is where the steps stop.
+    Eigen::Matrix<double, 8, 1> b = Eigen::Matrix<double, 8, 1>::Zero();
     for (size_t i = 0; i < n; ++i) {
       const float r = resid_[i];
       float w = 0.f;
@@ -267,19 +268,19 @@ PhotometricRefineResult PhotometricRefiner::Refine(const cv::Mat& prev_level,
         w = ar <= kk ? 1.f : static_cast<float>(kk / ar);
       }
       weight_[i] = w;
-      wr_[i] = std::isnan(r) ? 0.f : w * r;
-      for (int j = 0; j < 8; ++j) wsd_[8 * i + j] = w * samples_[i].sd[j];
+      const double wr = std::isnan(r) ? 0.0 : static_cast<double>(w) * r;
+      for (int j = 0; j < 8; ++j) {
+        wsd_[8 * i + static_cast<size_t>(j)] = w * samples_[i].sd[j];
+        b(j) += wr * samples_[i].sd[j];
+      }
     }
     const Eigen::Map<const Eigen::Matrix<float, 8, Eigen::Dynamic>, 0, Eigen::OuterStride<>> sd(
         samples_[0].sd, 8, static_cast<Eigen::Index>(n),
         Eigen::OuterStride<>(sizeof(Sample) / sizeof(float)));
     const Eigen::Map<const Eigen::Matrix<float, 8, Eigen::Dynamic>> wsd(
         wsd_.data(), 8, static_cast<Eigen::Index>(n));
-    const Eigen::Map<const Eigen::VectorXf> wr(wr_.data(), static_cast<Eigen::Index>(n));
     const Eigen::Matrix<float, 8, 8> af = wsd * sd.transpose();
-    const Eigen::Matrix<float, 8, 1> bf = wsd * wr;
     const Eigen::Matrix<double, 8, 8> a = af.cast<double>();
-    const Eigen::Matrix<double, 8, 1> b = bf.cast<double>();
     const Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(a);
     if (ldlt.info() != Eigen::Success) break;
     const Eigen::Matrix<double, 8, 1> p = ldlt.solve(b);

@@ -62,7 +62,7 @@ class PhotometricRefiner {
   std::vector<uint16_t> row_grad_;  // gradient of one level row
   std::array<int, 256> hist_{};     // pre-pass gradient histogram of one cell
   std::vector<float> warped_, resid_, weight_, scratch_;
-  std::vector<float> wr_, wsd_;  // w r per sample; w sd, 8 per sample (normal equations)
+  std::vector<float> wsd_;  // w sd, 8 per sample (normal equations)
 };
 
 }  // namespace aw
