@@ -7,8 +7,6 @@
 #include <nlohmann/json.hpp>
 
 #include "core/common/fs_util.hpp"
-#include "core/synth/scenario.hpp"
-#include "core/synth/synth_clip.hpp"
 #include "test_support.hpp"
 
 namespace aw {
@@ -16,14 +14,7 @@ namespace {
 
 TEST(BenchCli, TinyClipJsonHasEveryField) {
   test::TempDir dir("bench_cli");
-  synth::Scenario s =
-      synth::LoadScenario(test::SourceDir() + "/assets/scenarios/approach_with_crossing.json");
-  s.width_px = 320;
-  s.height_px = 240;
-  synth::SynthOptions so;
-  so.out_dir = dir / "clip";
-  so.max_frames = 24;
-  synth::WriteSyntheticClip(s, so);
+  test::RenderBundledScenario("approach_with_crossing", dir / "clip", 320, 240, 24);
 
   const std::string json_path = dir / "bench.json";
   const test::CommandResult r =

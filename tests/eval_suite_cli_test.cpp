@@ -7,8 +7,6 @@
 #include <string>
 
 #include "core/common/fs_util.hpp"
-#include "core/synth/scenario.hpp"
-#include "core/synth/synth_clip.hpp"
 #include "tests/test_support.hpp"
 
 namespace aw {
@@ -24,14 +22,7 @@ int DataRows(const std::string& csv) {
 TEST(EvalSuiteCli, DetectionsAreReusedOnlyForTheParametersThatMadeThem) {
   test::TempDir dir("eval_suite_cli");
   // A short, small render of a bundled scenario, placed where eval-suite looks for its render.
-  synth::Scenario s =
-      synth::LoadScenario(test::SourceDir() + "/assets/scenarios/crossing_only.json");
-  s.width_px = 320;
-  s.height_px = 240;
-  synth::SynthOptions so;
-  so.out_dir = dir / "suite/scenes/crossing_only";
-  so.max_frames = 40;
-  synth::WriteSyntheticClip(s, so);
+  test::RenderBundledScenario("crossing_only", dir / "suite/scenes/crossing_only", 320, 240, 40);
   const std::string suite = test::ShellQuote(dir / "suite");
   const std::string args = "eval-suite --out " + suite + " --scenario crossing_only";
 

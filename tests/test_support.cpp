@@ -8,6 +8,9 @@
 #include <filesystem>
 #include <random>
 
+#include "core/synth/scenario.hpp"
+#include "core/synth/synth_clip.hpp"
+
 namespace aw::test {
 
 TempDir::TempDir(const std::string& tag) {
@@ -58,6 +61,17 @@ std::string SourceDir() {
 }
 std::string SharedDir() {
   return AW_SHARED_DIR;
+}
+
+void RenderBundledScenario(const std::string& name, const std::string& out_dir, int width_px,
+                           int height_px, int max_frames) {
+  synth::Scenario s = synth::LoadScenario(SourceDir() + "/assets/scenarios/" + name + ".json");
+  s.width_px = width_px;
+  s.height_px = height_px;
+  synth::SynthOptions so;
+  so.out_dir = out_dir;
+  so.max_frames = max_frames;
+  synth::WriteSyntheticClip(s, so);
 }
 
 }  // namespace aw::test

@@ -414,18 +414,23 @@ std::vector<Detection> ApproachDet(int k, double fps, double r0, double v, std::
   return {Det(400, 300, s, s * 0.4)};
 }
 
+// The first frame a tracker with P warns on the ApproachDet approach (400 m at 30 m/s, collision
+// at 13.3 s, 30 fps), or -1 within 12 s; RNG draws the size noise and keeps its state.
+int FirstWarningFrameOnApproach(const Params& p, std::mt19937* rng) {
+  Tracker tr(p);
+  for (int k = 0; k < 360; ++k) {
+    const TrackFrame f = Feed(&tr, k, ApproachDet(k, 30, 400, 30, rng));
+    if (!f.new_warning_ids.empty()) return k;
+  }
+  return -1;
+}
+
 TEST(Tracker, WarnsOnApproachAndNotOnCrossingObject) {
   for (int mode = 0; mode < 3; ++mode) {
     Params p;
     p.warning.mode = static_cast<WarningMode>(mode);
-    // Approach: 400 m at 30 m/s (collision at 13.3 s), 30 fps.
-    Tracker tr(p);
     std::mt19937 rng(5);
-    int first_warn = -1;
-    for (int k = 0; k < 360 && first_warn < 0; ++k) {
-      const TrackFrame f = Feed(&tr, k, ApproachDet(k, 30, 400, 30, &rng));
-      if (!f.new_warning_ids.empty()) first_warn = k;
-    }
+    const int first_warn = FirstWarningFrameOnApproach(p, &rng);
     ASSERT_GE(first_warn, 0) << "mode " << mode;
     EXPECT_LT(first_warn / 30.0, 13.3 - 2.0) << "mode " << mode;
     // Crossing at constant range: size constant with 3 % noise, 3 px/frame across.
@@ -479,13 +484,8 @@ TEST(Tracker, IsotropicGrowthTestDoesNotWarnOnAnObjectJoiningItsGhost) {
   p.track.min_area_growth = 0.8;
   p.warning.max_ttc_s = 4;
   p.warning.min_side_growth_z = 2.5;
-  Tracker tr(p);
   std::mt19937 rng(5);
-  int first_warn = -1;
-  for (int k = 0; k < 360 && first_warn < 0; ++k) {
-    const TrackFrame f = Feed(&tr, k, ApproachDet(k, 30, 400, 30, &rng));
-    if (!f.new_warning_ids.empty()) first_warn = k;
-  }
+  const int first_warn = FirstWarningFrameOnApproach(p, &rng);
   ASSERT_GE(first_warn, 0);
   EXPECT_LT(first_warn / 30.0, 13.3 - 2.0);
 }
