@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/detect/perspective_warp.hpp"
+#include "core/detect/row_scan.hpp"
 #include "core/homography/homography.hpp"
 
 #if defined(__x86_64__)
@@ -99,30 +100,6 @@ __attribute__((target_clones("avx2", "default"))) int CountNonZero(const uchar* 
   int count = 0;
   for (int x = 0; x < n; ++x) count += v[x] != 0;
   return count;
-}
-
-// The first x in [from, n) with v[x] != 0 (n when none), 8 bytes at a time.
-int FirstNonZero(const uchar* v, int from, int n) {
-  int x = from;
-  for (; x + 8 <= n; x += 8) {
-    std::uint64_t word;
-    std::memcpy(&word, v + x, 8);
-    if (word) break;
-  }
-  while (x < n && !v[x]) ++x;
-  return x;
-}
-
-// One past the last x in [from, n) with v[x] != 0 (from when none), 8 bytes at a time.
-int EndOfNonZero(const uchar* v, int from, int n) {
-  int x = n;
-  for (; x - 8 >= from; x -= 8) {
-    std::uint64_t word;
-    std::memcpy(&word, v + x - 8, 8);
-    if (word) break;
-  }
-  while (x > from && !v[x - 1]) --x;
-  return x;
 }
 
 }  // namespace

@@ -1,10 +1,11 @@
 #include "core/detect/sparse_morphology.hpp"
 
 #include <algorithm>
-#include <cstdint>
 #include <cstring>
 
 #include <opencv2/imgproc.hpp>
+
+#include "core/detect/row_scan.hpp"
 
 namespace aw {
 namespace {
@@ -24,24 +25,9 @@ void OneIteration(int op, const cv::Mat& src, const cv::Mat& kernel, cv::Mat* ds
   s->end.resize(static_cast<size_t>(rows));
   for (int y = 0; y < rows; ++y) {
     const uchar* p = src.ptr<uchar>(y);
-    int x0 = 0;
-    for (; x0 + 8 <= cols; x0 += 8) {
-      std::uint64_t word;
-      std::memcpy(&word, p + x0, 8);
-      if (word) break;
-    }
-    while (x0 < cols && !p[x0]) ++x0;
-    int x1 = cols;
-    if (x0 < cols) {
-      for (; x1 - 8 >= x0; x1 -= 8) {
-        std::uint64_t word;
-        std::memcpy(&word, p + x1 - 8, 8);
-        if (word) break;
-      }
-      while (x1 > x0 && !p[x1 - 1]) --x1;
-    }
+    const int x0 = FirstNonZero(p, 0, cols);
     s->first[static_cast<size_t>(y)] = x0;
-    s->end[static_cast<size_t>(y)] = x0 < cols ? x1 : x0;
+    s->end[static_cast<size_t>(y)] = EndOfNonZero(p, x0, cols);
   }
   // Output bands: rows within ry of a set input row, merged across small gaps; each with the
   // columns within rx of the set input columns of the rows it reaches.
