@@ -10,14 +10,10 @@
 namespace aw {
 namespace {
 
-constexpr int kCellsX = 8, kCellsY = 6;
 // Smallest |dT/dx| + |dT/dy| (central differences x 2, grey) for a template pixel to be used.
 constexpr int kMinGradient = 6;
 // Fewer usable samples than this and the refinement is not attempted.
 constexpr int kMinSamples = 100;
-// Bins of the per-cell gradient histogram of the selection's pre-pass (the last one holds every
-// larger gradient).
-constexpr int kHistBins = 256;
 // Steps end when the update moves the full-resolution corners by less than this (px).
 constexpr double kConvergedPx = 0.002;
 

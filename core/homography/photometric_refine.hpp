@@ -56,11 +56,16 @@ class PhotometricRefiner {
   };
   static_assert(sizeof(Sample) == 11 * sizeof(float));
   void SelectSamples(const cv::Mat& prev, int wanted, double sc, double cx, double cy);
+  // Sample selection grid: samples are spread over kCellsX x kCellsY cells of the template.
+  static constexpr int kCellsX = 8, kCellsY = 6;
+  // Bins of the per-cell gradient histogram of the selection's pre-pass (the last one holds
+  // every larger gradient).
+  static constexpr int kHistBins = 256;
   std::vector<Sample> samples_;
   // (gradient magnitude, pixel index) candidates of each cell of one cell row.
-  std::array<std::vector<std::pair<int, int>>, 8> cand_;
-  std::vector<uint16_t> row_grad_;  // gradient of one level row
-  std::array<int, 256> hist_{};     // pre-pass gradient histogram of one cell
+  std::array<std::vector<std::pair<int, int>>, kCellsX> cand_;
+  std::vector<uint16_t> row_grad_;     // gradient of one level row
+  std::array<int, kHistBins> hist_{};  // pre-pass gradient histogram of one cell
   std::vector<float> warped_, resid_, weight_, scratch_;
   std::vector<float> wsd_;  // w sd, 8 per sample (normal equations)
 };
