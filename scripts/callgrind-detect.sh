@@ -2,6 +2,7 @@
 # Instructions per frame of the frame-local pipeline (features, flow, homography, detection
 # stage) under callgrind: a figure that does not depend on machine load, for regressions.
 # Usage: scripts/callgrind-detect.sh [VIDEO] [FRAMES]   (default: the bundled clip, 31 frames)
+# AW_CALLGRIND_PARAMS=file.json runs with those parameters instead of the defaults.
 # AW_CALLGRIND_BIN=path runs another build of aw_callgrind_detect (e.g. main's, for a before/after).
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -16,7 +17,7 @@ if readelf -d "${AW_CALLGRIND_BIN:-$bin/tests/bench/aw_callgrind_detect}" | grep
   exit 1
 fi
 valgrind --tool=callgrind --collect-atstart=no --callgrind-out-file="$tmp/cg.out" \
-  "${AW_CALLGRIND_BIN:-$bin/tests/bench/aw_callgrind_detect}" "$tmp/frames.gray" >"$tmp/stdout" 2>"$tmp/stderr"
+  "${AW_CALLGRIND_BIN:-$bin/tests/bench/aw_callgrind_detect}" "$tmp/frames.gray" ${AW_CALLGRIND_PARAMS:+"$AW_CALLGRIND_PARAMS"} >"$tmp/stdout" 2>"$tmp/stderr"
 cat "$tmp/stdout"
 ir=$(sed -n 's/.*Collected : \([0-9]*\).*/\1/p' "$tmp/stderr")
 measured=$((frames - 1))

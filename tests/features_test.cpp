@@ -159,9 +159,10 @@ void ExpectOccluderFeaturesDropped(const FeatureParams& p) {
 }
 
 // The tracker back-tracks only the features the forward pass kept, over fb_levels pyramid
-// levels: its verdicts must equal tracking every feature forward and back with OpenCV directly.
-// The scene pans 30 px left (features near the left edge leave the frame and are lost) and an
-// occluder replaces the centre (forward-backward failures), so all three verdicts occur.
+// levels; with guided flow off (lk_guide_features 0) its verdicts must equal tracking every feature
+// forward and back with OpenCV directly. The scene pans 30 px left (features near the left edge
+// leave the frame and are lost) and an occluder replaces the centre (forward-backward failures), so
+// all three verdicts occur.
 TEST(FeatureTracker, BackTrackOfTheKeptFeaturesMatchesTrackingEveryFeatureBack) {
   const cv::Mat tex = test::MakeGroundTexture({400, 240}, 12);
   const cv::Mat first = tex(cv::Rect(0, 0, 320, 240)).clone();
@@ -171,6 +172,7 @@ TEST(FeatureTracker, BackTrackOfTheKeptFeaturesMatchesTrackingEveryFeatureBack) 
     SCOPED_TRACE(fb_levels);
     FeatureParams p;
     p.fb_levels = fb_levels;
+    p.lk_guide_features = 0;      // off: every feature over all levels, as OpenCV below
     p.lk_gain_normalize = false;  // the reference below builds its pyramids of the raw frames
     p.border_margin_px = 4;       // features close to the edge, to be lost when it scrolls out
     FeatureTracker t;
@@ -219,6 +221,122 @@ TEST(FeatureTracker, BackTrackOfTheKeptFeaturesMatchesTrackingEveryFeatureBack) 
     ASSERT_EQ(f.kept_curr_px.size(), kept.size());
     for (size_t i = 0; i < kept.size(); ++i) EXPECT_EQ(f.kept_curr_px[i], kept[i]) << i;
   }
+}
+
+// Guided flow (lk_guide_features): the guides' homography predicts the other features, which
+// are searched over fewer levels; on a frame pair related by a known homography they must land
+// where it says, as accurately as the full search does.
+TEST(FeatureTracker, GuidedFlowTracksAKnownHomographyAsAccuratelyAsTheFullSearch) {
+  const cv::Mat first = test::MakeGroundTexture({480, 360}, 21);
+  // 0.8 degrees of roll, 1.5 % zoom and 14 px of pan (the base level alone could not find it).
+  const double a = 0.8 * CV_PI / 180, s = 1.015;
+  const cv::Matx33d h(s * std::cos(a), -s * std::sin(a), 14, s * std::sin(a), s * std::cos(a), -9,
+                      0, 0, 1);
+  cv::Mat second;
+  cv::warpPerspective(first, second, cv::Mat(h), first.size(), cv::INTER_LINEAR,
+                      cv::BORDER_REFLECT);
+  auto run = [&](int guides, int levels, FeatureTracker::FlowStats* stats) {
+    FeatureParams p;
+    p.lk_guide_features = guides;
+    p.lk_guided_levels = levels;
+    FeatureTracker t;
+    FeatureFrame f;
+    t.Process(first, p, &f, nullptr);
+    t.Process(second, p, &f, nullptr);
+    *stats = t.flow_stats();
+    int good = 0;
+    for (size_t i = 0; i < f.kept_curr_px.size(); ++i) {
+      const cv::Point2f q = f.kept_prev_px[i];
+      const cv::Vec3d e = h * cv::Vec3d(q.x, q.y, 1);
+      if (std::hypot(f.kept_curr_px[i].x - e[0] / e[2], f.kept_curr_px[i].y - e[1] / e[2]) < 0.2)
+        ++good;
+    }
+    return good;
+  };
+  FeatureTracker::FlowStats full_stats, stats;
+  const int full = run(0, 1, &full_stats);
+  EXPECT_FALSE(full_stats.predicted);
+  EXPECT_EQ(full_stats.guided, 0);
+  ASSERT_GT(full, 150);
+  for (int levels : {0, 1}) {
+    SCOPED_TRACE(levels);
+    const int guided = run(32, levels, &stats);
+    EXPECT_TRUE(stats.predicted);
+    EXPECT_EQ(stats.guides, 32);
+    EXPECT_GT(stats.guided, 150);
+    EXPECT_LT(stats.retried, stats.guided / 20);
+    EXPECT_GE(guided, full * 97 / 100);
+  }
+}
+
+// A region moving unlike the rest (a large object, parallax) is predicted wrongly by the
+// guides' homography; its features must be searched again over all levels and found.
+TEST(FeatureTracker, GuidedFlowSearchesAgainTheFeaturesThePredictionMisses) {
+  const cv::Mat ground = test::MakeGroundTexture({560, 400}, 31);
+  const cv::Mat object = test::MakeGroundTexture({260, 200}, 32);
+  const cv::Rect region(280, 90, 150, 150);  // moves 30 px right; the rest 3 px right, 2 down
+  cv::Mat first = ground(cv::Rect(20, 20, 480, 320)).clone();
+  cv::Mat second = ground(cv::Rect(17, 18, 480, 320)).clone();
+  object(cv::Rect(50, 20, region.width, region.height)).copyTo(first(region));
+  object(cv::Rect(20, 20, region.width, region.height)).copyTo(second(region));
+  // Starts whose window stays on the object in both frames.
+  const cv::Rect inner(region.x + 12, region.y + 16, region.width - 54, region.height - 32);
+  auto run = [&](int guides, FeatureTracker::FlowStats* stats) {
+    FeatureParams p;
+    p.lk_guide_features = guides;
+    p.lk_guided_levels = 0;  // the prediction misses by 27 px, beyond a 21 px window
+    FeatureTracker t;
+    FeatureFrame f;
+    t.Process(first, p, &f, nullptr);
+    int starts = 0;
+    for (const cv::Point2f& q : t.points()) starts += inner.contains(q) ? 1 : 0;
+    EXPECT_GT(starts, 8);
+    t.Process(second, p, &f, nullptr);
+    *stats = t.flow_stats();
+    int found = 0;
+    for (size_t i = 0; i < f.kept_curr_px.size(); ++i) {
+      const cv::Point2f d = f.kept_curr_px[i] - f.kept_prev_px[i];
+      if (inner.contains(f.kept_prev_px[i]) && std::abs(d.x - 30) < 0.1 && std::abs(d.y) < 0.1)
+        ++found;
+    }
+    EXPECT_GE(found, starts * 9 / 10);
+    return found;
+  };
+  FeatureTracker::FlowStats full_stats, stats;
+  const int full = run(0, &full_stats);
+  const int guided = run(24, &stats);
+  EXPECT_TRUE(stats.predicted);
+  EXPECT_GE(stats.retried, full * 8 / 10);  // the object's features, at least
+  EXPECT_GE(guided, full - 1);
+}
+
+// A cut to an unrelated view: the guides give no homography, so every feature is searched over
+// all levels, and the frame's result is the full search's exactly.
+TEST(FeatureTracker, GuidedFlowFallsBackToTheFullSearchWithoutAPrediction) {
+  const cv::Mat first = test::MakeGroundTexture({400, 300}, 41);
+  const cv::Mat second = test::MakeGroundTexture({400, 300}, 42);
+  auto run = [&](int guides, FeatureTracker::FlowStats* stats) {
+    FeatureParams p;
+    p.lk_guide_features = guides;
+    FeatureTracker t;
+    FeatureFrame f;
+    t.Process(first, p, &f, nullptr);
+    t.Process(second, p, &f, nullptr);
+    *stats = t.flow_stats();
+    return f;
+  };
+  FeatureTracker::FlowStats full_stats, stats;
+  const FeatureFrame full = run(0, &full_stats);
+  const FeatureFrame guided = run(16, &stats);
+  EXPECT_EQ(stats.guides, 16);
+  EXPECT_FALSE(stats.predicted);
+  EXPECT_EQ(stats.guided, 0);
+  ASSERT_EQ(guided.kept_curr_px.size(), full.kept_curr_px.size());
+  for (size_t i = 0; i < full.kept_curr_px.size(); ++i)
+    EXPECT_EQ(guided.kept_curr_px[i], full.kept_curr_px[i]) << i;
+  ASSERT_EQ(guided.discarded.size(), full.discarded.size());
+  for (size_t i = 0; i < full.discarded.size(); ++i)
+    EXPECT_EQ(guided.discarded[i].reason, full.discarded[i].reason) << i;
 }
 
 TEST(CornerSelector, SameCornersInTheSameOrderAsGoodFeaturesToTrack) {

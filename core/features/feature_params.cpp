@@ -31,6 +31,10 @@ const std::vector<FieldDesc<FeatureParams>>& FeatureParams::Fields() {
                "forward-backward error above which a feature is dropped (px; 0 = off)"),
       AW_PARAM(S, fb_levels, K::kInt, 0, 8, 1,
                "pyramid levels of the backward track (count; capped at lk_levels)"),
+      AW_PARAM(S, lk_guide_features, K::kInt, 0, 1000, 1,
+               "features tracked over all LK levels to predict the others' flow (count; 0 = off)"),
+      AW_PARAM(S, lk_guided_levels, K::kInt, 0, 8, 1,
+               "LK levels searched from the guides' prediction (count; capped at lk_levels)"),
       AW_PARAM(S, lk_gain_normalize, K::kBool, 0, 1, 1,
                "scale each frame to the previous frame's mean brightness before LK"),
   };
@@ -42,6 +46,8 @@ bool FeatureParams::Check(std::vector<std::string>* errors) const {
   CheckFieldRanges(*this, kStage, errors);
   if (block_size_px % 2 == 0) errors->push_back("features.block_size_px must be odd");
   if (lk_window_px % 2 == 0) errors->push_back("features.lk_window_px must be odd");
+  if (lk_guide_features > 0 && lk_guide_features < 8)
+    errors->push_back("features.lk_guide_features must be 0 (off) or at least 8");
   if (4 * min_per_quadrant > target_total)
     errors->push_back("features.min_per_quadrant x 4 must not exceed features.target_total");
   return errors->size() == before;

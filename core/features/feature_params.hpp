@@ -50,6 +50,17 @@ struct FeatureParams {
   // (count; capped at lk_levels). The back-track starts at the feature's old position, which a
   // consistent track returns to, so it needs fewer levels than the forward search.
   int fb_levels = 1;
+  // Guided flow: this many features, spread over the live list, are searched over all lk_levels
+  // first; a homography fitted to them predicts where every other feature went in this frame,
+  // and those are searched from that prediction over only lk_guided_levels levels. A guided
+  // feature that is lost or fails the forward-backward check is searched again over all
+  // lk_levels without the prediction, and a frame whose guides give no homography (or with
+  // fewer than 2 x this many features) searches every feature over all lk_levels.
+  // 0 = off: every feature over all lk_levels, the previous behaviour exactly (count).
+  int lk_guide_features = 0;
+  // Guided flow: pyramid levels above the base image searched from the guides' prediction
+  // (count; capped at lk_levels).
+  int lk_guided_levels = 1;
   // Pyramidal LK assumes constant brightness; a gain change between frames (exposure flicker)
   // biases every flow vector by up to a few px. When on, each frame is scaled before its LK
   // pyramid is built so that its mean grey level matches the previous frame's pyramid.

@@ -5,11 +5,16 @@
 #include <cmath>
 #include <cstdlib>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
 namespace aw {
 namespace {
+
+// RANSAC threshold of the guides' homography, in pixels: LK's own error is far below it, and a
+// feature off the fitted plane by this much still starts well inside the window.
+constexpr double kGuideRansacPx = 2.0;
 
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -205,47 +210,48 @@ void FeatureTracker::Process(const cv::Mat& gray, const FeatureParams& params, F
 
   const QuadrantLayout layout = QuadrantLayout::For(gray.size(), params.border_margin_px);
   t0 = std::chrono::steady_clock::now();
+  flow_stats_ = FlowStats{};
   if (has_prev_ && !points_.empty()) {
-    const cv::Size win(params.lk_window_px, params.lk_window_px);
-    const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
-                                params.lk_iterations, params.lk_epsilon_px);
-    // No error output: OpenCV would spend one more window pass per feature on a number we do
-    // not use.
-    cv::calcOpticalFlowPyrLK(pyramids_[cur_], pyramids_[next], points_, fwd_, status_,
-                             cv::noArray(), win, params.lk_levels, crit);
-    const bool fb = params.fb_max_error_px > 0;
-    if (fb) {
-      // Back-track only what the forward pass kept (each feature is tracked on its own, so the
-      // others' results do not change), starting where the feature started: a consistent track
-      // needs no coarse levels to come back, so fb_levels (<= lk_levels) of them are searched.
-      back_from_.clear();
-      back_.clear();
-      for (size_t i = 0; i < points_.size(); ++i) {
-        if (!status_[i] || !std::isfinite(fwd_[i].x) || !std::isfinite(fwd_[i].y)) continue;
-        back_from_.push_back(fwd_[i]);
-        back_.push_back(points_[i]);
-      }
-      if (!back_from_.empty())
-        cv::calcOpticalFlowPyrLK(pyramids_[next], pyramids_[cur_], back_from_, back_, back_status_,
-                                 cv::noArray(), win, std::min(params.fb_levels, params.lk_levels),
-                                 crit, cv::OPTFLOW_USE_INITIAL_FLOW);
+    const size_t n = points_.size();
+    const bool guided = params.lk_guide_features > 0 &&
+                        params.lk_guided_levels < params.lk_levels &&
+                        n >= 2 * static_cast<size_t>(params.lk_guide_features);
+    if (guided) {
+      GuidedForward(next, params);
+    } else {
+      // No error output: OpenCV would spend one more window pass per feature on a number we do
+      // not use.
+      const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                  params.lk_iterations, params.lk_epsilon_px);
+      cv::calcOpticalFlowPyrLK(pyramids_[cur_], pyramids_[next], points_, fwd_, status_,
+                               cv::noArray(), cv::Size(params.lk_window_px, params.lk_window_px),
+                               params.lk_levels, crit);
     }
-    const float fb2 = static_cast<float>(params.fb_max_error_px * params.fb_max_error_px);
-    size_t k = 0;  // index into back_ of the next forward-tracked feature
-    for (size_t i = 0; i < points_.size(); ++i) {
+    const bool fb = params.fb_max_error_px > 0;
+    fb_ok_.assign(n, 1);
+    if (fb) TrackBack(nullptr, next, params);
+    if (flow_stats_.predicted) {
+      // A guided feature that got lost or came back elsewhere may have started from a wrong
+      // prediction (a moving object, parallax): search it again without one.
+      retry_idx_.clear();
+      for (int i : rest_idx_)
+        if (!Tracked(static_cast<size_t>(i)) || !fb_ok_[static_cast<size_t>(i)])
+          retry_idx_.push_back(i);
+      flow_stats_.retried = static_cast<int>(retry_idx_.size());
+      if (!retry_idx_.empty()) {
+        TrackForward(retry_idx_, next, params.lk_levels, false, params);
+        if (fb) TrackBack(&retry_idx_, next, params);
+      }
+    }
+    for (size_t i = 0; i < n; ++i) {
       const cv::Point2f p = points_[i], c = fwd_[i];
-      if (!status_[i] || !std::isfinite(c.x) || !std::isfinite(c.y)) {
+      if (!Tracked(i)) {
         out->discarded.push_back({p, p, DiscardReason::kLost});
         continue;
       }
-      if (fb) {
-        const cv::Point2f d = back_[k] - p;
-        const bool back_ok = back_status_[k] != 0;
-        ++k;
-        if (!back_ok || !(d.x * d.x + d.y * d.y <= fb2)) {
-          out->discarded.push_back({p, c, DiscardReason::kForwardBackward});
-          continue;
-        }
+      if (!fb_ok_[i]) {
+        out->discarded.push_back({p, c, DiscardReason::kForwardBackward});
+        continue;
       }
       const int q = layout.QuadrantOf(c);
       if (q < 0) {
@@ -269,6 +275,116 @@ void FeatureTracker::Process(const cv::Mat& gray, const FeatureParams& params, F
   prev_gray_ = gray;
   lk_gain_ = gain;
   has_prev_ = true;
+}
+
+void FeatureTracker::TrackForward(const std::vector<int>& idx, int next, int levels,
+                                  bool use_prediction, const FeatureParams& params) {
+  if (idx.empty()) return;
+  sub_from_.clear();
+  sub_to_.clear();
+  for (int i : idx) {
+    sub_from_.push_back(points_[static_cast<size_t>(i)]);
+    if (use_prediction) sub_to_.push_back(fwd_[static_cast<size_t>(i)]);
+  }
+  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, params.lk_iterations,
+                              params.lk_epsilon_px);
+  cv::calcOpticalFlowPyrLK(pyramids_[cur_], pyramids_[next], sub_from_, sub_to_, back_status_,
+                           cv::noArray(), cv::Size(params.lk_window_px, params.lk_window_px),
+                           levels, crit, use_prediction ? cv::OPTFLOW_USE_INITIAL_FLOW : 0);
+  for (size_t k = 0; k < idx.size(); ++k) {
+    const size_t i = static_cast<size_t>(idx[k]);
+    fwd_[i] = sub_to_[k];
+    status_[i] = back_status_[k];
+  }
+}
+
+void FeatureTracker::TrackBack(const std::vector<int>* idx, int next, const FeatureParams& params) {
+  // Back-track only what the forward pass kept (each feature is tracked on its own, so the
+  // others' results do not change), starting where the feature started: a consistent track
+  // needs no coarse levels to come back, so fb_levels (<= lk_levels) of them are searched.
+  back_from_.clear();
+  back_.clear();
+  retry_sub_.clear();
+  const size_t count = idx ? idx->size() : points_.size();
+  for (size_t k = 0; k < count; ++k) {
+    const size_t i = idx ? static_cast<size_t>((*idx)[k]) : k;
+    fb_ok_[i] = 1;
+    if (!Tracked(i)) continue;
+    back_from_.push_back(fwd_[i]);
+    back_.push_back(points_[i]);
+    retry_sub_.push_back(static_cast<int>(i));
+  }
+  if (back_from_.empty()) return;
+  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, params.lk_iterations,
+                              params.lk_epsilon_px);
+  cv::calcOpticalFlowPyrLK(pyramids_[next], pyramids_[cur_], back_from_, back_, back_status_,
+                           cv::noArray(), cv::Size(params.lk_window_px, params.lk_window_px),
+                           std::min(params.fb_levels, params.lk_levels), crit,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+  const float fb2 = static_cast<float>(params.fb_max_error_px * params.fb_max_error_px);
+  for (size_t k = 0; k < retry_sub_.size(); ++k) {
+    const size_t i = static_cast<size_t>(retry_sub_[k]);
+    const cv::Point2f d = back_[k] - points_[i];
+    fb_ok_[i] = back_status_[k] != 0 && d.x * d.x + d.y * d.y <= fb2 ? 1 : 0;
+  }
+}
+
+void FeatureTracker::GuidedForward(int next, const FeatureParams& params) {
+  const size_t n = points_.size();
+  const size_t guides = static_cast<size_t>(params.lk_guide_features);
+  fwd_.resize(n);
+  status_.assign(n, 0);
+  // Guides evenly spaced over the list (kept features first, then each quadrant's new ones).
+  guide_idx_.clear();
+  rest_idx_.clear();
+  size_t g = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (g < guides && i == g * n / guides) {
+      guide_idx_.push_back(static_cast<int>(i));
+      ++g;
+    } else {
+      rest_idx_.push_back(static_cast<int>(i));
+    }
+  }
+  TrackForward(guide_idx_, next, params.lk_levels, false, params);
+  flow_stats_.guides = static_cast<int>(guide_idx_.size());
+
+  guide_src_.clear();
+  guide_dst_.clear();
+  for (int i : guide_idx_) {
+    if (!Tracked(static_cast<size_t>(i))) continue;
+    guide_src_.push_back(points_[static_cast<size_t>(i)]);
+    guide_dst_.push_back(fwd_[static_cast<size_t>(i)]);
+  }
+  cv::Matx33d h;
+  bool predicted = false;
+  if (guide_src_.size() >= 8) {
+    const cv::Mat m =
+        cv::findHomography(guide_src_, guide_dst_, cv::RANSAC, kGuideRansacPx, inliers_);
+    if (!m.empty()) {
+      int in = 0;
+      for (unsigned char v : inliers_) in += v ? 1 : 0;
+      // Most tracked guides must agree: otherwise the frame has no one motion to predict with.
+      predicted = in >= 8 && 2 * static_cast<size_t>(in) >= guide_src_.size();
+      h = cv::Matx33d(m);
+    }
+  }
+  flow_stats_.predicted = predicted;
+  if (!predicted) {
+    TrackForward(rest_idx_, next, params.lk_levels, false, params);
+    return;
+  }
+  for (int i : rest_idx_) {
+    const cv::Point2f p = points_[static_cast<size_t>(i)];
+    const cv::Vec3d q = h * cv::Vec3d(p.x, p.y, 1.0);
+    cv::Point2f pred = p;
+    if (q[2] > 1e-9)
+      pred = cv::Point2f(static_cast<float>(q[0] / q[2]), static_cast<float>(q[1] / q[2]));
+    if (!std::isfinite(pred.x) || !std::isfinite(pred.y)) pred = p;
+    fwd_[static_cast<size_t>(i)] = pred;
+  }
+  flow_stats_.guided = static_cast<int>(rest_idx_.size());
+  TrackForward(rest_idx_, next, std::min(params.lk_guided_levels, params.lk_levels), true, params);
 }
 
 void FeatureTracker::Replenish(const cv::Mat& gray, const FeatureParams& params,

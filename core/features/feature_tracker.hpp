@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -66,6 +67,15 @@ class FeatureTracker {
   void Process(const cv::Mat& gray, const FeatureParams& params, FeatureFrame* out,
                StageTimings* timings);
 
+  // What the last Process() did in its flow step (FeatureParams::lk_guide_features).
+  struct FlowStats {
+    int guides = 0;          // features searched over all lk_levels to fit the prediction
+    int guided = 0;          // features searched from the prediction over lk_guided_levels
+    int retried = 0;         // guided features lost or inconsistent, searched again over all
+    bool predicted = false;  // the guides gave a homography that predicted the others
+  };
+  const FlowStats& flow_stats() const { return flow_stats_; }
+
   // Forgets the previous frame: the next Process() only seeds features.
   void Reset();
   bool has_previous() const { return has_prev_; }
@@ -84,6 +94,19 @@ class FeatureTracker {
   // Builds the LK pyramid of gray x gain (gain 1: gray itself).
   void BuildPyramid(const cv::Mat& gray, double gain, const FeatureParams& params,
                     std::vector<cv::Mat>* pyr);
+  // Tracks points_[i] for i in idx from the previous pyramid into the new one (`next`) over
+  // `levels` levels, from fwd_[i] when use_prediction (else from points_[i]); writes fwd_[i] and
+  // status_[i].
+  void TrackForward(const std::vector<int>& idx, int next, int levels, bool use_prediction,
+                    const FeatureParams& params);
+  // Forward-backward verdict fb_ok_[i] for every i in idx (all features when null) whose
+  // forward track succeeded.
+  void TrackBack(const std::vector<int>* idx, int next, const FeatureParams& params);
+  // Guide features tracked over all levels, the others from the guides' homography.
+  void GuidedForward(int next, const FeatureParams& params);
+  bool Tracked(size_t i) const {
+    return status_[i] && std::isfinite(fwd_[i].x) && std::isfinite(fwd_[i].y);
+  }
   void Replenish(const cv::Mat& gray, const FeatureParams& params, const QuadrantLayout& layout,
                  FeatureFrame* out);
 
@@ -101,7 +124,10 @@ class FeatureTracker {
 
   // Scratch reused every frame.
   std::vector<cv::Point2f> fwd_, back_from_, back_, corners_;
-  std::vector<unsigned char> status_, back_status_;
+  std::vector<unsigned char> status_, back_status_, fb_ok_, inliers_;
+  std::vector<int> guide_idx_, rest_idx_, retry_idx_, retry_sub_;
+  std::vector<cv::Point2f> sub_from_, sub_to_, guide_src_, guide_dst_;
+  FlowStats flow_stats_;
   cv::Mat mask_, scaled_;
   CornerSelector selector_;
 };

@@ -1,16 +1,19 @@
 // Runs the frame-local pipeline (features, flow, homography, detection stage) on raw gray frames
 // read from a file written by `aerowatch dump-gray`, one OpenCV thread, for a load-independent
 // figure:
-//   valgrind --tool=callgrind --collect-atstart=no aw_callgrind_detect FRAMES.gray
+//   valgrind --tool=callgrind --collect-atstart=no aw_callgrind_detect FRAMES.gray [PARAMS.json]
+// (PARAMS.json: a parameter file as `aerowatch params --out` writes it; default: the defaults)
 // Instructions are collected only inside Pipeline::Process for frames 1..n-1 (frame 0 only seeds
 // features); divide the reported Ir by the printed frame count.
 #include <cstdio>
+#include <exception>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "core/params/params_io.hpp"
 #include "core/pipeline/pipeline.hpp"
 
 #if __has_include(<valgrind/callgrind.h>)
@@ -22,7 +25,7 @@
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: aw_callgrind_detect FRAMES.gray\n");
+    std::fprintf(stderr, "usage: aw_callgrind_detect FRAMES.gray [PARAMS.json]\n");
     return 2;
   }
   std::ifstream in(argv[1], std::ios::binary);
@@ -41,7 +44,16 @@ int main(int argc, char** argv) {
     if (!in.read(reinterpret_cast<char*>(f.data), static_cast<std::streamsize>(w) * h)) break;
     frames.push_back(f);
   }
-  aw::Pipeline pipeline;
+  aw::Params params;
+  if (argc > 2) {
+    try {
+      params = aw::LoadParamsFile(argv[2]);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 3;
+    }
+  }
+  aw::Pipeline pipeline(params);
   int detections = 0;
   for (size_t i = 0; i < frames.size(); ++i) {
     if (i > 0) AW_TOGGLE();
