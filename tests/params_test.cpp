@@ -65,6 +65,7 @@ TEST(ParamsIo, SaveThenLoadGivesBackTheSameValues) {
   changed.features.target_total = defaults.features.target_total;
   changed.features.block_size_px = 7;
   changed.features.lk_window_px = 15;
+  changed.features.lk_guide_features = 24;  // 0 or >= 8
   changed.detect.min_area_px = 5;
   changed.detect.max_area_px = 5000;
   changed.looming.min_frames = defaults.looming.min_frames;
