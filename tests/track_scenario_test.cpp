@@ -119,9 +119,10 @@ TEST_P(ApproachScenario, EveryApproachingAircraftWarnedEarlyEnough) {
 }
 
 // Measured on the fixtures (detection runs with the shipped detection defaults, refreshed by
-// scripts/track-fixtures.sh; s before closest approach: first sustained detection / warning):
+// scripts/track-fixtures.sh, session 8 with guided flow; s before closest approach: first
+// sustained detection / warning):
 //   approach_with_crossing 0.74 / 0.44 (the bundled clip: the README's demo must warn)
-//   exposure_flicker       0.94 / 0.54
+//   exposure_flicker       0.94 / 0.64
 //   heavy_shake            0.57 / 0.34
 //   turning_approach_720p  - / 0.27  : the target (a 260 px wide aircraft at the end) is only
 //                          ever detected as pieces, never matched by a whole box (hence no

@@ -57,10 +57,14 @@ struct FeatureParams {
   // lk_levels without the prediction, and a frame whose guides give no homography (or with
   // fewer than 2 x this many features) searches every feature over all lk_levels.
   // 0 = off: every feature over all lk_levels, the previous behaviour exactly (count).
-  int lk_guide_features = 0;
+  // At 32 (with lk_guided_levels 0) flow costs 40 % fewer instructions at 720p, and the
+  // eval-detect / eval-suite tables moved no more than a trivial change of lk_epsilon_px moves
+  // them (session 8).
+  int lk_guide_features = 32;
   // Guided flow: pyramid levels above the base image searched from the guides' prediction
-  // (count; capped at lk_levels).
-  int lk_guided_levels = 1;
+  // (count; capped at lk_levels). 0: the base image only, which finds a feature within about
+  // half a window of its prediction; the others are searched again over all levels.
+  int lk_guided_levels = 0;
   // Pyramidal LK assumes constant brightness; a gain change between frames (exposure flicker)
   // biases every flow vector by up to a few px. When on, each frame is scaled before its LK
   // pyramid is built so that its mean grey level matches the previous frame's pyramid.
