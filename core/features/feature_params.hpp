@@ -50,6 +50,21 @@ struct FeatureParams {
   // (count; capped at lk_levels). The back-track starts at the feature's old position, which a
   // consistent track returns to, so it needs fewer levels than the forward search.
   int fb_levels = 1;
+  // Guided flow: this many features, spread over the live list, are searched over all lk_levels
+  // first; a homography fitted to them predicts where every other feature went in this frame,
+  // and those are searched from that prediction over only lk_guided_levels levels. A guided
+  // feature that is lost or fails the forward-backward check is searched again over all
+  // lk_levels without the prediction, and a frame whose guides give no homography (or with
+  // fewer than 2 x this many features) searches every feature over all lk_levels.
+  // 0 = off: every feature over all lk_levels, the previous behaviour exactly (count).
+  // At 32 (with lk_guided_levels 0) flow costs 40 % fewer instructions at 720p, and the
+  // eval-detect / eval-suite tables moved no more than a trivial change of lk_epsilon_px moves
+  // them (session 8).
+  int lk_guide_features = 32;
+  // Guided flow: pyramid levels above the base image searched from the guides' prediction
+  // (count; capped at lk_levels). 0: the base image only, which finds a feature within about
+  // half a window of its prediction; the others are searched again over all levels.
+  int lk_guided_levels = 0;
   // Pyramidal LK assumes constant brightness; a gain change between frames (exposure flicker)
   // biases every flow vector by up to a few px. When on, each frame is scaled before its LK
   // pyramid is built so that its mean grey level matches the previous frame's pyramid.
