@@ -49,6 +49,8 @@ aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
          "homography.fallback_model=off", "baseline.require_full_chain=false",
          "warning.min_side_growth_z=0"},
         &p);
+    p.track.ghost_radius_rel = 0;    // the paper tracks ghosts as objects
+    p.track.show_window_frames = 0;  // and shows every confirmed track
   } else if (name == "beyond") {
     aw::ApplyOverrides(
         {"track.association=hungarian", "track.camera_compensation=true", "track.lifecycle=true",

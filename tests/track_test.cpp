@@ -6,6 +6,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <tuple>
 
 #include "core/track/assignment.hpp"
 #include "core/track/hypothesis.hpp"
@@ -742,6 +743,84 @@ TEST(Tracker, NoHomographyAndNoDetectionsAreHarmless) {
   const TrackFrame f = Feed(&tr, 5, {Det(10, 10, 4, 4)}, cv::Matx33d::zeros(), false);
   ASSERT_EQ(f.tracks.size(), 1u);
   EXPECT_TRUE(std::isfinite(f.tracks[0].kalman_box_px.x));
+}
+
+// A target 12 x 8 px moving 6 px/frame, seen through a 3-frame baseline: each frame from the
+// fourth on also has its ghost, the same blob where the target was 3 frames before (18 px
+// behind, farther than the box is wide, so the two never join).
+struct GhostRun {
+  std::set<int> shown_ids;  // ids with a shown box from frame 10 on
+  int ghosts = 0;           // detections dropped as ghosts
+  int target_hits = 0;      // shown boxes from frame 10 on whose detection holds the target
+};
+GhostRun RunTargetWithGhost(double ghost_radius_rel, double speed_px) {
+  Params p;
+  p.baseline.frames = 3;
+  p.track.ghost_radius_rel = ghost_radius_rel;
+  Tracker tr(p);
+  GhostRun out;
+  for (int k = 0; k < 40; ++k) {
+    std::vector<Detection> d = {Det(100 + speed_px * k, 120, 12, 8)};
+    if (k >= 3) d.push_back(Det(100 + speed_px * (k - 3), 120, 12, 8));
+    const TrackFrame f = Feed(&tr, k, d);
+    out.ghosts += f.ghosts;
+    if (k < 10) continue;
+    for (const TrackReport& r : f.tracks) {
+      if (r.shown) out.shown_ids.insert(r.id);
+      if (r.shown && r.has_detection && r.detection_box_px.contains({100 + speed_px * k, 120}))
+        ++out.target_hits;
+    }
+  }
+  return out;
+}
+
+TEST(Tracker, GhostRejectionDropsTheBaselineGhostOfAMovingTarget) {
+  const GhostRun off = RunTargetWithGhost(0.0, 6.0);
+  EXPECT_EQ(off.ghosts, 0);
+  EXPECT_GE(off.shown_ids.size(), 2u) << "without the rule the ghost makes a track of its own";
+  const GhostRun on = RunTargetWithGhost(0.5, 6.0);
+  EXPECT_EQ(on.shown_ids.size(), 1u);
+  EXPECT_GE(on.ghosts, 34);  // frames 3..39 (the target's track must exist at frame k - 3)
+  EXPECT_EQ(on.target_hits, 30);
+  // A target that moves less than its size in 3 frames has no separate ghost: nothing of it
+  // may be dropped (the overlapping old blob is grouped with it).
+  const GhostRun slow = RunTargetWithGhost(0.5, 1.0);
+  EXPECT_EQ(slow.ghosts, 0);
+  EXPECT_EQ(slow.target_hits, 30);
+}
+
+TEST(Tracker, ShowWindowHidesAFlickeringClutterTrack) {
+  // Clutter at a fixed place detected 3 frames in every 7 (confirmed, then coasting 4 frames,
+  // re-detected before the 5-frame coast limit: never deleted), and a target detected in every
+  // frame but each 10th.
+  auto run = [](int window) {
+    Params p;
+    p.track.show_window_frames = window;
+    p.track.show_min_hit_ratio = 0.75;
+    Tracker tr(p);
+    int clutter_shown = 0, target_shown = 0, clutter_warned = 0;
+    for (int k = 0; k < 60; ++k) {
+      std::vector<Detection> d;
+      if (k % 10 != 9) d.push_back(Det(300 + 2.0 * k, 100, 12, 8));
+      if (k % 7 < 3) d.push_back(Det(80, 200, 10, 10));
+      const TrackFrame f = Feed(&tr, k, d);
+      for (const TrackReport& r : f.tracks) {
+        const bool clutter = std::abs(r.kalman_box_px.x + r.kalman_box_px.width / 2 - 80) < 10;
+        if (!r.shown) continue;
+        if (k >= 20) (clutter ? clutter_shown : target_shown) += 1;
+        if (clutter && r.warning) ++clutter_warned;
+      }
+    }
+    return std::tuple{clutter_shown, target_shown, clutter_warned};
+  };
+  const auto [clutter_off, target_off, warned_off] = run(0);
+  EXPECT_GE(clutter_off, 30);  // of 40 frames from 20 on
+  EXPECT_EQ(target_off, 40);
+  const auto [clutter_on, target_on, warned_on] = run(20);
+  EXPECT_EQ(clutter_on, 0);
+  EXPECT_EQ(target_on, 40);
+  EXPECT_EQ(warned_on, 0);
+  (void)warned_off;
 }
 
 }  // namespace

@@ -40,8 +40,11 @@ struct TrackReport {
   double growth_per_s = 0;        // d log(size)/dt (1/s); NaN when unknown
   double growth_sigma_per_s = 0;  // its robust standard error (1/s); NaN when unknown
   double bearing_rate_px_s = 0;   // camera-compensated centre drift (px/s); NaN when unknown
-  bool warning = false;           // the warning decision holds in this frame
-  int first_warning_frame = -1;   // 0-based frame of the first warning, -1 if none yet
+  // Confirmed or coasting and, with track.show_window_frames, detected often enough lately:
+  // the track has a tracks.csv row in this frame.
+  bool shown = false;
+  bool warning = false;          // the warning decision holds in this frame
+  int first_warning_frame = -1;  // 0-based frame of the first warning, -1 if none yet
 };
 
 struct TrackFrame {
@@ -50,6 +53,7 @@ struct TrackFrame {
   std::vector<TrackReport> tracks;   // alive tracks and the ones ended in this frame, by id
   int warnings = 0;                  // tracks whose warning holds in this frame
   std::vector<int> new_warning_ids;  // tracks whose first warning is this frame
+  int ghosts = 0;                    // input detections dropped as ghosts (ghost_radius_rel)
   double step_ms = 0;  // wall time of Tracker::Step for this frame (set by RunTrackOnFrames)
 };
 

@@ -40,6 +40,16 @@ const std::vector<FieldDesc<TrackParams>>& TrackParams::Fields() {
       AW_PARAM(S, group_gap_rel, K::kFloat, 0.0, 5.0, 0.01,
                "merge detections at most this fraction of the smaller box's side apart "
                "(ratio; 0 = off)"),
+      AW_PARAM(S, ghost_radius_rel, K::kFloat, 0.0, 2.0, 0.05,
+               "drop a detection this close (fraction of the box side) to where a track was "
+               "baseline.frames ago, once the track has moved away: the baseline's ghost "
+               "(ratio; 0 = off)"),
+      AW_PARAM(S, show_window_frames, K::kInt, 0, 64, 1,
+               "show (and let warn) a confirmed track only while it was detected in "
+               "show_min_hit_ratio of its last this many frames (frames; 0 = always)"),
+      AW_PARAM(S, show_min_hit_ratio, K::kFloat, 0.0, 1.0, 0.05,
+               "share of the last show_window_frames frames a shown track was detected in "
+               "(ratio)"),
   };
   return fields;
 }

@@ -8,7 +8,8 @@
 //   looming.ground_relative=false kalman.meas_rel_size=0 warning.mode=probability
 //   track.group_margin_rel=0 track.group_gap_rel=0 looming.fit=theil_sen looming.size_source=box
 //   track.rebirth_frames=0 track.coast_gate_px_per_frame=0 hypothesis.gap_per_frame=false
-//   warning.min_side_growth_z=0; every other value of those switches is beyond the paper
+//   warning.min_side_growth_z=0 track.ghost_radius_rel=0 track.show_window_frames=0; every
+//   other value of those switches is beyond the paper
 // (`aerowatch eval-suite --config paper` applies exactly these).
 #pragma once
 
@@ -75,6 +76,29 @@ struct TrackParams {
   // Gap rule: two unclaimed detections whose boxes are at most this fraction of the smaller
   // box's larger side apart are one measurement (single linkage). Ratio; 0 = off.
   double group_gap_rel = 0.0;
+  // Ghost rejection (beyond the paper), for a temporal baseline (baseline.frames = N > 1
+  // without baseline.ghost_suppression): the difference against frame t-N also shows each
+  // moving object where it was in frame t-N (its ghost). A detection is a track's ghost, and is
+  // dropped before grouping and association (it neither feeds nor starts a track), when
+  //  - its centre lies within this fraction r of the larger side of the track's detection box
+  //    of frame t-N (carried into frame t's pixels), closer to it than to the track's predicted
+  //    centre, and the prediction has moved from that box by at least 2r of its width or of
+  //    its height (so the two cannot be one blob); or
+  //  - (for a track whose old boxes are unions of object and ghost) its centre lies within r
+  //    of its larger side of another detection near the prediction minus N frames of the
+  //    track's velocity, that shift again being at least 2r of its width or height.
+  // Otherwise the ghost is merged into the object's box, pulls the track back N frames, or
+  // starts a second track trailing the object. Ratio; 0 = off (paper).
+  double ghost_radius_rel = 0.0;
+  // Shown tracks (beyond the paper): a confirmed or coasting track is shown (a tracks.csv row,
+  // TrackReport::shown) and may warn only while it was detected in at least show_min_hit_ratio
+  // of its last show_window_frames frames (of all its frames while it is younger). Clutter that
+  // a temporal baseline makes persistent (parallax, misregistered edges) flickers: it is
+  // confirmed by three hits in a row, then coasts and is re-detected, and draws a box in most
+  // frames although it is detected in few. Frames, at most 64; 0 = off (every confirmed or
+  // coasting track is shown).
+  int show_window_frames = 0;
+  double show_min_hit_ratio = 0.75;  // ratio of frames with a detection in the window
 
   static constexpr const char* kStage = "track";
   static const std::vector<FieldDesc<TrackParams>>& Fields();

@@ -15,7 +15,7 @@ namespace aw {
 int AddTrackRows(const TrackFrame& f, std::vector<MotRow>* rows) {
   int shown = 0;
   for (const TrackReport& t : f.tracks) {
-    if (t.state != TrackState::kConfirmed && t.state != TrackState::kCoasting) continue;
+    if (!t.shown) continue;
     ++shown;
     MotRow r;
     r.frame = f.frame_index + 1;

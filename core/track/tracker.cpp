@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -77,10 +78,66 @@ Tracker::Track Tracker::NewTrack(const Detection& d, int frame, double time_s) {
   // First detection: p_obj = 0.5 and no connection term (p_con = p_ref contributes 0).
   t.log_likelihood = UpdateLogLikelihood(
       0.0, {HypothesisTerm{params_.hypothesis.reference_probability, 0.5}}, params_.hypothesis);
+  t.hit_bits = 1;
+  t.frames_alive = 1;
   t.history.push_back(MakeSample(d, time_s));
+  if (params_.track.ghost_radius_rel > 0) t.recent_boxes_px.emplace_back(frame, d.bbox_px);
   t.state = (!params_.track.lifecycle || params_.track.confirm_hits > 1) ? TrackState::kTentative
                                                                          : TrackState::kConfirmed;
   return t;
+}
+
+// A box of this size moved by `shift` is clear of its old place along at least one axis by
+// `rel` times its extent there.
+static bool Apart(const cv::Point2d& shift, const cv::Rect2d& box, double rel) {
+  return std::abs(shift.x) >= rel * box.width || std::abs(shift.y) >= rel * box.height;
+}
+
+std::vector<char> Tracker::GhostDetections(const std::vector<Detection>& input,
+                                           int frame_index) const {
+  std::vector<char> ghost(input.size(), 0);
+  const double r = params_.track.ghost_radius_rel;
+  if (r <= 0 || input.empty()) return ghost;
+  const int n = params_.baseline.frames;
+  const int base_frame = frame_index - n;
+  for (const Track& t : tracks_) {
+    // Pair rule: of two detections near a moving track, one n frames of the track's velocity
+    // behind the other is the ghost (this needs no clean history: a track whose object and
+    // ghost were one blob until now has only union boxes in it).
+    if (t.velocity_init && t.detections >= 2) {
+      const cv::Rect2d pred = t.kf.Box();
+      const cv::Point2d pred_c(pred.x + pred.width / 2, pred.y + pred.height / 2);
+      const cv::Point2d shift(n * t.kf.state()(1), n * t.kf.state()(3));
+      const double reach = std::max(pred.width, pred.height) + cv::norm(shift);
+      for (size_t a = 0; a < input.size(); ++a) {
+        const cv::Point2d ca = CentreOf(input[a]);
+        if (cv::norm(ca - pred_c) > reach) continue;
+        for (size_t b = 0; b < input.size(); ++b) {
+          if (b == a) continue;
+          const cv::Rect2d& bb = input[b].bbox_px;
+          const double side = std::max(bb.width, bb.height);
+          if (!Apart(shift, bb, 2 * r)) continue;  // would be one blob with its object
+          const cv::Point2d cb = CentreOf(input[b]);
+          if (cv::norm(cb - (ca - shift)) <= r * side) ghost[b] = 1;
+        }
+      }
+    }
+    for (const auto& [frame, box] : t.recent_boxes_px) {
+      if (frame != base_frame) continue;
+      const double side = std::max(box.width, box.height);
+      const cv::Point2d old_c(box.x + box.width / 2, box.y + box.height / 2);
+      const cv::Rect2d pred = t.kf.Box();
+      const cv::Point2d pred_c(pred.x + pred.width / 2, pred.y + pred.height / 2);
+      if (!Apart(pred_c - old_c, box, 2 * r)) break;  // not moved away: no separate ghost
+      for (size_t k = 0; k < input.size(); ++k) {
+        const cv::Point2d c = CentreOf(input[k]);
+        const double d_old = cv::norm(c - old_c);
+        if (d_old <= r * side && d_old < cv::norm(c - pred_c)) ghost[k] = 1;
+      }
+      break;
+    }
+  }
+  return ghost;
 }
 
 double Tracker::MatchDistancePx(int misses) const {
@@ -180,6 +237,17 @@ void Tracker::Associate(const std::vector<Detection>& dets, const std::vector<in
   for (size_t i = 0; i < nt; ++i) (*track_to_det)[i] = sol[i];
 }
 
+bool Tracker::Shown(const Track& t) const {
+  if (t.state != TrackState::kConfirmed && t.state != TrackState::kCoasting) return false;
+  const TrackParams& tp = params_.track;
+  if (tp.show_window_frames <= 0) return true;
+  const int n = std::min(t.frames_alive, tp.show_window_frames);
+  if (n <= 0) return true;
+  const uint64_t mask = n >= 64 ? ~uint64_t{0} : ((uint64_t{1} << n) - 1);
+  const int hits = std::popcount(t.hit_bits & mask);
+  return hits >= tp.show_min_hit_ratio * n;
+}
+
 bool Tracker::WarningDecision(const Track& t, double probability) const {
   const WarningParams& w = params_.warning;
   const bool prob_ok = probability > w.probability_threshold;
@@ -229,6 +297,7 @@ TrackReport Tracker::Report(const Track& t, bool had_prev, const cv::Rect2d& pre
   r.growth_per_s = t.looming.ok ? t.looming.growth_per_s : nan;
   r.growth_sigma_per_s = t.looming.ok ? t.looming.growth_sigma_per_s : nan;
   r.bearing_rate_px_s = t.looming.ok ? t.looming.bearing_rate_px_s : nan;
+  r.shown = Shown(t);
   r.warning = t.warning;
   r.first_warning_frame = t.first_warning_frame;
   return r;
@@ -236,7 +305,7 @@ TrackReport Tracker::Report(const Track& t, bool had_prev, const cv::Rect2d& pre
 
 TrackFrame Tracker::Step(const TrackerInput& in) {
   static const std::vector<Detection> kNone;
-  const std::vector<Detection>& input = in.detections ? *in.detections : kNone;
+  const std::vector<Detection>& all_input = in.detections ? *in.detections : kNone;
   const TrackParams& tp = params_.track;
   const HypothesisParams& hp = params_.hypothesis;
   if (prev_frame_ >= 0 && in.frame_index > prev_frame_ && in.time_s > prev_time_s_)
@@ -266,6 +335,13 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
         }
         s.centre_px = MapPoint(in.curr_from_prev, s.centre_px);
       }
+      for (auto& fb : t.recent_boxes_px) {
+        const cv::Point2d c = MapPoint(
+            in.curr_from_prev,
+            cv::Point2d(fb.second.x + fb.second.width / 2, fb.second.y + fb.second.height / 2));
+        fb.second.x = c.x - fb.second.width / 2;
+        fb.second.y = c.y - fb.second.height / 2;
+      }
       if (tp.camera_compensation) {
         t.kf.ApplyHomography(in.curr_from_prev);
         t.ref_centre_px = MapPoint(in.curr_from_prev, t.ref_centre_px);
@@ -273,8 +349,28 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     }
     t.kf.Predict(params_.kalman);
   };
-  for (Track& t : tracks_) carry(t);
+  for (Track& t : tracks_) {
+    while (!t.recent_boxes_px.empty() &&
+           t.recent_boxes_px.front().first < in.frame_index - params_.baseline.frames)
+      t.recent_boxes_px.pop_front();
+    carry(t);
+  }
   for (Track& t : dead_) carry(t);
+
+  // 1b. Ghost rejection: the input without the tracks' ghosts; input_of maps back.
+  TrackFrame out;
+  std::vector<Detection> unghosted;
+  std::vector<int> input_of;
+  const std::vector<char> ghost = GhostDetections(all_input, in.frame_index);
+  for (size_t k = 0; k < all_input.size(); ++k) {
+    if (ghost[k]) {
+      ++out.ghosts;
+      continue;
+    }
+    unghosted.push_back(all_input[k]);
+    input_of.push_back(static_cast<int>(k));
+  }
+  const std::vector<Detection>& input = out.ghosts > 0 ? unghosted : all_input;
 
   // 2. Fragment grouping (core/track/fragments.hpp): the measurements are the groups.
   const bool grouping = tp.group_margin_rel > 0 || tp.group_gap_rel > 0;
@@ -341,7 +437,8 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     dead_ = std::move(still_dead);
   }
 
-  TrackFrame out;
+  if (out.ghosts > 0)
+    for (int& k : input_index) k = input_of[static_cast<size_t>(k)];
   out.frame_index = in.frame_index;
   out.time_s = in.time_s;
   std::vector<Track> next;
@@ -351,7 +448,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
   auto finish = [&](Track& t, bool had_prev, const cv::Rect2d& prev_box, int det_index) {
     const double prob = ApproachProbability(t.log_likelihood, hp);
     if (det_index >= 0 && t.state == TrackState::kConfirmed) {
-      t.warning = WarningDecision(t, prob);
+      t.warning = Shown(t) && WarningDecision(t, prob);
       if (t.warning && t.first_warning_frame < 0) {
         t.first_warning_frame = in.frame_index;
         out.new_warning_ids.push_back(t.id);
@@ -368,6 +465,8 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     Track& t = tracks_[i];
     const int k = track_to_det[i];
     const cv::Rect2d prev_box = t.last_box_px;
+    t.hit_bits = (t.hit_bits << 1) | (k >= 0 ? 1u : 0u);
+    ++t.frames_alive;
     if (k < 0) {
       ++t.misses;
       t.consecutive_hits = 0;
@@ -455,6 +554,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
         t.state == TrackState::kConfirmed)
       t.state = TrackState::kConfirmed;
     t.history.push_back(MakeSample(d, in.time_s));
+    if (tp.ghost_radius_rel > 0) t.recent_boxes_px.emplace_back(in.frame_index, d.bbox_px);
     while (static_cast<int>(t.history.size()) > params_.looming.window_frames)
       t.history.pop_front();
     {

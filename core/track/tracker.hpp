@@ -7,6 +7,7 @@
 // GUI replays tracking from a checkpoint when a track.* slider moves).
 #pragma once
 
+#include <cstdint>
 #include <deque>
 #include <vector>
 
@@ -59,6 +60,12 @@ class Tracker {
     double first_area_px = 0;
     double log_likelihood = 0;
     std::deque<Sample> history;
+    // track.ghost_radius_rel > 0: the detection boxes of the last baseline.frames frames, by
+    // frame, carried into the current frame's pixels (centre mapped, size kept).
+    std::deque<std::pair<int, cv::Rect2d>> recent_boxes_px;
+    // Detection per frame since birth, newest in bit 0 (track.show_window_frames).
+    uint64_t hit_bits = 0;
+    int frames_alive = 0;
     LoomingEstimate looming;
     // warning.min_side_growth_z > 0: the same fit on the smaller side's samples.
     LoomingEstimate side_looming;
@@ -68,6 +75,8 @@ class Tracker {
     int deleted_frame = -1;      // deleted tracks: frame index of the deletion
   };
 
+  // Per input detection: 1 when it is a track's ghost (track.ghost_radius_rel).
+  std::vector<char> GhostDetections(const std::vector<Detection>& input, int frame_index) const;
   Track NewTrack(const Detection& d, int frame, double time_s);
   // owner: per detection the only track that may take it (fragment groups), or -1.
   void Associate(const std::vector<Detection>& dets, const std::vector<int>& owner,
@@ -79,6 +88,8 @@ class Tracker {
   bool InGate(const Track& t, const Detection& d) const;
   Sample MakeSample(const Detection& d, double time_s) const;
   bool WarningDecision(const Track& t, double probability) const;
+  // Confirmed or coasting, and detected often enough lately (track.show_window_frames).
+  bool Shown(const Track& t) const;
   // det_index into dets (the grouped measurements); input_index the input detection reported.
   TrackReport Report(const Track& t, bool had_prev, const cv::Rect2d& prev_box, int det_index,
                      int input_index, const std::vector<Detection>& dets) const;
