@@ -58,6 +58,7 @@ aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
          "looming.ground_relative=true", "track.max_tentative_coast_frames=8",
          "warning.mode=either", "warning.probability_threshold=0.75"},
         &p);
+    p.track.show_window_frames = 0;  // shows every confirmed track, as before the rule
   } else if (name != "default") {
     throw aw::Error(aw::ExitCode::kUsage,
                     "eval-suite: unknown configuration '" + name + "' (paper|beyond|default)");

@@ -192,13 +192,14 @@ TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
   std::sort(changed.begin(), changed.end());
   EXPECT_EQ(changed, (std::vector<std::string>{"baseline.frames", "baseline.require_full_chain",
                                                "track.ghost_radius_rel", "track.min_area_growth",
-                                               "track.show_window_frames", "warning.max_ttc_s",
+                                               "track.show_min_hit_ratio", "warning.max_ttc_s",
                                                "warning.min_side_growth_z"}));
   EXPECT_EQ(preset.baseline.frames, 3);
   EXPECT_TRUE(preset.baseline.require_full_chain);
   EXPECT_DOUBLE_EQ(preset.warning.min_side_growth_z, 2.5);
   EXPECT_DOUBLE_EQ(preset.track.ghost_radius_rel, 0.5);
   EXPECT_EQ(preset.track.show_window_frames, 20);
+  EXPECT_DOUBLE_EQ(preset.track.show_min_hit_ratio, 0.75);
 }
 
 TEST(ParamsCli, SetIsRejectedBeforeWorkWithExitCode3) {

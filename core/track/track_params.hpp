@@ -92,13 +92,15 @@ struct TrackParams {
   double ghost_radius_rel = 0.0;
   // Shown tracks (beyond the paper): a confirmed or coasting track is shown (a tracks.csv row,
   // TrackReport::shown) and may warn only while it was detected in at least show_min_hit_ratio
-  // of its last show_window_frames frames (of all its frames while it is younger). Clutter that
-  // a temporal baseline makes persistent (parallax, misregistered edges) flickers: it is
+  // of its last show_window_frames frames (of all its frames while it is younger). Clutter
+  // (parallax, misregistered edges; more of it with a temporal baseline) flickers: it is
   // confirmed by three hits in a row, then coasts and is re-detected, and draws a box in most
   // frames although it is detected in few. Frames, at most 64; 0 = off (every confirmed or
-  // coasting track is shown).
-  int show_window_frames = 0;
-  double show_min_hit_ratio = 0.75;  // ratio of frames with a detection in the window
+  // coasting track is shown, paper). Default 20 at 0.5: on the real clips a third fewer false
+  // boxes per frame, every recall and warning unchanged (0.75, as in long_baseline.json, hides
+  // more clutter and loses IR_HELICOPTER_022's only track with the one-frame baseline).
+  int show_window_frames = 20;
+  double show_min_hit_ratio = 0.5;  // ratio of frames with a detection in the window
 
   static constexpr const char* kStage = "track";
   static const std::vector<FieldDesc<TrackParams>>& Fields();
