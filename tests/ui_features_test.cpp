@@ -356,6 +356,8 @@ TEST_F(UiFeatures, ColourFrameWithAGrayToggle) {
 // Three confirmed tracks on top of each other: their labels are laid out without overlap.
 class CrowdedTracks : public aw::test::SyntheticProcessor {
  public:
+  // Bit i: track i has a tracks.csv row in the frame (TrackReport::shown).
+  explicit CrowdedTracks(int shown_mask = 7) : shown_mask_(shown_mask) {}
   aw::FrameResultPtr Compute(int k, const aw::Params& p) override {
     auto r = std::make_shared<aw::FrameResult>(*SyntheticProcessor::Compute(k, p));
     auto tf = std::make_shared<aw::TrackFrame>();
@@ -363,6 +365,7 @@ class CrowdedTracks : public aw::test::SyntheticProcessor {
       aw::TrackReport t;
       t.id = 10 + i;
       t.state = aw::TrackState::kConfirmed;
+      t.shown = shown_mask_ & (1 << i);
       t.kalman_box_px = cv::Rect2d(200 + 3 * i, 150 + 2 * i, 30, 20);
       t.probability = 0.3 + 0.1 * i;
       t.ttc_s = 4.5;
@@ -371,6 +374,9 @@ class CrowdedTracks : public aw::test::SyntheticProcessor {
     r->tracks = tf;
     return r;
   }
+
+ private:
+  int shown_mask_;
 };
 
 TEST(UiLabels, TrackLabelsDoNotOverlap) {
@@ -387,6 +393,16 @@ TEST(UiLabels, TrackLabelsDoNotOverlap) {
       const bool overlap = a0.x < b1.x && b0.x < a1.x && a0.y < b1.y && b0.y < a1.y;
       EXPECT_FALSE(overlap) << "labels " << i << " and " << j << " overlap";
     }
+}
+
+// Confirmed tracks that tracks.csv leaves out in this frame (track.show_window_frames: detected
+// too rarely lately) are drawn faint and get no label; the shown ones keep theirs.
+TEST(UiLabels, OnlyShownTracksAreLabelled) {
+  aw::ui::OsmesaTarget target(cv::Size(1280, 800));
+  App app(&target);
+  app.OpenProcessor(std::make_unique<CrowdedTracks>(0b101), "crowded");
+  Settle(&app);
+  EXPECT_EQ(app.viewport().track_labels.size(), 2u);
 }
 
 }  // namespace

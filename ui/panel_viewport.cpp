@@ -239,14 +239,17 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
     for (const TrackReport& tr : r.tracks->tracks) {
       if (tr.state == TrackState::kDeleted) continue;
       const bool selected = tr.id == s.selected_track;
-      const float thick = selected ? 3.0f : 1.6f;
+      // Tracks without a tracks.csv row in this frame (tentative, or detected too rarely
+      // lately: track.show_window_frames) are drawn faint and unlabelled unless selected.
+      const bool quiet = !tr.shown && !selected && !tr.warning;
+      const float ta = quiet ? 0.4f * a : a;
+      const float thick = selected ? 3.0f : quiet ? 1.0f : 1.6f;
       if (tr.has_prev_box)
-        DrawRect(dl, t, tr.prev_box_px, WithAlpha(colors::kTrackPrevious, a), 1.2f);
+        DrawRect(dl, t, tr.prev_box_px, WithAlpha(colors::kTrackPrevious, ta), 1.2f);
       if (tr.has_detection)
-        DrawRect(dl, t, tr.detection_box_px, WithAlpha(colors::kTrackCurrent, a), thick);
-      DrawRect(dl, t, tr.kalman_box_px, WithAlpha(colors::kTrackKalman, a), thick);
-      // Labels for confirmed tracks, the selected one and warnings; tentative ones stay quiet.
-      if (tr.state == TrackState::kTentative && !selected && !tr.warning) continue;
+        DrawRect(dl, t, tr.detection_box_px, WithAlpha(colors::kTrackCurrent, ta), thick);
+      DrawRect(dl, t, tr.kalman_box_px, WithAlpha(colors::kTrackKalman, ta), thick);
+      if (quiet) continue;
       if (std::isfinite(tr.ttc_s) && tr.ttc_s > 0)
         std::snprintf(buf, sizeof buf, "#%d p %.2f tau %.1fs", tr.id, tr.probability, tr.ttc_s);
       else

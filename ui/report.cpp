@@ -87,7 +87,7 @@ namespace {
 constexpr int kMaxKeyTracks = 24;      // tracks whose key frames are drawn (warned ones always)
 constexpr int kMaxStrips = 24;         // warning stage strips
 constexpr int kMaxSheetCells = 240;    // contact sheet cells
-constexpr int kNotableMinFrames = 10;  // a confirmed track this long is shown
+constexpr int kNotableMinFrames = 10;  // a track with tracks.csv rows and this long is shown
 constexpr int kKeyMaxW = 960, kKeyMaxH = 720;
 constexpr int kStripCellW = 400;
 constexpr int kSheetCellW = 320;
@@ -150,7 +150,7 @@ struct KeyFrame {
 };
 struct TrackKeys {
   KeyFrame first, warning, largest;
-  bool confirmed = false;
+  bool shown = false;  // had a tracks.csv row (TrackReport::shown) in some frame
   bool drawn = false;
 };
 
@@ -238,8 +238,7 @@ class ReportBuilder {
       AddToTrackSummary(t, k, &tracks_[t.id]);
 
       TrackKeys& keys = keys_[t.id];
-      if (t.state == TrackState::kConfirmed || t.state == TrackState::kCoasting)
-        keys.confirmed = true;
+      if (t.shown) keys.shown = true;
       if (!keys.first.frame && t.has_detection) keys.first = {framed(), k, 0};
       if (t.has_detection) {
         const double a = t.detection_box_px.area();
@@ -343,7 +342,7 @@ class ReportBuilder {
     const TrackSummary& s = tracks_.at(id);
     const TrackKeys& k = keys_.at(id);
     return s.first_warning_frame >= 0 ||
-           (k.confirmed && s.last_frame - s.first_frame + 1 >= kNotableMinFrames);
+           (k.shown && s.last_frame - s.first_frame + 1 >= kNotableMinFrames);
   }
 
   // The track ended (or the clip did): draw its key frames if it is one the page shows.
@@ -691,7 +690,7 @@ class ReportBuilder {
                         ? std::string("<span class=\"ok\">none</span>")
                         : "<span class=\"warn\">" + std::to_string(warnings.size()) + "</span>");
     row("tracks", std::to_string(tracks_.size()) + " in all, " + std::to_string(rows_.size()) +
-                      " shown (warned, or confirmed for at least " +
+                      " shown (warned, or with a tracks.csv row and at least " +
                       std::to_string(kNotableMinFrames) + " frames)");
     h += "</table>\n";
     if (!warnings.empty()) {
