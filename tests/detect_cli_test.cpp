@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/common/fs_util.hpp"
+#include "core/pipeline/detect_io.hpp"
 #include "core/video/video_writer.hpp"
 #include "tests/detect_scene.hpp"
 #include "tests/test_support.hpp"
@@ -60,6 +61,18 @@ TEST(DetectCli, WritesFramesAndDetectionsAndEvalScoresThem) {
             0u);
   EXPECT_NE(frames[0].find("reprojection_error_px"), std::string::npos);
   EXPECT_EQ(frames[1].rfind("1,", 0), 0u);  // 1-based
+  // Guided flow (the default): from the second frame on, the guides of this rigid textured
+  // scene predict the other features, most of them need no second search, and frames.csv says
+  // so; the first frame has nothing to track.
+  const std::vector<FrameRow> rows = ReadFramesCsv(tmp / "run/frames.csv");
+  ASSERT_EQ(rows.size(), 40u);
+  EXPECT_FALSE(rows[0].flow_predicted);
+  EXPECT_EQ(rows[0].flow_guided, 0);
+  for (size_t k = 1; k < rows.size(); ++k) {
+    EXPECT_TRUE(rows[k].flow_predicted) << "frame " << k + 1;
+    EXPECT_GT(rows[k].flow_guided, 0) << "frame " << k + 1;
+    EXPECT_LE(rows[k].flow_retried, rows[k].flow_guided / 4) << "frame " << k + 1;
+  }
   const auto dets = Lines(tmp / "run/detections.csv");
   ASSERT_GE(dets.size(), 2u);
   EXPECT_EQ(dets[0], "frame,x,y,w,h,area,mean_diff");

@@ -263,6 +263,7 @@ void FeatureTracker::Process(const cv::Mat& gray, const FeatureParams& params, F
       ++out->per_quadrant[static_cast<size_t>(q)];
     }
   }
+  out->flow = flow_stats_;
   if (timings) timings->flow_ms = MsSince(t0);
 
   t0 = std::chrono::steady_clock::now();

@@ -67,13 +67,9 @@ class FeatureTracker {
   void Process(const cv::Mat& gray, const FeatureParams& params, FeatureFrame* out,
                StageTimings* timings);
 
-  // What the last Process() did in its flow step (FeatureParams::lk_guide_features).
-  struct FlowStats {
-    int guides = 0;          // features searched over all lk_levels to fit the prediction
-    int guided = 0;          // features searched from the prediction over lk_guided_levels
-    int retried = 0;         // guided features lost or inconsistent, searched again over all
-    bool predicted = false;  // the guides gave a homography that predicted the others
-  };
+  // What the last Process() did in its flow step (FeatureParams::lk_guide_features); also in
+  // FeatureFrame::flow.
+  using FlowStats = aw::FlowStats;
   const FlowStats& flow_stats() const { return flow_stats_; }
 
   // Forgets the previous frame: the next Process() only seeds features.

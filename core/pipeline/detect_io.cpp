@@ -33,6 +33,9 @@ FrameRow SummarizeFrame(const FrameResult& r) {
   row.inliers = r.homography.inliers;
   row.homography_ok = r.homography.ok;
   row.homography_fallback = r.homography.fallback;
+  row.flow_predicted = r.features.flow.predicted;
+  row.flow_guided = r.features.flow.guided;
+  row.flow_retried = r.features.flow.retried;
   row.status = r.homography.status;
   row.residual_px = r.homography.residual_px;
   row.detections = static_cast<int>(r.confirmed_detections().size());
@@ -49,7 +52,8 @@ const char* const kFramesCsvHeader =
     "homography_status,reprojection_error_px,detections,threshold,decode_error,"
     "h00,h01,h02,h10,h11,h12,h20,h21,h22,"
     "pyramid_ms,flow_ms,features_ms,homography_ms,warp_ms,difference_ms,threshold_ms,"
-    "morphology_ms,blobs_ms,total_ms,raw_detections,homography_fallback";
+    "morphology_ms,blobs_ms,total_ms,raw_detections,homography_fallback,flow_predicted,"
+    "flow_guided,flow_retried";
 
 std::string FormatFrameRow(const FrameRow& r) {
   char buf[256];
@@ -67,6 +71,8 @@ std::string FormatFrameRow(const FrameRow& r) {
   s += ',';
   s += std::to_string(r.raw_detections);
   s += r.homography_fallback ? ",1" : ",0";
+  s += r.flow_predicted ? ",1," : ",0,";
+  s += std::to_string(r.flow_guided) + ',' + std::to_string(r.flow_retried);
   return s;
 }
 
@@ -172,6 +178,9 @@ std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
   const int cin = t.Column("inliers");
   const int craw = t.Column("raw_detections");      // absent before temporal support existed
   const int cfb = t.Column("homography_fallback");  // absent before the fallback existed
+  const int cfp = t.Column("flow_predicted");       // the flow_* columns: absent before
+  const int cfg = t.Column("flow_guided");          // guided flow existed
+  const int cfr = t.Column("flow_retried");
   std::vector<FrameRow> rows;
   for (const auto& r : t.rows) {
     FrameRow f;
@@ -186,6 +195,11 @@ std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
     if (cerr >= 0) f.residual_px = r[static_cast<size_t>(cerr)];
     if (cin >= 0) f.inliers = static_cast<int>(r[static_cast<size_t>(cin)]);
     f.homography_fallback = cfb >= 0 && r[static_cast<size_t>(cfb)] == 1;
+    f.flow_predicted = cfp >= 0 && r[static_cast<size_t>(cfp)] == 1;
+    if (cfg >= 0 && std::isfinite(r[static_cast<size_t>(cfg)]))
+      f.flow_guided = static_cast<int>(r[static_cast<size_t>(cfg)]);
+    if (cfr >= 0 && std::isfinite(r[static_cast<size_t>(cfr)]))
+      f.flow_retried = static_cast<int>(r[static_cast<size_t>(cfr)]);
     rows.push_back(f);
   }
   return rows;

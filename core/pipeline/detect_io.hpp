@@ -5,11 +5,15 @@
 //   homography_status,reprojection_error_px,detections,threshold,decode_error,
 //   h00,h01,h02,h10,h11,h12,h20,h21,h22,            (estimated curr_from_prev, row-major)
 //   pyramid_ms,flow_ms,features_ms,homography_ms,warp_ms,difference_ms,threshold_ms,
-//   morphology_ms,blobs_ms,total_ms,raw_detections,homography_fallback
+//   morphology_ms,blobs_ms,total_ms,raw_detections,homography_fallback,flow_predicted,
+//   flow_guided,flow_retried
 //   (detections = the confirmed detections of the temporal-support stage, raw_detections = the
 //   detection stage's count before it; equal when support.enabled is false; homography_fallback
 //   = 1 on a frame without a usable homography (homography_ok = 0) whose detection ran on its
-//   low-texture part with the lower-DOF fallback model, homography.fallback_model)
+//   low-texture part with the lower-DOF fallback model, homography.fallback_model; flow_*: the
+//   guided flow, features.lk_guide_features: 1 when the guides' homography predicted the other
+//   features, how many were searched from that prediction, and how many of those were searched
+//   again over the whole pyramid because they were lost or failed the forward-backward check)
 // DIR/detections.csv, one row per confirmed detection with a header:
 //   frame,x,y,w,h,area,mean_diff        (bbox top-left and size in current-frame pixels)
 #pragma once
@@ -37,6 +41,9 @@ struct FrameRow {
   int raw_detections = 0;  // of the detection stage, before temporal support
   double threshold = 0;
   bool decode_error = false;
+  bool flow_predicted = false;  // FlowStats::predicted
+  int flow_guided = 0;          // FlowStats::guided (count)
+  int flow_retried = 0;         // FlowStats::retried (count)
   cv::Matx33d curr_from_prev = cv::Matx33d::eye();
   StageTimings timings;
 };

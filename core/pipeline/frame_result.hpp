@@ -46,6 +46,14 @@ struct DiscardedFeature {
   DiscardReason reason = DiscardReason::kLost;
 };
 
+// What the flow step of frame k did under guided flow (features.lk_guide_features).
+struct FlowStats {
+  int guides = 0;          // features searched over all lk_levels to fit the prediction (count)
+  int guided = 0;          // features searched from the prediction over lk_guided_levels (count)
+  int retried = 0;         // guided features lost or inconsistent, searched again over all
+  bool predicted = false;  // the guides gave a homography that predicted the others
+};
+
 // Output of the features stage (§II.A, Fig. 1) for frame k.
 struct FeatureFrame {
   // Features tracked from frame k-1 into frame k and kept: flow vector i goes from
@@ -62,6 +70,7 @@ struct FeatureFrame {
   std::array<int, 4> per_quadrant{0, 0, 0, 0};
   // Bit q set when quadrant q was replenished this frame (same order).
   std::uint8_t replenished_quadrants = 0;
+  FlowStats flow;  // guided-flow counts of this frame's tracking step
   // Features alive at the end of the frame (= kept + new).
   int total() const { return static_cast<int>(kept_curr_px.size() + new_px.size()); }
 };
