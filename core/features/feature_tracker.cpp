@@ -20,6 +20,12 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// LK's stopping rule: lk_iterations per level, or an update below lk_epsilon_px.
+cv::TermCriteria LkCriteria(const FeatureParams& params) {
+  return cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, params.lk_iterations,
+                          params.lk_epsilon_px);
+}
+
 }  // namespace
 
 double CornerStrength(const cv::Mat& gray, cv::Point2f p, int block_size_px) {
@@ -221,11 +227,9 @@ void FeatureTracker::Process(const cv::Mat& gray, const FeatureParams& params, F
     } else {
       // No error output: OpenCV would spend one more window pass per feature on a number we do
       // not use.
-      const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
-                                  params.lk_iterations, params.lk_epsilon_px);
       cv::calcOpticalFlowPyrLK(pyramids_[cur_], pyramids_[next], points_, fwd_, status_,
                                cv::noArray(), cv::Size(params.lk_window_px, params.lk_window_px),
-                               params.lk_levels, crit);
+                               params.lk_levels, LkCriteria(params));
     }
     const bool fb = params.fb_max_error_px > 0;
     fb_ok_.assign(n, 1);
@@ -287,15 +291,14 @@ void FeatureTracker::TrackForward(const std::vector<int>& idx, int next, int lev
     sub_from_.push_back(points_[static_cast<size_t>(i)]);
     if (use_prediction) sub_to_.push_back(fwd_[static_cast<size_t>(i)]);
   }
-  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, params.lk_iterations,
-                              params.lk_epsilon_px);
-  cv::calcOpticalFlowPyrLK(pyramids_[cur_], pyramids_[next], sub_from_, sub_to_, back_status_,
+  cv::calcOpticalFlowPyrLK(pyramids_[cur_], pyramids_[next], sub_from_, sub_to_, sub_status_,
                            cv::noArray(), cv::Size(params.lk_window_px, params.lk_window_px),
-                           levels, crit, use_prediction ? cv::OPTFLOW_USE_INITIAL_FLOW : 0);
+                           levels, LkCriteria(params),
+                           use_prediction ? cv::OPTFLOW_USE_INITIAL_FLOW : 0);
   for (size_t k = 0; k < idx.size(); ++k) {
     const size_t i = static_cast<size_t>(idx[k]);
     fwd_[i] = sub_to_[k];
-    status_[i] = back_status_[k];
+    status_[i] = sub_status_[k];
   }
 }
 
@@ -316,11 +319,9 @@ void FeatureTracker::TrackBack(const std::vector<int>* idx, int next, const Feat
     retry_sub_.push_back(static_cast<int>(i));
   }
   if (back_from_.empty()) return;
-  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, params.lk_iterations,
-                              params.lk_epsilon_px);
   cv::calcOpticalFlowPyrLK(pyramids_[next], pyramids_[cur_], back_from_, back_, back_status_,
                            cv::noArray(), cv::Size(params.lk_window_px, params.lk_window_px),
-                           std::min(params.fb_levels, params.lk_levels), crit,
+                           std::min(params.fb_levels, params.lk_levels), LkCriteria(params),
                            cv::OPTFLOW_USE_INITIAL_FLOW);
   const float fb2 = static_cast<float>(params.fb_max_error_px * params.fb_max_error_px);
   for (size_t k = 0; k < retry_sub_.size(); ++k) {

@@ -120,7 +120,7 @@ class FeatureTracker {
 
   // Scratch reused every frame.
   std::vector<cv::Point2f> fwd_, back_from_, back_, corners_;
-  std::vector<unsigned char> status_, back_status_, fb_ok_, inliers_;
+  std::vector<unsigned char> status_, sub_status_, back_status_, fb_ok_, inliers_;
   std::vector<int> guide_idx_, rest_idx_, retry_idx_, retry_sub_;
   std::vector<cv::Point2f> sub_from_, sub_to_, guide_src_, guide_dst_;
   FlowStats flow_stats_;
