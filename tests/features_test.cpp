@@ -281,9 +281,10 @@ TEST(FeatureTracker, GuidedFlowSearchesAgainTheFeaturesThePredictionMisses) {
   object(cv::Rect(20, 20, region.width, region.height)).copyTo(second(region));
   // Starts whose window stays on the object in both frames.
   const cv::Rect inner(region.x + 12, region.y + 16, region.width - 54, region.height - 32);
-  auto run = [&](int guides, FeatureTracker::FlowStats* stats) {
+  auto run = [&](int guides, int fb_levels, FeatureTracker::FlowStats* stats) {
     FeatureParams p;
     p.lk_guide_features = guides;
+    p.fb_levels = fb_levels;
     p.lk_guided_levels = 0;  // the prediction misses by 27 px, beyond a 21 px window
     FeatureTracker t;
     FeatureFrame f;
@@ -302,12 +303,18 @@ TEST(FeatureTracker, GuidedFlowSearchesAgainTheFeaturesThePredictionMisses) {
     EXPECT_GE(found, starts * 9 / 10);
     return found;
   };
-  FeatureTracker::FlowStats full_stats, stats;
-  const int full = run(0, &full_stats);
-  const int guided = run(24, &stats);
-  EXPECT_TRUE(stats.predicted);
-  EXPECT_GE(stats.retried, full * 8 / 10);  // the object's features, at least
-  EXPECT_GE(guided, full - 1);
+  for (int fb_levels : {0, 1}) {
+    SCOPED_TRACE(fb_levels);
+    FeatureTracker::FlowStats full_stats, stats;
+    const int full = run(0, fb_levels, &full_stats);
+    const int guided = run(24, fb_levels, &stats);
+    EXPECT_TRUE(stats.predicted);
+    EXPECT_GE(stats.retried, full * 8 / 10);  // the object's features, at least
+    // A back-track over the base image only (fb_levels 0) lets through a few object features
+    // that the guided search left on the ground near the prediction: they are kept with the
+    // ground's motion (an inlier of the ground homography) instead of being searched again.
+    EXPECT_GE(guided, fb_levels > 0 ? full - 1 : full * 9 / 10);
+  }
 }
 
 // A cut to an unrelated view: the guides give no homography, so every feature is searched over

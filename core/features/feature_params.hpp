@@ -48,8 +48,11 @@ struct FeatureParams {
   double fb_max_error_px = 1.0;
   // Forward-backward check: pyramid levels above the base image searched when tracking back
   // (count; capped at lk_levels). The back-track starts at the feature's old position, which a
-  // consistent track returns to, so it needs fewer levels than the forward search.
-  int fb_levels = 1;
+  // consistent track returns to, so it needs fewer levels than the forward search. 0 (the base
+  // image only) costs 14 % fewer instructions per 720p frame than 1; the eval-detect and
+  // eval-suite tables moved no more than a change of lk_epsilon_px from 0.010 to 0.011 moves
+  // them (session 9).
+  int fb_levels = 0;
   // Guided flow: this many features, spread over the live list, are searched over all lk_levels
   // first; a homography fitted to them predicts where every other feature went in this frame,
   // and those are searched from that prediction over only lk_guided_levels levels. A guided
