@@ -1,8 +1,8 @@
 // The analysis tool's file features and seek semantics on real clips, headless through OSMesa,
 // scripted through the real views and commands: drag and drop, the ground-truth layer, export
 // of the view as PNG and of tracks/events as `aerowatch track` writes them, far seeks that
-// show the sequential result (or say they are approximate), the colour frame, and track
-// labels that never overlap.
+// show the sequential result (or say they are approximate), the colour frame, track labels
+// that never overlap, and the inspector's line on how the flow was searched.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -14,13 +14,16 @@
 #include <thread>
 
 #include "core/common/fs_util.hpp"
+#include "core/features/feature_tracker.hpp"
 #include "core/pipeline/pipeline.hpp"
 #include "core/track/track_frame.hpp"
 #include "core/video/video_source.hpp"
 #include "core/video/video_writer.hpp"
+#include "tests/detect_scene.hpp"
 #include "tests/test_support.hpp"
 #include "tests/ui_support.hpp"
 #include "ui/osmesa_target.hpp"
+#include "ui/panels.hpp"
 
 namespace {
 
@@ -403,6 +406,32 @@ TEST(UiLabels, OnlyShownTracksAreLabelled) {
   app.OpenProcessor(std::make_unique<CrowdedTracks>(0b101), "crowded");
   Settle(&app);
   EXPECT_EQ(app.viewport().track_labels.size(), 2u);
+}
+
+// The inspector's flow line says how the frame's flow was searched: nothing on the first
+// frame; on a rigid pan, from the guides' prediction; with guided flow off, in full; on a cut
+// to an unrelated view, in full because the guides gave no prediction.
+TEST(UiInspector, FlowSummarySaysHowTheFlowWasSearched) {
+  const cv::Mat tex = aw::test::MakeGroundTexture({480, 320}, 21);
+  const cv::Mat first = tex(cv::Rect(0, 0, 400, 280)).clone();
+  const cv::Mat second = tex(cv::Rect(4, 3, 400, 280)).clone();
+  const cv::Mat cut = aw::test::MakeGroundTexture({400, 280}, 22);
+  auto summaries = [&](int guides, const cv::Mat& next) {
+    aw::FeatureParams p;
+    p.lk_guide_features = guides;
+    aw::FeatureTracker t;
+    aw::FeatureFrame f;
+    t.Process(first, p, &f, nullptr);
+    const std::string before = aw::ui::FlowSummary(f);
+    t.Process(next, p, &f, nullptr);
+    return std::make_pair(before, aw::ui::FlowSummary(f));
+  };
+  const auto guided = summaries(32, second);
+  EXPECT_EQ(guided.first, "flow: nothing tracked into this frame");
+  EXPECT_NE(guided.second.find("flow: 32 guides predicted the other "), std::string::npos)
+      << guided.second;
+  EXPECT_EQ(summaries(0, second).second, "flow: full search of every feature (no guides)");
+  EXPECT_EQ(summaries(32, cut).second, "flow: full search, the 32 guides gave no prediction");
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Stage inspector: what each stage did on the shown frame.
 #include <algorithm>
 #include <cstdio>
+#include <string>
 
 #include "ui/panels.hpp"
 
@@ -13,6 +14,23 @@ void Section(const char* title) {
   ImGui::Separator();
 }
 }  // namespace
+
+std::string FlowSummary(const FeatureFrame& f) {
+  const FlowStats& fl = f.flow;
+  char buf[160];
+  if (f.kept_curr_px.empty() && f.discarded.empty())
+    std::snprintf(buf, sizeof buf, "flow: nothing tracked into this frame");
+  else if (fl.predicted)
+    std::snprintf(buf, sizeof buf,
+                  "flow: %d guides predicted the other %d; %d of those searched again in full",
+                  fl.guides, fl.guided, fl.retried);
+  else if (fl.guides > 0)
+    std::snprintf(buf, sizeof buf, "flow: full search, the %d guides gave no prediction",
+                  fl.guides);
+  else
+    std::snprintf(buf, sizeof buf, "flow: full search of every feature (no guides)");
+  return buf;
+}
 
 void DrawInspector(const ViewInput& in) {
   if (in.frame == nullptr || !in.frame->result) {
@@ -53,6 +71,7 @@ void DrawInspector(const ViewInput& in) {
     ++reasons[std::min<int>(2, static_cast<int>(d.reason))];
   ImGui::Text("discarded: lost %d  forward-backward %d  border %d", reasons[0], reasons[1],
               reasons[2]);
+  ImGui::TextUnformatted(FlowSummary(f).c_str());
   if (ImGui::BeginTable("quad", 2, ImGuiTableFlags_Borders)) {
     const char* names[4] = {"top-left", "top-right", "bottom-left", "bottom-right"};
     for (int row = 0; row < 2; ++row) {

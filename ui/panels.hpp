@@ -83,6 +83,9 @@ void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds);
 
 // Homography, inliers, residual, features per quadrant, stage timings of the shown frame.
 void DrawInspector(const ViewInput& in);
+// The inspector's one line on how the frame's flow was searched (features.lk_guide_features):
+// from the guides' prediction, or in full and why.
+std::string FlowSummary(const FeatureFrame& features);
 
 // Every key binding, drawn from the table. Appends each line it draws to `drawn` when not null.
 void DrawHelpOverlay(const ViewInput& in, CommandQueue* cmds, std::vector<std::string>* drawn);
