@@ -101,12 +101,12 @@ std::vector<char> Tracker::GhostDetections(const std::vector<Detection>& input,
   const int n = params_.baseline.frames;
   const int base_frame = frame_index - n;
   for (const Track& t : tracks_) {
+    const cv::Rect2d pred = t.kf.Box();
+    const cv::Point2d pred_c(pred.x + pred.width / 2, pred.y + pred.height / 2);
     // Pair rule: of two detections near a moving track, one n frames of the track's velocity
     // behind the other is the ghost (this needs no clean history: a track whose object and
     // ghost were one blob until now has only union boxes in it).
     if (t.velocity_init && t.detections >= 2) {
-      const cv::Rect2d pred = t.kf.Box();
-      const cv::Point2d pred_c(pred.x + pred.width / 2, pred.y + pred.height / 2);
       const cv::Point2d shift(n * t.kf.state()(1), n * t.kf.state()(3));
       const double reach = std::max(pred.width, pred.height) + cv::norm(shift);
       for (size_t a = 0; a < input.size(); ++a) {
@@ -126,8 +126,6 @@ std::vector<char> Tracker::GhostDetections(const std::vector<Detection>& input,
       if (frame != base_frame) continue;
       const double side = std::max(box.width, box.height);
       const cv::Point2d old_c(box.x + box.width / 2, box.y + box.height / 2);
-      const cv::Rect2d pred = t.kf.Box();
-      const cv::Point2d pred_c(pred.x + pred.width / 2, pred.y + pred.height / 2);
       if (!Apart(pred_c - old_c, box, 2 * r)) break;  // not moved away: no separate ghost
       for (size_t k = 0; k < input.size(); ++k) {
         const cv::Point2d c = CentreOf(input[k]);
