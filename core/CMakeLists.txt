@@ -9,3 +9,7 @@ target_link_libraries(aerowatch_core
   PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::FFMPEG aw_warnings)
 target_include_directories(aerowatch_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+# The warp's vector paths must give cv::warpPerspective's bytes: no a * b + c contracted into one
+# rounding where a function's target (AVX-512F) has FMA.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/detect/perspective_warp.cpp
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

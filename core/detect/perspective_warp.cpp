@@ -1,6 +1,7 @@
 #include "core/detect/perspective_warp.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <climits>
 #include <cstdint>
 #include <cstring>
@@ -13,6 +14,8 @@
 
 namespace aw {
 namespace {
+
+std::atomic<WarpIsa> g_isa_limit{WarpIsa::kAvx512};
 
 // OpenCV's bilinear warp maps destination pixels in blocks of 16 rows by 1024 / 16 columns;
 // each pixel's source position is computed from its block's left column, so the rounding can
@@ -68,10 +71,54 @@ __attribute__((target("avx"))) int CoordsAvx(const double* M, double X0, double 
   return k;
 }
 
+// CoordsAvx with 8 doubles a lane group (AVX-512F): the same IEEE operations in the same
+// order, the same min/max operand order and rounding, a zero w masked to +0.0 as the select
+// gives; so each lane's result is the SSE2 loop's. Returns how many of the n pixels it did (a
+// multiple of 8).
+__attribute__((target("avx512f"))) int CoordsAvx512(const double* M, double X0, double Y0,
+                                                    double W0, int x1_begin, int n, int* fx,
+                                                    int* fy) {
+  const __m512d vm0 = _mm512_set1_pd(M[0]), vm3 = _mm512_set1_pd(M[3]), vm6 = _mm512_set1_pd(M[6]),
+                vx0 = _mm512_set1_pd(X0), vy0 = _mm512_set1_pd(Y0), vw0 = _mm512_set1_pd(W0),
+                vscale = _mm512_set1_pd(kSubScale), vzero = _mm512_setzero_pd(),
+                vlo = _mm512_set1_pd(INT_MIN), vhi = _mm512_set1_pd(INT_MAX),
+                veight = _mm512_set1_pd(8.0);
+  const __m256i izero = _mm256_setzero_si256();
+  const __mmask8 kAll = 0xFF;
+  const double b = x1_begin;
+  __m512d xa = _mm512_set_pd(b + 7.0, b + 6.0, b + 5.0, b + 4.0, b + 3.0, b + 2.0, b + 1.0, b);
+  int k = 0;
+  for (; k + 8 <= n; k += 8) {
+    const __m512d w0 = _mm512_add_pd(vw0, _mm512_mul_pd(vm6, xa));
+    const __mmask8 nonzero = _mm512_cmp_pd_mask(w0, vzero, _CMP_NEQ_UQ);
+    const __m512d w = _mm512_maskz_div_pd(nonzero, vscale, w0);
+    // The all-lanes masked forms: GCC 12's unmasked ones pass an undefined vector through,
+    // which -Wmaybe-uninitialized reports.
+    const __m512d px = _mm512_mask_max_pd(
+        vzero, kAll, vlo,
+        _mm512_mask_min_pd(vzero, kAll, vhi,
+                           _mm512_mul_pd(_mm512_add_pd(vx0, _mm512_mul_pd(vm0, xa)), w)));
+    const __m512d py = _mm512_mask_max_pd(
+        vzero, kAll, vlo,
+        _mm512_mask_min_pd(vzero, kAll, vhi,
+                           _mm512_mul_pd(_mm512_add_pd(vy0, _mm512_mul_pd(vm3, xa)), w)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(fx + k),
+                        _mm512_mask_cvtpd_epi32(izero, kAll, px));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(fy + k),
+                        _mm512_mask_cvtpd_epi32(izero, kAll, py));
+    xa = _mm512_add_pd(xa, veight);
+  }
+  return k;
+}
+
 // Static initialisation may run before libgcc's CPU probe: run it first.
 const bool kHaveAvx = [] {
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx") != 0;
+}();
+const bool kHaveAvx512 = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") != 0;
 }();
 #endif
 
@@ -100,7 +147,11 @@ void PerspectiveWarp::Coords(int y, int x, int n, int* fx, int* fy) const {
   const int x1_begin = x - xb;
   int k = 0;
 #if defined(__x86_64__)
-  if (kHaveAvx) k = CoordsAvx(M, X0, Y0, W0, x1_begin, n, fx, fy);
+  const WarpIsa isa = g_isa_limit.load(std::memory_order_relaxed);
+  if (kHaveAvx512 && isa >= WarpIsa::kAvx512)
+    k = CoordsAvx512(M, X0, Y0, W0, x1_begin, n, fx, fy);
+  else if (kHaveAvx && isa >= WarpIsa::kAvx)
+    k = CoordsAvx(M, X0, Y0, W0, x1_begin, n, fx, fy);
 #endif
 #if CV_SIMD128_64F
   const cv::v_float64x2 vm0 = cv::v_setall_f64(M[0]), vm3 = cv::v_setall_f64(M[3]),
@@ -263,6 +314,92 @@ __attribute__((target("avx2"))) int SampleBlockAvx2(const uchar* src, size_t ste
   return k;
 }
 
+// The interior case again, 16 pixels at a time, without gathers, for maps that are locally
+// near a translation (every camera-motion homography between consecutive frames). Each half of
+// 8 pixels qualifies when its pixels share one source row and their source columns lie within
+// 15 bytes of the half's first one: then one 16-byte load of each of the two source rows holds
+// all their 2 x 2 neighbourhoods, and byte shuffles pick them out (one 128-bit lane per half).
+// The same integer arithmetic as SampleBlock (the two-step sum written as
+// top * (32 - ay) + bottom * ay, the same integer), so the same bytes. A group of 16 with a half
+// that does not qualify goes through SampleBlockAvx2. Returns how many pixels it did
+// (n / 16 x 16); *any_border is set when one of them is a border pixel.
+__attribute__((target("avx2"))) inline __m256i Pack16(__m256i a, __m256i b) {
+  // 2 x 8 int32 (each in int16's range) -> 16 int16 in order: a in the low lane.
+  return _mm256_permute4x64_epi64(_mm256_packs_epi32(a, b), 0xD8);
+}
+
+__attribute__((target("avx2"))) int SampleBlockShuffleAvx2(const uchar* src, size_t step, int cols,
+                                                           int max_sy, const int* fx, const int* fy,
+                                                           int n, uchar* border, uchar* out,
+                                                           bool* any_border) {
+  const __m256i v14 = _mm256_set1_epi32(14), vmask = _mm256_set1_epi32(kSubMask),
+                v32 = _mm256_set1_epi16(1 << kSubBits), vone = _mm256_set1_epi16(1),
+                vzero_high = _mm256_set1_epi16(static_cast<short>(0x8000)),  // shuffle: a 0 byte
+      vhalf = _mm256_set1_epi32(512);
+  const int max_base = cols - 16;  // the 16-byte loads stay inside the row
+  bool any = false;
+  int k = 0;
+  for (; k + 16 <= n; k += 16) {
+    const __m256i fx_a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(fx + k));
+    const __m256i fx_b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(fx + k + 8));
+    const __m256i fy_a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(fy + k));
+    const __m256i fy_b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(fy + k + 8));
+    const __m256i sx_a = _mm256_srai_epi32(fx_a, kSubBits);
+    const __m256i sx_b = _mm256_srai_epi32(fx_b, kSubBits);
+    const __m256i sy_a = _mm256_srai_epi32(fy_a, kSubBits);
+    const __m256i sy_b = _mm256_srai_epi32(fy_b, kSubBits);
+    const int base_a = _mm_cvtsi128_si32(_mm256_castsi256_si128(sx_a));
+    const int base_b = _mm_cvtsi128_si32(_mm256_castsi256_si128(sx_b));
+    const int row_a = _mm_cvtsi128_si32(_mm256_castsi256_si128(sy_a));
+    const int row_b = _mm_cvtsi128_si32(_mm256_castsi256_si128(sy_b));
+    const __m256i d_a = _mm256_sub_epi32(sx_a, _mm256_set1_epi32(base_a));
+    const __m256i d_b = _mm256_sub_epi32(sx_b, _mm256_set1_epi32(base_b));
+    const __m256i ok = _mm256_and_si256(  // per half: 0 <= d <= 14 and one source row
+        _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_max_epu32(d_a, v14), v14),
+                         _mm256_cmpeq_epi32(sy_a, _mm256_set1_epi32(row_a))),
+        _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_max_epu32(d_b, v14), v14),
+                         _mm256_cmpeq_epi32(sy_b, _mm256_set1_epi32(row_b))));
+    if (base_a < 0 || base_a > max_base || base_b < 0 || base_b > max_base || row_a < 0 ||
+        row_a > max_sy || row_b < 0 || row_b > max_sy || _mm256_movemask_epi8(ok) != -1) {
+      bool b = false;
+      SampleBlockAvx2(src, step, cols - 2, max_sy, fx + k, fy + k, 16, border + k, out + k, &b);
+      any |= b;
+      continue;
+    }
+    const uchar* pa = src + static_cast<size_t>(row_a) * step + base_a;
+    const uchar* pb = src + static_cast<size_t>(row_b) * step + base_b;
+    const __m256i r0 = _mm256_inserti128_si256(
+        _mm256_castsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pa))),
+        _mm_loadu_si128(reinterpret_cast<const __m128i*>(pb)), 1);
+    const __m256i r1 = _mm256_inserti128_si256(
+        _mm256_castsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pa + step))),
+        _mm_loadu_si128(reinterpret_cast<const __m128i*>(pb + step)), 1);
+    const __m256i i0 = _mm256_or_si256(Pack16(d_a, d_b), vzero_high);
+    const __m256i i1 = _mm256_add_epi16(i0, vone);
+    const __m256i v00 = _mm256_shuffle_epi8(r0, i0), v01 = _mm256_shuffle_epi8(r0, i1);
+    const __m256i v10 = _mm256_shuffle_epi8(r1, i0), v11 = _mm256_shuffle_epi8(r1, i1);
+    const __m256i ax = Pack16(_mm256_and_si256(fx_a, vmask), _mm256_and_si256(fx_b, vmask));
+    const __m256i ay = Pack16(_mm256_and_si256(fy_a, vmask), _mm256_and_si256(fy_b, vmask));
+    const __m256i top = _mm256_add_epi16(_mm256_slli_epi16(v00, kSubBits),
+                                         _mm256_mullo_epi16(ax, _mm256_sub_epi16(v01, v00)));
+    const __m256i bottom = _mm256_add_epi16(_mm256_slli_epi16(v10, kSubBits),
+                                            _mm256_mullo_epi16(ax, _mm256_sub_epi16(v11, v10)));
+    const __m256i wy = _mm256_sub_epi16(v32, ay);
+    // Per lane: pixels 0-3 of the half from the low unpack, 4-7 from the high one.
+    const __m256i s_lo =
+        _mm256_madd_epi16(_mm256_unpacklo_epi16(top, bottom), _mm256_unpacklo_epi16(wy, ay));
+    const __m256i s_hi =
+        _mm256_madd_epi16(_mm256_unpackhi_epi16(top, bottom), _mm256_unpackhi_epi16(wy, ay));
+    const __m256i res = _mm256_packs_epi32(_mm256_srai_epi32(_mm256_add_epi32(s_lo, vhalf), 10),
+                                           _mm256_srai_epi32(_mm256_add_epi32(s_hi, vhalf), 10));
+    const __m256i r8 = _mm256_permute4x64_epi64(_mm256_packus_epi16(res, res), 0x08);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + k), _mm256_castsi256_si128(r8));
+    std::memset(border + k, 0, 16);
+  }
+  *any_border = any;
+  return k;
+}
+
 // Static initialisation may run before libgcc's CPU probe: run it first.
 const bool kHaveAvx2 = [] {
   __builtin_cpu_init();
@@ -287,9 +424,9 @@ void PerspectiveWarp::Row(int y, int x_begin, int x_end, uchar* out) const {
       int done = 0;
       bool any_border = false;
 #if defined(__x86_64__)
-      if (kHaveAvx2)
-        done = SampleBlockAvx2(src_.data, src_.step[0], max_sx, max_sy, fx, fy, n, border, o,
-                               &any_border);
+      if (kHaveAvx2 && g_isa_limit.load(std::memory_order_relaxed) >= WarpIsa::kAvx2)
+        done = SampleBlockShuffleAvx2(src_.data, src_.step[0], src_.cols, max_sy, fx, fy, n, border,
+                                      o, &any_border);
 #endif
       if (done < n)
         any_border |= SampleBlock(src_.data, src_.step[0], max_sx, max_sy, fx + done, fy + done,
@@ -306,6 +443,10 @@ uchar PerspectiveWarp::At(int x, int y) const {
   int fx, fy;
   Coords(y, x, 1, &fx, &fy);
   return Sample(fx, fy);
+}
+
+WarpIsa LimitWarpIsa(WarpIsa isa) {
+  return g_isa_limit.exchange(isa);
 }
 
 void WarpPerspectiveExact(const cv::Mat& src, const cv::Matx33d& curr_from_prev, cv::Size size,

@@ -36,6 +36,12 @@ class PerspectiveWarp {
   int block_w_ = 64;
 };
 
+// The instruction sets the warp's vector paths may use, each up to what the CPU has. Every path
+// gives the same bytes; the default allows all, and tests run each in turn.
+enum class WarpIsa { kBaseline, kAvx, kAvx2, kAvx512 };
+// Allows the paths up to `isa` (process-wide); returns the previous limit.
+WarpIsa LimitWarpIsa(WarpIsa isa);
+
 // The whole warped image into *dst (allocated once per size), as cv::warpPerspective would.
 void WarpPerspectiveExact(const cv::Mat& src, const cv::Matx33d& curr_from_prev, cv::Size size,
                           cv::Mat* dst);
