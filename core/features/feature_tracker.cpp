@@ -162,9 +162,8 @@ int QuadrantLayout::QuadrantOf(cv::Point2f p) const {
 }
 
 cv::Mat FeatureTracker::PyramidLevel(int level, bool previous) const {
-  const std::vector<cv::Mat>& pyr = pyramids_[previous ? 1 - cur_ : cur_];
-  const size_t index = 2 * static_cast<size_t>(level);  // built with derivatives: image, deriv
-  return index < pyr.size() ? pyr[index] : cv::Mat();
+  const LkPyramid& pyr = pyramids_[previous ? 1 - cur_ : cur_];
+  return level >= 0 && level < pyr.num_levels() ? pyr.image(level) : cv::Mat();
 }
 
 void FeatureTracker::Reset() {
@@ -177,16 +176,14 @@ void FeatureTracker::Reset() {
 }
 
 void FeatureTracker::BuildPyramid(const cv::Mat& gray, double gain, const FeatureParams& params,
-                                  std::vector<cv::Mat>* pyr) {
+                                  LkPyramid* pyr) {
   const cv::Mat* src = &gray;
   if (gain != 1.0) {
     gray.convertTo(scaled_, CV_8U, gain);
     src = &scaled_;
   }
-  // Reuses the vector's buffers when the size is unchanged (OpenCV re-creates only on change).
-  cv::buildOpticalFlowPyramid(*src, *pyr, cv::Size(params.lk_window_px, params.lk_window_px),
-                              params.lk_levels, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT,
-                              true);
+  // Buffers reused while the size is unchanged; derivatives computed as the LK calls need them.
+  pyr->Build(*src, params.lk_window_px, params.lk_levels);
 }
 
 void FeatureTracker::Process(const cv::Mat& gray, const FeatureParams& params, FeatureFrame* out,
@@ -227,9 +224,11 @@ void FeatureTracker::Process(const cv::Mat& gray, const FeatureParams& params, F
     } else {
       // No error output: OpenCV would spend one more window pass per feature on a number we do
       // not use.
-      cv::calcOpticalFlowPyrLK(pyramids_[cur_], pyramids_[next], points_, fwd_, status_,
-                               cv::noArray(), cv::Size(params.lk_window_px, params.lk_window_px),
-                               params.lk_levels, LkCriteria(params));
+      pyramids_[cur_].EnsureDerivatives(points_, params.lk_levels);
+      cv::calcOpticalFlowPyrLK(pyramids_[cur_].lk_levels(), pyramids_[next].lk_levels(), points_,
+                               fwd_, status_, cv::noArray(),
+                               cv::Size(params.lk_window_px, params.lk_window_px), params.lk_levels,
+                               LkCriteria(params));
     }
     const bool fb = params.fb_max_error_px > 0;
     fb_ok_.assign(n, 1);
@@ -291,10 +290,11 @@ void FeatureTracker::TrackForward(const std::vector<int>& idx, int next, int lev
     sub_from_.push_back(points_[static_cast<size_t>(i)]);
     if (use_prediction) sub_to_.push_back(fwd_[static_cast<size_t>(i)]);
   }
-  cv::calcOpticalFlowPyrLK(pyramids_[cur_], pyramids_[next], sub_from_, sub_to_, sub_status_,
-                           cv::noArray(), cv::Size(params.lk_window_px, params.lk_window_px),
-                           levels, LkCriteria(params),
-                           use_prediction ? cv::OPTFLOW_USE_INITIAL_FLOW : 0);
+  pyramids_[cur_].EnsureDerivatives(sub_from_, levels);
+  cv::calcOpticalFlowPyrLK(pyramids_[cur_].lk_levels(), pyramids_[next].lk_levels(), sub_from_,
+                           sub_to_, sub_status_, cv::noArray(),
+                           cv::Size(params.lk_window_px, params.lk_window_px), levels,
+                           LkCriteria(params), use_prediction ? cv::OPTFLOW_USE_INITIAL_FLOW : 0);
   for (size_t k = 0; k < idx.size(); ++k) {
     const size_t i = static_cast<size_t>(idx[k]);
     fwd_[i] = sub_to_[k];
@@ -319,10 +319,12 @@ void FeatureTracker::TrackBack(const std::vector<int>* idx, int next, const Feat
     retry_sub_.push_back(static_cast<int>(i));
   }
   if (back_from_.empty()) return;
-  cv::calcOpticalFlowPyrLK(pyramids_[next], pyramids_[cur_], back_from_, back_, back_status_,
-                           cv::noArray(), cv::Size(params.lk_window_px, params.lk_window_px),
-                           std::min(params.fb_levels, params.lk_levels), LkCriteria(params),
-                           cv::OPTFLOW_USE_INITIAL_FLOW);
+  const int levels = std::min(params.fb_levels, params.lk_levels);
+  pyramids_[next].EnsureDerivatives(back_from_, levels);
+  cv::calcOpticalFlowPyrLK(pyramids_[next].lk_levels(), pyramids_[cur_].lk_levels(), back_from_,
+                           back_, back_status_, cv::noArray(),
+                           cv::Size(params.lk_window_px, params.lk_window_px), levels,
+                           LkCriteria(params), cv::OPTFLOW_USE_INITIAL_FLOW);
   const float fb2 = static_cast<float>(params.fb_max_error_px * params.fb_max_error_px);
   for (size_t k = 0; k < retry_sub_.size(); ++k) {
     const size_t i = static_cast<size_t>(retry_sub_[k]);

@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/features/feature_params.hpp"
+#include "core/features/lk_pyramid.hpp"
 #include "core/pipeline/frame_result.hpp"
 
 namespace aw {
@@ -88,8 +89,7 @@ class FeatureTracker {
 
  private:
   // Builds the LK pyramid of gray x gain (gain 1: gray itself).
-  void BuildPyramid(const cv::Mat& gray, double gain, const FeatureParams& params,
-                    std::vector<cv::Mat>* pyr);
+  void BuildPyramid(const cv::Mat& gray, double gain, const FeatureParams& params, LkPyramid* pyr);
   // Tracks points_[i] for i in idx from the previous pyramid into the new one (`next`) over
   // `levels` levels, from fwd_[i] when use_prediction (else from points_[i]); writes fwd_[i] and
   // status_[i].
@@ -106,7 +106,7 @@ class FeatureTracker {
   void Replenish(const cv::Mat& gray, const FeatureParams& params, const QuadrantLayout& layout,
                  FeatureFrame* out);
 
-  std::vector<cv::Mat> pyramids_[2];  // double buffer: [cur_] = last frame, [1 - cur_] = scratch
+  LkPyramid pyramids_[2];  // double buffer: [cur_] = last frame, [1 - cur_] = scratch
   int cur_ = 0;
   bool has_prev_ = false;
   cv::Mat prev_gray_;  // header of the last frame (shared with its FrameResult; never written)
