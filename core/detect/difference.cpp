@@ -123,6 +123,35 @@ void ForEachGainSample(const cv::Mat& previous, const cv::Mat& current, const cv
   }
 }
 
+// The value at which the running count of (value, count) pairs, taken in increasing order, first
+// exceeds `mid` (mid = n / 2: the reference's nth_element position), 0 when it never does. As
+// sorting and scanning gives, but by selection, in expected linear time: the pairs before the
+// pivot nth_element places are not larger than it and those after not smaller, so the running
+// counts at the pivot are those of the sorted order (equal pairs are interchangeable).
+float WeightedMedian(std::vector<std::pair<float, int>>* v, long long mid) {
+  auto lo = v->begin(), hi = v->end();
+  long long acc = 0;
+  while (hi - lo > 16) {
+    const auto k = lo + (hi - lo) / 2;
+    std::nth_element(lo, k, hi);
+    long long left = 0;
+    for (auto it = lo; it != k; ++it) left += it->second;
+    if (acc + left > mid) {
+      hi = k;
+      continue;
+    }
+    acc += left + k->second;
+    if (acc > mid) return k->first;
+    lo = k + 1;
+  }
+  std::sort(lo, hi);
+  for (auto it = lo; it != hi; ++it) {
+    acc += it->second;
+    if (acc > mid) return it->first;
+  }
+  return 0;
+}
+
 // FitGainOffsetSamples on the joint histogram: every sample of one (x, y) bin has the same
 // residual and inlier test, the sums are of small integers (exact in double in any order), and
 // the median of the residuals is the n/2-th of the bins sorted by residual, counted with
@@ -162,18 +191,7 @@ GainOffset FitGainOffsetJoint(GainFitScratch* s, long long n) {
       s->residuals.emplace_back(std::abs(y - static_cast<float>(g.gain * x + g.offset)),
                                 s->joint[static_cast<size_t>(bin)]);
     }
-    std::sort(s->residuals.begin(), s->residuals.end());
-    const long long mid = n / 2;  // the reference's nth_element position
-    long long acc = 0;
-    float median = 0;
-    for (const auto& [r, c] : s->residuals) {
-      acc += c;
-      if (acc > mid) {
-        median = r;
-        break;
-      }
-    }
-    const double sigma = 1.4826 * median;
+    const double sigma = 1.4826 * WeightedMedian(&s->residuals, n / 2);
     cut = std::max(2.0, 3.0 * sigma);
   }
   if (!std::isfinite(g.gain) || !std::isfinite(g.offset) || g.gain < 0.2 || g.gain > 5.0)
