@@ -75,6 +75,40 @@ TEST(GainFit, JointHistogramFitEqualsTheSampleFitBitForBit) {
   EXPECT_GE(recovered, 36);
 }
 
+// The samples are, by definition, every 4th pixel of every 4th row (columns 0, 4, ... on
+// sample rows 0, 8, ..., columns 2, 6, ... on rows 4, 12, ...), inside valid, with both frames
+// unsaturated (3..252); odd widths leave a tail the vector scan does not cover.
+TEST(GainFit, SamplesFollowTheirDefinitionPixelByPixel) {
+  cv::RNG rng(31);
+  for (int trial = 0; trial < 12; ++trial) {
+    FitCase c = MakeCase(&rng);
+    // Saturated specks in both frames, so the range test matters everywhere.
+    for (int k = 0; k < 300; ++k) {
+      const cv::Point q(rng.uniform(0, c.previous.cols), rng.uniform(0, c.previous.rows));
+      const uchar value = rng.uniform(0, 2) ? static_cast<uchar>(rng.uniform(0, 4))
+                                            : static_cast<uchar>(rng.uniform(251, 256));
+      (rng.uniform(0, 2) ? c.previous : c.current).at<uchar>(q) = value;
+    }
+    aw::GainFitScratch s;
+    aw::CollectGainSamples(c.previous, c.current, c.valid, &s);
+    std::vector<float> x, y;
+    for (int r = 0; r < c.current.rows; r += 4)
+      for (int col = (r / 4) % 2 * 2; col < c.current.cols; col += 4) {
+        const int p = c.previous.at<uchar>(r, col), q = c.current.at<uchar>(r, col);
+        if (c.valid.at<uchar>(r, col) && p >= 3 && p <= 252 && q >= 3 && q <= 252) {
+          x.push_back(static_cast<float>(p));
+          y.push_back(static_cast<float>(q));
+        }
+      }
+    ASSERT_GT(x.size(), 100u);
+    ASSERT_EQ(s.x.size(), x.size()) << "trial " << trial << " size " << c.current.size();
+    for (size_t i = 0; i < x.size(); ++i) {
+      ASSERT_EQ(s.x[i], x[i]) << i;
+      ASSERT_EQ(s.y[i], y[i]) << i;
+    }
+  }
+}
+
 TEST(GainFit, TooFewSamplesGiveTheIdentityInBothFitsAndTheScratchStaysClean) {
   cv::RNG rng(7);
   FitCase c = MakeCase(&rng);

@@ -243,7 +243,7 @@ TEST(FeatureTracker, GuidedFlowTracksAKnownHomographyAsAccuratelyAsTheFullSearch
     FeatureFrame f;
     t.Process(first, p, &f, nullptr);
     t.Process(second, p, &f, nullptr);
-    *stats = t.flow_stats();
+    *stats = f.flow;
     int good = 0;
     for (size_t i = 0; i < f.kept_curr_px.size(); ++i) {
       const cv::Point2f q = f.kept_prev_px[i];
@@ -293,7 +293,7 @@ TEST(FeatureTracker, GuidedFlowSearchesAgainTheFeaturesThePredictionMisses) {
     for (const cv::Point2f& q : t.points()) starts += inner.contains(q) ? 1 : 0;
     EXPECT_GT(starts, 8);
     t.Process(second, p, &f, nullptr);
-    *stats = t.flow_stats();
+    *stats = f.flow;
     int found = 0;
     for (size_t i = 0; i < f.kept_curr_px.size(); ++i) {
       const cv::Point2f d = f.kept_curr_px[i] - f.kept_prev_px[i];
@@ -329,7 +329,7 @@ TEST(FeatureTracker, GuidedFlowFallsBackToTheFullSearchWithoutAPrediction) {
     FeatureFrame f;
     t.Process(first, p, &f, nullptr);
     t.Process(second, p, &f, nullptr);
-    *stats = t.flow_stats();
+    *stats = f.flow;
     return f;
   };
   FeatureTracker::FlowStats full_stats, stats;

@@ -108,7 +108,26 @@ namespace {
 
 constexpr int kGainSampleStep = 4;
 
-// Calls f(previous, current) for each of the fit's samples, in row-major order.
+#if defined(__x86_64__)
+// Bit k set when pixel k of the 32 is valid and unsaturated in both frames (the sample test
+// below, for every column; the caller keeps its own columns).
+__attribute__((target("avx2"))) unsigned UsableGainPixels32(const uchar* p, const uchar* c,
+                                                            const uchar* v) {
+  const __m256i lo = _mm256_set1_epi8(3), hi = _mm256_set1_epi8(static_cast<char>(252));
+  const __m256i vp = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+  const __m256i vc = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c));
+  const __m256i vv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v));
+  // a in [3, 252] exactly when clamping it to that range leaves it unchanged.
+  const __m256i p_ok = _mm256_cmpeq_epi8(_mm256_min_epu8(_mm256_max_epu8(vp, lo), hi), vp);
+  const __m256i c_ok = _mm256_cmpeq_epi8(_mm256_min_epu8(_mm256_max_epu8(vc, lo), hi), vc);
+  const __m256i ok = _mm256_andnot_si256(_mm256_cmpeq_epi8(vv, _mm256_setzero_si256()),
+                                         _mm256_and_si256(p_ok, c_ok));
+  return static_cast<unsigned>(_mm256_movemask_epi8(ok));
+}
+#endif
+
+// Calls f(previous, current) for each of the fit's samples, in row-major order: every 4th
+// pixel of every 4th row (shifted by 2 on alternate sample rows), valid and unsaturated.
 template <typename F>
 void ForEachGainSample(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& valid,
                        F&& f) {
@@ -116,7 +135,21 @@ void ForEachGainSample(const cv::Mat& previous, const cv::Mat& current, const cv
     const uchar* p = previous.ptr<uchar>(r);
     const uchar* c = current.ptr<uchar>(r);
     const uchar* v = valid.ptr<uchar>(r);
-    for (int col = (r / kGainSampleStep) % 2 * 2; col < current.cols; col += kGainSampleStep) {
+    const int start = (r / kGainSampleStep) % 2 * 2;
+    int col = start;
+#if defined(__x86_64__)
+    if (kHaveAvx2) {
+      const unsigned columns = 0x11111111u << start;  // x is a multiple of 4
+      int x = 0;
+      for (; x + 32 <= current.cols; x += 32)
+        for (unsigned m = UsableGainPixels32(p + x, c + x, v + x) & columns; m != 0; m &= m - 1) {
+          const int k = x + __builtin_ctz(m);
+          f(p[k], c[k]);
+        }
+      col = x + start;
+    }
+#endif
+    for (; col < current.cols; col += kGainSampleStep) {
       // Saturated pixels carry no brightness information.
       if (v[col] && p[col] > 2 && p[col] < 253 && c[col] > 2 && c[col] < 253) f(p[col], c[col]);
     }

@@ -68,10 +68,9 @@ class FeatureTracker {
   void Process(const cv::Mat& gray, const FeatureParams& params, FeatureFrame* out,
                StageTimings* timings);
 
-  // What the last Process() did in its flow step (FeatureParams::lk_guide_features); also in
+  // What Process() did in its flow step (FeatureParams::lk_guide_features) is in
   // FeatureFrame::flow.
   using FlowStats = aw::FlowStats;
-  const FlowStats& flow_stats() const { return flow_stats_; }
 
   // Forgets the previous frame: the next Process() only seeds features.
   void Reset();
@@ -123,7 +122,7 @@ class FeatureTracker {
   std::vector<unsigned char> status_, sub_status_, back_status_, fb_ok_, inliers_;
   std::vector<int> guide_idx_, rest_idx_, retry_idx_, retry_sub_;
   std::vector<cv::Point2f> sub_from_, sub_to_, guide_src_, guide_dst_;
-  FlowStats flow_stats_;
+  FlowStats flow_stats_;  // this frame's, copied to FeatureFrame::flow
   cv::Mat mask_, scaled_;
   CornerSelector selector_;
 };
