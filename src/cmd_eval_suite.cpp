@@ -154,7 +154,7 @@ int Run(const Opts& o) {
       "MOTA     IDF1   IDSW\n";
   std::string real_table =
       "clip                                config   recall  false/frame  ids/object  MOTA     "
-      "IDF1\n";
+      "IDF1    warnings\n";
   for (const Clip& c : clips) {
     std::fprintf(stderr, "%s\n", c.name.c_str());
     const std::string base_key = DetectionParamsText(base);
@@ -189,11 +189,13 @@ int Run(const Opts& o) {
                       Fmt("%.3f", sc.idf1).c_str(), sc.id_switches);
         table += line;
       } else {
-        std::snprintf(line, sizeof line, "%-35s %-8s %-7s %-12s %-11s %-8s %s\n", c.name.c_str(),
-                      cfg.c_str(), Fmt("%.3f", e.real.recall).c_str(),
+        // A real clip's ground truth does not say which objects approach: its warnings (tracks
+        // warned, events.json) are counted, not scored.
+        std::snprintf(line, sizeof line, "%-35s %-8s %-7s %-12s %-11s %-8s %-7s %zu\n",
+                      c.name.c_str(), cfg.c_str(), Fmt("%.3f", e.real.recall).c_str(),
                       Fmt("%.2f", e.real.false_boxes_per_frame).c_str(),
                       Fmt("%.2f", e.real.ids_per_object).c_str(), Fmt("%.3f", e.mot.mota).c_str(),
-                      Fmt("%.3f", e.mot.idf1).c_str());
+                      Fmt("%.3f", e.mot.idf1).c_str(), rec.events.warnings.size());
         real_table += line;
       }
     }

@@ -4,7 +4,10 @@
 // (paper: homography.fallback_model=off) gets detections of its own.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/common/fs_util.hpp"
 #include "tests/test_support.hpp"
@@ -61,6 +64,43 @@ TEST(EvalSuiteCli, DetectionsAreReusedOnlyForTheParametersThatMadeThem) {
       "--set track.min_area_growth=0.5");
   ASSERT_EQ(tracking.exit_code, 0) << tracking.output;
   EXPECT_EQ(tracking.output.find("detecting again"), std::string::npos) << tracking.output;
+}
+
+// With --real, each real clip's row ends with how many tracks it warned: the warnings of its
+// events.json, counted (its ground truth does not say which objects approach).
+TEST(EvalSuiteCli, RealClipRowsCountTheirWarnings) {
+  const std::string real = test::SharedDir() + "/clips/real";
+  if (test::SharedDir().empty() || !std::filesystem::is_directory(real))
+    GTEST_SKIP() << "no ../shared";
+  test::TempDir dir("eval_suite_real");
+  test::RenderBundledScenario("crossing_only", dir / "suite/scenes/crossing_only", 320, 240, 40);
+  const test::CommandResult r =
+      test::RunAerowatch("eval-suite --out " + test::ShellQuote(dir / "suite") +
+                         " --scenario crossing_only --real --config default");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::istringstream lines(r.output);
+  std::string line;
+  int rows = 0;
+  bool header = false;
+  while (std::getline(lines, line)) {
+    if (line.rfind("clip", 0) == 0 && line.find("ids/object") != std::string::npos)
+      header = line.substr(line.find_last_not_of(' ') - 7, 8) == "warnings";
+    if (line.rfind("real/", 0) != 0) continue;
+    std::istringstream fields(line);
+    std::vector<std::string> f;
+    for (std::string t; fields >> t;) f.push_back(t);
+    if (f.size() == 1) continue;  // the clip's name alone: progress, on stderr
+    ASSERT_EQ(f.size(), 8u) << line;
+    const std::string events = ReadFileText(dir / ("suite/runs/default/" + f[0] + "/events.json"));
+    int warned = 0;
+    for (size_t at = events.find("\"track_id\""); at != std::string::npos;
+         at = events.find("\"track_id\"", at + 1))
+      ++warned;
+    EXPECT_EQ(f[7], std::to_string(warned)) << line;
+    ++rows;
+  }
+  EXPECT_TRUE(header) << r.output;
+  EXPECT_GE(rows, 1) << r.output;
 }
 
 }  // namespace
