@@ -49,7 +49,12 @@ TEST(LkPyramid, DerivativesAreOpenCvsInsideEveryWindowItComputed) {
       const cv::Mat& mine = pyr.lk_levels()[2 * static_cast<size_t>(l) + 1];
       const cv::Mat& theirs = ref[2 * static_cast<size_t>(l) + 1];
       ASSERT_EQ(mine.size(), theirs.size());
-      ASSERT_EQ(cv::countNonZero(pyr.image(l) != ref[2 * static_cast<size_t>(l)]), 0);
+      // The level and its reflected border (LK reads the second image's border near edges).
+      cv::Mat mine_img = pyr.image(l), ref_img = ref[2 * static_cast<size_t>(l)];
+      mine_img.adjustROI(win, win, win, win);
+      ref_img.adjustROI(win, win, win, win);
+      ASSERT_EQ(mine_img.size(), ref_img.size()) << size << " level " << l;
+      ASSERT_EQ(cv::countNonZero(mine_img != ref_img), 0) << size << " level " << l;
       full += static_cast<long long>(mine.total());
       const float half = (win - 1) * 0.5f, s = 1.0f / static_cast<float>(1 << l);
       for (const cv::Point2f& p : pts) {
