@@ -39,16 +39,28 @@ struct Opts {
 aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
   aw::Params p = base;
   if (name == "paper") {
-    aw::ApplyOverrides(
-        {"track.association=nearest", "track.camera_compensation=false", "track.lifecycle=false",
-         "track.reset_on_no_growth=true", "kalman.eq10_size_velocity=true",
-         "kalman.meas_rel_size=0", "looming.ground_relative=false", "warning.mode=probability",
-         "warning.probability_threshold=0.75", "track.group_margin_rel=0", "track.group_gap_rel=0",
-         "looming.fit=theil_sen", "looming.size_source=box", "track.rebirth_frames=0",
-         "track.coast_gate_px_per_frame=0", "hypothesis.gap_per_frame=false",
-         "homography.fallback_model=off", "baseline.require_full_chain=false",
-         "warning.min_side_growth_z=0"},
-        &p);
+    aw::ApplyOverrides({"track.association=nearest",
+                        "track.camera_compensation=false",
+                        "track.lifecycle=false",
+                        "track.reset_on_no_growth=true",
+                        "kalman.eq10_size_velocity=true",
+                        "kalman.meas_rel_size=0",
+                        "looming.ground_relative=false",
+                        "warning.mode=probability",
+                        "warning.probability_threshold=0.75",
+                        "track.group_margin_rel=0",
+                        "track.group_gap_rel=0",
+                        "looming.fit=theil_sen",
+                        "looming.size_source=box",
+                        "track.rebirth_frames=0",
+                        "track.coast_gate_px_per_frame=0",
+                        "hypothesis.gap_per_frame=false",
+                        "homography.fallback_model=off",
+                        "baseline.require_full_chain=false",
+                        "warning.min_side_growth_z=0",
+                        "warning.min_size_over_past_peak=0",
+                        "hypothesis.max_abs_log_likelihood=30"},
+                       &p);
     p.track.ghost_radius_rel = 0;    // the paper tracks ghosts as objects
     p.track.show_window_frames = 0;  // and shows every confirmed track
   } else if (name == "beyond") {
@@ -56,7 +68,8 @@ aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
         {"track.association=hungarian", "track.camera_compensation=true", "track.lifecycle=true",
          "track.reset_on_no_growth=false", "kalman.eq10_size_velocity=false",
          "looming.ground_relative=true", "track.max_tentative_coast_frames=8",
-         "warning.mode=either", "warning.probability_threshold=0.75"},
+         "warning.mode=either", "warning.probability_threshold=0.75",
+         "hypothesis.max_abs_log_likelihood=30"},
         &p);
     p.track.show_window_frames = 0;  // shows every confirmed track, as before the rule
   } else if (name != "default") {

@@ -151,11 +151,14 @@ INSTANTIATE_TEST_SUITE_P(ShortRange, ApproachScenario,
 //                          baseline (baseline.frames=3) the sustained detection starts 2.90 s out
 //                          and the default tracker warns 2.00 s out (2.20 s with
 //                          track.min_area_growth=0.8), see the issue-4 closing note.
-//   sky_dominant           - / -       : 98 % of its frames flagged (no usable homography:
+//   sky_dominant           3.93 / 1.50 : 98 % of its frames flagged (no usable homography:
 //                          ground under a sky-filled view). The homography fallback (default
 //                          similarity + texture mask) detects on 85 % of them (recall 0.365,
-//                          0.30 false per frame on the full clip), but `track` still gives no
-//                          warning
+//                          0.30 false per frame on the full clip). Warned since session 11 (the
+//                          log-likelihood bound of 5, SkyDominant test below), 0.50 s short of
+//                          the 2 s rule: the looming evidence holds from frame 166 (2.0 s out),
+//                          but the paper probability, at its floor over the noisy detections,
+//                          first exceeds 0.5 at frame 181
 INSTANTIATE_TEST_SUITE_P(DISABLED_NotMetYet, ApproachScenario,
                          ::testing::Values(ApproachCase{"paper_head_on_circle", 2.0},
                                            ApproachCase{"sky_dominant", 2.0}));
@@ -170,6 +173,18 @@ TEST(BundledClip, DefaultWarnsOnceOnTheApproachingAircraft) {
   EXPECT_EQ(s.eval.events.false_warnings, 0);
   ASSERT_EQ(s.eval.events.approaching, 1);
   EXPECT_EQ(s.eval.events.approaching_warned, 1);
+}
+
+// sky_dominant (not met above, for its lead): the default warns its aircraft, and nothing else.
+// Its track's early detections are noisy and put the log-likelihood far below 0; with the
+// paper's unbounded eq. 8 (hypothesis.max_abs_log_likelihood=30) the probability never climbs
+// back above 0.5 and the aircraft is not warned at all.
+TEST(SkyDominant, DefaultWarnsTheApproachingAircraft) {
+  const ScenarioRun s = RunScenario("sky_dominant");
+  EXPECT_EQ(s.eval.events.false_warnings, 0);
+  ASSERT_EQ(s.eval.events.approaching, 1);
+  ASSERT_EQ(s.eval.events.approaching_warned, 1);
+  EXPECT_GE(s.eval.events.objects.at(0).time_to_closest_at_warning_s, 1.4);
 }
 
 class NonApproachScenario : public ::testing::TestWithParam<const char*> {};

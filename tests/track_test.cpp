@@ -491,6 +491,68 @@ TEST(Tracker, IsotropicGrowthTestDoesNotWarnOnAnObjectJoiningItsGhost) {
   EXPECT_LT(first_warn / 30.0, 13.3 - 2.0);
 }
 
+// warning.min_size_over_past_peak. A hovering drone at constant range is detected whole
+// (sqrt(w h) = 22 px) for 70 frames, then only in part (14 px) for 60, and then the detected part
+// grows back to the whole drone over 40 frames and stays there. Inside a 45-frame window the
+// regrowth looks like an approach (τ about 3 s); the track has been that large before.
+// Looming-only decision, so the approach probability plays no part.
+int WarningsOnAFragmentRegrowing(double min_size_over_past_peak) {
+  Params p;
+  p.warning.mode = WarningMode::kLooming;
+  p.warning.min_size_over_past_peak = min_size_over_past_peak;
+  Tracker tr(p);
+  std::mt19937 rng(23);
+  std::normal_distribution<double> n(0.0, 0.03);
+  int warnings = 0;
+  for (int k = 0; k < 200; ++k) {
+    const double s = k < 70 ? 22 : k < 130 ? 14 : k < 170 ? 14 + 8 * (k - 130) / 40.0 : 22;
+    const TrackFrame f = Feed(&tr, k, {Det(300, 200, 1.25 * s * (1 + n(rng)), 0.8 * s)});
+    warnings += static_cast<int>(f.new_warning_ids.size());
+  }
+  return warnings;
+}
+
+TEST(Tracker, NewSizeTestDoesNotWarnOnAFragmentRegrowingToAnEarlierSize) {
+  EXPECT_GE(WarningsOnAFragmentRegrowing(0.0), 1) << "the window alone reads an approach";
+  EXPECT_EQ(WarningsOnAFragmentRegrowing(1.1), 0);
+  // A true approach is larger than ever before and is still warned early with the test on.
+  Params p;
+  p.warning.min_size_over_past_peak = 1.1;
+  std::mt19937 rng(5);
+  const int first_warn = FirstWarningFrameOnApproach(p, &rng);
+  ASSERT_GE(first_warn, 0);
+  EXPECT_LT(first_warn / 30.0, 13.3 - 2.0);
+}
+
+// The past peak is carried through the homographies as the window is. The camera zooms out by
+// 1 % per frame about the object; the object keeps its size relative to the ground (30 px when
+// the clip starts, 11 px in image pixels by frame 100), then approaches: relative to the
+// ground it grows with τ = 3 s. In image pixels it never regains its early size; relative to
+// the ground it is larger than ever.
+TEST(Tracker, NewSizeTestComparesSizesRelativeToTheGround) {
+  Params p;
+  p.warning.mode = WarningMode::kLooming;
+  p.warning.min_size_over_past_peak = 1.2;
+  Tracker tr(p);
+  std::mt19937 rng(29);
+  std::normal_distribution<double> n(0.0, 0.02);
+  const double g = 0.99;
+  const cv::Matx33d h(g, 0, 320 * (1 - g), 0, g, 240 * (1 - g), 0, 0, 1);
+  int first_warn = -1;
+  double raw_at_warning = 0;
+  for (int k = 0; k < 170 && first_warn < 0; ++k) {
+    const double relative = k < 100 ? 30 : 30 * std::exp((k - 100) / 90.0);
+    const double s = relative * std::pow(g, k) * (1 + n(rng));
+    const TrackFrame f = Feed(&tr, k, {Det(320, 240, s, s * 0.5)}, h, k > 0);
+    if (!f.new_warning_ids.empty()) {
+      first_warn = k;
+      raw_at_warning = s;
+    }
+  }
+  ASSERT_GE(first_warn, 100);
+  EXPECT_LT(raw_at_warning, 0.5 * 30) << "warned although smaller in pixels than at the start";
+}
+
 // The camera flies towards the ground: every frame the ground expands by 1 % about the image
 // centre (curr_from_prev a scaling), and a car on it grows and drifts outwards with it. Its
 // raw image size grows like an approach (τ = 1 / (30 ln 1.01) = 3.4 s); relative to the ground
@@ -632,6 +694,7 @@ double ProbabilityOfAGrowingTargetSeenEveryOtherFrame(bool gap_per_frame) {
   Params p;
   p.track.max_tentative_coast_frames = 2;
   p.hypothesis.gap_per_frame = gap_per_frame;
+  p.hypothesis.max_abs_log_likelihood = 30;  // unbounded here: the probability shows all terms
   Tracker tr(p);
   double prob = 0;
   for (int k = 0; k < 30; k += 1) {

@@ -176,6 +176,9 @@ const std::vector<FieldDesc<WarningParams>>& WarningParams::Fields() {
       AW_PARAM(S, min_side_growth_z, K::kFloat, 0.0, 50.0, 0.1,
                "looming: growth of the box's smaller side / its standard error must reach "
                "this (isotropic growth; 0 = off)"),
+      AW_PARAM(S, min_size_over_past_peak, K::kFloat, 0.0, 10.0, 0.01,
+               "looming: current size / largest size before the looming window must reach "
+               "this (ratio; 0 = off)"),
   };
   return fields;
 }

@@ -8,8 +8,9 @@
 //   looming.ground_relative=false kalman.meas_rel_size=0 warning.mode=probability
 //   track.group_margin_rel=0 track.group_gap_rel=0 looming.fit=theil_sen looming.size_source=box
 //   track.rebirth_frames=0 track.coast_gate_px_per_frame=0 hypothesis.gap_per_frame=false
-//   warning.min_side_growth_z=0 track.ghost_radius_rel=0 track.show_window_frames=0; every
-//   other value of those switches is beyond the paper
+//   warning.min_side_growth_z=0 warning.min_size_over_past_peak=0 track.ghost_radius_rel=0
+//   track.show_window_frames=0 hypothesis.max_abs_log_likelihood=30; every other value of
+//   those switches is beyond the paper
 // (`aerowatch eval-suite --config paper` applies exactly these).
 #pragma once
 
@@ -136,7 +137,13 @@ struct HypothesisParams {
   double reference_probability = 0.5;
   double min_probability = 1e-3;
   double sigmoid_scale = 4.0;
-  double max_abs_log_likelihood = 30.0;
+  // l is clamped to ±this after every update (eq. 8 has no bound). A bound lets a track whose
+  // early frames were noisy (l far below 0) climb back once its object starts to approach:
+  // at 5 the probability spans sigmoid(±5 / sigmoid_scale) = 0.22-0.78. With 30 (the paper's
+  // configuration: practically unbounded) sky_dominant's target is never warned: its track is
+  // born 2.3 s before it looms clearly, from noisy detections; with 5 it is warned 1.50 s
+  // before closest approach, and no other bundled lead changes. Log units.
+  double max_abs_log_likelihood = 5.0;
   // Gap-aware terms: a detection g > 1 frames after the track's previous one is scored per frame
   // (Δd/g, relative area change (A/A_prev)^(1/g) - 1, growth against min_area_growth^g) and the
   // gap alone does not make p_obj a violation. Off (paper, assumption 1): the raw Δd and ΔA,
@@ -242,6 +249,18 @@ struct WarningParams {
   // behind it (twice as long along the motion, as tall), and an object entering at the image
   // border lengthens as more of it comes in. 0 disables the test.
   double min_side_growth_z = 0.0;
+  // New size (beyond the paper): the looming evidence also needs the track's current size (the
+  // median of its last 5 looming samples) to be at least this ratio times the largest size it
+  // had before the looming window (the largest median of 5 consecutive samples that have left
+  // the window; sizes rescaled as the window's when looming.ground_relative). An approaching
+  // object is larger now than it has ever been; a blob that covers more of an object frame by
+  // frame (a drone whose detected part grows from 19 x 12 to 24 x 16 px while the drone stays
+  // 38 x 24) grows like an approach inside the window, but only back to a size its track has
+  // had before. A track with fewer than 5 samples past the window passes. Ratio; 0 disables.
+  // Default 1.1: with the log-likelihood bound of 5, V_DRONE_045's drone (a static-camera
+  // control clip) was warned at frame 211 on such a fragment; with this test its first warning
+  // comes at frame 302, when its true box has grown from 23 px (frame 280) to 35 px.
+  double min_size_over_past_peak = 1.1;
 
   static constexpr const char* kStage = "warning";
   static const std::vector<FieldDesc<WarningParams>>& Fields();

@@ -246,6 +246,23 @@ bool Tracker::Shown(const Track& t) const {
   return hits >= tp.show_min_hit_ratio * n;
 }
 
+// The median of v (not empty; taken by value, reordered).
+static double MedianOf(std::vector<double> v) {
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  const double hi = v[mid];
+  if (v.size() % 2 == 1) return hi;
+  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
+}
+
+double Tracker::RecentSizePx(const Track& t) {
+  std::vector<double> sizes;
+  const size_t n = std::min<size_t>(t.history.size(), kPastRun);
+  for (size_t k = t.history.size() - n; k < t.history.size(); ++k)
+    sizes.push_back(t.history[k].size_px);
+  return sizes.empty() ? 0.0 : MedianOf(std::move(sizes));
+}
+
 bool Tracker::WarningDecision(const Track& t, double probability) const {
   const WarningParams& w = params_.warning;
   const bool prob_ok = probability > w.probability_threshold;
@@ -257,6 +274,8 @@ bool Tracker::WarningDecision(const Track& t, double probability) const {
     loom_ok = side.ok && side.growth_per_s > 0 &&
               side.growth_per_s >= w.min_side_growth_z * side.growth_sigma_per_s;
   }
+  if (loom_ok && w.min_size_over_past_peak > 0 && t.past_peak_px > 0)
+    loom_ok = RecentSizePx(t) >= w.min_size_over_past_peak * t.past_peak_px;
   if (loom_ok && w.max_bearing_rate_px_s > 0)
     loom_ok = std::isfinite(e.bearing_rate_px_s) && e.bearing_rate_px_s <= w.max_bearing_rate_px_s;
   switch (w.mode) {
@@ -323,6 +342,14 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
   auto carry = [&](Track& t) {
     if (in.homography_ok) {
       const LoomingParams& lp = params_.looming;
+      if (lp.ground_relative && !t.history.empty()) {
+        // The past sizes were measured about where the window's oldest sample is.
+        const double scale =
+            std::clamp(LocalScale(in.curr_from_prev, t.history.front().centre_px),
+                       1.0 - lp.max_ground_scale_step, 1.0 + lp.max_ground_scale_step);
+        for (double& s : t.past_sizes_px) s *= scale;
+        t.past_peak_px *= scale;
+      }
       for (Sample& s : t.history) {
         if (lp.ground_relative) {
           const double scale =
@@ -553,8 +580,15 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
       t.state = TrackState::kConfirmed;
     t.history.push_back(MakeSample(d, in.time_s));
     if (tp.ghost_radius_rel > 0) t.recent_boxes_px.emplace_back(in.frame_index, d.bbox_px);
-    while (static_cast<int>(t.history.size()) > params_.looming.window_frames)
+    while (static_cast<int>(t.history.size()) > params_.looming.window_frames) {
+      t.past_sizes_px.push_back(t.history.front().size_px);
       t.history.pop_front();
+      if (static_cast<int>(t.past_sizes_px.size()) > kPastRun) t.past_sizes_px.pop_front();
+      if (static_cast<int>(t.past_sizes_px.size()) == kPastRun)
+        t.past_peak_px =
+            std::max(t.past_peak_px,
+                     MedianOf(std::vector<double>(t.past_sizes_px.begin(), t.past_sizes_px.end())));
+    }
     {
       const LoomingParams& lp = params_.looming;
       std::vector<double> ts, ss, sides, sig, xs, ys;

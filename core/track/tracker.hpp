@@ -69,6 +69,11 @@ class Tracker {
     LoomingEstimate looming;
     // warning.min_side_growth_z > 0: the same fit on the smaller side's samples.
     LoomingEstimate side_looming;
+    // Sizes that have left the looming window (warning.min_size_over_past_peak): the last
+    // kPastRun of them, oldest first, and the largest median of kPastRun consecutive ones (px;
+    // 0 until kPastRun have left). Rescaled as the window's samples.
+    std::deque<double> past_sizes_px;
+    double past_peak_px = 0;
     bool warning = false;
     int first_warning_frame = -1;
     bool was_confirmed = false;  // deleted tracks: it had been confirmed before it was deleted
@@ -88,6 +93,10 @@ class Tracker {
   bool InGate(const Track& t, const Detection& d) const;
   Sample MakeSample(const Detection& d, double time_s) const;
   bool WarningDecision(const Track& t, double probability) const;
+  // Samples per median of warning.min_size_over_past_peak (the current size, the past peak).
+  static constexpr int kPastRun = 5;
+  // The median of the last kPastRun looming samples' sizes (fewer while the track is young).
+  static double RecentSizePx(const Track& t);
   // Confirmed or coasting, and detected often enough lately (track.show_window_frames).
   bool Shown(const Track& t) const;
   // det_index into dets (the grouped measurements); input_index the input detection reported.
