@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/video/tracking.hpp>

@@ -34,7 +34,6 @@ class LkPyramid {
   // Level `level`'s image (no border in the header; the border is in memory around it).
   cv::Mat image(int level) const { return lk_[2 * static_cast<size_t>(level)]; }
   int num_levels() const { return static_cast<int>(lk_.size() / 2); }
-  bool empty() const { return lk_.empty(); }
   // Derivative pixels computed since the last Build, summed over levels (for tests and
   // benchmarks: how much of the full pyramid's derivative work was done).
   long long computed_px() const { return computed_px_; }
