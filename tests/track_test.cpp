@@ -6,12 +6,14 @@
 #include <map>
 #include <random>
 #include <set>
+#include <string>
 #include <tuple>
 
 #include "core/track/assignment.hpp"
 #include "core/track/hypothesis.hpp"
 #include "core/track/kalman_box.hpp"
 #include "core/track/looming.hpp"
+#include "core/track/track_run.hpp"
 #include "core/track/tracker.hpp"
 
 namespace aw {
@@ -496,25 +498,34 @@ TEST(Tracker, IsotropicGrowthTestDoesNotWarnOnAnObjectJoiningItsGhost) {
 // grows back to the whole drone over 40 frames and stays there. Inside a 45-frame window the
 // regrowth looks like an approach (τ about 3 s); the track has been that large before.
 // Looming-only decision, so the approach probability plays no part.
-int WarningsOnAFragmentRegrowing(double min_size_over_past_peak) {
+// Returns the warnings; *blocked_by_size: frames where the new-size test alone kept the track
+// from warning (TrackReport::warning_blocked_by), with the size ratio it reported below 1.1.
+int WarningsOnAFragmentRegrowing(double min_size_over_past_peak, int* blocked_by_size = nullptr) {
   Params p;
   p.warning.mode = WarningMode::kLooming;
   p.warning.min_size_over_past_peak = min_size_over_past_peak;
   Tracker tr(p);
   std::mt19937 rng(23);
   std::normal_distribution<double> n(0.0, 0.03);
-  int warnings = 0;
+  int warnings = 0, blocked = 0;
   for (int k = 0; k < 200; ++k) {
     const double s = k < 70 ? 22 : k < 130 ? 14 : k < 170 ? 14 + 8 * (k - 130) / 40.0 : 22;
     const TrackFrame f = Feed(&tr, k, {Det(300, 200, 1.25 * s * (1 + n(rng)), 0.8 * s)});
     warnings += static_cast<int>(f.new_warning_ids.size());
+    for (const TrackReport& r : f.tracks)
+      if (r.warning_blocked_by == "new_size" && r.size_over_past_peak < 1.1) ++blocked;
   }
+  if (blocked_by_size) *blocked_by_size = blocked;
   return warnings;
 }
 
 TEST(Tracker, NewSizeTestDoesNotWarnOnAFragmentRegrowingToAnEarlierSize) {
-  EXPECT_GE(WarningsOnAFragmentRegrowing(0.0), 1) << "the window alone reads an approach";
-  EXPECT_EQ(WarningsOnAFragmentRegrowing(1.1), 0);
+  int blocked_off = 0, blocked_on = 0;
+  EXPECT_GE(WarningsOnAFragmentRegrowing(0.0, &blocked_off), 1)
+      << "the window alone reads an approach";
+  EXPECT_EQ(blocked_off, 0);
+  EXPECT_EQ(WarningsOnAFragmentRegrowing(1.1, &blocked_on), 0);
+  EXPECT_GT(blocked_on, 0) << "the reports name the new-size test as what keeps it silent";
   // A true approach is larger than ever before and is still warned early with the test on.
   Params p;
   p.warning.min_size_over_past_peak = 1.1;
@@ -522,6 +533,40 @@ TEST(Tracker, NewSizeTestDoesNotWarnOnAFragmentRegrowingToAnEarlierSize) {
   const int first_warn = FirstWarningFrameOnApproach(p, &rng);
   ASSERT_GE(first_warn, 0);
   EXPECT_LT(first_warn / 30.0, 13.3 - 2.0);
+}
+
+TEST(Tracker, FailedWarningTestsNameWhatTheModeNeeds) {
+  WarningTests t;
+  t.shown = true;
+  t.probability = false;
+  t.growth_z = true;
+  t.ttc = false;
+  t.new_size = false;
+  EXPECT_EQ(FailedWarningTests(t, WarningMode::kProbability), "probability");
+  EXPECT_EQ(FailedWarningTests(t, WarningMode::kLooming), "ttc|new_size");
+  EXPECT_EQ(FailedWarningTests(t, WarningMode::kBoth), "probability|ttc|new_size");
+  EXPECT_EQ(FailedWarningTests(t, WarningMode::kEither), "probability|ttc|new_size");
+  t.probability = true;  // either mode: one side holding is enough
+  EXPECT_EQ(FailedWarningTests(t, WarningMode::kEither), "");
+  EXPECT_EQ(FailedWarningTests(t, WarningMode::kBoth), "ttc|new_size");
+  t.shown = false;
+  EXPECT_EQ(FailedWarningTests(t, WarningMode::kProbability), "shown");
+}
+
+TEST(TrackLog, RowEndsWithTheSizeRatioAndTheFailingTests) {
+  TrackFrame f;
+  TrackReport r;
+  r.id = 4;
+  r.size_over_past_peak = 0.95;
+  r.warning_blocked_by = "probability|new_size";
+  f.tracks.push_back(r);
+  std::string log;
+  AppendTrackLog(f, &log);
+  ASSERT_GE(log.size(), 1u);
+  EXPECT_NE(log.find(",0,0.95,probability|new_size\n"), std::string::npos) << log;
+  // The header names the same columns.
+  const std::string header = kTrackLogHeader;
+  EXPECT_NE(header.find(",warning,size_over_past_peak,warning_blocked_by\n"), std::string::npos);
 }
 
 // The past peak is carried through the homographies as the window is. The camera zooms out by

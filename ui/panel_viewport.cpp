@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
@@ -234,7 +235,7 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
   }
   if (r.tracks && L(s, Layer::kTracks).visible) {
     const float a = L(s, Layer::kTracks).opacity * stale_dim;
-    char buf[96];
+    char buf[160];
     LabelLayout labels;
     for (const TrackReport& tr : r.tracks->tracks) {
       if (tr.state == TrackState::kDeleted) continue;
@@ -254,6 +255,11 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
         std::snprintf(buf, sizeof buf, "#%d p %.2f tau %.1fs", tr.id, tr.probability, tr.ttc_s);
       else
         std::snprintf(buf, sizeof buf, "#%d p %.2f", tr.id, tr.probability);
+      // The selected track says what keeps it from warning (the decision's failing tests).
+      if (selected && !tr.warning && !tr.warning_blocked_by.empty()) {
+        const size_t used = std::strlen(buf);
+        std::snprintf(buf + used, sizeof buf - used, "  not: %s", tr.warning_blocked_by.c_str());
+      }
       const cv::Rect2d& k = tr.kalman_box_px;
       const ImVec2 at = t.ToScreen(static_cast<float>(k.x) - 0.5f, static_cast<float>(k.y) - 0.5f);
       const ImVec2 bottom = t.ToScreen(static_cast<float>(k.x + k.width) - 0.5f,

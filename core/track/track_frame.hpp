@@ -3,6 +3,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 namespace aw {
@@ -14,6 +15,20 @@ enum class TrackState : int {
   kDeleted = 3,    // ended in this frame (missed too long, or reset by the paper's Fig. 3 rule)
 };
 const char* TrackStateName(TrackState s);
+
+// The tests of the warning decision (WarningParams) for one track in one frame, each true
+// when it holds or is switched off, so an analyst can see what keeps a track from warning.
+struct WarningTests {
+  bool shown = false;        // the track is shown (TrackReport::shown); only shown tracks warn
+  bool probability = false;  // approach probability > warning.probability_threshold
+  // Looming evidence (all of the following):
+  bool growth_z = false;    // looming fit ok, growth >= warning.min_growth_z standard errors
+  bool ttc = false;         // τ finite and <= warning.max_ttc_s
+  bool side_growth = true;  // warning.min_side_growth_z (smaller side grows too)
+  bool new_size = true;     // warning.min_size_over_past_peak (larger than ever before)
+  bool bearing = true;      // warning.max_bearing_rate_px_s
+  bool Looming() const { return growth_z && ttc && side_growth && new_size && bearing; }
+};
 
 struct TrackReport {
   int id = 0;
@@ -43,6 +58,12 @@ struct TrackReport {
   // Confirmed or coasting and, with track.show_window_frames, detected often enough lately:
   // the track has a tracks.csv row in this frame.
   bool shown = false;
+  // Current size / largest size before the looming window (warning.min_size_over_past_peak;
+  // ratio, NaN while no size has left the window).
+  double size_over_past_peak = 0;
+  WarningTests warning_tests;  // this frame's tests of the warning decision
+  // The tests the configured decision needs that fail (FailedWarningTests); "" = may warn.
+  std::string warning_blocked_by;
   bool warning = false;          // the warning decision holds in this frame
   int first_warning_frame = -1;  // 0-based frame of the first warning, -1 if none yet
 };

@@ -62,7 +62,8 @@ void AppendTrackLog(const TrackFrame& f, std::string* log_csv) {
     *log_csv += line;
     *log_csv += num(t.probability) + "," + num(t.log_likelihood) + "," + num(t.ttc_s) + "," +
                 num(t.growth_per_s) + "," + num(t.growth_sigma_per_s) + "," +
-                num(t.bearing_rate_px_s) + "," + (t.warning ? "1" : "0") + "\n";
+                num(t.bearing_rate_px_s) + "," + (t.warning ? "1" : "0") + "," +
+                num(t.size_over_past_peak) + "," + t.warning_blocked_by + "\n";
   }
 }
 

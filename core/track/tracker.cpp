@@ -12,6 +12,27 @@
 
 namespace aw {
 
+std::string FailedWarningTests(const WarningTests& t, WarningMode mode) {
+  const bool probability = mode == WarningMode::kProbability || mode == WarningMode::kBoth ||
+                           (mode == WarningMode::kEither && !t.Looming());
+  const bool looming = mode == WarningMode::kLooming || mode == WarningMode::kBoth ||
+                       (mode == WarningMode::kEither && !t.probability);
+  std::string out;
+  auto add = [&](bool needed, bool holds, const char* name) {
+    if (!needed || holds) return;
+    if (!out.empty()) out += '|';
+    out += name;
+  };
+  add(true, t.shown, "shown");
+  add(probability, t.probability, "probability");
+  add(looming, t.growth_z, "growth_z");
+  add(looming, t.ttc, "ttc");
+  add(looming, t.side_growth, "side_growth");
+  add(looming, t.new_size, "new_size");
+  add(looming, t.bearing, "bearing");
+  return out;
+}
+
 const char* TrackStateName(TrackState s) {
   switch (s) {
     case TrackState::kTentative:
@@ -263,30 +284,38 @@ double Tracker::RecentSizePx(const Track& t) {
   return sizes.empty() ? 0.0 : MedianOf(std::move(sizes));
 }
 
-bool Tracker::WarningDecision(const Track& t, double probability) const {
+WarningTests Tracker::EvaluateWarningTests(const Track& t, double probability) const {
   const WarningParams& w = params_.warning;
-  const bool prob_ok = probability > w.probability_threshold;
+  WarningTests r;
+  r.shown = Shown(t);
+  r.probability = probability > w.probability_threshold;
   const LoomingEstimate& e = t.looming;
-  bool loom_ok = e.ok && std::isfinite(e.ttc_s) && e.ttc_s <= w.max_ttc_s &&
-                 e.growth_per_s >= w.min_growth_z * e.growth_sigma_per_s;
-  if (loom_ok && w.min_side_growth_z > 0) {
+  r.growth_z = e.ok && e.growth_per_s >= w.min_growth_z * e.growth_sigma_per_s;
+  r.ttc = e.ok && std::isfinite(e.ttc_s) && e.ttc_s <= w.max_ttc_s;
+  if (w.min_side_growth_z > 0) {
     const LoomingEstimate& side = t.side_looming;
-    loom_ok = side.ok && side.growth_per_s > 0 &&
-              side.growth_per_s >= w.min_side_growth_z * side.growth_sigma_per_s;
+    r.side_growth = side.ok && side.growth_per_s > 0 &&
+                    side.growth_per_s >= w.min_side_growth_z * side.growth_sigma_per_s;
   }
-  if (loom_ok && w.min_size_over_past_peak > 0 && t.past_peak_px > 0)
-    loom_ok = RecentSizePx(t) >= w.min_size_over_past_peak * t.past_peak_px;
-  if (loom_ok && w.max_bearing_rate_px_s > 0)
-    loom_ok = std::isfinite(e.bearing_rate_px_s) && e.bearing_rate_px_s <= w.max_bearing_rate_px_s;
-  switch (w.mode) {
+  if (w.min_size_over_past_peak > 0 && t.past_peak_px > 0)
+    r.new_size = RecentSizePx(t) >= w.min_size_over_past_peak * t.past_peak_px;
+  if (w.max_bearing_rate_px_s > 0)
+    r.bearing =
+        std::isfinite(e.bearing_rate_px_s) && e.bearing_rate_px_s <= w.max_bearing_rate_px_s;
+  return r;
+}
+
+bool Tracker::WarningDecision(const Track& t, double probability) const {
+  const WarningTests r = EvaluateWarningTests(t, probability);
+  switch (params_.warning.mode) {
     case WarningMode::kProbability:
-      return prob_ok;
+      return r.probability;
     case WarningMode::kLooming:
-      return loom_ok;
+      return r.Looming();
     case WarningMode::kBoth:
-      return prob_ok && loom_ok;
+      return r.probability && r.Looming();
     case WarningMode::kEither:
-      return prob_ok || loom_ok;
+      return r.probability || r.Looming();
   }
   return false;
 }
@@ -315,6 +344,9 @@ TrackReport Tracker::Report(const Track& t, bool had_prev, const cv::Rect2d& pre
   r.growth_sigma_per_s = t.looming.ok ? t.looming.growth_sigma_per_s : nan;
   r.bearing_rate_px_s = t.looming.ok ? t.looming.bearing_rate_px_s : nan;
   r.shown = Shown(t);
+  r.size_over_past_peak = t.past_peak_px > 0 ? RecentSizePx(t) / t.past_peak_px : nan;
+  r.warning_tests = EvaluateWarningTests(t, r.probability);
+  r.warning_blocked_by = FailedWarningTests(r.warning_tests, params_.warning.mode);
   r.warning = t.warning;
   r.first_warning_frame = t.first_warning_frame;
   return r;

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <string>
 #include <vector>
 
 #include "core/detect/detection.hpp"
@@ -26,6 +27,12 @@ struct TrackerInput {
   cv::Matx33d curr_from_prev = cv::Matx33d::eye();     // previous -> current frame pixels
   bool homography_ok = false;  // false: curr_from_prev is not used (treated as no motion)
 };
+
+// The tests of t that the decision of `mode` needs and that fail, as names joined by '|' in
+// WarningTests' order ("" when the track may warn): probability mode names only probability,
+// looming mode only the looming tests, both mode either kind, either mode both kinds when
+// both fail; "shown" in every mode.
+std::string FailedWarningTests(const WarningTests& t, WarningMode mode);
 
 class Tracker {
  public:
@@ -92,6 +99,7 @@ class Tracker {
   // area tests; fragment ownership aside).
   bool InGate(const Track& t, const Detection& d) const;
   Sample MakeSample(const Detection& d, double time_s) const;
+  WarningTests EvaluateWarningTests(const Track& t, double probability) const;
   bool WarningDecision(const Track& t, double probability) const;
   // Samples per median of warning.min_size_over_past_peak (the current size, the past peak).
   static constexpr int kPastRun = 5;
