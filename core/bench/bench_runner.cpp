@@ -12,6 +12,7 @@
 
 #include "core/bench/textbook_pipeline.hpp"
 #include "core/common/error.hpp"
+#include "core/common/stats.hpp"
 #include "core/pipeline/pipeline.hpp"
 #include "core/track/track_run.hpp"
 #include "core/video/video_source.hpp"
@@ -42,13 +43,6 @@ PassTime MakePassTime(long long frames, double wall_ms, double cpu_ms) {
   if (frames > 0 && wall_ms > 0) t.fps = 1000.0 * static_cast<double>(frames) / wall_ms;
   if (frames > 0) t.cpu_ms_per_frame = cpu_ms / static_cast<double>(frames);
   return t;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 double Percentile(std::vector<double> v, double p) {

@@ -4,20 +4,9 @@
 #include <cmath>
 #include <limits>
 
+#include "core/common/stats.hpp"
+
 namespace aw {
-namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  const double hi = v[mid];
-  if (v.size() % 2 == 1) return hi;
-  const double lo = *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid));
-  return 0.5 * (lo + hi);
-}
-
-}  // namespace
 
 RobustLine FitTheilSen(const std::vector<double>& t, const std::vector<double>& y) {
   RobustLine line;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/common/stats.hpp"
 #include "core/track/assignment.hpp"
 #include "core/track/fragments.hpp"
 #include "core/track/hypothesis.hpp"
@@ -267,21 +268,12 @@ bool Tracker::Shown(const Track& t) const {
   return hits >= tp.show_min_hit_ratio * n;
 }
 
-// The median of v (not empty; taken by value, reordered).
-static double MedianOf(std::vector<double> v) {
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  const double hi = v[mid];
-  if (v.size() % 2 == 1) return hi;
-  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
-}
-
 double Tracker::RecentSizePx(const Track& t) {
   std::vector<double> sizes;
   const size_t n = std::min<size_t>(t.history.size(), kPastRun);
   for (size_t k = t.history.size() - n; k < t.history.size(); ++k)
     sizes.push_back(t.history[k].size_px);
-  return sizes.empty() ? 0.0 : MedianOf(std::move(sizes));
+  return Median(std::move(sizes));
 }
 
 WarningTests Tracker::EvaluateWarningTests(const Track& t, double probability) const {
@@ -305,23 +297,23 @@ WarningTests Tracker::EvaluateWarningTests(const Track& t, double probability) c
   return r;
 }
 
-bool Tracker::WarningDecision(const Track& t, double probability) const {
-  const WarningTests r = EvaluateWarningTests(t, probability);
-  switch (params_.warning.mode) {
+bool WarningHolds(const WarningTests& t, WarningMode mode) {
+  if (!t.shown) return false;
+  switch (mode) {
     case WarningMode::kProbability:
-      return r.probability;
+      return t.probability;
     case WarningMode::kLooming:
-      return r.Looming();
+      return t.Looming();
     case WarningMode::kBoth:
-      return r.probability && r.Looming();
+      return t.probability && t.Looming();
     case WarningMode::kEither:
-      return r.probability || r.Looming();
+      return t.probability || t.Looming();
   }
   return false;
 }
 
-TrackReport Tracker::Report(const Track& t, bool had_prev, const cv::Rect2d& prev_box,
-                            int det_index, int input_index,
+TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_prev,
+                            const cv::Rect2d& prev_box, int det_index, int input_index,
                             const std::vector<Detection>& dets) const {
   TrackReport r;
   r.id = t.id;
@@ -343,9 +335,9 @@ TrackReport Tracker::Report(const Track& t, bool had_prev, const cv::Rect2d& pre
   r.growth_per_s = t.looming.ok ? t.looming.growth_per_s : nan;
   r.growth_sigma_per_s = t.looming.ok ? t.looming.growth_sigma_per_s : nan;
   r.bearing_rate_px_s = t.looming.ok ? t.looming.bearing_rate_px_s : nan;
-  r.shown = Shown(t);
+  r.shown = tests.shown;
   r.size_over_past_peak = t.past_peak_px > 0 ? RecentSizePx(t) / t.past_peak_px : nan;
-  r.warning_tests = EvaluateWarningTests(t, r.probability);
+  r.warning_tests = tests;
   r.warning_blocked_by = FailedWarningTests(r.warning_tests, params_.warning.mode);
   r.warning = t.warning;
   r.first_warning_frame = t.first_warning_frame;
@@ -503,9 +495,9 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
   std::vector<TrackReport> reports;
 
   auto finish = [&](Track& t, bool had_prev, const cv::Rect2d& prev_box, int det_index) {
-    const double prob = ApproachProbability(t.log_likelihood, hp);
+    const WarningTests tests = EvaluateWarningTests(t, ApproachProbability(t.log_likelihood, hp));
     if (det_index >= 0 && t.state == TrackState::kConfirmed) {
-      t.warning = Shown(t) && WarningDecision(t, prob);
+      t.warning = WarningHolds(tests, params_.warning.mode);
       if (t.warning && t.first_warning_frame < 0) {
         t.first_warning_frame = in.frame_index;
         out.new_warning_ids.push_back(t.id);
@@ -513,7 +505,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     } else if (t.state == TrackState::kDeleted || t.state == TrackState::kTentative) {
       t.warning = false;
     }
-    reports.push_back(Report(t, had_prev, prev_box, det_index,
+    reports.push_back(Report(t, tests, had_prev, prev_box, det_index,
                              det_index >= 0 ? input_index[static_cast<size_t>(det_index)] : -1,
                              dets));
   };
@@ -619,7 +611,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
       if (static_cast<int>(t.past_sizes_px.size()) == kPastRun)
         t.past_peak_px =
             std::max(t.past_peak_px,
-                     MedianOf(std::vector<double>(t.past_sizes_px.begin(), t.past_sizes_px.end())));
+                     Median(std::vector<double>(t.past_sizes_px.begin(), t.past_sizes_px.end())));
     }
     {
       const LoomingParams& lp = params_.looming;

@@ -33,6 +33,8 @@ struct TrackerInput {
 // looming mode only the looming tests, both mode either kind, either mode both kinds when
 // both fail; "shown" in every mode.
 std::string FailedWarningTests(const WarningTests& t, WarningMode mode);
+// The warning decision of `mode` on these tests (a track that is not shown never warns).
+bool WarningHolds(const WarningTests& t, WarningMode mode);
 
 class Tracker {
  public:
@@ -100,7 +102,6 @@ class Tracker {
   bool InGate(const Track& t, const Detection& d) const;
   Sample MakeSample(const Detection& d, double time_s) const;
   WarningTests EvaluateWarningTests(const Track& t, double probability) const;
-  bool WarningDecision(const Track& t, double probability) const;
   // Samples per median of warning.min_size_over_past_peak (the current size, the past peak).
   static constexpr int kPastRun = 5;
   // The median of the last kPastRun looming samples' sizes (fewer while the track is young).
@@ -108,8 +109,10 @@ class Tracker {
   // Confirmed or coasting, and detected often enough lately (track.show_window_frames).
   bool Shown(const Track& t) const;
   // det_index into dets (the grouped measurements); input_index the input detection reported.
-  TrackReport Report(const Track& t, bool had_prev, const cv::Rect2d& prev_box, int det_index,
-                     int input_index, const std::vector<Detection>& dets) const;
+  // tests: this frame's warning tests of t (EvaluateWarningTests).
+  TrackReport Report(const Track& t, const WarningTests& tests, bool had_prev,
+                     const cv::Rect2d& prev_box, int det_index, int input_index,
+                     const std::vector<Detection>& dets) const;
 
   Params params_;
   std::vector<Track> tracks_;
