@@ -293,6 +293,27 @@ TEST(Detector, AreaFilterKeepsAThinTargetThatErosionErasesAndDropsSpecks) {
   EXPECT_TRUE(filtered.detections[0].bbox_px.contains({102.5, 100.5}));
 }
 
+TEST(Detector, ReconstructionKeepsTheThinWingsThatErosionCutsOff) {
+  // A 5 x 5 fuselage with 1-px-high wings, 40 px span in all: erosion keeps only the fuselage,
+  // and the paper's opening reports a box around it alone; reconstruction restores the wings.
+  FlatPair f;
+  f.Add({148, 100, 5, 5}, 60);
+  f.Add({130, 102, 40, 1}, 60);
+  f.Add({60, 60, 12, 1}, 60);  // a thin streak with no thick part: removed either way
+  Detector det;
+  DetectionFrame opened, rebuilt;
+  DetectParams p = FixedAt25();
+  p.dilate_iterations = 0;
+  det.Run(f.prev, f.curr, f.h, p, &opened, nullptr);
+  ASSERT_EQ(opened.detections.size(), 1u);
+  EXPECT_LT(opened.detections[0].bbox_px.width, 6);
+  p.erode_reconstruct = true;
+  det.Run(f.prev, f.curr, f.h, p, &rebuilt, nullptr);
+  ASSERT_EQ(rebuilt.detections.size(), 1u);
+  EXPECT_EQ(rebuilt.detections[0].bbox_px, cv::Rect2d(130, 100, 40, 5));
+  EXPECT_EQ(rebuilt.detections[0].area_px, 25 + 40 - 5);
+}
+
 TEST(Detector, TiledNoiseHoldsSmoothRegionsToTheirOwnNoiseLevel) {
   // The right three quarters are noisy (parallax-like clutter, difference sigma ~ 6 grey
   // levels), the left quarter is smooth. A +30 target on the smooth part is below a global

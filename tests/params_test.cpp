@@ -203,6 +203,22 @@ TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
   EXPECT_DOUBLE_EQ(preset.track.show_min_hit_ratio, 0.75);
 }
 
+// The whole-blobs preset (README, "Presets"): opening by reconstruction and the side-growth
+// test, nothing else.
+TEST(ParamsIo, BundledWholeBlobsPresetChangesOnlyItsKeys) {
+  const Params preset = LoadParamsFile(test::SourceDir() + "/assets/params/whole_blobs.json");
+  const Params defaults;
+  std::vector<std::string> changed;
+  for (const ParamInfo& p : ParamTable())
+    if (ParamDiffers(p, preset, defaults)) changed.push_back(p.key);
+  std::sort(changed.begin(), changed.end());
+  EXPECT_EQ(changed,
+            (std::vector<std::string>{"detect.erode_reconstruct", "warning.min_side_growth_z"}));
+  EXPECT_TRUE(preset.detect.erode_reconstruct);
+  EXPECT_DOUBLE_EQ(preset.warning.min_side_growth_z, 3.0);
+  EXPECT_EQ(preset.detect.erode_iterations, 1);  // reconstruction needs the erosion it undoes
+}
+
 TEST(ParamsCli, SetIsRejectedBeforeWorkWithExitCode3) {
   const auto r = test::RunAerowatch("params --set detect.threshold=abc --set bogus.key=1");
   EXPECT_EQ(r.exit_code, 3) << r.output;

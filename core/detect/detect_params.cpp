@@ -28,6 +28,8 @@ const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
       AW_PARAM_CHOICE(S, kernel_shape, "morphology kernel shape", "rect", "ellipse", "cross"),
       AW_PARAM(S, erode_size_px, K::kInt, 1, 31, 1, "erosion kernel side (px)"),
       AW_PARAM(S, erode_iterations, K::kInt, 0, 10, 1, "erosion passes (0 = off)"),
+      AW_PARAM(S, erode_reconstruct, K::kBool, 0, 1, 1,
+               "restore each component that survives erosion whole (opening by reconstruction)"),
       AW_PARAM(S, dilate_size_px, K::kInt, 1, 31, 1, "dilation kernel side (px)"),
       AW_PARAM(S, dilate_iterations, K::kInt, 0, 10, 1, "dilation passes (0 = off)"),
       AW_PARAM(S, min_area_px, K::kInt, 1, 100000, 1, "smallest blob kept (px^2)"),

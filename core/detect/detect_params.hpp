@@ -46,6 +46,11 @@ struct DetectParams {
   // Erosion kernel side (px) and iterations; 0 iterations disables erosion.
   int erode_size_px = 3;
   int erode_iterations = 1;
+  // Erosion decides which connected components of the thresholded mask survive, not how much of
+  // each: a component that keeps any pixel through erosion is restored whole (opening by
+  // reconstruction) before dilation. Thin parts of a target (wings, a fuselage seen edge-on),
+  // which plain erosion cuts away into separate pieces, stay in its box. false = the paper.
+  bool erode_reconstruct = false;
   // Dilation kernel side (px) and iterations; 0 iterations disables dilation.
   int dilate_size_px = 5;
   int dilate_iterations = 2;

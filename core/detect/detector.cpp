@@ -233,9 +233,14 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
   cv::Mat mask = pool_.Acquire(size, CV_8UC1);
   const cv::Mat& eroded = params.erode_iterations > 0 ? tmp_ : mask_raw;
   // cv::erode / cv::dilate (constant 0 border) computed only near the mask's set pixels.
-  if (params.erode_iterations > 0)
+  if (params.erode_iterations > 0) {
     SparseMorphology(cv::MORPH_ERODE, mask_raw, kernel_erode_, params.erode_iterations, &tmp_,
                      &morph_scratch_);
+    if (params.erode_reconstruct) {
+      Reconstruct(tmp_, mask_raw, &recon_, &morph_scratch_);
+      std::swap(tmp_, recon_);
+    }
+  }
   if (params.dilate_iterations > 0)
     SparseMorphology(cv::MORPH_DILATE, eroded, kernel_dilate_, params.dilate_iterations, &mask,
                      &morph_scratch_);
@@ -415,6 +420,10 @@ cv::Mat Detector::GhostKept(const cv::Mat& curr_gray, const BaselineFrame& base,
     eroded = Scratch(&ghost_tmp_, region.size(), CV_8UC1);
     cv::erode(raw, eroded, kernel_erode_, cv::Point(-1, -1), params.erode_iterations,
               cv::BORDER_CONSTANT | cv::BORDER_ISOLATED, cv::Scalar(0));
+    if (params.erode_reconstruct) {
+      Reconstruct(ghost_tmp_, raw, &ghost_recon_, &morph_scratch_);
+      eroded = ghost_recon_;
+    }
   }
   cv::Mat morph = eroded;
   if (params.dilate_iterations > 0) {

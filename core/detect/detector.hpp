@@ -64,7 +64,8 @@ class Detector {
 
   ImagePool pool_;
   FrameDifferencer differencer_;
-  cv::Mat labels_, stats_, centroids_, tmp_, kernel_erode_, kernel_dilate_, low_, hyst_labels_;
+  cv::Mat labels_, stats_, centroids_, tmp_, recon_, kernel_erode_, kernel_dilate_, low_,
+      hyst_labels_;
   SparseMorphologyScratch morph_scratch_;
   std::vector<uchar> keep_;
   std::unique_ptr<PerspectiveWarp> ghost_warp_;  // holds a reference to the base frame
@@ -73,8 +74,8 @@ class Detector {
   uchar ghost_lut_[256] = {};
   bool ghost_ready_ = false;
   GainFitScratch ghost_fit_;
-  cv::Mat ghost_raw_, ghost_tmp_, ghost_morph_, ghost_kept_, ghost_labels_, ghost_stats_,
-      ghost_centroids_;
+  cv::Mat ghost_raw_, ghost_tmp_, ghost_recon_, ghost_morph_, ghost_kept_, ghost_labels_,
+      ghost_stats_, ghost_centroids_;
   std::vector<uchar> ghost_row_;
   int kernel_key_[3] = {-1, -1, -1};
 };

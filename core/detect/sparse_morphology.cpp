@@ -91,4 +91,37 @@ void SparseMorphology(int op, const cv::Mat& src, const cv::Mat& kernel, int ite
   }
 }
 
+void Reconstruct(const cv::Mat& marker, const cv::Mat& mask, cv::Mat* dst,
+                 SparseMorphologyScratch* scratch) {
+  CV_Assert(marker.type() == CV_8UC1 && mask.type() == CV_8UC1 && marker.size() == mask.size());
+  const int rows = mask.rows, cols = mask.cols;
+  dst->create(mask.size(), CV_8UC1);
+  dst->setTo(cv::Scalar(0));
+  std::vector<cv::Point>& stack = scratch->stack;
+  stack.clear();
+  for (int y = 0; y < rows; ++y) {
+    const uchar* mk = marker.ptr<uchar>(y);
+    const uchar* m = mask.ptr<uchar>(y);
+    for (int x = FirstNonZero(mk, 0, cols); x < cols; x = FirstNonZero(mk, x + 1, cols)) {
+      if (!m[x] || dst->ptr<uchar>(y)[x]) continue;
+      // Flood fill of mask's component from this seed; dst marks what is filled.
+      dst->ptr<uchar>(y)[x] = 255;
+      stack.emplace_back(x, y);
+      while (!stack.empty()) {
+        const cv::Point p = stack.back();
+        stack.pop_back();
+        for (int ny = std::max(0, p.y - 1); ny <= std::min(rows - 1, p.y + 1); ++ny) {
+          const uchar* mr = mask.ptr<uchar>(ny);
+          uchar* dr = dst->ptr<uchar>(ny);
+          for (int nx = std::max(0, p.x - 1); nx <= std::min(cols - 1, p.x + 1); ++nx)
+            if (mr[nx] && !dr[nx]) {
+              dr[nx] = 255;
+              stack.emplace_back(nx, ny);
+            }
+        }
+      }
+    }
+  }
+}
+
 }  // namespace aw
