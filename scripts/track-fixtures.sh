@@ -5,13 +5,33 @@
 # present), then copies per scenario detect/<name>/{frames,detections}.csv and the ground truth
 # (gt.csv, gt_objects.json, and gt_frames.csv without the homography columns) into
 # tests/data/track_scenarios/<name>/. Rerun it after a change to detection defaults.
+#   scripts/track-fixtures.sh --preset NAME [EVAL_SUITE_DIR]   (default: build/eval-suite-NAME)
+# does the same with assets/params/NAME.json over the defaults, for the scenarios that
+# track_scenario_test.cpp checks the preset on, into tests/data/track_scenarios_NAME/.
 set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
-suite=${1:-$src/build/eval-suite}
-"$src/build/release/aerowatch" eval-suite --out "$suite" --config default >/dev/null
-for scen in "$src"/assets/scenarios/*.json; do
-  name=$(basename "$scen" .json)
-  dst=$src/tests/data/track_scenarios/$name
+preset=
+if [ "${1:-}" = --preset ]; then
+  preset=$2
+  shift 2
+fi
+if [ -z "$preset" ]; then
+  suite=${1:-$src/build/eval-suite}
+  names=$(for s in "$src"/assets/scenarios/*.json; do basename "$s" .json; done)
+  out=$src/tests/data/track_scenarios
+  args=()
+else
+  suite=${1:-$src/build/eval-suite-$preset}
+  case $preset in
+    whole_blobs) names="approach_with_crossing crossing_only sky_dominant" ;;
+    *) echo "track-fixtures: no scenario list for preset '$preset'" >&2; exit 2 ;;
+  esac
+  out=$src/tests/data/track_scenarios_$preset
+  args=(--params "$src/assets/params/$preset.json" --scenario $names)
+fi
+"$src/build/release/aerowatch" eval-suite --out "$suite" --config default "${args[@]}" >/dev/null
+for name in $names; do
+  dst=$out/$name
   mkdir -p "$dst"
   cp "$suite/detect/$name/frames.csv" "$suite/detect/$name/detections.csv" "$dst/"
   cp "$suite/scenes/$name/gt.csv" "$suite/scenes/$name/gt_objects.json" "$dst/"
@@ -19,4 +39,4 @@ for scen in "$src"/assets/scenarios/*.json; do
            {s=""; for(i=1;i<=NF;i++) if(keep[i]) s=s (s==""?"":",") $i; print s}' \
     "$suite/scenes/$name/gt_frames.csv" >"$dst/gt_frames.csv"
 done
-echo "fixtures in $src/tests/data/track_scenarios"
+echo "fixtures in $out"

@@ -21,6 +21,7 @@
 
 #include "core/common/fs_util.hpp"
 #include "core/eval/track_eval.hpp"
+#include "core/params/params_io.hpp"
 #include "core/track/track_run.hpp"
 #include "test_support.hpp"
 
@@ -29,8 +30,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string FixtureDir(const std::string& name) {
-  return test::SourceDir() + "/tests/data/track_scenarios/" + name;
+// root: tests/data/track_scenarios (the defaults' detection), or track_scenarios_PRESET.
+std::string FixtureDir(const std::string& name, const std::string& root = "track_scenarios") {
+  return test::SourceDir() + "/tests/data/" + root + "/" + name;
 }
 
 struct ScenarioRun {
@@ -42,14 +44,15 @@ struct ScenarioRun {
   size_t warnings = 0;  // tracks that warned
 };
 
-ScenarioRun RunScenario(const std::string& name) {
-  const std::string fix = FixtureDir(name);
+ScenarioRun RunScenario(const std::string& name, const Params& params = Params{},
+                        const std::string& root = "track_scenarios") {
+  const std::string fix = FixtureDir(name, root);
   ScenarioRun s;
   std::vector<FrameRow> frames;
   ReadDetectRun(fix, &frames, &s.dets);
   TrackRecorder rec;
   rec.events.video = name;
-  RunTrackOnDetections(frames, s.dets, Params{}, &rec);
+  RunTrackOnDetections(frames, s.dets, params, &rec);
   test::TempDir dir("track_scenario_" + name);
   const std::string run = dir / "run";
   EnsureOutputDir(run);
@@ -158,7 +161,8 @@ INSTANTIATE_TEST_SUITE_P(ShortRange, ApproachScenario,
 //                          log-likelihood bound of 5, SkyDominant test below), 0.50 s short of
 //                          the 2 s rule: the looming evidence holds from frame 166 (2.0 s out),
 //                          but the paper probability, at its floor over the noisy detections,
-//                          first exceeds 0.5 at frame 181
+//                          first exceeds 0.5 at frame 181. The whole-blobs preset (detection
+//                          by opening by reconstruction) warns it 2.23 s out (WholeBlobsPreset)
 INSTANTIATE_TEST_SUITE_P(DISABLED_NotMetYet, ApproachScenario,
                          ::testing::Values(ApproachCase{"paper_head_on_circle", 2.0},
                                            ApproachCase{"sky_dominant", 2.0}));
@@ -200,6 +204,40 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, NonApproachScenario,
                          ::testing::Values("crossing_only", "receding_only", "bird_only",
                                            "ground_vehicle_only", "background_only_turn",
                                            "sky_only"));
+
+// The whole-blobs preset (assets/params/whole_blobs.json, README "Presets") on detection runs
+// made with it (tests/data/track_scenarios_whole_blobs, scripts/track-fixtures.sh --preset
+// whole_blobs): with each blob kept whole, sky_dominant's aircraft is warned more than 2 s before
+// closest approach (the defaults: 1.50 s, NotMetYet above).
+Params WholeBlobs() {
+  return LoadParamsFile(test::SourceDir() + "/assets/params/whole_blobs.json");
+}
+
+TEST(WholeBlobsPreset, WarnsSkyDominantTwoSecondsBeforeClosestApproach) {
+  const ScenarioRun s = RunScenario("sky_dominant", WholeBlobs(), "track_scenarios_whole_blobs");
+  EXPECT_EQ(s.eval.events.false_warnings, 0);
+  ASSERT_EQ(s.eval.events.approaching, 1);
+  ASSERT_EQ(s.eval.events.approaching_warned, 1);
+  EXPECT_GE(s.eval.events.objects.at(0).time_to_closest_at_warning_s, 2.0);
+}
+
+TEST(WholeBlobsPreset, WarnsTheBundledClipOnce) {
+  const ScenarioRun s =
+      RunScenario("approach_with_crossing", WholeBlobs(), "track_scenarios_whole_blobs");
+  EXPECT_EQ(s.warnings, 1u);
+  EXPECT_EQ(s.eval.events.false_warnings, 0);
+  ASSERT_EQ(s.eval.events.approaching_warned, 1);
+  EXPECT_GE(s.eval.events.objects.at(0).time_to_closest_at_warning_s, 0.3);
+}
+
+// A whole blob of an object entering at the image edge joins its own trail and lengthens along
+// the motion only: the preset's side-growth test is what keeps it from being warned.
+TEST(WholeBlobsPreset, SideGrowthTestKeepsAnObjectEnteringAtTheEdgeFromWarning) {
+  Params p = WholeBlobs();
+  EXPECT_EQ(RunScenario("crossing_only", p, "track_scenarios_whole_blobs").warnings, 0u);
+  p.warning.min_side_growth_z = 0;
+  EXPECT_GT(RunScenario("crossing_only", p, "track_scenarios_whole_blobs").warnings, 0u);
+}
 
 }  // namespace
 }  // namespace aw
