@@ -183,7 +183,7 @@ TEST(ParamsIo, BundledDefaultParamsFileMatchesTheCodeDefaults) {
 }
 
 // The bundled preset for the three-frame baseline (README, "Presets") loads and changes exactly
-// its five keys: a renamed key or a changed range breaks it here rather than in an analyst's run.
+// its keys: a renamed key or a changed range breaks it here rather than in an analyst's run.
 TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
   const Params preset = LoadParamsFile(test::SourceDir() + "/assets/params/long_baseline.json");
   const Params defaults;
@@ -192,9 +192,10 @@ TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
     if (ParamDiffers(p, preset, defaults)) changed.push_back(p.key);
   std::sort(changed.begin(), changed.end());
   EXPECT_EQ(changed, (std::vector<std::string>{"baseline.frames", "baseline.require_full_chain",
-                                               "track.ghost_radius_rel", "track.min_area_growth",
-                                               "track.show_min_hit_ratio", "warning.max_ttc_s",
-                                               "warning.min_side_growth_z"}));
+                                               "detect.erode_reconstruct", "track.ghost_radius_rel",
+                                               "track.min_area_growth", "track.show_min_hit_ratio",
+                                               "warning.max_ttc_s", "warning.min_side_growth_z"}));
+  EXPECT_TRUE(preset.detect.erode_reconstruct);
   EXPECT_EQ(preset.baseline.frames, 3);
   EXPECT_TRUE(preset.baseline.require_full_chain);
   EXPECT_DOUBLE_EQ(preset.warning.min_side_growth_z, 2.5);
