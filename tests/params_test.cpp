@@ -182,15 +182,22 @@ TEST(ParamsIo, BundledDefaultParamsFileMatchesTheCodeDefaults) {
   }
 }
 
+// A bundled preset (assets/params/NAME.json) and the keys it changes from the defaults, sorted.
+Params LoadPreset(const std::string& name, std::vector<std::string>* changed) {
+  const Params preset = LoadParamsFile(test::SourceDir() + "/assets/params/" + name + ".json");
+  const Params defaults;
+  changed->clear();
+  for (const ParamInfo& p : ParamTable())
+    if (ParamDiffers(p, preset, defaults)) changed->push_back(p.key);
+  std::sort(changed->begin(), changed->end());
+  return preset;
+}
+
 // The bundled preset for the three-frame baseline (README, "Presets") loads and changes exactly
 // its keys: a renamed key or a changed range breaks it here rather than in an analyst's run.
 TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
-  const Params preset = LoadParamsFile(test::SourceDir() + "/assets/params/long_baseline.json");
-  const Params defaults;
   std::vector<std::string> changed;
-  for (const ParamInfo& p : ParamTable())
-    if (ParamDiffers(p, preset, defaults)) changed.push_back(p.key);
-  std::sort(changed.begin(), changed.end());
+  const Params preset = LoadPreset("long_baseline", &changed);
   EXPECT_EQ(changed, (std::vector<std::string>{"baseline.frames", "baseline.require_full_chain",
                                                "detect.erode_reconstruct", "track.ghost_radius_rel",
                                                "track.min_area_growth", "track.show_min_hit_ratio",
@@ -207,12 +214,8 @@ TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
 // The whole-blobs preset (README, "Presets"): opening by reconstruction and the side-growth
 // test, nothing else.
 TEST(ParamsIo, BundledWholeBlobsPresetChangesOnlyItsKeys) {
-  const Params preset = LoadParamsFile(test::SourceDir() + "/assets/params/whole_blobs.json");
-  const Params defaults;
   std::vector<std::string> changed;
-  for (const ParamInfo& p : ParamTable())
-    if (ParamDiffers(p, preset, defaults)) changed.push_back(p.key);
-  std::sort(changed.begin(), changed.end());
+  const Params preset = LoadPreset("whole_blobs", &changed);
   EXPECT_EQ(changed,
             (std::vector<std::string>{"detect.erode_reconstruct", "warning.min_side_growth_z"}));
   EXPECT_TRUE(preset.detect.erode_reconstruct);
