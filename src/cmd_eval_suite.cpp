@@ -36,6 +36,32 @@ struct Opts {
   aw::cli::ParamsOptions params;
 };
 
+const std::string kPresetDir = std::string(AW_SOURCE_DIR) + "/assets/params";
+
+// assets/params/NAME.json when NAME is a bundled preset (not the full default set), else "".
+std::string PresetPath(const std::string& name) {
+  if (name.empty() || name == "default" ||
+      name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
+    return "";
+  const std::string path = kPresetDir + "/" + name + ".json";
+  return fs::is_regular_file(path) ? path : "";
+}
+
+// The bundled presets' names, sorted, joined by '|'.
+std::string PresetNames() {
+  std::vector<std::string> names;
+  if (fs::is_directory(kPresetDir))
+    for (const auto& e : fs::directory_iterator(kPresetDir))
+      if (e.path().extension() == ".json" && !PresetPath(e.path().stem().string()).empty())
+        names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : "|") + n;
+  return s;
+}
+
+// A configuration: paper, beyond, default, or a bundled preset (assets/params/NAME.json) applied
+// over `base` (the defaults with --params and --set).
 aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
   aw::Params p = base;
   if (name == "paper") {
@@ -73,8 +99,11 @@ aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
         &p);
     p.track.show_window_frames = 0;  // shows every confirmed track, as before the rule
   } else if (name != "default") {
-    throw aw::Error(aw::ExitCode::kUsage,
-                    "eval-suite: unknown configuration '" + name + "' (paper|beyond|default)");
+    const std::string preset = PresetPath(name);
+    if (preset.empty())
+      throw aw::Error(aw::ExitCode::kUsage, "eval-suite: unknown configuration '" + name +
+                                                "' (paper|beyond|default|" + PresetNames() + ")");
+    aw::ApplyParamsFile(preset, &p);
   }
   return p;
 }
@@ -162,12 +191,14 @@ int Run(const Opts& o) {
     throw aw::Error(aw::ExitCode::kInputError,
                     scen_dir + ": no scenario to evaluate (and --real not given)");
 
-  std::string table =
-      "clip                                config   warned  tca_s   range_m  false  false/min  "
-      "MOTA     IDF1   IDSW\n";
-  std::string real_table =
-      "clip                                config   recall  false/frame  ids/object  MOTA     "
-      "IDF1    warnings\n";
+  // The configuration column fits the longest name (8 wide for paper, beyond, default).
+  int cw = 8;
+  for (const std::string& c : o.configs) cw = std::max(cw, static_cast<int>(c.size()));
+  const std::string config_head = "config" + std::string(static_cast<size_t>(cw) - 5, ' ');
+  std::string table = "clip                                " + config_head +
+                      "warned  tca_s   range_m  false  false/min  MOTA     IDF1   IDSW\n";
+  std::string real_table = "clip                                " + config_head +
+                           "recall  false/frame  ids/object  MOTA     IDF1    warnings\n";
   for (const Clip& c : clips) {
     std::fprintf(stderr, "%s\n", c.name.c_str());
     const std::string base_key = DetectionParamsText(base);
@@ -194,8 +225,8 @@ int Run(const Opts& o) {
       char line[512];
       if (c.synthetic) {
         const aw::SuiteScore sc = aw::ScoreSyntheticRun(e);
-        std::snprintf(line, sizeof line, "%-35s %-8s %-7s %-7s %-8s %-6d %-10s %-8s %-6s %lld\n",
-                      c.name.c_str(), cfg.c_str(), sc.WarnedText().c_str(),
+        std::snprintf(line, sizeof line, "%-35s %-*s %-7s %-7s %-8s %-6d %-10s %-8s %-6s %lld\n",
+                      c.name.c_str(), cw, cfg.c_str(), sc.WarnedText().c_str(),
                       Fmt("%.2f", sc.lead_time_s).c_str(),
                       Fmt("%.0f", sc.range_at_warning_m).c_str(), sc.false_warnings,
                       Fmt("%.2f", sc.false_warnings_per_min).c_str(), Fmt("%.3f", sc.mota).c_str(),
@@ -204,8 +235,8 @@ int Run(const Opts& o) {
       } else {
         // A real clip's ground truth does not say which objects approach: its warnings (tracks
         // warned, events.json) are counted, not scored.
-        std::snprintf(line, sizeof line, "%-35s %-8s %-7s %-12s %-11s %-8s %-7s %zu\n",
-                      c.name.c_str(), cfg.c_str(), Fmt("%.3f", e.real.recall).c_str(),
+        std::snprintf(line, sizeof line, "%-35s %-*s %-7s %-12s %-11s %-8s %-7s %zu\n",
+                      c.name.c_str(), cw, cfg.c_str(), Fmt("%.3f", e.real.recall).c_str(),
                       Fmt("%.2f", e.real.false_boxes_per_frame).c_str(),
                       Fmt("%.2f", e.real.ids_per_object).c_str(), Fmt("%.3f", e.mot.mota).c_str(),
                       Fmt("%.3f", e.mot.idf1).c_str(), rec.events.warnings.size());
@@ -229,7 +260,9 @@ AW_REGISTER_COMMAND(55, [](CLI::App& app) {
       "eval-suite", "render every bundled scenario, track it in each configuration, score it");
   sub->add_option("--out", opts->out, "working folder (renders, detections, runs, table.txt)");
   sub->add_flag("--real", opts->real, "also evaluate the real clips in ../shared/clips/real");
-  sub->add_option("--config", opts->configs, "configurations (paper, beyond, default)")->take_all();
+  sub->add_option("--config", opts->configs,
+                  "configurations: paper, beyond, default, or a preset of assets/params by name")
+      ->take_all();
   sub->add_option("--scenario", opts->only, "only these scenario names")->take_all();
   aw::cli::AddParamsOptions(sub, &opts->params);
   return aw::cli::Runner{sub, [opts] { return Run(*opts); }};

@@ -103,5 +103,44 @@ TEST(EvalSuiteCli, RealClipRowsCountTheirWarnings) {
   EXPECT_GE(rows, 1) << r.output;
 }
 
+// A bundled preset is a configuration by its name (assets/params/NAME.json over the defaults):
+// its detection parameters get detections of their own, its row is named after it and lines up
+// with the others, and an unknown name is refused with the presets listed.
+TEST(EvalSuiteCli, BundledPresetIsAConfiguration) {
+  test::TempDir dir("eval_suite_preset");
+  test::RenderBundledScenario("crossing_only", dir / "suite/scenes/crossing_only", 320, 240, 40);
+  const std::string args =
+      "eval-suite --out " + test::ShellQuote(dir / "suite") + " --scenario crossing_only";
+  const test::CommandResult r = test::RunAerowatch(args + " --config default whole_blobs");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(ReadFileText(dir / "suite/detect-whole_blobs/crossing_only/detect_params.txt")
+                .find("detect.erode_reconstruct=true\n"),
+            std::string::npos);
+  EXPECT_NE(ReadFileText(dir / "suite/detect/crossing_only/detect_params.txt")
+                .find("detect.erode_reconstruct=false\n"),
+            std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir / "suite/runs/whole_blobs/crossing_only/tracks.csv"));
+  std::istringstream lines(ReadFileText(dir / "suite/table.txt"));
+  std::string line;
+  std::vector<size_t> warned_at;  // column of "warned" / of each row's third field
+  while (std::getline(lines, line)) {
+    if (line.rfind("clip", 0) == 0) warned_at.push_back(line.find("warned"));
+    if (line.rfind("crossing_only ", 0) != 0) continue;
+    const size_t cfg = line.find_first_not_of(' ', line.find(' '));
+    warned_at.push_back(line.find_first_not_of(' ', line.find(' ', cfg)));
+    if (warned_at.size() == 3) {
+      EXPECT_EQ(line.substr(cfg, 11), "whole_blobs") << line;
+    }
+  }
+  ASSERT_EQ(warned_at.size(), 3u);
+  EXPECT_EQ(warned_at[1], warned_at[0]);
+  EXPECT_EQ(warned_at[2], warned_at[0]);
+
+  const test::CommandResult bad = test::RunAerowatch(args + " --config whole_blob");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("unknown configuration 'whole_blob'"), std::string::npos);
+  EXPECT_NE(bad.output.find("long_baseline|whole_blobs"), std::string::npos) << bad.output;
+}
+
 }  // namespace
 }  // namespace aw

@@ -223,6 +223,20 @@ TEST(ParamsIo, BundledWholeBlobsPresetChangesOnlyItsKeys) {
   EXPECT_EQ(preset.detect.erode_iterations, 1);  // reconstruction needs the erosion it undoes
 }
 
+// ApplyParamsText: the fields in the text replace those of the given parameters, the others stay
+// (eval-suite applies a preset over --params and --set); a bad text leaves them untouched.
+TEST(ParamsIo, ApplyParamsTextReplacesOnlyItsFields) {
+  Params p;
+  p.detect.threshold = 40;
+  p.warning.min_side_growth_z = 1;
+  ApplyParamsText(R"({"aerowatch_params": 1, "warning": {"min_side_growth_z": 3}})", "t", &p);
+  EXPECT_DOUBLE_EQ(p.detect.threshold, 40);
+  EXPECT_DOUBLE_EQ(p.warning.min_side_growth_z, 3);
+  EXPECT_THROW(ApplyParamsText(R"({"warning": {"min_side_growth_z": 1, "bogus": 2}})", "t", &p),
+               Error);
+  EXPECT_DOUBLE_EQ(p.warning.min_side_growth_z, 3);
+}
+
 TEST(ParamsCli, SetIsRejectedBeforeWorkWithExitCode3) {
   const auto r = test::RunAerowatch("params --set detect.threshold=abc --set bogus.key=1");
   EXPECT_EQ(r.exit_code, 3) << r.output;

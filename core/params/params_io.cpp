@@ -172,13 +172,13 @@ nlohmann::json ParseJsonStrict(std::string_view text, const std::string& source,
   return j;
 }
 
-Params LoadParamsText(std::string_view text, const std::string& source) {
+void ApplyParamsText(std::string_view text, const std::string& source, Params* params) {
   std::vector<std::string> errors;
   nlohmann::json j = ParseJsonStrict(text, source, &errors);
-  Params params;
+  Params applied = *params;
   if (errors.empty()) {
     std::vector<std::string> field_errors;
-    ApplyParamsJson(j, &params, &field_errors);
+    ApplyParamsJson(j, &applied, &field_errors);
     for (const std::string& e : field_errors) errors.push_back(e);
   }
   if (!errors.empty()) {
@@ -187,18 +187,30 @@ Params LoadParamsText(std::string_view text, const std::string& source) {
     throw Error(ExitCode::kBadParams,
                 prefixed ? JoinMessages(errors) : source + ": " + JoinMessages(errors));
   }
-  RequireValid(params, source);
+  RequireValid(applied, source);
+  *params = applied;
+}
+
+Params LoadParamsText(std::string_view text, const std::string& source) {
+  Params params;
+  ApplyParamsText(text, source, &params);
   return params;
 }
 
-Params LoadParamsFile(const std::string& path) {
+void ApplyParamsFile(const std::string& path, Params* params) {
   std::string text;
   try {
     text = ReadFileText(path);
   } catch (const Error& e) {
     throw Error(ExitCode::kBadParams, std::string("params file ") + e.what());
   }
-  return LoadParamsText(text, path);
+  ApplyParamsText(text, path, params);
+}
+
+Params LoadParamsFile(const std::string& path) {
+  Params params;
+  ApplyParamsFile(path, &params);
+  return params;
 }
 
 void SaveParamsFile(const Params& params, const std::string& path) {

@@ -31,6 +31,10 @@ nlohmann::json ParseJsonStrict(std::string_view text, const std::string& source,
 // bad key (including values that fail Params::Check()).
 Params LoadParamsFile(const std::string& path);
 Params LoadParamsText(std::string_view text, const std::string& source);
+// The same over *params instead of the defaults (the fields the file holds replace those of
+// *params, the rest stay); *params is unchanged when it throws.
+void ApplyParamsFile(const std::string& path, Params* params);
+void ApplyParamsText(std::string_view text, const std::string& source, Params* params);
 
 // Writes every field, atomically (temporary file, then rename). Throws aw::Error(kOutputError).
 void SaveParamsFile(const Params& params, const std::string& path);
