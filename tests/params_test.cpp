@@ -211,13 +211,16 @@ TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
   EXPECT_DOUBLE_EQ(preset.track.show_min_hit_ratio, 0.75);
 }
 
-// The whole-blobs preset (README, "Presets"): opening by reconstruction and the side-growth
-// test, nothing else.
+// The whole-blobs preset (README, "Presets"): opening by reconstruction, the tracker rules that
+// keep an intermittently detected target on one track, and the side-growth test, nothing else.
 TEST(ParamsIo, BundledWholeBlobsPresetChangesOnlyItsKeys) {
   std::vector<std::string> changed;
   const Params preset = LoadPreset("whole_blobs", &changed);
-  EXPECT_EQ(changed,
-            (std::vector<std::string>{"detect.erode_reconstruct", "warning.min_side_growth_z"}));
+  EXPECT_EQ(changed, (std::vector<std::string>{
+                         "detect.erode_reconstruct", "hypothesis.gap_per_frame",
+                         "track.coast_gate_px_per_frame", "track.max_tentative_coast_frames",
+                         "track.rebirth_frames", "warning.min_side_growth_z"}));
+  EXPECT_EQ(preset.track.rebirth_frames, 10);
   EXPECT_TRUE(preset.detect.erode_reconstruct);
   EXPECT_DOUBLE_EQ(preset.warning.min_side_growth_z, 3.0);
   EXPECT_EQ(preset.detect.erode_iterations, 1);  // reconstruction needs the erosion it undoes
