@@ -162,7 +162,7 @@ INSTANTIATE_TEST_SUITE_P(ShortRange, ApproachScenario,
 //                          the 2 s rule: the looming evidence holds from frame 166 (2.0 s out),
 //                          but the paper probability, at its floor over the noisy detections,
 //                          first exceeds 0.5 at frame 181. The whole-blobs preset (detection
-//                          by opening by reconstruction) warns it 2.23 s out (WholeBlobsPreset)
+//                          by opening by reconstruction) warns it 2.53 s out (WholeBlobsPreset)
 INSTANTIATE_TEST_SUITE_P(DISABLED_NotMetYet, ApproachScenario,
                          ::testing::Values(ApproachCase{"paper_head_on_circle", 2.0},
                                            ApproachCase{"sky_dominant", 2.0}));
