@@ -160,7 +160,9 @@ std::string Fmt(const char* f, double v) {
 
 int Run(const Opts& o) {
   const aw::Params base = aw::cli::ResolveParams(o.params);
-  for (const std::string& c : o.configs) ConfigParams(c, base);  // validate names first
+  // Each configuration's parameters, resolved (and its name validated) before any work.
+  std::vector<aw::Params> config_params;
+  for (const std::string& c : o.configs) config_params.push_back(ConfigParams(c, base));
   aw::EnsureOutputDir(o.out);
   struct Clip {
     std::string name, video, gt_dir;
@@ -203,8 +205,9 @@ int Run(const Opts& o) {
     std::fprintf(stderr, "%s\n", c.name.c_str());
     const std::string base_key = DetectionParamsText(base);
     std::map<std::string, Detected> detected;  // by DetectionParamsText
-    for (const std::string& cfg : o.configs) {
-      const aw::Params params = ConfigParams(cfg, base);
+    for (size_t ci = 0; ci < o.configs.size(); ++ci) {
+      const std::string& cfg = o.configs[ci];
+      const aw::Params& params = config_params[ci];
       const std::string key = DetectionParamsText(params);
       auto it = detected.find(key);
       if (it == detected.end()) {
