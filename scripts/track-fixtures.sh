@@ -24,6 +24,7 @@ else
   suite=${1:-$src/build/eval-suite-$preset}
   case $preset in
     whole_blobs) names="approach_with_crossing crossing_only sky_dominant" ;;
+    long_baseline) names="heavy_shake paper_head_on_circle" ;;
     *) echo "track-fixtures: no scenario list for preset '$preset'" >&2; exit 2 ;;
   esac
   out=$src/tests/data/track_scenarios_$preset

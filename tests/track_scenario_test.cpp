@@ -153,7 +153,8 @@ INSTANTIATE_TEST_SUITE_P(ShortRange, ApproachScenario,
 //                          looming.min_frames 5 gives 1.80 s. With the detector's longer
 //                          baseline (baseline.frames=3) the sustained detection starts 2.90 s out
 //                          and the default tracker warns 2.00 s out (2.20 s with
-//                          track.min_area_growth=0.8), see the issue-4 closing note.
+//                          track.min_area_growth=0.8), see the issue-4 closing note. The
+//                          long-baseline preset warns it 2.00 s out (LongBaselinePreset).
 //   sky_dominant           3.93 / 1.50 : 98 % of its frames flagged (no usable homography:
 //                          ground under a sky-filled view). The homography fallback (default
 //                          similarity + texture mask) detects on 85 % of them (recall 0.365,
@@ -237,6 +238,28 @@ TEST(WholeBlobsPreset, SideGrowthTestKeepsAnObjectEnteringAtTheEdgeFromWarning) 
   EXPECT_EQ(RunScenario("crossing_only", p, "track_scenarios_whole_blobs").warnings, 0u);
   p.warning.min_side_growth_z = 0;
   EXPECT_GT(RunScenario("crossing_only", p, "track_scenarios_whole_blobs").warnings, 0u);
+}
+
+// The long-baseline preset (assets/params/long_baseline.json) on detection runs made with it
+// (tests/data/track_scenarios_long_baseline): it meets the 2 s rule on paper_head_on_circle (the
+// defaults: 1.77 s, NotMetYet above) and, with whole blobs, warns heavy_shake.
+Params LongBaseline() {
+  return LoadParamsFile(test::SourceDir() + "/assets/params/long_baseline.json");
+}
+
+TEST(LongBaselinePreset, WarnsPaperHeadOnTwoSecondsBeforeClosestApproach) {
+  const ScenarioRun s =
+      RunScenario("paper_head_on_circle", LongBaseline(), "track_scenarios_long_baseline");
+  EXPECT_EQ(s.eval.events.false_warnings, 0);
+  ASSERT_EQ(s.eval.events.approaching_warned, 1);
+  EXPECT_GE(s.eval.events.objects.at(0).time_to_closest_at_warning_s, 2.0 - 1e-6);
+}
+
+TEST(LongBaselinePreset, WarnsHeavyShake) {
+  const ScenarioRun s = RunScenario("heavy_shake", LongBaseline(), "track_scenarios_long_baseline");
+  EXPECT_EQ(s.eval.events.false_warnings, 0);
+  ASSERT_EQ(s.eval.events.approaching, 1);
+  EXPECT_EQ(s.eval.events.approaching_warned, 1);
 }
 
 }  // namespace
