@@ -314,6 +314,41 @@ TEST(Detector, ReconstructionKeepsTheThinWingsThatErosionCutsOff) {
   EXPECT_EQ(rebuilt.detections[0].area_px, 25 + 40 - 5);
 }
 
+TEST(Detector, StrongSeedsKeepTheThinBrightEdgesThatErosionErases) {
+  // A target moving along itself shows only its two edges in the difference: lines 2 px thick
+  // that a 3 px erosion erases. Two such lines 60 grey levels bright (above 2 x the threshold of
+  // 25) and one 30 bright (above the threshold, below twice it).
+  FlatPair f;
+  f.Add({100, 100, 14, 2}, 60);
+  f.Add({100, 107, 14, 2}, 60);
+  f.Add({200, 60, 14, 2}, 30);
+  Detector det;
+  DetectParams p = FixedAt25();
+  p.dilate_iterations = 0;
+  DetectionFrame out;
+  for (const bool reconstruct : {false, true}) {
+    SCOPED_TRACE(reconstruct ? "with reconstruction" : "plain erosion");
+    p.erode_reconstruct = reconstruct;
+    p.strong_seed_ratio = 0;
+    det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+    EXPECT_TRUE(out.detections.empty());
+    p.strong_seed_ratio = 2;
+    det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+    ASSERT_EQ(out.detections.size(), 2u);
+    EXPECT_EQ(out.detections[0].bbox_px, cv::Rect2d(100, 100, 14, 2));
+    EXPECT_EQ(out.detections[1].bbox_px, cv::Rect2d(100, 107, 14, 2));
+    EXPECT_EQ(out.detections[1].area_px, 28);
+    p.strong_seed_ratio = 2.5;  // 62.5: no pixel is strong any more
+    det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+    EXPECT_TRUE(out.detections.empty());
+  }
+  std::vector<std::string> errors;
+  p.strong_seed_ratio = 0.5;
+  EXPECT_FALSE(p.Check(&errors));
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("detect.strong_seed_ratio"), std::string::npos) << errors[0];
+}
+
 TEST(Detector, TiledNoiseHoldsSmoothRegionsToTheirOwnNoiseLevel) {
   // The right three quarters are noisy (parallax-like clutter, difference sigma ~ 6 grey
   // levels), the left quarter is smooth. A +30 target on the smooth part is below a global

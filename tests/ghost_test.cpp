@@ -56,7 +56,7 @@ struct SceneRun {
 // The detector over the scene with its true homographies through a ring of `frames` with older
 // base `ghost_frames` (0 = off); `broken` frames have no usable homography.
 SceneRun RunScene(const test::Scene& s, int frames, int ghost_frames,
-                  const std::vector<int>& broken = {}) {
+                  const std::vector<int>& broken = {}, const DetectParams& params = {}) {
   BaselineRing ring(frames, ghost_frames);
   Detector det;
   SceneRun run;
@@ -66,7 +66,7 @@ SceneRun RunScene(const test::Scene& s, int frames, int ghost_frames,
     const HomographyResult h = bad ? HomographyResult{} : Usable(s.curr_from_prev[k]);
     run.bases.push_back(ring.Advance(s.frames[k], h));
     DetectionFrame out;
-    det.Run(s.frames[k], run.bases.back(), DetectParams{}, &out, nullptr);
+    det.Run(s.frames[k], run.bases.back(), params, &out, nullptr);
     run.frames.push_back(out);
   }
   return run;
@@ -171,6 +171,31 @@ TEST(GhostSuppression, WithoutAnOlderBaseTheBlobIsKeptAsItIsAndCounted) {
   // Without ghost suppression the longest usable baseline is taken, as before.
   EXPECT_EQ(off.bases[3].frames, 2);
   EXPECT_EQ(off.bases[10].frames, 2);
+}
+
+TEST(GhostSuppression, TheOlderBaseGetsTheSameReconstructionAsTheMask) {
+  // With opening by reconstruction (and strong seeds) on, the blobs checked against the older
+  // base (of every size, frame after frame, in one detector) get the same morphology: the
+  // object's place in frame t is kept, the ghost's is cleared.
+  const test::Scene s = GhostScene(false);
+  for (const double strong : {0.0, 3.0}) {
+    SCOPED_TRACE("strong_seed_ratio " + std::to_string(strong));
+    DetectParams p;
+    p.erode_reconstruct = true;
+    p.strong_seed_ratio = strong;
+    const SceneRun on = RunScene(s, 2, 4, {}, p);
+    for (size_t k = 4; k < s.frames.size(); ++k) {
+      SCOPED_TRACE("frame " + std::to_string(k));
+      ASSERT_TRUE(on.frames[k].ran);
+      const Detection* kept = OnObject(on.frames[k], s.object_box[k]);
+      ASSERT_NE(kept, nullptr);
+      EXPECT_GT(IoU(kept->bbox_px, Grown(s.object_box[k], kMorphGrowthPx)), 0.6) << kept->bbox_px;
+      const cv::Rect2d core = Grown(s.object_box[k - 2], -2.0);
+      for (const Detection& d : on.frames[k].detections)
+        EXPECT_EQ((d.bbox_px & core).area(), 0.0) << d.bbox_px;
+      EXPECT_GE(on.frames[k].ghost.checked_blobs, 1);
+    }
+  }
 }
 
 TEST(GhostSuppression, CheckNeedsTheOlderBaseBeyondTheBaseline) {

@@ -30,6 +30,8 @@ const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
       AW_PARAM(S, erode_iterations, K::kInt, 0, 10, 1, "erosion passes (0 = off)"),
       AW_PARAM(S, erode_reconstruct, K::kBool, 0, 1, 1,
                "restore each component that survives erosion whole (opening by reconstruction)"),
+      AW_PARAM(S, strong_seed_ratio, K::kFloat, 0.0, 20.0, 0.1,
+               "keep whole a component holding a pixel above ratio x threshold (0 = off)"),
       AW_PARAM(S, dilate_size_px, K::kInt, 1, 31, 1, "dilation kernel side (px)"),
       AW_PARAM(S, dilate_iterations, K::kInt, 0, 10, 1, "dilation passes (0 = off)"),
       AW_PARAM(S, min_area_px, K::kInt, 1, 100000, 1, "smallest blob kept (px^2)"),
@@ -45,6 +47,8 @@ bool DetectParams::Check(std::vector<std::string>* errors) const {
   CheckFieldRanges(*this, kStage, errors);
   if (min_area_px > max_area_px)
     errors->push_back("detect.min_area_px must not exceed detect.max_area_px");
+  if (strong_seed_ratio > 0 && strong_seed_ratio < 1)
+    errors->push_back("detect.strong_seed_ratio must be 0 (off) or at least 1");
   return errors->size() == before;
 }
 

@@ -51,6 +51,12 @@ struct DetectParams {
   // reconstruction) before dilation. Thin parts of a target (wings, a fuselage seen edge-on),
   // which plain erosion cuts away into separate pieces, stay in its box. false = the paper.
   bool erode_reconstruct = false;
+  // A component of the thresholded mask that holds a pixel whose difference exceeds this many
+  // times the frame's threshold is kept whole as well, even when erosion removes all of it: a
+  // small target moving along itself shows only its two edges, lines 1-2 px thick that erosion
+  // erases, yet they are far brighter in the difference than the noise that erosion is there to
+  // remove. 0 = off (the paper); otherwise at least 1.
+  double strong_seed_ratio = 0.0;
   // Dilation kernel side (px) and iterations; 0 iterations disables dilation.
   int dilate_size_px = 5;
   int dilate_iterations = 2;

@@ -79,6 +79,29 @@ cv::Mat Scratch(cv::Mat* buf, cv::Size size, int type) {
   return (*buf)(cv::Rect(0, 0, size.width, size.height));
 }
 
+// What dilation starts from, given `eroded` (the erosion of `raw`): the eroded pixels, then with
+// erode_reconstruct each component of raw holding one restored whole, and with strong_seed_ratio
+// each component of raw holding a pixel of `diff` above ratio x threshold kept whole too.
+// Returns `eroded` itself when neither is on, else *out (at raw's size); *strong is scratch.
+const cv::Mat& KeptComponents(const cv::Mat& eroded, const cv::Mat& raw, const cv::Mat& diff,
+                              const DetectParams& params, double threshold, cv::Mat* strong,
+                              cv::Mat* out, SparseMorphologyScratch* scratch) {
+  if (params.strong_seed_ratio <= 0) {
+    if (!params.erode_reconstruct) return eroded;
+    Reconstruct(eroded, raw, out, scratch);
+    return *out;
+  }
+  cv::threshold(diff, *strong, params.strong_seed_ratio * threshold, 255, cv::THRESH_BINARY);
+  if (params.erode_reconstruct) {
+    cv::bitwise_or(*strong, eroded, *strong);
+    Reconstruct(*strong, raw, out, scratch);
+  } else {
+    Reconstruct(*strong, raw, out, scratch);
+    cv::bitwise_or(*out, eroded, *out);
+  }
+  return *out;
+}
+
 }  // namespace
 
 int MaskedMedian(const cv::Mat& image, const cv::Mat& valid) {
@@ -231,21 +254,18 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
     kernel_key_[2] = params.dilate_size_px;
   }
   cv::Mat mask = pool_.Acquire(size, CV_8UC1);
-  const cv::Mat& eroded = params.erode_iterations > 0 ? tmp_ : mask_raw;
+  const cv::Mat* eroded = &mask_raw;
   // cv::erode / cv::dilate (constant 0 border) computed only near the mask's set pixels.
   if (params.erode_iterations > 0) {
     SparseMorphology(cv::MORPH_ERODE, mask_raw, kernel_erode_, params.erode_iterations, &tmp_,
                      &morph_scratch_);
-    if (params.erode_reconstruct) {
-      Reconstruct(tmp_, mask_raw, &recon_, &morph_scratch_);
-      std::swap(tmp_, recon_);
-    }
+    eroded = &KeptComponents(tmp_, mask_raw, diff, params, thr, &strong_, &recon_, &morph_scratch_);
   }
   if (params.dilate_iterations > 0)
-    SparseMorphology(cv::MORPH_DILATE, eroded, kernel_dilate_, params.dilate_iterations, &mask,
+    SparseMorphology(cv::MORPH_DILATE, *eroded, kernel_dilate_, params.dilate_iterations, &mask,
                      &morph_scratch_);
   else
-    eroded.copyTo(mask);
+    eroded->copyTo(mask);
   if (timings) timings->morphology_ms = MsSince(t0);
 
   // Blobs.
@@ -301,8 +321,8 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
       if (base.ghost_usable()) {
         // The blob's pixels that also differ from the older base, re-labelled: it may shrink,
         // split or vanish.
-        const cv::Mat kept = GhostKept(curr_gray, base, params, thr, valid, mask_raw, label, box,
-                                       roi.tl(), &mask, out);
+        const cv::Mat kept = GhostKept(curr_gray, base, params, thr, valid, diff, mask_raw, label,
+                                       box, roi.tl(), &mask, out);
         cv::Mat sub_labels = Scratch(&ghost_labels_, box.size(), CV_32S);
         const int ns = cv::connectedComponentsWithStats(kept, sub_labels, ghost_stats_,
                                                         ghost_centroids_, 8, CV_32S);
@@ -380,8 +400,9 @@ bool Detector::GhostInside(int x, int y) const {
 
 cv::Mat Detector::GhostKept(const cv::Mat& curr_gray, const BaselineFrame& base,
                             const DetectParams& params, double threshold, const cv::Mat& valid,
-                            const cv::Mat& mask_raw, int label, const cv::Rect& box,
-                            cv::Point labels_offset, cv::Mat* mask, DetectionFrame* out) {
+                            const cv::Mat& diff, const cv::Mat& mask_raw, int label,
+                            const cv::Rect& box, cv::Point labels_offset, cv::Mat* mask,
+                            DetectionFrame* out) {
   if (!ghost_ready_) PrepareGhostBase(curr_gray, base, params, valid);
   // The region: the blob's box grown by what erosion and dilation reach, so the older
   // difference gets the same morphology as the N-frame mask had at every pixel of the box.
@@ -420,10 +441,8 @@ cv::Mat Detector::GhostKept(const cv::Mat& curr_gray, const BaselineFrame& base,
     eroded = Scratch(&ghost_tmp_, region.size(), CV_8UC1);
     cv::erode(raw, eroded, kernel_erode_, cv::Point(-1, -1), params.erode_iterations,
               cv::BORDER_CONSTANT | cv::BORDER_ISOLATED, cv::Scalar(0));
-    if (params.erode_reconstruct) {
-      Reconstruct(ghost_tmp_, raw, &ghost_recon_, &morph_scratch_);
-      eroded = ghost_recon_;
-    }
+    eroded = KeptComponents(eroded, raw, diff(region), params, threshold, &ghost_strong_,
+                            &ghost_recon_, &morph_scratch_);
   }
   cv::Mat morph = eroded;
   if (params.dilate_iterations > 0) {

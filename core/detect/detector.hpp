@@ -58,13 +58,13 @@ class Detector {
   // older base too, as a box-sized 0/255 view (valid until the next call); the component's
   // other pixels are cleared from *mask and counted in out->ghost.
   cv::Mat GhostKept(const cv::Mat& curr_gray, const BaselineFrame& base, const DetectParams& params,
-                    double threshold, const cv::Mat& valid, const cv::Mat& mask_raw, int label,
-                    const cv::Rect& box, cv::Point labels_offset, cv::Mat* mask,
-                    DetectionFrame* out);
+                    double threshold, const cv::Mat& valid, const cv::Mat& diff,
+                    const cv::Mat& mask_raw, int label, const cv::Rect& box,
+                    cv::Point labels_offset, cv::Mat* mask, DetectionFrame* out);
 
   ImagePool pool_;
   FrameDifferencer differencer_;
-  cv::Mat labels_, stats_, centroids_, tmp_, recon_, kernel_erode_, kernel_dilate_, low_,
+  cv::Mat labels_, stats_, centroids_, tmp_, recon_, strong_, kernel_erode_, kernel_dilate_, low_,
       hyst_labels_;
   SparseMorphologyScratch morph_scratch_;
   std::vector<uchar> keep_;
@@ -74,8 +74,8 @@ class Detector {
   uchar ghost_lut_[256] = {};
   bool ghost_ready_ = false;
   GainFitScratch ghost_fit_;
-  cv::Mat ghost_raw_, ghost_tmp_, ghost_recon_, ghost_morph_, ghost_kept_, ghost_labels_,
-      ghost_stats_, ghost_centroids_;
+  cv::Mat ghost_raw_, ghost_tmp_, ghost_recon_, ghost_strong_, ghost_morph_, ghost_kept_,
+      ghost_labels_, ghost_stats_, ghost_centroids_;
   std::vector<uchar> ghost_row_;
   int kernel_key_[3] = {-1, -1, -1};
 };
