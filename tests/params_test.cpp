@@ -213,17 +213,23 @@ TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
 }
 
 // The whole-blobs preset (README, "Presets"): opening by reconstruction, the tracker rules that
-// keep an intermittently detected target on one track, and the side-growth test, nothing else.
+// keep an intermittently detected target on one track, the side-growth test and a looming test
+// at 3.5 sigma with the paper probability above 0.55, nothing else.
 TEST(ParamsIo, BundledWholeBlobsPresetChangesOnlyItsKeys) {
   std::vector<std::string> changed;
   const Params preset = LoadPreset("whole_blobs", &changed);
-  EXPECT_EQ(changed, (std::vector<std::string>{
-                         "detect.erode_reconstruct", "hypothesis.gap_per_frame",
-                         "track.coast_gate_px_per_frame", "track.max_tentative_coast_frames",
-                         "track.rebirth_frames", "warning.min_side_growth_z"}));
+  EXPECT_EQ(changed,
+            (std::vector<std::string>{"detect.erode_reconstruct", "hypothesis.gap_per_frame",
+                                      "looming.min_log_size_sigma", "track.coast_gate_px_per_frame",
+                                      "track.max_tentative_coast_frames", "track.rebirth_frames",
+                                      "warning.min_growth_z", "warning.min_side_growth_z",
+                                      "warning.probability_threshold"}));
   EXPECT_EQ(preset.track.rebirth_frames, 10);
   EXPECT_TRUE(preset.detect.erode_reconstruct);
   EXPECT_DOUBLE_EQ(preset.warning.min_side_growth_z, 3.0);
+  EXPECT_DOUBLE_EQ(preset.warning.min_growth_z, 3.5);
+  EXPECT_DOUBLE_EQ(preset.warning.probability_threshold, 0.55);
+  EXPECT_DOUBLE_EQ(preset.looming.min_log_size_sigma, 0.11);
   EXPECT_EQ(preset.detect.erode_iterations, 1);  // reconstruction needs the erosion it undoes
 }
 

@@ -163,7 +163,8 @@ INSTANTIATE_TEST_SUITE_P(ShortRange, ApproachScenario,
 //                          the 2 s rule: the looming evidence holds from frame 166 (2.0 s out),
 //                          but the paper probability, at its floor over the noisy detections,
 //                          first exceeds 0.5 at frame 181. The whole-blobs preset (detection
-//                          by opening by reconstruction) warns it 2.53 s out (WholeBlobsPreset)
+//                          by opening by reconstruction) warns it 2.73 s out, and
+//                          paper_head_on_circle 2.03 s out (WholeBlobsPreset)
 INSTANTIATE_TEST_SUITE_P(DISABLED_NotMetYet, ApproachScenario,
                          ::testing::Values(ApproachCase{"paper_head_on_circle", 2.0},
                                            ApproachCase{"sky_dominant", 2.0}));
@@ -208,19 +209,44 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, NonApproachScenario,
 
 // The whole-blobs preset (assets/params/whole_blobs.json, README "Presets") on detection runs
 // made with it (tests/data/track_scenarios_whole_blobs, scripts/track-fixtures.sh --preset
-// whole_blobs): with each blob kept whole, sky_dominant's aircraft is warned more than 2 s before
-// closest approach (the defaults: 1.50 s, NotMetYet above).
+// whole_blobs): with each blob kept whole and the looming test at 3.5 sigma, both short-range
+// scenarios the defaults warn late (NotMetYet above: 1.77 and 1.50 s) are warned at least 2 s
+// before closest approach (2.03 and 2.73 s), and no scenario without an approaching aircraft is
+// warned. With the looming test at 4 sigma paper_head_on_circle is warned 1.93 s out.
 Params WholeBlobs() {
   return LoadParamsFile(test::SourceDir() + "/assets/params/whole_blobs.json");
 }
 
-TEST(WholeBlobsPreset, WarnsSkyDominantTwoSecondsBeforeClosestApproach) {
-  const ScenarioRun s = RunScenario("sky_dominant", WholeBlobs(), "track_scenarios_whole_blobs");
+std::string ScenarioName(const ::testing::TestParamInfo<const char*>& i) {
+  return i.param;
+}
+
+class WholeBlobsApproach : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(WholeBlobsApproach, WarnedTwoSecondsBeforeClosestApproach) {
+  const ScenarioRun s = RunScenario(GetParam(), WholeBlobs(), "track_scenarios_whole_blobs");
   EXPECT_EQ(s.eval.events.false_warnings, 0);
   ASSERT_EQ(s.eval.events.approaching, 1);
   ASSERT_EQ(s.eval.events.approaching_warned, 1);
-  EXPECT_GE(s.eval.events.objects.at(0).time_to_closest_at_warning_s, 2.0);
+  EXPECT_GE(s.eval.events.objects.at(0).time_to_closest_at_warning_s, 2.0 - 1e-6);
 }
+
+INSTANTIATE_TEST_SUITE_P(WholeBlobsPreset, WholeBlobsApproach,
+                         ::testing::Values("paper_head_on_circle", "sky_dominant"), ScenarioName);
+
+class WholeBlobsNonApproach : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(WholeBlobsNonApproach, NoWarning) {
+  const ScenarioRun s = RunScenario(GetParam(), WholeBlobs(), "track_scenarios_whole_blobs");
+  EXPECT_EQ(s.eval.events.approaching, 0);
+  EXPECT_EQ(s.warnings, 0u) << "warnings on a scenario with no approaching aircraft";
+}
+
+INSTANTIATE_TEST_SUITE_P(WholeBlobsPreset, WholeBlobsNonApproach,
+                         ::testing::Values("crossing_only", "receding_only", "bird_only",
+                                           "ground_vehicle_only", "background_only_turn",
+                                           "sky_only"),
+                         ScenarioName);
 
 TEST(WholeBlobsPreset, WarnsTheBundledClipOnce) {
   const ScenarioRun s =
