@@ -21,6 +21,7 @@
 #include "core/common/fs_util.hpp"
 #include "core/eval/suite.hpp"
 #include "core/params/params_io.hpp"
+#include "core/params/presets.hpp"
 #include "core/track/track_run.hpp"
 #include "src/command.hpp"
 
@@ -36,27 +37,10 @@ struct Opts {
   aw::cli::ParamsOptions params;
 };
 
-const std::string kPresetDir = std::string(AW_SOURCE_DIR) + "/assets/params";
-
-// assets/params/NAME.json when NAME is a bundled preset (not the full default set), else "".
-std::string PresetPath(const std::string& name) {
-  if (name.empty() || name == "default" ||
-      name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
-    return "";
-  const std::string path = kPresetDir + "/" + name + ".json";
-  return fs::is_regular_file(path) ? path : "";
-}
-
-// The bundled presets' names, sorted, joined by '|'.
-std::string PresetNames() {
-  std::vector<std::string> names;
-  if (fs::is_directory(kPresetDir))
-    for (const auto& e : fs::directory_iterator(kPresetDir))
-      if (e.path().extension() == ".json" && !PresetPath(e.path().stem().string()).empty())
-        names.push_back(e.path().stem().string());
-  std::sort(names.begin(), names.end());
+// The bundled presets' names joined by '|'.
+std::string JoinedPresetNames() {
   std::string s;
-  for (const std::string& n : names) s += (s.empty() ? "" : "|") + n;
+  for (const std::string& n : aw::PresetNames()) s += (s.empty() ? "" : "|") + n;
   return s;
 }
 
@@ -99,10 +83,11 @@ aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
         &p);
     p.track.show_window_frames = 0;  // shows every confirmed track, as before the rule
   } else if (name != "default") {
-    const std::string preset = PresetPath(name);
+    const std::string preset = aw::PresetPath(name);
     if (preset.empty())
       throw aw::Error(aw::ExitCode::kUsage, "eval-suite: unknown configuration '" + name +
-                                                "' (paper|beyond|default|" + PresetNames() + ")");
+                                                "' (paper|beyond|default|" + JoinedPresetNames() +
+                                                ")");
     aw::ApplyParamsFile(preset, &p);
   }
   return p;

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 
 #include "core/common/error.hpp"
 #include "core/params/params.hpp"
 #include "core/params/params_io.hpp"
+#include "core/params/presets.hpp"
 #include "tests/test_support.hpp"
 
 namespace aw {
@@ -231,6 +233,19 @@ TEST(ParamsIo, BundledWholeBlobsPresetChangesOnlyItsKeys) {
   EXPECT_DOUBLE_EQ(preset.warning.probability_threshold, 0.55);
   EXPECT_DOUBLE_EQ(preset.looming.min_log_size_sigma, 0.11);
   EXPECT_EQ(preset.detect.erode_iterations, 1);  // reconstruction needs the erosion it undoes
+}
+
+// The bundled presets, as eval-suite --config and the GUI's preset list see them: every
+// assets/params/NAME.json but the full default set, and no name that could reach elsewhere.
+TEST(Presets, NamesAreTheBundledPartialFilesAndPathsStayInTheirFolder) {
+  EXPECT_EQ(PresetNames(), (std::vector<std::string>{"long_baseline", "whole_blobs"}));
+  const std::string wb = PresetPath("whole_blobs");
+  EXPECT_EQ(wb, PresetDir() + "/whole_blobs.json");
+  EXPECT_TRUE(LoadParamsFile(wb).detect.erode_reconstruct);
+  EXPECT_TRUE(std::filesystem::is_regular_file(PresetDir() + "/default.json"));
+  for (const char* bad :
+       {"default", "", "nope", "../params/whole_blobs", "Whole_Blobs", "whole_blobs.json"})
+    EXPECT_EQ(PresetPath(bad), "") << bad;
 }
 
 // ApplyParamsText: the fields in the text replace those of the given parameters, the others stay

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/params/presets.hpp"
 #include "tests/golden_support.hpp"
 #include "tests/test_support.hpp"
 #include "tests/ui_support.hpp"
@@ -214,6 +215,27 @@ TEST_F(UiApp, ParameterChangeReachesTheWorkerAndMarksFramesStale) {
   EXPECT_NE(app_->state().status.find("min_area_px"), std::string::npos);
   app_->Apply(aw::ui::cmd::ResetParams{"detect", ""});
   EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, aw::Params{}.detect.threshold);
+}
+
+// The params panel's preset list: choosing a bundled preset loads it over the defaults (the
+// worker reruns with it), and Reset all returns to the defaults.
+TEST_F(UiApp, ABundledPresetLoadsOverTheDefaultsAndResetAllUndoesIt) {
+  Settle();
+  const std::string path = aw::PresetPath("whole_blobs");
+  ASSERT_FALSE(path.empty());
+  const auto v0 = app_->params_version();
+  app_->Apply(aw::ui::cmd::LoadParams{path});
+  EXPECT_TRUE(app_->state().params.detect.erode_reconstruct);
+  EXPECT_EQ(app_->state().params.track.rebirth_frames, 10);
+  EXPECT_EQ(app_->state().params.detect.threshold, aw::Params{}.detect.threshold);
+  EXPECT_EQ(app_->state().params_path, path);
+  EXPECT_GT(app_->params_version(), v0);
+  ASSERT_TRUE(app_->WaitForCurrent(10));
+  EXPECT_EQ(app_->session()->Latest()->params_version, app_->params_version());
+  app_->RunFrame(1.0 / 60);  // the panel draws with the preset current
+  app_->Apply(aw::ui::cmd::ResetParams{"", ""});
+  EXPECT_FALSE(app_->state().params.detect.erode_reconstruct);
+  EXPECT_EQ(app_->state().params.track.rebirth_frames, aw::Params{}.track.rebirth_frames);
 }
 
 // Golden image: a fixed synthetic frame through the viewport, headless. Tolerance: mean

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string>
 
+#include "core/params/presets.hpp"
 #include "ui/panels.hpp"
 
 namespace aw::ui {
@@ -78,6 +79,24 @@ void DrawParamsPanel(const ViewInput& in, ParamsPanelMemory* mem, CommandQueue* 
   if (ImGui::Button("Save")) cmds->push_back(cmd::SaveParams{mem->path});
   ImGui::SameLine();
   if (ImGui::Button("Reset all")) cmds->push_back(cmd::ResetParams{"", ""});
+  // The bundled presets (assets/params), listed once; choosing one loads it over the defaults.
+  if (!mem->presets_listed) {
+    mem->presets = PresetNames();
+    mem->presets_listed = true;
+  }
+  std::string current = "-";
+  for (const std::string& name : mem->presets)
+    if (PresetPath(name) == s.params_path) current = name;
+  ImGui::SetNextItemWidth(200);
+  if (ImGui::BeginCombo("preset", current.c_str())) {
+    for (const std::string& name : mem->presets)
+      if (ImGui::Selectable(name.c_str(), name == current))
+        cmds->push_back(cmd::LoadParams{PresetPath(name)});
+    ImGui::EndCombo();
+  }
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "load a bundled preset (assets/params) over the defaults; Reset all undoes it");
   int changed_total = 0;
   for (const ParamInfo& p : ParamTable())
     changed_total += ParamDiffers(p, s.params, defaults) ? 1 : 0;
