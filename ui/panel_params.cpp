@@ -81,17 +81,17 @@ void DrawParamsPanel(const ViewInput& in, ParamsPanelMemory* mem, CommandQueue* 
   if (ImGui::Button("Reset all")) cmds->push_back(cmd::ResetParams{"", ""});
   // The bundled presets (assets/params), listed once; choosing one loads it over the defaults.
   if (!mem->presets_listed) {
-    mem->presets = PresetNames();
+    for (const std::string& name : PresetNames()) mem->presets.emplace_back(name, PresetPath(name));
     mem->presets_listed = true;
   }
-  std::string current = "-";
-  for (const std::string& name : mem->presets)
-    if (PresetPath(name) == s.params_path) current = name;
+  const char* current = "-";
+  for (const auto& [name, path] : mem->presets)
+    if (path == s.params_path) current = name.c_str();
   ImGui::SetNextItemWidth(200);
-  if (ImGui::BeginCombo("preset", current.c_str())) {
-    for (const std::string& name : mem->presets)
-      if (ImGui::Selectable(name.c_str(), name == current))
-        cmds->push_back(cmd::LoadParams{PresetPath(name)});
+  if (ImGui::BeginCombo("preset", current)) {
+    for (const auto& [name, path] : mem->presets)
+      if (ImGui::Selectable(name.c_str(), path == s.params_path))
+        cmds->push_back(cmd::LoadParams{path});
     ImGui::EndCombo();
   }
   if (ImGui::IsItemHovered())

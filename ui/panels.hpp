@@ -74,7 +74,8 @@ void DrawScrubber(const ViewInput& in, CommandQueue* cmds);
 struct ParamsPanelMemory {
   char path[512] = "params.json";
   std::string filter;
-  std::vector<std::string> presets;  // the bundled presets' names, read on first draw
+  // The bundled presets (name, path), read on first draw.
+  std::vector<std::pair<std::string, std::string>> presets;
   bool presets_listed = false;
 };
 void DrawParamsPanel(const ViewInput& in, ParamsPanelMemory* mem, CommandQueue* cmds);
