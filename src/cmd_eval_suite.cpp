@@ -145,9 +145,15 @@ std::string Fmt(const char* f, double v) {
 
 int Run(const Opts& o) {
   const aw::Params base = aw::cli::ResolveParams(o.params);
-  // Each configuration's parameters, resolved (and its name validated) before any work.
+  // Each configuration's parameters, resolved (and its name validated) before any work, and the
+  // detection parameters that key its detections.
   std::vector<aw::Params> config_params;
-  for (const std::string& c : o.configs) config_params.push_back(ConfigParams(c, base));
+  std::vector<std::string> config_keys;
+  for (const std::string& c : o.configs) {
+    config_params.push_back(ConfigParams(c, base));
+    config_keys.push_back(DetectionParamsText(config_params.back()));
+  }
+  const std::string base_key = DetectionParamsText(base);
   aw::EnsureOutputDir(o.out);
   struct Clip {
     std::string name, video, gt_dir;
@@ -188,12 +194,11 @@ int Run(const Opts& o) {
                            "recall  false/frame  ids/object  MOTA     IDF1    warnings\n";
   for (const Clip& c : clips) {
     std::fprintf(stderr, "%s\n", c.name.c_str());
-    const std::string base_key = DetectionParamsText(base);
     std::map<std::string, Detected> detected;  // by DetectionParamsText
     for (size_t ci = 0; ci < o.configs.size(); ++ci) {
       const std::string& cfg = o.configs[ci];
       const aw::Params& params = config_params[ci];
-      const std::string key = DetectionParamsText(params);
+      const std::string& key = config_keys[ci];
       auto it = detected.find(key);
       if (it == detected.end()) {
         const std::string det_dir =
