@@ -236,6 +236,7 @@ class ReportBuilder {
     };
     for (const TrackReport& t : tf.tracks) {
       AddToTrackSummary(t, k, &tracks_[t.id]);
+      if (t.state != TrackState::kDeleted) deleted_at_.erase(t.id);  // alive, or re-born
 
       TrackKeys& keys = keys_[t.id];
       if (t.shown) keys.shown = true;
@@ -247,7 +248,17 @@ class ReportBuilder {
       if (std::find(tf.new_warning_ids.begin(), tf.new_warning_ids.end(), t.id) !=
           tf.new_warning_ids.end())
         keys.warning = {framed(), k, 0};
-      if (t.state == TrackState::kDeleted) FinishTrack(t.id);
+      if (t.state == TrackState::kDeleted) deleted_at_[t.id] = k;
+    }
+    // A deleted track may be re-born with its id and history (track.rebirth_frames): its key
+    // frames are drawn once that can no longer happen, so each id has one row and one set.
+    for (auto it = deleted_at_.begin(); it != deleted_at_.end();) {
+      if (k - it->second < o_.params.track.rebirth_frames) {
+        ++it;
+        continue;
+      }
+      FinishTrack(it->first);
+      it = deleted_at_.erase(it);
     }
     if (!tf.new_warning_ids.empty() && static_cast<int>(strips_.size()) < kMaxStrips)
       DrawStrip(framed(), tf);
@@ -789,6 +800,7 @@ class ReportBuilder {
   ClipHistory history_;
   std::map<int, TrackSummary> tracks_;
   std::map<int, TrackKeys> keys_;
+  std::map<int, int> deleted_at_;  // id -> frame (0-based) of its deletion, not yet finished
   std::vector<TrackRow> rows_;
   int drawn_tracks_ = 0;
   std::vector<Image> key_images_;
