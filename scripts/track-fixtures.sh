@@ -23,10 +23,6 @@ if [ -z "$preset" ]; then
 else
   suite=${1:-$src/build/eval-suite-$preset}
   case $preset in
-    whole_blobs)
-      names="approach_with_crossing background_only_turn bird_only crossing_only ground_vehicle_only"
-      names+=" paper_head_on_circle receding_only sky_dominant sky_only"
-      ;;
     long_baseline) names="heavy_shake paper_head_on_circle" ;;
     *) echo "track-fixtures: no scenario list for preset '$preset'" >&2; exit 2 ;;
   esac

@@ -7,9 +7,10 @@
 //
 // Detections are kept in DIR/detect/CLIP (the --params/--set detection parameters) and
 // DIR/detect-CONFIG/CLIP (a configuration whose overrides change a detection parameter, e.g.
-// paper's homography.fallback_model=off), each with detect_params.txt: the "stage.field=value"
-// lines of every stage up to temporal support. A later run reuses a folder only when those lines
-// match its own, so changing a detection parameter with --set detects again.
+// paper's homography.fallback_model=off and detect.erode_reconstruct=false), each with
+// detect_params.txt: the "stage.field=value" lines of every stage up to temporal support. A later
+// run reuses a folder only when those lines match its own, so changing a detection parameter with
+// --set detects again.
 
 #include <algorithm>
 #include <cmath>
@@ -67,6 +68,7 @@ aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
                         "hypothesis.gap_per_frame=false",
                         "homography.fallback_model=off",
                         "baseline.require_full_chain=false",
+                        "detect.erode_reconstruct=false",
                         "warning.min_side_growth_z=0",
                         "warning.min_size_over_past_peak=0",
                         "hypothesis.max_abs_log_likelihood=30"},

@@ -136,9 +136,10 @@ TEST(DetectScenario, RecallCrossingOnly) {
 }
 
 // Not met with the defaults (full-clip numbers from `eval-detect --suite`, adaptive, recall
-// over object-frames >= 3x3 px / false detections per frame; "D" = detect.kernel_shape=rect,
-// detect.erode_size_px=2, the 2x2 erosion that keeps 2-px-wide targets):
-// bird_only 0.878 / 0.07 (D: 0.960 / 0.83).
+// over object-frames >= 3x3 px / false detections per frame, session 14 with whole blobs; the
+// variants below were measured with plain erosion, i.e. preset plain_erosion; "D" =
+// detect.kernel_shape=rect, detect.erode_size_px=2, the 2x2 erosion that keeps 2-px-wide
+// targets): bird_only 0.874 / 0.07 (plain erosion 0.878 / 0.07, D: 0.960 / 0.83).
 // Temporal support (core/support) meets the full-clip rule with "C2" = D + detect.
 // hysteresis_ratio=0.6 + support.enabled=true, window_frames=4, min_hits=4, radius_px=1:
 // bird_only 0.931 / 0.15, ground_vehicle_only 0.958 / 0.09, paper_head_on_circle 0.917 / 0.27,
@@ -150,19 +151,20 @@ TEST(DetectScenario, RecallCrossingOnly) {
 TEST(DetectScenario, DISABLED_RecallBirdOnly) {
   ExpectRecall({"bird_only", 30});
 }
-// ground_vehicle_only 0.546 / 0.07: 45 % of the object-frames are erased by the 3x3 erosion
-// (explain-misses). D: 0.898 / 0.77; erosion off + detect.min_raw_px=4: 0.956 / 3.71.
+// ground_vehicle_only 0.548 / 0.06: 45 % of the object-frames are erased by the 3x3 erosion
+// (explain-misses; opening by reconstruction restores only what keeps a pixel through it). D: 0.898
+// / 0.77; erosion off + detect.min_raw_px=4: 0.956 / 3.71.
 TEST(DetectScenario, DISABLED_RecallGroundVehicleOnly) {
   ExpectRecall({"ground_vehicle_only", 30});
 }
-// paper_head_on_circle 0.702 / 0.24 (erosion off + detect.min_raw_px=4: 0.940 / 4.80).
+// paper_head_on_circle 0.702 / 0.27 (erosion off + detect.min_raw_px=4: 0.940 / 4.80).
 TEST(DetectScenario, DISABLED_RecallPaperHeadOnCircle) {
   ExpectRecall({"paper_head_on_circle", 30});
 }
 // The approaches: most missed object-frames are below the threshold while the target moves
 // less than 0.5 px per frame against the ground (a collision course holds its bearing) or are
-// erased by the erosion. approach_with_crossing 0.499, long_range_approach 0.131,
-// heavy_shake 0.135, exposure_flicker 0.146, turning_approach_720p 0.514.
+// erased by the erosion. approach_with_crossing 0.501, long_range_approach 0.214,
+// heavy_shake 0.135, exposure_flicker 0.152, turning_approach_720p 0.451.
 TEST(DetectScenario, DISABLED_RecallApproachWithCrossing) {
   ExpectRecall({"approach_with_crossing", 30, 6.0});
 }

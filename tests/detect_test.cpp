@@ -167,7 +167,9 @@ TEST(Detector, WarpBorderNeverProducesDetectionsAndDetectionsAreConsistent) {
   EXPECT_LE(d.mean_diff, 255.0);
   EXPECT_EQ(cv::countNonZero(out.valid(cv::Rect(280, 0, 40, 240))), 0);
   EXPECT_EQ(cv::countNonZero(out.diff(cv::Rect(280, 0, 40, 240))), 0);
-  EXPECT_GE(cv::countNonZero(out.mask_raw), cv::countNonZero(out.mask) / 4);
+  // The mask is the raw disc (9 px across) and the dilations' 4 px around it, nothing else.
+  EXPECT_GE(cv::countNonZero(out.mask_raw), cv::countNonZero(out.mask) / 5);
+  EXPECT_LE(cv::countNonZero(out.mask), 17 * 17);
 }
 
 TEST(Pipeline, RedetectRerunsOnlyTheDetectionStage) {
@@ -304,6 +306,7 @@ TEST(Detector, ReconstructionKeepsTheThinWingsThatErosionCutsOff) {
   DetectionFrame opened, rebuilt;
   DetectParams p = FixedAt25();
   p.dilate_iterations = 0;
+  p.erode_reconstruct = false;
   det.Run(f.prev, f.curr, f.h, p, &opened, nullptr);
   ASSERT_EQ(opened.detections.size(), 1u);
   EXPECT_LT(opened.detections[0].bbox_px.width, 6);

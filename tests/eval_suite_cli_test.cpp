@@ -111,15 +111,15 @@ TEST(EvalSuiteCli, BundledPresetIsAConfiguration) {
   test::RenderBundledScenario("crossing_only", dir / "suite/scenes/crossing_only", 320, 240, 40);
   const std::string args =
       "eval-suite --out " + test::ShellQuote(dir / "suite") + " --scenario crossing_only";
-  const test::CommandResult r = test::RunAerowatch(args + " --config default whole_blobs");
+  const test::CommandResult r = test::RunAerowatch(args + " --config default plain_erosion");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(ReadFileText(dir / "suite/detect-whole_blobs/crossing_only/detect_params.txt")
-                .find("detect.erode_reconstruct=true\n"),
-            std::string::npos);
-  EXPECT_NE(ReadFileText(dir / "suite/detect/crossing_only/detect_params.txt")
+  EXPECT_NE(ReadFileText(dir / "suite/detect-plain_erosion/crossing_only/detect_params.txt")
                 .find("detect.erode_reconstruct=false\n"),
             std::string::npos);
-  EXPECT_TRUE(std::filesystem::exists(dir / "suite/runs/whole_blobs/crossing_only/tracks.csv"));
+  EXPECT_NE(ReadFileText(dir / "suite/detect/crossing_only/detect_params.txt")
+                .find("detect.erode_reconstruct=true\n"),
+            std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir / "suite/runs/plain_erosion/crossing_only/tracks.csv"));
   std::istringstream lines(ReadFileText(dir / "suite/table.txt"));
   std::string line;
   std::vector<size_t> warned_at;  // column of "warned" / of each row's third field
@@ -129,17 +129,17 @@ TEST(EvalSuiteCli, BundledPresetIsAConfiguration) {
     const size_t cfg = line.find_first_not_of(' ', line.find(' '));
     warned_at.push_back(line.find_first_not_of(' ', line.find(' ', cfg)));
     if (warned_at.size() == 3) {
-      EXPECT_EQ(line.substr(cfg, 11), "whole_blobs") << line;
+      EXPECT_EQ(line.substr(cfg, 13), "plain_erosion") << line;
     }
   }
   ASSERT_EQ(warned_at.size(), 3u);
   EXPECT_EQ(warned_at[1], warned_at[0]);
   EXPECT_EQ(warned_at[2], warned_at[0]);
 
-  const test::CommandResult bad = test::RunAerowatch(args + " --config whole_blob");
+  const test::CommandResult bad = test::RunAerowatch(args + " --config plain_eros");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
-  EXPECT_NE(bad.output.find("unknown configuration 'whole_blob'"), std::string::npos);
-  EXPECT_NE(bad.output.find("long_baseline|whole_blobs"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("unknown configuration 'plain_eros'"), std::string::npos);
+  EXPECT_NE(bad.output.find("long_baseline|plain_erosion"), std::string::npos) << bad.output;
 }
 
 }  // namespace

@@ -79,9 +79,10 @@ const Detection* OnObject(const DetectionFrame& f, const cv::Rect2d& box) {
   return nullptr;
 }
 
-// The morphology's net growth of a blob's box: the 3 px erosion takes 1 px, the two 5 px
-// dilations add 4.
-constexpr double kMorphGrowthPx = 3.0;
+// The morphology's net growth of a blob's box: with the default opening by reconstruction the
+// thresholded component is kept whole (the 3 px erosion takes nothing), the two 5 px dilations
+// add 4.
+constexpr double kMorphGrowthPx = 4.0;
 
 class GhostSuppression : public ::testing::TestWithParam<bool> {};
 

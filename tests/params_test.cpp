@@ -201,10 +201,11 @@ Params LoadPreset(const std::string& name, std::vector<std::string>* changed) {
 TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
   std::vector<std::string> changed;
   const Params preset = LoadPreset("long_baseline", &changed);
-  EXPECT_EQ(changed, (std::vector<std::string>{"baseline.frames", "baseline.require_full_chain",
-                                               "detect.erode_reconstruct", "track.ghost_radius_rel",
-                                               "track.min_area_growth", "track.show_min_hit_ratio",
-                                               "warning.max_ttc_s", "warning.min_side_growth_z"}));
+  EXPECT_EQ(changed,
+            (std::vector<std::string>{"baseline.frames", "baseline.require_full_chain",
+                                      "track.coast_gate_px_per_frame", "track.ghost_radius_rel",
+                                      "track.min_area_growth", "track.show_min_hit_ratio",
+                                      "warning.max_ttc_s", "warning.min_side_growth_z"}));
   EXPECT_TRUE(preset.detect.erode_reconstruct);
   EXPECT_EQ(preset.baseline.frames, 3);
   EXPECT_TRUE(preset.baseline.require_full_chain);
@@ -212,39 +213,40 @@ TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
   EXPECT_DOUBLE_EQ(preset.track.ghost_radius_rel, 0.5);
   EXPECT_EQ(preset.track.show_window_frames, 20);
   EXPECT_DOUBLE_EQ(preset.track.show_min_hit_ratio, 0.75);
+  EXPECT_DOUBLE_EQ(preset.track.coast_gate_px_per_frame, 0);
 }
 
-// The whole-blobs preset (README, "Presets"): opening by reconstruction, the tracker rules that
-// keep an intermittently detected target on one track, the side-growth test and a looming test
-// at 3.5 sigma with the paper probability above 0.55, nothing else.
-TEST(ParamsIo, BundledWholeBlobsPresetChangesOnlyItsKeys) {
+// The plain-erosion preset (README, "Presets"): the defaults before whole blobs became the
+// default, i.e. the paper's plain erosion, no re-birth or tentative coasting, no side-growth
+// test and the looming test at 4 sigma with the paper probability above 0.5, nothing else.
+TEST(ParamsIo, BundledPlainErosionPresetChangesOnlyItsKeys) {
   std::vector<std::string> changed;
-  const Params preset = LoadPreset("whole_blobs", &changed);
+  const Params preset = LoadPreset("plain_erosion", &changed);
   EXPECT_EQ(changed,
             (std::vector<std::string>{"detect.erode_reconstruct", "hypothesis.gap_per_frame",
                                       "looming.min_log_size_sigma", "track.coast_gate_px_per_frame",
                                       "track.max_tentative_coast_frames", "track.rebirth_frames",
                                       "warning.min_growth_z", "warning.min_side_growth_z",
                                       "warning.probability_threshold"}));
-  EXPECT_EQ(preset.track.rebirth_frames, 10);
-  EXPECT_TRUE(preset.detect.erode_reconstruct);
-  EXPECT_DOUBLE_EQ(preset.warning.min_side_growth_z, 3.0);
-  EXPECT_DOUBLE_EQ(preset.warning.min_growth_z, 3.5);
-  EXPECT_DOUBLE_EQ(preset.warning.probability_threshold, 0.55);
-  EXPECT_DOUBLE_EQ(preset.looming.min_log_size_sigma, 0.11);
-  EXPECT_EQ(preset.detect.erode_iterations, 1);  // reconstruction needs the erosion it undoes
+  EXPECT_EQ(preset.track.rebirth_frames, 0);
+  EXPECT_FALSE(preset.detect.erode_reconstruct);
+  EXPECT_DOUBLE_EQ(preset.warning.min_side_growth_z, 0);
+  EXPECT_DOUBLE_EQ(preset.warning.min_growth_z, 4);
+  EXPECT_DOUBLE_EQ(preset.warning.probability_threshold, 0.5);
+  EXPECT_DOUBLE_EQ(preset.looming.min_log_size_sigma, 0.12);
+  EXPECT_EQ(preset.detect.erode_iterations, 1);
 }
 
 // The bundled presets, as eval-suite --config and the GUI's preset list see them: every
 // assets/params/NAME.json but the full default set, and no name that could reach elsewhere.
 TEST(Presets, NamesAreTheBundledPartialFilesAndPathsStayInTheirFolder) {
-  EXPECT_EQ(PresetNames(), (std::vector<std::string>{"long_baseline", "whole_blobs"}));
-  const std::string wb = PresetPath("whole_blobs");
-  EXPECT_EQ(wb, PresetDir() + "/whole_blobs.json");
-  EXPECT_TRUE(LoadParamsFile(wb).detect.erode_reconstruct);
+  EXPECT_EQ(PresetNames(), (std::vector<std::string>{"long_baseline", "plain_erosion"}));
+  const std::string pe = PresetPath("plain_erosion");
+  EXPECT_EQ(pe, PresetDir() + "/plain_erosion.json");
+  EXPECT_FALSE(LoadParamsFile(pe).detect.erode_reconstruct);
   EXPECT_TRUE(std::filesystem::is_regular_file(PresetDir() + "/default.json"));
   for (const char* bad :
-       {"default", "", "nope", "../params/whole_blobs", "Whole_Blobs", "whole_blobs.json"})
+       {"default", "", "nope", "../params/plain_erosion", "Plain_Erosion", "plain_erosion.json"})
     EXPECT_EQ(PresetPath(bad), "") << bad;
 }
 

@@ -9,8 +9,7 @@
 // row's exemption is checked against the fixture itself: the target's first sustained
 // detection (matched in >= 8 of 15 frames) must really come later than 2.5 s before closest
 // approach, so refreshed fixtures with better detection make the exemption fail loudly.
-// Rows that do not pass yet are instantiated DISABLED_ (gtest lists them) with the measured
-// numbers in the comment. Non-approach scenarios: no warning at all.
+// Non-approach scenarios: no warning at all.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -122,52 +121,30 @@ TEST_P(ApproachScenario, EveryApproachingAircraftWarnedEarlyEnough) {
 }
 
 // Measured on the fixtures (detection runs with the shipped detection defaults, refreshed by
-// scripts/track-fixtures.sh, session 8 with guided flow; s before closest approach: first
+// scripts/track-fixtures.sh, session 14 with whole blobs; s before closest approach: first
 // sustained detection / warning):
+//   paper_head_on_circle   2.37 / 2.03 : the track holds the target from frame 110 (re-birth and
+//                          tentative coasting keep it over the detector's gaps); its growth fit
+//                          passes 3.5 sigma at frame 120 (1.44 +- 0.44 /s there). The margin is
+//                          one frame: at 4 sigma it is warned 1.93 s out
+//   sky_dominant           4.20 / 2.73 : 98 % of its frames have no usable homography (ground
+//                          under a sky-filled view); the homography fallback (similarity +
+//                          texture mask) detects on most of them
 //   approach_with_crossing 0.74 / 0.44 (the bundled clip: the README's demo must warn)
-//   exposure_flicker       0.94 / 0.64
-//   heavy_shake            0.57 / 0.34
+//   exposure_flicker       0.94 / 0.50
+//   heavy_shake            0.57 / 0.37
 //   turning_approach_720p  - / 0.27  : the target (a 260 px wide aircraft at the end) is only
 //                          ever detected as pieces, never matched by a whole box (hence no
 //                          sustained detection); the tracks on its pieces warn 0.27 s out and
 //                          count as warnings of the aircraft (EvaluateEvents: a track box
 //                          inside the object's box is on that object)
 INSTANTIATE_TEST_SUITE_P(ShortRange, ApproachScenario,
-                         ::testing::Values(ApproachCase{"approach_with_crossing", 0.3},
+                         ::testing::Values(ApproachCase{"paper_head_on_circle", 2.0},
+                                           ApproachCase{"sky_dominant", 2.0},
+                                           ApproachCase{"approach_with_crossing", 0.3},
                                            ApproachCase{"exposure_flicker", 0.4},
                                            ApproachCase{"heavy_shake", 0.25},
                                            ApproachCase{"turning_approach_720p", 0.1}));
-// Not met yet:
-//   paper_head_on_circle   2.37 / 1.77 : warned, but 0.23 s short of the 2 s rule. Session 5
-//                          measured that the track's start is not the only limit: with
-//                          track.rebirth_frames=10 (+ coast_gate_px_per_frame=6,
-//                          hypothesis.gap_per_frame) or max_tentative_coast_frames=4 the target's
-//                          track does start 2.37 s out (frame 110) and holds every later
-//                          detection, but its sizes stay those of 9 px pieces until frame 119,
-//                          so the growth fit reaches 4 sigma only at frame 127-128 (1.80 / 1.77 s:
-//                          at frame 120 it is 0.53 +- 0.44 /s) and the paper probability, without
-//                          gap_per_frame, falls to 0.1-0.3 over the gaps (1.30 s). The earlier
-//                          detections (2.83, 2.70 s) are 10 frames before the next one.
-//                          Neither the weighted fit (1.40 s), sqrt(area) (1.73 s), the Kalman
-//                          size state (0.37 s), min_growth_z 3 or 2.5 (1.77 s) reach 2 s;
-//                          looming.min_frames 5 gives 1.80 s. With the detector's longer
-//                          baseline (baseline.frames=3) the sustained detection starts 2.90 s out
-//                          and the default tracker warns 2.00 s out (2.20 s with
-//                          track.min_area_growth=0.8), see the issue-4 closing note. The
-//                          long-baseline preset warns it 2.00 s out (LongBaselinePreset).
-//   sky_dominant           3.93 / 1.50 : 98 % of its frames flagged (no usable homography:
-//                          ground under a sky-filled view). The homography fallback (default
-//                          similarity + texture mask) detects on 85 % of them (recall 0.365,
-//                          0.30 false per frame on the full clip). Warned since session 11 (the
-//                          log-likelihood bound of 5, SkyDominant test below), 0.50 s short of
-//                          the 2 s rule: the looming evidence holds from frame 166 (2.0 s out),
-//                          but the paper probability, at its floor over the noisy detections,
-//                          first exceeds 0.5 at frame 181. The whole-blobs preset (detection
-//                          by opening by reconstruction) warns it 2.73 s out, and
-//                          paper_head_on_circle 2.03 s out (WholeBlobsPreset)
-INSTANTIATE_TEST_SUITE_P(DISABLED_NotMetYet, ApproachScenario,
-                         ::testing::Values(ApproachCase{"paper_head_on_circle", 2.0},
-                                           ApproachCase{"sky_dominant", 2.0}));
 
 // The bundled clip (assets/clips/default is approach_with_crossing; its fixture is the
 // detection run of that clip): the shipped default gives exactly one warning there, on the
@@ -181,16 +158,26 @@ TEST(BundledClip, DefaultWarnsOnceOnTheApproachingAircraft) {
   EXPECT_EQ(s.eval.events.approaching_warned, 1);
 }
 
-// sky_dominant (not met above, for its lead): the default warns its aircraft, and nothing else.
-// Its track's early detections are noisy and put the log-likelihood far below 0; with the
-// paper's unbounded eq. 8 (hypothesis.max_abs_log_likelihood=30) the probability never climbs
-// back above 0.5 and the aircraft is not warned at all.
-TEST(SkyDominant, DefaultWarnsTheApproachingAircraft) {
-  const ScenarioRun s = RunScenario("sky_dominant");
-  EXPECT_EQ(s.eval.events.false_warnings, 0);
-  ASSERT_EQ(s.eval.events.approaching, 1);
-  ASSERT_EQ(s.eval.events.approaching_warned, 1);
-  EXPECT_GE(s.eval.events.objects.at(0).time_to_closest_at_warning_s, 1.4);
+// The rules that meet the 2 s rule on paper_head_on_circle (ShortRange above): re-birth and
+// tentative coasting keep its intermittently detected target on one track from frame 110, and
+// the looming test at 3.5 sigma passes 3 frames before the one at 4 sigma does.
+TEST(PaperHeadOn, ReBirthCoastingAndTheLoomingTestAtThreeAndAHalfSigmaMakeItTwoSeconds) {
+  const auto lead = [](const Params& p) {
+    const ScenarioRun s = RunScenario("paper_head_on_circle", p);
+    EXPECT_EQ(s.eval.events.false_warnings, 0);
+    return s.eval.events.objects.at(0).warned
+               ? s.eval.events.objects.at(0).time_to_closest_at_warning_s
+               : 0.0;
+  };
+  const Params defaults;
+  EXPECT_GE(lead(defaults), 2.0 - 1e-6);
+  Params p = defaults;
+  p.warning.min_growth_z = 4.0;
+  EXPECT_LT(lead(p), 2.0);
+  p = defaults;
+  p.track.rebirth_frames = 0;
+  p.track.max_tentative_coast_frames = 0;
+  EXPECT_LT(lead(p), 2.0);
 }
 
 class NonApproachScenario : public ::testing::TestWithParam<const char*> {};
@@ -207,68 +194,19 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, NonApproachScenario,
                                            "ground_vehicle_only", "background_only_turn",
                                            "sky_only"));
 
-// The whole-blobs preset (assets/params/whole_blobs.json, README "Presets") on detection runs
-// made with it (tests/data/track_scenarios_whole_blobs, scripts/track-fixtures.sh --preset
-// whole_blobs): with each blob kept whole and the looming test at 3.5 sigma, both short-range
-// scenarios the defaults warn late (NotMetYet above: 1.77 and 1.50 s) are warned at least 2 s
-// before closest approach (2.03 and 2.73 s), and no scenario without an approaching aircraft is
-// warned. With the looming test at 4 sigma paper_head_on_circle is warned 1.93 s out.
-Params WholeBlobs() {
-  return LoadParamsFile(test::SourceDir() + "/assets/params/whole_blobs.json");
-}
-
-std::string ScenarioName(const ::testing::TestParamInfo<const char*>& i) {
-  return i.param;
-}
-
-class WholeBlobsApproach : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(WholeBlobsApproach, WarnedTwoSecondsBeforeClosestApproach) {
-  const ScenarioRun s = RunScenario(GetParam(), WholeBlobs(), "track_scenarios_whole_blobs");
-  EXPECT_EQ(s.eval.events.false_warnings, 0);
-  ASSERT_EQ(s.eval.events.approaching, 1);
-  ASSERT_EQ(s.eval.events.approaching_warned, 1);
-  EXPECT_GE(s.eval.events.objects.at(0).time_to_closest_at_warning_s, 2.0 - 1e-6);
-}
-
-INSTANTIATE_TEST_SUITE_P(WholeBlobsPreset, WholeBlobsApproach,
-                         ::testing::Values("paper_head_on_circle", "sky_dominant"), ScenarioName);
-
-class WholeBlobsNonApproach : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(WholeBlobsNonApproach, NoWarning) {
-  const ScenarioRun s = RunScenario(GetParam(), WholeBlobs(), "track_scenarios_whole_blobs");
-  EXPECT_EQ(s.eval.events.approaching, 0);
-  EXPECT_EQ(s.warnings, 0u) << "warnings on a scenario with no approaching aircraft";
-}
-
-INSTANTIATE_TEST_SUITE_P(WholeBlobsPreset, WholeBlobsNonApproach,
-                         ::testing::Values("crossing_only", "receding_only", "bird_only",
-                                           "ground_vehicle_only", "background_only_turn",
-                                           "sky_only"),
-                         ScenarioName);
-
-TEST(WholeBlobsPreset, WarnsTheBundledClipOnce) {
-  const ScenarioRun s =
-      RunScenario("approach_with_crossing", WholeBlobs(), "track_scenarios_whole_blobs");
-  EXPECT_EQ(s.warnings, 1u);
-  EXPECT_EQ(s.eval.events.false_warnings, 0);
-  ASSERT_EQ(s.eval.events.approaching_warned, 1);
-  EXPECT_GE(s.eval.events.objects.at(0).time_to_closest_at_warning_s, 0.3);
-}
-
 // A whole blob of an object entering at the image edge joins its own trail and lengthens along
-// the motion only: the preset's side-growth test is what keeps it from being warned.
-TEST(WholeBlobsPreset, SideGrowthTestKeepsAnObjectEnteringAtTheEdgeFromWarning) {
-  Params p = WholeBlobs();
-  EXPECT_EQ(RunScenario("crossing_only", p, "track_scenarios_whole_blobs").warnings, 0u);
+// the motion only: the side-growth test is what keeps it from being warned.
+TEST(CrossingOnly, SideGrowthTestKeepsAnObjectEnteringAtTheEdgeFromWarning) {
+  Params p;
+  EXPECT_EQ(RunScenario("crossing_only", p).warnings, 0u);
   p.warning.min_side_growth_z = 0;
-  EXPECT_GT(RunScenario("crossing_only", p, "track_scenarios_whole_blobs").warnings, 0u);
+  EXPECT_GT(RunScenario("crossing_only", p).warnings, 0u);
 }
 
 // The long-baseline preset (assets/params/long_baseline.json) on detection runs made with it
-// (tests/data/track_scenarios_long_baseline): it meets the 2 s rule on paper_head_on_circle (the
-// defaults: 1.77 s, NotMetYet above) and, with whole blobs, warns heavy_shake.
+// (tests/data/track_scenarios_long_baseline): it meets the 2 s rule on paper_head_on_circle too,
+// and warns heavy_shake with no false warning (with track.coast_gate_px_per_frame at the
+// default 6 a clutter track there is warned).
 Params LongBaseline() {
   return LoadParamsFile(test::SourceDir() + "/assets/params/long_baseline.json");
 }

@@ -318,9 +318,10 @@ TEST(Tracker, OneMissedDetectionCoastsAndRecoversTheSameId) {
       EXPECT_EQ(r->state, TrackState::kConfirmed);
     }
   }
-  // Without the lifecycle (paper, assumption 1) the miss ends the track.
+  // Without the lifecycle (paper, assumption 1) and without re-birth the miss ends the track.
   Params p;
   p.track.lifecycle = false;
+  p.track.rebirth_frames = 0;
   Tracker paper(p);
   std::set<int> ids;
   for (int k = 0; k < 30; ++k) {
@@ -635,6 +636,7 @@ TEST(Tracker, GroundRelativeGrowthDoesNotWarnOnAnObjectExpandingWithTheGround) {
 std::set<int> IdsWithGappyDetections(int tentative_coast, bool* confirmed) {
   Params p;
   p.track.max_tentative_coast_frames = tentative_coast;
+  p.track.rebirth_frames = 0;  // tentative coasting alone
   Tracker tr(p);
   std::set<int> ids;
   *confirmed = false;
@@ -689,7 +691,10 @@ GappyRun RunPanningGappyTarget(const Params& p) {
 }
 
 TEST(Tracker, RebirthKeepsTheWholeHistoryOfASmallIntermittentTarget) {
-  Params p;  // defaults: a tentative track is dropped at its first miss, no re-birth
+  Params p;  // a tentative track is dropped at its first miss, no re-birth, a fixed gate
+  p.track.max_tentative_coast_frames = 0;
+  p.track.rebirth_frames = 0;
+  p.track.coast_gate_px_per_frame = 0;
   const GappyRun off = RunPanningGappyTarget(p);
   EXPECT_GT(off.ids.size(), 5u);
   EXPECT_GT(off.last.first_frame, 30);
@@ -775,10 +780,16 @@ TEST(Tracker, PaperConfigStartsANewTrackAtEveryDetectionAfterAGap) {
       if (r.has_detection) ids.insert(r.id);
   }
   EXPECT_EQ(static_cast<int>(ids.size()), n);
-  const Params defaults;
-  EXPECT_EQ(defaults.track.rebirth_frames, 0);
-  EXPECT_EQ(defaults.track.coast_gate_px_per_frame, 0.0);
-  EXPECT_FALSE(defaults.hypothesis.gap_per_frame);
+  // The defaults (lifecycle, tentative coasting, re-birth) keep it on one track.
+  ids.clear();
+  Tracker def{Params{}};
+  for (int k = 0; k < 20; ++k) {
+    std::vector<Detection> d;
+    if (k % 2 == 0) d.push_back(Det(200 + 1.5 * k, 150, 8, 6));
+    for (const TrackReport& r : Feed(&def, k, d).tracks)
+      if (r.has_detection) ids.insert(r.id);
+  }
+  EXPECT_EQ(ids.size(), 1u);
 }
 
 TEST(Kalman, Eq10SizeVelocitySwitch) {

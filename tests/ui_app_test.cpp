@@ -221,12 +221,12 @@ TEST_F(UiApp, ParameterChangeReachesTheWorkerAndMarksFramesStale) {
 // worker reruns with it), and Reset all returns to the defaults.
 TEST_F(UiApp, ABundledPresetLoadsOverTheDefaultsAndResetAllUndoesIt) {
   Settle();
-  const std::string path = aw::PresetPath("whole_blobs");
+  const std::string path = aw::PresetPath("plain_erosion");
   ASSERT_FALSE(path.empty());
   const auto v0 = app_->params_version();
   app_->Apply(aw::ui::cmd::LoadParams{path});
-  EXPECT_TRUE(app_->state().params.detect.erode_reconstruct);
-  EXPECT_EQ(app_->state().params.track.rebirth_frames, 10);
+  EXPECT_FALSE(app_->state().params.detect.erode_reconstruct);
+  EXPECT_EQ(app_->state().params.track.rebirth_frames, 0);
   EXPECT_EQ(app_->state().params.detect.threshold, aw::Params{}.detect.threshold);
   EXPECT_EQ(app_->state().params_path, path);
   EXPECT_GT(app_->params_version(), v0);
@@ -234,7 +234,7 @@ TEST_F(UiApp, ABundledPresetLoadsOverTheDefaultsAndResetAllUndoesIt) {
   EXPECT_EQ(app_->session()->Latest()->params_version, app_->params_version());
   app_->RunFrame(1.0 / 60);  // the panel draws with the preset current
   app_->Apply(aw::ui::cmd::ResetParams{"", ""});
-  EXPECT_FALSE(app_->state().params.detect.erode_reconstruct);
+  EXPECT_TRUE(app_->state().params.detect.erode_reconstruct);
   EXPECT_EQ(app_->state().params.track.rebirth_frames, aw::Params{}.track.rebirth_frames);
 }
 

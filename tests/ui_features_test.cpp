@@ -265,14 +265,14 @@ TEST_F(UiFeatures, ExportTracksWritesWhatTheTrackCommandWrites) {
   // After a detect.* change (the pass reruns only decoding + detection over the kept
   // homographies) the export follows the new parameters once recomputed, and still equals
   // `track` with those parameters.
-  app_->Apply(aw::ui::cmd::SetParam{"detect.min_area_px", 300});
+  app_->Apply(aw::ui::cmd::SetParam{"detect.min_area_px", 600});
   app_->Apply(aw::ui::cmd::ExportTracks{out + "2"});
   EXPECT_FALSE(std::filesystem::exists(out + "2/tracks.csv")) << "exported stale tracks";
   ASSERT_NE(WaitForPass(app_.get()), nullptr);
   app_->Apply(aw::ui::cmd::ExportTracks{out + "2"});
   const auto r2 =
       aw::test::RunAerowatch("track " + aw::test::ShellQuote(clip_) + " --out " +
-                             aw::test::ShellQuote(ref + "2") + " --set detect.min_area_px=300");
+                             aw::test::ShellQuote(ref + "2") + " --set detect.min_area_px=600");
   ASSERT_EQ(r2.exit_code, 0) << r2.output;
   const std::string tracks2 = aw::ReadFileText(out + "2/tracks.csv");
   EXPECT_EQ(tracks2, aw::ReadFileText(ref + "2/tracks.csv"));

@@ -50,7 +50,7 @@ struct DetectParams {
   // each: a component that keeps any pixel through erosion is restored whole (opening by
   // reconstruction) before dilation. Thin parts of a target (wings, a fuselage seen edge-on),
   // which plain erosion cuts away into separate pieces, stay in its box. false = the paper.
-  bool erode_reconstruct = false;
+  bool erode_reconstruct = true;
   // A component of the thresholded mask that holds a pixel whose difference exceeds this many
   // times the frame's threshold is kept whole as well, even when erosion removes all of it: a
   // small target moving along itself shows only its two edges, lines 1-2 px thick that erosion

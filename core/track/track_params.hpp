@@ -56,18 +56,18 @@ struct TrackParams {
   // Above 0 a small target that the detector sees only every few frames still accumulates
   // detections; it is confirmed at its confirm_hits-th detection (not necessarily
   // consecutive). 0: a tentative track is dropped at its first miss.
-  int max_tentative_coast_frames = 0;
+  int max_tentative_coast_frames = 4;
   // Gate widening for a track that has missed detections: max_match_distance_px grows by this
   // much per missed frame (px/frame), so a small target whose prediction is uncertain (a
   // tentative track has no velocity yet) can still be found a few frames later. 0 = fixed gate.
-  double coast_gate_px_per_frame = 0.0;
+  double coast_gate_px_per_frame = 6.0;
   // Re-birth that keeps the evidence: a detection left over after association that lies in the
   // gate (as above, widened per frame since its last detection) of exactly one track deleted for
   // missing detections at most this many frames ago, and is the only such detection for that
   // track, continues it: same id, its looming history, detection count and log-likelihood. The
   // deleted track's prediction is carried through the homographies meanwhile. Frames; 0 = off
   // (a detection after a deletion starts a new track with no history, paper Fig. 3).
-  int rebirth_frames = 0;
+  int rebirth_frames = 10;
   // Fragment grouping (core/track/fragments.hpp), before association. Track rule: detections
   // lying inside a confirmed or coasting track's predicted box grown on every side by this
   // fraction of its larger side are merged into one measurement of that track (union box,
@@ -140,15 +140,16 @@ struct HypothesisParams {
   // l is clamped to ±this after every update (eq. 8 has no bound). A bound lets a track whose
   // early frames were noisy (l far below 0) climb back once its object starts to approach:
   // at 5 the probability spans sigmoid(±5 / sigmoid_scale) = 0.22-0.78. With 30 (the paper's
-  // configuration: practically unbounded) sky_dominant's target is never warned: its track is
-  // born 2.3 s before it looms clearly, from noisy detections; with 5 it is warned 1.50 s
-  // before closest approach, and no other bundled lead changes. Log units.
+  // configuration: practically unbounded) and the plain-erosion detections (preset
+  // plain_erosion) sky_dominant's target is never warned: its track is born 2.3 s before it
+  // looms clearly, from noisy detections; with 5 it is warned 1.50 s before closest approach.
+  // On the default whole-blob detections no bundled lead depends on it. Log units.
   double max_abs_log_likelihood = 5.0;
   // Gap-aware terms: a detection g > 1 frames after the track's previous one is scored per frame
   // (Δd/g, relative area change (A/A_prev)^(1/g) - 1, growth against min_area_growth^g) and the
   // gap alone does not make p_obj a violation. Off (paper, assumption 1): the raw Δd and ΔA,
   // and any gap gives p_obj = p_obj_violation.
-  bool gap_per_frame = false;
+  bool gap_per_frame = true;
 
   static constexpr const char* kStage = "hypothesis";
   static const std::vector<FieldDesc<HypothesisParams>>& Fields();
@@ -210,7 +211,7 @@ struct LoomingParams {
   // Floor of the per-detection log-size noise used for the growth's standard error (log
   // units; 0.1 = a 10 % box-size jitter). With few samples the robust residual scale can come
   // out near 0 and make any slope "significant". 0 = the residual scale alone.
-  double min_log_size_sigma = 0.12;
+  double min_log_size_sigma = 0.11;
   static constexpr const char* kStage = "looming";
   static const std::vector<FieldDesc<LoomingParams>>& Fields();
   bool Check(std::vector<std::string>* errors) const;
@@ -225,17 +226,20 @@ enum class WarningMode : int {
 
 // Defaults (chosen by `aerowatch eval-suite` score = approaching objects warned - false
 // warnings over the bundled scenarios, on the detections of the shipped detect defaults):
-// mode both with the probability above 0.5 (eq. 8 says "more likely an approach than not":
+// mode both with the probability above 0.55 (eq. 8 says "more likely an approach than not":
 // this rejects clutter tracks whose looming fit is a fluke of sparse detections, they have
-// l << 0) and looming with τ <= 5 s at 4 σ; the absolute bearing-rate test is off because a
-// near-miss target's bearing rate near closest approach is hundreds of px/s (heavy_shake:
-// 262 px/s at 0.3 s) while crossers are already rejected by their zero growth. The paper's
-// threshold 0.75 stays available: warning.mode=probability warning.probability_threshold=0.75.
+// l << 0) and looming with τ <= 5 s at 3.5 σ (with 4 σ paper_head_on_circle's growth fit
+// passes 3 frames later, 1.93 s before closest approach instead of 2.03 s; 0.55 rather than 0.5
+// keeps the real clips' warnings from rising with the laxer looming test); the absolute
+// bearing-rate test is off because a near-miss target's bearing rate near closest approach is
+// hundreds of px/s (heavy_shake: 262 px/s at 0.3 s) while crossers are already rejected by their
+// zero growth. The paper's threshold 0.75 stays available: warning.mode=probability
+// warning.probability_threshold=0.75.
 struct WarningParams {
   WarningMode mode = WarningMode::kBoth;
-  double probability_threshold = 0.5;
+  double probability_threshold = 0.55;
   // Looming evidence: growth rate at least min_growth_z standard errors above zero, ...
-  double min_growth_z = 4.0;
+  double min_growth_z = 3.5;
   // ... τ at most max_ttc_s (s) ...
   double max_ttc_s = 5.0;
   // ... and the compensated bearing rate at most this (px/s; 0 disables the bearing test).
@@ -248,7 +252,7 @@ struct WarningParams {
   // alternates between the object alone and the object joined to its ghost, N frames of motion
   // behind it (twice as long along the motion, as tall), and an object entering at the image
   // border lengthens as more of it comes in. 0 disables the test.
-  double min_side_growth_z = 0.0;
+  double min_side_growth_z = 3.0;
   // New size (beyond the paper): the looming evidence also needs the track's current size (the
   // median of its last 5 looming samples) to be at least this ratio times the largest size it
   // had before the looming window (the largest median of 5 consecutive samples that have left
