@@ -126,7 +126,9 @@ TEST_P(ApproachScenario, EveryApproachingAircraftWarnedEarlyEnough) {
 //   paper_head_on_circle   2.37 / 2.03 : the track holds the target from frame 110 (re-birth and
 //                          tentative coasting keep it over the detector's gaps); its growth fit
 //                          passes 3.5 sigma at frame 120 (1.44 +- 0.44 /s there). The margin is
-//                          one frame: at 4 sigma it is warned 1.93 s out
+//                          one frame: at 4 sigma it is warned 1.93 s out. On renders with other
+//                          seeds (101, 202, 303) it is warned 1.63-1.73 s out: the target is
+//                          detected only intermittently until about 2 s out
 //   sky_dominant           4.20 / 2.73 : 98 % of its frames have no usable homography (ground
 //                          under a sky-filled view); the homography fallback (similarity +
 //                          texture mask) detects on most of them
