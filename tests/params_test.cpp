@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "core/common/error.hpp"
@@ -220,21 +221,25 @@ TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
 // default, i.e. the paper's plain erosion, no re-birth or tentative coasting, no side-growth
 // test and the looming test at 4 sigma with the paper probability above 0.5, nothing else.
 TEST(ParamsIo, BundledPlainErosionPresetChangesOnlyItsKeys) {
+  const std::map<std::string, std::string> expected = {{"detect.erode_reconstruct", "false"},
+                                                       {"hypothesis.gap_per_frame", "false"},
+                                                       {"looming.min_log_size_sigma", "0.12"},
+                                                       {"track.coast_gate_px_per_frame", "0"},
+                                                       {"track.max_tentative_coast_frames", "0"},
+                                                       {"track.rebirth_frames", "0"},
+                                                       {"warning.min_growth_z", "4"},
+                                                       {"warning.min_side_growth_z", "0"},
+                                                       {"warning.probability_threshold", "0.5"}};
   std::vector<std::string> changed;
   const Params preset = LoadPreset("plain_erosion", &changed);
-  EXPECT_EQ(changed,
-            (std::vector<std::string>{"detect.erode_reconstruct", "hypothesis.gap_per_frame",
-                                      "looming.min_log_size_sigma", "track.coast_gate_px_per_frame",
-                                      "track.max_tentative_coast_frames", "track.rebirth_frames",
-                                      "warning.min_growth_z", "warning.min_side_growth_z",
-                                      "warning.probability_threshold"}));
-  EXPECT_EQ(preset.track.rebirth_frames, 0);
-  EXPECT_FALSE(preset.detect.erode_reconstruct);
-  EXPECT_DOUBLE_EQ(preset.warning.min_side_growth_z, 0);
-  EXPECT_DOUBLE_EQ(preset.warning.min_growth_z, 4);
-  EXPECT_DOUBLE_EQ(preset.warning.probability_threshold, 0.5);
-  EXPECT_DOUBLE_EQ(preset.looming.min_log_size_sigma, 0.12);
-  EXPECT_EQ(preset.detect.erode_iterations, 1);
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : expected) keys.push_back(key);
+  EXPECT_EQ(changed, keys);
+  for (const ParamInfo& p : ParamTable()) {
+    if (expected.count(p.key)) {
+      EXPECT_EQ(FormatParamValue(p, p.get(preset)), expected.at(p.key)) << p.key;
+    }
+  }
 }
 
 // The bundled presets, as eval-suite --config and the GUI's preset list see them: every
