@@ -23,71 +23,77 @@ void MakePair(cv::Size size, cv::Rect region, int blobs, cv::RNG* rng, cv::Mat* 
   }
 }
 
-}  // namespace
-
-TEST(DetectorLabelling, DetectionsEqualWholeFrameLabellingInOrder) {
+// Detects on the four cases (blobs over the whole frame, in an odd-placed corner region, in
+// one thin band, none) and checks every detection against labelling the whole mask; returns how
+// many detections were compared.
+int CompareWithWholeFrameLabelling(bool erode_reconstruct) {
+  cv::RNG rng(1213);
   const cv::Size size(320, 240);
-  // Blobs over the whole frame, in an odd-placed corner region, in one thin band, none.
   const cv::Rect regions[] = {
       {10, 10, 300, 220}, {201, 137, 90, 71}, {13, 91, 290, 7}, {40, 40, 1, 1}};
   const int blob_counts[] = {60, 25, 30, 0};
   int compared = 0;
-  // Plain erosion (the paper) and opening by reconstruction (the default), same discs.
-  for (const bool reconstruct : {false, true}) {
-    cv::RNG rng(1213);
-    for (int k = 0; k < 4; ++k) {
-      cv::Mat prev, curr;
-      MakePair(size, regions[k], blob_counts[k], &rng, &prev, &curr);
-      aw::HomographyResult h;
-      h.ok = true;
-      h.curr_from_prev = cv::Matx33d::eye();
-      aw::DetectParams params;
-      params.threshold_mode = aw::ThresholdMode::kFixed;
-      params.erode_reconstruct = reconstruct;
-      aw::Detector detector;
-      aw::DetectionFrame out;
-      detector.Run(prev, curr, h, params, &out, nullptr);
-      ASSERT_TRUE(out.ran);
+  for (int k = 0; k < 4; ++k) {
+    cv::Mat prev, curr;
+    MakePair(size, regions[k], blob_counts[k], &rng, &prev, &curr);
+    aw::HomographyResult h;
+    h.ok = true;
+    h.curr_from_prev = cv::Matx33d::eye();
+    aw::DetectParams params;
+    params.threshold_mode = aw::ThresholdMode::kFixed;
+    params.erode_reconstruct = erode_reconstruct;
+    aw::Detector detector;
+    aw::DetectionFrame out;
+    detector.Run(prev, curr, h, params, &out, nullptr);
+    EXPECT_TRUE(out.ran);
+    if (!out.ran) return compared;
 
-      cv::Mat labels, stats, centroids;
-      const int n = cv::connectedComponentsWithStats(out.mask, labels, stats, centroids, 8, CV_32S);
-      std::vector<aw::Detection> expected;
-      for (int label = 1; label < n; ++label) {
-        const int area = stats.at<int>(label, cv::CC_STAT_AREA);
-        if (area < params.min_area_px || area > params.max_area_px) continue;
-        const cv::Rect box(
-            stats.at<int>(label, cv::CC_STAT_LEFT), stats.at<int>(label, cv::CC_STAT_TOP),
-            stats.at<int>(label, cv::CC_STAT_WIDTH), stats.at<int>(label, cv::CC_STAT_HEIGHT));
-        double sum = 0;
-        for (int r = box.y; r < box.br().y; ++r)
-          for (int c = box.x; c < box.br().x; ++c)
-            if (labels.at<int>(r, c) == label) sum += out.diff.at<uchar>(r, c);
-        aw::Detection d;
-        d.bbox_px = cv::Rect2d(box);
-        d.area_px = area;
-        d.centroid_px = {centroids.at<double>(label, 0), centroids.at<double>(label, 1)};
-        d.mean_diff = sum / area;
-        expected.push_back(d);
-      }
-      // (dilation merges neighbouring discs: a few components per region at least)
-      if (blob_counts[k] >= 25) {
-        EXPECT_GE(expected.size(), 2u) << "case " << k;
-      }
-      if (blob_counts[k] == 0) {
-        EXPECT_TRUE(expected.empty());
-      }
-      ASSERT_EQ(out.detections.size(), expected.size()) << "case " << k;
-      for (size_t i = 0; i < expected.size(); ++i) {
-        const aw::Detection &a = out.detections[i], &e = expected[i];
-        EXPECT_EQ(a.bbox_px, e.bbox_px) << "case " << k << " #" << i;
-        EXPECT_EQ(a.area_px, e.area_px);
-        // Exactly equal, not just close: the detections must stay byte-identical.
-        EXPECT_EQ(a.centroid_px.x, e.centroid_px.x);
-        EXPECT_EQ(a.centroid_px.y, e.centroid_px.y);
-        EXPECT_EQ(a.mean_diff, e.mean_diff);
-        ++compared;
-      }
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(out.mask, labels, stats, centroids, 8, CV_32S);
+    std::vector<aw::Detection> expected;
+    for (int label = 1; label < n; ++label) {
+      const int area = stats.at<int>(label, cv::CC_STAT_AREA);
+      if (area < params.min_area_px || area > params.max_area_px) continue;
+      const cv::Rect box(
+          stats.at<int>(label, cv::CC_STAT_LEFT), stats.at<int>(label, cv::CC_STAT_TOP),
+          stats.at<int>(label, cv::CC_STAT_WIDTH), stats.at<int>(label, cv::CC_STAT_HEIGHT));
+      double sum = 0;
+      for (int r = box.y; r < box.br().y; ++r)
+        for (int c = box.x; c < box.br().x; ++c)
+          if (labels.at<int>(r, c) == label) sum += out.diff.at<uchar>(r, c);
+      aw::Detection d;
+      d.bbox_px = cv::Rect2d(box);
+      d.area_px = area;
+      d.centroid_px = {centroids.at<double>(label, 0), centroids.at<double>(label, 1)};
+      d.mean_diff = sum / area;
+      expected.push_back(d);
+    }
+    // (dilation merges neighbouring discs: a few components per region at least)
+    if (blob_counts[k] >= 25) {
+      EXPECT_GE(expected.size(), 2u) << "case " << k;
+    }
+    if (blob_counts[k] == 0) {
+      EXPECT_TRUE(expected.empty());
+    }
+    EXPECT_EQ(out.detections.size(), expected.size()) << "case " << k;
+    if (out.detections.size() != expected.size()) return compared;
+    for (size_t i = 0; i < expected.size(); ++i) {
+      const aw::Detection &a = out.detections[i], &e = expected[i];
+      EXPECT_EQ(a.bbox_px, e.bbox_px) << "case " << k << " #" << i;
+      EXPECT_EQ(a.area_px, e.area_px);
+      // Exactly equal, not just close: the detections must stay byte-identical.
+      EXPECT_EQ(a.centroid_px.x, e.centroid_px.x);
+      EXPECT_EQ(a.centroid_px.y, e.centroid_px.y);
+      EXPECT_EQ(a.mean_diff, e.mean_diff);
+      ++compared;
     }
   }
-  EXPECT_GE(compared, 30);
+  return compared;
+}
+
+}  // namespace
+
+// Plain erosion (the paper) and opening by reconstruction (the default), on the same discs.
+TEST(DetectorLabelling, DetectionsEqualWholeFrameLabellingInOrder) {
+  EXPECT_GE(CompareWithWholeFrameLabelling(false) + CompareWithWholeFrameLabelling(true), 30);
 }

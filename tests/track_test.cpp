@@ -632,31 +632,38 @@ TEST(Tracker, GroundRelativeGrowthDoesNotWarnOnAnObjectExpandingWithTheGround) {
   EXPECT_EQ(LoomingWarningsOnGroundObject(false), 1);
 }
 
-// A small target detected only every other frame.
-std::set<int> IdsWithGappyDetections(int tentative_coast, bool* confirmed) {
-  Params p;
-  p.track.max_tentative_coast_frames = tentative_coast;
-  p.track.rebirth_frames = 0;  // tentative coasting alone
+// A small target detected only every other frame (10 detections in 20 frames): the ids of the
+// tracks that took a detection, and (when asked) whether any track was confirmed.
+std::set<int> IdsWithGappyDetections(const Params& p, bool* confirmed = nullptr) {
   Tracker tr(p);
   std::set<int> ids;
-  *confirmed = false;
+  if (confirmed) *confirmed = false;
   for (int k = 0; k < 20; ++k) {
     std::vector<Detection> d;
     if (k % 2 == 0) d.push_back(Det(200 + 1.5 * k, 150, 8, 6));
     const TrackFrame f = Feed(&tr, k, d);
     for (const TrackReport& r : f.tracks) {
       if (r.has_detection) ids.insert(r.id);
-      if (r.state == TrackState::kConfirmed) *confirmed = true;
+      if (confirmed && r.state == TrackState::kConfirmed) *confirmed = true;
     }
   }
   return ids;
 }
 
+// Tentative coasting alone (no re-birth).
+Params TentativeCoasting(int frames) {
+  Params p;
+  p.track.max_tentative_coast_frames = frames;
+  p.track.rebirth_frames = 0;
+  return p;
+}
+
 TEST(Tracker, TentativeCoastingAccumulatesAGappyTarget) {
   bool confirmed = false;
-  EXPECT_EQ(IdsWithGappyDetections(0, &confirmed).size(), 10u);  // a new track per detection
+  // A new track per detection without it.
+  EXPECT_EQ(IdsWithGappyDetections(TentativeCoasting(0), &confirmed).size(), 10u);
   EXPECT_FALSE(confirmed);
-  EXPECT_EQ(IdsWithGappyDetections(2, &confirmed).size(), 1u);
+  EXPECT_EQ(IdsWithGappyDetections(TentativeCoasting(2), &confirmed).size(), 1u);
   EXPECT_TRUE(confirmed);
 }
 
@@ -767,29 +774,9 @@ TEST(Hypothesis, GapPerFrameScoresADetectionAfterAGapPerFrame) {
 TEST(Tracker, PaperConfigStartsANewTrackAtEveryDetectionAfterAGap) {
   // The paper (assumption 1): no coasting, no re-birth; a target seen every other frame is a
   // new object at every detection.
-  std::set<int> ids;
-  Tracker tr(PaperParams());
-  int n = 0;
-  for (int k = 0; k < 20; ++k) {
-    std::vector<Detection> d;
-    if (k % 2 == 0) {
-      d.push_back(Det(200 + 1.5 * k, 150, 8, 6));
-      ++n;
-    }
-    for (const TrackReport& r : Feed(&tr, k, d).tracks)
-      if (r.has_detection) ids.insert(r.id);
-  }
-  EXPECT_EQ(static_cast<int>(ids.size()), n);
+  EXPECT_EQ(IdsWithGappyDetections(PaperParams()).size(), 10u);
   // The defaults (lifecycle, tentative coasting, re-birth) keep it on one track.
-  ids.clear();
-  Tracker def{Params{}};
-  for (int k = 0; k < 20; ++k) {
-    std::vector<Detection> d;
-    if (k % 2 == 0) d.push_back(Det(200 + 1.5 * k, 150, 8, 6));
-    for (const TrackReport& r : Feed(&def, k, d).tracks)
-      if (r.has_detection) ids.insert(r.id);
-  }
-  EXPECT_EQ(ids.size(), 1u);
+  EXPECT_EQ(IdsWithGappyDetections(Params{}).size(), 1u);
 }
 
 TEST(Kalman, Eq10SizeVelocitySwitch) {
