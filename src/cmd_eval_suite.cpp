@@ -1,5 +1,7 @@
-// `aerowatch eval-suite [--out DIR] [--real] [--config NAME...]`: renders (or reuses) every
-// bundled scenario of assets/scenarios (core/synth, as `aerowatch synth` does), runs detection
+// `aerowatch eval-suite [--out DIR] [--real] [--config NAME...] [--seeds N...]`: renders (or
+// reuses) every bundled scenario of assets/scenarios (core/synth, as `aerowatch synth` does), and
+// with --seeds also renders each again with every seed given (clip NAME@SEED, a second table
+// summarising each scenario over its renders: one render's lead can be luck), runs detection
 // once per clip and per distinct set of detection parameters, tracking per configuration, scores
 // each run (core/eval/track_eval.hpp) and prints the table. Configurations: "paper" (the method as
 // written), "beyond" (every beyond-the-paper part on), "default" (the parameters given by
@@ -14,9 +16,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
+#include <utility>
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
@@ -34,7 +39,8 @@ struct Opts {
   std::string out = "eval-suite";
   bool real = false;
   std::vector<std::string> configs = {"paper", "beyond", "default"};
-  std::vector<std::string> only;  // scenario names (empty = all)
+  std::vector<std::string> only;     // scenario names (empty = all)
+  std::vector<std::uint64_t> seeds;  // extra renders of every scenario
   aw::cli::ParamsOptions params;
 };
 
@@ -160,16 +166,28 @@ int Run(const Opts& o) {
   struct Clip {
     std::string name, video, gt_dir;
     bool synthetic;
+    std::string scenario;  // synthetic: the scenario file's stem (name without @SEED)
   };
   std::vector<Clip> clips;
   const std::string scen_dir = aw::BundledScenarioDir();
   for (const std::string& s : aw::ListScenarioFiles(scen_dir, o.only)) {
-    const std::string name = fs::path(s).stem().string();
-    const std::string dir = o.out + "/scenes/" + name;
-    if (!fs::exists(dir + "/clip.mp4") || !fs::exists(dir + "/gt_objects.json"))
-      std::fprintf(stderr, "rendering %s\n", name.c_str());
-    aw::EnsureScenarioClip(s, dir);
-    clips.push_back({name, dir + "/clip.mp4", dir, true});
+    const std::string scenario = fs::path(s).stem().string();
+    // The scenario's own render, then one per other seed.
+    std::vector<std::optional<std::uint64_t>> seeds = {std::nullopt};
+    if (!o.seeds.empty()) {
+      const std::uint64_t own = aw::ScenarioSeed(s);
+      for (const std::uint64_t seed : o.seeds)
+        if (seed != own && std::find(seeds.begin(), seeds.end(), seed) == seeds.end())
+          seeds.push_back(seed);
+    }
+    for (const auto& seed : seeds) {
+      const std::string name = scenario + (seed ? "@" + std::to_string(*seed) : "");
+      const std::string dir = o.out + "/scenes/" + name;
+      if (!fs::exists(dir + "/clip.mp4") || !fs::exists(dir + "/gt_objects.json"))
+        std::fprintf(stderr, "rendering %s\n", name.c_str());
+      aw::EnsureScenarioClip(s, dir, seed);
+      clips.push_back({name, dir + "/clip.mp4", dir, true, scenario});
+    }
   }
   if (o.real) {
     const std::string real = std::string(AW_SOURCE_DIR) + "/../shared/clips/real";
@@ -180,7 +198,7 @@ int Run(const Opts& o) {
     std::sort(dirs.begin(), dirs.end());
     for (const fs::path& d : dirs)
       clips.push_back(
-          {"real/" + d.filename().string(), (d / "clip.mp4").string(), d.string(), false});
+          {"real/" + d.filename().string(), (d / "clip.mp4").string(), d.string(), false, ""});
   }
   if (clips.empty())
     throw aw::Error(aw::ExitCode::kInputError,
@@ -194,6 +212,9 @@ int Run(const Opts& o) {
                       "warned  tca_s   range_m  false  false/min  MOTA     IDF1   IDSW\n";
   std::string real_table = "clip                                " + config_head +
                            "recall  false/frame  ids/object  MOTA     IDF1    warnings\n";
+  // Synthetic scores by scenario and configuration, in render order (for the seeds table).
+  std::map<std::pair<std::string, std::string>, std::vector<aw::SuiteScore>> by_scenario;
+  std::vector<std::string> scenarios;  // in first-seen order
   for (const Clip& c : clips) {
     std::fprintf(stderr, "%s\n", c.name.c_str());
     std::map<std::string, Detected> detected;  // by DetectionParamsText
@@ -220,6 +241,9 @@ int Run(const Opts& o) {
       char line[512];
       if (c.synthetic) {
         const aw::SuiteScore sc = aw::ScoreSyntheticRun(e);
+        if (std::find(scenarios.begin(), scenarios.end(), c.scenario) == scenarios.end())
+          scenarios.push_back(c.scenario);
+        by_scenario[{c.scenario, cfg}].push_back(sc);
         std::snprintf(line, sizeof line, "%-35s %-*s %-7s %-7s %-8s %-6d %-10s %-8s %-6s %lld\n",
                       c.name.c_str(), cw, cfg.c_str(), sc.WarnedText().c_str(),
                       Fmt("%.2f", sc.lead_time_s).c_str(),
@@ -241,6 +265,23 @@ int Run(const Opts& o) {
   }
   std::string all;
   if (table.find('\n') + 1 < table.size()) all += table;
+  if (!o.seeds.empty() && !scenarios.empty()) {
+    // Each scenario over its renders: warned (summed), the shortest lead of each render that
+    // warned, min / median / max over those renders, false warnings (summed).
+    std::string seeds_table = "scenario (all renders)              " + config_head +
+                              "renders  warned  tca_s min  median  max     false\n";
+    for (const std::string& scen : scenarios)
+      for (const std::string& cfg : o.configs) {
+        const aw::SeedSummary sm = aw::SummarizeRenders(by_scenario[{scen, cfg}]);
+        char line[512];
+        std::snprintf(line, sizeof line, "%-35s %-*s %-8d %-7s %-10s %-7s %-7s %d\n", scen.c_str(),
+                      cw, cfg.c_str(), sm.renders, sm.WarnedText().c_str(),
+                      Fmt("%.2f", sm.lead_min_s).c_str(), Fmt("%.2f", sm.lead_median_s).c_str(),
+                      Fmt("%.2f", sm.lead_max_s).c_str(), sm.false_warnings);
+        seeds_table += line;
+      }
+    all += (all.empty() ? "" : "\n") + seeds_table;
+  }
   if (o.real) all += (all.empty() ? "" : "\n") + real_table;
   std::fputs(all.c_str(), stdout);
   aw::WriteFileAtomic(o.out + "/table.txt", all);
@@ -259,6 +300,10 @@ AW_REGISTER_COMMAND(55, [](CLI::App& app) {
                   "configurations: paper, beyond, default, or a preset of assets/params by name")
       ->take_all();
   sub->add_option("--scenario", opts->only, "only these scenario names")->take_all();
+  sub->add_option("--seeds", opts->seeds,
+                  "also render every scenario with each of these seeds (clips NAME@SEED) and "
+                  "summarise each scenario over its renders")
+      ->take_all();
   aw::cli::AddParamsOptions(sub, &opts->params);
   return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
 });

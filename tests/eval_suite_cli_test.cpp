@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/common/fs_util.hpp"
 #include "tests/test_support.hpp"
 
@@ -140,6 +142,44 @@ TEST(EvalSuiteCli, BundledPresetIsAConfiguration) {
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("unknown configuration 'plain_eros'"), std::string::npos);
   EXPECT_NE(bad.output.find("long_baseline|plain_erosion"), std::string::npos) << bad.output;
+}
+
+// --seeds renders each scenario again with every seed given (its own seed is not rendered
+// twice), scores each render in its own row, and summarises the scenario over all its renders.
+TEST(EvalSuiteCli, SeedsRenderEachScenarioAgainAndSummariseItsRenders) {
+  test::TempDir dir("eval_suite_seeds");
+  // The scenario's own render, short and small; the seed 7 render is eval-suite's own.
+  test::RenderBundledScenario("sky_only", dir / "suite/scenes/sky_only", 320, 240, 20);
+  const std::string own_seed = std::to_string(
+      nlohmann::json::parse(ReadFileText(dir / "suite/scenes/sky_only/gt_objects.json"))["seed"]
+          .get<unsigned long long>());
+  const test::CommandResult r =
+      test::RunAerowatch("eval-suite --out " + test::ShellQuote(dir / "suite") +
+                         " --scenario sky_only --config default --seeds 7 " + own_seed + " 7");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("rendering sky_only@7"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("rendering sky_only\n"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / ("suite/scenes/sky_only@" + own_seed)));
+  EXPECT_EQ(
+      nlohmann::json::parse(ReadFileText(dir / "suite/scenes/sky_only@7/gt_objects.json"))["seed"],
+      7);
+  EXPECT_TRUE(std::filesystem::exists(dir / "suite/runs/default/sky_only@7/tracks.csv"));
+  std::istringstream lines(ReadFileText(dir / "suite/table.txt"));
+  std::string line;
+  int rows = 0, summary_heads = 0;
+  std::string summary;
+  while (std::getline(lines, line)) {
+    if (line.rfind("sky_only ", 0) == 0 || line.rfind("sky_only@7 ", 0) == 0) ++rows;
+    if (line.rfind("scenario (all renders)", 0) == 0) summary_heads = 1;
+    if (summary_heads && line.rfind("sky_only ", 0) == 0) summary = line;
+  }
+  EXPECT_EQ(rows, 3) << "two render rows and one summary row";
+  std::istringstream fields(summary);
+  std::string scenario, config, renders, warned;
+  fields >> scenario >> config >> renders >> warned;
+  EXPECT_EQ(config, "default") << summary;
+  EXPECT_EQ(renders, "2") << summary;
+  EXPECT_EQ(warned, "n/a") << summary;  // sky_only has no approaching aircraft
 }
 
 }  // namespace

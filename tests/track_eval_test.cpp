@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/common/fs_util.hpp"
+#include "core/eval/suite.hpp"
 #include "core/eval/track_eval.hpp"
 #include "test_support.hpp"
 
@@ -177,6 +178,34 @@ TEST(RealClip, RecallFalseBoxesAndIdsPerObject) {
   EXPECT_EQ(m.false_boxes, 2);
   EXPECT_NEAR(m.false_boxes_per_frame, 0.2, 1e-12);
   EXPECT_NEAR(m.ids_per_object, 2.0, 1e-12);
+}
+
+// eval-suite --seeds: a scenario over its renders. A render that warned nothing has no lead: it
+// counts in `warned`, not in the lead statistics.
+TEST(SeedSummary, LeadStatisticsOverTheRendersThatWarnedAndSumsOverAll) {
+  std::vector<SuiteScore> renders(4);
+  const double leads[] = {2.1, NAN, 1.6, 1.9};
+  for (size_t i = 0; i < renders.size(); ++i) {
+    renders[i].approaching = 1;
+    renders[i].approaching_warned = std::isfinite(leads[i]) ? 1 : 0;
+    renders[i].lead_time_s = leads[i];
+    renders[i].false_warnings = static_cast<int>(i);
+  }
+  SeedSummary s = SummarizeRenders(renders);
+  EXPECT_EQ(s.renders, 4);
+  EXPECT_EQ(s.WarnedText(), "3/4");
+  EXPECT_DOUBLE_EQ(s.lead_min_s, 1.6);
+  EXPECT_DOUBLE_EQ(s.lead_median_s, 1.9);
+  EXPECT_DOUBLE_EQ(s.lead_max_s, 2.1);
+  EXPECT_EQ(s.false_warnings, 0 + 1 + 2 + 3);
+  renders.pop_back();  // an even count of leads: the median is the mean of the middle two
+  s = SummarizeRenders(renders);
+  EXPECT_DOUBLE_EQ(s.lead_median_s, 0.5 * (1.6 + 2.1));
+  renders = {renders[1]};  // nothing warned
+  s = SummarizeRenders(renders);
+  EXPECT_EQ(s.WarnedText(), "0/1");
+  EXPECT_TRUE(std::isnan(s.lead_min_s) && std::isnan(s.lead_median_s) && std::isnan(s.lead_max_s));
+  EXPECT_EQ(SummarizeRenders({}).WarnedText(), "n/a");
 }
 
 }  // namespace

@@ -30,13 +30,19 @@ std::vector<std::string> ListScenarioFiles(const std::string& dir,
   return out;
 }
 
-bool EnsureScenarioClip(const std::string& scenario_file, const std::string& dir) {
+bool EnsureScenarioClip(const std::string& scenario_file, const std::string& dir,
+                        std::optional<std::uint64_t> seed) {
   if (fs::exists(dir + "/clip.mp4") && fs::exists(dir + "/gt_objects.json")) return false;
-  const synth::Scenario sc = synth::LoadScenario(scenario_file);
+  synth::Scenario sc = synth::LoadScenario(scenario_file);
+  if (seed) sc.seed = *seed;
   synth::SynthOptions so;
   so.out_dir = dir;
   synth::WriteSyntheticClip(sc, so);
   return true;
+}
+
+std::uint64_t ScenarioSeed(const std::string& scenario_file) {
+  return synth::LoadScenario(scenario_file).seed;
 }
 
 std::string SuiteScore::WarnedText() const {
@@ -60,6 +66,32 @@ SuiteScore ScoreSyntheticRun(const RunEvaluation& e) {
   s.mota = e.mot.mota;
   s.idf1 = e.mot.idf1;
   s.id_switches = e.mot.id_switches;
+  return s;
+}
+
+std::string SeedSummary::WarnedText() const {
+  if (approaching == 0) return "n/a";
+  return std::to_string(approaching_warned) + "/" + std::to_string(approaching);
+}
+
+SeedSummary SummarizeRenders(const std::vector<SuiteScore>& renders) {
+  SeedSummary s;
+  std::vector<double> leads;
+  for (const SuiteScore& r : renders) {
+    ++s.renders;
+    s.approaching += r.approaching;
+    s.approaching_warned += r.approaching_warned;
+    s.false_warnings += r.false_warnings;
+    if (std::isfinite(r.lead_time_s)) leads.push_back(r.lead_time_s);
+  }
+  s.lead_min_s = s.lead_median_s = s.lead_max_s = NAN;
+  if (!leads.empty()) {
+    std::sort(leads.begin(), leads.end());
+    const size_t n = leads.size();
+    s.lead_min_s = leads.front();
+    s.lead_max_s = leads.back();
+    s.lead_median_s = n % 2 ? leads[n / 2] : 0.5 * (leads[n / 2 - 1] + leads[n / 2]);
+  }
   return s;
 }
 
