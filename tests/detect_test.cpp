@@ -317,6 +317,33 @@ TEST(Detector, ReconstructionKeepsTheThinWingsThatErosionCutsOff) {
   EXPECT_EQ(rebuilt.detections[0].area_px, 25 + 40 - 5);
 }
 
+TEST(Detector, BoxFromRawPixelsDropsTheDilationMarginButKeepsTheJoinedPieces) {
+  // A 21 x 5 target whose difference is split into two pieces 3 px apart (its middle matches the
+  // ground): dilation joins them into one component whose box is wider than the target by the
+  // dilation's reach on every side. The box of the above-threshold pixels is the target's.
+  FlatPair f;
+  f.Add({100, 100, 9, 5}, 60);
+  f.Add({112, 100, 9, 5}, 60);
+  Detector det;
+  DetectParams p = FixedAt25();
+  p.erode_iterations = 0;
+  p.box_from_raw = false;
+  DetectionFrame out;
+  det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+  ASSERT_EQ(out.detections.size(), 1u);
+  const Detection dilated = out.detections[0];
+  EXPECT_GE(dilated.bbox_px.width, 21 + 2 * 3);  // two 5 x 5 dilations reach 4 px per side
+  EXPECT_GE(dilated.bbox_px.height, 5 + 2 * 3);
+  p.box_from_raw = true;
+  det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+  ASSERT_EQ(out.detections.size(), 1u);
+  EXPECT_EQ(out.detections[0].bbox_px, cv::Rect2d(100, 100, 21, 5));
+  // Only the box changes: area, centroid and mean difference are the component's.
+  EXPECT_EQ(out.detections[0].area_px, dilated.area_px);
+  EXPECT_EQ(out.detections[0].centroid_px, dilated.centroid_px);
+  EXPECT_EQ(out.detections[0].mean_diff, dilated.mean_diff);
+}
+
 TEST(Detector, StrongSeedsKeepTheThinBrightEdgesThatErosionErases) {
   // A target moving along itself shows only its two edges in the difference: lines 2 px thick
   // that a 3 px erosion erases. Two such lines 60 grey levels bright (above 2 x the threshold of

@@ -38,6 +38,8 @@ const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
       AW_PARAM(S, max_area_px, K::kInt, 1, 10000000, 1, "largest blob kept (px^2)"),
       AW_PARAM(S, min_raw_px, K::kInt, 0, 10000, 1,
                "fewest above-threshold pixels (before morphology) in a kept blob (0 = off)"),
+      AW_PARAM(S, box_from_raw, K::kBool, 0, 1, 1,
+               "box of the blob's above-threshold pixels, without the dilation's margin"),
   };
   return fields;
 }

@@ -67,6 +67,11 @@ struct DetectParams {
   // morphology (0 = off): an area filter that removes noise specks without eroding a
   // 3-px-wide target away.
   int min_raw_px = 0;
+  // A detection's box is the bounding box of the component's above-threshold pixels before
+  // morphology, not of the component: dilation joins the pieces of a target but does not widen
+  // its box by its own reach (false = the paper: the box of the labelled contour). Area, centroid
+  // and mean difference are the component's either way.
+  bool box_from_raw = false;
 
   static constexpr const char* kStage = "detect";
   static const std::vector<FieldDesc<DetectParams>>& Fields();

@@ -289,6 +289,7 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
     if (area < params.min_area_px || area > params.max_area_px) return;
     double sum = 0;
     int raw = 0;
+    int raw_x0 = box.br().x, raw_y0 = box.br().y, raw_x1 = box.x - 1, raw_y1 = box.y - 1;
     for (int r = box.y; r < box.y + box.height; ++r) {
       const int* l = labels.ptr<int>(r - offset.y);
       const uchar* d = diff.ptr<uchar>(r);
@@ -296,12 +297,20 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
       for (int c = box.x; c < box.x + box.width; ++c)
         if (l[c - offset.x] == label) {
           sum += d[c];
-          raw += m[c] ? 1 : 0;
+          if (m[c]) {
+            ++raw;
+            raw_x0 = std::min(raw_x0, c);
+            raw_x1 = std::max(raw_x1, c);
+            raw_y0 = std::min(raw_y0, r);
+            raw_y1 = std::max(raw_y1, r);
+          }
         }
     }
     if (raw < params.min_raw_px) return;
     Detection det;
-    det.bbox_px = cv::Rect2d(box);
+    det.bbox_px = params.box_from_raw && raw > 0
+                      ? cv::Rect2d(raw_x0, raw_y0, raw_x1 - raw_x0 + 1, raw_y1 - raw_y0 + 1)
+                      : cv::Rect2d(box);
     det.area_px = area;
     det.centroid_px =
         cv::Point2d(ShiftedCentroid(cx, area, offset.x), ShiftedCentroid(cy, area, offset.y));
