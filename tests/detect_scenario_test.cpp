@@ -112,12 +112,14 @@ TEST(DetectScenario, GroundHomographyRecedingOnly) {
 TEST(DetectScenario, GroundHomographyTurningApproach720p) {
   ExpectGroundHomography({"turning_approach_720p", 20});
 }
-// heavy_shake with the direct-alignment refinement of the feature homography
-// (homography.photometric_iterations; full clip, textured-ground error mean: 0.619 px with the
-// features alone, 0.490 with 3 steps at pyramid level 1; this 30-frame excerpt: 0.535 and
-// 0.435).
+// heavy_shake with the direct-alignment refinement of the feature homography, the preset
+// assets/params/direct_alignment.json (homography.photometric_iterations=5; full clip,
+// textured-ground error mean: 0.638 px with the features alone, 0.503 with the preset, 0.458 with
+// features.lk_levels=4 as well; this 30-frame excerpt: 0.535 with the features alone).
 TEST(DetectScenario, GroundHomographyHeavyShakeWithDirectAlignment) {
-  ExpectGroundHomography({"heavy_shake", 30}, "--set homography.photometric_iterations=3");
+  ExpectGroundHomography(
+      {"heavy_shake", 30},
+      "--params " + test::ShellQuote(test::SourceDir() + "/assets/params/direct_alignment.json"));
 }
 
 // An independently moving object at least 3x3 px on textured ground is found in >= 90 % of

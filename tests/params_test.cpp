@@ -242,10 +242,20 @@ TEST(ParamsIo, BundledPlainErosionPresetChangesOnlyItsKeys) {
   }
 }
 
+// The direct-alignment preset (README, "Presets"): the photometric refinement of the feature
+// homography, nothing else.
+TEST(ParamsIo, BundledDirectAlignmentPresetChangesOnlyItsKey) {
+  std::vector<std::string> changed;
+  const Params preset = LoadPreset("direct_alignment", &changed);
+  EXPECT_EQ(changed, (std::vector<std::string>{"homography.photometric_iterations"}));
+  EXPECT_EQ(preset.homography.photometric_iterations, 5);
+}
+
 // The bundled presets, as eval-suite --config and the GUI's preset list see them: every
 // assets/params/NAME.json but the full default set, and no name that could reach elsewhere.
 TEST(Presets, NamesAreTheBundledPartialFilesAndPathsStayInTheirFolder) {
-  EXPECT_EQ(PresetNames(), (std::vector<std::string>{"long_baseline", "plain_erosion"}));
+  EXPECT_EQ(PresetNames(),
+            (std::vector<std::string>{"direct_alignment", "long_baseline", "plain_erosion"}));
   const std::string pe = PresetPath("plain_erosion");
   EXPECT_EQ(pe, PresetDir() + "/plain_erosion.json");
   EXPECT_FALSE(LoadParamsFile(pe).detect.erode_reconstruct);
