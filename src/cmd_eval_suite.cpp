@@ -169,9 +169,11 @@ int Run(const Opts& o) {
     std::string scenario;  // synthetic: the scenario file's stem (name without @SEED)
   };
   std::vector<Clip> clips;
+  std::vector<std::string> scenarios;  // synthetic scenario names, in clip order
   const std::string scen_dir = aw::BundledScenarioDir();
   for (const std::string& s : aw::ListScenarioFiles(scen_dir, o.only)) {
     const std::string scenario = fs::path(s).stem().string();
+    scenarios.push_back(scenario);
     // The scenario's own render, then one per other seed.
     std::vector<std::optional<std::uint64_t>> seeds = {std::nullopt};
     if (!o.seeds.empty()) {
@@ -214,7 +216,6 @@ int Run(const Opts& o) {
                            "recall  false/frame  ids/object  MOTA     IDF1    warnings\n";
   // Synthetic scores by scenario and configuration, in render order (for the seeds table).
   std::map<std::pair<std::string, std::string>, std::vector<aw::SuiteScore>> by_scenario;
-  std::vector<std::string> scenarios;  // in first-seen order
   for (const Clip& c : clips) {
     std::fprintf(stderr, "%s\n", c.name.c_str());
     std::map<std::string, Detected> detected;  // by DetectionParamsText
@@ -241,8 +242,6 @@ int Run(const Opts& o) {
       char line[512];
       if (c.synthetic) {
         const aw::SuiteScore sc = aw::ScoreSyntheticRun(e);
-        if (std::find(scenarios.begin(), scenarios.end(), c.scenario) == scenarios.end())
-          scenarios.push_back(c.scenario);
         by_scenario[{c.scenario, cfg}].push_back(sc);
         std::snprintf(line, sizeof line, "%-35s %-*s %-7s %-7s %-8s %-6d %-10s %-8s %-6s %lld\n",
                       c.name.c_str(), cw, cfg.c_str(), sc.WarnedText().c_str(),

@@ -45,9 +45,18 @@ std::uint64_t ScenarioSeed(const std::string& scenario_file) {
   return synth::LoadScenario(scenario_file).seed;
 }
 
-std::string SuiteScore::WarnedText() const {
+namespace {
+
+// "warned/approaching", or "n/a" when there is no approaching object.
+std::string WarnedOf(int warned, int approaching) {
   if (approaching == 0) return "n/a";
-  return std::to_string(approaching_warned) + "/" + std::to_string(approaching);
+  return std::to_string(warned) + "/" + std::to_string(approaching);
+}
+
+}  // namespace
+
+std::string SuiteScore::WarnedText() const {
+  return WarnedOf(approaching_warned, approaching);
 }
 
 SuiteScore ScoreSyntheticRun(const RunEvaluation& e) {
@@ -70,8 +79,7 @@ SuiteScore ScoreSyntheticRun(const RunEvaluation& e) {
 }
 
 std::string SeedSummary::WarnedText() const {
-  if (approaching == 0) return "n/a";
-  return std::to_string(approaching_warned) + "/" + std::to_string(approaching);
+  return WarnedOf(approaching_warned, approaching);
 }
 
 SeedSummary SummarizeRenders(const std::vector<SuiteScore>& renders) {
