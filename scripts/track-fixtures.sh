@@ -4,7 +4,9 @@
 # runs `aerowatch eval-suite --config default` there (renders and detection are reused when
 # present), then copies per scenario detect/<name>/{frames,detections}.csv and the ground truth
 # (gt.csv, gt_objects.json, and gt_frames.csv without the homography columns) into
-# tests/data/track_scenarios/<name>/. Rerun it after a change to detection defaults.
+# tests/data/track_scenarios/<name>/, and the same for the other-seed renders listed in `seeded`
+# (clip NAME@SEED, as `eval-suite --seeds` renders it). Rerun it after a change to detection
+# defaults.
 #   scripts/track-fixtures.sh --preset NAME [EVAL_SUITE_DIR]   (default: build/eval-suite-NAME)
 # does the same with assets/params/NAME.json over the defaults, for the scenarios that
 # track_scenario_test.cpp checks the preset on, into tests/data/track_scenarios_NAME/.
@@ -20,6 +22,7 @@ if [ -z "$preset" ]; then
   names=$(for s in "$src"/assets/scenarios/*.json; do basename "$s" .json; done)
   out=$src/tests/data/track_scenarios
   args=()
+  seeded="crossing_only@202"
 else
   suite=${1:-$src/build/eval-suite-$preset}
   case $preset in
@@ -28,9 +31,14 @@ else
   esac
   out=$src/tests/data/track_scenarios_$preset
   args=(--params "$src/assets/params/$preset.json" --scenario $names)
+  seeded=
 fi
 "$src/build/release/aerowatch" eval-suite --out "$suite" --config default "${args[@]}" >/dev/null
-for name in $names; do
+for clip in $seeded; do
+  "$src/build/release/aerowatch" eval-suite --out "$suite" --config default "${args[@]}" \
+    --scenario "${clip%@*}" --seeds "${clip#*@}" >/dev/null
+done
+for name in $names $seeded; do
   dst=$out/$name
   mkdir -p "$dst"
   cp "$suite/detect/$name/frames.csv" "$suite/detect/$name/detections.csv" "$dst/"

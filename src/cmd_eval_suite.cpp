@@ -73,6 +73,7 @@ aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
                         "track.coast_gate_px_per_frame=0",
                         "hypothesis.gap_per_frame=false",
                         "homography.fallback_model=off",
+                        "homography.photometric_iterations=0",
                         "baseline.require_full_chain=false",
                         "detect.erode_reconstruct=false",
                         "warning.min_side_growth_z=0",

@@ -74,8 +74,7 @@ TEST(DetectScenario, BackgroundOnlyTurnHasAccurateHomographyAndFewFalseDetection
 // The estimated homography is within 0.5 px of the truth on textured ground: the mean, over
 // the frames, of the error at the four corners of the previous frame's textured ground region
 // (eval-detect's ground_homography_error_mean_px; the whole-image corners also extrapolate
-// into the sky). Short excerpts of every textured scenario except heavy_shake (0.62 px on the
-// full clip: blur- and noise-limited flow, see the closing note).
+// into the sky). Short excerpts of every textured scenario; heavy_shake's whole clip below.
 void ExpectGroundHomography(const Short& s, const std::string& extra = "") {
   test::TempDir tmp("scen_h_" + s.scenario);
   const std::string gt = Render(s, tmp);
@@ -112,14 +111,20 @@ TEST(DetectScenario, GroundHomographyRecedingOnly) {
 TEST(DetectScenario, GroundHomographyTurningApproach720p) {
   ExpectGroundHomography({"turning_approach_720p", 20});
 }
-// heavy_shake with the direct-alignment refinement of the feature homography, the preset
-// assets/params/direct_alignment.json (homography.photometric_iterations=5; full clip,
-// textured-ground error mean: 0.638 px with the features alone, 0.503 with the preset, 0.458 with
-// features.lk_levels=4 as well; this 30-frame excerpt: 0.535 with the features alone).
-TEST(DetectScenario, GroundHomographyHeavyShakeWithDirectAlignment) {
-  ExpectGroundHomography(
-      {"heavy_shake", 30},
-      "--params " + test::ShellQuote(test::SourceDir() + "/assets/params/direct_alignment.json"));
+// heavy_shake, the whole clip: the defaults' direct-alignment refinement of the feature
+// homography (homography.photometric_iterations=5) and the 4-level LK pyramid meet it (mean
+// 0.458 px); the features alone over 3 levels (the feature_homography preset) do not (0.638:
+// on frame 192 LK loses most features and the error is 8.6 px).
+TEST(DetectScenario, GroundHomographyHeavyShake) {
+  test::TempDir tmp("scen_h_heavy_shake");
+  const std::string gt = Render({"heavy_shake", 240}, tmp);
+  const nlohmann::json d = DetectEval(gt, tmp / "defaults");
+  ASSERT_GE(d["ground_homography_frames_compared"].get<int>(), 216);
+  EXPECT_LE(d["ground_homography_error_mean_px"].get<double>(), 0.5);
+  const nlohmann::json f = DetectEval(
+      gt, tmp / "features",
+      "--params " + test::ShellQuote(test::SourceDir() + "/assets/params/feature_homography.json"));
+  EXPECT_GT(f["ground_homography_error_mean_px"].get<double>(), 0.5);
 }
 
 // An independently moving object at least 3x3 px on textured ground is found in >= 90 % of

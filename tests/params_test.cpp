@@ -210,7 +210,7 @@ TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
   EXPECT_TRUE(preset.detect.erode_reconstruct);
   EXPECT_EQ(preset.baseline.frames, 3);
   EXPECT_TRUE(preset.baseline.require_full_chain);
-  EXPECT_DOUBLE_EQ(preset.warning.min_side_growth_z, 2.5);
+  EXPECT_DOUBLE_EQ(preset.warning.min_side_growth_z, 3.5);
   EXPECT_DOUBLE_EQ(preset.track.ghost_radius_rel, 0.5);
   EXPECT_EQ(preset.track.show_window_frames, 20);
   EXPECT_DOUBLE_EQ(preset.track.show_min_hit_ratio, 0.75);
@@ -242,20 +242,24 @@ TEST(ParamsIo, BundledPlainErosionPresetChangesOnlyItsKeys) {
   }
 }
 
-// The direct-alignment preset (README, "Presets"): the photometric refinement of the feature
-// homography, nothing else.
-TEST(ParamsIo, BundledDirectAlignmentPresetChangesOnlyItsKey) {
+// The feature-homography preset (README, "Presets"): the homography of the defaults before
+// session 16, features alone over a 3-level LK pyramid, nothing else.
+TEST(ParamsIo, BundledFeatureHomographyPresetChangesOnlyItsKeys) {
   std::vector<std::string> changed;
-  const Params preset = LoadPreset("direct_alignment", &changed);
-  EXPECT_EQ(changed, (std::vector<std::string>{"homography.photometric_iterations"}));
-  EXPECT_EQ(preset.homography.photometric_iterations, 5);
+  const Params preset = LoadPreset("feature_homography", &changed);
+  EXPECT_EQ(changed,
+            (std::vector<std::string>{"features.lk_levels", "homography.photometric_iterations"}));
+  EXPECT_EQ(preset.homography.photometric_iterations, 0);
+  EXPECT_EQ(preset.features.lk_levels, 3);
+  EXPECT_NE(Params().homography.photometric_iterations, 0);
+  EXPECT_NE(Params().features.lk_levels, 3);
 }
 
 // The bundled presets, as eval-suite --config and the GUI's preset list see them: every
 // assets/params/NAME.json but the full default set, and no name that could reach elsewhere.
 TEST(Presets, NamesAreTheBundledPartialFilesAndPathsStayInTheirFolder) {
   EXPECT_EQ(PresetNames(),
-            (std::vector<std::string>{"direct_alignment", "long_baseline", "plain_erosion"}));
+            (std::vector<std::string>{"feature_homography", "long_baseline", "plain_erosion"}));
   const std::string pe = PresetPath("plain_erosion");
   EXPECT_EQ(pe, PresetDir() + "/plain_erosion.json");
   EXPECT_FALSE(LoadParamsFile(pe).detect.erode_reconstruct);

@@ -35,8 +35,10 @@ struct FeatureParams {
   int block_size_px = 5;
   // Features closer than this to the image edge are discarded (the "bounded area" of Fig. 1).
   int border_margin_px = 16;
-  // Pyramidal LK: number of pyramid levels above the base image (0 = no pyramid).
-  int lk_levels = 3;
+  // Pyramidal LK: number of pyramid levels above the base image (0 = no pyramid). 4 since
+  // session 16 (was 3): the top level at 1/16 scale still finds heavy_shake's largest jumps,
+  // where 3 levels lost most features on its worst frame.
+  int lk_levels = 4;
   // Pyramidal LK: search window side, in pixels (odd).
   int lk_window_px = 21;
   // Pyramidal LK: iteration cap per level.
