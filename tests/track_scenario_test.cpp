@@ -181,8 +181,9 @@ TEST(PaperHeadOn, ShowWindowAndSideGrowthRulesCostTheTwoSecondRule) {
   Params p = defaults;
   p.track.show_window_frames = 0;
   p.warning.min_side_growth_z = 0;
-  EXPECT_GE(lead(p), 2.0 - 1e-6);
-  EXPECT_GT(lead(p), shipped);
+  const double without_rules = lead(p);
+  EXPECT_GE(without_rules, 2.0 - 1e-6);
+  EXPECT_GT(without_rules, shipped);
 }
 
 class NonApproachScenario : public ::testing::TestWithParam<const char*> {};
@@ -209,6 +210,74 @@ TEST(CrossingOnly, SideGrowthTestKeepsAnObjectEnteringAtTheEdgeFromWarning) {
   EXPECT_EQ(RunScenario("crossing_only", p).warnings, 0u);
   p.warning.min_side_growth_z = 0;
   EXPECT_GT(RunScenario("crossing_only@202", p).warnings, 0u);
+}
+
+// Along-motion measurement noise (kalman.meas_along_motion_rel = 0.35; off by default) on the
+// defaults' detections. On the bundled clip the crossing aircraft's difference blob is now and
+// then its trailing edge, 11 px behind the usual leading one, after two missed frames; with the
+// fixed noise that detection reverses the track's velocity, the next one falls outside its gate
+// and a new track starts (5 ID switches, IDF1 0.26). With the switch: 2 switches, IDF1 0.58, the
+// same single warning.
+Params AlongMotionNoise() {
+  Params p;
+  p.kalman.meas_along_motion_rel = 0.35;
+  return p;
+}
+
+TEST(AlongMotionNoise, BundledClipCrossingAircraftKeepsItsTrack) {
+  const ScenarioRun shipped = RunScenario("approach_with_crossing");
+  const ScenarioRun s = RunScenario("approach_with_crossing", AlongMotionNoise());
+  EXPECT_GE(shipped.eval.mot.id_switches, 4);
+  EXPECT_LE(s.eval.mot.id_switches, 2);
+  EXPECT_GT(s.eval.mot.idf1, shipped.eval.mot.idf1 + 0.2);
+  EXPECT_EQ(s.warnings, 1u);
+  EXPECT_EQ(s.eval.events.false_warnings, 0);
+  EXPECT_EQ(s.eval.events.approaching_warned, 1);
+}
+
+// Its price, one reason it is not the default: a target whose track no longer splits keeps its
+// early fragmentary detections in the looming window and in its log-likelihood, and is warned later
+// (sky_dominant 2.73 -> 2.23 s before closest approach on this render).
+TEST(AlongMotionNoise, KeptTrackWarnsSkyDominantLater) {
+  const auto lead = [](const ScenarioRun& s) {
+    return s.eval.events.objects.at(0).warned
+               ? s.eval.events.objects.at(0).time_to_closest_at_warning_s
+               : 0.0;
+  };
+  const ScenarioRun shipped = RunScenario("sky_dominant");
+  const ScenarioRun s = RunScenario("sky_dominant", AlongMotionNoise());
+  EXPECT_EQ(s.eval.events.false_warnings, 0);
+  EXPECT_LT(s.eval.mot.id_switches, shipped.eval.mot.id_switches);
+  EXPECT_GE(lead(s), 2.0 - 1e-6);
+  EXPECT_LT(lead(s), lead(shipped) - 0.3);
+}
+
+// The inverse-size looming fit (looming.fit=inverse; off by default) gives τ at the newest
+// sample, not the 45-frame window's centre, so the early fragmentary detections that the kept
+// track carries no longer lengthen it: with the along-motion noise too, sky_dominant is warned
+// 2.70 s before closest approach again (2.73 shipped, 2.23 with the noise alone). Why it is not
+// the default: on bird_only's render the bird's track (τ 4.4-5.3 s by the log-size line) comes
+// under the 5 s limit and is warned.
+TEST(InverseSizeFit, GivesTheKeptSkyDominantTrackItsLeadBack) {
+  const auto lead = [](const ScenarioRun& s) {
+    return s.eval.events.objects.at(0).warned
+               ? s.eval.events.objects.at(0).time_to_closest_at_warning_s
+               : 0.0;
+  };
+  Params p = AlongMotionNoise();
+  const double along_only = lead(RunScenario("sky_dominant", p));
+  p.looming.fit = LoomingFit::kInverse;
+  const ScenarioRun s = RunScenario("sky_dominant", p);
+  EXPECT_EQ(s.eval.events.false_warnings, 0);
+  EXPECT_GT(lead(s), along_only + 0.3);
+  EXPECT_GE(lead(s), lead(RunScenario("sky_dominant")) - 0.1);
+}
+
+TEST(InverseSizeFit, WarnsTheBirdWhichIsWhyItIsOff) {
+  Params p;
+  EXPECT_EQ(RunScenario("bird_only", p).warnings, 0u);
+  p.looming.fit = LoomingFit::kInverse;
+  EXPECT_EQ(RunScenario("bird_only", p).warnings, 1u);
 }
 
 // The long-baseline preset (assets/params/long_baseline.json) on detection runs made with it

@@ -2,6 +2,7 @@
 // camera-motion compensation, looming and the warning on synthetic detection sequences.
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <cmath>
 #include <map>
 #include <random>
@@ -197,6 +198,21 @@ TEST(Assignment, EqualsBruteForceOnRandomMatrices) {
   }
 }
 
+// The last `window` samples of a looming track: appends one and drops the oldest beyond it.
+struct LoomingWindow {
+  size_t window;
+  std::vector<double> t, s, x, y;
+  void Push(double time, double size, double cx, double cy) {
+    t.push_back(time);
+    s.push_back(size);
+    x.push_back(cx);
+    y.push_back(cy);
+    if (t.size() <= window) return;
+    for (std::vector<double>* v : {&t, &s, &x, &y}) v->erase(v->begin());
+  }
+  bool Full() const { return t.size() >= window; }
+};
+
 TEST(Looming, TauOnNoisyInverseRangeSizes) {
   // An object of 10 m span seen with f = 800 px closing at 30 m/s from 400 m: size = f L / R,
   // with 3 % multiplicative size noise (seeded) and 0.5 px centre noise, 30 fps. Over a 60-frame
@@ -206,23 +222,16 @@ TEST(Looming, TauOnNoisyInverseRangeSizes) {
   std::normal_distribution<double> noise(0.0, 0.03);
   std::normal_distribution<double> px(0.0, 0.5);
   const double fps = 30, v = 30, r0 = 400, f = 800, span = 10;
-  const size_t window = 60;
-  std::vector<double> t, s, x, y;
+  LoomingWindow w{60, {}, {}, {}, {}};
+  const std::vector<double>&t = w.t, &s = w.s, &x = w.x, &y = w.y;
   int checked = 0, covered = 0;
   for (int k = 0; k < 380; ++k) {
     const double time = k / fps;
     const double range = r0 - v * time;
-    t.push_back(time);
-    s.push_back(f * span / range * (1 + noise(rng)));
-    x.push_back(320 + px(rng));
-    y.push_back(240 + px(rng));
-    if (t.size() > window) {
-      t.erase(t.begin());
-      s.erase(s.begin());
-      x.erase(x.begin());
-      y.erase(y.begin());
-    }
-    if (t.size() < window || k % 15 != 0) continue;
+    const double size = f * span / range * (1 + noise(rng));
+    const double cx = 320 + px(rng);
+    w.Push(time, size, cx, 240 + px(rng));
+    if (!w.Full() || k % 15 != 0) continue;
     // The fit estimates τ at the window's centre; compare with the true τ there.
     const double tc = (t.front() + t.back()) / 2;
     const double tau_true = (r0 - v * tc) / v;
@@ -236,6 +245,55 @@ TEST(Looming, TauOnNoisyInverseRangeSizes) {
   }
   EXPECT_GE(checked, 10);
   EXPECT_GE(covered, checked * 7 / 10);
+}
+
+// The same closing object: the inverse-size fit (looming.fit=inverse) gives τ at the window's
+// newest sample, where the warning is decided, within 15 % wherever the true τ there is 2..8 s;
+// the log-size line reports τ at the window's centre, about half the 2 s window (1 s) too long
+// for the newest sample. The growth's significance is comparable between the two.
+TEST(Looming, InverseSizeFitGivesTauAtTheNewestSample) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.03);
+  const double fps = 30, v = 30, r0 = 400, f = 800, span = 10;
+  LoomingWindow w{60, {}, {}, {}, {}};
+  const std::vector<double>&t = w.t, &s = w.s, &x = w.x, &y = w.y;
+  int checked = 0;
+  double log_excess_s = 0;
+  for (int k = 0; k < 380; ++k) {
+    const double time = k / fps;
+    w.Push(time, f * span / (r0 - v * time) * (1 + noise(rng)), 320, 240);
+    if (!w.Full() || k % 15 != 0) continue;
+    const double tau_last = (r0 - v * t.back()) / v;
+    if (tau_last < 2 || tau_last > 8) continue;
+    const LoomingEstimate inv = EstimateLoomingInverse(t, s, x, y, 8, 0.11);
+    const LoomingEstimate lin = EstimateLooming(t, s, x, y, 8, 0.11);
+    ASSERT_TRUE(inv.ok);
+    ASSERT_TRUE(lin.ok);
+    EXPECT_NEAR(inv.ttc_s, tau_last, 0.15 * tau_last) << "k=" << k;
+    const double z_inv = inv.growth_per_s / inv.growth_sigma_per_s;
+    const double z_log = lin.growth_per_s / lin.growth_sigma_per_s;
+    EXPECT_GT(z_inv, 0.5 * z_log) << "k=" << k;
+    log_excess_s += lin.ttc_s - tau_last;
+    ++checked;
+  }
+  ASSERT_GE(checked, 10);
+  EXPECT_GT(log_excess_s / checked, 0.7);
+}
+
+// Fewer samples than min_frames, or a line that has already reached 1/s = 0: no estimate, or a
+// short positive τ, never a negative one.
+TEST(Looming, InverseSizeFitEdgeCases) {
+  EXPECT_FALSE(EstimateLoomingInverse({0, 0.1}, {10, 11}, {0, 0}, {0, 0}, 6).ok);
+  std::vector<double> t, s, c;
+  for (int k = 0; k < 10; ++k) {
+    t.push_back(k / 30.0);
+    s.push_back(k < 9 ? 10.0 + 10.0 * k : 1e6);  // the last sample 'at collision'
+    c.push_back(0);
+  }
+  const LoomingEstimate e = EstimateLoomingInverse(t, s, c, c, 6);
+  ASSERT_TRUE(e.ok);
+  EXPECT_GT(e.ttc_s, 0.0);
+  EXPECT_LT(e.ttc_s, 0.5);
 }
 
 TEST(Looming, TheilSenIgnoresOutliers) {
@@ -369,6 +427,51 @@ TEST(Kalman, SizeRelativeNoiseScalesTheGate) {
   // A candidate detection larger than the prediction (200 px wide) brings its own noise.
   EXPECT_NEAR(rel.CentreInnovationCov(rel_p, 200, 10)(0, 0), 324.0 + 900.0, 1e-9);
   EXPECT_NEAR(rel.CentreInnovationCov(rel_p, 200, 10)(1, 1), 40.5, 1e-9);
+}
+
+// Along-motion noise: a box moving +2 px/frame in x whose centre, after two missed frames, comes
+// back 11 px behind its prediction (the trailing edge of its difference blob instead of the
+// leading one, as on the bundled clip's crossing aircraft). With the fixed noise the update
+// reverses the velocity and the next leading-edge detection falls outside the gate; with the
+// centre std along the motion raised to 0.5 x the 11 px extent it keeps moving forward and the
+// next detection is gated. Across the motion nothing changes.
+TEST(Kalman, AlongMotionNoiseKeepsTheVelocityThroughATrailingEdgeDetection) {
+  const auto run = [](double along_rel, double* vx, double* m2_next) {
+    KalmanParams p;
+    p.meas_along_motion_rel = along_rel;
+    KalmanBox kf(BoxMeas(100, 50, 11, 11), p);
+    kf.InitVelocity(BoxMeas(98, 50, 11, 11), BoxMeas(100, 50, 11, 11), p);
+    double x = 100;
+    for (int k = 0; k < 10; ++k) {
+      kf.Predict(p);
+      x += 2;
+      kf.Update(BoxMeas(x, 50, 11, 11), p);
+    }
+    for (int k = 0; k < 3; ++k) kf.Predict(p);  // two misses, then the trailing edge
+    x += 6;
+    kf.Update(BoxMeas(x - 11, 50, 11, 11), p);
+    *vx = kf.state()(1);
+    kf.Predict(p);
+    x += 2;
+    const Eigen::Vector2d r(x - kf.Centre()(0), 50 - kf.Centre()(1));
+    *m2_next = r.dot(kf.CentreInnovationCov(p, 11, 11).inverse() * r);
+  };
+  double vx_fixed = 0, m2_fixed = 0, vx_along = 0, m2_along = 0;
+  run(0.0, &vx_fixed, &m2_fixed);
+  run(0.5, &vx_along, &m2_along);
+  const double gate = TrackParams().gate_mahalanobis_sq;
+  EXPECT_LT(vx_fixed, 0.0);
+  EXPECT_GT(m2_fixed, gate);
+  EXPECT_GT(vx_along, 0.0);
+  EXPECT_LT(m2_along, gate);
+  // The same box at rest gets no along-motion term: its gate is the fixed one.
+  KalmanParams p;
+  p.meas_along_motion_rel = 0.5;
+  const KalmanBox still(BoxMeas(100, 50, 11, 11), p);
+  EXPECT_NEAR(
+      still.CentreInnovationCov(p)(0, 0),
+      KalmanBox(BoxMeas(100, 50, 11, 11), KalmanParams()).CentreInnovationCov(KalmanParams())(0, 0),
+      1e-12);
 }
 
 // A static object while the camera suddenly starts panning 55 px/frame (the image content moves

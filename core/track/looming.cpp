@@ -158,6 +158,36 @@ LoomingEstimate EstimateLoomingKalman(double w_px, double h_px, double w_rate, d
   return e;
 }
 
+LoomingEstimate EstimateLoomingInverse(const std::vector<double>& time_s,
+                                       const std::vector<double>& size_px,
+                                       const std::vector<double>& cx_px,
+                                       const std::vector<double>& cy_px, int min_frames,
+                                       double min_log_size_sigma) {
+  LoomingEstimate e = UnknownLooming();
+  const size_t n = std::min(time_s.size(), size_px.size());
+  if (static_cast<int>(n) < min_frames || n < 2) return e;
+  std::vector<double> sizes(size_px.begin(), size_px.begin() + static_cast<long>(n));
+  for (double& s : sizes) s = std::max(s, 1e-3);
+  const double m = Median(sizes);
+  std::vector<double> q(n);
+  for (size_t i = 0; i < n; ++i) q[i] = m / sizes[i];
+  const std::vector<double> t(time_s.begin(), time_s.begin() + static_cast<long>(n));
+  const RobustLine line = FitTheilSen(t, q);
+  if (!line.ok) return e;
+  double slope_sigma = line.slope_sigma;
+  if (min_log_size_sigma > 0) {
+    double tm = 0, stt = 0;
+    for (double ti : t) tm += ti;
+    tm /= static_cast<double>(n);
+    for (double ti : t) stt += (ti - tm) * (ti - tm);
+    if (stt > 0) slope_sigma = std::max(slope_sigma, min_log_size_sigma / std::sqrt(stt));
+  }
+  const double t_last = *std::max_element(t.begin(), t.end());
+  const double q_last = std::max(line.intercept + line.slope * t_last, 0.05 * Median(q));
+  Finish(-line.slope / q_last, slope_sigma / q_last, time_s, cx_px, cy_px, &e);
+  return e;
+}
+
 LoomingEstimate EstimateLooming(const std::vector<double>& time_s,
                                 const std::vector<double>& size_px,
                                 const std::vector<double>& cx_px, const std::vector<double>& cy_px,

@@ -38,6 +38,18 @@ LoomingEstimate EstimateLooming(const std::vector<double>& time_s,
                                 const std::vector<double>& cx_px, const std::vector<double>& cy_px,
                                 int min_frames, double min_log_size_sigma = 0.0);
 
+// As EstimateLooming with the growth from a Theil-Sen line q = a + b t through the inverse sizes
+// q = m / size_px (m the window's median size, so q is about 1): g = -b / q(t_last) at the
+// newest sample's time (1/s), its std sigma_b / q(t_last), so g / sigma_g = -b / sigma_b.
+// min_log_size_sigma floors sigma_b at min_log_size_sigma / sqrt(sum (t - mean t)^2) (q's
+// relative noise equals the size's). When the line has already reached 0 by t_last, q(t_last)
+// is taken as 5 % of the window's median q (τ short, not negative).
+LoomingEstimate EstimateLoomingInverse(const std::vector<double>& time_s,
+                                       const std::vector<double>& size_px,
+                                       const std::vector<double>& cx_px,
+                                       const std::vector<double>& cy_px, int min_frames,
+                                       double min_log_size_sigma = 0.0);
+
 // Weighted robust line y = a + b t with known per-sample stds sigma (> 0): weighted least
 // squares, Huber-reweighted (residuals beyond 1.5 sigma down-weighted) until it settles.
 // slope_sigma = the model's standard error sqrt(1 / sum w (t - mean_w t)^2), multiplied by the

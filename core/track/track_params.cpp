@@ -115,6 +115,8 @@ const std::vector<FieldDesc<KalmanParams>>& KalmanParams::Fields() {
                "velocity std of a new track before eq. 10 applies (px/frame)"),
       AW_PARAM(S, meas_rel_size, K::kFloat, 0.0, 1.0, 0.01,
                "measurement stds at least this fraction of the box side (0 = fixed)"),
+      AW_PARAM(S, meas_along_motion_rel, K::kFloat, 0.0, 2.0, 0.01,
+               "centre std along the velocity at least this fraction of the box extent (0 = off)"),
       AW_PARAM(S, eq10_size_velocity, K::kBool, 0, 1, 1,
                "eq. 10 for the size rates too (off: they start at 0)"),
   };
@@ -132,8 +134,9 @@ const std::vector<FieldDesc<LoomingParams>>& LoomingParams::Fields() {
   using K = ParamKind;
   static const std::vector<FieldDesc<S>> fields = {
       AW_PARAM_CHOICE(S, fit,
-                      "growth estimate: robust line, noise-model weighted fit, Kalman size state",
-                      "theil_sen", "weighted", "kalman"),
+                      "growth estimate: robust line on log size, noise-model weighted fit, Kalman "
+                      "size state, robust line on inverse size",
+                      "theil_sen", "weighted", "kalman", "inverse"),
       AW_PARAM_CHOICE(S, size_source, "linear size: sqrt(w h) of the box, or sqrt(pixel area)",
                       "box", "area"),
       AW_PARAM(S, window_frames, K::kInt, 3, 300, 1,

@@ -169,6 +169,18 @@ struct KalmanParams {
   // the box side along its axis (an extended, fragmented blob's box jumps by a fraction of its
   // size between frames; a 150 px wing's box by tens of px). 0 = fixed stds (paper).
   double meas_rel_size = 0.15;
+  // Along-motion measurement noise (beyond the paper): the centre's std along the track's
+  // velocity is raised to this fraction of the box's extent in that direction (in full from a
+  // speed of 1 px/frame, in proportion below). The difference image of an object moving less
+  // than its own length per frame shows its leading and its trailing edge; the blob kept is
+  // one or the other or both, so its centre jumps by up to half the object's length along the
+  // motion. Ratio; 0 = off (paper). Off by default: at 0.35, over four renders of every bundled
+  // scenario, ID switches fall 66 -> 49 (bundled clip IDF1 0.26 -> 0.58) but a target whose
+  // track no longer splits keeps its early fragmentary detections in its looming window and
+  // log-likelihood and is warned later (bundled renders: long_range_approach 1.77 -> 1.43 s,
+  // sky_dominant 2.73 -> 2.23 s before closest approach), and on the real clips false boxes
+  // per frame rise (V_AIRPLANE_049 3.06 -> 3.40) and V_HELICOPTER_007 has 6 track ids, not 4.
+  double meas_along_motion_rel = 0.0;
   // Eq. 10 also for the size rates ẇ, ḣ (paper). Off: the size rates start at 0 (std
   // accel_size_px) — two noisy boxes of a small target (a 9 px blob, then a 20 px one) would
   // otherwise set a growth that coasting extrapolates to a hundred pixels in ten frames.
@@ -191,9 +203,17 @@ struct KalmanParams {
 //              error from the model, inflated when the residuals are larger than the model;
 //   kalman     from the Kalman filter's size state: g = (ẇ/w + ḣ/h)/2 per frame, its std from
 //              the state covariance (no window; ground_relative does not apply, the camera
-//              compensation already scales the box).
+//              compensation already scales the box);
+//   inverse    robust (Theil-Sen) line through the inverse size 1/s against time over the
+//              same window: for an object closing at constant speed 1/s is linear in time and
+//              reaches 0 at collision, so g = 1/τ at the newest sample = -slope / (1/s there),
+//              unbiased however long the window. A log-size line assumes a constant g and, as
+//              g rises towards collision, reports the window's average: τ too long, later the
+//              longer the window. Significance as theil_sen: the slope over its robust error
+//              (min_log_size_sigma floors the per-sample noise, relative to the window's median
+//              1/s); the side-growth test fits its smaller side the same way.
 // size_source: box = sqrt(w h) of the detection box; area = sqrt of its pixel count.
-enum class LoomingFit : int { kTheilSen = 0, kWeighted = 1, kKalman = 2 };
+enum class LoomingFit : int { kTheilSen = 0, kWeighted = 1, kKalman = 2, kInverse = 3 };
 enum class SizeSource : int { kBox = 0, kArea = 1 };
 struct LoomingParams {
   LoomingFit fit = LoomingFit::kTheilSen;

@@ -631,6 +631,9 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
         case LoomingFit::kWeighted:
           t.looming = EstimateLoomingWeighted(ts, ss, sig, xs, ys, lp.min_frames);
           break;
+        case LoomingFit::kInverse:
+          t.looming = EstimateLoomingInverse(ts, ss, xs, ys, lp.min_frames, lp.min_log_size_sigma);
+          break;
         case LoomingFit::kKalman: {
           const BoxState& x = t.kf.state();
           const BoxCov& P = t.kf.cov();
@@ -640,7 +643,10 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
         }
       }
       if (params_.warning.min_side_growth_z > 0)
-        t.side_looming = EstimateLooming(ts, sides, xs, ys, lp.min_frames, lp.min_log_size_sigma);
+        t.side_looming =
+            lp.fit == LoomingFit::kInverse
+                ? EstimateLoomingInverse(ts, sides, xs, ys, lp.min_frames, lp.min_log_size_sigma)
+                : EstimateLooming(ts, sides, xs, ys, lp.min_frames, lp.min_log_size_sigma);
     }
     finish(t, true, prev_box, k);
     next.push_back(t);
