@@ -94,6 +94,13 @@ void PrintTo(const ApproachCase& c, std::ostream* os) {
   *os << c.name;
 }
 
+// Time to closest approach (s) at the first warning on the scenario's first ground-truth
+// object, 0 when it is not warned.
+double FirstObjectLead(const ScenarioRun& s) {
+  const ObjectEventResult& o = s.eval.events.objects.at(0);
+  return o.warned ? o.time_to_closest_at_warning_s : 0.0;
+}
+
 class ApproachScenario : public ::testing::TestWithParam<ApproachCase> {};
 
 TEST_P(ApproachScenario, EveryApproachingAircraftWarnedEarlyEnough) {
@@ -171,9 +178,7 @@ TEST(PaperHeadOn, ShowWindowAndSideGrowthRulesCostTheTwoSecondRule) {
   const auto lead = [](const Params& p) {
     const ScenarioRun s = RunScenario("paper_head_on_circle", p);
     EXPECT_EQ(s.eval.events.false_warnings, 0);
-    return s.eval.events.objects.at(0).warned
-               ? s.eval.events.objects.at(0).time_to_closest_at_warning_s
-               : 0.0;
+    return FirstObjectLead(s);
   };
   const Params defaults;
   const double shipped = lead(defaults);
@@ -239,17 +244,12 @@ TEST(AlongMotionNoise, BundledClipCrossingAircraftKeepsItsTrack) {
 // early fragmentary detections in the looming window and in its log-likelihood, and is warned later
 // (sky_dominant 2.73 -> 2.23 s before closest approach on this render).
 TEST(AlongMotionNoise, KeptTrackWarnsSkyDominantLater) {
-  const auto lead = [](const ScenarioRun& s) {
-    return s.eval.events.objects.at(0).warned
-               ? s.eval.events.objects.at(0).time_to_closest_at_warning_s
-               : 0.0;
-  };
   const ScenarioRun shipped = RunScenario("sky_dominant");
   const ScenarioRun s = RunScenario("sky_dominant", AlongMotionNoise());
   EXPECT_EQ(s.eval.events.false_warnings, 0);
   EXPECT_LT(s.eval.mot.id_switches, shipped.eval.mot.id_switches);
-  EXPECT_GE(lead(s), 2.0 - 1e-6);
-  EXPECT_LT(lead(s), lead(shipped) - 0.3);
+  EXPECT_GE(FirstObjectLead(s), 2.0 - 1e-6);
+  EXPECT_LT(FirstObjectLead(s), FirstObjectLead(shipped) - 0.3);
 }
 
 // The inverse-size looming fit (looming.fit=inverse; off by default) gives τ at the newest
@@ -259,18 +259,13 @@ TEST(AlongMotionNoise, KeptTrackWarnsSkyDominantLater) {
 // the default: on bird_only's render the bird's track (τ 4.4-5.3 s by the log-size line) comes
 // under the 5 s limit and is warned.
 TEST(InverseSizeFit, GivesTheKeptSkyDominantTrackItsLeadBack) {
-  const auto lead = [](const ScenarioRun& s) {
-    return s.eval.events.objects.at(0).warned
-               ? s.eval.events.objects.at(0).time_to_closest_at_warning_s
-               : 0.0;
-  };
   Params p = AlongMotionNoise();
-  const double along_only = lead(RunScenario("sky_dominant", p));
+  const double along_only = FirstObjectLead(RunScenario("sky_dominant", p));
   p.looming.fit = LoomingFit::kInverse;
   const ScenarioRun s = RunScenario("sky_dominant", p);
   EXPECT_EQ(s.eval.events.false_warnings, 0);
-  EXPECT_GT(lead(s), along_only + 0.3);
-  EXPECT_GE(lead(s), lead(RunScenario("sky_dominant")) - 0.1);
+  EXPECT_GT(FirstObjectLead(s), along_only + 0.3);
+  EXPECT_GE(FirstObjectLead(s), FirstObjectLead(RunScenario("sky_dominant")) - 0.1);
 }
 
 TEST(InverseSizeFit, WarnsTheBirdWhichIsWhyItIsOff) {

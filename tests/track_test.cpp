@@ -434,7 +434,7 @@ TEST(Kalman, SizeRelativeNoiseScalesTheGate) {
 // leading one, as on the bundled clip's crossing aircraft). With the fixed noise the update
 // reverses the velocity and the next leading-edge detection falls outside the gate; with the
 // centre std along the motion raised to 0.5 x the 11 px extent it keeps moving forward and the
-// next detection is gated. Across the motion nothing changes.
+// next detection is gated. A box at rest gets no along-motion term.
 TEST(Kalman, AlongMotionNoiseKeepsTheVelocityThroughATrailingEdgeDetection) {
   const auto run = [](double along_rel, double* vx, double* m2_next) {
     KalmanParams p;
@@ -464,7 +464,7 @@ TEST(Kalman, AlongMotionNoiseKeepsTheVelocityThroughATrailingEdgeDetection) {
   EXPECT_GT(m2_fixed, gate);
   EXPECT_GT(vx_along, 0.0);
   EXPECT_LT(m2_along, gate);
-  // The same box at rest gets no along-motion term: its gate is the fixed one.
+  // At rest: the gate is the fixed one.
   KalmanParams p;
   p.meas_along_motion_rel = 0.5;
   const KalmanBox still(BoxMeas(100, 50, 11, 11), p);

@@ -47,6 +47,19 @@ LoomingEstimate UnknownLooming() {
   return e;
 }
 
+// A line's slope std floored at the std that a per-sample noise of floor_sigma (y units) gives
+// over the first n times: max(slope_sigma, floor_sigma / sqrt(sum (t - mean t)^2)). No floor
+// when floor_sigma <= 0 or the times are all equal.
+double FlooredSlopeSigma(double slope_sigma, const std::vector<double>& time_s, size_t n,
+                         double floor_sigma) {
+  if (!(floor_sigma > 0) || n == 0) return slope_sigma;
+  double tm = 0, stt = 0;
+  for (size_t i = 0; i < n; ++i) tm += time_s[i];
+  tm /= static_cast<double>(n);
+  for (size_t i = 0; i < n; ++i) stt += (time_s[i] - tm) * (time_s[i] - tm);
+  return stt > 0 ? std::max(slope_sigma, floor_sigma / std::sqrt(stt)) : slope_sigma;
+}
+
 std::vector<double> LogSizes(const std::vector<double>& size_px) {
   std::vector<double> logs(size_px.size());
   for (size_t i = 0; i < size_px.size(); ++i) logs[i] = std::log(std::max(size_px[i], 1e-3));
@@ -171,18 +184,10 @@ LoomingEstimate EstimateLoomingInverse(const std::vector<double>& time_s,
   const double m = Median(sizes);
   std::vector<double> q(n);
   for (size_t i = 0; i < n; ++i) q[i] = m / sizes[i];
-  const std::vector<double> t(time_s.begin(), time_s.begin() + static_cast<long>(n));
-  const RobustLine line = FitTheilSen(t, q);
+  const RobustLine line = FitTheilSen(time_s, q);
   if (!line.ok) return e;
-  double slope_sigma = line.slope_sigma;
-  if (min_log_size_sigma > 0) {
-    double tm = 0, stt = 0;
-    for (double ti : t) tm += ti;
-    tm /= static_cast<double>(n);
-    for (double ti : t) stt += (ti - tm) * (ti - tm);
-    if (stt > 0) slope_sigma = std::max(slope_sigma, min_log_size_sigma / std::sqrt(stt));
-  }
-  const double t_last = *std::max_element(t.begin(), t.end());
+  const double slope_sigma = FlooredSlopeSigma(line.slope_sigma, time_s, n, min_log_size_sigma);
+  const double t_last = *std::max_element(time_s.begin(), time_s.begin() + static_cast<long>(n));
   const double q_last = std::max(line.intercept + line.slope * t_last, 0.05 * Median(q));
   Finish(-line.slope / q_last, slope_sigma / q_last, time_s, cx_px, cy_px, &e);
   return e;
@@ -199,15 +204,8 @@ LoomingEstimate EstimateLooming(const std::vector<double>& time_s,
   if (!g.ok) return e;
   e.ok = true;
   e.growth_per_s = g.slope;
-  e.growth_sigma_per_s = g.slope_sigma;
-  if (min_log_size_sigma > 0) {
-    double tm = 0, stt = 0;
-    for (double t : time_s) tm += t;
-    tm /= static_cast<double>(time_s.size());
-    for (double t : time_s) stt += (t - tm) * (t - tm);
-    if (stt > 0)
-      e.growth_sigma_per_s = std::max(e.growth_sigma_per_s, min_log_size_sigma / std::sqrt(stt));
-  }
+  e.growth_sigma_per_s =
+      FlooredSlopeSigma(g.slope_sigma, time_s, time_s.size(), min_log_size_sigma);
   if (g.slope > 0) {
     e.ttc_s = 1.0 / g.slope;
     e.ttc_sigma_s = g.slope_sigma / (g.slope * g.slope);
