@@ -1,4 +1,5 @@
-// `aerowatch eval-suite [--out DIR] [--real] [--config NAME...] [--seeds N...]`: renders (or
+// `aerowatch eval-suite [--out DIR] [--real] [--config NAME...] [--seeds N...] [--perturb K]`:
+// renders (or
 // reuses) every bundled scenario of assets/scenarios (core/synth, as `aerowatch synth` does), and
 // with --seeds also renders each again with every seed given (clip NAME@SEED, a second table
 // summarising each scenario over its renders: one render's lead can be luck), runs detection
@@ -13,6 +14,10 @@
 // detect_params.txt: the "stage.field=value" lines of every stage up to temporal support. A later
 // run reuses a folder only when those lines match its own, so changing a detection parameter with
 // --set detects again.
+//
+// --perturb K also runs every configuration NAME with K other RANSAC seeds (homography.seed + 1
+// .. + K) as configurations NAME~1 .. NAME~K: a change that should not matter, so the spread of
+// their rows is how far any number moves by chance, the yardstick for a change of parameters.
 
 #include <algorithm>
 #include <cmath>
@@ -41,6 +46,7 @@ struct Opts {
   std::vector<std::string> configs = {"paper", "beyond", "default"};
   std::vector<std::string> only;     // scenario names (empty = all)
   std::vector<std::uint64_t> seeds;  // extra renders of every scenario
+  int perturb = 0;                   // RANSAC-seed variants of every configuration
   aw::cli::ParamsOptions params;
 };
 
@@ -156,11 +162,17 @@ int Run(const Opts& o) {
   const aw::Params base = aw::cli::ResolveParams(o.params);
   // Each configuration's parameters, resolved (and its name validated) before any work, and the
   // detection parameters that key its detections.
+  std::vector<std::string> configs;
   std::vector<aw::Params> config_params;
   std::vector<std::string> config_keys;
   for (const std::string& c : o.configs) {
-    config_params.push_back(ConfigParams(c, base));
-    config_keys.push_back(DetectionParamsText(config_params.back()));
+    const aw::Params p = ConfigParams(c, base);
+    for (int k = 0; k <= o.perturb; ++k) {
+      configs.push_back(k == 0 ? c : c + "~" + std::to_string(k));
+      config_params.push_back(p);
+      config_params.back().homography.seed = p.homography.seed + k;
+      config_keys.push_back(DetectionParamsText(config_params.back()));
+    }
   }
   const std::string base_key = DetectionParamsText(base);
   aw::EnsureOutputDir(o.out);
@@ -209,7 +221,7 @@ int Run(const Opts& o) {
 
   // The configuration column fits the longest name (8 wide for paper, beyond, default).
   int cw = 8;
-  for (const std::string& c : o.configs) cw = std::max(cw, static_cast<int>(c.size()));
+  for (const std::string& c : configs) cw = std::max(cw, static_cast<int>(c.size()));
   const std::string config_head = "config" + std::string(static_cast<size_t>(cw) - 5, ' ');
   std::string table = "clip                                " + config_head +
                       "warned  tca_s   range_m  false  false/min  MOTA     IDF1   IDSW\n";
@@ -220,8 +232,8 @@ int Run(const Opts& o) {
   for (const Clip& c : clips) {
     std::fprintf(stderr, "%s\n", c.name.c_str());
     std::map<std::string, Detected> detected;  // by DetectionParamsText
-    for (size_t ci = 0; ci < o.configs.size(); ++ci) {
-      const std::string& cfg = o.configs[ci];
+    for (size_t ci = 0; ci < configs.size(); ++ci) {
+      const std::string& cfg = configs[ci];
       const aw::Params& params = config_params[ci];
       const std::string& key = config_keys[ci];
       auto it = detected.find(key);
@@ -271,7 +283,7 @@ int Run(const Opts& o) {
     std::string seeds_table = "scenario (all renders)              " + config_head +
                               "renders  warned  tca_s min  median  max     false\n";
     for (const std::string& scen : scenarios)
-      for (const std::string& cfg : o.configs) {
+      for (const std::string& cfg : configs) {
         const aw::SeedSummary sm = aw::SummarizeRenders(by_scenario[{scen, cfg}]);
         char line[512];
         std::snprintf(line, sizeof line, "%-35s %-*s %-8d %-7s %-10s %-7s %-7s %d\n", scen.c_str(),
@@ -304,6 +316,10 @@ AW_REGISTER_COMMAND(55, [](CLI::App& app) {
                   "also render every scenario with each of these seeds (clips NAME@SEED) and "
                   "summarise each scenario over its renders")
       ->take_all();
+  sub->add_option("--perturb", opts->perturb,
+                  "also run every configuration NAME with K other RANSAC seeds (homography.seed) "
+                  "as NAME~1..NAME~K: how far each number moves by chance")
+      ->check(CLI::Range(0, 20));
   aw::cli::AddParamsOptions(sub, &opts->params);
   return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
 });

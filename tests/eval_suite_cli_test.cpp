@@ -182,5 +182,39 @@ TEST(EvalSuiteCli, SeedsRenderEachScenarioAgainAndSummariseItsRenders) {
   EXPECT_EQ(warned, "n/a") << summary;  // sky_only has no approaching aircraft
 }
 
+// --perturb K runs each configuration again with K other RANSAC seeds, as configurations
+// NAME~1..NAME~K with detections of their own: the rows a change of parameters is judged against.
+TEST(EvalSuiteCli, PerturbRunsEachConfigurationWithOtherRansacSeeds) {
+  test::TempDir dir("eval_suite_perturb");
+  test::RenderBundledScenario("crossing_only", dir / "suite/scenes/crossing_only", 320, 240, 30);
+  const std::string args =
+      "eval-suite --out " + test::ShellQuote(dir / "suite") + " --scenario crossing_only";
+  const test::CommandResult r = test::RunAerowatch(args + " --config default paper --perturb 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto seed_line = [&](const std::string& detect_dir) {
+    const std::string text =
+        ReadFileText(dir / ("suite/" + detect_dir + "/crossing_only/detect_params.txt"));
+    const size_t at = text.find("homography.seed=");
+    return at == std::string::npos ? std::string() : text.substr(at, text.find('\n', at) - at);
+  };
+  EXPECT_EQ(seed_line("detect"), "homography.seed=1");
+  EXPECT_EQ(seed_line("detect-default~1"), "homography.seed=2");
+  EXPECT_EQ(seed_line("detect-default~2"), "homography.seed=3");
+  EXPECT_EQ(seed_line("detect-paper~2"), "homography.seed=3");
+  std::istringstream lines(ReadFileText(dir / "suite/table.txt"));
+  std::string line;
+  std::vector<std::string> configs;
+  while (std::getline(lines, line)) {
+    if (line.rfind("crossing_only ", 0) != 0) continue;
+    std::istringstream fields(line);
+    std::string clip, config;
+    fields >> clip >> config;
+    configs.push_back(config);
+  }
+  EXPECT_EQ(configs, (std::vector<std::string>{"default", "default~1", "default~2", "paper",
+                                               "paper~1", "paper~2"}));
+  EXPECT_EQ(test::RunAerowatch(args + " --config default --perturb 21").exit_code, 2);
+}
+
 }  // namespace
 }  // namespace aw
