@@ -128,13 +128,17 @@ TEST(FeatureTracker, DiscardsFeaturesEnteringTheBorderMargin) {
 void ExpectOccluderFeaturesDropped(const FeatureParams& p);
 
 TEST(FeatureTracker, ForwardBackwardCheckDropsFeaturesOnAnOccluder) {
-  // Also with a back-track that searches fewer pyramid levels than the forward one.
-  for (int fb_levels : {0, 1, 3}) {
-    SCOPED_TRACE(fb_levels);
-    FeatureParams p;
-    p.fb_levels = fb_levels;
-    ExpectOccluderFeaturesDropped(p);
-  }
+  // Also with a back-track that searches fewer pyramid levels, or with a smaller window, than
+  // the forward one.
+  for (int fb_levels : {0, 1, 3})
+    for (int fb_window : {21, 11}) {
+      SCOPED_TRACE(testing::Message()
+                   << "fb_levels " << fb_levels << ", fb_window_px " << fb_window);
+      FeatureParams p;
+      p.fb_levels = fb_levels;
+      p.fb_window_px = fb_window;
+      ExpectOccluderFeaturesDropped(p);
+    }
 }
 
 void ExpectOccluderFeaturesDropped(const FeatureParams& p) {
@@ -235,10 +239,12 @@ TEST(FeatureTracker, GuidedFlowTracksAKnownHomographyAsAccuratelyAsTheFullSearch
   cv::Mat second;
   cv::warpPerspective(first, second, cv::Mat(h), first.size(), cv::INTER_LINEAR,
                       cv::BORDER_REFLECT);
-  auto run = [&](int guides, int levels, FeatureTracker::FlowStats* stats) {
+  auto run = [&](int guides, int levels, FeatureTracker::FlowStats* stats, int window = 21) {
     FeatureParams p;
     p.lk_guide_features = guides;
     p.lk_guided_levels = levels;
+    p.lk_guided_window_px = window;
+    p.fb_window_px = window;
     FeatureTracker t;
     FeatureFrame f;
     t.Process(first, p, &f, nullptr);
@@ -258,15 +264,18 @@ TEST(FeatureTracker, GuidedFlowTracksAKnownHomographyAsAccuratelyAsTheFullSearch
   EXPECT_FALSE(full_stats.predicted);
   EXPECT_EQ(full_stats.guided, 0);
   ASSERT_GT(full, 150);
-  for (int levels : {0, 1}) {
-    SCOPED_TRACE(levels);
-    const int guided = run(32, levels, &stats);
-    EXPECT_TRUE(stats.predicted);
-    EXPECT_EQ(stats.guides, 32);
-    EXPECT_GT(stats.guided, 150);
-    EXPECT_LT(stats.retried, stats.guided / 20);
-    EXPECT_GE(guided, full * 97 / 100);
-  }
+  // Also with an 11 px window for the search from the prediction and for the back-track: the
+  // prediction is close enough for it, and the features are as accurate (within 0.2 px).
+  for (int levels : {0, 1})
+    for (int window : {21, 11}) {
+      SCOPED_TRACE(testing::Message() << "levels " << levels << ", window " << window);
+      const int guided = run(32, levels, &stats, window);
+      EXPECT_TRUE(stats.predicted);
+      EXPECT_EQ(stats.guides, 32);
+      EXPECT_GT(stats.guided, 150);
+      EXPECT_LT(stats.retried, stats.guided / 20);
+      EXPECT_GE(guided, full * 97 / 100);
+    }
 }
 
 // A region moving unlike the rest (a large object, parallax) is predicted wrongly by the
@@ -281,11 +290,13 @@ TEST(FeatureTracker, GuidedFlowSearchesAgainTheFeaturesThePredictionMisses) {
   object(cv::Rect(20, 20, region.width, region.height)).copyTo(second(region));
   // Starts whose window stays on the object in both frames.
   const cv::Rect inner(region.x + 12, region.y + 16, region.width - 54, region.height - 32);
-  auto run = [&](int guides, int fb_levels, FeatureTracker::FlowStats* stats) {
+  auto run = [&](int guides, int fb_levels, FeatureTracker::FlowStats* stats, int window = 21) {
     FeatureParams p;
     p.lk_guide_features = guides;
     p.fb_levels = fb_levels;
     p.lk_guided_levels = 0;  // the prediction misses by 27 px, beyond a 21 px window
+    p.lk_guided_window_px = window;
+    p.fb_window_px = window;
     FeatureTracker t;
     FeatureFrame f;
     t.Process(first, p, &f, nullptr);
@@ -303,18 +314,19 @@ TEST(FeatureTracker, GuidedFlowSearchesAgainTheFeaturesThePredictionMisses) {
     EXPECT_GE(found, starts * 9 / 10);
     return found;
   };
-  for (int fb_levels : {0, 1}) {
-    SCOPED_TRACE(fb_levels);
-    FeatureTracker::FlowStats full_stats, stats;
-    const int full = run(0, fb_levels, &full_stats);
-    const int guided = run(24, fb_levels, &stats);
-    EXPECT_TRUE(stats.predicted);
-    EXPECT_GE(stats.retried, full * 8 / 10);  // the object's features, at least
-    // A back-track over the base image only (fb_levels 0) lets through a few object features
-    // that the guided search left on the ground near the prediction: they are kept with the
-    // ground's motion (an inlier of the ground homography) instead of being searched again.
-    EXPECT_GE(guided, fb_levels > 0 ? full - 1 : full * 9 / 10);
-  }
+  for (int fb_levels : {0, 1})
+    for (int window : {21, 11}) {
+      SCOPED_TRACE(testing::Message() << "fb_levels " << fb_levels << ", window " << window);
+      FeatureTracker::FlowStats full_stats, stats;
+      const int full = run(0, fb_levels, &full_stats, window);
+      const int guided = run(24, fb_levels, &stats, window);
+      EXPECT_TRUE(stats.predicted);
+      EXPECT_GE(stats.retried, full * 8 / 10);  // the object's features, at least
+      // A back-track over the base image only (fb_levels 0) lets through a few object features
+      // that the guided search left on the ground near the prediction: they are kept with the
+      // ground's motion (an inlier of the ground homography) instead of being searched again.
+      EXPECT_GE(guided, fb_levels > 0 ? full - 1 : full * 9 / 10);
+    }
 }
 
 // A cut to an unrelated view: the guides give no homography, so every feature is searched over

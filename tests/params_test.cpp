@@ -69,6 +69,8 @@ TEST(ParamsIo, SaveThenLoadGivesBackTheSameValues) {
   changed.features.block_size_px = 7;
   changed.features.lk_window_px = 15;
   changed.features.lk_guide_features = 24;  // 0 or >= 8
+  changed.features.fb_window_px = 11;       // must be odd
+  changed.features.lk_guided_window_px = 13;
   changed.detect.min_area_px = 5;
   changed.detect.max_area_px = 5000;
   changed.detect.strong_seed_ratio = 2.5;  // 0 or >= 1
@@ -170,6 +172,14 @@ TEST(ParamsIo, CrossFieldRulesAreChecked) {
   });
   EXPECT_NE(msg.find("detect.min_area_px must not exceed detect.max_area_px"), std::string::npos)
       << msg;
+  for (const char* bad : {"features.fb_window_px=12", "features.lk_guided_window_px=10"}) {
+    const std::string m = ErrorOf([bad] {
+      Params q;
+      ApplyOverrides({bad}, &q);
+    });
+    const std::string key = std::string(bad).substr(0, std::string(bad).find('='));
+    EXPECT_NE(m.find(key + " must be odd"), std::string::npos) << bad << ": " << m;
+  }
 }
 
 TEST(ParamsIo, BundledDefaultParamsFileMatchesTheCodeDefaults) {
@@ -255,11 +265,24 @@ TEST(ParamsIo, BundledFeatureHomographyPresetChangesOnlyItsKeys) {
   EXPECT_NE(Params().features.lk_levels, 3);
 }
 
+// The fast-flow preset (README, "Presets"): the smaller LK windows where the search starts close
+// to the answer (from the guides' prediction, and the back-track), nothing else.
+TEST(ParamsIo, BundledFastFlowPresetChangesOnlyItsKeys) {
+  std::vector<std::string> changed;
+  const Params preset = LoadPreset("fast_flow", &changed);
+  EXPECT_EQ(changed,
+            (std::vector<std::string>{"features.fb_window_px", "features.lk_guided_window_px"}));
+  EXPECT_EQ(preset.features.fb_window_px, 11);
+  EXPECT_EQ(preset.features.lk_guided_window_px, 11);
+  EXPECT_EQ(Params().features.fb_window_px, Params().features.lk_window_px);
+  EXPECT_EQ(Params().features.lk_guided_window_px, Params().features.lk_window_px);
+}
+
 // The bundled presets, as eval-suite --config and the GUI's preset list see them: every
 // assets/params/NAME.json but the full default set, and no name that could reach elsewhere.
 TEST(Presets, NamesAreTheBundledPartialFilesAndPathsStayInTheirFolder) {
-  EXPECT_EQ(PresetNames(),
-            (std::vector<std::string>{"feature_homography", "long_baseline", "plain_erosion"}));
+  EXPECT_EQ(PresetNames(), (std::vector<std::string>{"fast_flow", "feature_homography",
+                                                     "long_baseline", "plain_erosion"}));
   const std::string pe = PresetPath("plain_erosion");
   EXPECT_EQ(pe, PresetDir() + "/plain_erosion.json");
   EXPECT_FALSE(LoadParamsFile(pe).detect.erode_reconstruct);

@@ -31,10 +31,15 @@ const std::vector<FieldDesc<FeatureParams>>& FeatureParams::Fields() {
                "forward-backward error above which a feature is dropped (px; 0 = off)"),
       AW_PARAM(S, fb_levels, K::kInt, 0, 8, 1,
                "pyramid levels of the backward track (count; capped at lk_levels)"),
+      AW_PARAM(S, fb_window_px, K::kInt, 5, 101, 2,
+               "LK window side of the backward track (px, odd; capped at lk_window_px)"),
       AW_PARAM(S, lk_guide_features, K::kInt, 0, 1000, 1,
                "features tracked over all LK levels to predict the others' flow (count; 0 = off)"),
       AW_PARAM(S, lk_guided_levels, K::kInt, 0, 8, 1,
                "LK levels searched from the guides' prediction (count; capped at lk_levels)"),
+      AW_PARAM(S, lk_guided_window_px, K::kInt, 5, 101, 2,
+               "LK window side of the search from the guides' prediction (px, odd; capped at "
+               "lk_window_px)"),
       AW_PARAM(S, lk_gain_normalize, K::kBool, 0, 1, 1,
                "scale each frame to the previous frame's mean brightness before LK"),
   };
@@ -46,6 +51,8 @@ bool FeatureParams::Check(std::vector<std::string>* errors) const {
   CheckFieldRanges(*this, kStage, errors);
   if (block_size_px % 2 == 0) errors->push_back("features.block_size_px must be odd");
   if (lk_window_px % 2 == 0) errors->push_back("features.lk_window_px must be odd");
+  if (fb_window_px % 2 == 0) errors->push_back("features.fb_window_px must be odd");
+  if (lk_guided_window_px % 2 == 0) errors->push_back("features.lk_guided_window_px must be odd");
   if (lk_guide_features > 0 && lk_guide_features < 8)
     errors->push_back("features.lk_guide_features must be 0 (off) or at least 8");
   if (4 * min_per_quadrant > target_total)

@@ -55,6 +55,9 @@ struct FeatureParams {
   // eval-suite tables moved no more than a change of lk_epsilon_px from 0.010 to 0.011 moves
   // them (session 9).
   int fb_levels = 0;
+  // Forward-backward check: LK window side of the backward track (px, odd; capped at
+  // lk_window_px). The back-track only accepts or drops a feature; its position is not used.
+  int fb_window_px = 21;
   // Guided flow: this many features, spread over the live list, are searched over all lk_levels
   // first; a homography fitted to them predicts where every other feature went in this frame,
   // and those are searched from that prediction over only lk_guided_levels levels. A guided
@@ -70,6 +73,10 @@ struct FeatureParams {
   // (count; capped at lk_levels). 0: the base image only, which finds a feature within about
   // half a window of its prediction; the others are searched again over all levels.
   int lk_guided_levels = 0;
+  // Guided flow: LK window side of the search from the guides' prediction (px, odd; capped at
+  // lk_window_px). The prediction is within a pixel or two on the ground, so a smaller window
+  // converges there; a feature it loses is searched again with lk_window_px (above).
+  int lk_guided_window_px = 21;
   // Pyramidal LK assumes constant brightness; a gain change between frames (exposure flicker)
   // biases every flow vector by up to a few px. When on, each frame is scaled before its LK
   // pyramid is built so that its mean grey level matches the previous frame's pyramid.

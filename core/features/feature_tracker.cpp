@@ -291,9 +291,10 @@ void FeatureTracker::TrackForward(const std::vector<int>& idx, int next, int lev
     if (use_prediction) sub_to_.push_back(fwd_[static_cast<size_t>(i)]);
   }
   pyramids_[cur_].EnsureDerivatives(sub_from_, levels);
+  const int window = use_prediction ? std::min(params.lk_guided_window_px, params.lk_window_px)
+                                    : params.lk_window_px;
   cv::calcOpticalFlowPyrLK(pyramids_[cur_].lk_levels(), pyramids_[next].lk_levels(), sub_from_,
-                           sub_to_, sub_status_, cv::noArray(),
-                           cv::Size(params.lk_window_px, params.lk_window_px), levels,
+                           sub_to_, sub_status_, cv::noArray(), cv::Size(window, window), levels,
                            LkCriteria(params), use_prediction ? cv::OPTFLOW_USE_INITIAL_FLOW : 0);
   for (size_t k = 0; k < idx.size(); ++k) {
     const size_t i = static_cast<size_t>(idx[k]);
@@ -321,9 +322,9 @@ void FeatureTracker::TrackBack(const std::vector<int>* idx, int next, const Feat
   if (back_from_.empty()) return;
   const int levels = std::min(params.fb_levels, params.lk_levels);
   pyramids_[next].EnsureDerivatives(back_from_, levels);
+  const int window = std::min(params.fb_window_px, params.lk_window_px);
   cv::calcOpticalFlowPyrLK(pyramids_[next].lk_levels(), pyramids_[cur_].lk_levels(), back_from_,
-                           back_, back_status_, cv::noArray(),
-                           cv::Size(params.lk_window_px, params.lk_window_px), levels,
+                           back_, back_status_, cv::noArray(), cv::Size(window, window), levels,
                            LkCriteria(params), cv::OPTFLOW_USE_INITIAL_FLOW);
   const float fb2 = static_cast<float>(params.fb_max_error_px * params.fb_max_error_px);
   for (size_t k = 0; k < retry_sub_.size(); ++k) {
