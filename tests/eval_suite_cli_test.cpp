@@ -24,12 +24,17 @@ int DataRows(const std::string& csv) {
   return lines - 1;  // the header
 }
 
+// A short, small render of crossing_only placed where eval-suite looks for its render in
+// DIR/suite; returns the eval-suite arguments that evaluate it there.
+std::string CrossingOnlySuite(const test::TempDir& dir, int frames = 40) {
+  test::RenderBundledScenario("crossing_only", dir / "suite/scenes/crossing_only", 320, 240,
+                              frames);
+  return "eval-suite --out " + test::ShellQuote(dir / "suite") + " --scenario crossing_only";
+}
+
 TEST(EvalSuiteCli, DetectionsAreReusedOnlyForTheParametersThatMadeThem) {
   test::TempDir dir("eval_suite_cli");
-  // A short, small render of a bundled scenario, placed where eval-suite looks for its render.
-  test::RenderBundledScenario("crossing_only", dir / "suite/scenes/crossing_only", 320, 240, 40);
-  const std::string suite = test::ShellQuote(dir / "suite");
-  const std::string args = "eval-suite --out " + suite + " --scenario crossing_only";
+  const std::string args = CrossingOnlySuite(dir);
 
   const test::CommandResult first = test::RunAerowatch(args + " --config paper default");
   ASSERT_EQ(first.exit_code, 0) << first.output;
@@ -75,10 +80,8 @@ TEST(EvalSuiteCli, RealClipRowsCountTheirWarnings) {
   if (test::SharedDir().empty() || !std::filesystem::is_directory(real))
     GTEST_SKIP() << "no ../shared";
   test::TempDir dir("eval_suite_real");
-  test::RenderBundledScenario("crossing_only", dir / "suite/scenes/crossing_only", 320, 240, 40);
   const test::CommandResult r =
-      test::RunAerowatch("eval-suite --out " + test::ShellQuote(dir / "suite") +
-                         " --scenario crossing_only --real --config default");
+      test::RunAerowatch(CrossingOnlySuite(dir) + " --real --config default");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::istringstream lines(r.output);
   std::string line;
@@ -110,9 +113,7 @@ TEST(EvalSuiteCli, RealClipRowsCountTheirWarnings) {
 // with the others, and an unknown name is refused with the presets listed.
 TEST(EvalSuiteCli, BundledPresetIsAConfiguration) {
   test::TempDir dir("eval_suite_preset");
-  test::RenderBundledScenario("crossing_only", dir / "suite/scenes/crossing_only", 320, 240, 40);
-  const std::string args =
-      "eval-suite --out " + test::ShellQuote(dir / "suite") + " --scenario crossing_only";
+  const std::string args = CrossingOnlySuite(dir);
   const test::CommandResult r = test::RunAerowatch(args + " --config default plain_erosion");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(ReadFileText(dir / "suite/detect-plain_erosion/crossing_only/detect_params.txt")
@@ -186,9 +187,7 @@ TEST(EvalSuiteCli, SeedsRenderEachScenarioAgainAndSummariseItsRenders) {
 // NAME~1..NAME~K with detections of their own: the rows a change of parameters is judged against.
 TEST(EvalSuiteCli, PerturbRunsEachConfigurationWithOtherRansacSeeds) {
   test::TempDir dir("eval_suite_perturb");
-  test::RenderBundledScenario("crossing_only", dir / "suite/scenes/crossing_only", 320, 240, 30);
-  const std::string args =
-      "eval-suite --out " + test::ShellQuote(dir / "suite") + " --scenario crossing_only";
+  const std::string args = CrossingOnlySuite(dir, 30);
   const test::CommandResult r = test::RunAerowatch(args + " --config default paper --perturb 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto seed_line = [&](const std::string& detect_dir) {
