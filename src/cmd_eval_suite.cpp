@@ -1,11 +1,11 @@
 // `aerowatch eval-suite [--out DIR] [--real] [--config NAME...] [--seeds N...] [--perturb K]`:
-// renders (or
-// reuses) every bundled scenario of assets/scenarios (core/synth, as `aerowatch synth` does), and
-// with --seeds also renders each again with every seed given (clip NAME@SEED, a second table
-// summarising each scenario over its renders: one render's lead can be luck), runs detection
-// once per clip and per distinct set of detection parameters, tracking per configuration, scores
-// each run (core/eval/track_eval.hpp) and prints the table. Configurations: "paper" (the method as
-// written), "beyond" (every beyond-the-paper part on), "default" (the parameters given by
+// renders (or reuses) every bundled scenario of assets/scenarios (core/synth, as `aerowatch
+// synth` does), and with --seeds also renders each again with every seed given (clip NAME@SEED,
+// a second table summarising each scenario over its renders: one render's lead can be luck), runs
+// detection once per clip and per distinct set of detection parameters, tracking per
+// configuration, scores each run (core/eval/track_eval.hpp) and prints the table. Configurations:
+// "paper" (the method as written), "beyond" (every beyond-the-paper part on), "default" (the
+// parameters given by
 // --params/--set, i.e. the shipped defaults).
 //
 // Detections are kept in DIR/detect/CLIP (the --params/--set detection parameters) and
@@ -160,18 +160,22 @@ std::string Fmt(const char* f, double v) {
 
 int Run(const Opts& o) {
   const aw::Params base = aw::cli::ResolveParams(o.params);
-  // Each configuration's parameters, resolved (and its name validated) before any work, and the
-  // detection parameters that key its detections.
-  std::vector<std::string> configs;
-  std::vector<aw::Params> config_params;
-  std::vector<std::string> config_keys;
+  // Each configuration (with its --perturb variants): its row name, its parameters, resolved
+  // (and its name validated) before any work, and the detection parameters that key its
+  // detections.
+  struct Config {
+    std::string name;
+    aw::Params params;
+    std::string key;
+  };
+  std::vector<Config> configs;
   for (const std::string& c : o.configs) {
     const aw::Params p = ConfigParams(c, base);
     for (int k = 0; k <= o.perturb; ++k) {
-      configs.push_back(k == 0 ? c : c + "~" + std::to_string(k));
-      config_params.push_back(p);
-      config_params.back().homography.seed = p.homography.seed + k;
-      config_keys.push_back(DetectionParamsText(config_params.back()));
+      Config cfg{k == 0 ? c : c + "~" + std::to_string(k), p, ""};
+      cfg.params.homography.seed = p.homography.seed + k;
+      cfg.key = DetectionParamsText(cfg.params);
+      configs.push_back(std::move(cfg));
     }
   }
   const std::string base_key = DetectionParamsText(base);
@@ -221,7 +225,7 @@ int Run(const Opts& o) {
 
   // The configuration column fits the longest name (8 wide for paper, beyond, default).
   int cw = 8;
-  for (const std::string& c : configs) cw = std::max(cw, static_cast<int>(c.size()));
+  for (const Config& c : configs) cw = std::max(cw, static_cast<int>(c.name.size()));
   const std::string config_head = "config" + std::string(static_cast<size_t>(cw) - 5, ' ');
   std::string table = "clip                                " + config_head +
                       "warned  tca_s   range_m  false  false/min  MOTA     IDF1   IDSW\n";
@@ -232,10 +236,10 @@ int Run(const Opts& o) {
   for (const Clip& c : clips) {
     std::fprintf(stderr, "%s\n", c.name.c_str());
     std::map<std::string, Detected> detected;  // by DetectionParamsText
-    for (size_t ci = 0; ci < configs.size(); ++ci) {
-      const std::string& cfg = configs[ci];
-      const aw::Params& params = config_params[ci];
-      const std::string& key = config_keys[ci];
+    for (const Config& config : configs) {
+      const std::string& cfg = config.name;
+      const aw::Params& params = config.params;
+      const std::string& key = config.key;
       auto it = detected.find(key);
       if (it == detected.end()) {
         const std::string det_dir =
@@ -283,7 +287,8 @@ int Run(const Opts& o) {
     std::string seeds_table = "scenario (all renders)              " + config_head +
                               "renders  warned  tca_s min  median  max     false\n";
     for (const std::string& scen : scenarios)
-      for (const std::string& cfg : configs) {
+      for (const Config& config : configs) {
+        const std::string& cfg = config.name;
         const aw::SeedSummary sm = aw::SummarizeRenders(by_scenario[{scen, cfg}]);
         char line[512];
         std::snprintf(line, sizeof line, "%-35s %-*s %-8d %-7s %-10s %-7s %-7s %d\n", scen.c_str(),
