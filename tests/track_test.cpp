@@ -4,6 +4,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -657,20 +658,100 @@ TEST(Tracker, FailedWarningTestsNameWhatTheModeNeeds) {
   EXPECT_EQ(FailedWarningTests(t, WarningMode::kProbability), "shown");
 }
 
-TEST(TrackLog, RowEndsWithTheSizeRatioAndTheFailingTests) {
+TEST(TrackLog, RowEndsWithTheTestValuesAndTheFailingTests) {
   TrackFrame f;
   TrackReport r;
   r.id = 4;
   r.size_over_past_peak = 0.95;
+  r.side_growth_per_s = 0.5;
+  r.side_growth_sigma_per_s = 0.25;
+  r.show_hit_ratio = 0.35;
   r.warning_blocked_by = "probability|new_size";
   f.tracks.push_back(r);
   std::string log;
   AppendTrackLog(f, &log);
   ASSERT_GE(log.size(), 1u);
-  EXPECT_NE(log.find(",0,0.95,probability|new_size\n"), std::string::npos) << log;
+  EXPECT_NE(log.find(",0,0.95,0.5,0.25,0.35,probability|new_size\n"), std::string::npos) << log;
   // The header names the same columns.
   const std::string header = kTrackLogHeader;
-  EXPECT_NE(header.find(",warning,size_over_past_peak,warning_blocked_by\n"), std::string::npos);
+  EXPECT_NE(header.find(",warning,size_over_past_peak,side_growth_per_s,side_growth_sigma_per_s,"
+                        "show_hit_ratio,warning_blocked_by\n"),
+            std::string::npos);
+  // Unknown values are empty fields.
+  r.side_growth_per_s = r.side_growth_sigma_per_s = std::numeric_limits<double>::quiet_NaN();
+  f.tracks = {r};
+  log.clear();
+  AppendTrackLog(f, &log);
+  EXPECT_NE(log.find(",0.95,,,0.35,"), std::string::npos) << log;
+}
+
+// What an analyst reads for each test of the decision: the value against its bound, whether the
+// configured mode uses the test at all, and the verdict the tracker reached.
+TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
+  Params p;  // mode both, probability > 0.55, growth >= 3.5 sigma, tau <= 5 s, side >= 3 sigma
+  TrackReport r;
+  r.state = TrackState::kConfirmed;
+  r.show_hit_ratio = 0.35;
+  r.probability = 0.6;
+  r.growth_per_s = 0.8;
+  r.growth_sigma_per_s = 0.2;
+  r.ttc_s = 1.25;
+  r.side_growth_per_s = 0.3;
+  r.side_growth_sigma_per_s = 0.15;
+  r.size_over_past_peak = std::numeric_limits<double>::quiet_NaN();
+  r.warning_tests.shown = false;
+  r.warning_tests.probability = true;
+  r.warning_tests.growth_z = true;
+  r.warning_tests.ttc = true;
+  r.warning_tests.side_growth = false;
+  const std::vector<WarningTestLine> lines = DescribeWarningTests(r, p);
+  ASSERT_EQ(lines.size(), 7u);
+  const char* names[] = {"shown",       "probability", "growth_z", "ttc",
+                         "side_growth", "new_size",    "bearing"};
+  for (size_t i = 0; i < lines.size(); ++i) EXPECT_STREQ(lines[i].name, names[i]);
+  EXPECT_EQ(lines[0].text, "detected in 0.35 of the last 20 frames (>= 0.50)");
+  EXPECT_FALSE(lines[0].holds);
+  EXPECT_EQ(lines[1].text, "p 0.600 (> 0.55)");
+  EXPECT_EQ(lines[2].text, "z 4.00 (>= 3.50), growth 0.800/s");
+  EXPECT_EQ(lines[3].text, "tau 1.25 s (<= 5.00 s)");
+  EXPECT_EQ(lines[4].text, "z 2.00 (>= 3.00), smaller side 0.300/s");
+  EXPECT_FALSE(lines[4].holds);
+  EXPECT_EQ(lines[5].text, "no size has left the looming window yet");
+  EXPECT_EQ(lines[6].text, "off (warning.max_bearing_rate_px_s = 0)");
+  for (size_t i = 0; i < 6; ++i) EXPECT_TRUE(lines[i].used) << names[i];
+  EXPECT_FALSE(lines[6].used);
+  // The paper's probability decision uses no looming test; a tentative track is never shown.
+  p.warning.mode = WarningMode::kProbability;
+  r.state = TrackState::kTentative;
+  const std::vector<WarningTestLine> paper = DescribeWarningTests(r, p);
+  EXPECT_TRUE(paper[0].used && paper[1].used);
+  for (size_t i = 2; i < paper.size(); ++i) EXPECT_FALSE(paper[i].used) << names[i];
+  EXPECT_EQ(paper[0].text, "tentative (only confirmed or coasting tracks are shown)");
+}
+
+// The reports carry the smaller side's growth fit while the side-growth test is on (and nothing
+// when it is off), and the growth of a box growing on both axes is that of its size.
+TEST(Tracker, ReportsTheSmallerSidesGrowthFit) {
+  auto last = [](double side_z) {
+    Params p;
+    p.warning.min_side_growth_z = side_z;
+    Tracker tr(p);
+    TrackReport out;
+    for (int k = 0; k < 40; ++k) {
+      const double s = 10 * std::exp(0.5 * k / 30.0);  // 0.5 / s on both axes
+      const TrackFrame f = Feed(&tr, k, {Det(300, 200, 2 * s, s)});
+      if (const TrackReport* r = WithDetection(f)) out = *r;
+    }
+    return out;
+  };
+  const TrackReport on = last(3.0);
+  ASSERT_TRUE(std::isfinite(on.side_growth_per_s));
+  EXPECT_NEAR(on.side_growth_per_s, 0.5, 0.05);
+  EXPECT_NEAR(on.side_growth_per_s, on.growth_per_s, 0.05);
+  EXPECT_GT(on.side_growth_sigma_per_s, 0);
+  const TrackReport off = last(0.0);
+  EXPECT_TRUE(std::isnan(off.side_growth_per_s));
+  EXPECT_TRUE(std::isnan(off.side_growth_sigma_per_s));
 }
 
 // The past peak is carried through the homographies as the window is. The camera zooms out by
@@ -1015,6 +1096,16 @@ TEST(Tracker, ShowWindowHidesAFlickeringClutterTrack) {
       const TrackFrame f = Feed(&tr, k, d);
       for (const TrackReport& r : f.tracks) {
         const bool clutter = std::abs(r.kalman_box_px.x + r.kalman_box_px.width / 2 - 80) < 10;
+        // The reported ratio is the one the rule reads: 8 or 9 of 20 for the clutter, 18 of 20
+        // for the target (the window off: none).
+        if (k >= 20 && r.state != TrackState::kDeleted) {
+          if (window == 0)
+            EXPECT_TRUE(std::isnan(r.show_hit_ratio));
+          else if (clutter)
+            EXPECT_TRUE(r.show_hit_ratio >= 0.4 && r.show_hit_ratio <= 0.45) << r.show_hit_ratio;
+          else
+            EXPECT_DOUBLE_EQ(r.show_hit_ratio, 0.9);
+        }
         if (!r.shown) continue;
         if (k >= 20) (clutter ? clutter_shown : target_shown) += 1;
         if (clutter && r.warning) ++clutter_warned;

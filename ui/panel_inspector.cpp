@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <string>
 
+#include "core/track/tracker.hpp"
 #include "ui/panels.hpp"
 
 namespace aw::ui {
@@ -98,6 +99,35 @@ void DrawInspector(const ViewInput& in) {
                   r.support->confirmed_detections.size());
     else
       ImGui::Text("%zu detections", d.detections.size());
+  }
+
+  if (r.tracks && in.state->selected_track >= 0) {
+    const auto& tracks = r.tracks->tracks;
+    const auto it = std::find_if(tracks.begin(), tracks.end(), [&](const TrackReport& t) {
+      return t.id == in.state->selected_track;
+    });
+    char title[64];
+    std::snprintf(title, sizeof title, "track #%d: the warning decision", in.state->selected_track);
+    Section(title);
+    if (it == tracks.end()) {
+      ImGui::TextDisabled("not alive in this frame");
+    } else {
+      ImGui::Text("%s   %d detections   l %.2f   %s", TrackStateName(it->state), it->detections,
+                  it->log_likelihood, it->warning ? "WARNING" : "no warning");
+      // Each test against its bound; the ones the configured decision does not use are dim.
+      ImGui::PushTextWrapPos(0.0f);
+      for (const WarningTestLine& line : DescribeWarningTests(*it, in.state->params)) {
+        const ImVec4 col = !line.used   ? ImVec4(0.5f, 0.5f, 0.5f, 1)
+                           : line.holds ? ImVec4(0.5f, 0.9f, 0.5f, 1)
+                                        : ImVec4(1.0f, 0.5f, 0.4f, 1);
+        ImGui::TextColored(col, "%-4s %-11s %s",
+                           !line.used   ? "--"
+                           : line.holds ? "ok"
+                                        : "FAIL",
+                           line.name, line.text.c_str());
+      }
+      ImGui::PopTextWrapPos();
+    }
   }
 
   Section("stage timings (ms)");

@@ -61,6 +61,13 @@ struct TrackReport {
   // Current size / largest size before the looming window (warning.min_size_over_past_peak;
   // ratio, NaN while no size has left the window).
   double size_over_past_peak = 0;
+  // The smaller side's growth fit (warning.min_side_growth_z): d log(min(w, h))/dt and its
+  // standard error (1/s); NaN when unknown or the test is off.
+  double side_growth_per_s = 0;
+  double side_growth_sigma_per_s = 0;
+  // Frames with a detection among the last track.show_window_frames (all frames while the track
+  // is younger), as a ratio; NaN when the show window is off.
+  double show_hit_ratio = 0;
   WarningTests warning_tests;  // this frame's tests of the warning decision
   // The tests the configured decision needs that fail (FailedWarningTests); "" = may warn.
   std::string warning_blocked_by;

@@ -63,7 +63,9 @@ void AppendTrackLog(const TrackFrame& f, std::string* log_csv) {
     *log_csv += num(t.probability) + "," + num(t.log_likelihood) + "," + num(t.ttc_s) + "," +
                 num(t.growth_per_s) + "," + num(t.growth_sigma_per_s) + "," +
                 num(t.bearing_rate_px_s) + "," + (t.warning ? "1" : "0") + "," +
-                num(t.size_over_past_peak) + "," + t.warning_blocked_by + "\n";
+                num(t.size_over_past_peak) + "," + num(t.side_growth_per_s) + "," +
+                num(t.side_growth_sigma_per_s) + "," + num(t.show_hit_ratio) + "," +
+                t.warning_blocked_by + "\n";
   }
 }
 

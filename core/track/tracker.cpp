@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "core/common/stats.hpp"
@@ -31,6 +32,66 @@ std::string FailedWarningTests(const WarningTests& t, WarningMode mode) {
   add(looming, t.side_growth, "side_growth");
   add(looming, t.new_size, "new_size");
   add(looming, t.bearing, "bearing");
+  return out;
+}
+
+std::vector<WarningTestLine> DescribeWarningTests(const TrackReport& r, const Params& p) {
+  const WarningParams& w = p.warning;
+  const WarningTests& t = r.warning_tests;
+  const bool probability = w.mode != WarningMode::kLooming;
+  const bool looming = w.mode != WarningMode::kProbability;
+  std::vector<WarningTestLine> out;
+  char b[160];
+  auto add = [&](const char* name, bool used, bool holds) {
+    out.push_back({name, used, holds, b});
+  };
+  if (r.state != TrackState::kConfirmed && r.state != TrackState::kCoasting)
+    std::snprintf(b, sizeof b, "%s (only confirmed or coasting tracks are shown)",
+                  TrackStateName(r.state));
+  else if (!std::isfinite(r.show_hit_ratio))
+    std::snprintf(b, sizeof b, "confirmed or coasting (track.show_window_frames off)");
+  else
+    std::snprintf(b, sizeof b, "detected in %.2f of the last %d frames (>= %.2f)", r.show_hit_ratio,
+                  p.track.show_window_frames, p.track.show_min_hit_ratio);
+  add("shown", true, t.shown);
+  std::snprintf(b, sizeof b, "p %.3f (> %.2f)", r.probability, w.probability_threshold);
+  add("probability", probability, t.probability);
+  if (std::isfinite(r.growth_per_s))
+    std::snprintf(b, sizeof b, "z %.2f (>= %.2f), growth %.3f/s",
+                  r.growth_per_s / r.growth_sigma_per_s, w.min_growth_z, r.growth_per_s);
+  else
+    std::snprintf(b, sizeof b, "no looming fit yet (needs %d detections)", p.looming.min_frames);
+  add("growth_z", looming, t.growth_z);
+  if (std::isfinite(r.ttc_s))
+    std::snprintf(b, sizeof b, "tau %.2f s (<= %.2f s)", r.ttc_s, w.max_ttc_s);
+  else
+    std::snprintf(b, sizeof b, "tau unknown: no growth");
+  add("ttc", looming, t.ttc);
+  if (w.min_side_growth_z <= 0)
+    std::snprintf(b, sizeof b, "off (warning.min_side_growth_z = 0)");
+  else if (!std::isfinite(r.side_growth_per_s))
+    std::snprintf(b, sizeof b, "no fit of the smaller side yet");
+  else
+    std::snprintf(b, sizeof b, "z %.2f (>= %.2f), smaller side %.3f/s",
+                  r.side_growth_per_s / r.side_growth_sigma_per_s, w.min_side_growth_z,
+                  r.side_growth_per_s);
+  add("side_growth", looming && w.min_side_growth_z > 0, t.side_growth);
+  if (w.min_size_over_past_peak <= 0)
+    std::snprintf(b, sizeof b, "off (warning.min_size_over_past_peak = 0)");
+  else if (!std::isfinite(r.size_over_past_peak))
+    std::snprintf(b, sizeof b, "no size has left the looming window yet");
+  else
+    std::snprintf(b, sizeof b, "%.2f x the largest size before the window (>= %.2f)",
+                  r.size_over_past_peak, w.min_size_over_past_peak);
+  add("new_size", looming && w.min_size_over_past_peak > 0, t.new_size);
+  if (w.max_bearing_rate_px_s <= 0)
+    std::snprintf(b, sizeof b, "off (warning.max_bearing_rate_px_s = 0)");
+  else if (!std::isfinite(r.bearing_rate_px_s))
+    std::snprintf(b, sizeof b, "bearing rate unknown");
+  else
+    std::snprintf(b, sizeof b, "bearing rate %.1f px/s (<= %.1f px/s)", r.bearing_rate_px_s,
+                  w.max_bearing_rate_px_s);
+  add("bearing", looming && w.max_bearing_rate_px_s > 0, t.bearing);
   return out;
 }
 
@@ -268,6 +329,14 @@ bool Tracker::Shown(const Track& t) const {
   return hits >= tp.show_min_hit_ratio * n;
 }
 
+double Tracker::ShowHitRatio(const Track& t) const {
+  const int window = params_.track.show_window_frames;
+  const int n = std::min(t.frames_alive, window);
+  if (window <= 0 || n <= 0) return std::numeric_limits<double>::quiet_NaN();
+  const uint64_t mask = n >= 64 ? ~uint64_t{0} : ((uint64_t{1} << n) - 1);
+  return static_cast<double>(std::popcount(t.hit_bits & mask)) / n;
+}
+
 double Tracker::RecentSizePx(const Track& t) {
   std::vector<double> sizes;
   const size_t n = std::min<size_t>(t.history.size(), kPastRun);
@@ -337,6 +406,10 @@ TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_
   r.bearing_rate_px_s = t.looming.ok ? t.looming.bearing_rate_px_s : nan;
   r.shown = tests.shown;
   r.size_over_past_peak = t.past_peak_px > 0 ? RecentSizePx(t) / t.past_peak_px : nan;
+  const bool side = params_.warning.min_side_growth_z > 0 && t.side_looming.ok;
+  r.side_growth_per_s = side ? t.side_looming.growth_per_s : nan;
+  r.side_growth_sigma_per_s = side ? t.side_looming.growth_sigma_per_s : nan;
+  r.show_hit_ratio = ShowHitRatio(t);
   r.warning_tests = tests;
   r.warning_blocked_by = FailedWarningTests(r.warning_tests, params_.warning.mode);
   r.warning = t.warning;

@@ -36,6 +36,16 @@ std::string FailedWarningTests(const WarningTests& t, WarningMode mode);
 // The warning decision of `mode` on these tests (a track that is not shown never warns).
 bool WarningHolds(const WarningTests& t, WarningMode mode);
 
+// One test of the warning decision as an analyst reads it (DescribeWarningTests).
+struct WarningTestLine {
+  const char* name = "";  // as in FailedWarningTests: "shown", "probability", "growth_z", ...
+  bool used = false;      // the configured decision has the test (warning.mode, switched on)
+  bool holds = false;     // WarningTests' verdict in this frame
+  std::string text;  // the measured value against its bound, e.g. "z 2.10 (>= 3.00), growth 0.52/s"
+};
+// Every test of WarningTests, in its order, for one track report of the tracker run with p.
+std::vector<WarningTestLine> DescribeWarningTests(const TrackReport& r, const Params& p);
+
 class Tracker {
  public:
   explicit Tracker(const Params& params = Params{});
@@ -108,6 +118,8 @@ class Tracker {
   static double RecentSizePx(const Track& t);
   // Confirmed or coasting, and detected often enough lately (track.show_window_frames).
   bool Shown(const Track& t) const;
+  // Detections / frames over the show window (NaN when track.show_window_frames = 0).
+  double ShowHitRatio(const Track& t) const;
   // det_index into dets (the grouped measurements); input_index the input detection reported.
   // tests: this frame's warning tests of t (EvaluateWarningTests).
   TrackReport Report(const Track& t, const WarningTests& tests, bool had_prev,
