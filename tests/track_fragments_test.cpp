@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <utility>
 
 #include "core/track/fragments.hpp"
 #include "core/track/looming.hpp"
@@ -78,6 +79,73 @@ TEST(Fragments, AUnionFarLargerThanThePredictionIsNotClaimed) {
   EXPECT_EQ(GroupFragments(dets, pred, 0.5, 0.0, 3.0).size(), 2u);
 }
 
+TEST(Fragments, ScatteredPiecesThatFillLittleOfTheirUnionAreNotOneMeasurement) {
+  // A track predicted 300 x 300 px (born on clutter spanning the frame) holds four thin posts at
+  // its corners and a compact 30 x 30 target: together they fill 2 % of their union box.
+  const std::vector<Detection> dets = {Box(110, 110, 4, 60), Box(380, 120, 4, 60),
+                                       Box(110, 330, 4, 60), Box(380, 330, 4, 60),
+                                       Box(200, 200, 30, 30)};
+  const std::vector<cv::Rect2d> pred = {cv::Rect2d(100, 100, 300, 300)};
+  EXPECT_EQ(GroupFragments(dets, pred, 0.25, 0.0, 4.0).size(), 1u);
+  EXPECT_EQ(GroupFragments(dets, pred, 0.25, 0.0, 4.0, 0.15).size(), 5u);
+  // A wing in three pieces fills 75 of its 40 x 5 union box: still one measurement.
+  const std::vector<Detection> wing = {Box(101, 51, 12, 3, 30), Box(118, 50, 9, 4, 20),
+                                       Box(130, 52, 11, 3, 25)};
+  const std::vector<cv::Rect2d> wing_pred = {cv::Rect2d(100, 50, 40, 6)};
+  EXPECT_EQ(GroupFragments(wing, wing_pred, 0.25, 0.0, 4.0, 0.15).size(), 1u);
+  EXPECT_EQ(GroupFragments(wing, wing_pred, 0.25, 0.0, 4.0, 0.4).size(), 3u);
+}
+
+// Through the tracker: a 300 x 300 px clutter blob (a mast joined to a building edge) is
+// detected whole for 6 frames and confirmed; then only four thin posts of it remain, and a
+// compact target moves among them. Without the fill test the clutter track claims the posts and
+// the target as one measurement every frame and the target never has a track of its own.
+// Returns the frames from 20 on in which a confirmed track's Kalman box overlaps the target's box
+// at IoU >= 0.5, and *giant: whether a track with a box over 20000 px^2 is still alive at the end.
+int TargetFramesAmongClutter(double min_fill, bool* giant) {
+  Params p;
+  p.track.group_min_fill = min_fill;
+  Tracker tr(p);
+  int hits = 0;
+  *giant = false;
+  for (int k = 0; k < 46; ++k) {
+    std::vector<Detection> d;
+    const cv::Rect2d target(200 + k, 200, 30, 30);
+    if (k < 6) {
+      d.push_back(Box(100, 100, 300, 300, 4000));
+    } else {
+      for (const auto& [x, y] : {std::pair{110, 110}, {380, 120}, {110, 330}, {380, 330}})
+        d.push_back(Box(x, y, 4, 60));
+      d.push_back(Box(target.x, target.y, 30, 30, 700));
+    }
+    TrackerInput in;
+    in.frame_index = k;
+    in.time_s = k / 30.0;
+    in.detections = &d;
+    in.homography_ok = true;
+    const TrackFrame f = tr.Step(in);
+    bool on_target = false;
+    for (const TrackReport& r : f.tracks) {
+      if (r.state == TrackState::kDeleted) continue;
+      const cv::Rect2d& b = r.kalman_box_px;
+      const double i = (b & target).area();
+      if (r.state == TrackState::kConfirmed && i >= 0.5 * (b.area() + target.area() - i))
+        on_target = true;
+      if (k == 45 && b.area() > 20000) *giant = true;
+    }
+    if (k >= 20 && on_target) ++hits;
+  }
+  return hits;
+}
+
+TEST(Fragments, FillTestLetsATargetInsideAClutterTrackHaveItsOwnTrack) {
+  bool giant_off = false, giant_on = false;
+  EXPECT_EQ(TargetFramesAmongClutter(0.0, &giant_off), 0);
+  EXPECT_TRUE(giant_off);
+  EXPECT_EQ(TargetFramesAmongClutter(0.15, &giant_on), 26);
+  EXPECT_FALSE(giant_on);
+}
+
 // A 36 x 4 px wing moving 2 px/frame, detected whole in its first `whole_frames` frames, then
 // whole in even frames and as two or three pieces (10-20 px wide, gaps of 2-4 px) in odd
 // frames, plus a separate 8 px target 60 px below.
@@ -85,8 +153,10 @@ struct FragRun {
   std::set<int> wing_ids, other_ids;
   int max_tracks = 0;
 };
-FragRun RunFragmentingWing(double margin_rel, double gap_rel, int whole_frames) {
+FragRun RunFragmentingWing(double margin_rel, double gap_rel, int whole_frames,
+                           double min_fill = 0.0) {
   Params p;
+  p.track.group_min_fill = min_fill;
   p.track.group_margin_rel = margin_rel;
   p.track.group_gap_rel = gap_rel;
   Tracker tr(p);
@@ -142,6 +212,10 @@ TEST(Fragments, TrackerKeepsAFragmentingWingOnOneMeasurementAndOneId) {
   EXPECT_EQ(both.other_ids.size(), 1u);
   EXPECT_EQ(both.max_tracks, 2);
   EXPECT_GT(RunFragmentingWing(0.25, 0.0, 1).wing_ids.size(), 1u);
+  // The wing's pieces fill most of their union box: the fill test leaves them one measurement.
+  const FragRun filled = RunFragmentingWing(0.25, 0.0, 4, 0.15);
+  EXPECT_EQ(filled.wing_ids.size(), 1u);
+  EXPECT_EQ(filled.max_tracks, 2);
 }
 
 TEST(Looming, WeightedHuberFitRecoversSlopeWithTheModelsError) {

@@ -68,8 +68,8 @@ Detection MergeDetections(const std::vector<Detection>& dets, const std::vector<
 
 std::vector<FragmentGroup> GroupFragments(const std::vector<Detection>& dets,
                                           const std::vector<cv::Rect2d>& predicted_px,
-                                          double margin_rel, double gap_rel,
-                                          double max_area_ratio) {
+                                          double margin_rel, double gap_rel, double max_area_ratio,
+                                          double min_fill) {
   const int n = static_cast<int>(dets.size());
   std::vector<int> owner(dets.size(), -1);
   std::vector<std::vector<int>> claimed(predicted_px.size());
@@ -92,6 +92,7 @@ std::vector<FragmentGroup> GroupFragments(const std::vector<Detection>& dets,
       if (in.empty()) continue;
       const Detection u = MergeDetections(dets, in);
       if (u.bbox_px.area() > max_area_ratio * std::max(pred.area(), 1.0)) continue;
+      if (in.size() > 1 && u.area_px < min_fill * u.bbox_px.area()) continue;
       for (int k : in) owner[static_cast<size_t>(k)] = t;
       claimed[static_cast<size_t>(t)] = std::move(in);
     }

@@ -11,7 +11,9 @@
 //     Larger tracks claim first, so a track living on a piece inside a larger track's box
 //     loses its pieces to the larger one (Tracker then ends it: it is merged into the larger).
 //     A group is kept only when its union box is not more than max_area_ratio times the
-//     prediction's area (otherwise the pieces are not one object of the predicted size).
+//     prediction's area (otherwise the pieces are not one object of the predicted size) and,
+//     with min_fill > 0, when two or more pieces fill at least min_fill of their union box
+//     (scattered clutter inside a huge track box is not one object).
 //  2. Gap rule. Of the detections no track claimed, two are one object when the gap between
 //     their boxes (the larger of the x and y separations, 0 when they overlap) is at most
 //     group_gap_rel times the smaller of the two boxes' larger sides (single linkage). Two
@@ -38,11 +40,13 @@ Detection MergeDetections(const std::vector<Detection>& dets, const std::vector<
 
 // Partitions dets into groups (every detection in exactly one group, singletons included),
 // ordered by their smallest piece index. predicted_px: the predicted boxes (current-frame
-// pixels) of the tracks that may claim pieces (rule 1); margin_rel, gap_rel, max_area_ratio
-// as TrackParams (ratios). With both rules off every detection is its own group.
+// pixels) of the tracks that may claim pieces (rule 1); margin_rel, gap_rel, max_area_ratio,
+// min_fill as TrackParams (ratios; min_fill is group_min_fill). With both rules off every
+// detection is its own group.
 std::vector<FragmentGroup> GroupFragments(const std::vector<Detection>& dets,
                                           const std::vector<cv::Rect2d>& predicted_px,
-                                          double margin_rel, double gap_rel, double max_area_ratio);
+                                          double margin_rel, double gap_rel, double max_area_ratio,
+                                          double min_fill = 0.0);
 
 // predicted_px grown on every side by margin_rel times its larger side (at least 1 px).
 cv::Rect2d GrowBox(const cv::Rect2d& predicted_px, double margin_rel);

@@ -77,6 +77,16 @@ struct TrackParams {
   // Gap rule: two unclaimed detections whose boxes are at most this fraction of the smaller
   // box's larger side apart are one measurement (single linkage). Ratio; 0 = off.
   double group_gap_rel = 0.0;
+  // Track rule: a group of two or more pieces is one measurement only when their summed pixel
+  // area fills at least this fraction of their union box. A track born on clutter that spans
+  // the frame (a mast joined to a target, parallax along a building edge) otherwise claims every
+  // detection inside its grown box, the union keeps its box huge, and the real target inside it
+  // never gets a track of its own. Ratio; 0 = off (the default). At 0.15 V_HELICOPTER_007 (a
+  // helicopter before buildings and masts) has the helicopter boxed in 0.70-0.85 of its frames
+  // over three RANSAC seeds, against 0.34-0.69, but with 4-6 track ids against 4-5 and
+  // 2.2-2.5 false boxes per frame against 1.8-2.2; the other real clips and the rendered
+  // scenarios' leads are unchanged (eval-suite --perturb 2).
+  double group_min_fill = 0.0;
   // Ghost rejection (beyond the paper), for a temporal baseline (baseline.frames = N > 1
   // without baseline.ghost_suppression): the difference against frame t-N also shows each
   // moving object where it was in frame t-N (its ghost). A detection is a track's ghost, and is

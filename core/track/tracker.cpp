@@ -510,7 +510,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     for (size_t i = 0; i < tracks_.size(); ++i)
       if (claims[i]) claim_px[i] = pred_px[i];
     for (FragmentGroup& g : GroupFragments(input, claim_px, tp.group_margin_rel, tp.group_gap_rel,
-                                           tp.max_area_ratio)) {
+                                           tp.max_area_ratio, tp.group_min_fill)) {
       grouped.push_back(g.merged);
       input_index.push_back(g.largest_piece);
       owner.push_back(g.pieces.size() > 1 ? g.owner : -1);
