@@ -24,6 +24,16 @@ Detection Box(double x, double y, double w, double h, double area = -1) {
   return d;
 }
 
+// Frame k (30 fps) of a static camera with these detections.
+TrackFrame StepAt(Tracker* tr, int k, const std::vector<Detection>& d) {
+  TrackerInput in;
+  in.frame_index = k;
+  in.time_s = k / 30.0;
+  in.detections = &d;
+  in.homography_ok = true;
+  return tr->Step(in);
+}
+
 TEST(Fragments, PiecesInsideATracksPredictedBoxBecomeOneMeasurement) {
   // A 40 x 6 px wing predicted at (100, 50); detected as three pieces and one far clutter blob.
   const std::vector<Detection> dets = {Box(300, 300, 5, 5), Box(101, 51, 12, 3, 30),
@@ -118,12 +128,7 @@ int TargetFramesAmongClutter(double min_fill, bool* giant) {
         d.push_back(Box(x, y, 4, 60));
       d.push_back(Box(target.x, target.y, 30, 30, 700));
     }
-    TrackerInput in;
-    in.frame_index = k;
-    in.time_s = k / 30.0;
-    in.detections = &d;
-    in.homography_ok = true;
-    const TrackFrame f = tr.Step(in);
+    const TrackFrame f = StepAt(&tr, k, d);
     bool on_target = false;
     for (const TrackReport& r : f.tracks) {
       if (r.state == TrackState::kDeleted) continue;
@@ -175,12 +180,7 @@ FragRun RunFragmentingWing(double margin_rel, double gap_rel, int whole_frames,
       d.push_back(Box(x + 25, y + 1, 11, 3));
     }
     d.push_back(Box(x + 10, y + 60, 8, 8));
-    TrackerInput in;
-    in.frame_index = k;
-    in.time_s = k / 30.0;
-    in.detections = &d;
-    in.homography_ok = true;
-    const TrackFrame f = tr.Step(in);
+    const TrackFrame f = StepAt(&tr, k, d);
     int live = 0;
     for (const TrackReport& r : f.tracks) {
       if (r.state == TrackState::kDeleted) continue;

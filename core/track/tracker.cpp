@@ -67,31 +67,29 @@ std::vector<WarningTestLine> DescribeWarningTests(const TrackReport& r, const Pa
   else
     std::snprintf(b, sizeof b, "tau unknown: no growth");
   add("ttc", looming, t.ttc);
-  if (w.min_side_growth_z <= 0)
-    std::snprintf(b, sizeof b, "off (warning.min_side_growth_z = 0)");
-  else if (!std::isfinite(r.side_growth_per_s))
-    std::snprintf(b, sizeof b, "no fit of the smaller side yet");
-  else
-    std::snprintf(b, sizeof b, "z %.2f (>= %.2f), smaller side %.3f/s",
-                  r.side_growth_per_s / r.side_growth_sigma_per_s, w.min_side_growth_z,
-                  r.side_growth_per_s);
-  add("side_growth", looming && w.min_side_growth_z > 0, t.side_growth);
-  if (w.min_size_over_past_peak <= 0)
-    std::snprintf(b, sizeof b, "off (warning.min_size_over_past_peak = 0)");
-  else if (!std::isfinite(r.size_over_past_peak))
-    std::snprintf(b, sizeof b, "no size has left the looming window yet");
-  else
-    std::snprintf(b, sizeof b, "%.2f x the largest size before the window (>= %.2f)",
-                  r.size_over_past_peak, w.min_size_over_past_peak);
-  add("new_size", looming && w.min_size_over_past_peak > 0, t.new_size);
-  if (w.max_bearing_rate_px_s <= 0)
-    std::snprintf(b, sizeof b, "off (warning.max_bearing_rate_px_s = 0)");
-  else if (!std::isfinite(r.bearing_rate_px_s))
-    std::snprintf(b, sizeof b, "bearing rate unknown");
-  else
-    std::snprintf(b, sizeof b, "bearing rate %.1f px/s (<= %.1f px/s)", r.bearing_rate_px_s,
-                  w.max_bearing_rate_px_s);
-  add("bearing", looming && w.max_bearing_rate_px_s > 0, t.bearing);
+  // The switchable looming tests: b holds the measured value's text when it is known.
+  auto switchable = [&](const char* name, const char* param, bool on, bool known,
+                        const char* unknown, bool holds) {
+    if (!on)
+      std::snprintf(b, sizeof b, "off (warning.%s = 0)", param);
+    else if (!known)
+      std::snprintf(b, sizeof b, "%s", unknown);
+    add(name, looming && on, holds);
+  };
+  std::snprintf(b, sizeof b, "z %.2f (>= %.2f), smaller side %.3f/s",
+                r.side_growth_per_s / r.side_growth_sigma_per_s, w.min_side_growth_z,
+                r.side_growth_per_s);
+  switchable("side_growth", "min_side_growth_z", w.min_side_growth_z > 0,
+             std::isfinite(r.side_growth_per_s), "no fit of the smaller side yet", t.side_growth);
+  std::snprintf(b, sizeof b, "%.2f x the largest size before the window (>= %.2f)",
+                r.size_over_past_peak, w.min_size_over_past_peak);
+  switchable("new_size", "min_size_over_past_peak", w.min_size_over_past_peak > 0,
+             std::isfinite(r.size_over_past_peak), "no size has left the looming window yet",
+             t.new_size);
+  std::snprintf(b, sizeof b, "bearing rate %.1f px/s (<= %.1f px/s)", r.bearing_rate_px_s,
+                w.max_bearing_rate_px_s);
+  switchable("bearing", "max_bearing_rate_px_s", w.max_bearing_rate_px_s > 0,
+             std::isfinite(r.bearing_rate_px_s), "bearing rate unknown", t.bearing);
   return out;
 }
 
