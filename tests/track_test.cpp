@@ -692,6 +692,7 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   TrackReport r;
   r.state = TrackState::kConfirmed;
   r.show_hit_ratio = 0.35;
+  r.show_frames = 20;
   r.probability = 0.6;
   r.growth_per_s = 0.8;
   r.growth_sigma_per_s = 0.2;
@@ -709,7 +710,7 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   const char* names[] = {"shown",       "probability", "growth_z", "ttc",
                          "side_growth", "new_size",    "bearing"};
   for (size_t i = 0; i < lines.size(); ++i) EXPECT_STREQ(lines[i].name, names[i]);
-  EXPECT_EQ(lines[0].text, "detected in 0.35 of the last 20 frames (>= 0.50)");
+  EXPECT_EQ(lines[0].text, "detected in 0.35 of its last 20 frames (>= 0.50)");
   EXPECT_FALSE(lines[0].holds);
   EXPECT_EQ(lines[1].text, "p 0.600 (> 0.55)");
   EXPECT_EQ(lines[2].text, "z 4.00 (>= 3.50), growth 0.800/s");
@@ -1098,7 +1099,11 @@ TEST(Tracker, ShowWindowHidesAFlickeringClutterTrack) {
         const bool clutter = std::abs(r.kalman_box_px.x + r.kalman_box_px.width / 2 - 80) < 10;
         // The reported ratio is the one the rule reads: 8 or 9 of 20 for the clutter, 18 of 20
         // for the target (the window off: none).
+        // Younger than the window: the ratio is over the frames the track has lived.
+        if (k == 5 && !clutter && r.state != TrackState::kDeleted)
+          EXPECT_EQ(r.show_frames, window == 0 ? 0 : 6);
         if (k >= 20 && r.state != TrackState::kDeleted) {
+          EXPECT_EQ(r.show_frames, window);
           if (window == 0)
             EXPECT_TRUE(std::isnan(r.show_hit_ratio));
           else if (clutter)

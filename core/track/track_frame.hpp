@@ -66,8 +66,9 @@ struct TrackReport {
   double side_growth_per_s = 0;
   double side_growth_sigma_per_s = 0;
   // Frames with a detection among the last track.show_window_frames (all frames while the track
-  // is younger), as a ratio; NaN when the show window is off.
+  // is younger), as a ratio over show_frames of them; NaN (and 0 frames) when the window is off.
   double show_hit_ratio = 0;
+  int show_frames = 0;
   WarningTests warning_tests;  // this frame's tests of the warning decision
   // The tests the configured decision needs that fail (FailedWarningTests); "" = may warn.
   std::string warning_blocked_by;

@@ -51,8 +51,8 @@ std::vector<WarningTestLine> DescribeWarningTests(const TrackReport& r, const Pa
   else if (!std::isfinite(r.show_hit_ratio))
     std::snprintf(b, sizeof b, "confirmed or coasting (track.show_window_frames off)");
   else
-    std::snprintf(b, sizeof b, "detected in %.2f of the last %d frames (>= %.2f)", r.show_hit_ratio,
-                  p.track.show_window_frames, p.track.show_min_hit_ratio);
+    std::snprintf(b, sizeof b, "detected in %.2f of its last %d frames (>= %.2f)", r.show_hit_ratio,
+                  r.show_frames, p.track.show_min_hit_ratio);
   add("shown", true, t.shown);
   std::snprintf(b, sizeof b, "p %.3f (> %.2f)", r.probability, w.probability_threshold);
   add("probability", probability, t.probability);
@@ -316,23 +316,25 @@ void Tracker::Associate(const std::vector<Detection>& dets, const std::vector<in
   for (size_t i = 0; i < nt; ++i) (*track_to_det)[i] = sol[i];
 }
 
+namespace {
+// Detections among the last n frames of a track's hit_bits (n <= 64).
+int RecentHits(uint64_t hit_bits, int n) {
+  const uint64_t mask = n >= 64 ? ~uint64_t{0} : ((uint64_t{1} << n) - 1);
+  return std::popcount(hit_bits & mask);
+}
+}  // namespace
+
 bool Tracker::Shown(const Track& t) const {
   if (t.state != TrackState::kConfirmed && t.state != TrackState::kCoasting) return false;
   const TrackParams& tp = params_.track;
   if (tp.show_window_frames <= 0) return true;
-  const int n = std::min(t.frames_alive, tp.show_window_frames);
+  const int n = ShowFrames(t);
   if (n <= 0) return true;
-  const uint64_t mask = n >= 64 ? ~uint64_t{0} : ((uint64_t{1} << n) - 1);
-  const int hits = std::popcount(t.hit_bits & mask);
-  return hits >= tp.show_min_hit_ratio * n;
+  return RecentHits(t.hit_bits, n) >= tp.show_min_hit_ratio * n;
 }
 
-double Tracker::ShowHitRatio(const Track& t) const {
-  const int window = params_.track.show_window_frames;
-  const int n = std::min(t.frames_alive, window);
-  if (window <= 0 || n <= 0) return std::numeric_limits<double>::quiet_NaN();
-  const uint64_t mask = n >= 64 ? ~uint64_t{0} : ((uint64_t{1} << n) - 1);
-  return static_cast<double>(std::popcount(t.hit_bits & mask)) / n;
+int Tracker::ShowFrames(const Track& t) const {
+  return std::max(0, std::min(t.frames_alive, params_.track.show_window_frames));
 }
 
 double Tracker::RecentSizePx(const Track& t) {
@@ -407,7 +409,10 @@ TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_
   const bool side = params_.warning.min_side_growth_z > 0 && t.side_looming.ok;
   r.side_growth_per_s = side ? t.side_looming.growth_per_s : nan;
   r.side_growth_sigma_per_s = side ? t.side_looming.growth_sigma_per_s : nan;
-  r.show_hit_ratio = ShowHitRatio(t);
+  r.show_frames = ShowFrames(t);
+  r.show_hit_ratio =
+      r.show_frames > 0 ? static_cast<double>(RecentHits(t.hit_bits, r.show_frames)) / r.show_frames
+                        : nan;
   r.warning_tests = tests;
   r.warning_blocked_by = FailedWarningTests(r.warning_tests, params_.warning.mode);
   r.warning = t.warning;

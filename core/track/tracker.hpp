@@ -118,8 +118,9 @@ class Tracker {
   static double RecentSizePx(const Track& t);
   // Confirmed or coasting, and detected often enough lately (track.show_window_frames).
   bool Shown(const Track& t) const;
-  // Detections / frames over the show window (NaN when track.show_window_frames = 0).
-  double ShowHitRatio(const Track& t) const;
+  // Frames of the show window: track.show_window_frames, fewer while the track is younger (0 when
+  // the window is off).
+  int ShowFrames(const Track& t) const;
   // det_index into dets (the grouped measurements); input_index the input detection reported.
   // tests: this frame's warning tests of t (EvaluateWarningTests).
   TrackReport Report(const Track& t, const WarningTests& tests, bool had_prev,
