@@ -5,8 +5,7 @@
 // detection once per clip and per distinct set of detection parameters, tracking per
 // configuration, scores each run (core/eval/track_eval.hpp) and prints the table. Configurations:
 // "paper" (the method as written), "beyond" (every beyond-the-paper part on), "default" (the
-// parameters given by
-// --params/--set, i.e. the shipped defaults).
+// parameters given by --params/--set, i.e. the shipped defaults).
 //
 // Detections are kept in DIR/detect/CLIP (the --params/--set detection parameters) and
 // DIR/detect-CONFIG/CLIP (a configuration whose overrides change a detection parameter, e.g.

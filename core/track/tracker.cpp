@@ -326,11 +326,9 @@ int RecentHits(uint64_t hit_bits, int n) {
 
 bool Tracker::Shown(const Track& t) const {
   if (t.state != TrackState::kConfirmed && t.state != TrackState::kCoasting) return false;
-  const TrackParams& tp = params_.track;
-  if (tp.show_window_frames <= 0) return true;
-  const int n = ShowFrames(t);
+  const int n = ShowFrames(t);  // 0 when the window is off
   if (n <= 0) return true;
-  return RecentHits(t.hit_bits, n) >= tp.show_min_hit_ratio * n;
+  return RecentHits(t.hit_bits, n) >= params_.track.show_min_hit_ratio * n;
 }
 
 int Tracker::ShowFrames(const Track& t) const {
