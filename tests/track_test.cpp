@@ -1100,16 +1100,18 @@ TEST(Tracker, ShowWindowHidesAFlickeringClutterTrack) {
         // The reported ratio is the one the rule reads: 8 or 9 of 20 for the clutter, 18 of 20
         // for the target (the window off: none).
         // Younger than the window: the ratio is over the frames the track has lived.
-        if (k == 5 && !clutter && r.state != TrackState::kDeleted)
+        if (k == 5 && !clutter && r.state != TrackState::kDeleted) {
           EXPECT_EQ(r.show_frames, window == 0 ? 0 : 6);
+        }
         if (k >= 20 && r.state != TrackState::kDeleted) {
           EXPECT_EQ(r.show_frames, window);
-          if (window == 0)
+          if (window == 0) {
             EXPECT_TRUE(std::isnan(r.show_hit_ratio));
-          else if (clutter)
+          } else if (clutter) {
             EXPECT_TRUE(r.show_hit_ratio >= 0.4 && r.show_hit_ratio <= 0.45) << r.show_hit_ratio;
-          else
+          } else {
             EXPECT_DOUBLE_EQ(r.show_hit_ratio, 0.9);
+          }
         }
         if (!r.shown) continue;
         if (k >= 20) (clutter ? clutter_shown : target_shown) += 1;
