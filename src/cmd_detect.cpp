@@ -38,7 +38,8 @@ int Run(const Opts& o) {
   aw::DetectRunWriter writer(o.out, o.video, size, info.fps);
   aw::BatchOutput out;
   out.sink = [&](const aw::FrameRow& row, const aw::FrameResult& r) {
-    writer.Add(row, r.confirmed_detections());  // after temporal support (RunBatch)
+    // After temporal support (RunBatch); the weak candidates as the detection stage made them.
+    writer.Add(row, r.confirmed_detections(), r.detection.weak_detections);
   };
   aw::cli::Progress progress("detect", info.frame_count);
   aw::Frame frame;

@@ -122,6 +122,7 @@ std::string DetectionParamsText(const aw::Params& p) {
 struct Detected {
   std::vector<aw::FrameRow> frames;
   std::vector<aw::DetectionRow> dets;
+  std::vector<aw::DetectionRow> weak;  // weak candidates (detect.weak_seed_ratio)
 };
 
 // Detection rows of a clip: reused from det_dir when it holds them for these exact detection
@@ -133,7 +134,7 @@ Detected DetectClip(const std::string& name, const std::string& video, const std
   const std::string key_path = det_dir + "/detect_params.txt";
   const bool have = fs::exists(det_dir + "/frames.csv") && fs::exists(det_dir + "/detections.csv");
   if (have && fs::exists(key_path) && aw::ReadFileText(key_path) == key) {
-    aw::ReadDetectRun(det_dir, &d.frames, &d.dets);
+    aw::ReadDetectRun(det_dir, &d.frames, &d.dets, &d.weak);
     return d;
   }
   if (have)
@@ -144,9 +145,12 @@ Detected DetectClip(const std::string& name, const std::string& video, const std
   aw::EnsureOutputDir(det_dir);
   aw::WriteFileAtomic(det_dir + "/frames.csv", aw::FormatFramesCsv(run.batch.frames));
   aw::WriteFileAtomic(det_dir + "/detections.csv", aw::FormatDetectionsCsv(run.batch.detections));
+  aw::WriteFileAtomic(det_dir + "/" + aw::kWeakDetectionsCsv,
+                      aw::FormatDetectionsCsv(run.batch.weak_detections));
   aw::WriteFileAtomic(key_path, key);
   d.frames = std::move(run.batch.frames);
   d.dets = std::move(run.batch.detections);
+  d.weak = std::move(run.batch.weak_detections);
   return d;
 }
 
@@ -249,7 +253,7 @@ int Run(const Opts& o) {
       aw::TrackRecorder rec;
       rec.keep_log = true;
       rec.events.video = c.video;
-      aw::RunTrackOnDetections(frames, it->second.dets, params, &rec);
+      aw::RunTrackOnDetections(frames, it->second.dets, params, &rec, &it->second.weak);
       const std::string run_dir = o.out + "/runs/" + cfg + "/" + c.name;
       aw::EnsureOutputDir(run_dir);
       aw::WriteTrackOutputs(run_dir, frames, rec);

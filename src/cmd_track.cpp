@@ -45,8 +45,8 @@ int Run(const Opts& o) {
   aw::EnsureOutputDir(o.out);
   if (!o.from_detect.empty()) {
     std::vector<aw::FrameRow> frames;
-    std::vector<aw::DetectionRow> dets;
-    aw::ReadDetectRun(o.from_detect, &frames, &dets);
+    std::vector<aw::DetectionRow> dets, weak;
+    aw::ReadDetectRun(o.from_detect, &frames, &dets, &weak);
     const bool confirmed = std::any_of(frames.begin(), frames.end(), [](const aw::FrameRow& f) {
       return f.raw_detections != f.detections;
     });
@@ -60,7 +60,7 @@ int Run(const Opts& o) {
     aw::TrackRecorder rec;
     rec.keep_log = o.log;
     rec.events.video = o.video;
-    aw::RunTrackOnDetections(frames, dets, params, &rec);
+    aw::RunTrackOnDetections(frames, dets, params, &rec, &weak);
     aw::WriteTrackOutputs(o.out, frames, rec);
     PrintSummary(rec.events, static_cast<long long>(frames.size()),
                  static_cast<long long>(rec.rows.size()), o.out);

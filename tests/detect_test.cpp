@@ -344,14 +344,20 @@ TEST(Detector, BoxFromRawPixelsDropsTheDilationMarginButKeepsTheJoinedPieces) {
   EXPECT_EQ(out.detections[0].mean_diff, dilated.mean_diff);
 }
 
-TEST(Detector, StrongSeedsKeepTheThinBrightEdgesThatErosionErases) {
-  // A target moving along itself shows only its two edges in the difference: lines 2 px thick
-  // that a 3 px erosion erases. Two such lines 60 grey levels bright (above 2 x the threshold of
-  // 25) and one 30 bright (above the threshold, below twice it).
+// Two lines 2 px thick that a 3 px erosion erases: one at (100, 100) 60 grey levels bright (above
+// 2 x the threshold of 25), one at (200, 60) 30 bright (above the threshold, below twice it).
+FlatPair WithThinLines() {
   FlatPair f;
   f.Add({100, 100, 14, 2}, 60);
-  f.Add({100, 107, 14, 2}, 60);
   f.Add({200, 60, 14, 2}, 30);
+  return f;
+}
+
+TEST(Detector, StrongSeedsKeepTheThinBrightEdgesThatErosionErases) {
+  // A target moving along itself shows only its two edges in the difference: the thin lines, and
+  // a second bright one 7 px below the first.
+  FlatPair f = WithThinLines();
+  f.Add({100, 107, 14, 2}, 60);
   Detector det;
   DetectParams p = FixedAt25();
   p.dilate_iterations = 0;
@@ -377,6 +383,46 @@ TEST(Detector, StrongSeedsKeepTheThinBrightEdgesThatErosionErases) {
   EXPECT_FALSE(p.Check(&errors));
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_NE(errors[0].find("detect.strong_seed_ratio"), std::string::npos) << errors[0];
+}
+
+TEST(Detector, WeakCandidatesAreTheStrongComponentsErosionErasedAndNeverDetections) {
+  // The thin lines, and a 12 x 8 target that survives the erosion.
+  FlatPair f = WithThinLines();
+  f.Add({40, 40, 12, 8}, 60);
+  Detector det;
+  DetectParams p = FixedAt25();
+  DetectionFrame out;
+  det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+  ASSERT_EQ(out.detections.size(), 1u);
+  EXPECT_TRUE(out.weak_detections.empty());  // off by default
+  const Detection kept = out.detections[0];
+  p.weak_seed_ratio = 2;
+  det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+  // The detections do not change; the bright line is a weak candidate, dilated as a detection
+  // is (two 5 x 5 passes reach 4 px per side), its area and mean difference the dilated
+  // component's.
+  ASSERT_EQ(out.detections.size(), 1u);
+  EXPECT_EQ(out.detections[0].bbox_px, kept.bbox_px);
+  ASSERT_EQ(out.weak_detections.size(), 1u);
+  const Detection& w = out.weak_detections[0];
+  EXPECT_EQ(w.bbox_px, cv::Rect2d(96, 96, 22, 10));
+  EXPECT_NEAR(w.centroid_px.x, 106.5, 1e-9);
+  EXPECT_NEAR(w.centroid_px.y, 100.5, 1e-9);
+  EXPECT_GT(w.area_px, 14 * 2);
+  EXPECT_NEAR(w.mean_diff, 60.0 * 28 / w.area_px, 1e-9);
+  p.weak_seed_ratio = 2.5;  // 62.5: the line is not strong enough
+  det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+  EXPECT_TRUE(out.weak_detections.empty());
+  p.weak_seed_ratio = 1;  // both lines; the surviving target is never a weak candidate
+  det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+  ASSERT_EQ(out.weak_detections.size(), 2u);
+  EXPECT_EQ(out.weak_detections[0].bbox_px, cv::Rect2d(196, 56, 22, 10));
+  EXPECT_EQ(out.weak_detections[1].bbox_px, cv::Rect2d(96, 96, 22, 10));
+  std::vector<std::string> errors;
+  p.weak_seed_ratio = 0.5;
+  EXPECT_FALSE(p.Check(&errors));
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("detect.weak_seed_ratio"), std::string::npos) << errors[0];
 }
 
 TEST(Detector, TiledNoiseHoldsSmoothRegionsToTheirOwnNoiseLevel) {

@@ -187,7 +187,9 @@ TEST(StreamingWriters, TrackAndDetectFilesEqualTheInMemoryWritersByteForByte) {
   // One streamed run: every file written as the frames come; the rows seen are kept by the test
   // only, to write the same frames with the in-memory writers.
   std::vector<FrameRow> rows;
-  std::vector<DetectionRow> dets;
+  std::vector<DetectionRow> dets, weak;
+  Params params;
+  params.detect.weak_seed_ratio = 1.5;  // weak candidates too, in their own file
   TrackRecorder rec;
   rec.keep_log = true;
   TrackRun run;
@@ -201,11 +203,14 @@ TEST(StreamingWriters, TrackAndDetectFilesEqualTheInMemoryWritersByteForByte) {
     };
     int shown = 0;
     VideoSource src(clip);
-    RunTrackOnFrames(ClipFrames(&src, kFrames), 30.0, kFrames, Params{}, &run, {},
+    RunTrackOnFrames(ClipFrames(&src, kFrames), 30.0, kFrames, params, &run, {},
                      [&](const FrameResultPtr& r, const TrackFrame&) {
-                       det_writer.Add(rows.back(), r->detection.detections);
+                       det_writer.Add(rows.back(), r->detection.detections,
+                                      r->detection.weak_detections);
                        for (const Detection& d : r->detection.detections)
                          dets.push_back({r->frame_index, d});
+                       for (const Detection& d : r->detection.weak_detections)
+                         weak.push_back({r->frame_index, d});
                        ++shown;
                      });
     EXPECT_EQ(shown, kFrames);
@@ -226,17 +231,34 @@ TEST(StreamingWriters, TrackAndDetectFilesEqualTheInMemoryWritersByteForByte) {
   ASSERT_GT(rec.rows.size(), 20u)
       << "the clip's aircraft must be tracked for the test to mean anything";
   ASSERT_GT(dets.size(), 20u);
+  ASSERT_GT(weak.size(), 0u);
   WriteTrackOutputs(kept.path(), rows, rec);
-  WriteDetectRun(det_kept.path(), clip, {640, 480}, 30.0, rows, dets);
+  WriteDetectRun(det_kept.path(), clip, {640, 480}, 30.0, rows, dets, weak);
   const std::vector<std::string> track_files = {"events.json", "frames.csv", "track_log.csv",
                                                 "tracks.csv"};
   EXPECT_EQ(Names(streamed.path()), track_files);
   for (const std::string& f : track_files)
     EXPECT_EQ(ReadFileText(streamed / f), ReadFileText(kept / f)) << f;
-  const std::vector<std::string> detect_files = {"detections.csv", "frames.csv", "run.json"};
+  const std::vector<std::string> detect_files = {"detections.csv", "frames.csv", "run.json",
+                                                 "weak_detections.csv"};
   EXPECT_EQ(Names(det_streamed.path()), detect_files);
   for (const std::string& f : detect_files)
     EXPECT_EQ(ReadFileText(det_streamed / f), ReadFileText(det_kept / f)) << f;
+  // Read back: the weak candidates apart from the detections, in frame order.
+  std::vector<FrameRow> read_frames;
+  std::vector<DetectionRow> read_dets, read_weak;
+  ReadDetectRun(det_streamed.path(), &read_frames, &read_dets, &read_weak);
+  EXPECT_EQ(read_dets.size(), dets.size());
+  ASSERT_EQ(read_weak.size(), weak.size());
+  for (size_t i = 0; i < weak.size(); ++i) {
+    EXPECT_EQ(read_weak[i].frame_index, weak[i].frame_index);
+    EXPECT_NEAR(read_weak[i].det.bbox_px.x, weak[i].det.bbox_px.x, 1e-6);
+  }
+  // A folder without the file (written before weak candidates existed) reads as none.
+  std::filesystem::remove(det_streamed / "weak_detections.csv");
+  ReadDetectRun(det_streamed.path(), &read_frames, &read_dets, &read_weak);
+  EXPECT_TRUE(read_weak.empty());
+  EXPECT_EQ(read_dets.size(), dets.size());
   // frames.csv: a header and one line per frame, 1-based.
   const std::string text = ReadFileText(streamed / "frames.csv");
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), kFrames + 1);

@@ -39,19 +39,21 @@ struct ScenarioRun {
   std::vector<GtObject> objects;
   std::vector<MotRow> gt;
   std::vector<DetectionRow> dets;
+  std::vector<DetectionRow> weak;  // the fixture's weak candidates (none in most)
   double fps = 30;
   size_t warnings = 0;  // tracks that warned
 };
 
+// use_weak: track with the fixture's weak candidates (when it has any).
 ScenarioRun RunScenario(const std::string& name, const Params& params = Params{},
-                        const std::string& root = "track_scenarios") {
+                        const std::string& root = "track_scenarios", bool use_weak = true) {
   const std::string fix = FixtureDir(name, root);
   ScenarioRun s;
   std::vector<FrameRow> frames;
-  ReadDetectRun(fix, &frames, &s.dets);
+  ReadDetectRun(fix, &frames, &s.dets, &s.weak);
   TrackRecorder rec;
   rec.events.video = name;
-  RunTrackOnDetections(frames, s.dets, params, &rec);
+  RunTrackOnDetections(frames, s.dets, params, &rec, use_weak ? &s.weak : nullptr);
   test::TempDir dir("track_scenario_" + name);
   const std::string run = dir / "run";
   EnsureOutputDir(run);
@@ -297,6 +299,27 @@ TEST(LongBaselinePreset, WarnsHeavyShake) {
   EXPECT_EQ(s.eval.events.false_warnings, 0);
   ASSERT_EQ(s.eval.events.approaching, 1);
   EXPECT_EQ(s.eval.events.approaching_warned, 1);
+}
+
+// The weak-candidates preset (assets/params/weak_candidates.json, detect.weak_seed_ratio = 2):
+// where erosion erases a small target for a few frames, the track keeps it through the weak
+// candidates instead of ending and starting anew. Its fixtures hold the defaults' detections and
+// the preset's weak candidates; tracked without the weak candidates they are the defaults' run.
+TEST(WeakCandidatesPreset, KeepsSmallTargetsTrackedThroughErosionGapsWithTheSameWarnings) {
+  const Params preset = LoadParamsFile(test::SourceDir() + "/assets/params/weak_candidates.json");
+  for (const char* name : {"approach_with_crossing", "receding_only"}) {
+    SCOPED_TRACE(name);
+    const ScenarioRun with = RunScenario(name, preset, "track_scenarios_weak_candidates");
+    ASSERT_FALSE(with.weak.empty());
+    const ScenarioRun without =
+        RunScenario(name, preset, "track_scenarios_weak_candidates", /*use_weak=*/false);
+    const ScenarioRun shipped = RunScenario(name);
+    EXPECT_EQ(without.eval.mot.idf1, shipped.eval.mot.idf1);
+    EXPECT_GT(with.eval.mot.idf1, without.eval.mot.idf1 + 0.1);
+    EXPECT_LE(with.eval.mot.id_switches, without.eval.mot.id_switches);
+    EXPECT_EQ(with.eval.events.false_warnings, 0);
+    EXPECT_EQ(with.eval.events.approaching_warned, without.eval.events.approaching_warned);
+  }
 }
 
 }  // namespace

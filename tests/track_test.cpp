@@ -1080,6 +1080,92 @@ TEST(Tracker, GhostRejectionDropsTheBaselineGhostOfAMovingTarget) {
   EXPECT_EQ(slow.target_hits, 30);
 }
 
+// Steps tr with detections d and weak candidates weak in frame k (30 fps, no camera motion).
+TrackFrame FeedWithWeak(Tracker* tr, int k, const std::vector<Detection>& d,
+                        const std::vector<Detection>& weak) {
+  TrackerInput in;
+  in.frame_index = k;
+  in.time_s = k / 30.0;
+  in.detections = &d;
+  in.weak_detections = &weak;
+  in.homography_ok = true;
+  return tr->Step(in);
+}
+
+TEST(Tracker, WeakCandidatesKeepAConfirmedTrackDetectedButStartNoTrack) {
+  // A 12 x 8 target moving 2 px a frame is detected in frames 0-9; in frames 10-14 erosion
+  // erased it and only a weak candidate (6 x 4) marks it. A lone weak candidate far away is
+  // there in every frame, and one 80 px off the target's path in frame 10.
+  for (const bool use_weak : {false, true}) {
+    SCOPED_TRACE(use_weak ? "with weak candidates" : "without");
+    Params p;
+    p.track.weak_max_per_frame = 0;  // no limit: frame 10 has three
+    Tracker tr(p);
+    TrackReport at9;
+    for (int k = 0; k < 15; ++k) {
+      std::vector<Detection> d, weak;
+      if (k < 10) d.push_back(Det(100 + 2.0 * k, 100, 12, 8));
+      weak.push_back(Det(400, 200, 6, 4));
+      if (k >= 10 && use_weak) weak.push_back(Det(100 + 2.0 * k, 100, 6, 4));
+      if (k == 10) weak.push_back(Det(100 + 2.0 * k, 180, 6, 4));
+      const TrackFrame f = FeedWithWeak(&tr, k, d, weak);
+      ASSERT_EQ(f.tracks.size(), 1u) << "frame " << k;  // the weak candidates start none
+      const TrackReport& r = f.tracks[0];
+      if (k == 9) at9 = r;
+      if (k < 10) {
+        EXPECT_FALSE(r.detection_weak);
+        continue;
+      }
+      if (!use_weak) {
+        EXPECT_EQ(r.state, k - 9 <= 5 ? TrackState::kCoasting : TrackState::kDeleted);
+        EXPECT_FALSE(r.has_detection);
+        continue;
+      }
+      // Detected through the weak candidate on its path: a hit at its place, no size evidence.
+      EXPECT_EQ(r.state, TrackState::kConfirmed);
+      EXPECT_TRUE(r.has_detection);
+      EXPECT_TRUE(r.detection_weak);
+      EXPECT_EQ(r.detection_index, -1);
+      EXPECT_EQ(r.detection_box_px, Det(100 + 2.0 * k, 100, 6, 4).bbox_px);
+      EXPECT_EQ(r.detections, k + 1);
+      EXPECT_NEAR(r.kalman_box_px.x + r.kalman_box_px.width / 2, 100 + 2.0 * k, 1.0);
+      EXPECT_NEAR(r.kalman_box_px.y + r.kalman_box_px.height / 2, 100, 1.0);
+      EXPECT_EQ(r.log_likelihood, at9.log_likelihood);
+      EXPECT_EQ(r.area_growth, at9.area_growth);
+      EXPECT_TRUE(r.growth_per_s == at9.growth_per_s ||
+                  (std::isnan(r.growth_per_s) && std::isnan(at9.growth_per_s)));
+      EXPECT_DOUBLE_EQ(r.show_hit_ratio, 1.0);
+    }
+  }
+}
+
+TEST(Tracker, AFrameWithMoreWeakCandidatesThanTheLimitUsesNone) {
+  // A confirmed track loses its detection in frame 5; a weak candidate sits on its path, with
+  // `others` more elsewhere in the frame.
+  for (const int others : {1, 2}) {
+    SCOPED_TRACE(std::to_string(others) + " other weak candidates");
+    Tracker tr(Params{});  // track.weak_max_per_frame = 2
+    for (int k = 0; k < 5; ++k) FeedWithWeak(&tr, k, {Det(100 + 2.0 * k, 100, 12, 8)}, {});
+    std::vector<Detection> weak = {Det(110, 100, 6, 4)};
+    for (int i = 0; i < others; ++i) weak.push_back(Det(400, 60 + 100.0 * i, 6, 4));
+    const TrackFrame f = FeedWithWeak(&tr, 5, {}, weak);
+    ASSERT_EQ(f.tracks.size(), 1u);
+    EXPECT_EQ(f.tracks[0].has_detection, others == 1);
+    EXPECT_EQ(f.tracks[0].detection_weak, others == 1);
+    EXPECT_EQ(f.tracks[0].state, others == 1 ? TrackState::kConfirmed : TrackState::kCoasting);
+  }
+}
+
+TEST(Tracker, WeakCandidatesDoNotConfirmATentativeTrack) {
+  Tracker tr(Params{});
+  FeedWithWeak(&tr, 0, {Det(100, 100, 12, 8)}, {});
+  const TrackFrame f = FeedWithWeak(&tr, 1, {}, {Det(102, 100, 6, 4)});
+  ASSERT_EQ(f.tracks.size(), 1u);
+  EXPECT_EQ(f.tracks[0].state, TrackState::kTentative);
+  EXPECT_FALSE(f.tracks[0].has_detection);
+  EXPECT_EQ(f.tracks[0].detections, 1);
+}
+
 TEST(Tracker, ShowWindowHidesAFlickeringClutterTrack) {
   // Clutter at a fixed place detected 3 frames in every 7 (confirmed, then coasting 4 frames,
   // re-detected before the 5-frame coast limit: never deleted), and a target detected in every

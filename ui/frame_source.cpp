@@ -223,6 +223,7 @@ class PipelineProcessor : public FrameProcessor {
           base = redetect_ring_.Advance(f.gray, pf.homography);
         if (bad || !base.usable()) {
           pf.detections.clear();
+          pf.weak_detections.clear();
           pf.row.detections = 0;
           if (!bad) pf.row.threshold = 0;
         } else {
@@ -234,6 +235,7 @@ class PipelineProcessor : public FrameProcessor {
           in.baseline = base;
           FrameResultPtr r = pass_pipe_.Redetect(in, params.detect);
           pf.detections = r->detection.detections;
+          pf.weak_detections = r->detection.weak_detections;
           pf.row.detections = static_cast<int>(pf.detections.size());
           pf.row.threshold = r->detection.threshold_used;
           pf.row.timings.warp_ms = r->timings.warp_ms;
@@ -246,6 +248,7 @@ class PipelineProcessor : public FrameProcessor {
         FrameResultPtr r = bad ? pass_pipe_.ProcessDecodeError(k, f.time_s)
                                : pass_pipe_.Process(k, f.time_s, f.gray);
         pf.detections = r->detection.detections;
+        pf.weak_detections = r->detection.weak_detections;
         pf.homography = r->homography;
         pf.time_s = r->time_s;
         pf.row = SummarizeFrame(*r);
@@ -295,6 +298,7 @@ class PipelineProcessor : public FrameProcessor {
   };
   struct PassFrame {
     std::vector<Detection> detections;
+    std::vector<Detection> weak_detections;  // DetectionFrame::weak_detections
     HomographyResult homography;
     double time_s = 0;
     FrameRow row;            // frames.csv row as `aerowatch track` writes it
@@ -370,6 +374,7 @@ class PipelineProcessor : public FrameProcessor {
     in.frame_index = k;
     in.time_s = pf.time_s;
     in.detections = &support->confirmed_detections;
+    in.weak_detections = &pf.weak_detections;
     in.curr_from_prev = pf.homography.curr_from_prev;
     in.homography_ok = pf.homography.ok;
     auto tf = std::make_shared<TrackFrame>(pass_tracker_.Step(in));

@@ -99,6 +99,9 @@ void DrawInspector(const ViewInput& in) {
                   r.support->confirmed_detections.size());
     else
       ImGui::Text("%zu detections", d.detections.size());
+    if (!d.weak_detections.empty())
+      ImGui::Text("%zu weak candidates (erased by erosion, strong in the difference)",
+                  d.weak_detections.size());
   }
 
   if (r.tracks && in.state->selected_track >= 0) {
@@ -114,6 +117,8 @@ void DrawInspector(const ViewInput& in) {
     } else {
       ImGui::Text("%s   %d detections   l %.2f   %s", TrackStateName(it->state), it->detections,
                   it->log_likelihood, it->warning ? "WARNING" : "no warning");
+      if (it->detection_weak)
+        ImGui::TextDisabled("held by a weak candidate: a hit, no size evidence this frame");
       // Each test against its bound; the ones the configured decision does not use are dim.
       ImGui::PushTextWrapPos(0.0f);
       for (const WarningTestLine& line : DescribeWarningTests(*it, in.state->params)) {

@@ -96,6 +96,20 @@ void DrawRect(ImDrawList* dl, const Transform& t, const cv::Rect2d& r, ImU32 col
   dl->AddRect(a, b, col, 0, 0, thickness);
 }
 
+// Only the corners of r (a quarter of each side): a weak candidate, not a detection.
+void DrawCorners(ImDrawList* dl, const Transform& t, const cv::Rect2d& r, ImU32 col,
+                 float thickness) {
+  const ImVec2 a = t.ToScreen(static_cast<float>(r.x) - 0.5f, static_cast<float>(r.y) - 0.5f);
+  const ImVec2 b = t.ToScreen(static_cast<float>(r.x + r.width) - 0.5f,
+                              static_cast<float>(r.y + r.height) - 0.5f);
+  const float dx = (b.x - a.x) / 4, dy = (b.y - a.y) / 4;
+  for (const ImVec2& c : {a, ImVec2(b.x, a.y), b, ImVec2(a.x, b.y)}) {
+    const float sx = c.x == a.x ? dx : -dx, sy = c.y == a.y ? dy : -dy;
+    dl->AddLine(c, ImVec2(c.x + sx, c.y), col, thickness);
+    dl->AddLine(c, ImVec2(c.x, c.y + sy), col, thickness);
+  }
+}
+
 void Label(ImDrawList* dl, ImVec2 at, ImU32 col, const char* text) {
   const ImVec2 sz = ImGui::CalcTextSize(text);
   dl->AddRectFilled(ImVec2(at.x - 1, at.y - 1), ImVec2(at.x + sz.x + 3, at.y + sz.y + 1),
@@ -232,6 +246,9 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
       DrawRect(dl, t, r.detection.detections[i].bbox_px,
                WithAlpha(colors::kDetection, confirmed ? a : 0.35f * a), confirmed ? 1.5f : 1.0f);
     }
+    // Weak candidates (detect.weak_seed_ratio): corners only.
+    for (const Detection& w : r.detection.weak_detections)
+      DrawCorners(dl, t, w.bbox_px, WithAlpha(colors::kDetection, 0.7f * a), 1.2f);
   }
   if (r.tracks && L(s, Layer::kTracks).visible) {
     const float a = L(s, Layer::kTracks).opacity * stale_dim;
@@ -247,7 +264,9 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
       const float thick = selected ? 3.0f : quiet ? 1.0f : 1.6f;
       if (tr.has_prev_box)
         DrawRect(dl, t, tr.prev_box_px, WithAlpha(colors::kTrackPrevious, ta), 1.2f);
-      if (tr.has_detection)
+      if (tr.has_detection && tr.detection_weak)
+        DrawCorners(dl, t, tr.detection_box_px, WithAlpha(colors::kTrackCurrent, ta), thick);
+      else if (tr.has_detection)
         DrawRect(dl, t, tr.detection_box_px, WithAlpha(colors::kTrackCurrent, ta), thick);
       DrawRect(dl, t, tr.kalman_box_px, WithAlpha(colors::kTrackKalman, ta), thick);
       if (quiet) continue;
@@ -584,6 +603,7 @@ void DrawLayersPanel(const ViewInput& in, CommandQueue* cmds) {
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kTrackCurrent), "current");
   ImGui::SameLine();
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kTrackKalman), "Kalman");
+  ImGui::TextDisabled("Corners only: a weak candidate.");
   ImGui::Separator();
   bool color = s.color;
   if (ImGui::Checkbox("colour frame (C)", &color)) cmds->push_back(cmd::SetColor{color});

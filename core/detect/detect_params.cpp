@@ -32,6 +32,9 @@ const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
                "restore each component that survives erosion whole (opening by reconstruction)"),
       AW_PARAM(S, strong_seed_ratio, K::kFloat, 0.0, 20.0, 0.1,
                "keep whole a component holding a pixel above ratio x threshold (0 = off)"),
+      AW_PARAM(S, weak_seed_ratio, K::kFloat, 0.0, 20.0, 0.1,
+               "an eroded-away component with a pixel above ratio x threshold is a weak candidate "
+               "only unmatched confirmed tracks may take (0 = off)"),
       AW_PARAM(S, dilate_size_px, K::kInt, 1, 31, 1, "dilation kernel side (px)"),
       AW_PARAM(S, dilate_iterations, K::kInt, 0, 10, 1, "dilation passes (0 = off)"),
       AW_PARAM(S, min_area_px, K::kInt, 1, 100000, 1, "smallest blob kept (px^2)"),
@@ -51,6 +54,8 @@ bool DetectParams::Check(std::vector<std::string>* errors) const {
     errors->push_back("detect.min_area_px must not exceed detect.max_area_px");
   if (strong_seed_ratio > 0 && strong_seed_ratio < 1)
     errors->push_back("detect.strong_seed_ratio must be 0 (off) or at least 1");
+  if (weak_seed_ratio > 0 && weak_seed_ratio < 1)
+    errors->push_back("detect.weak_seed_ratio must be 0 (off) or at least 1");
   return errors->size() == before;
 }
 

@@ -57,6 +57,14 @@ struct DetectParams {
   // erases, yet they are far brighter in the difference than the noise that erosion is there to
   // remove. 0 = off (the paper); otherwise at least 1.
   double strong_seed_ratio = 0.0;
+  // Weak candidates (0 = off; otherwise at least 1): a component of the thresholded mask that
+  // erosion removes whole, but that holds a pixel whose difference exceeds this many times the
+  // frame's threshold, is not a detection; after the same dilation it is a weak candidate
+  // (DetectionFrame::weak_detections). It is never reported and never starts a track: only a
+  // confirmed track that no detection matched may take one inside its gate, so a small target
+  // that erosion erased in this frame keeps its evidence while the clutter that erosion is
+  // there to remove still makes no track (the two-tier association of ByteTrack).
+  double weak_seed_ratio = 0.0;
   // Dilation kernel side (px) and iterations; 0 iterations disables dilation.
   int dilate_size_px = 5;
   int dilate_iterations = 2;

@@ -284,6 +284,7 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
   }
   // A component of `labels` (its `label`, `box` in frame pixels, the labels image starting at
   // `offset` in the frame, its stats) becomes a detection when it passes the size filters.
+  std::vector<Detection>* sink = &out->detections;
   const auto emit = [&](const cv::Mat& labels, int label, const cv::Rect& box, cv::Point offset,
                         int area, double cx, double cy) {
     if (area < params.min_area_px || area > params.max_area_px) return;
@@ -315,7 +316,7 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
     det.centroid_px =
         cv::Point2d(ShiftedCentroid(cx, area, offset.x), ShiftedCentroid(cy, area, offset.y));
     det.mean_diff = sum / area;
-    out->detections.push_back(det);
+    sink->push_back(det);
   };
   const bool ghost = base.ghost_requested > 0;
   ghost_ready_ = false;
@@ -354,6 +355,33 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
     }
     emit(labels_, label, box, roi.tl(), area, centroids_.at<double>(label, 0),
          centroids_.at<double>(label, 1));
+  }
+  if (params.weak_seed_ratio > 0 && params.erode_iterations > 0) {
+    // Weak candidates: the components of mask_raw holding a seed above ratio x threshold
+    // that erosion did not keep, dilated and labelled as the kept ones.
+    cv::threshold(diff, weak_seed_, params.weak_seed_ratio * thr, 255, cv::THRESH_BINARY);
+    cv::subtract(weak_seed_, *eroded, weak_seed_);
+    Reconstruct(weak_seed_, mask_raw, &weak_recon_, &morph_scratch_);
+    cv::subtract(weak_recon_, *eroded, weak_recon_);
+    if (params.dilate_iterations > 0)
+      SparseMorphology(cv::MORPH_DILATE, weak_recon_, kernel_dilate_, params.dilate_iterations,
+                       &weak_mask_, &morph_scratch_);
+    else
+      weak_recon_.copyTo(weak_mask_);
+    const cv::Rect weak_box = NonZeroBounds(weak_mask_);
+    if (!weak_box.empty()) {
+      const int nw = cv::connectedComponentsWithStats(weak_mask_(weak_box), labels_, stats_,
+                                                      centroids_, 8, CV_32S);
+      sink = &out->weak_detections;
+      for (int label = 1; label < nw; ++label)
+        emit(labels_, label,
+             cv::Rect(stats_.at<int>(label, cv::CC_STAT_LEFT) + weak_box.x,
+                      stats_.at<int>(label, cv::CC_STAT_TOP) + weak_box.y,
+                      stats_.at<int>(label, cv::CC_STAT_WIDTH),
+                      stats_.at<int>(label, cv::CC_STAT_HEIGHT)),
+             weak_box.tl(), stats_.at<int>(label, cv::CC_STAT_AREA),
+             centroids_.at<double>(label, 0), centroids_.at<double>(label, 1));
+    }
   }
   if (timings) timings->blobs_ms = MsSince(t0);
 

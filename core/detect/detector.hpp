@@ -64,6 +64,7 @@ class Detector {
 
   ImagePool pool_;
   FrameDifferencer differencer_;
+  cv::Mat weak_seed_, weak_recon_, weak_mask_;
   cv::Mat labels_, stats_, centroids_, tmp_, recon_, strong_, kernel_erode_, kernel_dilate_, low_,
       hyst_labels_;
   SparseMorphologyScratch morph_scratch_;

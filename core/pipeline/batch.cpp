@@ -123,6 +123,8 @@ void BatchOutput::Add(const FrameRow& row, const FrameResult& r) {
   }
   frames.push_back(row);
   for (const Detection& d : r.confirmed_detections()) detections.push_back({row.frame_index, d});
+  for (const Detection& d : r.detection.weak_detections)
+    weak_detections.push_back({row.frame_index, d});
 }
 
 void RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,

@@ -39,7 +39,8 @@ using FrameSource = std::function<bool(int index, DecodedFrame* frame)>;
 // the clip (the writers stream the rows into their files).
 struct BatchOutput {
   std::vector<FrameRow> frames;
-  std::vector<DetectionRow> detections;  // confirmed (FrameResult::confirmed_detections)
+  std::vector<DetectionRow> detections;       // confirmed (FrameResult::confirmed_detections)
+  std::vector<DetectionRow> weak_detections;  // DetectionFrame::weak_detections
   std::function<void(const FrameRow& row, const FrameResult& r)> sink;
   long long frames_done = 0;  // rows produced so far, either way
   void Add(const FrameRow& row, const FrameResult& r);

@@ -92,6 +92,8 @@ namespace {
 constexpr const char* kDetectionsCsvHeader = "frame,x,y,w,h,area,mean_diff\n";
 }  // namespace
 
+const char* const kWeakDetectionsCsv = "weak_detections.csv";
+
 std::string FormatFramesCsv(const std::vector<FrameRow>& rows) {
   std::string s = std::string(kFramesCsvHeader) + "\n";
   for (const FrameRow& r : rows) {
@@ -293,40 +295,46 @@ DetectRunWriter::DetectRunWriter(const std::string& dir, const std::string& vide
       size_(size),
       fps_(fps),
       frames_csv_(std::make_unique<AtomicFileWriter>(dir + "/frames.csv")),
-      detections_csv_(std::make_unique<AtomicFileWriter>(dir + "/detections.csv")) {
+      detections_csv_(std::make_unique<AtomicFileWriter>(dir + "/detections.csv")),
+      weak_csv_(std::make_unique<AtomicFileWriter>(dir + "/" + kWeakDetectionsCsv)) {
   frames_csv_->Append(kFramesCsvHeader);
   frames_csv_->Append("\n");
   detections_csv_->Append(kDetectionsCsvHeader);
+  weak_csv_->Append(kDetectionsCsvHeader);
 }
 
 DetectRunWriter::~DetectRunWriter() = default;
 
-void DetectRunWriter::Add(const FrameRow& row, const std::vector<Detection>& detections) {
+void DetectRunWriter::Add(const FrameRow& row, const std::vector<Detection>& detections,
+                          const std::vector<Detection>& weak) {
   frames_csv_->Append(FormatFrameRow(row) + "\n");
   if (!detections.empty())
     detections_csv_->Append(FormatDetectionRows(row.frame_index, detections));
+  if (!weak.empty()) weak_csv_->Append(FormatDetectionRows(row.frame_index, weak));
   ++frames_;
   detections_ += static_cast<long long>(detections.size());
   homography_ok_ += row.homography_ok ? 1 : 0;
 }
 
 bool DetectRunWriter::writable() const {
-  return !frames_csv_->aborted() && !detections_csv_->aborted();
+  return !frames_csv_->aborted() && !detections_csv_->aborted() && !weak_csv_->aborted();
 }
 
 void DetectRunWriter::Commit() {
   AtomicFileWriter run(dir_ + "/run.json");
   run.Append(RunJson(video_, size_, fps_, frames_));
-  CommitAll({&run, frames_csv_.get(), detections_csv_.get()});
+  CommitAll({&run, frames_csv_.get(), detections_csv_.get(), weak_csv_.get()});
 }
 
 void WriteDetectRun(const std::string& dir, const std::string& video, cv::Size size, double fps,
                     const std::vector<FrameRow>& frames,
-                    const std::vector<DetectionRow>& detections) {
+                    const std::vector<DetectionRow>& detections,
+                    const std::vector<DetectionRow>& weak) {
   WriteFileAtomic(dir + "/run.json",
                   RunJson(video, size, fps, static_cast<long long>(frames.size())));
   WriteFileAtomic(dir + "/frames.csv", FormatFramesCsv(frames));
   WriteFileAtomic(dir + "/detections.csv", FormatDetectionsCsv(detections));
+  WriteFileAtomic(dir + "/" + kWeakDetectionsCsv, FormatDetectionsCsv(weak));
 }
 
 }  // namespace aw

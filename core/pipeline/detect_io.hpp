@@ -16,6 +16,8 @@
 //   again over the whole pyramid because they were lost or failed the forward-backward check)
 // DIR/detections.csv, one row per confirmed detection with a header:
 //   frame,x,y,w,h,area,mean_diff        (bbox top-left and size in current-frame pixels)
+// DIR/weak_detections.csv, the same columns, one row per weak candidate
+//   (DetectionFrame::weak_detections; header only when detect.weak_seed_ratio is off)
 #pragma once
 
 #include <memory>
@@ -53,6 +55,8 @@ struct DetectionRow {
   int frame_index = 0;  // 0-based
   Detection det;
 };
+// The weak candidates' file name inside a detect folder.
+extern const char* const kWeakDetectionsCsv;
 
 // The frames.csv header (no newline) and one frame's line (no newline).
 extern const char* const kFramesCsvHeader;
@@ -65,17 +69,18 @@ std::string FormatDetectionsCsv(const std::vector<DetectionRow>& rows);
 
 class AtomicFileWriter;
 
-// Streams a `detect` output folder: frames.csv and detections.csv grow frame by frame under
-// temporary names (AtomicFileWriter); Commit() writes run.json (with the frame count) and renames
-// the three into place. Destroyed without Commit() (a write error, an abort), it leaves no
-// temporary file and the previous files untouched. Holds no per-frame data: the files' bytes
-// go out through a fixed buffer each. Throws aw::Error(kOutputError) naming the file.
+// Streams a `detect` output folder: frames.csv, detections.csv and weak_detections.csv grow frame
+// by frame under temporary names (AtomicFileWriter); Commit() writes run.json (with the frame
+// count) and renames the four into place. Destroyed without Commit() (a write error, an abort), it
+// leaves no temporary file and the previous files untouched. Holds no per-frame data: the files'
+// bytes go out through a fixed buffer each. Throws aw::Error(kOutputError) naming the file.
 class DetectRunWriter {
  public:
   DetectRunWriter(const std::string& dir, const std::string& video, cv::Size size, double fps);
   ~DetectRunWriter();
-  // One frame's row and its detections, in frame order.
-  void Add(const FrameRow& row, const std::vector<Detection>& detections);
+  // One frame's row, its detections and its weak candidates, in frame order.
+  void Add(const FrameRow& row, const std::vector<Detection>& detections,
+           const std::vector<Detection>& weak = {});
   void Commit();
 
   long long frames() const { return frames_; }
@@ -88,15 +93,17 @@ class DetectRunWriter {
   std::string dir_, video_;
   cv::Size size_;
   double fps_ = 0;
-  std::unique_ptr<AtomicFileWriter> frames_csv_, detections_csv_;
+  std::unique_ptr<AtomicFileWriter> frames_csv_, detections_csv_, weak_csv_;
   long long frames_ = 0, detections_ = 0, homography_ok_ = 0;
 };
 
 // Writes a `detect` output folder: DIR/run.json (video, width, height, fps, frames),
-// DIR/frames.csv and DIR/detections.csv (each to a temporary name, then renamed).
+// DIR/frames.csv, DIR/detections.csv and DIR/weak_detections.csv (each to a temporary name, then
+// renamed).
 void WriteDetectRun(const std::string& dir, const std::string& video, cv::Size size, double fps,
                     const std::vector<FrameRow>& frames,
-                    const std::vector<DetectionRow>& detections);
+                    const std::vector<DetectionRow>& detections,
+                    const std::vector<DetectionRow>& weak = {});
 
 // Readers (throw aw::Error(kInputError) naming the file and line). Columns are found by
 // header name; unknown extra columns are ignored.

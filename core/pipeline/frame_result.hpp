@@ -165,6 +165,10 @@ struct DetectionFrame {
   cv::Mat mask_raw;
   cv::Mat mask;
   std::vector<Detection> detections;
+  // Weak candidates (detect.weak_seed_ratio; empty when off): components that erosion removed
+  // whole but that hold a strong difference, dilated as the detections are, in the same
+  // current-frame pixels. Not detections: only the tracker reads them (TrackerInput).
+  std::vector<Detection> weak_detections;
   // Threshold applied to `diff`, grey levels (fixed: the parameter; adaptive: k x sigma, floored).
   double threshold_used = 0;
   // Adaptive mode: robust noise sigma (1.4826 x MAD) of the valid difference, grey levels.

@@ -41,9 +41,12 @@ struct TrackReport {
   // Red: the detection associated in this frame (current-frame pixels), index into the input.
   // With fragment grouping (TrackParams::group_*) the box is the group's union box and the
   // index that of the group's largest piece.
+  // A weak candidate (TrackerInput::weak_detections) rather than a detection: then
+  // detection_index is -1.
   bool has_detection = false;
   cv::Rect2d detection_box_px;
   int detection_index = -1;
+  bool detection_weak = false;
   // Green: the Kalman estimate after this frame's update (current-frame pixels).
   cv::Rect2d kalman_box_px;
   double log_likelihood = 0;  // l_i of eq. 8

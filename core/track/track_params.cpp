@@ -43,6 +43,8 @@ const std::vector<FieldDesc<TrackParams>>& TrackParams::Fields() {
       AW_PARAM(S, group_min_fill, K::kFloat, 0.0, 1.0, 0.01,
                "a track's group of pieces must fill at least this fraction of its union box "
                "(ratio; 0 = off)"),
+      AW_PARAM(S, weak_max_per_frame, K::kInt, 0, 1000, 1,
+               "a frame with more weak candidates than this uses none of them (0 = no limit)"),
       AW_PARAM(S, ghost_radius_rel, K::kFloat, 0.0, 2.0, 0.05,
                "drop a detection this close (fraction of the box side) to where a track was "
                "baseline.frames ago, once the track has moved away: the baseline's ghost "

@@ -87,6 +87,11 @@ struct TrackParams {
   // 2.2-2.5 false boxes per frame against 1.8-2.2; the other real clips and the rendered
   // scenarios' leads are unchanged (eval-suite --perturb 2).
   double group_min_fill = 0.0;
+  // Weak candidates (detect.weak_seed_ratio; beyond the paper): a frame with more of them than
+  // this is taken for clutter (parallax edges, compression noise on textured ground) and none
+  // of its weak candidates is used; 0 = no limit. Clean footage has under one a frame, real
+  // ground clutter 10-16 (detect.weak_seed_ratio = 2).
+  int weak_max_per_frame = 2;
   // Ghost rejection (beyond the paper), for a temporal baseline (baseline.frames = N > 1
   // without baseline.ghost_suppression): the difference against frame t-N also shows each
   // moving object where it was in frame t-N (its ghost). A detection is a track's ghost, and is

@@ -198,6 +198,7 @@ void RunTrackOnFrames(const FrameSource& source, double fps, long long total, co
     in.frame_index = r->frame_index;
     in.time_s = r->time_s;
     in.detections = &r->confirmed_detections();  // RunBatch ran the temporal-support stage
+    in.weak_detections = &r->detection.weak_detections;
     in.curr_from_prev = r->homography.curr_from_prev;
     in.homography_ok = r->homography.ok;
     const auto t0 = std::chrono::steady_clock::now();
@@ -224,10 +225,14 @@ void RunTrackOnFrames(const FrameSource& source, double fps, long long total, co
 }
 
 void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,
-                   std::vector<DetectionRow>* detections) {
+                   std::vector<DetectionRow>* detections, std::vector<DetectionRow>* weak) {
   const std::string fpath = dir + "/frames.csv";
   *frames = ReadFramesCsv(fpath);
   *detections = ReadDetectionsCsv(dir + "/detections.csv");
+  if (weak) {
+    const std::string wpath = dir + "/" + kWeakDetectionsCsv;
+    *weak = std::filesystem::exists(wpath) ? ReadDetectionsCsv(wpath) : std::vector<DetectionRow>{};
+  }
   const CsvTable t = ParseCsvTable(ReadFileText(fpath), fpath);
   const int ct = t.Column("time_s");
   if (ct < 0) throw Error(ExitCode::kInputError, fpath + ": no time_s column");
@@ -243,19 +248,27 @@ FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks) {
 
 void RunTrackOnDetections(const std::vector<FrameRow>& frames,
                           const std::vector<DetectionRow>& detections, const Params& params,
-                          TrackRecorder* rec) {
+                          TrackRecorder* rec, const std::vector<DetectionRow>* weak) {
   Tracker tracker(params);
-  size_t di = 0;
-  std::vector<Detection> dets;
+  static const std::vector<DetectionRow> kNone;
+  const std::vector<DetectionRow>& weak_rows = weak ? *weak : kNone;
+  size_t di = 0, wi = 0;
+  std::vector<Detection> dets, weak_dets;
+  // The rows of frame `index` from rows[*i] on (rows in frame order) into *out.
+  const auto take = [](const std::vector<DetectionRow>& rows, int index, size_t* i,
+                       std::vector<Detection>* out) {
+    out->clear();
+    while (*i < rows.size() && rows[*i].frame_index < index) ++*i;
+    while (*i < rows.size() && rows[*i].frame_index == index) out->push_back(rows[(*i)++].det);
+  };
   for (const FrameRow& f : frames) {
-    dets.clear();
-    while (di < detections.size() && detections[di].frame_index < f.frame_index) ++di;
-    while (di < detections.size() && detections[di].frame_index == f.frame_index)
-      dets.push_back(detections[di++].det);
+    take(detections, f.frame_index, &di, &dets);
+    take(weak_rows, f.frame_index, &wi, &weak_dets);
     TrackerInput in;
     in.frame_index = f.frame_index;
     in.time_s = f.time_s;
     in.detections = &dets;
+    in.weak_detections = &weak_dets;
     in.curr_from_prev = f.curr_from_prev;
     in.homography_ok = f.homography_ok;
     rec->Add(tracker.Step(in));

@@ -115,9 +115,11 @@ void RunTrackOnFrames(const FrameSource& source, double fps, long long total, co
                       const TrackedFrameObserver& on_tracked = {});
 
 // Reads an `aerowatch detect` output folder (frames.csv with time_s and homographies,
-// detections.csv).
+// detections.csv) and, when `weak` is given, weak_detections.csv (detect.weak_seed_ratio; empty
+// when the folder has none).
 void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,
-                   std::vector<DetectionRow>* detections);
+                   std::vector<DetectionRow>* detections,
+                   std::vector<DetectionRow>* weak = nullptr);
 
 // A copy of r whose `tracks` slot holds this frame's tracker output (images stay shared).
 FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks);
@@ -125,9 +127,10 @@ FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks);
 // Tracking alone over the outputs of `aerowatch detect` (frames.csv with the estimated
 // homographies, detections.csv). detections.csv holds the confirmed detections: the
 // temporal-support stage ran in `detect` with that run's support.* parameters and is not run
-// again here (params.support is not used).
+// again here (params.support is not used). `weak` (may be null): the weak candidates
+// (TrackerInput::weak_detections) by frame.
 void RunTrackOnDetections(const std::vector<FrameRow>& frames,
                           const std::vector<DetectionRow>& detections, const Params& params,
-                          TrackRecorder* rec);
+                          TrackRecorder* rec, const std::vector<DetectionRow>* weak = nullptr);
 
 }  // namespace aw

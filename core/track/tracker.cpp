@@ -520,7 +520,9 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     for (size_t k = 0; k < input.size(); ++k) input_index.push_back(static_cast<int>(k));
     owner.assign(input.size(), -1);
   }
-  const std::vector<Detection>& dets = grouping && !input.empty() ? grouped : input;
+  // The measurements: the input or its groups, then (3c) the weak candidates tracks took.
+  std::vector<Detection> measured = grouping && !input.empty() ? std::move(grouped) : input;
+  const std::vector<Detection>& dets = measured;
 
   // 3. Association.
   std::vector<int> track_to_det;
@@ -560,8 +562,51 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     dead_ = std::move(still_dead);
   }
 
+  // 3c. Weak candidates: a confirmed or coasting track left without a detection takes one in
+  // its gate, pairs in increasing distance from the predicted centre (each at most once); none
+  // in a frame with more of them than track.weak_max_per_frame.
+  const size_t strong_count = measured.size();
+  if (in.weak_detections && !in.weak_detections->empty() &&
+      (tp.weak_max_per_frame == 0 ||
+       static_cast<int>(in.weak_detections->size()) <= tp.weak_max_per_frame)) {
+    const std::vector<Detection>& weak = *in.weak_detections;
+    struct Pair {
+      double distance_px;
+      size_t track, weak;
+    };
+    std::vector<Pair> pairs;
+    for (size_t i = 0; i < tracks_.size(); ++i) {
+      const Track& t = tracks_[i];
+      if (track_to_det[i] >= 0 ||
+          (t.state != TrackState::kConfirmed && t.state != TrackState::kCoasting))
+        continue;
+      const Eigen::Vector2d c = t.kf.Centre();
+      for (size_t w = 0; w < weak.size(); ++w)
+        if (InGate(t, weak[w])) {
+          const cv::Point2d wc = CentreOf(weak[w]);
+          pairs.push_back({std::hypot(wc.x - c(0), wc.y - c(1)), i, w});
+        }
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+      return a.distance_px < b.distance_px ||
+             (a.distance_px == b.distance_px &&
+              (a.track < b.track || (a.track == b.track && a.weak < b.weak)));
+    });
+    std::vector<char> used(weak.size(), 0);
+    for (const Pair& p : pairs) {
+      if (track_to_det[p.track] >= 0 || used[p.weak]) continue;
+      used[p.weak] = 1;
+      track_to_det[p.track] = static_cast<int>(measured.size());
+      measured.push_back(weak[p.weak]);
+      input_index.push_back(-1);
+      owner.push_back(-1);
+      det_taken.push_back(1);
+    }
+  }
+
   if (out.ghosts > 0)
-    for (int& k : input_index) k = input_of[static_cast<size_t>(k)];
+    for (int& k : input_index)
+      if (k >= 0) k = input_of[static_cast<size_t>(k)];
   out.frame_index = in.frame_index;
   out.time_s = in.time_s;
   std::vector<Track> next;
@@ -582,6 +627,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     reports.push_back(Report(t, tests, had_prev, prev_box, det_index,
                              det_index >= 0 ? input_index[static_cast<size_t>(det_index)] : -1,
                              dets));
+    reports.back().detection_weak = det_index >= static_cast<int>(strong_count);
   };
 
   for (size_t i = 0; i < tracks_.size(); ++i) {
@@ -619,6 +665,9 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
       continue;
     }
     const Detection& d = dets[static_cast<size_t>(k)];
+    // A weak candidate (3c) is a hit that updates the Kalman box, but its size, cut down by the
+    // erosion that erased it, is no evidence of approach: eq. 8 and the looming fit skip it.
+    const bool weak_hit = static_cast<size_t>(k) >= strong_count;
     const cv::Point2d c = CentreOf(d);
     const double area = AreaOf(d);
     const double delta_d = cv::norm(c - t.ref_centre_px);
@@ -631,7 +680,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
       rel_area = t.last_area_px > 0 ? std::pow(area / t.last_area_px, 1.0 / gap) - 1.0 : 0.0;
       growing = area >= std::pow(tp.min_area_growth, gap) * t.last_area_px;
     }
-    if (tp.reset_on_no_growth && !growing) {
+    if (tp.reset_on_no_growth && !growing && !weak_hit) {
       // Paper, Fig. 3: assumption 3 broken -> this track is reset; the detection starts anew.
       t.state = TrackState::kDeleted;
       finish(t, true, prev_box, -1);
@@ -640,7 +689,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     }
     // Nearest neighbour (assumption 2): no other detection is closer to the track's reference.
     bool nearest = true;
-    for (size_t j = 0; j < dets.size() && nearest; ++j)
+    for (size_t j = 0; j < strong_count && nearest; ++j)
       if (j != static_cast<size_t>(k) && cv::norm(CentreOf(dets[j]) - t.ref_centre_px) < delta_d)
         nearest = false;
     const double p_area = NormalizeAreaChange(rel_area, hp);
@@ -648,7 +697,8 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     const double p_con = ConnectionProbability(p_area, p_dist, hp);
     const bool consecutive = t.misses == 0 || hp.gap_per_frame;
     const double p_obj = (growing && nearest && consecutive) ? 1.0 : hp.p_obj_violation;
-    t.log_likelihood = UpdateLogLikelihood(t.log_likelihood, {HypothesisTerm{p_con, p_obj}}, hp);
+    if (!weak_hit)
+      t.log_likelihood = UpdateLogLikelihood(t.log_likelihood, {HypothesisTerm{p_con, p_obj}}, hp);
 
     const BoxMeas z = MeasFromRect(d.bbox_px);
     if (!t.velocity_init && t.misses == 0) {
@@ -667,7 +717,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     t.last_meas = z;
     t.last_box_px = d.bbox_px;
     t.ref_centre_px = c;
-    t.last_area_px = area;
+    if (!weak_hit) t.last_area_px = area;
     ++t.detections;
     ++t.consecutive_hits;
     t.misses = 0;
@@ -676,7 +726,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     if (t.state == TrackState::kCoasting || t.detections >= need ||
         t.state == TrackState::kConfirmed)
       t.state = TrackState::kConfirmed;
-    t.history.push_back(MakeSample(d, in.time_s));
+    if (!weak_hit) t.history.push_back(MakeSample(d, in.time_s));
     if (tp.ghost_radius_rel > 0) t.recent_boxes_px.emplace_back(in.frame_index, d.bbox_px);
     while (static_cast<int>(t.history.size()) > params_.looming.window_frames) {
       t.past_sizes_px.push_back(t.history.front().size_px);
@@ -726,7 +776,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     next.push_back(t);
   }
 
-  for (size_t k = 0; k < dets.size(); ++k) {
+  for (size_t k = 0; k < strong_count; ++k) {
     if (det_taken[k]) continue;
     Track t = NewTrack(dets[k], in.frame_index, in.time_s);
     finish(t, false, cv::Rect2d(), static_cast<int>(k));

@@ -24,7 +24,10 @@ struct TrackerInput {
   int frame_index = 0;  // 0-based; frames must be fed in increasing order
   double time_s = 0;
   const std::vector<Detection>* detections = nullptr;  // current-frame pixels (may be null)
-  cv::Matx33d curr_from_prev = cv::Matx33d::eye();     // previous -> current frame pixels
+  // Weak candidates (DetectionFrame::weak_detections; may be null): a confirmed or coasting
+  // track that no detection matched takes the nearest one inside its gate; they start no track.
+  const std::vector<Detection>* weak_detections = nullptr;
+  cv::Matx33d curr_from_prev = cv::Matx33d::eye();  // previous -> current frame pixels
   bool homography_ok = false;  // false: curr_from_prev is not used (treated as no motion)
 };
 
