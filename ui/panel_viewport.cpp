@@ -89,19 +89,24 @@ void DrawImageLayer(ImDrawList* dl, const Transform& t, const Texture* tex, ImVe
   dl->AddImage(tex->id, a, b, ImVec2(0, 0), ImVec2(1, 1), ImGui::ColorConvertFloat4ToU32(tint));
 }
 
+// The screen corners (top-left a, bottom-right b) of pixel box r: pixel edges, not centres.
+void ScreenBox(const Transform& t, const cv::Rect2d& r, ImVec2* a, ImVec2* b) {
+  *a = t.ToScreen(static_cast<float>(r.x) - 0.5f, static_cast<float>(r.y) - 0.5f);
+  *b = t.ToScreen(static_cast<float>(r.x + r.width) - 0.5f,
+                  static_cast<float>(r.y + r.height) - 0.5f);
+}
+
 void DrawRect(ImDrawList* dl, const Transform& t, const cv::Rect2d& r, ImU32 col, float thickness) {
-  const ImVec2 a = t.ToScreen(static_cast<float>(r.x) - 0.5f, static_cast<float>(r.y) - 0.5f);
-  const ImVec2 b = t.ToScreen(static_cast<float>(r.x + r.width) - 0.5f,
-                              static_cast<float>(r.y + r.height) - 0.5f);
+  ImVec2 a, b;
+  ScreenBox(t, r, &a, &b);
   dl->AddRect(a, b, col, 0, 0, thickness);
 }
 
 // Only the corners of r (a quarter of each side): a weak candidate, not a detection.
 void DrawCorners(ImDrawList* dl, const Transform& t, const cv::Rect2d& r, ImU32 col,
                  float thickness) {
-  const ImVec2 a = t.ToScreen(static_cast<float>(r.x) - 0.5f, static_cast<float>(r.y) - 0.5f);
-  const ImVec2 b = t.ToScreen(static_cast<float>(r.x + r.width) - 0.5f,
-                              static_cast<float>(r.y + r.height) - 0.5f);
+  ImVec2 a, b;
+  ScreenBox(t, r, &a, &b);
   const float dx = (b.x - a.x) / 4, dy = (b.y - a.y) / 4;
   for (const ImVec2& c : {a, ImVec2(b.x, a.y), b, ImVec2(a.x, b.y)}) {
     const float sx = c.x == a.x ? dx : -dx, sy = c.y == a.y ? dy : -dy;

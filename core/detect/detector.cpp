@@ -64,6 +64,15 @@ cv::Rect NonZeroBounds(const cv::Mat& mask) {
   return cv::Rect(left, top, right - left + 1, bottom - top + 1);
 }
 
+// The box of component `label` in connectedComponentsWithStats' `stats`, in frame pixels when the
+// labelled image starts `offset` px into the frame.
+cv::Rect ComponentBox(const cv::Mat& stats, int label, cv::Point offset) {
+  return cv::Rect(stats.at<int>(label, cv::CC_STAT_LEFT) + offset.x,
+                  stats.at<int>(label, cv::CC_STAT_TOP) + offset.y,
+                  stats.at<int>(label, cv::CC_STAT_WIDTH),
+                  stats.at<int>(label, cv::CC_STAT_HEIGHT));
+}
+
 // A component's centroid in whole-frame coordinates from its centroid in a region starting
 // `offset` px in: OpenCV's value (integer coordinate sum / area) for the whole frame, exactly.
 double ShiftedCentroid(double centroid_in_roi, int area, int offset) {
@@ -322,10 +331,7 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
   ghost_ready_ = false;
   for (int label = 1; label < n; ++label) {
     const int area = stats_.at<int>(label, cv::CC_STAT_AREA);
-    const cv::Rect box(stats_.at<int>(label, cv::CC_STAT_LEFT) + roi.x,
-                       stats_.at<int>(label, cv::CC_STAT_TOP) + roi.y,
-                       stats_.at<int>(label, cv::CC_STAT_WIDTH),
-                       stats_.at<int>(label, cv::CC_STAT_HEIGHT));
+    const cv::Rect box = ComponentBox(stats_, label, roi.tl());
     // Ghost suppression can only shrink a blob: one already too small is dropped as before.
     if (ghost && area >= params.min_area_px) {
       if (base.ghost_usable()) {
@@ -339,12 +345,9 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
         int emitted = 0;
         const size_t before = out->detections.size();
         for (int sl = 1; sl < ns; ++sl) {
-          const cv::Rect sbox(ghost_stats_.at<int>(sl, cv::CC_STAT_LEFT) + box.x,
-                              ghost_stats_.at<int>(sl, cv::CC_STAT_TOP) + box.y,
-                              ghost_stats_.at<int>(sl, cv::CC_STAT_WIDTH),
-                              ghost_stats_.at<int>(sl, cv::CC_STAT_HEIGHT));
-          emit(sub_labels, sl, sbox, box.tl(), ghost_stats_.at<int>(sl, cv::CC_STAT_AREA),
-               ghost_centroids_.at<double>(sl, 0), ghost_centroids_.at<double>(sl, 1));
+          emit(sub_labels, sl, ComponentBox(ghost_stats_, sl, box.tl()), box.tl(),
+               ghost_stats_.at<int>(sl, cv::CC_STAT_AREA), ghost_centroids_.at<double>(sl, 0),
+               ghost_centroids_.at<double>(sl, 1));
         }
         emitted = static_cast<int>(out->detections.size() - before);
         ++out->ghost.checked_blobs;
@@ -374,13 +377,9 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
                                                       centroids_, 8, CV_32S);
       sink = &out->weak_detections;
       for (int label = 1; label < nw; ++label)
-        emit(labels_, label,
-             cv::Rect(stats_.at<int>(label, cv::CC_STAT_LEFT) + weak_box.x,
-                      stats_.at<int>(label, cv::CC_STAT_TOP) + weak_box.y,
-                      stats_.at<int>(label, cv::CC_STAT_WIDTH),
-                      stats_.at<int>(label, cv::CC_STAT_HEIGHT)),
-             weak_box.tl(), stats_.at<int>(label, cv::CC_STAT_AREA),
-             centroids_.at<double>(label, 0), centroids_.at<double>(label, 1));
+        emit(labels_, label, ComponentBox(stats_, label, weak_box.tl()), weak_box.tl(),
+             stats_.at<int>(label, cv::CC_STAT_AREA), centroids_.at<double>(label, 0),
+             centroids_.at<double>(label, 1));
     }
   }
   if (timings) timings->blobs_ms = MsSince(t0);

@@ -1,5 +1,6 @@
 #include "core/track/assignment.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -88,6 +89,21 @@ std::vector<int> SolveAssignment(const CostMatrix& m) {
     if (std::isfinite(cc) && cc < kForbiddenCost) result[static_cast<size_t>(r)] = c;
   }
   return result;
+}
+
+std::vector<int> GreedyAssignment(std::vector<CostPair> pairs, std::size_t rows, std::size_t cols) {
+  std::sort(pairs.begin(), pairs.end(), [](const CostPair& a, const CostPair& b) {
+    return a.cost < b.cost ||
+           (a.cost == b.cost && (a.row < b.row || (a.row == b.row && a.col < b.col)));
+  });
+  std::vector<int> row_to_col(rows, -1);
+  std::vector<char> col_used(cols, 0);
+  for (const CostPair& p : pairs) {
+    if (row_to_col[p.row] >= 0 || col_used[p.col]) continue;
+    row_to_col[p.row] = static_cast<int>(p.col);
+    col_used[p.col] = 1;
+  }
+  return row_to_col;
 }
 
 }  // namespace aw

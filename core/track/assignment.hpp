@@ -24,4 +24,14 @@ inline constexpr double kForbiddenCost = 1e12;
 // forbidden pairs are never returned.
 std::vector<int> SolveAssignment(const CostMatrix& m);
 
+// One candidate pair of a greedy assignment: row, column and its cost.
+struct CostPair {
+  double cost = 0;
+  std::size_t row = 0, col = 0;
+};
+// Greedy one-to-one assignment of `rows` rows to `cols` columns: the pairs are taken in
+// increasing cost (ties by row, then column), each row and column at most once, so each pair
+// taken is the mutual cheapest among what is left. Returns, per row, its column or -1.
+std::vector<int> GreedyAssignment(std::vector<CostPair> pairs, std::size_t rows, std::size_t cols);
+
 }  // namespace aw

@@ -254,11 +254,7 @@ void Tracker::Associate(const std::vector<Detection>& dets, const std::vector<in
     // Greedy nearest neighbour on centre distance from the last detection (or the prediction
     // of a coasting track); pairs taken in increasing distance, so each accepted pair is the
     // mutual nearest among what is left (assumption 2).
-    struct Pair {
-      double d;
-      size_t t, k;
-    };
-    std::vector<Pair> pairs;
+    std::vector<CostPair> pairs;
     for (size_t i = 0; i < nt; ++i) {
       const Track& t = tracks_[i];
       const cv::Point2d ref =
@@ -270,15 +266,7 @@ void Tracker::Associate(const std::vector<Detection>& dets, const std::vector<in
         if (own || d <= MatchDistancePx(t.misses)) pairs.push_back({d, i, k});
       }
     }
-    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
-      return a.d < b.d || (a.d == b.d && (a.t < b.t || (a.t == b.t && a.k < b.k)));
-    });
-    std::vector<char> det_used(nd, 0);
-    for (const Pair& p : pairs) {
-      if ((*track_to_det)[p.t] >= 0 || det_used[p.k]) continue;
-      (*track_to_det)[p.t] = static_cast<int>(p.k);
-      det_used[p.k] = 1;
-    }
+    *track_to_det = GreedyAssignment(std::move(pairs), nt, nd);
     return;
   }
   CostMatrix cm;
@@ -570,11 +558,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
       (tp.weak_max_per_frame == 0 ||
        static_cast<int>(in.weak_detections->size()) <= tp.weak_max_per_frame)) {
     const std::vector<Detection>& weak = *in.weak_detections;
-    struct Pair {
-      double distance_px;
-      size_t track, weak;
-    };
-    std::vector<Pair> pairs;
+    std::vector<CostPair> pairs;  // track, weak candidate, distance (px) from the prediction
     for (size_t i = 0; i < tracks_.size(); ++i) {
       const Track& t = tracks_[i];
       if (track_to_det[i] >= 0 ||
@@ -587,17 +571,11 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
           pairs.push_back({std::hypot(wc.x - c(0), wc.y - c(1)), i, w});
         }
     }
-    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
-      return a.distance_px < b.distance_px ||
-             (a.distance_px == b.distance_px &&
-              (a.track < b.track || (a.track == b.track && a.weak < b.weak)));
-    });
-    std::vector<char> used(weak.size(), 0);
-    for (const Pair& p : pairs) {
-      if (track_to_det[p.track] >= 0 || used[p.weak]) continue;
-      used[p.weak] = 1;
-      track_to_det[p.track] = static_cast<int>(measured.size());
-      measured.push_back(weak[p.weak]);
+    const std::vector<int> taken = GreedyAssignment(std::move(pairs), tracks_.size(), weak.size());
+    for (size_t i = 0; i < taken.size(); ++i) {
+      if (taken[i] < 0) continue;
+      track_to_det[i] = static_cast<int>(measured.size());
+      measured.push_back(weak[static_cast<size_t>(taken[i])]);
       input_index.push_back(-1);
       owner.push_back(-1);
       det_taken.push_back(1);
