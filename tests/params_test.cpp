@@ -284,9 +284,12 @@ TEST(ParamsIo, BundledFastFlowPresetChangesOnlyItsKeys) {
 TEST(ParamsIo, BundledWeakCandidatesPresetChangesOnlyItsKeys) {
   std::vector<std::string> changed;
   const Params preset = LoadPreset("weak_candidates", &changed);
-  EXPECT_EQ(changed, (std::vector<std::string>{"detect.weak_seed_ratio"}));
+  EXPECT_EQ(changed, (std::vector<std::string>{"detect.weak_seed_ratio",
+                                               "warning.max_projected_miss_sizes"}));
   EXPECT_EQ(preset.detect.weak_seed_ratio, 2.0);
   EXPECT_EQ(Params().detect.weak_seed_ratio, 0.0);
+  EXPECT_EQ(preset.warning.max_projected_miss_sizes, 8.0);
+  EXPECT_EQ(Params().warning.max_projected_miss_sizes, 0.0);
   EXPECT_EQ(preset.track.weak_max_per_frame, 2);
 }
 

@@ -640,6 +640,66 @@ TEST(Tracker, NewSizeTestDoesNotWarnOnAFragmentRegrowingToAnEarlierSize) {
   EXPECT_LT(first_warn / 30.0, 13.3 - 2.0);
 }
 
+// warning.max_projected_miss_sizes. A crossing object whose detected blob fills in (sqrt(w h)
+// from 14 to 22 px over 40 frames, then constant: a flapping bird's blob as its wings open)
+// while it drifts across the ground at 2 px per frame (60 px/s): inside the looming window the
+// fill-in reads as an approach (τ about 3 s), but at that bearing rate it would drift about 9 of
+// its sizes before the "collision". Looming-only decision. Returns the warnings; *blocked_by_miss:
+// frames where the miss test alone kept it from warning.
+int WarningsOnAFillingInCrosser(double max_projected_miss_sizes, int* blocked_by_miss = nullptr) {
+  Params p;
+  p.warning.mode = WarningMode::kLooming;
+  p.warning.max_projected_miss_sizes = max_projected_miss_sizes;
+  Tracker tr(p);
+  std::mt19937 rng(29);
+  std::normal_distribution<double> n(0.0, 0.03);
+  int warnings = 0, blocked = 0;
+  for (int k = 0; k < 120; ++k) {
+    const double s = k < 20 ? 14 : k < 60 ? 14 + 8 * (k - 20) / 40.0 : 22;
+    const TrackFrame f = Feed(&tr, k, {Det(60 + 2.0 * k, 200, 1.25 * s * (1 + n(rng)), 0.8 * s)});
+    warnings += static_cast<int>(f.new_warning_ids.size());
+    for (const TrackReport& r : f.tracks)
+      if (r.warning_blocked_by == "miss") {
+        ++blocked;
+        EXPECT_GT(r.projected_miss_sizes, max_projected_miss_sizes);
+      }
+  }
+  if (blocked_by_miss) *blocked_by_miss = blocked;
+  return warnings;
+}
+
+TEST(Tracker, ProjectedMissTestDoesNotWarnOnADriftingObjectThatOnlySeemsToGrow) {
+  int blocked_off = 0, blocked_on = 0;
+  EXPECT_GE(WarningsOnAFillingInCrosser(0.0, &blocked_off), 1)
+      << "the window alone reads an approach";
+  EXPECT_EQ(blocked_off, 0);
+  EXPECT_EQ(WarningsOnAFillingInCrosser(5.0, &blocked_on), 0);
+  EXPECT_GT(blocked_on, 0) << "the reports name the miss test as what keeps it silent";
+  // A true approach on a constant bearing is still warned early with the test on, and so is one
+  // whose line of sight drifts by 0.3 px per frame (a collision course seen against the ground's
+  // flow: about 1 size of drift before the collision at the warning).
+  for (const double drift_px : {0.0, 0.3}) {
+    Params p;
+    p.warning.max_projected_miss_sizes = 5.0;
+    Tracker tr(p);
+    std::mt19937 rng(5);
+    int first_warn = -1;
+    for (int k = 0; k < 360 && first_warn < 0; ++k) {
+      std::vector<Detection> d = ApproachDet(k, 30, 400, 30, &rng);
+      d[0].centroid_px.x += drift_px * k;
+      d[0].bbox_px.x += drift_px * k;
+      const TrackFrame f = Feed(&tr, k, d);
+      if (!f.new_warning_ids.empty()) {
+        first_warn = k;
+        ASSERT_EQ(f.tracks.size(), 1u);
+        EXPECT_LT(std::abs(f.tracks[0].projected_miss_sizes), 5.0) << "drift " << drift_px;
+      }
+    }
+    ASSERT_GE(first_warn, 0) << "drift " << drift_px;
+    EXPECT_LT(first_warn / 30.0, 13.3 - 2.0) << "drift " << drift_px;
+  }
+}
+
 TEST(Tracker, FailedWarningTestsNameWhatTheModeNeeds) {
   WarningTests t;
   t.shown = true;
@@ -706,9 +766,10 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   r.warning_tests.ttc = true;
   r.warning_tests.side_growth = false;
   const std::vector<WarningTestLine> lines = DescribeWarningTests(r, p);
-  ASSERT_EQ(lines.size(), 7u);
+  r.projected_miss_sizes = 3.3;
+  ASSERT_EQ(lines.size(), 8u);
   const char* names[] = {"shown",       "probability", "growth_z", "ttc",
-                         "side_growth", "new_size",    "bearing"};
+                         "side_growth", "new_size",    "bearing",  "miss"};
   for (size_t i = 0; i < lines.size(); ++i) EXPECT_STREQ(lines[i].name, names[i]);
   EXPECT_EQ(lines[0].text, "detected in 0.35 of its last 20 frames (>= 0.50)");
   EXPECT_FALSE(lines[0].holds);
@@ -719,8 +780,16 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   EXPECT_FALSE(lines[4].holds);
   EXPECT_EQ(lines[5].text, "no size has left the looming window yet");
   EXPECT_EQ(lines[6].text, "off (warning.max_bearing_rate_px_s = 0)");
+  EXPECT_EQ(lines[7].text, "off (warning.max_projected_miss_sizes = 0)");
   for (size_t i = 0; i < 6; ++i) EXPECT_TRUE(lines[i].used) << names[i];
   EXPECT_FALSE(lines[6].used);
+  EXPECT_FALSE(lines[7].used);
+  p.warning.max_projected_miss_sizes = 5;
+  const std::vector<WarningTestLine> on = DescribeWarningTests(r, p);
+  EXPECT_EQ(on[7].text, "miss 3.3 sizes: bearing rate x tau / size (<= 5.0)");
+  EXPECT_TRUE(on[7].used);
+  r.projected_miss_sizes = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(DescribeWarningTests(r, p)[7].text, "bearing rate or tau unknown");
   // The paper's probability decision uses no looming test; a tentative track is never shown.
   p.warning.mode = WarningMode::kProbability;
   r.state = TrackState::kTentative;

@@ -27,7 +27,8 @@ struct WarningTests {
   bool side_growth = true;  // warning.min_side_growth_z (smaller side grows too)
   bool new_size = true;     // warning.min_size_over_past_peak (larger than ever before)
   bool bearing = true;      // warning.max_bearing_rate_px_s
-  bool Looming() const { return growth_z && ttc && side_growth && new_size && bearing; }
+  bool miss = true;         // warning.max_projected_miss_sizes (foretold miss distance small)
+  bool Looming() const { return growth_z && ttc && side_growth && new_size && bearing && miss; }
 };
 
 struct TrackReport {
@@ -64,6 +65,9 @@ struct TrackReport {
   // Current size / largest size before the looming window (warning.min_size_over_past_peak;
   // ratio, NaN while no size has left the window).
   double size_over_past_peak = 0;
+  // Bearing rate × τ / current size (warning.max_projected_miss_sizes): the miss distance the
+  // line of sight's drift foretells, in object sizes; NaN when the bearing rate or τ is unknown.
+  double projected_miss_sizes = 0;
   // The smaller side's growth fit (warning.min_side_growth_z): d log(min(w, h))/dt and its
   // standard error (1/s); NaN when unknown or the test is off.
   double side_growth_per_s = 0;

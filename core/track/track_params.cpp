@@ -187,6 +187,9 @@ const std::vector<FieldDesc<WarningParams>>& WarningParams::Fields() {
       AW_PARAM(S, min_size_over_past_peak, K::kFloat, 0.0, 10.0, 0.01,
                "looming: current size / largest size before the looming window must reach "
                "this (ratio; 0 = off)"),
+      AW_PARAM(S, max_projected_miss_sizes, K::kFloat, 0.0, 1000.0, 0.5,
+               "looming: bearing rate x time to collision / size, the miss distance in "
+               "object sizes, must be at most this (sizes; 0 = off)"),
   };
   return fields;
 }

@@ -300,6 +300,19 @@ struct WarningParams {
   // control clip) was warned at frame 211 on such a fragment; with this test its first warning
   // comes at frame 302, when its true box has grown from 23 px (frame 280) to 35 px.
   double min_size_over_past_peak = 1.1;
+  // Projected miss (beyond the paper): the looming evidence also needs the distance the track
+  // would drift before the collision, bearing rate × τ (the compensated bearing rate, px/s,
+  // times the looming τ, s), to be at most this many times its current size (the median of its
+  // last 5 looming samples, px). Range cancels out: the ratio is the miss distance in object
+  // sizes that the line of sight's drift foretells, the detect-and-avoid literature's
+  // range × LOS rate × τ. A bird or crossing object that only seems to grow (a wing beat, a
+  // blob that fills in) drifts across the ground it is seen against: bird_only's flapping bird
+  // at 40 m, at the frame where its looming fit first passed, 54 px/s × τ 4.56 s / 21.6 px =
+  // 11.4 sizes. Every bundled approach's first warning lies at 0.5-2.1 (the ground-relative
+  // bearing rate of an aircraft on a collision course is the ground's own flow at its place:
+  // 7-17 px/s on sky_dominant). Ground clutter does not drift (about 0): this test does not
+  // reject it. Unknown bearing rate or τ passes. Object sizes; 0 disables.
+  double max_projected_miss_sizes = 0.0;
 
   static constexpr const char* kStage = "warning";
   static const std::vector<FieldDesc<WarningParams>>& Fields();

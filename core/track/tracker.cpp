@@ -32,6 +32,7 @@ std::string FailedWarningTests(const WarningTests& t, WarningMode mode) {
   add(looming, t.side_growth, "side_growth");
   add(looming, t.new_size, "new_size");
   add(looming, t.bearing, "bearing");
+  add(looming, t.miss, "miss");
   return out;
 }
 
@@ -90,6 +91,10 @@ std::vector<WarningTestLine> DescribeWarningTests(const TrackReport& r, const Pa
                 w.max_bearing_rate_px_s);
   switchable("bearing", "max_bearing_rate_px_s", w.max_bearing_rate_px_s > 0,
              std::isfinite(r.bearing_rate_px_s), "bearing rate unknown", t.bearing);
+  std::snprintf(b, sizeof b, "miss %.1f sizes: bearing rate x tau / size (<= %.1f)",
+                r.projected_miss_sizes, w.max_projected_miss_sizes);
+  switchable("miss", "max_projected_miss_sizes", w.max_projected_miss_sizes > 0,
+             std::isfinite(r.projected_miss_sizes), "bearing rate or tau unknown", t.miss);
   return out;
 }
 
@@ -331,6 +336,14 @@ double Tracker::RecentSizePx(const Track& t) {
   return Median(std::move(sizes));
 }
 
+double Tracker::ProjectedMissSizes(const Track& t) {
+  const LoomingEstimate& e = t.looming;
+  const double size = RecentSizePx(t);
+  if (!e.ok || !std::isfinite(e.ttc_s) || !std::isfinite(e.bearing_rate_px_s) || !(size > 0))
+    return std::numeric_limits<double>::quiet_NaN();
+  return e.bearing_rate_px_s * e.ttc_s / size;
+}
+
 WarningTests Tracker::EvaluateWarningTests(const Track& t, double probability) const {
   const WarningParams& w = params_.warning;
   WarningTests r;
@@ -346,6 +359,10 @@ WarningTests Tracker::EvaluateWarningTests(const Track& t, double probability) c
   }
   if (w.min_size_over_past_peak > 0 && t.past_peak_px > 0)
     r.new_size = RecentSizePx(t) >= w.min_size_over_past_peak * t.past_peak_px;
+  if (w.max_projected_miss_sizes > 0) {
+    const double miss = ProjectedMissSizes(t);
+    r.miss = !std::isfinite(miss) || miss <= w.max_projected_miss_sizes;
+  }
   if (w.max_bearing_rate_px_s > 0)
     r.bearing =
         std::isfinite(e.bearing_rate_px_s) && e.bearing_rate_px_s <= w.max_bearing_rate_px_s;
@@ -392,6 +409,7 @@ TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_
   r.bearing_rate_px_s = t.looming.ok ? t.looming.bearing_rate_px_s : nan;
   r.shown = tests.shown;
   r.size_over_past_peak = t.past_peak_px > 0 ? RecentSizePx(t) / t.past_peak_px : nan;
+  r.projected_miss_sizes = ProjectedMissSizes(t);
   const bool side = params_.warning.min_side_growth_z > 0 && t.side_looming.ok;
   r.side_growth_per_s = side ? t.side_looming.growth_per_s : nan;
   r.side_growth_sigma_per_s = side ? t.side_looming.growth_sigma_per_s : nan;

@@ -119,6 +119,8 @@ class Tracker {
   static constexpr int kPastRun = 5;
   // The median of the last kPastRun looming samples' sizes (fewer while the track is young).
   static double RecentSizePx(const Track& t);
+  // Bearing rate × τ / RecentSizePx (warning.max_projected_miss_sizes); NaN when unknown.
+  static double ProjectedMissSizes(const Track& t);
   // Confirmed or coasting, and detected often enough lately (track.show_window_frames).
   bool Shown(const Track& t) const;
   // Frames of the show window: track.show_window_frames, fewer while the track is younger (0 when
