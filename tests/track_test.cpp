@@ -726,16 +726,20 @@ TEST(TrackLog, RowEndsWithTheTestValuesAndTheFailingTests) {
   r.side_growth_per_s = 0.5;
   r.side_growth_sigma_per_s = 0.25;
   r.show_hit_ratio = 0.35;
+  r.projected_miss_sizes = 11.4;
+  r.has_detection = true;
+  r.detection_weak = true;
   r.warning_blocked_by = "probability|new_size";
   f.tracks.push_back(r);
   std::string log;
   AppendTrackLog(f, &log);
   ASSERT_GE(log.size(), 1u);
-  EXPECT_NE(log.find(",0,0.95,0.5,0.25,0.35,probability|new_size\n"), std::string::npos) << log;
+  EXPECT_NE(log.find(",0,0.95,0.5,0.25,0.35,11.4,1,probability|new_size\n"), std::string::npos)
+      << log;
   // The header names the same columns.
   const std::string header = kTrackLogHeader;
   EXPECT_NE(header.find(",warning,size_over_past_peak,side_growth_per_s,side_growth_sigma_per_s,"
-                        "show_hit_ratio,warning_blocked_by\n"),
+                        "show_hit_ratio,projected_miss_sizes,detected_weak,warning_blocked_by\n"),
             std::string::npos);
   // Unknown values are empty fields.
   r.side_growth_per_s = r.side_growth_sigma_per_s = std::numeric_limits<double>::quiet_NaN();

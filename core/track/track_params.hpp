@@ -308,9 +308,10 @@ struct WarningParams {
   // range × LOS rate × τ. A bird or crossing object that only seems to grow (a wing beat, a
   // blob that fills in) drifts across the ground it is seen against: bird_only's flapping bird
   // at 40 m, at the frame where its looming fit first passed, 54 px/s × τ 4.56 s / 21.6 px =
-  // 11.4 sizes. Every bundled approach's first warning lies at 0.5-2.1 (the ground-relative
-  // bearing rate of an aircraft on a collision course is the ground's own flow at its place:
-  // 7-17 px/s on sky_dominant). Ground clutter does not drift (about 0): this test does not
+  // 11.4 sizes. An approach's track at its first warning: at most 6.2 over the bundled renders
+  // (long_range_approach@303: τ 3.5 s, 29 px/s; the ground-relative bearing rate of an aircraft
+  // on a collision course is the ground's own flow where it is seen), so a bound of 5 or 6 delays
+  // that warning and 8 does not. Ground clutter does not drift (about 0): this test does not
   // reject it. Unknown bearing rate or τ passes. Object sizes; 0 disables.
   double max_projected_miss_sizes = 0.0;
 

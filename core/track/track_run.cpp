@@ -65,6 +65,7 @@ void AppendTrackLog(const TrackFrame& f, std::string* log_csv) {
                 num(t.bearing_rate_px_s) + "," + (t.warning ? "1" : "0") + "," +
                 num(t.size_over_past_peak) + "," + num(t.side_growth_per_s) + "," +
                 num(t.side_growth_sigma_per_s) + "," + num(t.show_hit_ratio) + "," +
+                num(t.projected_miss_sizes) + "," + (t.detection_weak ? "1" : "0") + "," +
                 t.warning_blocked_by + "\n";
   }
 }
