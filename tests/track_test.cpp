@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <random>
@@ -598,39 +600,63 @@ TEST(Tracker, IsotropicGrowthTestDoesNotWarnOnAnObjectJoiningItsGhost) {
   EXPECT_LT(first_warn / 30.0, 13.3 - 2.0);
 }
 
+// A looming-only tracker (the approach probability plays no part) with p fed one detection a
+// frame, det(k, e) with e a draw of 3 % size noise from a generator seeded with seed: its warnings
+// and the reports that the named test alone kept from warning (TrackReport::warning_blocked_by).
+struct BlockedRun {
+  int warnings = 0;
+  std::vector<TrackReport> blocked;
+};
+BlockedRun RunLoomingOnly(Params p, unsigned seed, int frames,
+                          const std::function<Detection(int, double)>& det, const char* test) {
+  p.warning.mode = WarningMode::kLooming;
+  Tracker tr(p);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, 0.03);
+  BlockedRun out;
+  for (int k = 0; k < frames; ++k) {
+    const TrackFrame f = Feed(&tr, k, {det(k, n(rng))});
+    out.warnings += static_cast<int>(f.new_warning_ids.size());
+    for (const TrackReport& r : f.tracks)
+      if (r.warning_blocked_by == test) out.blocked.push_back(r);
+  }
+  return out;
+}
+
 // warning.min_size_over_past_peak. A hovering drone at constant range is detected whole
 // (sqrt(w h) = 22 px) for 70 frames, then only in part (14 px) for 60, and then the detected part
 // grows back to the whole drone over 40 frames and stays there. Inside a 45-frame window the
 // regrowth looks like an approach (τ about 3 s); the track has been that large before.
-// Looming-only decision, so the approach probability plays no part.
 // Returns the warnings; *blocked_by_size: frames where the new-size test alone kept the track
-// from warning (TrackReport::warning_blocked_by), with the size ratio it reported below 1.1.
-int WarningsOnAFragmentRegrowing(double min_size_over_past_peak, int* blocked_by_size = nullptr) {
+// from warning, with the size ratio it reported below 1.1.
+int WarningsOnAFragmentRegrowing(double min_size_over_past_peak, int* blocked_by_size) {
   Params p;
-  p.warning.mode = WarningMode::kLooming;
   p.warning.min_size_over_past_peak = min_size_over_past_peak;
-  Tracker tr(p);
-  std::mt19937 rng(23);
-  std::normal_distribution<double> n(0.0, 0.03);
-  int warnings = 0, blocked = 0;
-  for (int k = 0; k < 200; ++k) {
-    const double s = k < 70 ? 22 : k < 130 ? 14 : k < 170 ? 14 + 8 * (k - 130) / 40.0 : 22;
-    const TrackFrame f = Feed(&tr, k, {Det(300, 200, 1.25 * s * (1 + n(rng)), 0.8 * s)});
-    warnings += static_cast<int>(f.new_warning_ids.size());
-    for (const TrackReport& r : f.tracks)
-      if (r.warning_blocked_by == "new_size" && r.size_over_past_peak < 1.1) ++blocked;
-  }
-  if (blocked_by_size) *blocked_by_size = blocked;
-  return warnings;
+  const BlockedRun run = RunLoomingOnly(
+      p, 23, 200,
+      [](int k, double e) {
+        const double s = k < 70 ? 22 : k < 130 ? 14 : k < 170 ? 14 + 8 * (k - 130) / 40.0 : 22;
+        return Det(300, 200, 1.25 * s * (1 + e), 0.8 * s);
+      },
+      "new_size");
+  *blocked_by_size = static_cast<int>(
+      std::count_if(run.blocked.begin(), run.blocked.end(),
+                    [](const TrackReport& r) { return r.size_over_past_peak < 1.1; }));
+  return run.warnings;
+}
+
+// run(bound, &blocked) with the test off (bound 0) warns and names no blocking test; with the
+// bound on it does not warn, and its reports name the test as what keeps it silent.
+void ExpectTheTestAloneSilencesIt(const std::function<int(double, int*)>& run, double bound) {
+  int blocked_off = 0, blocked_on = 0;
+  EXPECT_GE(run(0.0, &blocked_off), 1) << "the window alone reads an approach";
+  EXPECT_EQ(blocked_off, 0);
+  EXPECT_EQ(run(bound, &blocked_on), 0);
+  EXPECT_GT(blocked_on, 0) << "the reports name the test as what keeps it silent";
 }
 
 TEST(Tracker, NewSizeTestDoesNotWarnOnAFragmentRegrowingToAnEarlierSize) {
-  int blocked_off = 0, blocked_on = 0;
-  EXPECT_GE(WarningsOnAFragmentRegrowing(0.0, &blocked_off), 1)
-      << "the window alone reads an approach";
-  EXPECT_EQ(blocked_off, 0);
-  EXPECT_EQ(WarningsOnAFragmentRegrowing(1.1, &blocked_on), 0);
-  EXPECT_GT(blocked_on, 0) << "the reports name the new-size test as what keeps it silent";
+  ExpectTheTestAloneSilencesIt(WarningsOnAFragmentRegrowing, 1.1);
   // A true approach is larger than ever before and is still warned early with the test on.
   Params p;
   p.warning.min_size_over_past_peak = 1.1;
@@ -644,37 +670,26 @@ TEST(Tracker, NewSizeTestDoesNotWarnOnAFragmentRegrowingToAnEarlierSize) {
 // from 14 to 22 px over 40 frames, then constant: a flapping bird's blob as its wings open)
 // while it drifts across the ground at 2 px per frame (60 px/s): inside the looming window the
 // fill-in reads as an approach (τ about 3 s), but at that bearing rate it would drift about 9 of
-// its sizes before the "collision". Looming-only decision. Returns the warnings; *blocked_by_miss:
-// frames where the miss test alone kept it from warning.
-int WarningsOnAFillingInCrosser(double max_projected_miss_sizes, int* blocked_by_miss = nullptr) {
+// its sizes before the "collision". Returns the warnings; *blocked_by_miss: frames where the miss
+// test alone kept it from warning (each with a projected miss above the bound).
+int WarningsOnAFillingInCrosser(double max_projected_miss_sizes, int* blocked_by_miss) {
   Params p;
-  p.warning.mode = WarningMode::kLooming;
   p.warning.max_projected_miss_sizes = max_projected_miss_sizes;
-  Tracker tr(p);
-  std::mt19937 rng(29);
-  std::normal_distribution<double> n(0.0, 0.03);
-  int warnings = 0, blocked = 0;
-  for (int k = 0; k < 120; ++k) {
-    const double s = k < 20 ? 14 : k < 60 ? 14 + 8 * (k - 20) / 40.0 : 22;
-    const TrackFrame f = Feed(&tr, k, {Det(60 + 2.0 * k, 200, 1.25 * s * (1 + n(rng)), 0.8 * s)});
-    warnings += static_cast<int>(f.new_warning_ids.size());
-    for (const TrackReport& r : f.tracks)
-      if (r.warning_blocked_by == "miss") {
-        ++blocked;
-        EXPECT_GT(r.projected_miss_sizes, max_projected_miss_sizes);
-      }
-  }
-  if (blocked_by_miss) *blocked_by_miss = blocked;
-  return warnings;
+  const BlockedRun run = RunLoomingOnly(
+      p, 29, 120,
+      [](int k, double e) {
+        const double s = k < 20 ? 14 : k < 60 ? 14 + 8 * (k - 20) / 40.0 : 22;
+        return Det(60 + 2.0 * k, 200, 1.25 * s * (1 + e), 0.8 * s);
+      },
+      "miss");
+  for (const TrackReport& r : run.blocked)
+    EXPECT_GT(r.projected_miss_sizes, max_projected_miss_sizes);
+  *blocked_by_miss = static_cast<int>(run.blocked.size());
+  return run.warnings;
 }
 
 TEST(Tracker, ProjectedMissTestDoesNotWarnOnADriftingObjectThatOnlySeemsToGrow) {
-  int blocked_off = 0, blocked_on = 0;
-  EXPECT_GE(WarningsOnAFillingInCrosser(0.0, &blocked_off), 1)
-      << "the window alone reads an approach";
-  EXPECT_EQ(blocked_off, 0);
-  EXPECT_EQ(WarningsOnAFillingInCrosser(5.0, &blocked_on), 0);
-  EXPECT_GT(blocked_on, 0) << "the reports name the miss test as what keeps it silent";
+  ExpectTheTestAloneSilencesIt(WarningsOnAFillingInCrosser, 5.0);
   // A true approach on a constant bearing is still warned early with the test on, and so is one
   // whose line of sight drifts by 0.3 px per frame (a collision course seen against the ground's
   // flow: about 1 size of drift before the collision at the warning).
