@@ -526,11 +526,20 @@ std::vector<Detection> ApproachDet(int k, double fps, double r0, double v, std::
 
 // The first frame a tracker with P warns on the ApproachDet approach (400 m at 30 m/s, collision
 // at 13.3 s, 30 fps), or -1 within 12 s; RNG draws the size noise and keeps its state.
-int FirstWarningFrameOnApproach(const Params& p, std::mt19937* rng) {
+// drift_px: the object's line of sight drifts this far along x each frame (px); at_warning: the
+// frame's reports when it warns.
+int FirstWarningFrameOnApproach(const Params& p, std::mt19937* rng, double drift_px = 0.0,
+                                std::vector<TrackReport>* at_warning = nullptr) {
   Tracker tr(p);
   for (int k = 0; k < 360; ++k) {
-    const TrackFrame f = Feed(&tr, k, ApproachDet(k, 30, 400, 30, rng));
-    if (!f.new_warning_ids.empty()) return k;
+    std::vector<Detection> d = ApproachDet(k, 30, 400, 30, rng);
+    d[0].centroid_px.x += drift_px * k;
+    d[0].bbox_px.x += drift_px * k;
+    const TrackFrame f = Feed(&tr, k, d);
+    if (!f.new_warning_ids.empty()) {
+      if (at_warning) *at_warning = f.tracks;
+      return k;
+    }
   }
   return -1;
 }
@@ -696,22 +705,13 @@ TEST(Tracker, ProjectedMissTestDoesNotWarnOnADriftingObjectThatOnlySeemsToGrow) 
   for (const double drift_px : {0.0, 0.3}) {
     Params p;
     p.warning.max_projected_miss_sizes = 5.0;
-    Tracker tr(p);
     std::mt19937 rng(5);
-    int first_warn = -1;
-    for (int k = 0; k < 360 && first_warn < 0; ++k) {
-      std::vector<Detection> d = ApproachDet(k, 30, 400, 30, &rng);
-      d[0].centroid_px.x += drift_px * k;
-      d[0].bbox_px.x += drift_px * k;
-      const TrackFrame f = Feed(&tr, k, d);
-      if (!f.new_warning_ids.empty()) {
-        first_warn = k;
-        ASSERT_EQ(f.tracks.size(), 1u);
-        EXPECT_LT(std::abs(f.tracks[0].projected_miss_sizes), 5.0) << "drift " << drift_px;
-      }
-    }
+    std::vector<TrackReport> at_warning;
+    const int first_warn = FirstWarningFrameOnApproach(p, &rng, drift_px, &at_warning);
     ASSERT_GE(first_warn, 0) << "drift " << drift_px;
     EXPECT_LT(first_warn / 30.0, 13.3 - 2.0) << "drift " << drift_px;
+    ASSERT_EQ(at_warning.size(), 1u);
+    EXPECT_LT(std::abs(at_warning[0].projected_miss_sizes), 5.0) << "drift " << drift_px;
   }
 }
 
@@ -784,8 +784,8 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   r.warning_tests.growth_z = true;
   r.warning_tests.ttc = true;
   r.warning_tests.side_growth = false;
-  const std::vector<WarningTestLine> lines = DescribeWarningTests(r, p);
   r.projected_miss_sizes = 3.3;
+  const std::vector<WarningTestLine> lines = DescribeWarningTests(r, p);
   ASSERT_EQ(lines.size(), 8u);
   const char* names[] = {"shown",       "probability", "growth_z", "ttc",
                          "side_growth", "new_size",    "bearing",  "miss"};
