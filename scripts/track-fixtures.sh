@@ -2,7 +2,8 @@
 # Refreshes the cached detection runs that tests/track_scenario_test.cpp tracks:
 #   scripts/track-fixtures.sh [EVAL_SUITE_DIR]   (default: build/eval-suite)
 # runs `aerowatch eval-suite --config default` there (renders and detection are reused when
-# present), then copies per scenario detect/<name>/{frames,detections}.csv (and
+# present), then copies per scenario detect/<name>/{run.json,frames,detections}.csv (run.json
+# with the video path made relative to the suite folder; it gives the frame size) (and
 # weak_detections.csv when it holds any) and the ground truth (gt.csv, gt_objects.json, and
 # gt_frames.csv without the homography columns) into tests/data/track_scenarios/<name>/, and the
 # same for the other-seed renders listed in `seeded` (clip NAME@SEED, as `eval-suite --seeds`
@@ -43,6 +44,8 @@ for name in $names $seeded; do
   dst=$out/$name
   mkdir -p "$dst"
   cp "$suite/detect/$name/frames.csv" "$suite/detect/$name/detections.csv" "$dst/"
+  sed -E 's|"video": ".*/(scenes/[^/]+/[^/"]+)"|"video": "\1"|' "$suite/detect/$name/run.json" \
+    >"$dst/run.json"
   # Weak candidates only where there are any (detect.weak_seed_ratio on).
   weak=$suite/detect/$name/weak_detections.csv
   if [ "$(wc -l <"$weak")" -gt 1 ]; then cp "$weak" "$dst/"; fi

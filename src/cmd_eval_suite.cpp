@@ -32,6 +32,7 @@
 #include "core/eval/suite.hpp"
 #include "core/params/params_io.hpp"
 #include "core/params/presets.hpp"
+#include "core/pipeline/detect_io.hpp"
 #include "core/track/track_run.hpp"
 #include "src/command.hpp"
 
@@ -123,6 +124,7 @@ struct Detected {
   std::vector<aw::FrameRow> frames;
   std::vector<aw::DetectionRow> dets;
   std::vector<aw::DetectionRow> weak;  // weak candidates (detect.weak_seed_ratio)
+  cv::Size frame_size_px;              // from run.json (TrackerInput::frame_size_px)
 };
 
 // Detection rows of a clip: reused from det_dir when it holds them for these exact detection
@@ -132,9 +134,11 @@ Detected DetectClip(const std::string& name, const std::string& video, const std
   Detected d;
   const std::string key = DetectionParamsText(params);
   const std::string key_path = det_dir + "/detect_params.txt";
-  const bool have = fs::exists(det_dir + "/frames.csv") && fs::exists(det_dir + "/detections.csv");
+  // run.json holds the frame size (the warning's edge guard): a folder without it is redone.
+  const bool have = fs::exists(det_dir + "/frames.csv") &&
+                    fs::exists(det_dir + "/detections.csv") && fs::exists(det_dir + "/run.json");
   if (have && fs::exists(key_path) && aw::ReadFileText(key_path) == key) {
-    aw::ReadDetectRun(det_dir, &d.frames, &d.dets, &d.weak);
+    aw::ReadDetectRun(det_dir, &d.frames, &d.dets, &d.weak, &d.frame_size_px);
     return d;
   }
   if (have)
@@ -143,14 +147,13 @@ Detected DetectClip(const std::string& name, const std::string& video, const std
   aw::TrackRun run;
   aw::RunTrackOnVideo(video, params, &run);
   aw::EnsureOutputDir(det_dir);
-  aw::WriteFileAtomic(det_dir + "/frames.csv", aw::FormatFramesCsv(run.batch.frames));
-  aw::WriteFileAtomic(det_dir + "/detections.csv", aw::FormatDetectionsCsv(run.batch.detections));
-  aw::WriteFileAtomic(det_dir + "/" + aw::kWeakDetectionsCsv,
-                      aw::FormatDetectionsCsv(run.batch.weak_detections));
+  aw::WriteDetectRun(det_dir, video, run.frame_size_px, run.recorder.events.fps, run.batch.frames,
+                     run.batch.detections, run.batch.weak_detections);
   aw::WriteFileAtomic(key_path, key);
   d.frames = std::move(run.batch.frames);
   d.dets = std::move(run.batch.detections);
   d.weak = std::move(run.batch.weak_detections);
+  d.frame_size_px = run.frame_size_px;
   return d;
 }
 
@@ -253,7 +256,8 @@ int Run(const Opts& o) {
       aw::TrackRecorder rec;
       rec.keep_log = true;
       rec.events.video = c.video;
-      aw::RunTrackOnDetections(frames, it->second.dets, params, &rec, &it->second.weak);
+      aw::RunTrackOnDetections(frames, it->second.dets, params, &rec, &it->second.weak,
+                               it->second.frame_size_px);
       const std::string run_dir = o.out + "/runs/" + cfg + "/" + c.name;
       aw::EnsureOutputDir(run_dir);
       aw::WriteTrackOutputs(run_dir, frames, rec);

@@ -46,7 +46,8 @@ int Run(const Opts& o) {
   if (!o.from_detect.empty()) {
     std::vector<aw::FrameRow> frames;
     std::vector<aw::DetectionRow> dets, weak;
-    aw::ReadDetectRun(o.from_detect, &frames, &dets, &weak);
+    cv::Size frame_size_px;
+    aw::ReadDetectRun(o.from_detect, &frames, &dets, &weak, &frame_size_px);
     const bool confirmed = std::any_of(frames.begin(), frames.end(), [](const aw::FrameRow& f) {
       return f.raw_detections != f.detections;
     });
@@ -60,7 +61,7 @@ int Run(const Opts& o) {
     aw::TrackRecorder rec;
     rec.keep_log = o.log;
     rec.events.video = o.video;
-    aw::RunTrackOnDetections(frames, dets, params, &rec, &weak);
+    aw::RunTrackOnDetections(frames, dets, params, &rec, &weak, frame_size_px);
     aw::WriteTrackOutputs(o.out, frames, rec);
     PrintSummary(rec.events, static_cast<long long>(frames.size()),
                  static_cast<long long>(rec.rows.size()), o.out);

@@ -259,6 +259,23 @@ TEST(StreamingWriters, TrackAndDetectFilesEqualTheInMemoryWritersByteForByte) {
   ReadDetectRun(det_streamed.path(), &read_frames, &read_dets, &read_weak);
   EXPECT_TRUE(read_weak.empty());
   EXPECT_EQ(read_dets.size(), dets.size());
+  // The frame size (the warning's edge guard) comes from run.json; none without one, and a
+  // run.json whose size is not a size is an input error naming the file.
+  cv::Size size_px;
+  ReadDetectRun(det_streamed.path(), &read_frames, &read_dets, nullptr, &size_px);
+  EXPECT_EQ(size_px, cv::Size(640, 480));
+  WriteFileAtomic(det_streamed / "run.json", "{\"width\": 640, \"height\": \"480\"}");
+  try {
+    ReadDetectRun(det_streamed.path(), &read_frames, &read_dets, nullptr, &size_px);
+    ADD_FAILURE() << "a text height was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("run.json: height is not a frame size"), std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove(det_streamed / "run.json");
+  ReadDetectRun(det_streamed.path(), &read_frames, &read_dets, nullptr, &size_px);
+  EXPECT_EQ(size_px, cv::Size());
+  EXPECT_EQ(read_dets.size(), dets.size());
   // frames.csv: a header and one line per frame, 1-based.
   const std::string text = ReadFileText(streamed / "frames.csv");
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), kFrames + 1);

@@ -50,10 +50,11 @@ ScenarioRun RunScenario(const std::string& name, const Params& params = Params{}
   const std::string fix = FixtureDir(name, root);
   ScenarioRun s;
   std::vector<FrameRow> frames;
-  ReadDetectRun(fix, &frames, &s.dets, &s.weak);
+  cv::Size frame_size_px;
+  ReadDetectRun(fix, &frames, &s.dets, &s.weak, &frame_size_px);
   TrackRecorder rec;
   rec.events.video = name;
-  RunTrackOnDetections(frames, s.dets, params, &rec, use_weak ? &s.weak : nullptr);
+  RunTrackOnDetections(frames, s.dets, params, &rec, use_weak ? &s.weak : nullptr, frame_size_px);
   test::TempDir dir("track_scenario_" + name);
   const std::string run = dir / "run";
   EnsureOutputDir(run);

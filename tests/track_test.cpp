@@ -527,15 +527,22 @@ std::vector<Detection> ApproachDet(int k, double fps, double r0, double v, std::
 // The first frame a tracker with P warns on the ApproachDet approach (400 m at 30 m/s, collision
 // at 13.3 s, 30 fps), or -1 within 12 s; RNG draws the size noise and keeps its state.
 // drift_px: the object's line of sight drifts this far along x each frame (px); at_warning: the
-// frame's reports when it warns.
+// frame's reports when it warns; frame_size_px: TrackerInput::frame_size_px.
 int FirstWarningFrameOnApproach(const Params& p, std::mt19937* rng, double drift_px = 0.0,
-                                std::vector<TrackReport>* at_warning = nullptr) {
+                                std::vector<TrackReport>* at_warning = nullptr,
+                                cv::Size frame_size_px = {}) {
   Tracker tr(p);
   for (int k = 0; k < 360; ++k) {
     std::vector<Detection> d = ApproachDet(k, 30, 400, 30, rng);
     d[0].centroid_px.x += drift_px * k;
     d[0].bbox_px.x += drift_px * k;
-    const TrackFrame f = Feed(&tr, k, d);
+    TrackerInput in;
+    in.frame_index = k;
+    in.time_s = k / 30.0;
+    in.detections = &d;
+    in.homography_ok = true;
+    in.frame_size_px = frame_size_px;
+    const TrackFrame f = tr.Step(in);
     if (!f.new_warning_ids.empty()) {
       if (at_warning) *at_warning = f.tracks;
       return k;
@@ -568,6 +575,59 @@ TEST(Tracker, WarnsOnApproachAndNotOnCrossingObject) {
       EXPECT_EQ(warnings, 0) << "mode " << mode;
     }
   }
+}
+
+// warning.min_edge_distance_frac: a first warning needs the track's box away from the frame's
+// edges (ApproachDet's box is centred at x = 400 px), and a track that has warned keeps warning
+// when its growing box reaches the edge.
+TEST(Tracker, EdgeGuardHoldsBackAFirstWarningAtTheFrameEdge) {
+  Params p;
+  std::mt19937 rng(5);
+  const int free = FirstWarningFrameOnApproach(p, &rng);
+  ASSERT_GE(free, 0);
+  p.warning.min_edge_distance_frac = 0.0625;
+  rng.seed(5);  // frame size unknown: the guard passes
+  EXPECT_EQ(FirstWarningFrameOnApproach(p, &rng), free);
+  std::vector<TrackReport> at;
+  rng.seed(5);  // 640 x 480: the box is more than 150 px from every edge
+  EXPECT_EQ(FirstWarningFrameOnApproach(p, &rng, 0, &at, {640, 480}), free);
+  ASSERT_EQ(at.size(), 1u);
+  EXPECT_GT(at[0].edge_distance_px, 150);
+  rng.seed(5);  // 420 px wide: the box's right side is less than 20 px from the edge (26 needed)
+  EXPECT_EQ(FirstWarningFrameOnApproach(p, &rng, 0, nullptr, {420, 480}), -1);
+  rng.seed(5);  // without the guard the same frame warns on time
+  p.warning.min_edge_distance_frac = 0;
+  EXPECT_EQ(FirstWarningFrameOnApproach(p, &rng, 0, nullptr, {420, 480}), free);
+
+  // 460 px wide (margin 28.75 px): the box is clear of the margin at its first warning and
+  // grows into it afterwards; the warning goes on.
+  p.warning.min_edge_distance_frac = 0.0625;
+  Tracker tr(p);
+  rng.seed(5);
+  int first = -1, warned_in_margin = 0, silent_in_margin = 0;
+  for (int k = 0; k < 360; ++k) {
+    std::vector<Detection> d = ApproachDet(k, 30, 400, 30, &rng);
+    TrackerInput in;
+    in.frame_index = k;
+    in.time_s = k / 30.0;
+    in.detections = &d;
+    in.homography_ok = true;
+    in.frame_size_px = {460, 480};
+    const TrackFrame f = tr.Step(in);
+    ASSERT_EQ(f.tracks.size(), 1u) << k;
+    const TrackReport& r = f.tracks[0];
+    if (!f.new_warning_ids.empty()) {
+      first = k;
+      EXPECT_GE(r.edge_distance_px, 28.75);
+    }
+    if (first >= 0 && r.edge_distance_px < 28.75) {
+      EXPECT_TRUE(r.warning_tests.edge) << k;
+      ++(r.warning ? warned_in_margin : silent_in_margin);
+    }
+  }
+  EXPECT_EQ(first, free);
+  EXPECT_GT(warned_in_margin, 30);
+  EXPECT_EQ(silent_in_margin, 0);
 }
 
 // warning.min_side_growth_z. A temporal baseline of N frames shows a moving object twice: where
@@ -731,6 +791,14 @@ TEST(Tracker, FailedWarningTestsNameWhatTheModeNeeds) {
   EXPECT_EQ(FailedWarningTests(t, WarningMode::kBoth), "ttc|new_size");
   t.shown = false;
   EXPECT_EQ(FailedWarningTests(t, WarningMode::kProbability), "shown");
+  // The edge guard is named in every mode, and alone it blocks the warning.
+  t.shown = true;
+  t.edge = false;
+  EXPECT_EQ(FailedWarningTests(t, WarningMode::kEither), "edge");
+  EXPECT_EQ(FailedWarningTests(t, WarningMode::kProbability), "edge");
+  EXPECT_FALSE(WarningHolds(t, WarningMode::kEither));
+  t.edge = true;
+  EXPECT_TRUE(WarningHolds(t, WarningMode::kEither));
 }
 
 TEST(TrackLog, RowEndsWithTheTestValuesAndTheFailingTests) {
@@ -742,6 +810,7 @@ TEST(TrackLog, RowEndsWithTheTestValuesAndTheFailingTests) {
   r.side_growth_sigma_per_s = 0.25;
   r.show_hit_ratio = 0.35;
   r.projected_miss_sizes = 11.4;
+  r.edge_distance_px = 37.5;
   r.has_detection = true;
   r.detection_weak = true;
   r.warning_blocked_by = "probability|new_size";
@@ -749,12 +818,13 @@ TEST(TrackLog, RowEndsWithTheTestValuesAndTheFailingTests) {
   std::string log;
   AppendTrackLog(f, &log);
   ASSERT_GE(log.size(), 1u);
-  EXPECT_NE(log.find(",0,0.95,0.5,0.25,0.35,11.4,1,probability|new_size\n"), std::string::npos)
+  EXPECT_NE(log.find(",0,0.95,0.5,0.25,0.35,11.4,1,37.5,probability|new_size\n"), std::string::npos)
       << log;
   // The header names the same columns.
   const std::string header = kTrackLogHeader;
   EXPECT_NE(header.find(",warning,size_over_past_peak,side_growth_per_s,side_growth_sigma_per_s,"
-                        "show_hit_ratio,projected_miss_sizes,detected_weak,warning_blocked_by\n"),
+                        "show_hit_ratio,projected_miss_sizes,detected_weak,edge_distance_px,"
+                        "warning_blocked_by\n"),
             std::string::npos);
   // Unknown values are empty fields.
   r.side_growth_per_s = r.side_growth_sigma_per_s = std::numeric_limits<double>::quiet_NaN();
@@ -786,9 +856,9 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   r.warning_tests.side_growth = false;
   r.projected_miss_sizes = 3.3;
   const std::vector<WarningTestLine> lines = DescribeWarningTests(r, p);
-  ASSERT_EQ(lines.size(), 8u);
-  const char* names[] = {"shown",       "probability", "growth_z", "ttc",
-                         "side_growth", "new_size",    "bearing",  "miss"};
+  ASSERT_EQ(lines.size(), 9u);
+  const char* names[] = {"shown",    "probability", "growth_z", "ttc", "side_growth",
+                         "new_size", "bearing",     "miss",     "edge"};
   for (size_t i = 0; i < lines.size(); ++i) EXPECT_STREQ(lines[i].name, names[i]);
   EXPECT_EQ(lines[0].text, "detected in 0.35 of its last 20 frames (>= 0.50)");
   EXPECT_FALSE(lines[0].holds);
@@ -803,12 +873,28 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   for (size_t i = 0; i < 6; ++i) EXPECT_TRUE(lines[i].used) << names[i];
   EXPECT_FALSE(lines[6].used);
   EXPECT_FALSE(lines[7].used);
+  EXPECT_EQ(lines[8].text, "off (warning.min_edge_distance_frac = 0)");
+  EXPECT_FALSE(lines[8].used);
   p.warning.max_projected_miss_sizes = 5;
   const std::vector<WarningTestLine> on = DescribeWarningTests(r, p);
   EXPECT_EQ(on[7].text, "miss 3.3 sizes: bearing rate x tau / size (<= 5.0)");
   EXPECT_TRUE(on[7].used);
   r.projected_miss_sizes = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(DescribeWarningTests(r, p)[7].text, "bearing rate or tau unknown");
+  // The edge guard is used in every mode; once the track has warned it passes.
+  p.warning.min_edge_distance_frac = 0.0625;
+  r.edge_distance_px = 12.4;
+  r.warning_tests.edge = false;
+  const std::vector<WarningTestLine> edge = DescribeWarningTests(r, p);
+  EXPECT_EQ(edge[8].text, "12 px from the nearest frame edge (>= 0.062 of the width)");
+  EXPECT_TRUE(edge[8].used);
+  EXPECT_FALSE(edge[8].holds);
+  r.first_warning_frame = 30;
+  EXPECT_EQ(DescribeWarningTests(r, p)[8].text,
+            "12 px from the nearest frame edge (has warned: passes)");
+  r.edge_distance_px = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(DescribeWarningTests(r, p)[8].text, "frame size unknown");
+  p.warning.min_edge_distance_frac = 0;
   // The paper's probability decision uses no looming test; a tentative track is never shown.
   p.warning.mode = WarningMode::kProbability;
   r.state = TrackState::kTentative;

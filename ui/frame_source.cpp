@@ -377,6 +377,7 @@ class PipelineProcessor : public FrameProcessor {
     in.weak_detections = &pf.weak_detections;
     in.curr_from_prev = pf.homography.curr_from_prev;
     in.homography_ok = pf.homography.ok;
+    in.frame_size_px = {info_.width_px, info_.height_px};
     auto tf = std::make_shared<TrackFrame>(pass_tracker_.Step(in));
     pf.summary.warning = tf->warnings > 0;
     for (const TrackReport& t : tf->tracks) AddToTrackSummary(t, k, &tracks_[t.id]);

@@ -28,6 +28,9 @@ struct WarningTests {
   bool new_size = true;     // warning.min_size_over_past_peak (larger than ever before)
   bool bearing = true;      // warning.max_bearing_rate_px_s
   bool miss = true;         // warning.max_projected_miss_sizes (foretold miss distance small)
+  // Not looming evidence: warning.min_edge_distance_frac (a first warning needs the box away
+  // from the frame's edges; a track that has warned passes).
+  bool edge = true;
   bool Looming() const { return growth_z && ttc && side_growth && new_size && bearing && miss; }
 };
 
@@ -68,6 +71,9 @@ struct TrackReport {
   // Bearing rate × τ / current size (warning.max_projected_miss_sizes): the miss distance the
   // line of sight's drift foretells, in object sizes; NaN when the bearing rate or τ is unknown.
   double projected_miss_sizes = 0;
+  // The Kalman box's distance to the nearest frame edge (px; negative when it reaches past one),
+  // NaN when the frame size is unknown (TrackerInput::frame_size_px).
+  double edge_distance_px = 0;
   // The smaller side's growth fit (warning.min_side_growth_z): d log(min(w, h))/dt and its
   // standard error (1/s); NaN when unknown or the test is off.
   double side_growth_per_s = 0;

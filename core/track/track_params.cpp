@@ -190,6 +190,9 @@ const std::vector<FieldDesc<WarningParams>>& WarningParams::Fields() {
       AW_PARAM(S, max_projected_miss_sizes, K::kFloat, 0.0, 1000.0, 0.5,
                "looming: bearing rate x time to collision / size, the miss distance in "
                "object sizes, must be at most this (sizes; 0 = off)"),
+      AW_PARAM(S, min_edge_distance_frac, K::kFloat, 0.0, 0.4, 0.005,
+               "a first warning needs the track's box this far from every frame edge "
+               "(fraction of the frame width; 0 = off)"),
   };
   return fields;
 }

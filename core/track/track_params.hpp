@@ -314,6 +314,14 @@ struct WarningParams {
   // that warning and 8 does not. Ground clutter does not drift (about 0): this test does not
   // reject it. Unknown bearing rate or τ passes. Object sizes; 0 disables.
   double max_projected_miss_sizes = 0.0;
+  // Edge guard (beyond the paper; any mode, not looming evidence): a track's first warning
+  // needs its Kalman box at least this far from every edge of the frame, as a fraction of the
+  // frame width (0.0625 = 40 px at 640 px, 80 px at 1280 px); a track that has warned keeps
+  // passing, so an approach that grows out of the frame stays warned. A blob at the border is
+  // part object and part image edge: it lengthens as more of whatever it is comes in (or as
+  // the warp's undefined strip moves), which looks like growth. Not tested when the frame size
+  // is unknown (TrackerInput::frame_size_px). Fraction of the width; 0 disables.
+  double min_edge_distance_frac = 0.0;
 
   static constexpr const char* kStage = "warning";
   static const std::vector<FieldDesc<WarningParams>>& Fields();

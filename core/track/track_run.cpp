@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
@@ -66,7 +67,7 @@ void AppendTrackLog(const TrackFrame& f, std::string* log_csv) {
                 num(t.size_over_past_peak) + "," + num(t.side_growth_per_s) + "," +
                 num(t.side_growth_sigma_per_s) + "," + num(t.show_hit_ratio) + "," +
                 num(t.projected_miss_sizes) + "," + (t.detection_weak ? "1" : "0") + "," +
-                t.warning_blocked_by + "\n";
+                num(t.edge_distance_px) + "," + t.warning_blocked_by + "\n";
   }
 }
 
@@ -181,6 +182,7 @@ void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* r
   run->truncated = reader.info().truncated;
   run->declared_frames = reader.info().declared_frames;
   run->fps_assumed = reader.info().fps_assumed;
+  run->frame_size_px = {reader.info().width_px, reader.info().height_px};
   RunTrackOnFrames([&](int index, DecodedFrame* f) { return reader.Read(index, f); },
                    reader.info().fps, reader.frames(), params, run, progress, on_tracked);
 }
@@ -202,6 +204,7 @@ void RunTrackOnFrames(const FrameSource& source, double fps, long long total, co
     in.weak_detections = &r->detection.weak_detections;
     in.curr_from_prev = r->homography.curr_from_prev;
     in.homography_ok = r->homography.ok;
+    in.frame_size_px = r->gray.size();  // empty on a decode error: the tracker keeps the last
     const auto t0 = std::chrono::steady_clock::now();
     TrackFrame tf = tracker.Step(in);
     tf.step_ms =
@@ -226,7 +229,8 @@ void RunTrackOnFrames(const FrameSource& source, double fps, long long total, co
 }
 
 void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,
-                   std::vector<DetectionRow>* detections, std::vector<DetectionRow>* weak) {
+                   std::vector<DetectionRow>* detections, std::vector<DetectionRow>* weak,
+                   cv::Size* frame_size_px) {
   const std::string fpath = dir + "/frames.csv";
   *frames = ReadFramesCsv(fpath);
   *detections = ReadDetectionsCsv(dir + "/detections.csv");
@@ -239,6 +243,26 @@ void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,
   if (ct < 0) throw Error(ExitCode::kInputError, fpath + ": no time_s column");
   for (size_t i = 0; i < frames->size() && i < t.rows.size(); ++i)
     (*frames)[i].time_s = t.rows[i][static_cast<size_t>(ct)];
+  if (frame_size_px) {
+    *frame_size_px = {};
+    const std::string rpath = dir + "/run.json";
+    if (!std::filesystem::exists(rpath)) return;
+    nlohmann::json run;
+    try {
+      run = nlohmann::json::parse(ReadFileText(rpath));
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(ExitCode::kInputError, rpath + ": " + e.what());
+    }
+    const auto dim = [&](const char* key) {
+      const auto it = run.find(key);
+      if (it == run.end()) return 0;
+      if (!it->is_number_integer() || it->get<long long>() <= 0 || it->get<long long>() > 1 << 16)
+        throw Error(ExitCode::kInputError, rpath + ": " + key + " is not a frame size in px");
+      return it->get<int>();
+    };
+    *frame_size_px = {dim("width"), dim("height")};
+    if (frame_size_px->width == 0 || frame_size_px->height == 0) *frame_size_px = {};
+  }
 }
 
 FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks) {
@@ -249,7 +273,8 @@ FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks) {
 
 void RunTrackOnDetections(const std::vector<FrameRow>& frames,
                           const std::vector<DetectionRow>& detections, const Params& params,
-                          TrackRecorder* rec, const std::vector<DetectionRow>* weak) {
+                          TrackRecorder* rec, const std::vector<DetectionRow>* weak,
+                          cv::Size frame_size_px) {
   Tracker tracker(params);
   static const std::vector<DetectionRow> kNone;
   const std::vector<DetectionRow>& weak_rows = weak ? *weak : kNone;
@@ -272,6 +297,7 @@ void RunTrackOnDetections(const std::vector<FrameRow>& frames,
     in.weak_detections = &weak_dets;
     in.curr_from_prev = f.curr_from_prev;
     in.homography_ok = f.homography_ok;
+    in.frame_size_px = frame_size_px;
     rec->Add(tracker.Step(in));
     rec->events.frames = f.frame_index + 1;
   }

@@ -20,13 +20,13 @@ namespace aw {
 
 // Columns of TrackRecorder::log_csv (frame 1-based, boxes in that frame's pixels, NaN empty;
 // detected_weak: 1 when the frame's hit is a weak candidate (TrackReport::detection_weak; then
-// detected is 1 too); warning_blocked_by: TrackReport::warning_blocked_by, the failing tests of
-// the decision).
+// detected is 1 too); edge_distance_px: TrackReport::edge_distance_px; warning_blocked_by:
+// TrackReport::warning_blocked_by, the failing tests of the decision).
 inline constexpr const char* kTrackLogHeader =
     "frame,id,state,detected,x,y,w,h,probability,log_likelihood,ttc_s,growth_per_s,"
     "growth_sigma_per_s,bearing_rate_px_s,warning,size_over_past_peak,side_growth_per_s,"
     "side_growth_sigma_per_s,show_hit_ratio,projected_miss_sizes,detected_weak,"
-    "warning_blocked_by\n";
+    "edge_distance_px,warning_blocked_by\n";
 
 // One frame's share of the files, from the tracker's output: its tracks.csv rows (confirmed and
 // coasting tracks; returns how many), its warning events, its track_log.csv lines.
@@ -97,6 +97,7 @@ struct TrackRun {
   bool truncated = false;
   long long declared_frames = 0;
   bool fps_assumed = false;
+  cv::Size frame_size_px;  // set by RunTrackOnVideo from the source (empty = unknown)
 };
 
 // Sees each frame's pipeline result and the tracker's output for it, in frame order, on the
@@ -119,10 +120,11 @@ void RunTrackOnFrames(const FrameSource& source, double fps, long long total, co
 
 // Reads an `aerowatch detect` output folder (frames.csv with time_s and homographies,
 // detections.csv) and, when `weak` is given, weak_detections.csv (detect.weak_seed_ratio; empty
-// when the folder has none).
+// when the folder has none); when `frame_size_px` is given, the frame size from run.json (empty
+// when the folder has no run.json or it names no size).
 void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,
-                   std::vector<DetectionRow>* detections,
-                   std::vector<DetectionRow>* weak = nullptr);
+                   std::vector<DetectionRow>* detections, std::vector<DetectionRow>* weak = nullptr,
+                   cv::Size* frame_size_px = nullptr);
 
 // A copy of r whose `tracks` slot holds this frame's tracker output (images stay shared).
 FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks);
@@ -131,9 +133,11 @@ FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks);
 // homographies, detections.csv). detections.csv holds the confirmed detections: the
 // temporal-support stage ran in `detect` with that run's support.* parameters and is not run
 // again here (params.support is not used). `weak` (may be null): the weak candidates
-// (TrackerInput::weak_detections) by frame.
+// (TrackerInput::weak_detections) by frame. frame_size_px: TrackerInput::frame_size_px of
+// every frame (empty = unknown).
 void RunTrackOnDetections(const std::vector<FrameRow>& frames,
                           const std::vector<DetectionRow>& detections, const Params& params,
-                          TrackRecorder* rec, const std::vector<DetectionRow>* weak = nullptr);
+                          TrackRecorder* rec, const std::vector<DetectionRow>* weak = nullptr,
+                          cv::Size frame_size_px = {});
 
 }  // namespace aw

@@ -33,6 +33,7 @@ std::string FailedWarningTests(const WarningTests& t, WarningMode mode) {
   add(looming, t.new_size, "new_size");
   add(looming, t.bearing, "bearing");
   add(looming, t.miss, "miss");
+  add(true, t.edge, "edge");
   return out;
 }
 
@@ -95,6 +96,17 @@ std::vector<WarningTestLine> DescribeWarningTests(const TrackReport& r, const Pa
                 r.projected_miss_sizes, w.max_projected_miss_sizes);
   switchable("miss", "max_projected_miss_sizes", w.max_projected_miss_sizes > 0,
              std::isfinite(r.projected_miss_sizes), "bearing rate or tau unknown", t.miss);
+  if (!(w.min_edge_distance_frac > 0))
+    std::snprintf(b, sizeof b, "off (warning.min_edge_distance_frac = 0)");
+  else if (!std::isfinite(r.edge_distance_px))
+    std::snprintf(b, sizeof b, "frame size unknown");
+  else if (r.first_warning_frame >= 0)
+    std::snprintf(b, sizeof b, "%.0f px from the nearest frame edge (has warned: passes)",
+                  r.edge_distance_px);
+  else
+    std::snprintf(b, sizeof b, "%.0f px from the nearest frame edge (>= %.3f of the width)",
+                  r.edge_distance_px, w.min_edge_distance_frac);
+  add("edge", w.min_edge_distance_frac > 0, t.edge);
   return out;
 }
 
@@ -344,6 +356,14 @@ double Tracker::ProjectedMissSizes(const Track& t) {
   return e.bearing_rate_px_s * e.ttc_s / size;
 }
 
+double Tracker::EdgeDistancePx(const Track& t) const {
+  if (frame_size_.width <= 0 || frame_size_.height <= 0)
+    return std::numeric_limits<double>::quiet_NaN();
+  const cv::Rect2d b = t.kf.Box();
+  return std::min(
+      {b.x, b.y, frame_size_.width - (b.x + b.width), frame_size_.height - (b.y + b.height)});
+}
+
 WarningTests Tracker::EvaluateWarningTests(const Track& t, double probability) const {
   const WarningParams& w = params_.warning;
   WarningTests r;
@@ -363,6 +383,10 @@ WarningTests Tracker::EvaluateWarningTests(const Track& t, double probability) c
     const double miss = ProjectedMissSizes(t);
     r.miss = !std::isfinite(miss) || miss <= w.max_projected_miss_sizes;
   }
+  if (w.min_edge_distance_frac > 0 && t.first_warning_frame < 0) {
+    const double d = EdgeDistancePx(t);
+    r.edge = !std::isfinite(d) || d >= w.min_edge_distance_frac * frame_size_.width;
+  }
   if (w.max_bearing_rate_px_s > 0)
     r.bearing =
         std::isfinite(e.bearing_rate_px_s) && e.bearing_rate_px_s <= w.max_bearing_rate_px_s;
@@ -370,7 +394,7 @@ WarningTests Tracker::EvaluateWarningTests(const Track& t, double probability) c
 }
 
 bool WarningHolds(const WarningTests& t, WarningMode mode) {
-  if (!t.shown) return false;
+  if (!t.shown || !t.edge) return false;
   switch (mode) {
     case WarningMode::kProbability:
       return t.probability;
@@ -410,6 +434,7 @@ TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_
   r.shown = tests.shown;
   r.size_over_past_peak = t.past_peak_px > 0 ? RecentSizePx(t) / t.past_peak_px : nan;
   r.projected_miss_sizes = ProjectedMissSizes(t);
+  r.edge_distance_px = EdgeDistancePx(t);
   const bool side = params_.warning.min_side_growth_z > 0 && t.side_looming.ok;
   r.side_growth_per_s = side ? t.side_looming.growth_per_s : nan;
   r.side_growth_sigma_per_s = side ? t.side_looming.growth_sigma_per_s : nan;
@@ -433,6 +458,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
     frame_s_ = (in.time_s - prev_time_s_) / (in.frame_index - prev_frame_);
   prev_frame_ = in.frame_index;
   prev_time_s_ = in.time_s;
+  if (in.frame_size_px.width > 0 && in.frame_size_px.height > 0) frame_size_ = in.frame_size_px;
 
   // Deleted tracks kept for re-birth: forget those deleted too long ago; the others miss again.
   dead_.erase(std::remove_if(dead_.begin(), dead_.end(),

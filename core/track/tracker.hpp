@@ -29,6 +29,9 @@ struct TrackerInput {
   const std::vector<Detection>* weak_detections = nullptr;
   cv::Matx33d curr_from_prev = cv::Matx33d::eye();  // previous -> current frame pixels
   bool homography_ok = false;  // false: curr_from_prev is not used (treated as no motion)
+  // The frame's size (px); empty = unknown (the last known size is kept, and until one is
+  // known warning.min_edge_distance_frac's test passes).
+  cv::Size frame_size_px;
 };
 
 // The tests of t that the decision of `mode` needs and that fail, as names joined by '|' in
@@ -121,6 +124,8 @@ class Tracker {
   static double RecentSizePx(const Track& t);
   // Bearing rate × τ / RecentSizePx (warning.max_projected_miss_sizes); NaN when unknown.
   static double ProjectedMissSizes(const Track& t);
+  // The Kalman box's distance to the nearest edge of a frame_size_ frame (px; NaN when unknown).
+  double EdgeDistancePx(const Track& t) const;
   // Confirmed or coasting, and detected often enough lately (track.show_window_frames).
   bool Shown(const Track& t) const;
   // Frames of the show window: track.show_window_frames, fewer while the track is younger (0 when
@@ -138,6 +143,7 @@ class Tracker {
   // carried and predicted, candidates for re-birth (empty when rebirth_frames = 0).
   std::vector<Track> dead_;
   int next_id_ = 1;
+  cv::Size frame_size_;     // the last known TrackerInput::frame_size_px
   int prev_frame_ = -1;     // frame index of the previous Step (-1 before the first)
   double prev_time_s_ = 0;  // its time (s)
   double frame_s_ = 0;      // frame interval seen so far (s; 0 = unknown)
