@@ -209,15 +209,23 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, NonApproachScenario,
                                            "sky_only"));
 
 // A whole blob of an object entering at the image edge joins its own trail and lengthens along
-// the motion only: the side-growth test is what keeps it from being warned. On the bundled
-// render the better registration of session 16 leaves no such blob; crossing_only rendered with
-// seed 202 (fixture crossing_only@202, as eval-suite --seeds 202 renders it) still has one.
-TEST(CrossingOnly, SideGrowthTestKeepsAnObjectEnteringAtTheEdgeFromWarning) {
+// the motion only. Two rules keep it from being warned, each on its own: the side-growth test
+// (its height does not grow) and the edge guard (warning.min_edge_distance_frac: it is at the
+// edge). On the bundled render the better registration of session 16 leaves no such blob;
+// crossing_only rendered with seed 202 (fixture crossing_only@202, as eval-suite --seeds 202
+// renders it) still has one.
+TEST(CrossingOnly, SideGrowthTestAndEdgeGuardEachKeepAnObjectEnteringAtTheEdgeFromWarning) {
   Params p;
   EXPECT_EQ(RunScenario("crossing_only@202", p).warnings, 0u);
   EXPECT_EQ(RunScenario("crossing_only", p).warnings, 0u);
-  p.warning.min_side_growth_z = 0;
-  EXPECT_GT(RunScenario("crossing_only@202", p).warnings, 0u);
+  Params no_side = p;
+  no_side.warning.min_side_growth_z = 0;
+  EXPECT_EQ(RunScenario("crossing_only@202", no_side).warnings, 0u);
+  Params no_guard = p;
+  no_guard.warning.min_edge_distance_frac = 0;
+  EXPECT_EQ(RunScenario("crossing_only@202", no_guard).warnings, 0u);
+  no_side.warning.min_edge_distance_frac = 0;
+  EXPECT_GT(RunScenario("crossing_only@202", no_side).warnings, 0u);
 }
 
 // Along-motion measurement noise (kalman.meas_along_motion_rel = 0.35; off by default) on the

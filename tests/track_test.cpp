@@ -873,16 +873,15 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   for (size_t i = 0; i < 6; ++i) EXPECT_TRUE(lines[i].used) << names[i];
   EXPECT_FALSE(lines[6].used);
   EXPECT_FALSE(lines[7].used);
-  EXPECT_EQ(lines[8].text, "off (warning.min_edge_distance_frac = 0)");
-  EXPECT_FALSE(lines[8].used);
+  EXPECT_EQ(lines[8].text, "0 px from the nearest frame edge (>= 0.062 of the width)");
+  EXPECT_TRUE(lines[8].used);
   p.warning.max_projected_miss_sizes = 5;
   const std::vector<WarningTestLine> on = DescribeWarningTests(r, p);
   EXPECT_EQ(on[7].text, "miss 3.3 sizes: bearing rate x tau / size (<= 5.0)");
   EXPECT_TRUE(on[7].used);
   r.projected_miss_sizes = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(DescribeWarningTests(r, p)[7].text, "bearing rate or tau unknown");
-  // The edge guard is used in every mode; once the track has warned it passes.
-  p.warning.min_edge_distance_frac = 0.0625;
+  // The edge guard; once the track has warned it passes.
   r.edge_distance_px = 12.4;
   r.warning_tests.edge = false;
   const std::vector<WarningTestLine> edge = DescribeWarningTests(r, p);
@@ -894,7 +893,10 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
             "12 px from the nearest frame edge (has warned: passes)");
   r.edge_distance_px = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(DescribeWarningTests(r, p)[8].text, "frame size unknown");
+  r.first_warning_frame = -1;
   p.warning.min_edge_distance_frac = 0;
+  EXPECT_EQ(DescribeWarningTests(r, p)[8].text, "off (warning.min_edge_distance_frac = 0)");
+  EXPECT_FALSE(DescribeWarningTests(r, p)[8].used);
   // The paper's probability decision uses no looming test; a tentative track is never shown.
   p.warning.mode = WarningMode::kProbability;
   r.state = TrackState::kTentative;

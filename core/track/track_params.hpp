@@ -321,7 +321,13 @@ struct WarningParams {
   // part object and part image edge: it lengthens as more of whatever it is comes in (or as
   // the warp's undefined strip moves), which looks like growth. Not tested when the frame size
   // is unknown (TrackerInput::frame_size_px). Fraction of the width; 0 disables.
-  double min_edge_distance_frac = 0.0;
+  // Default 0.0625: over the bundled renders (eval-suite --seeds 101 202 303 --perturb 2) the
+  // only false warnings were young clutter tracks 8 and 28 px from the edge (heavy_shake in a
+  // --perturb row), every true first warning at least 60 px from it; on the real clips it
+  // removes nine off-object warnings 0-5 px from the edge (V_HELICOPTER_007 4/5/4 to 1/1/1,
+  // V_BIRD_015 1 to 0) and keeps the helicopter's own (136-167 px). No lead changes; 0.05 (32 px)
+  // is too little: a clutter track coasts inward and warns later.
+  double min_edge_distance_frac = 0.0625;
 
   static constexpr const char* kStage = "warning";
   static const std::vector<FieldDesc<WarningParams>>& Fields();
