@@ -28,7 +28,6 @@ else
   suite=${1:-$src/build/eval-suite-$preset}
   case $preset in
     long_baseline) names="heavy_shake paper_head_on_circle" ;;
-    weak_candidates) names="approach_with_crossing receding_only" ;;
     *) echo "track-fixtures: no scenario list for preset '$preset'" >&2; exit 2 ;;
   esac
   out=$src/tests/data/track_scenarios_$preset

@@ -85,6 +85,8 @@ aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
                         "warning.min_side_growth_z=0",
                         "warning.min_size_over_past_peak=0",
                         "warning.min_edge_distance_frac=0",
+                        "warning.max_projected_miss_sizes=0",
+                        "detect.weak_seed_ratio=0",
                         "hypothesis.max_abs_log_likelihood=30"},
                        &p);
     p.track.ghost_radius_rel = 0;    // the paper tracks ghosts as objects

@@ -391,10 +391,12 @@ TEST(Detector, WeakCandidatesAreTheStrongComponentsErosionErasedAndNeverDetectio
   f.Add({40, 40, 12, 8}, 60);
   Detector det;
   DetectParams p = FixedAt25();
+  EXPECT_EQ(p.weak_seed_ratio, 2.0);  // on by default
+  p.weak_seed_ratio = 0;
   DetectionFrame out;
   det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
   ASSERT_EQ(out.detections.size(), 1u);
-  EXPECT_TRUE(out.weak_detections.empty());  // off by default
+  EXPECT_TRUE(out.weak_detections.empty());  // off
   const Detection kept = out.detections[0];
   p.weak_seed_ratio = 2;
   det.Run(f.prev, f.curr, f.h, p, &out, nullptr);

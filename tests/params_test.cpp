@@ -278,27 +278,11 @@ TEST(ParamsIo, BundledFastFlowPresetChangesOnlyItsKeys) {
   EXPECT_EQ(Params().features.lk_guided_window_px, Params().features.lk_window_px);
 }
 
-// The weak-candidates preset (README, "Presets"): the detection stage hands the tracker the
-// components erosion erased but the difference shows strongly; the tracker's per-frame limit is
-// the default's.
-TEST(ParamsIo, BundledWeakCandidatesPresetChangesOnlyItsKeys) {
-  std::vector<std::string> changed;
-  const Params preset = LoadPreset("weak_candidates", &changed);
-  EXPECT_EQ(changed, (std::vector<std::string>{"detect.weak_seed_ratio",
-                                               "warning.max_projected_miss_sizes"}));
-  EXPECT_EQ(preset.detect.weak_seed_ratio, 2.0);
-  EXPECT_EQ(Params().detect.weak_seed_ratio, 0.0);
-  EXPECT_EQ(preset.warning.max_projected_miss_sizes, 8.0);
-  EXPECT_EQ(Params().warning.max_projected_miss_sizes, 0.0);
-  EXPECT_EQ(preset.track.weak_max_per_frame, 2);
-}
-
 // The bundled presets, as eval-suite --config and the GUI's preset list see them: every
 // assets/params/NAME.json but the full default set, and no name that could reach elsewhere.
 TEST(Presets, NamesAreTheBundledPartialFilesAndPathsStayInTheirFolder) {
-  EXPECT_EQ(PresetNames(),
-            (std::vector<std::string>{"fast_flow", "feature_homography", "long_baseline",
-                                      "plain_erosion", "weak_candidates"}));
+  EXPECT_EQ(PresetNames(), (std::vector<std::string>{"fast_flow", "feature_homography",
+                                                     "long_baseline", "plain_erosion"}));
   const std::string pe = PresetPath("plain_erosion");
   EXPECT_EQ(pe, PresetDir() + "/plain_erosion.json");
   EXPECT_FALSE(LoadParamsFile(pe).detect.erode_reconstruct);

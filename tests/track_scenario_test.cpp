@@ -131,28 +131,27 @@ TEST_P(ApproachScenario, EveryApproachingAircraftWarnedEarlyEnough) {
 }
 
 // Measured on the fixtures (detection runs with the shipped detection defaults, refreshed by
-// scripts/track-fixtures.sh; session 16, direct alignment of the homography; s before closest
-// approach: first sustained detection / warning):
-//   paper_head_on_circle   2.37 / 1.87 : the 2 s rule is not met on this render. The track holds
-//                          the target from frame 110, detected on 6 of the 20 frames up to 119,
-//                          where its growth passes 3.5 sigma (2.07 s out); the show-window rule
-//                          (detected in half of the last 20 frames) and the side-growth test hold
-//                          the warning until frame 125 (PaperHeadOn below). Over four renders
-//                          (eval-suite --seeds 101 202 303) 1.83-2.30 s, median 1.90 (session 15's
-//                          defaults, with the features-only homography: 1.63-2.03, 2.03 here)
-//   sky_dominant           4.20 / 2.73 : 98 % of its frames have no usable homography (ground
+// scripts/track-fixtures.sh; session 22, weak candidates, side growth at 2.5 sigma, the edge
+// guard and the projected-miss test; s before closest approach: first sustained detection /
+// warning):
+//   paper_head_on_circle   2.37 / 2.07 : the track holds the target from frame 110 (erosion
+//                          erases it on most frames: weak candidates keep the track) and warns
+//                          at frame 119 (PaperHeadOn below; 1.87 before session 22). Over four
+//                          renders (eval-suite --seeds 101 202 303 --perturb 2) 1.83-2.33 s,
+//                          median 2.00-2.05
+//   sky_dominant           4.20 / 2.60 : 98 % of its frames have no usable homography (ground
 //                          under a sky-filled view); the homography fallback (similarity +
 //                          texture mask) detects on most of them
 //   approach_with_crossing 0.74 / 0.44 (the bundled clip: the README's demo must warn)
 //   exposure_flicker       0.94 / 0.77
-//   heavy_shake            0.57 / 0.34
-//   turning_approach_720p  - / 0.30  : the target (a 260 px wide aircraft at the end) is only
+//   heavy_shake            0.54 / 0.34
+//   turning_approach_720p  - / 0.37  : the target (a 260 px wide aircraft at the end) is only
 //                          ever detected as pieces, never matched by a whole box (hence no
-//                          sustained detection); the tracks on its pieces warn 0.30 s out and
+//                          sustained detection); the tracks on its pieces warn 0.37 s out and
 //                          count as warnings of the aircraft (EvaluateEvents: a track box
 //                          inside the object's box is on that object)
 INSTANTIATE_TEST_SUITE_P(ShortRange, ApproachScenario,
-                         ::testing::Values(ApproachCase{"paper_head_on_circle", 1.8},
+                         ::testing::Values(ApproachCase{"paper_head_on_circle", 2.0},
                                            ApproachCase{"sky_dominant", 2.0},
                                            ApproachCase{"approach_with_crossing", 0.3},
                                            ApproachCase{"exposure_flicker", 0.4},
@@ -171,27 +170,23 @@ TEST(BundledClip, DefaultWarnsOnceOnTheApproachingAircraft) {
   EXPECT_EQ(s.eval.events.approaching_warned, 1);
 }
 
-// What the 2 s rule on paper_head_on_circle costs: its intermittently detected target (6 of the 20
-// frames up to 119) is warned at frame 125, 1.87 s before closest approach; without the
-// show-window rule (shown only when detected in half of the last 20 frames) and the side-growth
-// test it would be warned at frame 119, 2.07 s out, but those two rules are what keep clutter
-// on heavy_shake's renders and an object entering at the image edge (CrossingOnly below) from
-// warning.
-TEST(PaperHeadOn, ShowWindowAndSideGrowthRulesCostTheTwoSecondRule) {
-  const auto lead = [](const Params& p) {
-    const ScenarioRun s = RunScenario("paper_head_on_circle", p);
+// The 2 s rule on paper_head_on_circle: its intermittently detected target (erosion erases it on
+// most of the 20 frames up to 119) is warned at frame 119, 2.07 s before closest approach, with
+// the weak candidates keeping its track alive (detect.weak_seed_ratio) and the smaller side's
+// growth at 2.5 sigma (warning.min_side_growth_z); with either one as before session 22 (no
+// weak candidates, or 3 sigma) at frame 125, 1.87 s out.
+TEST(PaperHeadOn, WeakCandidatesAndTheSideGrowthBoundMeetTheTwoSecondRule) {
+  const auto lead = [](const Params& p, bool use_weak) {
+    const ScenarioRun s = RunScenario("paper_head_on_circle", p, "track_scenarios", use_weak);
     EXPECT_EQ(s.eval.events.false_warnings, 0);
     return FirstObjectLead(s);
   };
   const Params defaults;
-  const double shipped = lead(defaults);
-  EXPECT_GE(shipped, 1.8 - 1e-6);
-  Params p = defaults;
-  p.track.show_window_frames = 0;
-  p.warning.min_side_growth_z = 0;
-  const double without_rules = lead(p);
-  EXPECT_GE(without_rules, 2.0 - 1e-6);
-  EXPECT_GT(without_rules, shipped);
+  EXPECT_GE(lead(defaults, true), 2.0 - 1e-6);
+  EXPECT_LT(lead(defaults, false), 2.0 - 0.1);
+  Params side3 = defaults;
+  side3.warning.min_side_growth_z = 3;
+  EXPECT_LT(lead(side3, true), 2.0 - 0.1);
 }
 
 class NonApproachScenario : public ::testing::TestWithParam<const char*> {};
@@ -232,8 +227,8 @@ TEST(CrossingOnly, SideGrowthTestAndEdgeGuardEachKeepAnObjectEnteringAtTheEdgeFr
 // defaults' detections. On the bundled clip the crossing aircraft's difference blob is now and
 // then its trailing edge, 11 px behind the usual leading one, after two missed frames; with the
 // fixed noise that detection reverses the track's velocity, the next one falls outside its gate
-// and a new track starts (5 ID switches, IDF1 0.26). With the switch: 2 switches, IDF1 0.58, the
-// same single warning.
+// and a new track starts (5 ID switches, IDF1 0.26, before weak candidates were on; 3 and 0.46
+// with them). With the switch: 1 switch, IDF1 0.69, the same single warning.
 Params AlongMotionNoise() {
   Params p;
   p.kalman.meas_along_motion_rel = 0.35;
@@ -243,8 +238,8 @@ Params AlongMotionNoise() {
 TEST(AlongMotionNoise, BundledClipCrossingAircraftKeepsItsTrack) {
   const ScenarioRun shipped = RunScenario("approach_with_crossing");
   const ScenarioRun s = RunScenario("approach_with_crossing", AlongMotionNoise());
-  EXPECT_GE(shipped.eval.mot.id_switches, 4);
-  EXPECT_LE(s.eval.mot.id_switches, 2);
+  EXPECT_GE(shipped.eval.mot.id_switches, 3);
+  EXPECT_LE(s.eval.mot.id_switches, 1);
   EXPECT_GT(s.eval.mot.idf1, shipped.eval.mot.idf1 + 0.2);
   EXPECT_EQ(s.warnings, 1u);
   EXPECT_EQ(s.eval.events.false_warnings, 0);
@@ -266,9 +261,10 @@ TEST(AlongMotionNoise, KeptTrackWarnsSkyDominantLater) {
 // The inverse-size looming fit (looming.fit=inverse; off by default) gives τ at the newest
 // sample, not the 45-frame window's centre, so the early fragmentary detections that the kept
 // track carries no longer lengthen it: with the along-motion noise too, sky_dominant is warned
-// 2.70 s before closest approach again (2.73 shipped, 2.23 with the noise alone). Why it is not
-// the default: on bird_only's render the bird's track (τ 4.4-5.3 s by the log-size line) comes
-// under the 5 s limit and is warned.
+// 2.70 s before closest approach again (2.73 shipped before session 22, 2.23 with the noise
+// alone). It was kept off because on bird_only's render the bird's track (τ 4.4-5.3 s by the
+// log-size line) came under the 5 s limit and was warned; the projected-miss test now stops
+// that (below), and the fit has not been measured as a default since.
 TEST(InverseSizeFit, GivesTheKeptSkyDominantTrackItsLeadBack) {
   Params p = AlongMotionNoise();
   const double along_only = FirstObjectLead(RunScenario("sky_dominant", p));
@@ -279,10 +275,17 @@ TEST(InverseSizeFit, GivesTheKeptSkyDominantTrackItsLeadBack) {
   EXPECT_GE(FirstObjectLead(s), FirstObjectLead(RunScenario("sky_dominant")) - 0.1);
 }
 
-TEST(InverseSizeFit, WarnsTheBirdWhichIsWhyItIsOff) {
+// Why it was kept off: its τ brings bird_only's bird under the 5 s limit. With the projected-miss
+// test on (warning.max_projected_miss_sizes, the default since session 22) the bird is silent
+// with either fit, and warned with either without the test.
+TEST(InverseSizeFit, TheMissTestKeepsTheBirdSilentWithEitherFit) {
   Params p;
   EXPECT_EQ(RunScenario("bird_only", p).warnings, 0u);
   p.looming.fit = LoomingFit::kInverse;
+  EXPECT_EQ(RunScenario("bird_only", p).warnings, 0u);
+  p.warning.max_projected_miss_sizes = 0;
+  EXPECT_EQ(RunScenario("bird_only", p).warnings, 1u);
+  p.looming.fit = Params().looming.fit;
   EXPECT_EQ(RunScenario("bird_only", p).warnings, 1u);
 }
 
@@ -310,20 +313,16 @@ TEST(LongBaselinePreset, WarnsHeavyShake) {
   EXPECT_EQ(s.eval.events.approaching_warned, 1);
 }
 
-// The weak-candidates preset (assets/params/weak_candidates.json, detect.weak_seed_ratio = 2):
-// where erosion erases a small target for a few frames, the track keeps it through the weak
-// candidates instead of ending and starting anew. Its fixtures hold the defaults' detections and
-// the preset's weak candidates; tracked without the weak candidates they are the defaults' run.
-TEST(WeakCandidatesPreset, KeepsSmallTargetsTrackedThroughErosionGapsWithTheSameWarnings) {
-  const Params preset = LoadParamsFile(test::SourceDir() + "/assets/params/weak_candidates.json");
+// Weak candidates (detect.weak_seed_ratio = 2, the default): where erosion erases a small
+// target for a few frames, the track keeps it through the weak candidates instead of ending and
+// starting anew. The fixtures hold them (weak_detections.csv); tracked without them the same
+// detections give the shorter tracks, with the same warnings.
+TEST(WeakCandidates, KeepSmallTargetsTrackedThroughErosionGapsWithTheSameWarnings) {
   for (const char* name : {"approach_with_crossing", "receding_only"}) {
     SCOPED_TRACE(name);
-    const ScenarioRun with = RunScenario(name, preset, "track_scenarios_weak_candidates");
+    const ScenarioRun with = RunScenario(name);
     ASSERT_FALSE(with.weak.empty());
-    const ScenarioRun without =
-        RunScenario(name, preset, "track_scenarios_weak_candidates", /*use_weak=*/false);
-    const ScenarioRun shipped = RunScenario(name);
-    EXPECT_EQ(without.eval.mot.idf1, shipped.eval.mot.idf1);
+    const ScenarioRun without = RunScenario(name, Params{}, "track_scenarios", /*use_weak=*/false);
     EXPECT_GT(with.eval.mot.idf1, without.eval.mot.idf1 + 0.1);
     EXPECT_LE(with.eval.mot.id_switches, without.eval.mot.id_switches);
     EXPECT_EQ(with.eval.events.false_warnings, 0);

@@ -635,9 +635,11 @@ TEST(Tracker, EdgeGuardHoldsBackAFirstWarningAtTheFrameEdge) {
 // per frame, its ghost 18 px behind; for the first 12 frames the blob is the object alone,
 // then for 8 frames it alternates with the object joined to its ghost (35 px long, as tall),
 // then stays joined. Its box size sqrt(w h) steps up by 1.4x like an approach; its height does
-// not grow. Tracker as configuration A (min_area_growth 0.8, τ <= 4 s).
+// not grow. Tracker as configuration A (min_area_growth 0.8, τ <= 4 s), without the
+// projected-miss test (it rejects this crosser too: it drifts 3 px a frame).
 int WarningsOnACrosserJoiningItsGhost(double min_side_growth_z) {
   Params p;
+  p.warning.max_projected_miss_sizes = 0;
   p.track.min_area_growth = 0.8;
   p.warning.max_ttc_s = 4;
   p.warning.min_side_growth_z = min_side_growth_z;
@@ -865,20 +867,21 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   EXPECT_EQ(lines[1].text, "p 0.600 (> 0.55)");
   EXPECT_EQ(lines[2].text, "z 4.00 (>= 3.50), growth 0.800/s");
   EXPECT_EQ(lines[3].text, "tau 1.25 s (<= 5.00 s)");
-  EXPECT_EQ(lines[4].text, "z 2.00 (>= 3.00), smaller side 0.300/s");
+  EXPECT_EQ(lines[4].text, "z 2.00 (>= 2.50), smaller side 0.300/s");
   EXPECT_FALSE(lines[4].holds);
   EXPECT_EQ(lines[5].text, "no size has left the looming window yet");
   EXPECT_EQ(lines[6].text, "off (warning.max_bearing_rate_px_s = 0)");
-  EXPECT_EQ(lines[7].text, "off (warning.max_projected_miss_sizes = 0)");
+  EXPECT_EQ(lines[7].text, "miss 3.3 sizes: bearing rate x tau / size (<= 8.0)");
   for (size_t i = 0; i < 6; ++i) EXPECT_TRUE(lines[i].used) << names[i];
   EXPECT_FALSE(lines[6].used);
-  EXPECT_FALSE(lines[7].used);
+  EXPECT_TRUE(lines[7].used);
   EXPECT_EQ(lines[8].text, "0 px from the nearest frame edge (>= 0.062 of the width)");
   EXPECT_TRUE(lines[8].used);
+  p.warning.max_projected_miss_sizes = 0;
+  const std::vector<WarningTestLine> off = DescribeWarningTests(r, p);
+  EXPECT_EQ(off[7].text, "off (warning.max_projected_miss_sizes = 0)");
+  EXPECT_FALSE(off[7].used);
   p.warning.max_projected_miss_sizes = 5;
-  const std::vector<WarningTestLine> on = DescribeWarningTests(r, p);
-  EXPECT_EQ(on[7].text, "miss 3.3 sizes: bearing rate x tau / size (<= 5.0)");
-  EXPECT_TRUE(on[7].used);
   r.projected_miss_sizes = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(DescribeWarningTests(r, p)[7].text, "bearing rate or tau unknown");
   // The edge guard; once the track has warned it passes.

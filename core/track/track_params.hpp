@@ -287,7 +287,12 @@ struct WarningParams {
   // alternates between the object alone and the object joined to its ghost, N frames of motion
   // behind it (twice as long along the motion, as tall), and an object entering at the image
   // border lengthens as more of it comes in. 0 disables the test.
-  double min_side_growth_z = 3.0;
+  // Default 2.5 (3 until session 22): with weak candidates (detect.weak_seed_ratio) and the
+  // edge guard (min_edge_distance_frac) it warns paper_head_on_circle's target 2.07 s out
+  // instead of 1.87 (at 3 its smaller side passes 6 frames later), sky_dominant 2.60 s instead of
+  // 2.50, with no false warning over the renders' --perturb rows; without the edge guard, 2.5
+  // adds a clutter warning on one heavy_shake row (a track 28 px from the edge).
+  double min_side_growth_z = 2.5;
   // New size (beyond the paper): the looming evidence also needs the track's current size (the
   // median of its last 5 looming samples) to be at least this ratio times the largest size it
   // had before the looming window (the largest median of 5 consecutive samples that have left
@@ -313,7 +318,11 @@ struct WarningParams {
   // on a collision course is the ground's own flow where it is seen), so a bound of 5 or 6 delays
   // that warning and 8 does not. Ground clutter does not drift (about 0): this test does not
   // reject it. Unknown bearing rate or τ passes. Object sizes; 0 disables.
-  double max_projected_miss_sizes = 0.0;
+  // Default 8 (session 22; until then off): with weak candidates on (detect.weak_seed_ratio)
+  // the bird is warned in every render row without it. A bearing rate relative to the ground
+  // reads a collision course seen against fast ground flow (a fast, low camera) as drift, so
+  // the bound is kept above the 6.2 measured.
+  double max_projected_miss_sizes = 8.0;
   // Edge guard (beyond the paper; any mode, not looming evidence): a track's first warning
   // needs its Kalman box at least this far from every edge of the frame, as a fraction of the
   // frame width (0.0625 = 40 px at 640 px, 80 px at 1280 px); a track that has warned keeps
