@@ -48,6 +48,11 @@ int Run(const Opts& o) {
     std::vector<aw::DetectionRow> dets, weak;
     cv::Size frame_size_px;
     aw::ReadDetectRun(o.from_detect, &frames, &dets, &weak, &frame_size_px);
+    if (frame_size_px.empty() && params.warning.min_edge_distance_frac > 0)
+      std::fprintf(stderr,
+                   "aerowatch: note: %s: no frame size (run.json); the edge guard "
+                   "(warning.min_edge_distance_frac) is not applied\n",
+                   o.from_detect.c_str());
     const bool confirmed = std::any_of(frames.begin(), frames.end(), [](const aw::FrameRow& f) {
       return f.raw_detections != f.detections;
     });

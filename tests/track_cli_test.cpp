@@ -104,6 +104,21 @@ TEST(TrackCli, FromDetectWritesTracksEventsFramesAndEvalScoresThem) {
   EXPECT_GT(j["mota"].get<double>(), 0.9);
   EXPECT_GT(j["idf1"].get<double>(), 0.9);
   EXPECT_EQ(j["id_switches"], 0);
+
+  // The edge guard (warning.min_edge_distance_frac) takes the frame size from run.json: without
+  // one the command says the guard is not applied; in a 330 px wide frame the approaching
+  // object's box (centred at x = 300 px) stays within 21 px (0.0625 of the width) of the right
+  // edge, so it is never warned.
+  EXPECT_NE(r.output.find("no frame size (run.json)"), std::string::npos) << r.output;
+  WriteFileAtomic(det + "/run.json",
+                  R"({"video": "x", "width": 330, "height": 480, "fps": 30.0, "frames": 300})");
+  const std::string narrow = dir / "narrow";
+  const auto n = test::RunAerowatch("track x --from-detect " + test::ShellQuote(det) + " --out " +
+                                    test::ShellQuote(narrow));
+  ASSERT_EQ(n.exit_code, 0) << n.output;
+  EXPECT_EQ(n.output.find("no frame size"), std::string::npos) << n.output;
+  EXPECT_TRUE(ReadEventsJson(narrow + "/events.json").warnings.empty())
+      << ReadFileText(narrow + "/events.json");
 }
 
 // --from-detect on a folder written with temporal support off: support.* applies to its raw
