@@ -291,17 +291,8 @@ DetectEvalResult EvaluateDetections(const std::string& gt_dir, const std::string
   res.fallback_fraction = res.frames > 1 ? static_cast<double>(fallback) / (res.frames - 1) : 0;
 
   if (has_gt_frames) {
-    const nlohmann::json run = [&] {
-      const std::string p = run_dir + "/run.json";
-      try {
-        return nlohmann::json::parse(ReadFileText(p));
-      } catch (const nlohmann::json::exception& e) {
-        throw Error(ExitCode::kInputError, p + ": " + e.what());
-      }
-    }();
-    const cv::Size size(run.value("width", 0), run.value("height", 0));
-    if (size.width <= 0 || size.height <= 0)
-      throw Error(ExitCode::kInputError, run_dir + "/run.json: no width/height");
+    const cv::Size size = ReadRunJsonFrameSize(run_dir + "/run.json");
+    if (size.empty()) throw Error(ExitCode::kInputError, run_dir + "/run.json: no width/height");
     std::vector<double> errs, ground_errs;
     for (size_t i = 0; i < frames.size(); ++i) {
       const FrameRow& f = frames[i];

@@ -326,6 +326,24 @@ void DetectRunWriter::Commit() {
   CommitAll({&run, frames_csv_.get(), detections_csv_.get(), weak_csv_.get()});
 }
 
+cv::Size ReadRunJsonFrameSize(const std::string& path) {
+  nlohmann::json run;
+  try {
+    run = nlohmann::json::parse(ReadFileText(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(ExitCode::kInputError, path + ": " + e.what());
+  }
+  const auto dim = [&](const char* key) {
+    const auto it = run.find(key);
+    if (it == run.end()) return 0;
+    if (!it->is_number_integer() || it->get<long long>() <= 0 || it->get<long long>() > 1 << 16)
+      throw Error(ExitCode::kInputError, path + ": " + key + " is not a frame size in px");
+    return it->get<int>();
+  };
+  const cv::Size size(dim("width"), dim("height"));
+  return size.width > 0 && size.height > 0 ? size : cv::Size();
+}
+
 void WriteDetectRun(const std::string& dir, const std::string& video, cv::Size size, double fps,
                     const std::vector<FrameRow>& frames,
                     const std::vector<DetectionRow>& detections,

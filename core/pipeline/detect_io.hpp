@@ -105,6 +105,11 @@ void WriteDetectRun(const std::string& dir, const std::string& video, cv::Size s
                     const std::vector<DetectionRow>& detections,
                     const std::vector<DetectionRow>& weak = {});
 
+// The frame size (px) in a run.json that WriteDetectRun or DetectRunWriter wrote: empty when it
+// names no width or height; throws aw::Error(kInputError) naming the file when it is missing,
+// is not JSON, or gives a size that is not a positive integer.
+cv::Size ReadRunJsonFrameSize(const std::string& path);
+
 // Readers (throw aw::Error(kInputError) naming the file and line). Columns are found by
 // header name; unknown extra columns are ignored.
 std::vector<FrameRow> ReadFramesCsv(const std::string& path);

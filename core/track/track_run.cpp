@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
@@ -244,24 +243,8 @@ void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,
   for (size_t i = 0; i < frames->size() && i < t.rows.size(); ++i)
     (*frames)[i].time_s = t.rows[i][static_cast<size_t>(ct)];
   if (frame_size_px) {
-    *frame_size_px = {};
     const std::string rpath = dir + "/run.json";
-    if (!std::filesystem::exists(rpath)) return;
-    nlohmann::json run;
-    try {
-      run = nlohmann::json::parse(ReadFileText(rpath));
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(ExitCode::kInputError, rpath + ": " + e.what());
-    }
-    const auto dim = [&](const char* key) {
-      const auto it = run.find(key);
-      if (it == run.end()) return 0;
-      if (!it->is_number_integer() || it->get<long long>() <= 0 || it->get<long long>() > 1 << 16)
-        throw Error(ExitCode::kInputError, rpath + ": " + key + " is not a frame size in px");
-      return it->get<int>();
-    };
-    *frame_size_px = {dim("width"), dim("height")};
-    if (frame_size_px->width == 0 || frame_size_px->height == 0) *frame_size_px = {};
+    *frame_size_px = std::filesystem::exists(rpath) ? ReadRunJsonFrameSize(rpath) : cv::Size();
   }
 }
 
