@@ -340,13 +340,15 @@ TEST(Looming, LogSizeNoiseFloorBoundsTheGrowthError) {
 
 // Feeds one frame; returns the output.
 TrackFrame Feed(Tracker* tr, int k, const std::vector<Detection>& d,
-                const cv::Matx33d& h = cv::Matx33d::eye(), bool ok = true, double fps = 30) {
+                const cv::Matx33d& h = cv::Matx33d::eye(), bool ok = true, double fps = 30,
+                cv::Size frame_size_px = {}) {
   TrackerInput in;
   in.frame_index = k;
   in.time_s = k / fps;
   in.detections = &d;
   in.curr_from_prev = h;
   in.homography_ok = ok;
+  in.frame_size_px = frame_size_px;
   return tr->Step(in);
 }
 
@@ -536,13 +538,7 @@ int FirstWarningFrameOnApproach(const Params& p, std::mt19937* rng, double drift
     std::vector<Detection> d = ApproachDet(k, 30, 400, 30, rng);
     d[0].centroid_px.x += drift_px * k;
     d[0].bbox_px.x += drift_px * k;
-    TrackerInput in;
-    in.frame_index = k;
-    in.time_s = k / 30.0;
-    in.detections = &d;
-    in.homography_ok = true;
-    in.frame_size_px = frame_size_px;
-    const TrackFrame f = tr.Step(in);
+    const TrackFrame f = Feed(&tr, k, d, cv::Matx33d::eye(), true, 30, frame_size_px);
     if (!f.new_warning_ids.empty()) {
       if (at_warning) *at_warning = f.tracks;
       return k;
@@ -607,13 +603,7 @@ TEST(Tracker, EdgeGuardHoldsBackAFirstWarningAtTheFrameEdge) {
   int first = -1, warned_in_margin = 0, silent_in_margin = 0;
   for (int k = 0; k < 360; ++k) {
     std::vector<Detection> d = ApproachDet(k, 30, 400, 30, &rng);
-    TrackerInput in;
-    in.frame_index = k;
-    in.time_s = k / 30.0;
-    in.detections = &d;
-    in.homography_ok = true;
-    in.frame_size_px = {460, 480};
-    const TrackFrame f = tr.Step(in);
+    const TrackFrame f = Feed(&tr, k, d, cv::Matx33d::eye(), true, 30, {460, 480});
     ASSERT_EQ(f.tracks.size(), 1u) << k;
     const TrackReport& r = f.tracks[0];
     if (!f.new_warning_ids.empty()) {
