@@ -24,6 +24,8 @@ int Run(const Opts& o) {
               e.mot.false_positives);
   std::printf("recall %.3f  false boxes/frame %.2f  track ids per object %.2f\n", e.real.recall,
               e.real.false_boxes_per_frame, e.real.ids_per_object);
+  std::printf("warned tracks on ground-truth objects %d, on clutter (no object) %d\n",
+              e.real.warnings_on_objects, e.real.warnings_on_clutter);
   if (e.has_events) {
     std::printf("approaching objects warned %d/%d, false warnings %d (%.2f per min)\n",
                 e.events.approaching_warned, e.events.approaching, e.events.false_warnings,

@@ -239,7 +239,7 @@ int Run(const Opts& o) {
   std::string table = "clip                                " + config_head +
                       "warned  tca_s   range_m  false  false/min  MOTA     IDF1   IDSW\n";
   std::string real_table = "clip                                " + config_head +
-                           "recall  false/frame  ids/object  MOTA     IDF1    warnings\n";
+                           "recall  false/frame  ids/object  MOTA     IDF1    warnings  clutter\n";
   // Synthetic scores by scenario and configuration, in render order (for the seeds table).
   std::map<std::pair<std::string, std::string>, std::vector<aw::SuiteScore>> by_scenario;
   for (const Clip& c : clips) {
@@ -279,12 +279,14 @@ int Run(const Opts& o) {
         table += line;
       } else {
         // A real clip's ground truth does not say which objects approach: its warnings (tracks
-        // warned, events.json) are counted, not scored.
-        std::snprintf(line, sizeof line, "%-35s %-*s %-7s %-12s %-11s %-8s %-7s %zu\n",
+        // warned, events.json) are counted, not scored; those on no gt object ("clutter") are
+        // false whatever the objects do.
+        std::snprintf(line, sizeof line, "%-35s %-*s %-7s %-12s %-11s %-8s %-7s %-9zu %d\n",
                       c.name.c_str(), cw, cfg.c_str(), Fmt("%.3f", e.real.recall).c_str(),
                       Fmt("%.2f", e.real.false_boxes_per_frame).c_str(),
                       Fmt("%.2f", e.real.ids_per_object).c_str(), Fmt("%.3f", e.mot.mota).c_str(),
-                      Fmt("%.3f", e.mot.idf1).c_str(), rec.events.warnings.size());
+                      Fmt("%.3f", e.mot.idf1).c_str(), rec.events.warnings.size(),
+                      e.real.warnings_on_clutter);
         real_table += line;
       }
     }

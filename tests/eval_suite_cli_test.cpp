@@ -73,8 +73,9 @@ TEST(EvalSuiteCli, DetectionsAreReusedOnlyForTheParametersThatMadeThem) {
   EXPECT_EQ(tracking.output.find("detecting again"), std::string::npos) << tracking.output;
 }
 
-// With --real, each real clip's row ends with how many tracks it warned: the warnings of its
-// events.json, counted (its ground truth does not say which objects approach).
+// With --real, each real clip's row ends with how many tracks it warned (the warnings of its
+// events.json, counted: its ground truth does not say which objects approach) and how many of
+// those are on no ground-truth object (clutter), as its eval.json says.
 TEST(EvalSuiteCli, RealClipRowsCountTheirWarnings) {
   const std::string real = test::SharedDir() + "/clips/real";
   if (test::SharedDir().empty() || !std::filesystem::is_directory(real))
@@ -89,19 +90,25 @@ TEST(EvalSuiteCli, RealClipRowsCountTheirWarnings) {
   bool header = false;
   while (std::getline(lines, line)) {
     if (line.rfind("clip", 0) == 0 && line.find("ids/object") != std::string::npos)
-      header = line.substr(line.find_last_not_of(' ') - 7, 8) == "warnings";
+      header = line.find("warnings  clutter") != std::string::npos;
     if (line.rfind("real/", 0) != 0) continue;
     std::istringstream fields(line);
     std::vector<std::string> f;
     for (std::string t; fields >> t;) f.push_back(t);
     if (f.size() == 1) continue;  // the clip's name alone: progress, on stderr
-    ASSERT_EQ(f.size(), 8u) << line;
+    ASSERT_EQ(f.size(), 9u) << line;
     const std::string events = ReadFileText(dir / ("suite/runs/default/" + f[0] + "/events.json"));
+    const nlohmann::json eval =
+        nlohmann::json::parse(ReadFileText(dir / ("suite/runs/default/" + f[0] + "/eval.json")));
     int warned = 0;
     for (size_t at = events.find("\"track_id\""); at != std::string::npos;
          at = events.find("\"track_id\"", at + 1))
       ++warned;
     EXPECT_EQ(f[7], std::to_string(warned)) << line;
+    EXPECT_EQ(f[8], std::to_string(eval["warnings_on_clutter"].get<int>())) << line;
+    EXPECT_EQ(eval["warnings_on_objects"].get<int>() + eval["warnings_on_clutter"].get<int>(),
+              warned)
+        << line;
     ++rows;
   }
   EXPECT_TRUE(header) << r.output;

@@ -180,6 +180,35 @@ TEST(RealClip, RecallFalseBoxesAndIdsPerObject) {
   EXPECT_NEAR(m.ids_per_object, 2.0, 1e-12);
 }
 
+// A real clip has no approach labels, but a warning on no ground-truth object is false whatever
+// the objects do: the same attribution as EvaluateEvents (the object the track is on in most of
+// its frames, whole or as a piece; frames on no object do not count), here without
+// gt_objects.json. Track 7 is on the object, 8 on a piece of it (inside, extended IoU below
+// 0.2), 9 on it in 2 of its 10 frames and on nothing else, 10 on clutter only.
+TEST(RealClip, WarningsOnObjectsAndOnClutter) {
+  std::vector<MotRow> gt, tr;
+  for (int f = 1; f <= 10; ++f) {
+    gt.push_back(Row(f, 1, 100, 100, 200, 50));
+    tr.push_back(Row(f, 7, 102, 100, 200, 50));
+    tr.push_back(Row(f, 8, 250, 120, 20, 12));
+    tr.push_back(Row(f, 9, f <= 2 ? 102 : 500, 100, 200, 50));
+    tr.push_back(Row(f, 10, 500, 400));
+  }
+  EventsFile ev;
+  ev.frames = 10;
+  ev.warnings = {{7, 5, 0.1, 0.8, {102, 100, 200, 50}, 1.0},
+                 {8, 6, 0.2, 0.8, {250, 120, 20, 12}, 1.0},
+                 {9, 9, 0.3, 0.8, {500, 100, 200, 50}, 1.0},
+                 {10, 9, 0.3, 0.8, {500, 400, 20, 20}, 1.0}};
+  RealClipMetrics m = EvaluateRealClip(gt, tr, 10);
+  CountWarningsOnObjects(gt, tr, ev, &m);
+  EXPECT_EQ(m.warnings_on_objects, 3);
+  EXPECT_EQ(m.warnings_on_clutter, 1);
+  ev.warnings.clear();
+  CountWarningsOnObjects(gt, tr, ev, &m);
+  EXPECT_EQ(m.warnings_on_objects + m.warnings_on_clutter, 0);
+}
+
 // eval-suite --seeds: a scenario over its renders. A render that warned nothing has no lead: it
 // counts in `warned`, not in the lead statistics.
 TEST(SeedSummary, LeadStatisticsOverTheRendersThatWarnedAndSumsOverAll) {

@@ -258,12 +258,63 @@ EventsFile ReadEventsJson(const std::string& path) {
   return e;
 }
 
+namespace {
+
+// The gt object a warned track is on in the most frames of `tracks` (EvaluateEvents' rule), -1
+// when it is on none.
+int WarnedObject(const WarningEvent& w,
+                 const std::map<int, std::vector<const MotRow*>>& gt_by_frame,
+                 const std::vector<MotRow>& tracks) {
+  std::map<int, int> overlap;  // gt id -> frames
+  for (const MotRow& t : tracks) {
+    if (t.id != w.track_id) continue;
+    const auto it = gt_by_frame.find(t.frame);
+    if (it == gt_by_frame.end()) continue;
+    double best = 0;
+    int best_id = -1;
+    for (const MotRow* g : it->second) {
+      const double iou = ExtendedIoU(BoxOf(*g), BoxOf(t));
+      if (iou >= kMatchIoU && iou > best) {
+        best = iou;
+        best_id = g->id;
+      }
+    }
+    if (best_id < 0) {  // a piece of an object: the smallest gt box that holds the track box
+      const cv::Rect2d tb = BoxOf(t);
+      double smallest = 0;
+      for (const MotRow* g : it->second) {
+        const cv::Rect2d gb = BoxOf(*g);
+        if (tb.area() > 0 && (gb & tb).area() >= kPieceInsideFraction * tb.area() &&
+            (best_id < 0 || gb.area() < smallest)) {
+          smallest = gb.area();
+          best_id = g->id;
+        }
+      }
+    }
+    if (best_id >= 0) ++overlap[best_id];
+  }
+  int gid = -1, most = 0;
+  for (const auto& [id, n] : overlap)
+    if (n > most) {
+      most = n;
+      gid = id;
+    }
+  return gid;
+}
+
+std::map<int, std::vector<const MotRow*>> GtByFrame(const std::vector<MotRow>& gt) {
+  std::map<int, std::vector<const MotRow*>> by_frame;
+  for (const MotRow& r : gt) by_frame[r.frame].push_back(&r);
+  return by_frame;
+}
+
+}  // namespace
+
 EventMetrics EvaluateEvents(const std::vector<GtObject>& objects, const GtFrames& frames,
                             const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks,
                             const EventsFile& events) {
   EventMetrics m;
-  std::map<int, std::vector<const MotRow*>> gt_by_frame;
-  for (const MotRow& r : gt) gt_by_frame[r.frame].push_back(&r);
+  const std::map<int, std::vector<const MotRow*>> gt_by_frame = GtByFrame(gt);
   std::map<int, size_t> index_of;
   for (const GtObject& o : objects) {
     index_of[o.id] = m.objects.size();
@@ -277,40 +328,7 @@ EventMetrics EvaluateEvents(const std::vector<GtObject>& objects, const GtFrames
     if (o.approaching) ++m.approaching;
   }
   for (const WarningEvent& w : events.warnings) {
-    std::map<int, int> overlap;  // gt id -> frames
-    for (const MotRow& t : tracks) {
-      if (t.id != w.track_id) continue;
-      const auto it = gt_by_frame.find(t.frame);
-      if (it == gt_by_frame.end()) continue;
-      double best = 0;
-      int best_id = -1;
-      for (const MotRow* g : it->second) {
-        const double iou = ExtendedIoU(BoxOf(*g), BoxOf(t));
-        if (iou >= kMatchIoU && iou > best) {
-          best = iou;
-          best_id = g->id;
-        }
-      }
-      if (best_id < 0) {  // a piece of an object: the smallest gt box that holds the track box
-        const cv::Rect2d tb = BoxOf(t);
-        double smallest = 0;
-        for (const MotRow* g : it->second) {
-          const cv::Rect2d gb = BoxOf(*g);
-          if (tb.area() > 0 && (gb & tb).area() >= kPieceInsideFraction * tb.area() &&
-              (best_id < 0 || gb.area() < smallest)) {
-            smallest = gb.area();
-            best_id = g->id;
-          }
-        }
-      }
-      if (best_id >= 0) ++overlap[best_id];
-    }
-    int gid = -1, most = 0;
-    for (const auto& [id, n] : overlap)
-      if (n > most) {
-        most = n;
-        gid = id;
-      }
+    const int gid = WarnedObject(w, gt_by_frame, tracks);
     const auto oi = index_of.find(gid);
     if (gid < 0 || oi == index_of.end() || !objects[oi->second].approaching) {
       ++m.false_warnings;
@@ -341,6 +359,14 @@ EventMetrics EvaluateEvents(const std::vector<GtObject>& objects, const GtFrames
   m.duration_min = duration_s / 60.0;
   m.false_warnings_per_min = m.duration_min > 0 ? m.false_warnings / m.duration_min : 0.0;
   return m;
+}
+
+void CountWarningsOnObjects(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks,
+                            const EventsFile& events, RealClipMetrics* m) {
+  const std::map<int, std::vector<const MotRow*>> gt_by_frame = GtByFrame(gt);
+  m->warnings_on_objects = m->warnings_on_clutter = 0;
+  for (const WarningEvent& w : events.warnings)
+    ++(WarnedObject(w, gt_by_frame, tracks) >= 0 ? m->warnings_on_objects : m->warnings_on_clutter);
 }
 
 RealClipMetrics EvaluateRealClip(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks,
@@ -392,6 +418,7 @@ RunEvaluation EvaluateRunDirs(const std::string& gt_dir, const std::string& run_
   const EventsFile events = ReadEventsJson(run_dir + "/events.json");
   e.mot = EvaluateMot(gt, tracks);
   e.real = EvaluateRealClip(gt, tracks, events.frames);
+  CountWarningsOnObjects(gt, tracks, events, &e.real);
   if (fs::exists(gt_dir + "/gt_objects.json")) {
     e.has_events = true;
     const std::vector<GtObject> objects = ReadGtObjects(gt_dir + "/gt_objects.json");
@@ -416,6 +443,8 @@ std::string RunEvaluationJson(const RunEvaluation& e) {
   j["recall"] = num(e.real.recall);
   j["false_boxes_per_frame"] = num(e.real.false_boxes_per_frame);
   j["ids_per_object"] = num(e.real.ids_per_object);
+  j["warnings_on_objects"] = e.real.warnings_on_objects;
+  j["warnings_on_clutter"] = e.real.warnings_on_clutter;
   if (e.has_events) {
     nlohmann::ordered_json ev;
     ev["approaching"] = e.events.approaching;

@@ -122,9 +122,17 @@ struct RealClipMetrics {
   long long false_boxes = 0;
   double false_boxes_per_frame = 0;
   double ids_per_object = 0;  // mean over gt objects with at least one match
+  // Warnings (events.json) whose track is on a gt object (EvaluateEvents' rule: the object it
+  // is on in the most frames, whole or as a piece) and those on none: clutter, a false warning
+  // whatever the objects do (CountWarningsOnObjects).
+  int warnings_on_objects = 0;
+  int warnings_on_clutter = 0;
 };
 RealClipMetrics EvaluateRealClip(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks,
                                  long long frames, double iou_threshold = kMatchIoU);
+// Fills m->warnings_on_objects and m->warnings_on_clutter.
+void CountWarningsOnObjects(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks,
+                            const EventsFile& events, RealClipMetrics* m);
 
 }  // namespace aw
 
