@@ -201,6 +201,14 @@ void CheckSummaryAgainstTrack(const std::string& clip, const std::string& out,
             sum["timings"]["detection_stage"]["median_ms"].get<double>());
   ASSERT_TRUE(sum.contains("eval"));
   EXPECT_EQ(sum["eval"], json::parse(aw::ReadFileText(out + "/eval.json")));
+  // Every warning is on a ground-truth object or on clutter, and the page says how many.
+  const int on_objects = sum["eval"]["warnings_on_objects"].get<int>();
+  const int on_clutter = sum["eval"]["warnings_on_clutter"].get<int>();
+  EXPECT_EQ(static_cast<size_t>(on_objects + on_clutter), sum["warnings"].size());
+  EXPECT_NE(
+      aw::ReadFileText(out + "/index.html")
+          .find("<td>" + std::to_string(on_objects) + " / " + std::to_string(on_clutter) + "</td>"),
+      std::string::npos);
 }
 
 // One test (one process under ctest): the bundled clip's report and `track` run once each.

@@ -646,6 +646,9 @@ class ReportBuilder {
         std::to_string(e.mot.gt_boxes) + " / " + std::to_string(e.mot.matches));
     row("recall (frames with a gt box matched by a track)", Fmt("%.3f", e.real.recall));
     row("false track boxes per frame", Fmt("%.2f", e.real.false_boxes_per_frame));
+    row("warned tracks on a ground-truth object / on clutter (none: false)",
+        std::to_string(e.real.warnings_on_objects) + " / " +
+            std::to_string(e.real.warnings_on_clutter));
     if (e.has_events) {
       const SuiteScore s = ScoreSyntheticRun(e);
       row("approaching objects warned", s.WarnedText());
