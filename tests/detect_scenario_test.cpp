@@ -181,6 +181,26 @@ TEST(DetectScenario, DISABLED_RecallPaperHeadOnCircle) {
 TEST(DetectScenario, DISABLED_RecallApproachWithCrossing) {
   ExpectRecall({"approach_with_crossing", 30, 6.0});
 }
+// The edge-aware preset (assets/params/edge_aware.json: an edge allowance instead of erosion)
+// finds the ground vehicles that the default erosion erases, while the moving background still
+// makes few false detections.
+TEST(DetectScenario, EdgeAwarePresetFindsTheGroundVehiclesErosionErases) {
+  test::TempDir tmp("scen_edge_aware");
+  const std::string gt = Render({"ground_vehicle_only", 40}, tmp);
+  const std::string preset =
+      "--params " + test::ShellQuote(test::SourceDir() + "/assets/params/edge_aware.json");
+  const nlohmann::json d = DetectEval(gt, tmp / "defaults");
+  const nlohmann::json e = DetectEval(gt, tmp / "edge_aware", preset);
+  ASSERT_GE(e["gt_objects_min_size"].get<int>(), 40);
+  // Measured: recall 0.64 -> 0.86, false detections per frame 0 -> 0.35.
+  EXPECT_GE(e["recall_min_size"].get<double>(), d["recall_min_size"].get<double>() + 0.15);
+  EXPECT_LE(e["false_per_frame"].get<double>(), 0.5);
+  const std::string bg = Render({"background_only_turn", 40}, tmp);
+  const nlohmann::json b = DetectEval(bg, tmp / "bg_edge_aware", preset);
+  // Measured: 0.175 false detections per frame.
+  EXPECT_LE(b["false_per_frame"].get<double>(), 0.5);
+}
+
 // Temporal support through the real binaries: the sensitive blob stage "A" (erosion off +
 // detect.min_raw_px=4) makes mostly one-frame noise on the moving background; requiring a
 // detection at the same camera-motion-compensated place in 3 of 3 frames removes it while the

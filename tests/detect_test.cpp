@@ -460,5 +460,65 @@ TEST(Detector, TiledNoiseHoldsSmoothRegionsToTheirOwnNoiseLevel) {
             cv::countNonZero(global.mask_raw(cv::Rect(96, 0, 224, 240))) + 20);
 }
 
+TEST(Detector, EdgeAllowanceRejectsMisregisteredTextureAndKeepsAThinMovingTarget) {
+  // Left half: a blurred 8 px checkerboard, the current frame 0.5 px to the right of the
+  // previous one while the homography says identity (a registration error). Right half: smooth
+  // ground with a 1 x 6 px dark bar that moves 2 px, a difference only 1 px wide that a 3x3
+  // erosion erases. Erosion off (min_raw_px instead), fixed threshold 25.
+  cv::Mat board(240, 320, CV_32F, cv::Scalar(100));
+  for (int r = 0; r < 240; ++r)
+    for (int c = 0; c < 160; ++c) board.at<float>(r, c) = ((r / 8 + c / 8) % 2) ? 200.f : 40.f;
+  cv::GaussianBlur(board, board, cv::Size(5, 5), 1.0);
+  FlatPair f;
+  board.convertTo(f.prev, CV_8U);
+  const cv::Matx23d shift(1, 0, 0.5, 0, 1, 0);
+  cv::Mat shifted;
+  cv::warpAffine(board, shifted, shift, board.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  shifted.convertTo(f.curr, CV_8U);
+  f.prev(cv::Rect(250, 100, 1, 6)) -= cv::Scalar(40);
+  f.curr(cv::Rect(252, 100, 1, 6)) -= cv::Scalar(40);
+  const cv::Rect2d bar(250, 100, 3, 6);
+  Detector det;
+  DetectParams p = FixedAt25();
+  p.erode_iterations = 0;
+  p.min_raw_px = 4;
+  // Returns the above-threshold pixels on the board; *on_bar: detections matching the bar.
+  const auto count = [&](const DetectionFrame& out, int* on_bar) {
+    *on_bar = 0;
+    for (const Detection& d : out.detections)
+      if (Matches(d, bar)) ++*on_bar;
+    return cv::countNonZero(out.mask_raw(cv::Rect(0, 0, 160, 240)));
+  };
+  int on_bar = 0;
+  DetectionFrame out;
+  det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+  EXPECT_GT(count(out, &on_bar), 1000);  // the misregistered edges
+  EXPECT_EQ(on_bar, 1);
+  EXPECT_EQ(out.edge_allowance_used, 0.0);
+  // A fixed allowance: the edges need 25 + 0.6 x their grey range, the bar (where the other
+  // frame has no edge) still 25.
+  p.edge_allowance = 0.6;
+  det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+  EXPECT_EQ(count(out, &on_bar), 0);
+  EXPECT_EQ(on_bar, 1);
+  // Measured: the frame's own |difference| / edge strength sets it.
+  p.edge_allowance = 0.01;
+  p.edge_allowance_scale = 2;
+  det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+  EXPECT_GT(out.edge_allowance_used, 0.2);
+  EXPECT_EQ(count(out, &on_bar), 0);
+  EXPECT_EQ(on_bar, 1);
+  // With erosion instead (the default way of removing texture noise) the bar is gone.
+  DetectParams eroded = FixedAt25();
+  det.Run(f.prev, f.curr, f.h, eroded, &out, nullptr);
+  count(out, &on_bar);
+  EXPECT_EQ(on_bar, 0);
+  std::vector<std::string> errors;
+  p.edge_allowance = 0;
+  EXPECT_FALSE(p.Check(&errors));
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("detect.edge_allowance_scale"), std::string::npos) << errors[0];
+}
+
 }  // namespace
 }  // namespace aw

@@ -74,6 +74,7 @@ TEST(ParamsIo, SaveThenLoadGivesBackTheSameValues) {
   changed.detect.min_area_px = 5;
   changed.detect.max_area_px = 5000;
   changed.detect.strong_seed_ratio = 2.5;  // 0 or >= 1
+  changed.detect.noise_tile_px = 0;        // not with edge_allowance
   changed.looming.min_frames = defaults.looming.min_frames;
   changed.looming.window_frames = defaults.looming.window_frames;
   changed.support.window_frames = defaults.support.window_frames;
@@ -281,8 +282,9 @@ TEST(ParamsIo, BundledFastFlowPresetChangesOnlyItsKeys) {
 // The bundled presets, as eval-suite --config and the GUI's preset list see them: every
 // assets/params/NAME.json but the full default set, and no name that could reach elsewhere.
 TEST(Presets, NamesAreTheBundledPartialFilesAndPathsStayInTheirFolder) {
-  EXPECT_EQ(PresetNames(), (std::vector<std::string>{"fast_flow", "feature_homography",
-                                                     "long_baseline", "plain_erosion"}));
+  EXPECT_EQ(PresetNames(),
+            (std::vector<std::string>{"edge_aware", "fast_flow", "feature_homography",
+                                      "long_baseline", "plain_erosion"}));
   const std::string pe = PresetPath("plain_erosion");
   EXPECT_EQ(pe, PresetDir() + "/plain_erosion.json");
   EXPECT_FALSE(LoadParamsFile(pe).detect.erode_reconstruct);

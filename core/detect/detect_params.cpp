@@ -25,6 +25,11 @@ const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
                "remove a global gain/offset between the two frames before differencing"),
       AW_PARAM(S, misregistration_tolerance_px, K::kInt, 0, 3, 1,
                "difference is taken against the warped previous frame's range within +-this (px)"),
+      AW_PARAM(S, edge_allowance, K::kFloat, 0.0, 5.0, 0.01,
+               "threshold rises by this x the pixel's edge strength (3x3 grey range; 0 = off)"),
+      AW_PARAM(S, edge_allowance_scale, K::kFloat, 0.0, 20.0, 0.1,
+               "edge allowance at least this x the frame's median |difference| / edge strength "
+               "(0 = off)"),
       AW_PARAM_CHOICE(S, kernel_shape, "morphology kernel shape", "rect", "ellipse", "cross"),
       AW_PARAM(S, erode_size_px, K::kInt, 1, 31, 1, "erosion kernel side (px)"),
       AW_PARAM(S, erode_iterations, K::kInt, 0, 10, 1, "erosion passes (0 = off)"),
@@ -54,6 +59,10 @@ bool DetectParams::Check(std::vector<std::string>* errors) const {
     errors->push_back("detect.min_area_px must not exceed detect.max_area_px");
   if (strong_seed_ratio > 0 && strong_seed_ratio < 1)
     errors->push_back("detect.strong_seed_ratio must be 0 (off) or at least 1");
+  if (edge_allowance_scale > 0 && edge_allowance <= 0)
+    errors->push_back("detect.edge_allowance_scale needs detect.edge_allowance > 0");
+  if (edge_allowance > 0 && noise_tile_px > 0)
+    errors->push_back("detect.edge_allowance and detect.noise_tile_px cannot be combined");
   if (weak_seed_ratio > 0 && weak_seed_ratio < 1)
     errors->push_back("detect.weak_seed_ratio must be 0 (off) or at least 1");
   return errors->size() == before;

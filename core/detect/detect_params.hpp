@@ -42,6 +42,20 @@ struct DetectParams {
   // previous frame within +-this many px (0 = the paper's plain |difference|). Absorbs edge
   // misregistration from parallax, rolling shutter and interpolation.
   int misregistration_tolerance_px = 0;
+  // Edge allowance (beyond the paper; 0 = off): the threshold at a pixel rises by this factor
+  // times its edge strength, the smaller of the two frames' 3x3 grey range (max - min) there.
+  // A registration error of d px differences an edge of static texture by about d x its
+  // gradient, so such edges get a higher bar than smooth ground; a moving object's edge lies
+  // where one of the two frames has none and keeps the plain bar. This lets erosion go
+  // (erode_iterations 0, min_raw_px instead): a 2 px wide target that erosion would erase
+  // survives while misregistered texture still makes no blob. Dimensionless (about the
+  // registration error allowed for, px). Preset assets/params/edge_aware.json.
+  double edge_allowance = 0.0;
+  // Measured edge allowance (0 = off): the factor is at least this many times the frame's own
+  // median of |difference| / edge strength over its valid pixels with an edge strength of at
+  // least 16 grey levels, i.e. the registration error the frame shows (about 0.05 on a
+  // well-registered synthetic frame, 0.1-0.5 under heavy shake). Needs edge_allowance > 0.
+  double edge_allowance_scale = 0.0;
   KernelShape kernel_shape = KernelShape::kEllipse;
   // Erosion kernel side (px) and iterations; 0 iterations disables erosion.
   int erode_size_px = 3;

@@ -111,6 +111,29 @@ const cv::Mat& KeptComponents(const cv::Mat& eroded, const cv::Mat& raw, const c
   return *out;
 }
 
+// The measured edge allowance: scale x the median of |difference| / edge strength over the
+// valid pixels (every second row and column) with an edge strength of at least 16 grey levels,
+// at least `floor`; `floor` when there are fewer than 50 such pixels.
+double MeasuredEdgeAllowance(const cv::Mat& plain_diff, const cv::Mat& edge, const cv::Mat& valid,
+                             double scale, double floor) {
+  constexpr int kMinEdge = 16;
+  constexpr int kBinsPerUnit = 128;  // ratio resolution 1/128, up to 255/128
+  int hist[256] = {0};
+  long long n = 0;
+  for (int r = 0; r < edge.rows; r += 2) {
+    const uchar* d = plain_diff.ptr<uchar>(r);
+    const uchar* e = edge.ptr<uchar>(r);
+    const uchar* v = valid.ptr<uchar>(r);
+    for (int c = 0; c < edge.cols; c += 2)
+      if (v[c] && e[c] >= kMinEdge) {
+        ++hist[std::min(255, d[c] * kBinsPerUnit / e[c])];
+        ++n;
+      }
+  }
+  if (n < 50) return floor;
+  return std::max(floor, scale * HistogramQuantileInterpolated(hist, n, 0.5) / kBinsPerUnit);
+}
+
 }  // namespace
 
 int MaskedMedian(const cv::Mat& image, const cv::Mat& valid) {
@@ -229,6 +252,35 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
       }
   } else {
     threshold_region(cv::Rect(0, 0, size.width, size.height), thr);
+  }
+  if (params.edge_allowance > 0) {
+    // The threshold at each pixel: thr + allowance x edge strength (the smaller of the two
+    // frames' 3x3 grey range).
+    if (edge_kernel_.empty()) edge_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+    cv::morphologyEx(curr_gray, edge_curr_, cv::MORPH_GRADIENT, edge_kernel_);
+    cv::morphologyEx(differencer_.warped(), edge_prev_, cv::MORPH_GRADIENT, edge_kernel_);
+    cv::min(edge_curr_, edge_prev_, edge_curr_);
+    const double allowance =
+        params.edge_allowance_scale > 0
+            ? MeasuredEdgeAllowance(plain_diff, edge_curr_, valid, params.edge_allowance_scale,
+                                    params.edge_allowance)
+            : params.edge_allowance;
+    out->edge_allowance_used = allowance;
+    // Integer differences: d > thr + a e exactly when d > floor(thr + a e), one table entry per
+    // edge strength (255: never).
+    const auto table_for = [&](double ratio, cv::Mat* lut) {
+      lut->create(1, 256, CV_8U);
+      for (int e = 0; e < 256; ++e)
+        lut->at<uchar>(e) = cv::saturate_cast<uchar>(std::floor(ratio * (thr + allowance * e)));
+    };
+    table_for(1.0, &edge_lut_);
+    cv::LUT(edge_curr_, edge_lut_, edge_prev_);  // edge_prev_ now holds the per-pixel threshold
+    cv::compare(diff, edge_prev_, mask_raw, cv::CMP_GT);
+    if (hysteresis) {
+      table_for(params.hysteresis_ratio, &edge_lut_);
+      cv::LUT(edge_curr_, edge_lut_, edge_prev_);
+      cv::compare(diff, edge_prev_, low_, cv::CMP_GT);
+    }
   }
   if (hysteresis) {
     // Keep the components of the low mask that hold at least one seed.

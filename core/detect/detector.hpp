@@ -79,6 +79,7 @@ class Detector {
       ghost_labels_, ghost_stats_, ghost_centroids_;
   std::vector<uchar> ghost_row_;
   int kernel_key_[3] = {-1, -1, -1};
+  cv::Mat edge_curr_, edge_prev_, edge_kernel_, edge_lut_;
 };
 
 }  // namespace aw

@@ -85,6 +85,9 @@ class FrameDifferencer {
   void Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray, const cv::Matx33d& curr_from_prev,
            const DetectParams& params, ImagePool* pool, DifferenceImages* out,
            StageTimings* timings);
+  // The warped, brightness-compensated base frame of the last Run (this object's buffer,
+  // overwritten by the next call).
+  const cv::Mat& warped() const { return warped_; }
 
  private:
   cv::Mat warped_, plain_diff_, hi_, lo_, tol_kernel_;

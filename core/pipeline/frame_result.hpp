@@ -173,6 +173,9 @@ struct DetectionFrame {
   double threshold_used = 0;
   // Adaptive mode: robust noise sigma (1.4826 x MAD) of the valid difference, grey levels.
   double noise_sigma = 0;
+  // Edge allowance (detect.edge_allowance*; 0 when off): the threshold at a pixel is
+  // threshold_used + this x its edge strength (dimensionless).
+  double edge_allowance_used = 0;
   // Brightness compensation: current ~= gain x warped_previous + offset (1, 0 when off).
   double gain = 1.0;
   double offset = 0.0;
