@@ -506,8 +506,22 @@ TEST(Detector, EdgeAllowanceRejectsMisregisteredTextureAndKeepsAThinMovingTarget
   p.edge_allowance_scale = 2;
   det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
   EXPECT_GT(out.edge_allowance_used, 0.2);
+  EXPECT_FALSE(out.edge_eroded);
   EXPECT_EQ(count(out, &on_bar), 0);
   EXPECT_EQ(on_bar, 1);
+  // A frame whose measured allowance is above edge_allowance_erode_above is eroded as well: the
+  // bar goes. Below the bound nothing changes.
+  p.edge_allowance_erode_above = 0.15;
+  det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+  EXPECT_TRUE(out.edge_eroded);
+  count(out, &on_bar);
+  EXPECT_EQ(on_bar, 0);
+  p.edge_allowance_erode_above = 4.0;
+  det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
+  EXPECT_FALSE(out.edge_eroded);
+  count(out, &on_bar);
+  EXPECT_EQ(on_bar, 1);
+  p.edge_allowance_erode_above = 0;
   // With erosion instead (the default way of removing texture noise) the bar is gone.
   DetectParams eroded = FixedAt25();
   det.Run(f.prev, f.curr, f.h, eroded, &out, nullptr);

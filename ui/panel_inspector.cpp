@@ -95,7 +95,8 @@ void DrawInspector(const ViewInput& in) {
     ImGui::Text("threshold %.1f   noise sigma %.2f   gain %.3f  offset %+.2f", d.threshold_used,
                 d.noise_sigma, d.gain, d.offset);
     if (d.edge_allowance_used > 0)
-      ImGui::Text("edge allowance %.3f x edge strength", d.edge_allowance_used);
+      ImGui::Text("edge allowance %.3f x edge strength%s", d.edge_allowance_used,
+                  d.edge_eroded ? " (above its bound: eroded)" : "");
     if (r.support && r.support->enabled)
       ImGui::Text("%zu detections, %zu confirmed by temporal support", d.detections.size(),
                   r.support->confirmed_detections.size());

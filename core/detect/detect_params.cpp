@@ -30,6 +30,8 @@ const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
       AW_PARAM(S, edge_allowance_scale, K::kFloat, 0.0, 20.0, 0.1,
                "edge allowance at least this x the frame's median |difference| / edge strength "
                "(0 = off)"),
+      AW_PARAM(S, edge_allowance_erode_above, K::kFloat, 0.0, 5.0, 0.01,
+               "a frame whose edge allowance exceeds this is eroded anyway (0 = never)"),
       AW_PARAM_CHOICE(S, kernel_shape, "morphology kernel shape", "rect", "ellipse", "cross"),
       AW_PARAM(S, erode_size_px, K::kInt, 1, 31, 1, "erosion kernel side (px)"),
       AW_PARAM(S, erode_iterations, K::kInt, 0, 10, 1, "erosion passes (0 = off)"),

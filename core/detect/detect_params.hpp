@@ -56,6 +56,12 @@ struct DetectParams {
   // least 16 grey levels, i.e. the registration error the frame shows (about 0.05 on a
   // well-registered synthetic frame, 0.1-0.5 under heavy shake). Needs edge_allowance > 0.
   double edge_allowance_scale = 0.0;
+  // A frame whose (measured) edge allowance exceeds this is eroded anyway (one pass of the
+  // erosion kernel, when erode_iterations is 0; 0 = never): under heavy shake or parallax most
+  // of the difference is blur change and depth, not a registration error along edges, and the
+  // allowance alone lets it through as clutter. Not on a homography-fallback frame, where
+  // detection runs on the smooth sky only (BaselineFrame::low_texture).
+  double edge_allowance_erode_above = 0.0;
   KernelShape kernel_shape = KernelShape::kEllipse;
   // Erosion kernel side (px) and iterations; 0 iterations disables erosion.
   int erode_size_px = 3;

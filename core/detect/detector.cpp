@@ -182,8 +182,11 @@ void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
   Run(curr_gray, base, params, out, timings);
 }
 
-void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const DetectParams& params,
+void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const DetectParams& given,
                    DetectionFrame* out, StageTimings* timings) {
+  // This frame's parameters: `given`, but eroded when its measured edge allowance is above
+  // detect.edge_allowance_erode_above (below).
+  DetectParams params = given;
   *out = DetectionFrame{};
   if (timings) {
     timings->warp_ms = timings->difference_ms = timings->threshold_ms = 0;
@@ -266,6 +269,11 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
                                     params.edge_allowance)
             : params.edge_allowance;
     out->edge_allowance_used = allowance;
+    if (params.edge_allowance_erode_above > 0 && allowance > params.edge_allowance_erode_above &&
+        params.erode_iterations == 0 && base.low_texture.empty()) {
+      params.erode_iterations = 1;
+      out->edge_eroded = true;
+    }
     // Integer differences: d > thr + a e exactly when d > floor(thr + a e), one table entry per
     // edge strength (255: never).
     const auto table_for = [&](double ratio, cv::Mat* lut) {

@@ -176,6 +176,8 @@ struct DetectionFrame {
   // Edge allowance (detect.edge_allowance*; 0 when off): the threshold at a pixel is
   // threshold_used + this x its edge strength (dimensionless).
   double edge_allowance_used = 0;
+  // The allowance was above detect.edge_allowance_erode_above: this frame was eroded.
+  bool edge_eroded = false;
   // Brightness compensation: current ~= gain x warped_previous + offset (1, 0 when off).
   double gain = 1.0;
   double offset = 0.0;
