@@ -241,24 +241,9 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
     if (hysteresis)
       cv::threshold(diff(r), low_(r), params.hysteresis_ratio * t, 255, cv::THRESH_BINARY);
   };
-  if (adaptive && params.noise_tile_px > 0) {
-    // Local noise: each tile is held to its own MAD; a tile with under a quarter of its
-    // pixels valid takes the global estimate.
-    const int t = params.noise_tile_px;
-    for (int y = 0; y < size.height; y += t)
-      for (int x = 0; x < size.width; x += t) {
-        const cv::Rect r(x, y, std::min(t, size.width - x), std::min(t, size.height - y));
-        long long count = 0;
-        const double med =
-            MaskedQuantileInterpolated(plain_diff(r), valid(r), params.noise_quantile, &count);
-        threshold_region(r, adaptive_threshold(4 * count >= r.area() ? med : global_median));
-      }
-  } else {
-    threshold_region(cv::Rect(0, 0, size.width, size.height), thr);
-  }
   if (params.edge_allowance > 0) {
     // The threshold at each pixel: thr + allowance x edge strength (the smaller of the two
-    // frames' 3x3 grey range).
+    // frames' 3x3 grey range), instead of one threshold for all (not with noise tiles: Check).
     if (edge_kernel_.empty()) edge_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
     cv::morphologyEx(curr_gray, edge_curr_, cv::MORPH_GRADIENT, edge_kernel_);
     cv::morphologyEx(differencer_.warped(), edge_prev_, cv::MORPH_GRADIENT, edge_kernel_);
@@ -289,6 +274,20 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
       cv::LUT(edge_curr_, edge_lut_, edge_prev_);
       cv::compare(diff, edge_prev_, low_, cv::CMP_GT);
     }
+  } else if (adaptive && params.noise_tile_px > 0) {
+    // Local noise: each tile is held to its own MAD; a tile with under a quarter of its
+    // pixels valid takes the global estimate.
+    const int t = params.noise_tile_px;
+    for (int y = 0; y < size.height; y += t)
+      for (int x = 0; x < size.width; x += t) {
+        const cv::Rect r(x, y, std::min(t, size.width - x), std::min(t, size.height - y));
+        long long count = 0;
+        const double med =
+            MaskedQuantileInterpolated(plain_diff(r), valid(r), params.noise_quantile, &count);
+        threshold_region(r, adaptive_threshold(4 * count >= r.area() ? med : global_median));
+      }
+  } else {
+    threshold_region(cv::Rect(0, 0, size.width, size.height), thr);
   }
   if (hysteresis) {
     // Keep the components of the low mask that hold at least one seed.
