@@ -534,5 +534,49 @@ TEST(Detector, EdgeAllowanceRejectsMisregisteredTextureAndKeepsAThinMovingTarget
   EXPECT_NE(errors[0].find("detect.edge_allowance_scale"), std::string::npos) << errors[0];
 }
 
+// A homography-fallback frame differences the smooth sky only, where the few edges are a
+// target's own: a growing aircraft (its outline differs all round, and both frames have an
+// edge there) would read a high measured allowance and raise its own bar. So the allowance is
+// not applied there, and the aircraft is found as with the plain threshold.
+TEST(Detector, EdgeAllowanceStaysOffOnAHomographyFallbackFrame) {
+  cv::Mat prev(240, 320, CV_8U, cv::Scalar(170)), curr = prev.clone();
+  cv::ellipse(prev, cv::Point(160, 120), cv::Size(20, 6), 0, 0, 360, cv::Scalar(70), cv::FILLED);
+  cv::ellipse(curr, cv::Point(160, 120), cv::Size(24, 8), 0, 0, 360, cv::Scalar(70), cv::FILLED);
+  cv::GaussianBlur(prev, prev, cv::Size(5, 5), 1.2);
+  cv::GaussianBlur(curr, curr, cv::Size(5, 5), 1.2);
+  BaselineFrame base;
+  base.gray = prev;
+  base.frames = 1;
+  DetectParams p = FixedAt25();
+  p.erode_iterations = 0;
+  p.min_raw_px = 6;
+  p.edge_allowance = 0.1;
+  p.edge_allowance_scale = 2;
+  const cv::Rect2d aircraft(136, 112, 49, 17);
+  const auto raw_on_aircraft = [&](const DetectionFrame& out) {
+    return cv::countNonZero(out.mask_raw(cv::Rect(130, 106, 61, 29)));
+  };
+  Detector det;
+  // A full-homography frame: the measured allowance is high and thins the aircraft's outline.
+  DetectionFrame full, fallback, plain;
+  det.Run(curr, base, p, &full, nullptr);
+  ASSERT_TRUE(full.ran);
+  EXPECT_GT(full.edge_allowance_used, 0.5);
+  // The same frame as a fallback frame whose low-texture part is all of it.
+  base.low_texture = cv::Mat(prev.size(), CV_8U, cv::Scalar(255));
+  det.Run(curr, base, p, &fallback, nullptr);
+  ASSERT_TRUE(fallback.ran);
+  EXPECT_EQ(fallback.edge_allowance_used, 0.0);
+  DetectParams off = p;
+  off.edge_allowance = off.edge_allowance_scale = 0;
+  det.Run(curr, base, off, &plain, nullptr);
+  EXPECT_EQ(raw_on_aircraft(fallback), raw_on_aircraft(plain));
+  EXPECT_GT(raw_on_aircraft(fallback), 2 * raw_on_aircraft(full));
+  int on_aircraft = 0;
+  for (const Detection& d : fallback.detections)
+    if (Matches(d, aircraft)) ++on_aircraft;
+  EXPECT_EQ(on_aircraft, 1);
+}
+
 }  // namespace
 }  // namespace aw

@@ -49,7 +49,9 @@ struct DetectParams {
   // where one of the two frames has none and keeps the plain bar. This lets erosion go
   // (erode_iterations 0, min_raw_px instead): a 2 px wide target that erosion would erase
   // survives while misregistered texture still makes no blob. Dimensionless (about the
-  // registration error allowed for, px). Preset assets/params/edge_aware.json.
+  // registration error allowed for, px). Not applied on a homography-fallback frame, where
+  // detection runs on the smooth sky only (BaselineFrame::low_texture) and the few edges are
+  // mostly a target's own. Preset assets/params/edge_aware.json.
   double edge_allowance = 0.0;
   // Measured edge allowance (0 = off): the factor is at least this many times the frame's own
   // median of |difference| / edge strength over its valid pixels with an edge strength of at
@@ -59,8 +61,8 @@ struct DetectParams {
   // A frame whose (measured) edge allowance exceeds this is eroded anyway (one pass of the
   // erosion kernel, when erode_iterations is 0; 0 = never): under heavy shake or parallax most
   // of the difference is blur change and depth, not a registration error along edges, and the
-  // allowance alone lets it through as clutter. Not on a homography-fallback frame, where
-  // detection runs on the smooth sky only (BaselineFrame::low_texture).
+  // allowance alone lets it through as clutter. Not on a homography-fallback frame (no
+  // allowance there).
   double edge_allowance_erode_above = 0.0;
   KernelShape kernel_shape = KernelShape::kEllipse;
   // Erosion kernel side (px) and iterations; 0 iterations disables erosion.

@@ -241,9 +241,11 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
     if (hysteresis)
       cv::threshold(diff(r), low_(r), params.hysteresis_ratio * t, 255, cv::THRESH_BINARY);
   };
-  if (params.edge_allowance > 0) {
+  if (params.edge_allowance > 0 && base.low_texture.empty()) {
     // The threshold at each pixel: thr + allowance x edge strength (the smaller of the two
     // frames' 3x3 grey range), instead of one threshold for all (not with noise tiles: Check).
+    // Not on a homography-fallback frame: it differences the smooth sky only, whose few edges
+    // are mostly a target's own, so the allowance would only raise the target's bar.
     if (edge_kernel_.empty()) edge_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
     cv::morphologyEx(curr_gray, edge_curr_, cv::MORPH_GRADIENT, edge_kernel_);
     cv::morphologyEx(differencer_.warped(), edge_prev_, cv::MORPH_GRADIENT, edge_kernel_);
@@ -255,7 +257,7 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
             : params.edge_allowance;
     out->edge_allowance_used = allowance;
     if (params.edge_allowance_erode_above > 0 && allowance > params.edge_allowance_erode_above &&
-        params.erode_iterations == 0 && base.low_texture.empty()) {
+        params.erode_iterations == 0) {
       params.erode_iterations = 1;
       out->edge_eroded = true;
     }

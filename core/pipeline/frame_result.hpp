@@ -173,8 +173,8 @@ struct DetectionFrame {
   double threshold_used = 0;
   // Adaptive mode: robust noise sigma (1.4826 x MAD) of the valid difference, grey levels.
   double noise_sigma = 0;
-  // Edge allowance (detect.edge_allowance*; 0 when off): the threshold at a pixel is
-  // threshold_used + this x its edge strength (dimensionless).
+  // Edge allowance (detect.edge_allowance*; 0 when off or on a homography-fallback frame): the
+  // threshold at a pixel is threshold_used + this x its edge strength (dimensionless).
   double edge_allowance_used = 0;
   // The allowance was above detect.edge_allowance_erode_above: this frame was eroded.
   bool edge_eroded = false;
