@@ -128,12 +128,15 @@ TEST(DetectScenario, GroundHomographyHeavyShake) {
 }
 
 // An independently moving object at least 3x3 px on textured ground is found in >= 90 % of
-// those frames (extended IoU >= 0.2), with at most 0.5 false detections per frame.
-void ExpectRecall(const Short& s, const std::string& extra = "") {
+// those frames (extended IoU >= 0.2), with at most 0.5 false detections per frame. The clip
+// must hold at least `min_object_frames` such object-frames (0: half its frames).
+void ExpectRecall(const Short& s, const std::string& extra = "", int min_object_frames = 0) {
   test::TempDir tmp("scen_r_" + s.scenario);
   const std::string gt = Render(s, tmp);
   const nlohmann::json j = DetectEval(gt, tmp / "run", extra);
-  ASSERT_GE(j["gt_objects_min_size"].get<int>(), s.frames / 2) << s.scenario;
+  ASSERT_GE(j["gt_objects_min_size"].get<int>(),
+            min_object_frames > 0 ? min_object_frames : s.frames / 2)
+      << s.scenario;
   EXPECT_GE(j["recall_min_size"].get<double>(), 0.9) << s.scenario;
   EXPECT_LE(j["false_per_frame"].get<double>(), 0.5) << s.scenario;
 }
@@ -181,9 +184,9 @@ TEST(DetectScenario, DISABLED_RecallPaperHeadOnCircle) {
 TEST(DetectScenario, DISABLED_RecallApproachWithCrossing) {
   ExpectRecall({"approach_with_crossing", 30, 6.0});
 }
-// The edge-aware preset (assets/params/edge_aware.json: an edge allowance instead of erosion)
-// finds the ground vehicles that the default erosion erases, while the moving background still
-// makes few false detections.
+// The edge-aware preset (assets/params/edge_aware.json: an edge allowance instead of erosion,
+// and a two-frame baseline) finds the ground vehicles that the default erosion erases, as
+// issue 3's rule asks, while the moving background still makes few false detections.
 TEST(DetectScenario, EdgeAwarePresetFindsTheGroundVehiclesErosionErases) {
   test::TempDir tmp("scen_edge_aware");
   const std::string gt = Render({"ground_vehicle_only", 40}, tmp);
@@ -192,13 +195,34 @@ TEST(DetectScenario, EdgeAwarePresetFindsTheGroundVehiclesErosionErases) {
   const nlohmann::json d = DetectEval(gt, tmp / "defaults");
   const nlohmann::json e = DetectEval(gt, tmp / "edge_aware", preset);
   ASSERT_GE(e["gt_objects_min_size"].get<int>(), 40);
-  // Measured: recall 0.64 -> 0.86, false detections per frame 0 -> 0.35.
+  // Measured: recall 0.64 -> 0.95, false detections per frame 0 -> 0.05.
   EXPECT_GE(e["recall_min_size"].get<double>(), d["recall_min_size"].get<double>() + 0.15);
+  EXPECT_GE(e["recall_min_size"].get<double>(), 0.9);
   EXPECT_LE(e["false_per_frame"].get<double>(), 0.5);
   const std::string bg = Render({"background_only_turn", 40}, tmp);
   const nlohmann::json b = DetectEval(bg, tmp / "bg_edge_aware", preset);
-  // Measured: 0.175 false detections per frame.
+  // Measured: 0.075 false detections per frame.
   EXPECT_LE(b["false_per_frame"].get<double>(), 0.5);
+}
+
+// Issue 3's recall rule, met by the edge-aware preset on every scenario whose object moves
+// against the ground (the rule the defaults miss above). Measured (recall over object-frames
+// >= 3x3 px / false detections per frame): bird_only 0.963 / 0.10, paper_head_on_circle (the
+// whole clip: its target enters the view at frame 90) 0.940 / 0.03, crossing_only 0.971 / 0.08;
+// ground_vehicle_only in EdgeAwarePresetFindsTheGroundVehiclesErosionErases above.
+void ExpectEdgeAwareRecall(const Short& s, int min_object_frames = 0) {
+  ExpectRecall(s,
+               "--params " + test::ShellQuote(test::SourceDir() + "/assets/params/edge_aware.json"),
+               min_object_frames);
+}
+TEST(DetectScenario, EdgeAwarePresetRecallBirdOnly) {
+  ExpectEdgeAwareRecall({"bird_only", 40});
+}
+TEST(DetectScenario, EdgeAwarePresetRecallPaperHeadOnCircle) {
+  ExpectEdgeAwareRecall({"paper_head_on_circle", 240}, 80);
+}
+TEST(DetectScenario, EdgeAwarePresetRecallCrossingOnly) {
+  ExpectEdgeAwareRecall({"crossing_only", 40});
 }
 
 // Temporal support through the real binaries: the sensitive blob stage "A" (erosion off +
@@ -265,6 +289,13 @@ TEST(DetectScenario, DISABLED_ExposureFlickerAdaptiveNoWorseThanFixed) {
 // 0.20 without features.lk_gain_normalize).
 TEST(DetectScenario, ExposureFlickerAdaptiveWithQuantileNoiseNoWorseThanFixed) {
   ExpectFlickerAdaptiveNoWorseThanFixed("--set detect.noise_quantile=0.9");
+}
+// Met by the edge-aware preset too (0 against 0), by its parts together (measured on this
+// excerpt): with baseline.frames=1 it makes 0.30 false detections per frame, without the edge
+// allowance (erosion still off) 1.1; the defaults with baseline.frames=2 alone 0.125.
+TEST(DetectScenario, ExposureFlickerEdgeAwarePresetNoWorseThanFixed) {
+  ExpectFlickerAdaptiveNoWorseThanFixed(
+      "--params " + test::ShellQuote(test::SourceDir() + "/assets/params/edge_aware.json"));
 }
 
 // A strip of ground under a featureless sky: the inliers pin the homography down only on the
