@@ -145,6 +145,7 @@ TEST(DetectScenario, RecallCrossingOnly) {
   ExpectRecall({"crossing_only", 30});
 }
 
+// The next three are met by the edge_aware preset (EdgeAwarePreset* below), not by the defaults.
 // Not met with the defaults (full-clip numbers from `eval-detect --suite`, adaptive, recall
 // over object-frames >= 3x3 px / false detections per frame, session 14 with whole blobs; the
 // variants below were measured with plain erosion, i.e. preset plain_erosion; "D" =

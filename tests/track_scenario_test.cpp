@@ -313,6 +313,26 @@ TEST(LongBaselinePreset, WarnsHeavyShake) {
   EXPECT_EQ(s.eval.events.approaching_warned, 1);
 }
 
+// The edge-aware preset (assets/params/edge_aware.json: edge allowance, two-frame baseline) on
+// detection runs made with it (tests/data/track_scenarios_edge_aware): the slow, small target of
+// long_range_approach is found earlier and warned 2.80 s before closest approach (defaults
+// 1.77 s on their own detections).
+Params EdgeAware() {
+  return LoadParamsFile(test::SourceDir() + "/assets/params/edge_aware.json");
+}
+
+TEST(EdgeAwarePreset, WarnsLongRangeApproachEarlierThanTheDefaults) {
+  const ScenarioRun s =
+      RunScenario("long_range_approach", EdgeAware(), "track_scenarios_edge_aware");
+  EXPECT_EQ(s.eval.events.false_warnings, 0);
+  ASSERT_EQ(s.eval.events.approaching_warned, 1);
+  EXPECT_GE(s.eval.events.objects.at(0).time_to_closest_at_warning_s, 2.5);
+  const ScenarioRun d = RunScenario("long_range_approach");
+  ASSERT_EQ(d.eval.events.approaching_warned, 1);
+  EXPECT_GE(s.eval.events.objects.at(0).time_to_closest_at_warning_s,
+            d.eval.events.objects.at(0).time_to_closest_at_warning_s + 0.5);
+}
+
 // Weak candidates (detect.weak_seed_ratio = 2, the default): where erosion erases a small
 // target for a few frames, the track keeps it through the weak candidates instead of ending and
 // starting anew. The fixtures hold them (weak_detections.csv); tracked without them the same
