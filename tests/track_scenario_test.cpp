@@ -294,20 +294,22 @@ TEST(InverseSizeFit, TheMissTestKeepsTheBirdSilentWithEitherFit) {
 // and warns heavy_shake with no false warning (with track.coast_gate_px_per_frame at the
 // default 6, or since session 16's registration with warning.min_side_growth_z at 2.5 instead of
 // the preset's 3.5, a clutter track there is warned).
-Params LongBaseline() {
-  return LoadParamsFile(test::SourceDir() + "/assets/params/long_baseline.json");
+// Tracks scenario `name` with preset assets/params/PRESET.json on the detection run made with
+// it (tests/data/track_scenarios_PRESET, from scripts/track-fixtures.sh --preset PRESET).
+ScenarioRun RunPreset(const std::string& name, const std::string& preset) {
+  return RunScenario(name, LoadParamsFile(test::SourceDir() + "/assets/params/" + preset + ".json"),
+                     "track_scenarios_" + preset);
 }
 
 TEST(LongBaselinePreset, WarnsPaperHeadOnTwoSecondsBeforeClosestApproach) {
-  const ScenarioRun s =
-      RunScenario("paper_head_on_circle", LongBaseline(), "track_scenarios_long_baseline");
+  const ScenarioRun s = RunPreset("paper_head_on_circle", "long_baseline");
   EXPECT_EQ(s.eval.events.false_warnings, 0);
   ASSERT_EQ(s.eval.events.approaching_warned, 1);
   EXPECT_GE(s.eval.events.objects.at(0).time_to_closest_at_warning_s, 2.0 - 1e-6);
 }
 
 TEST(LongBaselinePreset, WarnsHeavyShake) {
-  const ScenarioRun s = RunScenario("heavy_shake", LongBaseline(), "track_scenarios_long_baseline");
+  const ScenarioRun s = RunPreset("heavy_shake", "long_baseline");
   EXPECT_EQ(s.eval.events.false_warnings, 0);
   ASSERT_EQ(s.eval.events.approaching, 1);
   EXPECT_EQ(s.eval.events.approaching_warned, 1);
@@ -317,13 +319,8 @@ TEST(LongBaselinePreset, WarnsHeavyShake) {
 // detection runs made with it (tests/data/track_scenarios_edge_aware): the slow, small target of
 // long_range_approach is found earlier and warned 2.80 s before closest approach (defaults
 // 1.77 s on their own detections).
-Params EdgeAware() {
-  return LoadParamsFile(test::SourceDir() + "/assets/params/edge_aware.json");
-}
-
 TEST(EdgeAwarePreset, WarnsLongRangeApproachEarlierThanTheDefaults) {
-  const ScenarioRun s =
-      RunScenario("long_range_approach", EdgeAware(), "track_scenarios_edge_aware");
+  const ScenarioRun s = RunPreset("long_range_approach", "edge_aware");
   EXPECT_EQ(s.eval.events.false_warnings, 0);
   ASSERT_EQ(s.eval.events.approaching_warned, 1);
   EXPECT_GE(s.eval.events.objects.at(0).time_to_closest_at_warning_s, 2.5);
