@@ -206,8 +206,9 @@ TEST(DetectScenario, EdgeAwarePresetFindsTheGroundVehiclesErosionErases) {
   EXPECT_LE(b["false_per_frame"].get<double>(), 0.5);
 }
 
-// Issue 3's recall rule, met by the edge-aware preset on every scenario whose object moves
-// against the ground (the rule the defaults miss above). Measured (recall over object-frames
+// Issue 3's recall rule, met by the edge-aware preset on the scenarios whose object moves
+// against the ground (the rule the defaults miss above; not on turning_approach_720p's bird, whose
+// box is too large for its truth: README). Measured (recall over object-frames
 // >= 3x3 px / false detections per frame): bird_only 0.963 / 0.10, paper_head_on_circle (the
 // whole clip: its target enters the view at frame 90) 0.940 / 0.03, crossing_only 0.971 / 0.08;
 // ground_vehicle_only in EdgeAwarePresetFindsTheGroundVehiclesErosionErases above.
