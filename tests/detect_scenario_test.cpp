@@ -59,6 +59,11 @@ nlohmann::json DetectEval(const std::string& gt, const std::string& run,
 
 const char* kFixed = "--set detect.threshold_mode=fixed";
 
+// The detect option that applies preset assets/params/NAME.json.
+std::string PresetArg(const std::string& name) {
+  return "--params " + test::ShellQuote(test::SourceDir() + "/assets/params/" + name + ".json");
+}
+
 TEST(DetectScenario, BackgroundOnlyTurnHasAccurateHomographyAndFewFalseDetections) {
   test::TempDir tmp("scen_bg");
   const std::string gt = Render({"background_only_turn", 40}, tmp);
@@ -121,9 +126,7 @@ TEST(DetectScenario, GroundHomographyHeavyShake) {
   const nlohmann::json d = DetectEval(gt, tmp / "defaults");
   ASSERT_GE(d["ground_homography_frames_compared"].get<int>(), 216);
   EXPECT_LE(d["ground_homography_error_mean_px"].get<double>(), 0.5);
-  const nlohmann::json f = DetectEval(
-      gt, tmp / "features",
-      "--params " + test::ShellQuote(test::SourceDir() + "/assets/params/feature_homography.json"));
+  const nlohmann::json f = DetectEval(gt, tmp / "features", PresetArg("feature_homography"));
   EXPECT_GT(f["ground_homography_error_mean_px"].get<double>(), 0.5);
 }
 
@@ -191,8 +194,7 @@ TEST(DetectScenario, DISABLED_RecallApproachWithCrossing) {
 TEST(DetectScenario, EdgeAwarePresetFindsTheGroundVehiclesErosionErases) {
   test::TempDir tmp("scen_edge_aware");
   const std::string gt = Render({"ground_vehicle_only", 40}, tmp);
-  const std::string preset =
-      "--params " + test::ShellQuote(test::SourceDir() + "/assets/params/edge_aware.json");
+  const std::string preset = PresetArg("edge_aware");
   const nlohmann::json d = DetectEval(gt, tmp / "defaults");
   const nlohmann::json e = DetectEval(gt, tmp / "edge_aware", preset);
   ASSERT_GE(e["gt_objects_min_size"].get<int>(), 40);
@@ -212,19 +214,14 @@ TEST(DetectScenario, EdgeAwarePresetFindsTheGroundVehiclesErosionErases) {
 // >= 3x3 px / false detections per frame): bird_only 0.963 / 0.10, paper_head_on_circle (the
 // whole clip: its target enters the view at frame 90) 0.940 / 0.03, crossing_only 0.971 / 0.08;
 // ground_vehicle_only in EdgeAwarePresetFindsTheGroundVehiclesErosionErases above.
-void ExpectEdgeAwareRecall(const Short& s, int min_object_frames = 0) {
-  ExpectRecall(s,
-               "--params " + test::ShellQuote(test::SourceDir() + "/assets/params/edge_aware.json"),
-               min_object_frames);
-}
 TEST(DetectScenario, EdgeAwarePresetRecallBirdOnly) {
-  ExpectEdgeAwareRecall({"bird_only", 40});
+  ExpectRecall({"bird_only", 40}, PresetArg("edge_aware"));
 }
 TEST(DetectScenario, EdgeAwarePresetRecallPaperHeadOnCircle) {
-  ExpectEdgeAwareRecall({"paper_head_on_circle", 240}, 80);
+  ExpectRecall({"paper_head_on_circle", 240}, PresetArg("edge_aware"), 80);
 }
 TEST(DetectScenario, EdgeAwarePresetRecallCrossingOnly) {
-  ExpectEdgeAwareRecall({"crossing_only", 40});
+  ExpectRecall({"crossing_only", 40}, PresetArg("edge_aware"));
 }
 
 // Temporal support through the real binaries: the sensitive blob stage "A" (erosion off +
@@ -296,8 +293,7 @@ TEST(DetectScenario, ExposureFlickerAdaptiveWithQuantileNoiseNoWorseThanFixed) {
 // excerpt): with baseline.frames=1 it makes 0.30 false detections per frame, without the edge
 // allowance (erosion still off) 1.1; the defaults with baseline.frames=2 alone 0.125.
 TEST(DetectScenario, ExposureFlickerEdgeAwarePresetNoWorseThanFixed) {
-  ExpectFlickerAdaptiveNoWorseThanFixed(
-      "--params " + test::ShellQuote(test::SourceDir() + "/assets/params/edge_aware.json"));
+  ExpectFlickerAdaptiveNoWorseThanFixed(PresetArg("edge_aware"));
 }
 
 // A strip of ground under a featureless sky: the inliers pin the homography down only on the

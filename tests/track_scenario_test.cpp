@@ -289,11 +289,6 @@ TEST(InverseSizeFit, TheMissTestKeepsTheBirdSilentWithEitherFit) {
   EXPECT_EQ(RunScenario("bird_only", p).warnings, 1u);
 }
 
-// The long-baseline preset (assets/params/long_baseline.json) on detection runs made with it
-// (tests/data/track_scenarios_long_baseline): it meets the 2 s rule on paper_head_on_circle too,
-// and warns heavy_shake with no false warning (with track.coast_gate_px_per_frame at the
-// default 6, or since session 16's registration with warning.min_side_growth_z at 2.5 instead of
-// the preset's 3.5, a clutter track there is warned).
 // Tracks scenario `name` with preset assets/params/PRESET.json on the detection run made with
 // it (tests/data/track_scenarios_PRESET, from scripts/track-fixtures.sh --preset PRESET).
 ScenarioRun RunPreset(const std::string& name, const std::string& preset) {
@@ -301,6 +296,11 @@ ScenarioRun RunPreset(const std::string& name, const std::string& preset) {
                      "track_scenarios_" + preset);
 }
 
+// The long-baseline preset (assets/params/long_baseline.json) on detection runs made with it
+// (tests/data/track_scenarios_long_baseline): it meets the 2 s rule on paper_head_on_circle too,
+// and warns heavy_shake with no false warning (with track.coast_gate_px_per_frame at the
+// default 6, or since session 16's registration with warning.min_side_growth_z at 2.5 instead of
+// the preset's 3.5, a clutter track there is warned).
 TEST(LongBaselinePreset, WarnsPaperHeadOnTwoSecondsBeforeClosestApproach) {
   const ScenarioRun s = RunPreset("paper_head_on_circle", "long_baseline");
   EXPECT_EQ(s.eval.events.false_warnings, 0);
