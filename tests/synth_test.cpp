@@ -345,6 +345,61 @@ TEST(SynthObjects, TruthBoxIsTheTightBoxOfTheDrawnPixels) {
   }
 }
 
+// An object's contrast_gl is the mean grey-level step it makes over what it hides.
+// - On black ground without haze a drawn pixel is the object's colour times its shading (and
+//   its antialiased coverage), so doubling the colour doubles the contrast.
+// - On a uniform ground it lies between the mean step over every pixel the object changes
+//   (faint antialiased fringes included) and the mean over the pixels changed by at least half
+//   the largest step (equal for a one-colour object), both measured between the frame rendered
+//   with and without it.
+// - Truth() has no pixels to measure: NaN.
+TEST(SynthObjects, ContrastIsTheGreyStepOverWhatTheObjectHides) {
+  json j = EncounterScene();
+  const json objects = j["objects"];
+  const auto render_alone = [&](size_t k, const json& colour, const cv::Mat& tex, int frame,
+                                cv::Mat* img) {
+    json one = objects[k];
+    if (!colour.is_null()) one["color_rgb"] = colour;
+    j["objects"] = json::array({one});
+    SceneRenderer r(Parse(j), tex);
+    FrameTruth t;
+    r.Render(frame, img, &t);
+    EXPECT_TRUE(std::isnan(r.Truth(frame).objects[0].contrast_gl));
+    return t.objects[0];
+  };
+  const cv::Mat black(64, 64, CV_8UC3, cv::Scalar(0, 0, 0));
+  const cv::Mat green(64, 64, CV_8UC3, cv::Scalar(40, 150, 90));
+  j["objects"] = json::array();
+  SceneRenderer empty(Parse(j), green);
+  cv::Mat img, bg, gray_img, gray_bg, step;
+  int checked = 0;
+  for (size_t k = 0; k < objects.size(); ++k)
+    for (int i : {10, 60}) {
+      const std::string where = "object " + std::to_string(k + 1) + " frame " + std::to_string(i);
+      const auto dim = render_alone(k, json::array({60, 50, 40}), black, i, &img);
+      const auto bright = render_alone(k, json::array({120, 100, 80}), black, i, &img);
+      if (!dim.visible || dim.ground_share < 1) continue;  // against sky: not linear
+      ASSERT_GT(dim.contrast_gl, 5.0) << where;
+      EXPECT_NEAR(bright.contrast_gl / dim.contrast_gl, 2.0, 0.05) << where;
+
+      const auto o = render_alone(k, json(), green, i, &img);
+      empty.Render(i, &bg, nullptr);
+      img.convertTo(img, CV_32F);
+      bg.convertTo(bg, CV_32F);
+      cv::cvtColor(img, gray_img, cv::COLOR_BGR2GRAY);
+      cv::cvtColor(bg, gray_bg, cv::COLOR_BGR2GRAY);
+      cv::absdiff(gray_img, gray_bg, step);
+      double max_step = 0;
+      cv::minMaxLoc(step, nullptr, &max_step);
+      const double changed = cv::mean(step, step > 0.5)[0];
+      const double solid = cv::mean(step, step >= 0.5 * max_step)[0];
+      EXPECT_GT(o.contrast_gl, changed) << where;
+      EXPECT_LE(o.contrast_gl, solid + 1e-3) << where;  // float images
+      ++checked;
+    }
+  EXPECT_GE(checked, 3);
+}
+
 TEST(SynthRender, SameSeedSameFramesDifferentSeedDifferent) {
   json j = EncounterScene();
   j["imaging"]["noise_sigma"] = 2.0;

@@ -32,6 +32,23 @@ cv::Matx33d ToCv(const Eigen::Matrix3d& m) {
 
 using V3 = Eigen::Vector3d;
 
+// Fills the convex hull of a piece's projected vertices into img (antialiased, kShift fixed
+// point); hull and fixed are scratch buffers.
+void FillPiece(const std::vector<cv::Point2f>& piece, const cv::Scalar& colour, cv::Mat* img,
+               std::vector<cv::Point2f>* hull, std::vector<cv::Point>* fixed) {
+  cv::convexHull(piece, *hull);
+  fixed->clear();
+  for (const auto& q : *hull)
+    fixed->emplace_back(static_cast<int>(std::lround(q.x * (1 << kShift))),
+                        static_cast<int>(std::lround(q.y * (1 << kShift))));
+  cv::fillConvexPoly(*img, *fixed, colour, cv::LINE_AA, kShift);
+}
+
+// Rec. 601 luma of a BGR pixel (as cv::COLOR_BGR2GRAY).
+double Luma(const cv::Vec3b& p) {
+  return 0.114 * p[0] + 0.587 * p[1] + 0.299 * p[2];
+}
+
 // Convex prism: planform (x, y) between heights z0 and z1.
 std::vector<V3> Prism(const std::vector<Eigen::Vector2d>& xy, double z0, double z1) {
   std::vector<V3> v;
@@ -643,7 +660,9 @@ void SceneRenderer::RenderBackground(const CameraPose& pose, cv::Mat* out) {
   }
 }
 
-void SceneRenderer::DrawObjects(double t, const CameraPose& pose, cv::Mat* out) {
+void SceneRenderer::DrawObjects(double t, const CameraPose& pose, cv::Mat* out,
+                                std::vector<double>* contrast_gl) {
+  contrast_gl->assign(sc_.objects.size(), std::numeric_limits<double>::quiet_NaN());
   struct Item {
     double depth;
     size_t obj, piece;
@@ -661,6 +680,7 @@ void SceneRenderer::DrawObjects(double t, const CameraPose& pose, cv::Mat* out) 
   }
   std::sort(items.begin(), items.end(),
             [](const Item& a, const Item& b) { return a.depth > b.depth; });
+  if (!items.empty()) out->copyTo(background_);
   std::vector<cv::Point2f> hull;
   std::vector<cv::Point> fixed;
   for (const Item& it : items) {
@@ -674,12 +694,34 @@ void SceneRenderer::DrawObjects(double t, const CameraPose& pose, cv::Mat* out) 
     const double haze = 1.0 - std::exp(-range / sc_.sky.visibility_m);
     const double shade = models_[it.obj][it.piece].shade * under;
     const V3 c = o.color_rgb * shade * (1 - haze) + sc_.sky.horizon_rgb * haze;
-    cv::convexHull(all[it.obj][it.piece], hull);
-    fixed.clear();
-    for (const auto& q : hull)
-      fixed.emplace_back(static_cast<int>(std::lround(q.x * (1 << kShift))),
-                         static_cast<int>(std::lround(q.y * (1 << kShift))));
-    cv::fillConvexPoly(*out, fixed, cv::Scalar(c.z(), c.y(), c.x()), cv::LINE_AA, kShift);
+    FillPiece(all[it.obj][it.piece], cv::Scalar(c.z(), c.y(), c.x()), out, &hull, &fixed);
+  }
+  // Contrast: each object's pixels (covered at least half, drawn as the frame draws them)
+  // against the background saved before the first object was drawn.
+  silhouette_.create(out->size(), CV_8U);
+  const cv::Rect image(0, 0, out->cols, out->rows);
+  for (size_t k = 0; k < all.size(); ++k) {
+    if (all[k].empty()) continue;
+    std::vector<cv::Point2f> pts;  // every piece's vertices
+    for (const auto& piece : all[k]) pts.insert(pts.end(), piece.begin(), piece.end());
+    cv::Rect roi = cv::boundingRect(pts);
+    roi = cv::Rect(roi.x - 1, roi.y - 1, roi.width + 2, roi.height + 2) & image;
+    if (roi.empty()) continue;
+    silhouette_(roi).setTo(0);
+    for (const auto& piece : all[k]) FillPiece(piece, cv::Scalar(255), &silhouette_, &hull, &fixed);
+    double sum = 0;
+    long n = 0;
+    for (int y = roi.y; y < roi.y + roi.height; ++y) {
+      const uint8_t* m = silhouette_.ptr<uint8_t>(y);
+      const cv::Vec3b* a = out->ptr<cv::Vec3b>(y);
+      const cv::Vec3b* b = background_.ptr<cv::Vec3b>(y);
+      for (int x = roi.x; x < roi.x + roi.width; ++x) {
+        if (m[x] < 128) continue;
+        sum += std::abs(Luma(a[x]) - Luma(b[x]));
+        ++n;
+      }
+    }
+    if (n > 0) (*contrast_gl)[k] = sum / static_cast<double>(n);
   }
 }
 
@@ -742,7 +784,7 @@ void SceneRenderer::Render(int frame, cv::Mat* out_bgr, FrameTruth* truth) {
   auto t0 = Clock::now();
   RenderBackground(pose, out_bgr);
   auto t1 = Clock::now();
-  DrawObjects(t, pose, out_bgr);
+  DrawObjects(t, pose, out_bgr, &contrast_gl_);
   auto t2 = Clock::now();
   MotionBlur(t, out_bgr);
   auto t3 = Clock::now();
@@ -753,7 +795,10 @@ void SceneRenderer::Render(int frame, cv::Mat* out_bgr, FrameTruth* truth) {
   timings_.objects_s += sec(t2 - t1);
   timings_.blur_s += sec(t3 - t2);
   timings_.expose_s += sec(t4 - t3);
-  if (truth) *truth = Truth(frame);
+  if (!truth) return;
+  *truth = Truth(frame);
+  for (size_t k = 0; k < truth->objects.size() && k < contrast_gl_.size(); ++k)
+    if (truth->objects[k].visible) truth->objects[k].contrast_gl = contrast_gl_[k];
 }
 
 }  // namespace aw::synth

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -27,6 +28,12 @@ struct ObjectTruth {
   // Share (0..1) of the box's pixels whose background (what the object hides) is textured
   // ground (see kTexturedMinContrast); 0 when not visible. Sampled on up to 8 x 8 pixel centres.
   double ground_share = 0;
+  // How far the object stands out from what it hides (grey levels, 0..255): the mean, over the
+  // pixels its antialiased silhouette covers at least half, of |Y(frame as drawn) -
+  // Y(background)|, with Y = 0.299 R + 0.587 G + 0.114 B and the background the same frame
+  // rendered without objects. Measured before motion blur, exposure and noise. NaN when not
+  // visible, when it covers no pixel by half, and from Truth() (it needs the pixels).
+  double contrast_gl = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Ground pixels count as textured while the haze leaves at least this share of the ground
@@ -88,10 +95,11 @@ class SceneRenderer {
   const std::vector<ClosestApproach>& closest_approaches() const { return cpa_; }
 
   // Renders frame `frame` (0-based) into *out_bgr (CV_8UC3, reallocated only when its size or
-  // type differs) and fills *truth. Frames are independent: any order gives the same pixels.
+  // type differs) and fills *truth (with each object's contrast_gl). Frames are independent: any
+  // order gives the same pixels.
   void Render(int frame, cv::Mat* out_bgr, FrameTruth* truth);
 
-  // Truth without rendering pixels (boxes computed from the same projection).
+  // Truth without rendering pixels (boxes computed from the same projection; contrast_gl NaN).
   FrameTruth Truth(int frame) const;
 
   const cv::Mat& ground_texture() const { return levels_.front(); }
@@ -122,7 +130,10 @@ class SceneRenderer {
                      std::vector<std::vector<cv::Point2f>>* pts, std::vector<double>* depth,
                      ObjectTruth* truth) const;
   void RenderBackground(const CameraPose& pose, cv::Mat* out);
-  void DrawObjects(double t_s, const CameraPose& pose, cv::Mat* out);
+  // Draws the objects over the background in *out; contrast_gl[k] = object k's contrast
+  // (ObjectTruth::contrast_gl) against that background.
+  void DrawObjects(double t_s, const CameraPose& pose, cv::Mat* out,
+                   std::vector<double>* contrast_gl);
   void MotionBlur(double t_s, cv::Mat* out);
   void Expose(int frame, double t_s, cv::Mat* out);
   double Jitter(int axis, double t_s) const;
@@ -148,11 +159,13 @@ class SceneRenderer {
   std::vector<Sine> jitter_[3];
 
   int grid_step_ = 8;
-  cv::Mat grid_atm_, grid_lod_;  // coarse: CV_32FC4 (haze*colour, 1-haze), CV_32F level
-  cv::Mat atm_, lod_;            // full size
-  cv::Mat acc_;                  // CV_32FC3 texture accumulator
-  cv::Mat warp_tmp_;             // CV_8UC3
-  cv::Mat blur_acc_, blur_src_;  // CV_16UC3, CV_8UC3
+  cv::Mat grid_atm_, grid_lod_;      // coarse: CV_32FC4 (haze*colour, 1-haze), CV_32F level
+  cv::Mat atm_, lod_;                // full size
+  cv::Mat acc_;                      // CV_32FC3 texture accumulator
+  cv::Mat warp_tmp_;                 // CV_8UC3
+  cv::Mat blur_acc_, blur_src_;      // CV_16UC3, CV_8UC3
+  cv::Mat background_, silhouette_;  // CV_8UC3 frame before objects, CV_8U object mask
+  std::vector<double> contrast_gl_;  // per object, of the last rendered frame
 };
 
 }  // namespace aw::synth

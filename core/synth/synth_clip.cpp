@@ -62,6 +62,7 @@ SynthStats WriteSyntheticClip(const Scenario& scenario_in, const SynthOptions& o
   for (int k = 0; k < kGroundProfileColumns; ++k)
     frames_csv += ",textured_top_y_px_" + std::to_string(k);
   for (const ObjectSpec& o : sc.objects) frames_csv += ",ground_share_" + std::to_string(o.id);
+  for (const ObjectSpec& o : sc.objects) frames_csv += ",contrast_gl_" + std::to_string(o.id);
   frames_csv += "\n";
   struct Seen {
     int first = 0, last = 0, count = 0;
@@ -117,6 +118,8 @@ SynthStats WriteSyntheticClip(const Scenario& scenario_in, const SynthOptions& o
     for (double y : truth.textured_top_y_px) frames_csv += Fmt(",%.0f", y);
     for (const ObjectTruth& o : truth.objects)
       frames_csv += o.visible ? Fmt(",%.3f", o.ground_share) : std::string(",");
+    for (const ObjectTruth& o : truth.objects)
+      frames_csv += o.visible ? finite_or_empty(o.contrast_gl, ",%.2f") : std::string(",");
     frames_csv += "\n";
     if (opts.progress) opts.progress(i + 1, n);
   }

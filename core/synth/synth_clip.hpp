@@ -18,7 +18,9 @@
 //                   kTexturedMinContrast), textured_top_y_px_0..8 (top row of the textured
 //                   ground region at column x_k = k (width - 1) / 8; height when none), and
 //                   per object ground_share_<id> (share of its box seen against textured
-//                   ground, 0..1; empty when not visible)
+//                   ground, 0..1; empty when not visible), then per object contrast_gl_<id>
+//                   (grey levels the object stands out from what it hides, ObjectTruth::
+//                   contrast_gl; empty when not visible or unknown)
 //   info.json       {"clip", "width", "height", "fps", "frames", "objects", "scenario", "seed",
 //                   "source", "note"}
 // Every file is written under a temporary name and renamed when complete.
