@@ -32,6 +32,7 @@ struct Opts {
   std::string json;
   std::vector<std::string> per_frame;
   double match_iou = 0.2;
+  double min_contrast_gl = aw::DetectEvalOptions{}.min_contrast_gl;
   bool suite = false;
   std::string out = "eval-detect-suite";
   std::vector<std::string> only;
@@ -85,6 +86,25 @@ void PrintOne(const std::string& gt, const std::string& det, const aw::DetectEva
     std::printf("%-34s %s (%d/%d)\n", "recall, >= 3x3 px, textured ground",
                 Fmt("%.3f", r.recall_textured_ground(), r.gt_objects_textured > 0).c_str(),
                 r.gt_matched_textured, r.gt_objects_textured);
+  if (r.has_ground_truth_region && r.has_contrast)
+    std::printf("%-34s %s (%d/%d)\n",
+                ("  of them, contrast >= " + Fmt("%g", r.min_contrast_gl) + " gl").c_str(),
+                Fmt("%.3f", r.recall_textured_contrasted(), r.gt_objects_contrasted > 0).c_str(),
+                r.gt_matched_contrasted, r.gt_objects_contrasted);
+  if (r.has_ground_truth_region && !r.contrast_bands.empty()) {
+    std::string line;
+    for (const aw::ContrastBand& b : r.contrast_bands) {
+      char cell[64];
+      if (std::isfinite(b.max_gl))
+        std::snprintf(cell, sizeof cell, "%s%.0f-%.0f %d/%d", line.empty() ? "" : ", ", b.min_gl,
+                      b.max_gl, b.matched, b.objects);
+      else
+        std::snprintf(cell, sizeof cell, "%s%.0f+ %d/%d", line.empty() ? "" : ", ", b.min_gl,
+                      b.matched, b.objects);
+      line += cell;
+    }
+    std::printf("%-34s %s\n", "  by contrast (grey levels)", line.c_str());
+  }
   std::printf("%-34s %s (%d/%d)\n", "recall, all object-frames",
               Fmt("%.3f", r.recall(), r.gt_objects > 0).c_str(), r.gt_matched, r.gt_objects);
   std::printf("%-34s %.3f (%d in all, %d detections)\n", "false detections per frame",
@@ -108,21 +128,24 @@ std::string HErr(const aw::DetectEvalResult& r, bool ground) {
 
 const char* kHeader =
     "| clip | frames | recall>=3px adapt | recall>=3px fixed | recall textured ground adapt "
-    "| recall textured ground fixed | recall all adapt | recall all fixed | false/frame adapt "
+    "| recall textured ground fixed | recall contrasted adapt | recall contrasted fixed "
+    "| recall all adapt | recall all fixed | false/frame adapt "
     "| false/frame fixed | H err whole image px mean / median / max "
     "| H err textured ground px mean / median / max | flagged |\n"
-    "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
 
 std::string TableRow(const std::string& name, const aw::DetectEvalResult& a,
                      const aw::DetectEvalResult& f) {
   char line[768];
   std::snprintf(
       line, sizeof line,
-      "| %s | %d | %s | %s | %s | %s | %s | %s | %.2f | %.2f | %s | %s | %.2f |\n", name.c_str(),
-      a.frames, Fmt("%.3f", a.recall_min_size(), a.gt_objects_min_size > 0).c_str(),
+      "| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %.2f | %.2f | %s | %s | %.2f |\n",
+      name.c_str(), a.frames, Fmt("%.3f", a.recall_min_size(), a.gt_objects_min_size > 0).c_str(),
       Fmt("%.3f", f.recall_min_size(), f.gt_objects_min_size > 0).c_str(),
       Fmt("%.3f", a.recall_textured_ground(), a.gt_objects_textured > 0).c_str(),
       Fmt("%.3f", f.recall_textured_ground(), f.gt_objects_textured > 0).c_str(),
+      Fmt("%.3f", a.recall_textured_contrasted(), a.gt_objects_contrasted > 0).c_str(),
+      Fmt("%.3f", f.recall_textured_contrasted(), f.gt_objects_contrasted > 0).c_str(),
       Fmt("%.3f", a.recall(), a.gt_objects > 0).c_str(),
       Fmt("%.3f", f.recall(), f.gt_objects > 0).c_str(), a.false_per_frame(), f.false_per_frame(),
       HErr(a, false).c_str(), HErr(a, true).c_str(), a.flagged_fraction);
@@ -218,6 +241,7 @@ int RunSuite(const Opts& o) {
   if (clips.empty()) throw aw::Error(aw::ExitCode::kInputError, scen_dir + ": no clip to evaluate");
   aw::DetectEvalOptions opt;
   opt.match_iou = o.match_iou;
+  opt.min_contrast_gl = o.min_contrast_gl;
   std::string table = kHeader;
   nlohmann::json all = nlohmann::json::array();
   for (const Clip& c : clips) {
@@ -256,6 +280,7 @@ int Run(const Opts& o) {
                         ")");
   aw::DetectEvalOptions opt;
   opt.match_iou = o.match_iou;
+  opt.min_contrast_gl = o.min_contrast_gl;
   std::vector<aw::DetectEvalResult> results;
   const aw::SupportParams support = aw::cli::ResolveParams(o.params).support;
   for (size_t i = 0; i < o.gt.size(); ++i) {
@@ -272,16 +297,18 @@ int Run(const Opts& o) {
     PrintOne(o.gt[0], o.detections[0], results[0]);
   } else {
     std::fputs(
-        "| run | frames | recall>=3px | recall textured ground | recall all | false/frame "
-        "| H err whole image px mean / median / max "
+        "| run | frames | recall>=3px | recall textured ground | recall contrasted "
+        "| recall all | false/frame | H err whole image px mean / median / max "
         "| H err textured ground px mean / median / max | flagged |\n"
-        "|---|---|---|---|---|---|---|---|---|\n",
+        "|---|---|---|---|---|---|---|---|---|---|\n",
         stdout);
     for (size_t i = 0; i < results.size(); ++i) {
       const aw::DetectEvalResult& r = results[i];
-      std::printf("| %s | %d | %s | %s | %s | %.2f | %s | %s | %.2f |\n", o.detections[i].c_str(),
-                  r.frames, Fmt("%.3f", r.recall_min_size(), r.gt_objects_min_size > 0).c_str(),
+      std::printf("| %s | %d | %s | %s | %s | %s | %.2f | %s | %s | %.2f |\n",
+                  o.detections[i].c_str(), r.frames,
+                  Fmt("%.3f", r.recall_min_size(), r.gt_objects_min_size > 0).c_str(),
                   Fmt("%.3f", r.recall_textured_ground(), r.gt_objects_textured > 0).c_str(),
+                  Fmt("%.3f", r.recall_textured_contrasted(), r.gt_objects_contrasted > 0).c_str(),
                   Fmt("%.3f", r.recall(), r.gt_objects > 0).c_str(), r.false_per_frame(),
                   HErr(r, false).c_str(), HErr(r, true).c_str(), r.flagged_fraction);
     }
@@ -324,6 +351,10 @@ AW_REGISTER_COMMAND(35, [](CLI::App& app) {
                   "always written as eval_frames.csv beside each run)");
   sub->add_option("--match-iou", opts->match_iou, "extended-IoU match threshold")
       ->check(CLI::Range(0.01, 1.0));
+  sub->add_option("--min-contrast", opts->min_contrast_gl,
+                  "grey levels an object must stand out from what it hides (gt_frames.csv "
+                  "contrast_gl_<id>) to count in the contrasted textured-ground recall")
+      ->check(CLI::Range(0.0, 255.0));
   sub->add_flag("--suite", opts->suite,
                 "render/reuse every bundled scenario, take every real clip, detect with the "
                 "adaptive and the fixed threshold, print one table");

@@ -4,12 +4,14 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 
 #include "core/common/fs_util.hpp"
 #include "core/eval/detect_eval.hpp"
 #include "core/eval/mot_io.hpp"
 #include "core/homography/homography.hpp"
 #include "core/pipeline/detect_io.hpp"
+#include "core/track/track_run.hpp"
 #include "tests/test_support.hpp"
 
 namespace aw {
@@ -120,6 +122,62 @@ TEST(DetectEval, SeparatesTheTexturedGroundFromTheWholeImage) {
   EXPECT_NEAR(j["recall_textured_ground"].get<double>(), 1.0, 1e-12);
 }
 
+// With contrast_gl_<id> columns the textured-ground recall is also binned by how far each object
+// stands out from what it hides. Object 1 (textured ground) has contrast 5, 20 and 30 in the
+// three frames and is missed in frame 2; object 2 is seen against sky and is not counted.
+TEST(DetectEval, BinsTheTexturedRecallByTheObjectsContrast) {
+  test::TempDir tmp("deteval_contrast");
+  const Case k = WriteCase(tmp, true, 0.0);
+  std::string csv = ReadFileText(k.gt + "/gt_frames.csv");
+  const char* contrast[3] = {",5,40\n", ",20,40\n", ",30,40\n"};
+  std::string out;
+  size_t pos = 0;
+  for (int line = 0; line < 4; ++line) {
+    const size_t eol = csv.find('\n', pos);
+    out += csv.substr(pos, eol - pos) +
+           (line == 0 ? ",contrast_gl_1,contrast_gl_2\n" : std::string(contrast[line - 1]));
+    pos = eol + 1;
+  }
+  WriteFileAtomic(k.gt + "/gt_frames.csv", out);
+  std::vector<FrameRow> frames;
+  std::vector<DetectionRow> dets;
+  ReadDetectRun(k.run, &frames, &dets);
+  dets.erase(dets.begin() + 1);  // frame 2's detection
+  WriteDetectRun(k.run, "clip.mp4", cv::Size(200, 100), 30, frames, dets);
+
+  const DetectEvalResult r = EvaluateDetections(k.gt, k.run);
+  ASSERT_TRUE(r.has_contrast);
+  EXPECT_EQ(r.gt_objects_textured, 3);
+  EXPECT_EQ(r.gt_matched_textured, 2);
+  // Default: contrast >= 24 grey levels, frame 3 only.
+  EXPECT_EQ(r.gt_objects_contrasted, 1);
+  EXPECT_NEAR(r.recall_textured_contrasted(), 1.0, 1e-12);
+  ASSERT_EQ(r.contrast_bands.size(), std::size(kContrastBandEdgesGl));
+  const auto band = [&](double min_gl) {
+    for (const ContrastBand& b : r.contrast_bands)
+      if (b.min_gl == min_gl) return std::make_pair(b.matched, b.objects);
+    return std::make_pair(-1, -1);
+  };
+  EXPECT_EQ(band(0), std::make_pair(1, 1));
+  EXPECT_EQ(band(8), std::make_pair(0, 0));
+  EXPECT_EQ(band(16), std::make_pair(0, 1));
+  EXPECT_EQ(band(24), std::make_pair(1, 1));
+  EXPECT_EQ(band(48), std::make_pair(0, 0));
+  EXPECT_TRUE(std::isinf(r.contrast_bands.back().max_gl));
+  const nlohmann::json j = r.ToJson();
+  EXPECT_EQ(j["min_contrast_gl"].get<double>(), 24.0);
+  EXPECT_EQ(j["contrast_bands"].size(), r.contrast_bands.size());
+  EXPECT_NEAR(j["contrast_bands"][2]["recall"].get<double>(), 0.0, 1e-12);
+  EXPECT_TRUE(j["contrast_bands"][1]["recall"].is_null());  // no object-frame in 8-16
+  EXPECT_TRUE(j["contrast_bands"].back()["max_gl"].is_null());
+
+  DetectEvalOptions low;
+  low.min_contrast_gl = 10;
+  const DetectEvalResult r10 = EvaluateDetections(k.gt, k.run, low);
+  EXPECT_EQ(r10.gt_objects_contrasted, 2);
+  EXPECT_NEAR(r10.recall_textured_contrasted(), 0.5, 1e-12);
+}
+
 // gt_frames.csv from before the textured-ground columns: the whole-image error as before, the
 // textured-ground numbers unknown (null in JSON), never 0.
 TEST(DetectEval, OldGroundTruthHasNoTexturedGroundNumbers) {
@@ -134,6 +192,8 @@ TEST(DetectEval, OldGroundTruthHasNoTexturedGroundNumbers) {
   const nlohmann::json j = r.ToJson();
   EXPECT_TRUE(j["ground_homography_error_mean_px"].is_null());
   EXPECT_TRUE(j["recall_textured_ground"].is_null());
+  EXPECT_TRUE(j["recall_textured_contrasted"].is_null());
+  EXPECT_TRUE(r.contrast_bands.empty());
 }
 
 }  // namespace

@@ -182,9 +182,10 @@ TEST(DetectScenario, DISABLED_RecallPaperHeadOnCircle) {
 }
 // The approaches: most missed object-frames are below the threshold while the target moves
 // less than 0.5 px per frame against the ground (a collision course holds its bearing) or are
-// erased by the erosion. Session 16: approach_with_crossing 0.506, long_range_approach 0.214,
-// heavy_shake 0.126, exposure_flicker 0.152, turning_approach_720p 0.447 (0.501, 0.214, 0.135,
-// 0.152, 0.451 with the features-only homography).
+// erased by the erosion; most of those on textured ground barely stand out from it
+// (EdgeAwarePresetRecallContrasted* above). Session 16: approach_with_crossing 0.506,
+// long_range_approach 0.214, heavy_shake 0.126, exposure_flicker 0.152, turning_approach_720p 0.447
+// (0.501, 0.214, 0.135, 0.152, 0.451 with the features-only homography).
 TEST(DetectScenario, DISABLED_RecallApproachWithCrossing) {
   ExpectRecall({"approach_with_crossing", 30, 6.0});
 }
@@ -222,6 +223,31 @@ TEST(DetectScenario, EdgeAwarePresetRecallPaperHeadOnCircle) {
 }
 TEST(DetectScenario, EdgeAwarePresetRecallCrossingOnly) {
   ExpectRecall({"crossing_only", 40}, PresetArg("edge_aware"));
+}
+
+// The approaches: a target on a collision course holds its bearing, and over textured ground it
+// mostly stands out from the ground it hides by under 24 grey levels (ObjectTruth::contrast_gl,
+// the eval's default min_contrast_gl): 130 of approach_with_crossing's 173 textured
+// object-frames over its four renders, 104 of exposure_flicker's 210. Frame differencing rarely
+// finds those (the preset, over every scenario's renders: 6 % under 8 grey levels, 15 % at 8-16,
+// 60 % at 16-24). The preset finds >= 90 % of the rest on the whole clips (all of them in every
+// render of both), with at most 0.5 false detections per frame. heavy_shake meets it too over
+// its four renders (60 of 65, 0.895-0.938 a render), but with 15-19 such object-frames a render
+// one miss decides it: not tested.
+void ExpectContrastedRecall(const Short& s, int min_object_frames) {
+  test::TempDir tmp("scen_c_" + s.scenario);
+  const std::string gt = Render(s, tmp);
+  const nlohmann::json j = DetectEval(gt, tmp / "run", PresetArg("edge_aware"));
+  ASSERT_TRUE(j["gt_objects_textured_contrasted"].is_number()) << s.scenario;
+  ASSERT_GE(j["gt_objects_textured_contrasted"].get<int>(), min_object_frames) << s.scenario;
+  EXPECT_GE(j["recall_textured_contrasted"].get<double>(), 0.9) << s.scenario;
+  EXPECT_LE(j["false_per_frame"].get<double>(), 0.5) << s.scenario;
+}
+TEST(DetectScenario, EdgeAwarePresetRecallContrastedApproachWithCrossing) {
+  ExpectContrastedRecall({"approach_with_crossing", 300}, 10);
+}
+TEST(DetectScenario, EdgeAwarePresetRecallContrastedExposureFlicker) {
+  ExpectContrastedRecall({"exposure_flicker", 240}, 26);
 }
 
 // Temporal support through the real binaries: the sensitive blob stage "A" (erosion off +

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <iterator>
 #include <limits>
 #include <map>
 
@@ -96,7 +97,22 @@ struct GtFramesTruth {
   std::map<int, std::vector<double>> textured_top_y_px;
   std::map<int, double> textured_fraction;
   std::map<std::pair<int, int>, double> ground_share;  // (frame, object id)
+  bool has_contrast = false;
+  std::map<std::pair<int, int>, double> contrast_gl;  // (frame, object id)
 };
+
+// Columns `<prefix><id>` of t: id -> column.
+std::map<int, int> PerObjectColumns(const CsvTable& t, const std::string& prefix) {
+  std::map<int, int> cols;
+  for (size_t c = 0; c < t.header.size(); ++c) {
+    const std::string& h = t.header[c];
+    if (h.rfind(prefix, 0) != 0) continue;
+    char* end = nullptr;
+    const long id = std::strtol(h.c_str() + prefix.size(), &end, 10);
+    if (end && *end == '\0') cols[static_cast<int>(id)] = static_cast<int>(c);
+  }
+  return cols;
+}
 
 GtFramesTruth ReadGtFramesTruth(const std::string& path) {
   GtFramesTruth g;
@@ -118,15 +134,9 @@ GtFramesTruth ReadGtFramesTruth(const std::string& path) {
     top_cols.push_back(c);
   }
   const int tf = t.Column("textured_fraction");
-  std::map<int, int> share_cols;  // id -> column
-  for (size_t c = 0; c < t.header.size(); ++c) {
-    const std::string& h = t.header[c];
-    const std::string prefix = "ground_share_";
-    if (h.rfind(prefix, 0) != 0) continue;
-    char* end = nullptr;
-    const long id = std::strtol(h.c_str() + prefix.size(), &end, 10);
-    if (end && *end == '\0') share_cols[static_cast<int>(id)] = static_cast<int>(c);
-  }
+  const std::map<int, int> share_cols = PerObjectColumns(t, "ground_share_");
+  const std::map<int, int> contrast_cols = PerObjectColumns(t, "contrast_gl_");
+  g.has_contrast = !contrast_cols.empty();
   g.has_region = top_cols.size() >= 2 && tf >= 0;
   for (const auto& r : t.rows) {
     const int f = static_cast<int>(std::lround(r[static_cast<size_t>(cf)])) - 1;
@@ -146,6 +156,9 @@ GtFramesTruth ReadGtFramesTruth(const std::string& path) {
     for (const auto& [id, c] : share_cols)
       if (std::isfinite(r[static_cast<size_t>(c)]))
         g.ground_share[{f, id}] = r[static_cast<size_t>(c)];
+    for (const auto& [id, c] : contrast_cols)
+      if (std::isfinite(r[static_cast<size_t>(c)]))
+        g.contrast_gl[{f, id}] = r[static_cast<size_t>(c)];
   }
   return g;
 }
@@ -193,6 +206,24 @@ nlohmann::json DetectEvalResult::ToJson() const {
   } else {
     j["recall_textured_ground"] = nullptr;
   }
+  if (has_ground_truth_region && has_contrast) {
+    j["min_contrast_gl"] = min_contrast_gl;
+    j["gt_objects_textured_contrasted"] = gt_objects_contrasted;
+    j["recall_textured_contrasted"] =
+        gt_objects_contrasted ? nlohmann::json(recall_textured_contrasted()) : nlohmann::json();
+    nlohmann::json bands = nlohmann::json::array();
+    for (const ContrastBand& b : contrast_bands)
+      bands.push_back(
+          {{"min_gl", b.min_gl},
+           {"max_gl", std::isfinite(b.max_gl) ? nlohmann::json(b.max_gl) : nlohmann::json()},
+           {"objects", b.objects},
+           {"matched", b.matched},
+           {"recall", b.objects ? nlohmann::json(static_cast<double>(b.matched) / b.objects)
+                                : nlohmann::json()}});
+    j["contrast_bands"] = bands;
+  } else {
+    j["recall_textured_contrasted"] = nullptr;
+  }
   if (has_true_homography) {
     homography_error.AddToJson("homography", &j);
   } else {
@@ -219,6 +250,15 @@ DetectEvalResult EvaluateDetections(const std::string& gt_dir, const std::string
   const bool has_gt_frames = std::filesystem::exists(gt_frames_path, ec);
   const GtFramesTruth truth = has_gt_frames ? ReadGtFramesTruth(gt_frames_path) : GtFramesTruth{};
   res.has_ground_truth_region = truth.has_region;
+  res.has_contrast = truth.has_contrast;
+  res.min_contrast_gl = opt.min_contrast_gl;
+  if (res.has_contrast) {
+    const size_t n = std::size(kContrastBandEdgesGl);
+    for (size_t b = 0; b < n; ++b)
+      res.contrast_bands.push_back(
+          {kContrastBandEdgesGl[b],
+           b + 1 < n ? kContrastBandEdgesGl[b + 1] : std::numeric_limits<double>::infinity()});
+  }
 
   struct GtBox {
     int id;
@@ -273,6 +313,17 @@ DetectEvalResult EvaluateDetections(const std::string& gt_dir, const std::string
         if (it != truth.ground_share.end() && it->second >= opt.min_ground_share) {
           ++res.gt_objects_textured;
           res.gt_matched_textured += gm[gi];
+          const auto c = truth.contrast_gl.find({f, g[gi].id});
+          if (c != truth.contrast_gl.end()) {
+            if (c->second >= opt.min_contrast_gl) {
+              ++res.gt_objects_contrasted;
+              res.gt_matched_contrasted += gm[gi];
+            }
+            size_t band = res.contrast_bands.size() - 1;
+            while (band > 0 && c->second < res.contrast_bands[band].min_gl) --band;
+            ++res.contrast_bands[band].objects;
+            res.contrast_bands[band].matched += gm[gi];
+          }
         }
       }
     }

@@ -8,6 +8,11 @@
 // - recall on textured ground: the same over the object-frames at least min_object_side_px
 //   wide and high whose box is seen against textured ground (gt_frames.csv ground_share_<id> >=
 //   min_ground_share; the synthetic renderer's notion of textured, core/synth/renderer.hpp);
+// - recall on textured ground by contrast: the same object-frames binned by how far each object
+//   stands out from what it hides (gt_frames.csv contrast_gl_<id>, ObjectTruth::contrast_gl,
+//   grey levels; bands kContrastBandEdgesGl), and over those with contrast >= min_contrast_gl
+//   ("contrasted"). It separates the misses of a target the camera barely shows (a grey wing
+//   over grey fields) from the misses of a visible one;
 // - homography error: when gt_frames.csv exists, over frames where the estimate was usable
 //   (frame 1 excluded), the distance between the images of points of the previous frame under
 //   the estimated and under the true curr_from_prev, averaged over four points:
@@ -38,6 +43,22 @@ struct DetectEvalOptions {
   double min_object_side_px = 3.0;
   // An object-frame counts as "on textured ground" when at least this share of its box is.
   double min_ground_share = 0.5;
+  // A textured-ground object-frame counts as "contrasted" when its contrast against what it
+  // hides is at least this (grey levels, 0..255). 24 is twice the adaptive threshold's floor
+  // (DetectParams::adaptive_min_threshold, 12): the difference an object leaves is at most its
+  // contrast, and about half of it where a target holding its bearing overlaps its own place in
+  // the base frame.
+  double min_contrast_gl = 24.0;
+};
+
+// Lower edges (grey levels) of the contrast bands of DetectEvalResult::contrast_bands; the last
+// band is open-ended.
+inline constexpr double kContrastBandEdgesGl[] = {0, 8, 16, 24, 32, 48};
+
+// Textured-ground object-frames (and those matched) whose contrast lies in one band.
+struct ContrastBand {
+  double min_gl = 0, max_gl = 0;  // [min_gl, max_gl); max_gl infinite for the last band
+  int objects = 0, matched = 0;
 };
 
 // Mean distance (px) between the images under a and under b of the four corners of the
@@ -83,15 +104,26 @@ struct DetectEvalResult {
   bool has_ground_truth_region = false;  // gt_frames.csv has ground_share_<id> columns
   int gt_objects_textured = 0;           // of the min-size object-frames, those on textured ground
   int gt_matched_textured = 0;           //
-  int detections = 0;                    //
-  int false_detections = 0;              //
-  int frames_with_homography = 0;        //
+  bool has_contrast = false;             // gt_frames.csv has contrast_gl_<id> columns
+  double min_contrast_gl = 0;            // DetectEvalOptions::min_contrast_gl scored with
+  int gt_objects_contrasted = 0;  // of the textured ones, those with contrast >= min_contrast_gl
+  int gt_matched_contrasted = 0;  //
+  // The textured object-frames with a known contrast, by band (empty without contrast truth).
+  std::vector<ContrastBand> contrast_bands;
+  int detections = 0;              //
+  int false_detections = 0;        //
+  int frames_with_homography = 0;  //
   double recall() const { return gt_objects ? static_cast<double>(gt_matched) / gt_objects : 0; }
   double recall_min_size() const {
     return gt_objects_min_size ? static_cast<double>(gt_matched_min_size) / gt_objects_min_size : 0;
   }
   double recall_textured_ground() const {
     return gt_objects_textured ? static_cast<double>(gt_matched_textured) / gt_objects_textured : 0;
+  }
+  double recall_textured_contrasted() const {
+    return gt_objects_contrasted
+               ? static_cast<double>(gt_matched_contrasted) / gt_objects_contrasted
+               : 0;
   }
   double false_per_frame() const {
     return frames ? static_cast<double>(false_detections) / frames : 0;
