@@ -3,8 +3,11 @@
 // it and if not why (the first stage that lost it): no homography, outside the valid region,
 // below the threshold (split by whether the object moved against the ground at all), erased by
 // the morphology, its blob dropped by the area bounds, or a blob there that does not match
-// (merged with a neighbour or a fragment). Writes DIR/misses.csv (one row per object-frame)
-// and prints the count per cause. A diagnostic for tuning the detection stage (issue 3).
+// (merged with a neighbour or a fragment). Writes DIR/misses.csv (one row per object-frame;
+// `contrast` is the box's mean grey level minus its surroundings' in the frame,
+// `true_contrast_gl` the synthetic truth's contrast_gl_<id>, empty when unknown) and prints the
+// count per cause (with the truth: how many of them are fainter than --min-contrast). A
+// diagnostic for tuning the detection stage (issue 3).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -29,6 +32,7 @@ struct Opts {
   std::string out;
   double match_iou = 0.2;
   double min_side_px = 3.0;
+  double min_contrast_gl = aw::DetectEvalOptions{}.min_contrast_gl;
   aw::cli::ParamsOptions params;
 };
 
@@ -45,18 +49,10 @@ int Run(const Opts& o) {
   std::map<int, std::vector<aw::MotRow>> gt;  // 0-based frame
   for (const aw::MotRow& r : aw::ReadMotCsv(o.gt + "/gt.csv"))
     if (r.conf != 0) gt[r.frame - 1].push_back(r);
-  std::map<int, cv::Matx33d> truth;
   const std::string gf = o.gt + "/gt_frames.csv";
-  if (std::filesystem::exists(gf)) {
-    const aw::CsvTable t = aw::ParseCsvTable(aw::ReadFileText(gf), gf);
-    const int cf = t.Column("frame"), ch = t.Column("h00");
-    if (cf >= 0 && ch >= 0)
-      for (const auto& row : t.rows) {
-        cv::Matx33d h;
-        for (int i = 0; i < 9; ++i) h.val[i] = row[static_cast<size_t>(ch + i)];
-        truth[static_cast<int>(row[static_cast<size_t>(cf)]) - 1] = h;
-      }
-  }
+  const aw::GtFramesTruth gt_frames =
+      std::filesystem::exists(gf) ? aw::ReadGtFramesTruth(gf) : aw::GtFramesTruth{};
+  const std::map<int, cv::Matx33d>& truth = gt_frames.curr_from_prev;
 
   aw::VideoSourceOptions vopts;
   vopts.cache_frames = 4;
@@ -73,8 +69,10 @@ int Run(const Opts& o) {
   };
   std::string csv =
       "frame,id,x,y,w,h,cause,rel_motion_px,contrast,ring_std,peak_diff,threshold,raw_px,mask_px,"
-      "best_iou,best_det_area\n";
+      "best_iou,best_det_area,true_contrast_gl\n";
   long long counts[std::size(kCauses)] = {0};
+  // Per cause, the object-frames whose true contrast is known and under o.min_contrast_gl.
+  long long faint[std::size(kCauses)] = {0};
   std::map<int, cv::Point2d> prev_centre;  // id -> centre in the previous frame
   cv::Mat labels, stats, cents;
   aw::RunBatch(read, &pipeline, &out, [&](const aw::FrameResultPtr& r) {
@@ -168,11 +166,18 @@ int Run(const Opts& o) {
         cause = !kept && dropped ? 6 : big ? 7 : 8;
       }
       ++counts[cause];
+      const auto tc = gt_frames.contrast_gl.find({f, g.id});
+      char true_contrast[32] = "";
+      if (tc != gt_frames.contrast_gl.end()) {
+        std::snprintf(true_contrast, sizeof true_contrast, "%.2f", tc->second);
+        if (tc->second < o.min_contrast_gl) ++faint[cause];
+      }
       char line[512];
       std::snprintf(line, sizeof line,
-                    "%d,%d,%.1f,%.1f,%.1f,%.1f,%s,%.3f,%.1f,%.1f,%.0f,%.1f,%d,%d,%.3f,%.0f\n",
+                    "%d,%d,%.1f,%.1f,%.1f,%.1f,%s,%.3f,%.1f,%.1f,%.0f,%.1f,%d,%d,%.3f,%.0f,%s\n",
                     f + 1, g.id, g.x_px, g.y_px, g.w_px, g.h_px, kCauses[cause], rel, contrast,
-                    ring_std, peak, d.threshold_used, raw_px, mask_px, best_iou, best_area);
+                    ring_std, peak, d.threshold_used, raw_px, mask_px, best_iou, best_area,
+                    true_contrast);
       csv += line;
     }
     prev_centre = centre_now;
@@ -181,9 +186,15 @@ int Run(const Opts& o) {
   long long total = 0;
   for (long long c : counts) total += c;
   std::printf("object-frames >= %.0fx%.0f px: %lld\n", o.min_side_px, o.min_side_px, total);
-  for (size_t i = 0; i < std::size(kCauses); ++i)
-    std::printf("  %-22s %6lld  %5.1f %%\n", kCauses[i], counts[i],
+  if (gt_frames.has_contrast)
+    std::printf("  (in brackets: of them, true contrast under %g grey levels)\n",
+                o.min_contrast_gl);
+  for (size_t i = 0; i < std::size(kCauses); ++i) {
+    std::printf("  %-22s %6lld  %5.1f %%", kCauses[i], counts[i],
                 total ? 100.0 * static_cast<double>(counts[i]) / static_cast<double>(total) : 0.0);
+    if (gt_frames.has_contrast) std::printf("  (%lld)", faint[i]);
+    std::printf("\n");
+  }
   return 0;
 }
 
@@ -201,6 +212,10 @@ AW_REGISTER_COMMAND(36, [](CLI::App& app) {
       ->check(CLI::Range(0.01, 1.0));
   sub->add_option("--min-side", opts->min_side_px, "smallest object side considered (px)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--min-contrast", opts->min_contrast_gl,
+                  "grey levels under which an object counts as faint in the summary (synthetic "
+                  "clips: gt_frames.csv contrast_gl_<id>)")
+      ->check(CLI::Range(0.0, 255.0));
   aw::cli::AddParamsOptions(sub, &opts->params);
   return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
 });

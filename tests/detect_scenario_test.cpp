@@ -5,6 +5,7 @@
 // detect` in adaptive and fixed threshold mode and scores both with `aerowatch eval-detect`.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/common/fs_util.hpp"
+#include "core/eval/detect_eval.hpp"
 #include "tests/test_support.hpp"
 
 namespace aw {
@@ -146,6 +148,41 @@ void ExpectRecall(const Short& s, const std::string& extra = "", int min_object_
 
 TEST(DetectScenario, RecallCrossingOnly) {
   ExpectRecall({"crossing_only", 30});
+}
+
+// explain-misses runs the same detection as `detect` and accounts for every object-frame of at
+// least 3x3 px: one misses.csv row each, as many "matched" as eval-detect matches (the two
+// objects lie far apart, so best-IoU and one-to-one matching agree), and each row carries the
+// object's true contrast from gt_frames.csv.
+TEST(DetectScenario, ExplainMissesAgreesWithEvalDetectAndCarriesTheTrueContrast) {
+  test::TempDir tmp("scen_explain");
+  const std::string gt = Render({"crossing_only", 30}, tmp);
+  const nlohmann::json j = DetectEval(gt, tmp / "run");
+  const auto r =
+      test::RunAerowatch("explain-misses " + test::ShellQuote(gt + "/clip.mp4") + " --gt " +
+                         test::ShellQuote(gt) + " --out " + test::ShellQuote(tmp / "why"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto rows = test::ReadCsvRecords(tmp / "why/misses.csv");
+  const GtFramesTruth truth = ReadGtFramesTruth(gt + "/gt_frames.csv");
+  ASSERT_TRUE(truth.has_contrast);
+  ASSERT_EQ(static_cast<int>(rows.size()), j["gt_objects_min_size"].get<int>());
+  ASSERT_GT(rows.size(), 20u);
+  int matched = 0, with_contrast = 0;
+  for (const auto& row : rows) {
+    matched += row.at("cause") == "matched";
+    const int frame = std::stoi(row.at("frame")) - 1, id = std::stoi(row.at("id"));
+    const auto c = truth.contrast_gl.find({frame, id});
+    if (c == truth.contrast_gl.end()) {
+      EXPECT_EQ(row.at("true_contrast_gl"), "");
+      continue;
+    }
+    ++with_contrast;
+    EXPECT_NEAR(std::stod(row.at("true_contrast_gl")), c->second, 0.006);
+  }
+  EXPECT_EQ(matched,
+            std::lround(j["recall_min_size"].get<double>() * static_cast<double>(rows.size())));
+  EXPECT_EQ(with_contrast, static_cast<int>(rows.size()));
+  EXPECT_NE(r.output.find("true contrast under 24 grey levels"), std::string::npos) << r.output;
 }
 
 // The next three are met by the edge_aware preset (EdgeAwarePreset* below), not by the defaults.

@@ -9,7 +9,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
-#include <sstream>
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
@@ -52,14 +51,6 @@ json DownScene() {
       R"({"kind": "straight", "start_m": [30, -64, 60], "heading_deg": 10, "speed_mps": 10})");
   j["camera"]["mount"] = json::parse(R"({"pitch_deg": -60})");
   return j;
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> f;
-  std::stringstream ss(line);
-  std::string x;
-  while (std::getline(ss, x, ',')) f.push_back(x);
-  return f;
 }
 
 TEST(SynthCamera, GroundHomographyMatchesPointProjection) {
@@ -162,7 +153,7 @@ TEST(SynthClip, ChainedTrueHomographiesFollowAGroundPoint) {
   EXPECT_EQ(line.rfind("frame,time_s,h00,h01,h02,h10,h11,h12,h20,h21,h22", 0), 0u) << line;
   std::vector<Eigen::Matrix3d> hs;
   while (std::getline(in, line)) {
-    const auto f = SplitCsv(line);
+    const auto f = aw::test::SplitCsvLine(line);
     ASSERT_GE(f.size(), 11u);
     EXPECT_EQ(std::stoi(f[0]), static_cast<int>(hs.size()) + 1);
     Eigen::Matrix3d h;

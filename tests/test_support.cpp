@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "core/synth/scenario.hpp"
@@ -72,6 +73,32 @@ void RenderBundledScenario(const std::string& name, const std::string& out_dir, 
   so.out_dir = out_dir;
   so.max_frames = max_frames;
   synth::WriteSyntheticClip(s, so);
+}
+
+std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> cells(1);
+  for (char ch : line) {
+    if (ch == ',')
+      cells.emplace_back();
+    else if (ch != '\r')
+      cells.back() += ch;
+  }
+  return cells;
+}
+
+std::vector<std::map<std::string, std::string>> ReadCsvRecords(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<std::map<std::string, std::string>> rows;
+  if (!std::getline(in, line)) return rows;
+  const std::vector<std::string> header = SplitCsvLine(line);
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = SplitCsvLine(line);
+    std::map<std::string, std::string> row;
+    for (size_t i = 0; i < header.size(); ++i) row[header[i]] = i < cells.size() ? cells[i] : "";
+    rows.push_back(std::move(row));
+  }
+  return rows;
 }
 
 }  // namespace aw::test

@@ -1,7 +1,9 @@
 // Helpers shared by the test suites: scratch folders, running the real binary, paths.
 #pragma once
 
+#include <map>
 #include <string>
+#include <vector>
 
 namespace aw::test {
 
@@ -41,5 +43,11 @@ std::string SharedDir();
 // MAX_FRAMES frames, into OUT_DIR (clip.mp4 beside its ground truth, as `aerowatch synth` does).
 void RenderBundledScenario(const std::string& name, const std::string& out_dir, int width_px,
                            int height_px, int max_frames);
+
+// The cells of one CSV line without quoting, empty ones (a trailing one too) kept as "".
+std::vector<std::string> SplitCsvLine(const std::string& line);
+// The rows of a CSV file with a header line (no quoting), each as column name -> cell; a row
+// shorter than the header reads "" for the missing cells. Empty when the file is missing.
+std::vector<std::map<std::string, std::string>> ReadCsvRecords(const std::string& path);
 
 }  // namespace aw::test

@@ -90,17 +90,6 @@ std::string FormatEvalFramesCsv(const std::vector<FrameEval>& frames) {
 
 namespace {
 
-// gt_frames.csv, the parts the detection evaluation uses (0-based frame index keys).
-struct GtFramesTruth {
-  std::map<int, cv::Matx33d> curr_from_prev;
-  bool has_region = false;
-  std::map<int, std::vector<double>> textured_top_y_px;
-  std::map<int, double> textured_fraction;
-  std::map<std::pair<int, int>, double> ground_share;  // (frame, object id)
-  bool has_contrast = false;
-  std::map<std::pair<int, int>, double> contrast_gl;  // (frame, object id)
-};
-
 // Columns `<prefix><id>` of t: id -> column.
 std::map<int, int> PerObjectColumns(const CsvTable& t, const std::string& prefix) {
   std::map<int, int> cols;
@@ -113,6 +102,8 @@ std::map<int, int> PerObjectColumns(const CsvTable& t, const std::string& prefix
   }
   return cols;
 }
+
+}  // namespace
 
 GtFramesTruth ReadGtFramesTruth(const std::string& path) {
   GtFramesTruth g;
@@ -162,8 +153,6 @@ GtFramesTruth ReadGtFramesTruth(const std::string& path) {
   }
   return g;
 }
-
-}  // namespace
 
 ErrorStatsPx ErrorStatsPx::Of(std::vector<double> values_px) {
   ErrorStatsPx s;

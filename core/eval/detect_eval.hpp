@@ -24,7 +24,9 @@
 // Real clips have no gt_frames.csv: their homography and textured-ground numbers are unknown.
 #pragma once
 
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -69,6 +71,22 @@ struct ContrastBand {
 // and last columns that have textured ground. NaN when no column has any.
 double GroundCornerError(const cv::Matx33d& a, const cv::Matx33d& b, cv::Size image,
                          const std::vector<double>& top_y_px);
+
+// A synthetic clip's gt_frames.csv (core/synth/synth_clip.hpp), the parts the evaluations use;
+// keys are 0-based frame indices (the file's frames are 1-based) and object ids. Older files
+// lack the region, share or contrast columns: their maps are empty and has_* false.
+struct GtFramesTruth {
+  std::map<int, cv::Matx33d> curr_from_prev;  // rows whose h00..h22 are all finite
+  bool has_region = false;                    // textured_top_y_px_* and textured_fraction
+  std::map<int, std::vector<double>> textured_top_y_px;
+  std::map<int, double> textured_fraction;
+  std::map<std::pair<int, int>, double> ground_share;  // (frame, id); empty cells left out
+  bool has_contrast = false;                           // contrast_gl_<id> columns
+  std::map<std::pair<int, int>, double> contrast_gl;   // (frame, id); empty cells left out
+};
+// Throws aw::Error(kInputError) naming the file when it cannot be read or lacks frame and
+// h00..h22.
+GtFramesTruth ReadGtFramesTruth(const std::string& path);
 
 // One frame's numbers (NaN where unknown), for finding outliers.
 struct FrameEval {
