@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
+#include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
+#include "core/eval/clip_truth.hpp"
 #include "core/eval/detect_eval.hpp"
 #include "core/eval/mot_io.hpp"
 #include "core/homography/homography.hpp"
@@ -194,6 +197,45 @@ TEST(DetectEval, OldGroundTruthHasNoTexturedGroundNumbers) {
   EXPECT_TRUE(j["recall_textured_ground"].is_null());
   EXPECT_TRUE(j["recall_textured_contrasted"].is_null());
   EXPECT_TRUE(r.contrast_bands.empty());
+}
+
+// LoadClipTruth joins gt.csv's boxes with gt_frames.csv's per-object columns by frame and id;
+// a missing column or an empty cell reads NaN, a clip without gt.csv has no truth, and a
+// malformed gt_frames.csv is an input error naming the file.
+TEST(ClipTruth, JoinsTheBoxesWithTheirContrastAndGroundShare) {
+  test::TempDir tmp("clip_truth");
+  WriteFileAtomic(tmp / "gt.csv",
+                  "1,1,10,20,6,4,1,1,1\n3,1,12,20,6,4,1,1,1\n3,2,50,60,8,8,0,1,1\n");
+  std::string frames = "frame,time_s,h00,h01,h02,h10,h11,h12,h20,h21,h22";
+  frames += ",ground_share_1,ground_share_2,contrast_gl_1,contrast_gl_2\n";
+  frames += "1,0,1,0,0,0,1,0,0,0,1,0.500,,30.25,\n";
+  frames += "2,0.033,1,0,0,0,1,0,0,0,1,,,,\n";
+  frames += "3,0.067,1,0,0,0,1,0,0,0,1,1.000,0.000,12.50,\n";
+  WriteFileAtomic(tmp / "gt_frames.csv", frames);
+  const auto t = LoadClipTruth(tmp.path());
+  ASSERT_EQ(t.size(), 3u);
+  ASSERT_EQ(t[0].size(), 1u);
+  EXPECT_TRUE(t[1].empty());
+  ASSERT_EQ(t[2].size(), 2u);
+  EXPECT_DOUBLE_EQ(t[0][0].contrast_gl, 30.25);
+  EXPECT_DOUBLE_EQ(t[0][0].ground_share, 0.5);
+  EXPECT_EQ(t[2][0].box.id, 1);
+  EXPECT_DOUBLE_EQ(t[2][0].box.x_px, 12.0);
+  EXPECT_DOUBLE_EQ(t[2][0].contrast_gl, 12.5);
+  EXPECT_EQ(t[2][1].box.id, 2);
+  EXPECT_EQ(t[2][1].box.conf, 0.0);
+  EXPECT_TRUE(std::isnan(t[2][1].contrast_gl));  // empty cell
+  EXPECT_DOUBLE_EQ(t[2][1].ground_share, 0.0);
+
+  WriteFileAtomic(tmp / "gt_frames.csv", "frame,time_s\n1,0\n");
+  EXPECT_THROW(LoadClipTruth(tmp.path()), Error);
+  std::filesystem::remove(tmp / "gt_frames.csv");
+  const auto boxes_only = LoadClipTruth(tmp.path());
+  ASSERT_EQ(boxes_only.size(), 3u);
+  EXPECT_TRUE(std::isnan(boxes_only[0][0].contrast_gl));
+  EXPECT_TRUE(std::isnan(boxes_only[0][0].ground_share));
+  std::filesystem::remove(tmp / "gt.csv");
+  EXPECT_TRUE(LoadClipTruth(tmp.path()).empty());
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -14,6 +15,7 @@
 #include <thread>
 
 #include "core/common/fs_util.hpp"
+#include "core/eval/detect_eval.hpp"
 #include "core/features/feature_tracker.hpp"
 #include "core/pipeline/pipeline.hpp"
 #include "core/track/track_frame.hpp"
@@ -193,8 +195,11 @@ TEST(UiBundled, TheBundledClipsGroundTruthLoads) {
   ASSERT_TRUE(app.Open(clip)) << app.state().status;
   ASSERT_NE(app.truth(0), nullptr);
   ASSERT_EQ(app.truth(0)->size(), 2u);  // gt.csv: frame 1 has objects 1 and 2
-  EXPECT_EQ((*app.truth(0))[0].id, 1);
-  EXPECT_DOUBLE_EQ((*app.truth(0))[0].x_px, 325.0);
+  EXPECT_EQ((*app.truth(0))[0].box.id, 1);
+  EXPECT_DOUBLE_EQ((*app.truth(0))[0].box.x_px, 325.0);
+  // The synthetic clip's gt_frames.csv adds each object's contrast and textured-ground share.
+  EXPECT_GT((*app.truth(0))[0].contrast_gl, 0.0);
+  EXPECT_GE((*app.truth(0))[0].ground_share, 0.0);
 }
 
 TEST_F(UiFeatures, ExportPngWritesTheViewportAsDrawn) {
@@ -432,6 +437,34 @@ TEST(UiInspector, FlowSummarySaysHowTheFlowWasSearched) {
       << guided.second;
   EXPECT_EQ(summaries(0, second).second, "flow: full search of every feature (no guides)");
   EXPECT_EQ(summaries(32, cut).second, "flow: full search, the 32 guides gave no prediction");
+}
+
+// The inspector's ground-truth line: size, the truth's contrast and textured share when known,
+// and whether a detection matches (extended IoU >= 0.2) or how close the best one came.
+TEST(UiInspector, TruthSummarySaysHowFaintTheObjectIsAndWhetherItWasFound) {
+  aw::TruthObject t;
+  t.box.id = 3;
+  t.box.x_px = 100, t.box.y_px = 50, t.box.w_px = 24, t.box.h_px = 4;
+  aw::Detection near, far;
+  near.bbox_px = cv::Rect2d(101, 49, 22, 6);
+  far.bbox_px = cv::Rect2d(300, 300, 10, 10);
+  EXPECT_EQ(aw::ui::TruthSummary(t, {}), "gt 3  24x4 px  missed");
+  EXPECT_EQ(aw::ui::TruthSummary(t, {far}), "gt 3  24x4 px  missed");
+  const double iou = aw::ExtendedIou(cv::Rect2d(100, 50, 24, 4), near.bbox_px);
+  ASSERT_GE(iou, 0.2);
+  char found[64];
+  std::snprintf(found, sizeof found, "  found (IoU %.2f)", iou);
+  t.contrast_gl = 9.44;
+  t.ground_share = 1.0;
+  EXPECT_EQ(aw::ui::TruthSummary(t, {far, near}),
+            std::string("gt 3  24x4 px  contrast 9.4 gl  textured ground 100 %") + found);
+  // A box the detection barely touches: missed, with the best IoU.
+  aw::Detection edge;
+  edge.bbox_px = cv::Rect2d(118, 50, 20, 4);
+  const std::string s = aw::ui::TruthSummary(t, {edge});
+  EXPECT_NE(s.find("missed (best IoU 0."), std::string::npos) << s;
+  t.box.conf = 0;
+  EXPECT_NE(aw::ui::TruthSummary(t, {}).find("(not scored)"), std::string::npos);
 }
 
 }  // namespace

@@ -40,20 +40,14 @@ bool App::Open(const std::string& path) {
     state_.status = e.what();
     return false;
   }
-  // Ground truth beside the clip.
-  truth_.clear();
-  const auto gt = std::filesystem::path(path).parent_path() / "gt.csv";
-  std::error_code ec;
-  if (std::filesystem::is_regular_file(gt, ec)) {
-    try {
-      truth_.assign(static_cast<size_t>(state_.frame_count), {});
-      for (const MotRow& r : ReadMotCsv(gt.string()))
-        if (r.frame >= 1 && r.frame <= state_.frame_count)
-          truth_[static_cast<size_t>(r.frame - 1)].push_back(r);
-    } catch (const Error& e) {
-      truth_.clear();
-      state_.status = e.what();
-    }
+  // Ground truth beside the clip (gt.csv; with gt_frames.csv, each object's contrast).
+  try {
+    truth_ = LoadClipTruth(std::filesystem::path(path).parent_path().string());
+    if (!truth_.empty() && static_cast<int>(truth_.size()) < state_.frame_count)
+      truth_.resize(static_cast<size_t>(state_.frame_count));
+  } catch (const Error& e) {
+    truth_.clear();
+    state_.status = e.what();
   }
   auto& recent = state_.recent_files;
   recent.erase(std::remove(recent.begin(), recent.end(), path), recent.end());

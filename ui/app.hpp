@@ -53,7 +53,7 @@ class App {
   std::uint64_t params_version() const { return params_version_; }
   RenderTarget* target() const { return target_; }
   // Ground-truth rows of 0-based frame k from the gt.csv beside the clip (null when none).
-  const std::vector<MotRow>* truth(int k) const {
+  const std::vector<TruthObject>* truth(int k) const {
     return k >= 0 && k < static_cast<int>(truth_.size()) ? &truth_[static_cast<size_t>(k)]
                                                          : nullptr;
   }
@@ -83,7 +83,7 @@ class App {
   std::unique_ptr<Session> session_;
   TextureCache textures_;
   ParamsPanelMemory params_mem_;
-  std::vector<std::vector<MotRow>> truth_;  // per 0-based frame
+  std::vector<std::vector<TruthObject>> truth_;  // per 0-based frame
   ShownFramePtr shown_;
   std::uint64_t last_shown_serial_ = 0;
   int frames_displayed_ = 0;

@@ -1,8 +1,10 @@
 // Stage inspector: what each stage did on the shown frame.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
+#include "core/eval/detect_eval.hpp"
 #include "core/track/tracker.hpp"
 #include "ui/panels.hpp"
 
@@ -15,6 +17,29 @@ void Section(const char* title) {
   ImGui::Separator();
 }
 }  // namespace
+
+std::string TruthSummary(const TruthObject& t, const std::vector<Detection>& detections) {
+  const MotRow& g = t.box;
+  const cv::Rect2d box(g.x_px, g.y_px, g.w_px, g.h_px);
+  double best = 0;
+  for (const Detection& d : detections) best = std::max(best, ExtendedIou(box, d.bbox_px));
+  const auto fmt = [](const char* f, double v) {
+    char b[48];
+    std::snprintf(b, sizeof b, f, v);
+    return std::string(b);
+  };
+  std::string s = "gt " + std::to_string(g.id) + fmt("  %.0f", g.w_px) + fmt("x%.0f px", g.h_px);
+  if (std::isfinite(t.contrast_gl)) s += fmt("  contrast %.1f gl", t.contrast_gl);
+  if (std::isfinite(t.ground_share)) s += fmt("  textured ground %.0f %%", 100 * t.ground_share);
+  if (best >= DetectEvalOptions{}.match_iou)
+    s += fmt("  found (IoU %.2f)", best);
+  else if (best > 0)
+    s += fmt("  missed (best IoU %.2f)", best);
+  else
+    s += "  missed";
+  if (g.conf == 0) s += " (not scored)";
+  return s;
+}
 
 std::string FlowSummary(const FeatureFrame& f) {
   const FlowStats& fl = f.flow;
@@ -97,6 +122,9 @@ void DrawInspector(const ViewInput& in) {
     if (d.edge_allowance_used > 0)
       ImGui::Text("edge allowance %.3f x edge strength%s", d.edge_allowance_used,
                   d.edge_eroded ? " (above its bound: eroded)" : "");
+    else if (in.state->params.detect.edge_allowance > 0 && !r.homography.ok &&
+             r.homography.fallback)
+      ImGui::TextDisabled("edge allowance off: homography-fallback frame (smooth part only)");
     if (r.support && r.support->enabled)
       ImGui::Text("%zu detections, %zu confirmed by temporal support", d.detections.size(),
                   r.support->confirmed_detections.size());
@@ -105,6 +133,11 @@ void DrawInspector(const ViewInput& in) {
     if (!d.weak_detections.empty())
       ImGui::Text("%zu weak candidates (erased by erosion, strong in the difference)",
                   d.weak_detections.size());
+  }
+  if (in.truth != nullptr && !in.truth->empty()) {
+    Section("ground truth (truth layer)");
+    for (const TruthObject& t : *in.truth)
+      ImGui::TextUnformatted(TruthSummary(t, d.detections).c_str());
   }
 
   if (r.tracks && in.state->selected_track >= 0) {

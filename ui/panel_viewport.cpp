@@ -296,11 +296,15 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
   }
   if (in.truth != nullptr && L(s, Layer::kTruth).visible) {
     const float a = L(s, Layer::kTruth).opacity;
-    char buf[32];
-    for (const MotRow& g : *in.truth) {
+    char buf[48];
+    for (const TruthObject& o : *in.truth) {
+      const MotRow& g = o.box;
       const cv::Rect2d box(g.x_px, g.y_px, g.w_px, g.h_px);
       DrawRect(dl, t, box, WithAlpha(colors::kTruth, a), 1.0f);
-      std::snprintf(buf, sizeof buf, "gt %d", g.id);
+      if (std::isfinite(o.contrast_gl))
+        std::snprintf(buf, sizeof buf, "gt %d  %.0f gl", g.id, o.contrast_gl);
+      else
+        std::snprintf(buf, sizeof buf, "gt %d", g.id);
       const ImVec2 at = t.ToScreen(static_cast<float>(g.x_px), static_cast<float>(g.y_px + g.h_px));
       Label(dl, ImVec2(at.x, at.y + 2), WithAlpha(colors::kTruth, a), buf);
     }

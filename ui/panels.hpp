@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/eval/mot_io.hpp"
+#include "core/eval/clip_truth.hpp"
 #include "core/track/track_frame.hpp"
 #include "ui/commands.hpp"
 #include "ui/render_target.hpp"
@@ -46,10 +46,10 @@ struct ViewInput {
   bool stale = false;  // `frame` is not the current frame under the current parameters
   bool busy = false;   // the worker is computing
   const std::vector<FrameSummary>* summaries = nullptr;  // the worker's own marks
-  const ClipHistory* history = nullptr;        // whole-clip pass (tracks, marks); null if none
-  bool history_stale = false;                  // made with other parameters, or not finished
-  const std::vector<MotRow>* truth = nullptr;  // ground-truth rows of the shown frame, or null
-  std::string error;                           // last worker error, one line
+  const ClipHistory* history = nullptr;             // whole-clip pass (tracks, marks); null if none
+  bool history_stale = false;                       // made with other parameters, or not finished
+  const std::vector<TruthObject>* truth = nullptr;  // ground truth of the shown frame, or null
+  std::string error;                                // last worker error, one line
 };
 
 // What the viewport measured while drawing (for the status bar and for tests).
@@ -89,6 +89,10 @@ void DrawInspector(const ViewInput& in);
 // The inspector's one line on how the frame's flow was searched (features.lk_guide_features):
 // from the guides' prediction, or in full and why.
 std::string FlowSummary(const FeatureFrame& features);
+// The inspector's line on one ground-truth object of the frame: its id, size, contrast and
+// textured-ground share when the clip's truth has them, and whether a detection matches it
+// (extended IoU >= 0.2, as eval-detect scores) or how close the best one came.
+std::string TruthSummary(const TruthObject& truth, const std::vector<Detection>& detections);
 
 // Every key binding, drawn from the table. Appends each line it draws to `drawn` when not null.
 void DrawHelpOverlay(const ViewInput& in, CommandQueue* cmds, std::vector<std::string>* drawn);

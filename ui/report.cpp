@@ -187,7 +187,7 @@ class ReportBuilder {
     key_size_ = FitSize(clip_.width, clip_.height, kKeyMaxW, kKeyMaxH);
     strip_size_ = FitWidth(clip_.width, clip_.height, kStripCellW);
     sheet_size_ = FitWidth(clip_.width, clip_.height, kSheetCellW);
-    if (!o.gt_dir.empty()) LoadTruth(o.gt_dir + "/gt.csv");
+    if (!o.gt_dir.empty()) truth_ = LoadClipTruth(o.gt_dir);
   }
 
   static cv::Size FramebufferFor(const VideoInfo& info, bool video) {
@@ -328,15 +328,7 @@ class ReportBuilder {
   }
 
  private:
-  void LoadTruth(const std::string& path) {
-    if (!fs::exists(path)) return;
-    for (const MotRow& g : ReadMotCsv(path)) {
-      if (g.frame < 1) continue;
-      if (static_cast<int>(truth_.size()) < g.frame) truth_.resize(static_cast<size_t>(g.frame));
-      truth_[static_cast<size_t>(g.frame - 1)].push_back(g);
-    }
-  }
-  const std::vector<MotRow>* TruthAt(int k) const {
+  const std::vector<TruthObject>* TruthAt(int k) const {
     return k >= 0 && k < static_cast<int>(truth_.size()) ? &truth_[static_cast<size_t>(k)]
                                                          : nullptr;
   }
@@ -798,7 +790,7 @@ class ReportBuilder {
   int64_t total_ = 0;
   int every_ = 1;
   cv::Size key_size_, strip_size_, sheet_size_;
-  std::vector<std::vector<MotRow>> truth_;
+  std::vector<std::vector<TruthObject>> truth_;
   int frames_seen_ = 0;
   ClipHistory history_;
   std::map<int, TrackSummary> tracks_;

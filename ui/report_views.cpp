@@ -44,7 +44,7 @@ cv::Mat ViewRenderer::Render(cv::Size size, bool padding, const Draw& draw) {
 namespace {
 
 ViewInput InputFor(const UiState& state, const ShownFrame* frame, const ClipHistory* history,
-                   const std::vector<MotRow>* truth) {
+                   const std::vector<TruthObject>* truth) {
   ViewInput in;
   in.state = &state;
   in.frame = frame;
@@ -57,21 +57,22 @@ ViewInput InputFor(const UiState& state, const ShownFrame* frame, const ClipHist
 }  // namespace
 
 cv::Mat ViewRenderer::Viewport(const UiState& state, const ShownFrame& frame, cv::Size size,
-                               const std::vector<MotRow>* truth) {
+                               const std::vector<TruthObject>* truth) {
   const ViewInput in = InputFor(state, &frame, nullptr, truth);
   CommandQueue cmds;
   return Render(size, false, [&] { DrawViewport(in, &textures_, &cmds, &readout_); });
 }
 
 cv::Mat ViewRenderer::Canvas(const UiState& state, const ShownFrame& frame, cv::Size canvas_size,
-                             const std::vector<MotRow>* truth) {
+                             const std::vector<TruthObject>* truth) {
   const cv::Mat all =
       Viewport(state, frame, cv::Size(canvas_size.width, canvas_size.height + kToolbarPx), truth);
   return all(cv::Rect(0, kToolbarPx, canvas_size.width, canvas_size.height)).clone();
 }
 
 void ViewRenderer::SideBySide(const UiState& state, const ShownFrame& frame, cv::Size view_size,
-                              cv::Mat* left, cv::Mat* right, const std::vector<MotRow>* truth) {
+                              cv::Mat* left, cv::Mat* right,
+                              const std::vector<TruthObject>* truth) {
   constexpr int kGap = 4;  // the viewport's gap between linked views
   UiState s = state;
   s.side_by_side = true;

@@ -12,7 +12,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/eval/mot_io.hpp"
+#include "core/eval/clip_truth.hpp"
 #include "ui/panels.hpp"
 #include "ui/render_target.hpp"
 #include "ui/session.hpp"
@@ -29,16 +29,16 @@ class ViewRenderer {
   // The viewport panel (toolbar with frame number and time, then the canvas) of `frame` with
   // the layers, view and side-by-side choice of `state`, in a window of `size`.
   cv::Mat Viewport(const UiState& state, const ShownFrame& frame, cv::Size size,
-                   const std::vector<MotRow>* truth = nullptr);
+                   const std::vector<TruthObject>* truth = nullptr);
 
   // Only the canvas of the viewport, fitted: the frame (and layers) at `canvas_size`, no
   // toolbar. With state.side_by_side the canvas holds both linked views; Left/RightView crop
   // one of them (each `view_size`).
   cv::Mat Canvas(const UiState& state, const ShownFrame& frame, cv::Size canvas_size,
-                 const std::vector<MotRow>* truth = nullptr);
+                 const std::vector<TruthObject>* truth = nullptr);
   // The two halves of a side-by-side canvas, each exactly `view_size` (the frame fitted).
   void SideBySide(const UiState& state, const ShownFrame& frame, cv::Size view_size, cv::Mat* left,
-                  cv::Mat* right, const std::vector<MotRow>* truth = nullptr);
+                  cv::Mat* right, const std::vector<TruthObject>* truth = nullptr);
 
   // The tracks panel's probability-against-frame plot (paper Fig. 8) of `history` with the
   // threshold line of state.params and the cursor at state.current_frame.
