@@ -52,7 +52,8 @@ class App {
   const CommandQueue& last_commands() const { return last_commands_; }
   std::uint64_t params_version() const { return params_version_; }
   RenderTarget* target() const { return target_; }
-  // Ground-truth rows of 0-based frame k from the gt.csv beside the clip (null when none).
+  // Ground truth of 0-based frame k: the gt.csv beside the clip, with gt_frames.csv's contrast
+  // and textured share on synthetic clips (LoadClipTruth; null when none).
   const std::vector<TruthObject>* truth(int k) const {
     return k >= 0 && k < static_cast<int>(truth_.size()) ? &truth_[static_cast<size_t>(k)]
                                                          : nullptr;
