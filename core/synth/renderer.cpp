@@ -702,9 +702,8 @@ void SceneRenderer::DrawObjects(double t, const CameraPose& pose, cv::Mat* out,
   const cv::Rect image(0, 0, out->cols, out->rows);
   for (size_t k = 0; k < all.size(); ++k) {
     if (all[k].empty()) continue;
-    std::vector<cv::Point2f> pts;  // every piece's vertices
-    for (const auto& piece : all[k]) pts.insert(pts.end(), piece.begin(), piece.end());
-    cv::Rect roi = cv::boundingRect(pts);
+    cv::Rect roi;
+    for (const auto& piece : all[k]) roi |= cv::boundingRect(piece);
     roi = cv::Rect(roi.x - 1, roi.y - 1, roi.width + 2, roi.height + 2) & image;
     if (roi.empty()) continue;
     silhouette_(roi).setTo(0);
@@ -784,7 +783,8 @@ void SceneRenderer::Render(int frame, cv::Mat* out_bgr, FrameTruth* truth) {
   auto t0 = Clock::now();
   RenderBackground(pose, out_bgr);
   auto t1 = Clock::now();
-  DrawObjects(t, pose, out_bgr, &contrast_gl_);
+  std::vector<double> contrast_gl;
+  DrawObjects(t, pose, out_bgr, &contrast_gl);
   auto t2 = Clock::now();
   MotionBlur(t, out_bgr);
   auto t3 = Clock::now();
@@ -797,8 +797,8 @@ void SceneRenderer::Render(int frame, cv::Mat* out_bgr, FrameTruth* truth) {
   timings_.expose_s += sec(t4 - t3);
   if (!truth) return;
   *truth = Truth(frame);
-  for (size_t k = 0; k < truth->objects.size() && k < contrast_gl_.size(); ++k)
-    if (truth->objects[k].visible) truth->objects[k].contrast_gl = contrast_gl_[k];
+  for (size_t k = 0; k < truth->objects.size() && k < contrast_gl.size(); ++k)
+    if (truth->objects[k].visible) truth->objects[k].contrast_gl = contrast_gl[k];
 }
 
 }  // namespace aw::synth

@@ -165,7 +165,6 @@ class SceneRenderer {
   cv::Mat warp_tmp_;                 // CV_8UC3
   cv::Mat blur_acc_, blur_src_;      // CV_16UC3, CV_8UC3
   cv::Mat background_, silhouette_;  // CV_8UC3 frame before objects, CV_8U object mask
-  std::vector<double> contrast_gl_;  // per object, of the last rendered frame
 };
 
 }  // namespace aw::synth
