@@ -3,8 +3,11 @@
 file(GLOB_RECURSE AW_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(aerowatch_core STATIC ${AW_CORE_SOURCES})
 target_include_directories(aerowatch_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(aerowatch_core PUBLIC AW_VERSION="${PROJECT_VERSION}"
-                                                 AW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(aerowatch_core PUBLIC AW_VERSION="${PROJECT_VERSION}")
+# Only the files that look up assets see the source path, so other objects do not depend on it.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/params/presets.cpp
+                            ${CMAKE_CURRENT_SOURCE_DIR}/eval/suite.cpp
+  PROPERTIES COMPILE_DEFINITIONS AW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(aerowatch_core
   PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::FFMPEG aw_warnings)

@@ -9,11 +9,17 @@ include(GoogleTest)
 
 add_library(aw_test_support STATIC test_support.cpp)
 target_link_libraries(aw_test_support PUBLIC aerowatch_core GTest::gtest aw_warnings)
-target_compile_definitions(aw_test_support PUBLIC
+# The paths reach only the sources that use them, so other test objects do not depend on them.
+set(AW_TEST_PATH_DEFINITIONS
   AW_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  AW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   AW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   AW_BINARY="$<TARGET_FILE:aerowatch>"
   AW_XVFB_RUN="${AW_XVFB_RUN}")
+target_compile_definitions(aw_test_support PRIVATE ${AW_TEST_PATH_DEFINITIONS})
+set_source_files_properties(bad_inputs_test.cpp endurance_memory_test.cpp gui_window_test.cpp
+                            report_cli_test.cpp ui_app_test.cpp
+  PROPERTIES COMPILE_DEFINITIONS "${AW_TEST_PATH_DEFINITIONS}")
 
 file(GLOB AW_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${AW_TEST_SOURCES})
