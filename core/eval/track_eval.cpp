@@ -365,8 +365,12 @@ void CountWarningsOnObjects(const std::vector<MotRow>& gt, const std::vector<Mot
                             const EventsFile& events, RealClipMetrics* m) {
   const std::map<int, std::vector<const MotRow*>> gt_by_frame = GtByFrame(gt);
   m->warnings_on_objects = m->warnings_on_clutter = 0;
-  for (const WarningEvent& w : events.warnings)
-    ++(WarnedObject(w, gt_by_frame, tracks) >= 0 ? m->warnings_on_objects : m->warnings_on_clutter);
+  m->warning_gt_ids.clear();
+  for (const WarningEvent& w : events.warnings) {
+    const int gid = WarnedObject(w, gt_by_frame, tracks);
+    m->warning_gt_ids.push_back(gid);
+    ++(gid >= 0 ? m->warnings_on_objects : m->warnings_on_clutter);
+  }
 }
 
 RealClipMetrics EvaluateRealClip(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks,

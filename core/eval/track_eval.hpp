@@ -127,10 +127,12 @@ struct RealClipMetrics {
   // whatever the objects do (CountWarningsOnObjects).
   int warnings_on_objects = 0;
   int warnings_on_clutter = 0;
+  // Per events.json warning, in file order: the gt id its track is on by that rule, -1 on none.
+  std::vector<int> warning_gt_ids;
 };
 RealClipMetrics EvaluateRealClip(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks,
                                  long long frames, double iou_threshold = kMatchIoU);
-// Fills m->warnings_on_objects and m->warnings_on_clutter.
+// Fills m->warnings_on_objects, m->warnings_on_clutter and m->warning_gt_ids.
 void CountWarningsOnObjects(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks,
                             const EventsFile& events, RealClipMetrics* m);
 
