@@ -97,7 +97,7 @@ TEST(ReportBase64, RoundTripsEveryLength) {
 std::vector<std::pair<std::string, std::vector<unsigned char>>> InlinedImages(
     const std::string& html) {
   std::vector<std::pair<std::string, std::vector<unsigned char>>> out;
-  const std::string tag = "<img alt=\"", data = "src=\"data:image/png;base64,";
+  const std::string tag = "<img alt=\"", data = ";base64,";
   for (size_t pos = html.find(tag); pos != std::string::npos; pos = html.find(tag, pos + 1)) {
     const size_t a = pos + tag.size();
     const size_t a_end = html.find('"', a);
@@ -113,8 +113,8 @@ std::vector<std::pair<std::string, std::vector<unsigned char>>> InlinedImages(
 
 void CheckPage(const std::string& out) {
   const std::string html = aw::ReadFileText(out + "/index.html");
-  for (const char* id : {"summary", "evaluation", "timeline", "probability", "warnings", "tracks",
-                         "contact-sheet", "timings", "parameters"})
+  for (const char* id : {"verdict", "summary", "evaluation", "timeline", "probability", "warnings",
+                         "tracks", "contact-sheet", "timings", "parameters", "glossary"})
     EXPECT_NE(html.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
   // Self-contained: no external script, style sheet or image.
   EXPECT_EQ(html.find("<script"), std::string::npos);
@@ -138,10 +138,42 @@ void CheckPage(const std::string& out) {
     }
     if (file.rfind("track_", 0) == 0) ++key_frames;
   }
-  size_t png_files = 0;
+  size_t image_files = 0;
   for (const auto& e : fs::directory_iterator(out))
-    if (e.path().extension() == ".png") ++png_files;
-  EXPECT_EQ(images.size(), png_files);
+    if (e.path().extension() == ".png" || e.path().extension() == ".jpg") ++image_files;
+  EXPECT_EQ(images.size(), image_files);
+  // Pictures of frames are JPEG, plots PNG; no picture carries the GUI's toolbar (its canvas
+  // size is the clip's aspect, not the clip's plus a toolbar row).
+  for (const auto& [file, bytes] : images) {
+    const bool jpeg = file.size() > 4 && file.substr(file.size() - 4) == ".jpg";
+    EXPECT_EQ(jpeg, file.rfind("track_", 0) == 0 || file.rfind("warning_frame_", 0) == 0 ||
+                        file.rfind("filmstrip_", 0) == 0 || file.rfind("contact_sheet", 0) == 0)
+        << file;
+    if (file.rfind("track_", 0) == 0) {
+      const cv::Mat im = cv::imdecode(bytes, cv::IMREAD_COLOR);
+      EXPECT_EQ(im.cols * 3, im.rows * 4) << file << ": the 640x480 clip's canvas, no toolbar";
+    }
+  }
+  // Without the video, the page of the bundled clip stays small enough to mail.
+  EXPECT_LE(html.size(), 5u * 1000 * 1000);
+  // The stage timings are listed in pipeline order.
+  size_t last = 0;
+  for (const char* stage :
+       {"<td>decode</td>", "<td>pyramid</td>", "<td>flow</td>", "<td>features</td>",
+        "<td>homography</td>", "<td>warp</td>", "<td>difference</td>", "<td>threshold</td>",
+        "<td>morphology</td>", "<td>blobs</td>"}) {
+    const size_t at = html.find(stage);
+    ASSERT_NE(at, std::string::npos) << stage;
+    EXPECT_GT(at, last) << stage << " out of pipeline order";
+    last = at;
+  }
+  // Every metric shown has its glossary line; no key frame of a clutter track is captioned as a
+  // closest approach.
+  const std::string gloss = html.substr(html.find("id=\"glossary\""));
+  for (const char* term : {"<dt>p</dt>", "<dt>&tau; (tau)</dt>", "<dt>MOTA</dt>", "<dt>IDF1</dt>",
+                           "<dt>extended IoU</dt>", "<dt>lead</dt>"})
+    EXPECT_NE(gloss.find(term), std::string::npos) << term;
+  EXPECT_EQ(html.find("closest approach (largest box)"), std::string::npos);
   EXPECT_GE(key_frames, 2);
   const json events = json::parse(aw::ReadFileText(out + "/events.json"));
   EXPECT_EQ(warning_strips, static_cast<int>(std::min<size_t>(events["warnings"].size(), 24)));
@@ -205,10 +237,36 @@ void CheckSummaryAgainstTrack(const std::string& clip, const std::string& out,
   const int on_objects = sum["eval"]["warnings_on_objects"].get<int>();
   const int on_clutter = sum["eval"]["warnings_on_clutter"].get<int>();
   EXPECT_EQ(static_cast<size_t>(on_objects + on_clutter), sum["warnings"].size());
+  const std::string html = aw::ReadFileText(out + "/index.html");
   EXPECT_NE(
-      aw::ReadFileText(out + "/index.html")
-          .find("<td>" + std::to_string(on_objects) + " / " + std::to_string(on_clutter) + "</td>"),
+      html.find("<td>" + std::to_string(on_objects) + " / " + std::to_string(on_clutter) + "</td>"),
       std::string::npos);
+  // Answers first: each warning names the truth object eval attributes it to, and the lead
+  // before that object's closest approach is eval's number; the verdict says it was warned.
+  const json& objects = sum["eval"]["events"]["objects"];
+  for (const json& w : sum["warnings"]) {
+    ASSERT_TRUE(w.contains("truth_object")) << w;
+    ASSERT_FALSE(w["truth_object"].is_null()) << "the bundled clip's warning is on its aircraft";
+    for (const json& o : objects)
+      if (o["id"] == w["truth_object"] && o["first_warning_frame"] == w["frame"]) {
+        EXPECT_TRUE(o["approaching"].get<bool>());
+        EXPECT_NEAR(w["lead_before_closest_s"].get<double>(),
+                    o["time_to_closest_at_warning_s"].get<double>(), 1e-9);
+      }
+  }
+  ASSERT_TRUE(sum["verdict"].is_array());
+  const std::string first_line = sum["verdict"][0].get<std::string>();
+  EXPECT_NE(
+      first_line.find("WARNED at frame " + std::to_string(ev["warnings"][0]["frame"].get<int>())),
+      std::string::npos)
+      << first_line;
+  EXPECT_NE(html.find(aw::ui::HtmlEscape(first_line)), std::string::npos);
+  const size_t verdict_at = html.find("id=\"verdict\""), tables_at = html.find("id=\"summary\"");
+  EXPECT_LT(verdict_at, tables_at) << "the verdict comes before the tables";
+  EXPECT_NE(html.find("gt " + std::to_string(sum["warnings"][0]["truth_object"].get<int>()) +
+                      " (approaching)"),
+            std::string::npos);
+  EXPECT_TRUE(sum["input"]["complete"].get<bool>());
 }
 
 // One test (one process under ctest): the bundled clip's report and `track` run once each.
@@ -225,7 +283,7 @@ TEST(ReportBundledClip, SectionsImagesAndSummaryAgreeWithTrack) {
   ASSERT_EQ(report.exit_code, 0) << report.output;
   EXPECT_NE(report.output.find(out + "/index.html"), std::string::npos) << report.output;
   for (const char* f : {"index.html", "summary.json", "tracks.csv", "events.json", "frames.csv",
-                        "eval.json", "timeline.png", "probability.png", "contact_sheet.png"})
+                        "eval.json", "timeline.png", "probability.png", "contact_sheet.jpg"})
     EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
   aw::test::TempDir track_dir("report-track");
   const auto track =
@@ -275,10 +333,17 @@ TEST(ReportSmallClip, SetMarksChangedValuesAndVideoWritesTheOverlay) {
   EXPECT_EQ(sum["params_changed"], json::array({"detect.threshold"}));
   EXPECT_EQ(sum["params"]["detect"]["threshold"], 31);
   // Contact sheet of frames 1, 6, 11: one row of three 320-px cells.
-  const cv::Mat sheet = cv::imread(out + "/contact_sheet.png");
+  const cv::Mat sheet = cv::imread(out + "/contact_sheet.jpg");
   ASSERT_FALSE(sheet.empty());
   EXPECT_EQ(sheet.cols, 3 * (320 + 4));
+  // The overlay is embedded (beside the page) as H.264 a browser plays.
+  EXPECT_NE(html.find("<video controls muted preload=\"metadata\" src=\"overlay.mp4\""),
+            std::string::npos);
   aw::VideoSource overlay(out + "/overlay.mp4");
+  EXPECT_EQ(overlay.info().codec, "h264");
+  // 8-bit 4:2:0 (the writer marks it full range, which FFmpeg names yuvj420p).
+  EXPECT_TRUE(overlay.info().pixel_format == "yuv420p" || overlay.info().pixel_format == "yuvj420p")
+      << overlay.info().pixel_format;
   EXPECT_EQ(overlay.info().frame_count, 12);
   EXPECT_EQ(overlay.info().width_px, 160);
   EXPECT_EQ(overlay.info().height_px, 120);

@@ -1,12 +1,20 @@
 // The headless report (`aerowatch report`, `aerowatch report-suite`): one pass of the pipeline
 // and tracker over a clip, drawn with the analysis tool's own views (ui/report_views.hpp) into
 // a render target, written as
-//   DIR/index.html    one self-contained page (every image inlined as base64 PNG)
+//   DIR/index.html    one page: verdict, warnings with lead time and truth object, pictures
+//                     (every image inlined: PNG for plots, JPEG for frames), glossary; only
+//                     overlay.mp4 is beside it (<video>)
 //   DIR/summary.json  the same numbers for machines (see WriteReport)
-//   DIR/*.png         the images of the page
+//   DIR/*.png, *.jpg  the images of the page
 //   DIR/tracks.csv, DIR/events.json, DIR/frames.csv   exactly as `aerowatch track` writes them
 //   DIR/overlay.mp4   with `video`: the clip with rectangles and the warning banner burned in
 //   DIR/eval.json     with `gt_dir`: `aerowatch eval` of the run against that folder
+//   DIR/compare/      with `compare` naming a parameter file: tracks.csv, events.json,
+//                     frames.csv (and eval.json) of the run with those parameters
+//
+// The folder is written fresh: files of the report's own names (the list above, and the
+// warning_frame_N / track_N_* / filmstrip_track_N images) that this run did not write are
+// removed after it is written; any other file in the folder is left alone.
 //
 // Memory is bounded by the pages, not the clip: per frame only the small rows `track` keeps,
 // the timeline marks and each track's probability series are held; the frames a page shows
@@ -42,6 +50,10 @@ struct ReportOptions {
   bool write_video = false;                // DIR/overlay.mp4
   int every = 0;                           // contact sheet: every Nth frame (0 = ~24 cells)
   std::string title;                       // page title ("" = the video's file name)
+  // Run against run: "" = none; a parameter file (the clip is tracked again with it, into
+  // DIR/compare/) or an earlier report folder of the same clip (its summary.json, tracks.csv,
+  // events.json, frames.csv).
+  std::string compare;
 };
 
 struct ReportOutcome {
@@ -54,12 +66,20 @@ struct ReportOutcome {
   size_t html_bytes = 0;
   double pass_s = 0;   // pipeline + tracker + drawing during the pass, wall clock
   double total_s = 0;  // whole report, wall clock
+  // The input ended before the container said it would, or broke mid-clip: the report covers
+  // the frames so far, says so on the page and in summary.json (input.complete = false), and
+  // WriteReport throws aw::Error(kPartial) with `input_note` after writing it.
+  bool complete = true;
+  std::string input_note;
 };
 
-// Writes the report. Throws aw::Error: kInputError naming the video (missing, unreadable; then
-// nothing is written), kNoDisplay from `make_target`, kOutputError for the folder. When the
-// input breaks mid-clip, the report of the frames so far is written and
-// aw::Error(kPartial) is thrown afterwards.
+// Writes the report. Every input is checked before the first frame, and nothing is written when
+// one is bad: aw::Error kInputError naming the video (missing, unreadable), the ground-truth
+// folder (not a folder, no gt.csv, a malformed gt.csv, gt_frames.csv or gt_objects.json) or the
+// compare folder (not a report, another clip); kBadParams naming a compare parameter file;
+// kNoDisplay from `make_target`, kOutputError for the folder. When the input is truncated or
+// breaks mid-clip, the report of the frames so far is written and aw::Error(kPartial) (as
+// `aerowatch track`) is thrown afterwards.
 ReportOutcome WriteReport(const ReportOptions& opts, const TargetFactory& make_target,
                           const ReportProgress& progress = {});
 
