@@ -567,7 +567,7 @@ class ReportBuilder {
       DrawStrip(framed(), tf);
     if (k % every_ == 0 && static_cast<int>(sheet_.size()) < kMaxSheetCells)
       DrawSheetCell(framed());
-    if (overlay_) DrawOverlayFrame(framed());
+    if (overlay_) DrawOverlayFrame(framed(), !tf.new_warning_ids.empty());
     render_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
   }
 
@@ -916,11 +916,18 @@ class ReportBuilder {
     sheet_.push_back(WithCaption(cell, cap));
   }
 
-  void DrawOverlayFrame(const FrameResultPtr& r) {
+  // `first_warning`: a track warns for the first time in this frame (the video's poster is the
+  // first such frame, else the clip's first).
+  void DrawOverlayFrame(const FrameResultPtr& r, bool first_warning) {
     UiState s = StateAt(r->frame_index);
     OnlyLayers(&s, {Layer::kDetections, Layer::kTracks});
     const ShownFramePtr shown = MakeShownFrame(r, 1, false);
-    overlay_->Write(views_.Canvas(s, *shown, OverlaySize(info_)), r->time_s);
+    const cv::Mat canvas = views_.Canvas(s, *shown, OverlaySize(info_));
+    overlay_->Write(canvas, r->time_s);
+    if (poster_.bytes.empty() || (first_warning && !poster_warned_)) {
+      poster_ = MakeImage("poster.jpg", "", canvas);
+      poster_warned_ = first_warning;
+    }
   }
 
   Image ComposeSheet() const {
@@ -1503,7 +1510,8 @@ class ReportBuilder {
     if (overlay_)
       h += "<h2 id=\"video\">The clip with the detections and tracks</h2>\n<figure><video "
            "controls muted preload=\"metadata\" src=\"overlay.mp4\" width=\"" +
-           std::to_string(OverlaySize(info_).width) +
+           std::to_string(OverlaySize(info_).width) + "\" poster=\"data:image/jpeg;base64," +
+           Base64(poster_.bytes) +
            "\"></video><figcaption>overlay.mp4 (beside this page): detections (cyan) and track "
            "rectangles (red current, yellow previous, green Kalman) burned in, the warning "
            "banner when a track warns</figcaption></figure>\n";
@@ -1742,7 +1750,9 @@ class ReportBuilder {
   Image plot_, timeline_;
   std::optional<Image> plot_all_, timeline_compare_;
   int plot_tracks_ = 0;
-  std::vector<Image> films_;       // per warned track: the zoomed filmstrip
+  std::vector<Image> films_;
+  Image poster_;                   // inlined in the <video> tag only (no file)
+  bool poster_warned_ = false;     // per warned track: the zoomed filmstrip
   std::set<int> on_truth_;         // track ids whose detection matched a truth box somewhere
   std::vector<MotRow> my_tracks_;  // this run's tracks.csv (after Commit)
   RunMarks marks_;
