@@ -122,6 +122,7 @@ int RunReport(const ReportOpts& o) {
 struct SuiteOpts {
   std::string out = "report-suite";
   std::vector<std::string> only;
+  std::string compare;
   aw::cli::ParamsOptions params;
 };
 
@@ -136,7 +137,7 @@ int RunSuite(const SuiteOpts& o) {
           bar.Finish();
           bar.label = "report " + name;
         },
-        [&](long long done, long long total) { bar.Update(done, total); });
+        [&](long long done, long long total) { bar.Update(done, total); }, o.compare);
   } catch (...) {
     bar.Finish();
     throw;
@@ -179,6 +180,8 @@ AW_REGISTER_COMMAND(56, [](CLI::App& app) {
   sub->add_option("--out", opts->out,
                   "output folder (scenes/, one report per scenario, index.html)");
   sub->add_option("--scenario", opts->only, "only these scenario names")->take_all();
+  sub->add_option("--compare", opts->compare,
+                  "a parameter file: every scenario tracked again with it, both runs side by side");
   aw::cli::AddParamsOptions(sub, &opts->params);
   return aw::cli::Runner{sub, [opts] { return RunSuite(*opts); }};
 });

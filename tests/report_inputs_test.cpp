@@ -233,3 +233,43 @@ TEST(ReportCompareBundledClip, AnEarlierReportFolderGivesTheWarningsGainedAndLos
 }
 
 }  // namespace
+
+namespace {
+
+TEST(ReportSuiteCompare, BadParameterFileIsRefusedBeforeAnyScenarioIsRendered) {
+  aw::test::TempDir dir("report-suite-bad");
+  WriteText(dir / "bad.json", "{\"detect\": {\"threshold\": -5}}");
+  const std::string out = dir / "suite";
+  const auto r =
+      aw::test::RunAerowatch("report-suite --out " + ShellQuote(out) +
+                             " --scenario sky_only --compare " + ShellQuote(dir / "bad.json"));
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("bad.json"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out + "/scenes"));
+}
+
+// The bundled approach with a parameter file whose warning rule cannot fire: the index puts the
+// two runs side by side, and the other run warned nothing.
+TEST(ReportSuiteCompare, EveryScenarioGetsBothRunsSideBySide) {
+  ::unsetenv("DISPLAY");
+  aw::test::TempDir dir("report-suite-compare");
+  WriteText(dir / "strict.json", "{\"warning\": {\"probability_threshold\": 0.999}}");
+  const std::string out = dir / "suite";
+  const auto r = aw::test::RunAerowatch("report-suite --out " + ShellQuote(out) +
+                                        " --scenario approach_with_crossing --compare " +
+                                        ShellQuote(dir / "strict.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json suite = json::parse(aw::ReadFileText(out + "/suite.json"));
+  ASSERT_EQ(suite["scenarios"].size(), 1u);
+  const json& s = suite["scenarios"][0];
+  ASSERT_TRUE(s.contains("other"));
+  EXPECT_EQ(s["other"]["warnings"], 0);
+  EXPECT_EQ(s["other"]["approaching_warned"], 0);
+  const std::string html = aw::ReadFileText(out + "/index.html");
+  EXPECT_NE(html.find("id=\"suite-compare\""), std::string::npos);
+  const json sum = json::parse(aw::ReadFileText(out + "/approach_with_crossing/summary.json"));
+  EXPECT_EQ(sum["compare"]["params_differ"], json::array({"warning.probability_threshold"}));
+  EXPECT_EQ(sum["compare"]["warnings_gained"].size(), s["warnings"].get<size_t>());
+}
+
+}  // namespace

@@ -1750,9 +1750,9 @@ class ReportBuilder {
   Image plot_, timeline_;
   std::optional<Image> plot_all_, timeline_compare_;
   int plot_tracks_ = 0;
-  std::vector<Image> films_;
+  std::vector<Image> films_;       // per warned track: the zoomed filmstrip
   Image poster_;                   // inlined in the <video> tag only (no file)
-  bool poster_warned_ = false;     // per warned track: the zoomed filmstrip
+  bool poster_warned_ = false;     // poster_ is a first-warning frame
   std::set<int> on_truth_;         // track ids whose detection matched a truth box somewhere
   std::vector<MotRow> my_tracks_;  // this run's tracks.csv (after Commit)
   RunMarks marks_;
@@ -1832,6 +1832,12 @@ ReportOutcome WriteReport(const ReportOptions& o, const TargetFactory& make_targ
     }
   }
   builder.WriteFiles(o.out_dir, run, &tracks, sha256, pass_s, &out);
+  if (other) {
+    out.compared = true;
+    out.other_warnings = static_cast<int>(other->events.warnings.size());
+    out.other_has_eval = other->has_eval;
+    out.other_eval = other->eval;
+  }
   out.total_s = std::chrono::duration<double>(Clock::now() - t0).count();
   if (broke)
     throw Error(broke->code() == ExitCode::kInputError ? ExitCode::kPartial : broke->code(),
@@ -1845,10 +1851,18 @@ std::vector<SuiteEntry> WriteReportSuite(const std::string& out_dir, const Param
                                          const std::vector<std::string>& only,
                                          const TargetFactory& make_target,
                                          const std::function<void(const std::string&)>& on_scenario,
-                                         const ReportProgress& progress) {
+                                         const ReportProgress& progress,
+                                         const std::string& compare) {
   const std::string scen_dir = BundledScenarioDir();
   const std::vector<std::string> files = ListScenarioFiles(scen_dir, only);
   if (files.empty()) throw Error(ExitCode::kInputError, scen_dir + ": no scenario to report on");
+  if (!compare.empty()) {
+    std::error_code ec;
+    if (!fs::is_regular_file(compare, ec))
+      throw Error(ExitCode::kInputError,
+                  compare + ": no such parameter file (report-suite --compare takes one)");
+    (void)LoadParamsFile(compare);  // names a bad file before any scenario is rendered
+  }
   EnsureOutputDir(out_dir);
   std::vector<SuiteEntry> entries;
   for (const std::string& f : files) {
@@ -1864,9 +1878,11 @@ std::vector<SuiteEntry> WriteReportSuite(const std::string& out_dir, const Param
     ro.params_source = params_source;
     ro.gt_dir = scene;
     ro.title = e.name;
+    ro.compare = compare;
     e.outcome = WriteReport(ro, make_target, progress);
     e.report = e.name + "/index.html";
     e.score = ScoreSyntheticRun(e.outcome.eval);
+    if (e.outcome.other_has_eval) e.other_score = ScoreSyntheticRun(e.outcome.other_eval);
     entries.push_back(std::move(e));
   }
 
@@ -1911,8 +1927,40 @@ std::vector<SuiteEntry> WriteReportSuite(const std::string& out_dir, const Param
                  {"id_switches", s.id_switches},
                  {"warnings", e.outcome.warnings},
                  {"frames", e.outcome.frames}});
+    if (!compare.empty()) {
+      const SuiteScore& o = e.other_score;
+      j.back()["other"] = {{"approaching_warned", o.approaching_warned},
+                           {"lead_time_s", Num(o.lead_time_s)},
+                           {"false_warnings", o.false_warnings},
+                           {"warnings", e.outcome.other_warnings}};
+    }
   }
-  h += "</table>\n</body></html>\n";
+  h += "</table>\n";
+  if (!compare.empty()) {
+    h += "<h2 id=\"compare\">Against the parameters " + HtmlEscape(compare) +
+         "</h2>\n<p>Each scenario tracked again with them; each report has the details (warnings "
+         "gained and lost, tracks that differ).</p>\n<table id=\"suite-compare\"><tr>"
+         "<th rowspan=\"2\">scenario</th><th colspan=\"2\">warned?</th><th colspan=\"2\">lead "
+         "time (s)</th><th colspan=\"2\">false warnings</th><th colspan=\"2\">warnings</th></tr>"
+         "<tr><th>this</th><th>other</th><th>this</th><th>other</th><th>this</th><th>other</th>"
+         "<th>this</th><th>other</th></tr>\n";
+    for (const SuiteEntry& e : entries) {
+      const SuiteScore &a = e.score, &b = e.other_score;
+      auto cell = [](const std::string& x, const std::string& y) {
+        const std::string attr = x != y ? " class=\"warn\"" : "";
+        return "<td" + attr + ">" + HtmlEscape(x) + "</td><td" + attr + ">" + HtmlEscape(y) +
+               "</td>";
+      };
+      h += "<tr><td><a href=\"" + HtmlEscape(e.report) + "#compare\">" + HtmlEscape(e.name) +
+           "</a></td>" + cell(a.WarnedText(), b.WarnedText()) +
+           cell(Fmt("%.2f", a.lead_time_s), Fmt("%.2f", b.lead_time_s)) +
+           cell(std::to_string(a.false_warnings), std::to_string(b.false_warnings)) +
+           cell(std::to_string(e.outcome.warnings), std::to_string(e.outcome.other_warnings)) +
+           "</tr>\n";
+    }
+    h += "</table>\n";
+  }
+  h += "</body></html>\n";
   WriteFileAtomic(out_dir + "/index.html", h);
   WriteFileAtomic(
       out_dir + "/suite.json",

@@ -71,6 +71,11 @@ struct ReportOutcome {
   // WriteReport throws aw::Error(kPartial) with `input_note` after writing it.
   bool complete = true;
   std::string input_note;
+  // With ReportOptions::compare: the other run's warnings and, with gt_dir, its evaluation.
+  bool compared = false;
+  int other_warnings = 0;
+  bool other_has_eval = false;
+  RunEvaluation other_eval;
 };
 
 // Writes the report. Every input is checked before the first frame, and nothing is written when
@@ -89,18 +94,22 @@ struct SuiteEntry {
   std::string report;  // its index.html, relative to the suite folder
   ReportOutcome outcome;
   SuiteScore score;
+  SuiteScore other_score;  // with `compare`: the run with the compare parameters
 };
 
 // Every bundled scenario (core/eval/suite.hpp) rendered into out_dir/scenes/NAME (reused when
 // present), its report in out_dir/NAME with the scene as ground truth, and out_dir/index.html
 // comparing them (warned?, warning lead time, false warnings, MOTA). `only` limits the
-// scenarios by name. `on_scenario` is told each name before its report starts.
+// scenarios by name. `on_scenario` is told each name before its report starts. `compare` ("" =
+// none): a parameter file, checked before any scenario (aw::Error kBadParams / kInputError);
+// each report then compares with it and the index puts both runs' numbers side by side.
 std::vector<SuiteEntry> WriteReportSuite(const std::string& out_dir, const Params& params,
                                          const std::string& params_source,
                                          const std::vector<std::string>& only,
                                          const TargetFactory& make_target,
                                          const std::function<void(const std::string&)>& on_scenario,
-                                         const ReportProgress& progress = {});
+                                         const ReportProgress& progress = {},
+                                         const std::string& compare = "");
 
 // Helpers of the page, exposed for tests.
 std::string Base64(const std::vector<unsigned char>& bytes);
