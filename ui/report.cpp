@@ -423,13 +423,15 @@ OtherRun CheckCompare(const std::string& path, const std::string& sha256,
 // Names the report writes into its folder (ui/report.hpp): the fixed ones and the numbered
 // images. Only files of these names are removed as stale.
 bool IsReportFileName(const std::string& n) {
-  static const std::array<const char*, 14> kFixed = {
-      "index.html",        "summary.json",        "tracks.csv",           "events.json",
-      "frames.csv",        "eval.json",           "overlay.mp4",          "timeline.png",
-      "probability.png",   "probability_all.png", "timeline_compare.png", "contact_sheet.jpg",
-      "contact_sheet.png", "track_log.csv"};
+  // The PNG forms of the frame images count too (a folder may hold a report of another
+  // aerowatch version).
+  static const std::array<const char*, 13> kFixed = {
+      "index.html",       "summary.json",        "tracks.csv",           "events.json",
+      "frames.csv",       "eval.json",           "overlay.mp4",          "timeline.png",
+      "probability.png",  "probability_all.png", "timeline_compare.png", "contact_sheet.jpg",
+      "contact_sheet.png"};
   for (const char* f : kFixed)
-    if (n == f) return n != "track_log.csv";
+    if (n == f) return true;
   auto numbered = [&](const std::string& prefix, const std::vector<std::string>& suffixes) {
     if (n.rfind(prefix, 0) != 0) return false;
     size_t i = prefix.size();
