@@ -17,6 +17,7 @@
 #include "core/homography/homography.hpp"
 #include "core/homography/photometric_refine.hpp"
 #include "core/params/params.hpp"
+#include "core/tbd/tbd.hpp"
 #include "core/track/tracker.hpp"
 
 namespace {
@@ -317,6 +318,40 @@ void BM_Tracking(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Tracking)->Apply(SizeArgs);
+
+// TBD channel (core/tbd), default parameters: the small-target filter alone (three pyramid
+// levels of close-minus-open, both polarities, pooled into cells), and the whole channel per
+// frame (filter, standardisation, rotation from the homography, integration, candidates),
+// alternating the two frames.
+void BM_TbdFilter(benchmark::State& state) {
+  const Pair& p = FramePair(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const aw::TbdParams params;
+  aw::SmallTargetFilter filter;
+  filter.Run(p.prev, params);
+  bool odd = true;
+  for (auto _ : state) {
+    filter.Run(odd ? p.curr : p.prev, params);
+    odd = !odd;
+    benchmark::DoNotOptimize(filter.pooled(aw::Polarity::kDark).data);
+  }
+}
+BENCHMARK(BM_TbdFilter)->Apply(SizeArgs);
+
+void BM_TbdChannel(benchmark::State& state) {
+  const Pair& p = FramePair(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const aw::TbdParams params;
+  aw::TbdChannel channel;
+  std::vector<aw::TbdCandidate> cands;
+  channel.Process(p.prev, p.curr_from_prev, true, params, &cands);
+  bool odd = true;
+  for (auto _ : state) {
+    channel.Process(odd ? p.curr : p.prev, odd ? p.curr_from_prev : p.curr_from_prev.inv(), true,
+                    params, &cands);
+    odd = !odd;
+    benchmark::DoNotOptimize(cands.data());
+  }
+}
+BENCHMARK(BM_TbdChannel)->Apply(SizeArgs);
 
 }  // namespace
 
