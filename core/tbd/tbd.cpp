@@ -15,27 +15,35 @@ void Ensure(cv::Mat* m, cv::Size size, int type) {
   if (m->size() != size || m->type() != type) m->create(size, type);
 }
 
+// The cells [*lo, *hi] around coordinate v: floor and ceil, or one cell when v lies within 1e-3
+// of it (the rounding of a near-identity map). False when v is outside (-1, n).
+inline bool Bracket(double v, int n, int* lo, int* hi) {
+  if (!(v > -1.0 && v < n)) return false;
+  const int f = static_cast<int>(v + 1.0) - 1;  // floor for v > -1
+  const double frac = v - f;
+  *lo = frac > 1.0 - 1e-3 ? f + 1 : f;
+  *hi = frac < 1e-3 ? f : f + 1;
+  *lo = std::max(0, *lo);
+  *hi = std::min(n - 1, *hi);
+  return *lo <= *hi;
+}
+
 // dst(c) = the largest of the (up to) four cells of src around src_from_dst c (0 when that point
 // lies outside src): a target whose position falls between cells reaches all of them.
 void WarpMax(const cv::Mat& src, const cv::Matx33d& src_from_dst, cv::Mat* dst) {
   const int w = src.cols, h = src.rows;
+  const cv::Matx33d& m = src_from_dst;
   for (int y = 0; y < h; ++y) {
     float* out = dst->ptr<float>(y);
-    for (int x = 0; x < w; ++x) {
-      const double zw = src_from_dst(2, 0) * x + src_from_dst(2, 1) * y + src_from_dst(2, 2);
-      double sx = (src_from_dst(0, 0) * x + src_from_dst(0, 1) * y + src_from_dst(0, 2)) / zw;
-      double sy = (src_from_dst(1, 0) * x + src_from_dst(1, 1) * y + src_from_dst(1, 2)) / zw;
-      // Within 1e-3 cell of a cell: that cell alone (rounding of a near-identity map).
-      if (std::abs(sx - std::round(sx)) < 1e-3) sx = std::round(sx);
-      if (std::abs(sy - std::round(sy)) < 1e-3) sy = std::round(sy);
-      if (!(sx > -1.0 && sy > -1.0 && sx < w && sy < h)) {
+    // Numerators and denominator are linear along the row.
+    double nx = m(0, 1) * y + m(0, 2), ny = m(1, 1) * y + m(1, 2), nz = m(2, 1) * y + m(2, 2);
+    for (int x = 0; x < w; ++x, nx += m(0, 0), ny += m(1, 0), nz += m(2, 0)) {
+      const double inv = 1.0 / nz;
+      int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+      if (!Bracket(nx * inv, w, &x0, &x1) || !Bracket(ny * inv, h, &y0, &y1)) {
         out[x] = 0.0f;
         continue;
       }
-      const int x0 = std::max(0, static_cast<int>(std::floor(sx)));
-      const int y0 = std::max(0, static_cast<int>(std::floor(sy)));
-      const int x1 = std::min(w - 1, static_cast<int>(std::ceil(sx)));
-      const int y1 = std::min(h - 1, static_cast<int>(std::ceil(sy)));
       const float* r0 = src.ptr<float>(y0);
       const float* r1 = src.ptr<float>(y1);
       out[x] = std::max(std::max(r0[x0], r0[x1]), std::max(r1[x0], r1[x1]));
