@@ -4,7 +4,8 @@
 //
 // Per frame:
 // 1. SmallTargetFilter (core/tbd/small_target_filter.hpp): the dark and the bright close-minus-
-//    open responses over the pyramid, max-pooled into cells of cell_px px.
+//    open responses over the pyramid, pooled (mean or max, TbdParams::pooling) into cells of
+//    cell_px px.
 // 2. Optional ground cancellation (ground_lag_frames > 0): r becomes max(0, r - r_old), r_old the
 //    maximum within +-ground_tolerance_cells of the pooled response ground_lag_frames frames
 //    before, carried into this frame by the chained frame-to-frame homographies (clutter fixed on
@@ -15,8 +16,9 @@
 //    coordinates carried from frame to frame by the camera's rotation only:
 //      S_k(c) = max(0, memory x max_{|d| <= search_radius_cells} S_{k-1}(H^-1 c + d)
 //                      + z_k(c) - bias_sigma)
-//    with H the rotation-only homography K R K^-1 (core/tbd/rotation.hpp: R fitted to the rays
-//    of the pipeline's curr_from_prev, K from hfov_deg) in grid coordinates, 0 outside the
+//    with H the rotation-only homography K R K^-1 (core/tbd/rotation.hpp: R from decomposing the
+//    pipeline's curr_from_prev as a plane-induced homography, K from hfov_deg) in grid
+//    coordinates, 0 outside the
 //    previous frame. S is kept on a canvas, the grid of an anchor frame, into which each frame's
 //    z is carried through the chained rotations as the largest z of the (up to) four cells
 //    around the carried point (a target falling between cells reaches all of them, and is not
@@ -35,8 +37,9 @@
 //    polarities) within +-(search_radius_cells + 1) cells, the highest first, at most
 //    max_candidates, each boxed from the filter response around the cell (the 4-connected
 //    pixels of at least half the peak response at the level that gave the cell's response).
-// Deterministic (no randomness, no threads of its own). After the first frame of a size,
-// Process allocates nothing but the candidates' vector growth.
+// Deterministic (no randomness, no threads of its own). After the first frames of a size (the
+// ground-cancellation ring fills during the first ground_lag_frames), Process allocates only
+// the homography decomposition's few 3x3 matrices and the candidates' vector growth.
 #pragma once
 
 #include <vector>
