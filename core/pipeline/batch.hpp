@@ -1,12 +1,7 @@
-// Batch driver: reads frames in order, runs the Pipeline on each, hands each frame's small row
-// to BatchOutput (kept for the whole clip, or streamed to a sink) and each FrameResult to an
-// optional observer.
-// Three stages overlap on three threads: the source is called on a decode thread (always from
-// that one thread, in index order, at most a few frames ahead of the observer), the frame
-// stage (Pipeline::BeginFrame) runs on a second thread one frame ahead, and the detection
-// stage (Pipeline::FinishFrame) and the observer run on the calling thread. The source must
-// not share state with the observer; results and their order are exactly those of a
-// sequential loop over Pipeline::Process.
+// Batch driver over the sequence runner (core/pipeline/sequence_runner.hpp) without the tracker:
+// reads frames in order, runs the Pipeline and the temporal-support stage on each, hands each
+// frame's small row to BatchOutput (kept for the whole clip, or streamed to a sink) and each
+// FrameResult to an optional observer. The source must not share state with the observer.
 #pragma once
 
 #include <functional>
@@ -15,23 +10,9 @@
 
 #include "core/pipeline/detect_io.hpp"
 #include "core/pipeline/pipeline.hpp"
+#include "core/pipeline/sequence_runner.hpp"
 
 namespace aw {
-
-// One decoded frame: CV_8UC1 (or BGR, converted), presentation time, and whether decoding
-// failed (then gray is empty and the frame is flagged).
-struct DecodedFrame {
-  cv::Mat gray;
-  double time_s = 0;
-  bool decode_error = false;
-  double decode_ms = 0;
-};
-
-// Fills `frame` with frame `index` and returns true, false at the end of the stream. May throw
-// aw::Error when the input breaks (RunBatch rethrows it after processing every frame decoded
-// before; the rows produced so far stay in the output). A frame's gray buffer must stay valid
-// and unchanged while the caller holds it (a few frames are held ahead).
-using FrameSource = std::function<bool(int index, DecodedFrame* frame)>;
 
 // Where RunBatch puts each frame's row. Without a sink the rows of the whole clip are kept in the
 // vectors; with one, each row goes to the sink (frame order, on the calling thread, before the
@@ -56,11 +37,18 @@ std::string TruncatedMessage(const std::string& video, long long frames_done,
 // assuming F fps for time_s".
 std::string AssumedFpsNote(const std::string& video, double fps);
 
-// Runs the pipeline over the whole source, then the temporal-support stage
-// (core/support/temporal_support.hpp, params().support) on each frame's detections: every
+// The temporal-support stage (core/support/temporal_support.hpp) as a sequence stage: fills
+// each result's `support` slot, so its confirmed detections are what the rows and the tracker
+// see.
+SequenceStage TemporalSupportStage(const SupportParams& params);
+
+// Runs the pipeline over the whole source (the sequence runner, with `pipeline`'s parameters),
+// then the temporal-support stage (params().support) on each frame's detections: every
 // result's `support` slot is filled, and the rows and BatchOutput::detections hold the
-// confirmed detections. `on_frame` (may be empty) sees every result.
-void RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
-              const std::function<void(const FrameResultPtr&)>& on_frame = {});
+// confirmed detections. `on_frame` (may be empty) sees every result. Frames are numbered from
+// out->frames_done on. With `stop`, ends early once it is set; returns false then.
+bool RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
+              const std::function<void(const FrameResultPtr&)>& on_frame = {},
+              const std::atomic<bool>* stop = nullptr);
 
 }  // namespace aw

@@ -92,6 +92,10 @@ FrameResultPtr Pipeline::FinishFrame(std::shared_ptr<FrameResult> r) {
 }
 
 FrameResultPtr Pipeline::ProcessDecodeError(int frame_index, double time_s) {
+  return BeginDecodeError(frame_index, time_s);
+}
+
+std::shared_ptr<FrameResult> Pipeline::BeginDecodeError(int frame_index, double time_s) {
   auto r = std::make_shared<FrameResult>();
   r->frame_index = frame_index;
   r->time_s = time_s;

@@ -71,7 +71,7 @@ class Pipeline {
   // Processes the next frame of a sequence (CV_8UC1; other types are converted). Frames must
   // come in order; a gap in frame_index resets the features stage first.
   FrameResultPtr Process(int frame_index, double time_s, const cv::Mat& gray);
-  // Process() in two halves, for a driver that overlaps frames (RunBatch): BeginFrame runs
+  // Process() in two halves, for a driver that overlaps frames (SequenceRunner): BeginFrame runs
   // the frame stage (features, flow, homography; all of the cross-frame state) and returns a
   // result whose detection stage has not run; FinishFrame runs the detection stage on it.
   // Process(i, t, g) == FinishFrame(BeginFrame(i, t, g)). BeginFrame of later frames may run
@@ -81,8 +81,10 @@ class Pipeline {
   std::shared_ptr<FrameResult> BeginFrame(int frame_index, double time_s, const cv::Mat& gray);
   FrameResultPtr FinishFrame(std::shared_ptr<FrameResult> r);
   // Records a frame that could not be decoded (flagged; resets the features stage so the next
-  // good frame starts afresh).
+  // good frame starts afresh). BeginDecodeError is the same, unpublished, for a driver that
+  // fills the result's sequence slots before publishing it (FinishFrame leaves it as it is).
   FrameResultPtr ProcessDecodeError(int frame_index, double time_s);
+  std::shared_ptr<FrameResult> BeginDecodeError(int frame_index, double time_s);
 
   // A copy of `r` whose detection stage is rerun with `detect` (features, homography and
   // baseline kept: a pure function of r.gray, r.baseline and `detect`; the temporal-support

@@ -190,41 +190,27 @@ void RunTrackOnFrames(const FrameSource& source, double fps, long long total, co
                       TrackRun* run, const std::function<void(long long, long long)>& progress,
                       const TrackedFrameObserver& on_tracked) {
   run->recorder.events.fps = fps;
-  Pipeline pipeline(params);
-  Tracker tracker(params);
-  FrameRow pending;  // with on_row: this frame's row, waiting for the tracker's output
-  if (run->on_row)
-    run->batch.sink = [&](const FrameRow& row, const FrameResult&) { pending = row; };
-  auto on_frame = [&](const FrameResultPtr& r) {
-    TrackerInput in;
-    in.frame_index = r->frame_index;
-    in.time_s = r->time_s;
-    in.detections = &r->confirmed_detections();  // RunBatch ran the temporal-support stage
-    in.weak_detections = &r->detection.weak_detections;
-    in.curr_from_prev = r->homography.curr_from_prev;
-    in.homography_ok = r->homography.ok;
-    in.frame_size_px = r->gray.size();  // empty on a decode error: the tracker keeps the last
-    const auto t0 = std::chrono::steady_clock::now();
-    TrackFrame tf = tracker.Step(in);
-    tf.step_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  SequenceRunner::Options options;
+  options.track = true;
+  options.first_frame = static_cast<int>(run->batch.frames_done);
+  options.stop = run->stop;
+  options.sequence_stage = TemporalSupportStage(params.support);
+  SequenceRunner runner(params, std::move(options));
+  const bool ended = runner.Run(source, [&](const FrameResultPtr& r, const FrameRow& row) {
+    const TrackFrame& tf = *r->tracks;
     if (run->on_row) {
-      run->on_row(pending, tf);
+      ++run->batch.frames_done;
+      run->on_row(row, tf);
       AddWarningEvents(tf, &run->recorder.events);
     } else {
+      run->batch.Add(row, *r);
       run->recorder.Add(tf);
     }
     if (on_tracked) on_tracked(r, tf);
     run->recorder.events.frames = r->frame_index + 1;
     if (progress) progress(r->frame_index + 1, total);
-  };
-  try {
-    RunBatch(source, &pipeline, &run->batch, on_frame);
-  } catch (...) {
-    run->batch.sink = nullptr;  // it refers to `pending`
-    throw;
-  }
-  run->batch.sink = nullptr;
+  });
+  run->stopped = !ended;
 }
 
 void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,

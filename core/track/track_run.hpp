@@ -6,6 +6,7 @@
 //   DIR/frames.csv  the `detect` columns plus tracks (confirmed + coasting) and warnings.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <string>
@@ -98,14 +99,19 @@ struct TrackRun {
   long long declared_frames = 0;
   bool fps_assumed = false;
   cv::Size frame_size_px;  // set by RunTrackOnVideo from the source (empty = unknown)
+  // Read before each frame (may be null): once set, the run ends after the frame being
+  // delivered and `stopped` is true; the frames delivered so far are the run's output.
+  const std::atomic<bool>* stop = nullptr;
+  bool stopped = false;
 };
 
 // Sees each frame's pipeline result and the tracker's output for it, in frame order, on the
 // calling thread (e.g. the report keeps the few frames it will draw).
 using TrackedFrameObserver = std::function<void(const FrameResultPtr& r, const TrackFrame& t)>;
 
-// Detection (the frame-local pipeline), temporal support (RunBatch) and tracking of the confirmed
-// detections over a video, in frame order. On an error
+// Detection (the frame-local pipeline), temporal support and tracking of the confirmed
+// detections over a video, in frame order (the sequence runner,
+// core/pipeline/sequence_runner.hpp). On an error
 // (aw::Error) the frames processed so far stay in *run; the error is rethrown.
 void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* run,
                      const std::function<void(long long done, long long total)>& progress = {},
