@@ -9,7 +9,6 @@
 
 #include "core/common/error.hpp"
 #include "core/pipeline/pipeline.hpp"
-#include "core/support/temporal_support.hpp"
 #include "core/track/tracker.hpp"
 #include "core/video/video_params.hpp"
 #include "core/video/video_source.hpp"
@@ -49,8 +48,31 @@ std::string FrameKey(const Params& p) {
 std::string DetectKey(const Params& p) {
   return StageKey(p, kDetectStage, kDetectStage);
 }
-std::string TrackKey(const Params& p) {
+// The frame-local stages (frame and detection stage), and the sequence stages after them.
+std::string LocalKey(const Params& p) {
+  return StageKey(p, 0, kDetectStage);
+}
+std::string SequenceKey(const Params& p) {
   return StageKey(p, kDetectStage + 1, kVideoStage - 1);
+}
+// Every stage whose parameters change a result of the whole-clip pass (all but video.*).
+std::string PassKey(const Params& p) {
+  return LocalKey(p) + SequenceKey(p);
+}
+
+// A published result without its images (kept for a replay of the sequence stages).
+std::shared_ptr<const FrameResult> WithoutImages(const FrameResult& r) {
+  auto s = std::make_shared<FrameResult>();
+  s->frame_index = r.frame_index;
+  s->time_s = r.time_s;
+  s->homography = r.homography;
+  s->homography.inlier_mask.clear();
+  s->detection.detections = r.detection.detections;
+  s->detection.weak_detections = r.detection.weak_detections;
+  s->detection.threshold_used = r.detection.threshold_used;
+  s->detection.ran = r.detection.ran;
+  s->decode_error = r.decode_error;
+  return s;
 }
 
 // The pipeline over a clip for the tool.
@@ -67,13 +89,17 @@ std::string TrackKey(const Params& p) {
 // background pass it re-seeds the features at frame k-1: that result is flagged approximate and
 // recomputed exactly once the pass has got there.
 //
-// Background: one sequential pass over the clip (pipeline + tracker), keeping the small
-// per-frame state (homography, detections, frames.csv row, tracker output) and a features
-// checkpoint every N frames (~2.4 KB each, instead of every frame). A support.* or
-// track.* change replays only the temporal-support stage and the tracker over the kept inputs
-// (the raw detections and homographies; no decoding); a detect.* change
-// reruns decoding + the detection stage with the kept homographies (no features, no LK); a
-// features.* / homography.* change restarts the pass.
+// Background: one pass of the sequence runner over the clip (core/pipeline/sequence_runner.hpp,
+// the code `aerowatch track` runs, driven frame by frame with Step), keeping the small per-frame
+// output (frames.csv row, temporal-support flags, tracker output) and the runner's features
+// checkpoint every N frames (~2.4 KB each, instead of every frame). A change of a frame-local
+// stage (features.*, homography.*, baseline.*, detect.*) restarts the pass from frame 0 with the
+// new parameters; a change of the sequence stages only (support.*, track.* and the other stages
+// after detect) replays them in the runner over the kept frame-local results (detections and
+// homographies, no images, no decoding) and goes on from there. Either way a finished pass is
+// `aerowatch track` with those parameters. The features
+// checkpoints outlive a change that leaves the frame stage's parameters as they are (the
+// frame stage's state does not depend on the later stages).
 class PipelineProcessor : public FrameProcessor {
  public:
   PipelineProcessor(const std::string& path, const Params& params)
@@ -132,9 +158,7 @@ class PipelineProcessor : public FrameProcessor {
     // Temporal support and tracks, when the background pass has this frame under these
     // parameters (both are sequence stages: only the pass's replay knows them). Otherwise the
     // result has no support slot and shows every raw detection.
-    if (pass_frame_key_ == fkey && pass_detect_key_ == dkey &&
-        pass_track_key_ == TrackKey(params) && k < pass_next_ &&
-        pass_[static_cast<size_t>(k)].tracks) {
+    if (pass_key_ == PassKey(params) && k < pass_next_ && pass_[static_cast<size_t>(k)].tracks) {
       const PassFrame& pf = pass_[static_cast<size_t>(k)];
       auto with_tracks = std::make_shared<FrameResult>(*base);
       with_tracks->tracks = pf.tracks;
@@ -162,110 +186,69 @@ class PipelineProcessor : public FrameProcessor {
 
   bool Background(const Params& params, int max_frames) override {
     const std::string fkey = FrameKey(params);
-    const std::string dkey = DetectKey(params);
-    const std::string tkey = TrackKey(params);
-    if (fkey != pass_frame_key_) {
-      // Upstream change: a new pass from frame 0.
-      pass_pipe_ = Pipeline(params);
-      pass_pipe_.Reset();
-      pass_tracker_ = Tracker(params);
-      pass_support_ = TemporalSupport(params.support);
-      seq_.Rewind(0);
-      pass_next_ = 0;
-      pass_state_next_ = 0;
-      pass_.assign(static_cast<size_t>(info_.frame_count), PassFrame{});
-      checkpoints_.clear();
+    const std::string pkey = PassKey(params);
+    if (pkey != pass_key_ && LocalKey(params) == pass_local_key_ && runner_) {
+      // Only the sequence stages changed: replay them over the kept frame-local results.
+      runner_->RestartSequence(params, TemporalSupportStage(params.support));
       tracks_.clear();
       export_.reset();
-      pass_frame_key_ = fkey;
-      pass_detect_key_ = dkey;
-      pass_track_key_ = tkey;
-      pass_end_ = info_.frame_count;
-    } else if (dkey != pass_detect_key_) {
-      // Detection changed: rerun decoding + detection over the kept homographies.
-      pass_pipe_.SetParams(params);
-      pass_tracker_ = Tracker(params);
-      pass_support_ = TemporalSupport(params.support);
-      seq_.Rewind(0);
-      pass_next_ = 0;
-      redetect_ring_ = BaselineRing(params.baseline);
-      tracks_.clear();
-      export_.reset();
-      pass_detect_key_ = dkey;
-      pass_track_key_ = tkey;
-    } else if (tkey != pass_track_key_) {
-      // Only temporal support or tracking changed: replay both over the kept inputs.
-      pass_tracker_ = Tracker(params);
-      pass_support_ = TemporalSupport(params.support);
-      tracks_.clear();
-      export_.reset();
-      for (int k = 0; k < pass_next_; ++k) StepTracker(k);
-      pass_track_key_ = tkey;
+      for (int k = 0; k < pass_next_; ++k) {
+        PassFrame& pf = pass_[static_cast<size_t>(k)];
+        const FrameResultPtr r = runner_->Resequence(*pf.local, pf.size_px);
+        pf.row.detections = static_cast<int>(r->confirmed_detections().size());
+        Record(k, *r, &pf);
+      }
+      pass_key_ = pkey;
       Publish();
+    } else if (pkey != pass_key_) {
+      // A new pass from frame 0 under the new parameters.
+      SequenceRunner::Options o;
+      o.track = true;
+      o.checkpoint_every_frames = checkpoint_every_;
+      o.sequence_stage = TemporalSupportStage(params.support);
+      runner_ = std::make_unique<SequenceRunner>(params, std::move(o));
+      seq_.Rewind(0);
+      pass_next_ = 0;
+      pass_.assign(static_cast<size_t>(info_.frame_count), PassFrame{});
+      tracks_.clear();
+      export_.reset();
+      pass_key_ = pkey;
+      pass_local_key_ = LocalKey(params);
+      pass_end_ = info_.frame_count;
+      if (fkey != pass_frame_key_) {
+        checkpoints_.clear();
+        has_state_.assign(static_cast<size_t>(info_.frame_count), false);
+        pass_state_next_ = 0;
+        pass_frame_key_ = fkey;
+      }
     }
     if (pass_next_ >= pass_end_) return false;
     Frame f;
+    FrameRow row;
     for (int i = 0; i < max_frames && pass_next_ < pass_end_; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
       if (!seq_.Next(&f)) {
         pass_end_ = pass_next_;  // the stream ended early
         break;
       }
+      DecodedFrame d;
+      d.gray = f.gray;
+      d.time_s = f.time_s;
+      d.decode_error = f.corrupt;
+      d.decode_ms = MsSince(t0);
       const int k = pass_next_;
+      const FrameResultPtr r = runner_->Step(d, &row);
       PassFrame& pf = pass_[static_cast<size_t>(k)];
-      const bool bad = f.gray.empty() || f.corrupt;  // as `aerowatch track` (core/pipeline/batch)
-      if (k < pass_state_next_) {
-        // The frame stage of this frame is kept: only the detection stage reruns, against the
-        // baseline a ring of the last baseline.frames grays gives (the sequential run's).
-        BaselineFrame base;
-        if (bad)
-          redetect_ring_.Reset();  // as the pipeline after a decode error
-        else
-          base = redetect_ring_.Advance(f.gray, pf.homography);
-        if (bad || !base.usable()) {
-          pf.detections.clear();
-          pf.weak_detections.clear();
-          pf.row.detections = 0;
-          if (!bad) pf.row.threshold = 0;
-        } else {
-          FrameResult in;
-          in.frame_index = k;
-          in.time_s = pf.time_s;
-          in.gray = f.gray;
-          in.homography = pf.homography;
-          in.baseline = base;
-          FrameResultPtr r = pass_pipe_.Redetect(in, params.detect);
-          pf.detections = r->detection.detections;
-          pf.weak_detections = r->detection.weak_detections;
-          pf.row.detections = static_cast<int>(pf.detections.size());
-          pf.row.threshold = r->detection.threshold_used;
-          pf.row.timings.warp_ms = r->timings.warp_ms;
-          pf.row.timings.difference_ms = r->timings.difference_ms;
-          pf.row.timings.threshold_ms = r->timings.threshold_ms;
-          pf.row.timings.morphology_ms = r->timings.morphology_ms;
-          pf.row.timings.blobs_ms = r->timings.blobs_ms;
-        }
-      } else {
-        FrameResultPtr r = bad ? pass_pipe_.ProcessDecodeError(k, f.time_s)
-                               : pass_pipe_.Process(k, f.time_s, f.gray);
-        pf.detections = r->detection.detections;
-        pf.weak_detections = r->detection.weak_detections;
-        pf.homography = r->homography;
-        pf.time_s = r->time_s;
-        pf.row = SummarizeFrame(*r);
-        pf.has_state = !r->decode_error;
-        if (pf.has_state && k % checkpoint_every_ == 0) {
-          Pipeline::Checkpoint c = pass_pipe_.Save();
-          c.features.gray.release();  // decoded again on restore
-          checkpoints_[k] = std::move(c);
-        }
+      pf.row = row;
+      pf.local = WithoutImages(*r);
+      pf.size_px = r->gray.size();
+      Record(k, *r, &pf);
+      if (k >= pass_state_next_) {
+        has_state_[static_cast<size_t>(k)] = !r->decode_error;
+        const auto c = runner_->checkpoints().find(k);
+        if (c != runner_->checkpoints().end()) checkpoints_[k] = c->second.pipeline;
         pass_state_next_ = k + 1;
       }
-      pf.summary.computed = true;
-      pf.summary.decode_error = bad;
-      pf.summary.no_homography =
-          k > 0 && !pf.homography.ok && pf.homography.status != HomographyStatus::kNotComputed;
-      pf.summary.detections = static_cast<int>(pf.detections.size());
-      StepTracker(k);
       ++pass_next_;
     }
     Publish();
@@ -297,14 +280,12 @@ class PipelineProcessor : public FrameProcessor {
     bool approximate = false;
   };
   struct PassFrame {
-    std::vector<Detection> detections;
-    std::vector<Detection> weak_detections;  // DetectionFrame::weak_detections
-    HomographyResult homography;
     double time_s = 0;
-    FrameRow row;            // frames.csv row as `aerowatch track` writes it
-    bool has_state = false;  // the features stage ran (no decode error)
+    FrameRow row;                              // frames.csv row as `aerowatch track` writes it
+    std::shared_ptr<const FrameResult> local;  // the frame-local result without images
+    cv::Size size_px;                          // the frame's size (empty: decode error)
     FrameSummary summary;
-    std::shared_ptr<const SupportFrame> support;  // flags parallel to `detections`
+    std::shared_ptr<const SupportFrame> support;  // flags parallel to the raw detections
     std::shared_ptr<const TrackFrame> tracks;
   };
 
@@ -340,8 +321,8 @@ class PipelineProcessor : public FrameProcessor {
       const int ring_frames = std::max(1, fg_.params().baseline.RingFrames());
       int j = k - 1;
       for (; j >= 0; --j) {
-        if (!pass_[static_cast<size_t>(j)].has_state) {
-          (void)fg_.ProcessDecodeError(j, pass_[static_cast<size_t>(j)].time_s);
+        if (!has_state_[static_cast<size_t>(j)]) {
+          (void)fg_.ProcessDecodeError(j, random_.Read(j).time_s);
           break;
         }
         const auto it = j <= k - ring_frames ? checkpoints_.find(j) : checkpoints_.end();
@@ -360,28 +341,19 @@ class PipelineProcessor : public FrameProcessor {
     return false;
   }
 
-  // The sequence stages of frame k: temporal support on its raw detections, then the tracker
-  // on the confirmed ones (as RunBatch + RunTrackOnFrames do in `aerowatch track`).
-  void StepTracker(int k) {
-    PassFrame& pf = pass_[static_cast<size_t>(k)];
-    auto support = std::make_shared<const SupportFrame>(
-        pass_support_.Step(pf.detections, pf.homography.curr_from_prev, pf.homography.ok));
-    pf.support = support;
-    pf.row.detections = static_cast<int>(support->confirmed_detections.size());
-    pf.row.raw_detections = static_cast<int>(pf.detections.size());
-    pf.summary.detections = pf.row.detections;
-    TrackerInput in;
-    in.frame_index = k;
-    in.time_s = pf.time_s;
-    in.detections = &support->confirmed_detections;
-    in.weak_detections = &pf.weak_detections;
-    in.curr_from_prev = pf.homography.curr_from_prev;
-    in.homography_ok = pf.homography.ok;
-    in.frame_size_px = {info_.width_px, info_.height_px};
-    auto tf = std::make_shared<TrackFrame>(pass_tracker_.Step(in));
-    pf.summary.warning = tf->warnings > 0;
-    for (const TrackReport& t : tf->tracks) AddToTrackSummary(t, k, &tracks_[t.id]);
-    pf.tracks = std::move(tf);
+  // Frame k's sequence-stage output from the runner's result r.
+  void Record(int k, const FrameResult& r, PassFrame* pf) {
+    pf->time_s = r.time_s;
+    pf->support = r.support;
+    pf->tracks = r.tracks;
+    pf->summary.computed = true;
+    pf->summary.decode_error = r.decode_error;
+    pf->summary.no_homography =
+        k > 0 && !r.homography.ok && r.homography.status != HomographyStatus::kNotComputed;
+    pf->summary.detections = static_cast<int>(r.confirmed_detections().size());
+    pf->summary.warning = r.tracks && r.tracks->warnings > 0;
+    if (r.tracks)
+      for (const TrackReport& t : r.tracks->tracks) AddToTrackSummary(t, k, &tracks_[t.id]);
   }
 
   void Publish() {
@@ -423,16 +395,16 @@ class PipelineProcessor : public FrameProcessor {
   bool last_approximate_ = false;
   std::deque<Cached> cache_;
 
-  Pipeline pass_pipe_;
-  TemporalSupport pass_support_;
-  Tracker pass_tracker_;
-  std::string pass_frame_key_, pass_detect_key_, pass_track_key_;
-  int pass_next_ = 0;        // next frame of the pass (detections, tracks)
-  int pass_state_next_ = 0;  // frames 0..pass_state_next_-1 have their frame stage kept
+  std::unique_ptr<SequenceRunner> runner_;  // the pass under pass_key_
+  std::string pass_key_;                    // PassKey of the pass's parameters
+  std::string pass_local_key_;              // LocalKey of the pass's parameters
+  std::string pass_frame_key_;              // FrameKey of the kept features states
+  int pass_next_ = 0;                       // next frame of the pass
+  int pass_state_next_ = 0;  // frames 0..pass_state_next_-1 have their features state known
   int pass_end_ = 0;
-  BaselineRing redetect_ring_;  // the detection rerun's base frames (as Pipeline's ring)
   std::vector<PassFrame> pass_;
-  const int checkpoint_every_;                       // video.checkpoint_every_frames
+  std::vector<bool> has_state_;  // per frame: the features stage ran (no decode error)
+  const int checkpoint_every_;   // video.checkpoint_every_frames
   std::map<int, Pipeline::Checkpoint> checkpoints_;  // frame -> features state after it
   std::map<int, TrackSummary> tracks_;
   std::shared_ptr<const TrackExport> export_;

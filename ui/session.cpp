@@ -200,22 +200,31 @@ void Session::Run() {
         tagged->params_version = version;
         snapshot = tagged;
       }
-      // An approximate result on screen is recomputed as soon as the exact one is possible.
+      // An approximate result on screen is recomputed as soon as the exact one is possible, and
+      // one without the sequence stages' output (tracks) as soon as the pass has its frame.
       bool redo = false;
       int redo_frame = -1;
+      bool redo_approximate = false;
+      const int pass_done = snapshot ? snapshot->frames_done : 0;
+      const auto lacks_tracks = [&](const ShownFramePtr& f) {
+        return f->params_version == version && f->result && !f->result->tracks &&
+               f->result->frame_index < pass_done;
+      };
       {
         std::lock_guard<std::mutex> g(mu_);
-        if (latest_ && latest_->approximate && latest_->params_version == version &&
-            latest_->result) {
+        if (latest_ && latest_->params_version == version && latest_->result &&
+            (latest_->approximate || lacks_tracks(latest_))) {
           redo_frame = latest_->result->frame_index;
+          redo_approximate = latest_->approximate;
         }
       }
-      if (redo_frame >= 0) redo = processor_->ExactPossible(redo_frame, params);
+      if (redo_frame >= 0)
+        redo = !redo_approximate || processor_->ExactPossible(redo_frame, params);
       lock.lock();
       if (snapshot) history_ = snapshot;
       background_done_ = !more;
-      if (redo && !has_request_ && latest_ && latest_->approximate &&
-          latest_->result->frame_index == redo_frame) {
+      cache_.erase(std::remove_if(cache_.begin(), cache_.end(), lacks_tracks), cache_.end());
+      if (redo && !has_request_ && latest_ && latest_->result->frame_index == redo_frame) {
         cache_.erase(std::remove_if(cache_.begin(), cache_.end(),
                                     [](const ShownFramePtr& f) { return f->approximate; }),
                      cache_.end());
