@@ -6,6 +6,10 @@
 // `aerowatch gui VIDEO --bench-latency N` instead runs the tool's real App and views headless
 // (OSMesa, in this process: no display, no window) and measures the slider-to-redraw latency
 // (ui/latency_bench.hpp): N detection-threshold changes on one frame, median and p95.
+//
+// `aerowatch gui VIDEO --script FILE` runs the same App headless through a file of the commands
+// its panels emit (ui/script.hpp): set, seek, wait, export, screenshot, quit. The whole file is
+// checked first; a bad line is a one-line error naming it (exit 2) before anything runs.
 #include <unistd.h>
 
 #include <cerrno>
@@ -21,6 +25,7 @@
 #include "ui/app.hpp"
 #include "ui/latency_bench.hpp"
 #include "ui/osmesa_target.hpp"
+#include "ui/script.hpp"
 
 namespace {
 
@@ -58,7 +63,24 @@ int RunBench(const aw::cli::GuiOptions& o, const BenchOptions& b) {
   return 0;
 }
 
-int RunGui(const aw::cli::GuiOptions& o, const BenchOptions& b) {
+int RunScripted(const aw::cli::GuiOptions& o, const std::string& script_path) {
+  if (o.video.empty()) throw aw::Error(aw::ExitCode::kUsage, "--script needs a VIDEO");
+  const aw::Params params = aw::cli::ResolveParams(o.params);
+  const std::vector<aw::ui::ScriptCommand> script =
+      aw::ui::ParseScript(aw::ReadFileText(script_path), script_path, params);
+  aw::ui::OsmesaTarget target(cv::Size(o.width, o.height));
+  aw::ui::App app(&target);
+  app.state().params = params;
+  if (!app.Open(o.video)) throw aw::Error(aw::ExitCode::kInputError, app.state().status);
+  aw::ui::CheckScript(script, script_path, app.state().frame_count);
+  aw::ui::RunScript(script, &app);
+  return 0;
+}
+
+int RunGui(const aw::cli::GuiOptions& o, const BenchOptions& b, const std::string& script) {
+  if (!script.empty() && b.changes > 0)
+    throw aw::Error(aw::ExitCode::kUsage, "--script and --bench-latency exclude each other");
+  if (!script.empty()) return RunScripted(o, script);
   if (b.changes > 0) return RunBench(o, b);
   (void)aw::cli::ResolveParams(o.params);  // reject bad parameters here, before any window
   const char* display = std::getenv("DISPLAY");
@@ -88,6 +110,7 @@ int RunGui(const aw::cli::GuiOptions& o, const BenchOptions& b) {
 AW_REGISTER_COMMAND(70, [](CLI::App& app) {
   auto opts = std::make_shared<aw::cli::GuiOptions>();
   auto bench = std::make_shared<BenchOptions>();
+  auto script = std::make_shared<std::string>();
   auto* sub = app.add_subcommand("gui", "the interactive analysis tool (window; needs a display)");
   aw::cli::AddGuiOptions(sub, opts.get());
   sub->add_option("--bench-latency", bench->changes,
@@ -101,5 +124,8 @@ AW_REGISTER_COMMAND(70, [](CLI::App& app) {
                   "with --bench-latency: seconds between changes (the background pass runs then)")
       ->check(CLI::Range(0.0, 10.0));
   sub->add_option("--bench-json", bench->json, "with --bench-latency: also write the numbers here");
-  return aw::cli::Runner{sub, [opts, bench] { return RunGui(*opts, *bench); }};
+  sub->add_option("--script", *script,
+                  "no window: run the tool headless (OSMesa) through this file of commands, one "
+                  "a line: set KEY=VALUE, seek FRAME, wait, export DIR, screenshot FILE, quit");
+  return aw::cli::Runner{sub, [opts, bench, script] { return RunGui(*opts, *bench, *script); }};
 });

@@ -254,7 +254,7 @@ void App::AdvancePlayback(double dt_s) {
   RequestCurrent();
 }
 
-void App::ExportTracks(const std::string& dir) {
+bool App::ExportTracks(const std::string& dir) {
   const std::shared_ptr<const ClipHistory> h = session_ ? session_->History() : nullptr;
   if (!h || !h->track_export || h->params_version != params_version_) {
     state_.status = "tracks are still being computed";
@@ -262,14 +262,16 @@ void App::ExportTracks(const std::string& dir) {
       state_.status += " (" + std::to_string(h->frames_done) + " of " +
                        std::to_string(h->frame_count) + " frames)";
     state_.status += "; export again when the timeline is complete";
-    return;
+    return false;
   }
   try {
     EnsureOutputDir(dir);
     WriteTrackOutputs(dir, h->track_export->frames, h->track_export->recorder);
     state_.status = "exported tracks.csv, events.json and frames.csv to " + dir;
+    return true;
   } catch (const Error& e) {
     state_.status = e.what();
+    return false;
   }
 }
 

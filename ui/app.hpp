@@ -38,6 +38,11 @@ class App {
   // Blocks until the worker has the current frame under the current parameters (or timeout).
   bool WaitForCurrent(double timeout_s);
 
+  // Writes what `aerowatch track --out DIR` writes (tracks.csv, events.json, frames.csv) from the
+  // finished whole-clip pass under the current parameters (cmd::ExportTracks). False, with the
+  // reason in the status line, while the pass runs or when writing fails.
+  bool ExportTracks(const std::string& dir);
+
   UiState& state() { return state_; }
   const UiState& state() const { return state_; }
   Session* session() { return session_.get(); }
@@ -77,7 +82,6 @@ class App {
   void RequestCurrent();
   void ParamsChanged();
   void ExportViewport(const std::string& path);
-  void ExportTracks(const std::string& dir);
 
   RenderTarget* target_;
   UiState state_;
