@@ -1,0 +1,135 @@
+// Scripted sessions (`aerowatch gui CLIP --script FILE`, ui/script.hpp): each command does what
+// it says, and a bad line is a one-line error naming it (exit 2) before anything runs.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/common/error.hpp"
+#include "tests/test_support.hpp"
+#include "tests/ui_support.hpp"
+#include "ui/osmesa_target.hpp"
+#include "ui/script.hpp"
+
+namespace aw {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string BundledClip() {
+  return test::SourceDir() + "/assets/clips/default/clip.mp4";
+}
+
+std::string WriteScript(const test::TempDir& dir, const std::string& text) {
+  const std::string path = dir / "script.txt";
+  std::ofstream(path) << text;
+  return path;
+}
+
+test::CommandResult RunScriptFile(const std::string& clip, const std::string& script) {
+  return test::RunAerowatch("gui " + test::ShellQuote(clip) + " --script " +
+                            test::ShellQuote(script) + " --width 640 --height 400");
+}
+
+// The line number an error names ("NAME:LINE: ...").
+void ExpectErrorAtLine(const test::CommandResult& r, const std::string& script, int line,
+                       const std::string& words) {
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(script + ":" + std::to_string(line) + ": "), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find(words), std::string::npos) << r.output;
+}
+
+TEST(UiScript, AnUnknownCommandIsAnErrorNamingItsLineBeforeAnythingRuns) {
+  test::TempDir dir("ui_script_unknown");
+  const std::string out = dir / "exported";
+  const std::string script =
+      WriteScript(dir, "# a comment\n\nset detect.adaptive_k=9\nexport " + out + "\nscreenshot " +
+                           (dir / "s.png") + "\nfrobnicate 3\n");
+  const test::CommandResult r = RunScriptFile(BundledClip(), script);
+  ExpectErrorAtLine(r, script, 6, "unknown command 'frobnicate'");
+  EXPECT_FALSE(fs::exists(out));  // the export before it did not run
+  EXPECT_FALSE(fs::exists(dir / "s.png"));
+}
+
+TEST(UiScript, EveryBadArgumentNamesItsLine) {
+  test::TempDir dir("ui_script_bad");
+  const Params defaults;
+  struct Case {
+    std::string text;
+    int line;
+    std::string words;
+  };
+  const Case cases[] = {
+      {"seek 10\nseek 0\n", 2, "not a frame number"},
+      {"wait\nseek ten\n", 2, "not a frame number"},
+      {"set no.such_key=1\n", 1, "unknown parameter 'no.such_key'"},
+      {"wait\n\nset detect.adaptive_k=abc\n", 3, "detect.adaptive_k"},
+      {"set detect.adaptive_k=1e9\n", 1, "outside"},
+      {"set detect.adaptive_k\n", 1, "usage: set KEY=VALUE"},
+      {"wait now\n", 1, "usage: wait"},
+      {"export\n", 1, "usage: export DIR"},
+      {"quit\nexport a b\n", 2, "usage: export DIR"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.text);
+    try {
+      (void)ui::ParseScript(c.text, "s.txt", defaults);
+      ADD_FAILURE() << "accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ExitCode::kUsage);
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind("s.txt:" + std::to_string(c.line) + ": ", 0), 0u) << what;
+      EXPECT_NE(what.find(c.words), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
+  // A seek past the clip's end is found once the clip is open, still before anything runs.
+  const std::string out = dir / "exported";
+  const std::string script = WriteScript(dir, "export " + out + "\nseek 301\n");
+  ExpectErrorAtLine(RunScriptFile(BundledClip(), script), script, 2, "the clip has 300 frames");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(UiScript, SetAndSeekChangeTheParametersAndTheFrameAsThePanelsDo) {
+  ui::OsmesaTarget target(cv::Size(640, 400));
+  ui::App app(&target);
+  app.OpenProcessor(std::make_unique<test::SyntheticProcessor>(40), "synthetic");
+  const std::uint64_t version = app.params_version();
+  const auto script = ui::ParseScript("set detect.adaptive_k=9\nseek 12\n", "s", Params{});
+  ui::RunScript(script, &app);
+  EXPECT_DOUBLE_EQ(app.state().params.detect.adaptive_k, 9);
+  EXPECT_GT(app.params_version(), version);
+  EXPECT_EQ(app.state().current_frame, 11);  // 1-based in the script
+  ASSERT_TRUE(app.WaitForCurrent(30));
+  app.RunFrame(1.0 / 60);
+  ASSERT_TRUE(app.shown());
+  EXPECT_EQ(app.shown()->result->frame_index, 11);
+}
+
+TEST(UiScript, WaitExportScreenshotAndQuitDoWhatTheySay) {
+  test::TempDir dir("ui_script_run");
+  const std::string a = dir / "a", b = dir / "b", png = dir / "view.png";
+  const std::string script = WriteScript(
+      dir, "seek 250\nwait\nexport " + a + "\nscreenshot " + png + "\nquit\nexport " + b + "\n");
+  const test::CommandResult r = RunScriptFile(BundledClip(), script);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* f : {"tracks.csv", "events.json", "frames.csv"})
+    EXPECT_TRUE(fs::is_regular_file(a + "/" + f)) << f;
+  const auto rows = test::ReadCsvRecords(a + "/frames.csv");
+  EXPECT_EQ(rows.size(), 300u);  // the whole clip, not a part of it
+  const cv::Mat shot = cv::imread(png, cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(shot.empty());
+  EXPECT_EQ(shot.cols, 640);
+  EXPECT_EQ(shot.rows, 400);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(shot, mean, sd);
+  EXPECT_GT(sd[0] + sd[1] + sd[2], 10);  // drawn, not a blank buffer
+  EXPECT_FALSE(fs::exists(b));           // after quit nothing runs
+}
+
+}  // namespace
+}  // namespace aw
