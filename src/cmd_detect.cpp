@@ -10,6 +10,8 @@
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
+#include "core/common/live_temporaries.hpp"
+#include "core/common/stop_signal.hpp"
 #include "core/pipeline/batch.hpp"
 #include "core/video/video_source.hpp"
 #include "src/command.hpp"
@@ -26,6 +28,7 @@ struct Opts {
 int Run(const Opts& o) {
   const aw::Params params = aw::cli::ResolveParams(o.params);
   aw::EnsureOutputDir(o.out);
+  aw::RemoveStaleTemporaries(o.out);  // left by runs that were killed
   aw::VideoSourceOptions vopts;
   vopts.cache_frames = 4;
   aw::VideoSource source(o.video, vopts);
@@ -35,6 +38,8 @@ int Run(const Opts& o) {
   // The rows go straight into the files' temporary names (nothing per frame is kept); they are
   // renamed into place when the run ends, also when the input breaks (the frames so far). A
   // write error (disk full) leaves no temporary file and the previous files untouched.
+  // SIGINT/SIGTERM stops the run at the next frame: the frames so far are written, exit 6.
+  const aw::StoppableRun stoppable;
   aw::DetectRunWriter writer(o.out, o.video, size, info.fps);
   aw::BatchOutput out;
   out.sink = [&](const aw::FrameRow& row, const aw::FrameResult& r) {
@@ -43,6 +48,7 @@ int Run(const Opts& o) {
   };
   aw::cli::Progress progress("detect", info.frame_count);
   aw::Frame frame;
+  bool stopped = false;
   try {
     const auto read = [&](int, aw::DecodedFrame* f) {
       const auto t0 = std::chrono::steady_clock::now();
@@ -54,10 +60,13 @@ int Run(const Opts& o) {
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       return true;
     };
-    aw::RunBatch(read, &pipeline, &out, [&](const aw::FrameResultPtr& r) {
-      if (r->frame_index + 1 == o.dump_frame) aw::DumpFrameStages(*r, o.out);
-      progress.Update(r->frame_index + 1);
-    });
+    stopped = !aw::RunBatch(
+        read, &pipeline, &out,
+        [&](const aw::FrameResultPtr& r) {
+          if (r->frame_index + 1 == o.dump_frame) aw::DumpFrameStages(*r, o.out);
+          progress.Update(r->frame_index + 1);
+        },
+        &aw::StopRequested());
   } catch (const aw::Error& e) {
     progress.Finish();
     if (!writer.writable()) throw;  // a write failed (disk full): nothing is renamed
@@ -68,6 +77,9 @@ int Run(const Opts& o) {
   }
   progress.Finish();
   writer.Commit();
+  if (stopped)
+    throw aw::Error(aw::ExitCode::kPartial,
+                    aw::InterruptedMessage(o.video, aw::StopSignalName(), writer.frames()));
   if (writer.frames() == 0)
     throw aw::Error(aw::ExitCode::kInputError, o.video + ": no decodable frame");
   if (o.dump_frame > writer.frames())

@@ -12,6 +12,8 @@
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
+#include "core/common/live_temporaries.hpp"
+#include "core/common/stop_signal.hpp"
 #include "core/support/apply_support.hpp"
 #include "core/track/track_run.hpp"
 #include "src/command.hpp"
@@ -43,6 +45,7 @@ void PrintSummary(const aw::EventsFile& events, long long frames, long long trac
 int Run(const Opts& o) {
   const aw::Params params = aw::cli::ResolveParams(o.params);
   aw::EnsureOutputDir(o.out);
+  aw::RemoveStaleTemporaries(o.out);  // left by runs that were killed
   if (!o.from_detect.empty()) {
     std::vector<aw::FrameRow> frames;
     std::vector<aw::DetectionRow> dets, weak;
@@ -74,9 +77,12 @@ int Run(const Opts& o) {
   }
   // The rows stream into the files' temporary names (nothing per frame is kept) and are renamed
   // into place when the run ends, also when the input breaks (the frames so far). A write error
-  // (disk full) leaves no temporary file and the previous files untouched.
+  // (disk full) leaves no temporary file and the previous files untouched. SIGINT/SIGTERM stops
+  // the run at the next frame: the frames so far are written as a complete set, exit 6.
+  const aw::StoppableRun stoppable;
   aw::TrackOutputWriter writer(o.out, o.log);
   aw::TrackRun run;
+  run.stop = &aw::StopRequested();
   run.on_row = [&](const aw::FrameRow& row, const aw::TrackFrame& tf) { writer.Add(row, tf); };
   std::unique_ptr<aw::cli::Progress> bar;
   try {
@@ -93,13 +99,16 @@ int Run(const Opts& o) {
                         std::to_string(writer.frames()) + "; results so far written)");
   }
   if (bar) bar->Finish();
-  if (writer.frames() == 0)
+  if (writer.frames() == 0 && !run.stopped)
     throw aw::Error(aw::ExitCode::kInputError, o.video + ": no decodable frame");
   writer.Commit(run.recorder.events);
   if (run.fps_assumed)
     std::fprintf(stderr, "aerowatch: note: %s\n",
                  aw::AssumedFpsNote(o.video, run.recorder.events.fps).c_str());
   PrintSummary(run.recorder.events, writer.frames(), writer.track_rows(), o.out);
+  if (run.stopped)
+    throw aw::Error(aw::ExitCode::kPartial,
+                    aw::InterruptedMessage(o.video, aw::StopSignalName(), writer.frames()));
   if (run.truncated)
     throw aw::Error(aw::ExitCode::kPartial,
                     aw::TruncatedMessage(o.video, writer.frames(), run.declared_frames));

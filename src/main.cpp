@@ -4,9 +4,11 @@
 #include <cstdio>
 
 #include "core/common/error.hpp"
+#include "core/common/stop_signal.hpp"
 #include "src/command.hpp"
 
 int main(int argc, char** argv) {
+  aw::InstallStopHandlers();  // SIGINT/SIGTERM: stop `track`/`detect` at the next frame
   CLI::App app{"aerowatch: finds approaching aircraft in onboard video and shows why"};
   app.set_version_flag("--version", std::string("aerowatch ") + AW_VERSION);
   app.require_subcommand(1);

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "core/common/error.hpp"
+#include "core/common/live_temporaries.hpp"
 
 namespace aw {
 
@@ -42,6 +43,7 @@ AtomicFileWriter::AtomicFileWriter(std::string path)
   fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0)
     throw Error(ExitCode::kOutputError, path_ + ": cannot write (" + std::strerror(errno) + ")");
+  RegisterLiveTemporary(tmp_);
   buffer_.reserve(kBufferBytes);
 }
 
@@ -56,6 +58,7 @@ void AtomicFileWriter::Abort() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
   ::unlink(tmp_.c_str());
+  UnregisterLiveTemporary(tmp_);
   buffer_.clear();
   buffer_.shrink_to_fit();
 }
@@ -109,6 +112,7 @@ void AtomicFileWriter::Commit() {
   Finish();
   if (done_) return;
   if (::rename(tmp_.c_str(), path_.c_str()) != 0) Fail("cannot rename into place", errno);
+  UnregisterLiveTemporary(tmp_);
   done_ = true;
 }
 

@@ -18,6 +18,13 @@ std::string TruncatedMessage(const std::string& video, long long frames_done,
   return msg;
 }
 
+std::string InterruptedMessage(const std::string& video, const std::string& signal,
+                               long long frames_done) {
+  return video + ": interrupted by " + (signal.empty() ? std::string("a signal") : signal) +
+         ": stopped after frame " + std::to_string(frames_done) + "; results for frames 1-" +
+         std::to_string(frames_done) + " written";
+}
+
 std::string AssumedFpsNote(const std::string& video, double fps) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%g", fps);

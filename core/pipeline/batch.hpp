@@ -33,6 +33,11 @@ struct BatchOutput {
 std::string TruncatedMessage(const std::string& video, long long frames_done,
                              long long declared_frames);
 
+// The one-line error for a run stopped by a signal after N frames: "VIDEO: interrupted by SIGNAL:
+// stopped after frame N; results for frames 1-N written" (exit code as a truncated input's).
+std::string InterruptedMessage(const std::string& video, const std::string& signal,
+                               long long frames_done);
+
 // The note printed when the input has no frame rate: "VIDEO: no frame rate in the file;
 // assuming F fps for time_s".
 std::string AssumedFpsNote(const std::string& video, double fps);
