@@ -5,6 +5,7 @@
 // frames of a real clip; and the frame on screen carries the pass's tracks after a change.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -111,10 +112,7 @@ Sequence DrawSequence(unsigned seed, int frames, int changes) {
   return s;
 }
 
-void ExpectScriptedExportEqualsTrack(const std::string& clip, int frames, unsigned seed,
-                                     int changes) {
-  const Sequence s = DrawSequence(seed, frames, changes);
-  SCOPED_TRACE("seed " + std::to_string(seed) + ": " + s.description);
+void ExpectScriptedExportEqualsTrack(const std::string& clip, const Sequence& s) {
   test::TempDir dir("ui_parity");
   const std::string gui_out = dir / "gui", cli_out = dir / "cli", script = dir / "script.txt";
   std::ofstream(script) << s.script << "export " << gui_out << "\n";
@@ -132,6 +130,14 @@ void ExpectScriptedExportEqualsTrack(const std::string& clip, int frames, unsign
   EXPECT_EQ(WithoutTimings(gui_out + "/frames.csv"), WithoutTimings(cli_out + "/frames.csv"));
 }
 
+void ExpectScriptedExportEqualsTrack(const std::string& clip, int frames, unsigned seed,
+                                     int changes) {
+  const Sequence s = DrawSequence(seed, frames, changes);
+  SCOPED_TRACE("seed " + std::to_string(seed) + ": " + s.description);
+  std::printf("seed %u: %s\n", seed, s.description.c_str());  // what this sequence changed
+  ExpectScriptedExportEqualsTrack(clip, s);
+}
+
 // The first `frames` frames of a clip, re-encoded (the GUI and the CLI then read the same file).
 std::string ClipPrefix(const std::string& src, const std::string& out, int frames) {
   VideoSourceOptions o;
@@ -147,6 +153,17 @@ std::string ClipPrefix(const std::string& src, const std::string& out, int frame
 TEST(UiParity, RandomChangesSeeksAndWaitsOnTheBundledClipEndWithTracksExport) {
   for (unsigned seed : {11u, 12u, 13u})
     ExpectScriptedExportEqualsTrack(BundledClip(), 300, seed, 4);
+}
+
+// The detection threshold changed in the running tool after a finished pass and set back: the
+// export is the defaults' (the homography-fallback frames keep their threshold and detections).
+TEST(UiParity, AThresholdChangedAndSetBackInTheRunningToolExportsTheDefaultsTracks) {
+  const ParamInfo* k = FindParam("detect.adaptive_k");
+  ASSERT_NE(k, nullptr);
+  Sequence s;
+  s.script = "seek 150\nwait\nset detect.adaptive_k=22\nseek 200\nwait\nset detect.adaptive_k=" +
+             FormatParamValue(*k, k->get(Params{})) + "\n";
+  ExpectScriptedExportEqualsTrack(BundledClip(), s);
 }
 
 TEST(UiParity, RandomChangesSeeksAndWaitsOnARealClipEndWithTracksExport) {
