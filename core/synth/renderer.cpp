@@ -203,6 +203,42 @@ void SceneRenderer::Init(const cv::Mat& ground_bgr) {
       const std::vector<P> wing = {P(0.07, 0.04), P(0.02, 0.5), P(-0.07, 0.44), P(-0.09, 0.04)};
       m.push_back({Prism(wing, -0.008, 0.008), 0.9, +1});
       m.push_back({Prism(MirrorY(wing), -0.008, 0.008), 0.9, -1});
+    } else if (o.model == "helicopter") {
+      // Cabin, tail boom, tail fin, and the main rotor disc (a thin 12-gon, span = its diameter).
+      m.push_back({Prism({P(0.30, 0), P(0.24, 0.09), P(0.05, 0.11), P(-0.08, 0.08), P(-0.10, 0),
+                          P(-0.08, -0.08), P(0.05, -0.11), P(0.24, -0.09)},
+                         -0.10, 0.06),
+                   1.0, 0});
+      m.push_back(
+          {Prism({P(-0.08, 0.025), P(-0.52, 0.012), P(-0.52, -0.012), P(-0.08, -0.025)}, 0.0, 0.04),
+           0.95, 0});
+      m.push_back(
+          {Fin({P(-0.44, 0.03), P(-0.50, 0.16), P(-0.55, 0.16), P(-0.53, 0.0)}, -0.006, 0.006),
+           0.85, 0});
+      std::vector<P> disc;
+      for (int k = 0; k < 12; ++k)
+        disc.emplace_back(0.5 * std::cos(k * M_PI / 6), 0.5 * std::sin(k * M_PI / 6));
+      m.push_back({Prism(disc, 0.085, 0.09), 0.80, 0});
+    } else if (o.model == "quadrotor") {
+      // Centre body, two crossed arms, four rotor discs at the arm ends (span = tip to tip).
+      m.push_back(
+          {Prism({P(0.09, 0.06), P(-0.09, 0.06), P(-0.09, -0.06), P(0.09, -0.06)}, -0.05, 0.04),
+           1.0, 0});
+      const double a = 0.25;  // arm end, each axis
+      for (int s = -1; s <= 1; s += 2) {
+        m.push_back({Prism({P(a, s * a + 0.02), P(a, s * a - 0.02), P(-a, -s * a - 0.02),
+                            P(-a, -s * a + 0.02)},
+                           -0.01, 0.01),
+                     0.9, 0});
+      }
+      for (int sx = -1; sx <= 1; sx += 2)
+        for (int sy = -1; sy <= 1; sy += 2) {
+          std::vector<P> rotor;
+          for (int k = 0; k < 8; ++k)
+            rotor.emplace_back(sx * a + 0.2 * std::cos(k * M_PI / 4),
+                               sy * a + 0.2 * std::sin(k * M_PI / 4));
+          m.push_back({Prism(rotor, 0.015, 0.02), 0.75, 0});
+        }
     } else {  // car
       m.push_back(
           {Prism({P(0.5, 0.2), P(-0.5, 0.2), P(-0.5, -0.2), P(0.5, -0.2)}, 0.05, 0.30), 1.0, 0});
@@ -689,7 +725,8 @@ void SceneRenderer::DrawObjects(double t, const CameraPose& pose, cv::Mat* out,
     // Underside in shade when seen from below; haze with distance.
     const Eigen::Matrix3d rot = ObjectAttitude(it.obj, t);
     const V3 view_body = rot.transpose() * (pose.position_m - pos);
-    const double under = view_body.z() < 0 && o.model != "car" ? 0.72 : 1.0;
+    const double under =
+        o.model == "car" ? 1.0 : (view_body.z() < 0 ? o.shade_below : o.shade_above);
     const double range = (pos - pose.position_m).norm();
     const double haze = 1.0 - std::exp(-range / sc_.sky.visibility_m);
     const double shade = models_[it.obj][it.piece].shade * under;

@@ -178,6 +178,8 @@ int Scenario::frame_count() const {
 ObjectClass DefaultClassOfModel(const std::string& model) {
   if (model == "bird") return ObjectClass::kBird;
   if (model == "car") return ObjectClass::kGroundVehicle;
+  if (model == "helicopter") return ObjectClass::kHelicopter;
+  if (model == "quadrotor") return ObjectClass::kDrone;
   return ObjectClass::kAirplane;
 }
 
@@ -290,7 +292,8 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& source) {
       ObjectSpec ob;
       ob.id = o.Int("id", static_cast<int>(i) + 1, 1, 1000000);
       if (!ids.insert(ob.id).second) o.Fail(o.Key("id"), "duplicate object id");
-      ob.model = o.Str("model", ob.model, {"bwb", "fixed_wing", "bird", "car"});
+      ob.model =
+          o.Str("model", ob.model, {"bwb", "fixed_wing", "helicopter", "quadrotor", "bird", "car"});
       ob.cls = DefaultClassOfModel(ob.model);
       ob.cls = static_cast<ObjectClass>(o.Int("class", static_cast<int>(ob.cls), 1, 5));
       ob.span_m =
@@ -303,6 +306,8 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& source) {
       ob.color_rgb = o.Vec<3>("color_rgb", def_col, 0, 255);
       ob.flap_hz = o.Num("flap_hz", ob.model == "bird" ? 4.0 : 0.0, 0, 30);
       ob.flap_deg = o.Num("flap_deg", ob.model == "bird" ? 35.0 : 0.0, 0, 80);
+      ob.shade_below = o.Num("shade_below", ob.shade_below, 0, 1);
+      ob.shade_above = o.Num("shade_above", ob.shade_above, 0, 1);
       ReadTrajectory(o.Sub("trajectory"), &ob.trajectory);
       if (ob.model == "car" && ob.trajectory.kind != "ground")
         o.Fail(o.Key("trajectory.kind"), "a car must drive on the ground (kind \"ground\")");

@@ -146,7 +146,8 @@ struct TrajectorySpec {
   double heading_deg = 0.0;
 };
 
-// Silhouette models: "bwb" (blended wing body, the paper's UAV), "fixed_wing", "bird", "car".
+// Silhouette models: "bwb" (blended wing body, the paper's UAV), "fixed_wing", "helicopter" (span
+// = rotor diameter), "quadrotor" (span = rotor tip to tip), "bird", "car".
 struct ObjectSpec {
   int id = 1;
   std::string model = "fixed_wing";
@@ -156,6 +157,10 @@ struct ObjectSpec {
   Eigen::Vector3d color_rgb{200.0, 200.0, 205.0};
   double flap_hz = 0.0;   // bird wing beat
   double flap_deg = 0.0;  // bird wing beat amplitude
+  // Brightness factors (0..1) of the colour seen from below and from above the object's body
+  // plane (where the sun lights it: top-lit objects look darker from below). Not used for cars.
+  double shade_below = 0.72;
+  double shade_above = 1.0;
   TrajectorySpec trajectory;
 };
 
