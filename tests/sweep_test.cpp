@@ -1,0 +1,265 @@
+// The sweep: summary numbers on hand-made results, scoring a hand-made clip, parameter-set
+// expansion and spec checks, and the CLI's failed-task, skip and retry behaviour.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "core/common/error.hpp"
+#include "core/params/params_io.hpp"
+#include "core/sweep/sweep.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+void Write(const std::string& path, const std::string& text) {
+  fs::create_directories(fs::path(path).parent_path());
+  std::ofstream(path) << text;
+}
+
+json Read(const std::string& path) {
+  std::ifstream in(path);
+  return json::parse(in);
+}
+
+json OkResult(long long frames, json approaches, int false_alerts) {
+  return {{"status", "ok"},
+          {"frames", frames},
+          {"fps", 30.0},
+          {"approaches", approaches},
+          {"false_alerts", false_alerts}};
+}
+
+json Approach(bool warned, double lead, double first_track) {
+  return {{"id", 1},
+          {"warned", warned},
+          {"lead_s", warned ? json(lead) : json(nullptr)},
+          {"first_track_s_before_cpa", first_track}};
+}
+
+TEST(Sweep, QuantileInterpolatesBetweenOrderStatistics) {
+  EXPECT_DOUBLE_EQ(aw::sweep::Quantile({4, 1, 3, 2}, 0.5), 2.5);
+  EXPECT_NEAR(aw::sweep::Quantile({1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11}, 0.1), 2.0, 1e-12);
+  EXPECT_DOUBLE_EQ(aw::sweep::Quantile({2, 4}, 0.1), 2.2);
+  EXPECT_TRUE(std::isnan(aw::sweep::Quantile({}, 0.5)));
+}
+
+TEST(Sweep, SummaryCountsApproachesLeadsAndFalseAlertsPerFlightHour) {
+  aw::sweep::Plan plan;
+  for (const char* k : {"s/a", "s/b", "s/c", "s/d", "s/e"}) {
+    aw::sweep::ClipEntry c;
+    c.key = k;
+    plan.clips.push_back(c);
+  }
+  plan.param_sets.push_back({"p", "", "h"});
+  std::vector<std::vector<json>> r(5, std::vector<json>(1));
+  r[0][0] = OkResult(120, json::array({Approach(true, 2.0, 3.0)}), 0);
+  r[1][0] = OkResult(120, json::array({Approach(true, 4.0, 5.0)}), 1);  // not counted: threat
+  r[2][0] = OkResult(120, json::array({Approach(false, 0, 1.0)}), 0);
+  // Two non-threat clips: 900 + 1800 frames at 30 fps = 90 s of flight, 3 false alerts.
+  r[3][0] = OkResult(900, json::array(), 2);
+  r[4][0] = OkResult(1800, json::array(), 1);
+  r[3][0]["mot"] = {{"gt_boxes", 100}, {"track_boxes", 90}, {"false_positives", 10},
+                    {"misses", 20},    {"id_switches", 2},  {"idtp", 60}};
+  const auto s = aw::sweep::Summarize(plan, r);
+  const auto& p = s["param_sets"][0];
+  EXPECT_EQ(p["approaches"], 3);
+  EXPECT_EQ(p["approaches_warned"], 2);
+  EXPECT_NEAR(p["median_lead_s"].get<double>(), 3.0, 1e-9);
+  EXPECT_NEAR(p["lead_p10_s"].get<double>(), 2.2, 1e-9);
+  EXPECT_NEAR(p["first_track_s_before_cpa"].get<double>(), 3.0, 1e-9);
+  EXPECT_EQ(p["false_alerts"], 3);
+  EXPECT_NEAR(p["flight_hours"].get<double>(), 90.0 / 3600, 1e-6);
+  EXPECT_NEAR(p["false_alerts_per_hour"].get<double>(), 3 / (90.0 / 3600), 1e-3);
+  EXPECT_NEAR(p["mota"].get<double>(), 1 - 32.0 / 100, 1e-9);
+  EXPECT_NEAR(p["idf1"].get<double>(), 120.0 / 190, 1e-6);
+  EXPECT_EQ(s["missing"], 0);
+
+  // A failed task is listed with its error and left out of the numbers; a missing one counted.
+  r[0][0] = {{"status", "failed"}, {"error", "clip.mp4: no decodable frame"}};
+  r[4][0] = nullptr;
+  const auto s2 = aw::sweep::Summarize(plan, r);
+  ASSERT_EQ(s2["failed"].size(), 1u);
+  EXPECT_EQ(s2["failed"][0]["clip"], "s/a");
+  EXPECT_EQ(s2["failed"][0]["error"], "clip.mp4: no decodable frame");
+  EXPECT_EQ(s2["missing"], 1);
+  EXPECT_EQ(s2["param_sets"][0]["approaches"], 2);
+  EXPECT_NEAR(s2["param_sets"][0]["false_alerts_per_hour"].get<double>(), 2 / (30.0 / 3600), 1e-3);
+}
+
+TEST(Sweep, ScoresAHandMadeClip) {
+  aw::test::TempDir dir("sweep_score");
+  // Object 1 approaches, closest at 3.0 s; boxes on frames 1..90, tracked from frame 11, warned
+  // at frame 31 (t = 1.0 s): lead 2.0 s, first track 3.0 - 10/30 s before the CPA.
+  std::string gt, frames = "frame,time_s,h00,h01,h02,h10,h11,h12,h20,h21,h22,range_m_1,tca_s_1\n";
+  std::vector<aw::MotRow> tracks;
+  for (int f = 1; f <= 90; ++f) {
+    gt += std::to_string(f) + ",1,100,100,10,10,1,1,1\n";
+    const double t = (f - 1) / 30.0;
+    frames += std::to_string(f) + "," + std::to_string(t) + ",1,0,0,0,1,0,0,0,1," +
+              std::to_string(300 - 100 * t) + "," + std::to_string(3.0 - t) + "\n";
+    if (f >= 11) {
+      aw::MotRow r;
+      r.frame = f;
+      r.id = 7;
+      r.x_px = 101, r.y_px = 100, r.w_px = 10, r.h_px = 10, r.conf = 0.9;
+      tracks.push_back(r);
+    }
+  }
+  Write(dir / "gt.csv", gt);
+  Write(dir / "gt_frames.csv", frames);
+  Write(dir / "gt_objects.json",
+        R"({"objects": [{"id": 1, "class": 1, "approaching": true,
+             "closest_approach": {"time_s": 3.0, "range_m": 5.0}}]})");
+  aw::EventsFile ev;
+  ev.fps = 30;
+  ev.frames = 90;
+  aw::WarningEvent w;
+  w.track_id = 7;
+  w.frame = 31;
+  w.time_s = 1.0;
+  w.box_px = cv::Rect2d(101, 100, 10, 10);
+  ev.warnings.push_back(w);
+  const auto s = aw::sweep::ScoreTracks(dir.path(), tracks, ev, 90, 30);
+  ASSERT_EQ(s["approaches"].size(), 1u);
+  EXPECT_TRUE(s["approaches"][0]["warned"].get<bool>());
+  EXPECT_NEAR(s["approaches"][0]["lead_s"].get<double>(), 2.0, 1e-6);
+  EXPECT_NEAR(s["approaches"][0]["first_track_s_before_cpa"].get<double>(), 3.0 - 10 / 30.0, 1e-6);
+  EXPECT_EQ(s["false_alerts"], 0);
+  EXPECT_EQ(s["mot"]["gt_boxes"], 90);
+  EXPECT_EQ(s["mot"]["matches"], 80);
+  EXPECT_EQ(s["mot"]["misses"], 10);
+
+  // The same warning on a track away from the object is a false alert and warns of nothing.
+  for (auto& r : tracks) r.x_px = 400;
+  const auto f = aw::sweep::ScoreTracks(dir.path(), tracks, ev, 90, 30);
+  EXPECT_FALSE(f["approaches"][0]["warned"].get<bool>());
+  EXPECT_TRUE(f["approaches"][0]["first_track_s_before_cpa"].is_null());
+  EXPECT_EQ(f["false_alerts"], 1);
+}
+
+TEST(Sweep, PlanExpandsGridsAndRandomDrawsAndRejectsBadSpecs) {
+  aw::test::TempDir dir("sweep_plan");
+  Write(dir / "clips/one/clip.mp4", "x");
+  Write(dir / "spec.json", R"({"aerowatch_sweep": 1,
+    "encounters": [{"name": "c", "clips": "clips"}],
+    "param_sets": [
+      {"name": "g", "grid": {"detect.threshold": [10, 20], "warning.probability_threshold": [0.6, 0.8]}},
+      {"name": "r", "random": {"count": 3, "seed": 4, "keys": ["detect.threshold"]}},
+      {"name": "ff", "preset": "fast_flow", "set": ["detect.threshold=17"]}]})");
+  const aw::sweep::Plan plan = aw::sweep::BuildPlan(dir / "spec.json", dir / "out");
+  ASSERT_EQ(plan.clips.size(), 1u);
+  EXPECT_EQ(plan.clips[0].key, "c/one");
+  ASSERT_EQ(plan.param_sets.size(), 8u);
+  EXPECT_EQ(plan.param_sets[0].name, "g+detect.threshold=10,warning.probability_threshold=0.6");
+  EXPECT_EQ(plan.param_sets[3].name, "g+detect.threshold=20,warning.probability_threshold=0.8");
+  const aw::Params g3 = aw::LoadParamsFile(plan.param_sets[3].file);
+  EXPECT_DOUBLE_EQ(g3.detect.threshold, 20);
+  EXPECT_DOUBLE_EQ(g3.warning.probability_threshold, 0.8);
+  const aw::ParamInfo* thr = aw::FindParam("detect.threshold");
+  std::set<double> drawn;
+  for (int k = 4; k < 7; ++k) {
+    const double v = thr->get(aw::LoadParamsFile(plan.param_sets[k].file));
+    EXPECT_GE(v, thr->min);
+    EXPECT_LE(v, thr->max);
+    drawn.insert(v);
+  }
+  EXPECT_GE(drawn.size(), 2u);
+  EXPECT_DOUBLE_EQ(aw::LoadParamsFile(plan.param_sets[7].file).detect.threshold, 17);
+  // The plan reads back as written; the same spec gives the same hashes.
+  const aw::sweep::Plan again = aw::sweep::LoadPlan(dir / "out");
+  ASSERT_EQ(again.param_sets.size(), 8u);
+  EXPECT_EQ(again.param_sets[5].hash, plan.param_sets[5].hash);
+
+  auto rejects = [&](const std::string& spec, const std::string& needle) {
+    Write(dir / "bad.json", spec);
+    try {
+      aw::sweep::BuildPlan(dir / "bad.json", dir / "bad_out");
+      ADD_FAILURE() << "accepted: " << spec;
+    } catch (const aw::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  rejects(R"({"aerowatch_sweep": 1, "encounters": [{"name": "c", "clips": "clips"}],
+              "param_sets": [{"name": "x", "preset": "no_such"}]})",
+          "unknown preset 'no_such'");
+  rejects(R"({"aerowatch_sweep": 1, "encounters": [{"name": "c", "clips": "clips"}],
+              "param_sets": [{"name": "x", "grid": {"detect.nope": [1]}}]})",
+          "detect.nope");
+  rejects(R"({"aerowatch_sweep": 1, "encounters": [{"name": "c", "clips": "nowhere"}],
+              "param_sets": [{"name": "x"}]})",
+          "does not exist");
+  rejects(R"({"aerowatch_sweep": 1, "encounters": [{"name": "c", "clips": "clips"}],
+              "param_sets": [{"name": "x"}, {"name": "x"}]})",
+          "two parameter sets are named 'x'");
+  rejects(R"({"aerowatch_sweep": 1, "encounters": [{"name": "c", "count": 2, "colour": 1}],
+              "param_sets": [{"name": "x"}]})",
+          "unknown key 'colour'");
+}
+
+TEST(Sweep, FailedTaskIsReportedRerunSkipsFinishedAndRetriesFailed) {
+  aw::test::TempDir dir("sweep_cli");
+  aw::test::RenderBundledScenario("approach_with_crossing", dir / "clips/good", 320, 240, 24);
+  Write(dir / "clips/broken/clip.mp4", "not a video");
+  Write(dir / "spec.json", R"({"aerowatch_sweep": 1,
+    "encounters": [{"name": "c", "clips": "clips"}],
+    "param_sets": [{"name": "default"}, {"name": "strict", "set": ["detect.threshold=30"]}]})");
+  const std::string out = dir / "out";
+  const auto r1 =
+      aw::test::RunAerowatch("sweep " + dir / "spec.json" + " --out " + out + " --jobs 2");
+  EXPECT_EQ(r1.exit_code, 6) << r1.output;  // partial: a task failed
+  EXPECT_NE(r1.output.find("failed: c/broken x default"), std::string::npos) << r1.output;
+  const json s1 = Read(out + "/summary.json");
+  ASSERT_EQ(s1["failed"].size(), 2u);
+  EXPECT_FALSE(s1["failed"][0]["error"].get<std::string>().empty());
+  EXPECT_EQ(s1["param_sets"][0]["encounters"], 1);  // the good clip, scored
+  EXPECT_EQ(Read(out + "/results/c/good/strict.json")["status"], "ok");
+  EXPECT_EQ(Read(out + "/results/c/broken/strict.json")["status"], "failed");
+  EXPECT_TRUE(fs::exists(out + "/index.html"));
+
+  // A rerun keeps finished results (a marker survives) and retries the failed ones, which now
+  // succeed with a playable clip.
+  json good = Read(out + "/results/c/good/default.json");
+  good["marker"] = 1;
+  Write(out + "/results/c/good/default.json", good.dump());
+  fs::copy(dir / "clips/good", dir / "clips/broken",
+           fs::copy_options::overwrite_existing | fs::copy_options::recursive);
+  const auto r2 =
+      aw::test::RunAerowatch("sweep " + dir / "spec.json" + " --out " + out + " --jobs 2");
+  EXPECT_EQ(r2.exit_code, 0) << r2.output;
+  EXPECT_NE(r2.output.find("2 skipped"), std::string::npos) << r2.output;
+  EXPECT_EQ(Read(out + "/results/c/good/default.json")["marker"], 1);
+  EXPECT_EQ(Read(out + "/results/c/broken/default.json")["status"], "ok");
+  const json s2 = Read(out + "/summary.json");
+  EXPECT_TRUE(s2["failed"].empty());
+  // The same clip scores the same under both folder names (tasks are deterministic).
+  json a = Read(out + "/results/c/good/strict.json"),
+       b = Read(out + "/results/c/broken/strict.json");
+  for (const char* k : {"clip", "track_wall_s", "track_cpu_s"}) a.erase(k), b.erase(k);
+  EXPECT_EQ(a.dump(), b.dump());
+
+  // Changing a parameter set reruns only its tasks.
+  Write(dir / "spec.json", R"({"aerowatch_sweep": 1,
+    "encounters": [{"name": "c", "clips": "clips"}],
+    "param_sets": [{"name": "default"}, {"name": "strict", "set": ["detect.threshold=31"]}]})");
+  const auto r3 = aw::test::RunAerowatch("sweep " + dir / "spec.json" + " --out " + out);
+  EXPECT_EQ(r3.exit_code, 0) << r3.output;
+  EXPECT_NE(r3.output.find("2 skipped"), std::string::npos) << r3.output;
+  EXPECT_EQ(Read(out + "/results/c/good/default.json")["marker"], 1);
+}
+
+TEST(Sweep, BadSpecFailsBeforeAnyWork) {
+  aw::test::TempDir dir("sweep_bad");
+  Write(dir / "spec.json", R"({"aerowatch_sweep": 1, "encounters": [{"name": "m", "count": 2,
+    "model": "missing_model.json"}], "param_sets": [{"name": "d"}]})");
+  const auto r = aw::test::RunAerowatch("sweep " + dir / "spec.json" + " --out " + dir / "out");
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("missing_model.json"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out/results"));
+}
+
+}  // namespace
