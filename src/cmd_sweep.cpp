@@ -34,6 +34,7 @@ struct Opts {
   std::string partition;
   int max_parallel = 0;
   bool wait = false;
+  bool dry_run = false;
   std::string collect;
   std::vector<std::string> share_args;
 };
@@ -245,6 +246,13 @@ int RunSweep(const Opts& o) {
     throw aw::Error(aw::ExitCode::kUsage, "sweep: SPEC.json and --out DIR are required");
   if (o.jobs < 1) throw aw::Error(aw::ExitCode::kUsage, "sweep: --jobs must be at least 1");
   const aw::sweep::Plan plan = aw::sweep::BuildPlan(o.spec, o.out);
+  if (o.dry_run) {
+    const long long total = static_cast<long long>(plan.clips.size() * plan.param_sets.size());
+    std::printf("%zu clips x %zu parameter sets = %lld tasks, %lld to run\n", plan.clips.size(),
+                plan.param_sets.size(), total, PendingTasks(plan));
+    for (const auto& p : plan.param_sets) std::printf("  %s\n", p.name.c_str());
+    return 0;
+  }
   return o.slurm ? RunSlurm(plan, o) : RunLocal(plan, o.jobs);
 }
 
@@ -262,6 +270,8 @@ AW_REGISTER_COMMAND(75, [](CLI::App& app) {
   sub->add_option("--max-parallel", opts->max_parallel, "Slurm: array tasks running at once")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--wait", opts->wait, "Slurm: wait for the array to end, then collect");
+  sub->add_flag("--dry-run", opts->dry_run,
+                "check the spec, write DIR/plan.json, print the task count; run nothing");
   sub->add_option("--collect", opts->collect, "merge the results of sweep folder DIR");
   sub->add_option("--run-share", opts->share_args, "(internal) run worker K/M of folder DIR")
       ->expected(2)

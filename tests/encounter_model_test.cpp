@@ -58,13 +58,14 @@ TEST(EncounterModel, ThreatIffTrueMissUnderTheBoundAndClosestApproachInTheClip) 
 TEST(EncounterModel, RendererFindsTheSampledClosestApproach) {
   // The renderer's own closest-approach search (which gt_objects.json reports) agrees with the
   // sampled geometry.
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < 6; ++i) {
     Encounter e = aw::synth::SampleEncounter(DefaultModel(), 9, i);
     e.scenario.ground.size_px = 256;  // the texture does not matter here
     const aw::synth::SceneRenderer r(e.scenario);
     const auto& ca = r.closest_approaches().front();
-    EXPECT_NEAR(ca.range_m, e.miss_m, 0.05 + 1e-3 * e.miss_m) << i;
+    // The renderer searches up to 30 s beyond the clip's ends.
     if (e.cpa_time_s > -25) {
+      EXPECT_NEAR(ca.range_m, e.miss_m, 0.05 + 1e-3 * e.miss_m) << i;
       EXPECT_NEAR(ca.time_s, e.cpa_time_s, 0.02) << i;
     }
     EXPECT_NEAR(r.RangeAt(0, 0.0), e.start_range_m, 1e-3 * e.start_range_m) << i;

@@ -259,6 +259,11 @@ EncounterModel ParseEncounterModel(const nlohmann::json& j, const std::string& s
     m.random_gain_amp = c.D("random_gain_amp", 0, 0.9);
     m.noise_sigma = c.D("noise_sigma", 0, 50);
     m.crf = c.D("crf", 0, 51);
+    m.blur_exposure = c.D("blur_exposure", 0, 1, false, Dist{0.4, 0.4, false});
+    m.blur_samples = static_cast<int>(c.Num("blur_samples", m.blur_samples, 1, 16));
+    m.ground_size_px = static_cast<int>(c.Num("ground_size_px", m.ground_size_px, 256, 8192));
+    if (m.ground_size_px & (m.ground_size_px - 1))
+      c.Fail("ground_size_px", "must be a power of two");
     m.resolutions = c.Pick<std::pair<int, int>>("resolutions", [](In& o) {
       const int w = static_cast<int>(o.Num("width_px", 640, 64, 4096));
       const int h = static_cast<int>(o.Num("height_px", 480, 64, 4096));
@@ -315,6 +320,7 @@ Encounter SampleEncounter(const EncounterModel& m, uint64_t seed, int index) {
   const double random_amp = rng.Draw(m.random_gain_amp);
   const double noise = rng.Draw(m.noise_sigma);
   const int crf = static_cast<int>(std::lround(rng.Draw(m.crf)));
+  const double blur = rng.Draw(m.blur_exposure);
 
   const double half_h = 0.5 * hfov * kDeg;
   const double half_v = std::atan(std::tan(half_h) * res.second / res.first);
@@ -424,7 +430,10 @@ Encounter SampleEncounter(const EncounterModel& m, uint64_t seed, int index) {
                    {"flicker_amp", Round(flicker_amp, 0.0001)},
                    {"flicker_hz", Round(flicker_hz, 0.01)},
                    {"random_amp", Round(random_amp, 0.0001)}};
-  s["imaging"] = {{"noise_sigma", Round(noise, 0.01)}, {"crf", crf}};
+  s["imaging"] = {{"noise_sigma", Round(noise, 0.01)},
+                  {"blur_exposure", Round(blur, 0.001)},
+                  {"blur_samples", m.blur_samples},
+                  {"crf", crf}};
   nlohmann::ordered_json obj;
   obj["id"] = 1;
   obj["model"] = t.model;

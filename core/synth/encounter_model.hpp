@@ -94,6 +94,9 @@ struct EncounterModel {
   Dist shake_deg;  // RMS roll, pitch, yaw jitter (each drawn)
   Dist flicker_amp, flicker_hz, random_gain_amp;
   Dist noise_sigma, crf;
+  Dist blur_exposure;         // ImagingSpec::blur_exposure
+  int blur_samples = 3;       // ImagingSpec::blur_samples
+  int ground_size_px = 1024;  // GroundSpec::size_px (texture setup cost grows with its square)
   Choices<std::pair<int, int>> resolutions;  // width, height
 };
 
