@@ -72,7 +72,7 @@ long long PendingTasks(const aw::sweep::Plan& plan) {
 }
 
 void PrintProgress(const std::string& dir, long long total, long long skipped,
-                   std::chrono::steady_clock::time_point t0, bool final_line) {
+                   std::chrono::steady_clock::time_point t0) {
   long long failed = 0;
   const long long done = aw::sweep::RunProgress(dir, &failed);
   const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -82,8 +82,8 @@ void PrintProgress(const std::string& dir, long long total, long long skipped,
   if (rate > 0) std::snprintf(eta, sizeof eta, "%.0f s", left / rate);
   std::fprintf(stderr,
                "sweep: %lld/%lld tasks done (%lld skipped, %lld failed), %.2f tasks/min, "
-               "%s left%s",
-               skipped + done, total, skipped, failed, rate * 60, eta, final_line ? "\n" : "\n");
+               "%s left\n",
+               skipped + done, total, skipped, failed, rate * 60, eta);
 }
 
 void PrintSummary(const nlohmann::ordered_json& s, const std::string& dir) {
@@ -156,10 +156,10 @@ int RunLocal(const aw::sweep::Plan& plan, int jobs) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     if (std::chrono::steady_clock::now() - last > std::chrono::seconds(10)) {
       last = std::chrono::steady_clock::now();
-      PrintProgress(dir, total, skipped, t0, false);
+      PrintProgress(dir, total, skipped, t0);
     }
   }
-  PrintProgress(dir, total, skipped, t0, true);
+  PrintProgress(dir, total, skipped, t0);
   const auto s = aw::sweep::Collect(dir);
   PrintSummary(s, dir);
   return ExitFor(s);
@@ -219,7 +219,7 @@ int RunSlurm(const aw::sweep::Plan& plan, const Opts& o) {
     std::this_thread::sleep_for(std::chrono::seconds(1));
     if (std::chrono::steady_clock::now() - last > std::chrono::seconds(10)) {
       last = std::chrono::steady_clock::now();
-      PrintProgress(dir, total, 0, t0, false);
+      PrintProgress(dir, total, 0, t0);
     }
   }
   const auto s = aw::sweep::Collect(dir);
