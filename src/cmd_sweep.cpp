@@ -136,14 +136,17 @@ int RunLocal(const aw::sweep::Plan& plan, int jobs) {
         if (pids[static_cast<size_t>(k)] != pid) continue;
         pids[static_cast<size_t>(k)] = 0;
         --running;
-        // A worker killed by a signal or failing outside a task: its clip's remaining tasks are
-        // left for the next run; another worker carries on with the unclaimed clips.
+        // A worker killed by a signal or failing outside a task: the task it was running is
+        // recorded as failed, its clips are released, and a new worker carries on.
         const bool crashed = !WIFEXITED(status) || WEXITSTATUS(status) > 100;
         if (crashed) {
-          std::fprintf(
-              stderr, "sweep: worker %d stopped abnormally (%s %d; see %s/logs/worker_%d.log)\n", k,
-              WIFSIGNALED(status) ? "signal" : "exit",
-              WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status), dir.c_str(), k);
+          const std::string how = WIFSIGNALED(status)
+                                      ? "signal " + std::to_string(WTERMSIG(status))
+                                      : "exit " + std::to_string(WEXITSTATUS(status));
+          const std::string task = aw::sweep::RecordDeadWorker(dir, pid, how);
+          std::fprintf(stderr, "sweep: worker %d died (%s; see %s/logs/worker_%d.log)%s%s\n", k,
+                       how.c_str(), dir.c_str(), k, task.empty() ? "" : "; failed task ",
+                       task.c_str());
           if (restarts < static_cast<int>(plan.clips.size())) {
             ++restarts;
             pids[static_cast<size_t>(k)] = SpawnWorker(exe, dir, k, m);

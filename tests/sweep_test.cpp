@@ -2,6 +2,7 @@
 // expansion and spec checks, and the CLI's failed-task, skip and retry behaviour.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -239,7 +240,7 @@ TEST(Sweep, FailedTaskIsReportedRerunSkipsFinishedAndRetriesFailed) {
   // The same clip scores the same under both folder names (tasks are deterministic).
   json a = Read(out + "/results/c/good/strict.json"),
        b = Read(out + "/results/c/broken/strict.json");
-  for (const char* k : {"clip", "track_wall_s", "track_cpu_s"}) a.erase(k), b.erase(k);
+  for (const char* k : {"clip", "track_wall_s", "track_cpu_s", "run"}) a.erase(k), b.erase(k);
   EXPECT_EQ(a.dump(), b.dump());
 
   // Changing a parameter set reruns only its tasks.
@@ -250,6 +251,47 @@ TEST(Sweep, FailedTaskIsReportedRerunSkipsFinishedAndRetriesFailed) {
   EXPECT_EQ(r3.exit_code, 0) << r3.output;
   EXPECT_NE(r3.output.find("2 skipped"), std::string::npos) << r3.output;
   EXPECT_EQ(Read(out + "/results/c/good/default.json")["marker"], 1);
+}
+
+TEST(Sweep, DeadWorkerLosesOnlyTheTaskItWasRunning) {
+  aw::test::TempDir dir("sweep_dead");
+  aw::test::RenderBundledScenario("approach_with_crossing", dir / "clips/good", 320, 240, 12);
+  Write(dir / "spec.json", R"({"aerowatch_sweep": 1,
+    "encounters": [{"name": "c", "clips": "clips"}],
+    "param_sets": [{"name": "a"}, {"name": "b", "set": ["detect.threshold=30"]}]})");
+  const std::string out = dir / "out";
+  const aw::sweep::Plan plan = aw::sweep::BuildPlan(dir / "spec.json", out);
+  aw::sweep::BeginRun(out);
+  // A worker (pid 999999 on this host) claimed the clip and died while running task (clip, a).
+  char host[256] = {0};
+  gethostname(host, sizeof host - 1);
+  const std::string run = [&] {
+    std::string s;
+    std::ifstream(out + "/run_id") >> s;
+    return s;
+  }();
+  const std::string claim = out + "/claims/" + run + "/c_good";
+  Write(claim, std::string(host) + " 999999\n");
+  json cur = {{"path", plan.ResultPath(0, 0)},
+              {"clip", "c/good"},
+              {"param_set", "a"},
+              {"params_hash", plan.param_sets[0].hash},
+              {"claim", claim}};
+  Write(out + "/logs/progress/" + host + "-999999.current", cur.dump());
+  EXPECT_EQ(aw::sweep::RecordDeadWorker(out, 999999, "signal 9"), plan.ResultPath(0, 0));
+  const json failed = Read(plan.ResultPath(0, 0));
+  EXPECT_EQ(failed["status"], "failed");
+  EXPECT_NE(failed["error"].get<std::string>().find("signal 9"), std::string::npos);
+  EXPECT_FALSE(fs::exists(claim));  // released
+  // A new worker in the same run finishes the clip's other task and does not retry the one
+  // its predecessor died on; the next run retries it.
+  EXPECT_EQ(aw::sweep::RunShare(out, 0, 1), 0);
+  EXPECT_EQ(Read(plan.ResultPath(0, 1))["status"], "ok");
+  EXPECT_EQ(Read(plan.ResultPath(0, 0))["status"], "failed");
+  EXPECT_EQ(aw::sweep::RunProgress(out), 1);
+  aw::sweep::BeginRun(out);
+  EXPECT_EQ(aw::sweep::RunShare(out, 0, 1), 0);
+  EXPECT_EQ(Read(plan.ResultPath(0, 0))["status"], "ok");
 }
 
 TEST(Sweep, BadSpecFailsBeforeAnyWork) {

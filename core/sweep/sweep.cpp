@@ -444,7 +444,7 @@ ojson ScoreTracks(const std::string& gt_dir, const std::vector<MotRow>& tracks,
   return r;
 }
 
-bool RunTask(const Plan& plan, size_t clip, size_t pset) {
+bool RunTask(const Plan& plan, size_t clip, size_t pset, const std::string& run_id) {
   const ClipEntry& c = plan.clips[clip];
   const ParamSetEntry& s = plan.param_sets[pset];
   ojson r;
@@ -487,6 +487,7 @@ bool RunTask(const Plan& plan, size_t clip, size_t pset) {
                  1e3) /
       1e3;
   r["track_cpu_s"] = std::round((ProcessCpuS() - c0) * 1e3) / 1e3;
+  if (!run_id.empty()) r["run"] = run_id;
   if (render_wall_s > 0) {  // this task rendered the clip (timed apart from tracking)
     r["render_wall_s"] = std::round(render_wall_s * 1e3) / 1e3;
     r["render_cpu_s"] = std::round(render_cpu_s * 1e3) / 1e3;
@@ -525,10 +526,70 @@ long long RunProgress(const std::string& dir, long long* failed) {
   return done;
 }
 
+namespace {
+
+bool FailedInRun(const std::string& result_path, const std::string& run) {
+  std::error_code ec;
+  if (!fs::exists(result_path, ec)) return false;
+  try {
+    const json j = json::parse(ReadFileText(result_path));
+    return j.value("status", "") == "failed" && j.value("run", "") == run;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+std::string ReadRunId(const std::string& dir) {
+  std::string id = ReadFileText(dir + "/run_id");
+  while (!id.empty() && (id.back() == '\n' || id.back() == ' ')) id.pop_back();
+  return id;
+}
+
+}  // namespace
+
+std::string RecordDeadWorker(const std::string& dir, int pid, const std::string& how) {
+  char host[256] = {0};
+  gethostname(host, sizeof host - 1);
+  const std::string base = dir + "/logs/progress/" + std::string(host) + "-" + std::to_string(pid);
+  const std::string run = ReadRunId(dir);
+  std::string path;
+  std::error_code ec;
+  if (fs::exists(base + ".current", ec)) {
+    try {
+      const json cur = json::parse(ReadFileText(base + ".current"));
+      path = cur.at("path").get<std::string>();
+      ojson r;
+      r["status"] = "failed";
+      r["clip"] = cur.at("clip");
+      r["param_set"] = cur.at("param_set");
+      r["params_hash"] = cur.at("params_hash");
+      r["error"] = "the worker process died during this task (" + how + ")";
+      r["run"] = run;
+      EnsureOutputDir(fs::path(path).parent_path().string());
+      WriteFileAtomic(path, r.dump(1) + "\n");
+      fs::remove(cur.at("claim").get<std::string>(), ec);
+    } catch (const std::exception&) {
+      path.clear();
+    }
+    fs::remove(base + ".current", ec);
+  }
+  // Release every clip this worker claimed (the claim file names host and pid).
+  const std::string me = std::string(host) + " " + std::to_string(pid) + "\n";
+  for (const auto& e : fs::directory_iterator(dir + "/claims/" + run, ec)) {
+    std::string who;
+    try {
+      who = ReadFileText(e.path().string());
+    } catch (const std::exception&) {
+      continue;
+    }
+    if (who == me) fs::remove(e.path(), ec);
+  }
+  return path;
+}
+
 int RunShare(const std::string& dir, int share, int shares) {
   const Plan plan = LoadPlan(dir);
-  std::string run_id = ReadFileText(dir + "/run_id");
-  while (!run_id.empty() && (run_id.back() == '\n' || run_id.back() == ' ')) run_id.pop_back();
+  const std::string run_id = ReadRunId(dir);
   const std::string claims = dir + "/claims/" + run_id;
   EnsureOutputDir(claims);
   EnsureOutputDir(dir + "/logs/progress");
@@ -536,6 +597,8 @@ int RunShare(const std::string& dir, int share, int shares) {
   gethostname(host, sizeof host - 1);
   const std::string counter =
       dir + "/logs/progress/" + std::string(host) + "-" + std::to_string(getpid()) + ".txt";
+  const std::string current =
+      dir + "/logs/progress/" + std::string(host) + "-" + std::to_string(getpid()) + ".current";
   const size_t n = plan.clips.size();
   long long done = 0, failed = 0;
   const size_t start =
@@ -544,7 +607,7 @@ int RunShare(const std::string& dir, int share, int shares) {
     const size_t ci = (start + j) % n;
     std::vector<size_t> todo;
     for (size_t p = 0; p < plan.param_sets.size(); ++p)
-      if (!TaskDone(plan, ci, p)) todo.push_back(p);
+      if (!TaskDone(plan, ci, p) && !FailedInRun(plan.ResultPath(ci, p), run_id)) todo.push_back(p);
     if (todo.empty()) continue;
     const std::string claim = claims + "/" + SafeName(plan.clips[ci].key);
     const int fd = ::open(claim.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
@@ -554,7 +617,15 @@ int RunShare(const std::string& dir, int share, int shares) {
     }
     ::close(fd);
     for (size_t p : todo) {
-      const bool ok = RunTask(plan, ci, p);
+      if (FailedInRun(plan.ResultPath(ci, p), run_id)) continue;  // its worker died on it
+      ojson cur;
+      cur["path"] = plan.ResultPath(ci, p);
+      cur["clip"] = plan.clips[ci].key;
+      cur["param_set"] = plan.param_sets[p].name;
+      cur["params_hash"] = plan.param_sets[p].hash;
+      cur["claim"] = claim;
+      WriteFileAtomic(current, cur.dump() + "\n");
+      const bool ok = RunTask(plan, ci, p, run_id);
       ++done;
       failed += !ok;
       if (!ok)
@@ -563,6 +634,8 @@ int RunShare(const std::string& dir, int share, int shares) {
       WriteFileAtomic(counter, std::to_string(done) + " " + std::to_string(failed) + "\n");
     }
   }
+  std::error_code ec;
+  fs::remove(current, ec);
   return static_cast<int>(failed);
 }
 

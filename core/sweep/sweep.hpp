@@ -61,8 +61,15 @@ void EnsureClip(const ClipEntry& clip);
 
 // Runs one task and writes its result file (atomically). A task error (bad clip, failing
 // pipeline) becomes a result with status "failed" and the error text; it does not throw.
-// Returns true when the task succeeded.
-bool RunTask(const Plan& plan, size_t clip, size_t pset);
+// Returns true when the task succeeded. run_id (the current run) goes into the result as "run".
+bool RunTask(const Plan& plan, size_t clip, size_t pset, const std::string& run_id = "");
+
+// The task a worker process (pid, on this host) is running, as it recorded it before starting
+// (DIR/logs/progress/HOST-PID.current): after the worker died, RecordDeadWorker writes that task a
+// failed result naming the signal or exit code (the worker's in-run retries skip it) and
+// releases the worker's clip claims so another worker finishes their other tasks. Returns the
+// task's result path, "" when the worker was between tasks.
+std::string RecordDeadWorker(const std::string& dir, int pid, const std::string& how);
 
 // The scored part of a task's result from the tracker's output (tracks.csv rows, events) on a
 // clip of `frames` frames at `fps`; split out so tests can score hand-made cases. gt_dir holds
