@@ -4,6 +4,7 @@
 set -euo pipefail
 
 packages=(
+  slurm-wlm munge  # tests/slurm_test.cpp stands up a one-node cluster
   build-essential cmake ninja-build pkg-config git clang clang-format libclang-rt-14-dev
   libopencv-dev libeigen3-dev
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev ffmpeg
@@ -11,7 +12,6 @@ packages=(
   libcli11-dev nlohmann-json3-dev libspdlog-dev libstb-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   xvfb xauth
-  slurm-wlm munge
 )
 
 missing=()
