@@ -209,6 +209,7 @@ ojson PlanJson(const Plan& p) {
     o["dir"] = c.dir;
     o["video"] = c.video;
     o["sampled"] = c.sampled;
+    o["cost"] = c.cost;
     if (c.sampled) {
       o["model"] = c.model;
       o["seed"] = c.seed;
@@ -269,6 +270,7 @@ Plan BuildPlan(const std::string& spec_path, const std::string& out_dir) {
       const synth::EncounterModel m = synth::LoadEncounterModel(model);  // checked now
       const uint64_t seed = e.value("seed", 1ull);
       for (int k = 0; k < e["count"].get<int>(); ++k) {
+        const synth::Scenario sc = synth::SampleEncounter(m, seed, k).scenario;
         char name[32];
         std::snprintf(name, sizeof name, "enc_%04d", k);
         ClipEntry c;
@@ -279,9 +281,9 @@ Plan BuildPlan(const std::string& spec_path, const std::string& out_dir) {
         c.model = model;
         c.seed = seed;
         c.index = k;
+        c.cost = double(sc.frame_count()) * sc.width_px * sc.height_px;
         plan.clips.push_back(c);
       }
-      (void)m;
     } else {
       if (e.contains("model") || e.contains("seed"))
         Bad(where, "'model' and 'seed' go with 'count', not 'clips'");
@@ -302,6 +304,15 @@ Plan BuildPlan(const std::string& spec_path, const std::string& out_dir) {
         c.key = set + "/" + SafeName(fs::path(d).filename().string());
         c.dir = d;
         c.video = FindVideo(d);
+        if (fs::exists(d + "/info.json")) {
+          try {
+            const json info = json::parse(ReadFileText(d + "/info.json"));
+            c.cost =
+                info.value("frames", 0.0) * info.value("width", 0.0) * info.value("height", 0.0);
+          } catch (const std::exception&) {
+            c.cost = 0;  // unknown
+          }
+        }
         plan.clips.push_back(c);
       }
     }
@@ -340,6 +351,7 @@ Plan LoadPlan(const std::string& out_dir) {
       e.dir = c.at("dir").get<std::string>();
       e.video = c.at("video").get<std::string>();
       e.sampled = c.at("sampled").get<bool>();
+      e.cost = c.value("cost", 0.0);
       if (e.sampled) {
         e.model = c.at("model").get<std::string>();
         e.seed = c.at("seed").get<uint64_t>();
@@ -601,10 +613,13 @@ int RunShare(const std::string& dir, int share, int shares) {
       dir + "/logs/progress/" + std::string(host) + "-" + std::to_string(getpid()) + ".current";
   const size_t n = plan.clips.size();
   long long done = 0, failed = 0;
-  const size_t start =
-      shares > 0 ? n * static_cast<size_t>(share) / static_cast<size_t>(shares) : 0;
-  for (size_t j = 0; j < n; ++j) {
-    const size_t ci = (start + j) % n;
+  std::fprintf(stderr, "sweep: worker %d/%d (pid %d on %s), run %s\n", share, shares,
+               static_cast<int>(getpid()), host, run_id.c_str());
+  std::vector<size_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return plan.clips[a].cost > plan.clips[b].cost; });
+  for (const size_t ci : order) {
     std::vector<size_t> todo;
     for (size_t p = 0; p < plan.param_sets.size(); ++p)
       if (!TaskDone(plan, ci, p) && !FailedInRun(plan.ResultPath(ci, p), run_id)) todo.push_back(p);

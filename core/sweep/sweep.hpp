@@ -31,6 +31,9 @@ struct ClipEntry {
   std::string model;  // sampled: encounter model file
   uint64_t seed = 0;  // sampled: the set's seed
   int index = 0;      // sampled: the encounter's index
+  // Expected work (frames x pixels; 0 when unknown): workers take the costliest clips first so
+  // that the last clips, running while other workers idle, are the short ones.
+  double cost = 0;
 };
 
 struct ParamSetEntry {
@@ -80,9 +83,9 @@ std::string RecordDeadWorker(const std::string& dir, int pid, const std::string&
 nlohmann::ordered_json ScoreTracks(const std::string& gt_dir, const std::vector<MotRow>& tracks,
                                    const EventsFile& events, long long frames, double fps);
 
-// Worker `share` of `shares` (0-based): takes clips not yet claimed in the current run (claim
-// files under DIR/claims/RUN, RUN from DIR/run_id), starting at its own share of the list, and
-// runs their unfinished tasks. Returns the number of failed tasks.
+// Worker `share` of `shares` (0-based, for its log): takes clips not yet claimed in the current
+// run (claim files under DIR/claims/RUN, RUN from DIR/run_id), costliest first, and runs their
+// unfinished tasks. Returns the number of failed tasks.
 int RunShare(const std::string& dir, int share, int shares);
 
 // Starts a new run: a fresh run id (DIR/run_id), no claims, zeroed progress counters.
