@@ -14,11 +14,11 @@
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
 #include "core/eval/detect_eval.hpp"
+#include "core/pipeline/apply_support.hpp"
 #include "core/pipeline/batch.hpp"
-#include "core/support/apply_support.hpp"
+#include "core/run/track_run.hpp"
 #include "core/support/temporal_support.hpp"
 #include "core/synth/synth_clip.hpp"
-#include "core/track/track_run.hpp"
 #include "core/video/video_source.hpp"
 #include "src/command.hpp"
 

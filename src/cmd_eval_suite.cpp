@@ -33,7 +33,7 @@
 #include "core/params/params_io.hpp"
 #include "core/params/presets.hpp"
 #include "core/pipeline/detect_io.hpp"
-#include "core/track/track_run.hpp"
+#include "core/run/track_run.hpp"
 #include "src/command.hpp"
 
 namespace {

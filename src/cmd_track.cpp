@@ -1,5 +1,5 @@
 // `aerowatch track VIDEO --out DIR`: detection and tracking (paper §II-III) with the approach
-// warning; writes DIR/tracks.csv, DIR/events.json, DIR/frames.csv (core/track/track_run.hpp).
+// warning; writes DIR/tracks.csv, DIR/events.json, DIR/frames.csv (core/run/track_run.hpp).
 // With --from-detect DETECT_DIR the detection stage is not rerun: the tracker reads that
 // folder's frames.csv (estimated homographies) and detections.csv. support.* (temporal support)
 // applies to a folder whose detections.csv is the detection stage's raw list; a folder whose
@@ -12,8 +12,8 @@
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
-#include "core/support/apply_support.hpp"
-#include "core/track/track_run.hpp"
+#include "core/pipeline/apply_support.hpp"
+#include "core/run/track_run.hpp"
 #include "src/command.hpp"
 
 namespace {

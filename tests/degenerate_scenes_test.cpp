@@ -23,9 +23,9 @@
 #include "core/common/fs_util.hpp"
 #include "core/params/params.hpp"
 #include "core/pipeline/detect_io.hpp"
+#include "core/run/track_run.hpp"
 #include "core/synth/renderer.hpp"
 #include "core/synth/scenario.hpp"
-#include "core/track/track_run.hpp"
 #include "tests/test_support.hpp"
 
 namespace aw {

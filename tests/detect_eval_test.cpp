@@ -11,10 +11,10 @@
 #include "core/common/fs_util.hpp"
 #include "core/eval/clip_truth.hpp"
 #include "core/eval/detect_eval.hpp"
-#include "core/eval/mot_io.hpp"
 #include "core/homography/homography.hpp"
+#include "core/io/mot_io.hpp"
 #include "core/pipeline/detect_io.hpp"
-#include "core/track/track_run.hpp"
+#include "core/run/track_run.hpp"
 #include "tests/test_support.hpp"
 
 namespace aw {

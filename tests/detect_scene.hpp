@@ -10,7 +10,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/pipeline/frame_result.hpp"
+#include "core/types/frame_result.hpp"
 
 namespace aw::test {
 

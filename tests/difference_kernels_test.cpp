@@ -14,7 +14,7 @@
 
 #include "core/detect/detect_params.hpp"
 #include "core/detect/difference.hpp"
-#include "core/pipeline/image_pool.hpp"
+#include "core/types/image_pool.hpp"
 
 namespace {
 

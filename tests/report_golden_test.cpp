@@ -15,8 +15,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/run/track_run.hpp"
 #include "core/track/track_frame.hpp"
-#include "core/track/track_run.hpp"
 #include "tests/golden_support.hpp"
 #include "tests/test_support.hpp"
 #include "ui/osmesa_target.hpp"

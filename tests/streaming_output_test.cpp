@@ -21,7 +21,7 @@
 #include "core/common/fs_util.hpp"
 #include "core/params/params.hpp"
 #include "core/pipeline/detect_io.hpp"
-#include "core/track/track_run.hpp"
+#include "core/run/track_run.hpp"
 #include "core/video/video_source.hpp"
 #include "tests/test_support.hpp"
 

@@ -12,7 +12,7 @@
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
-#include "core/eval/mot_io.hpp"
+#include "core/io/mot_io.hpp"
 #include "core/synth/ground_texture.hpp"
 #include "core/synth/renderer.hpp"
 #include "core/synth/scenario.hpp"

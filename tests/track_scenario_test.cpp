@@ -21,7 +21,7 @@
 #include "core/common/fs_util.hpp"
 #include "core/eval/track_eval.hpp"
 #include "core/params/params_io.hpp"
-#include "core/track/track_run.hpp"
+#include "core/run/track_run.hpp"
 #include "test_support.hpp"
 
 namespace aw {

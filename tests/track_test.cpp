@@ -13,11 +13,11 @@
 #include <string>
 #include <tuple>
 
+#include "core/run/track_run.hpp"
 #include "core/track/assignment.hpp"
 #include "core/track/hypothesis.hpp"
 #include "core/track/kalman_box.hpp"
 #include "core/track/looming.hpp"
-#include "core/track/track_run.hpp"
 #include "core/track/tracker.hpp"
 
 namespace aw {

@@ -10,7 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/params/params.hpp"
-#include "core/track/track_run.hpp"
+#include "core/run/track_run.hpp"
 #include "core/video/video_writer.hpp"
 #include "tests/test_support.hpp"
 #include "ui/frame_source.hpp"

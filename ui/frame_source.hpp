@@ -10,9 +10,9 @@
 
 #include "core/params/params.hpp"
 #include "core/pipeline/batch.hpp"
-#include "core/pipeline/frame_result.hpp"
+#include "core/run/track_run.hpp"
 #include "core/track/track_frame.hpp"
-#include "core/track/track_run.hpp"
+#include "core/types/frame_result.hpp"
 
 namespace aw::ui {
 
@@ -46,7 +46,7 @@ struct TrackSummary {
   std::vector<std::pair<int, float>> probability;  // (frame, probability) per frame alive
 };
 
-// What `aerowatch track` writes, as recorded by a finished whole-clip pass (core/track/track_run:
+// What `aerowatch track` writes, as recorded by a finished whole-clip pass (core/run/track_run:
 // WriteTrackOutputs(dir, frames, recorder) writes tracks.csv, events.json, frames.csv).
 struct TrackExport {
   std::vector<FrameRow> frames;

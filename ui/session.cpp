@@ -9,7 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.hpp"
-#include "core/pipeline/image_pool.hpp"
+#include "core/types/image_pool.hpp"
 
 namespace aw::ui {
 namespace {

@@ -14,7 +14,7 @@
 #include "core/common/error.hpp"
 #include "core/common/stats.hpp"
 #include "core/pipeline/pipeline.hpp"
-#include "core/track/track_run.hpp"
+#include "core/run/track_run.hpp"
 #include "core/video/video_source.hpp"
 
 namespace aw {

@@ -34,7 +34,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/detect/baseline_params.hpp"
-#include "core/pipeline/frame_result.hpp"
+#include "core/types/frame_result.hpp"
 
 namespace aw {
 

@@ -15,8 +15,8 @@
 #include "core/detect/difference.hpp"
 #include "core/detect/perspective_warp.hpp"
 #include "core/detect/sparse_morphology.hpp"
-#include "core/pipeline/frame_result.hpp"
-#include "core/pipeline/image_pool.hpp"
+#include "core/types/frame_result.hpp"
+#include "core/types/image_pool.hpp"
 
 namespace aw {
 

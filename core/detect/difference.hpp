@@ -11,8 +11,8 @@
 #include <opencv2/core.hpp>
 
 #include "core/detect/detect_params.hpp"
-#include "core/pipeline/frame_result.hpp"
-#include "core/pipeline/image_pool.hpp"
+#include "core/types/frame_result.hpp"
+#include "core/types/image_pool.hpp"
 
 namespace aw {
 

@@ -22,7 +22,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/homography/homography_params.hpp"
-#include "core/pipeline/image_pool.hpp"
+#include "core/types/image_pool.hpp"
 
 namespace aw {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "core/eval/mot_io.hpp"
+#include "core/io/mot_io.hpp"
 
 namespace aw {
 

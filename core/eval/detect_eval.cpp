@@ -11,8 +11,8 @@
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
-#include "core/eval/mot_io.hpp"
 #include "core/homography/homography.hpp"
+#include "core/io/mot_io.hpp"
 #include "core/pipeline/detect_io.hpp"
 
 namespace aw {

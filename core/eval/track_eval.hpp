@@ -13,7 +13,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/eval/mot_io.hpp"
+#include "core/io/mot_io.hpp"
 
 namespace aw {
 

@@ -14,7 +14,7 @@
 
 #include "core/features/feature_params.hpp"
 #include "core/features/lk_pyramid.hpp"
-#include "core/pipeline/frame_result.hpp"
+#include "core/types/frame_result.hpp"
 
 namespace aw {
 

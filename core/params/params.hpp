@@ -11,9 +11,9 @@
 #include "core/detect/detect_params.hpp"
 #include "core/features/feature_params.hpp"
 #include "core/homography/homography_params.hpp"
-#include "core/params/param_desc.hpp"
+#include "core/params/track_params.hpp"
 #include "core/support/support_params.hpp"
-#include "core/track/track_params.hpp"
+#include "core/types/param_desc.hpp"
 #include "core/video/video_params.hpp"
 
 namespace aw {

@@ -26,7 +26,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/pipeline/frame_result.hpp"
+#include "core/types/frame_result.hpp"
 
 namespace aw {
 

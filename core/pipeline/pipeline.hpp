@@ -1,4 +1,4 @@
-// The frame-local pipeline of /work/shared/design/pipeline.md:
+// The frame-local pipeline (docs/method.md, "Structure"):
 //
 //   frame stage     (features, flow, homography, and the    params: features.*, homography.*,
 //                    base frame of the temporal baseline)           baseline.*
@@ -31,7 +31,7 @@
 #include "core/homography/homography.hpp"
 #include "core/homography/photometric_refine.hpp"
 #include "core/params/params.hpp"
-#include "core/pipeline/frame_result.hpp"
+#include "core/types/frame_result.hpp"
 
 namespace aw {
 

@@ -28,9 +28,9 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/detect/detection.hpp"
-#include "core/pipeline/frame_result.hpp"
 #include "core/support/support_params.hpp"
+#include "core/types/detection.hpp"
+#include "core/types/frame_result.hpp"
 
 namespace aw {
 

@@ -8,7 +8,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "core/eval/mot_io.hpp"
+#include "core/io/mot_io.hpp"
 #include "core/synth/camera.hpp"
 #include "core/synth/scenario.hpp"
 

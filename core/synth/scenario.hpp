@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/eval/mot_io.hpp"
+#include "core/io/mot_io.hpp"
 
 namespace aw::synth {
 

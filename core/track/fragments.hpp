@@ -24,7 +24,7 @@
 
 #include <vector>
 
-#include "core/detect/detection.hpp"
+#include "core/types/detection.hpp"
 
 namespace aw {
 

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "core/track/track_params.hpp"
+#include "core/params/track_params.hpp"
 
 namespace aw {
 

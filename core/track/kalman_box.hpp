@@ -7,7 +7,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "core/track/track_params.hpp"
+#include "core/params/track_params.hpp"
 
 namespace aw {
 

@@ -1,7 +1,7 @@
 // Multiple-target tracker (paper §III): association (MTIM), hypotheses (eqs. 7-8), a Kalman
 // filter per track (eqs. 9-10), and beyond the paper camera-motion compensation, gated optimal
 // assignment, a lifecycle, looming / time to collision and the warning decision. Which parts
-// run is chosen by Params (see core/track/track_params.hpp).
+// run is chosen by Params (see core/params/track_params.hpp).
 //
 // The tracker is a plain value: copy it to checkpoint, assign the copy back to restore (the
 // GUI replays tracking from a checkpoint when a track.* slider moves).
@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "core/detect/detection.hpp"
 #include "core/params/params.hpp"
 #include "core/track/kalman_box.hpp"
 #include "core/track/looming.hpp"
 #include "core/track/track_frame.hpp"
+#include "core/types/detection.hpp"
 
 namespace aw {
 

@@ -7,7 +7,7 @@
 #include <string_view>
 
 #include "core/common/error.hpp"
-#include "core/eval/mot_io.hpp"
+#include "core/io/mot_io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -1,4 +1,4 @@
-#include "core/eval/mot_io.hpp"
+#include "core/io/mot_io.hpp"
 
 #include <cmath>
 #include <cstdio>

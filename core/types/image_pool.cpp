@@ -1,4 +1,4 @@
-#include "core/pipeline/image_pool.hpp"
+#include "core/types/image_pool.hpp"
 
 namespace aw {
 

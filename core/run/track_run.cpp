@@ -1,4 +1,4 @@
-#include "core/track/track_run.hpp"
+#include "core/run/track_run.hpp"
 
 #include <chrono>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "core/support/apply_support.hpp"
+#include "core/pipeline/apply_support.hpp"
 
 #include "core/support/temporal_support.hpp"
 

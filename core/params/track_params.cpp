@@ -1,4 +1,4 @@
-#include "core/track/track_params.hpp"
+#include "core/params/track_params.hpp"
 
 namespace aw {
 

@@ -27,7 +27,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/detect/detection.hpp"
+#include "core/types/detection.hpp"
 
 namespace aw {
 

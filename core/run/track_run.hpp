@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "core/eval/mot_io.hpp"
 #include "core/eval/track_eval.hpp"
+#include "core/io/mot_io.hpp"
 #include "core/pipeline/batch.hpp"
 #include "core/track/tracker.hpp"
 

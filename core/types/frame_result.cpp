@@ -1,4 +1,4 @@
-#include "core/pipeline/frame_result.hpp"
+#include "core/types/frame_result.hpp"
 
 namespace aw {
 
