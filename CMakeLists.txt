@@ -41,6 +41,11 @@ add_subdirectory(core)
 add_subdirectory(ui)
 add_subdirectory(src)
 
+# Assets are found at run time (core/common/assets.hpp); in the build folder through a link at
+# share/aerowatch/assets beside the executables.
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/aerowatch)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/assets ${PROJECT_BINARY_DIR}/share/aerowatch/assets SYMBOLIC)
+
 if(AW_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -3,8 +3,6 @@
 file(GLOB AW_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(aerowatch main.cpp command.cpp ${AW_CLI_SOURCES})
 target_link_libraries(aerowatch PRIVATE aerowatch_core aerowatch_ui_osmesa CLI11::CLI11 aw_warnings)
-set_source_files_properties(cmd_eval_suite.cpp cmd_bench.cpp cmd_eval_detect.cpp
-  PROPERTIES COMPILE_DEFINITIONS AW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(aerowatch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 # aerowatch-gui: the window (GLFW + libGL), exec'd by `aerowatch gui` from beside aerowatch.

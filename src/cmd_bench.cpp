@@ -22,6 +22,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/bench/bench_runner.hpp"
+#include "core/common/assets.hpp"
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
 #include "core/synth/scenario.hpp"
@@ -97,7 +98,7 @@ int Run(const Opts& o) {
   bo.textbook = !o.no_textbook;
   std::vector<std::string> videos = o.videos;
   if (videos.empty()) {
-    const std::string scen = std::string(AW_SOURCE_DIR) + "/assets/scenarios/";
+    const std::string scen = aw::AssetsDir() + "/scenarios/";
     videos.push_back(EnsureClip(scen + "approach_with_crossing.json", 640, 480, o.frames));
     videos.push_back(EnsureClip(scen + "turning_approach_720p.json", 1280, 720, o.frames));
     videos.push_back(EnsureClip(scen + "turning_approach_720p.json", 1920, 1080, o.frames));

@@ -3,7 +3,7 @@
 // pair.
 // `aerowatch eval-detect --suite [--out DIR] [--scenario NAME...] [--no-real]`: renders (or
 // reuses) every bundled scenario of assets/scenarios and takes every real clip of
-// ../shared/clips/real, runs detection with the adaptive and with the fixed threshold (same
+// clips/real of the assets, runs detection with the adaptive and with the fixed threshold (same
 // features and homography; only the detection stage differs), scores both and prints one table
 // (also OUT/table.md, OUT/eval.json; per run OUT/detect/<clip>/<mode>/eval_frames.csv). Both
 // modes are scored after the temporal-support stage (support.*; off by default).
@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/common/assets.hpp"
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
 #include "core/eval/detect_eval.hpp"
@@ -37,7 +38,7 @@ struct Opts {
   std::string out = "eval-detect-suite";
   std::vector<std::string> only;
   bool no_real = false;
-  std::string real_dir = std::string(AW_SOURCE_DIR) + "/../shared/clips/real";
+  std::string real_dir;  // "" = clips/real of the assets
   int max_frames = 0;
   std::string apply_support;
   aw::cli::ParamsOptions params;
@@ -199,7 +200,7 @@ int RunSuite(const Opts& o) {
     std::string name, video, gt_dir;
   };
   std::vector<Clip> clips;
-  const std::string scen_dir = std::string(AW_SOURCE_DIR) + "/assets/scenarios";
+  const std::string scen_dir = aw::AssetsDir() + "/scenarios";
   std::vector<fs::path> scenarios;
   std::error_code ec;
   if (fs::is_directory(scen_dir, ec))
@@ -228,9 +229,10 @@ int RunSuite(const Opts& o) {
     }
     clips.push_back({name, dir + "/clip.mp4", dir});
   }
-  if (!o.no_real && fs::is_directory(o.real_dir, ec)) {
+  const std::string real_dir = o.real_dir.empty() ? aw::AssetsDir() + "/clips/real" : o.real_dir;
+  if (!o.no_real && fs::is_directory(real_dir, ec)) {
     std::vector<fs::path> dirs;
-    for (const auto& e : fs::directory_iterator(o.real_dir))
+    for (const auto& e : fs::directory_iterator(real_dir))
       if (fs::exists(e.path() / "clip.mp4") && fs::exists(e.path() / "gt.csv"))
         dirs.push_back(e.path());
     std::sort(dirs.begin(), dirs.end());
@@ -363,8 +365,8 @@ AW_REGISTER_COMMAND(35, [](CLI::App& app) {
                   "--suite: only these scenario or real clip names ('real' = all real clips)")
       ->take_all();
   sub->add_flag("--no-real", opts->no_real, "--suite: skip the real clips");
-  sub->add_option("--real-dir", opts->real_dir, "--suite: folder of real clips")
-      ->capture_default_str();
+  sub->add_option("--real-dir", opts->real_dir,
+                  "--suite: folder of real clips (default: clips/real of the assets)");
   sub->add_option("--frames", opts->max_frames,
                   "--suite: render and detect only the first N frames of each clip")
       ->check(CLI::NonNegativeNumber);

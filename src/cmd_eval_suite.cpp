@@ -27,6 +27,7 @@
 #include <optional>
 #include <utility>
 
+#include "core/common/assets.hpp"
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
 #include "core/eval/suite.hpp"
@@ -218,11 +219,12 @@ int Run(const Opts& o) {
     }
   }
   if (o.real) {
-    const std::string real = std::string(AW_SOURCE_DIR) + "/../shared/clips/real";
+    const std::string real = aw::AssetsDir() + "/clips/real";
+    if (!fs::is_directory(real))
+      throw aw::Error(aw::ExitCode::kInputError, "--real: no folder " + real);
     std::vector<fs::path> dirs;
-    if (fs::is_directory(real))
-      for (const auto& e : fs::directory_iterator(real))
-        if (fs::exists(e.path() / "clip.mp4")) dirs.push_back(e.path());
+    for (const auto& e : fs::directory_iterator(real))
+      if (fs::exists(e.path() / "clip.mp4")) dirs.push_back(e.path());
     std::sort(dirs.begin(), dirs.end());
     for (const fs::path& d : dirs)
       clips.push_back(
@@ -324,7 +326,7 @@ AW_REGISTER_COMMAND(55, [](CLI::App& app) {
   auto* sub = app.add_subcommand(
       "eval-suite", "render every bundled scenario, track it in each configuration, score it");
   sub->add_option("--out", opts->out, "working folder (renders, detections, runs, table.txt)");
-  sub->add_flag("--real", opts->real, "also evaluate the real clips in ../shared/clips/real");
+  sub->add_flag("--real", opts->real, "also evaluate the real clips (clips/real of the assets)");
   sub->add_option("--config", opts->configs,
                   "configurations: paper, beyond, default, or a preset of assets/params by name")
       ->take_all();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "core/common/assets.hpp"
 #include "core/common/error.hpp"
 #include "src/command.hpp"
 
@@ -10,6 +11,11 @@ int main(int argc, char** argv) {
   CLI::App app{"aerowatch: finds approaching aircraft in onboard video and shows why"};
   app.set_version_flag("--version", std::string("aerowatch ") + AW_VERSION);
   app.require_subcommand(1);
+  std::string assets;
+  app.add_option("--assets", assets,
+                 "folder of the bundled clips, params presets and scenarios (before the command; "
+                 "default: $AEROWATCH_ASSETS, else share/aerowatch/assets beside or above the "
+                 "executable's folder)");
 
   auto& registry = aw::cli::Registry();
   std::stable_sort(registry.begin(), registry.end(),
@@ -35,6 +41,10 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : aw::ToInt(aw::ExitCode::kUsage);
   }
   for (const auto& r : runners)
-    if (r.sub->parsed()) return aw::cli::RunReportingErrors(r.run);
+    if (r.sub->parsed())
+      return aw::cli::RunReportingErrors([&] {
+        if (!assets.empty()) aw::SetAssetsDir(assets);
+        return r.run();
+      });
   return aw::ToInt(aw::ExitCode::kUsage);
 }

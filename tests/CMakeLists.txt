@@ -13,7 +13,6 @@ target_link_libraries(aw_test_support PUBLIC aerowatch_core GTest::gtest aw_warn
 set(AW_TEST_PATH_DEFINITIONS
   AW_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   AW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  AW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   AW_BINARY="$<TARGET_FILE:aerowatch>"
   AW_XVFB_RUN="${AW_XVFB_RUN}")
 target_compile_definitions(aw_test_support PRIVATE ${AW_TEST_PATH_DEFINITIONS})

@@ -77,9 +77,7 @@ TEST(EvalSuiteCli, DetectionsAreReusedOnlyForTheParametersThatMadeThem) {
 // events.json, counted: its ground truth does not say which objects approach) and how many of
 // those are on no ground-truth object (clutter), as its eval.json says.
 TEST(EvalSuiteCli, RealClipRowsCountTheirWarnings) {
-  const std::string real = test::SharedDir() + "/clips/real";
-  if (test::SharedDir().empty() || !std::filesystem::is_directory(real))
-    GTEST_SKIP() << "no ../shared";
+  ASSERT_TRUE(std::filesystem::is_directory(test::RealClipsDir())) << test::RealClipsDir();
   test::TempDir dir("eval_suite_real");
   const test::CommandResult r =
       test::RunAerowatch(CrossingOnlySuite(dir) + " --real --config default");

@@ -60,8 +60,8 @@ std::string TestDataDir() {
 std::string SourceDir() {
   return AW_SOURCE_DIR;
 }
-std::string SharedDir() {
-  return AW_SHARED_DIR;
+std::string RealClipsDir() {
+  return SourceDir() + "/assets/clips/real";
 }
 
 void RenderBundledScenario(const std::string& name, const std::string& out_dir, int width_px,

@@ -34,10 +34,10 @@ CommandResult RunShell(const std::string& command);
 // Quotes a string for /bin/sh.
 std::string ShellQuote(const std::string& s);
 
-// tests/ source folder, the repository root, and ../shared (may not exist).
+// tests/ source folder, the repository root, and the real clips (assets/clips/real).
 std::string TestDataDir();
 std::string SourceDir();
-std::string SharedDir();
+std::string RealClipsDir();
 
 // Renders the bundled scenario assets/scenarios/NAME.json at WIDTH_PX x HEIGHT_PX, its first
 // MAX_FRAMES frames, into OUT_DIR (clip.mp4 beside its ground truth, as `aerowatch synth` does).

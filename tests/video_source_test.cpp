@@ -1,6 +1,6 @@
 // VideoSource: frame-exact random access on clips whose frames carry their own index in their
 // pixels, timestamps (VFR, missing fps), sizes, bit depths, image folders, bad inputs, and the
-// real clips in ../shared.
+// real clips (assets/clips/real).
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -674,8 +674,8 @@ uint64_t Hash(const cv::Mat& m) {
 }
 
 TEST(VideoSource, RealClipsCountAndRandomAccessMatchesSequential) {
-  const std::string real = test::SharedDir() + "/clips/real";
-  if (test::SharedDir().empty() || !fs::is_directory(real)) GTEST_SKIP() << "no ../shared";
+  const std::string real = test::RealClipsDir();
+  ASSERT_TRUE(fs::is_directory(real)) << real;
   // Every clip: the frame count. Two clips (two GOP structures; small, so the suite stays fast
   // under sanitizers): their first 160 frames sequentially, then random access into them.
   int clips = 0;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "core/common/assets.hpp"
 #include "core/synth/scenario.hpp"
 #include "core/synth/synth_clip.hpp"
 
@@ -12,7 +13,7 @@ namespace aw {
 namespace fs = std::filesystem;
 
 std::string BundledScenarioDir() {
-  return std::string(AW_SOURCE_DIR) + "/assets/scenarios";
+  return AssetsDir() + "/scenarios";
 }
 
 std::vector<std::string> ListScenarioFiles(const std::string& dir,

@@ -12,7 +12,7 @@
 
 namespace aw {
 
-// assets/scenarios of the source tree this binary was built from.
+// The scenarios folder of the assets (core/common/assets.hpp); Error when there are no assets.
 std::string BundledScenarioDir();
 
 // The *.json scenario files in `dir`, sorted by name; only those whose stem is in `only` when

@@ -3,7 +3,7 @@
 // Ground truth rows: frame,id,x,y,w,h,consider,class,visibility
 // Tracker rows:      frame,id,x,y,w,h,conf,-1,-1,-1
 // frame is 1-based; x, y the top-left corner in pixels (0-based image coordinates); w, h in
-// pixels. Class ids (../shared/clips/README.md): 1 airplane, 2 helicopter, 3 drone, 4 bird,
+// pixels. Class ids (assets/clips/real/README.md): 1 airplane, 2 helicopter, 3 drone, 4 bird,
 // 5 ground vehicle. The writer emits exactly the layout TrackEval's MOTChallenge reader takes.
 #pragma once
 

@@ -1,5 +1,5 @@
-// The bundled parameter presets: assets/params/NAME.json of the source tree this binary was built
-// from, each a partial parameter file applied over the defaults (README, "Presets").
+// The bundled parameter presets: params/NAME.json of the assets folder (core/common/assets.hpp),
+// each a partial parameter file applied over the defaults (README, "Presets").
 #pragma once
 
 #include <string>
@@ -7,7 +7,7 @@
 
 namespace aw {
 
-// The preset folder (assets/params of the source tree).
+// The preset folder (params/ of the assets folder), or "" when no assets folder is found.
 std::string PresetDir();
 
 // The path of bundled preset `name`, or "" when there is none: "default" (the full default set,

@@ -184,7 +184,7 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& source);
 // Reads a scenario file (errors as ParseScenario, plus unreadable file / not JSON).
 Scenario LoadScenario(const std::string& path);
 
-// Class ids of ../shared/clips/README.md for a silhouette model's default class.
+// Class ids of assets/clips/real/README.md for a silhouette model's default class.
 ObjectClass DefaultClassOfModel(const std::string& model);
 
 }  // namespace aw::synth
