@@ -37,14 +37,31 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 
+include(GNUInstallDirs)
 add_subdirectory(core)
 add_subdirectory(ui)
 add_subdirectory(src)
 
-# Assets are found at run time (core/common/assets.hpp); in the build folder through a link at
-# share/aerowatch/assets beside the executables.
+# Assets are found at run time (core/common/assets.hpp): installed under share/aerowatch/assets,
+# and in the build folder through a link at the same place relative to the executables.
 file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/aerowatch)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/assets ${PROJECT_BINARY_DIR}/share/aerowatch/assets SYMBOLIC)
+install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/aerowatch/assets)
+
+# `cpack -G DEB` in the build folder: a Debian package of the two executables and the assets.
+set(CPACK_PACKAGE_NAME aerowatch)
+set(CPACK_PACKAGE_VENDOR "aerowatch")
+set(CPACK_PACKAGE_CONTACT "aerowatch maintainers <aerowatch@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "finds approaching aircraft in on-board video and shows why")
+set(CPACK_PACKAGE_INSTALL_DIRECTORY aerowatch)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_GENERATOR DEB)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+# The shared libraries the executables link (OpenCV, FFmpeg, GLFW, OSMesa, ...) become the
+# package's Depends through dpkg-shlibdeps.
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+include(CPack)
 
 if(AW_BUILD_TESTS)
   enable_testing()

@@ -11,6 +11,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libspdlog-dev libstb-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   xvfb xauth
+  file  # cpack -G DEB (dpkg-shlibdeps lists the Depends)
 )
 
 missing=()

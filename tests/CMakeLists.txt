@@ -19,6 +19,9 @@ target_compile_definitions(aw_test_support PRIVATE ${AW_TEST_PATH_DEFINITIONS})
 set_source_files_properties(bad_inputs_test.cpp endurance_memory_test.cpp gui_window_test.cpp
                             report_cli_test.cpp ui_app_test.cpp
   PROPERTIES COMPILE_DEFINITIONS "${AW_TEST_PATH_DEFINITIONS}")
+# install_test installs this build into a temporary prefix and runs the installed tool.
+set_source_files_properties(install_test.cpp PROPERTIES COMPILE_DEFINITIONS
+  "${AW_TEST_PATH_DEFINITIONS};AW_CMAKE_COMMAND=\"${CMAKE_COMMAND}\";AW_CPACK_COMMAND=\"${CMAKE_CPACK_COMMAND}\";AW_BUILD_DIR=\"${PROJECT_BINARY_DIR}\"")
 
 file(GLOB AW_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${AW_TEST_SOURCES})
