@@ -56,8 +56,9 @@ int Installed::install_exit_ = -1;
 
 TEST_F(Installed, PrefixHoldsTheExecutablesAndTheAssets) {
   EXPECT_TRUE(fs::is_regular_file(prefix_ + "/bin/aerowatch"));
-  if (fs::exists(std::string(AW_BUILD_DIR) + "/aerowatch-gui"))
+  if (fs::exists(std::string(AW_BUILD_DIR) + "/aerowatch-gui")) {
     EXPECT_TRUE(fs::is_regular_file(prefix_ + "/bin/aerowatch-gui"));
+  }
   const std::string assets = prefix_ + "/share/aerowatch/assets";
   for (const char* f : {"params/default.json", "scenarios/crossing_only.json",
                         "clips/default/clip.mp4", "clips/real/README.md",
