@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   xvfb xauth
   chromium  # tests/report_browser_test.cpp opens the report headless
+  file  # cpack -G DEB (dpkg-shlibdeps lists the Depends)
 )
 
 missing=()

@@ -19,7 +19,7 @@
 #include "core/params/params_io.hpp"
 #include "core/params/presets.hpp"
 #include "core/synth/encounter_model.hpp"
-#include "core/track/track_run.hpp"
+#include "core/run/track_run.hpp"
 
 namespace aw::sweep {
 namespace {

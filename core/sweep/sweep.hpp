@@ -17,7 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/eval/mot_io.hpp"
+#include "core/io/mot_io.hpp"
 #include "core/eval/track_eval.hpp"
 #include "core/params/params.hpp"
 

@@ -46,7 +46,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/detect/detection.hpp"
+#include "core/types/detection.hpp"
 #include "core/tbd/small_target_filter.hpp"
 #include "core/tbd/tbd_params.hpp"
 
