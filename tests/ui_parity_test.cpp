@@ -167,11 +167,8 @@ TEST(UiParity, AThresholdChangedAndSetBackInTheRunningToolExportsTheDefaultsTrac
 }
 
 TEST(UiParity, RandomChangesSeeksAndWaitsOnARealClipEndWithTracksExport) {
-  // ../shared beside the source tree, or AW_REAL_CLIPS_DIR (a worktree elsewhere).
-  std::string real = test::SharedDir() + "/clips/real/V_HELICOPTER_007/clip.mp4";
-  if (const char* env = std::getenv("AW_REAL_CLIPS_DIR"); !fs::exists(real) && env != nullptr)
-    real = std::string(env) + "/V_HELICOPTER_007/clip.mp4";
-  if (!fs::exists(real)) GTEST_SKIP() << real << " is not here";
+  const std::string real = test::RealClipsDir() + "/V_HELICOPTER_007/clip.mp4";
+  ASSERT_TRUE(fs::exists(real)) << real;
   test::TempDir dir("ui_parity_real");
   const std::string clip = ClipPrefix(real, dir / "heli120.mkv", 120);
   for (unsigned seed : {21u, 22u}) ExpectScriptedExportEqualsTrack(clip, 120, seed, 4);
