@@ -31,7 +31,8 @@ int Run(const Opts& o) {
                         {"fps_assumed", v.fps_assumed},
                         {"bit_depth", v.bit_depth},
                         {"pixel_format", v.pixel_format},
-                        {"truncated", v.truncated}};
+                        {"truncated", v.truncated},
+                        {"lost_frames", v.lost_frames}};
     if (images) {
       j["first_number"] = v.first_number;
       j["missing_numbers"] = v.missing_numbers;
@@ -52,6 +53,9 @@ int Run(const Opts& o) {
     if (v.truncated)
       std::printf("  truncated yes (the container declares %lld frames)\n",
                   static_cast<long long>(v.declared_frames));
+    if (v.lost_frames > 0)
+      std::printf("  lost      %lld frames inside the file (damaged; kept as flagged gaps)\n",
+                  static_cast<long long>(v.lost_frames));
     if (images && v.missing_numbers > 0)
       std::printf("  gaps      %lld missing numbers: %s\n",
                   static_cast<long long>(v.missing_numbers), v.gaps.c_str());

@@ -486,6 +486,58 @@ TEST(VideoSource, CorruptFrameInTheMiddleIsFlagged) {
   EXPECT_EQ(corrupt, 1);
 }
 
+// Overwrites `bytes` bytes at the middle of the file with seeded random bytes.
+void DamageMiddle(const std::string& path, size_t bytes, unsigned seed) {
+  std::string data;
+  {
+    std::ifstream in(path, std::ios::binary);
+    data.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_GT(data.size(), 2 * bytes);
+  std::mt19937 rng(seed);
+  for (size_t i = data.size() / 2; i < data.size() / 2 + bytes; ++i)
+    data[i] = static_cast<char>(rng() & 0xFF);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << data;
+}
+
+TEST(VideoSource, FramesLostMidFileKeepTheirNumbersAsFlaggedGaps) {
+  // A 13 s mkv (three clusters) whose middle is damaged: the demuxer skips the damaged clusters, so
+  // their packets never arrive. Frames after the damage keep their numbers (from the timestamps);
+  // the lost ones are flagged frames in their places, and the count stays what the file holds.
+  test::TempDir dir("video_source");
+  VideoWriterOptions o;
+  o.b_frames = 2;
+  o.gop_frames = 12;
+  const std::string path = MakeClip(dir / "lost.mkv", o, 160, 120, 400);
+  DamageMiddle(path, 4096, 7);
+  VideoSource src(path);
+  EXPECT_EQ(src.info().frame_count, 400);
+  EXPECT_GT(src.info().lost_frames, 0);
+  EXPECT_FALSE(src.info().variable_frame_rate);
+  Frame f;
+  int64_t count = 0, flagged = 0, exact = 0;
+  while (src.Next(&f)) {
+    EXPECT_EQ(f.index, count);
+    EXPECT_NEAR(f.time_s, static_cast<double>(count) / 30.0, 0.002) << count;
+    if (f.corrupt) {
+      ++flagged;
+    } else {
+      EXPECT_EQ(ReadFrameCode(f.gray), count);
+      ++exact;
+    }
+    ++count;
+  }
+  EXPECT_EQ(count, 400);
+  EXPECT_GE(flagged, src.info().lost_frames);
+  EXPECT_GT(exact, 300);
+  // Random access agrees: the frames after the damage are exact at their own numbers.
+  for (int64_t i : {int64_t{399}, int64_t{390}, int64_t{5}, int64_t{380}}) {
+    const Frame r = src.Read(i);
+    ASSERT_FALSE(r.corrupt) << i;
+    EXPECT_EQ(ReadFrameCode(r.gray), i);
+  }
+}
+
 TEST(VideoSource, DamagedFilesNeverCrash) {
   // Random bytes overwritten inside the coded data of several containers: opening may be
   // refused with aw::Error; otherwise every frame can be asked for, sequentially and at

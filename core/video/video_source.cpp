@@ -37,6 +37,15 @@ std::string AvErr(int err) {
   return buf;
 }
 
+// FFmpeg messages at error level or worse on this thread while counting (the demuxer reports a
+// damaged stretch it skips only this way). Messages still go to FFmpeg's default logger, which
+// prints them only when AW_FFMPEG_LOG is set (see OpenVideo).
+thread_local int* g_av_errors = nullptr;
+void CountingLog(void* avcl, int level, const char* fmt, va_list vl) {
+  if (level <= AV_LOG_ERROR && g_av_errors) ++*g_av_errors;
+  av_log_default_callback(avcl, level, fmt, vl);
+}
+
 bool ValidRate(AVRational r) {
   return r.num > 0 && r.den > 0 && av_q2d(r) > 0.0 && av_q2d(r) < 10000.0;
 }
@@ -240,6 +249,7 @@ struct VideoSource::Impl {
     // FFmpeg's own messages would break our one-line errors (which carry FFmpeg's reason);
     // AW_FFMPEG_LOG=1 keeps them for debugging.
     if (!std::getenv("AW_FFMPEG_LOG")) av_log_set_level(AV_LOG_QUIET);
+    av_log_set_callback(CountingLog);
     info.kind = SourceKind::kVideo;
     int err = OpenInput();
     if (err < 0) Fail("not a video FFmpeg can read (" + AvErr(err) + ")");
@@ -321,6 +331,11 @@ struct VideoSource::Impl {
     if (!p) Fail("out of memory");
     int err = 0;
     bool missing_pts = false;
+    int demux_errors = 0;
+    g_av_errors = &demux_errors;
+    struct StopCounting {
+      ~StopCounting() { g_av_errors = nullptr; }
+    } stop_counting;
     for (;;) {
       err = ReadPacket(p);
       if (err < 0) break;
@@ -332,6 +347,7 @@ struct VideoSource::Impl {
         pi.size = p->size;
         pi.key = (p->flags & AV_PKT_FLAG_KEY) != 0;
         if (pi.pts == AV_NOPTS_VALUE) missing_pts = true;
+        if (p->flags & AV_PKT_FLAG_CORRUPT) ++demux_errors;
         packets.push_back(pi);
       }
       av_packet_unref(p);
@@ -369,13 +385,15 @@ struct VideoSource::Impl {
       pts_sorted.clear();
       decode_pos.clear();
     }
+    if (has_pts && (demux_errors > 0 || read_error || saw_read_error)) KeepLostFramesAsGaps();
     last_key.resize(static_cast<size_t>(n));
     int64_t k = 0;
     for (int64_t i = 0; i < n; ++i) {
       if (packets[static_cast<size_t>(i)].key) k = i;
       last_key[static_cast<size_t>(i)] = k;
     }
-    info.frame_count = n;
+    const int64_t frames = has_pts ? static_cast<int64_t>(pts_sorted.size()) : n;
+    info.frame_count = frames;
 
     // Frame rate.
     const AVRational avg = st->avg_frame_rate, real = st->r_frame_rate;
@@ -384,8 +402,8 @@ struct VideoSource::Impl {
       info.fps = av_q2d(avg);
     } else if (container_timing && ValidRate(real)) {
       info.fps = av_q2d(real);
-    } else if (container_timing && n > 1 && pts_sorted.back() > pts_sorted.front()) {
-      info.fps = static_cast<double>(n - 1) /
+    } else if (container_timing && frames > 1 && pts_sorted.back() > pts_sorted.front()) {
+      info.fps = static_cast<double>(frames - 1) /
                  (static_cast<double>(pts_sorted.back() - pts_sorted.front()) * tb_s);
     } else {
       // No container timing. Raw streams: the rate the stream itself declares (H.264 VUI
@@ -394,9 +412,9 @@ struct VideoSource::Impl {
       info.fps = opts.default_fps;
       if (has_pts && ValidRate(avg)) info.fps = av_q2d(avg);
     }
-    if (has_pts && n > 1) {
+    if (has_pts && frames > 1) {
       std::vector<double> d;
-      for (int64_t i = 1; i < n; ++i)
+      for (int64_t i = 1; i < frames; ++i)
         d.push_back(static_cast<double>(pts_sorted[static_cast<size_t>(i)] -
                                         pts_sorted[static_cast<size_t>(i - 1)]) *
                     tb_s);
@@ -416,8 +434,62 @@ struct VideoSource::Impl {
     else if (fmt->duration > 0 && !info.fps_assumed && !info.variable_frame_rate)
       info.declared_frames =
           std::llround(static_cast<double>(fmt->duration) / AV_TIME_BASE * info.fps);
-    info.truncated = read_error || info.declared_frames > n + 1;
+    info.truncated = read_error || info.declared_frames > frames + 1;
   }
+
+  // After a damaged stretch the demuxer skipped (its packets never arrive): when every interval
+  // between presentation times is a whole number of one frame duration (the median interval),
+  // the frames between two that arrived were lost, and they keep their numbers as gaps:
+  // entries of pts_sorted with an interpolated pts and decode_pos -1, read as corrupt frames.
+  // A stream whose intervals are not whole multiples is variable-rate and left as it is.
+  void KeepLostFramesAsGaps() {
+    const size_t n = pts_sorted.size();
+    if (n < 3) return;
+    std::vector<int64_t> d(n - 1);
+    for (size_t i = 1; i < n; ++i) d[i - 1] = pts_sorted[i] - pts_sorted[i - 1];
+    std::vector<int64_t> s = d;
+    std::nth_element(s.begin(), s.begin() + static_cast<long>(s.size() / 2), s.end());
+    const double median = static_cast<double>(s[s.size() / 2]);
+    if (!(median > 0)) return;
+    // The frame duration: the mean of the one-frame intervals (timestamps rounded to ticks
+    // alternate, 33 and 34 ms at 30 fps), so long gaps count their frames right.
+    double sum = 0;
+    int64_t ones = 0;
+    for (const int64_t x : d)
+      if (std::abs(static_cast<double>(x) - median) <= 0.5 * median) {
+        sum += static_cast<double>(x);
+        ++ones;
+      }
+    const double med = sum / static_cast<double>(ones);
+    const double tol = std::max(0.01 * med, 1.5);  // ticks: rounded timestamps (33, 34 ms)
+    int64_t lost = 0;
+    for (const int64_t x : d) {
+      const double k = std::round(static_cast<double>(x) / med);
+      if (k < 1 || std::abs(static_cast<double>(x) - k * med) > tol * k) return;
+      lost += static_cast<int64_t>(k) - 1;
+    }
+    // A damaged timestamp far in the future is not a gap of lost frames.
+    if (lost == 0 || lost > 4 * static_cast<int64_t>(n)) return;
+    std::vector<int64_t> pts, pos;
+    pts.reserve(n + static_cast<size_t>(lost));
+    pos.reserve(n + static_cast<size_t>(lost));
+    for (size_t i = 0; i < n; ++i) {
+      if (i > 0) {
+        const int64_t k = std::llround(static_cast<double>(d[i - 1]) / med);
+        for (int64_t j = 1; j < k; ++j) {
+          pts.push_back(pts_sorted[i - 1] + d[i - 1] * j / k);
+          pos.push_back(-1);
+        }
+      }
+      pts.push_back(pts_sorted[i]);
+      pos.push_back(decode_pos[i]);
+    }
+    pts_sorted = std::move(pts);
+    decode_pos = std::move(pos);
+    info.lost_frames = lost;
+  }
+
+  bool IsGap(int64_t index) const { return has_pts && decode_pos[static_cast<size_t>(index)] < 0; }
 
   // ---------------------------------------------------------------- decoding
   // Puts the demuxer and decoder at the keyframe at decode position `key` (0: the start).
@@ -811,6 +883,12 @@ struct VideoSource::Impl {
   }
 
   Frame ReadIndexed(int64_t index) {
+    if (IsGap(index)) {
+      // Lost in the file: the previous decoded picture, flagged. The decoder cursor stays.
+      Frame bad = MakeHeld(index);
+      Keep(bad);
+      return bad;
+    }
     int64_t key = KeyFor(index);
     const bool can_continue =
         cursor_valid && index > last_out && key <= read_pos && last_out >= min_accept - 1;

@@ -64,6 +64,9 @@ struct VideoInfo {
   std::string pixel_format;     // FFmpeg pixel format name ("yuv420p", "gray10le", ...)
   bool truncated = false;       // the file ends before the container said it would
   int64_t declared_frames = 0;  // what the container declared (0 when unknown)
+  // Frames whose packets were lost inside the file (a damaged stretch the demuxer skipped):
+  // their numbers are kept as gaps (frames flagged corrupt), so later frames keep theirs.
+  int64_t lost_frames = 0;
   // Image folders: numbers taken from the last run of digits in each file name.
   int64_t first_number = 0;
   int64_t missing_numbers = 0;  // gaps in the numbering (frames are still indexed 0..n-1)
