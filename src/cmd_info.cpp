@@ -2,6 +2,7 @@
 // frames, fps, duration, variable frame rate, assumed fps).
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "core/common/error.hpp"
 #include "core/video/video_source.hpp"
@@ -33,6 +34,11 @@ int Run(const Opts& o) {
                         {"pixel_format", v.pixel_format},
                         {"truncated", v.truncated},
                         {"lost_frames", v.lost_frames}};
+    if (!images) {
+      j["streams"] = v.streams;
+      j["stream_index"] = v.stream_index;
+      j["rotation_deg"] = v.rotation_deg;
+    }
     if (images) {
       j["first_number"] = v.first_number;
       j["missing_numbers"] = v.missing_numbers;
@@ -53,6 +59,12 @@ int Run(const Opts& o) {
     if (v.truncated)
       std::printf("  truncated yes (the container declares %lld frames)\n",
                   static_cast<long long>(v.declared_frames));
+    for (size_t i = 0; i < v.streams.size(); ++i)
+      std::printf("  stream %zu  %s%s\n", i, v.streams[i].c_str(),
+                  static_cast<int>(i) == v.stream_index ? "  <- read" : "");
+    if (v.rotation_deg != 0)
+      std::printf("  rotation  %d deg in the display metadata (frames are analysed as stored)\n",
+                  v.rotation_deg);
     if (v.lost_frames > 0)
       std::printf("  lost      %lld frames inside the file (damaged; kept as flagged gaps)\n",
                   static_cast<long long>(v.lost_frames));
@@ -63,7 +75,15 @@ int Run(const Opts& o) {
       std::printf("  ignored   %lld files that are not numbered images\n",
                   static_cast<long long>(v.ignored_files));
   }
-  return aw::ToInt(v.truncated ? aw::ExitCode::kPartial : aw::ExitCode::kOk);
+  if (v.truncated) {
+    // Exit 6 says why on stderr, like every other non-zero exit.
+    std::string msg =
+        v.path + ": the file is truncated: it stops after frame " + std::to_string(v.frame_count);
+    if (v.declared_frames > 0)
+      msg += " of the " + std::to_string(v.declared_frames) + " it declares";
+    throw aw::Error(aw::ExitCode::kPartial, msg);
+  }
+  return 0;
 }
 
 }  // namespace

@@ -1,10 +1,31 @@
 // aerowatch: detection and tracking of approaching aircraft in onboard video.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <iostream>
 
 #include "core/common/error.hpp"
 #include "src/command.hpp"
+
+namespace {
+
+// Everything a command printed must have reached stdout (a full disk, /dev/full, a closed
+// pipe): flushed and checked once at exit. A failure turns a successful run into exit 5 with
+// one line on stderr; an earlier error keeps its own code and message.
+int CheckStdout(int code) {
+  std::cout.flush();
+  errno = 0;
+  const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout) != 0;
+  if (!failed || code != 0) return code;
+  const int err = errno;
+  std::fprintf(stderr, "aerowatch: error: cannot write to standard output (%s)\n",
+               err != 0 ? std::strerror(err) : "write failed");
+  return aw::ToInt(aw::ExitCode::kOutputError);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"aerowatch: finds approaching aircraft in onboard video and shows why"};
@@ -35,6 +56,6 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : aw::ToInt(aw::ExitCode::kUsage);
   }
   for (const auto& r : runners)
-    if (r.sub->parsed()) return aw::cli::RunReportingErrors(r.run);
+    if (r.sub->parsed()) return CheckStdout(aw::cli::RunReportingErrors(r.run));
   return aw::ToInt(aw::ExitCode::kUsage);
 }

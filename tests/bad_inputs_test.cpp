@@ -136,6 +136,20 @@ void MakeVideoFixtures(const std::string& dir) {
   const std::string cmd = "ffmpeg -v error -y -i " + ShellQuote(dir + "/clip.mkv") +
                           " -c copy -bsf:v h264_mp4toannexb " + ShellQuote(dir + "/raw.h264");
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  // Complete files with more streams: audio running past the video's end; two video streams.
+  WriteScene(dir + "/clip60.mkv", 160, 120, 60, h264);
+  const std::string q = ShellQuote(dir + "/clip.mkv");
+  const std::string more =
+      "ffmpeg -v error -y -i " + q +
+      " -f lavfi -i anullsrc=r=8000:cl=mono -t 3 -map 0:v -map 1:a -c:v copy -c:a pcm_s16le " +
+      ShellQuote(dir + "/audio_longer.mkv") + " && ffmpeg -v error -y -i " + q + " -i " +
+      ShellQuote(dir + "/clip60.mkv") + " -map 0:v -map 1:v -c copy " +
+      ShellQuote(dir + "/two_video.mkv");
+  ASSERT_EQ(std::system(more.c_str()), 0) << more;
+  // Playlists naming the clip.
+  WriteBytes(dir + "/playlist.m3u8",
+             "#EXTM3U\n#EXT-X-TARGETDURATION:2\n#EXTINF:1.3,\nclip.mkv\n#EXT-X-ENDLIST\n");
+  WriteBytes(dir + "/playlist.ffconcat", "ffconcat version 1.0\nfile clip.mkv\n");
   // An AVI whose header says 0 fps (scale and rate zeroed; FFmpeg's AVI reader then uses 25).
   WriteScene(dir + "/zero_fps.avi", 160, 120, 20, mjpeg);
   avi = ReadBytes(dir + "/zero_fps.avi");
@@ -197,9 +211,39 @@ void MakeFixtures(const std::string& dir) {
   std::filesystem::create_directories(dir + "/broken");
   cv::imwrite(dir + "/broken/frame_001.png", cv::Mat(24, 32, CV_8UC1, cv::Scalar(10)));
   write("broken/frame_002.png", "\x89PNG\r\n\x1a\n garbage");
+  // Numbered images beside a folder and a broken symlink with image names.
+  std::filesystem::create_directories(dir + "/odd_images/frame_003.png");
+  cv::imwrite(dir + "/odd_images/frame_001.png", cv::Mat(24, 32, CV_8UC1, cv::Scalar(10)));
+  cv::imwrite(dir + "/odd_images/frame_002.png", cv::Mat(24, 32, CV_8UC1, cv::Scalar(20)));
+  std::filesystem::create_symlink(dir + "/nowhere.png", dir + "/odd_images/frame_004.png");
   // A folder of files that are not numbered images.
   std::filesystem::create_directories(dir + "/textdir");
   write("textdir/readme.txt", "notes\n");
+  // Readers' limits: NUL bytes, a byte order mark, devices, FIFOs, oversized files, long lines.
+  write("nul.json", std::string(R"({"detect": {"threshold": 10}})") + '\0' + "garbage");
+  write("big.json", std::string(2 << 20, ' ') + "{}");
+  std::filesystem::create_directories(dir + "/run_ok");
+  write("run_ok/tracks.csv", "1,1,10,10,5,5,1,-1,-1,-1\n2,1,11,10,5,5,1,-1,-1,-1\n");
+  write("run_ok/events.json", R"({"video": "x", "fps": 30.0, "frames": 2, "warnings": []})");
+  for (const char* d : {"gt_bom", "gt_nul", "gt_fifo", "gt_long"})
+    std::filesystem::create_directories(dir + "/" + d);
+  const std::string gt_rows = "1,1,10,10,5,5,1,1,1\n2,1,11,10,5,5,1,1,1\n";
+  write("gt_bom/gt.csv", "\xEF\xBB\xBF" + gt_rows);
+  write("gt_nul/gt.csv", gt_rows + "3,1,10,10,5,5" + '\0' + "garbage,1,1,1\n");
+  ::mkfifo((dir + "/gt_fifo/gt.csv").c_str(), 0644);
+  write("gt_long/gt.csv", gt_rows + "3,1,10,10,5,x" + std::string(100000, 'y') + "\n");
+  // `track --from-detect` folders: frames.csv with a bad cell each (detections.csv valid).
+  const std::string fh = "frame,time_s,homography_ok,detections\n";
+  const auto det_dir = [&](const std::string& name, const std::string& frames) {
+    std::filesystem::create_directories(dir + "/" + name);
+    write(name + "/frames.csv", fh + frames);
+    write(name + "/detections.csv", "frame,x,y,w,h\n2,10,10,4,4\n");
+  };
+  det_dir("det_ok", "1,0,0,0\n2,0.033333,1,1\n3,0.066667,1,0\n");
+  det_dir("det_empty_time", "1,0,0,0\n2,,1,1\n3,0.066667,1,0\n");
+  det_dir("det_huge_frame", "1,0,0,0\n1e300,0.033333,1,1\n3,0.066667,1,0\n");
+  det_dir("det_zero_times", "1,0,0,0\n2,0,1,1\n3,0,1,0\n");
+  det_dir("det_nan_count", "1,0,0,0\n2,0.033333,1,nan\n3,0.066667,1,0\n");
   write("unreadable.mp4", ReadBytes(dir + "/text.mp4"));
   ::chmod((dir + "/unreadable.mp4").c_str(), 0);
   MakeVideoFixtures(dir);
@@ -291,6 +335,10 @@ void CheckOutputs(const Case& c, const std::string& out, const std::string& outp
           if (static_cast<int>(r.size()) > col && r[static_cast<size_t>(col)] == "1") ++flagged;
         EXPECT_EQ(flagged, std::stoi(value)) << "frames flagged decode_error";
       }
+    } else if (key == "short") {
+      // Error lines quote at most ~200 bytes of the input.
+      std::stringstream lines(output);
+      for (std::string l; std::getline(lines, l);) EXPECT_LT(l.size(), 600u) << l.substr(0, 300);
     } else if (key != "as-user") {
       ADD_FAILURE() << "unknown check '" << check << "'";
     }

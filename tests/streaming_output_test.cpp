@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <random>
 #include <string>
@@ -176,6 +177,30 @@ FrameSource ClipFrames(VideoSource* src, int n) {
     f->decode_error = frame.corrupt;
     return true;
   };
+}
+
+TEST(AtomicFileWriter, APlantedSymlinkAtTheTemporaryNameIsNotFollowed) {
+  // In a shared writable folder someone plants <path>.tmp.<pid> -> a file of theirs; writing
+  // must neither truncate nor write that file, nor leave the symlink under the final name.
+  test::TempDir dir("atomic");
+  const std::string victim = dir / "victim.txt", path = dir / "out.csv";
+  WriteFileAtomic(victim, "keep me\n");
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  fs::create_symlink(victim, tmp);
+  WriteFileAtomic(path, "new text\n");
+  std::string text;
+  {
+    std::ifstream in(victim, std::ios::binary);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  EXPECT_EQ(text, "keep me\n");
+  EXPECT_FALSE(fs::is_symlink(path));
+  {
+    std::ifstream in(path, std::ios::binary);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  EXPECT_EQ(text, "new text\n");
+  EXPECT_FALSE(fs::exists(fs::symlink_status(tmp)));
 }
 
 TEST(StreamingWriters, TrackAndDetectFilesEqualTheInMemoryWritersByteForByte) {

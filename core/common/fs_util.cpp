@@ -12,23 +12,12 @@
 #include <utility>
 
 #include "core/common/error.hpp"
+#include "core/io/read_file.hpp"
 
 namespace aw {
 
 std::string ReadFileText(const std::string& path) {
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status))
-    throw Error(ExitCode::kInputError, path + ": no such file");
-  if (std::filesystem::is_directory(status))
-    throw Error(ExitCode::kInputError, path + ": is a directory, expected a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw Error(ExitCode::kInputError, path + ": cannot read (" + std::strerror(errno) + ")");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw Error(ExitCode::kInputError, path + ": read error");
-  return ss.str();
+  return ReadInputFile(path, kDefaultFileMaxBytes);
 }
 
 void WriteFileAtomic(const std::string& path, std::string_view data) {
@@ -39,7 +28,13 @@ void WriteFileAtomic(const std::string& path, std::string_view data) {
 
 AtomicFileWriter::AtomicFileWriter(std::string path)
     : path_(std::move(path)), tmp_(path_ + ".tmp." + std::to_string(::getpid())) {
-  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // Created fresh, never through an existing name: a symlink or file already at the temporary
+  // name (planted in a shared folder, or left by a dead process with this pid) is removed
+  // (unlink removes a symlink itself, never its target) and creation retried once.
+  constexpr int kFlags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
+  fd_ = ::open(tmp_.c_str(), kFlags, 0644);
+  if (fd_ < 0 && errno == EEXIST && ::unlink(tmp_.c_str()) == 0)
+    fd_ = ::open(tmp_.c_str(), kFlags, 0644);
   if (fd_ < 0)
     throw Error(ExitCode::kOutputError, path_ + ": cannot write (" + std::strerror(errno) + ")");
   buffer_.reserve(kBufferBytes);
@@ -120,6 +115,7 @@ void CommitAll(std::initializer_list<AtomicFileWriter*> files) {
 }
 
 void EnsureOutputDir(const std::string& dir) {
+  if (dir.empty()) throw Error(ExitCode::kUsage, "--out: empty folder name");
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec)

@@ -7,12 +7,14 @@
 
 namespace aw {
 
-// Reads a whole file. Throws aw::Error(kInputError) naming the path and the problem (missing,
-// a directory, unreadable).
+// Reads a whole file: ReadInputFile (core/io/read_file.hpp) with its default limit, so only a
+// regular file is read. Throws aw::Error(kInputError) naming the path and the problem.
 std::string ReadFileText(const std::string& path);
 
 // Writes `data` to `path` atomically: a temporary file beside it, flushed and then renamed, so a
-// failed or interrupted write never leaves a half-written file under the final name. Throws
+// failed or interrupted write never leaves a half-written file under the final name. The
+// temporary `<path>.tmp.<pid>` is created with O_EXCL|O_NOFOLLOW: a symlink planted there is
+// removed, never followed. Throws
 // aw::Error(kOutputError) naming the path and the reason (e.g. "No space left on device").
 void WriteFileAtomic(const std::string& path, std::string_view data);
 
@@ -60,7 +62,7 @@ class AtomicFileWriter {
 void CommitAll(std::initializer_list<AtomicFileWriter*> files);
 
 // Creates `dir` and its parents if needed; throws aw::Error(kOutputError) when it cannot, or
-// when it exists and is not a writable directory.
+// when it exists and is not a writable directory, and aw::Error(kUsage) for an empty name.
 void EnsureOutputDir(const std::string& dir);
 
 }  // namespace aw

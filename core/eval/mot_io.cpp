@@ -6,6 +6,7 @@
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
+#include "core/io/read_file.hpp"
 
 namespace aw {
 
@@ -28,6 +29,8 @@ const char* ObjectClassName(ObjectClass c) {
 }
 
 std::vector<MotRow> ParseMotCsv(std::string_view text, const std::string& source) {
+  RejectNulBytes(text, source);
+  text = StripUtf8Bom(text);
   std::vector<MotRow> rows;
   size_t pos = 0;
   int line_no = 0;
@@ -60,8 +63,8 @@ std::vector<MotRow> ParseMotCsv(std::string_view text, const std::string& source
       if (comma == line.size()) break;
     }
     auto fail = [&](const std::string& why) {
-      throw Error(ExitCode::kInputError,
-                  source + ":" + std::to_string(line_no) + ": " + why + " in '" + line + "'");
+      throw Error(ExitCode::kInputError, source + ":" + std::to_string(line_no) + ": " + why +
+                                             " in '" + QuoteInput(line) + "'");
     };
     if (bad) fail("not a number");
     if (f.size() < 6 || f.size() > 10) fail("expected 6 to 10 comma-separated fields");
@@ -87,7 +90,7 @@ std::vector<MotRow> ParseMotCsv(std::string_view text, const std::string& source
 }
 
 std::vector<MotRow> ReadMotCsv(const std::string& path) {
-  return ParseMotCsv(ReadFileText(path), path);
+  return ParseMotCsv(ReadInputFile(path, kTableFileMaxBytes), path);
 }
 
 namespace {

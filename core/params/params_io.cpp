@@ -1,10 +1,12 @@
 #include "core/params/params_io.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
+#include "core/io/read_file.hpp"
 
 namespace aw {
 namespace {
@@ -140,6 +142,12 @@ nlohmann::json ParseJsonStrict(std::string_view text, const std::string& source,
     errors->push_back(source + ": empty file, expected a JSON object");
     return nullptr;
   }
+  if (const size_t nul = text.find('\0'); nul != std::string_view::npos) {
+    // nlohmann's parser would stop there and accept what came before.
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(nul), '\n');
+    errors->push_back(source + ":" + std::to_string(line) + ": NUL byte (text files hold none)");
+    return nullptr;
+  }
   // Keys seen per open object; a key seen twice in one object is an error.
   std::vector<std::set<std::string>> open_objects;
   std::vector<std::string> duplicates;
@@ -200,7 +208,7 @@ Params LoadParamsText(std::string_view text, const std::string& source) {
 void ApplyParamsFile(const std::string& path, Params* params) {
   std::string text;
   try {
-    text = ReadFileText(path);
+    text = ReadInputFile(path, kParamsFileMaxBytes);
   } catch (const Error& e) {
     throw Error(ExitCode::kBadParams, std::string("params file ") + e.what());
   }

@@ -11,6 +11,7 @@
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
+#include "core/io/read_file.hpp"
 
 namespace aw {
 namespace {
@@ -113,67 +114,40 @@ std::string FormatDetectionsCsv(const std::vector<DetectionRow>& rows) {
   return s;
 }
 
-int CsvTable::Column(const std::string& name) const {
-  for (size_t i = 0; i < header.size(); ++i)
-    if (header[i] == name) return static_cast<int>(i);
-  return -1;
-}
-
-CsvTable ParseCsvTable(const std::string& text, const std::string& source) {
-  CsvTable t;
-  std::istringstream in(text);
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    std::vector<std::string> cells;
-    std::string cell;
-    std::istringstream ls(line);
-    while (std::getline(ls, cell, ',')) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
-    if (t.header.empty()) {
-      for (auto& c : cells) {
-        while (!c.empty() && c.front() == ' ') c.erase(c.begin());
-        while (!c.empty() && c.back() == ' ') c.pop_back();
-      }
-      t.header = cells;
-      continue;
-    }
-    if (cells.size() != t.header.size())
-      throw Error(ExitCode::kInputError, source + ":" + std::to_string(line_no) + ": expected " +
-                                             std::to_string(t.header.size()) + " fields, got " +
-                                             std::to_string(cells.size()));
-    std::vector<double> row;
-    for (const std::string& c : cells) {
-      if (c.empty()) {
-        row.push_back(std::nan(""));
-        continue;
-      }
-      char* end = nullptr;
-      const double v = std::strtod(c.c_str(), &end);
-      if (end == c.c_str() || *end != '\0')
-        throw Error(ExitCode::kInputError,
-                    source + ":" + std::to_string(line_no) + ": not a number: '" + c + "'");
-      row.push_back(v);
-    }
-    t.rows.push_back(std::move(row));
-  }
-  if (t.header.empty()) throw Error(ExitCode::kInputError, source + ": empty file (no header)");
-  return t;
-}
-
 namespace {
 int Need(const CsvTable& t, const std::string& col, const std::string& path) {
   const int c = t.Column(col);
   if (c < 0) throw Error(ExitCode::kInputError, path + ": no column '" + col + "'");
   return c;
 }
+
+// Frame numbers in a detect folder: 1-based, at most this (a day at 1000 fps).
+constexpr double kMaxFrameNumber = 1e8;
+
+[[noreturn]] void BadCell(const std::string& path, const CsvTable& t, size_t row,
+                          const std::string& what) {
+  throw Error(ExitCode::kInputError,
+              path + ":" + std::to_string(t.line_numbers[row]) + ": " + what);
+}
+
+// Cell `col` of row `row` as an integer in lo..hi; throws naming the file, line and column.
+int IntCell(const std::string& path, const CsvTable& t, size_t row, int col, double lo, double hi) {
+  const double v = t.rows[row][static_cast<size_t>(col)];
+  const std::string& name = t.header[static_cast<size_t>(col)];
+  if (std::isnan(v)) BadCell(path, t, row, name + " is empty or NaN");
+  if (!(v >= lo && v <= hi) || v != std::floor(v)) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    BadCell(path, t, row,
+            name + " must be an integer in " + std::to_string(static_cast<long long>(lo)) + ".." +
+                std::to_string(static_cast<long long>(hi)) + ", got " + buf);
+  }
+  return static_cast<int>(v);
+}
 }  // namespace
 
 std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
-  const CsvTable t = ParseCsvTable(ReadFileText(path), path);
+  const CsvTable t = ParseCsvTable(ReadInputFile(path, kTableFileMaxBytes), path);
   const int cf = Need(t, "frame", path), cok = Need(t, "homography_ok", path);
   const int cdet = Need(t, "detections", path);
   const int ch = t.Column("h00"), cerr = t.Column("reprojection_error_px");
@@ -183,39 +157,60 @@ std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
   const int cfp = t.Column("flow_predicted");       // the flow_* columns: absent before
   const int cfg = t.Column("flow_guided");          // guided flow existed
   const int cfr = t.Column("flow_retried");
+  const int ct = t.Column("time_s");
   std::vector<FrameRow> rows;
-  for (const auto& r : t.rows) {
+  for (size_t row = 0; row < t.rows.size(); ++row) {
+    const std::vector<double>& r = t.rows[row];
     FrameRow f;
-    f.frame_index = static_cast<int>(r[static_cast<size_t>(cf)]) - 1;
-    f.homography_ok = r[static_cast<size_t>(cok)] != 0;
-    f.detections = static_cast<int>(r[static_cast<size_t>(cdet)]);
+    // Frames strictly ascending, times finite and strictly increasing (a frame rate follows).
+    f.frame_index = IntCell(path, t, row, cf, 1, kMaxFrameNumber) - 1;
+    if (!rows.empty() && f.frame_index <= rows.back().frame_index)
+      BadCell(path, t, row,
+              "frame " + std::to_string(f.frame_index + 1) + " does not follow frame " +
+                  std::to_string(rows.back().frame_index + 1) + " (frames must ascend)");
+    if (ct >= 0) {
+      f.time_s = r[static_cast<size_t>(ct)];
+      if (std::isnan(f.time_s)) BadCell(path, t, row, "time_s is empty or NaN");
+      if (!std::isfinite(f.time_s) || f.time_s < 0)
+        BadCell(path, t, row, "time_s must be a finite time >= 0 s");
+      if (!rows.empty() && !(f.time_s > rows.back().time_s))
+        BadCell(path, t, row, "time_s does not increase (frame times must ascend)");
+    }
+    f.homography_ok = IntCell(path, t, row, cok, 0, 1) != 0;
+    f.detections = IntCell(path, t, row, cdet, 0, 1e9);
     f.raw_detections = craw >= 0 && std::isfinite(r[static_cast<size_t>(craw)])
-                           ? static_cast<int>(r[static_cast<size_t>(craw)])
+                           ? IntCell(path, t, row, craw, 0, 1e9)
                            : f.detections;
     if (ch >= 0 && ch + 8 < static_cast<int>(r.size()))
       for (int i = 0; i < 9; ++i) f.curr_from_prev.val[i] = r[static_cast<size_t>(ch + i)];
     if (cerr >= 0) f.residual_px = r[static_cast<size_t>(cerr)];
-    if (cin >= 0) f.inliers = static_cast<int>(r[static_cast<size_t>(cin)]);
+    if (cin >= 0) f.inliers = IntCell(path, t, row, cin, 0, 1e9);
     f.homography_fallback = cfb >= 0 && r[static_cast<size_t>(cfb)] == 1;
     f.flow_predicted = cfp >= 0 && r[static_cast<size_t>(cfp)] == 1;
     if (cfg >= 0 && std::isfinite(r[static_cast<size_t>(cfg)]))
-      f.flow_guided = static_cast<int>(r[static_cast<size_t>(cfg)]);
+      f.flow_guided = IntCell(path, t, row, cfg, 0, 1e9);
     if (cfr >= 0 && std::isfinite(r[static_cast<size_t>(cfr)]))
-      f.flow_retried = static_cast<int>(r[static_cast<size_t>(cfr)]);
+      f.flow_retried = IntCell(path, t, row, cfr, 0, 1e9);
     rows.push_back(f);
   }
   return rows;
 }
 
 std::vector<DetectionRow> ReadDetectionsCsv(const std::string& path) {
-  const CsvTable t = ParseCsvTable(ReadFileText(path), path);
+  const CsvTable t = ParseCsvTable(ReadInputFile(path, kTableFileMaxBytes), path);
   const int cf = Need(t, "frame", path), cx = Need(t, "x", path), cy = Need(t, "y", path);
   const int cw = Need(t, "w", path), chh = Need(t, "h", path);
   const int ca = t.Column("area"), cm = t.Column("mean_diff");
   std::vector<DetectionRow> rows;
-  for (const auto& r : t.rows) {
+  for (size_t i = 0; i < t.rows.size(); ++i) {
+    const std::vector<double>& r = t.rows[i];
     DetectionRow d;
-    d.frame_index = static_cast<int>(r[static_cast<size_t>(cf)]) - 1;
+    d.frame_index = IntCell(path, t, i, cf, 1, kMaxFrameNumber) - 1;
+    for (const int c : {cx, cy, cw, chh})
+      if (!std::isfinite(r[static_cast<size_t>(c)]))
+        BadCell(path, t, i, t.header[static_cast<size_t>(c)] + " must be a finite number");
+    if (r[static_cast<size_t>(cw)] < 0 || r[static_cast<size_t>(chh)] < 0)
+      BadCell(path, t, i, "negative box size");
     d.det.bbox_px = cv::Rect2d(r[static_cast<size_t>(cx)], r[static_cast<size_t>(cy)],
                                r[static_cast<size_t>(cw)], r[static_cast<size_t>(chh)]);
     d.det.centroid_px = (d.det.bbox_px.tl() + d.det.bbox_px.br()) * 0.5;
@@ -329,7 +324,9 @@ void DetectRunWriter::Commit() {
 cv::Size ReadRunJsonFrameSize(const std::string& path) {
   nlohmann::json run;
   try {
-    run = nlohmann::json::parse(ReadFileText(path));
+    const std::string text = ReadInputFile(path, kJsonFileMaxBytes);
+    RejectNulBytes(text, path);
+    run = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw Error(ExitCode::kInputError, path + ": " + e.what());
   }

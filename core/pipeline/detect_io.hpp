@@ -26,6 +26,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/io/csv.hpp"  // CsvTable, ParseCsvTable (readers here and in eval, track)
 #include "core/pipeline/frame_result.hpp"
 
 namespace aw {
@@ -111,18 +112,12 @@ void WriteDetectRun(const std::string& dir, const std::string& video, cv::Size s
 cv::Size ReadRunJsonFrameSize(const std::string& path);
 
 // Readers (throw aw::Error(kInputError) naming the file and line). Columns are found by
-// header name; unknown extra columns are ignored.
+// header name; unknown extra columns are ignored. Files go through ReadInputFile (regular
+// files up to kTableFileMaxBytes). frames.csv: frame numbers integers 1..1e8, strictly
+// ascending; time_s (when present) finite, >= 0 and strictly increasing; counts integers.
+// detections.csv: frame numbers 1..1e8, finite boxes of size >= 0.
 std::vector<FrameRow> ReadFramesCsv(const std::string& path);
 std::vector<DetectionRow> ReadDetectionsCsv(const std::string& path);
-
-// A small CSV table with a header row: column lookup by name, numeric cells.
-struct CsvTable {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  int Column(const std::string& name) const;  // -1 when absent
-};
-// Parses text with a header line; every other cell must be numeric (empty = NaN).
-CsvTable ParseCsvTable(const std::string& text, const std::string& source);
 
 // Writes PNGs of one frame's stages into `dir` (prefix frame_NNNNNN_, 1-based): the frame
 // with features (green = new, red = discarded, cyan = kept with flow lines), the warped

@@ -3,6 +3,7 @@
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
+#include <libavutil/display.h>
 #include <libavutil/pixdesc.h>
 #include <libswscale/swscale.h>
 }
@@ -13,6 +14,7 @@ extern "C" {
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -44,6 +46,31 @@ thread_local int* g_av_errors = nullptr;
 void CountingLog(void* avcl, int level, const char* fmt, va_list vl) {
   if (level <= AV_LOG_ERROR && g_av_errors) ++*g_av_errors;
   av_log_default_callback(avcl, level, fmt, vl);
+}
+
+// One line about a stream for `info`: "video h264 640x480 30 fps, 300 frames (default)".
+std::string StreamSummary(const AVStream* s, const char* type) {
+  std::string out = type;
+  const AVCodecParameters* par = s->codecpar;
+  out += std::string(" ") + avcodec_get_name(par->codec_id);
+  if (par->codec_type == AVMEDIA_TYPE_VIDEO) {
+    out += " " + std::to_string(par->width) + "x" + std::to_string(par->height);
+    if (s->avg_frame_rate.num > 0 && s->avg_frame_rate.den > 0) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, " %.3g fps", av_q2d(s->avg_frame_rate));
+      out += buf;
+    }
+  }
+  if (s->nb_frames > 0) out += ", " + std::to_string(s->nb_frames) + " frames";
+  if (s->duration > 0 && s->duration != AV_NOPTS_VALUE) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, ", %.2f s",
+                  static_cast<double>(s->duration) * av_q2d(s->time_base));
+    out += buf;
+  }
+  if (s->disposition & AV_DISPOSITION_DEFAULT) out += " (default)";
+  if (s->disposition & AV_DISPOSITION_ATTACHED_PIC) out += " (attached picture)";
+  return out;
 }
 
 bool ValidRate(AVRational r) {
@@ -156,7 +183,11 @@ struct VideoSource::Impl {
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(info.path, ec)) {
       std::error_code ec2;
-      if (!e.is_regular_file(ec2)) continue;
+      if (!e.is_regular_file(ec2)) {
+        // Folders, broken symlinks, devices: counted (info and the run's note say so).
+        ++info.ignored_files;
+        continue;
+      }
       std::string ext = e.path().extension().string();
       for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
       static const char* kExts[] = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"};
@@ -255,18 +286,37 @@ struct VideoSource::Impl {
     if (err < 0) Fail("not a video FFmpeg can read (" + AvErr(err) + ")");
     err = avformat_find_stream_info(fmt, nullptr);
     if (err < 0) Fail("cannot read the stream information (" + AvErr(err) + ")");
+    // Playlists name other files (or URLs): refused, so what is hashed and read is the media.
+    const std::string demuxer = fmt->iformat->name;
+    if (demuxer == "hls" || demuxer == "concat" || demuxer == "dash")
+      Fail("is a playlist (" + demuxer + "), not a video file: give the media file itself");
+    // The main video stream: the one with the most frames the container declares, the default
+    // disposition breaking ties (and deciding when no count is declared, as in mkv), else the
+    // first; attached pictures (cover art) are not video.
     std::string kinds;
+    const auto frames_of = [](const AVStream* s) { return s->nb_frames > 0 ? s->nb_frames : 0; };
     for (unsigned i = 0; i < fmt->nb_streams; ++i) {
       const AVStream* s = fmt->streams[i];
-      if (s->codecpar->codec_type == AVMEDIA_TYPE_VIDEO &&
-          !(s->disposition & AV_DISPOSITION_ATTACHED_PIC)) {
-        stream = static_cast<int>(i);
-        break;
-      }
       const char* t = av_get_media_type_string(s->codecpar->codec_type);
-      if (!kinds.empty()) kinds += ", ";
-      kinds += t ? t : "unknown";
+      const bool video = s->codecpar->codec_type == AVMEDIA_TYPE_VIDEO &&
+                         !(s->disposition & AV_DISPOSITION_ATTACHED_PIC);
+      info.streams.push_back(StreamSummary(s, t ? t : "unknown"));
+      if (!video) {
+        if (!kinds.empty()) kinds += ", ";
+        kinds += t ? t : "unknown";
+        continue;
+      }
+      if (stream < 0) {
+        stream = static_cast<int>(i);
+        continue;
+      }
+      const AVStream* best = fmt->streams[stream];
+      const int64_t a = frames_of(s), b = frames_of(best);
+      const bool def = (s->disposition & AV_DISPOSITION_DEFAULT) != 0;
+      const bool best_def = (best->disposition & AV_DISPOSITION_DEFAULT) != 0;
+      if (a > b || (a == b && def && !best_def)) stream = static_cast<int>(i);
     }
+    if (stream >= 0) info.stream_index = stream;
     if (stream < 0)
       Fail("has no video stream" + (kinds.empty() ? std::string() : " (only " + kinds + ")"));
     AVStream* st = fmt->streams[stream];
@@ -295,6 +345,10 @@ struct VideoSource::Impl {
     info.pixel_format = desc ? desc->name : "unknown";
     info.bit_depth = desc ? desc->comp[0].depth : 8;
     tb_s = av_q2d(st->time_base);
+    if (const uint8_t* m = av_stream_get_side_data(st, AV_PKT_DATA_DISPLAYMATRIX, nullptr)) {
+      const double r = av_display_rotation_get(reinterpret_cast<const int32_t*>(m));
+      if (std::isfinite(r)) info.rotation_deg = static_cast<int>(std::lround(-r + 360.0)) % 360;
+    }
     BuildIndex();
     pkt = av_packet_alloc();
     av_frame = av_frame_alloc();
@@ -325,6 +379,7 @@ struct VideoSource::Impl {
       Fail("cannot open the " + std::string(codec->name) + " decoder (" + AvErr(err) + ")");
   }
 
+  double packets_end_s = 0;  // the latest end time of any packet of any stream (indexing)
   void BuildIndex() {
     AVStream* st = fmt->streams[stream];
     AVPacket* p = av_packet_alloc();
@@ -339,6 +394,13 @@ struct VideoSource::Impl {
     for (;;) {
       err = ReadPacket(p);
       if (err < 0) break;
+      if (p->pts != AV_NOPTS_VALUE && p->stream_index >= 0 &&
+          static_cast<unsigned>(p->stream_index) < fmt->nb_streams) {
+        const AVStream* ps = fmt->streams[p->stream_index];
+        const int64_t start = ps->start_time != AV_NOPTS_VALUE ? ps->start_time : 0;
+        packets_end_s = std::max(packets_end_s, static_cast<double>(p->pts - start + p->duration) *
+                                                    av_q2d(ps->time_base));
+      }
       if (p->stream_index == stream && !(p->flags & AV_PKT_FLAG_DISCARD)) {
         PacketInfo pi;
         pi.pts = p->pts;
@@ -431,10 +493,18 @@ struct VideoSource::Impl {
     // Truncation: demuxing stopped with an error, or the container declared more frames.
     if (st->nb_frames > 0)
       info.declared_frames = st->nb_frames;
-    else if (fmt->duration > 0 && !info.fps_assumed && !info.variable_frame_rate)
+    else if (fmt->duration > 0 && fmt->nb_streams == 1 && !info.fps_assumed &&
+             !info.variable_frame_rate)
+      // The container's duration is the longest stream's: it says how long the video is only
+      // when the video is the file's one stream (audio often runs longer).
       info.declared_frames =
           std::llround(static_cast<double>(fmt->duration) / AV_TIME_BASE * info.fps);
-    info.truncated = read_error || info.declared_frames > frames + 1;
+    // With several streams the container's duration is the longest one's: the file is cut
+    // short when no stream's packets reach it.
+    const bool streams_end_early =
+        fmt->nb_streams > 1 && fmt->duration > 0 && packets_end_s > 0 &&
+        packets_end_s < static_cast<double>(fmt->duration) / AV_TIME_BASE - 0.5;
+    info.truncated = read_error || info.declared_frames > frames + 1 || streams_end_early;
   }
 
   // After a damaged stretch the demuxer skipped (its packets never arrive): when every interval

@@ -67,6 +67,15 @@ struct VideoInfo {
   // Frames whose packets were lost inside the file (a damaged stretch the demuxer skipped):
   // their numbers are kept as gaps (frames flagged corrupt), so later frames keep theirs.
   int64_t lost_frames = 0;
+  // Video files: every stream of the file, one line each ("video h264 640x480 30 fps, ...",
+  // "audio aac, 12.00 s"), and the index of the one read (the video stream with the most
+  // frames, the default disposition breaking ties). The frame count to expect (declared_frames)
+  // comes from that stream alone.
+  std::vector<std::string> streams;
+  int stream_index = -1;
+  // Display rotation the file asks for (clockwise degrees, 0/90/180/270 from its display
+  // matrix). Frames are always analysed as stored; `info` and the runs note it.
+  int rotation_deg = 0;
   // Image folders: numbers taken from the last run of digits in each file name.
   int64_t first_number = 0;
   int64_t missing_numbers = 0;  // gaps in the numbering (frames are still indexed 0..n-1)
