@@ -222,6 +222,7 @@ void MakeFixtures(const std::string& dir) {
   // Readers' limits: NUL bytes, a byte order mark, devices, FIFOs, oversized files, long lines.
   write("nul.json", std::string(R"({"detect": {"threshold": 10}})") + '\0' + "garbage");
   write("big.json", std::string(2 << 20, ' ') + "{}");
+  write("huge_int.json", R"({"features": {"lk_levels": 1e30}})");
   std::filesystem::create_directories(dir + "/run_ok");
   write("run_ok/tracks.csv", "1,1,10,10,5,5,1,-1,-1,-1\n2,1,11,10,5,5,1,-1,-1,-1\n");
   write("run_ok/events.json", R"({"video": "x", "fps": 30.0, "frames": 2, "warnings": []})");

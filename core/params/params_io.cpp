@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "core/common/error.hpp"
@@ -66,6 +67,15 @@ bool JsonToValue(const ParamInfo& info, const nlohmann::json& v, double* out, st
   return false;
 }
 
+// A value for an out-of-range message: the table's format, or %g where that format cannot show
+// it (an integer field given 1e30 would read as -9223372036854775808).
+std::string ShownValue(const ParamInfo& info, double v) {
+  if (std::fabs(v) < 1e15) return FormatParamValue(info, v);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 }  // namespace
 
 nlohmann::json ParamsToJson(const Params& params) {
@@ -126,7 +136,7 @@ void ApplyParamsJson(const nlohmann::json& j, Params* params, std::vector<std::s
         continue;
       }
       if (v < info->min || v > info->max) {
-        errors->push_back(key + "=" + FormatParamValue(*info, v) + " is out of range (allowed " +
+        errors->push_back(key + "=" + ShownValue(*info, v) + " is out of range (allowed " +
                           FormatParamValue(*info, info->min) + ".." +
                           FormatParamValue(*info, info->max) + ")");
         continue;
@@ -246,7 +256,7 @@ void ApplyOverrides(const std::vector<std::string>& overrides, Params* params) {
       continue;
     }
     if (v < info->min || v > info->max) {
-      errors.push_back(key + "=" + FormatParamValue(*info, v) + " is out of range (allowed " +
+      errors.push_back(key + "=" + ShownValue(*info, v) + " is out of range (allowed " +
                        FormatParamValue(*info, info->min) + ".." +
                        FormatParamValue(*info, info->max) + ")");
       continue;
