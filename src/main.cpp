@@ -1,12 +1,33 @@
 // aerowatch: detection and tracking of approaching aircraft in onboard video.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <iostream>
 
 #include "core/common/assets.hpp"
 #include "core/common/error.hpp"
 #include "core/common/stop_signal.hpp"
 #include "src/command.hpp"
+
+namespace {
+
+// Everything a command printed must have reached stdout (a full disk, /dev/full, a closed
+// pipe): flushed and checked once at exit. A failure turns a successful run into exit 5 with
+// one line on stderr; an earlier error keeps its own code and message.
+int CheckStdout(int code) {
+  std::cout.flush();
+  errno = 0;
+  const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout) != 0;
+  if (!failed || code != 0) return code;
+  const int err = errno;
+  std::fprintf(stderr, "aerowatch: error: cannot write to standard output (%s)\n",
+               err != 0 ? std::strerror(err) : "write failed");
+  return aw::ToInt(aw::ExitCode::kOutputError);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   aw::InstallStopHandlers();  // SIGINT/SIGTERM: stop `track`/`detect` at the next frame
@@ -44,9 +65,9 @@ int main(int argc, char** argv) {
   }
   for (const auto& r : runners)
     if (r.sub->parsed())
-      return aw::cli::RunReportingErrors([&] {
+      return CheckStdout(aw::cli::RunReportingErrors([&] {
         if (!assets.empty()) aw::SetAssetsDir(assets);
         return r.run();
-      });
+      }));
   return aw::ToInt(aw::ExitCode::kUsage);
 }

@@ -1,10 +1,13 @@
 #include "core/params/params_io.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
+#include "core/common/read_file.hpp"
 
 namespace aw {
 namespace {
@@ -62,6 +65,15 @@ bool JsonToValue(const ParamInfo& info, const nlohmann::json& v, double* out, st
   }
   *error = "unknown kind";
   return false;
+}
+
+// A value for an out-of-range message: the table's format, or %g where that format cannot show
+// it (an integer field given 1e30 would read as -9223372036854775808).
+std::string ShownValue(const ParamInfo& info, double v) {
+  if (std::fabs(v) < 1e15) return FormatParamValue(info, v);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
 }
 
 }  // namespace
@@ -124,7 +136,7 @@ void ApplyParamsJson(const nlohmann::json& j, Params* params, std::vector<std::s
         continue;
       }
       if (v < info->min || v > info->max) {
-        errors->push_back(key + "=" + FormatParamValue(*info, v) + " is out of range (allowed " +
+        errors->push_back(key + "=" + ShownValue(*info, v) + " is out of range (allowed " +
                           FormatParamValue(*info, info->min) + ".." +
                           FormatParamValue(*info, info->max) + ")");
         continue;
@@ -138,6 +150,12 @@ nlohmann::json ParseJsonStrict(std::string_view text, const std::string& source,
                                std::vector<std::string>* errors) {
   if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
     errors->push_back(source + ": empty file, expected a JSON object");
+    return nullptr;
+  }
+  if (const size_t nul = text.find('\0'); nul != std::string_view::npos) {
+    // nlohmann's parser would stop there and accept what came before.
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(nul), '\n');
+    errors->push_back(source + ":" + std::to_string(line) + ": NUL byte (text files hold none)");
     return nullptr;
   }
   // Keys seen per open object; a key seen twice in one object is an error.
@@ -200,7 +218,7 @@ Params LoadParamsText(std::string_view text, const std::string& source) {
 void ApplyParamsFile(const std::string& path, Params* params) {
   std::string text;
   try {
-    text = ReadFileText(path);
+    text = ReadInputFile(path, kParamsFileMaxBytes);
   } catch (const Error& e) {
     throw Error(ExitCode::kBadParams, std::string("params file ") + e.what());
   }
@@ -238,7 +256,7 @@ void ApplyOverrides(const std::vector<std::string>& overrides, Params* params) {
       continue;
     }
     if (v < info->min || v > info->max) {
-      errors.push_back(key + "=" + FormatParamValue(*info, v) + " is out of range (allowed " +
+      errors.push_back(key + "=" + ShownValue(*info, v) + " is out of range (allowed " +
                        FormatParamValue(*info, info->min) + ".." +
                        FormatParamValue(*info, info->max) + ")");
       continue;

@@ -3,6 +3,7 @@
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
+#include <libavutil/display.h>
 #include <libavutil/pixdesc.h>
 #include <libswscale/swscale.h>
 }
@@ -13,6 +14,7 @@ extern "C" {
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -35,6 +37,40 @@ std::string AvErr(int err) {
   char buf[AV_ERROR_MAX_STRING_SIZE] = {0};
   av_strerror(err, buf, sizeof(buf));
   return buf;
+}
+
+// FFmpeg messages at error level or worse on this thread while counting (the demuxer reports a
+// damaged stretch it skips only this way). Messages still go to FFmpeg's default logger, which
+// prints them only when AW_FFMPEG_LOG is set (see OpenVideo).
+thread_local int* g_av_errors = nullptr;
+void CountingLog(void* avcl, int level, const char* fmt, va_list vl) {
+  if (level <= AV_LOG_ERROR && g_av_errors) ++*g_av_errors;
+  av_log_default_callback(avcl, level, fmt, vl);
+}
+
+// One line about a stream for `info`: "video h264 640x480 30 fps, 300 frames (default)".
+std::string StreamSummary(const AVStream* s, const char* type) {
+  std::string out = type;
+  const AVCodecParameters* par = s->codecpar;
+  out += std::string(" ") + avcodec_get_name(par->codec_id);
+  if (par->codec_type == AVMEDIA_TYPE_VIDEO) {
+    out += " " + std::to_string(par->width) + "x" + std::to_string(par->height);
+    if (s->avg_frame_rate.num > 0 && s->avg_frame_rate.den > 0) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, " %.3g fps", av_q2d(s->avg_frame_rate));
+      out += buf;
+    }
+  }
+  if (s->nb_frames > 0) out += ", " + std::to_string(s->nb_frames) + " frames";
+  if (s->duration > 0 && s->duration != AV_NOPTS_VALUE) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, ", %.2f s",
+                  static_cast<double>(s->duration) * av_q2d(s->time_base));
+    out += buf;
+  }
+  if (s->disposition & AV_DISPOSITION_DEFAULT) out += " (default)";
+  if (s->disposition & AV_DISPOSITION_ATTACHED_PIC) out += " (attached picture)";
+  return out;
 }
 
 bool ValidRate(AVRational r) {
@@ -147,7 +183,11 @@ struct VideoSource::Impl {
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(info.path, ec)) {
       std::error_code ec2;
-      if (!e.is_regular_file(ec2)) continue;
+      if (!e.is_regular_file(ec2)) {
+        // Folders, broken symlinks, devices: counted (info and the run's note say so).
+        ++info.ignored_files;
+        continue;
+      }
       std::string ext = e.path().extension().string();
       for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
       static const char* kExts[] = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"};
@@ -240,23 +280,43 @@ struct VideoSource::Impl {
     // FFmpeg's own messages would break our one-line errors (which carry FFmpeg's reason);
     // AW_FFMPEG_LOG=1 keeps them for debugging.
     if (!std::getenv("AW_FFMPEG_LOG")) av_log_set_level(AV_LOG_QUIET);
+    av_log_set_callback(CountingLog);
     info.kind = SourceKind::kVideo;
     int err = OpenInput();
     if (err < 0) Fail("not a video FFmpeg can read (" + AvErr(err) + ")");
     err = avformat_find_stream_info(fmt, nullptr);
     if (err < 0) Fail("cannot read the stream information (" + AvErr(err) + ")");
+    // Playlists name other files (or URLs): refused, so what is hashed and read is the media.
+    const std::string demuxer = fmt->iformat->name;
+    if (demuxer == "hls" || demuxer == "concat" || demuxer == "dash")
+      Fail("is a playlist (" + demuxer + "), not a video file: give the media file itself");
+    // The main video stream: the one with the most frames the container declares, the default
+    // disposition breaking ties (and deciding when no count is declared, as in mkv), else the
+    // first; attached pictures (cover art) are not video.
     std::string kinds;
+    const auto frames_of = [](const AVStream* s) { return s->nb_frames > 0 ? s->nb_frames : 0; };
     for (unsigned i = 0; i < fmt->nb_streams; ++i) {
       const AVStream* s = fmt->streams[i];
-      if (s->codecpar->codec_type == AVMEDIA_TYPE_VIDEO &&
-          !(s->disposition & AV_DISPOSITION_ATTACHED_PIC)) {
-        stream = static_cast<int>(i);
-        break;
-      }
       const char* t = av_get_media_type_string(s->codecpar->codec_type);
-      if (!kinds.empty()) kinds += ", ";
-      kinds += t ? t : "unknown";
+      const bool video = s->codecpar->codec_type == AVMEDIA_TYPE_VIDEO &&
+                         !(s->disposition & AV_DISPOSITION_ATTACHED_PIC);
+      info.streams.push_back(StreamSummary(s, t ? t : "unknown"));
+      if (!video) {
+        if (!kinds.empty()) kinds += ", ";
+        kinds += t ? t : "unknown";
+        continue;
+      }
+      if (stream < 0) {
+        stream = static_cast<int>(i);
+        continue;
+      }
+      const AVStream* best = fmt->streams[stream];
+      const int64_t a = frames_of(s), b = frames_of(best);
+      const bool def = (s->disposition & AV_DISPOSITION_DEFAULT) != 0;
+      const bool best_def = (best->disposition & AV_DISPOSITION_DEFAULT) != 0;
+      if (a > b || (a == b && def && !best_def)) stream = static_cast<int>(i);
     }
+    if (stream >= 0) info.stream_index = stream;
     if (stream < 0)
       Fail("has no video stream" + (kinds.empty() ? std::string() : " (only " + kinds + ")"));
     AVStream* st = fmt->streams[stream];
@@ -285,6 +345,10 @@ struct VideoSource::Impl {
     info.pixel_format = desc ? desc->name : "unknown";
     info.bit_depth = desc ? desc->comp[0].depth : 8;
     tb_s = av_q2d(st->time_base);
+    if (const uint8_t* m = av_stream_get_side_data(st, AV_PKT_DATA_DISPLAYMATRIX, nullptr)) {
+      const double r = av_display_rotation_get(reinterpret_cast<const int32_t*>(m));
+      if (std::isfinite(r)) info.rotation_deg = static_cast<int>(std::lround(-r + 360.0)) % 360;
+    }
     BuildIndex();
     pkt = av_packet_alloc();
     av_frame = av_frame_alloc();
@@ -315,15 +379,28 @@ struct VideoSource::Impl {
       Fail("cannot open the " + std::string(codec->name) + " decoder (" + AvErr(err) + ")");
   }
 
+  double packets_end_s = 0;  // the latest end time of any packet of any stream (indexing)
   void BuildIndex() {
     AVStream* st = fmt->streams[stream];
     AVPacket* p = av_packet_alloc();
     if (!p) Fail("out of memory");
     int err = 0;
     bool missing_pts = false;
+    int demux_errors = 0;
+    g_av_errors = &demux_errors;
+    struct StopCounting {
+      ~StopCounting() { g_av_errors = nullptr; }
+    } stop_counting;
     for (;;) {
       err = ReadPacket(p);
       if (err < 0) break;
+      if (p->pts != AV_NOPTS_VALUE && p->stream_index >= 0 &&
+          static_cast<unsigned>(p->stream_index) < fmt->nb_streams) {
+        const AVStream* ps = fmt->streams[p->stream_index];
+        const int64_t start = ps->start_time != AV_NOPTS_VALUE ? ps->start_time : 0;
+        packets_end_s = std::max(packets_end_s, static_cast<double>(p->pts - start + p->duration) *
+                                                    av_q2d(ps->time_base));
+      }
       if (p->stream_index == stream && !(p->flags & AV_PKT_FLAG_DISCARD)) {
         PacketInfo pi;
         pi.pts = p->pts;
@@ -332,6 +409,7 @@ struct VideoSource::Impl {
         pi.size = p->size;
         pi.key = (p->flags & AV_PKT_FLAG_KEY) != 0;
         if (pi.pts == AV_NOPTS_VALUE) missing_pts = true;
+        if (p->flags & AV_PKT_FLAG_CORRUPT) ++demux_errors;
         packets.push_back(pi);
       }
       av_packet_unref(p);
@@ -369,13 +447,15 @@ struct VideoSource::Impl {
       pts_sorted.clear();
       decode_pos.clear();
     }
+    if (has_pts && (demux_errors > 0 || read_error || saw_read_error)) KeepLostFramesAsGaps();
     last_key.resize(static_cast<size_t>(n));
     int64_t k = 0;
     for (int64_t i = 0; i < n; ++i) {
       if (packets[static_cast<size_t>(i)].key) k = i;
       last_key[static_cast<size_t>(i)] = k;
     }
-    info.frame_count = n;
+    const int64_t frames = has_pts ? static_cast<int64_t>(pts_sorted.size()) : n;
+    info.frame_count = frames;
 
     // Frame rate.
     const AVRational avg = st->avg_frame_rate, real = st->r_frame_rate;
@@ -384,8 +464,8 @@ struct VideoSource::Impl {
       info.fps = av_q2d(avg);
     } else if (container_timing && ValidRate(real)) {
       info.fps = av_q2d(real);
-    } else if (container_timing && n > 1 && pts_sorted.back() > pts_sorted.front()) {
-      info.fps = static_cast<double>(n - 1) /
+    } else if (container_timing && frames > 1 && pts_sorted.back() > pts_sorted.front()) {
+      info.fps = static_cast<double>(frames - 1) /
                  (static_cast<double>(pts_sorted.back() - pts_sorted.front()) * tb_s);
     } else {
       // No container timing. Raw streams: the rate the stream itself declares (H.264 VUI
@@ -394,9 +474,9 @@ struct VideoSource::Impl {
       info.fps = opts.default_fps;
       if (has_pts && ValidRate(avg)) info.fps = av_q2d(avg);
     }
-    if (has_pts && n > 1) {
+    if (has_pts && frames > 1) {
       std::vector<double> d;
-      for (int64_t i = 1; i < n; ++i)
+      for (int64_t i = 1; i < frames; ++i)
         d.push_back(static_cast<double>(pts_sorted[static_cast<size_t>(i)] -
                                         pts_sorted[static_cast<size_t>(i - 1)]) *
                     tb_s);
@@ -413,11 +493,73 @@ struct VideoSource::Impl {
     // Truncation: demuxing stopped with an error, or the container declared more frames.
     if (st->nb_frames > 0)
       info.declared_frames = st->nb_frames;
-    else if (fmt->duration > 0 && !info.fps_assumed && !info.variable_frame_rate)
+    else if (fmt->duration > 0 && fmt->nb_streams == 1 && !info.fps_assumed &&
+             !info.variable_frame_rate)
+      // The container's duration is the longest stream's: it says how long the video is only
+      // when the video is the file's one stream (audio often runs longer).
       info.declared_frames =
           std::llround(static_cast<double>(fmt->duration) / AV_TIME_BASE * info.fps);
-    info.truncated = read_error || info.declared_frames > n + 1;
+    // With several streams the container's duration is the longest one's: the file is cut
+    // short when no stream's packets reach it.
+    const bool streams_end_early =
+        fmt->nb_streams > 1 && fmt->duration > 0 && packets_end_s > 0 &&
+        packets_end_s < static_cast<double>(fmt->duration) / AV_TIME_BASE - 0.5;
+    info.truncated = read_error || info.declared_frames > frames + 1 || streams_end_early;
   }
+
+  // After a damaged stretch the demuxer skipped (its packets never arrive): when every interval
+  // between presentation times is a whole number of one frame duration (the median interval),
+  // the frames between two that arrived were lost, and they keep their numbers as gaps:
+  // entries of pts_sorted with an interpolated pts and decode_pos -1, read as corrupt frames.
+  // A stream whose intervals are not whole multiples is variable-rate and left as it is.
+  void KeepLostFramesAsGaps() {
+    const size_t n = pts_sorted.size();
+    if (n < 3) return;
+    std::vector<int64_t> d(n - 1);
+    for (size_t i = 1; i < n; ++i) d[i - 1] = pts_sorted[i] - pts_sorted[i - 1];
+    std::vector<int64_t> s = d;
+    std::nth_element(s.begin(), s.begin() + static_cast<long>(s.size() / 2), s.end());
+    const double median = static_cast<double>(s[s.size() / 2]);
+    if (!(median > 0)) return;
+    // The frame duration: the mean of the one-frame intervals (timestamps rounded to ticks
+    // alternate, 33 and 34 ms at 30 fps), so long gaps count their frames right.
+    double sum = 0;
+    int64_t ones = 0;
+    for (const int64_t x : d)
+      if (std::abs(static_cast<double>(x) - median) <= 0.5 * median) {
+        sum += static_cast<double>(x);
+        ++ones;
+      }
+    const double med = sum / static_cast<double>(ones);
+    const double tol = std::max(0.01 * med, 1.5);  // ticks: rounded timestamps (33, 34 ms)
+    int64_t lost = 0;
+    for (const int64_t x : d) {
+      const double k = std::round(static_cast<double>(x) / med);
+      if (k < 1 || std::abs(static_cast<double>(x) - k * med) > tol * k) return;
+      lost += static_cast<int64_t>(k) - 1;
+    }
+    // A damaged timestamp far in the future is not a gap of lost frames.
+    if (lost == 0 || lost > 4 * static_cast<int64_t>(n)) return;
+    std::vector<int64_t> pts, pos;
+    pts.reserve(n + static_cast<size_t>(lost));
+    pos.reserve(n + static_cast<size_t>(lost));
+    for (size_t i = 0; i < n; ++i) {
+      if (i > 0) {
+        const int64_t k = std::llround(static_cast<double>(d[i - 1]) / med);
+        for (int64_t j = 1; j < k; ++j) {
+          pts.push_back(pts_sorted[i - 1] + d[i - 1] * j / k);
+          pos.push_back(-1);
+        }
+      }
+      pts.push_back(pts_sorted[i]);
+      pos.push_back(decode_pos[i]);
+    }
+    pts_sorted = std::move(pts);
+    decode_pos = std::move(pos);
+    info.lost_frames = lost;
+  }
+
+  bool IsGap(int64_t index) const { return has_pts && decode_pos[static_cast<size_t>(index)] < 0; }
 
   // ---------------------------------------------------------------- decoding
   // Puts the demuxer and decoder at the keyframe at decode position `key` (0: the start).
@@ -811,6 +953,12 @@ struct VideoSource::Impl {
   }
 
   Frame ReadIndexed(int64_t index) {
+    if (IsGap(index)) {
+      // Lost in the file: the previous decoded picture, flagged. The decoder cursor stays.
+      Frame bad = MakeHeld(index);
+      Keep(bad);
+      return bad;
+    }
     int64_t key = KeyFor(index);
     const bool can_continue =
         cursor_valid && index > last_out && key <= read_pos && last_out >= min_accept - 1;
