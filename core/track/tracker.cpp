@@ -260,13 +260,12 @@ bool Tracker::InGate(const Track& t, const Detection& d) const {
   return std::max(area / pred_area, pred_area / area) <= tp.max_area_ratio;
 }
 
-// Per track the index of its detection, or -1.
-void Tracker::Associate(const std::vector<Detection>& dets, const std::vector<int>& owner,
-                        std::vector<int>* track_to_det) const {
+void Tracker::Associate(FrameWork* w) const {
   const TrackParams& tp = params_.track;
-  const size_t nt = tracks_.size(), nd = dets.size();
-  track_to_det->assign(nt, -1);
+  const std::vector<Measurement>& meas = w->meas;
+  const size_t nt = tracks_.size(), nd = meas.size();
   if (nt == 0 || nd == 0) return;
+  std::vector<int> track_to_meas;
   if (tp.association == AssociationMode::kNearest) {
     // Greedy nearest neighbour on centre distance from the last detection (or the prediction
     // of a coasting track); pairs taken in increasing distance, so each accepted pair is the
@@ -277,48 +276,50 @@ void Tracker::Associate(const std::vector<Detection>& dets, const std::vector<in
       const cv::Point2d ref =
           t.misses == 0 ? t.ref_centre_px : cv::Point2d(t.kf.Centre()(0), t.kf.Centre()(1));
       for (size_t k = 0; k < nd; ++k) {
-        const double d = cv::norm(CentreOf(dets[k]) - ref);
-        const bool own = owner[k] == static_cast<int>(i);
-        if (owner[k] >= 0 && !own) continue;
+        const double d = cv::norm(CentreOf(meas[k].det) - ref);
+        const bool own = meas[k].owner == static_cast<int>(i);
+        if (meas[k].owner >= 0 && !own) continue;
         if (own || d <= MatchDistancePx(t.misses)) pairs.push_back({d, i, k});
       }
     }
-    *track_to_det = GreedyAssignment(std::move(pairs), nt, nd);
-    return;
+    track_to_meas = GreedyAssignment(std::move(pairs), nt, nd);
+  } else {
+    CostMatrix cm;
+    cm.rows = static_cast<int>(nt);
+    cm.cols = static_cast<int>(nd);
+    cm.cost.assign(nt * nd, kForbiddenCost);
+    for (size_t i = 0; i < nt; ++i)
+      for (size_t k = 0; k < nd; ++k)
+        cm.at(static_cast<int>(i), static_cast<int>(k)) =
+            GatedCost(tracks_[i], meas[k], static_cast<int>(i));
+    track_to_meas = SolveAssignment(cm);
   }
-  CostMatrix cm;
-  cm.rows = static_cast<int>(nt);
-  cm.cols = static_cast<int>(nd);
-  cm.cost.assign(nt * nd, kForbiddenCost);
   for (size_t i = 0; i < nt; ++i) {
-    const Track& t = tracks_[i];
-    const Eigen::Vector2d c = t.kf.Centre();
-    const cv::Rect2d pred = t.kf.Box();
-    const double pred_area = std::max(pred.width * pred.height, 1.0);
-    for (size_t k = 0; k < nd; ++k) {
-      // A fragment group lies inside its owner's grown predicted box: that is its gate.
-      const bool own = owner[k] == static_cast<int>(i);
-      if (owner[k] >= 0 && !own) continue;
-      const cv::Point2d dc = CentreOf(dets[k]);
-      const Eigen::Vector2d r(dc.x - c(0), dc.y - c(1));
-      const Eigen::Matrix2d S_inv =
-          t.kf.CentreInnovationCov(params_.kalman, dets[k].bbox_px.width, dets[k].bbox_px.height)
-              .inverse();
-      const double m2 = r.dot(S_inv * r);
-      if (own) {
-        cm.at(static_cast<int>(i), static_cast<int>(k)) = m2;
-        continue;
-      }
-      if (r.norm() > MatchDistancePx(t.misses)) continue;
-      if (m2 > tp.gate_mahalanobis_sq) continue;
-      const double area = std::max(dets[k].bbox_px.width * dets[k].bbox_px.height, 1.0);
-      const double ratio = std::max(area / pred_area, pred_area / area);
-      if (ratio > tp.max_area_ratio) continue;
-      cm.at(static_cast<int>(i), static_cast<int>(k)) = m2;
-    }
+    const int k = track_to_meas[i];
+    w->slots[i].meas = k;
+    if (k >= 0) w->meas[static_cast<size_t>(k)].taken = true;
   }
-  const std::vector<int> sol = SolveAssignment(cm);
-  for (size_t i = 0; i < nt; ++i) (*track_to_det)[i] = sol[i];
+}
+
+double Tracker::GatedCost(const Track& t, const Measurement& m, int track_index) const {
+  const TrackParams& tp = params_.track;
+  // A fragment group lies inside its owner's grown predicted box: that is its gate.
+  const bool own = m.owner == track_index;
+  if (m.owner >= 0 && !own) return kForbiddenCost;
+  const Eigen::Vector2d c = t.kf.Centre();
+  const cv::Point2d dc = CentreOf(m.det);
+  const Eigen::Vector2d r(dc.x - c(0), dc.y - c(1));
+  const Eigen::Matrix2d S_inv =
+      t.kf.CentreInnovationCov(params_.kalman, m.det.bbox_px.width, m.det.bbox_px.height).inverse();
+  const double m2 = r.dot(S_inv * r);
+  if (own) return m2;
+  if (r.norm() > MatchDistancePx(t.misses)) return kForbiddenCost;
+  if (m2 > tp.gate_mahalanobis_sq) return kForbiddenCost;
+  const cv::Rect2d pred = t.kf.Box();
+  const double pred_area = std::max(pred.width * pred.height, 1.0);
+  const double area = std::max(m.det.bbox_px.width * m.det.bbox_px.height, 1.0);
+  if (std::max(area / pred_area, pred_area / area) > tp.max_area_ratio) return kForbiddenCost;
+  return m2;
 }
 
 namespace {
@@ -409,8 +410,7 @@ bool WarningHolds(const WarningTests& t, WarningMode mode) {
 }
 
 TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_prev,
-                            const cv::Rect2d& prev_box, int det_index, int input_index,
-                            const std::vector<Detection>& dets) const {
+                            const cv::Rect2d& prev_box, const Measurement* m) const {
   TrackReport r;
   r.id = t.id;
   r.state = t.state;
@@ -418,9 +418,10 @@ TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_
   r.detections = t.detections;
   r.has_prev_box = had_prev;
   r.prev_box_px = prev_box;
-  r.has_detection = det_index >= 0;
-  r.detection_index = det_index >= 0 ? input_index : -1;
-  if (det_index >= 0) r.detection_box_px = dets[static_cast<size_t>(det_index)].bbox_px;
+  r.has_detection = m != nullptr;
+  r.detection_index = m ? m->input_index : -1;
+  if (m) r.detection_box_px = m->det.bbox_px;
+  r.detection_weak = m && m->weak;
   r.kalman_box_px = t.kf.Box();
   r.log_likelihood = t.log_likelihood;
   r.probability = ApproachProbability(t.log_likelihood, params_.hypothesis);
@@ -450,368 +451,409 @@ TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_
 }
 
 TrackFrame Tracker::Step(const TrackerInput& in) {
-  static const std::vector<Detection> kNone;
-  const std::vector<Detection>& all_input = in.detections ? *in.detections : kNone;
-  const TrackParams& tp = params_.track;
-  const HypothesisParams& hp = params_.hypothesis;
+  AdvanceClock(in);
+  ForgetDead(in.frame_index);
+  CarryAll(in);
+  FrameWork w;
+  Measure(in, &w);
+  Associate(&w);
+  Rebirth(&w);
+  TakeWeak(in, &w);
+  w.out.frame_index = in.frame_index;
+  w.out.time_s = in.time_s;
+  w.next.reserve(tracks_.size() + w.strong_count);
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    Track& t = tracks_[i];
+    const int k = w.slots[i].meas;
+    const cv::Rect2d prev_box = t.last_box_px;
+    t.hit_bits = (t.hit_bits << 1) | (k >= 0 ? 1u : 0u);
+    ++t.frames_alive;
+    if (k < 0)
+      Miss(i, prev_box, in, &w);
+    else
+      Hit(t, prev_box, static_cast<size_t>(k), in, &w);
+  }
+  Birth(in, &w);
+  tracks_ = std::move(w.next);
+  std::sort(w.out.tracks.begin(), w.out.tracks.end(),
+            [](const TrackReport& a, const TrackReport& b) { return a.id < b.id; });
+  for (const TrackReport& r : w.out.tracks)
+    if (r.warning) ++w.out.warnings;
+  return std::move(w.out);
+}
+
+void Tracker::AdvanceClock(const TrackerInput& in) {
   if (prev_frame_ >= 0 && in.frame_index > prev_frame_ && in.time_s > prev_time_s_)
     frame_s_ = (in.time_s - prev_time_s_) / (in.frame_index - prev_frame_);
   prev_frame_ = in.frame_index;
   prev_time_s_ = in.time_s;
   if (in.frame_size_px.width > 0 && in.frame_size_px.height > 0) frame_size_ = in.frame_size_px;
+}
 
-  // Deleted tracks kept for re-birth: forget those deleted too long ago; the others miss again.
+void Tracker::ForgetDead(int frame_index) {
   dead_.erase(std::remove_if(dead_.begin(), dead_.end(),
                              [&](const Track& t) {
-                               return in.frame_index - t.deleted_frame > tp.rebirth_frames;
+                               return frame_index - t.deleted_frame > params_.track.rebirth_frames;
                              }),
               dead_.end());
   for (Track& t : dead_) ++t.misses;
+}
 
-  // 1. Camera motion: carry every track into the current frame's pixels.
-  auto carry = [&](Track& t) {
-    if (in.homography_ok) {
-      const LoomingParams& lp = params_.looming;
-      if (lp.ground_relative && !t.history.empty()) {
-        // The past sizes were measured about where the window's oldest sample is.
-        const double scale =
-            std::clamp(LocalScale(in.curr_from_prev, t.history.front().centre_px),
-                       1.0 - lp.max_ground_scale_step, 1.0 + lp.max_ground_scale_step);
-        for (double& s : t.past_sizes_px) s *= scale;
-        t.past_peak_px *= scale;
-      }
-      for (Sample& s : t.history) {
-        if (lp.ground_relative) {
-          const double scale =
-              std::clamp(LocalScale(in.curr_from_prev, s.centre_px), 1.0 - lp.max_ground_scale_step,
-                         1.0 + lp.max_ground_scale_step);
-          s.size_px *= scale;
-          s.min_side_px *= scale;
-        }
-        s.centre_px = MapPoint(in.curr_from_prev, s.centre_px);
-      }
-      for (auto& fb : t.recent_boxes_px) {
-        const cv::Point2d c = MapPoint(
-            in.curr_from_prev,
-            cv::Point2d(fb.second.x + fb.second.width / 2, fb.second.y + fb.second.height / 2));
-        fb.second.x = c.x - fb.second.width / 2;
-        fb.second.y = c.y - fb.second.height / 2;
-      }
-      if (tp.camera_compensation) {
-        t.kf.ApplyHomography(in.curr_from_prev);
-        t.ref_centre_px = MapPoint(in.curr_from_prev, t.ref_centre_px);
-      }
+void Tracker::Carry(Track& t, const TrackerInput& in) const {
+  if (in.homography_ok) {
+    const LoomingParams& lp = params_.looming;
+    const auto ground_scale = [&](const cv::Point2d& at) {
+      return std::clamp(LocalScale(in.curr_from_prev, at), 1.0 - lp.max_ground_scale_step,
+                        1.0 + lp.max_ground_scale_step);
+    };
+    if (lp.ground_relative && !t.history.empty()) {
+      // The past sizes were measured about where the window's oldest sample is.
+      const double scale = ground_scale(t.history.front().centre_px);
+      for (double& s : t.past_sizes_px) s *= scale;
+      t.past_peak_px *= scale;
     }
-    t.kf.Predict(params_.kalman);
-  };
+    for (Sample& s : t.history) {
+      if (lp.ground_relative) {
+        const double scale = ground_scale(s.centre_px);
+        s.size_px *= scale;
+        s.min_side_px *= scale;
+      }
+      s.centre_px = MapPoint(in.curr_from_prev, s.centre_px);
+    }
+    for (auto& fb : t.recent_boxes_px) {
+      const cv::Point2d c = MapPoint(
+          in.curr_from_prev,
+          cv::Point2d(fb.second.x + fb.second.width / 2, fb.second.y + fb.second.height / 2));
+      fb.second.x = c.x - fb.second.width / 2;
+      fb.second.y = c.y - fb.second.height / 2;
+    }
+    if (params_.track.camera_compensation) {
+      t.kf.ApplyHomography(in.curr_from_prev);
+      t.ref_centre_px = MapPoint(in.curr_from_prev, t.ref_centre_px);
+    }
+  }
+  t.kf.Predict(params_.kalman);
+}
+
+void Tracker::CarryAll(const TrackerInput& in) {
   for (Track& t : tracks_) {
     while (!t.recent_boxes_px.empty() &&
            t.recent_boxes_px.front().first < in.frame_index - params_.baseline.frames)
       t.recent_boxes_px.pop_front();
-    carry(t);
+    Carry(t, in);
   }
-  for (Track& t : dead_) carry(t);
+  for (Track& t : dead_) Carry(t, in);
+}
 
-  // 1b. Ghost rejection: the input without the tracks' ghosts; input_of maps back.
-  TrackFrame out;
-  std::vector<Detection> unghosted;
+void Tracker::Measure(const TrackerInput& in, FrameWork* w) const {
+  static const std::vector<Detection> kNone;
+  const std::vector<Detection>& all_input = in.detections ? *in.detections : kNone;
+  const TrackParams& tp = params_.track;
+  // The input without the tracks' ghosts; input_of maps back to the input's indices.
+  std::vector<Detection> input;
   std::vector<int> input_of;
   const std::vector<char> ghost = GhostDetections(all_input, in.frame_index);
   for (size_t k = 0; k < all_input.size(); ++k) {
     if (ghost[k]) {
-      ++out.ghosts;
+      ++w->out.ghosts;
       continue;
     }
-    unghosted.push_back(all_input[k]);
+    input.push_back(all_input[k]);
     input_of.push_back(static_cast<int>(k));
   }
-  const std::vector<Detection>& input = out.ghosts > 0 ? unghosted : all_input;
-
-  // 2. Fragment grouping (core/track/fragments.hpp): the measurements are the groups.
-  const bool grouping = tp.group_margin_rel > 0 || tp.group_gap_rel > 0;
-  std::vector<cv::Rect2d> pred_px(tracks_.size());
-  std::vector<char> claims(tracks_.size(), 0);
+  w->slots.resize(tracks_.size());
   for (size_t i = 0; i < tracks_.size(); ++i) {
-    pred_px[i] = tracks_[i].kf.Box();
-    claims[i] =
+    w->slots[i].pred_px = tracks_[i].kf.Box();
+    w->slots[i].claims =
         tracks_[i].state == TrackState::kConfirmed || tracks_[i].state == TrackState::kCoasting;
   }
-  std::vector<Detection> grouped;
-  std::vector<int> input_index, owner;
+  // Fragment grouping (core/track/fragments.hpp): the measurements are the groups.
+  const bool grouping = tp.group_margin_rel > 0 || tp.group_gap_rel > 0;
   if (grouping && !input.empty()) {
     std::vector<cv::Rect2d> claim_px(tracks_.size());
     for (size_t i = 0; i < tracks_.size(); ++i)
-      if (claims[i]) claim_px[i] = pred_px[i];
+      if (w->slots[i].claims) claim_px[i] = w->slots[i].pred_px;
     for (FragmentGroup& g : GroupFragments(input, claim_px, tp.group_margin_rel, tp.group_gap_rel,
                                            tp.max_area_ratio, tp.group_min_fill)) {
-      grouped.push_back(g.merged);
-      input_index.push_back(g.largest_piece);
-      owner.push_back(g.pieces.size() > 1 ? g.owner : -1);
+      Measurement m;
+      m.det = g.merged;
+      m.input_index = input_of[static_cast<size_t>(g.largest_piece)];
+      m.owner = g.pieces.size() > 1 ? g.owner : -1;
+      w->meas.push_back(std::move(m));
     }
   } else {
-    for (size_t k = 0; k < input.size(); ++k) input_index.push_back(static_cast<int>(k));
-    owner.assign(input.size(), -1);
-  }
-  // The measurements: the input or its groups, then (3c) the weak candidates tracks took.
-  std::vector<Detection> measured = grouping && !input.empty() ? std::move(grouped) : input;
-  const std::vector<Detection>& dets = measured;
-
-  // 3. Association.
-  std::vector<int> track_to_det;
-  Associate(dets, owner, &track_to_det);
-  std::vector<char> det_taken(dets.size(), 0);
-  for (int k : track_to_det)
-    if (k >= 0) det_taken[static_cast<size_t>(k)] = 1;
-
-  // 3b. Re-birth: a leftover detection that only one recently deleted track gates, and that is
-  // that track's only gated leftover, continues it (appended to the live tracks, matched).
-  if (!dead_.empty()) {
-    const size_t nd = dead_.size();
-    std::vector<int> dead_det(nd, -1), det_count(dets.size(), 0), dead_count(nd, 0);
-    for (size_t i = 0; i < nd; ++i)
-      for (size_t k = 0; k < dets.size(); ++k)
-        if (!det_taken[k] && owner[k] < 0 && InGate(dead_[i], dets[k])) {
-          ++dead_count[i];
-          ++det_count[k];
-          dead_det[i] = static_cast<int>(k);
-        }
-    std::vector<Track> still_dead;
-    for (size_t i = 0; i < nd; ++i) {
-      const int k = dead_det[i];
-      if (dead_count[i] == 1 && det_count[static_cast<size_t>(k)] == 1) {
-        Track t = std::move(dead_[i]);
-        t.state = t.was_confirmed ? TrackState::kCoasting : TrackState::kTentative;
-        t.deleted_frame = -1;
-        pred_px.push_back(t.kf.Box());
-        claims.push_back(0);
-        track_to_det.push_back(k);
-        det_taken[static_cast<size_t>(k)] = 1;
-        tracks_.push_back(std::move(t));
-      } else {
-        still_dead.push_back(std::move(dead_[i]));
-      }
-    }
-    dead_ = std::move(still_dead);
-  }
-
-  // 3c. Weak candidates: a confirmed or coasting track left without a detection takes one in
-  // its gate, pairs in increasing distance from the predicted centre (each at most once); none
-  // in a frame with more of them than track.weak_max_per_frame.
-  const size_t strong_count = measured.size();
-  if (in.weak_detections && !in.weak_detections->empty() &&
-      (tp.weak_max_per_frame == 0 ||
-       static_cast<int>(in.weak_detections->size()) <= tp.weak_max_per_frame)) {
-    const std::vector<Detection>& weak = *in.weak_detections;
-    std::vector<CostPair> pairs;  // track, weak candidate, distance (px) from the prediction
-    for (size_t i = 0; i < tracks_.size(); ++i) {
-      const Track& t = tracks_[i];
-      if (track_to_det[i] >= 0 ||
-          (t.state != TrackState::kConfirmed && t.state != TrackState::kCoasting))
-        continue;
-      const Eigen::Vector2d c = t.kf.Centre();
-      for (size_t w = 0; w < weak.size(); ++w)
-        if (InGate(t, weak[w])) {
-          const cv::Point2d wc = CentreOf(weak[w]);
-          pairs.push_back({std::hypot(wc.x - c(0), wc.y - c(1)), i, w});
-        }
-    }
-    const std::vector<int> taken = GreedyAssignment(std::move(pairs), tracks_.size(), weak.size());
-    for (size_t i = 0; i < taken.size(); ++i) {
-      if (taken[i] < 0) continue;
-      track_to_det[i] = static_cast<int>(measured.size());
-      measured.push_back(weak[static_cast<size_t>(taken[i])]);
-      input_index.push_back(-1);
-      owner.push_back(-1);
-      det_taken.push_back(1);
+    for (size_t k = 0; k < input.size(); ++k) {
+      Measurement m;
+      m.det = input[k];
+      m.input_index = input_of[k];
+      w->meas.push_back(std::move(m));
     }
   }
+  w->strong_count = w->meas.size();
+}
 
-  if (out.ghosts > 0)
-    for (int& k : input_index)
-      if (k >= 0) k = input_of[static_cast<size_t>(k)];
-  out.frame_index = in.frame_index;
-  out.time_s = in.time_s;
-  std::vector<Track> next;
-  next.reserve(tracks_.size() + dets.size());
-  std::vector<TrackReport> reports;
-
-  auto finish = [&](Track& t, bool had_prev, const cv::Rect2d& prev_box, int det_index) {
-    const WarningTests tests = EvaluateWarningTests(t, ApproachProbability(t.log_likelihood, hp));
-    if (det_index >= 0 && t.state == TrackState::kConfirmed) {
-      t.warning = WarningHolds(tests, params_.warning.mode);
-      if (t.warning && t.first_warning_frame < 0) {
-        t.first_warning_frame = in.frame_index;
-        out.new_warning_ids.push_back(t.id);
+void Tracker::Rebirth(FrameWork* w) {
+  if (dead_.empty()) return;
+  const size_t nd = dead_.size(), nm = w->meas.size();
+  std::vector<int> dead_meas(nd, -1), meas_count(nm, 0), dead_count(nd, 0);
+  for (size_t i = 0; i < nd; ++i)
+    for (size_t k = 0; k < nm; ++k) {
+      const Measurement& m = w->meas[k];
+      if (!m.taken && m.owner < 0 && InGate(dead_[i], m.det)) {
+        ++dead_count[i];
+        ++meas_count[k];
+        dead_meas[i] = static_cast<int>(k);
       }
-    } else if (t.state == TrackState::kDeleted || t.state == TrackState::kTentative) {
-      t.warning = false;
     }
-    reports.push_back(Report(t, tests, had_prev, prev_box, det_index,
-                             det_index >= 0 ? input_index[static_cast<size_t>(det_index)] : -1,
-                             dets));
-    reports.back().detection_weak = det_index >= static_cast<int>(strong_count);
-  };
-
-  for (size_t i = 0; i < tracks_.size(); ++i) {
-    Track& t = tracks_[i];
-    const int k = track_to_det[i];
-    const cv::Rect2d prev_box = t.last_box_px;
-    t.hit_bits = (t.hit_bits << 1) | (k >= 0 ? 1u : 0u);
-    ++t.frames_alive;
-    if (k < 0) {
-      ++t.misses;
-      t.consecutive_hits = 0;
-      const bool tentative = t.state == TrackState::kTentative;
-      bool keep = tp.lifecycle &&
-                  t.misses <= (tentative ? tp.max_tentative_coast_frames : tp.max_coast_frames);
-      const bool timed_out = !keep;
-      // Merged into a larger matched track whose grown predicted box holds this one's.
-      if (keep && tp.group_margin_rel > 0)
-        for (size_t j = 0; j < tracks_.size() && keep; ++j)
-          if (j != i && claims[j] && track_to_det[j] >= 0 &&
-              pred_px[j].area() > pred_px[i].area() && pred_px[i].area() > 0) {
-            const cv::Rect2d region = GrowBox(pred_px[j], tp.group_margin_rel);
-            if ((pred_px[i] & region).area() >= pred_px[i].area() - 1e-9) keep = false;
-          }
-      t.state = !keep ? TrackState::kDeleted
-                      : (tentative ? TrackState::kTentative : TrackState::kCoasting);
-      finish(t, true, prev_box, -1);
-      if (keep) {
-        next.push_back(t);
-      } else if (timed_out && tp.rebirth_frames > 0) {
-        t.was_confirmed = !tentative;
-        t.deleted_frame = in.frame_index;
-        t.warning = false;
-        dead_.push_back(t);
-      }
-      continue;
-    }
-    const Detection& d = dets[static_cast<size_t>(k)];
-    // A weak candidate (3c) is a hit that updates the Kalman box, but its size, cut down by the
-    // erosion that erased it, is no evidence of approach: eq. 8 and the looming fit skip it.
-    const bool weak_hit = static_cast<size_t>(k) >= strong_count;
-    const cv::Point2d c = CentreOf(d);
-    const double area = AreaOf(d);
-    const double delta_d = cv::norm(c - t.ref_centre_px);
-    // Frames since the track's previous detection; gap-aware scoring takes the terms per frame.
-    const int gap = hp.gap_per_frame ? t.misses + 1 : 1;
-    const double delta_d_step = delta_d / gap;
-    double rel_area = t.last_area_px > 0 ? (area - t.last_area_px) / t.last_area_px : 0.0;
-    bool growing = area >= tp.min_area_growth * t.last_area_px;
-    if (gap > 1) {
-      rel_area = t.last_area_px > 0 ? std::pow(area / t.last_area_px, 1.0 / gap) - 1.0 : 0.0;
-      growing = area >= std::pow(tp.min_area_growth, gap) * t.last_area_px;
-    }
-    if (tp.reset_on_no_growth && !growing && !weak_hit) {
-      // Paper, Fig. 3: assumption 3 broken -> this track is reset; the detection starts anew.
-      t.state = TrackState::kDeleted;
-      finish(t, true, prev_box, -1);
-      det_taken[static_cast<size_t>(k)] = 0;  // becomes a new track below
-      continue;
-    }
-    // Nearest neighbour (assumption 2): no other detection is closer to the track's reference.
-    bool nearest = true;
-    for (size_t j = 0; j < strong_count && nearest; ++j)
-      if (j != static_cast<size_t>(k) && cv::norm(CentreOf(dets[j]) - t.ref_centre_px) < delta_d)
-        nearest = false;
-    const double p_area = NormalizeAreaChange(rel_area, hp);
-    const double p_dist = NormalizeDistance(delta_d_step, hp);
-    const double p_con = ConnectionProbability(p_area, p_dist, hp);
-    const bool consecutive = t.misses == 0 || hp.gap_per_frame;
-    const double p_obj = (growing && nearest && consecutive) ? 1.0 : hp.p_obj_violation;
-    if (!weak_hit)
-      t.log_likelihood = UpdateLogLikelihood(t.log_likelihood, {HypothesisTerm{p_con, p_obj}}, hp);
-
-    const BoxMeas z = MeasFromRect(d.bbox_px);
-    if (!t.velocity_init && t.misses == 0) {
-      // Eq. 10 uses the previous detection in the current frame's pixels when compensated.
-      BoxMeas zp = t.last_meas;
-      zp(0) = t.ref_centre_px.x;
-      zp(1) = t.ref_centre_px.y;
-      t.kf.InitVelocity(zp, z, params_.kalman);
-      t.velocity_init = true;
+  std::vector<Track> still_dead;
+  for (size_t i = 0; i < nd; ++i) {
+    const int k = dead_meas[i];
+    if (dead_count[i] == 1 && meas_count[static_cast<size_t>(k)] == 1) {
+      Track t = std::move(dead_[i]);
+      t.state = t.was_confirmed ? TrackState::kCoasting : TrackState::kTentative;
+      t.deleted_frame = -1;
+      Slot slot;
+      slot.pred_px = t.kf.Box();
+      slot.meas = k;
+      w->slots.push_back(slot);
+      w->meas[static_cast<size_t>(k)].taken = true;
+      tracks_.push_back(std::move(t));
     } else {
-      // After a gap eq. 10 (a one-frame difference) does not apply: the filter, started with
-      // zero velocity, learns it from the updates.
-      t.kf.Update(z, params_.kalman);
-      t.velocity_init = true;
+      still_dead.push_back(std::move(dead_[i]));
     }
-    t.last_meas = z;
-    t.last_box_px = d.bbox_px;
-    t.ref_centre_px = c;
-    if (!weak_hit) t.last_area_px = area;
-    ++t.detections;
-    ++t.consecutive_hits;
-    t.misses = 0;
-    const int need = tp.lifecycle ? tp.confirm_hits : 2;
-    // Without tentative coasting every detection of a tentative track is consecutive.
-    if (t.state == TrackState::kCoasting || t.detections >= need ||
-        t.state == TrackState::kConfirmed)
-      t.state = TrackState::kConfirmed;
-    if (!weak_hit) t.history.push_back(MakeSample(d, in.time_s));
-    if (tp.ghost_radius_rel > 0) t.recent_boxes_px.emplace_back(in.frame_index, d.bbox_px);
-    while (static_cast<int>(t.history.size()) > params_.looming.window_frames) {
-      t.past_sizes_px.push_back(t.history.front().size_px);
-      t.history.pop_front();
-      if (static_cast<int>(t.past_sizes_px.size()) > kPastRun) t.past_sizes_px.pop_front();
-      if (static_cast<int>(t.past_sizes_px.size()) == kPastRun)
-        t.past_peak_px =
-            std::max(t.past_peak_px,
-                     Median(std::vector<double>(t.past_sizes_px.begin(), t.past_sizes_px.end())));
-    }
-    {
-      const LoomingParams& lp = params_.looming;
-      std::vector<double> ts, ss, sides, sig, xs, ys;
-      for (const Sample& s : t.history) {
-        ts.push_back(s.time_s);
-        ss.push_back(s.size_px);
-        sides.push_back(s.min_side_px);
-        sig.push_back(s.log_sigma);
-        xs.push_back(s.centre_px.x);
-        ys.push_back(s.centre_px.y);
-      }
-      switch (lp.fit) {
-        case LoomingFit::kTheilSen:
-          t.looming = EstimateLooming(ts, ss, xs, ys, lp.min_frames, lp.min_log_size_sigma);
-          break;
-        case LoomingFit::kWeighted:
-          t.looming = EstimateLoomingWeighted(ts, ss, sig, xs, ys, lp.min_frames);
-          break;
-        case LoomingFit::kInverse:
-          t.looming = EstimateLoomingInverse(ts, ss, xs, ys, lp.min_frames, lp.min_log_size_sigma);
-          break;
-        case LoomingFit::kKalman: {
-          const BoxState& x = t.kf.state();
-          const BoxCov& P = t.kf.cov();
-          t.looming = EstimateLoomingKalman(x(4), x(6), x(5), x(7), P(5, 5), P(7, 7), P(5, 7),
-                                            frame_s_, ts, xs, ys, lp.min_frames);
-          break;
-        }
-      }
-      if (params_.warning.min_side_growth_z > 0)
-        t.side_looming =
-            lp.fit == LoomingFit::kInverse
-                ? EstimateLoomingInverse(ts, sides, xs, ys, lp.min_frames, lp.min_log_size_sigma)
-                : EstimateLooming(ts, sides, xs, ys, lp.min_frames, lp.min_log_size_sigma);
-    }
-    finish(t, true, prev_box, k);
-    next.push_back(t);
   }
+  dead_ = std::move(still_dead);
+}
 
-  for (size_t k = 0; k < strong_count; ++k) {
-    if (det_taken[k]) continue;
-    Track t = NewTrack(dets[k], in.frame_index, in.time_s);
-    finish(t, false, cv::Rect2d(), static_cast<int>(k));
-    next.push_back(std::move(t));
+void Tracker::TakeWeak(const TrackerInput& in, FrameWork* w) const {
+  const TrackParams& tp = params_.track;
+  if (!in.weak_detections || in.weak_detections->empty() ||
+      (tp.weak_max_per_frame > 0 &&
+       static_cast<int>(in.weak_detections->size()) > tp.weak_max_per_frame))
+    return;
+  const std::vector<Detection>& weak = *in.weak_detections;
+  std::vector<CostPair> pairs;  // track, weak candidate, distance (px) from the prediction
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    const Track& t = tracks_[i];
+    if (w->slots[i].meas >= 0 ||
+        (t.state != TrackState::kConfirmed && t.state != TrackState::kCoasting))
+      continue;
+    const Eigen::Vector2d c = t.kf.Centre();
+    for (size_t k = 0; k < weak.size(); ++k)
+      if (InGate(t, weak[k])) {
+        const cv::Point2d wc = CentreOf(weak[k]);
+        pairs.push_back({std::hypot(wc.x - c(0), wc.y - c(1)), i, k});
+      }
   }
-  tracks_ = std::move(next);
+  const std::vector<int> taken = GreedyAssignment(std::move(pairs), tracks_.size(), weak.size());
+  for (size_t i = 0; i < taken.size(); ++i) {
+    if (taken[i] < 0) continue;
+    w->slots[i].meas = static_cast<int>(w->meas.size());
+    Measurement m;
+    m.det = weak[static_cast<size_t>(taken[i])];
+    m.weak = true;
+    m.taken = true;
+    w->meas.push_back(std::move(m));
+  }
+}
 
-  std::sort(reports.begin(), reports.end(),
-            [](const TrackReport& a, const TrackReport& b) { return a.id < b.id; });
-  for (const TrackReport& r : reports)
-    if (r.warning) ++out.warnings;
-  out.tracks = std::move(reports);
-  return out;
+bool Tracker::MergedIntoLarger(size_t i, const FrameWork& w) const {
+  const TrackParams& tp = params_.track;
+  if (!(tp.group_margin_rel > 0)) return false;
+  const cv::Rect2d& own = w.slots[i].pred_px;
+  for (size_t j = 0; j < w.slots.size(); ++j) {
+    const Slot& s = w.slots[j];
+    if (j != i && s.claims && s.meas >= 0 && s.pred_px.area() > own.area() && own.area() > 0) {
+      const cv::Rect2d region = GrowBox(s.pred_px, tp.group_margin_rel);
+      if ((own & region).area() >= own.area() - 1e-9) return true;
+    }
+  }
+  return false;
+}
+
+void Tracker::Miss(size_t i, const cv::Rect2d& prev_box, const TrackerInput& in, FrameWork* w) {
+  const TrackParams& tp = params_.track;
+  Track& t = tracks_[i];
+  ++t.misses;
+  t.consecutive_hits = 0;
+  const bool tentative = t.state == TrackState::kTentative;
+  const bool timed_out = !(tp.lifecycle && t.misses <= (tentative ? tp.max_tentative_coast_frames
+                                                                  : tp.max_coast_frames));
+  const bool keep = !timed_out && !MergedIntoLarger(i, *w);
+  t.state =
+      !keep ? TrackState::kDeleted : (tentative ? TrackState::kTentative : TrackState::kCoasting);
+  Finish(t, true, prev_box, nullptr, in, w);
+  if (keep) {
+    w->next.push_back(t);
+  } else if (timed_out && tp.rebirth_frames > 0) {
+    t.was_confirmed = !tentative;
+    t.deleted_frame = in.frame_index;
+    t.warning = false;
+    dead_.push_back(t);
+  }
+}
+
+Tracker::HitEvidence Tracker::MeasureHit(const Track& t, const Detection& d) const {
+  const TrackParams& tp = params_.track;
+  HitEvidence e;
+  const double area = AreaOf(d);
+  e.delta_d_px = cv::norm(CentreOf(d) - t.ref_centre_px);
+  // Frames since the track's previous detection; gap-aware scoring takes the terms per frame.
+  const int gap = params_.hypothesis.gap_per_frame ? t.misses + 1 : 1;
+  e.delta_d_step_px = e.delta_d_px / gap;
+  e.rel_area = t.last_area_px > 0 ? (area - t.last_area_px) / t.last_area_px : 0.0;
+  e.growing = area >= tp.min_area_growth * t.last_area_px;
+  if (gap > 1) {
+    e.rel_area = t.last_area_px > 0 ? std::pow(area / t.last_area_px, 1.0 / gap) - 1.0 : 0.0;
+    e.growing = area >= std::pow(tp.min_area_growth, gap) * t.last_area_px;
+  }
+  return e;
+}
+
+bool Tracker::NearestTo(const Track& t, size_t k, double delta_d_px, const FrameWork& w) const {
+  for (size_t j = 0; j < w.strong_count; ++j)
+    if (j != k && cv::norm(CentreOf(w.meas[j].det) - t.ref_centre_px) < delta_d_px) return false;
+  return true;
+}
+
+void Tracker::Score(Track& t, const HitEvidence& e, bool nearest) const {
+  const HypothesisParams& hp = params_.hypothesis;
+  const double p_area = NormalizeAreaChange(e.rel_area, hp);
+  const double p_dist = NormalizeDistance(e.delta_d_step_px, hp);
+  const double p_con = ConnectionProbability(p_area, p_dist, hp);
+  const bool consecutive = t.misses == 0 || hp.gap_per_frame;
+  const double p_obj = (e.growing && nearest && consecutive) ? 1.0 : hp.p_obj_violation;
+  t.log_likelihood = UpdateLogLikelihood(t.log_likelihood, {HypothesisTerm{p_con, p_obj}}, hp);
+}
+
+void Tracker::UpdateKalman(Track& t, const Detection& d) const {
+  const BoxMeas z = MeasFromRect(d.bbox_px);
+  if (!t.velocity_init && t.misses == 0) {
+    // Eq. 10 uses the previous detection in the current frame's pixels when compensated.
+    BoxMeas zp = t.last_meas;
+    zp(0) = t.ref_centre_px.x;
+    zp(1) = t.ref_centre_px.y;
+    t.kf.InitVelocity(zp, z, params_.kalman);
+  } else {
+    // After a gap eq. 10 (a one-frame difference) does not apply: the filter, started with
+    // zero velocity, learns it from the updates.
+    t.kf.Update(z, params_.kalman);
+  }
+  t.velocity_init = true;
+  t.last_meas = z;
+}
+
+void Tracker::Hit(Track& t, const cv::Rect2d& prev_box, size_t k, const TrackerInput& in,
+                  FrameWork* w) {
+  const TrackParams& tp = params_.track;
+  Measurement& m = w->meas[k];
+  const HitEvidence e = MeasureHit(t, m.det);
+  if (tp.reset_on_no_growth && !e.growing && !m.weak) {
+    // Paper, Fig. 3: assumption 3 broken -> this track is reset; the detection starts anew.
+    t.state = TrackState::kDeleted;
+    Finish(t, true, prev_box, nullptr, in, w);
+    m.taken = false;
+    return;
+  }
+  // A weak candidate is a hit that updates the Kalman box, but its size, cut down by the
+  // erosion that erased it, is no evidence of approach: eq. 8 and the looming fit skip it.
+  if (!m.weak) Score(t, e, NearestTo(t, k, e.delta_d_px, *w));
+  UpdateKalman(t, m.det);
+  t.last_box_px = m.det.bbox_px;
+  t.ref_centre_px = CentreOf(m.det);
+  if (!m.weak) t.last_area_px = AreaOf(m.det);
+  ++t.detections;
+  ++t.consecutive_hits;
+  t.misses = 0;
+  const int need = tp.lifecycle ? tp.confirm_hits : 2;
+  // Without tentative coasting every detection of a tentative track is consecutive.
+  if (t.state == TrackState::kCoasting || t.detections >= need || t.state == TrackState::kConfirmed)
+    t.state = TrackState::kConfirmed;
+  if (!m.weak) t.history.push_back(MakeSample(m.det, in.time_s));
+  if (tp.ghost_radius_rel > 0) t.recent_boxes_px.emplace_back(in.frame_index, m.det.bbox_px);
+  TrimLoomingWindow(t);
+  FitLooming(t);
+  Finish(t, true, prev_box, &m, in, w);
+  w->next.push_back(t);
+}
+
+void Tracker::TrimLoomingWindow(Track& t) const {
+  while (static_cast<int>(t.history.size()) > params_.looming.window_frames) {
+    t.past_sizes_px.push_back(t.history.front().size_px);
+    t.history.pop_front();
+    if (static_cast<int>(t.past_sizes_px.size()) > kPastRun) t.past_sizes_px.pop_front();
+    if (static_cast<int>(t.past_sizes_px.size()) == kPastRun)
+      t.past_peak_px =
+          std::max(t.past_peak_px,
+                   Median(std::vector<double>(t.past_sizes_px.begin(), t.past_sizes_px.end())));
+  }
+}
+
+void Tracker::FitLooming(Track& t) const {
+  const LoomingParams& lp = params_.looming;
+  std::vector<double> ts, ss, sides, sig, xs, ys;
+  for (const Sample& s : t.history) {
+    ts.push_back(s.time_s);
+    ss.push_back(s.size_px);
+    sides.push_back(s.min_side_px);
+    sig.push_back(s.log_sigma);
+    xs.push_back(s.centre_px.x);
+    ys.push_back(s.centre_px.y);
+  }
+  switch (lp.fit) {
+    case LoomingFit::kTheilSen:
+      t.looming = EstimateLooming(ts, ss, xs, ys, lp.min_frames, lp.min_log_size_sigma);
+      break;
+    case LoomingFit::kWeighted:
+      t.looming = EstimateLoomingWeighted(ts, ss, sig, xs, ys, lp.min_frames);
+      break;
+    case LoomingFit::kInverse:
+      t.looming = EstimateLoomingInverse(ts, ss, xs, ys, lp.min_frames, lp.min_log_size_sigma);
+      break;
+    case LoomingFit::kKalman: {
+      const BoxState& x = t.kf.state();
+      const BoxCov& P = t.kf.cov();
+      t.looming = EstimateLoomingKalman(x(4), x(6), x(5), x(7), P(5, 5), P(7, 7), P(5, 7), frame_s_,
+                                        ts, xs, ys, lp.min_frames);
+      break;
+    }
+  }
+  if (params_.warning.min_side_growth_z > 0)
+    t.side_looming =
+        lp.fit == LoomingFit::kInverse
+            ? EstimateLoomingInverse(ts, sides, xs, ys, lp.min_frames, lp.min_log_size_sigma)
+            : EstimateLooming(ts, sides, xs, ys, lp.min_frames, lp.min_log_size_sigma);
+}
+
+void Tracker::Birth(const TrackerInput& in, FrameWork* w) {
+  for (size_t k = 0; k < w->strong_count; ++k) {
+    if (w->meas[k].taken) continue;
+    Track t = NewTrack(w->meas[k].det, in.frame_index, in.time_s);
+    Finish(t, false, cv::Rect2d(), &w->meas[k], in, w);
+    w->next.push_back(std::move(t));
+  }
+}
+
+Tracker::WarningVerdict Tracker::DecideWarning(const Track& t) const {
+  WarningVerdict v;
+  v.tests = EvaluateWarningTests(t, ApproachProbability(t.log_likelihood, params_.hypothesis));
+  v.warns = WarningHolds(v.tests, params_.warning.mode);
+  return v;
+}
+
+void Tracker::Finish(Track& t, bool had_prev, const cv::Rect2d& prev_box, const Measurement* m,
+                     const TrackerInput& in, FrameWork* w) const {
+  const WarningVerdict v = DecideWarning(t);
+  if (m && t.state == TrackState::kConfirmed) {
+    t.warning = v.warns;
+    if (t.warning && t.first_warning_frame < 0) {
+      t.first_warning_frame = in.frame_index;
+      w->out.new_warning_ids.push_back(t.id);
+    }
+  } else if (t.state == TrackState::kDeleted || t.state == TrackState::kTentative) {
+    t.warning = false;
+  }
+  w->out.tracks.push_back(Report(t, v.tests, had_prev, prev_box, m));
 }
 
 }  // namespace aw

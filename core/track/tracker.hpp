@@ -108,9 +108,6 @@ class Tracker {
   // Per input detection: 1 when it is a track's ghost (track.ghost_radius_rel).
   std::vector<char> GhostDetections(const std::vector<Detection>& input, int frame_index) const;
   Track NewTrack(const Detection& d, int frame, double time_s);
-  // owner: per detection the only track that may take it (fragment groups), or -1.
-  void Associate(const std::vector<Detection>& dets, const std::vector<int>& owner,
-                 std::vector<int>* track_to_det) const;
   // Distance gate after `misses` frames without detection (px).
   double MatchDistancePx(int misses) const;
   // The association gate of one track for one detection (the mode's distance, Mahalanobis and
@@ -131,11 +128,109 @@ class Tracker {
   // Frames of the show window: track.show_window_frames, fewer while the track is younger (0 when
   // the window is off).
   int ShowFrames(const Track& t) const;
-  // det_index into dets (the grouped measurements); input_index the input detection reported.
-  // tests: this frame's warning tests of t (EvaluateWarningTests).
+
+  // One measurement of a frame: a detection of TrackerInput::detections (or a fragment group of
+  // them), or a candidate of a secondary channel (today the weak candidates) that a track took.
+  struct Measurement {
+    Detection det;         // current-frame pixels
+    int input_index = -1;  // the input detection reported (a group's largest piece); -1: weak
+    int owner = -1;        // the only track that may take it (a fragment group's owner), or -1
+    bool weak = false;     // secondary: updates the Kalman box, no evidence of approach
+    bool taken = false;    // a track holds it (association, re-birth or a weak take)
+  };
+  // One live track's state within a frame, aligned with tracks_.
+  struct Slot {
+    cv::Rect2d pred_px;   // the box predicted by Carry (current-frame pixels)
+    bool claims = false;  // confirmed or coasting before association: it claims fragments
+    int meas = -1;        // index into FrameWork::meas of its measurement, -1 = missed
+  };
+  // The working state of one Step.
+  struct FrameWork {
+    std::vector<Measurement> meas;  // the strong ones [0, strong_count), then secondary ones
+    size_t strong_count = 0;
+    std::vector<Slot> slots;
+    TrackFrame out;           // reports in the order they were made (sorted by id at the end)
+    std::vector<Track> next;  // the tracks alive after this frame
+  };
+  // What one hit tells the scoring (eqs. 7-8) and the paper's growth rule (Fig. 3).
+  struct HitEvidence {
+    double delta_d_px = 0;       // centre distance from the track's reference centre (px)
+    double delta_d_step_px = 0;  // the same per frame since the previous detection (px/frame)
+    double rel_area = 0;         // relative area change per frame (ratio)
+    bool growing = false;        // area >= track.min_area_growth per frame x the last area
+  };
+  // The warning decision on one track in one frame.
+  struct WarningVerdict {
+    WarningTests tests;  // every test's verdict (reported whatever the decision)
+    bool warns = false;  // the decision of warning.mode on them
+  };
+
+  // The steps of Step, in order. Each works on the tracker's tracks and on `w`.
+  // Clock: the frame interval seen so far and the last known frame size.
+  void AdvanceClock(const TrackerInput& in);
+  // Re-birth candidates: forgets those deleted more than track.rebirth_frames ago; the others
+  // miss once more.
+  void ForgetDead(int frame_index);
+  // Carry and predict: one track's box, reference centre, looming samples and recent boxes
+  // into the current frame's pixels (when in.homography_ok), then the Kalman prediction.
+  void Carry(Track& t, const TrackerInput& in) const;
+  // Carry for the live tracks (after dropping recent boxes older than baseline.frames) and for
+  // the re-birth candidates.
+  void CarryAll(const TrackerInput& in);
+  // Measurements: the input without the tracks' ghosts (TrackFrame::ghosts counts them), as
+  // fragment groups when grouping is on; fills w->meas, w->strong_count and w->slots.
+  void Measure(const TrackerInput& in, FrameWork* w) const;
+  // Association of the live tracks with w->meas (the mode's gates; a fragment group only with
+  // its owner): sets each slot's meas and the measurements' taken.
+  void Associate(FrameWork* w) const;
+  // The Hungarian mode's cost of track t (index track_index) for m: the squared Mahalanobis
+  // distance of the centre, kForbiddenCost outside the gate.
+  double GatedCost(const Track& t, const Measurement& m, int track_index) const;
+  // Re-birth: a measurement left over that only one re-birth candidate gates, and that is that
+  // candidate's only gated leftover, continues it (appended to the live tracks, matched).
+  void Rebirth(FrameWork* w);
+  // Secondary candidates (the seam of a second detection channel): a confirmed or coasting
+  // track left without a measurement takes a weak candidate in its gate, pairs in increasing
+  // distance from the predicted centre (each at most once); none in a frame with more of them
+  // than track.weak_max_per_frame. Appended to w->meas as weak.
+  void TakeWeak(const TrackerInput& in, FrameWork* w) const;
+  // Lifecycle on a miss of tracks_[i]: coast, or delete (timed out, or merged into a larger
+  // matched track whose grown predicted box holds its own); timed-out ones become re-birth
+  // candidates. Reports it and keeps it in w->next when it lives on.
+  void Miss(size_t i, const cv::Rect2d& prev_box, const TrackerInput& in, FrameWork* w);
+  // True when a larger matched, claiming track's predicted box grown by track.group_margin_rel
+  // holds tracks_[i]'s predicted box.
+  bool MergedIntoLarger(size_t i, const FrameWork& w) const;
+  // A hit of t by w->meas[k]: the growth rule, scoring, Kalman update, lifecycle, looming;
+  // reports it and keeps it in w->next (or, reset by the growth rule, frees the measurement).
+  void Hit(Track& t, const cv::Rect2d& prev_box, size_t k, const TrackerInput& in, FrameWork* w);
+  HitEvidence MeasureHit(const Track& t, const Detection& d) const;
+  // Assumption 2: no other strong measurement is closer to t's reference centre than delta_d_px.
+  bool NearestTo(const Track& t, size_t k, double delta_d_px, const FrameWork& w) const;
+  // Scoring: eq. 7's connection probability and p_obj of this hit added to t's log-likelihood
+  // (eq. 8); the probability is its sigmoid (ApproachProbability).
+  void Score(Track& t, const HitEvidence& e, bool nearest) const;
+  // Kalman update with detection d: eq. 10's velocity start on the second consecutive
+  // detection, else the filter's update (eq. 9).
+  void UpdateKalman(Track& t, const Detection& d) const;
+  // Looming window: samples beyond looming.window_frames leave it (feeding the past peak).
+  void TrimLoomingWindow(Track& t) const;
+  // Looming fit of the window's samples (looming.fit), and of the smaller side when
+  // warning.min_side_growth_z is on.
+  void FitLooming(Track& t) const;
+  // Birth: every strong measurement no track holds starts a track.
+  void Birth(const TrackerInput& in, FrameWork* w);
+  // Warning decision (the seam of a new decision): a track's evidence this frame -> its tests
+  // and whether it warns.
+  WarningVerdict DecideWarning(const Track& t) const;
+  // Warning and report: a confirmed track that a measurement m hit takes the decision (a first
+  // warning is recorded in w->out.new_warning_ids); a tentative or deleted one does not warn; a
+  // coasting one keeps its state. Appends t's report to w->out.tracks.
+  void Finish(Track& t, bool had_prev, const cv::Rect2d& prev_box, const Measurement* m,
+              const TrackerInput& in, FrameWork* w) const;
+  // The report of t: m its measurement this frame (null: none); tests this frame's warning tests.
   TrackReport Report(const Track& t, const WarningTests& tests, bool had_prev,
-                     const cv::Rect2d& prev_box, int det_index, int input_index,
-                     const std::vector<Detection>& dets) const;
+                     const cv::Rect2d& prev_box, const Measurement* m) const;
 
   Params params_;
   std::vector<Track> tracks_;
