@@ -294,7 +294,7 @@ TEST(DetectScenario, EdgeAwarePresetRecallContrastedExposureFlicker) {
 // false per frame): background_only_turn - / 3.32 -> - / 0.14, ground_vehicle_only 0.956 / 3.71
 // -> 0.917 / 0.17.
 const char* kSensitive =
-    "--set detect.erode_iterations=0 --set detect.min_raw_px=4 --set detect.hysteresis_ratio=1";
+    "--set detect.erode_iterations=0 --set detect.min_raw_px=4";
 const char* kSupport33 =
     " --set support.enabled=true --set support.window_frames=3 --set support.min_hits=3 --set "
     "support.radius_px=2";

@@ -258,26 +258,6 @@ TEST(Detector, QuantileNoiseEstimateMatchesTheMadAtTheMedianAndSurvivesZeroInfla
   EXPECT_GT(q90, 2.0);  // the 0.67-quantile of the noisy 30 % (4 x 0.97 = 3.9)
 }
 
-TEST(Detector, HysteresisGrowsASeedIntoItsFaintNeighboursOnly) {
-  FlatPair f;
-  f.Add({100, 100, 3, 3}, 15);  // a faint 3x3 target (between 0.5 x and 1 x the threshold)
-  f.Add({101, 101, 1, 1}, 25);  // with one pixel above the threshold (15 + 25 = 40)
-  f.Add({200, 150, 4, 4}, 15);  // a faint patch with no seed
-  Detector det;
-  DetectionFrame plain, hyst;
-  DetectParams p = FixedAt25();
-  p.erode_iterations = 0;
-  det.Run(f.prev, f.curr, f.h, p, &plain, nullptr);
-  EXPECT_EQ(cv::countNonZero(plain.mask_raw), 1);
-  p.hysteresis_ratio = 0.5;
-  det.Run(f.prev, f.curr, f.h, p, &hyst, nullptr);
-  EXPECT_EQ(cv::countNonZero(hyst.mask_raw), 9);
-  EXPECT_EQ(cv::countNonZero(hyst.mask_raw(cv::Rect(100, 100, 3, 3))), 9);
-  ASSERT_EQ(hyst.detections.size(), 1u);
-  EXPECT_NEAR(hyst.detections[0].centroid_px.x, 101, 0.5);
-  EXPECT_NEAR(hyst.detections[0].centroid_px.y, 101, 0.5);
-}
-
 TEST(Detector, AreaFilterKeepsAThinTargetThatErosionErasesAndDropsSpecks) {
   FlatPair f;
   f.Add({100, 100, 6, 2}, 60);  // 6 x 2 px: a 3x3 erosion leaves nothing
@@ -317,33 +297,6 @@ TEST(Detector, ReconstructionKeepsTheThinWingsThatErosionCutsOff) {
   EXPECT_EQ(rebuilt.detections[0].area_px, 25 + 40 - 5);
 }
 
-TEST(Detector, BoxFromRawPixelsDropsTheDilationMarginButKeepsTheJoinedPieces) {
-  // A 21 x 5 target whose difference is split into two pieces 3 px apart (its middle matches the
-  // ground): dilation joins them into one component whose box is wider than the target by the
-  // dilation's reach on every side. The box of the above-threshold pixels is the target's.
-  FlatPair f;
-  f.Add({100, 100, 9, 5}, 60);
-  f.Add({112, 100, 9, 5}, 60);
-  Detector det;
-  DetectParams p = FixedAt25();
-  p.erode_iterations = 0;
-  p.box_from_raw = false;
-  DetectionFrame out;
-  det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
-  ASSERT_EQ(out.detections.size(), 1u);
-  const Detection dilated = out.detections[0];
-  EXPECT_GE(dilated.bbox_px.width, 21 + 2 * 3);  // two 5 x 5 dilations reach 4 px per side
-  EXPECT_GE(dilated.bbox_px.height, 5 + 2 * 3);
-  p.box_from_raw = true;
-  det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
-  ASSERT_EQ(out.detections.size(), 1u);
-  EXPECT_EQ(out.detections[0].bbox_px, cv::Rect2d(100, 100, 21, 5));
-  // Only the box changes: area, centroid and mean difference are the component's.
-  EXPECT_EQ(out.detections[0].area_px, dilated.area_px);
-  EXPECT_EQ(out.detections[0].centroid_px, dilated.centroid_px);
-  EXPECT_EQ(out.detections[0].mean_diff, dilated.mean_diff);
-}
-
 // Two lines 2 px thick that a 3 px erosion erases: one at (100, 100) 60 grey levels bright (above
 // 2 x the threshold of 25), one at (200, 60) 30 bright (above the threshold, below twice it).
 FlatPair WithThinLines() {
@@ -351,38 +304,6 @@ FlatPair WithThinLines() {
   f.Add({100, 100, 14, 2}, 60);
   f.Add({200, 60, 14, 2}, 30);
   return f;
-}
-
-TEST(Detector, StrongSeedsKeepTheThinBrightEdgesThatErosionErases) {
-  // A target moving along itself shows only its two edges in the difference: the thin lines, and
-  // a second bright one 7 px below the first.
-  FlatPair f = WithThinLines();
-  f.Add({100, 107, 14, 2}, 60);
-  Detector det;
-  DetectParams p = FixedAt25();
-  p.dilate_iterations = 0;
-  DetectionFrame out;
-  for (const bool reconstruct : {false, true}) {
-    SCOPED_TRACE(reconstruct ? "with reconstruction" : "plain erosion");
-    p.erode_reconstruct = reconstruct;
-    p.strong_seed_ratio = 0;
-    det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
-    EXPECT_TRUE(out.detections.empty());
-    p.strong_seed_ratio = 2;
-    det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
-    ASSERT_EQ(out.detections.size(), 2u);
-    EXPECT_EQ(out.detections[0].bbox_px, cv::Rect2d(100, 100, 14, 2));
-    EXPECT_EQ(out.detections[1].bbox_px, cv::Rect2d(100, 107, 14, 2));
-    EXPECT_EQ(out.detections[1].area_px, 28);
-    p.strong_seed_ratio = 2.5;  // 62.5: no pixel is strong any more
-    det.Run(f.prev, f.curr, f.h, p, &out, nullptr);
-    EXPECT_TRUE(out.detections.empty());
-  }
-  std::vector<std::string> errors;
-  p.strong_seed_ratio = 0.5;
-  EXPECT_FALSE(p.Check(&errors));
-  ASSERT_EQ(errors.size(), 1u);
-  EXPECT_NE(errors[0].find("detect.strong_seed_ratio"), std::string::npos) << errors[0];
 }
 
 TEST(Detector, WeakCandidatesAreTheStrongComponentsErosionErasedAndNeverDetections) {
@@ -425,39 +346,6 @@ TEST(Detector, WeakCandidatesAreTheStrongComponentsErosionErasedAndNeverDetectio
   EXPECT_FALSE(p.Check(&errors));
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_NE(errors[0].find("detect.weak_seed_ratio"), std::string::npos) << errors[0];
-}
-
-TEST(Detector, TiledNoiseHoldsSmoothRegionsToTheirOwnNoiseLevel) {
-  // The right three quarters are noisy (parallax-like clutter, difference sigma ~ 6 grey
-  // levels), the left quarter is smooth. A +30 target on the smooth part is below a global
-  // 13-sigma bar but far above the smooth part's own.
-  FlatPair f;
-  cv::RNG rng(5);
-  cv::Mat noise(240, 240, CV_16S);
-  rng.fill(noise, cv::RNG::NORMAL, 0, 6);
-  cv::Mat right;
-  f.curr(cv::Rect(80, 0, 240, 240)).convertTo(right, CV_16S);
-  right += noise;
-  right.convertTo(f.curr(cv::Rect(80, 0, 240, 240)), CV_8U);
-  f.Add({30, 100, 5, 5}, 30);
-  Detector det;
-  DetectionFrame global, tiled;
-  DetectParams p;
-  p.brightness_compensation = false;
-  det.Run(f.prev, f.curr, f.h, p, &global, nullptr);
-  EXPECT_GT(global.threshold_used, 40.0);
-  EXPECT_EQ(cv::countNonZero(global.mask_raw(cv::Rect(30, 100, 5, 5))), 0);
-  p.noise_tile_px = 64;
-  det.Run(f.prev, f.curr, f.h, p, &tiled, nullptr);
-  EXPECT_EQ(cv::countNonZero(tiled.mask_raw(cv::Rect(30, 100, 5, 5))), 25);
-  int on_target = 0;
-  for (const Detection& d : tiled.detections)
-    if (Matches(d, cv::Rect2d(30, 100, 5, 5))) ++on_target;
-  EXPECT_EQ(on_target, 1);
-  // The noisy part is still held to its own (high) bar: no more raw pixels there than with
-  // the global estimate, give or take the tiles' sampling.
-  EXPECT_LE(cv::countNonZero(tiled.mask_raw(cv::Rect(96, 0, 224, 240))),
-            cv::countNonZero(global.mask_raw(cv::Rect(96, 0, 224, 240))) + 20);
 }
 
 TEST(Detector, EdgeAllowanceRejectsMisregisteredTextureAndKeepsAThinMovingTarget) {

@@ -73,15 +73,12 @@ TEST(ParamsIo, SaveThenLoadGivesBackTheSameValues) {
   changed.features.lk_guided_window_px = 13;
   changed.detect.min_area_px = 5;
   changed.detect.max_area_px = 5000;
-  changed.detect.strong_seed_ratio = 2.5;  // 0 or >= 1
-  changed.detect.noise_tile_px = 0;        // not with edge_allowance
   changed.looming.min_frames = defaults.looming.min_frames;
   changed.looming.window_frames = defaults.looming.window_frames;
   changed.support.window_frames = defaults.support.window_frames;
   changed.support.min_hits = defaults.support.min_hits;
   changed.homography.texture_window_px = defaults.homography.texture_window_px;  // must be odd
   changed.homography.fallback_min_inliers = defaults.homography.fallback_min_inliers;
-  changed.baseline.ghost_base_frames = defaults.baseline.ghost_base_frames;  // M > N or 0
   const std::vector<std::string> errors = changed.Check();
   ASSERT_TRUE(errors.empty()) << errors.front();
 

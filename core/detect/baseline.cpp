@@ -17,12 +17,6 @@ const std::vector<FieldDesc<BaselineParams>>& BaselineParams::Fields() {
       AW_PARAM(S, require_full_chain, K::kBool, 0, 1, 1,
                "no detection on a frame whose chain of homographies is shorter than frames "
                "(clip start, after a break); off = the longest usable baseline below it"),
-      AW_PARAM(S, ghost_suppression, K::kBool, 0, 1, 1,
-               "keep only the blob pixels that also differ from an older base frame t-M "
-               "(removes the object's ghost at its place in frame t-N; off = the paper)"),
-      AW_PARAM(S, ghost_base_frames, K::kInt, 0, BaselineParams::kMaxFrames, 1,
-               "M, the older base frame of ghost suppression (> frames; 0 = 2 x frames, "
-               "at most 16)"),
   };
   return fields;
 }
@@ -30,32 +24,12 @@ const std::vector<FieldDesc<BaselineParams>>& BaselineParams::Fields() {
 bool BaselineParams::Check(std::vector<std::string>* errors) const {
   const size_t before = errors->size();
   CheckFieldRanges(*this, kStage, errors);
-  if (ghost_suppression && GhostFrames() <= frames)
-    errors->push_back(std::string(kStage) + ".ghost_base_frames: the older base (" +
-                      std::to_string(GhostFrames()) + " frames) must lie beyond baseline.frames (" +
-                      std::to_string(frames) + ") for ghost suppression");
   return errors->size() == before;
 }
 
-int BaselineParams::GhostFrames() const {
-  if (!ghost_suppression) return 0;
-  const int m = ghost_base_frames > 0 ? ghost_base_frames : 2 * frames;
-  return std::clamp(m, 1, kMaxFrames);
-}
-
-int BaselineParams::RingFrames() const {
-  return std::max(frames, GhostFrames());
-}
-
-void BaselineRing::SetFrames(int frames, int ghost_frames) {
+void BaselineRing::SetFrames(int frames) {
   requested_ = std::clamp(frames, 1, BaselineParams::kMaxFrames);
-  ghost_requested_ =
-      ghost_frames <= 0
-          ? 0
-          : std::clamp(ghost_frames, std::min(requested_ + 1, BaselineParams::kMaxFrames),
-                       BaselineParams::kMaxFrames);
-  if (ghost_requested_ <= requested_) ghost_requested_ = 0;
-  const int n = std::max(requested_, ghost_requested_);
+  const int n = requested_;
   if (n == static_cast<int>(entries_.size())) return;
   std::vector<Entry> kept(static_cast<size_t>(n));
   const int keep = std::min(size_, n);
@@ -94,8 +68,7 @@ void BaselineRing::Seed(const cv::Mat& gray) {
 BaselineFrame BaselineRing::Advance(const cv::Mat& gray, const HomographyResult& homography) {
   BaselineFrame b;
   b.requested = requested_;
-  b.ghost_requested = ghost_requested_;
-  const int depth = std::max(requested_, ghost_requested_);
+  const int depth = requested_;
   // Chain back from the previous frame: step d uses frame (t-d+1)'s homography and frame t-d;
   // chain[d] = curr_from_base of frame t-d, for d = 1..usable.
   std::array<cv::Matx33d, BaselineParams::kMaxFrames + 1> chain;
@@ -112,26 +85,14 @@ BaselineFrame BaselineRing::Advance(const cv::Mat& gray, const HomographyResult&
     chain[static_cast<size_t>(d)] = curr_from_base;
     usable = d;
   }
-  // The baseline: the requested one when the chain reaches it. With ghost suppression and a
-  // chain too short for the older base (the start of a clip, after a break), a baseline
-  // shorter in the same proportion is taken, so the frame still gets an older base well
-  // beyond it (and blobs of one kind: while the ring fills, a baseline that lengthens frame
-  // by frame would otherwise make the object-and-ghost blob grow like an approach).
+  // The baseline: the requested one when the chain reaches it, else the longest usable one.
   int n = std::min(usable, requested_);
-  if (ghost_requested_ > 0 && usable > 0 && usable < ghost_requested_)
-    n = std::min(requested_, std::max(1, usable * requested_ / ghost_requested_));
   // baseline.require_full_chain: no baseline at all rather than a shorter one.
   if (full_chain_only_ && n < requested_) n = 0;
   if (n > 0) {
     b.gray = Back(n - 1).gray;
     b.curr_from_base = chain[static_cast<size_t>(n)];
     b.frames = n;
-  }
-  const int m = std::min(usable, ghost_requested_);
-  if (ghost_requested_ > 0 && n > 0 && m > n) {
-    b.ghost_gray = Back(m - 1).gray;
-    b.curr_from_ghost_base = chain[static_cast<size_t>(m)];
-    b.ghost_frames = m;
   }
   Push(gray, homography.curr_from_prev, homography.ok);
   return b;

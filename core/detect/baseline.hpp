@@ -40,33 +40,26 @@ namespace aw {
 
 class BaselineRing {
  public:
-  explicit BaselineRing(int frames = 1, int ghost_frames = 0) { SetFrames(frames, ghost_frames); }
-  // The ring of `params` (baseline.frames and, with ghost suppression, its older base).
-  explicit BaselineRing(const BaselineParams& params)
-      : BaselineRing(params.frames, params.GhostFrames()) {
+  explicit BaselineRing(int frames = 1) { SetFrames(frames); }
+  // The ring of `params` (baseline.frames, baseline.require_full_chain).
+  explicit BaselineRing(const BaselineParams& params) : BaselineRing(params.frames) {
     full_chain_only_ = params.require_full_chain;
   }
-  // The baseline asked for (clamped to 1..BaselineParams::kMaxFrames) and the older base of
-  // ghost suppression (0 = none; else clamped to frames+1..kMaxFrames); keeps the newest kept
+  // The baseline asked for (clamped to 1..BaselineParams::kMaxFrames); keeps the newest kept
   // frames that still fit.
-  void SetFrames(int frames, int ghost_frames = 0);
+  void SetFrames(int frames);
   void SetFrames(const BaselineParams& params) {
-    SetFrames(params.frames, params.GhostFrames());
+    SetFrames(params.frames);
     full_chain_only_ = params.require_full_chain;
   }
   int frames() const { return requested_; }
-  int ghost_frames() const { return ghost_requested_; }
   // Forgets every kept frame (a gap, a decode error, a size change).
   void Reset();
   // Keeps `gray` as the newest frame without a usable homography to the one before it (the
   // state after a features-stage checkpoint is restored).
   void Seed(const cv::Mat& gray);
   // Frame t: returns its baseline from the frames kept before it, then keeps it. `homography`
-  // is frame t's (curr_from_prev from frame t-1). With an older base requested (ghost
-  // suppression), the result's ghost_* fields hold frame t-m for the longest usable
-  // m <= ghost_frames(); while that usable chain (u frames) is shorter than ghost_frames(), the
-  // baseline is shortened to max(1, u x frames() / ghost_frames()) so an older base remains
-  // whenever u >= 2 (a fallback); u = 1 gives baseline 1 and no older base.
+  // is frame t's (curr_from_prev from frame t-1).
   BaselineFrame Advance(const cv::Mat& gray, const HomographyResult& homography);
 
  private:
@@ -79,9 +72,8 @@ class BaselineRing {
   // The kept frame `back` frames before the newest (0 = the newest); requires back < size_.
   const Entry& Back(int back) const;
 
-  std::vector<Entry> entries_;  // max(requested_, ghost_requested_) slots
+  std::vector<Entry> entries_;  // requested_ slots
   int requested_ = 1;
-  int ghost_requested_ = 0;
   bool full_chain_only_ = false;  // baseline.require_full_chain
   int newest_ = -1;               // index of the newest kept frame in entries_
   int size_ = 0;                  // frames kept

@@ -25,7 +25,7 @@ struct BaselineParams {
   // result says so (BaselineFrame::frames < requested).
   int frames = 1;
   // Warm-up (beyond the paper): a frame whose usable chain is too short for the full baseline
-  // (`frames`; with ghost suppression, for the older base too) gets no baseline: the first frames
+  // (`frames`) gets no baseline: the first frames
   // of the clip, the frames after a break of the chain (a frame without homography, a decode
   // error, a seek). The detection stage does not run on it, as on a frame without homography
   // (the homography fallback's 1-frame difference still does). Off: the longest usable
@@ -34,23 +34,8 @@ struct BaselineParams {
   // away) lengthens with it, which the tracker's looming fit reads as an approach. No effect
   // with frames = 1.
   bool require_full_chain = false;
-  // Ghost suppression (beyond the paper): a moving object shows in |I(t) - W(I(t-N))| twice, at
-  // its place in frame t and at its place in the base frame t-N (the ghost), and the two often
-  // join into one blob of twice the object's extent. With it on, each blob of the N-frame mask
-  // is checked, inside its bounding box only, against an older base frame t-M warped into frame
-  // t: the object at t differs from both bases, its ghost at t-N does not differ from t-M
-  // (unless the two old places overlap), so only the pixels set in both differences are kept
-  // (the blob may shrink, split or vanish). Without a usable older base (start of the clip, a
-  // broken chain) a blob is kept as it is, and counted (DetectionFrame::ghost).
-  bool ghost_suppression = false;
-  // M, the older base's distance in frames (> frames; 0 = 2 x frames, at most kMaxFrames).
-  // When fewer frames are kept, the oldest usable one beyond `frames` is taken.
-  int ghost_base_frames = 0;
-
-  // M when ghost suppression is on (0 when off): the older base's requested distance.
-  int GhostFrames() const;
-  // Frames the ring must keep: max(frames, GhostFrames()).
-  int RingFrames() const;
+  // Frames the ring must keep (= frames).
+  int RingFrames() const { return frames; }
 
   static constexpr int kMaxFrames = 16;
   static constexpr const char* kStage = "baseline";

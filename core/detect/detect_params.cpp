@@ -16,15 +16,8 @@ const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
                "adaptive mode: quantile of |difference| the noise sigma is taken from (0.5 = MAD)"),
       AW_PARAM(S, adaptive_min_threshold, K::kFloat, 0.0, 255.0, 1.0,
                "adaptive mode: floor of the threshold (grey levels)"),
-      AW_PARAM(S, noise_tile_px, K::kInt, 0, 1024, 16,
-               "adaptive mode: tile side for a local noise estimate (px, 0 = one global)"),
-      AW_PARAM(
-          S, hysteresis_ratio, K::kFloat, 0.1, 1.0, 0.05,
-          "blobs grow from above-threshold seeds into pixels above ratio x threshold (1 = off)"),
       AW_PARAM(S, brightness_compensation, K::kBool, 0, 1, 1,
                "remove a global gain/offset between the two frames before differencing"),
-      AW_PARAM(S, misregistration_tolerance_px, K::kInt, 0, 3, 1,
-               "difference is taken against the warped previous frame's range within +-this (px)"),
       AW_PARAM(S, edge_allowance, K::kFloat, 0.0, 5.0, 0.01,
                "threshold rises by this x the pixel's edge strength (3x3 grey range; 0 = off)"),
       AW_PARAM(S, edge_allowance_scale, K::kFloat, 0.0, 20.0, 0.1,
@@ -37,8 +30,6 @@ const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
       AW_PARAM(S, erode_iterations, K::kInt, 0, 10, 1, "erosion passes (0 = off)"),
       AW_PARAM(S, erode_reconstruct, K::kBool, 0, 1, 1,
                "restore each component that survives erosion whole (opening by reconstruction)"),
-      AW_PARAM(S, strong_seed_ratio, K::kFloat, 0.0, 20.0, 0.1,
-               "keep whole a component holding a pixel above ratio x threshold (0 = off)"),
       AW_PARAM(S, weak_seed_ratio, K::kFloat, 0.0, 20.0, 0.1,
                "an eroded-away component with a pixel above ratio x threshold is a weak candidate "
                "only unmatched confirmed tracks may take (0 = off)"),
@@ -48,8 +39,6 @@ const std::vector<FieldDesc<DetectParams>>& DetectParams::Fields() {
       AW_PARAM(S, max_area_px, K::kInt, 1, 10000000, 1, "largest blob kept (px^2)"),
       AW_PARAM(S, min_raw_px, K::kInt, 0, 10000, 1,
                "fewest above-threshold pixels (before morphology) in a kept blob (0 = off)"),
-      AW_PARAM(S, box_from_raw, K::kBool, 0, 1, 1,
-               "box of the blob's above-threshold pixels, without the dilation's margin"),
   };
   return fields;
 }
@@ -59,12 +48,8 @@ bool DetectParams::Check(std::vector<std::string>* errors) const {
   CheckFieldRanges(*this, kStage, errors);
   if (min_area_px > max_area_px)
     errors->push_back("detect.min_area_px must not exceed detect.max_area_px");
-  if (strong_seed_ratio > 0 && strong_seed_ratio < 1)
-    errors->push_back("detect.strong_seed_ratio must be 0 (off) or at least 1");
   if (edge_allowance_scale > 0 && edge_allowance <= 0)
     errors->push_back("detect.edge_allowance_scale needs detect.edge_allowance > 0");
-  if (edge_allowance > 0 && noise_tile_px > 0)
-    errors->push_back("detect.edge_allowance and detect.noise_tile_px cannot be combined");
   if (weak_seed_ratio > 0 && weak_seed_ratio < 1)
     errors->push_back("detect.weak_seed_ratio must be 0 (off) or at least 1");
   return errors->size() == before;

@@ -27,21 +27,8 @@ struct DetectParams {
   double noise_quantile = 0.5;
   // Adaptive mode: the threshold never drops below this grey level.
   double adaptive_min_threshold = 12.0;
-  // Adaptive mode: side (px) of the square tiles over which the noise (MAD) is estimated
-  // separately, so smooth sky is not held to the textured ground's noise level and parallax-
-  // heavy ground gets a higher bar (0 = one global estimate over the whole valid region).
-  // Tiles with too few valid pixels take the global estimate.
-  int noise_tile_px = 0;
-  // Hysteresis: pixels above the threshold seed a blob, which then grows into connected pixels
-  // above this fraction of the threshold (1 = off: a plain threshold). Keeps faint parts of a
-  // small target joined to its bright core.
-  double hysteresis_ratio = 1.0;
   // Remove a global gain/offset between the warped previous and the current frame first.
   bool brightness_compensation = true;
-  // A current pixel counts as different only by how far it lies outside the range of the warped
-  // previous frame within +-this many px (0 = the paper's plain |difference|). Absorbs edge
-  // misregistration from parallax, rolling shutter and interpolation.
-  int misregistration_tolerance_px = 0;
   // Edge allowance (beyond the paper; 0 = off): the threshold at a pixel rises by this factor
   // times its edge strength, the smaller of the two frames' 3x3 grey range (max - min) there.
   // A registration error of d px differences an edge of static texture by about d x its
@@ -73,12 +60,6 @@ struct DetectParams {
   // reconstruction) before dilation. Thin parts of a target (wings, a fuselage seen edge-on),
   // which plain erosion cuts away into separate pieces, stay in its box. false = the paper.
   bool erode_reconstruct = true;
-  // A component of the thresholded mask that holds a pixel whose difference exceeds this many
-  // times the frame's threshold is kept whole as well, even when erosion removes all of it: a
-  // small target moving along itself shows only its two edges, lines 1-2 px thick that erosion
-  // erases, yet they are far brighter in the difference than the noise that erosion is there to
-  // remove. 0 = off (the paper); otherwise at least 1.
-  double strong_seed_ratio = 0.0;
   // Weak candidates (0 = off; otherwise at least 1): a component of the thresholded mask that
   // erosion removes whole, but that holds a pixel whose difference exceeds this many times the
   // frame's threshold, is not a detection; after the same dilation it is a weak candidate
@@ -104,12 +85,6 @@ struct DetectParams {
   // morphology (0 = off): an area filter that removes noise specks without eroding a
   // 3-px-wide target away.
   int min_raw_px = 0;
-  // A detection's box is the bounding box of the component's above-threshold pixels before
-  // morphology, not of the component: dilation joins the pieces of a target but does not widen
-  // its box by its own reach (false = the paper: the box of the labelled contour). Area, centroid
-  // and mean difference are the component's either way.
-  bool box_from_raw = false;
-
   static constexpr const char* kStage = "detect";
   static const std::vector<FieldDesc<DetectParams>>& Fields();
   bool Check(std::vector<std::string>* errors) const;

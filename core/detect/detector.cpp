@@ -80,34 +80,12 @@ double ShiftedCentroid(double centroid_in_roi, int area, int offset) {
   return static_cast<double>(sum + static_cast<long long>(offset) * area) / area;
 }
 
-// The top-left `size` of *buf (CV `type`), growing the buffer only when it is too small, so the
-// per-blob regions of ghost suppression allocate nothing once the largest has been seen.
-cv::Mat Scratch(cv::Mat* buf, cv::Size size, int type) {
-  if (buf->type() != type || buf->cols < size.width || buf->rows < size.height)
-    buf->create(std::max(size.height, buf->rows), std::max(size.width, buf->cols), type);
-  return (*buf)(cv::Rect(0, 0, size.width, size.height));
-}
-
-// What dilation starts from, given `eroded` (the erosion of `raw`): the eroded pixels, then with
-// erode_reconstruct each component of raw holding one restored whole, and with strong_seed_ratio
-// each component of raw holding a pixel of `diff` above ratio x threshold kept whole too.
-// Returns `eroded` itself when neither is on, else *out (at raw's size); *strong is scratch.
-const cv::Mat& KeptComponents(const cv::Mat& eroded, const cv::Mat& raw, const cv::Mat& diff,
-                              const DetectParams& params, double threshold, cv::Mat* strong,
+// What dilation starts from, given `eroded` (the erosion of `raw`): the eroded pixels, or with
+// erode_reconstruct each component of raw holding one restored whole (into *out, raw's size).
+const cv::Mat& KeptComponents(const cv::Mat& eroded, const cv::Mat& raw, const DetectParams& params,
                               cv::Mat* out, SparseMorphologyScratch* scratch) {
-  if (params.strong_seed_ratio <= 0) {
-    if (!params.erode_reconstruct) return eroded;
-    Reconstruct(eroded, raw, out, scratch);
-    return *out;
-  }
-  cv::threshold(diff, *strong, params.strong_seed_ratio * threshold, 255, cv::THRESH_BINARY);
-  if (params.erode_reconstruct) {
-    cv::bitwise_or(*strong, eroded, *strong);
-    Reconstruct(*strong, raw, out, scratch);
-  } else {
-    Reconstruct(*strong, raw, out, scratch);
-    cv::bitwise_or(*out, eroded, *out);
-  }
+  if (!params.erode_reconstruct) return eroded;
+  Reconstruct(eroded, raw, out, scratch);
   return *out;
 }
 
@@ -233,17 +211,10 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
     thr = adaptive_threshold(global_median);
   }
   out->threshold_used = thr;
-  const bool hysteresis = params.hysteresis_ratio < 1.0;
   cv::Mat mask_raw = pool_.Acquire(size, CV_8UC1);
-  if (hysteresis) low_.create(size, CV_8UC1);
-  const auto threshold_region = [&](const cv::Rect& r, double t) {
-    cv::threshold(diff(r), mask_raw(r), t, 255, cv::THRESH_BINARY);
-    if (hysteresis)
-      cv::threshold(diff(r), low_(r), params.hysteresis_ratio * t, 255, cv::THRESH_BINARY);
-  };
   if (params.edge_allowance > 0 && base.low_texture.empty()) {
     // The threshold at each pixel: thr + allowance x edge strength (the smaller of the two
-    // frames' 3x3 grey range), instead of one threshold for all (not with noise tiles: Check).
+    // frames' 3x3 grey range), instead of one threshold for all.
     // Not on a homography-fallback frame: it differences the smooth sky only, whose few edges
     // are mostly a target's own, so the allowance would only raise the target's bar.
     if (edge_kernel_.empty()) edge_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
@@ -263,50 +234,13 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
     }
     // Integer differences: d > thr + a e exactly when d > floor(thr + a e), one table entry per
     // edge strength (255: never).
-    const auto table_for = [&](double ratio, cv::Mat* lut) {
-      lut->create(1, 256, CV_8U);
-      for (int e = 0; e < 256; ++e)
-        lut->at<uchar>(e) = cv::saturate_cast<uchar>(std::floor(ratio * (thr + allowance * e)));
-    };
-    table_for(1.0, &edge_lut_);
+    edge_lut_.create(1, 256, CV_8U);
+    for (int e = 0; e < 256; ++e)
+      edge_lut_.at<uchar>(e) = cv::saturate_cast<uchar>(std::floor(thr + allowance * e));
     cv::LUT(edge_curr_, edge_lut_, edge_prev_);  // edge_prev_ now holds the per-pixel threshold
     cv::compare(diff, edge_prev_, mask_raw, cv::CMP_GT);
-    if (hysteresis) {
-      table_for(params.hysteresis_ratio, &edge_lut_);
-      cv::LUT(edge_curr_, edge_lut_, edge_prev_);
-      cv::compare(diff, edge_prev_, low_, cv::CMP_GT);
-    }
-  } else if (adaptive && params.noise_tile_px > 0) {
-    // Local noise: each tile is held to its own MAD; a tile with under a quarter of its
-    // pixels valid takes the global estimate.
-    const int t = params.noise_tile_px;
-    for (int y = 0; y < size.height; y += t)
-      for (int x = 0; x < size.width; x += t) {
-        const cv::Rect r(x, y, std::min(t, size.width - x), std::min(t, size.height - y));
-        long long count = 0;
-        const double med =
-            MaskedQuantileInterpolated(plain_diff(r), valid(r), params.noise_quantile, &count);
-        threshold_region(r, adaptive_threshold(4 * count >= r.area() ? med : global_median));
-      }
   } else {
-    threshold_region(cv::Rect(0, 0, size.width, size.height), thr);
-  }
-  if (hysteresis) {
-    // Keep the components of the low mask that hold at least one seed.
-    const int nl = cv::connectedComponents(low_, hyst_labels_, 8, CV_32S);
-    keep_.assign(static_cast<size_t>(nl), 0);
-    for (int r = 0; r < size.height; ++r) {
-      const uchar* m = mask_raw.ptr<uchar>(r);
-      const int* l = hyst_labels_.ptr<int>(r);
-      for (int c = 0; c < size.width; ++c)
-        if (m[c]) keep_[static_cast<size_t>(l[c])] = 1;
-    }
-    keep_[0] = 0;
-    for (int r = 0; r < size.height; ++r) {
-      uchar* m = mask_raw.ptr<uchar>(r);
-      const int* l = hyst_labels_.ptr<int>(r);
-      for (int c = 0; c < size.width; ++c) m[c] = keep_[static_cast<size_t>(l[c])] ? 255 : 0;
-    }
+    cv::threshold(diff, mask_raw, thr, 255, cv::THRESH_BINARY);
   }
   if (timings) timings->threshold_ms = MsSince(t0);
 
@@ -329,7 +263,7 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
   if (params.erode_iterations > 0) {
     SparseMorphology(cv::MORPH_ERODE, mask_raw, kernel_erode_, params.erode_iterations, &tmp_,
                      &morph_scratch_);
-    eroded = &KeptComponents(tmp_, mask_raw, diff, params, thr, &strong_, &recon_, &morph_scratch_);
+    eroded = &KeptComponents(tmp_, mask_raw, params, &recon_, &morph_scratch_);
   }
   if (params.dilate_iterations > 0)
     SparseMorphology(cv::MORPH_DILATE, *eroded, kernel_dilate_, params.dilate_iterations, &mask,
@@ -360,7 +294,6 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
     if (area < params.min_area_px || area > params.max_area_px) return;
     double sum = 0;
     int raw = 0;
-    int raw_x0 = box.br().x, raw_y0 = box.br().y, raw_x1 = box.x - 1, raw_y1 = box.y - 1;
     for (int r = box.y; r < box.y + box.height; ++r) {
       const int* l = labels.ptr<int>(r - offset.y);
       const uchar* d = diff.ptr<uchar>(r);
@@ -368,58 +301,22 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
       for (int c = box.x; c < box.x + box.width; ++c)
         if (l[c - offset.x] == label) {
           sum += d[c];
-          if (m[c]) {
-            ++raw;
-            raw_x0 = std::min(raw_x0, c);
-            raw_x1 = std::max(raw_x1, c);
-            raw_y0 = std::min(raw_y0, r);
-            raw_y1 = std::max(raw_y1, r);
-          }
+          if (m[c]) ++raw;
         }
     }
     if (raw < params.min_raw_px) return;
     Detection det;
-    det.bbox_px = params.box_from_raw && raw > 0
-                      ? cv::Rect2d(raw_x0, raw_y0, raw_x1 - raw_x0 + 1, raw_y1 - raw_y0 + 1)
-                      : cv::Rect2d(box);
+    det.bbox_px = cv::Rect2d(box);
     det.area_px = area;
     det.centroid_px =
         cv::Point2d(ShiftedCentroid(cx, area, offset.x), ShiftedCentroid(cy, area, offset.y));
     det.mean_diff = sum / area;
     sink->push_back(det);
   };
-  const bool ghost = base.ghost_requested > 0;
-  ghost_ready_ = false;
-  for (int label = 1; label < n; ++label) {
-    const int area = stats_.at<int>(label, cv::CC_STAT_AREA);
-    const cv::Rect box = ComponentBox(stats_, label, roi.tl());
-    // Ghost suppression can only shrink a blob: one already too small is dropped as before.
-    if (ghost && area >= params.min_area_px) {
-      if (base.ghost_usable()) {
-        // The blob's pixels that also differ from the older base, re-labelled: it may shrink,
-        // split or vanish.
-        const cv::Mat kept = GhostKept(curr_gray, base, params, thr, valid, diff, mask_raw, label,
-                                       box, roi.tl(), &mask, out);
-        cv::Mat sub_labels = Scratch(&ghost_labels_, box.size(), CV_32S);
-        const int ns = cv::connectedComponentsWithStats(kept, sub_labels, ghost_stats_,
-                                                        ghost_centroids_, 8, CV_32S);
-        int emitted = 0;
-        const size_t before = out->detections.size();
-        for (int sl = 1; sl < ns; ++sl) {
-          emit(sub_labels, sl, ComponentBox(ghost_stats_, sl, box.tl()), box.tl(),
-               ghost_stats_.at<int>(sl, cv::CC_STAT_AREA), ghost_centroids_.at<double>(sl, 0),
-               ghost_centroids_.at<double>(sl, 1));
-        }
-        emitted = static_cast<int>(out->detections.size() - before);
-        ++out->ghost.checked_blobs;
-        if (emitted == 0) ++out->ghost.dropped_blobs;
-        continue;
-      }
-      ++out->ghost.unchecked_blobs;
-    }
-    emit(labels_, label, box, roi.tl(), area, centroids_.at<double>(label, 0),
+  for (int label = 1; label < n; ++label)
+    emit(labels_, label, ComponentBox(stats_, label, roi.tl()), roi.tl(),
+         stats_.at<int>(label, cv::CC_STAT_AREA), centroids_.at<double>(label, 0),
          centroids_.at<double>(label, 1));
-  }
   if (params.weak_seed_ratio > 0 && params.erode_iterations > 0) {
     // Weak candidates: the components of mask_raw holding a seed above ratio x threshold
     // that erosion did not keep, dilated and labelled as the kept ones.
@@ -450,121 +347,6 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
   out->mask_raw = mask_raw;
   out->mask = mask;
   out->ran = true;
-}
-
-void Detector::PrepareGhostBase(const cv::Mat& curr_gray, const BaselineFrame& base,
-                                const DetectParams& params, const cv::Mat& valid) {
-  ghost_warp_ = std::make_unique<PerspectiveWarp>(base.ghost_gray, base.curr_from_ghost_base,
-                                                  curr_gray.size());
-  const cv::Matx33d ghost_from_curr = base.curr_from_ghost_base.inv();
-  for (int i = 0; i < 9; ++i) ghost_from_curr_[i] = ghost_from_curr.val[i];
-  ghost_src_size_ = base.ghost_gray.size();
-  for (int k = 0; k < 256; ++k) ghost_lut_[k] = static_cast<uchar>(k);
-  if (params.brightness_compensation) {
-    // The older base's own brightness model, fitted on a sparse grid of warped samples (the
-    // frame is never warped whole).
-    constexpr int kStep = 16;
-    ghost_fit_.x.clear();
-    ghost_fit_.y.clear();
-    for (int y = kStep / 2; y < curr_gray.rows; y += kStep) {
-      const uchar* c = curr_gray.ptr<uchar>(y);
-      const uchar* v = valid.ptr<uchar>(y);
-      for (int x = kStep / 2; x < curr_gray.cols; x += kStep) {
-        if (!v[x] || !GhostInside(x, y)) continue;
-        const uchar p = ghost_warp_->At(x, y);
-        if (p > 2 && p < 253 && c[x] > 2 && c[x] < 253) {
-          ghost_fit_.x.push_back(p);
-          ghost_fit_.y.push_back(c[x]);
-        }
-      }
-    }
-    const GainOffset g = FitGainOffsetSamples(&ghost_fit_);
-    if (g.gain != 1.0 || g.offset != 0.0) GainTable(g, ghost_lut_);
-  }
-  ghost_ready_ = true;
-}
-
-bool Detector::GhostInside(int x, int y) const {
-  const double* m = ghost_from_curr_;
-  const double w = m[6] * x + m[7] * y + m[8];
-  if (!(w > 1e-12)) return false;
-  const double sx = (m[0] * x + m[1] * y + m[2]) / w;
-  const double sy = (m[3] * x + m[4] * y + m[5]) / w;
-  const double i = kValidInsetPx;
-  return sx >= i && sy >= i && sx <= ghost_src_size_.width - 1 - i &&
-         sy <= ghost_src_size_.height - 1 - i;
-}
-
-cv::Mat Detector::GhostKept(const cv::Mat& curr_gray, const BaselineFrame& base,
-                            const DetectParams& params, double threshold, const cv::Mat& valid,
-                            const cv::Mat& diff, const cv::Mat& mask_raw, int label,
-                            const cv::Rect& box, cv::Point labels_offset, cv::Mat* mask,
-                            DetectionFrame* out) {
-  if (!ghost_ready_) PrepareGhostBase(curr_gray, base, params, valid);
-  // The region: the blob's box grown by what erosion and dilation reach, so the older
-  // difference gets the same morphology as the N-frame mask had at every pixel of the box.
-  const int reach =
-      (params.erode_iterations > 0 ? params.erode_size_px / 2 * params.erode_iterations : 0) +
-      (params.dilate_iterations > 0 ? params.dilate_size_px / 2 * params.dilate_iterations : 0) + 1;
-  const cv::Rect frame(0, 0, curr_gray.cols, curr_gray.rows);
-  const cv::Rect region =
-      cv::Rect(box.x - reach, box.y - reach, box.width + 2 * reach, box.height + 2 * reach) & frame;
-  // The raw pixels that differ from both bases: the N-frame mask before morphology AND the
-  // older difference, thresholded as the N-frame one (at the hysteresis' low level when on: a
-  // pixel that differs at all from the older base is not a ghost). Where the older base is
-  // undefined nothing can be told: the N-frame pixel is kept. The morphology of the N-frame
-  // mask then runs on that, so the kept blob has the shape the object alone would have had.
-  const double thr =
-      params.hysteresis_ratio < 1.0 ? params.hysteresis_ratio * threshold : threshold;
-  cv::Mat raw = Scratch(&ghost_raw_, region.size(), CV_8UC1);
-  ghost_row_.resize(static_cast<size_t>(region.width));
-  for (int y = region.y; y < region.br().y; ++y) {
-    ghost_warp_->Row(y, region.x, region.br().x, ghost_row_.data());
-    const uchar* c = curr_gray.ptr<uchar>(y) + region.x;
-    const uchar* m1 = mask_raw.ptr<uchar>(y) + region.x;
-    uchar* o = raw.ptr<uchar>(y - region.y);
-    for (int i = 0; i < region.width; ++i) {
-      if (!m1[i]) {
-        o[i] = 0;
-        continue;
-      }
-      const int d =
-          std::abs(static_cast<int>(c[i]) - ghost_lut_[ghost_row_[static_cast<size_t>(i)]]);
-      o[i] = (d > thr || !GhostInside(region.x + i, y)) ? 255 : 0;
-    }
-  }
-  cv::Mat eroded = raw;
-  if (params.erode_iterations > 0) {
-    eroded = Scratch(&ghost_tmp_, region.size(), CV_8UC1);
-    cv::erode(raw, eroded, kernel_erode_, cv::Point(-1, -1), params.erode_iterations,
-              cv::BORDER_CONSTANT | cv::BORDER_ISOLATED, cv::Scalar(0));
-    eroded = KeptComponents(eroded, raw, diff(region), params, threshold, &ghost_strong_,
-                            &ghost_recon_, &morph_scratch_);
-  }
-  cv::Mat morph = eroded;
-  if (params.dilate_iterations > 0) {
-    morph = Scratch(&ghost_morph_, region.size(), CV_8UC1);
-    cv::dilate(eroded, morph, kernel_dilate_, cv::Point(-1, -1), params.dilate_iterations,
-               cv::BORDER_CONSTANT | cv::BORDER_ISOLATED, cv::Scalar(0));
-  }
-  // Keep the blob's pixels set in both; clear the others (its ghost) from the mask.
-  cv::Mat kept = Scratch(&ghost_kept_, box.size(), CV_8UC1);
-  for (int y = box.y; y < box.br().y; ++y) {
-    const int* l = labels_.ptr<int>(y - labels_offset.y);
-    const uchar* m2 = morph.ptr<uchar>(y - region.y);
-    uchar* k = kept.ptr<uchar>(y - box.y);
-    uchar* m = mask->ptr<uchar>(y);
-    for (int x = box.x; x < box.br().x; ++x) {
-      const bool in_blob = l[x - labels_offset.x] == label;
-      const bool keep = in_blob && m2[x - region.x];
-      k[x - box.x] = keep ? 255 : 0;
-      if (in_blob && !keep) {
-        m[x] = 0;
-        ++out->ghost.removed_px;
-      }
-    }
-  }
-  return kept;
 }
 
 }  // namespace aw

@@ -47,37 +47,11 @@ class Detector {
            const DetectParams& params, DetectionFrame* out, StageTimings* timings);
 
  private:
-  // Ghost suppression (baseline.ghost_suppression): the older base's warp, its inverse, size
-  // and brightness table, made once per frame when the first blob needs them.
-  void PrepareGhostBase(const cv::Mat& curr_gray, const BaselineFrame& base,
-                        const DetectParams& params, const cv::Mat& valid);
-  // True when current-frame pixel (x, y) maps inside the older base (inset as `valid`).
-  bool GhostInside(int x, int y) const;
-  // The pixels of component `label` of labels_ (which starts at labels_offset in the frame;
-  // `box` its bounding box) left by the morphology of the mask_raw pixels that differ from the
-  // older base too, as a box-sized 0/255 view (valid until the next call); the component's
-  // other pixels are cleared from *mask and counted in out->ghost.
-  cv::Mat GhostKept(const cv::Mat& curr_gray, const BaselineFrame& base, const DetectParams& params,
-                    double threshold, const cv::Mat& valid, const cv::Mat& diff,
-                    const cv::Mat& mask_raw, int label, const cv::Rect& box,
-                    cv::Point labels_offset, cv::Mat* mask, DetectionFrame* out);
-
   ImagePool pool_;
   FrameDifferencer differencer_;
   cv::Mat weak_seed_, weak_recon_, weak_mask_;
-  cv::Mat labels_, stats_, centroids_, tmp_, recon_, strong_, kernel_erode_, kernel_dilate_, low_,
-      hyst_labels_;
+  cv::Mat labels_, stats_, centroids_, tmp_, recon_, kernel_erode_, kernel_dilate_;
   SparseMorphologyScratch morph_scratch_;
-  std::vector<uchar> keep_;
-  std::unique_ptr<PerspectiveWarp> ghost_warp_;  // holds a reference to the base frame
-  double ghost_from_curr_[9] = {};
-  cv::Size ghost_src_size_;
-  uchar ghost_lut_[256] = {};
-  bool ghost_ready_ = false;
-  GainFitScratch ghost_fit_;
-  cv::Mat ghost_raw_, ghost_tmp_, ghost_recon_, ghost_strong_, ghost_morph_, ghost_kept_,
-      ghost_labels_, ghost_stats_, ghost_centroids_;
-  std::vector<uchar> ghost_row_;
   int kernel_key_[3] = {-1, -1, -1};
   cv::Mat edge_curr_, edge_prev_, edge_kernel_, edge_lut_;
 };

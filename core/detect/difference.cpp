@@ -408,7 +408,6 @@ void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
       compensate = true;
     }
   }
-  const bool tolerant = params.misregistration_tolerance_px > 0;
   cv::Mat diff = pool->Acquire(size, CV_8UC1);
   plain_diff_.create(size, CV_8UC1);
   hist_buf_.resize(static_cast<size_t>(strips));
@@ -426,8 +425,7 @@ void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
           const cv::Range rows = strip_rows(strip);
           for (int y = rows.start; y < rows.end; ++y)
             n += DifferenceRow(curr_gray.ptr<uchar>(y), warped_.ptr<uchar>(y), valid.ptr<uchar>(y),
-                               table, plain_diff_.ptr<uchar>(y),
-                               tolerant ? nullptr : diff.ptr<uchar>(y), width, hist);
+                               table, plain_diff_.ptr<uchar>(y), diff.ptr<uchar>(y), width, hist);
           strip_count_[static_cast<size_t>(strip)] = n;
         }
       },
@@ -439,19 +437,6 @@ void FrameDifferencer::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
     for (int k = 0; k < 256; ++k)
       hist_[static_cast<size_t>(k)] += h[k] + h[256 + k] + h[512 + k] + h[768 + k];
     count += strip_count_[static_cast<size_t>(strip)];
-  }
-  if (tolerant) {
-    // How far the current pixel lies outside the range of the warped previous frame within
-    // +-tolerance px: edges misregistered by less than that (parallax, rolling shutter,
-    // interpolation) make no difference, a new object does.
-    const int k = 2 * params.misregistration_tolerance_px + 1;
-    if (tol_kernel_.rows != k) tol_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {k, k});
-    cv::dilate(warped_, hi_, tol_kernel_);
-    cv::erode(warped_, lo_, tol_kernel_);
-    cv::subtract(curr_gray, hi_, hi_);  // saturating: 0 when inside the range
-    cv::subtract(lo_, curr_gray, lo_);
-    cv::max(hi_, lo_, diff);
-    cv::bitwise_and(diff, valid, diff);
   }
   if (timings) timings->difference_ms = MsSince(t0);
 

@@ -90,7 +90,7 @@ class FrameDifferencer {
   const cv::Mat& warped() const { return warped_; }
 
  private:
-  cv::Mat warped_, plain_diff_, hi_, lo_, tol_kernel_;
+  cv::Mat warped_, plain_diff_;
   GainFitScratch fit_;
   // Per strip, 4 interleaved sub-histograms of 256 bins (DifferenceRow) and its valid count.
   std::vector<std::array<int, 4 * 256>> hist_buf_;

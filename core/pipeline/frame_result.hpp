@@ -135,21 +135,12 @@ struct BaselineFrame {
   // baseline (then the detection stage does not run, as for a frame without a homography).
   int frames = 0;
   int requested = 1;  // baseline.frames when the frame was processed
-  // Ghost suppression's older base (baseline.ghost_suppression): CV_8U frame k - ghost_frames
-  // (shared, read-only) and its chained homography to frame k (as curr_from_base). ghost_frames
-  // is 0 when no usable older base exists (start of the clip, a broken chain); ghost_requested
-  // is the M asked for, 0 when ghost suppression is off.
-  cv::Mat ghost_gray;
-  cv::Matx33d curr_from_ghost_base = cv::Matx33d::eye();
-  int ghost_frames = 0;
-  int ghost_requested = 0;
   // CV_8U 0/255, current-frame size: where the detection stage may run (255 = smooth, low-
   // texture image, where a misregistration of a few px changes |difference| little). Set only
   // on a homography fallback frame (then frames = 1, curr_from_base = the fallback model);
   // empty = everywhere.
   cv::Mat low_texture;
   bool usable() const { return frames > 0 && !gray.empty(); }
-  bool ghost_usable() const { return ghost_frames > frames && !ghost_gray.empty(); }
   bool fallback() const { return frames < requested; }
 };
 
@@ -181,15 +172,6 @@ struct DetectionFrame {
   // Brightness compensation: current ~= gain x warped_previous + offset (1, 0 when off).
   double gain = 1.0;
   double offset = 0.0;
-  // What ghost suppression did on this frame (all 0 when baseline.ghost_suppression is off):
-  // blobs checked against the older base, blobs kept unchecked for want of one, mask pixels
-  // removed (cleared in `mask`), and blobs of which nothing was left.
-  struct GhostStats {
-    int checked_blobs = 0;
-    int unchecked_blobs = 0;
-    int removed_px = 0;
-    int dropped_blobs = 0;
-  } ghost;
   bool ran = false;  // false when skipped (no usable homography): then everything is empty
 };
 

@@ -92,8 +92,8 @@ struct TrackParams {
   // of its weak candidates is used; 0 = no limit. Clean footage has under one a frame, real
   // ground clutter 10-16 (detect.weak_seed_ratio = 2).
   int weak_max_per_frame = 2;
-  // Ghost rejection (beyond the paper), for a temporal baseline (baseline.frames = N > 1
-  // without baseline.ghost_suppression): the difference against frame t-N also shows each
+  // Ghost rejection (beyond the paper), for a temporal baseline (baseline.frames = N > 1):
+  // the difference against frame t-N also shows each
   // moving object where it was in frame t-N (its ghost). A detection is a track's ghost, and is
   // dropped before grouping and association (it neither feeds nor starts a track), when
   //  - its centre lies within this fraction r of the larger side of the track's detection box
