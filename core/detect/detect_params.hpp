@@ -67,13 +67,7 @@ struct DetectParams {
   // confirmed track that no detection matched may take one inside its gate, so a small target
   // that erosion erased in this frame keeps its evidence while the clutter that erosion is
   // there to remove still makes no track (the two-tier association of ByteTrack).
-  // Default 2 (session 22; until then off): over four renders of every scenario and their
-  // --perturb 2 rows, IDF1 summed 19.73 to 21.88 (approach_with_crossing 0.26 to 0.46,
-  // receding_only 0.15 to 0.27); with warning.min_side_growth_z 2.5, paper_head_on_circle's
-  // target, erased by erosion on most of the frames before its first warning, is warned 2.07 s
-  // before closest approach instead of 1.87.
-  // Clean footage has under one weak candidate a frame, ground clutter 10-16
-  // (track.weak_max_per_frame). The detections themselves do not change.
+  // The detections themselves do not change. Ratio (of the frame's threshold).
   double weak_seed_ratio = 2.0;
   // Dilation kernel side (px) and iterations; 0 iterations disables dilation.
   int dilate_size_px = 5;

@@ -112,6 +112,61 @@ double MeasuredEdgeAllowance(const cv::Mat& plain_diff, const cv::Mat& edge, con
   return std::max(floor, scale * HistogramQuantileInterpolated(hist, n, 0.5) / kBinsPerUnit);
 }
 
+// The adaptive threshold: adaptive_k x the noise sigma, at least adaptive_min_threshold (grey
+// levels). sigma = (the noise_quantile of the plain |difference| inside `valid`) / (that quantile
+// of |N(0, 1)|): 1.4826 x MAD at 0.5 (after compensation the signed difference has median ~0).
+// The quantile comes from the differencer's histogram when it made one. Sets *noise_sigma.
+double AdaptiveThreshold(const DetectParams& params, const DifferenceImages& images,
+                         double* noise_sigma) {
+  const double z = HalfNormalQuantile(params.noise_quantile);
+  const double quantile = std::max(
+      0.0, images.plain_hist ? HistogramQuantileInterpolated(images.plain_hist, images.plain_count,
+                                                             params.noise_quantile)
+                             : MaskedQuantileInterpolated(images.plain_diff, images.valid,
+                                                          params.noise_quantile, nullptr));
+  *noise_sigma = quantile / z;
+  return std::max(params.adaptive_min_threshold, params.adaptive_k * quantile / z);
+}
+
+// Erosion passes of one frame: detect.erode_iterations, or one when that is 0 and the frame's
+// edge allowance exceeds detect.edge_allowance_erode_above (then *eroded_anyway is set).
+int ErodePasses(const DetectParams& params, double allowance_used, bool* eroded_anyway) {
+  if (params.erode_iterations == 0 && params.edge_allowance_erode_above > 0 &&
+      allowance_used > params.edge_allowance_erode_above) {
+    *eroded_anyway = true;
+    return 1;
+  }
+  return params.erode_iterations;
+}
+
+// Component `label` of `labels` (`box` in frame pixels, the labels image starting at `offset`
+// in the frame, its area and centroid there) as a detection when it passes the size filters
+// (detect.min_area_px, max_area_px, min_raw_px: pixels of mask_raw it holds).
+bool BlobDetection(const cv::Mat& labels, int label, const cv::Rect& box, cv::Point offset,
+                   int area, double cx, double cy, const cv::Mat& diff, const cv::Mat& mask_raw,
+                   const DetectParams& params, Detection* det) {
+  if (area < params.min_area_px || area > params.max_area_px) return false;
+  double sum = 0;
+  int raw = 0;
+  for (int r = box.y; r < box.y + box.height; ++r) {
+    const int* l = labels.ptr<int>(r - offset.y);
+    const uchar* d = diff.ptr<uchar>(r);
+    const uchar* m = mask_raw.ptr<uchar>(r);
+    for (int c = box.x; c < box.x + box.width; ++c)
+      if (l[c - offset.x] == label) {
+        sum += d[c];
+        if (m[c]) ++raw;
+      }
+  }
+  if (raw < params.min_raw_px) return false;
+  det->bbox_px = cv::Rect2d(box);
+  det->area_px = area;
+  det->centroid_px =
+      cv::Point2d(ShiftedCentroid(cx, area, offset.x), ShiftedCentroid(cy, area, offset.y));
+  det->mean_diff = sum / area;
+  return true;
+}
+
 }  // namespace
 
 int MaskedMedian(const cv::Mat& image, const cv::Mat& valid) {
@@ -160,11 +215,8 @@ void Detector::Run(const cv::Mat& prev_gray, const cv::Mat& curr_gray,
   Run(curr_gray, base, params, out, timings);
 }
 
-void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const DetectParams& given,
+void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const DetectParams& params,
                    DetectionFrame* out, StageTimings* timings) {
-  // This frame's parameters: `given`, but eroded when its measured edge allowance is above
-  // detect.edge_allowance_erode_above (below).
-  DetectParams params = given;
   *out = DetectionFrame{};
   if (timings) {
     timings->warp_ms = timings->difference_ms = timings->threshold_ms = 0;
@@ -172,181 +224,153 @@ void Detector::Run(const cv::Mat& curr_gray, const BaselineFrame& base, const De
   }
   if (!base.usable() || curr_gray.empty() || base.gray.size() != curr_gray.size()) return;
   const cv::Size size = curr_gray.size();
-  // Warp and |difference| (eq. 6).
   DifferenceImages images;
-  differencer_.Run(base.gray, curr_gray, base.curr_from_base, params, &pool_, &images, timings);
-  out->gain = images.gain.gain;
-  out->offset = images.gain.offset;
-  if (!base.low_texture.empty()) {
-    // Homography fallback: only the smooth part of the frame (BaselineFrame::low_texture). The
-    // noise estimate is taken there too (the differencer's histogram covered the whole frame).
-    cv::bitwise_and(images.valid, base.low_texture, images.valid);
-    cv::bitwise_and(images.diff, base.low_texture, images.diff);
-    images.plain_hist = nullptr;
-  }
-  const cv::Mat& valid = images.valid;
-  const cv::Mat& diff = images.diff;
-  const cv::Mat& plain_diff = images.plain_diff;
+  Difference(curr_gray, base, params, &images, out, timings);
 
-  // Threshold.
   auto t0 = std::chrono::steady_clock::now();
-  const bool adaptive = params.threshold_mode == ThresholdMode::kAdaptive;
-  // sigma = (the noise_quantile of |d|) / (that quantile of |N(0, 1)|): 1.4826 x MAD at 0.5.
-  const double z = HalfNormalQuantile(params.noise_quantile);
-  const auto adaptive_threshold = [&](double quantile) {
-    return std::max(params.adaptive_min_threshold, params.adaptive_k * quantile / z);
-  };
-  double thr = params.threshold;
-  double global_median = 0;
-  if (adaptive) {
-    // After compensation the signed difference has median ~0, so its MAD is median(|d|).
-    // The noise level comes from the plain difference (the tolerant one is mostly 0).
-    // The differencer's histogram of plain_diff inside valid, when it made one.
-    global_median = std::max(
-        0.0, images.plain_hist
-                 ? HistogramQuantileInterpolated(images.plain_hist, images.plain_count,
-                                                 params.noise_quantile)
-                 : MaskedQuantileInterpolated(plain_diff, valid, params.noise_quantile, nullptr));
-    out->noise_sigma = global_median / z;
-    thr = adaptive_threshold(global_median);
-  }
-  out->threshold_used = thr;
+  const double thr = BaseThreshold(params, images, out);
   cv::Mat mask_raw = pool_.Acquire(size, CV_8UC1);
-  if (params.edge_allowance > 0 && base.low_texture.empty()) {
-    // The threshold at each pixel: thr + allowance x edge strength (the smaller of the two
-    // frames' 3x3 grey range), instead of one threshold for all.
-    // Not on a homography-fallback frame: it differences the smooth sky only, whose few edges
-    // are mostly a target's own, so the allowance would only raise the target's bar.
-    if (edge_kernel_.empty()) edge_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
-    cv::morphologyEx(curr_gray, edge_curr_, cv::MORPH_GRADIENT, edge_kernel_);
-    cv::morphologyEx(differencer_.warped(), edge_prev_, cv::MORPH_GRADIENT, edge_kernel_);
-    cv::min(edge_curr_, edge_prev_, edge_curr_);
-    const double allowance =
-        params.edge_allowance_scale > 0
-            ? MeasuredEdgeAllowance(plain_diff, edge_curr_, valid, params.edge_allowance_scale,
-                                    params.edge_allowance)
-            : params.edge_allowance;
-    out->edge_allowance_used = allowance;
-    if (params.edge_allowance_erode_above > 0 && allowance > params.edge_allowance_erode_above &&
-        params.erode_iterations == 0) {
-      params.erode_iterations = 1;
-      out->edge_eroded = true;
-    }
-    // Integer differences: d > thr + a e exactly when d > floor(thr + a e), one table entry per
-    // edge strength (255: never).
-    edge_lut_.create(1, 256, CV_8U);
-    for (int e = 0; e < 256; ++e)
-      edge_lut_.at<uchar>(e) = cv::saturate_cast<uchar>(std::floor(thr + allowance * e));
-    cv::LUT(edge_curr_, edge_lut_, edge_prev_);  // edge_prev_ now holds the per-pixel threshold
-    cv::compare(diff, edge_prev_, mask_raw, cv::CMP_GT);
-  } else {
-    cv::threshold(diff, mask_raw, thr, 255, cv::THRESH_BINARY);
-  }
+  if (params.edge_allowance > 0 && base.low_texture.empty())
+    out->edge_allowance_used = EdgeAwareThreshold(curr_gray, images, params, thr, &mask_raw);
+  else
+    cv::threshold(images.diff, mask_raw, thr, 255, cv::THRESH_BINARY);
+  const int erode_passes = ErodePasses(params, out->edge_allowance_used, &out->edge_eroded);
   if (timings) timings->threshold_ms = MsSince(t0);
 
-  // Morphology.
   t0 = std::chrono::steady_clock::now();
-  const int shape = MorphShape(params.kernel_shape);
-  if (kernel_key_[0] != shape || kernel_key_[1] != params.erode_size_px ||
-      kernel_key_[2] != params.dilate_size_px) {
-    kernel_erode_ =
-        cv::getStructuringElement(shape, cv::Size(params.erode_size_px, params.erode_size_px));
-    kernel_dilate_ =
-        cv::getStructuringElement(shape, cv::Size(params.dilate_size_px, params.dilate_size_px));
-    kernel_key_[0] = shape;
-    kernel_key_[1] = params.erode_size_px;
-    kernel_key_[2] = params.dilate_size_px;
-  }
   cv::Mat mask = pool_.Acquire(size, CV_8UC1);
-  const cv::Mat* eroded = &mask_raw;
-  // cv::erode / cv::dilate (constant 0 border) computed only near the mask's set pixels.
-  if (params.erode_iterations > 0) {
-    SparseMorphology(cv::MORPH_ERODE, mask_raw, kernel_erode_, params.erode_iterations, &tmp_,
-                     &morph_scratch_);
-    eroded = &KeptComponents(tmp_, mask_raw, params, &recon_, &morph_scratch_);
-  }
-  if (params.dilate_iterations > 0)
-    SparseMorphology(cv::MORPH_DILATE, *eroded, kernel_dilate_, params.dilate_iterations, &mask,
-                     &morph_scratch_);
-  else
-    eroded->copyTo(mask);
+  const cv::Mat& kept = Morphology(mask_raw, params, erode_passes, &mask);
   if (timings) timings->morphology_ms = MsSince(t0);
 
-  // Blobs.
   t0 = std::chrono::steady_clock::now();
   // Labelling only the bounding box of the mask's set pixels, its corner on even coordinates
   // (OpenCV labels 2 x 2 blocks in scan order, so the label numbering, the stats and with them
   // the detections' order stay those of the whole frame).
   const cv::Rect set_box = NonZeroBounds(mask);
-  int n = 1;
-  cv::Rect roi;
   if (!set_box.empty()) {
-    roi = cv::Rect(set_box.x & ~1, set_box.y & ~1, 0, 0);
+    cv::Rect roi(set_box.x & ~1, set_box.y & ~1, 0, 0);
     roi.width = set_box.br().x - roi.x;
     roi.height = set_box.br().y - roi.y;
-    n = cv::connectedComponentsWithStats(mask(roi), labels_, stats_, centroids_, 8, CV_32S);
+    EmitComponents(mask, roi, images.diff, mask_raw, params, &out->detections);
   }
-  // A component of `labels` (its `label`, `box` in frame pixels, the labels image starting at
-  // `offset` in the frame, its stats) becomes a detection when it passes the size filters.
-  std::vector<Detection>* sink = &out->detections;
-  const auto emit = [&](const cv::Mat& labels, int label, const cv::Rect& box, cv::Point offset,
-                        int area, double cx, double cy) {
-    if (area < params.min_area_px || area > params.max_area_px) return;
-    double sum = 0;
-    int raw = 0;
-    for (int r = box.y; r < box.y + box.height; ++r) {
-      const int* l = labels.ptr<int>(r - offset.y);
-      const uchar* d = diff.ptr<uchar>(r);
-      const uchar* m = mask_raw.ptr<uchar>(r);
-      for (int c = box.x; c < box.x + box.width; ++c)
-        if (l[c - offset.x] == label) {
-          sum += d[c];
-          if (m[c]) ++raw;
-        }
-    }
-    if (raw < params.min_raw_px) return;
-    Detection det;
-    det.bbox_px = cv::Rect2d(box);
-    det.area_px = area;
-    det.centroid_px =
-        cv::Point2d(ShiftedCentroid(cx, area, offset.x), ShiftedCentroid(cy, area, offset.y));
-    det.mean_diff = sum / area;
-    sink->push_back(det);
-  };
-  for (int label = 1; label < n; ++label)
-    emit(labels_, label, ComponentBox(stats_, label, roi.tl()), roi.tl(),
-         stats_.at<int>(label, cv::CC_STAT_AREA), centroids_.at<double>(label, 0),
-         centroids_.at<double>(label, 1));
-  if (params.weak_seed_ratio > 0 && params.erode_iterations > 0) {
-    // Weak candidates: the components of mask_raw holding a seed above ratio x threshold
-    // that erosion did not keep, dilated and labelled as the kept ones.
-    cv::threshold(diff, weak_seed_, params.weak_seed_ratio * thr, 255, cv::THRESH_BINARY);
-    cv::subtract(weak_seed_, *eroded, weak_seed_);
-    Reconstruct(weak_seed_, mask_raw, &weak_recon_, &morph_scratch_);
-    cv::subtract(weak_recon_, *eroded, weak_recon_);
-    if (params.dilate_iterations > 0)
-      SparseMorphology(cv::MORPH_DILATE, weak_recon_, kernel_dilate_, params.dilate_iterations,
-                       &weak_mask_, &morph_scratch_);
-    else
-      weak_recon_.copyTo(weak_mask_);
-    const cv::Rect weak_box = NonZeroBounds(weak_mask_);
-    if (!weak_box.empty()) {
-      const int nw = cv::connectedComponentsWithStats(weak_mask_(weak_box), labels_, stats_,
-                                                      centroids_, 8, CV_32S);
-      sink = &out->weak_detections;
-      for (int label = 1; label < nw; ++label)
-        emit(labels_, label, ComponentBox(stats_, label, weak_box.tl()), weak_box.tl(),
-             stats_.at<int>(label, cv::CC_STAT_AREA), centroids_.at<double>(label, 0),
-             centroids_.at<double>(label, 1));
-    }
-  }
+  if (params.weak_seed_ratio > 0 && erode_passes > 0)
+    WeakCandidates(images.diff, mask_raw, kept, params, thr, &out->weak_detections);
   if (timings) timings->blobs_ms = MsSince(t0);
 
-  out->diff = diff;
-  out->valid = valid;
+  out->diff = images.diff;
+  out->valid = images.valid;
   out->mask_raw = mask_raw;
   out->mask = mask;
   out->ran = true;
+}
+
+void Detector::Difference(const cv::Mat& curr_gray, const BaselineFrame& base,
+                          const DetectParams& params, DifferenceImages* images, DetectionFrame* out,
+                          StageTimings* timings) {
+  differencer_.Run(base.gray, curr_gray, base.curr_from_base, params, &pool_, images, timings);
+  out->gain = images->gain.gain;
+  out->offset = images->gain.offset;
+  if (!base.low_texture.empty()) {
+    // Homography fallback: only the smooth part of the frame (BaselineFrame::low_texture). The
+    // noise estimate is taken there too (the differencer's histogram covered the whole frame).
+    cv::bitwise_and(images->valid, base.low_texture, images->valid);
+    cv::bitwise_and(images->diff, base.low_texture, images->diff);
+    images->plain_hist = nullptr;
+  }
+}
+
+double Detector::BaseThreshold(const DetectParams& params, const DifferenceImages& images,
+                               DetectionFrame* out) {
+  const double thr = params.threshold_mode == ThresholdMode::kAdaptive
+                         ? AdaptiveThreshold(params, images, &out->noise_sigma)
+                         : params.threshold;
+  out->threshold_used = thr;
+  return thr;
+}
+
+double Detector::EdgeAwareThreshold(const cv::Mat& curr_gray, const DifferenceImages& images,
+                                    const DetectParams& params, double thr, cv::Mat* mask_raw) {
+  // Edge strength: the smaller of the two frames' 3x3 grey range.
+  if (edge_kernel_.empty()) edge_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  cv::morphologyEx(curr_gray, edge_curr_, cv::MORPH_GRADIENT, edge_kernel_);
+  cv::morphologyEx(differencer_.warped(), edge_prev_, cv::MORPH_GRADIENT, edge_kernel_);
+  cv::min(edge_curr_, edge_prev_, edge_curr_);
+  const double allowance =
+      params.edge_allowance_scale > 0
+          ? MeasuredEdgeAllowance(images.plain_diff, edge_curr_, images.valid,
+                                  params.edge_allowance_scale, params.edge_allowance)
+          : params.edge_allowance;
+  // Integer differences: d > thr + a e exactly when d > floor(thr + a e), one table entry per
+  // edge strength (255: never).
+  edge_lut_.create(1, 256, CV_8U);
+  for (int e = 0; e < 256; ++e)
+    edge_lut_.at<uchar>(e) = cv::saturate_cast<uchar>(std::floor(thr + allowance * e));
+  cv::LUT(edge_curr_, edge_lut_, edge_prev_);  // edge_prev_ now holds the per-pixel threshold
+  cv::compare(images.diff, edge_prev_, *mask_raw, cv::CMP_GT);
+  return allowance;
+}
+
+void Detector::UpdateKernels(const DetectParams& params) {
+  const int shape = MorphShape(params.kernel_shape);
+  if (kernel_key_[0] == shape && kernel_key_[1] == params.erode_size_px &&
+      kernel_key_[2] == params.dilate_size_px)
+    return;
+  kernel_erode_ =
+      cv::getStructuringElement(shape, cv::Size(params.erode_size_px, params.erode_size_px));
+  kernel_dilate_ =
+      cv::getStructuringElement(shape, cv::Size(params.dilate_size_px, params.dilate_size_px));
+  kernel_key_[0] = shape;
+  kernel_key_[1] = params.erode_size_px;
+  kernel_key_[2] = params.dilate_size_px;
+}
+
+const cv::Mat& Detector::Morphology(const cv::Mat& mask_raw, const DetectParams& params,
+                                    int erode_passes, cv::Mat* mask) {
+  UpdateKernels(params);
+  // cv::erode / cv::dilate (constant 0 border) computed only near the mask's set pixels.
+  const cv::Mat* kept = &mask_raw;
+  if (erode_passes > 0) {
+    SparseMorphology(cv::MORPH_ERODE, mask_raw, kernel_erode_, erode_passes, &tmp_,
+                     &morph_scratch_);
+    kept = &KeptComponents(tmp_, mask_raw, params, &recon_, &morph_scratch_);
+  }
+  Dilate(*kept, params, mask);
+  return *kept;
+}
+
+void Detector::Dilate(const cv::Mat& in, const DetectParams& params, cv::Mat* out) {
+  if (params.dilate_iterations > 0)
+    SparseMorphology(cv::MORPH_DILATE, in, kernel_dilate_, params.dilate_iterations, out,
+                     &morph_scratch_);
+  else
+    in.copyTo(*out);
+}
+
+void Detector::EmitComponents(const cv::Mat& mask, const cv::Rect& roi, const cv::Mat& diff,
+                              const cv::Mat& mask_raw, const DetectParams& params,
+                              std::vector<Detection>* sink) {
+  const int n = cv::connectedComponentsWithStats(mask(roi), labels_, stats_, centroids_, 8, CV_32S);
+  for (int label = 1; label < n; ++label) {
+    Detection det;
+    if (BlobDetection(labels_, label, ComponentBox(stats_, label, roi.tl()), roi.tl(),
+                      stats_.at<int>(label, cv::CC_STAT_AREA), centroids_.at<double>(label, 0),
+                      centroids_.at<double>(label, 1), diff, mask_raw, params, &det))
+      sink->push_back(det);
+  }
+}
+
+void Detector::WeakCandidates(const cv::Mat& diff, const cv::Mat& mask_raw, const cv::Mat& kept,
+                              const DetectParams& params, double thr,
+                              std::vector<Detection>* sink) {
+  // The components of mask_raw holding a seed above ratio x threshold that erosion did not keep,
+  // dilated and labelled as the kept ones.
+  cv::threshold(diff, weak_seed_, params.weak_seed_ratio * thr, 255, cv::THRESH_BINARY);
+  cv::subtract(weak_seed_, kept, weak_seed_);
+  Reconstruct(weak_seed_, mask_raw, &weak_recon_, &morph_scratch_);
+  cv::subtract(weak_recon_, kept, weak_recon_);
+  Dilate(weak_recon_, params, &weak_mask_);
+  const cv::Rect weak_box = NonZeroBounds(weak_mask_);
+  if (!weak_box.empty()) EmitComponents(weak_mask_, weak_box, diff, mask_raw, params, sink);
 }
 
 }  // namespace aw
