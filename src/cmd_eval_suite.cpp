@@ -4,8 +4,9 @@
 // a second table summarising each scenario over its renders: one render's lead can be luck), runs
 // detection once per clip and per distinct set of detection parameters, tracking per
 // configuration, scores each run (core/eval/track_eval.hpp) and prints the table. Configurations:
-// "paper" (the method as written), "beyond" (every beyond-the-paper part on), "default" (the
-// parameters given by --params/--set, i.e. the shipped defaults).
+// "default" (the parameters given by --params/--set, i.e. the shipped defaults) and the bundled
+// profiles of assets/params applied over them: "paper" (the method as written), "beyond" (every
+// beyond-the-paper part on), the presets.
 //
 // Detections are kept in DIR/detect/CLIP (the --params/--set detection parameters) and
 // DIR/detect-CONFIG/CLIP (a configuration whose overrides change a detection parameter, e.g.
@@ -57,57 +58,16 @@ std::string JoinedPresetNames() {
   return s;
 }
 
-// A configuration: paper, beyond, default, or a bundled preset (assets/params/NAME.json) applied
-// over `base` (the defaults with --params and --set).
+// A configuration: "default" (`base`: the defaults with --params and --set) or a bundled profile
+// (assets/params/NAME.json: paper, beyond, the presets) applied over `base`.
 aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
   aw::Params p = base;
-  if (name == "paper") {
-    aw::ApplyOverrides({"track.association=nearest",
-                        "track.camera_compensation=false",
-                        "track.lifecycle=false",
-                        "track.reset_on_no_growth=true",
-                        "kalman.eq10_size_velocity=true",
-                        "kalman.meas_rel_size=0",
-                        "looming.ground_relative=false",
-                        "warning.mode=probability",
-                        "warning.probability_threshold=0.75",
-                        "track.group_margin_rel=0",
-                        "track.group_gap_rel=0",
-                        "looming.fit=theil_sen",
-                        "looming.size_source=box",
-                        "track.rebirth_frames=0",
-                        "track.coast_gate_px_per_frame=0",
-                        "hypothesis.gap_per_frame=false",
-                        "homography.fallback_model=off",
-                        "homography.photometric_iterations=0",
-                        "baseline.require_full_chain=false",
-                        "detect.erode_reconstruct=false",
-                        "warning.min_side_growth_z=0",
-                        "warning.min_size_over_past_peak=0",
-                        "warning.min_edge_distance_frac=0",
-                        "warning.max_projected_miss_sizes=0",
-                        "detect.weak_seed_ratio=0",
-                        "hypothesis.max_abs_log_likelihood=30"},
-                       &p);
-    p.track.ghost_radius_rel = 0;    // the paper tracks ghosts as objects
-    p.track.show_window_frames = 0;  // and shows every confirmed track
-  } else if (name == "beyond") {
-    aw::ApplyOverrides(
-        {"track.association=hungarian", "track.camera_compensation=true", "track.lifecycle=true",
-         "track.reset_on_no_growth=false", "kalman.eq10_size_velocity=false",
-         "looming.ground_relative=true", "track.max_tentative_coast_frames=8",
-         "warning.mode=either", "warning.probability_threshold=0.75",
-         "hypothesis.max_abs_log_likelihood=30"},
-        &p);
-    p.track.show_window_frames = 0;  // shows every confirmed track, as before the rule
-  } else if (name != "default") {
-    const std::string preset = aw::PresetPath(name);
-    if (preset.empty())
-      throw aw::Error(aw::ExitCode::kUsage, "eval-suite: unknown configuration '" + name +
-                                                "' (paper|beyond|default|" + JoinedPresetNames() +
-                                                ")");
-    aw::ApplyParamsFile(preset, &p);
-  }
+  if (name == "default") return p;
+  const std::string profile = aw::PresetPath(name);
+  if (profile.empty())
+    throw aw::Error(aw::ExitCode::kUsage, "eval-suite: unknown configuration '" + name +
+                                              "' (default|" + JoinedPresetNames() + ")");
+  aw::ApplyParamsFile(profile, &p);
   return p;
 }
 
@@ -337,6 +297,6 @@ AW_REGISTER_COMMAND(55, [](CLI::App& app) {
                   "also run every configuration NAME with K other RANSAC seeds (homography.seed) "
                   "as NAME~1..NAME~K: how far each number moves by chance")
       ->check(CLI::Range(0, 20));
-  aw::cli::AddParamsOptions(sub, &opts->params);
+  aw::cli::AddParamsOptions(sub, &opts->params, false);
   return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
 });

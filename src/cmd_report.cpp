@@ -64,6 +64,7 @@ std::unique_ptr<aw::ui::RenderTarget> MakeOsmesa(cv::Size size) {
 
 std::string ParamsSource(const aw::cli::ParamsOptions& p) {
   std::string s = p.params_file.empty() ? "defaults" : p.params_file;
+  if (!p.config.empty()) s = "--config " + p.config + (p.params_file.empty() ? "" : " " + s);
   for (const std::string& o : p.overrides) s += " --set " + o;
   return s;
 }

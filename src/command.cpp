@@ -3,9 +3,11 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 
 #include "core/common/error.hpp"
 #include "core/params/params_io.hpp"
+#include "core/params/presets.hpp"
 
 namespace aw::cli {
 
@@ -31,15 +33,38 @@ int RunReportingErrors(const std::function<int()>& body) {
   }
 }
 
-void AddParamsOptions(CLI::App* sub, ParamsOptions* opts) {
-  sub->add_option("--params", opts->params_file, "parameter file (JSON), over the defaults");
+void AddParamsOptions(CLI::App* sub, ParamsOptions* opts, bool with_config) {
+  if (with_config)
+    sub->add_option("--config", opts->config,
+                    "bundled profile over the defaults (paper, beyond, or a preset of "
+                    "assets/params)");
+  sub->add_option("--params", opts->params_file,
+                  "parameter file (JSON) or bundled profile name, over the defaults");
   sub->add_option("--set", opts->overrides,
                   "override one parameter, stage.field=value (repeatable; see `aerowatch params`)")
       ->take_all();
 }
 
+std::string ProfilePath(const std::string& name) {
+  const std::string path = PresetPath(name);
+  if (path.empty()) {
+    std::string names;
+    for (const std::string& n : PresetNames()) names += (names.empty() ? "" : "|") + n;
+    throw Error(ExitCode::kUsage, "unknown profile '" + name + "' (" + names + ")");
+  }
+  return path;
+}
+
 Params ResolveParams(const ParamsOptions& opts) {
-  Params params = opts.params_file.empty() ? Params{} : LoadParamsFile(opts.params_file);
+  Params params;
+  if (!opts.config.empty()) ApplyParamsFile(ProfilePath(opts.config), &params);
+  if (!opts.params_file.empty()) {
+    // A bare name that is no file is a bundled profile.
+    std::error_code ec;
+    const bool file = std::filesystem::exists(opts.params_file, ec) ||
+                      opts.params_file.find_first_of("/.") != std::string::npos;
+    ApplyParamsFile(file ? opts.params_file : ProfilePath(opts.params_file), &params);
+  }
   if (!opts.overrides.empty()) ApplyOverrides(opts.overrides, &params);
   return params;
 }

@@ -38,13 +38,17 @@ bool RegisterCommand(CommandSpec spec);
 // ("aerowatch: error: ...") and its ExitCode; any other exception an internal error (kFailure).
 int RunReportingErrors(const std::function<int()>& body);
 
-// --params FILE and --set stage.field=value (repeatable) on a subcommand.
+// --config NAME (a bundled profile, assets/params/NAME.json), --params FILE (a parameter file,
+// or the name of a bundled profile) and --set stage.field=value (repeatable) on a subcommand.
 struct ParamsOptions {
+  std::string config;
   std::string params_file;
   std::vector<std::string> overrides;
 };
-void AddParamsOptions(CLI::App* sub, ParamsOptions* opts);
-// Defaults, then the file, then the overrides; throws aw::Error(kBadParams) before any work.
+// with_config = false leaves --config to the subcommand (eval-suite's list of configurations).
+void AddParamsOptions(CLI::App* sub, ParamsOptions* opts, bool with_config = true);
+// Defaults, then the profile, then the file, then the overrides; throws aw::Error(kUsage) for an
+// unknown profile and aw::Error(kBadParams) for bad parameters, before any work.
 Params ResolveParams(const ParamsOptions& opts);
 
 // Progress on stderr: a one-line bar on a TTY, otherwise a line every 10%.

@@ -33,6 +33,7 @@ inline void AddGuiOptions(CLI::App* sub, GuiOptions* o) {
 inline std::vector<std::string> GuiArgs(const GuiOptions& o) {
   std::vector<std::string> a;
   if (!o.video.empty()) a.push_back(o.video);
+  if (!o.params.config.empty()) a.insert(a.end(), {"--config", o.params.config});
   if (!o.params.params_file.empty()) a.insert(a.end(), {"--params", o.params.params_file});
   for (const std::string& s : o.params.overrides) a.insert(a.end(), {"--set", s});
   if (o.quit_after_frames > 0)

@@ -149,7 +149,7 @@ TEST(EvalSuiteCli, BundledPresetIsAConfiguration) {
   const test::CommandResult bad = test::RunAerowatch(args + " --config plain_eros");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("unknown configuration 'plain_eros'"), std::string::npos);
-  EXPECT_NE(bad.output.find("long_baseline|plain_erosion"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("long_baseline|paper|plain_erosion"), std::string::npos) << bad.output;
 }
 
 // --seeds renders each scenario again with every seed given (its own seed is not rendered

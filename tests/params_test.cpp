@@ -280,8 +280,8 @@ TEST(ParamsIo, BundledFastFlowPresetChangesOnlyItsKeys) {
 // assets/params/NAME.json but the full default set, and no name that could reach elsewhere.
 TEST(Presets, NamesAreTheBundledPartialFilesAndPathsStayInTheirFolder) {
   EXPECT_EQ(PresetNames(),
-            (std::vector<std::string>{"edge_aware", "fast_flow", "feature_homography",
-                                      "long_baseline", "plain_erosion"}));
+            (std::vector<std::string>{"beyond", "edge_aware", "fast_flow", "feature_homography",
+                                      "long_baseline", "paper", "plain_erosion"}));
   const std::string pe = PresetPath("plain_erosion");
   EXPECT_EQ(pe, PresetDir() + "/plain_erosion.json");
   EXPECT_FALSE(LoadParamsFile(pe).detect.erode_reconstruct);
@@ -303,6 +303,56 @@ TEST(ParamsIo, ApplyParamsTextReplacesOnlyItsFields) {
   EXPECT_THROW(ApplyParamsText(R"({"warning": {"min_side_growth_z": 1, "bogus": 2}})", "t", &p),
                Error);
   EXPECT_DOUBLE_EQ(p.warning.min_side_growth_z, 3);
+}
+
+// The paper profile (assets/params/paper.json) is the method as written: nearest-neighbour
+// association without camera compensation or lifecycle, the Fig. 3 reset, eq. 10 for the sizes,
+// the probability rule at 0.75, the erosion of §II.C, and none of the beyond-the-paper parts.
+TEST(ParamsIo, BundledPaperProfileIsTheMethodAsWritten) {
+  std::vector<std::string> changed;
+  const Params paper = LoadPreset("paper", &changed);
+  EXPECT_EQ(paper.track.association, AssociationMode::kNearest);
+  EXPECT_FALSE(paper.track.camera_compensation);
+  EXPECT_FALSE(paper.track.lifecycle);
+  EXPECT_TRUE(paper.track.reset_on_no_growth);
+  EXPECT_TRUE(paper.kalman.eq10_size_velocity);
+  EXPECT_EQ(paper.warning.mode, WarningMode::kProbability);
+  EXPECT_DOUBLE_EQ(paper.warning.probability_threshold, 0.75);
+  EXPECT_FALSE(paper.detect.erode_reconstruct);
+  EXPECT_DOUBLE_EQ(paper.detect.weak_seed_ratio, 0);
+  EXPECT_EQ(paper.homography.fallback_model, FallbackModel::kOff);
+  EXPECT_EQ(paper.track.show_window_frames, 0);
+  EXPECT_DOUBLE_EQ(paper.track.group_margin_rel, 0);
+  EXPECT_EQ(changed.size(), 23u);  // the others it holds (looming.fit, ...) equal the defaults
+  std::vector<std::string> beyond_changed;
+  const Params beyond = LoadPreset("beyond", &beyond_changed);
+  EXPECT_EQ(beyond.warning.mode, WarningMode::kEither);
+  EXPECT_EQ(beyond.track.max_tentative_coast_frames, 8);
+  EXPECT_EQ(beyond_changed,
+            (std::vector<std::string>{
+                "hypothesis.max_abs_log_likelihood", "track.max_tentative_coast_frames",
+                "track.show_window_frames", "warning.mode", "warning.probability_threshold"}));
+}
+
+// --config NAME and --params NAME both load a bundled profile over the defaults, as the file does;
+// an unknown profile is refused before work with the profiles listed.
+TEST(ParamsCli, ConfigAndParamsResolveABundledProfileByName) {
+  const std::string file = test::SourceDir() + "/assets/params/paper.json";
+  const auto by_file = test::RunAerowatch("params --params " + test::ShellQuote(file));
+  const auto by_config = test::RunAerowatch("params --config paper");
+  const auto by_name = test::RunAerowatch("params --params paper");
+  ASSERT_EQ(by_file.exit_code, 0) << by_file.output;
+  EXPECT_NE(by_file.output.find("\"association\": \"nearest\""), std::string::npos)
+      << by_file.output;
+  EXPECT_EQ(by_config.output, by_file.output);
+  EXPECT_EQ(by_name.output, by_file.output);
+  const auto over =
+      test::RunAerowatch("params --config paper --set warning.probability_threshold=0.6");
+  EXPECT_NE(over.output.find("\"probability_threshold\": 0.6"), std::string::npos) << over.output;
+  const auto bad = test::RunAerowatch("params --config papr");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("unknown profile 'papr'"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("long_baseline|paper|plain_erosion"), std::string::npos) << bad.output;
 }
 
 TEST(ParamsCli, SetIsRejectedBeforeWorkWithExitCode3) {
