@@ -39,7 +39,7 @@ TEST(Fragments, PiecesInsideATracksPredictedBoxBecomeOneMeasurement) {
   const std::vector<Detection> dets = {Box(300, 300, 5, 5), Box(101, 51, 12, 3, 30),
                                        Box(118, 50, 9, 4, 20), Box(130, 52, 11, 3, 25)};
   const std::vector<cv::Rect2d> pred = {cv::Rect2d(100, 50, 40, 6)};
-  const std::vector<FragmentGroup> g = GroupFragments(dets, pred, 0.25, 0.0, 4.0);
+  const std::vector<FragmentGroup> g = GroupFragments(dets, pred, 0.25, 4.0);
   ASSERT_EQ(g.size(), 2u);
   EXPECT_EQ(g[0].pieces, std::vector<int>({0}));
   EXPECT_EQ(g[0].owner, -1);
@@ -55,7 +55,7 @@ TEST(Fragments, PiecesInsideATracksPredictedBoxBecomeOneMeasurement) {
   const double cx = (30 * 107.0 + 20 * 122.5 + 25 * 135.5) / 75;
   EXPECT_NEAR(m.centroid_px.x, cx, 1e-9);
   // Rule off: every detection is its own group, unchanged.
-  const std::vector<FragmentGroup> off = GroupFragments(dets, pred, 0.0, 0.0, 4.0);
+  const std::vector<FragmentGroup> off = GroupFragments(dets, pred, 0.0, 4.0);
   ASSERT_EQ(off.size(), 4u);
   for (size_t k = 0; k < off.size(); ++k) {
     EXPECT_EQ(off[k].pieces, std::vector<int>({static_cast<int>(k)}));
@@ -67,17 +67,10 @@ TEST(Fragments, TwoSeparateTargetsStaySeparate) {
   // Two 10 px targets 30 px apart, each with its own predicted box: each claims only its own.
   const std::vector<Detection> dets = {Box(100, 100, 10, 10), Box(140, 100, 10, 10)};
   const std::vector<cv::Rect2d> pred = {cv::Rect2d(99, 99, 11, 11), cv::Rect2d(141, 101, 10, 9)};
-  const std::vector<FragmentGroup> g = GroupFragments(dets, pred, 0.25, 0.5, 4.0);
+  const std::vector<FragmentGroup> g = GroupFragments(dets, pred, 0.25, 4.0);
   ASSERT_EQ(g.size(), 2u);
   EXPECT_EQ(g[0].owner, 0);
   EXPECT_EQ(g[1].owner, 1);
-  // Without tracks, the gap rule: 30 px apart is 3 box sides, beyond 0.5; 4 px is within.
-  EXPECT_EQ(GroupFragments(dets, {}, 0.25, 0.5, 4.0).size(), 2u);
-  const std::vector<Detection> near = {Box(100, 100, 10, 10), Box(114, 102, 8, 6)};
-  const std::vector<FragmentGroup> gn = GroupFragments(near, {}, 0.0, 0.5, 4.0);
-  ASSERT_EQ(gn.size(), 1u);
-  EXPECT_EQ(gn[0].merged.bbox_px, cv::Rect2d(100, 100, 22, 10));
-  EXPECT_EQ(GroupFragments(near, {}, 0.0, 0.3, 4.0).size(), 2u);  // 4 px > 0.3 x 8 px
 }
 
 TEST(Fragments, AUnionFarLargerThanThePredictionIsNotClaimed) {
@@ -85,70 +78,8 @@ TEST(Fragments, AUnionFarLargerThanThePredictionIsNotClaimed) {
   // 4x the predicted area is allowed with max_area_ratio 4, not with 3.
   const std::vector<Detection> dets = {Box(95, 95, 4, 4), Box(111, 111, 4, 4)};
   const std::vector<cv::Rect2d> pred = {cv::Rect2d(100, 100, 10, 10)};
-  EXPECT_EQ(GroupFragments(dets, pred, 0.5, 0.0, 4.0).size(), 1u);
-  EXPECT_EQ(GroupFragments(dets, pred, 0.5, 0.0, 3.0).size(), 2u);
-}
-
-TEST(Fragments, ScatteredPiecesThatFillLittleOfTheirUnionAreNotOneMeasurement) {
-  // A track predicted 300 x 300 px (born on clutter spanning the frame) holds four thin posts at
-  // its corners and a compact 30 x 30 target: together they fill 2 % of their union box.
-  const std::vector<Detection> dets = {Box(110, 110, 4, 60), Box(380, 120, 4, 60),
-                                       Box(110, 330, 4, 60), Box(380, 330, 4, 60),
-                                       Box(200, 200, 30, 30)};
-  const std::vector<cv::Rect2d> pred = {cv::Rect2d(100, 100, 300, 300)};
-  EXPECT_EQ(GroupFragments(dets, pred, 0.25, 0.0, 4.0).size(), 1u);
-  EXPECT_EQ(GroupFragments(dets, pred, 0.25, 0.0, 4.0, 0.15).size(), 5u);
-  // A wing in three pieces fills 75 of its 40 x 5 union box: still one measurement.
-  const std::vector<Detection> wing = {Box(101, 51, 12, 3, 30), Box(118, 50, 9, 4, 20),
-                                       Box(130, 52, 11, 3, 25)};
-  const std::vector<cv::Rect2d> wing_pred = {cv::Rect2d(100, 50, 40, 6)};
-  EXPECT_EQ(GroupFragments(wing, wing_pred, 0.25, 0.0, 4.0, 0.15).size(), 1u);
-  EXPECT_EQ(GroupFragments(wing, wing_pred, 0.25, 0.0, 4.0, 0.4).size(), 3u);
-}
-
-// Through the tracker: a 300 x 300 px clutter blob (a mast joined to a building edge) is
-// detected whole for 6 frames and confirmed; then only four thin posts of it remain, and a
-// compact target moves among them. Without the fill test the clutter track claims the posts and
-// the target as one measurement every frame and the target never has a track of its own.
-// Returns the frames from 20 on in which a confirmed track's Kalman box overlaps the target's box
-// at IoU >= 0.5, and *giant: whether a track with a box over 20000 px^2 is still alive at the end.
-int TargetFramesAmongClutter(double min_fill, bool* giant) {
-  Params p;
-  p.track.group_min_fill = min_fill;
-  Tracker tr(p);
-  int hits = 0;
-  *giant = false;
-  for (int k = 0; k < 46; ++k) {
-    std::vector<Detection> d;
-    const cv::Rect2d target(200 + k, 200, 30, 30);
-    if (k < 6) {
-      d.push_back(Box(100, 100, 300, 300, 4000));
-    } else {
-      for (const auto& [x, y] : {std::pair{110, 110}, {380, 120}, {110, 330}, {380, 330}})
-        d.push_back(Box(x, y, 4, 60));
-      d.push_back(Box(target.x, target.y, 30, 30, 700));
-    }
-    const TrackFrame f = StepAt(&tr, k, d);
-    bool on_target = false;
-    for (const TrackReport& r : f.tracks) {
-      if (r.state == TrackState::kDeleted) continue;
-      const cv::Rect2d& b = r.kalman_box_px;
-      const double i = (b & target).area();
-      if (r.state == TrackState::kConfirmed && i >= 0.5 * (b.area() + target.area() - i))
-        on_target = true;
-      if (k == 45 && b.area() > 20000) *giant = true;
-    }
-    if (k >= 20 && on_target) ++hits;
-  }
-  return hits;
-}
-
-TEST(Fragments, FillTestLetsATargetInsideAClutterTrackHaveItsOwnTrack) {
-  bool giant_off = false, giant_on = false;
-  EXPECT_EQ(TargetFramesAmongClutter(0.0, &giant_off), 0);
-  EXPECT_TRUE(giant_off);
-  EXPECT_EQ(TargetFramesAmongClutter(0.15, &giant_on), 26);
-  EXPECT_FALSE(giant_on);
+  EXPECT_EQ(GroupFragments(dets, pred, 0.5, 4.0).size(), 1u);
+  EXPECT_EQ(GroupFragments(dets, pred, 0.5, 3.0).size(), 2u);
 }
 
 // A 36 x 4 px wing moving 2 px/frame, detected whole in its first `whole_frames` frames, then
@@ -158,12 +89,9 @@ struct FragRun {
   std::set<int> wing_ids, other_ids;
   int max_tracks = 0;
 };
-FragRun RunFragmentingWing(double margin_rel, double gap_rel, int whole_frames,
-                           double min_fill = 0.0) {
+FragRun RunFragmentingWing(double margin_rel, int whole_frames) {
   Params p;
-  p.track.group_min_fill = min_fill;
   p.track.group_margin_rel = margin_rel;
-  p.track.group_gap_rel = gap_rel;
   Tracker tr(p);
   FragRun out;
   for (int k = 0; k < 40; ++k) {
@@ -199,23 +127,12 @@ FragRun RunFragmentingWing(double margin_rel, double gap_rel, int whole_frames,
 TEST(Fragments, TrackerKeepsAFragmentingWingOnOneMeasurementAndOneId) {
   // Track rule: once the wing's track is confirmed on the whole wing, its pieces are one
   // measurement of it.
-  const FragRun on = RunFragmentingWing(0.25, 0.0, 4);
+  const FragRun on = RunFragmentingWing(0.25, 4);
   EXPECT_EQ(on.wing_ids.size(), 1u);
   EXPECT_EQ(on.other_ids.size(), 1u);  // the separate target keeps its own track
   EXPECT_EQ(on.max_tracks, 2);         // no track lives on a piece of the wing
-  const FragRun off = RunFragmentingWing(0.0, 0.0, 4);
+  const FragRun off = RunFragmentingWing(0.0, 4);
   EXPECT_GT(off.max_tracks, 2);  // pieces become tracks of their own
-  // Fragmenting from its second frame on: before any track is confirmed only the gap rule
-  // can join the pieces; the track rule alone ends with tracks on pieces.
-  const FragRun both = RunFragmentingWing(0.25, 0.5, 1);
-  EXPECT_EQ(both.wing_ids.size(), 1u);
-  EXPECT_EQ(both.other_ids.size(), 1u);
-  EXPECT_EQ(both.max_tracks, 2);
-  EXPECT_GT(RunFragmentingWing(0.25, 0.0, 1).wing_ids.size(), 1u);
-  // The wing's pieces fill most of their union box: the fill test leaves them one measurement.
-  const FragRun filled = RunFragmentingWing(0.25, 0.0, 4, 0.15);
-  EXPECT_EQ(filled.wing_ids.size(), 1u);
-  EXPECT_EQ(filled.max_tracks, 2);
 }
 
 TEST(Looming, WeightedHuberFitRecoversSlopeWithTheModelsError) {

@@ -223,58 +223,6 @@ TEST(CrossingOnly, SideGrowthTestAndEdgeGuardEachKeepAnObjectEnteringAtTheEdgeFr
   EXPECT_GT(RunScenario("crossing_only@202", no_side).warnings, 0u);
 }
 
-// Along-motion measurement noise (kalman.meas_along_motion_rel = 0.35; off by default) on the
-// defaults' detections. On the bundled clip the crossing aircraft's difference blob is now and
-// then its trailing edge, 11 px behind the usual leading one, after two missed frames; with the
-// fixed noise that detection reverses the track's velocity, the next one falls outside its gate
-// and a new track starts (5 ID switches, IDF1 0.26, before weak candidates were on; 3 and 0.46
-// with them). With the switch: 1 switch, IDF1 0.69, the same single warning.
-Params AlongMotionNoise() {
-  Params p;
-  p.kalman.meas_along_motion_rel = 0.35;
-  return p;
-}
-
-TEST(AlongMotionNoise, BundledClipCrossingAircraftKeepsItsTrack) {
-  const ScenarioRun shipped = RunScenario("approach_with_crossing");
-  const ScenarioRun s = RunScenario("approach_with_crossing", AlongMotionNoise());
-  EXPECT_GE(shipped.eval.mot.id_switches, 3);
-  EXPECT_LE(s.eval.mot.id_switches, 1);
-  EXPECT_GT(s.eval.mot.idf1, shipped.eval.mot.idf1 + 0.2);
-  EXPECT_EQ(s.warnings, 1u);
-  EXPECT_EQ(s.eval.events.false_warnings, 0);
-  EXPECT_EQ(s.eval.events.approaching_warned, 1);
-}
-
-// Its price, one reason it is not the default: a target whose track no longer splits keeps its
-// early fragmentary detections in the looming window and in its log-likelihood, and is warned later
-// (sky_dominant 2.73 -> 2.23 s before closest approach on this render).
-TEST(AlongMotionNoise, KeptTrackWarnsSkyDominantLater) {
-  const ScenarioRun shipped = RunScenario("sky_dominant");
-  const ScenarioRun s = RunScenario("sky_dominant", AlongMotionNoise());
-  EXPECT_EQ(s.eval.events.false_warnings, 0);
-  EXPECT_LT(s.eval.mot.id_switches, shipped.eval.mot.id_switches);
-  EXPECT_GE(FirstObjectLead(s), 2.0 - 1e-6);
-  EXPECT_LT(FirstObjectLead(s), FirstObjectLead(shipped) - 0.3);
-}
-
-// The inverse-size looming fit (looming.fit=inverse; off by default) gives τ at the newest
-// sample, not the 45-frame window's centre, so the early fragmentary detections that the kept
-// track carries no longer lengthen it: with the along-motion noise too, sky_dominant is warned
-// 2.70 s before closest approach again (2.73 shipped before session 22, 2.23 with the noise
-// alone). It was kept off because on bird_only's render the bird's track (τ 4.4-5.3 s by the
-// log-size line) came under the 5 s limit and was warned; the projected-miss test now stops
-// that (below), and the fit has not been measured as a default since.
-TEST(InverseSizeFit, GivesTheKeptSkyDominantTrackItsLeadBack) {
-  Params p = AlongMotionNoise();
-  const double along_only = FirstObjectLead(RunScenario("sky_dominant", p));
-  p.looming.fit = LoomingFit::kInverse;
-  const ScenarioRun s = RunScenario("sky_dominant", p);
-  EXPECT_EQ(s.eval.events.false_warnings, 0);
-  EXPECT_GT(FirstObjectLead(s), along_only + 0.3);
-  EXPECT_GE(FirstObjectLead(s), FirstObjectLead(RunScenario("sky_dominant")) - 0.1);
-}
-
 // Why it was kept off: its τ brings bird_only's bird under the 5 s limit. With the projected-miss
 // test on (warning.max_projected_miss_sizes, the default since session 22) the bird is silent
 // with either fit, and warned with either without the test.

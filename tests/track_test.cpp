@@ -45,7 +45,6 @@ Params PaperParams() {
   p.warning.mode = WarningMode::kProbability;
   p.warning.probability_threshold = 0.75;
   p.track.group_margin_rel = 0;
-  p.track.group_gap_rel = 0;
   p.looming.fit = LoomingFit::kTheilSen;
   p.looming.size_source = SizeSource::kBox;
   p.track.rebirth_frames = 0;
@@ -432,51 +431,6 @@ TEST(Kalman, SizeRelativeNoiseScalesTheGate) {
   // A candidate detection larger than the prediction (200 px wide) brings its own noise.
   EXPECT_NEAR(rel.CentreInnovationCov(rel_p, 200, 10)(0, 0), 324.0 + 900.0, 1e-9);
   EXPECT_NEAR(rel.CentreInnovationCov(rel_p, 200, 10)(1, 1), 40.5, 1e-9);
-}
-
-// Along-motion noise: a box moving +2 px/frame in x whose centre, after two missed frames, comes
-// back 11 px behind its prediction (the trailing edge of its difference blob instead of the
-// leading one, as on the bundled clip's crossing aircraft). With the fixed noise the update
-// reverses the velocity and the next leading-edge detection falls outside the gate; with the
-// centre std along the motion raised to 0.5 x the 11 px extent it keeps moving forward and the
-// next detection is gated. A box at rest gets no along-motion term.
-TEST(Kalman, AlongMotionNoiseKeepsTheVelocityThroughATrailingEdgeDetection) {
-  const auto run = [](double along_rel, double* vx, double* m2_next) {
-    KalmanParams p;
-    p.meas_along_motion_rel = along_rel;
-    KalmanBox kf(BoxMeas(100, 50, 11, 11), p);
-    kf.InitVelocity(BoxMeas(98, 50, 11, 11), BoxMeas(100, 50, 11, 11), p);
-    double x = 100;
-    for (int k = 0; k < 10; ++k) {
-      kf.Predict(p);
-      x += 2;
-      kf.Update(BoxMeas(x, 50, 11, 11), p);
-    }
-    for (int k = 0; k < 3; ++k) kf.Predict(p);  // two misses, then the trailing edge
-    x += 6;
-    kf.Update(BoxMeas(x - 11, 50, 11, 11), p);
-    *vx = kf.state()(1);
-    kf.Predict(p);
-    x += 2;
-    const Eigen::Vector2d r(x - kf.Centre()(0), 50 - kf.Centre()(1));
-    *m2_next = r.dot(kf.CentreInnovationCov(p, 11, 11).inverse() * r);
-  };
-  double vx_fixed = 0, m2_fixed = 0, vx_along = 0, m2_along = 0;
-  run(0.0, &vx_fixed, &m2_fixed);
-  run(0.5, &vx_along, &m2_along);
-  const double gate = TrackParams().gate_mahalanobis_sq;
-  EXPECT_LT(vx_fixed, 0.0);
-  EXPECT_GT(m2_fixed, gate);
-  EXPECT_GT(vx_along, 0.0);
-  EXPECT_LT(m2_along, gate);
-  // At rest: the gate is the fixed one.
-  KalmanParams p;
-  p.meas_along_motion_rel = 0.5;
-  const KalmanBox still(BoxMeas(100, 50, 11, 11), p);
-  EXPECT_NEAR(
-      still.CentreInnovationCov(p)(0, 0),
-      KalmanBox(BoxMeas(100, 50, 11, 11), KalmanParams()).CentreInnovationCov(KalmanParams())(0, 0),
-      1e-12);
 }
 
 // A static object while the camera suddenly starts panning 55 px/frame (the image content moves

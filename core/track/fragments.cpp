@@ -16,22 +16,6 @@ bool Inside(const cv::Rect2d& inner, const cv::Rect2d& outer) {
          inner.y + inner.height <= outer.y + outer.height;
 }
 
-// Larger of the x and y separations between the boxes (0 when they overlap), px.
-double Gap(const cv::Rect2d& a, const cv::Rect2d& b) {
-  const double gx = std::max({0.0, b.x - (a.x + a.width), a.x - (b.x + b.width)});
-  const double gy = std::max({0.0, b.y - (a.y + a.height), a.y - (b.y + b.height)});
-  return std::max(gx, gy);
-}
-
-int Find(std::vector<int>* parent, int i) {
-  while ((*parent)[static_cast<size_t>(i)] != i) {
-    (*parent)[static_cast<size_t>(i)] =
-        (*parent)[static_cast<size_t>((*parent)[static_cast<size_t>(i)])];
-    i = (*parent)[static_cast<size_t>(i)];
-  }
-  return i;
-}
-
 }  // namespace
 
 cv::Rect2d GrowBox(const cv::Rect2d& p, double margin_rel) {
@@ -68,8 +52,7 @@ Detection MergeDetections(const std::vector<Detection>& dets, const std::vector<
 
 std::vector<FragmentGroup> GroupFragments(const std::vector<Detection>& dets,
                                           const std::vector<cv::Rect2d>& predicted_px,
-                                          double margin_rel, double gap_rel, double max_area_ratio,
-                                          double min_fill) {
+                                          double margin_rel, double max_area_ratio) {
   const int n = static_cast<int>(dets.size());
   std::vector<int> owner(dets.size(), -1);
   std::vector<std::vector<int>> claimed(predicted_px.size());
@@ -92,31 +75,11 @@ std::vector<FragmentGroup> GroupFragments(const std::vector<Detection>& dets,
       if (in.empty()) continue;
       const Detection u = MergeDetections(dets, in);
       if (u.bbox_px.area() > max_area_ratio * std::max(pred.area(), 1.0)) continue;
-      if (in.size() > 1 && u.area_px < min_fill * u.bbox_px.area()) continue;
       for (int k : in) owner[static_cast<size_t>(k)] = t;
       claimed[static_cast<size_t>(t)] = std::move(in);
     }
   }
-  // Gap rule over the unclaimed detections (single linkage, union-find).
-  std::vector<int> parent(dets.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  if (gap_rel > 0) {
-    for (int i = 0; i < n; ++i) {
-      if (owner[static_cast<size_t>(i)] >= 0) continue;
-      const cv::Rect2d& a = dets[static_cast<size_t>(i)].bbox_px;
-      for (int j = i + 1; j < n; ++j) {
-        if (owner[static_cast<size_t>(j)] >= 0) continue;
-        const cv::Rect2d& b = dets[static_cast<size_t>(j)].bbox_px;
-        const double scale = std::min(std::max(a.width, a.height), std::max(b.width, b.height));
-        if (Gap(a, b) <= gap_rel * scale) {
-          const int ri = Find(&parent, i), rj = Find(&parent, j);
-          if (ri != rj) parent[static_cast<size_t>(std::max(ri, rj))] = std::min(ri, rj);
-        }
-      }
-    }
-  }
   std::vector<FragmentGroup> groups;
-  std::vector<int> group_of_root(dets.size(), -1);
   std::vector<char> done_track(predicted_px.size(), 0);
   for (int k = 0; k < n; ++k) {
     const int t = owner[static_cast<size_t>(k)];
@@ -129,12 +92,9 @@ std::vector<FragmentGroup> GroupFragments(const std::vector<Detection>& dets,
       groups.push_back(std::move(g));
       continue;
     }
-    const int r = Find(&parent, k);
-    if (group_of_root[static_cast<size_t>(r)] < 0) {
-      group_of_root[static_cast<size_t>(r)] = static_cast<int>(groups.size());
-      groups.emplace_back();
-    }
-    groups[static_cast<size_t>(group_of_root[static_cast<size_t>(r)])].pieces.push_back(k);
+    FragmentGroup g;
+    g.pieces = {k};
+    groups.push_back(std::move(g));
   }
   for (FragmentGroup& g : groups) {
     g.merged = MergeDetections(dets, g.pieces);

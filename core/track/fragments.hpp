@@ -4,20 +4,13 @@
 // own (and warn as "false" approaches), and the target's track sees a box that is the whole
 // object in one frame and a piece of it in the next.
 //
-// Two rules, each switchable (TrackParams::group_margin_rel, group_gap_rel; 0 = off):
-//  1. Track rule. Each live confirmed (or coasting) track's predicted box, grown on every side
-//     by group_margin_rel times its larger side, is the region its object can occupy in this
-//     frame. Detections lying entirely inside that region are one measurement of the track.
-//     Larger tracks claim first, so a track living on a piece inside a larger track's box
-//     loses its pieces to the larger one (Tracker then ends it: it is merged into the larger).
-//     A group is kept only when its union box is not more than max_area_ratio times the
-//     prediction's area (otherwise the pieces are not one object of the predicted size) and,
-//     with min_fill > 0, when two or more pieces fill at least min_fill of their union box
-//     (scattered clutter inside a huge track box is not one object).
-//  2. Gap rule. Of the detections no track claimed, two are one object when the gap between
-//     their boxes (the larger of the x and y separations, 0 when they overlap) is at most
-//     group_gap_rel times the smaller of the two boxes' larger sides (single linkage). Two
-//     targets farther apart than that relative gap stay separate.
+// The track rule (TrackParams::group_margin_rel; 0 = off): each live confirmed (or coasting)
+// track's predicted box, grown on every side by group_margin_rel times its larger side, is the
+// region its object can occupy in this frame. Detections lying entirely inside that region are
+// one measurement of the track. Larger tracks claim first, so a track living on a piece inside a
+// larger track's box loses its pieces to the larger one (Tracker then ends it: it is merged into
+// the larger). A group is kept only when its union box is not more than max_area_ratio times the
+// prediction's area (otherwise the pieces are not one object of the predicted size).
 // A group's measurement: the union of the boxes, the summed pixel area, the area-weighted
 // centroid and mean difference.
 #pragma once
@@ -32,7 +25,7 @@ struct FragmentGroup {
   Detection merged;         // the group's one measurement (current-frame pixels)
   std::vector<int> pieces;  // indices into the input detections, increasing
   int largest_piece = -1;   // the input index of the piece with the largest area
-  int owner = -1;           // track rule: index into the predicted boxes; -1: gap rule / none
+  int owner = -1;           // index into the predicted boxes of the claiming track; -1: none
 };
 
 // The union measurement of dets[pieces] (pieces not empty).
@@ -40,13 +33,11 @@ Detection MergeDetections(const std::vector<Detection>& dets, const std::vector<
 
 // Partitions dets into groups (every detection in exactly one group, singletons included),
 // ordered by their smallest piece index. predicted_px: the predicted boxes (current-frame
-// pixels) of the tracks that may claim pieces (rule 1); margin_rel, gap_rel, max_area_ratio,
-// min_fill as TrackParams (ratios; min_fill is group_min_fill). With both rules off every
-// detection is its own group.
+// pixels) of the tracks that may claim pieces; margin_rel, max_area_ratio as TrackParams
+// (ratios). With margin_rel 0 every detection is its own group.
 std::vector<FragmentGroup> GroupFragments(const std::vector<Detection>& dets,
                                           const std::vector<cv::Rect2d>& predicted_px,
-                                          double margin_rel, double gap_rel, double max_area_ratio,
-                                          double min_fill = 0.0);
+                                          double margin_rel, double max_area_ratio);
 
 // predicted_px grown on every side by margin_rel times its larger side (at least 1 px).
 cv::Rect2d GrowBox(const cv::Rect2d& predicted_px, double margin_rel);

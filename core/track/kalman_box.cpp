@@ -34,25 +34,13 @@ Eigen::Matrix<double, 4, 8> MeasMatrix() {
 
 // Measurement noise of a detection box of size (w, h): the fixed stds, raised to
 // meas_rel_size times the box side along that axis (an extended blob's box jitters with it).
-// With meas_along_motion_rel the centre's std along the velocity (vx, vy) is raised to that
-// fraction of the box's extent along it, in full from 1 px/frame (a frame-difference blob of
-// a moving object is its leading or its trailing edge as often as the whole object).
-Eigen::Matrix4d MeasNoise(const KalmanParams& p, double w, double h, double vx = 0, double vy = 0) {
+Eigen::Matrix4d MeasNoise(const KalmanParams& p, double w, double h) {
   const double sx = std::max(p.meas_pos_px, p.meas_rel_size * std::max(w, 0.0));
   const double sy = std::max(p.meas_pos_px, p.meas_rel_size * std::max(h, 0.0));
   const double sw = std::max(p.meas_size_px, p.meas_rel_size * std::max(w, 0.0));
   const double sh = std::max(p.meas_size_px, p.meas_rel_size * std::max(h, 0.0));
   Eigen::Vector4d d(sx, sy, sw, sh);
   Eigen::Matrix4d R = d.cwiseProduct(d).asDiagonal();
-  const double speed = std::hypot(vx, vy);
-  if (p.meas_along_motion_rel > 0 && speed > 1e-9) {
-    const Eigen::Vector2d u(vx / speed, vy / speed);
-    const double along_var = u(0) * u(0) * sx * sx + u(1) * u(1) * sy * sy;
-    const double extent = std::abs(u(0)) * std::max(w, 0.0) + std::abs(u(1)) * std::max(h, 0.0);
-    const double s_along = p.meas_along_motion_rel * extent;
-    const double extra = std::min(speed, 1.0) * std::max(s_along * s_along - along_var, 0.0);
-    R.topLeftCorner<2, 2>() += extra * u * u.transpose();
-  }
   return R;
 }
 
@@ -104,7 +92,7 @@ void KalmanBox::Predict(const KalmanParams& p) {
 
 void KalmanBox::Update(const BoxMeas& z, const KalmanParams& p) {
   const Eigen::Matrix<double, 4, 8> H = MeasMatrix();
-  const Eigen::Matrix4d R = MeasNoise(p, z(2), z(3), x_(1), x_(3));
+  const Eigen::Matrix4d R = MeasNoise(p, z(2), z(3));
   const Eigen::Matrix4d S = H * P_ * H.transpose() + R;
   const Eigen::Matrix<double, 8, 4> K = P_ * H.transpose() * S.inverse();
   x_ += K * (z - H * x_);
@@ -145,8 +133,7 @@ Eigen::Matrix2d KalmanBox::CentreInnovationCov(const KalmanParams& p, double det
                                                double det_h) const {
   Eigen::Matrix2d S;
   S << P_(0, 0), P_(0, 2), P_(2, 0), P_(2, 2);
-  const Eigen::Matrix4d R =
-      MeasNoise(p, std::max(x_(4), det_w), std::max(x_(6), det_h), x_(1), x_(3));
+  const Eigen::Matrix4d R = MeasNoise(p, std::max(x_(4), det_w), std::max(x_(6), det_h));
   S += R.topLeftCorner<2, 2>();
   return S;
 }

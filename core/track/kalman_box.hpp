@@ -38,8 +38,7 @@ class KalmanBox {
   // Predicted measurement and its innovation covariance for the centre (2x2), with the
   // measurement noise of a box as large as the larger of the predicted box and a candidate
   // detection of size det_w x det_h (px; 0 = the prediction's): KalmanParams::meas_rel_size of
-  // that box, and along the track's velocity KalmanParams::meas_along_motion_rel of its extent
-  // (the same noise Update uses).
+  // that box (the same noise Update uses).
   Eigen::Vector2d Centre() const { return {x_(0), x_(2)}; }
   Eigen::Matrix2d CentreInnovationCov(const KalmanParams& p, double det_w = 0,
                                       double det_h = 0) const;

@@ -37,12 +37,6 @@ const std::vector<FieldDesc<TrackParams>>& TrackParams::Fields() {
       AW_PARAM(S, group_margin_rel, K::kFloat, 0.0, 2.0, 0.01,
                "merge detections inside a confirmed track's predicted box grown by this "
                "fraction of its side (ratio; 0 = off)"),
-      AW_PARAM(S, group_gap_rel, K::kFloat, 0.0, 5.0, 0.01,
-               "merge detections at most this fraction of the smaller box's side apart "
-               "(ratio; 0 = off)"),
-      AW_PARAM(S, group_min_fill, K::kFloat, 0.0, 1.0, 0.01,
-               "a track's group of pieces must fill at least this fraction of its union box "
-               "(ratio; 0 = off)"),
       AW_PARAM(S, weak_max_per_frame, K::kInt, 0, 1000, 1,
                "a frame with more weak candidates than this uses none of them (0 = no limit)"),
       AW_PARAM(S, ghost_radius_rel, K::kFloat, 0.0, 2.0, 0.05,
@@ -120,8 +114,6 @@ const std::vector<FieldDesc<KalmanParams>>& KalmanParams::Fields() {
                "velocity std of a new track before eq. 10 applies (px/frame)"),
       AW_PARAM(S, meas_rel_size, K::kFloat, 0.0, 1.0, 0.01,
                "measurement stds at least this fraction of the box side (0 = fixed)"),
-      AW_PARAM(S, meas_along_motion_rel, K::kFloat, 0.0, 2.0, 0.01,
-               "centre std along the velocity at least this fraction of the box extent (0 = off)"),
       AW_PARAM(S, eq10_size_velocity, K::kBool, 0, 1, 1,
                "eq. 10 for the size rates too (off: they start at 0)"),
   };

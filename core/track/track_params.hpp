@@ -2,16 +2,8 @@
 // §III.A), the hypothesis probabilities (§III.B, eqs. 7-8), the Kalman filter (§III.C, eqs.
 // 9-10), looming / time to collision, and the warning decision.
 //
-// The paper's method as written is the configuration
-//   track.association=nearest track.camera_compensation=false track.lifecycle=false
-//   track.reset_on_no_growth=true kalman.eq10_size_velocity=true
-//   looming.ground_relative=false kalman.meas_rel_size=0 warning.mode=probability
-//   track.group_margin_rel=0 track.group_gap_rel=0 looming.fit=theil_sen looming.size_source=box
-//   track.rebirth_frames=0 track.coast_gate_px_per_frame=0 hypothesis.gap_per_frame=false
-//   warning.min_side_growth_z=0 warning.min_size_over_past_peak=0 track.ghost_radius_rel=0
-//   track.show_window_frames=0 hypothesis.max_abs_log_likelihood=30; every other value of
-//   those switches is beyond the paper
-// (`aerowatch eval-suite --config paper` applies exactly these).
+// The paper's method as written is the profile assets/params/paper.json (`--config paper`);
+// every other value of the switches it sets is beyond the paper.
 #pragma once
 
 #include <string>
@@ -74,19 +66,6 @@ struct TrackParams {
   // summed area), and a track left without detection whose predicted box lies inside such a
   // grown box of a larger matched track is merged into it (ended). Ratio; 0 = off (paper).
   double group_margin_rel = 0.25;
-  // Gap rule: two unclaimed detections whose boxes are at most this fraction of the smaller
-  // box's larger side apart are one measurement (single linkage). Ratio; 0 = off.
-  double group_gap_rel = 0.0;
-  // Track rule: a group of two or more pieces is one measurement only when their summed pixel
-  // area fills at least this fraction of their union box. A track born on clutter that spans
-  // the frame (a mast joined to a target, parallax along a building edge) otherwise claims every
-  // detection inside its grown box, the union keeps its box huge, and the real target inside it
-  // never gets a track of its own. Ratio; 0 = off (the default). At 0.15 V_HELICOPTER_007 (a
-  // helicopter before buildings and masts) has the helicopter boxed in 0.70-0.85 of its frames
-  // over three RANSAC seeds, against 0.34-0.69, but with 4-6 track ids against 4-5 and
-  // 2.2-2.5 false boxes per frame against 1.8-2.2; the other real clips and the rendered
-  // scenarios' leads are unchanged (eval-suite --perturb 2).
-  double group_min_fill = 0.0;
   // Weak candidates (detect.weak_seed_ratio; beyond the paper): a frame with more of them than
   // this is taken for clutter (parallax edges, compression noise on textured ground) and none
   // of its weak candidates is used; 0 = no limit. Clean footage has under one a frame, real
@@ -184,18 +163,6 @@ struct KalmanParams {
   // the box side along its axis (an extended, fragmented blob's box jumps by a fraction of its
   // size between frames; a 150 px wing's box by tens of px). 0 = fixed stds (paper).
   double meas_rel_size = 0.15;
-  // Along-motion measurement noise (beyond the paper): the centre's std along the track's
-  // velocity is raised to this fraction of the box's extent in that direction (in full from a
-  // speed of 1 px/frame, in proportion below). The difference image of an object moving less
-  // than its own length per frame shows its leading and its trailing edge; the blob kept is
-  // one or the other or both, so its centre jumps by up to half the object's length along the
-  // motion. Ratio; 0 = off (paper). Off by default: at 0.35, over four renders of every bundled
-  // scenario, ID switches fall 66 -> 49 (bundled clip IDF1 0.26 -> 0.58) but a target whose
-  // track no longer splits keeps its early fragmentary detections in its looming window and
-  // log-likelihood and is warned later (bundled renders: long_range_approach 1.77 -> 1.43 s,
-  // sky_dominant 2.73 -> 2.23 s before closest approach), and on the real clips false boxes
-  // per frame rise (V_AIRPLANE_049 3.06 -> 3.40) and V_HELICOPTER_007 has 6 track ids, not 4.
-  double meas_along_motion_rel = 0.0;
   // Eq. 10 also for the size rates ẇ, ḣ (paper). Off: the size rates start at 0 (std
   // accel_size_px) — two noisy boxes of a small target (a 9 px blob, then a 20 px one) would
   // otherwise set a growth that coasting extrapolates to a hundred pixels in ten frames.

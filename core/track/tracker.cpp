@@ -568,13 +568,13 @@ void Tracker::Measure(const TrackerInput& in, FrameWork* w) const {
         tracks_[i].state == TrackState::kConfirmed || tracks_[i].state == TrackState::kCoasting;
   }
   // Fragment grouping (core/track/fragments.hpp): the measurements are the groups.
-  const bool grouping = tp.group_margin_rel > 0 || tp.group_gap_rel > 0;
+  const bool grouping = tp.group_margin_rel > 0;
   if (grouping && !input.empty()) {
     std::vector<cv::Rect2d> claim_px(tracks_.size());
     for (size_t i = 0; i < tracks_.size(); ++i)
       if (w->slots[i].claims) claim_px[i] = w->slots[i].pred_px;
-    for (FragmentGroup& g : GroupFragments(input, claim_px, tp.group_margin_rel, tp.group_gap_rel,
-                                           tp.max_area_ratio, tp.group_min_fill)) {
+    for (FragmentGroup& g :
+         GroupFragments(input, claim_px, tp.group_margin_rel, tp.max_area_ratio)) {
       Measurement m;
       m.det = g.merged;
       m.input_index = input_of[static_cast<size_t>(g.largest_piece)];
