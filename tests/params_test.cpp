@@ -73,6 +73,7 @@ TEST(ParamsIo, SaveThenLoadGivesBackTheSameValues) {
   changed.features.lk_guided_window_px = 13;
   changed.detect.min_area_px = 5;
   changed.detect.max_area_px = 5000;
+  changed.detect.weak_seed_ratio = 2.5;  // 0 or >= 1
   changed.looming.min_frames = defaults.looming.min_frames;
   changed.looming.window_frames = defaults.looming.window_frames;
   changed.support.window_frames = defaults.support.window_frames;
