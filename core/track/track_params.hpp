@@ -226,17 +226,9 @@ enum class WarningMode : int {
   kEither = 3,       // either of the above
 };
 
-// Defaults (chosen by `aerowatch eval-suite` score = approaching objects warned - false
-// warnings over the bundled scenarios, on the detections of the shipped detect defaults):
-// mode both with the probability above 0.55 (eq. 8 says "more likely an approach than not":
-// this rejects clutter tracks whose looming fit is a fluke of sparse detections, they have
-// l << 0) and looming with τ <= 5 s at 3.5 σ (with 4 σ paper_head_on_circle's growth fit
-// passes 3 frames later, 1.93 s before closest approach instead of 2.03 s; 0.55 rather than 0.5
-// keeps the real clips' warnings from rising with the laxer looming test); the absolute
-// bearing-rate test is off because a near-miss target's bearing rate near closest approach is
-// hundreds of px/s (heavy_shake: 262 px/s at 0.3 s) while crossers are already rejected by their
-// zero growth. The paper's threshold 0.75 stays available: warning.mode=probability
-// warning.probability_threshold=0.75.
+// The warning decision: mode combines the paper's probability rule (probability_threshold) and
+// the looming evidence (the tests below); the edge guard applies in every mode. Measurements
+// behind the defaults: docs/experiments/2026-12-24-parameter-history.md.
 struct WarningParams {
   WarningMode mode = WarningMode::kBoth;
   double probability_threshold = 0.55;
@@ -254,11 +246,6 @@ struct WarningParams {
   // alternates between the object alone and the object joined to its ghost, N frames of motion
   // behind it (twice as long along the motion, as tall), and an object entering at the image
   // border lengthens as more of it comes in. 0 disables the test.
-  // Default 2.5 (3 until session 22): with weak candidates (detect.weak_seed_ratio) and the
-  // edge guard (min_edge_distance_frac) it warns paper_head_on_circle's target 2.07 s out
-  // instead of 1.87 (at 3 its smaller side passes 6 frames later), sky_dominant 2.60 s instead of
-  // 2.50, with no false warning over the renders' --perturb rows; without the edge guard, 2.5
-  // adds a clutter warning on one heavy_shake row (a track 28 px from the edge).
   double min_side_growth_z = 2.5;
   // New size (beyond the paper): the looming evidence also needs the track's current size (the
   // median of its last 5 looming samples) to be at least this ratio times the largest size it
@@ -268,9 +255,6 @@ struct WarningParams {
   // frame (a drone whose detected part grows from 19 x 12 to 24 x 16 px while the drone stays
   // 38 x 24) grows like an approach inside the window, but only back to a size its track has
   // had before. A track with fewer than 5 samples past the window passes. Ratio; 0 disables.
-  // Default 1.1: with the log-likelihood bound of 5, V_DRONE_045's drone (a static-camera
-  // control clip) was warned at frame 211 on such a fragment; with this test its first warning
-  // comes at frame 302, when its true box has grown from 23 px (frame 280) to 35 px.
   double min_size_over_past_peak = 1.1;
   // Projected miss (beyond the paper): the looming evidence also needs the distance the track
   // would drift before the collision, bearing rate × τ (the compensated bearing rate, px/s,
@@ -285,10 +269,6 @@ struct WarningParams {
   // on a collision course is the ground's own flow where it is seen), so a bound of 5 or 6 delays
   // that warning and 8 does not. Ground clutter does not drift (about 0): this test does not
   // reject it. Unknown bearing rate or τ passes. Object sizes; 0 disables.
-  // Default 8 (session 22; until then off): with weak candidates on (detect.weak_seed_ratio)
-  // the bird is warned in every render row without it. A bearing rate relative to the ground
-  // reads a collision course seen against fast ground flow (a fast, low camera) as drift, so
-  // the bound is kept above the 6.2 measured.
   double max_projected_miss_sizes = 8.0;
   // Edge guard (beyond the paper; any mode, not looming evidence): a track's first warning
   // needs its Kalman box at least this far from every edge of the frame, as a fraction of the
@@ -297,12 +277,6 @@ struct WarningParams {
   // part object and part image edge: it lengthens as more of whatever it is comes in (or as
   // the warp's undefined strip moves), which looks like growth. Not tested when the frame size
   // is unknown (TrackerInput::frame_size_px). Fraction of the width; 0 disables.
-  // Default 0.0625: over the bundled renders (eval-suite --seeds 101 202 303 --perturb 2) the
-  // only false warnings were young clutter tracks 8 and 28 px from the edge (heavy_shake in a
-  // --perturb row), every true first warning at least 60 px from it; on the real clips it
-  // removes nine off-object warnings 0-5 px from the edge (V_HELICOPTER_007 4/5/4 to 1/1/1,
-  // V_BIRD_015 1 to 0) and keeps the helicopter's own (136-167 px). No lead changes; 0.05 (32 px)
-  // is too little: a clutter track coasts inward and warns later.
   double min_edge_distance_frac = 0.0625;
 
   static constexpr const char* kStage = "warning";
