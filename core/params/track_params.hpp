@@ -2,16 +2,8 @@
 // §III.A), the hypothesis probabilities (§III.B, eqs. 7-8), the Kalman filter (§III.C, eqs.
 // 9-10), looming / time to collision, and the warning decision.
 //
-// The paper's method as written is the configuration
-//   track.association=nearest track.camera_compensation=false track.lifecycle=false
-//   track.reset_on_no_growth=true kalman.eq10_size_velocity=true
-//   looming.ground_relative=false kalman.meas_rel_size=0 warning.mode=probability
-//   track.group_margin_rel=0 track.group_gap_rel=0 looming.fit=theil_sen looming.size_source=box
-//   track.rebirth_frames=0 track.coast_gate_px_per_frame=0 hypothesis.gap_per_frame=false
-//   warning.min_side_growth_z=0 warning.min_size_over_past_peak=0 track.ghost_radius_rel=0
-//   track.show_window_frames=0 hypothesis.max_abs_log_likelihood=30; every other value of
-//   those switches is beyond the paper
-// (`aerowatch eval-suite --config paper` applies exactly these).
+// The paper's method as written is the profile assets/params/paper.json (`--config paper`);
+// every other value of the switches it sets is beyond the paper.
 #pragma once
 
 #include <string>
@@ -74,26 +66,13 @@ struct TrackParams {
   // summed area), and a track left without detection whose predicted box lies inside such a
   // grown box of a larger matched track is merged into it (ended). Ratio; 0 = off (paper).
   double group_margin_rel = 0.25;
-  // Gap rule: two unclaimed detections whose boxes are at most this fraction of the smaller
-  // box's larger side apart are one measurement (single linkage). Ratio; 0 = off.
-  double group_gap_rel = 0.0;
-  // Track rule: a group of two or more pieces is one measurement only when their summed pixel
-  // area fills at least this fraction of their union box. A track born on clutter that spans
-  // the frame (a mast joined to a target, parallax along a building edge) otherwise claims every
-  // detection inside its grown box, the union keeps its box huge, and the real target inside it
-  // never gets a track of its own. Ratio; 0 = off (the default). At 0.15 V_HELICOPTER_007 (a
-  // helicopter before buildings and masts) has the helicopter boxed in 0.70-0.85 of its frames
-  // over three RANSAC seeds, against 0.34-0.69, but with 4-6 track ids against 4-5 and
-  // 2.2-2.5 false boxes per frame against 1.8-2.2; the other real clips and the rendered
-  // scenarios' leads are unchanged (eval-suite --perturb 2).
-  double group_min_fill = 0.0;
   // Weak candidates (detect.weak_seed_ratio; beyond the paper): a frame with more of them than
   // this is taken for clutter (parallax edges, compression noise on textured ground) and none
   // of its weak candidates is used; 0 = no limit. Clean footage has under one a frame, real
   // ground clutter 10-16 (detect.weak_seed_ratio = 2).
   int weak_max_per_frame = 2;
-  // Ghost rejection (beyond the paper), for a temporal baseline (baseline.frames = N > 1
-  // without baseline.ghost_suppression): the difference against frame t-N also shows each
+  // Ghost rejection (beyond the paper), for a temporal baseline (baseline.frames = N > 1):
+  // the difference against frame t-N also shows each
   // moving object where it was in frame t-N (its ghost). A detection is a track's ghost, and is
   // dropped before grouping and association (it neither feeds nor starts a track), when
   //  - its centre lies within this fraction r of the larger side of the track's detection box
@@ -184,18 +163,6 @@ struct KalmanParams {
   // the box side along its axis (an extended, fragmented blob's box jumps by a fraction of its
   // size between frames; a 150 px wing's box by tens of px). 0 = fixed stds (paper).
   double meas_rel_size = 0.15;
-  // Along-motion measurement noise (beyond the paper): the centre's std along the track's
-  // velocity is raised to this fraction of the box's extent in that direction (in full from a
-  // speed of 1 px/frame, in proportion below). The difference image of an object moving less
-  // than its own length per frame shows its leading and its trailing edge; the blob kept is
-  // one or the other or both, so its centre jumps by up to half the object's length along the
-  // motion. Ratio; 0 = off (paper). Off by default: at 0.35, over four renders of every bundled
-  // scenario, ID switches fall 66 -> 49 (bundled clip IDF1 0.26 -> 0.58) but a target whose
-  // track no longer splits keeps its early fragmentary detections in its looming window and
-  // log-likelihood and is warned later (bundled renders: long_range_approach 1.77 -> 1.43 s,
-  // sky_dominant 2.73 -> 2.23 s before closest approach), and on the real clips false boxes
-  // per frame rise (V_AIRPLANE_049 3.06 -> 3.40) and V_HELICOPTER_007 has 6 track ids, not 4.
-  double meas_along_motion_rel = 0.0;
   // Eq. 10 also for the size rates ẇ, ḣ (paper). Off: the size rates start at 0 (std
   // accel_size_px) — two noisy boxes of a small target (a 9 px blob, then a 20 px one) would
   // otherwise set a growth that coasting extrapolates to a hundred pixels in ten frames.
@@ -259,17 +226,9 @@ enum class WarningMode : int {
   kEither = 3,       // either of the above
 };
 
-// Defaults (chosen by `aerowatch eval-suite` score = approaching objects warned - false
-// warnings over the bundled scenarios, on the detections of the shipped detect defaults):
-// mode both with the probability above 0.55 (eq. 8 says "more likely an approach than not":
-// this rejects clutter tracks whose looming fit is a fluke of sparse detections, they have
-// l << 0) and looming with τ <= 5 s at 3.5 σ (with 4 σ paper_head_on_circle's growth fit
-// passes 3 frames later, 1.93 s before closest approach instead of 2.03 s; 0.55 rather than 0.5
-// keeps the real clips' warnings from rising with the laxer looming test); the absolute
-// bearing-rate test is off because a near-miss target's bearing rate near closest approach is
-// hundreds of px/s (heavy_shake: 262 px/s at 0.3 s) while crossers are already rejected by their
-// zero growth. The paper's threshold 0.75 stays available: warning.mode=probability
-// warning.probability_threshold=0.75.
+// The warning decision: mode combines the paper's probability rule (probability_threshold) and
+// the looming evidence (the tests below); the edge guard applies in every mode. Measurements
+// behind the defaults: docs/experiments/2026-12-24-parameter-history.md.
 struct WarningParams {
   WarningMode mode = WarningMode::kBoth;
   double probability_threshold = 0.55;
@@ -287,11 +246,6 @@ struct WarningParams {
   // alternates between the object alone and the object joined to its ghost, N frames of motion
   // behind it (twice as long along the motion, as tall), and an object entering at the image
   // border lengthens as more of it comes in. 0 disables the test.
-  // Default 2.5 (3 until session 22): with weak candidates (detect.weak_seed_ratio) and the
-  // edge guard (min_edge_distance_frac) it warns paper_head_on_circle's target 2.07 s out
-  // instead of 1.87 (at 3 its smaller side passes 6 frames later), sky_dominant 2.60 s instead of
-  // 2.50, with no false warning over the renders' --perturb rows; without the edge guard, 2.5
-  // adds a clutter warning on one heavy_shake row (a track 28 px from the edge).
   double min_side_growth_z = 2.5;
   // New size (beyond the paper): the looming evidence also needs the track's current size (the
   // median of its last 5 looming samples) to be at least this ratio times the largest size it
@@ -301,9 +255,6 @@ struct WarningParams {
   // frame (a drone whose detected part grows from 19 x 12 to 24 x 16 px while the drone stays
   // 38 x 24) grows like an approach inside the window, but only back to a size its track has
   // had before. A track with fewer than 5 samples past the window passes. Ratio; 0 disables.
-  // Default 1.1: with the log-likelihood bound of 5, V_DRONE_045's drone (a static-camera
-  // control clip) was warned at frame 211 on such a fragment; with this test its first warning
-  // comes at frame 302, when its true box has grown from 23 px (frame 280) to 35 px.
   double min_size_over_past_peak = 1.1;
   // Projected miss (beyond the paper): the looming evidence also needs the distance the track
   // would drift before the collision, bearing rate × τ (the compensated bearing rate, px/s,
@@ -318,10 +269,6 @@ struct WarningParams {
   // on a collision course is the ground's own flow where it is seen), so a bound of 5 or 6 delays
   // that warning and 8 does not. Ground clutter does not drift (about 0): this test does not
   // reject it. Unknown bearing rate or τ passes. Object sizes; 0 disables.
-  // Default 8 (session 22; until then off): with weak candidates on (detect.weak_seed_ratio)
-  // the bird is warned in every render row without it. A bearing rate relative to the ground
-  // reads a collision course seen against fast ground flow (a fast, low camera) as drift, so
-  // the bound is kept above the 6.2 measured.
   double max_projected_miss_sizes = 8.0;
   // Edge guard (beyond the paper; any mode, not looming evidence): a track's first warning
   // needs its Kalman box at least this far from every edge of the frame, as a fraction of the
@@ -330,12 +277,6 @@ struct WarningParams {
   // part object and part image edge: it lengthens as more of whatever it is comes in (or as
   // the warp's undefined strip moves), which looks like growth. Not tested when the frame size
   // is unknown (TrackerInput::frame_size_px). Fraction of the width; 0 disables.
-  // Default 0.0625: over the bundled renders (eval-suite --seeds 101 202 303 --perturb 2) the
-  // only false warnings were young clutter tracks 8 and 28 px from the edge (heavy_shake in a
-  // --perturb row), every true first warning at least 60 px from it; on the real clips it
-  // removes nine off-object warnings 0-5 px from the edge (V_HELICOPTER_007 4/5/4 to 1/1/1,
-  // V_BIRD_015 1 to 0) and keeps the helicopter's own (136-167 px). No lead changes; 0.05 (32 px)
-  // is too little: a clutter track coasts inward and warns later.
   double min_edge_distance_frac = 0.0625;
 
   static constexpr const char* kStage = "warning";
