@@ -1,0 +1,112 @@
+// Time to collision and miss distance of one track, with their uncertainties, and the warning
+// decision built on them (CollisionParams).
+//
+// Model. In a camera frame that does not rotate with the camera (the reference frame: the
+// camera's axes at some fixed instant, x right, y down, z forward) a target of linear size S
+// at relative position P (m) projects to a box of linear size s = f S / P_z px centred at
+// (cx + f P_x / P_z, cy + f P_y / P_z). In target sizes, p = P / S:
+//   p_cam = ((x_c - cx) / s, (y_c - cy) / s, f / s),
+// exact for a pinhole and a target facing the camera, and needing neither S nor the range. For
+// constant relative velocity p(t) = p + v t is linear in time, so a constant-velocity Kalman
+// filter on (p, v) (6 states, reference frame) is the whole estimator; each box is rotated into
+// the reference frame with the camera's accumulated rotation (the rotation part of every
+// frame-to-frame homography curr_from_prev). Closest approach: τ = -p.v / |v|² (s from now),
+// miss vector m = p + v τ (target sizes, perpendicular to v). Their Gaussian (mean and
+// covariance of (τ, m along two axes perpendicular to the mean v)) comes from the state's by the
+// unscented transform; P(0 <= τ <= H and |m| <= M) is then integrated numerically (Simpson over
+// τ, and over the disc |m| <= M of the conditional Gaussian of m given τ): deterministic.
+//
+// A box with a side within edge_margin_px of the frame edge is clipped along that axis: its
+// size comes from the unclipped side and the track's aspect ratio (the mean log(h / w) of its
+// unclipped boxes), its centre along that axis from the unclipped edge; a clipped box before
+// any unclipped one, or one clipped along both axes or at both ends of one, is not measured.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "core/warning/collision_params.hpp"
+
+namespace aw {
+
+struct CameraIntrinsics {
+  double f_px = 0;  // focal length (px)
+  double cx_px = 0, cy_px = 0;
+  cv::Size frame_px;
+};
+// Square pixels, principal point at the image centre, horizontal field of view hfov_deg.
+CameraIntrinsics IntrinsicsFromFov(cv::Size frame_px, double hfov_deg);
+
+// The rotation R of a homography curr_from_prev = K (R + t n' / d) K^-1: the rotation nearest
+// (Frobenius) to K^-1 H K scaled to unit determinant. A ray of the previous camera frame is
+// R times that ray in the current one. Identity when H is not finite or singular.
+cv::Matx33d RotationFromHomography(const cv::Matx33d& curr_from_prev, const CameraIntrinsics& k);
+
+// The camera's orientation over a clip: ref_from_cam() maps a ray of the current camera frame
+// into the reference frame (the first frame's camera axes).
+class CameraOrientation {
+ public:
+  // The next frame, from its curr_from_prev (rotation part only).
+  void Advance(const cv::Matx33d& curr_from_prev, const CameraIntrinsics& k);
+  const cv::Matx33d& ref_from_cam() const { return ref_from_cam_; }
+
+ private:
+  cv::Matx33d ref_from_cam_ = cv::Matx33d::eye();
+};
+
+// Sides of a box (top-left x, y, w, h; px) within margin_px of the frame's edges.
+struct ClippedSides {
+  bool left = false, right = false, top = false, bottom = false;
+  bool Any() const { return left || right || top || bottom; }
+};
+ClippedSides FindClippedSides(const cv::Rect2d& box_px, cv::Size frame_px, double margin_px);
+
+struct CollisionEstimate {
+  bool ok = false;  // at least min_measurements boxes measured
+  int measurements = 0;
+  // Time to closest approach from now (s; negative: closest approach is past) and its std.
+  double ttc_s = 0, ttc_sigma_s = 0;
+  // Miss distance |m| (target sizes) and its std along m (sqrt of half the trace at m = 0).
+  double miss_sizes = 0, miss_sigma_sizes = 0;
+  double range_sizes = 0;  // |p| (target sizes)
+  // P(0 <= τ <= alert_horizon_s and |m| <= max_miss_sizes) under the Gaussian of (τ, m).
+  double p_collision = 0;
+};
+
+// P(0 <= τ <= horizon_s and m1² + m2² <= miss_bound²) for (τ, m1, m2) ~ N(mean, cov).
+double CollisionProbability(const Eigen::Vector3d& mean, const Eigen::Matrix3d& cov,
+                            double horizon_s, double miss_bound);
+
+class CollisionFilter {
+ public:
+  CollisionFilter(const CollisionParams& params, const CameraIntrinsics& k);
+  void Reset();
+  // Moves the state dt_s seconds forward (constant velocity, white acceleration).
+  void Predict(double dt_s);
+  // Fuses one box (current-frame px) seen with the camera at ref_from_cam; false when the box
+  // gives no measurement (clipped as described above, degenerate). The first measured box
+  // starts the filter.
+  bool Update(const cv::Rect2d& box_px, const cv::Matx33d& ref_from_cam);
+  CollisionEstimate Estimate() const;
+  bool started() const { return started_; }
+  // State (p, v) in the reference frame (target sizes, target sizes / s) and its covariance.
+  const Eigen::Matrix<double, 6, 1>& state() const { return x_; }
+  const Eigen::Matrix<double, 6, 6>& covariance() const { return cov_; }
+
+ private:
+  CollisionParams p_;
+  CameraIntrinsics k_;
+  bool started_ = false;
+  int measurements_ = 0;
+  double log_aspect_sum_ = 0;  // sum of log(h / w) over unclipped boxes
+  int aspect_count_ = 0;
+  Eigen::Matrix<double, 6, 1> x_ = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 6> cov_ = Eigen::Matrix<double, 6, 6>::Identity();
+};
+
+// The decision: p_warn = p_collision x ((1 - aircraft_weight) + aircraft_weight x
+// paper_probability); true when the estimate is ok and p_warn >= p_star.
+bool CollisionWarns(const CollisionEstimate& e, double paper_probability,
+                    const CollisionParams& params, double* p_warn = nullptr);
+
+}  // namespace aw

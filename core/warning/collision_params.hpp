@@ -1,0 +1,52 @@
+// Parameters of the collision decision (core/warning/collision.hpp): a per-track estimate of
+// time to collision τ and of the miss distance, with their uncertainties, from the box's size
+// and bearing over time in a camera frame compensated for the camera's rotation; a warning
+// when P(0 <= τ <= alert horizon and miss <= miss bound) reaches p*.
+//
+// Units: lengths in target sizes (the target's linear size S, the one whose projection is the
+// box's sqrt(w h)): range / S = focal / size_px, so the estimate needs no target size and no
+// range. Times in seconds.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/params/param_desc.hpp"
+
+namespace aw {
+
+struct CollisionParams {
+  // Camera: horizontal field of view (deg); the focal length is (width / 2) / tan(fov / 2) px,
+  // the principal point the image centre, square pixels.
+  double hfov_deg = 60.0;
+  // Box measurement noise (px): the centre's std is max(meas_pos_px, meas_rel_size x size), the
+  // linear size's std max(meas_size_px, meas_rel_size x size) (size = sqrt(w h) px). A blob's
+  // box jitters by a fraction of its size between frames.
+  double meas_pos_px = 1.5;
+  double meas_size_px = 1.5;
+  double meas_rel_size = 0.08;
+  // A side of the box within this distance of the frame's edge is clipped (px): its extent
+  // along that axis is not measured, the other side and the track's aspect ratio stand in.
+  double edge_margin_px = 3.0;
+  // Extra relative std of a size inferred from one side and the aspect ratio (ratio).
+  double clipped_rel_size = 0.15;
+  // Relative motion: white acceleration std per axis (target sizes / s²).
+  double accel_sizes_s2 = 2.0;
+  // Prior std of each velocity component at a track's first measurement (target sizes / s).
+  double init_speed_sizes_s = 30.0;
+  // Measurements (box updates) before the estimate is used (count).
+  int min_measurements = 8;
+  // The decision: warn when P(0 <= τ <= alert_horizon_s and miss <= max_miss_sizes) x aircraft
+  // evidence >= p_star. Aircraft evidence = (1 - aircraft_weight) + aircraft_weight x the
+  // paper's approach probability (eqs. 7-8 and the sigmoid): 0 ignores it, 1 multiplies by it.
+  double alert_horizon_s = 4.0;
+  double max_miss_sizes = 4.0;
+  double p_star = 0.5;
+  double aircraft_weight = 0.5;
+
+  static constexpr const char* kStage = "collision";
+  static const std::vector<FieldDesc<CollisionParams>>& Fields();
+  bool Check(std::vector<std::string>* errors) const;
+};
+
+}  // namespace aw

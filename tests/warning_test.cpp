@@ -1,0 +1,350 @@
+// The collision estimate (τ, miss distance and their uncertainties) and the warning decision on
+// synthetic box histories: a pinhole projection of constant-velocity encounters with known τ
+// and miss, pixel noise, a rotating camera (fed to the filter only through the frame-to-frame
+// homographies) and a box clipped by the frame edge.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/warning/collision.hpp"
+
+namespace {
+
+constexpr double kFps = 30.0;
+const cv::Size kFrame(640, 480);
+
+cv::Matx33d RotY(double a) {
+  return {std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a)};
+}
+cv::Matx33d RotX(double a) {
+  return {1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a)};
+}
+
+// A constant-velocity encounter in target sizes (reference frame = the camera's axes at t = 0:
+// x right, y down, z forward) seen by a camera that turns (yaw and pitch as functions of t).
+struct Scene {
+  double p0[3];         // relative position at t = 0 (target sizes)
+  double v[3];          // relative velocity (target sizes / s)
+  double aspect = 0.5;  // box h / w
+  double yaw_rate = 0;  // rad/s
+  double wobble = 0;    // amplitude of a pitch and yaw oscillation (rad)
+  double pos_noise_px = 1.0;
+  double rel_size_noise = 0.05;
+
+  cv::Matx33d RefFromCam(double t) const {
+    return RotY(yaw_rate * t + wobble * std::sin(5.0 * t)) * RotX(wobble * std::sin(3.0 * t));
+  }
+  cv::Vec3d P(double t) const { return {p0[0] + v[0] * t, p0[1] + v[1] * t, p0[2] + v[2] * t}; }
+  double TrueTtc(double t) const {
+    const cv::Vec3d p = P(t), vv(v[0], v[1], v[2]);
+    return -p.dot(vv) / vv.dot(vv);
+  }
+  double TrueMiss(double t) const {
+    const cv::Vec3d vv(v[0], v[1], v[2]);
+    return cv::norm(P(t) + vv * TrueTtc(t));
+  }
+};
+
+struct Frame {
+  double t = 0;
+  bool visible = false;
+  bool clipped = false;
+  cv::Rect2d box;
+  cv::Matx33d curr_from_prev = cv::Matx33d::eye();
+};
+
+// The box of each frame: pinhole projection, noise, clipping to the frame (a box partly outside
+// keeps its part inside; one wholly outside or behind the camera is not visible).
+std::vector<Frame> Render(const Scene& sc, double duration_s, const aw::CameraIntrinsics& k,
+                          unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const cv::Matx33d kk(k.f_px, 0, k.cx_px, 0, k.f_px, k.cy_px, 0, 0, 1);
+  std::vector<Frame> out;
+  const int n = static_cast<int>(duration_s * kFps);
+  for (int i = 0; i < n; ++i) {
+    Frame f;
+    f.t = i / kFps;
+    if (i > 0) {
+      const cv::Matx33d curr_from_prev_rot =
+          sc.RefFromCam(f.t).t() * sc.RefFromCam(f.t - 1.0 / kFps);
+      f.curr_from_prev = kk * curr_from_prev_rot * kk.inv();
+    }
+    const cv::Vec3d pc = sc.RefFromCam(f.t).t() * sc.P(f.t);
+    if (pc[2] > 0.5) {
+      const double s = k.f_px / pc[2] * (1.0 + sc.rel_size_noise * n01(rng));
+      const double w = s / std::sqrt(sc.aspect), h = s * std::sqrt(sc.aspect);
+      const double xc = k.cx_px + k.f_px * pc[0] / pc[2] + sc.pos_noise_px * n01(rng);
+      const double yc = k.cy_px + k.f_px * pc[1] / pc[2] + sc.pos_noise_px * n01(rng);
+      const cv::Rect2d full(xc - 0.5 * w, yc - 0.5 * h, w, h);
+      const cv::Rect2d in = full & cv::Rect2d(0, 0, kFrame.width, kFrame.height);
+      if (in.area() > 0) {
+        f.visible = true;
+        f.box = in;
+        f.clipped = in.width < full.width - 1e-9 || in.height < full.height - 1e-9;
+      }
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
+struct Replay {
+  std::vector<aw::CollisionEstimate> est;  // per frame (after its update)
+  int clipped_frames_measured = 0;
+};
+
+Replay ReplayFrames(const std::vector<Frame>& frames, const aw::CollisionParams& p,
+                    const aw::CameraIntrinsics& k) {
+  aw::CollisionFilter filter(p, k);
+  aw::CameraOrientation orient;
+  Replay r;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const Frame& f = frames[i];
+    if (i > 0) {
+      orient.Advance(f.curr_from_prev, k);
+      filter.Predict(f.t - frames[i - 1].t);
+    }
+    if (f.visible && filter.Update(f.box, orient.ref_from_cam()) && f.clipped)
+      ++r.clipped_frames_measured;
+    r.est.push_back(filter.Estimate());
+  }
+  return r;
+}
+
+aw::CollisionParams Defaults() {
+  return aw::CollisionParams{};
+}
+
+// Collision course: closing at 20 sizes/s from 120 sizes, 0.3 sizes off, camera turning.
+Scene HeadOn() {
+  Scene s{{0.3, 0.1, 120.0}, {-0.05, 0.0, -20.0}};
+  s.yaw_rate = 0.04;
+  s.wobble = 0.01;
+  return s;
+}
+// Passing wide: 15 sizes to the side at closest approach.
+Scene PassingWide() {
+  Scene s{{15.0, -3.0, 120.0}, {0.0, 0.0, -20.0}};
+  s.yaw_rate = -0.03;
+  s.wobble = 0.01;
+  return s;
+}
+// Crossing in front, 60 sizes ahead.
+Scene Crossing() {
+  Scene s{{-40.0, 5.0, 60.0}, {15.0, 0.0, 0.0}};
+  s.yaw_rate = 0.05;
+  s.wobble = 0.01;
+  return s;
+}
+// Receding along the line of sight.
+Scene Receding() {
+  Scene s{{1.0, 0.5, 20.0}, {0.2, 0.0, 12.0}};
+  s.wobble = 0.01;
+  return s;
+}
+// Collision course at the left edge of the frame: the box grows past the edge and is clipped
+// for the last part of the approach.
+Scene EdgeApproach() {
+  Scene s{{-66.0, 9.6, 120.0}, {11.05, -1.6, -20.0}};
+  s.wobble = 0.005;
+  return s;
+}
+
+struct Coverage {
+  int trials = 0, tau_within = 0, miss_within = 0;
+  int tau_within_1sigma = 0;  // guards against a stated σ inflated to cover anything
+};
+
+// Over seeds: is the truth within 3 σ (and within 1 σ) at time check_t_s?
+Coverage CheckCoverage(const Scene& sc, double duration_s, double check_t_s, int seeds) {
+  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  const aw::CollisionParams p = Defaults();
+  Coverage c;
+  const size_t at = static_cast<size_t>(std::lround(check_t_s * kFps));
+  for (int s = 0; s < seeds; ++s) {
+    const std::vector<Frame> frames = Render(sc, duration_s, k, 1000u + static_cast<unsigned>(s));
+    const Replay r = ReplayFrames(frames, p, k);
+    const aw::CollisionEstimate& e = r.est.at(at);
+    if (!e.ok) continue;
+    ++c.trials;
+    const double t = frames[at].t;
+    if (std::abs(e.ttc_s - sc.TrueTtc(t)) <= 3.0 * e.ttc_sigma_s) ++c.tau_within;
+    if (std::abs(e.ttc_s - sc.TrueTtc(t)) <= e.ttc_sigma_s) ++c.tau_within_1sigma;
+    if (std::abs(e.miss_sizes - sc.TrueMiss(t)) <= 3.0 * e.miss_sigma_sizes) ++c.miss_within;
+  }
+  return c;
+}
+
+void ExpectCoverage(const Coverage& c, int seeds, const std::string& what) {
+  EXPECT_EQ(c.trials, seeds) << what << ": the estimate was not ready in every trial";
+  EXPECT_GE(c.tau_within, 0.95 * seeds) << what << ": τ within 3 σ";
+  EXPECT_GE(c.miss_within, 0.95 * seeds) << what << ": miss within 3 σ";
+  EXPECT_GE(c.tau_within_1sigma, 0.4 * seeds) << what << ": τ within 1 σ (σ not inflated)";
+}
+
+}  // namespace
+
+TEST(CollisionProbability, MatchesTheClosedFormOfAKnownMissAndAGaussianTau) {
+  // Miss certain at 0: P = P(0 <= τ <= H) of a normal τ.
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  cov(0, 0) = 0.5 * 0.5;
+  cov(1, 1) = cov(2, 2) = 1e-6;
+  const double p = aw::CollisionProbability(Eigen::Vector3d(2.5, 0, 0), cov, 3.0, 1.0);
+  const auto phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
+  EXPECT_NEAR(p, phi((3.0 - 2.5) / 0.5) - phi(-2.5 / 0.5), 1e-4);
+  // τ certain inside the horizon, miss isotropic N(0, σ² I): P = 1 - exp(-M² / 2σ²).
+  cov = Eigen::Matrix3d::Identity() * 4.0;
+  cov(0, 0) = 1e-8;
+  EXPECT_NEAR(aw::CollisionProbability(Eigen::Vector3d(1.0, 0, 0), cov, 3.0, 3.0),
+              1.0 - std::exp(-9.0 / 8.0), 1e-4);
+  // τ certain beyond the horizon or in the past: 0.
+  EXPECT_LT(aw::CollisionProbability(Eigen::Vector3d(4.0, 0, 0), cov, 3.0, 3.0), 1e-9);
+  EXPECT_LT(aw::CollisionProbability(Eigen::Vector3d(-1.0, 0, 0), cov, 3.0, 3.0), 1e-9);
+}
+
+TEST(CollisionProbability, FallsAsTheMissMeanMovesOutOfTheDisc) {
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  cov(0, 0) = 0.01;
+  cov(1, 1) = 1.0;
+  cov(2, 2) = 0.25;
+  cov(1, 2) = cov(2, 1) = 0.2;
+  double prev = 2.0;
+  for (double mx : {0.0, 1.0, 2.0, 3.0, 4.0, 6.0}) {
+    const double p = aw::CollisionProbability(Eigen::Vector3d(2.0, mx, 0.5), cov, 3.0, 2.0);
+    EXPECT_LT(p, prev) << "miss mean " << mx;
+    prev = p;
+  }
+  EXPECT_LT(prev, 0.01);
+}
+
+TEST(RotationFromHomography, RecoversTheCameraRotationOfAPureRotationHomography) {
+  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  const cv::Matx33d kk(k.f_px, 0, k.cx_px, 0, k.f_px, k.cy_px, 0, 0, 1);
+  const cv::Matx33d r = RotY(0.02) * RotX(-0.01);
+  const cv::Matx33d h = (kk * r * kk.inv()) * 1.7;  // any scale
+  const cv::Matx33d got = aw::RotationFromHomography(h, k);
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(got.val[i], r.val[i], 1e-9);
+}
+
+TEST(CollisionFilter, RecoversTauAndMissWithinTheirStatedUncertainty) {
+  constexpr int kSeeds = 60;
+  // Check times: head-on and passing wide at true τ = 2.5 s; crossing 1.5 s into the track;
+  // receding 1.5 s in.
+  ExpectCoverage(CheckCoverage(HeadOn(), 6.0, 3.5, kSeeds), kSeeds, "head-on");
+  ExpectCoverage(CheckCoverage(PassingWide(), 6.0, 3.5, kSeeds), kSeeds, "passing wide");
+  ExpectCoverage(CheckCoverage(Crossing(), 3.0, 1.5, kSeeds), kSeeds, "crossing");
+  ExpectCoverage(CheckCoverage(Receding(), 3.0, 1.5, kSeeds), kSeeds, "receding");
+}
+
+TEST(CollisionFilter, EstimateSharpensAsTheHeadOnTargetCloses) {
+  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  const Replay r = ReplayFrames(Render(HeadOn(), 5.8, k, 7u), Defaults(), k);
+  const aw::CollisionEstimate& early = r.est.at(45);  // τ 4.5 s
+  const aw::CollisionEstimate& late = r.est.at(150);  // τ 1.0 s
+  ASSERT_TRUE(early.ok && late.ok);
+  EXPECT_LT(late.ttc_sigma_s, early.ttc_sigma_s);
+  EXPECT_NEAR(late.ttc_s, 1.0, 0.25);
+  EXPECT_LT(late.miss_sizes, 2.0);
+}
+
+namespace {
+
+// Per seed the first frame whose decision holds (-1: none), with the paper probability given.
+std::vector<int> FirstWarnings(const Scene& sc, double duration_s, int seeds,
+                               double paper_probability, int* clipped = nullptr) {
+  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  const aw::CollisionParams p = Defaults();
+  std::vector<int> first;
+  for (int s = 0; s < seeds; ++s) {
+    const Replay r =
+        ReplayFrames(Render(sc, duration_s, k, 5000u + static_cast<unsigned>(s)), p, k);
+    if (clipped) *clipped += r.clipped_frames_measured;
+    int f = -1;
+    for (size_t i = 0; i < r.est.size() && f < 0; ++i)
+      if (aw::CollisionWarns(r.est[i], paper_probability, p)) f = static_cast<int>(i);
+    first.push_back(f);
+  }
+  return first;
+}
+
+}  // namespace
+
+TEST(CollisionDecision, WarnsOnTheCollisionCourseBeforeTheHorizonDespiteALowPaperProbability) {
+  // 0.3: the paper probability the issue measured on a head-on approach (0.22-0.50).
+  constexpr int kSeeds = 40;
+  const Scene sc = HeadOn();
+  const std::vector<int> first = FirstWarnings(sc, 5.9, kSeeds, 0.3);
+  int warned_early = 0;
+  for (int f : first) {
+    if (f < 0) continue;
+    const double tau = sc.TrueTtc(f / kFps);
+    EXPECT_LE(tau, Defaults().alert_horizon_s + 0.5) << "warned far before the horizon";
+    if (tau >= 1.5) ++warned_early;
+  }
+  EXPECT_GE(warned_early, 0.95 * kSeeds) << "warned at least 1.5 s before collision";
+}
+
+TEST(CollisionDecision, DoesNotWarnOnPassingWideCrossingOrReceding) {
+  constexpr int kSeeds = 40;
+  const struct {
+    const char* name;
+    Scene sc;
+    double duration_s;
+  } cases[] = {{"passing wide", PassingWide(), 6.0},
+               {"crossing", Crossing(), 4.5},
+               {"receding", Receding(), 4.0}};
+  for (const auto& c : cases) {
+    const std::vector<int> first = FirstWarnings(c.sc, c.duration_s, kSeeds, 0.7);
+    int warned = 0;
+    for (int f : first) warned += f >= 0;
+    EXPECT_EQ(warned, 0) << c.name;
+  }
+}
+
+TEST(CollisionDecision, JudgesAnApproachWhoseBoxIsClippedByTheFrameEdge) {
+  constexpr int kSeeds = 40;
+  const Scene sc = EdgeApproach();
+  int clipped = 0;
+  const std::vector<int> first = FirstWarnings(sc, 5.9, kSeeds, 0.3, &clipped);
+  EXPECT_GT(clipped, 10 * kSeeds) << "the scene must clip the box for a good part of the approach";
+  int warned = 0;
+  for (int f : first) warned += f >= 0 && sc.TrueTtc(f / kFps) >= 1.0;
+  EXPECT_GE(warned, 0.95 * kSeeds);
+  // And the estimate stays honest on the clipped frames.
+  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  int within = 0, checked = 0;
+  for (int s = 0; s < kSeeds; ++s) {
+    const std::vector<Frame> frames = Render(sc, 5.9, k, 9000u + static_cast<unsigned>(s));
+    const Replay r = ReplayFrames(frames, Defaults(), k);
+    const size_t at = frames.size() - 15;  // true τ 0.5 s, box clipped
+    ASSERT_TRUE(frames[at].clipped);
+    ++checked;
+    within += std::abs(r.est[at].ttc_s - sc.TrueTtc(frames[at].t)) <= 3.0 * r.est[at].ttc_sigma_s;
+  }
+  EXPECT_GE(within, 0.95 * checked);
+}
+
+TEST(CollisionFilter, IgnoresAClippedBoxBeforeAnyWholeOne) {
+  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  aw::CollisionFilter f(Defaults(), k);
+  EXPECT_FALSE(f.Update(cv::Rect2d(0, 200, 20, 10), cv::Matx33d::eye()));
+  EXPECT_FALSE(f.started());
+  EXPECT_TRUE(f.Update(cv::Rect2d(100, 200, 20, 10), cv::Matx33d::eye()));
+  EXPECT_TRUE(f.Update(cv::Rect2d(0, 200, 20, 10), cv::Matx33d::eye()));
+  // Clipped on both axes: nothing measured.
+  EXPECT_FALSE(f.Update(cv::Rect2d(0, 0, 20, 10), cv::Matx33d::eye()));
+}
+
+TEST(CollisionParams, CheckNamesAFieldOutOfRange) {
+  aw::CollisionParams p;
+  std::vector<std::string> errors;
+  EXPECT_TRUE(p.Check(&errors));
+  p.p_star = 1.5;
+  EXPECT_FALSE(p.Check(&errors));
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("collision.p_star"), std::string::npos);
+}
