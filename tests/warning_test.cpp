@@ -5,11 +5,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
+#include "core/common/error.hpp"
 #include "core/warning/collision.hpp"
+#include "core/warning/warning_replay.hpp"
 
 namespace {
 
@@ -347,4 +352,112 @@ TEST(CollisionParams, CheckNamesAFieldOutOfRange) {
   EXPECT_FALSE(p.Check(&errors));
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_NE(errors[0].find("collision.p_star"), std::string::npos);
+}
+
+TEST(ClippedSides, ASideAtTheWarpedPreviousFrameEdgeIsClipped) {
+  // The camera turned: the previous frame's left edge lies at x = 10 in this frame.
+  const cv::Matx33d curr_from_prev(1, 0, 10, 0, 1, 0, 0, 0, 1);
+  EXPECT_TRUE(aw::FindClippedSides(cv::Rect2d(12, 100, 20, 10), kFrame, 4.0, curr_from_prev).left);
+  EXPECT_FALSE(aw::FindClippedSides(cv::Rect2d(12, 100, 20, 10), kFrame, 4.0).left);
+  const aw::ClippedSides inside =
+      aw::FindClippedSides(cv::Rect2d(20, 100, 20, 10), kFrame, 4.0, curr_from_prev);
+  EXPECT_FALSE(inside.Any());
+  EXPECT_TRUE(aw::FindClippedSides(cv::Rect2d(600, 470, 38, 8), kFrame, 4.0).bottom);
+}
+
+TEST(CollisionFilter, BoxesJitteringMoreThanStatedWidenTheEstimate) {
+  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  Scene clean = HeadOn();
+  Scene jittery = HeadOn();
+  jittery.rel_size_noise = 0.3;
+  jittery.pos_noise_px = 3.0;
+  int wider = 0;
+  constexpr int kSeeds = 20;
+  for (int s = 0; s < kSeeds; ++s) {
+    const unsigned seed = 300u + static_cast<unsigned>(s);
+    const aw::CollisionEstimate c =
+        ReplayFrames(Render(clean, 4.0, k, seed), Defaults(), k).est.back();
+    aw::CollisionFilter f(Defaults(), k);
+    aw::CameraOrientation orient;
+    const std::vector<Frame> frames = Render(jittery, 4.0, k, seed);
+    for (size_t i = 0; i < frames.size(); ++i) {
+      if (i > 0) {
+        orient.Advance(frames[i].curr_from_prev, k);
+        f.Predict(frames[i].t - frames[i - 1].t);
+      }
+      if (frames[i].visible) f.Update(frames[i].box, orient.ref_from_cam());
+    }
+    EXPECT_GT(f.noise_scale(), 2.0);
+    wider += f.Estimate().ttc_sigma_s > 1.5 * c.ttc_sigma_s;
+  }
+  EXPECT_GE(wider, kSeeds - 1);
+}
+
+namespace {
+
+// track_log.csv rows of one track (id 7) from a rendered encounter, every frame detected.
+std::vector<aw::TrackLogRow> LogOf(const std::vector<Frame>& frames, double probability) {
+  std::vector<aw::TrackLogRow> log;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (!frames[i].visible) continue;
+    aw::TrackLogRow r;
+    r.frame = static_cast<int>(i) + 1;
+    r.id = 7;
+    r.detected = true;
+    r.box_px = frames[i].box;
+    r.probability = probability;
+    log.push_back(r);
+  }
+  return log;
+}
+
+std::vector<aw::ReplayFrame> ReplayFramesOf(const std::vector<Frame>& frames) {
+  std::vector<aw::ReplayFrame> out;
+  for (size_t i = 0; i < frames.size(); ++i)
+    out.push_back({static_cast<int>(i) + 1, frames[i].t, frames[i].curr_from_prev});
+  return out;
+}
+
+}  // namespace
+
+TEST(WarningReplay, WarnsOnceAndOnlyWhileTheTrackIsShown) {
+  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  const std::vector<Frame> frames = Render(HeadOn(), 5.8, k, 11u);
+  const std::vector<aw::TrackLogRow> log = LogOf(frames, 0.3);
+  // Shown only from frame 120 (true τ 2.0 s) on.
+  std::set<std::pair<int, int>> shown;
+  for (const aw::TrackLogRow& r : log)
+    if (r.frame >= 120) shown.insert({r.frame, r.id});
+  const aw::CollisionReplay rep =
+      aw::ReplayCollisionDecision(ReplayFramesOf(frames), log, shown, Defaults(), kFrame, kFps);
+  ASSERT_EQ(rep.events.warnings.size(), 1u);
+  EXPECT_EQ(rep.events.warnings[0].track_id, 7);
+  EXPECT_GE(rep.events.warnings[0].frame, 120);
+  EXPECT_LE(rep.events.warnings[0].frame, 125);
+  ASSERT_EQ(rep.rows.size(), log.size());
+  bool held_before_shown = false;
+  for (const aw::CollisionLogRow& r : rep.rows) {
+    if (r.frame >= 120) continue;
+    EXPECT_FALSE(r.warns) << "frame " << r.frame;
+    held_before_shown = held_before_shown || (r.estimate.ok && r.p_warn >= Defaults().p_star);
+  }
+  EXPECT_TRUE(held_before_shown) << "the scene must test the shown rule";
+}
+
+TEST(WarningReplay, ReadTrackLogNamesTheFileAndLineOfAMalformedRow) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "warning_test_bad_track_log.csv").string();
+  {
+    std::ofstream out(path);
+    out << "frame,id,state,detected,x,y,w,h,probability,warning,warning_blocked_by\n"
+        << "1,3,tentative,1,10,20,5,5,0.5,0,shown\n"
+        << "2,3,confirmed,1,ten,20,5,5,0.5,0,\n";
+  }
+  try {
+    aw::ReadTrackLog(path);
+    ADD_FAILURE() << "no error";
+  } catch (const aw::Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":3"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
 }

@@ -119,13 +119,29 @@ void CameraOrientation::Advance(const cv::Matx33d& curr_from_prev, const CameraI
   ref_from_cam_ = ref_from_cam_ * RotationFromHomography(curr_from_prev, k).t();
 }
 
-ClippedSides FindClippedSides(const cv::Rect2d& b, cv::Size frame, double margin) {
+ClippedSides FindClippedSides(const cv::Rect2d& b, cv::Size frame, double margin,
+                              const cv::Matx33d& curr_from_prev) {
   ClippedSides c;
   if (frame.width <= 0 || frame.height <= 0) return c;
+  const double w = frame.width, h = frame.height;
   c.left = b.x <= margin;
   c.top = b.y <= margin;
-  c.right = b.x + b.width >= frame.width - margin;
-  c.bottom = b.y + b.height >= frame.height - margin;
+  c.right = b.x + b.width >= w - margin;
+  c.bottom = b.y + b.height >= h - margin;
+  const cv::Matx33d inv = curr_from_prev.inv();
+  bool finite = true;
+  for (double v : inv.val) finite = finite && std::isfinite(v);
+  if (!finite) return c;
+  const auto prev = [&](double x, double y) {
+    const cv::Vec3d q = inv * cv::Vec3d(x, y, 1.0);
+    return std::abs(q[2]) > 1e-12 ? cv::Point2d(q[0] / q[2], q[1] / q[2]) : cv::Point2d(-1e9, -1e9);
+  };
+  const cv::Point2d tl = prev(b.x, b.y), tr = prev(b.x + b.width, b.y);
+  const cv::Point2d bl = prev(b.x, b.y + b.height), br = prev(b.x + b.width, b.y + b.height);
+  c.left = c.left || std::min(tl.x, bl.x) <= margin;
+  c.right = c.right || std::max(tr.x, br.x) >= w - margin;
+  c.top = c.top || std::min(tl.y, tr.y) <= margin;
+  c.bottom = c.bottom || std::max(bl.y, br.y) >= h - margin;
   return c;
 }
 
@@ -154,6 +170,9 @@ void CollisionFilter::Reset() {
   measurements_ = 0;
   log_aspect_sum_ = 0;
   aspect_count_ = 0;
+  nis_sum_ = 0;
+  nis_count_ = 0;
+  noise_scale_ = 1.0;
   x_.setZero();
   cov_.setIdentity();
 }
@@ -172,17 +191,23 @@ void CollisionFilter::Predict(double dt) {
   cov_ = f * cov_ * f.transpose() + qm;
 }
 
-bool CollisionFilter::Update(const cv::Rect2d& box, const cv::Matx33d& ref_from_cam) {
+bool CollisionFilter::Update(const cv::Rect2d& box, const cv::Matx33d& ref_from_cam,
+                             const cv::Matx33d& curr_from_prev) {
   if (!(box.width > 0) || !(box.height > 0)) return false;
-  const ClippedSides c = FindClippedSides(box, k_.frame_px, p_.edge_margin_px);
+  const ClippedSides c = FindClippedSides(box, k_.frame_px, p_.edge_margin_px, curr_from_prev);
   const bool w_clip = c.left || c.right, h_clip = c.top || c.bottom;
   if ((c.left && c.right) || (c.top && c.bottom) || (w_clip && h_clip)) return false;
   if ((w_clip || h_clip) && aspect_count_ == 0) return false;
   double s = 0, xc = box.x + 0.5 * box.width, yc = box.y + 0.5 * box.height;
   double extra_x = 0, extra_y = 0, extra_s = 0;  // stds added by the inference (px)
+  // An unclipped box's log aspect against the track's mean so far (NaN: none to compare).
+  double aspect_dev = std::numeric_limits<double>::quiet_NaN();
+  const int aspect_n = aspect_count_;
   if (!w_clip && !h_clip) {
     s = std::sqrt(box.width * box.height);
-    log_aspect_sum_ += std::log(box.height / box.width);
+    const double la = std::log(box.height / box.width);
+    if (aspect_count_ > 0) aspect_dev = la - log_aspect_sum_ / aspect_count_;
+    log_aspect_sum_ += la;
     ++aspect_count_;
   } else {
     const double aspect = std::exp(log_aspect_sum_ / aspect_count_);  // h / w
@@ -228,12 +253,33 @@ bool CollisionFilter::Update(const cv::Rect2d& box, const cv::Matx33d& ref_from_
     measurements_ = 1;
     return true;
   }
-  const Mat3 s_inn = cov_.block<3, 3>(0, 0) + r;
+  // Noise scale from this box's NIS: the position innovation (3 dof) and, for an unclipped box,
+  // its log aspect against the track's mean (1 dof; std 2 x the size's relative std per box,
+  // widths and heights jittering independently). A box whose shape changes (an object entering
+  // the frame, a blob that fragments) is as inconsistent as one that jumps.
+  const Vec3 innov = z - x_.head<3>();
+  double nis = innov.dot((cov_.block<3, 3>(0, 0) + r).inverse() * innov);
+  double dof = 3.0;
+  if (std::isfinite(aspect_dev)) {
+    const double rel = sig_s / se;
+    nis += aspect_dev * aspect_dev / (4.0 * rel * rel * (1.0 + 1.0 / aspect_n));
+    dof += 1.0;
+  }
+  if (std::isfinite(nis)) {
+    nis_sum_ += nis / dof;
+    ++nis_count_;
+  }
+  const double scale =
+      std::max(1.0, (p_.noise_prior_boxes + nis_sum_) / (p_.noise_prior_boxes + nis_count_));
+  if (scale > noise_scale_) cov_ *= scale / noise_scale_;
+  noise_scale_ = scale;
+  const Mat3 rs = r * noise_scale_;
+  const Mat3 s_inn = cov_.block<3, 3>(0, 0) + rs;
   const Eigen::Matrix<double, 6, 3> gain = cov_.block<6, 3>(0, 0) * s_inn.inverse();
-  x_ += gain * (z - x_.head<3>());
+  x_ += gain * innov;
   Eigen::Matrix<double, 6, 6> ikh = Mat6::Identity();
   ikh.block<6, 3>(0, 0) -= gain;
-  cov_ = ikh * cov_ * ikh.transpose() + gain * r * gain.transpose();
+  cov_ = ikh * cov_ * ikh.transpose() + gain * rs * gain.transpose();
   cov_ = 0.5 * (cov_ + cov_.transpose());
   ++measurements_;
   return true;

@@ -54,12 +54,15 @@ class CameraOrientation {
   cv::Matx33d ref_from_cam_ = cv::Matx33d::eye();
 };
 
-// Sides of a box (top-left x, y, w, h; px) within margin_px of the frame's edges.
+// Sides of a box (top-left x, y, w, h; px) within margin_px of the frame's edges, or whose
+// corners curr_from_prev^-1 carries to within margin_px of (or beyond) the previous frame's
+// edges (the strip the warped difference does not cover).
 struct ClippedSides {
   bool left = false, right = false, top = false, bottom = false;
   bool Any() const { return left || right || top || bottom; }
 };
-ClippedSides FindClippedSides(const cv::Rect2d& box_px, cv::Size frame_px, double margin_px);
+ClippedSides FindClippedSides(const cv::Rect2d& box_px, cv::Size frame_px, double margin_px,
+                              const cv::Matx33d& curr_from_prev = cv::Matx33d::eye());
 
 struct CollisionEstimate {
   bool ok = false;  // at least min_measurements boxes measured
@@ -83,10 +86,13 @@ class CollisionFilter {
   void Reset();
   // Moves the state dt_s seconds forward (constant velocity, white acceleration).
   void Predict(double dt_s);
-  // Fuses one box (current-frame px) seen with the camera at ref_from_cam; false when the box
-  // gives no measurement (clipped as described above, degenerate). The first measured box
-  // starts the filter.
-  bool Update(const cv::Rect2d& box_px, const cv::Matx33d& ref_from_cam);
+  // Fuses one box (current-frame px) seen with the camera at ref_from_cam, in a frame whose
+  // homography is curr_from_prev (for the clipped sides); false when the box gives no
+  // measurement (clipped as described above, degenerate). The first measured box starts the
+  // filter.
+  bool Update(const cv::Rect2d& box_px, const cv::Matx33d& ref_from_cam,
+              const cv::Matx33d& curr_from_prev = cv::Matx33d::eye());
+  double noise_scale() const { return noise_scale_; }  // λ (noise_prior_boxes)
   CollisionEstimate Estimate() const;
   bool started() const { return started_; }
   // State (p, v) in the reference frame (target sizes, target sizes / s) and its covariance.
@@ -100,6 +106,9 @@ class CollisionFilter {
   int measurements_ = 0;
   double log_aspect_sum_ = 0;  // sum of log(h / w) over unclipped boxes
   int aspect_count_ = 0;
+  double nis_sum_ = 0;  // Σ NIS / 3 over the updates after the first
+  int nis_count_ = 0;
+  double noise_scale_ = 1.0;
   Eigen::Matrix<double, 6, 1> x_ = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Matrix<double, 6, 6> cov_ = Eigen::Matrix<double, 6, 6>::Identity();
 };

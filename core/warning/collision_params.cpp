@@ -13,9 +13,12 @@ const std::vector<FieldDesc<CollisionParams>>& CollisionParams::Fields() {
       AW_PARAM(S, meas_rel_size, K::kFloat, 0.0, 1.0, 0.01,
                "box centre and size stds at least this fraction of the size (ratio)"),
       AW_PARAM(S, edge_margin_px, K::kFloat, 0.0, 100.0, 0.5,
-               "a box side this close to the frame edge is clipped (px)"),
+               "a box side this close to the frame edge (or the warped previous frame's edge) "
+               "is clipped (px)"),
       AW_PARAM(S, clipped_rel_size, K::kFloat, 0.0, 2.0, 0.01,
                "extra relative std of a size inferred from one side and the aspect (ratio)"),
+      AW_PARAM(S, noise_prior_boxes, K::kFloat, 0.5, 10000.0, 0.5,
+               "weight of the stated box stds against the innovations' own scale (boxes)"),
       AW_PARAM(S, accel_sizes_s2, K::kFloat, 0.001, 1000.0, 0.01,
                "relative acceleration std per axis (target sizes/s^2)"),
       AW_PARAM(S, init_speed_sizes_s, K::kFloat, 0.1, 10000.0, 0.5,

@@ -25,15 +25,24 @@ struct CollisionParams {
   double meas_pos_px = 1.5;
   double meas_size_px = 1.5;
   double meas_rel_size = 0.08;
-  // A side of the box within this distance of the frame's edge is clipped (px): its extent
-  // along that axis is not measured, the other side and the track's aspect ratio stand in.
-  double edge_margin_px = 3.0;
+  // A side of the box within this distance of the frame's edge, or of the edge of the previous
+  // frame carried into this one by curr_from_prev (the warped difference sees nothing beyond
+  // it), is clipped (px): its extent along that axis is not measured, the other side and the
+  // track's aspect ratio stand in.
+  double edge_margin_px = 4.0;
   // Extra relative std of a size inferred from one side and the aspect ratio (ratio).
   double clipped_rel_size = 0.15;
+  // Adaptive measurement noise: detection boxes jitter more on some tracks (fragmenting blobs,
+  // clutter) than the stds above say. Each box's normalised innovation squared (NIS, 3 dof)
+  // feeds a scale λ = (noise_prior_boxes + Σ NIS / 3) / (noise_prior_boxes + boxes), at least 1,
+  // that multiplies the measurement covariance (and the state covariance, when λ rises): a
+  // track whose boxes jump more than the model allows gets a wider τ and miss. Weight of the
+  // stated stds, in boxes.
+  double noise_prior_boxes = 5.0;
   // Relative motion: white acceleration std per axis (target sizes / s²).
-  double accel_sizes_s2 = 2.0;
+  double accel_sizes_s2 = 3.0;
   // Prior std of each velocity component at a track's first measurement (target sizes / s).
-  double init_speed_sizes_s = 30.0;
+  double init_speed_sizes_s = 15.0;
   // Measurements (box updates) before the estimate is used (count).
   int min_measurements = 8;
   // The decision: warn when P(0 <= τ <= alert_horizon_s and miss <= max_miss_sizes) x aircraft

@@ -112,11 +112,13 @@ CollisionReplay ReplayCollisionDecision(const std::vector<ReplayFrame>& frames,
   // The camera's orientation at every frame (by 1-based frame number).
   std::map<int, cv::Matx33d> ref_from_cam;
   std::map<int, double> time_s;
+  std::map<int, cv::Matx33d> curr_from_prev;
   CameraOrientation orient;
   for (size_t i = 0; i < frames.size(); ++i) {
     if (i > 0) orient.Advance(frames[i].curr_from_prev, k);
     ref_from_cam[frames[i].frame] = orient.ref_from_cam();
     time_s[frames[i].frame] = frames[i].time_s;
+    curr_from_prev[frames[i].frame] = frames[i].curr_from_prev;
   }
   struct TrackState {
     CollisionFilter filter;
@@ -139,7 +141,7 @@ CollisionReplay ReplayCollisionDecision(const std::vector<ReplayFrame>& frames,
     TrackState& ts = it->second;
     ts.filter.Predict(t - ts.last_time_s);
     ts.last_time_s = t;
-    if (r.detected) ts.filter.Update(r.box_px, rt->second);
+    if (r.detected) ts.filter.Update(r.box_px, rt->second, curr_from_prev.at(r.frame));
     CollisionLogRow row;
     row.frame = r.frame;
     row.id = r.id;
