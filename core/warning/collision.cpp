@@ -327,9 +327,13 @@ CollisionEstimate CollisionFilter::Estimate() const {
 
 bool CollisionWarns(const CollisionEstimate& e, double paper_probability,
                     const CollisionParams& params, double* p_warn) {
-  const double paper = std::isfinite(paper_probability) ? paper_probability : 0.0;
-  const double pw =
-      e.p_collision * ((1.0 - params.aircraft_weight) + params.aircraft_weight * paper);
+  const auto logit = [](double p) {
+    const double q = std::clamp(p, 1e-9, 1.0 - 1e-9);
+    return std::log(q / (1.0 - q));
+  };
+  const double paper = std::isfinite(paper_probability) ? paper_probability : 0.5;
+  const double l = logit(e.p_collision) + params.aircraft_weight * logit(paper);
+  const double pw = 1.0 / (1.0 + std::exp(-l));
   if (p_warn) *p_warn = pw;
   return e.ok && pw >= params.p_star;
 }

@@ -113,8 +113,9 @@ class CollisionFilter {
   Eigen::Matrix<double, 6, 6> cov_ = Eigen::Matrix<double, 6, 6>::Identity();
 };
 
-// The decision: p_warn = p_collision x ((1 - aircraft_weight) + aircraft_weight x
-// paper_probability); true when the estimate is ok and p_warn >= p_star.
+// The decision: p_warn = sigmoid(logit(p_collision) + aircraft_weight x
+// logit(paper_probability)) (both clamped to [1e-9, 1 - 1e-9]; a NaN paper probability counts as
+// 0.5, no evidence); true when the estimate is ok and p_warn >= p_star.
 bool CollisionWarns(const CollisionEstimate& e, double paper_probability,
                     const CollisionParams& params, double* p_warn = nullptr);
 

@@ -30,10 +30,11 @@ const std::vector<FieldDesc<CollisionParams>>& CollisionParams::Fields() {
       AW_PARAM(S, max_miss_sizes, K::kFloat, 0.0, 1000.0, 0.1,
                "a miss distance below this is a collision (target sizes)"),
       AW_PARAM(S, p_star, K::kFloat, 0.01, 0.999, 0.01,
-               "warn when P(collision within the horizon) x aircraft evidence reaches this"),
+               "warn when P(collision within the horizon), weighed with the aircraft evidence, "
+               "reaches this"),
       AW_PARAM(S, aircraft_weight, K::kFloat, 0.0, 1.0, 0.01,
-               "weight of the paper's approach probability as aircraft evidence (0 = none, "
-               "1 = multiply)"),
+               "weight of the paper's approach probability's log-odds added to "
+               "P(collision)'s (0 = ignored)"),
   };
   return fields;
 }

@@ -45,12 +45,16 @@ struct CollisionParams {
   double init_speed_sizes_s = 15.0;
   // Measurements (box updates) before the estimate is used (count).
   int min_measurements = 8;
-  // The decision: warn when P(0 <= τ <= alert_horizon_s and miss <= max_miss_sizes) x aircraft
-  // evidence >= p_star. Aircraft evidence = (1 - aircraft_weight) + aircraft_weight x the
-  // paper's approach probability (eqs. 7-8 and the sigmoid): 0 ignores it, 1 multiplies by it.
+  // The decision: warn when p_warn >= p_star, p_warn = sigmoid(logit(p_collision) +
+  // aircraft_weight x logit(paper probability)); p_collision = P(0 <= τ <= alert_horizon_s and
+  // miss <= max_miss_sizes). The paper's approach probability (eqs. 7-8 and the sigmoid) is the
+  // sigmoid of a log-likelihood ratio (aircraft against a chance object), so it enters as that
+  // ratio's weighted log-odds: 0.5 (no evidence) leaves p_collision as it is, 0.22 (its floor
+  // with hypothesis.max_abs_log_likelihood 5) lowers it (0.95 -> 0.91 at weight 0.5), and a
+  // clear looming case (p_collision near 1) is never vetoed. aircraft_weight 0 ignores it.
   double alert_horizon_s = 4.0;
   double max_miss_sizes = 4.0;
-  double p_star = 0.5;
+  double p_star = 0.7;
   double aircraft_weight = 0.5;
 
   static constexpr const char* kStage = "collision";

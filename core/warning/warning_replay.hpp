@@ -48,7 +48,7 @@ struct CollisionLogRow {
   int id = 0;
   bool shown = false;
   CollisionEstimate estimate;
-  double p_warn = 0;  // p_collision x aircraft evidence (CollisionWarns)
+  double p_warn = 0;  // p_collision weighed with the aircraft evidence (CollisionWarns)
   bool warns = false;
 };
 
