@@ -54,7 +54,7 @@ struct CollisionParams {
   // clear looming case (p_collision near 1) is never vetoed. aircraft_weight 0 ignores it.
   double alert_horizon_s = 4.0;
   double max_miss_sizes = 4.0;
-  double p_star = 0.7;
+  double p_star = 0.9;
   double aircraft_weight = 0.5;
 
   static constexpr const char* kStage = "collision";
