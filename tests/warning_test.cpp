@@ -12,9 +12,12 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/common/error.hpp"
 #include "core/warning/collision.hpp"
 #include "core/warning/warning_replay.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -460,4 +463,36 @@ TEST(WarningReplay, ReadTrackLogNamesTheFileAndLineOfAMalformedRow) {
     EXPECT_NE(std::string(e.what()).find(path + ":3"), std::string::npos) << e.what();
   }
   std::filesystem::remove(path);
+}
+
+TEST(EvalWarningCli, ScoresBothDecisionsOnTheHeadOnFixture) {
+  const aw::test::TempDir tmp("eval_warning");
+  const std::string fixture =
+      aw::test::TestDataDir() + "/data/track_scenarios/paper_head_on_circle";
+  const aw::test::CommandResult tr =
+      aw::test::RunAerowatch("track x --from-detect " + aw::test::ShellQuote(fixture) + " --out " +
+                             aw::test::ShellQuote(tmp / "run") + " --log");
+  ASSERT_EQ(tr.exit_code, 0) << tr.output;
+  const aw::test::CommandResult ev = aw::test::RunAerowatch(
+      "eval-warning --run " + aw::test::ShellQuote(tmp / "run") + " --gt " +
+      aw::test::ShellQuote(fixture) + " --json " + aw::test::ShellQuote(tmp / "ew.json"));
+  ASSERT_EQ(ev.exit_code, 0) << ev.output;
+  std::ifstream in(tmp / "ew.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  for (const char* d : {"today", "collision"}) {
+    EXPECT_EQ(j[d]["approaching"], 1) << d;
+    EXPECT_EQ(j[d]["approaching_warned"], 1) << d;
+    EXPECT_EQ(j[d]["false_warnings"], 0) << d;
+    EXPECT_GT(j[d]["objects"][0]["lead_s"].get<double>(), 1.5) << d;
+  }
+}
+
+TEST(EvalWarningCli, RejectsARunFolderWithoutATrackLog) {
+  const aw::test::TempDir tmp("eval_warning_bad");
+  const std::string fixture = aw::test::TestDataDir() + "/data/track_scenarios/bird_only";
+  const aw::test::CommandResult ev =
+      aw::test::RunAerowatch("eval-warning --run " + aw::test::ShellQuote(tmp.path()) + " --gt " +
+                             aw::test::ShellQuote(fixture));
+  EXPECT_EQ(ev.exit_code, 4) << ev.output;
+  EXPECT_NE(ev.output.find("no track_log.csv"), std::string::npos) << ev.output;
 }
