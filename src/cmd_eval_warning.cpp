@@ -14,7 +14,7 @@
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
-#include "core/eval/mot_io.hpp"
+#include "core/io/mot_io.hpp"
 #include "core/eval/track_eval.hpp"
 #include "core/pipeline/detect_io.hpp"
 #include "core/warning/warning_replay.hpp"

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "core/params/param_desc.hpp"
+#include "core/types/param_desc.hpp"
 
 namespace aw {
 

@@ -12,13 +12,13 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/eval/mot_io.hpp"
+#include "core/io/mot_io.hpp"
 #include "core/eval/track_eval.hpp"
 #include "core/warning/collision.hpp"
 
 namespace aw {
 
-// One row of track_log.csv (core/track/track_run.hpp, kTrackLogHeader), the columns used here.
+// One row of track_log.csv (core/run/track_run.hpp, kTrackLogHeader), the columns used here.
 struct TrackLogRow {
   int frame = 0;  // 1-based
   int id = 0;
