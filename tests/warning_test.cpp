@@ -169,7 +169,7 @@ struct Coverage {
 
 // Over seeds: is the truth within 3 σ (and within 1 σ) at time check_t_s?
 Coverage CheckCoverage(const Scene& sc, double duration_s, double check_t_s, int seeds) {
-  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
   const aw::CollisionParams p = Defaults();
   Coverage c;
   const size_t at = static_cast<size_t>(std::lround(check_t_s * kFps));
@@ -229,12 +229,12 @@ TEST(CollisionProbability, FallsAsTheMissMeanMovesOutOfTheDisc) {
   EXPECT_LT(prev, 0.01);
 }
 
-TEST(RotationFromHomography, RecoversTheCameraRotationOfAPureRotationHomography) {
-  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+TEST(NearestRotationOfHomography, RecoversTheCameraRotationOfAPureRotationHomography) {
+  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
   const cv::Matx33d kk(k.f_px, 0, k.cx_px, 0, k.f_px, k.cy_px, 0, 0, 1);
   const cv::Matx33d r = RotY(0.02) * RotX(-0.01);
   const cv::Matx33d h = (kk * r * kk.inv()) * 1.7;  // any scale
-  const cv::Matx33d got = aw::RotationFromHomography(h, k);
+  const cv::Matx33d got = aw::NearestRotationOfHomography(h, k);
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(got.val[i], r.val[i], 1e-9);
 }
 
@@ -249,7 +249,7 @@ TEST(CollisionFilter, RecoversTauAndMissWithinTheirStatedUncertainty) {
 }
 
 TEST(CollisionFilter, EstimateSharpensAsTheHeadOnTargetCloses) {
-  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
   const Replay r = ReplayFrames(Render(HeadOn(), 5.8, k, 7u), Defaults(), k);
   const aw::CollisionEstimate& early = r.est.at(45);  // τ 4.5 s
   const aw::CollisionEstimate& late = r.est.at(150);  // τ 1.0 s
@@ -264,7 +264,7 @@ namespace {
 // Per seed the first frame whose decision holds (-1: none), with the paper probability given.
 std::vector<int> FirstWarnings(const Scene& sc, double duration_s, int seeds,
                                double paper_probability, int* clipped = nullptr) {
-  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
   const aw::CollisionParams p = Defaults();
   std::vector<int> first;
   for (int s = 0; s < seeds; ++s) {
@@ -323,7 +323,7 @@ TEST(CollisionDecision, JudgesAnApproachWhoseBoxIsClippedByTheFrameEdge) {
   for (int f : first) warned += f >= 0 && sc.TrueTtc(f / kFps) >= 1.0;
   EXPECT_GE(warned, 0.95 * kSeeds);
   // And the estimate stays honest on the clipped frames.
-  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
   int within = 0, checked = 0;
   for (int s = 0; s < kSeeds; ++s) {
     const std::vector<Frame> frames = Render(sc, 5.9, k, 9000u + static_cast<unsigned>(s));
@@ -337,7 +337,7 @@ TEST(CollisionDecision, JudgesAnApproachWhoseBoxIsClippedByTheFrameEdge) {
 }
 
 TEST(CollisionFilter, IgnoresAClippedBoxBeforeAnyWholeOne) {
-  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
   aw::CollisionFilter f(Defaults(), k);
   EXPECT_FALSE(f.Update(cv::Rect2d(0, 200, 20, 10), cv::Matx33d::eye()));
   EXPECT_FALSE(f.started());
@@ -369,7 +369,7 @@ TEST(ClippedSides, ASideAtTheWarpedPreviousFrameEdgeIsClipped) {
 }
 
 TEST(CollisionFilter, BoxesJitteringMoreThanStatedWidenTheEstimate) {
-  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
   Scene clean = HeadOn();
   Scene jittery = HeadOn();
   jittery.rel_size_noise = 0.3;
@@ -424,7 +424,7 @@ std::vector<aw::ReplayFrame> ReplayFramesOf(const std::vector<Frame>& frames) {
 }  // namespace
 
 TEST(WarningReplay, WarnsOnceAndOnlyWhileTheTrackIsShown) {
-  const aw::CameraIntrinsics k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
   const std::vector<Frame> frames = Render(HeadOn(), 5.8, k, 11u);
   const std::vector<aw::TrackLogRow> log = LogOf(frames, 0.3);
   // Shown only from frame 120 (true τ 2.0 s) on.

@@ -87,7 +87,7 @@ Vec3 ClosestApproach(const Vec6& x, const Vec3& e1, const Vec3& e2) {
 
 }  // namespace
 
-CameraIntrinsics IntrinsicsFromFov(cv::Size frame_px, double hfov_deg) {
+CameraIntrinsics CameraIntrinsicsFromFov(cv::Size frame_px, double hfov_deg) {
   CameraIntrinsics k;
   k.frame_px = frame_px;
   k.cx_px = 0.5 * frame_px.width;
@@ -96,7 +96,7 @@ CameraIntrinsics IntrinsicsFromFov(cv::Size frame_px, double hfov_deg) {
   return k;
 }
 
-cv::Matx33d RotationFromHomography(const cv::Matx33d& h, const CameraIntrinsics& k) {
+cv::Matx33d NearestRotationOfHomography(const cv::Matx33d& h, const CameraIntrinsics& k) {
   const Mat3 kk = (Mat3() << k.f_px, 0, k.cx_px, 0, k.f_px, k.cy_px, 0, 0, 1).finished();
   const Mat3 kinv = kk.inverse();
   const Mat3 m = kinv * ToEigen(h) * kk;
@@ -116,7 +116,7 @@ cv::Matx33d RotationFromHomography(const cv::Matx33d& h, const CameraIntrinsics&
 
 void CameraOrientation::Advance(const cv::Matx33d& curr_from_prev, const CameraIntrinsics& k) {
   // ray_curr = R ray_prev, so ref_from_curr = ref_from_prev R'.
-  ref_from_cam_ = ref_from_cam_ * RotationFromHomography(curr_from_prev, k).t();
+  ref_from_cam_ = ref_from_cam_ * NearestRotationOfHomography(curr_from_prev, k).t();
 }
 
 ClippedSides FindClippedSides(const cv::Rect2d& b, cv::Size frame, double margin,

@@ -35,12 +35,13 @@ struct CameraIntrinsics {
   cv::Size frame_px;
 };
 // Square pixels, principal point at the image centre, horizontal field of view hfov_deg.
-CameraIntrinsics IntrinsicsFromFov(cv::Size frame_px, double hfov_deg);
+CameraIntrinsics CameraIntrinsicsFromFov(cv::Size frame_px, double hfov_deg);
 
 // The rotation R of a homography curr_from_prev = K (R + t n' / d) K^-1: the rotation nearest
 // (Frobenius) to K^-1 H K scaled to unit determinant. A ray of the previous camera frame is
 // R times that ray in the current one. Identity when H is not finite or singular.
-cv::Matx33d RotationFromHomography(const cv::Matx33d& curr_from_prev, const CameraIntrinsics& k);
+cv::Matx33d NearestRotationOfHomography(const cv::Matx33d& curr_from_prev,
+                                        const CameraIntrinsics& k);
 
 // The camera's orientation over a clip: ref_from_cam() maps a ray of the current camera frame
 // into the reference frame (the first frame's camera axes).

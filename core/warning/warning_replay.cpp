@@ -108,7 +108,7 @@ CollisionReplay ReplayCollisionDecision(const std::vector<ReplayFrame>& frames,
                                         const std::set<std::pair<int, int>>& shown,
                                         const CollisionParams& params, cv::Size frame_px,
                                         double fps) {
-  const CameraIntrinsics k = IntrinsicsFromFov(frame_px, params.hfov_deg);
+  const CameraIntrinsics k = CameraIntrinsicsFromFov(frame_px, params.hfov_deg);
   // The camera's orientation at every frame (by 1-based frame number).
   std::map<int, cv::Matx33d> ref_from_cam;
   std::map<int, double> time_s;

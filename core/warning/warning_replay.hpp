@@ -12,8 +12,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/io/mot_io.hpp"
 #include "core/eval/track_eval.hpp"
+#include "core/io/mot_io.hpp"
 #include "core/warning/collision.hpp"
 
 namespace aw {
