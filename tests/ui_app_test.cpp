@@ -238,6 +238,56 @@ TEST_F(UiApp, ABundledPresetLoadsOverTheDefaultsAndResetAllUndoesIt) {
   EXPECT_EQ(app_->state().params.track.rebirth_frames, aw::Params{}.track.rebirth_frames);
 }
 
+// Undo/redo of parameter changes: every change (slider, reset, preset) is one step, one slider
+// drag is one step, Ctrl+Z / Ctrl+Shift+Z / Ctrl+Y walk the steps, and the history is bounded.
+TEST_F(UiApp, CtrlZUndoesParameterChangesAndCtrlShiftZRedoesThem) {
+  namespace cmd = aw::ui::cmd;
+  const double k0 = app_->state().params.detect.adaptive_k;
+  app_->Apply(cmd::SetParam{"detect.adaptive_k", 9});
+  app_->Apply(cmd::SetParam{"detect.threshold", 40});
+  // A drag of detect.adaptive_k over three frames: one step.
+  app_->Apply(cmd::SetParam{"detect.adaptive_k", 10});
+  app_->Apply(cmd::SetParam{"detect.adaptive_k", 11, /*continues=*/true});
+  app_->Apply(cmd::SetParam{"detect.adaptive_k", 12, /*continues=*/true});
+  EXPECT_EQ(app_->param_history().undo_depth(), 3u);
+  const auto v = app_->params_version();
+  ImGuiIO& io = ImGui::GetIO();
+  io.KeyCtrl = true;
+  aw::test::PressKey(app_.get(), Key::kZ);
+  io.KeyCtrl = true;
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.adaptive_k, 9);  // the whole drag undone
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, 40);
+  EXPECT_GT(app_->params_version(), v);  // the worker reruns with the restored set
+  aw::test::PressKey(app_.get(), Key::kZ);
+  io.KeyCtrl = true;
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, aw::Params{}.detect.threshold);
+  aw::test::PressKey(app_.get(), Key::kZ);
+  io.KeyCtrl = true;
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.adaptive_k, k0);
+  aw::test::PressKey(app_.get(), Key::kZ);  // nothing left: no change
+  io.KeyCtrl = true;
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.adaptive_k, k0);
+  EXPECT_EQ(app_->state().status, "nothing to undo");
+  aw::test::PressKey(app_.get(), Key::kZ, /*shift=*/true);
+  io.KeyCtrl = true;
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.adaptive_k, 9);
+  aw::test::PressKey(app_.get(), Key::kY);
+  io.KeyCtrl = false;
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, 40);
+  // Z without Ctrl is not undo.
+  aw::test::PressKey(app_.get(), Key::kZ);
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, 40);
+  // A new change clears what could be redone; a reset is a step of its own.
+  app_->Apply(cmd::ResetParams{"", ""});
+  EXPECT_EQ(app_->param_history().redo_depth(), 0u);
+  app_->Apply(cmd::Undo{});
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, 40);
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.adaptive_k, 9);
+  // Bounded: the oldest steps are dropped.
+  for (int i = 0; i < 150; ++i) app_->Apply(cmd::SetParam{"detect.threshold", 20.0 + (i % 2)});
+  EXPECT_EQ(app_->param_history().undo_depth(), aw::ui::ParamHistory::kMaxUndo);
+}
+
 // Golden image: a fixed synthetic frame through the viewport, headless. Tolerance: mean
 // absolute difference <= 0.5 grey levels per channel and < 0.2 % of pixels off by more than 24
 // (llvmpipe versions may differ in rasterisation of anti-aliased edges). Regenerate with

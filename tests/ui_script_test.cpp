@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <opencv2/imgcodecs.hpp>
@@ -73,6 +74,11 @@ TEST(UiScript, EveryBadArgumentNamesItsLine) {
       {"wait now\n", 1, "usage: wait"},
       {"export\n", 1, "usage: export DIR"},
       {"quit\nexport a b\n", 2, "usage: export DIR"},
+      {"undo\n", 1, "undo: no parameter change to undo"},
+      {"set detect.adaptive_k=9\nundo\nundo\n", 3, "no parameter change to undo"},
+      {"set detect.adaptive_k=9\nredo\n", 2, "redo: no parameter change to redo"},
+      {"set detect.adaptive_k=9\nundo\nset detect.threshold=30\nredo\n", 4, "redo"},
+      {"undo 2\n", 1, "usage: undo"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.text);
@@ -129,6 +135,49 @@ TEST(UiScript, WaitExportScreenshotAndQuitDoWhatTheySay) {
   cv::meanStdDev(shot, mean, sd);
   EXPECT_GT(sd[0] + sd[1] + sd[2], 10);  // drawn, not a blank buffer
   EXPECT_FALSE(fs::exists(b));           // after quit nothing runs
+}
+
+// The file's bytes; for frames.csv without the *_ms columns (wall-clock times differ per run).
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (fs::path(path).filename() != "frames.csv") return text;
+  std::istringstream lines(text);
+  std::string line, out;
+  std::vector<bool> keep;
+  while (std::getline(lines, line)) {
+    const std::vector<std::string> cells = test::SplitCsvLine(line);
+    if (keep.empty())
+      for (const std::string& c : cells)
+        keep.push_back(c.size() < 3 || c.compare(c.size() - 3, 3, "_ms") != 0);
+    for (size_t i = 0; i < cells.size(); ++i)
+      if (i >= keep.size() || keep[i]) out += cells[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+// Set A, set B, undo: A's parameters and byte for byte A's exported tracks and events (frames.csv
+// but for its timing columns); redo: B's.
+TEST(UiScript, UndoGivesBackTheEarlierParametersAndTheirTracks) {
+  test::TempDir dir("ui_script_undo");
+  const std::string a = dir / "a", b = dir / "b", undone = dir / "undone", redone = dir / "redone";
+  const std::string script = WriteScript(
+      dir, "set detect.adaptive_k=9\nexport " + a +
+               "\nset detect.adaptive_k=22\nset track.max_coast_frames=3\nexport " + b +
+               "\nundo\nundo\nexport " + undone + "\nredo\nredo\nexport " + redone + "\n");
+  const test::CommandResult r = RunScriptFile(BundledClip(), script);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  bool any_differs = false;
+  for (const char* f : {"tracks.csv", "events.json", "frames.csv"}) {
+    SCOPED_TRACE(f);
+    const std::string fa = Slurp(a + "/" + f), fb = Slurp(b + "/" + f);
+    ASSERT_FALSE(fa.empty());
+    any_differs = any_differs || fa != fb;
+    EXPECT_EQ(Slurp(undone + "/" + f), fa);
+    EXPECT_EQ(Slurp(redone + "/" + f), fb);
+  }
+  EXPECT_TRUE(any_differs) << "A and B give the same exports: the test cannot tell them apart";
 }
 
 }  // namespace

@@ -20,6 +20,13 @@ constexpr ImGuiWindowFlags kPanelFlags = ImGuiWindowFlags_NoMove | ImGuiWindowFl
                                          ImGuiWindowFlags_NoSavedSettings |
                                          ImGuiWindowFlags_NoBringToFrontOnFocus;
 
+// Every field in the descriptor table equal.
+bool ParamsEqual(const Params& a, const Params& b) {
+  for (const ParamInfo& p : ParamTable())
+    if (p.get(a) != p.get(b)) return false;
+  return true;
+}
+
 template <class... F>
 struct Overloaded : F... {
   using F::operator()...;
@@ -184,7 +191,28 @@ void App::Apply(const Command& c) {
                      return;
                    }
                    if (info->get(next) == info->get(state_.params)) return;
+                   undo_.Record(state_.params, s.key, s.continues);
                    state_.params = next;
+                   ParamsChanged();
+                 },
+                 [&](const cmd::Undo&) {
+                   Params prev;
+                   if (!undo_.Undo(state_.params, &prev)) {
+                     state_.status = "nothing to undo";
+                     return;
+                   }
+                   state_.params = prev;
+                   state_.status = "undid a parameter change";
+                   ParamsChanged();
+                 },
+                 [&](const cmd::Redo&) {
+                   Params next;
+                   if (!undo_.Redo(state_.params, &next)) {
+                     state_.status = "nothing to redo";
+                     return;
+                   }
+                   state_.params = next;
+                   state_.status = "redid a parameter change";
                    ParamsChanged();
                  },
                  [&](const cmd::ResetParams& s) {
@@ -194,13 +222,16 @@ void App::Apply(const Command& c) {
                      if (!s.key.empty() ? p.key == s.key : (s.stage.empty() || p.stage == s.stage))
                        p.set(next, p.get(defaults));
                    }
-                   if (!next.Check().empty()) return;
+                   if (!next.Check().empty() || ParamsEqual(next, state_.params)) return;
+                   undo_.Record(state_.params);
                    state_.params = next;
                    ParamsChanged();
                  },
                  [&](const cmd::LoadParams& s) {
                    try {
-                     state_.params = LoadParamsFile(s.path);
+                     Params loaded = LoadParamsFile(s.path);
+                     undo_.Record(state_.params);
+                     state_.params = loaded;
                      state_.params_path = s.path;
                      state_.status = "loaded parameters from " + s.path;
                      ParamsChanged();

@@ -10,6 +10,7 @@
 
 #include "ui/commands.hpp"
 #include "ui/panels.hpp"
+#include "ui/param_history.hpp"
 #include "ui/render_target.hpp"
 #include "ui/session.hpp"
 #include "ui/ui_state.hpp"
@@ -56,6 +57,7 @@ class App {
   // Commands applied in the last RunFrame (for tests).
   const CommandQueue& last_commands() const { return last_commands_; }
   std::uint64_t params_version() const { return params_version_; }
+  const ParamHistory& param_history() const { return undo_; }
   RenderTarget* target() const { return target_; }
   // Ground truth of 0-based frame k: the gt.csv beside the clip, with gt_frames.csv's contrast
   // and textured share on synthetic clips (LoadClipTruth; null when none).
@@ -88,6 +90,7 @@ class App {
   std::unique_ptr<Session> session_;
   TextureCache textures_;
   ParamsPanelMemory params_mem_;
+  ParamHistory undo_;  // parameter sets before each change (Ctrl+Z / Ctrl+Shift+Z)
   std::vector<std::vector<TruthObject>> truth_;  // per 0-based frame
   ShownFramePtr shown_;
   std::uint64_t last_shown_serial_ = 0;

@@ -41,7 +41,10 @@ struct SetSideBySide {
 struct SetParam {
   std::string key;  // "detect.threshold"
   double value;
+  bool continues = false;  // the same slider drag as the previous SetParam (one undo step)
 };
+struct Undo {};  // back to the parameter set before the last change
+struct Redo {};  // forward to the set undone last
 struct ResetParams {
   std::string stage;  // "" = all stages
   std::string key;    // one field ("detect.threshold"); overrides stage when set
@@ -75,8 +78,9 @@ struct ExportTracks {
 using Command =
     std::variant<cmd::Seek, cmd::Step, cmd::TogglePlay, cmd::Shuttle, cmd::SpeedStep,
                  cmd::ToggleHelp, cmd::CloseHelp, cmd::SetLayer, cmd::SetView, cmd::SetSideBySide,
-                 cmd::SetParam, cmd::ResetParams, cmd::LoadParams, cmd::SaveParams, cmd::RerunFrom,
-                 cmd::OpenFile, cmd::ExportPng, cmd::SelectTrack, cmd::SetColor, cmd::ExportTracks>;
+                 cmd::SetParam, cmd::Undo, cmd::Redo, cmd::ResetParams, cmd::LoadParams,
+                 cmd::SaveParams, cmd::RerunFrom, cmd::OpenFile, cmd::ExportPng, cmd::SelectTrack,
+                 cmd::SetColor, cmd::ExportTracks>;
 
 using CommandQueue = std::vector<Command>;
 

@@ -3,7 +3,7 @@
 #include <imgui.h>
 
 #include <map>
-#include <utility>
+#include <tuple>
 
 namespace aw::ui {
 
@@ -28,6 +28,9 @@ const std::vector<KeyBinding>& KeyBindings() {
       {Key::kSlash, true, Action::kToggleHelp, "?", "this help", false},
       {Key::kF1, false, Action::kToggleHelp, "F1", "this help", false},
       {Key::kEscape, false, Action::kCloseHelp, "Esc", "close the help", false},
+      {Key::kZ, false, Action::kUndo, "Ctrl+Z", "undo the last parameter change", true, true},
+      {Key::kZ, true, Action::kRedo, "Ctrl+Shift+Z", "redo a parameter change", true, true},
+      {Key::kY, false, Action::kRedo, "Ctrl+Y", "redo a parameter change", true, true},
   };
   return table;
 }
@@ -62,25 +65,29 @@ Command CommandFor(Action action, const UiState& state) {
       return cmd::CloseHelp{};
     case Action::kToggleColor:
       return cmd::SetColor{!state.color};
+    case Action::kUndo:
+      return cmd::Undo{};
+    case Action::kRedo:
+      return cmd::Redo{};
   }
   return cmd::ToggleHelp{};
 }
 
 void HandleKeys(const UiState& state, CommandQueue* out) {
   const ImGuiIO& io = ImGui::GetIO();
-  if (io.WantTextInput || io.KeyCtrl || io.KeyAlt || io.KeySuper) return;
+  if (io.WantTextInput || io.KeyAlt || io.KeySuper) return;
   for (const KeyBinding& b : KeyBindings()) {
-    if (b.shift != io.KeyShift) continue;
+    if (b.shift != io.KeyShift || b.ctrl != io.KeyCtrl) continue;
     if (ImGui::IsKeyPressed(static_cast<int>(b.key), b.repeat))
       out->push_back(CommandFor(b.action, state));
   }
 }
 
 std::vector<std::string> DuplicateBindings(const std::vector<KeyBinding>& table) {
-  std::map<std::pair<int, bool>, const KeyBinding*> seen;
+  std::map<std::tuple<int, bool, bool>, const KeyBinding*> seen;
   std::vector<std::string> dups;
   for (const KeyBinding& b : table) {
-    auto [it, fresh] = seen.emplace(std::make_pair(static_cast<int>(b.key), b.shift), &b);
+    auto [it, fresh] = seen.emplace(std::make_tuple(static_cast<int>(b.key), b.shift, b.ctrl), &b);
     if (!fresh)
       dups.push_back(std::string(b.keys) + " is bound twice: '" + it->second->what + "' and '" +
                      b.what + "'");

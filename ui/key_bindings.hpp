@@ -20,6 +20,8 @@ enum class Key : int {
   kJ = 74,
   kK = 75,
   kL = 76,
+  kY = 89,
+  kZ = 90,
   kLeftBracket = 91,
   kRightBracket = 93,
   kEscape = 256,
@@ -45,27 +47,30 @@ enum class Action {
   kToggleHelp,
   kCloseHelp,
   kToggleColor,
+  kUndo,
+  kRedo,
 };
 
 struct KeyBinding {
   Key key;
   bool shift;  // Shift must be held (true) or must not be (false)
   Action action;
-  const char* keys;  // as printed in the help, e.g. "Shift+Right"
-  const char* what;  // one line for the help
-  bool repeat;       // fires again while held
+  const char* keys;   // as printed in the help, e.g. "Shift+Right"
+  const char* what;   // one line for the help
+  bool repeat;        // fires again while held
+  bool ctrl = false;  // Ctrl must be held (true) or must not be (false)
 };
 
 const std::vector<KeyBinding>& KeyBindings();
 
 // Commands for the bindings pressed this frame. Ignores everything while a text field has focus
-// (io.WantTextInput) and while Ctrl/Alt/Super is held.
+// (io.WantTextInput) and while Alt/Super is held; Ctrl must match the binding's.
 void HandleKeys(const UiState& state, CommandQueue* out);
 
 // The command a binding stands for, given the state (e.g. End needs the frame count).
 Command CommandFor(Action action, const UiState& state);
 
-// "key+shift" collisions in the table, as human-readable lines (empty = none).
+// "key+shift+ctrl" collisions in the table, as human-readable lines (empty = none).
 std::vector<std::string> DuplicateBindings(const std::vector<KeyBinding>& table);
 
 }  // namespace aw::ui

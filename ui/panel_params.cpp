@@ -10,7 +10,7 @@
 namespace aw::ui {
 namespace {
 
-// A slider for one row; emits SetParam when the user changes it.
+// A slider for one row; emits SetParam when the user changes it (one drag = one undo step).
 void ParamWidget(const ParamInfo& p, double value, CommandQueue* cmds) {
   const std::string id = "##" + p.key;
   ImGui::SetNextItemWidth(-1);
@@ -43,7 +43,7 @@ void ParamWidget(const ParamInfo& p, double value, CommandQueue* cmds) {
           ImGuiSliderFlags_AlwaysClamp |
           (p.min > 0 && p.max / p.min > 1000 ? ImGuiSliderFlags_Logarithmic : 0);
       if (ImGui::SliderInt(id.c_str(), &v, lo, hi, "%d", flags))
-        cmds->push_back(cmd::SetParam{p.key, static_cast<double>(v)});
+        cmds->push_back(cmd::SetParam{p.key, static_cast<double>(v), !ImGui::IsItemActivated()});
       break;
     }
     case ParamKind::kFloat: {
@@ -59,7 +59,7 @@ void ParamWidget(const ParamInfo& p, double value, CommandQueue* cmds) {
                              fmt, flags)) {
         double snapped = v;
         if (p.step > 0) snapped = p.min + std::round((v - p.min) / p.step) * p.step;
-        cmds->push_back(cmd::SetParam{p.key, snapped});
+        cmds->push_back(cmd::SetParam{p.key, snapped, !ImGui::IsItemActivated()});
       }
       break;
     }

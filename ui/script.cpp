@@ -10,6 +10,7 @@
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
+#include "ui/param_history.hpp"
 
 namespace aw::ui {
 namespace {
@@ -31,6 +32,7 @@ std::vector<ScriptCommand> ParseScript(const std::string& text, const std::strin
                                        const Params& initial) {
   std::vector<ScriptCommand> script;
   Params params = initial;
+  ParamHistory history;  // as the App keeps it, so the lines after an undo check against it
   std::istringstream in(text);
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
@@ -59,9 +61,20 @@ std::vector<ScriptCommand> ParseScript(const std::string& text, const std::strin
             c.key + " = " + w[1].substr(eq + 1) + " is outside [" +
                 FormatParamValue(*info, info->min) + ", " + FormatParamValue(*info, info->max) +
                 "]");
-      info->set(params, c.value);
-      const std::vector<std::string> errors = params.Check();
+      Params next = params;
+      info->set(next, c.value);
+      const std::vector<std::string> errors = next.Check();
       if (!errors.empty()) Bad(name, n, errors.front());
+      if (info->get(next) != info->get(params)) history.Record(params, c.key);
+      params = next;
+    } else if (verb == "undo" || verb == "redo") {
+      args(0, verb == "undo" ? "undo" : "redo");
+      const bool undo = verb == "undo";
+      c.kind = undo ? ScriptCommand::Kind::kUndo : ScriptCommand::Kind::kRedo;
+      Params to;
+      if (!(undo ? history.Undo(params, &to) : history.Redo(params, &to)))
+        Bad(name, n, verb + ": no parameter change to " + verb);
+      params = to;
     } else if (verb == "seek") {
       args(1, "seek FRAME (1-based)");
       char* end = nullptr;
@@ -85,7 +98,8 @@ std::vector<ScriptCommand> ParseScript(const std::string& text, const std::strin
       args(0, "quit");
       c.kind = ScriptCommand::Kind::kQuit;
     } else {
-      Bad(name, n, "unknown command '" + verb + "' (set, seek, wait, export, screenshot, quit)");
+      Bad(name, n,
+          "unknown command '" + verb + "' (set, undo, redo, seek, wait, export, screenshot, quit)");
     }
     script.push_back(c);
   }
@@ -133,6 +147,12 @@ void RunScript(const std::vector<ScriptCommand>& script, App* app, double wait_t
     switch (c.kind) {
       case ScriptCommand::Kind::kSet:
         app->Apply(cmd::SetParam{c.key, c.value});
+        break;
+      case ScriptCommand::Kind::kUndo:
+        app->Apply(cmd::Undo{});
+        break;
+      case ScriptCommand::Kind::kRedo:
+        app->Apply(cmd::Redo{});
         break;
       case ScriptCommand::Kind::kSeek:
         app->Apply(cmd::Seek{c.frame - 1});

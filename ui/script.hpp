@@ -1,6 +1,9 @@
 // Scripted sessions (`aerowatch gui CLIP --script FILE`): the tool run headless through a file of
 // the commands its panels emit, one per line:
 //   set KEY=VALUE   a parameter change (cmd::SetParam), the value as `--set` takes it, in range
+//   undo / redo     back to the parameters before the last change, or forward again
+//                   (cmd::Undo, cmd::Redo: Ctrl+Z, Ctrl+Shift+Z); with nothing to undo/redo, an
+//                   error
 //   seek FRAME      go to 1-based frame FRAME (cmd::Seek)
 //   wait            until every pass in flight has finished (the whole-clip pass under the
 //                   current parameters, and the current frame on screen)
@@ -20,7 +23,7 @@
 namespace aw::ui {
 
 struct ScriptCommand {
-  enum class Kind { kSet, kSeek, kWait, kExport, kScreenshot, kQuit };
+  enum class Kind { kSet, kUndo, kRedo, kSeek, kWait, kExport, kScreenshot, kQuit };
   Kind kind = Kind::kWait;
   int line = 0;      // 1-based line in the file
   std::string key;   // kSet
@@ -30,8 +33,9 @@ struct ScriptCommand {
 };
 
 // Parses a script. Throws aw::Error(kUsage) "NAME:LINE: ..." for an unknown command, a missing
-// or extra argument, an unknown key, a value that does not parse or is out of range, or a
-// change that leaves the parameters (starting from `initial`) invalid.
+// or extra argument, an unknown key, a value that does not parse or is out of range, a
+// change that leaves the parameters (starting from `initial`) invalid, or an undo/redo with
+// nothing to undo/redo.
 std::vector<ScriptCommand> ParseScript(const std::string& text, const std::string& name,
                                        const Params& initial);
 
