@@ -2,9 +2,11 @@
 // ImGui input.
 #include <gtest/gtest.h>
 
+#include <imgui_internal.h>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/params/presets.hpp"
@@ -286,6 +288,75 @@ TEST_F(UiApp, CtrlZUndoesParameterChangesAndCtrlShiftZRedoesThem) {
   // Bounded: the oldest steps are dropped.
   for (int i = 0; i < 150; ++i) app_->Apply(cmd::SetParam{"detect.threshold", 20.0 + (i % 2)});
   EXPECT_EQ(app_->param_history().undo_depth(), aw::ui::ParamHistory::kMaxUndo);
+}
+
+// A synthetic clip whose whole-clip pass has a track warning at frames 5, 6 and 20 (0-based).
+class WarningProcessor : public aw::test::SyntheticProcessor {
+ public:
+  WarningProcessor() : SyntheticProcessor(40) {
+    auto h = std::make_shared<aw::ui::ClipHistory>();
+    h->frame_count = h->frames_done = 40;
+    h->frames.resize(40);
+    for (auto& f : h->frames) f.computed = true;
+    for (int k : {5, 6, 20}) h->frames[static_cast<size_t>(k)].warning = true;
+    history_ = h;
+  }
+  std::shared_ptr<const aw::ui::ClipHistory> History() const override { return history_; }
+
+ private:
+  std::shared_ptr<const aw::ui::ClipHistory> history_;
+};
+
+// N / Shift+N jump to the next / previous frame where a track warns; with none left the frame
+// stays and the status says so. The transport bar's go-to box seeks to a typed frame (1-based).
+TEST_F(UiApp, NJumpsToTheNextWarningAndTheGoToBoxSeeks) {
+  app_->OpenProcessor(std::make_unique<WarningProcessor>(), "warnings");
+  for (int i = 0; i < 200 && !app_->session()->History(); ++i) Settle();
+  ASSERT_TRUE(app_->session()->History()) << "the pass never reported";
+  aw::test::PressKey(app_.get(), Key::kN);
+  EXPECT_EQ(app_->state().current_frame, 5);
+  aw::test::PressKey(app_.get(), Key::kN);
+  EXPECT_EQ(app_->state().current_frame, 6);
+  aw::test::PressKey(app_.get(), Key::kN);
+  EXPECT_EQ(app_->state().current_frame, 20);
+  aw::test::PressKey(app_.get(), Key::kN);
+  EXPECT_EQ(app_->state().current_frame, 20);
+  EXPECT_NE(app_->state().status.find("no warning after frame 21"), std::string::npos)
+      << app_->state().status;
+  aw::test::PressKey(app_.get(), Key::kN, /*shift=*/true);
+  EXPECT_EQ(app_->state().current_frame, 6);
+  app_->Apply(aw::ui::cmd::Seek{30});
+  aw::test::PressKey(app_.get(), Key::kN, /*shift=*/true);
+  EXPECT_EQ(app_->state().current_frame, 20);
+
+  // The go-to box: the InputInt "##goto" in the Timeline window's transport row.
+  ImGuiWindow* timeline = ImGui::FindWindowByName("Timeline");
+  ASSERT_NE(timeline, nullptr);
+  const ImGuiID id = timeline->GetID("##goto");
+  app_->RunFrame(1.0 / 60);
+  // Find its rectangle: ImGui keeps the last item data per window only, so click along the row.
+  bool focused = false;
+  for (float x = 200; x < 480 && !focused; x += 6) {
+    aw::test::Click(app_.get(), ImVec2(x, timeline->Pos.y + 16));
+    focused = ImGui::GetActiveID() == id;
+    if (app_->state().playing) app_->Apply(aw::ui::cmd::TogglePlay{});
+    if (!focused && app_->state().current_frame != 20) app_->Apply(aw::ui::cmd::Seek{20});
+  }
+  ASSERT_TRUE(focused) << "no click reached the go-to box";
+  ImGuiIO& io = ImGui::GetIO();
+  io.KeyCtrl = true;
+  io.KeysDown['A'] = true;  // select all
+  app_->RunFrame(1.0 / 60);
+  io.KeysDown['A'] = false;
+  io.KeyCtrl = false;
+  io.AddInputCharactersUTF8("33");
+  app_->RunFrame(1.0 / 60);
+  EXPECT_EQ(app_->state().current_frame, 20);  // nothing before Enter
+  io.KeysDown[io.KeyMap[ImGuiKey_Enter]] = true;
+  app_->RunFrame(1.0 / 60);
+  io.KeysDown[io.KeyMap[ImGuiKey_Enter]] = false;
+  app_->RunFrame(1.0 / 60);
+  EXPECT_EQ(app_->state().current_frame, 32);
 }
 
 // Golden image: a fixed synthetic frame through the viewport, headless. Tolerance: mean

@@ -143,6 +143,18 @@ void App::Apply(const Command& c) {
                    state_.playing = false;
                    state_.current_frame = std::clamp(state_.current_frame + s.delta, 0, last);
                  },
+                 [&](const cmd::JumpWarning& j) {
+                   state_.playing = false;
+                   const int k = WarningFrame(state_.current_frame, j.direction >= 0 ? 1 : -1);
+                   if (k >= 0) {
+                     state_.current_frame = k;
+                     return;
+                   }
+                   state_.status = std::string("no warning ") +
+                                   (j.direction >= 0 ? "after" : "before") + " frame " +
+                                   std::to_string(state_.current_frame + 1);
+                   if (history_incomplete()) state_.status += " yet (tracking pass running)";
+                 },
                  [&](const cmd::TogglePlay&) {
                    state_.playing = !state_.playing;
                    state_.play_accumulator_frames = 0;
@@ -257,6 +269,28 @@ void App::Apply(const Command& c) {
              },
              c);
   RequestCurrent();
+}
+
+bool App::history_incomplete() const {
+  const std::shared_ptr<const ClipHistory> h = session_ ? session_->History() : nullptr;
+  return !h || h->params_version != params_version_ || h->frames_done < h->frame_count;
+}
+
+int App::WarningFrame(int from, int direction) const {
+  if (!session_) return -1;
+  const std::shared_ptr<const ClipHistory> h = session_->History();
+  const std::vector<FrameSummary> sum = session_->Summaries();
+  // The whole-clip pass under the current parameters where it has the frame, the worker's own
+  // result under them otherwise (the marks the timeline strip draws).
+  const bool h_current = h && h->params_version == params_version_;
+  const auto warns = [&](int k) {
+    const size_t i = static_cast<size_t>(k);
+    if (h_current && k < h->frames_done && i < h->frames.size()) return h->frames[i].warning;
+    return i < sum.size() && sum[i].computed && !sum[i].stale && sum[i].warning;
+  };
+  for (int k = from + direction; k >= 0 && k < state_.frame_count; k += direction)
+    if (warns(k)) return k;
+  return -1;
 }
 
 void App::AdvancePlayback(double dt_s) {

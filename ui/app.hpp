@@ -58,6 +58,9 @@ class App {
   const CommandQueue& last_commands() const { return last_commands_; }
   std::uint64_t params_version() const { return params_version_; }
   const ParamHistory& param_history() const { return undo_; }
+  // The nearest frame after (direction +1) or before (-1) 0-based `from` where a track warns,
+  // under the current parameters, as far as they are computed; -1 when none.
+  int WarningFrame(int from, int direction) const;
   RenderTarget* target() const { return target_; }
   // Ground truth of 0-based frame k: the gt.csv beside the clip, with gt_frames.csv's contrast
   // and textured share on synthetic clips (LoadClipTruth; null when none).
@@ -84,6 +87,7 @@ class App {
   void RequestCurrent();
   void ParamsChanged();
   void ExportViewport(const std::string& path);
+  bool history_incomplete() const;
 
   RenderTarget* target_;
   UiState state_;

@@ -18,6 +18,9 @@ struct Step {
   int delta;  // frames, negative = back; pauses playback
 };
 struct TogglePlay {};
+struct JumpWarning {
+  int direction;  // +1 the next, -1 the previous frame where a track warns; pauses playback
+};
 struct Shuttle {
   int direction;  // +1 (L) or -1 (J): starts or speeds up playback that way
 };
@@ -76,11 +79,11 @@ struct ExportTracks {
 }  // namespace cmd
 
 using Command =
-    std::variant<cmd::Seek, cmd::Step, cmd::TogglePlay, cmd::Shuttle, cmd::SpeedStep,
-                 cmd::ToggleHelp, cmd::CloseHelp, cmd::SetLayer, cmd::SetView, cmd::SetSideBySide,
-                 cmd::SetParam, cmd::Undo, cmd::Redo, cmd::ResetParams, cmd::LoadParams,
-                 cmd::SaveParams, cmd::RerunFrom, cmd::OpenFile, cmd::ExportPng, cmd::SelectTrack,
-                 cmd::SetColor, cmd::ExportTracks>;
+    std::variant<cmd::Seek, cmd::Step, cmd::TogglePlay, cmd::JumpWarning, cmd::Shuttle,
+                 cmd::SpeedStep, cmd::ToggleHelp, cmd::CloseHelp, cmd::SetLayer, cmd::SetView,
+                 cmd::SetSideBySide, cmd::SetParam, cmd::Undo, cmd::Redo, cmd::ResetParams,
+                 cmd::LoadParams, cmd::SaveParams, cmd::RerunFrom, cmd::OpenFile, cmd::ExportPng,
+                 cmd::SelectTrack, cmd::SetColor, cmd::ExportTracks>;
 
 using CommandQueue = std::vector<Command>;
 

@@ -21,6 +21,8 @@ const std::vector<KeyBinding>& KeyBindings() {
       {Key::kEnd, false, Action::kLastFrame, "End", "last frame", false},
       {Key::kJ, false, Action::kShuttleBack, "J", "shuttle backwards (again: faster)", false},
       {Key::kL, false, Action::kShuttleForward, "L", "shuttle forwards (again: faster)", false},
+      {Key::kN, false, Action::kNextWarning, "N", "next frame where a track warns", true},
+      {Key::kN, true, Action::kPrevWarning, "Shift+N", "previous frame where a track warns", true},
       {Key::kLeftBracket, false, Action::kSlower, "[", "playback speed / 2", false},
       {Key::kRightBracket, false, Action::kFaster, "]", "playback speed x 2", false},
       {Key::kC, false, Action::kToggleColor, "C", "colour frame / gray (what the pipeline sees)",
@@ -65,6 +67,10 @@ Command CommandFor(Action action, const UiState& state) {
       return cmd::CloseHelp{};
     case Action::kToggleColor:
       return cmd::SetColor{!state.color};
+    case Action::kNextWarning:
+      return cmd::JumpWarning{1};
+    case Action::kPrevWarning:
+      return cmd::JumpWarning{-1};
     case Action::kUndo:
       return cmd::Undo{};
     case Action::kRedo:

@@ -20,6 +20,7 @@ enum class Key : int {
   kJ = 74,
   kK = 75,
   kL = 76,
+  kN = 78,
   kY = 89,
   kZ = 90,
   kLeftBracket = 91,
@@ -49,6 +50,8 @@ enum class Action {
   kToggleColor,
   kUndo,
   kRedo,
+  kNextWarning,
+  kPrevWarning,
 };
 
 struct KeyBinding {

@@ -21,6 +21,20 @@ void DrawScrubber(const ViewInput& in, CommandQueue* cmds) {
   ImGui::SameLine();
   if (ImGui::Button(">|")) cmds->push_back(cmd::Seek{last});
   ImGui::SameLine();
+  if (ImGui::Button("<!")) cmds->push_back(cmd::JumpWarning{-1});
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("previous frame where a track warns (Shift+N)");
+  ImGui::SameLine();
+  if (ImGui::Button("!>")) cmds->push_back(cmd::JumpWarning{1});
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("next frame where a track warns (N)");
+  ImGui::SameLine();
+  // Go to a frame (1-based): typed, then Enter.
+  int go = s.current_frame + 1;
+  ImGui::SetNextItemWidth(64);
+  if (ImGui::InputInt("##goto", &go, 0, 0, ImGuiInputTextFlags_EnterReturnsTrue))
+    cmds->push_back(cmd::Seek{std::clamp(go, 1, std::max(1, s.frame_count)) - 1});
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("go to frame: type a frame number, then Enter");
+  ImGui::SameLine();
+  const float rate_x = ImGui::GetCursorPosX();
   char rate[48];
   if (s.playing)
     std::snprintf(rate, sizeof rate, "%s %gx", s.shuttle > 0 ? ">>" : "<<",
@@ -28,7 +42,7 @@ void DrawScrubber(const ViewInput& in, CommandQueue* cmds) {
   else
     std::snprintf(rate, sizeof rate, "speed %gx", s.speed);
   ImGui::TextUnformatted(rate);
-  ImGui::SameLine(190);
+  ImGui::SameLine(rate_x + 104);  // a fixed slot: the slider does not move
   int shown = s.current_frame + 1;
   ImGui::SetNextItemWidth(-1);
   if (ImGui::SliderInt("##frame", &shown, 1, std::max(1, s.frame_count), "frame %d",
