@@ -359,6 +359,33 @@ TEST_F(UiApp, NJumpsToTheNextWarningAndTheGoToBoxSeeks) {
   EXPECT_EQ(app_->state().current_frame, 32);
 }
 
+// Number keys 1..8 toggle the layers in Layer order (opacity kept), and the help lists them.
+TEST_F(UiApp, NumberKeysToggleTheLayers) {
+  const Key keys[] = {Key::k1, Key::k2, Key::k3, Key::k4, Key::k5, Key::k6, Key::k7, Key::k8};
+  static_assert(sizeof keys / sizeof keys[0] == aw::ui::kLayerCount);
+  app_->Apply(aw::ui::cmd::SetLayer{Layer::kTracks, true, 0.4f});
+  for (int i = 0; i < aw::ui::kLayerCount; ++i) {
+    SCOPED_TRACE(aw::ui::LayerName(static_cast<Layer>(i)));
+    const auto before = app_->state().layers;
+    aw::test::PressKey(app_.get(), keys[i]);
+    for (int j = 0; j < aw::ui::kLayerCount; ++j) {
+      const auto& now = app_->state().layers[static_cast<size_t>(j)];
+      const auto& was = before[static_cast<size_t>(j)];
+      EXPECT_EQ(now.visible, i == j ? !was.visible : was.visible) << "layer " << j;
+      EXPECT_FLOAT_EQ(now.opacity, was.opacity);
+    }
+    aw::test::PressKey(app_.get(), keys[i]);
+    EXPECT_EQ(app_->state().layers[static_cast<size_t>(i)].visible,
+              before[static_cast<size_t>(i)].visible);
+  }
+  // Hiding the detections layer by key changes what the viewport draws.
+  Settle();
+  const cv::Mat with_tracks = ViewportPixels();
+  aw::test::PressKey(app_.get(), Key::k6);  // detections (the synthetic clip's box)
+  Settle();
+  EXPECT_GT(aw::test::MeanAbsDiff(with_tracks, ViewportPixels()), 0.0);
+}
+
 // Golden image: a fixed synthetic frame through the viewport, headless. Tolerance: mean
 // absolute difference <= 0.5 grey levels per channel and < 0.2 % of pixels off by more than 24
 // (llvmpipe versions may differ in rasterisation of anti-aliased edges). Regenerate with

@@ -7,6 +7,14 @@
 
 namespace aw::ui {
 
+namespace {
+
+Action LayerAction(Layer layer) {
+  return static_cast<Action>(static_cast<int>(Action::kToggleLayer0) + static_cast<int>(layer));
+}
+
+}  // namespace
+
 const std::vector<KeyBinding>& KeyBindings() {
   static const std::vector<KeyBinding> table = {
       {Key::kSpace, false, Action::kPlayPause, "Space", "play / pause", false},
@@ -23,6 +31,14 @@ const std::vector<KeyBinding>& KeyBindings() {
       {Key::kL, false, Action::kShuttleForward, "L", "shuttle forwards (again: faster)", false},
       {Key::kN, false, Action::kNextWarning, "N", "next frame where a track warns", true},
       {Key::kN, true, Action::kPrevWarning, "Shift+N", "previous frame where a track warns", true},
+      {Key::k1, false, LayerAction(Layer::kDifference), "1", "layer: difference heat map", false},
+      {Key::k2, false, LayerAction(Layer::kMaskRaw), "2", "layer: mask before morphology", false},
+      {Key::k3, false, LayerAction(Layer::kMask), "3", "layer: mask after morphology", false},
+      {Key::k4, false, LayerAction(Layer::kFlow), "4", "layer: flow vectors", false},
+      {Key::k5, false, LayerAction(Layer::kFeatures), "5", "layer: features", false},
+      {Key::k6, false, LayerAction(Layer::kDetections), "6", "layer: detection boxes", false},
+      {Key::k7, false, LayerAction(Layer::kTracks), "7", "layer: tracks", false},
+      {Key::k8, false, LayerAction(Layer::kTruth), "8", "layer: ground truth", false},
       {Key::kLeftBracket, false, Action::kSlower, "[", "playback speed / 2", false},
       {Key::kRightBracket, false, Action::kFaster, "]", "playback speed x 2", false},
       {Key::kC, false, Action::kToggleColor, "C", "colour frame / gray (what the pipeline sees)",
@@ -38,6 +54,11 @@ const std::vector<KeyBinding>& KeyBindings() {
 }
 
 Command CommandFor(Action action, const UiState& state) {
+  const int layer = static_cast<int>(action) - static_cast<int>(Action::kToggleLayer0);
+  if (layer >= 0 && layer < kLayerCount) {
+    const LayerState& l = state.layers[static_cast<size_t>(layer)];
+    return cmd::SetLayer{static_cast<Layer>(layer), !l.visible, l.opacity};
+  }
   switch (action) {
     case Action::kPlayPause:
       return cmd::TogglePlay{};
@@ -71,6 +92,8 @@ Command CommandFor(Action action, const UiState& state) {
       return cmd::JumpWarning{1};
     case Action::kPrevWarning:
       return cmd::JumpWarning{-1};
+    case Action::kToggleLayer0:  // handled above with the other layers
+      break;
     case Action::kUndo:
       return cmd::Undo{};
     case Action::kRedo:

@@ -16,6 +16,14 @@ enum class Key : int {
   kComma = 44,
   kPeriod = 46,
   kSlash = 47,
+  k1 = 49,
+  k2 = 50,
+  k3 = 51,
+  k4 = 52,
+  k5 = 53,
+  k6 = 54,
+  k7 = 55,
+  k8 = 56,
   kC = 67,
   kJ = 74,
   kK = 75,
@@ -52,6 +60,8 @@ enum class Action {
   kRedo,
   kNextWarning,
   kPrevWarning,
+  // Show / hide one layer: kToggleLayer0 + static_cast<int>(Layer), all kLayerCount of them.
+  kToggleLayer0,
 };
 
 struct KeyBinding {
