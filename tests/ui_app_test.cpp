@@ -125,6 +125,27 @@ TEST_F(UiApp, PlaybackAdvancesWithTimeAndWaitsForTheWorker) {
   EXPECT_EQ(app_->state().current_frame, 5);
 }
 
+// The fps readout is the rate frames reach the screen while playing, not the rate asked for:
+// UI frames 20 ms apart show the 25 fps clip at 25 fps; 50 ms apart (drawing too slow, at most
+// one frame per UI frame) at 20 fps.
+TEST_F(UiApp, PlaybackFpsReadoutMeasuresFramesShownNotTheRateAskedFor) {
+  const auto play = [&](double dt_s, int ui_frames) {
+    for (int i = 0; i < ui_frames; ++i) {
+      ASSERT_TRUE(app_->WaitForCurrent(10));
+      app_->RunFrame(dt_s);
+    }
+  };
+  EXPECT_EQ(app_->playback_fps(), 0);
+  app_->Apply(aw::ui::cmd::TogglePlay{});
+  play(0.020, 20);
+  EXPECT_NEAR(app_->playback_fps(), 25, 0.5);
+  play(0.050, 22);
+  EXPECT_NEAR(app_->playback_fps(), 20, 0.5);
+  app_->Apply(aw::ui::cmd::TogglePlay{});
+  app_->RunFrame(0.001);
+  EXPECT_EQ(app_->playback_fps(), 0);
+}
+
 TEST_F(UiApp, KeysAreIgnoredWhileATextFieldHasFocus) {
   // The "open a video" path field at the top of the side panel (1280 wide: side x >= 908).
   aw::test::Click(app_.get(), ImVec2(1000, 15));

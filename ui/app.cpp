@@ -271,6 +271,17 @@ void App::Apply(const Command& c) {
   RequestCurrent();
 }
 
+double App::playback_fps() const {
+  if (!state_.playing || shown_times_s_.size() < 3) return 0;
+  // Frames shown in the window ending at the newest, as intervals over their span.
+  const double newest = shown_times_s_.back();
+  size_t first = shown_times_s_.size() - 1;
+  while (first > 0 && newest - shown_times_s_[first - 1] <= kFpsWindow_s) --first;
+  const double span = newest - shown_times_s_[first];
+  const size_t intervals = shown_times_s_.size() - 1 - first;
+  return intervals >= 2 && span > 0 ? static_cast<double>(intervals) / span : 0;
+}
+
 bool App::history_incomplete() const {
   const std::shared_ptr<const ClipHistory> h = session_ ? session_->History() : nullptr;
   return !h || h->params_version != params_version_ || h->frames_done < h->frame_count;
@@ -382,6 +393,16 @@ bool App::RunFrame(double dt_s) {
     last_shown_serial_ = shown_->serial;
     ++frames_displayed_;
   }
+  // Playback rate as shown: the UI time of each new frame index put on screen while playing.
+  ui_time_s_ += dt_s;
+  const int on_screen = shown_ && shown_->result ? shown_->result->frame_index : -1;
+  if (!state_.playing) {
+    shown_times_s_.clear();
+  } else if (on_screen != last_played_frame_ && on_screen >= 0) {
+    if (shown_times_s_.size() >= 256) shown_times_s_.erase(shown_times_s_.begin());
+    shown_times_s_.push_back(ui_time_s_);
+  }
+  last_played_frame_ = on_screen;
   last_commands_.swap(queue_);
   queue_.clear();
   for (const Command& c : last_commands_) Apply(c);
@@ -417,6 +438,7 @@ void App::Draw() {
     if (k >= 0 && k < static_cast<int>(truth_.size())) in.truth = &truth_[static_cast<size_t>(k)];
   }
   if (session_) in.error = session_->LastError();
+  in.playback_fps = playback_fps();
 
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(main_w, view_h));

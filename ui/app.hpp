@@ -80,6 +80,10 @@ class App {
   // Wall time of the last RunFrame's parts: building the ImGui frame (panels) and rendering it.
   double last_build_ms() const { return build_ms_; }
   double last_render_ms() const { return render_ms_; }
+  // Frames put on screen per second while playing, over the last kFpsWindow_s of UI time (the
+  // dt_s RunFrame is given: wall time in the window); 0 when paused or not yet measured.
+  static constexpr double kFpsWindow_s = 1.0;
+  double playback_fps() const;
 
  private:
   void Draw();
@@ -110,6 +114,9 @@ class App {
   double build_ms_ = 0, render_ms_ = 0;
   std::uint64_t requested_version_ = 0;
   std::string pending_export_;
+  double ui_time_s_ = 0;               // sum of RunFrame's dt_s
+  std::vector<double> shown_times_s_;  // playback frames' ui_time_s_, in order
+  int last_played_frame_ = -1;
   char open_path_[512] = "";
 };
 

@@ -42,7 +42,21 @@ void DrawScrubber(const ViewInput& in, CommandQueue* cmds) {
   else
     std::snprintf(rate, sizeof rate, "speed %gx", s.speed);
   ImGui::TextUnformatted(rate);
-  ImGui::SameLine(rate_x + 104);  // a fixed slot: the slider does not move
+  // What playback really shows against what the speed asks for ([ ] J L).
+  const double target_fps = s.fps * s.speed * std::abs(s.shuttle);
+  char fps[48];
+  if (s.playing && in.playback_fps > 0)
+    std::snprintf(fps, sizeof fps, "%.1f/%.0f fps", in.playback_fps, target_fps);
+  else
+    std::snprintf(fps, sizeof fps, "-/%.0f fps", target_fps);
+  ImGui::SameLine();
+  if (s.playing && in.playback_fps > 0 && in.playback_fps < 0.9 * target_fps)
+    ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1), "%s", fps);
+  else
+    ImGui::TextDisabled("%s", fps);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("frames shown per second while playing / the rate asked for ([ ] J L)");
+  ImGui::SameLine(rate_x + 190);  // a fixed slot: the slider does not move
   int shown = s.current_frame + 1;
   ImGui::SetNextItemWidth(-1);
   if (ImGui::SliderInt("##frame", &shown, 1, std::max(1, s.frame_count), "frame %d",

@@ -50,6 +50,7 @@ struct ViewInput {
   bool history_stale = false;                       // made with other parameters, or not finished
   const std::vector<TruthObject>* truth = nullptr;  // ground truth of the shown frame, or null
   std::string error;                                // last worker error, one line
+  double playback_fps = 0;  // frames put on screen per second of playback (0 = not measured)
 };
 
 // What the viewport measured while drawing (for the status bar and for tests).
