@@ -17,7 +17,7 @@ void DrawHelpOverlay(const ViewInput& /*in*/, CommandQueue* cmds, std::vector<st
                        ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoMove)) {
     if (ImGui::BeginTable("keys", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingFixedFit)) {
       ImGui::TableSetupColumn("key", ImGuiTableColumnFlags_WidthFixed, 110);
-      ImGui::TableSetupColumn("action", ImGuiTableColumnFlags_WidthFixed, 280);
+      ImGui::TableSetupColumn("action", ImGuiTableColumnFlags_WidthFixed, 340);
       for (const KeyBinding& b : KeyBindings()) {
         ImGui::TableNextRow();
         ImGui::TableNextColumn();
