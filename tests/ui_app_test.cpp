@@ -407,6 +407,40 @@ TEST_F(UiApp, NumberKeysToggleTheLayers) {
   EXPECT_GT(aw::test::MeanAbsDiff(with_tracks, ViewportPixels()), 0.0);
 }
 
+// The Parameters tab's search box: typed text keeps only the rows whose key contains it (any
+// case), with their stages opened; cleared, every row shows again (the stages the search opened
+// stay open).
+TEST_F(UiApp, ParameterSearchShowsOnlyTheMatchingRows) {
+  aw::test::Click(app_.get(), ImVec2(1015, 38));  // the "Parameters" tab (1280 wide)
+  app_->RunFrame(1.0 / 60);
+  const std::vector<std::string> before = app_->param_rows_drawn();
+  ASSERT_FALSE(before.empty()) << "the Parameters tab is not showing";
+  aw::test::Click(app_.get(), ImVec2(1000, 126));  // the search box, under Load/Save and presets
+  ASSERT_TRUE(ImGui::GetIO().WantTextInput) << "the click did not focus the search box";
+  ImGui::GetIO().AddInputCharactersUTF8("TTC");
+  app_->RunFrame(1.0 / 60);
+  app_->RunFrame(1.0 / 60);
+  const std::vector<std::string> found = app_->param_rows_drawn();
+  ASSERT_FALSE(found.empty());
+  int all_ttc = 0;
+  for (const aw::ParamInfo& p : aw::ParamTable())
+    all_ttc += p.key.find("ttc") != std::string::npos ? 1 : 0;
+  EXPECT_EQ(static_cast<int>(found.size()), all_ttc);  // every stage opened, every match shown
+  for (const std::string& k : found) EXPECT_NE(k.find("ttc"), std::string::npos) << k;
+  EXPECT_LT(found.size(), aw::ParamTable().size());
+  ImGuiIO& io = ImGui::GetIO();
+  for (int i = 0; i < 3; ++i) {
+    io.KeysDown[io.KeyMap[ImGuiKey_Backspace]] = true;
+    app_->RunFrame(1.0 / 60);
+    io.KeysDown[io.KeyMap[ImGuiKey_Backspace]] = false;
+    app_->RunFrame(1.0 / 60);
+  }
+  const std::vector<std::string> after = app_->param_rows_drawn();
+  for (const std::string& k : before)
+    EXPECT_NE(std::find(after.begin(), after.end(), k), after.end()) << k;
+  EXPECT_GT(after.size(), found.size());
+}
+
 // Golden image: a fixed synthetic frame through the viewport, headless. Tolerance: mean
 // absolute difference <= 0.5 grey levels per channel and < 0.2 % of pixels off by more than 24
 // (llvmpipe versions may differ in rasterisation of anti-aliased edges). Regenerate with

@@ -478,6 +478,7 @@ void App::Draw() {
         if (ImGui::Selectable(f.c_str())) queue_.push_back(cmd::OpenFile{f});
       ImGui::EndCombo();
     }
+    params_mem_.rows_drawn.clear();
     if (ImGui::BeginTabBar("tabs")) {
       if (ImGui::BeginTabItem("Layers")) {
         DrawLayersPanel(in, &queue_);

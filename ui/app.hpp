@@ -58,6 +58,8 @@ class App {
   const CommandQueue& last_commands() const { return last_commands_; }
   std::uint64_t params_version() const { return params_version_; }
   const ParamHistory& param_history() const { return undo_; }
+  // Keys of the parameter rows the Parameters tab drew last (empty while another tab shows).
+  const std::vector<std::string>& param_rows_drawn() const { return params_mem_.rows_drawn; }
   // The nearest frame after (direction +1) or before (-1) 0-based `from` where a track warns,
   // under the current parameters, as far as they are computed; -1 when none.
   int WarningFrame(int from, int direction) const;

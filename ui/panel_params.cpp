@@ -1,5 +1,7 @@
 // Parameters: every field of every stage from the descriptor tables, grouped by stage, with
 // range, help tooltip, reset per field and per stage, and a mark on fields changed from default.
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -66,6 +68,17 @@ void ParamWidget(const ParamInfo& p, double value, CommandQueue* cmds) {
   }
 }
 
+// Whether `key` contains `needle`, ignoring case ("" matches everything).
+bool KeyMatches(const std::string& key, const char* needle) {
+  const std::string n(needle);
+  if (n.empty()) return true;
+  const auto lower = [](char c) {
+    return static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  };
+  return std::search(key.begin(), key.end(), n.begin(), n.end(),
+                     [&](char a, char b) { return lower(a) == lower(b); }) != key.end();
+}
+
 }  // namespace
 
 void DrawParamsPanel(const ViewInput& in, ParamsPanelMemory* mem, CommandQueue* cmds) {
@@ -106,15 +119,32 @@ void DrawParamsPanel(const ViewInput& in, ParamsPanelMemory* mem, CommandQueue* 
   else
     ImGui::TextDisabled("all at defaults");
 
+  // Search over the keys ("stage.field"): only matching rows, their stages opened.
+  ImGui::SetNextItemWidth(-1);
+  ImGui::InputTextWithHint("##psearch", "search parameters (e.g. ttc, area, detect.)", mem->search,
+                           sizeof mem->search);
+  const bool searching = mem->search[0] != '\0';
+  int matches = 0;
+  for (const ParamInfo& p : ParamTable()) matches += KeyMatches(p.key, mem->search) ? 1 : 0;
+  if (searching) ImGui::TextDisabled("%d of %zu parameters match", matches, ParamTable().size());
+  mem->rows_drawn.clear();
+
   ImGui::BeginChild("params", ImVec2(0, 0), false);
   for (const std::string& stage : ParamStages()) {
-    int changed = 0;
-    for (const ParamInfo& p : ParamTable())
-      if (p.stage == stage && ParamDiffers(p, s.params, defaults)) ++changed;
+    int changed = 0, stage_matches = 0;
+    for (const ParamInfo& p : ParamTable()) {
+      if (p.stage != stage) continue;
+      if (ParamDiffers(p, s.params, defaults)) ++changed;
+      if (KeyMatches(p.key, mem->search)) ++stage_matches;
+    }
+    if (stage_matches == 0) continue;
     char header[96];
     std::snprintf(header, sizeof header, "%s%s###%s", stage.c_str(), changed ? "  *" : "",
                   stage.c_str());
-    ImGui::SetNextItemOpen(stage == "detect", ImGuiCond_Once);
+    if (searching)
+      ImGui::SetNextItemOpen(true);
+    else
+      ImGui::SetNextItemOpen(stage == "detect", ImGuiCond_Once);
     if (!ImGui::CollapsingHeader(header)) continue;
     ImGui::PushID(stage.c_str());
     if (changed > 0) {
@@ -125,7 +155,8 @@ void DrawParamsPanel(const ViewInput& in, ParamsPanelMemory* mem, CommandQueue* 
       ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch, 1.0f);
       ImGui::TableSetupColumn("reset", ImGuiTableColumnFlags_WidthFixed, 18.0f);
       for (const ParamInfo& p : ParamTable()) {
-        if (p.stage != stage) continue;
+        if (p.stage != stage || !KeyMatches(p.key, mem->search)) continue;
+        mem->rows_drawn.push_back(p.key);
         const double v = p.get(s.params);
         const bool differs = ParamDiffers(p, s.params, defaults);
         ImGui::TableNextRow();

@@ -74,7 +74,8 @@ void DrawScrubber(const ViewInput& in, CommandQueue* cmds);
 // Text fields of the parameters panel that persist between frames.
 struct ParamsPanelMemory {
   char path[512] = "params.json";
-  std::string filter;
+  char search[64] = "";  // the search box: rows whose key contains it (any case); "" = all
+  std::vector<std::string> rows_drawn;  // keys of the rows the last draw showed (for tests)
   // The bundled presets (name, path), read on first draw.
   std::vector<std::pair<std::string, std::string>> presets;
   bool presets_listed = false;
