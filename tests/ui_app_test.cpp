@@ -2,9 +2,11 @@
 // ImGui input.
 #include <gtest/gtest.h>
 
+#include <imgui_internal.h>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/params/presets.hpp"
@@ -123,6 +125,27 @@ TEST_F(UiApp, PlaybackAdvancesWithTimeAndWaitsForTheWorker) {
   EXPECT_EQ(app_->state().current_frame, 5);
 }
 
+// The fps readout is the rate frames reach the screen while playing, not the rate asked for:
+// UI frames 20 ms apart show the 25 fps clip at 25 fps; 50 ms apart (drawing too slow, at most
+// one frame per UI frame) at 20 fps.
+TEST_F(UiApp, PlaybackFpsReadoutMeasuresFramesShownNotTheRateAskedFor) {
+  const auto play = [&](double dt_s, int ui_frames) {
+    for (int i = 0; i < ui_frames; ++i) {
+      ASSERT_TRUE(app_->WaitForCurrent(10));
+      app_->RunFrame(dt_s);
+    }
+  };
+  EXPECT_EQ(app_->playback_fps(), 0);
+  app_->Apply(aw::ui::cmd::TogglePlay{});
+  play(0.020, 20);
+  EXPECT_NEAR(app_->playback_fps(), 25, 0.5);
+  play(0.050, 22);
+  EXPECT_NEAR(app_->playback_fps(), 20, 0.5);
+  app_->Apply(aw::ui::cmd::TogglePlay{});
+  app_->RunFrame(0.001);
+  EXPECT_EQ(app_->playback_fps(), 0);
+}
+
 TEST_F(UiApp, KeysAreIgnoredWhileATextFieldHasFocus) {
   // The "open a video" path field at the top of the side panel (1280 wide: side x >= 908).
   aw::test::Click(app_.get(), ImVec2(1000, 15));
@@ -236,6 +259,186 @@ TEST_F(UiApp, ABundledPresetLoadsOverTheDefaultsAndResetAllUndoesIt) {
   app_->Apply(aw::ui::cmd::ResetParams{"", ""});
   EXPECT_TRUE(app_->state().params.detect.erode_reconstruct);
   EXPECT_EQ(app_->state().params.track.rebirth_frames, aw::Params{}.track.rebirth_frames);
+}
+
+// Undo/redo of parameter changes: every change (slider, reset, preset) is one step, one slider
+// drag is one step, Ctrl+Z / Ctrl+Shift+Z / Ctrl+Y walk the steps, and the history is bounded.
+TEST_F(UiApp, CtrlZUndoesParameterChangesAndCtrlShiftZRedoesThem) {
+  namespace cmd = aw::ui::cmd;
+  const double k0 = app_->state().params.detect.adaptive_k;
+  app_->Apply(cmd::SetParam{"detect.adaptive_k", 9});
+  app_->Apply(cmd::SetParam{"detect.threshold", 40});
+  // A drag of detect.adaptive_k over three frames: one step.
+  app_->Apply(cmd::SetParam{"detect.adaptive_k", 10});
+  app_->Apply(cmd::SetParam{"detect.adaptive_k", 11, /*continues=*/true});
+  app_->Apply(cmd::SetParam{"detect.adaptive_k", 12, /*continues=*/true});
+  EXPECT_EQ(app_->param_history().undo_depth(), 3u);
+  const auto v = app_->params_version();
+  ImGuiIO& io = ImGui::GetIO();
+  io.KeyCtrl = true;
+  aw::test::PressKey(app_.get(), Key::kZ);
+  io.KeyCtrl = true;
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.adaptive_k, 9);  // the whole drag undone
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, 40);
+  EXPECT_GT(app_->params_version(), v);  // the worker reruns with the restored set
+  aw::test::PressKey(app_.get(), Key::kZ);
+  io.KeyCtrl = true;
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, aw::Params{}.detect.threshold);
+  aw::test::PressKey(app_.get(), Key::kZ);
+  io.KeyCtrl = true;
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.adaptive_k, k0);
+  aw::test::PressKey(app_.get(), Key::kZ);  // nothing left: no change
+  io.KeyCtrl = true;
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.adaptive_k, k0);
+  EXPECT_EQ(app_->state().status, "nothing to undo");
+  aw::test::PressKey(app_.get(), Key::kZ, /*shift=*/true);
+  io.KeyCtrl = true;
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.adaptive_k, 9);
+  aw::test::PressKey(app_.get(), Key::kY);
+  io.KeyCtrl = false;
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, 40);
+  // Z without Ctrl is not undo.
+  aw::test::PressKey(app_.get(), Key::kZ);
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, 40);
+  // A new change clears what could be redone; a reset is a step of its own.
+  app_->Apply(cmd::ResetParams{"", ""});
+  EXPECT_EQ(app_->param_history().redo_depth(), 0u);
+  app_->Apply(cmd::Undo{});
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.threshold, 40);
+  EXPECT_DOUBLE_EQ(app_->state().params.detect.adaptive_k, 9);
+  // Bounded: the oldest steps are dropped.
+  for (int i = 0; i < 150; ++i) app_->Apply(cmd::SetParam{"detect.threshold", 20.0 + (i % 2)});
+  EXPECT_EQ(app_->param_history().undo_depth(), aw::ui::ParamHistory::kMaxUndo);
+}
+
+// A synthetic clip whose whole-clip pass has a track warning at frames 5, 6 and 20 (0-based).
+class WarningProcessor : public aw::test::SyntheticProcessor {
+ public:
+  WarningProcessor() : SyntheticProcessor(40) {
+    auto h = std::make_shared<aw::ui::ClipHistory>();
+    h->frame_count = h->frames_done = 40;
+    h->frames.resize(40);
+    for (auto& f : h->frames) f.computed = true;
+    for (int k : {5, 6, 20}) h->frames[static_cast<size_t>(k)].warning = true;
+    history_ = h;
+  }
+  std::shared_ptr<const aw::ui::ClipHistory> History() const override { return history_; }
+
+ private:
+  std::shared_ptr<const aw::ui::ClipHistory> history_;
+};
+
+// N / Shift+N jump to the next / previous frame where a track warns; with none left the frame
+// stays and the status says so. The transport bar's go-to box seeks to a typed frame (1-based).
+TEST_F(UiApp, NJumpsToTheNextWarningAndTheGoToBoxSeeks) {
+  app_->OpenProcessor(std::make_unique<WarningProcessor>(), "warnings");
+  for (int i = 0; i < 200 && !app_->session()->History(); ++i) Settle();
+  ASSERT_TRUE(app_->session()->History()) << "the pass never reported";
+  aw::test::PressKey(app_.get(), Key::kN);
+  EXPECT_EQ(app_->state().current_frame, 5);
+  aw::test::PressKey(app_.get(), Key::kN);
+  EXPECT_EQ(app_->state().current_frame, 6);
+  aw::test::PressKey(app_.get(), Key::kN);
+  EXPECT_EQ(app_->state().current_frame, 20);
+  aw::test::PressKey(app_.get(), Key::kN);
+  EXPECT_EQ(app_->state().current_frame, 20);
+  EXPECT_NE(app_->state().status.find("no warning after frame 21"), std::string::npos)
+      << app_->state().status;
+  aw::test::PressKey(app_.get(), Key::kN, /*shift=*/true);
+  EXPECT_EQ(app_->state().current_frame, 6);
+  app_->Apply(aw::ui::cmd::Seek{30});
+  aw::test::PressKey(app_.get(), Key::kN, /*shift=*/true);
+  EXPECT_EQ(app_->state().current_frame, 20);
+
+  // The go-to box: the InputInt "##goto" in the Timeline window's transport row.
+  ImGuiWindow* timeline = ImGui::FindWindowByName("Timeline");
+  ASSERT_NE(timeline, nullptr);
+  const ImGuiID id = timeline->GetID("##goto");
+  app_->RunFrame(1.0 / 60);
+  // Find its rectangle: ImGui keeps the last item data per window only, so click along the row.
+  bool focused = false;
+  for (float x = 200; x < 480 && !focused; x += 6) {
+    aw::test::Click(app_.get(), ImVec2(x, timeline->Pos.y + 16));
+    focused = ImGui::GetActiveID() == id;
+    if (app_->state().playing) app_->Apply(aw::ui::cmd::TogglePlay{});
+    if (!focused && app_->state().current_frame != 20) app_->Apply(aw::ui::cmd::Seek{20});
+  }
+  ASSERT_TRUE(focused) << "no click reached the go-to box";
+  ImGuiIO& io = ImGui::GetIO();
+  io.KeyCtrl = true;
+  io.KeysDown['A'] = true;  // select all
+  app_->RunFrame(1.0 / 60);
+  io.KeysDown['A'] = false;
+  io.KeyCtrl = false;
+  io.AddInputCharactersUTF8("33");
+  app_->RunFrame(1.0 / 60);
+  EXPECT_EQ(app_->state().current_frame, 20);  // nothing before Enter
+  io.KeysDown[io.KeyMap[ImGuiKey_Enter]] = true;
+  app_->RunFrame(1.0 / 60);
+  io.KeysDown[io.KeyMap[ImGuiKey_Enter]] = false;
+  app_->RunFrame(1.0 / 60);
+  EXPECT_EQ(app_->state().current_frame, 32);
+}
+
+// Number keys 1..8 toggle the layers in Layer order (opacity kept), and the help lists them.
+TEST_F(UiApp, NumberKeysToggleTheLayers) {
+  const Key keys[] = {Key::k1, Key::k2, Key::k3, Key::k4, Key::k5, Key::k6, Key::k7, Key::k8};
+  static_assert(sizeof keys / sizeof keys[0] == aw::ui::kLayerCount);
+  app_->Apply(aw::ui::cmd::SetLayer{Layer::kTracks, true, 0.4f});
+  for (int i = 0; i < aw::ui::kLayerCount; ++i) {
+    SCOPED_TRACE(aw::ui::LayerName(static_cast<Layer>(i)));
+    const auto before = app_->state().layers;
+    aw::test::PressKey(app_.get(), keys[i]);
+    for (int j = 0; j < aw::ui::kLayerCount; ++j) {
+      const auto& now = app_->state().layers[static_cast<size_t>(j)];
+      const auto& was = before[static_cast<size_t>(j)];
+      EXPECT_EQ(now.visible, i == j ? !was.visible : was.visible) << "layer " << j;
+      EXPECT_FLOAT_EQ(now.opacity, was.opacity);
+    }
+    aw::test::PressKey(app_.get(), keys[i]);
+    EXPECT_EQ(app_->state().layers[static_cast<size_t>(i)].visible,
+              before[static_cast<size_t>(i)].visible);
+  }
+  // Hiding the detections layer by key changes what the viewport draws.
+  Settle();
+  const cv::Mat with_tracks = ViewportPixels();
+  aw::test::PressKey(app_.get(), Key::k6);  // detections (the synthetic clip's box)
+  Settle();
+  EXPECT_GT(aw::test::MeanAbsDiff(with_tracks, ViewportPixels()), 0.0);
+}
+
+// The Parameters tab's search box: typed text keeps only the rows whose key contains it (any
+// case), with their stages opened; cleared, every row shows again (the stages the search opened
+// stay open).
+TEST_F(UiApp, ParameterSearchShowsOnlyTheMatchingRows) {
+  aw::test::Click(app_.get(), ImVec2(1015, 38));  // the "Parameters" tab (1280 wide)
+  app_->RunFrame(1.0 / 60);
+  const std::vector<std::string> before = app_->param_rows_drawn();
+  ASSERT_FALSE(before.empty()) << "the Parameters tab is not showing";
+  aw::test::Click(app_.get(), ImVec2(1000, 126));  // the search box, under Load/Save and presets
+  ASSERT_TRUE(ImGui::GetIO().WantTextInput) << "the click did not focus the search box";
+  ImGui::GetIO().AddInputCharactersUTF8("TTC");
+  app_->RunFrame(1.0 / 60);
+  app_->RunFrame(1.0 / 60);
+  const std::vector<std::string> found = app_->param_rows_drawn();
+  ASSERT_FALSE(found.empty());
+  int all_ttc = 0;
+  for (const aw::ParamInfo& p : aw::ParamTable())
+    all_ttc += p.key.find("ttc") != std::string::npos ? 1 : 0;
+  EXPECT_EQ(static_cast<int>(found.size()), all_ttc);  // every stage opened, every match shown
+  for (const std::string& k : found) EXPECT_NE(k.find("ttc"), std::string::npos) << k;
+  EXPECT_LT(found.size(), aw::ParamTable().size());
+  ImGuiIO& io = ImGui::GetIO();
+  for (int i = 0; i < 3; ++i) {
+    io.KeysDown[io.KeyMap[ImGuiKey_Backspace]] = true;
+    app_->RunFrame(1.0 / 60);
+    io.KeysDown[io.KeyMap[ImGuiKey_Backspace]] = false;
+    app_->RunFrame(1.0 / 60);
+  }
+  const std::vector<std::string> after = app_->param_rows_drawn();
+  for (const std::string& k : before)
+    EXPECT_NE(std::find(after.begin(), after.end(), k), after.end()) << k;
+  EXPECT_GT(after.size(), found.size());
 }
 
 // Golden image: a fixed synthetic frame through the viewport, headless. Tolerance: mean

@@ -20,6 +20,13 @@ constexpr ImGuiWindowFlags kPanelFlags = ImGuiWindowFlags_NoMove | ImGuiWindowFl
                                          ImGuiWindowFlags_NoSavedSettings |
                                          ImGuiWindowFlags_NoBringToFrontOnFocus;
 
+// Every field in the descriptor table equal.
+bool ParamsEqual(const Params& a, const Params& b) {
+  for (const ParamInfo& p : ParamTable())
+    if (p.get(a) != p.get(b)) return false;
+  return true;
+}
+
 template <class... F>
 struct Overloaded : F... {
   using F::operator()...;
@@ -136,6 +143,18 @@ void App::Apply(const Command& c) {
                    state_.playing = false;
                    state_.current_frame = std::clamp(state_.current_frame + s.delta, 0, last);
                  },
+                 [&](const cmd::JumpWarning& j) {
+                   state_.playing = false;
+                   const int k = WarningFrame(state_.current_frame, j.direction >= 0 ? 1 : -1);
+                   if (k >= 0) {
+                     state_.current_frame = k;
+                     return;
+                   }
+                   state_.status = std::string("no warning ") +
+                                   (j.direction >= 0 ? "after" : "before") + " frame " +
+                                   std::to_string(state_.current_frame + 1);
+                   if (history_incomplete()) state_.status += " yet (tracking pass running)";
+                 },
                  [&](const cmd::TogglePlay&) {
                    state_.playing = !state_.playing;
                    state_.play_accumulator_frames = 0;
@@ -184,7 +203,28 @@ void App::Apply(const Command& c) {
                      return;
                    }
                    if (info->get(next) == info->get(state_.params)) return;
+                   undo_.Record(state_.params, s.key, s.continues);
                    state_.params = next;
+                   ParamsChanged();
+                 },
+                 [&](const cmd::Undo&) {
+                   Params prev;
+                   if (!undo_.Undo(state_.params, &prev)) {
+                     state_.status = "nothing to undo";
+                     return;
+                   }
+                   state_.params = prev;
+                   state_.status = "undid a parameter change";
+                   ParamsChanged();
+                 },
+                 [&](const cmd::Redo&) {
+                   Params next;
+                   if (!undo_.Redo(state_.params, &next)) {
+                     state_.status = "nothing to redo";
+                     return;
+                   }
+                   state_.params = next;
+                   state_.status = "redid a parameter change";
                    ParamsChanged();
                  },
                  [&](const cmd::ResetParams& s) {
@@ -194,13 +234,16 @@ void App::Apply(const Command& c) {
                      if (!s.key.empty() ? p.key == s.key : (s.stage.empty() || p.stage == s.stage))
                        p.set(next, p.get(defaults));
                    }
-                   if (!next.Check().empty()) return;
+                   if (!next.Check().empty() || ParamsEqual(next, state_.params)) return;
+                   undo_.Record(state_.params);
                    state_.params = next;
                    ParamsChanged();
                  },
                  [&](const cmd::LoadParams& s) {
                    try {
-                     state_.params = LoadParamsFile(s.path);
+                     Params loaded = LoadParamsFile(s.path);
+                     undo_.Record(state_.params);
+                     state_.params = loaded;
                      state_.params_path = s.path;
                      state_.status = "loaded parameters from " + s.path;
                      ParamsChanged();
@@ -226,6 +269,39 @@ void App::Apply(const Command& c) {
              },
              c);
   RequestCurrent();
+}
+
+double App::playback_fps() const {
+  if (!state_.playing || shown_times_s_.size() < 3) return 0;
+  // Frames shown in the window ending at the newest, as intervals over their span.
+  const double newest = shown_times_s_.back();
+  size_t first = shown_times_s_.size() - 1;
+  while (first > 0 && newest - shown_times_s_[first - 1] <= kFpsWindow_s) --first;
+  const double span = newest - shown_times_s_[first];
+  const size_t intervals = shown_times_s_.size() - 1 - first;
+  return intervals >= 2 && span > 0 ? static_cast<double>(intervals) / span : 0;
+}
+
+bool App::history_incomplete() const {
+  const std::shared_ptr<const ClipHistory> h = session_ ? session_->History() : nullptr;
+  return !h || h->params_version != params_version_ || h->frames_done < h->frame_count;
+}
+
+int App::WarningFrame(int from, int direction) const {
+  if (!session_) return -1;
+  const std::shared_ptr<const ClipHistory> h = session_->History();
+  const std::vector<FrameSummary> sum = session_->Summaries();
+  // The whole-clip pass under the current parameters where it has the frame, the worker's own
+  // result under them otherwise (the marks the timeline strip draws).
+  const bool h_current = h && h->params_version == params_version_;
+  const auto warns = [&](int k) {
+    const size_t i = static_cast<size_t>(k);
+    if (h_current && k < h->frames_done && i < h->frames.size()) return h->frames[i].warning;
+    return i < sum.size() && sum[i].computed && !sum[i].stale && sum[i].warning;
+  };
+  for (int k = from + direction; k >= 0 && k < state_.frame_count; k += direction)
+    if (warns(k)) return k;
+  return -1;
 }
 
 void App::AdvancePlayback(double dt_s) {
@@ -317,6 +393,16 @@ bool App::RunFrame(double dt_s) {
     last_shown_serial_ = shown_->serial;
     ++frames_displayed_;
   }
+  // Playback rate as shown: the UI time of each new frame index put on screen while playing.
+  ui_time_s_ += dt_s;
+  const int on_screen = shown_ && shown_->result ? shown_->result->frame_index : -1;
+  if (!state_.playing) {
+    shown_times_s_.clear();
+  } else if (on_screen != last_played_frame_ && on_screen >= 0) {
+    if (shown_times_s_.size() >= 256) shown_times_s_.erase(shown_times_s_.begin());
+    shown_times_s_.push_back(ui_time_s_);
+  }
+  last_played_frame_ = on_screen;
   last_commands_.swap(queue_);
   queue_.clear();
   for (const Command& c : last_commands_) Apply(c);
@@ -352,6 +438,7 @@ void App::Draw() {
     if (k >= 0 && k < static_cast<int>(truth_.size())) in.truth = &truth_[static_cast<size_t>(k)];
   }
   if (session_) in.error = session_->LastError();
+  in.playback_fps = playback_fps();
 
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(main_w, view_h));
@@ -391,6 +478,7 @@ void App::Draw() {
         if (ImGui::Selectable(f.c_str())) queue_.push_back(cmd::OpenFile{f});
       ImGui::EndCombo();
     }
+    params_mem_.rows_drawn.clear();
     if (ImGui::BeginTabBar("tabs")) {
       if (ImGui::BeginTabItem("Layers")) {
         DrawLayersPanel(in, &queue_);

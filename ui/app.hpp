@@ -10,6 +10,7 @@
 
 #include "ui/commands.hpp"
 #include "ui/panels.hpp"
+#include "ui/param_history.hpp"
 #include "ui/render_target.hpp"
 #include "ui/session.hpp"
 #include "ui/ui_state.hpp"
@@ -56,6 +57,12 @@ class App {
   // Commands applied in the last RunFrame (for tests).
   const CommandQueue& last_commands() const { return last_commands_; }
   std::uint64_t params_version() const { return params_version_; }
+  const ParamHistory& param_history() const { return undo_; }
+  // Keys of the parameter rows the Parameters tab drew last (empty while another tab shows).
+  const std::vector<std::string>& param_rows_drawn() const { return params_mem_.rows_drawn; }
+  // The nearest frame after (direction +1) or before (-1) 0-based `from` where a track warns,
+  // under the current parameters, as far as they are computed; -1 when none.
+  int WarningFrame(int from, int direction) const;
   RenderTarget* target() const { return target_; }
   // Ground truth of 0-based frame k: the gt.csv beside the clip, with gt_frames.csv's contrast
   // and textured share on synthetic clips (LoadClipTruth; null when none).
@@ -75,6 +82,10 @@ class App {
   // Wall time of the last RunFrame's parts: building the ImGui frame (panels) and rendering it.
   double last_build_ms() const { return build_ms_; }
   double last_render_ms() const { return render_ms_; }
+  // Frames put on screen per second while playing, over the last kFpsWindow_s of UI time (the
+  // dt_s RunFrame is given: wall time in the window); 0 when paused or not yet measured.
+  static constexpr double kFpsWindow_s = 1.0;
+  double playback_fps() const;
 
  private:
   void Draw();
@@ -82,12 +93,14 @@ class App {
   void RequestCurrent();
   void ParamsChanged();
   void ExportViewport(const std::string& path);
+  bool history_incomplete() const;
 
   RenderTarget* target_;
   UiState state_;
   std::unique_ptr<Session> session_;
   TextureCache textures_;
   ParamsPanelMemory params_mem_;
+  ParamHistory undo_;  // parameter sets before each change (Ctrl+Z / Ctrl+Shift+Z)
   std::vector<std::vector<TruthObject>> truth_;  // per 0-based frame
   ShownFramePtr shown_;
   std::uint64_t last_shown_serial_ = 0;
@@ -103,6 +116,9 @@ class App {
   double build_ms_ = 0, render_ms_ = 0;
   std::uint64_t requested_version_ = 0;
   std::string pending_export_;
+  double ui_time_s_ = 0;               // sum of RunFrame's dt_s
+  std::vector<double> shown_times_s_;  // playback frames' ui_time_s_, in order
+  int last_played_frame_ = -1;
   char open_path_[512] = "";
 };
 

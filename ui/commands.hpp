@@ -18,6 +18,9 @@ struct Step {
   int delta;  // frames, negative = back; pauses playback
 };
 struct TogglePlay {};
+struct JumpWarning {
+  int direction;  // +1 the next, -1 the previous frame where a track warns; pauses playback
+};
 struct Shuttle {
   int direction;  // +1 (L) or -1 (J): starts or speeds up playback that way
 };
@@ -41,7 +44,10 @@ struct SetSideBySide {
 struct SetParam {
   std::string key;  // "detect.threshold"
   double value;
+  bool continues = false;  // the same slider drag as the previous SetParam (one undo step)
 };
+struct Undo {};  // back to the parameter set before the last change
+struct Redo {};  // forward to the set undone last
 struct ResetParams {
   std::string stage;  // "" = all stages
   std::string key;    // one field ("detect.threshold"); overrides stage when set
@@ -73,10 +79,11 @@ struct ExportTracks {
 }  // namespace cmd
 
 using Command =
-    std::variant<cmd::Seek, cmd::Step, cmd::TogglePlay, cmd::Shuttle, cmd::SpeedStep,
-                 cmd::ToggleHelp, cmd::CloseHelp, cmd::SetLayer, cmd::SetView, cmd::SetSideBySide,
-                 cmd::SetParam, cmd::ResetParams, cmd::LoadParams, cmd::SaveParams, cmd::RerunFrom,
-                 cmd::OpenFile, cmd::ExportPng, cmd::SelectTrack, cmd::SetColor, cmd::ExportTracks>;
+    std::variant<cmd::Seek, cmd::Step, cmd::TogglePlay, cmd::JumpWarning, cmd::Shuttle,
+                 cmd::SpeedStep, cmd::ToggleHelp, cmd::CloseHelp, cmd::SetLayer, cmd::SetView,
+                 cmd::SetSideBySide, cmd::SetParam, cmd::Undo, cmd::Redo, cmd::ResetParams,
+                 cmd::LoadParams, cmd::SaveParams, cmd::RerunFrom, cmd::OpenFile, cmd::ExportPng,
+                 cmd::SelectTrack, cmd::SetColor, cmd::ExportTracks>;
 
 using CommandQueue = std::vector<Command>;
 

@@ -3,9 +3,17 @@
 #include <imgui.h>
 
 #include <map>
-#include <utility>
+#include <tuple>
 
 namespace aw::ui {
+
+namespace {
+
+Action LayerAction(Layer layer) {
+  return static_cast<Action>(static_cast<int>(Action::kToggleLayer0) + static_cast<int>(layer));
+}
+
+}  // namespace
 
 const std::vector<KeyBinding>& KeyBindings() {
   static const std::vector<KeyBinding> table = {
@@ -21,6 +29,16 @@ const std::vector<KeyBinding>& KeyBindings() {
       {Key::kEnd, false, Action::kLastFrame, "End", "last frame", false},
       {Key::kJ, false, Action::kShuttleBack, "J", "shuttle backwards (again: faster)", false},
       {Key::kL, false, Action::kShuttleForward, "L", "shuttle forwards (again: faster)", false},
+      {Key::kN, false, Action::kNextWarning, "N", "next frame where a track warns", true},
+      {Key::kN, true, Action::kPrevWarning, "Shift+N", "previous frame where a track warns", true},
+      {Key::k1, false, LayerAction(Layer::kDifference), "1", "layer: difference heat map", false},
+      {Key::k2, false, LayerAction(Layer::kMaskRaw), "2", "layer: mask before morphology", false},
+      {Key::k3, false, LayerAction(Layer::kMask), "3", "layer: mask after morphology", false},
+      {Key::k4, false, LayerAction(Layer::kFlow), "4", "layer: flow vectors", false},
+      {Key::k5, false, LayerAction(Layer::kFeatures), "5", "layer: features", false},
+      {Key::k6, false, LayerAction(Layer::kDetections), "6", "layer: detection boxes", false},
+      {Key::k7, false, LayerAction(Layer::kTracks), "7", "layer: tracks", false},
+      {Key::k8, false, LayerAction(Layer::kTruth), "8", "layer: ground truth", false},
       {Key::kLeftBracket, false, Action::kSlower, "[", "playback speed / 2", false},
       {Key::kRightBracket, false, Action::kFaster, "]", "playback speed x 2", false},
       {Key::kC, false, Action::kToggleColor, "C", "colour frame / gray (what the pipeline sees)",
@@ -28,11 +46,19 @@ const std::vector<KeyBinding>& KeyBindings() {
       {Key::kSlash, true, Action::kToggleHelp, "?", "this help", false},
       {Key::kF1, false, Action::kToggleHelp, "F1", "this help", false},
       {Key::kEscape, false, Action::kCloseHelp, "Esc", "close the help", false},
+      {Key::kZ, false, Action::kUndo, "Ctrl+Z", "undo the last parameter change", true, true},
+      {Key::kZ, true, Action::kRedo, "Ctrl+Shift+Z", "redo a parameter change", true, true},
+      {Key::kY, false, Action::kRedo, "Ctrl+Y", "redo a parameter change", true, true},
   };
   return table;
 }
 
 Command CommandFor(Action action, const UiState& state) {
+  const int layer = static_cast<int>(action) - static_cast<int>(Action::kToggleLayer0);
+  if (layer >= 0 && layer < kLayerCount) {
+    const LayerState& l = state.layers[static_cast<size_t>(layer)];
+    return cmd::SetLayer{static_cast<Layer>(layer), !l.visible, l.opacity};
+  }
   switch (action) {
     case Action::kPlayPause:
       return cmd::TogglePlay{};
@@ -62,25 +88,35 @@ Command CommandFor(Action action, const UiState& state) {
       return cmd::CloseHelp{};
     case Action::kToggleColor:
       return cmd::SetColor{!state.color};
+    case Action::kNextWarning:
+      return cmd::JumpWarning{1};
+    case Action::kPrevWarning:
+      return cmd::JumpWarning{-1};
+    case Action::kToggleLayer0:  // handled above with the other layers
+      break;
+    case Action::kUndo:
+      return cmd::Undo{};
+    case Action::kRedo:
+      return cmd::Redo{};
   }
   return cmd::ToggleHelp{};
 }
 
 void HandleKeys(const UiState& state, CommandQueue* out) {
   const ImGuiIO& io = ImGui::GetIO();
-  if (io.WantTextInput || io.KeyCtrl || io.KeyAlt || io.KeySuper) return;
+  if (io.WantTextInput || io.KeyAlt || io.KeySuper) return;
   for (const KeyBinding& b : KeyBindings()) {
-    if (b.shift != io.KeyShift) continue;
+    if (b.shift != io.KeyShift || b.ctrl != io.KeyCtrl) continue;
     if (ImGui::IsKeyPressed(static_cast<int>(b.key), b.repeat))
       out->push_back(CommandFor(b.action, state));
   }
 }
 
 std::vector<std::string> DuplicateBindings(const std::vector<KeyBinding>& table) {
-  std::map<std::pair<int, bool>, const KeyBinding*> seen;
+  std::map<std::tuple<int, bool, bool>, const KeyBinding*> seen;
   std::vector<std::string> dups;
   for (const KeyBinding& b : table) {
-    auto [it, fresh] = seen.emplace(std::make_pair(static_cast<int>(b.key), b.shift), &b);
+    auto [it, fresh] = seen.emplace(std::make_tuple(static_cast<int>(b.key), b.shift, b.ctrl), &b);
     if (!fresh)
       dups.push_back(std::string(b.keys) + " is bound twice: '" + it->second->what + "' and '" +
                      b.what + "'");

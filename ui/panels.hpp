@@ -50,6 +50,7 @@ struct ViewInput {
   bool history_stale = false;                       // made with other parameters, or not finished
   const std::vector<TruthObject>* truth = nullptr;  // ground truth of the shown frame, or null
   std::string error;                                // last worker error, one line
+  double playback_fps = 0;  // frames put on screen per second of playback (0 = not measured)
 };
 
 // What the viewport measured while drawing (for the status bar and for tests).
@@ -73,7 +74,8 @@ void DrawScrubber(const ViewInput& in, CommandQueue* cmds);
 // Text fields of the parameters panel that persist between frames.
 struct ParamsPanelMemory {
   char path[512] = "params.json";
-  std::string filter;
+  char search[64] = "";  // the search box: rows whose key contains it (any case); "" = all
+  std::vector<std::string> rows_drawn;  // keys of the rows the last draw showed (for tests)
   // The bundled presets (name, path), read on first draw.
   std::vector<std::pair<std::string, std::string>> presets;
   bool presets_listed = false;
