@@ -17,7 +17,7 @@
 #include "core/io/mot_io.hpp"
 #include "core/eval/track_eval.hpp"
 #include "core/pipeline/detect_io.hpp"
-#include "core/warning/warning_replay.hpp"
+#include "core/eval/warning_replay.hpp"
 #include "src/command.hpp"
 
 namespace {

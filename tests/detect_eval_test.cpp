@@ -75,6 +75,7 @@ Case WriteCase(const test::TempDir& tmp, bool region_columns, double c) {
     gt.push_back({f + 1, 2, 100, 10, 6, 6, 1, 1, 1});
     FrameRow r;
     r.frame_index = f;
+    r.time_s = f / 30.0;
     r.homography_ok = f > 0;
     r.inliers = 50;
     r.curr_from_prev =

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include "core/synth/scenario.hpp"
 #include "core/synth/synth_clip.hpp"
@@ -84,6 +85,22 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
       cells.back() += ch;
   }
   return cells;
+}
+
+std::string WithoutTimingColumns(const std::string& csv_text) {
+  std::istringstream in(csv_text);
+  std::string line, out;
+  std::vector<bool> keep;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = SplitCsvLine(line);
+    if (keep.empty())
+      for (const std::string& c : cells)
+        keep.push_back(c.size() < 3 || c.compare(c.size() - 3, 3, "_ms") != 0);
+    for (size_t i = 0; i < cells.size(); ++i)
+      if (i >= keep.size() || keep[i]) out += cells[i] + ",";
+    out += "\n";
+  }
+  return out;
 }
 
 std::vector<std::map<std::string, std::string>> ReadCsvRecords(const std::string& path) {

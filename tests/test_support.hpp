@@ -46,6 +46,8 @@ void RenderBundledScenario(const std::string& name, const std::string& out_dir, 
 
 // The cells of one CSV line without quoting, empty ones (a trailing one too) kept as "".
 std::vector<std::string> SplitCsvLine(const std::string& line);
+// A CSV text without its *_ms columns (wall-clock stage times differ from run to run).
+std::string WithoutTimingColumns(const std::string& csv_text);
 // The rows of a CSV file with a header line (no quoting), each as column name -> cell; a row
 // shorter than the header reads "" for the missing cells. Empty when the file is missing.
 std::vector<std::map<std::string, std::string>> ReadCsvRecords(const std::string& path);

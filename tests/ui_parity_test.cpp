@@ -35,19 +35,7 @@ std::string BundledClip() {
 
 // frames.csv without the *_ms columns (wall-clock times differ from run to run).
 std::string WithoutTimings(const std::string& path) {
-  std::istringstream in(ReadFileText(path));
-  std::string line, out;
-  std::vector<bool> keep;
-  while (std::getline(in, line)) {
-    const std::vector<std::string> cells = test::SplitCsvLine(line);
-    if (keep.empty())
-      for (const std::string& c : cells)
-        keep.push_back(c.size() < 3 || c.compare(c.size() - 3, 3, "_ms") != 0);
-    for (size_t i = 0; i < cells.size(); ++i)
-      if (i >= keep.size() || keep[i]) out += cells[i] + ",";
-    out += "\n";
-  }
-  return out;
+  return test::WithoutTimingColumns(ReadFileText(path));
 }
 
 // A value near the current one: a few steps either way for numbers, any choice or the other

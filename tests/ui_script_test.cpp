@@ -141,20 +141,7 @@ TEST(UiScript, WaitExportScreenshotAndQuitDoWhatTheySay) {
 std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (fs::path(path).filename() != "frames.csv") return text;
-  std::istringstream lines(text);
-  std::string line, out;
-  std::vector<bool> keep;
-  while (std::getline(lines, line)) {
-    const std::vector<std::string> cells = test::SplitCsvLine(line);
-    if (keep.empty())
-      for (const std::string& c : cells)
-        keep.push_back(c.size() < 3 || c.compare(c.size() - 3, 3, "_ms") != 0);
-    for (size_t i = 0; i < cells.size(); ++i)
-      if (i >= keep.size() || keep[i]) out += cells[i] + ",";
-    out += "\n";
-  }
-  return out;
+  return fs::path(path).filename() == "frames.csv" ? test::WithoutTimingColumns(text) : text;
 }
 
 // Set A, set B, undo: A's parameters and byte for byte A's exported tracks and events (frames.csv

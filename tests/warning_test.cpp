@@ -16,7 +16,7 @@
 
 #include "core/common/error.hpp"
 #include "core/warning/collision.hpp"
-#include "core/warning/warning_replay.hpp"
+#include "core/eval/warning_replay.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-#include "core/warning/warning_replay.hpp"
+#include "core/eval/warning_replay.hpp"
 
 #include <cmath>
 #include <cstdio>
