@@ -35,9 +35,8 @@ struct FeatureParams {
   int block_size_px = 5;
   // Features closer than this to the image edge are discarded (the "bounded area" of Fig. 1).
   int border_margin_px = 16;
-  // Pyramidal LK: number of pyramid levels above the base image (0 = no pyramid). 4 since
-  // session 16 (was 3): the top level at 1/16 scale still finds heavy_shake's largest jumps,
-  // where 3 levels lost most features on its worst frame.
+  // Pyramidal LK: number of pyramid levels above the base image (0 = no pyramid); the top level
+  // is at 1 / 2^lk_levels scale.
   int lk_levels = 4;
   // Pyramidal LK: search window side, in pixels (odd).
   int lk_window_px = 21;
@@ -50,10 +49,7 @@ struct FeatureParams {
   double fb_max_error_px = 1.0;
   // Forward-backward check: pyramid levels above the base image searched when tracking back
   // (count; capped at lk_levels). The back-track starts at the feature's old position, which a
-  // consistent track returns to, so it needs fewer levels than the forward search. 0 (the base
-  // image only) costs 14 % fewer instructions per 720p frame than 1; the eval-detect and
-  // eval-suite tables moved no more than a change of lk_epsilon_px from 0.010 to 0.011 moves
-  // them (session 9).
+  // consistent track returns to, so it needs fewer levels than the forward search.
   int fb_levels = 0;
   // Forward-backward check: LK window side of the backward track (px, odd; capped at
   // lk_window_px). The back-track only accepts or drops a feature; its position is not used.
@@ -64,10 +60,7 @@ struct FeatureParams {
   // feature that is lost or fails the forward-backward check is searched again over all
   // lk_levels without the prediction, and a frame whose guides give no homography (or with
   // fewer than 2 x this many features) searches every feature over all lk_levels.
-  // 0 = off: every feature over all lk_levels, the previous behaviour exactly (count).
-  // At 32 (with lk_guided_levels 0) flow costs 40 % fewer instructions at 720p, and the
-  // eval-detect / eval-suite tables moved no more than a trivial change of lk_epsilon_px moves
-  // them (session 8).
+  // 0 = off: every feature over all lk_levels (count).
   int lk_guide_features = 32;
   // Guided flow: pyramid levels above the base image searched from the guides' prediction
   // (count; capped at lk_levels). 0: the base image only, which finds a feature within about

@@ -41,8 +41,7 @@ struct HomographyParams {
   int refine_iterations = 10;
   // Gauss-Newton steps of direct image alignment that refine the feature estimate on one
   // pyramid level (core/homography/photometric_refine.hpp; 0 = off, the paper's feature-only
-  // homography). Default 5 since session 16: over four renders of every scenario it halves the
-  // textured-ground homography error and removes heavy_shake's false warnings (README).
+  // homography).
   int photometric_iterations = 5;
   // Pyramid level of the direct alignment (0 = full resolution; each level halves the size).
   int photometric_level = 1;

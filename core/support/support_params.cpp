@@ -9,7 +9,7 @@
 // 0.917 / 0.27, crossing_only 0.968 / 0.17, background_only_turn - / 0.14, and in `eval-suite`
 // no warned object lost and no false warning added. Not the default: an object is reported
 // only from its 4th consecutive detection (30-frame excerpts drop below 0.9), and two real
-// clips get worse; see the session 4 report.
+// clips get worse (docs/experiments/2026-12-24-removed-switches.md).
 namespace aw {
 
 const std::vector<FieldDesc<SupportParams>>& SupportParams::Fields() {
