@@ -83,7 +83,11 @@ int Run(const Opts& o) {
   aw::TrackOutputWriter writer(o.out, o.log);
   aw::TrackRun run;
   run.stop = &aw::StopRequested();
-  run.on_row = [&](const aw::FrameRow& row, const aw::TrackFrame& tf) { writer.Add(row, tf); };
+  long long undecodable = 0;  // frames kept at their numbers but not decoded (decode_error)
+  run.on_row = [&](const aw::FrameRow& row, const aw::TrackFrame& tf) {
+    undecodable += row.decode_error ? 1 : 0;
+    writer.Add(row, tf);
+  };
   std::unique_ptr<aw::cli::Progress> bar;
   try {
     aw::RunTrackOnVideo(o.video, params, &run, [&](long long done, long long total) {
@@ -106,6 +110,11 @@ int Run(const Opts& o) {
     std::fprintf(stderr, "aerowatch: note: %s\n",
                  aw::AssumedFpsNote(o.video, run.recorder.events.fps).c_str());
   PrintSummary(run.recorder.events, writer.frames(), writer.track_rows(), o.out);
+  if (undecodable > 0)
+    std::printf(
+        "  %lld frames could not be decoded: kept at their numbers, decode_error in "
+        "frames.csv\n",
+        undecodable);
   if (run.stopped)
     throw aw::Error(aw::ExitCode::kPartial,
                     aw::InterruptedMessage(o.video, aw::StopSignalName(), writer.frames()));

@@ -57,6 +57,10 @@ TEST(DamagedVideo, FramesLostMidFileKeepTheWarningAtItsFrame) {
     if (rows[i].at("decode_error") == "1") ++flagged;
   }
   EXPECT_GE(flagged, j["lost_frames"].get<int>());
+  // The summary says how many frames were lost, and that they kept their numbers.
+  EXPECT_NE(r.output.find(std::to_string(flagged) + " frames could not be decoded"),
+            std::string::npos)
+      << r.output;
 }
 
 }  // namespace
