@@ -12,13 +12,13 @@
 // folder, build/release/tests/report-browser/screenshot.png, before committing).
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <regex>
 #include <string>
 
 #include "core/common/fs_util.hpp"
@@ -115,21 +115,34 @@ TEST(ReportBrowser, BundledClipReportLoadsDecodesPlaysAndKeepsItsLayout) {
   const std::string dom =
       Chromium(chromium, dir / "profile2", "--virtual-time-budget=15000 --dump-dom",
                "file://" + out + "/check.html", dir / "log2.txt");
-  std::smatch m;
-  const std::regex re(
-      R"(AWCHECK images=(\d+) bad=\[([^\]]*)\] duration=([-0-9.eE+a-zA-Z]+) error=(\d+) END)");
-  ASSERT_TRUE(std::regex_search(dom, m, re))
-      << "the checking script did not report; chromium log:\n"
-      << aw::ReadFileText(dir / "log2.txt").substr(0, 2000);
+  // The checking script's line: AWCHECK images=N bad=[LIST] duration=D error=E END, the
+  // occurrence with a number (the script's own source in the DOM has the marker too).
+  const std::string marker = "AWCHECK images=";
+  size_t line_at = dom.find(marker);
+  while (line_at != std::string::npos &&
+         (line_at + marker.size() >= dom.size() ||
+          std::isdigit(static_cast<unsigned char>(dom[line_at + marker.size()])) == 0))
+    line_at = dom.find(marker, line_at + 1);
+  ASSERT_NE(line_at, std::string::npos) << "the checking script did not report; chromium log:\n"
+                                        << aw::ReadFileText(dir / "log2.txt").substr(0, 2000);
+  const std::string line = dom.substr(line_at, dom.find(" END", line_at) - line_at);
+  const auto field = [&line](const std::string& key, const std::string& end) {
+    const size_t from = line.find(key);
+    if (from == std::string::npos) return std::string("?");
+    const size_t at = from + key.size();
+    return line.substr(at, line.find(end, at) - at);
+  };
+  const std::string images = field("images=", " "), bad = field("bad=[", "]"),
+                    duration_text = field("duration=", " "), error = field("error=", " ");
   size_t img_tags = 0;
   for (size_t at = html.find("<img "); at != std::string::npos; at = html.find("<img ", at + 1))
     ++img_tags;
-  EXPECT_EQ(std::stoul(m[1].str()), img_tags);
+  EXPECT_EQ(images, std::to_string(img_tags));
   EXPECT_GT(img_tags, 5u);
-  EXPECT_EQ(m[2].str(), "") << "images that did not decode";
-  EXPECT_EQ(m[4].str(), "0") << "the video element reports a media error";
-  const double duration = std::atof(m[3].str().c_str());
-  EXPECT_NEAR(duration, 10.0, 0.2) << "300 frames at 30 fps: " << m[3].str();
+  EXPECT_EQ(bad, "") << "images that did not decode";
+  EXPECT_EQ(error, "0") << "the video element reports a media error";
+  const double duration = std::atof(duration_text.c_str());
+  EXPECT_NEAR(duration, 10.0, 0.2) << "300 frames at 30 fps: " << duration_text;
 
   // 3. The layout of the top of the page against the golden one; the video keeps its box but
   //    is not painted (whether its first frame is decoded by then is a matter of timing).
