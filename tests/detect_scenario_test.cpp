@@ -187,11 +187,11 @@ TEST(DetectScenario, ExplainMissesAgreesWithEvalDetectAndCarriesTheTrueContrast)
 
 // The next three are met by the edge_aware preset (EdgeAwarePreset* below), not by the defaults.
 // Not met with the defaults (full-clip numbers from `eval-detect --suite`, adaptive, recall
-// over object-frames >= 3x3 px / false detections per frame, session 14 with whole blobs; the
+// over object-frames >= 3x3 px / false detections per frame, with whole blobs; the
 // variants below were measured with plain erosion, i.e. preset plain_erosion; "D" =
 // detect.kernel_shape=rect, detect.erode_size_px=2, the 2x2 erosion that keeps 2-px-wide
-// targets): bird_only 0.874 / 0.07 (plain erosion 0.878 / 0.07, D: 0.960 / 0.83); session 16
-// (direct alignment of the homography) 0.870 / 0.03.
+// targets): bird_only 0.874 / 0.07 (plain erosion 0.878 / 0.07, D: 0.960 / 0.83); with
+// direct alignment of the homography 0.870 / 0.03.
 // Temporal support (core/support) meets the full-clip rule with "C2" = D + detect.
 // hysteresis_ratio=0.6 + support.enabled=true, window_frames=4, min_hits=4, radius_px=1:
 // bird_only 0.931 / 0.15, ground_vehicle_only 0.958 / 0.09, paper_head_on_circle 0.917 / 0.27,
@@ -203,14 +203,14 @@ TEST(DetectScenario, ExplainMissesAgreesWithEvalDetectAndCarriesTheTrueContrast)
 TEST(DetectScenario, DISABLED_RecallBirdOnly) {
   ExpectRecall({"bird_only", 30});
 }
-// ground_vehicle_only 0.577 / 0.04 (session 16; 0.548 / 0.06 with the features-only homography):
+// ground_vehicle_only 0.577 / 0.04 (0.548 / 0.06 with the features-only homography):
 // most missed object-frames are erased by the 3x3 erosion
 // (explain-misses; opening by reconstruction restores only what keeps a pixel through it). D: 0.898
 // / 0.77; erosion off + detect.min_raw_px=4: 0.956 / 3.71.
 TEST(DetectScenario, DISABLED_RecallGroundVehicleOnly) {
   ExpectRecall({"ground_vehicle_only", 30});
 }
-// paper_head_on_circle 0.690 / 0.10 (session 16; 0.702 / 0.27 with the features-only homography;
+// paper_head_on_circle 0.690 / 0.10 (0.702 / 0.27 with the features-only homography;
 // erosion off + detect.min_raw_px=4 then: 0.940 / 4.80). This 30-frame excerpt has no
 // object-frame of at least 3x3 px (the target appears at frame 90), so it fails on its first
 // assertion.
@@ -220,7 +220,7 @@ TEST(DetectScenario, DISABLED_RecallPaperHeadOnCircle) {
 // The approaches: most missed object-frames are below the threshold while the target moves
 // less than 0.5 px per frame against the ground (a collision course holds its bearing) or are
 // erased by the erosion; most of those on textured ground barely stand out from it
-// (EdgeAwarePresetRecallContrasted* above). Session 16: approach_with_crossing 0.506,
+// (EdgeAwarePresetRecallContrasted* above). With direct alignment: approach_with_crossing 0.506,
 // long_range_approach 0.214, heavy_shake 0.126, exposure_flicker 0.152, turning_approach_720p 0.447
 // (0.501, 0.214, 0.135, 0.152, 0.451 with the features-only homography).
 TEST(DetectScenario, DISABLED_RecallApproachWithCrossing) {
@@ -293,8 +293,7 @@ TEST(DetectScenario, EdgeAwarePresetRecallContrastedExposureFlicker) {
 // moving object is still found. Full clips (eval-detect --suite, adaptive, recall >= 3x3 px /
 // false per frame): background_only_turn - / 3.32 -> - / 0.14, ground_vehicle_only 0.956 / 3.71
 // -> 0.917 / 0.17.
-const char* kSensitive =
-    "--set detect.erode_iterations=0 --set detect.min_raw_px=4";
+const char* kSensitive = "--set detect.erode_iterations=0 --set detect.min_raw_px=4";
 const char* kSupport33 =
     " --set support.enabled=true --set support.window_frames=3 --set support.min_hits=3 --set "
     "support.radius_px=2";
@@ -329,7 +328,7 @@ TEST(DetectScenario, TemporalSupportKeepsTheGroundVehicle) {
 // Exposure flicker does not raise false detections in the adaptive mode: on a 40-frame excerpt
 // with the +35 % exposure jump at frame 16 the adaptive mode makes no more false detections per
 // frame than the fixed threshold (one detection of slack). Not met with the defaults: 0.325
-// against 0.025 (session 16; 0.375 against 0 with the features-only homography). The adaptive
+// against 0.025 (0.375 against 0 with the features-only homography). The adaptive
 // false detections sit on the frames where the MAD collapses (H.264 copies static blocks, so
 // most of |difference| is exactly 0) and the threshold falls to its 12-grey floor.
 void ExpectFlickerAdaptiveNoWorseThanFixed(const std::string& adaptive_extra) {

@@ -252,7 +252,7 @@ TEST(ParamsIo, BundledPlainErosionPresetChangesOnlyItsKeys) {
 }
 
 // The feature-homography preset (README, "Presets"): the homography of the defaults before
-// session 16, features alone over a 3-level LK pyramid, nothing else.
+// features alone over a 3-level LK pyramid, nothing else.
 TEST(ParamsIo, BundledFeatureHomographyPresetChangesOnlyItsKeys) {
   std::vector<std::string> changed;
   const Params preset = LoadPreset("feature_homography", &changed);

@@ -131,13 +131,13 @@ TEST_P(ApproachScenario, EveryApproachingAircraftWarnedEarlyEnough) {
 }
 
 // Measured on the fixtures (detection runs with the shipped detection defaults, refreshed by
-// scripts/track-fixtures.sh; session 22, weak candidates, side growth at 2.5 sigma, the edge
+// scripts/track-fixtures.sh; weak candidates, side growth at 2.5 sigma, the edge
 // guard and the projected-miss test; s before closest approach: first sustained detection /
 // warning):
 //   paper_head_on_circle   2.37 / 2.07 : the track holds the target from frame 110 (erosion
 //                          erases it on most frames: weak candidates keep the track) and warns
-//                          at frame 119 (PaperHeadOn below; 1.87 before session 22). Over four
-//                          renders (eval-suite --seeds 101 202 303 --perturb 2) 1.83-2.33 s,
+//                          at frame 119 (PaperHeadOn below; 1.87 without weak candidates). Over
+//                          four renders (eval-suite --seeds 101 202 303 --perturb 2) 1.83-2.33 s,
 //                          median 2.00-2.05
 //   sky_dominant           4.20 / 2.60 : 98 % of its frames have no usable homography (ground
 //                          under a sky-filled view); the homography fallback (similarity +
@@ -173,7 +173,7 @@ TEST(BundledClip, DefaultWarnsOnceOnTheApproachingAircraft) {
 // The 2 s rule on paper_head_on_circle: its intermittently detected target (erosion erases it on
 // most of the 20 frames up to 119) is warned at frame 119, 2.07 s before closest approach, with
 // the weak candidates keeping its track alive (detect.weak_seed_ratio) and the smaller side's
-// growth at 2.5 sigma (warning.min_side_growth_z); with either one as before session 22 (no
+// growth at 2.5 sigma (warning.min_side_growth_z); with either one undone (no
 // weak candidates, or 3 sigma) at frame 125, 1.87 s out.
 TEST(PaperHeadOn, WeakCandidatesAndTheSideGrowthBoundMeetTheTwoSecondRule) {
   const auto lead = [](const Params& p, bool use_weak) {
@@ -206,7 +206,7 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, NonApproachScenario,
 // A whole blob of an object entering at the image edge joins its own trail and lengthens along
 // the motion only. Two rules keep it from being warned, each on its own: the side-growth test
 // (its height does not grow) and the edge guard (warning.min_edge_distance_frac: it is at the
-// edge). On the bundled render the better registration of session 16 leaves no such blob;
+// edge). On the bundled render the direct-alignment registration leaves no such blob;
 // crossing_only rendered with seed 202 (fixture crossing_only@202, as eval-suite --seeds 202
 // renders it) still has one.
 TEST(CrossingOnly, SideGrowthTestAndEdgeGuardEachKeepAnObjectEnteringAtTheEdgeFromWarning) {
@@ -224,7 +224,7 @@ TEST(CrossingOnly, SideGrowthTestAndEdgeGuardEachKeepAnObjectEnteringAtTheEdgeFr
 }
 
 // Why it was kept off: its τ brings bird_only's bird under the 5 s limit. With the projected-miss
-// test on (warning.max_projected_miss_sizes, the default since session 22) the bird is silent
+// test on (warning.max_projected_miss_sizes, on by default) the bird is silent
 // with either fit, and warned with either without the test.
 TEST(InverseSizeFit, TheMissTestKeepsTheBirdSilentWithEitherFit) {
   Params p;
@@ -247,8 +247,8 @@ ScenarioRun RunPreset(const std::string& name, const std::string& preset) {
 // The long-baseline preset (assets/params/long_baseline.json) on detection runs made with it
 // (tests/data/track_scenarios_long_baseline): it meets the 2 s rule on paper_head_on_circle too,
 // and warns heavy_shake with no false warning (with track.coast_gate_px_per_frame at the
-// default 6, or since session 16's registration with warning.min_side_growth_z at 2.5 instead of
-// the preset's 3.5, a clutter track there is warned).
+// default 6, or with the direct-alignment registration and warning.min_side_growth_z at 2.5 instead
+// of the preset's 3.5, a clutter track there is warned).
 TEST(LongBaselinePreset, WarnsPaperHeadOnTwoSecondsBeforeClosestApproach) {
   const ScenarioRun s = RunPreset("paper_head_on_circle", "long_baseline");
   EXPECT_EQ(s.eval.events.false_warnings, 0);
