@@ -4,6 +4,7 @@
 // asset lookup of core/common/assets.hpp (--assets, AEROWATCH_ASSETS, the executable's folder).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -24,8 +25,14 @@ std::string FileBytes(const std::string& path) {
 }
 
 // `env -i` with only a PATH for the system tools: no AEROWATCH_ASSETS, no HOME of the builder.
+// A sanitizer build keeps the sanitizers' own settings (the leak suppressions of the test
+// preset), which say nothing about where the tool finds its data.
 std::string CleanEnv(const std::string& home) {
-  return "env -i PATH=/usr/bin:/bin HOME=" + test::ShellQuote(home) + " ";
+  std::string env = "env -i PATH=/usr/bin:/bin HOME=" + test::ShellQuote(home) + " ";
+  for (const char* name : {"ASAN_OPTIONS", "UBSAN_OPTIONS", "LSAN_OPTIONS"})
+    if (const char* value = std::getenv(name); value != nullptr)
+      env += std::string(name) + "=" + test::ShellQuote(value) + " ";
+  return env;
 }
 
 // Installs the build into a fresh prefix once for every test of this file.
@@ -69,6 +76,9 @@ TEST_F(Installed, PrefixHoldsTheExecutablesAndTheAssets) {
 }
 
 TEST_F(Installed, ExecutablesNameNeitherTheSourceTreeNorSharedClips) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "a sanitizer build records its source files' paths for its reports";
+#endif
   for (const char* exe : {"aerowatch", "aerowatch-gui"}) {
     const std::string path = prefix_ + "/bin/" + exe;
     if (!fs::exists(path)) continue;
