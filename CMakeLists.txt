@@ -18,6 +18,8 @@ option(AW_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 add_library(aw_warnings INTERFACE)
 target_compile_options(aw_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                              -Wold-style-cast -Wcast-align -Woverloaded-virtual)
+# Header macros such as CV_Assert expand __FILE__; the executables name no build machine's path.
+add_compile_options(-ffile-prefix-map=${PROJECT_SOURCE_DIR}/=)
 if(AW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
