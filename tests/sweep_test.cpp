@@ -304,4 +304,22 @@ TEST(Sweep, BadSpecFailsBeforeAnyWork) {
   EXPECT_FALSE(fs::exists(dir / "out/results"));
 }
 
+// Every bundled spec (assets/sweeps/*.json) names only keys, presets and models that exist: its
+// dry run checks it completely (every parameter set is built and checked) and plans tasks.
+TEST(Sweep, EveryBundledSpecPassesItsDryRun) {
+  aw::test::TempDir dir("sweep_bundled");
+  int specs = 0;
+  for (const auto& e : fs::directory_iterator(aw::test::SourceDir() + "/assets/sweeps")) {
+    if (e.path().extension() != ".json") continue;
+    ++specs;
+    const std::string out = dir / e.path().stem().string();
+    const auto r =
+        aw::test::RunAerowatch("sweep " + e.path().string() + " --out " + out + " --dry-run");
+    EXPECT_EQ(r.exit_code, 0) << e.path() << ": " << r.output;
+    EXPECT_NE(r.output.find(" tasks, "), std::string::npos) << e.path() << ": " << r.output;
+    EXPECT_FALSE(fs::exists(out + "/results")) << e.path() << ": a dry run ran tasks";
+  }
+  EXPECT_GE(specs, 2);
+}
+
 }  // namespace
