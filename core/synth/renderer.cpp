@@ -2,8 +2,8 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -70,6 +70,38 @@ std::vector<V3> Fin(const std::vector<Eigen::Vector2d>& xz, double y0, double y1
 std::vector<Eigen::Vector2d> MirrorY(std::vector<Eigen::Vector2d> xy) {
   for (auto& p : xy) p.y() = -p.y();
   return xy;
+}
+
+// *acc (CV_16UC3) = img (CV_8UC3, same size) when `first`, else *acc + img: exact integer sums,
+// the same values as cv::add into CV_16U without its mixed-depth conversion buffers.
+void Accumulate(const cv::Mat& img, bool first, cv::Mat* acc) {
+  const int n = img.cols * img.channels();
+  for (int y = 0; y < img.rows; ++y) {
+    const uint8_t* src = img.ptr<uint8_t>(y);
+    uint16_t* dst = acc->ptr<uint16_t>(y);
+    if (first)
+      for (int i = 0; i < n; ++i) dst[i] = src[i];
+    else
+      for (int i = 0; i < n; ++i) dst[i] = static_cast<uint16_t>(dst[i] + src[i]);
+  }
+}
+
+// *img (CV_8UC3) += noise (CV_16SC3, same size), saturated to 0..255: the values of cv::add with
+// dtype CV_8U, in one pass.
+void AddNoise(const cv::Mat& noise, cv::Mat* img) {
+  const int n = img->cols * img->channels();
+  for (int y = 0; y < img->rows; ++y) {
+    const int16_t* src = noise.ptr<int16_t>(y);
+    uint8_t* dst = img->ptr<uint8_t>(y);
+    for (int i = 0; i < n; ++i) dst[i] = cv::saturate_cast<uint8_t>(dst[i] + src[i]);
+  }
+}
+
+// CPU time of the calling thread (s).
+double ThreadCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 }  // namespace
@@ -781,15 +813,17 @@ void SceneRenderer::MotionBlur(double t, cv::Mat* out) {
   if (max_disp < 0.3) return;
   out->copyTo(blur_src_);
   blur_acc_.create(out->size(), CV_16UC3);
-  blur_acc_.setTo(cv::Scalar::all(0));
+  bool first = true;
   for (size_t j = 0; j < hs.size(); ++j) {
     if (2 * j + 1 == hs.size()) {  // the middle sample (odd counts) is the frame itself
-      cv::add(blur_acc_, blur_src_, blur_acc_, cv::noArray(), CV_16U);
+      Accumulate(blur_src_, first, &blur_acc_);
+      first = false;
       continue;
     }
     cv::warpPerspective(blur_src_, *out, ToCv(hs[j]), out->size(),
                         cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
-    cv::add(blur_acc_, *out, blur_acc_, cv::noArray(), CV_16U);
+    Accumulate(*out, first, &blur_acc_);
+    first = false;
   }
   blur_acc_.convertTo(*out, CV_8U, 1.0 / n);
 }
@@ -809,29 +843,27 @@ void SceneRenderer::Expose(int frame, double t, cv::Mat* out) {
     const uint64_t h2 = Mix(hsh);
     const cv::Rect r(static_cast<int>(h2 % 128), static_cast<int>((h2 >> 20) % 128), out->cols,
                      out->rows);
-    cv::add(*out, noise_bank_(r), *out, cv::noArray(), CV_8U);
+    AddNoise(noise_bank_(r), out);
   }
 }
 
 void SceneRenderer::Render(int frame, cv::Mat* out_bgr, FrameTruth* truth) {
   const double t = TimeOfFrame(frame);
   const CameraPose pose = PoseAt(t);
-  using Clock = std::chrono::steady_clock;
-  auto t0 = Clock::now();
+  const double t0 = ThreadCpuS();
   RenderBackground(pose, out_bgr);
-  auto t1 = Clock::now();
+  const double t1 = ThreadCpuS();
   std::vector<double> contrast_gl;
   DrawObjects(t, pose, out_bgr, &contrast_gl);
-  auto t2 = Clock::now();
+  const double t2 = ThreadCpuS();
   MotionBlur(t, out_bgr);
-  auto t3 = Clock::now();
+  const double t3 = ThreadCpuS();
   Expose(frame, t, out_bgr);
-  auto t4 = Clock::now();
-  auto sec = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
-  timings_.background_s += sec(t1 - t0);
-  timings_.objects_s += sec(t2 - t1);
-  timings_.blur_s += sec(t3 - t2);
-  timings_.expose_s += sec(t4 - t3);
+  const double t4 = ThreadCpuS();
+  timings_.background_s += t1 - t0;
+  timings_.objects_s += t2 - t1;
+  timings_.blur_s += t3 - t2;
+  timings_.expose_s += t4 - t3;
   if (!truth) return;
   *truth = Truth(frame);
   for (size_t k = 0; k < truth->objects.size() && k < contrast_gl.size(); ++k)

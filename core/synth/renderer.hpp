@@ -104,7 +104,8 @@ class SceneRenderer {
 
   const cv::Mat& ground_texture() const { return levels_.front(); }
 
-  // Wall-clock seconds spent per stage over all Render() calls so far.
+  // CPU seconds of the rendering thread spent per stage over all Render() calls so far (work
+  // OpenCV hands to its worker threads is not counted; --threads 1 counts everything).
   struct Timings {
     double background_s = 0, objects_s = 0, blur_s = 0, expose_s = 0;
   };

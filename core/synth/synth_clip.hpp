@@ -48,7 +48,8 @@ struct SynthStats {
   double render_cpu_s = 0;  // the same, CPU time of the rendering thread (with cv::setNumThreads(1)
                             // this is the whole rendering cost, independent of machine load)
   double encode_s = 0;      // libx264 and file writing
-  double background_s = 0, objects_s = 0, blur_s = 0, expose_s = 0;  // parts of render_s
+  // Parts of render_cpu_s: CPU seconds of the rendering thread per stage (SceneRenderer::timings).
+  double background_s = 0, objects_s = 0, blur_s = 0, expose_s = 0;
 };
 
 SynthStats WriteSyntheticClip(const Scenario& scenario, const SynthOptions& opts);
