@@ -294,6 +294,29 @@ TEST(Sweep, DeadWorkerLosesOnlyTheTaskItWasRunning) {
   EXPECT_EQ(Read(plan.ResultPath(0, 0))["status"], "ok");
 }
 
+// Workers claim tasks, not whole clips: while another worker runs one parameter set of a clip, a
+// second worker takes the clip's other one instead of leaving it queued behind the first.
+TEST(Sweep, WorkerTakesTheOtherTaskOfAClipAnotherWorkerIsOn) {
+  aw::test::TempDir dir("sweep_share");
+  aw::test::RenderBundledScenario("approach_with_crossing", dir / "clips/good", 320, 240, 12);
+  Write(dir / "spec.json", R"({"aerowatch_sweep": 1,
+    "encounters": [{"name": "c", "clips": "clips"}],
+    "param_sets": [{"name": "a"}, {"name": "b", "set": ["detect.threshold=30"]}]})");
+  const std::string out = dir / "out";
+  const aw::sweep::Plan plan = aw::sweep::BuildPlan(dir / "spec.json", out);
+  aw::sweep::BeginRun(out);
+  std::string run;
+  std::ifstream(out + "/run_id") >> run;
+  char host[256] = {0};
+  gethostname(host, sizeof host - 1);
+  // Task (clip, a) is held by a live worker (this process).
+  Write(out + "/claims/" + run + "/c_good#0",
+        std::string(host) + " " + std::to_string(getpid()) + "\n");
+  EXPECT_EQ(aw::sweep::RunShare(out, 1, 2), 0);
+  EXPECT_FALSE(fs::exists(plan.ResultPath(0, 0)));
+  EXPECT_EQ(Read(plan.ResultPath(0, 1))["status"], "ok");
+}
+
 TEST(Sweep, BadSpecFailsBeforeAnyWork) {
   aw::test::TempDir dir("sweep_bad");
   Write(dir / "spec.json", R"({"aerowatch_sweep": 1, "encounters": [{"name": "m", "count": 2,

@@ -1,10 +1,12 @@
 #include "core/sweep/sweep.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,13 +15,14 @@
 #include <filesystem>
 #include <random>
 #include <set>
+#include <thread>
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
 #include "core/params/params_io.hpp"
 #include "core/params/presets.hpp"
-#include "core/synth/encounter_model.hpp"
 #include "core/run/track_run.hpp"
+#include "core/synth/encounter_model.hpp"
 
 namespace aw::sweep {
 namespace {
@@ -599,6 +602,35 @@ std::string RecordDeadWorker(const std::string& dir, int pid, const std::string&
   return path;
 }
 
+namespace {
+
+// Creates `path` exclusively, holding "HOST PID\n"; false when it exists (another worker has it).
+bool TakeClaim(const std::string& path, const std::string& who) {
+  const int fd = ::open(path.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
+  if (fd < 0) return false;
+  if (::write(fd, who.data(), who.size()) < 0) { /* the claim is the file itself */
+  }
+  ::close(fd);
+  return true;
+}
+
+// Whether the claim at `path` is held by a live process of this host (a claim of another host
+// cannot be checked and counts as not live).
+bool ClaimLiveHere(const std::string& path, const std::string& host) {
+  std::string who;
+  try {
+    who = ReadFileText(path);
+  } catch (const std::exception&) {
+    return false;
+  }
+  char h[256] = {0};
+  int pid = 0;
+  if (std::sscanf(who.c_str(), "%255s %d", h, &pid) != 2 || host != h || pid <= 0) return false;
+  return ::kill(pid, 0) == 0 || errno == EPERM;
+}
+
+}  // namespace
+
 int RunShare(const std::string& dir, int share, int shares) {
   const Plan plan = LoadPlan(dir);
   const std::string run_id = ReadRunId(dir);
@@ -611,6 +643,7 @@ int RunShare(const std::string& dir, int share, int shares) {
       dir + "/logs/progress/" + std::string(host) + "-" + std::to_string(getpid()) + ".txt";
   const std::string current =
       dir + "/logs/progress/" + std::string(host) + "-" + std::to_string(getpid()) + ".current";
+  const std::string who = std::string(host) + " " + std::to_string(getpid()) + "\n";
   const size_t n = plan.clips.size();
   long long done = 0, failed = 0;
   std::fprintf(stderr, "sweep: worker %d/%d (pid %d on %s), run %s\n", share, shares,
@@ -619,35 +652,61 @@ int RunShare(const std::string& dir, int share, int shares) {
   for (size_t i = 0; i < n; ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(),
                    [&](size_t a, size_t b) { return plan.clips[a].cost > plan.clips[b].cost; });
-  for (const size_t ci : order) {
-    std::vector<size_t> todo;
-    for (size_t p = 0; p < plan.param_sets.size(); ++p)
-      if (!TaskDone(plan, ci, p) && !FailedInRun(plan.ResultPath(ci, p), run_id)) todo.push_back(p);
-    if (todo.empty()) continue;
-    const std::string claim = claims + "/" + SafeName(plan.clips[ci].key);
-    const int fd = ::open(claim.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
-    if (fd < 0) continue;  // another worker has it
-    const std::string who = std::string(host) + " " + std::to_string(getpid()) + "\n";
-    if (::write(fd, who.data(), who.size()) < 0) { /* the claim is the file itself */
+  // Tasks are claimed one by one (claims/RUN/CLIP#K), so workers share a clip's parameter sets
+  // and none idles while another tracks the last clips. A sampled clip not yet rendered is
+  // rendered once, by the worker holding its render claim (claims/RUN/CLIP.render); the others
+  // take other work meanwhile and wait only when the rest of the run hangs on renders under way
+  // (of live processes of this host).
+  std::vector<char> finished(n, 0), rendering(n, 0);  // rendering: this worker holds the claim
+  while (true) {
+    bool ran = false, waiting = false;
+    for (const size_t ci : order) {
+      if (finished[ci]) continue;
+      const ClipEntry& c = plan.clips[ci];
+      const std::string base = claims + "/" + SafeName(c.key);
+      std::vector<size_t> todo;
+      for (size_t p = 0; p < plan.param_sets.size(); ++p)
+        if (!fs::exists(base + "#" + std::to_string(p)) && !TaskDone(plan, ci, p) &&
+            !FailedInRun(plan.ResultPath(ci, p), run_id))
+          todo.push_back(p);
+      if (todo.empty()) {
+        finished[ci] = 1;
+        continue;
+      }
+      if (c.sampled && !rendering[ci] && !fs::exists(c.dir + "/encounter.json")) {
+        if (!TakeClaim(base + ".render", who)) {
+          if (!fs::exists(c.dir + "/encounter.json") && ClaimLiveHere(base + ".render", host))
+            waiting = true;
+          continue;
+        }
+        rendering[ci] = 1;
+      }
+      for (size_t p : todo) {
+        const std::string claim = base + "#" + std::to_string(p);
+        if (!TakeClaim(claim, who)) continue;                       // another worker has it
+        if (FailedInRun(plan.ResultPath(ci, p), run_id)) continue;  // its worker died on it
+        ojson cur;
+        cur["path"] = plan.ResultPath(ci, p);
+        cur["clip"] = c.key;
+        cur["param_set"] = plan.param_sets[p].name;
+        cur["params_hash"] = plan.param_sets[p].hash;
+        cur["claim"] = claim;
+        WriteFileAtomic(current, cur.dump() + "\n");
+        const bool ok = RunTask(plan, ci, p, run_id);
+        ++done;
+        failed += !ok;
+        if (!ok)
+          std::fprintf(stderr, "sweep: task %s x %s failed (see %s)\n", c.key.c_str(),
+                       plan.param_sets[p].name.c_str(), plan.ResultPath(ci, p).c_str());
+        WriteFileAtomic(counter, std::to_string(done) + " " + std::to_string(failed) + "\n");
+        ran = true;
+        break;  // rescan from the costliest clip: its remaining tasks come first
+      }
+      if (ran) break;
     }
-    ::close(fd);
-    for (size_t p : todo) {
-      if (FailedInRun(plan.ResultPath(ci, p), run_id)) continue;  // its worker died on it
-      ojson cur;
-      cur["path"] = plan.ResultPath(ci, p);
-      cur["clip"] = plan.clips[ci].key;
-      cur["param_set"] = plan.param_sets[p].name;
-      cur["params_hash"] = plan.param_sets[p].hash;
-      cur["claim"] = claim;
-      WriteFileAtomic(current, cur.dump() + "\n");
-      const bool ok = RunTask(plan, ci, p, run_id);
-      ++done;
-      failed += !ok;
-      if (!ok)
-        std::fprintf(stderr, "sweep: task %s x %s failed (see %s)\n", plan.clips[ci].key.c_str(),
-                     plan.param_sets[p].name.c_str(), plan.ResultPath(ci, p).c_str());
-      WriteFileAtomic(counter, std::to_string(done) + " " + std::to_string(failed) + "\n");
-    }
+    if (ran) continue;
+    if (!waiting) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
   std::error_code ec;
   fs::remove(current, ec);

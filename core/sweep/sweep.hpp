@@ -6,7 +6,8 @@
 //   params/NAME.json          every parameter set, all fields (ParamsToJson)
 //   clips/SET/enc_NNNN/       sampled encounters (rendered by the task that first needs them)
 //   results/SET/CLIP/NAME.json one task's result ({"status": "ok" | "failed", ...}), atomic
-//   claims/RUN/               which worker took which clip in the current run
+//   claims/RUN/               which worker took which task (CLIP#K) and which renders a clip
+//                             (CLIP.render) in the current run
 //   logs/                     worker logs and progress counters
 //   summary.json, index.html  written by Collect
 #pragma once
@@ -17,8 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/io/mot_io.hpp"
 #include "core/eval/track_eval.hpp"
+#include "core/io/mot_io.hpp"
 #include "core/params/params.hpp"
 
 namespace aw::sweep {
@@ -70,7 +71,7 @@ bool RunTask(const Plan& plan, size_t clip, size_t pset, const std::string& run_
 // The task a worker process (pid, on this host) is running, as it recorded it before starting
 // (DIR/logs/progress/HOST-PID.current): after the worker died, RecordDeadWorker writes that task a
 // failed result naming the signal or exit code (the worker's in-run retries skip it) and
-// releases the worker's clip claims so another worker finishes their other tasks. Returns the
+// releases the worker's claims so another worker finishes its other tasks and renders. Returns the
 // task's result path, "" when the worker was between tasks.
 std::string RecordDeadWorker(const std::string& dir, int pid, const std::string& how);
 
@@ -83,9 +84,10 @@ std::string RecordDeadWorker(const std::string& dir, int pid, const std::string&
 nlohmann::ordered_json ScoreTracks(const std::string& gt_dir, const std::vector<MotRow>& tracks,
                                    const EventsFile& events, long long frames, double fps);
 
-// Worker `share` of `shares` (0-based, for its log): takes clips not yet claimed in the current
-// run (claim files under DIR/claims/RUN, RUN from DIR/run_id), costliest first, and runs their
-// unfinished tasks. Returns the number of failed tasks.
+// Worker `share` of `shares` (0-based, for its log): takes unfinished tasks not yet claimed in
+// the current run (claim files under DIR/claims/RUN, RUN from DIR/run_id) one at a time, clips
+// costliest first; a sampled clip is rendered by the one worker that claims its render, the
+// others take other tasks meanwhile. Returns the number of failed tasks.
 int RunShare(const std::string& dir, int share, int shares);
 
 // Starts a new run: a fresh run id (DIR/run_id), no claims, zeroed progress counters.
