@@ -80,6 +80,10 @@ TEST(ParamsIo, SaveThenLoadGivesBackTheSameValues) {
   changed.support.min_hits = defaults.support.min_hits;
   changed.homography.texture_window_px = defaults.homography.texture_window_px;  // must be odd
   changed.homography.fallback_min_inliers = defaults.homography.fallback_min_inliers;
+  changed.tbd.structuring_px = 9;  // must be odd
+  changed.tbd.clutter_window_cells = 17;
+  changed.tbd.levels = defaults.tbd.levels;  // cell_px a multiple of 2^(levels - 1)
+  changed.tbd.cell_px = 8;
   const std::vector<std::string> errors = changed.Check();
   ASSERT_TRUE(errors.empty()) << errors.front();
 
@@ -324,6 +328,8 @@ TEST(ParamsIo, BundledPaperProfileIsTheMethodAsWritten) {
   EXPECT_EQ(paper.homography.fallback_model, FallbackModel::kOff);
   EXPECT_EQ(paper.track.show_window_frames, 0);
   EXPECT_DOUBLE_EQ(paper.track.group_margin_rel, 0);
+  // The paper alone: no second detection channel.
+  EXPECT_FALSE(paper.tbd.enabled);
   EXPECT_EQ(changed.size(), 23u);  // the others it holds (looming.fit, ...) equal the defaults
   std::vector<std::string> beyond_changed;
   const Params beyond = LoadPreset("beyond", &beyond_changed);

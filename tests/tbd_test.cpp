@@ -9,6 +9,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/pipeline/pipeline.hpp"
 #include "core/tbd/rotation.hpp"
 #include "core/tbd/small_target_filter.hpp"
 #include "core/tbd/tbd.hpp"
@@ -173,7 +174,8 @@ std::vector<cv::Matx33d> GroundHomographies(const Scene& sc, int frames) {
 
 RunStats RunScene(const Scene& sc, const TbdParams& params, int frames, int warmup,
                   const std::vector<cv::Point2d>& target_at, bool homography_ok = true,
-                  TbdChannel* ch = nullptr, std::vector<std::vector<TbdCandidate>>* all = nullptr) {
+                  TbdChannel* ch = nullptr, std::vector<std::vector<TbdCandidate>>* all = nullptr,
+                  std::vector<cv::Mat>* rendered = nullptr) {
   const cv::Size margin(700, 300);
   const cv::Mat ground =
       Texture({sc.size.width + 2 * margin.width, sc.size.height + 2 * margin.height}, sc.texture_gl,
@@ -196,6 +198,7 @@ RunStats RunScene(const Scene& sc, const TbdParams& params, int frames, int warm
     frame.convertTo(f32, CV_32F);
     f32 += noise;
     f32.convertTo(frame, CV_8U);
+    if (rendered) rendered->push_back(frame.clone());
     ch->Process(frame, h[k], homography_ok, params, &cands);
     if (all) all->push_back(cands);
     const cv::Rect2d truth(tl.x - 2.0, tl.y - 2.0, sc.target.width + 4.0, sc.target.height + 4.0);
@@ -310,6 +313,56 @@ TEST(TbdChannel, IsDeterministic) {
   EXPECT_GT(n, 0u);
   for (const Polarity p : {Polarity::kDark, Polarity::kBright})
     EXPECT_EQ(cv::norm(a.statistic(p), b.statistic(p), cv::NORM_INF), 0.0);
+}
+
+// The pipeline runs the channel after the frame-difference detector only when tbd.enabled, with
+// the homography it estimated itself: its candidates are those of a channel fed the same frames
+// and homographies, in frame pixels; the frame-difference detections are the same either way.
+TEST(TbdPipeline, RunsTheChannelOnlyWhenEnabledAndLeavesTheDetectionsAlone) {
+  const int frames = 70, warmup = 50;
+  const std::vector<cv::Point2d> at(frames, cv::Point2d(152, 152));
+  Scene sc;
+  std::vector<cv::Mat> rendered;
+  RunScene(sc, TbdParams{}, frames, warmup, at, true, nullptr, nullptr, &rendered);
+  ASSERT_EQ(rendered.size(), static_cast<size_t>(frames));
+  aw::Params off, on;
+  on.tbd.enabled = true;
+  ASSERT_TRUE(on.Check().empty());
+  aw::Pipeline p_off(off), p_on(on);
+  TbdChannel alone;
+  std::vector<TbdCandidate> cands;
+  const cv::Rect2d truth(at[0].x - 2.0, at[0].y - 2.0, sc.target.width + 4.0,
+                         sc.target.height + 4.0);
+  int hit_frames = 0, homographies = 0;
+  size_t compared = 0;
+  for (int k = 0; k < frames; ++k) {
+    const cv::Mat& frame = rendered[static_cast<size_t>(k)];
+    const aw::FrameResultPtr a = p_off.Process(k, k / 30.0, frame);
+    const aw::FrameResultPtr b = p_on.Process(k, k / 30.0, frame);
+    EXPECT_FALSE(a->tbd.ran);
+    EXPECT_TRUE(a->tbd.detections.empty());
+    EXPECT_TRUE(b->tbd.ran);
+    ASSERT_EQ(a->detection.detections.size(), b->detection.detections.size()) << "frame " << k;
+    for (size_t i = 0; i < a->detection.detections.size(); ++i)
+      EXPECT_EQ(a->detection.detections[i].bbox_px, b->detection.detections[i].bbox_px);
+    homographies += b->homography.ok;
+    alone.Process(frame, b->homography.curr_from_prev, b->homography.ok, on.tbd, &cands);
+    ASSERT_EQ(b->tbd.detections.size(), cands.size()) << "frame " << k;
+    ASSERT_EQ(b->tbd.statistic.size(), cands.size());
+    for (size_t i = 0; i < cands.size(); ++i, ++compared) {
+      EXPECT_EQ(b->tbd.detections[i].bbox_px, cands[i].bbox_px);
+      EXPECT_EQ(b->tbd.detections[i].centroid_px, cands[i].centre_px);
+      EXPECT_EQ(b->tbd.statistic[i], cands[i].statistic);
+    }
+    if (k < warmup) continue;
+    bool hit = false;
+    for (const aw::Detection& d : b->tbd.detections) hit = hit || truth.contains(d.centroid_px);
+    hit_frames += hit;
+  }
+  EXPECT_GE(homographies, frames - 2);
+  EXPECT_GT(compared, 0u);
+  // In frame pixels on the target (not in cells): on it in some of the late frames.
+  EXPECT_GE(hit_frames, (frames - warmup) / 4);
 }
 
 TEST(TbdParams, DefaultsPassAndInconsistentSizesAreNamed) {

@@ -1279,6 +1279,46 @@ TEST(Tracker, AFrameWithMoreWeakCandidatesThanTheLimitUsesNone) {
   }
 }
 
+// The track-before-detect channel's candidates (TrackerInput::tbd_detections) are weak ones with
+// no per-frame cap: a confirmed track that lost its detection takes the one on its path even
+// among many elsewhere, the hit is marked as theirs, and they start no track of their own.
+TEST(Tracker, TbdCandidatesKeepAConfirmedTrackDetectedWithoutACapAndStartNoTrack) {
+  Tracker tr(Params{});  // track.weak_max_per_frame = 2 (the weak candidates' cap only)
+  for (int k = 0; k < 5; ++k) FeedWithWeak(&tr, k, {Det(100 + 2.0 * k, 100, 12, 8)}, {});
+  for (int k = 5; k < 10; ++k) {
+    std::vector<Detection> none, weak, tbd = {Det(100 + 2.0 * k, 100, 8, 6)};
+    for (int i = 0; i < 10; ++i) tbd.push_back(Det(400 + 20.0 * i, 300, 6, 6));
+    TrackerInput in;
+    in.frame_index = k;
+    in.time_s = k / 30.0;
+    in.detections = &none;
+    in.weak_detections = &weak;
+    in.tbd_detections = &tbd;
+    in.homography_ok = true;
+    const TrackFrame f = tr.Step(in);
+    ASSERT_EQ(f.tracks.size(), 1u) << "frame " << k;
+    const TrackReport& r = f.tracks[0];
+    EXPECT_EQ(r.state, TrackState::kConfirmed);
+    EXPECT_TRUE(r.detection_weak);
+    EXPECT_TRUE(r.detection_tbd);
+    EXPECT_EQ(r.detection_box_px, tbd[0].bbox_px);
+  }
+  // A weak candidate of the frame difference on the path is taken first, and is not marked.
+  std::vector<Detection> none, weak = {Det(120, 100, 6, 4)}, tbd = {Det(121, 100, 8, 6)};
+  TrackerInput in;
+  in.frame_index = 10;
+  in.time_s = 10 / 30.0;
+  in.detections = &none;
+  in.weak_detections = &weak;
+  in.tbd_detections = &tbd;
+  in.homography_ok = true;
+  const TrackFrame f = tr.Step(in);
+  ASSERT_EQ(f.tracks.size(), 1u);
+  EXPECT_TRUE(f.tracks[0].detection_weak);
+  EXPECT_FALSE(f.tracks[0].detection_tbd);
+  EXPECT_EQ(f.tracks[0].detection_box_px, weak[0].bbox_px);
+}
+
 TEST(Tracker, WeakCandidatesDoNotConfirmATentativeTrack) {
   Tracker tr(Params{});
   FeedWithWeak(&tr, 0, {Det(100, 100, 12, 8)}, {});

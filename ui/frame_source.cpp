@@ -71,6 +71,7 @@ std::shared_ptr<const FrameResult> WithoutImages(const FrameResult& r) {
   s->detection.weak_detections = r.detection.weak_detections;
   s->detection.threshold_used = r.detection.threshold_used;
   s->detection.ran = r.detection.ran;
+  s->tbd = r.tbd;
   s->decode_error = r.decode_error;
   return s;
 }

@@ -254,6 +254,9 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
     // Weak candidates (detect.weak_seed_ratio): corners only.
     for (const Detection& w : r.detection.weak_detections)
       DrawCorners(dl, t, w.bbox_px, WithAlpha(colors::kDetection, 0.7f * a), 1.2f);
+    // Track-before-detect candidates (tbd.enabled): magenta corners.
+    for (const Detection& c : r.tbd.detections)
+      DrawCorners(dl, t, c.bbox_px, WithAlpha(IM_COL32(255, 0, 255, 255), 0.8f * a), 1.2f);
   }
   if (r.tracks && L(s, Layer::kTracks).visible) {
     const float a = L(s, Layer::kTracks).opacity * stale_dim;

@@ -37,6 +37,7 @@ void VisitStages(V&& visit) {
   visit(&Params::features);
   visit(&Params::homography);
   visit(&Params::baseline);
+  visit(&Params::tbd);
   visit(&Params::detect);
   visit(&Params::support);
   visit(&Params::track);

@@ -13,6 +13,7 @@
 #include "core/homography/homography_params.hpp"
 #include "core/params/track_params.hpp"
 #include "core/support/support_params.hpp"
+#include "core/tbd/tbd_params.hpp"
 #include "core/types/param_desc.hpp"
 #include "core/video/video_params.hpp"
 
@@ -24,6 +25,9 @@ struct Params {
   FeatureParams features;
   HomographyParams homography;
   BaselineParams baseline;
+  // Track-before-detect channel: run after the detector, but carries image state from frame to
+  // frame as the frame stage does, so a change reruns the frame-local stages from the start.
+  TbdParams tbd;
   DetectParams detect;
   SupportParams support;  // sequence stage on the detection lists (no images)
   TrackParams track;

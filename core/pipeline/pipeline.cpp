@@ -88,7 +88,29 @@ std::shared_ptr<FrameResult> Pipeline::BeginFrame(int frame_index, double time_s
 FrameResultPtr Pipeline::FinishFrame(std::shared_ptr<FrameResult> r) {
   if (!r->decode_error)
     detector_.Run(r->gray, r->baseline, params_.detect, &r->detection, &r->timings);
+  if (params_.tbd.enabled) RunTbd(r.get());
   return r;
+}
+
+void Pipeline::RunTbd(FrameResult* r) {
+  if (r->decode_error || r->gray.empty()) {
+    tbd_last_index_ = -1;  // the next good frame starts the integration afresh
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  if (tbd_last_index_ < 0 || r->frame_index != tbd_last_index_ + 1) tbd_.Reset();
+  tbd_last_index_ = r->frame_index;
+  tbd_.Process(r->gray, r->homography.curr_from_prev, r->homography.ok, params_.tbd,
+               &tbd_candidates_);
+  r->tbd.ran = true;
+  r->tbd.detections.clear();
+  r->tbd.statistic.clear();
+  for (const TbdCandidate& c : tbd_candidates_) {
+    r->tbd.detections.push_back(ToDetection(c));
+    r->tbd.statistic.push_back(c.statistic);
+  }
+  r->timings.tbd_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 FrameResultPtr Pipeline::ProcessDecodeError(int frame_index, double time_s) {

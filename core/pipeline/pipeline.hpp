@@ -31,6 +31,7 @@
 #include "core/homography/homography.hpp"
 #include "core/homography/photometric_refine.hpp"
 #include "core/params/params.hpp"
+#include "core/tbd/tbd.hpp"
 #include "core/types/frame_result.hpp"
 
 namespace aw {
@@ -73,7 +74,10 @@ class Pipeline {
   FrameResultPtr Process(int frame_index, double time_s, const cv::Mat& gray);
   // Process() in two halves, for a driver that overlaps frames (SequenceRunner): BeginFrame runs
   // the frame stage (features, flow, homography; all of the cross-frame state) and returns a
-  // result whose detection stage has not run; FinishFrame runs the detection stage on it.
+  // result whose detection stage has not run; FinishFrame runs the detection stage on it, and
+  // then the track-before-detect channel when tbd.enabled (FrameResult::tbd; its integration
+  // state is FinishFrame's own: it restarts after a gap in frame_index, and a Checkpoint does
+  // not hold it).
   // Process(i, t, g) == FinishFrame(BeginFrame(i, t, g)). BeginFrame of later frames may run
   // on one thread while FinishFrame of earlier ones runs on another (each half touches only
   // its own state), but each half must be called in frame order, and params must not change
@@ -105,6 +109,11 @@ class Pipeline {
   Detector detector_;
   BaselineRing baseline_;
   TextureMasker texture_;  // the low-texture mask of homography-fallback frames
+  // Track-before-detect channel (FinishFrame's state): the frame it last took, its candidates.
+  void RunTbd(FrameResult* r);
+  TbdChannel tbd_;
+  int tbd_last_index_ = -1;
+  std::vector<TbdCandidate> tbd_candidates_;
   int last_index_ = -1;
   cv::Mat prev_gray_;
 };

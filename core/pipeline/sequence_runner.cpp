@@ -126,6 +126,7 @@ void SequenceRunner::Sequence(FrameResult* r, cv::Size frame_size_px) {
   in.time_s = r->time_s;
   in.detections = &r->confirmed_detections();
   in.weak_detections = &r->detection.weak_detections;
+  in.tbd_detections = &r->tbd.detections;
   in.curr_from_prev = r->homography.curr_from_prev;
   in.homography_ok = r->homography.ok;
   in.frame_size_px = frame_size_px;

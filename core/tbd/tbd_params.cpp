@@ -6,6 +6,8 @@ const std::vector<FieldDesc<TbdParams>>& TbdParams::Fields() {
   using S = TbdParams;
   using K = ParamKind;
   static const std::vector<FieldDesc<S>> fields = {
+      AW_PARAM(S, enabled, K::kBool, 0, 1, 1,
+               "run the track-before-detect channel; its candidates feed tracks as weak ones"),
       AW_PARAM(S, hfov_deg, K::kFloat, 5.0, 170.0, 1.0,
                "horizontal field of view for the rotation-only homography (degrees)"),
       AW_PARAM(S, structuring_px, K::kInt, 3, 31, 2,

@@ -16,6 +16,9 @@ enum class TbdPooling {
 };
 
 struct TbdParams {
+  // Run the channel (core/pipeline: after the frame-difference detector, on every frame) and
+  // give its candidates to the tracker as weak measurements (TrackerInput::tbd_detections).
+  bool enabled = false;
   // Horizontal field of view of the camera (degrees): the focal length of K = diag(f, f, 1) with
   // the principal point at the image centre, used to take the rotation-only part of each
   // frame-to-frame homography (core/tbd/rotation.hpp).

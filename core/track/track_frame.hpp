@@ -51,6 +51,8 @@ struct TrackReport {
   cv::Rect2d detection_box_px;
   int detection_index = -1;
   bool detection_weak = false;
+  // The weak measurement came from the track-before-detect channel (TrackerInput::tbd_detections).
+  bool detection_tbd = false;
   // Green: the Kalman estimate after this frame's update (current-frame pixels).
   cv::Rect2d kalman_box_px;
   double log_likelihood = 0;  // l_i of eq. 8

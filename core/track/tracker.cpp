@@ -422,6 +422,7 @@ TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_
   r.detection_index = m ? m->input_index : -1;
   if (m) r.detection_box_px = m->det.bbox_px;
   r.detection_weak = m && m->weak;
+  r.detection_tbd = m && m->tbd;
   r.kalman_box_px = t.kf.Box();
   r.log_likelihood = t.log_likelihood;
   r.probability = ApproachProbability(t.log_likelihood, params_.hypothesis);
@@ -458,7 +459,8 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
   Measure(in, &w);
   Associate(&w);
   Rebirth(&w);
-  TakeWeak(in, &w);
+  TakeWeak(in.weak_detections, params_.track.weak_max_per_frame, false, &w);
+  TakeWeak(in.tbd_detections, 0, true, &w);
   w.out.frame_index = in.frame_index;
   w.out.time_s = in.time_s;
   w.next.reserve(tracks_.size() + w.strong_count);
@@ -625,13 +627,12 @@ void Tracker::Rebirth(FrameWork* w) {
   dead_ = std::move(still_dead);
 }
 
-void Tracker::TakeWeak(const TrackerInput& in, FrameWork* w) const {
-  const TrackParams& tp = params_.track;
-  if (!in.weak_detections || in.weak_detections->empty() ||
-      (tp.weak_max_per_frame > 0 &&
-       static_cast<int>(in.weak_detections->size()) > tp.weak_max_per_frame))
+void Tracker::TakeWeak(const std::vector<Detection>* weak_in, int max_per_frame, bool tbd,
+                       FrameWork* w) const {
+  if (!weak_in || weak_in->empty() ||
+      (max_per_frame > 0 && static_cast<int>(weak_in->size()) > max_per_frame))
     return;
-  const std::vector<Detection>& weak = *in.weak_detections;
+  const std::vector<Detection>& weak = *weak_in;
   std::vector<CostPair> pairs;  // track, weak candidate, distance (px) from the prediction
   for (size_t i = 0; i < tracks_.size(); ++i) {
     const Track& t = tracks_[i];
@@ -652,6 +653,7 @@ void Tracker::TakeWeak(const TrackerInput& in, FrameWork* w) const {
     Measurement m;
     m.det = weak[static_cast<size_t>(taken[i])];
     m.weak = true;
+    m.tbd = tbd;
     m.taken = true;
     w->meas.push_back(std::move(m));
   }

@@ -27,6 +27,10 @@ struct TrackerInput {
   // Weak candidates (DetectionFrame::weak_detections; may be null): a confirmed or coasting
   // track that no detection matched takes the nearest one inside its gate; they start no track.
   const std::vector<Detection>* weak_detections = nullptr;
+  // Candidates of the track-before-detect channel (FrameResult::tbd; may be null): taken as the
+  // weak candidates are, by the tracks the weak ones left without a measurement, with no
+  // per-frame cap.
+  const std::vector<Detection>* tbd_detections = nullptr;
   cv::Matx33d curr_from_prev = cv::Matx33d::eye();  // previous -> current frame pixels
   bool homography_ok = false;  // false: curr_from_prev is not used (treated as no motion)
   // The frame's size (px); empty = unknown (the last known size is kept, and until one is
@@ -136,6 +140,7 @@ class Tracker {
     int input_index = -1;  // the input detection reported (a group's largest piece); -1: weak
     int owner = -1;        // the only track that may take it (a fragment group's owner), or -1
     bool weak = false;     // secondary: updates the Kalman box, no evidence of approach
+    bool tbd = false;      // weak, from the track-before-detect channel
     bool taken = false;    // a track holds it (association, re-birth or a weak take)
   };
   // One live track's state within a frame, aligned with tracks_.
@@ -192,8 +197,9 @@ class Tracker {
   // Secondary candidates (the seam of a second detection channel): a confirmed or coasting
   // track left without a measurement takes a weak candidate in its gate, pairs in increasing
   // distance from the predicted centre (each at most once); none in a frame with more of them
-  // than track.weak_max_per_frame. Appended to w->meas as weak.
-  void TakeWeak(const TrackerInput& in, FrameWork* w) const;
+  // than max_per_frame (0 = no cap). Appended to w->meas as weak (and tbd when `tbd`).
+  void TakeWeak(const std::vector<Detection>* weak_in, int max_per_frame, bool tbd,
+                FrameWork* w) const;
   // Lifecycle on a miss of tracks_[i]: coast, or delete (timed out, or merged into a larger
   // matched track whose grown predicted box holds its own); timed-out ones become re-birth
   // candidates. Reports it and keeps it in w->next when it lives on.

@@ -175,6 +175,16 @@ struct DetectionFrame {
   bool ran = false;  // false when skipped (no usable homography): then everything is empty
 };
 
+// Output of the track-before-detect channel (core/tbd; tbd.enabled) for frame k: its candidates
+// as detections (box, centre, mean_diff = peak filter response in grey levels) in current-frame
+// pixels, highest statistic first. Not reported as detections: the tracker takes them as weak
+// measurements (TrackerInput::tbd_detections).
+struct TbdFrame {
+  bool ran = false;                   // false when tbd.enabled is off or the frame failed
+  std::vector<Detection> detections;  // the candidates
+  std::vector<double> statistic;      // parallel: each one's integrated statistic (TbdCandidate)
+};
+
 // Wall-clock time of each stage for this frame, milliseconds (0 when the stage did not run).
 struct StageTimings {
   double decode_ms = 0;      // filled by the driver that reads frames
@@ -187,6 +197,7 @@ struct StageTimings {
   double threshold_ms = 0;   // noise estimate and threshold
   double morphology_ms = 0;  // erosion and dilation
   double blobs_ms = 0;       // connected components
+  double tbd_ms = 0;         // track-before-detect channel (tbd.enabled; not in the stage sums)
   double FrameStageMs() const { return pyramid_ms + flow_ms + features_ms + homography_ms; }
   double DetectionStageMs() const {
     return warp_ms + difference_ms + threshold_ms + morphology_ms + blobs_ms;
@@ -226,6 +237,7 @@ struct FrameResult {
   FeatureFrame features;
   HomographyResult homography;
   DetectionFrame detection;
+  TbdFrame tbd;
   StageTimings timings;
 
   // Flags for the timeline and frames.csv.
