@@ -128,7 +128,7 @@ TEST(ParamsIo, RejectsNotJsonEmptyDuplicateAndNonFinite) {
             std::string::npos);
   EXPECT_NE(ErrorOf([] {
               LoadParamsText(R"({"detect": {"threshold": 1e999}})", "f.json");
-            }).find("number overflow parsing '1e999'"),
+            }).find("f.json: detect.threshold: expects a finite number, got 1e999"),
             std::string::npos);
   EXPECT_NE(ErrorOf([] { LoadParamsText("[1, 2]", "f.json"); }).find("top level"),
             std::string::npos);
@@ -162,6 +162,99 @@ TEST(ParamsIo, OverridesApplyAndRejectWithKeyNamed) {
       << msg;
   EXPECT_NE(msg.find("features.lk_levels: expects an integer"), std::string::npos) << msg;
   EXPECT_NE(msg.find("'junk'"), std::string::npos) << msg;
+}
+
+// One value, written on the command line (--set KEY=TEXT) and in a params file
+// ({"stage": {"field": JSON}}): both give the same value, or both the same one-line error after
+// their source prefix ("--set: ", "f.json: ").
+struct Outcome {
+  bool ok = false;
+  double value = 0;
+  std::string error;  // without the source prefix
+};
+Outcome ViaSet(const std::string& key, const std::string& text) {
+  Outcome o;
+  Params p;
+  try {
+    ApplyOverrides({key + "=" + text}, &p);
+    o.ok = true;
+    o.value = FindParam(key)->get(p);
+  } catch (const Error& e) {
+    o.error = e.what();
+    EXPECT_EQ(o.error.rfind("--set: ", 0), 0u) << o.error;
+    o.error.erase(0, std::string("--set: ").size());
+  }
+  return o;
+}
+Outcome ViaFile(const std::string& key, const std::string& json_text) {
+  Outcome o;
+  const std::string stage = key.substr(0, key.find('.')), field = key.substr(key.find('.') + 1);
+  try {
+    const Params p =
+        LoadParamsText("{\"" + stage + "\": {\"" + field + "\": " + json_text + "}}", "f.json");
+    o.ok = true;
+    o.value = FindParam(key)->get(p);
+  } catch (const Error& e) {
+    o.error = e.what();
+    EXPECT_EQ(o.error.rfind("f.json: ", 0), 0u) << o.error;
+    o.error.erase(0, std::string("f.json: ").size());
+  }
+  return o;
+}
+
+TEST(ParamsIo, SetAndParamsFilesAcceptTheSameSpellingsWithTheSameErrors) {
+  struct Row {
+    const char* key;
+    const char* set_text;   // as typed after --set KEY=
+    const char* json_text;  // the same value in a params file
+    bool ok;                // accepted (both ways)
+    double value;           // the value when accepted
+    const char* error;      // a part of the error otherwise
+  };
+  const Row rows[] = {
+      {"detect.threshold", "33", "33", true, 33, ""},
+      {"detect.threshold", "33.25", "33.25", true, 33.25, ""},
+      {"detect.threshold", "3.3e1", "3.3e1", true, 33, ""},
+      {"detect.threshold", "1e999", "1e999", false, 0, "expects a finite number, got 1e999"},
+      {"detect.threshold", "nan", "\"nan\"", false, 0, "expects a finite number"},
+      {"detect.threshold", "-inf", "\"-inf\"", false, 0, "expects a finite number"},
+      {"detect.threshold", ".5", "\".5\"", false, 0, "expects a number, got \".5\""},
+      {"detect.threshold", "0x10", "\"0x10\"", false, 0, "expects a number"},
+      {"detect.threshold", "\"33\"", "\"33\"", false, 0, "expects a number"},
+      {"detect.threshold", "true", "true", false, 0, "expects a number, got true"},
+      {"detect.threshold", "999", "999", false, 0, "detect.threshold=999 is out of range"},
+      {"features.lk_levels", "2", "2", true, 2, ""},
+      {"features.lk_levels", "2.0", "2.0", true, 2, ""},
+      {"features.lk_levels", "2e0", "2e0", true, 2, ""},
+      {"features.lk_levels", "1.5", "1.5", false, 0, "expects an integer, got 1.5"},
+      {"features.lk_levels", "1e30", "1e30", false, 0, "lk_levels=1e+30 is out of range"},
+      {"features.lk_levels", "99999999999999999999", "99999999999999999999", false, 0,
+       "is out of range (allowed 0..8)"},
+      {"features.lk_levels", "two", "\"two\"", false, 0, "expects an integer"},
+      {"detect.brightness_compensation", "false", "false", true, 0, ""},
+      {"detect.brightness_compensation", "true", "true", true, 1, ""},
+      {"detect.brightness_compensation", "1", "1", false, 0, "expects true or false, got 1"},
+      {"detect.brightness_compensation", "yes", "\"yes\"", false, 0, "expects true or false"},
+      {"detect.threshold_mode", "fixed", "\"fixed\"", true, 0, ""},
+      {"detect.threshold_mode", "\"adaptive\"", "\"adaptive\"", true, 1, ""},
+      {"detect.threshold_mode", "magic", "\"magic\"", false, 0,
+       "expects one of fixed|adaptive, got \"magic\""},
+      {"detect.threshold_mode", "1", "1", false, 0, "expects one of fixed|adaptive"},
+  };
+  for (const Row& r : rows) {
+    SCOPED_TRACE(std::string(r.key) + " = " + r.set_text + " / " + r.json_text);
+    const Outcome set = ViaSet(r.key, r.set_text), file = ViaFile(r.key, r.json_text);
+    EXPECT_EQ(set.ok, r.ok) << set.error;
+    EXPECT_EQ(file.ok, r.ok) << file.error;
+    if (r.ok) {
+      EXPECT_EQ(set.value, r.value);
+      EXPECT_EQ(file.value, r.value);
+    } else {
+      EXPECT_EQ(set.error, file.error);
+      EXPECT_NE(set.error.find(r.error), std::string::npos) << set.error;
+      EXPECT_EQ(set.error.rfind(r.key, 0), 0u) << "the error starts with the key: " << set.error;
+    }
+  }
 }
 
 TEST(ParamsIo, CrossFieldRulesAreChecked) {

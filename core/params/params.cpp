@@ -1,6 +1,5 @@
 #include "core/params/params.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -105,65 +104,6 @@ std::string FormatParamValue(const ParamInfo& info, double value) {
     if (std::strtod(buf, nullptr) == value) break;
   }
   return buf;
-}
-
-bool ParseParamValue(const ParamInfo& info, std::string_view text, double* value,
-                     std::string* error) {
-  switch (info.kind) {
-    case ParamKind::kBool:
-      if (text == "true" || text == "1") {
-        *value = 1.0;
-        return true;
-      }
-      if (text == "false" || text == "0") {
-        *value = 0.0;
-        return true;
-      }
-      *error = "expects true or false, got '" + std::string(text) + "'";
-      return false;
-    case ParamKind::kChoice: {
-      for (size_t i = 0; i < info.choices.size(); ++i) {
-        if (info.choices[i] == text) {
-          *value = static_cast<double>(i);
-          return true;
-        }
-      }
-      std::string names;
-      for (auto c : info.choices) {
-        if (!names.empty()) names += '|';
-        names += c;
-      }
-      *error = "expects one of " + names + ", got '" + std::string(text) + "'";
-      return false;
-    }
-    case ParamKind::kInt: {
-      long long v = 0;
-      auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-      if (ec != std::errc() || ptr != text.data() + text.size()) {
-        *error = "expects an integer, got '" + std::string(text) + "'";
-        return false;
-      }
-      *value = static_cast<double>(v);
-      return true;
-    }
-    case ParamKind::kFloat: {
-      const std::string s(text);
-      char* end = nullptr;
-      const double v = std::strtod(s.c_str(), &end);
-      if (s.empty() || end != s.c_str() + s.size()) {
-        *error = "expects a number, got '" + s + "'";
-        return false;
-      }
-      if (!std::isfinite(v)) {
-        *error = "expects a finite number, got '" + s + "'";
-        return false;
-      }
-      *value = v;
-      return true;
-    }
-  }
-  *error = "unknown kind";
-  return false;
 }
 
 bool ParamDiffers(const ParamInfo& info, const Params& a, const Params& b) {

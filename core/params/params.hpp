@@ -62,8 +62,11 @@ const std::vector<std::string>& ParamStages();
 
 // A value as a person writes it: choice name, true/false, integer, or shortest real.
 std::string FormatParamValue(const ParamInfo& info, double value);
-// Parses text written as FormatParamValue writes it. False (and *error set) when it does not
-// parse for this row's kind; the range is not checked here.
+// Parses a value as `--set` and GUI scripts give it, with the reader params files use
+// (core/params/params_io.hpp): the text read as the JSON scalar it spells (a bare word as a
+// string), then checked for the row's kind. FormatParamValue's text parses back. False (and
+// *error set, "expects ..., got X") when it does not fit the kind; the range is not checked
+// here. Defined in params_io.cpp.
 bool ParseParamValue(const ParamInfo& info, std::string_view text, double* value,
                      std::string* error);
 

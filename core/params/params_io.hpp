@@ -4,6 +4,13 @@
 // Every stage object and every field is optional (absent = default). Choices are written by
 // name ("adaptive"), booleans as true/false. Unknown stages or keys, wrong types, non-finite or
 // out-of-range values and duplicate keys are rejected; every bad key is named in one message.
+//
+// A file's value and a `--set` value go through one reader: `--set` text is read as the JSON
+// scalar it spells (a bare word as a string, so choice names need no quotes), so both accept
+// the same spellings (JSON numbers, true/false, integers also as integral reals such as 3.0 or
+// 1e3) and reject the rest with the same message, "stage.field: expects ..., got X",
+// "stage.field: expects a finite number, got 1e999" or "stage.field=V is out of range (allowed
+// a..b)", after the source ("--set: ", "FILE: ").
 #pragma once
 
 #include <string>
