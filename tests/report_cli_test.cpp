@@ -349,6 +349,41 @@ TEST(ReportSmallClip, SetMarksChangedValuesAndVideoWritesTheOverlay) {
   EXPECT_EQ(overlay.info().height_px, 120);
 }
 
+// Clips too small or odd-sized for a 4:2:0 overlay (1x1, one pixel wide or high, odd sides):
+// `report --video` writes an overlay of every frame, scaled up so its shorter side is 64 px (a
+// 1x1 clip cannot be shown at its own size), each side even.
+TEST(ReportTinyClip, VideoWritesAnOverlayOfEveryFrameForTinyAndOddSizes) {
+  ::unsetenv("DISPLAY");
+  aw::test::TempDir dir("report-tiny");
+  struct Size {
+    int w, h;
+  };
+  for (const Size size : {Size{1, 1}, Size{1, 2}, Size{33, 1}, Size{3, 5}}) {
+    const std::string name = std::to_string(size.w) + "x" + std::to_string(size.h);
+    SCOPED_TRACE(name);
+    const std::string clip = dir / (name + ".mkv");
+    {
+      aw::VideoWriterOptions o;
+      o.codec = "ffv1";
+      o.gray = true;
+      aw::VideoWriter w(clip, size.w, size.h, o);
+      for (int k = 0; k < 6; ++k) w.Write(cv::Mat(size.h, size.w, CV_8UC1, cv::Scalar(40 * k)));
+      w.Close();
+    }
+    const std::string out = dir / ("r" + name);
+    const auto r = aw::test::RunAerowatch("report " + aw::test::ShellQuote(clip) + " --out " +
+                                          aw::test::ShellQuote(out) + " --video");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    aw::VideoSource overlay(out + "/overlay.mp4");
+    EXPECT_EQ(overlay.info().frame_count, 6);
+    const int w = overlay.info().width_px, h = overlay.info().height_px;
+    EXPECT_EQ(std::min(w, h), 64) << w << "x" << h;
+    EXPECT_EQ(w % 2, 0);
+    EXPECT_EQ(h % 2, 0);
+    EXPECT_NE(aw::ReadFileText(out + "/index.html").find("src=\"overlay.mp4\""), std::string::npos);
+  }
+}
+
 TEST(ReportCli, MissingVideoIsOneLineAndWritesNothing) {
   aw::test::TempDir dir("report-bad");
   const std::string out = dir / "out";

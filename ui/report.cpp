@@ -495,9 +495,20 @@ class ReportBuilder {
     }
     return fb;
   }
+  // The clip fitted into 2048x(1280 - toolbar), a clip whose shorter side is under
+  // kOverlayMinSidePx scaled up to it (within the same box), each side even (4:2:0) and at
+  // least 2: a 1x1 clip gives a 64x64 video.
+  static constexpr int kOverlayMinSidePx = 64;
   static cv::Size OverlaySize(const VideoInfo& info) {
-    cv::Size s = FitSize(info.width_px, info.height_px, 2048, 1280 - ViewRenderer::kToolbarPx);
-    return {s.width & ~1, s.height & ~1};  // even: 4:2:0
+    const int max_w = 2048, max_h = 1280 - ViewRenderer::kToolbarPx;
+    cv::Size s = FitSize(info.width_px, info.height_px, max_w, max_h);
+    const int short_side = std::min(s.width, s.height);
+    if (short_side < kOverlayMinSidePx) {
+      const double up = static_cast<double>(kOverlayMinSidePx) / short_side;
+      s = {std::min(max_w, static_cast<int>(std::lround(s.width * up))),
+           std::min(max_h, static_cast<int>(std::lround(s.height * up)))};
+    }
+    return {std::max(2, s.width & ~1), std::max(2, s.height & ~1)};
   }
 
   void OpenOverlay(const std::string& path) {
