@@ -88,6 +88,8 @@ int Run(const Opts& o) {
                                               std::to_string(writer.frames()) + ")");
   if (info.fps_assumed)
     std::fprintf(stderr, "aerowatch: note: %s\n", aw::AssumedFpsNote(o.video, info.fps).c_str());
+  for (const std::string& note : aw::SourceNotes(info))
+    std::fprintf(stderr, "aerowatch: note: %s\n", note.c_str());
   std::printf("%lld frames (%lld with a homography), %lld detections -> %s\n", writer.frames(),
               writer.homography_ok(), writer.detections(), o.out.c_str());
   if (info.truncated)

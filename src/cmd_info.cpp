@@ -33,7 +33,8 @@ int Run(const Opts& o) {
                         {"bit_depth", v.bit_depth},
                         {"pixel_format", v.pixel_format},
                         {"truncated", v.truncated},
-                        {"lost_frames", v.lost_frames}};
+                        {"lost_frames", v.lost_frames},
+                        {"notes", aw::SourceNotes(v)}};
     if (!images) {
       j["streams"] = v.streams;
       j["stream_index"] = v.stream_index;
@@ -44,6 +45,7 @@ int Run(const Opts& o) {
       j["missing_numbers"] = v.missing_numbers;
       j["gaps"] = v.gaps;
       j["ignored_files"] = v.ignored_files;
+      j["unreadable_images"] = v.unreadable_images;
     }
     std::printf("%s\n", j.dump(2).c_str());
   } else {
@@ -74,6 +76,8 @@ int Run(const Opts& o) {
     if (images && v.ignored_files > 0)
       std::printf("  ignored   %lld files that are not numbered images\n",
                   static_cast<long long>(v.ignored_files));
+    for (const std::string& note : aw::SourceNotes(v))
+      std::printf("  note      %s\n", note.c_str());
   }
   if (v.truncated) {
     // Exit 6 says why on stderr, like every other non-zero exit.

@@ -115,6 +115,8 @@ int RunReport(const ReportOpts& o) {
     throw;
   }
   bar.Finish();
+  for (const std::string& note : out.notes)
+    std::fprintf(stderr, "aerowatch: note: %s\n", note.c_str());
   std::printf("%d frames, %d tracks shown, %d warning%s, %.1f s -> %s\n", out.frames, out.tracks,
               out.warnings, out.warnings == 1 ? "" : "s", out.total_s, out.index_html.c_str());
   return 0;

@@ -109,6 +109,8 @@ int Run(const Opts& o) {
   if (run.fps_assumed)
     std::fprintf(stderr, "aerowatch: note: %s\n",
                  aw::AssumedFpsNote(o.video, run.recorder.events.fps).c_str());
+  for (const std::string& note : run.notes)
+    std::fprintf(stderr, "aerowatch: note: %s\n", note.c_str());
   PrintSummary(run.recorder.events, writer.frames(), writer.track_rows(), o.out);
   if (undecodable > 0)
     std::printf(

@@ -146,6 +146,11 @@ void MakeVideoFixtures(const std::string& dir) {
       ShellQuote(dir + "/clip60.mkv") + " -map 0:v -map 1:v -c copy " +
       ShellQuote(dir + "/two_video.mkv");
   ASSERT_EQ(std::system(more.c_str()), 0) << more;
+  // Rotation in the display metadata (FFmpeg 5.1's mp4 muxer writes the rotate tag as a display
+  // matrix).
+  const std::string rotate = "ffmpeg -v error -y -i " + q + " -c copy -metadata:s:v:0 rotate=90 " +
+                             ShellQuote(dir + "/rotated.mp4");
+  ASSERT_EQ(std::system(rotate.c_str()), 0) << rotate;
   // Playlists naming the clip.
   WriteBytes(dir + "/playlist.m3u8",
              "#EXTM3U\n#EXT-X-TARGETDURATION:2\n#EXTINF:1.3,\nclip.mkv\n#EXT-X-ENDLIST\n");

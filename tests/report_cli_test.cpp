@@ -384,6 +384,44 @@ TEST(ReportTinyClip, VideoWritesAnOverlayOfEveryFrameForTinyAndOddSizes) {
   }
 }
 
+// A clip with a display rotation: the report says what was done with it, in summary.json
+// (input.notes), on the page and on stderr; a clip without has no note.
+TEST(ReportNotes, RotationMetadataIsNotedInTheSummaryAndOnThePage) {
+  ::unsetenv("DISPLAY");
+  aw::test::TempDir dir("report-rotated");
+  const std::string plain = dir / "plain.mp4", rotated = dir / "rotated.mp4";
+  {
+    aw::VideoWriter w(plain, 160, 120);
+    for (int k = 0; k < 8; ++k) w.Write(cv::Mat(120, 160, CV_8UC1, cv::Scalar(20 * k)));
+    w.Close();
+  }
+  const std::string cmd = "ffmpeg -v error -y -i " + aw::test::ShellQuote(plain) +
+                          " -c copy -metadata:s:v:0 rotate=90 " + aw::test::ShellQuote(rotated);
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  for (const std::string& clip : {plain, rotated}) {
+    SCOPED_TRACE(clip);
+    const std::string out = clip + ".report";
+    const auto r = aw::test::RunAerowatch("report " + aw::test::ShellQuote(clip) + " --out " +
+                                          aw::test::ShellQuote(out));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const json sum = json::parse(aw::ReadFileText(out + "/summary.json"));
+    ASSERT_TRUE(sum["input"]["notes"].is_array());
+    const std::string html = aw::ReadFileText(out + "/index.html");
+    if (clip == plain) {
+      EXPECT_TRUE(sum["input"]["notes"].empty());
+      EXPECT_EQ(html.find("class=\"input-note\""), std::string::npos);
+      EXPECT_EQ(r.output.find("aerowatch: note: "), std::string::npos) << r.output;
+      continue;
+    }
+    ASSERT_EQ(sum["input"]["notes"].size(), 1u);
+    const std::string note = sum["input"]["notes"][0].get<std::string>();
+    EXPECT_NE(note.find("deg clockwise rotation; frames are analysed as stored"), std::string::npos)
+        << note;
+    EXPECT_NE(html.find("<p class=\"input-note\">Note: "), std::string::npos);
+    EXPECT_NE(r.output.find("aerowatch: note: " + note), std::string::npos) << r.output;
+  }
+}
+
 TEST(ReportCli, MissingVideoIsOneLineAndWritesNothing) {
   aw::test::TempDir dir("report-bad");
   const std::string out = dir / "out";

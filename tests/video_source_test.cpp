@@ -5,7 +5,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -169,6 +171,81 @@ TEST(VideoSource, PngFolderIsFrameExactAndReportsGaps) {
   // Times follow the numbers, so a gap shows as a longer interval.
   EXPECT_NEAR(src.Read(39).time_s, 39 / 30.0, 1e-9);
   EXPECT_NEAR(src.Read(40).time_s, 43 / 30.0, 1e-9);
+}
+
+// Entries that are not numbered images are skipped and named; a numbered image whose header
+// cannot be read keeps its number as a corrupt (black) frame, so later images keep theirs; the
+// run's note says both.
+TEST(VideoSource, UnreadableImagesKeepTheirNumbersAndSkippedEntriesAreNamed) {
+  test::TempDir dir("video_source_odd");
+  for (int i = 1; i <= 4; ++i)
+    ASSERT_TRUE(cv::imwrite(dir / ("f_" + std::to_string(i) + ".png"),
+                            cv::Mat(24, 32, CV_8UC1, cv::Scalar(50 * i))));
+  std::ofstream(dir / "f_2.png", std::ios::trunc) << "not a png";  // number 2: unreadable
+  std::ofstream(dir / "notes.txt") << "x";
+  std::filesystem::create_directories(dir / "sub");
+  VideoSource src(dir.path());
+  const VideoInfo& v = src.info();
+  EXPECT_EQ(v.frame_count, 4);
+  EXPECT_EQ(v.width_px, 32);
+  EXPECT_EQ(v.unreadable_images, 1);
+  EXPECT_EQ(v.ignored_files, 2);
+  std::vector<std::string> ignored = v.ignored_examples;
+  std::sort(ignored.begin(), ignored.end());
+  EXPECT_EQ(ignored, (std::vector<std::string>{"notes.txt (not an image file)", "sub (a folder)"}));
+  EXPECT_FALSE(src.Read(0).corrupt);
+  EXPECT_TRUE(src.Read(1).corrupt);
+  EXPECT_EQ(src.Read(2).gray.at<uint8_t>(0, 0), 150);  // image 3 is frame 2, not frame 1
+  EXPECT_FALSE(src.Read(2).corrupt);
+  const std::vector<std::string> notes = SourceNotes(v);
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_NE(notes[0].find("skipped 2 entries that are not numbered images: "), std::string::npos)
+      << notes[0];
+  EXPECT_NE(notes[0].find("sub (a folder)"), std::string::npos) << notes[0];
+  EXPECT_NE(notes[0].find("notes.txt (not an image file)"), std::string::npos) << notes[0];
+  EXPECT_NE(notes[1].find("1 image cannot be read, kept at its number as a decode_error frame: "
+                          "f_2.png ("),
+            std::string::npos)
+      << notes[1];
+  // No readable image at all: refused, naming the first.
+  test::TempDir bad("video_source_bad");
+  std::ofstream(bad / "a_1.png") << "garbage";
+  try {
+    VideoSource none(bad.path());
+    ADD_FAILURE() << "must throw";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no image can be read (image a_1.png: "),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// A display rotation is reported and noted; the frames stay as stored.
+TEST(VideoSource, RotationMetadataIsNotedAndFramesStayAsStored) {
+  test::TempDir dir("video_source_rot");
+  {
+    VideoWriterOptions o;
+    VideoWriter w(dir / "plain.mp4", 64, 48, o);
+    cv::Mat f(48, 64, CV_8UC1, cv::Scalar(90));
+    for (int i = 0; i < 5; ++i) w.Write(f);
+    w.Close();
+  }
+  const std::string cmd = "ffmpeg -v error -y -i " + test::ShellQuote(dir / "plain.mp4") +
+                          " -c copy -metadata:s:v:0 rotate=90 " +
+                          test::ShellQuote(dir / "rotated.mp4");
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  VideoSource plain(dir / "plain.mp4"), rotated(dir / "rotated.mp4");
+  EXPECT_EQ(plain.info().rotation_deg, 0);
+  EXPECT_TRUE(SourceNotes(plain.info()).empty());
+  EXPECT_NE(rotated.info().rotation_deg, 0);
+  EXPECT_EQ(rotated.info().width_px, 64);  // as stored
+  EXPECT_EQ(rotated.Read(0).gray.cols, 64);
+  const std::vector<std::string> notes = SourceNotes(rotated.info());
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find(std::to_string(rotated.info().rotation_deg) +
+                          " deg clockwise rotation; frames are analysed as stored (not rotated)"),
+            std::string::npos)
+      << notes[0];
 }
 
 TEST(VideoSource, OtherImageFormatsOpen) {

@@ -1306,7 +1306,8 @@ class ReportBuilder {
                   {"complete", out.complete},
                   {"truncated", run.truncated},
                   {"declared_frames", run.declared_frames},
-                  {"note", out.input_note}};
+                  {"note", out.input_note},
+                  {"notes", out.notes}};
     j["params_source"] = o_.params_source;
     j["params"] = ParamsToJson(o_.params);
     j["params_changed"] = ChangedParams();
@@ -1482,6 +1483,8 @@ class ReportBuilder {
     if (!out.complete)
       h += "<p class=\"alert\" id=\"incomplete\">Incomplete input: " + HtmlEscape(out.input_note) +
            "</p>\n";
+    for (const std::string& note : out.notes)
+      h += "<p class=\"input-note\">Note: " + HtmlEscape(note) + "</p>\n";
     const std::vector<std::string> verdict = Verdict(ev, out);
     bool bad = !out.complete;
     for (const std::string& line : verdict)
@@ -1815,6 +1818,7 @@ ReportOutcome WriteReport(const ReportOptions& o, const TargetFactory& make_targ
   const double pass_s = std::chrono::duration<double>(Clock::now() - t0).count();
   builder.Finish();
   ReportOutcome out;
+  out.notes = run.notes;
   if (broke) {
     out.complete = false;
     out.input_note = std::string(broke->what()) + " (stopped after frame " +

@@ -71,6 +71,9 @@ struct ReportOutcome {
   // WriteReport throws aw::Error(kPartial) with `input_note` after writing it.
   bool complete = true;
   std::string input_note;
+  // SourceNotes of the input (rotation, skipped or unreadable images): also in summary.json
+  // (input.notes) and on the page.
+  std::vector<std::string> notes;
   // With ReportOptions::compare: the other run's warnings and, with gt_dir, its evaluation.
   bool compared = false;
   int other_warnings = 0;

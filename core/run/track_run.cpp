@@ -182,6 +182,7 @@ void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* r
   run->declared_frames = reader.info().declared_frames;
   run->fps_assumed = reader.info().fps_assumed;
   run->frame_size_px = {reader.info().width_px, reader.info().height_px};
+  run->notes = SourceNotes(reader.info());
   RunTrackOnFrames([&](int index, DecodedFrame* f) { return reader.Read(index, f); },
                    reader.info().fps, reader.frames(), params, run, progress, on_tracked);
 }

@@ -98,7 +98,8 @@ struct TrackRun {
   bool truncated = false;
   long long declared_frames = 0;
   bool fps_assumed = false;
-  cv::Size frame_size_px;  // set by RunTrackOnVideo from the source (empty = unknown)
+  cv::Size frame_size_px;          // set by RunTrackOnVideo from the source (empty = unknown)
+  std::vector<std::string> notes;  // set by RunTrackOnVideo: SourceNotes of the source
   // Read before each frame (may be null): once set, the run ends after the frame being
   // delivered and `stopped` is true; the frames delivered so far are the run's output.
   const std::atomic<bool>* stop = nullptr;

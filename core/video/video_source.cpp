@@ -73,6 +73,61 @@ std::string StreamSummary(const AVStream* s, const char* type) {
   return out;
 }
 
+constexpr size_t kNoteExamples = 5;  // entries a note names (the count says the rest)
+
+// A folder's entries sorted into numbered images (by the last run of digits in the name) and
+// the rest, named with the reason ("notes.txt (not an image file)", "sub (a folder)").
+struct ImageFolderScan {
+  std::map<int64_t, std::string> by_number;  // number -> file name
+  int64_t ignored = 0;
+  std::vector<std::string> ignored_examples;  // the first kNoteExamples
+  std::string duplicate;                      // "two images have the number N: a and b", or empty
+};
+
+ImageFolderScan ScanImageFolder(const std::string& dir, std::error_code* ec) {
+  ImageFolderScan scan;
+  const auto ignore = [&](const fs::directory_entry& e, const char* why) {
+    ++scan.ignored;
+    if (scan.ignored_examples.size() < kNoteExamples)
+      scan.ignored_examples.push_back(e.path().filename().string() + " (" + why + ")");
+  };
+  for (const auto& e : fs::directory_iterator(dir, *ec)) {
+    std::error_code ec2;
+    if (!e.is_regular_file(ec2)) {
+      // Folders, broken symlinks, devices.
+      std::error_code ec3;
+      const bool folder = e.is_directory(ec3);
+      const bool broken_link = !folder && e.is_symlink(ec3) && !e.exists(ec3);
+      ignore(e, folder ? "a folder" : broken_link ? "a broken symlink" : "not a regular file");
+      continue;
+    }
+    std::string ext = e.path().extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    static const char* kExts[] = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"};
+    if (std::find_if(std::begin(kExts), std::end(kExts), [&](const char* x) { return ext == x; }) ==
+        std::end(kExts)) {
+      ignore(e, "not an image file");
+      continue;
+    }
+    const std::string stem = e.path().stem().string();
+    size_t end = stem.size();
+    while (end > 0 && !std::isdigit(static_cast<unsigned char>(stem[end - 1]))) --end;
+    size_t begin = end;
+    while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
+    if (begin == end || end - begin > 15) {
+      ignore(e, "no frame number in the name");
+      continue;
+    }
+    const int64_t number = std::stoll(stem.substr(begin, end - begin));
+    const std::string name = e.path().filename().string();
+    auto [it, inserted] = scan.by_number.emplace(number, name);
+    if (!inserted && scan.duplicate.empty())
+      scan.duplicate = "two images have the number " + std::to_string(number) + ": " + it->second +
+                       " and " + name;
+  }
+  return scan;
+}
+
 bool ValidRate(AVRational r) {
   return r.num > 0 && r.den > 0 && av_q2d(r) > 0.0 && av_q2d(r) < 10000.0;
 }
@@ -179,54 +234,38 @@ struct VideoSource::Impl {
 
   void OpenImages() {
     info.kind = SourceKind::kImages;
-    std::map<int64_t, std::string> by_number;
     std::error_code ec;
-    for (const auto& e : fs::directory_iterator(info.path, ec)) {
-      std::error_code ec2;
-      if (!e.is_regular_file(ec2)) {
-        // Folders, broken symlinks, devices: counted (info and the run's note say so).
-        ++info.ignored_files;
-        continue;
-      }
-      std::string ext = e.path().extension().string();
-      for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-      static const char* kExts[] = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"};
-      if (std::find_if(std::begin(kExts), std::end(kExts),
-                       [&](const char* x) { return ext == x; }) == std::end(kExts)) {
-        ++info.ignored_files;
-        continue;
-      }
-      const std::string stem = e.path().stem().string();
-      size_t end = stem.size();
-      while (end > 0 && !std::isdigit(static_cast<unsigned char>(stem[end - 1]))) --end;
-      size_t begin = end;
-      while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
-      if (begin == end || end - begin > 15) {
-        ++info.ignored_files;
-        continue;
-      }
-      const int64_t number = std::stoll(stem.substr(begin, end - begin));
-      const std::string name = e.path().filename().string();
-      auto [it, inserted] = by_number.emplace(number, name);
-      if (!inserted)
-        Fail("two images have the number " + std::to_string(number) + ": " + it->second + " and " +
-             name);
-    }
+    const ImageFolderScan scan = ScanImageFolder(info.path, &ec);
     if (ec) Fail("cannot list folder (" + ec.message() + ")");
+    if (!scan.duplicate.empty()) Fail(scan.duplicate);
+    info.ignored_files = scan.ignored;
+    info.ignored_examples = scan.ignored_examples;
+    const std::map<int64_t, std::string>& by_number = scan.by_number;
     if (by_number.empty())
       Fail("folder has no numbered images (png, jpg, bmp, tif with a number in the name)");
     for (const auto& [number, name] : by_number) {
       numbers.push_back(number);
       files.push_back((fs::path(info.path) / name).string());
     }
-    // Sizes from the file headers, so opening does not decode every image.
+    // Sizes from the file headers, so opening does not decode every image. An image whose
+    // header cannot be read keeps its number (a corrupt frame); the size comes from the first
+    // readable one.
     ImageHeader first;
+    size_t first_index = files.size();
+    std::string first_why;
     for (size_t i = 0; i < files.size(); ++i) {
       ImageHeader h;
       std::string why;
-      if (!ReadImageHeader(files[i], &h, &why))
-        Fail("image " + fs::path(files[i]).filename().string() + ": " + why);
-      if (i == 0) {
+      if (!ReadImageHeader(files[i], &h, &why)) {
+        ++info.unreadable_images;
+        if (info.unreadable_examples.size() < kNoteExamples)
+          info.unreadable_examples.push_back(fs::path(files[i]).filename().string() + " (" + why +
+                                             ")");
+        if (first_why.empty()) first_why = fs::path(files[i]).filename().string() + ": " + why;
+        continue;
+      }
+      if (first_index == files.size()) {
+        first_index = i;
         first = h;
         if (h.width_px < 1 || h.height_px < 1 || h.width_px > kMaxSidePx ||
             h.height_px > kMaxSidePx)
@@ -235,10 +274,11 @@ struct VideoSource::Impl {
       } else if (h.width_px != first.width_px || h.height_px != first.height_px) {
         Fail("images of mixed sizes: " + fs::path(files[i]).filename().string() + " is " +
              std::to_string(h.width_px) + "x" + std::to_string(h.height_px) + ", " +
-             fs::path(files[0]).filename().string() + " is " + std::to_string(first.width_px) +
-             "x" + std::to_string(first.height_px));
+             fs::path(files[first_index]).filename().string() + " is " +
+             std::to_string(first.width_px) + "x" + std::to_string(first.height_px));
       }
     }
+    if (first_index == files.size()) Fail("no image can be read (image " + first_why + ")");
     info.codec = first.format;
     info.width_px = first.width_px;
     info.height_px = first.height_px;
@@ -1022,6 +1062,35 @@ struct VideoSource::Impl {
     return bad;
   }
 };
+
+std::vector<std::string> SourceNotes(const VideoInfo& info) {
+  std::vector<std::string> notes;
+  const auto list = [](const std::vector<std::string>& examples, int64_t count) {
+    std::string s;
+    for (const std::string& e : examples) s += (s.empty() ? "" : ", ") + e;
+    if (count > static_cast<int64_t>(examples.size()))
+      s += " and " + std::to_string(count - static_cast<int64_t>(examples.size())) + " more";
+    return s;
+  };
+  if (info.rotation_deg != 0)
+    notes.push_back(info.path + ": the display metadata asks for a " +
+                    std::to_string(info.rotation_deg) +
+                    " deg clockwise rotation; frames are analysed as stored (not rotated), so "
+                    "boxes are in stored-frame pixels");
+  if (info.ignored_files > 0)
+    notes.push_back(
+        info.path + ": skipped " + std::to_string(info.ignored_files) +
+        (info.ignored_files == 1 ? " entry" : " entries") +
+        " that are not numbered images: " + list(info.ignored_examples, info.ignored_files));
+  if (info.unreadable_images > 0)
+    notes.push_back(info.path + ": " + std::to_string(info.unreadable_images) +
+                    (info.unreadable_images == 1
+                         ? " image cannot be read, kept at its number as a decode_error frame: "
+                         : " images cannot be read, kept at their numbers as decode_error "
+                           "frames: ") +
+                    list(info.unreadable_examples, info.unreadable_images));
+  return notes;
+}
 
 VideoSource::VideoSource(const std::string& path, const VideoSourceOptions& opts)
     : impl_(std::make_unique<Impl>()) {

@@ -22,8 +22,9 @@
 // - Bad input: the constructor throws aw::Error(kInputError) with one line naming the path and
 //   the problem: missing, unreadable, empty, not a video FFmpeg can read, no video stream,
 //   unsupported codec, too large, a first frame that cannot be decoded (the first frame is
-//   decoded while opening), a folder with no numbered images, images of mixed sizes
-//   (naming the first odd file), two images with the same number.
+//   decoded while opening), a folder with no numbered images, a folder none of whose numbered
+//   images has a readable header, images of mixed sizes (naming the first odd file), two
+//   images with the same number.
 // - Truncated files: the frames that demux are indexed (info().truncated is set when the
 //   container declared more or demuxing stopped with an error); Read() past the last frame
 //   throws kInputError saying where the file stops.
@@ -31,7 +32,8 @@
 //   `corrupt = true` and never throws; its pixels are the decoder's concealed picture when it
 //   produced one, otherwise a copy of the previous decoded frame (the next one when decoding
 //   started at the damaged frame; black when there is none). The frame count never changes.
-//   Images that cannot be decoded are returned black with `corrupt = true`.
+//   Images that cannot be decoded (also those whose header cannot be read while opening)
+//   keep their place in the numbering and are returned black with `corrupt = true`.
 // - Not thread-safe: one VideoSource per thread. Frames returned share the cache's pixel
 //   buffers: treat them as read-only. A buffer you still hold is never overwritten.
 #pragma once
@@ -81,7 +83,21 @@ struct VideoInfo {
   int64_t missing_numbers = 0;  // gaps in the numbering (frames are still indexed 0..n-1)
   std::string gaps;             // e.g. "5-7, 12" (first gaps only), empty when none
   int64_t ignored_files = 0;    // files in the folder that are not numbered images
+  // The first few of them, "name (why)": "notes.txt (not an image file)", "sub (a folder)".
+  std::vector<std::string> ignored_examples;
+  // Numbered images whose header cannot be read: kept as frames, read as corrupt (black).
+  int64_t unreadable_images = 0;
+  std::vector<std::string> unreadable_examples;  // the first few, "name (why)"
 };
+
+// One-line notes on what a run does with a source's peculiarities, for the run's log and
+// summary (`track`, `detect` print them as "aerowatch: note: ..."; `report` lists them in
+// summary.json and on the page; `info` prints them), each naming info.path: a display rotation
+// (frames are analysed as stored, not rotated, so boxes are in stored-frame pixels); the
+// image-folder entries skipped as not numbered images (how many, the first 5 named with the
+// reason); numbered images whose header cannot be read (kept at their numbers as decode_error
+// frames, the first 5 named). Empty when there is nothing to say.
+std::vector<std::string> SourceNotes(const VideoInfo& info);
 
 struct VideoSourceOptions {
   int cache_frames = 64;              // LRU cache bound in frames (>= 1)
