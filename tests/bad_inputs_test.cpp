@@ -4,6 +4,7 @@
 // nothing may crash or hang. Also: a full disk while `track` and `detect` write their outputs.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -475,6 +476,37 @@ TEST(BadInputs, FullDiskWhileWritingOutputsFailsCleanlyAndLeavesNoHalfFile) {
         EXPECT_EQ(fs::file_size(e.path()), fs::file_size(full / name)) << name;
       }
     }
+  }
+}
+
+// /dev/full (a character device 1,7, made in a temporary folder) named as an output file
+// (frames.csv of `track`, the file of `params --out`): the write fails, the error names the file
+// and says why, exit 5, and the device node stays a device.
+TEST(BadInputs, AFullDeviceAsAnOutputFileFailsNamingTheFileWithExit5) {
+  namespace fs = std::filesystem;
+  TempDir fixtures("bad-inputs-devfull");
+  const std::string clip = fixtures / "clip.mkv";
+  WriteScene(clip, 160, 120, 20, VideoWriterOptions{});
+  const std::string out = fixtures / "out", node = fixtures / "out/frames.csv";
+  fs::create_directories(out);
+  if (::mknod(node.c_str(), S_IFCHR | 0644, makedev(1, 7)) != 0)
+    GTEST_SKIP() << "cannot create device nodes here";
+  struct Run {
+    std::string args, file;
+  };
+  for (const Run& run : {Run{"track " + ShellQuote(clip) + " --out " + ShellQuote(out), node},
+                         Run{"params --out " + ShellQuote(node), node}}) {
+    const CommandResult r = RunAerowatch(run.args);
+    SCOPED_TRACE(run.args + "\n" + r.output);
+    EXPECT_EQ(r.exit_code, 5);
+    EXPECT_NE(
+        r.output.find("aerowatch: error: " + run.file + ": write failed (No space left on device)"),
+        std::string::npos);
+    struct stat st {};
+    ASSERT_EQ(::lstat(node.c_str(), &st), 0);
+    EXPECT_TRUE(S_ISCHR(st.st_mode)) << "the device node was replaced by a file";
+    for (const auto& e : fs::directory_iterator(out))
+      EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
   }
 }
 

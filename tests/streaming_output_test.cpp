@@ -3,6 +3,8 @@
 // the bytes of the in-memory writers; DurationStats' quantiles agree with sorting every sample.
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -165,6 +167,42 @@ TEST(AtomicFileWriter, AFileThatCannotBeCreatedIsNamed) {
     EXPECT_EQ(std::string(e.what()),
               dir / "no/such/folder.csv" + ": cannot write (No such file or directory)");
   }
+}
+
+// A character device node (major, minor) at `path`, as /dev/full (1, 7) or /dev/null (1, 3) are;
+// false where the test may not create one (no CAP_MKNOD).
+bool MakeCharDevice(const std::string& path, unsigned major_number, unsigned minor_number) {
+  return ::mknod(path.c_str(), S_IFCHR | 0644, makedev(major_number, minor_number)) == 0;
+}
+
+TEST(AtomicFileWriter, AFullDeviceNamedAsTheOutputFailsNamingTheFileAndKeepsTheDevice) {
+  test::TempDir dir("atomic-device");
+  const std::string full = dir / "full", null = dir / "null";
+  if (!MakeCharDevice(full, 1, 7) || !MakeCharDevice(null, 1, 3))
+    GTEST_SKIP() << "cannot create device nodes here";
+  try {
+    WriteFileAtomic(full, Lines(0, 10));
+    FAIL() << "must throw";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kOutputError);
+    EXPECT_EQ(std::string(e.what()), full + ": write failed (No space left on device)");
+  }
+  // A streamed file fails at the first flush, past the buffer.
+  try {
+    AtomicFileWriter w(full);
+    for (int i = 0; i < 10000; ++i) w.Append(Lines(i * 10, 10));
+    w.Commit();
+    FAIL() << "must throw";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), full + ": write failed (No space left on device)");
+  }
+  WriteFileAtomic(null, Lines(0, 10));  // a device that takes everything: written, no rename
+  struct stat st {};
+  ASSERT_EQ(::lstat(full.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode)) << "the device node was replaced";
+  ASSERT_EQ(::lstat(null.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode)) << "the device node was replaced";
+  EXPECT_EQ(Names(dir.path()), (std::vector<std::string>{"full", "null"}));
 }
 
 // The frames of the bundled clip's first `n` frames, as RunTrackOnVideo reads them.

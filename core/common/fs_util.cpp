@@ -21,6 +21,27 @@ std::string ReadFileText(const std::string& path) {
   return ReadInputFile(path, kDefaultFileMaxBytes);
 }
 
+namespace {
+
+// A character device (/dev/null, /dev/full, a terminal) or a FIFO named as the output is written
+// into directly, as a shell redirection would: renaming a file over it would replace the device
+// node (as root, even /dev/full). Block devices and sockets are refused. Returns the descriptor.
+int OpenInPlace(const std::string& path, const struct stat& st) {
+  if (!S_ISCHR(st.st_mode) && !S_ISFIFO(st.st_mode))
+    throw Error(ExitCode::kOutputError, path + ": cannot write (" +
+                                            (S_ISBLK(st.st_mode) ? "a block device" : "a socket") +
+                                            ", not a file)");
+  // Non-blocking open: a FIFO nobody reads fails at once (ENXIO) instead of waiting forever.
+  const int fd = ::open(path.c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0)
+    throw Error(ExitCode::kOutputError, path + ": cannot write (" + std::strerror(errno) + ")");
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+  return fd;
+}
+
+}  // namespace
+
 void WriteFileAtomic(const std::string& path, std::string_view data) {
   AtomicFileWriter w(path);
   w.Append(data);
@@ -29,6 +50,14 @@ void WriteFileAtomic(const std::string& path, std::string_view data) {
 
 AtomicFileWriter::AtomicFileWriter(std::string path)
     : path_(std::move(path)), tmp_(path_ + ".tmp." + std::to_string(::getpid())) {
+  struct stat st {};
+  if (::lstat(path_.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISLNK(st.st_mode) &&
+      !S_ISDIR(st.st_mode)) {
+    fd_ = OpenInPlace(path_, st);
+    tmp_.clear();  // written in place: no temporary, nothing to rename
+    buffer_.reserve(kBufferBytes);
+    return;
+  }
   // Created fresh, never through an existing name: a symlink or file already at the temporary
   // name (planted in a shared folder, or left by a dead process with this pid) is removed
   // (unlink removes a symlink itself, never its target) and creation retried once.
@@ -52,8 +81,10 @@ void AtomicFileWriter::Abort() {
   aborted_ = true;
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
-  ::unlink(tmp_.c_str());
-  UnregisterLiveTemporary(tmp_);
+  if (!tmp_.empty()) {  // empty: written in place
+    ::unlink(tmp_.c_str());
+    UnregisterLiveTemporary(tmp_);
+  }
   buffer_.clear();
   buffer_.shrink_to_fit();
 }
@@ -106,8 +137,10 @@ void AtomicFileWriter::Finish() {
 void AtomicFileWriter::Commit() {
   Finish();
   if (done_) return;
-  if (::rename(tmp_.c_str(), path_.c_str()) != 0) Fail("cannot rename into place", errno);
-  UnregisterLiveTemporary(tmp_);
+  if (!tmp_.empty()) {  // empty: written in place
+    if (::rename(tmp_.c_str(), path_.c_str()) != 0) Fail("cannot rename into place", errno);
+    UnregisterLiveTemporary(tmp_);
+  }
   done_ = true;
 }
 

@@ -25,6 +25,11 @@ void WriteFileAtomic(const std::string& path, std::string_view data);
 // does not grow with the file. Every failure throws aw::Error(kOutputError) naming `path` (not
 // the temporary) and the reason, e.g. "PATH: write failed (No space left on device)"; after a
 // failure the temporary file is already gone.
+//
+// When `path` itself (not through a symlink) is a character device or a FIFO (/dev/null,
+// /dev/full, a pipe), the text is written straight into it and nothing is renamed: a full
+// /dev/full fails with "PATH: write failed (No space left on device)". A symlink at `path` is
+// replaced by the new file, never followed; a block device or a socket there is refused.
 class AtomicFileWriter {
  public:
   static constexpr size_t kBufferBytes = 64 * 1024;
