@@ -27,12 +27,17 @@ struct Opts {
 
 int Run(const Opts& o) {
   const aw::Params params = aw::cli::ResolveParams(o.params);
-  aw::EnsureOutputDir(o.out);
-  aw::RemoveStaleTemporaries(o.out);  // left by runs that were killed
+  // Every input before anything is written: the video, then --dump-frame against its frames.
   aw::VideoSourceOptions vopts;
   vopts.cache_frames = 4;
   aw::VideoSource source(o.video, vopts);
   const aw::VideoInfo& info = source.info();
+  if (o.dump_frame > info.frame_count)
+    throw aw::Error(aw::ExitCode::kUsage, "--dump-frame " + std::to_string(o.dump_frame) +
+                                              " is beyond the last frame (" +
+                                              std::to_string(info.frame_count) + ")");
+  aw::EnsureOutputDir(o.out);
+  aw::RemoveStaleTemporaries(o.out);  // left by runs that were killed
   const cv::Size size(info.width_px, info.height_px);
   aw::Pipeline pipeline(params);
   // The rows go straight into the files' temporary names (nothing per frame is kept); they are
