@@ -27,12 +27,17 @@ struct Opts {
 
 int Run(const Opts& o) {
   const aw::Params params = aw::cli::ResolveParams(o.params);
-  aw::EnsureOutputDir(o.out);
-  aw::RemoveStaleTemporaries(o.out);  // left by runs that were killed
+  // Every input before anything is written: the video, then --dump-frame against its frames.
   aw::VideoSourceOptions vopts;
   vopts.cache_frames = 4;
   aw::VideoSource source(o.video, vopts);
   const aw::VideoInfo& info = source.info();
+  if (o.dump_frame > info.frame_count)
+    throw aw::Error(aw::ExitCode::kUsage, "--dump-frame " + std::to_string(o.dump_frame) +
+                                              " is beyond the last frame (" +
+                                              std::to_string(info.frame_count) + ")");
+  aw::EnsureOutputDir(o.out);
+  aw::RemoveStaleTemporaries(o.out);  // left by runs that were killed
   const cv::Size size(info.width_px, info.height_px);
   aw::Pipeline pipeline(params);
   // The rows go straight into the files' temporary names (nothing per frame is kept); they are
@@ -88,6 +93,8 @@ int Run(const Opts& o) {
                                               std::to_string(writer.frames()) + ")");
   if (info.fps_assumed)
     std::fprintf(stderr, "aerowatch: note: %s\n", aw::AssumedFpsNote(o.video, info.fps).c_str());
+  for (const std::string& note : aw::SourceNotes(info))
+    std::fprintf(stderr, "aerowatch: note: %s\n", note.c_str());
   std::printf("%lld frames (%lld with a homography), %lld detections -> %s\n", writer.frames(),
               writer.homography_ok(), writer.detections(), o.out.c_str());
   if (info.truncated)

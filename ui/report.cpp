@@ -495,9 +495,20 @@ class ReportBuilder {
     }
     return fb;
   }
+  // The clip fitted into 2048x(1280 - toolbar), a clip whose shorter side is under
+  // kOverlayMinSidePx scaled up to it (within the same box), each side even (4:2:0) and at
+  // least 2: a 1x1 clip gives a 64x64 video.
+  static constexpr int kOverlayMinSidePx = 64;
   static cv::Size OverlaySize(const VideoInfo& info) {
-    cv::Size s = FitSize(info.width_px, info.height_px, 2048, 1280 - ViewRenderer::kToolbarPx);
-    return {s.width & ~1, s.height & ~1};  // even: 4:2:0
+    const int max_w = 2048, max_h = 1280 - ViewRenderer::kToolbarPx;
+    cv::Size s = FitSize(info.width_px, info.height_px, max_w, max_h);
+    const int short_side = std::min(s.width, s.height);
+    if (short_side < kOverlayMinSidePx) {
+      const double up = static_cast<double>(kOverlayMinSidePx) / short_side;
+      s = {std::min(max_w, static_cast<int>(std::lround(s.width * up))),
+           std::min(max_h, static_cast<int>(std::lround(s.height * up)))};
+    }
+    return {std::max(2, s.width & ~1), std::max(2, s.height & ~1)};
   }
 
   void OpenOverlay(const std::string& path) {
@@ -1295,7 +1306,8 @@ class ReportBuilder {
                   {"complete", out.complete},
                   {"truncated", run.truncated},
                   {"declared_frames", run.declared_frames},
-                  {"note", out.input_note}};
+                  {"note", out.input_note},
+                  {"notes", out.notes}};
     j["params_source"] = o_.params_source;
     j["params"] = ParamsToJson(o_.params);
     j["params_changed"] = ChangedParams();
@@ -1471,6 +1483,8 @@ class ReportBuilder {
     if (!out.complete)
       h += "<p class=\"alert\" id=\"incomplete\">Incomplete input: " + HtmlEscape(out.input_note) +
            "</p>\n";
+    for (const std::string& note : out.notes)
+      h += "<p class=\"input-note\">Note: " + HtmlEscape(note) + "</p>\n";
     const std::vector<std::string> verdict = Verdict(ev, out);
     bool bad = !out.complete;
     for (const std::string& line : verdict)
@@ -1804,6 +1818,7 @@ ReportOutcome WriteReport(const ReportOptions& o, const TargetFactory& make_targ
   const double pass_s = std::chrono::duration<double>(Clock::now() - t0).count();
   builder.Finish();
   ReportOutcome out;
+  out.notes = run.notes;
   if (broke) {
     out.complete = false;
     out.input_note = std::string(broke->what()) + " (stopped after frame " +
