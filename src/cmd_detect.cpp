@@ -1,7 +1,5 @@
 // `aerowatch detect VIDEO --out DIR`: moving-object detection (paper §II) frame by frame;
-// writes DIR/frames.csv and DIR/detections.csv (see core/pipeline/detect_io.hpp). With
-// support.enabled, detections.csv holds the detections the temporal-support stage confirmed and
-// frames.csv's raw_detections column the detection stage's count before it.
+// writes DIR/frames.csv and DIR/detections.csv (see core/pipeline/detect_io.hpp).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -43,8 +41,7 @@ int Run(const Opts& o) {
   aw::DetectRunWriter writer(o.out, o.video, size, info.fps);
   aw::BatchOutput out;
   out.sink = [&](const aw::FrameRow& row, const aw::FrameResult& r) {
-    // After temporal support (RunBatch); the weak candidates as the detection stage made them.
-    writer.Add(row, r.confirmed_detections(), r.detection.weak_detections);
+    writer.Add(row, r.detection.detections, r.detection.weak_detections);
   };
   aw::cli::Progress progress("detect", info.frame_count);
   aw::Frame frame;

@@ -5,8 +5,7 @@
 // reuses) every bundled scenario of assets/scenarios and takes every real clip of
 // clips/real of the assets, runs detection with the adaptive and with the fixed threshold (same
 // features and homography; only the detection stage differs), scores both and prints one table
-// (also OUT/table.md, OUT/eval.json; per run OUT/detect/<clip>/<mode>/eval_frames.csv). Both
-// modes are scored after the temporal-support stage (support.*; off by default).
+// (also OUT/table.md, OUT/eval.json; per run OUT/detect/<clip>/<mode>/eval_frames.csv).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,10 +14,8 @@
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
 #include "core/eval/detect_eval.hpp"
-#include "core/pipeline/apply_support.hpp"
 #include "core/pipeline/batch.hpp"
 #include "core/run/track_run.hpp"
-#include "core/support/temporal_support.hpp"
 #include "core/synth/synth_clip.hpp"
 #include "core/video/video_source.hpp"
 #include "src/command.hpp"
@@ -40,25 +37,8 @@ struct Opts {
   bool no_real = false;
   std::string real_dir;  // "" = clips/real of the assets
   int max_frames = 0;
-  std::string apply_support;
   aw::cli::ParamsOptions params;
 };
-
-// The temporal-support stage (support.* of `params`) over a `detect` folder written with support
-// off (its detections.csv is the raw list): writes OUT/{run.json,frames.csv,detections.csv}
-// with the confirmed detections (frames.csv holds the columns eval-detect reads). For sweeps of
-// support.* without detecting again.
-void ApplySupport(const std::string& det_dir, const aw::SupportParams& support,
-                  const std::string& out) {
-  std::vector<aw::FrameRow> frames;
-  std::vector<aw::DetectionRow> dets;
-  aw::ReadDetectRun(det_dir, &frames, &dets);
-  aw::ApplyTemporalSupport(support, &frames, &dets);
-  aw::EnsureOutputDir(out);
-  aw::WriteFileAtomic(out + "/run.json", aw::ReadFileText(det_dir + "/run.json"));
-  aw::WriteFileAtomic(out + "/frames.csv", aw::FormatFramesCsv(frames));
-  aw::WriteFileAtomic(out + "/detections.csv", aw::FormatDetectionsCsv(dets));
-}
 
 std::string Fmt(const char* f, double v, bool known = true) {
   if (!known || !std::isfinite(v)) return "-";
@@ -176,14 +156,11 @@ void DetectBothModes(const std::string& video, const aw::Params& base, int max_f
     f->decode_error = frame.corrupt;
     return true;
   };
-  // RunBatch runs the temporal-support stage on the adaptive detections; the fixed ones get a
-  // support stage of their own with the same parameters.
-  aw::TemporalSupport support_f(base.support);
+  // The fixed threshold's detections: the adaptive run's frame stage, detected again.
   aw::RunBatch(read, &pipeline, &out_a, [&](const aw::FrameResultPtr& r) {
-    auto rf = std::const_pointer_cast<aw::FrameResult>(pipeline.Redetect(*r, fixed));
-    rf->support = std::make_shared<const aw::SupportFrame>(support_f.Step(*rf));
+    const aw::FrameResultPtr rf = pipeline.Redetect(*r, fixed);
     out_f.frames.push_back(aw::SummarizeFrame(*rf));
-    for (const aw::Detection& d : rf->confirmed_detections())
+    for (const aw::Detection& d : rf->detection.detections)
       out_f.detections.push_back({rf->frame_index, d});
   });
   const cv::Size size(info.width_px, info.height_px);
@@ -265,10 +242,6 @@ int RunSuite(const Opts& o) {
 }
 
 int Run(const Opts& o) {
-  if (o.suite && !o.apply_support.empty())
-    throw aw::Error(aw::ExitCode::kUsage,
-                    "eval-detect: --apply-support is for --gt/--detections pairs; with --suite "
-                    "give --set support.* instead");
   if (o.suite) return RunSuite(o);
   if (o.gt.empty() || o.gt.size() != o.detections.size())
     throw aw::Error(aw::ExitCode::kUsage,
@@ -284,14 +257,9 @@ int Run(const Opts& o) {
   opt.match_iou = o.match_iou;
   opt.min_contrast_gl = o.min_contrast_gl;
   std::vector<aw::DetectEvalResult> results;
-  const aw::SupportParams support = aw::cli::ResolveParams(o.params).support;
+  (void)aw::cli::ResolveParams(o.params);  // a bad --params/--set is an error here too
   for (size_t i = 0; i < o.gt.size(); ++i) {
-    std::string det_dir = o.detections[i];
-    if (!o.apply_support.empty()) {
-      det_dir = o.apply_support + "/" + std::to_string(i + 1);
-      ApplySupport(o.detections[i], support, det_dir);
-    }
-    results.push_back(aw::EvaluateDetections(o.gt[i], det_dir, opt));
+    results.push_back(aw::EvaluateDetections(o.gt[i], o.detections[i], opt));
     if (!o.per_frame.empty())
       aw::WriteFileAtomic(o.per_frame[i], aw::FormatEvalFramesCsv(results.back().per_frame));
   }
@@ -370,10 +338,6 @@ AW_REGISTER_COMMAND(35, [](CLI::App& app) {
   sub->add_option("--frames", opts->max_frames,
                   "--suite: render and detect only the first N frames of each clip")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--apply-support", opts->apply_support,
-                  "run the temporal-support stage (support.* of --params/--set) over each "
-                  "--detections folder (written with support off) first; the confirmed runs go "
-                  "to DIR/1, DIR/2, ... and are scored");
   aw::cli::AddParamsOptions(sub, &opts->params);
   return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
 });

@@ -11,7 +11,7 @@
 // Detections are kept in DIR/detect/CLIP (the --params/--set detection parameters) and
 // DIR/detect-CONFIG/CLIP (a configuration whose overrides change a detection parameter, e.g.
 // paper's homography.fallback_model=off and detect.erode_reconstruct=false), each with
-// detect_params.txt: the "stage.field=value" lines of every stage up to temporal support. A later
+// detect_params.txt: the "stage.field=value" lines of every stage up to detection. A later
 // run reuses a folder only when those lines match its own, so changing a detection parameter with
 // --set detects again.
 //
@@ -72,12 +72,12 @@ aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
   return p;
 }
 
-// The parameters that decide a clip's confirmed detections: every stage up to and including
-// temporal support, one "stage.field=value" line each, in table order.
+// The parameters that decide a clip's detections: every stage up to and including detect, one
+// "stage.field=value" line each, in table order.
 std::string DetectionParamsText(const aw::Params& p) {
   const std::vector<std::string>& stages = aw::ParamStages();
-  const auto support = std::find(stages.begin(), stages.end(), "support");
-  const int last = static_cast<int>(support - stages.begin());
+  const auto detect = std::find(stages.begin(), stages.end(), "detect");
+  const int last = static_cast<int>(detect - stages.begin());
   std::string s;
   for (const aw::ParamInfo& r : aw::ParamTable())
     if (r.stage_index <= last) s += r.key + "=" + aw::FormatParamValue(r, r.get(p)) + "\n";

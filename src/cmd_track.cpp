@@ -1,10 +1,7 @@
 // `aerowatch track VIDEO --out DIR`: detection and tracking (paper §II-III) with the approach
 // warning; writes DIR/tracks.csv, DIR/events.json, DIR/frames.csv (core/run/track_run.hpp).
 // With --from-detect DETECT_DIR the detection stage is not rerun: the tracker reads that
-// folder's frames.csv (estimated homographies) and detections.csv. support.* (temporal support)
-// applies to a folder whose detections.csv is the detection stage's raw list; a folder whose
-// detections already passed temporal support (raw_detections differs from detections on some
-// frame) is tracked as it is, with a note.
+// folder's frames.csv (estimated homographies) and detections.csv.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,7 +11,6 @@
 #include "core/common/fs_util.hpp"
 #include "core/common/live_temporaries.hpp"
 #include "core/common/stop_signal.hpp"
-#include "core/pipeline/apply_support.hpp"
 #include "core/run/track_run.hpp"
 #include "src/command.hpp"
 
@@ -56,16 +52,6 @@ int Run(const Opts& o) {
                    "aerowatch: note: %s: no frame size (run.json); the edge guard "
                    "(warning.min_edge_distance_frac) is not applied\n",
                    o.from_detect.c_str());
-    const bool confirmed = std::any_of(frames.begin(), frames.end(), [](const aw::FrameRow& f) {
-      return f.raw_detections != f.detections;
-    });
-    if (confirmed)
-      std::fprintf(stderr,
-                   "aerowatch: note: %s: detections already passed temporal support; support.* "
-                   "is not applied again\n",
-                   o.from_detect.c_str());
-    else if (params.support.enabled)
-      aw::ApplyTemporalSupport(params.support, &frames, &dets);
     aw::TrackRecorder rec;
     rec.keep_log = o.log;
     rec.events.video = o.video;

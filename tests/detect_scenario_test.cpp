@@ -192,14 +192,6 @@ TEST(DetectScenario, ExplainMissesAgreesWithEvalDetectAndCarriesTheTrueContrast)
 // detect.kernel_shape=rect, detect.erode_size_px=2, the 2x2 erosion that keeps 2-px-wide
 // targets): bird_only 0.874 / 0.07 (plain erosion 0.878 / 0.07, D: 0.960 / 0.83); with
 // direct alignment of the homography 0.870 / 0.03.
-// Temporal support (core/support) meets the full-clip rule with "C2" = D + detect.
-// hysteresis_ratio=0.6 + support.enabled=true, window_frames=4, min_hits=4, radius_px=1:
-// bird_only 0.931 / 0.15, ground_vehicle_only 0.958 / 0.09, paper_head_on_circle 0.917 / 0.27,
-// crossing_only 0.968 / 0.17, background_only_turn - / 0.14. Not the default: on these 30-frame
-// excerpts the first 3 frames of each object are never confirmed (4 of 4), so C2 gives
-// bird_only 0.850 / 0.03, ground_vehicle_only 0.867 / 0.13 and would break RecallCrossingOnly
-// (0.811 / 0.17); the real clips lose recall on V_BIRD_015 (0.656 -> 0.469) and gain false
-// detections on V_AIRPLANE_049 (7.1 -> 13.6 per frame).
 TEST(DetectScenario, DISABLED_RecallBirdOnly) {
   ExpectRecall({"bird_only", 30});
 }
@@ -285,44 +277,6 @@ TEST(DetectScenario, EdgeAwarePresetRecallContrastedApproachWithCrossing) {
 }
 TEST(DetectScenario, EdgeAwarePresetRecallContrastedExposureFlicker) {
   ExpectContrastedRecall({"exposure_flicker", 240}, 26);
-}
-
-// Temporal support through the real binaries: the sensitive blob stage "A" (erosion off +
-// detect.min_raw_px=4) makes mostly one-frame noise on the moving background; requiring a
-// detection at the same camera-motion-compensated place in 3 of 3 frames removes it while the
-// moving object is still found. Full clips (eval-detect --suite, adaptive, recall >= 3x3 px /
-// false per frame): background_only_turn - / 3.32 -> - / 0.14, ground_vehicle_only 0.956 / 3.71
-// -> 0.917 / 0.17.
-const char* kSensitive = "--set detect.erode_iterations=0 --set detect.min_raw_px=4";
-const char* kSupport33 =
-    " --set support.enabled=true --set support.window_frames=3 --set support.min_hits=3 --set "
-    "support.radius_px=2";
-TEST(DetectScenario, TemporalSupportRemovesOneFrameNoiseOnTheMovingBackground) {
-  test::TempDir tmp("scen_support_bg");
-  const std::string gt = Render({"background_only_turn", 40}, tmp);
-  const nlohmann::json raw =
-      DetectEval(gt, tmp / "raw", std::string(kSensitive) + " --set support.enabled=false");
-  const nlohmann::json sup = DetectEval(gt, tmp / "support", std::string(kSensitive) + kSupport33);
-  EXPECT_GT(raw["false_per_frame"].get<double>(), 1.0);
-  EXPECT_LE(sup["false_per_frame"].get<double>(), 0.5);
-  EXPECT_LE(sup["false_per_frame"].get<double>(), 0.25 * raw["false_per_frame"].get<double>());
-  // frames.csv keeps the detection stage's count beside the confirmed one.
-  const std::string frames = ReadFileText(tmp / "support/frames.csv");
-  EXPECT_NE(frames.find("raw_detections"), std::string::npos);
-}
-TEST(DetectScenario, TemporalSupportKeepsTheGroundVehicle) {
-  test::TempDir tmp("scen_support_gv");
-  const std::string gt = Render({"ground_vehicle_only", 40}, tmp);
-  const nlohmann::json raw =
-      DetectEval(gt, tmp / "raw", std::string(kSensitive) + " --set support.enabled=false");
-  const nlohmann::json sup = DetectEval(gt, tmp / "support", std::string(kSensitive) + kSupport33);
-  ASSERT_GE(sup["gt_objects_min_size"].get<int>(), 20);
-  // The first two frames of the object cannot have 3 hits; little else is lost.
-  EXPECT_GE(sup["recall_min_size"].get<double>(), raw["recall_min_size"].get<double>() - 0.1)
-      << raw["recall_min_size"];
-  // 40-frame excerpt: 5.7 -> 0.6 false per frame (the full clip: 3.71 -> 0.17).
-  EXPECT_LE(sup["false_per_frame"].get<double>(), 0.15 * raw["false_per_frame"].get<double>())
-      << raw["false_per_frame"];
 }
 
 // Exposure flicker does not raise false detections in the adaptive mode: on a 40-frame excerpt

@@ -41,7 +41,7 @@ TEST(EvalSuiteCli, DetectionsAreReusedOnlyForTheParametersThatMadeThem) {
   EXPECT_EQ(first.output.find("rendering"), std::string::npos) << first.output;
   const std::string base_key = ReadFileText(dir / "suite/detect/crossing_only/detect_params.txt");
   EXPECT_NE(base_key.find("homography.fallback_model=similarity\n"), std::string::npos);
-  EXPECT_NE(base_key.find("support."), std::string::npos);
+  EXPECT_NE(base_key.find("detect.threshold_mode="), std::string::npos);
   EXPECT_EQ(base_key.find("track."), std::string::npos) << "tracking does not decide detections";
   const std::string paper_key =
       ReadFileText(dir / "suite/detect-paper/crossing_only/detect_params.txt");

@@ -60,8 +60,7 @@ std::vector<std::string> ForbiddenIncludes(const std::filesystem::path& root) {
 //   io       generic readers and writers (CSV, JSON, MOT rows)
 //   types    values shared by the stages: FrameResult, Detection, ImagePool, parameter descriptors
 //   video .. detect            the frame-local stages (§II of the paper)
-//   support, tbd, warning      sequence stages over the detections, track-before-detect, the
-//                              warning decision
+//   tbd, warning               track-before-detect, the warning decision
 //   params   the set of every stage's parameters, presets, params files
 //   track    the track manager and filter (§III)
 //   pipeline the frame-local pipeline and the batch drivers over it
@@ -70,7 +69,7 @@ std::vector<std::string> ForbiddenIncludes(const std::filesystem::path& root) {
 //   bench    the benchmark;  sweep  parameter sweeps
 const std::vector<std::vector<std::string>> kModuleOrder = {
     {"common"},   {"io"},         {"types"},    {"video"},
-    {"features"}, {"homography"}, {"detect"},   {"support", "tbd", "warning"},
+    {"features"}, {"homography"}, {"detect"},   {"tbd", "warning"},
     {"params"},   {"track"},      {"pipeline"}, {"synth"},
     {"eval"},     {"run"},        {"bench"},    {"sweep"}};
 
@@ -139,8 +138,8 @@ TEST(Layering, OrderCheckReportsUpwardSameLevelAndUnknownIncludesWithTheirLine) 
   aw::test::TempDir tmp("layering_order");
   const std::filesystem::path dir = tmp.path();
   std::filesystem::create_directories(dir / "detect");
-  std::filesystem::create_directories(dir / "support");
   std::filesystem::create_directories(dir / "tbd");
+  std::filesystem::create_directories(dir / "warning");
   std::filesystem::create_directories(dir / "gadgets");
   // Downward and own-module includes are fine; a commented-out include is no include.
   std::ofstream(dir / "detect" / "ok.cpp")
@@ -148,7 +147,7 @@ TEST(Layering, OrderCheckReportsUpwardSameLevelAndUnknownIncludesWithTheirLine) 
          "// #include \"core/track/tracker.hpp\"\n";
   std::ofstream(dir / "detect" / "up.cpp")
       << "#include <vector>\n\n#include \"core/pipeline/pipeline.hpp\"\n";
-  std::ofstream(dir / "support" / "peer.hpp") << "#pragma once\n#include \"core/tbd/tbd.hpp\"\n";
+  std::ofstream(dir / "warning" / "peer.hpp") << "#pragma once\n#include \"core/tbd/tbd.hpp\"\n";
   std::ofstream(dir / "tbd" / "stray.hpp") << "  #  include \"core/nowhere/x.hpp\"\n";
   std::ofstream(dir / "gadgets" / "g.hpp") << "#pragma once\n";
   auto hits = LayeringViolations(dir);
@@ -161,11 +160,11 @@ TEST(Layering, OrderCheckReportsUpwardSameLevelAndUnknownIncludesWithTheirLine) 
   EXPECT_EQ(
       hits[1].rfind(base + "/gadgets/g.hpp:1: module 'gadgets' is not in the module order", 0), 0u)
       << hits[1];
-  EXPECT_EQ(hits[2].rfind(base + "/support/peer.hpp:2: support includes core/tbd/tbd.hpp", 0), 0u)
+  EXPECT_EQ(hits[2].rfind(base + "/tbd/stray.hpp:1: includes 'core/nowhere/x.hpp'", 0), 0u)
       << hits[2];
-  EXPECT_NE(hits[2].find("same level"), std::string::npos) << hits[2];
-  EXPECT_EQ(hits[3].rfind(base + "/tbd/stray.hpp:1: includes 'core/nowhere/x.hpp'", 0), 0u)
+  EXPECT_EQ(hits[3].rfind(base + "/warning/peer.hpp:2: warning includes core/tbd/tbd.hpp", 0), 0u)
       << hits[3];
+  EXPECT_NE(hits[3].find("same level"), std::string::npos) << hits[3];
 }
 
 TEST(Layering, CoreIncludesNoGlGlfwImguiOrOsmesaHeader) {

@@ -76,8 +76,6 @@ TEST(ParamsIo, SaveThenLoadGivesBackTheSameValues) {
   changed.detect.weak_seed_ratio = 2.5;  // 0 or >= 1
   changed.looming.min_frames = defaults.looming.min_frames;
   changed.looming.window_frames = defaults.looming.window_frames;
-  changed.support.window_frames = defaults.support.window_frames;
-  changed.support.min_hits = defaults.support.min_hits;
   changed.homography.texture_window_px = defaults.homography.texture_window_px;  // must be odd
   changed.homography.fallback_min_inliers = defaults.homography.fallback_min_inliers;
   const std::vector<std::string> errors = changed.Check();

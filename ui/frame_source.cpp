@@ -36,8 +36,8 @@ int StageIndex(const char* stage) {
     if (info.stage == stage) return info.stage_index;
   return 1000;
 }
-// features 0, homography 1, baseline 2, detect 3, then the sequence stages on detection lists:
-// support 4 (temporal support) and the tracking stages 5.., video last (changes no result).
+// features 0, homography 1, baseline 2, detect 3, then the sequence stages on detection lists
+// (the tracking stages 4..), video last (changes no result).
 // baseline.* is a frame-stage key: its base frames come from the ring the frame stage fills, so
 // a change reruns the frame stage (never a redetect of a cached result).
 const int kDetectStage = StageIndex("detect");
@@ -91,11 +91,11 @@ std::shared_ptr<const FrameResult> WithoutImages(const FrameResult& r) {
 //
 // Background: one pass of the sequence runner over the clip (core/pipeline/sequence_runner.hpp,
 // the code `aerowatch track` runs, driven frame by frame with Step), keeping the small per-frame
-// output (frames.csv row, temporal-support flags, tracker output) and the runner's features
+// output (frames.csv row, tracker output) and the runner's features
 // checkpoint every N frames (~2.4 KB each, instead of every frame). A change of a frame-local
 // stage (features.*, homography.*, baseline.*, detect.*) restarts the pass from frame 0 with the
-// new parameters; a change of the sequence stages only (support.*, track.* and the other stages
-// after detect) replays them in the runner over the kept frame-local results (detections and
+// new parameters; a change of the sequence stages only (track.* and the other stages after
+// detect) replays them in the runner over the kept frame-local results (detections and
 // homographies, no images, no decoding) and goes on from there. Either way a finished pass is
 // `aerowatch track` with those parameters. The features
 // checkpoints outlive a change that leaves the frame stage's parameters as they are (the
@@ -155,16 +155,12 @@ class PipelineProcessor : public FrameProcessor {
       Remember(base, fkey, dkey, approx);
     }
     last_approximate_ = approx;
-    // Temporal support and tracks, when the background pass has this frame under these
-    // parameters (both are sequence stages: only the pass's replay knows them). Otherwise the
-    // result has no support slot and shows every raw detection.
+    // Tracks, when the background pass has this frame under these parameters (a sequence
+    // stage: only the pass's replay knows them).
     if (pass_key_ == PassKey(params) && k < pass_next_ && pass_[static_cast<size_t>(k)].tracks) {
       const PassFrame& pf = pass_[static_cast<size_t>(k)];
       auto with_tracks = std::make_shared<FrameResult>(*base);
       with_tracks->tracks = pf.tracks;
-      // The flags are parallel to the pass's raw detections, which equal this exact result's.
-      if (pf.support && pf.support->hits.size() == base->detection.detections.size())
-        with_tracks->support = pf.support;
       return with_tracks;
     }
     return base;
@@ -189,13 +185,13 @@ class PipelineProcessor : public FrameProcessor {
     const std::string pkey = PassKey(params);
     if (pkey != pass_key_ && LocalKey(params) == pass_local_key_ && runner_) {
       // Only the sequence stages changed: replay them over the kept frame-local results.
-      runner_->RestartSequence(params, TemporalSupportStage(params.support));
+      runner_->RestartSequence(params);
       tracks_.clear();
       export_.reset();
       for (int k = 0; k < pass_next_; ++k) {
         PassFrame& pf = pass_[static_cast<size_t>(k)];
         const FrameResultPtr r = runner_->Resequence(*pf.local, pf.size_px);
-        pf.row.detections = static_cast<int>(r->confirmed_detections().size());
+        pf.row.detections = static_cast<int>(r->detection.detections.size());
         Record(k, *r, &pf);
       }
       pass_key_ = pkey;
@@ -205,7 +201,6 @@ class PipelineProcessor : public FrameProcessor {
       SequenceRunner::Options o;
       o.track = true;
       o.checkpoint_every_frames = checkpoint_every_;
-      o.sequence_stage = TemporalSupportStage(params.support);
       runner_ = std::make_unique<SequenceRunner>(params, std::move(o));
       seq_.Rewind(0);
       pass_next_ = 0;
@@ -285,7 +280,6 @@ class PipelineProcessor : public FrameProcessor {
     std::shared_ptr<const FrameResult> local;  // the frame-local result without images
     cv::Size size_px;                          // the frame's size (empty: decode error)
     FrameSummary summary;
-    std::shared_ptr<const SupportFrame> support;  // flags parallel to the raw detections
     std::shared_ptr<const TrackFrame> tracks;
   };
 
@@ -344,13 +338,12 @@ class PipelineProcessor : public FrameProcessor {
   // Frame k's sequence-stage output from the runner's result r.
   void Record(int k, const FrameResult& r, PassFrame* pf) {
     pf->time_s = r.time_s;
-    pf->support = r.support;
     pf->tracks = r.tracks;
     pf->summary.computed = true;
     pf->summary.decode_error = r.decode_error;
     pf->summary.no_homography =
         k > 0 && !r.homography.ok && r.homography.status != HomographyStatus::kNotComputed;
-    pf->summary.detections = static_cast<int>(r.confirmed_detections().size());
+    pf->summary.detections = static_cast<int>(r.detection.detections.size());
     pf->summary.warning = r.tracks && r.tracks->warnings > 0;
     if (r.tracks)
       for (const TrackReport& t : r.tracks->tracks) AddToTrackSummary(t, k, &tracks_[t.id]);

@@ -125,11 +125,7 @@ void DrawInspector(const ViewInput& in) {
     else if (in.state->params.detect.edge_allowance > 0 && !r.homography.ok &&
              r.homography.fallback)
       ImGui::TextDisabled("edge allowance off: homography-fallback frame (smooth part only)");
-    if (r.support && r.support->enabled)
-      ImGui::Text("%zu detections, %zu confirmed by temporal support", d.detections.size(),
-                  r.support->confirmed_detections.size());
-    else
-      ImGui::Text("%zu detections", d.detections.size());
+    ImGui::Text("%zu detections", d.detections.size());
     if (!d.weak_detections.empty())
       ImGui::Text("%zu weak candidates (erased by erosion, strong in the difference)",
                   d.weak_detections.size());

@@ -243,14 +243,8 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
   }
   if (L(s, Layer::kDetections).visible) {
     const float a = L(s, Layer::kDetections).opacity * stale_dim;
-    // Raw detections the temporal-support stage did not confirm: faint and thin (the support
-    // slot is set once the background pass has the frame; before that every one is drawn full).
-    for (size_t i = 0; i < r.detection.detections.size(); ++i) {
-      const bool confirmed =
-          !r.support || i >= r.support->confirmed.size() || r.support->confirmed[i] != 0;
-      DrawRect(dl, t, r.detection.detections[i].bbox_px,
-               WithAlpha(colors::kDetection, confirmed ? a : 0.35f * a), confirmed ? 1.5f : 1.0f);
-    }
+    for (const Detection& d : r.detection.detections)
+      DrawRect(dl, t, d.bbox_px, WithAlpha(colors::kDetection, a), 1.5f);
     // Weak candidates (detect.weak_seed_ratio): corners only.
     for (const Detection& w : r.detection.weak_detections)
       DrawCorners(dl, t, w.bbox_px, WithAlpha(colors::kDetection, 0.7f * a), 1.2f);

@@ -520,7 +520,7 @@ class ReportBuilder {
         k > 0 && !r->homography.ok && r->homography.status != HomographyStatus::kNotComputed;
     mark.decode_error = r->decode_error;
     mark.warning = tf.warnings > 0;
-    mark.detections = static_cast<int>(r->confirmed_detections().size());
+    mark.detections = static_cast<int>(r->detection.detections.size());
     if (static_cast<int>(history_.frames.size()) <= k)
       history_.frames.resize(static_cast<size_t>(k) + 1);
     history_.frames[static_cast<size_t>(k)] = mark;

@@ -283,7 +283,7 @@ void Session::Run() {
         s.decode_error = r.decode_error;
         s.no_homography = r.frame_index > 0 && !r.decode_error && !r.homography.ok &&
                           r.homography.status != HomographyStatus::kNotComputed;
-        s.detections = static_cast<int>(r.confirmed_detections().size());
+        s.detections = static_cast<int>(r.detection.detections.size());
       }
     } else {
       last_error_ = error;

@@ -38,7 +38,6 @@ void VisitStages(V&& visit) {
   visit(&Params::homography);
   visit(&Params::baseline);
   visit(&Params::detect);
-  visit(&Params::support);
   visit(&Params::track);
   visit(&Params::hypothesis);
   visit(&Params::kalman);

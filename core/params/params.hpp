@@ -12,7 +12,6 @@
 #include "core/features/feature_params.hpp"
 #include "core/homography/homography_params.hpp"
 #include "core/params/track_params.hpp"
-#include "core/support/support_params.hpp"
 #include "core/types/param_desc.hpp"
 #include "core/video/video_params.hpp"
 
@@ -25,7 +24,6 @@ struct Params {
   HomographyParams homography;
   BaselineParams baseline;
   DetectParams detect;
-  SupportParams support;  // sequence stage on the detection lists (no images)
   TrackParams track;
   HypothesisParams hypothesis;
   KalmanParams kalman;

@@ -4,8 +4,6 @@
 #include <functional>
 #include <memory>
 
-#include "core/support/temporal_support.hpp"
-
 namespace aw {
 
 std::string TruncatedMessage(const std::string& video, long long frames_done,
@@ -38,16 +36,9 @@ void BatchOutput::Add(const FrameRow& row, const FrameResult& r) {
     return;
   }
   frames.push_back(row);
-  for (const Detection& d : r.confirmed_detections()) detections.push_back({row.frame_index, d});
+  for (const Detection& d : r.detection.detections) detections.push_back({row.frame_index, d});
   for (const Detection& d : r.detection.weak_detections)
     weak_detections.push_back({row.frame_index, d});
-}
-
-SequenceStage TemporalSupportStage(const SupportParams& params) {
-  auto support = std::make_shared<TemporalSupport>(params);
-  return [support](FrameResult* r) {
-    r->support = std::make_shared<const SupportFrame>(support->Step(*r));
-  };
 }
 
 bool RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
@@ -57,7 +48,6 @@ bool RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
   options.track = false;
   options.first_frame = static_cast<int>(out->frames_done);
   options.stop = stop;
-  options.sequence_stage = TemporalSupportStage(pipeline->params().support);
   SequenceRunner runner(pipeline->params(), std::move(options));
   return runner.Run(source, [&](const FrameResultPtr& r, const FrameRow& row) {
     out->Add(row, *r);

@@ -1,7 +1,7 @@
 // Batch driver over the sequence runner (core/pipeline/sequence_runner.hpp) without the tracker:
-// reads frames in order, runs the Pipeline and the temporal-support stage on each, hands each
-// frame's small row to BatchOutput (kept for the whole clip, or streamed to a sink) and each
-// FrameResult to an optional observer. The source must not share state with the observer.
+// reads frames in order, runs the Pipeline on each, hands each frame's small row to BatchOutput
+// (kept for the whole clip, or streamed to a sink) and each FrameResult to an optional observer.
+// The source must not share state with the observer.
 #pragma once
 
 #include <functional>
@@ -20,7 +20,7 @@ namespace aw {
 // the clip (the writers stream the rows into their files).
 struct BatchOutput {
   std::vector<FrameRow> frames;
-  std::vector<DetectionRow> detections;       // confirmed (FrameResult::confirmed_detections)
+  std::vector<DetectionRow> detections;       // DetectionFrame::detections
   std::vector<DetectionRow> weak_detections;  // DetectionFrame::weak_detections
   std::function<void(const FrameRow& row, const FrameResult& r)> sink;
   long long frames_done = 0;  // rows produced so far, either way
@@ -42,16 +42,10 @@ std::string InterruptedMessage(const std::string& video, const std::string& sign
 // assuming F fps for time_s".
 std::string AssumedFpsNote(const std::string& video, double fps);
 
-// The temporal-support stage (core/support/temporal_support.hpp) as a sequence stage: fills
-// each result's `support` slot, so its confirmed detections are what the rows and the tracker
-// see.
-SequenceStage TemporalSupportStage(const SupportParams& params);
-
-// Runs the pipeline over the whole source (the sequence runner, with `pipeline`'s parameters),
-// then the temporal-support stage (params().support) on each frame's detections: every
-// result's `support` slot is filled, and the rows and BatchOutput::detections hold the
-// confirmed detections. `on_frame` (may be empty) sees every result. Frames are numbered from
-// out->frames_done on. With `stop`, ends early once it is set; returns false then.
+// Runs the pipeline over the whole source (the sequence runner, with `pipeline`'s parameters):
+// the rows and BatchOutput::detections hold each frame's detections. `on_frame` (may be empty)
+// sees every result. Frames are numbered from out->frames_done on. With `stop`, ends early once it
+// is set; returns false then.
 bool RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,
               const std::function<void(const FrameResultPtr&)>& on_frame = {},
               const std::atomic<bool>* stop = nullptr);

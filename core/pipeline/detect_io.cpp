@@ -39,8 +39,7 @@ FrameRow SummarizeFrame(const FrameResult& r) {
   row.flow_retried = r.features.flow.retried;
   row.status = r.homography.status;
   row.residual_px = r.homography.residual_px;
-  row.detections = static_cast<int>(r.confirmed_detections().size());
-  row.raw_detections = static_cast<int>(r.detection.detections.size());
+  row.detections = static_cast<int>(r.detection.detections.size());
   row.threshold = r.detection.threshold_used;
   row.decode_error = r.decode_error;
   row.curr_from_prev = r.homography.curr_from_prev;
@@ -70,7 +69,7 @@ std::string FormatFrameRow(const FrameRow& r) {
         t.threshold_ms, t.morphology_ms, t.blobs_ms, t.FrameStageMs() + t.DetectionStageMs()})
     Append(&s, ",%.4f", v);
   s += ',';
-  s += std::to_string(r.raw_detections);
+  s += std::to_string(r.detections);  // raw_detections
   s += r.homography_fallback ? ",1" : ",0";
   s += r.flow_predicted ? ",1," : ",0,";
   s += std::to_string(r.flow_guided) + ',' + std::to_string(r.flow_retried);
@@ -152,7 +151,6 @@ std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
   const int cdet = Need(t, "detections", path);
   const int ch = t.Column("h00"), cerr = t.Column("reprojection_error_px");
   const int cin = t.Column("inliers");
-  const int craw = t.Column("raw_detections");      // absent before temporal support existed
   const int cfb = t.Column("homography_fallback");  // absent before the fallback existed
   const int cfp = t.Column("flow_predicted");       // the flow_* columns: absent before
   const int cfg = t.Column("flow_guided");          // guided flow existed
@@ -178,9 +176,6 @@ std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
     }
     f.homography_ok = IntCell(path, t, row, cok, 0, 1) != 0;
     f.detections = IntCell(path, t, row, cdet, 0, 1e9);
-    f.raw_detections = craw >= 0 && std::isfinite(r[static_cast<size_t>(craw)])
-                           ? IntCell(path, t, row, craw, 0, 1e9)
-                           : f.detections;
     if (ch >= 0 && ch + 8 < static_cast<int>(r.size()))
       for (int i = 0; i < 9; ++i) f.curr_from_prev.val[i] = r[static_cast<size_t>(ch + i)];
     if (cerr >= 0) f.residual_px = r[static_cast<size_t>(cerr)];
@@ -258,13 +253,7 @@ void DumpFrameStages(const FrameResult& r, const std::string& dir) {
     WritePng(base + "mask.png", r.detection.mask);
   }
   cv::Mat det = color.clone();
-  // Confirmed detections red; raw detections the temporal-support stage did not confirm yellow.
-  const cv::Scalar yellow(0, 220, 255);
-  for (size_t i = 0; i < r.detection.detections.size(); ++i) {
-    const bool confirmed =
-        !r.support || i >= r.support->confirmed.size() || r.support->confirmed[i] != 0;
-    cv::rectangle(det, cv::Rect(r.detection.detections[i].bbox_px), confirmed ? red : yellow, 1);
-  }
+  for (const Detection& d : r.detection.detections) cv::rectangle(det, cv::Rect(d.bbox_px), red, 1);
   if (!r.homography.ok)
     cv::putText(det,
                 (r.homography.fallback ? "fallback: " : "no homography: ") + r.homography.reason,

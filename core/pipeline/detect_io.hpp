@@ -7,14 +7,14 @@
 //   pyramid_ms,flow_ms,features_ms,homography_ms,warp_ms,difference_ms,threshold_ms,
 //   morphology_ms,blobs_ms,total_ms,raw_detections,homography_fallback,flow_predicted,
 //   flow_guided,flow_retried
-//   (detections = the confirmed detections of the temporal-support stage, raw_detections = the
-//   detection stage's count before it; equal when support.enabled is false; homography_fallback
-//   = 1 on a frame without a usable homography (homography_ok = 0) whose detection ran on its
-//   low-texture part with the lower-DOF fallback model, homography.fallback_model; flow_*: the
-//   guided flow, features.lk_guide_features: 1 when the guides' homography predicted the other
-//   features, how many were searched from that prediction, and how many of those were searched
-//   again over the whole pyramid because they were lost or failed the forward-backward check)
-// DIR/detections.csv, one row per confirmed detection with a header:
+//   (detections = the detection stage's detections; raw_detections = the same count, a column of
+//   its own in the file's column order; homography_fallback = 1 on a frame without a usable
+//   homography (homography_ok = 0) whose detection ran on its low-texture part with the lower-DOF
+//   fallback model, homography.fallback_model; flow_*: the guided flow, features.lk_guide_features:
+//   1 when the guides' homography predicted the other features, how many were searched from that
+//   prediction, and how many of those were searched again over the whole pyramid because they were
+//   lost or failed the forward-backward check)
+// DIR/detections.csv, one row per detection with a header:
 //   frame,x,y,w,h,area,mean_diff        (bbox top-left and size in current-frame pixels)
 // DIR/weak_detections.csv, the same columns, one row per weak candidate
 //   (DetectionFrame::weak_detections; header only when detect.weak_seed_ratio is off)
@@ -40,8 +40,7 @@ struct FrameRow {
   bool homography_fallback = false;  // !homography_ok, detection ran with the fallback model
   HomographyStatus status = HomographyStatus::kNotComputed;
   double residual_px = 0;
-  int detections = 0;      // confirmed (reported, tracked)
-  int raw_detections = 0;  // of the detection stage, before temporal support
+  int detections = 0;  // of the detection stage (reported, tracked)
   double threshold = 0;
   bool decode_error = false;
   bool flow_predicted = false;  // FlowStats::predicted

@@ -109,7 +109,6 @@ std::shared_ptr<FrameResult> Pipeline::BeginDecodeError(int frame_index, double 
 FrameResultPtr Pipeline::Redetect(const FrameResult& r, const DetectParams& detect) {
   auto out = std::make_shared<FrameResult>(r);
   detector_.Run(r.gray, r.baseline, detect, &out->detection, &out->timings);
-  out->support = nullptr;  // it described the old raw detections
   return out;
 }
 

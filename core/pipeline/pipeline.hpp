@@ -87,8 +87,7 @@ class Pipeline {
   std::shared_ptr<FrameResult> BeginDecodeError(int frame_index, double time_s);
 
   // A copy of `r` whose detection stage is rerun with `detect` (features, homography and
-  // baseline kept: a pure function of r.gray, r.baseline and `detect`; the temporal-support
-  // slot, a sequence stage, is cleared).
+  // baseline kept: a pure function of r.gray, r.baseline and `detect`).
   FrameResultPtr Redetect(const FrameResult& r, const DetectParams& detect);
 
   void Reset();

@@ -124,7 +124,7 @@ void SequenceRunner::Sequence(FrameResult* r, cv::Size frame_size_px) {
   TrackerInput in;
   in.frame_index = r->frame_index;
   in.time_s = r->time_s;
-  in.detections = &r->confirmed_detections();
+  in.detections = &r->detection.detections;
   in.weak_detections = &r->detection.weak_detections;
   in.curr_from_prev = r->homography.curr_from_prev;
   in.homography_ok = r->homography.ok;
@@ -135,18 +135,15 @@ void SequenceRunner::Sequence(FrameResult* r, cv::Size frame_size_px) {
   r->tracks = std::move(tf);
 }
 
-void SequenceRunner::RestartSequence(const Params& params, SequenceStage stage) {
+void SequenceRunner::RestartSequence(const Params& params) {
   pipeline_.SetParams(params);
   tracker_ = Tracker(params);
-  options_.sequence_stage = std::move(stage);
   for (auto& [k, c] : checkpoints_) c.tracker = nullptr;  // refilled by Resequence
 }
 
 FrameResultPtr SequenceRunner::Resequence(const FrameResult& frame_local, cv::Size frame_size_px) {
   auto r = std::make_shared<FrameResult>(frame_local);
-  r->support = nullptr;
   r->tracks = nullptr;
-  if (options_.sequence_stage) options_.sequence_stage(r.get());
   Sequence(r.get(), frame_size_px);
   const auto c = checkpoints_.find(r->frame_index);
   if (c != checkpoints_.end() && options_.track)
@@ -159,7 +156,6 @@ FrameResultPtr SequenceRunner::Finish(std::shared_ptr<FrameResult> r, double dec
                                       FrameRow* row) {
   (void)pipeline_.FinishFrame(r);        // in place: `r` is not published yet
   const cv::Size size = r->gray.size();  // empty on a decode error: the tracker keeps the last
-  if (options_.sequence_stage) options_.sequence_stage(r.get());
   if (row) {
     *row = SummarizeFrame(*r);
     row->timings.decode_ms = decode_ms;

@@ -1,14 +1,13 @@
 // The one sequence runner: frames in order from a source -> frame stage -> detection stage ->
-// the sequence stage on the detection lists (optional hook) -> tracker (optional) -> one
-// immutable FrameResult per frame, built complete (detection, hook slots, `tracks`) and only then
-// published to the observer together with its frames.csv row. `aerowatch detect` and `track`,
-// the report, the sweep and the GUI's background pass all run their clips through it.
+// tracker (optional) -> one immutable FrameResult per frame, built complete (detection, `tracks`)
+// and only then published to the observer together with its frames.csv row. `aerowatch detect` and
+// `track`, the report, the sweep and the GUI's background pass all run their clips through it.
 //
 // Two ways to drive it, with the same per-frame code:
 // - Run(): three stages overlap on three threads: the source is called on a decode thread
 //   (always from that one thread, in index order, at most a few frames ahead), the frame stage
-//   (Pipeline::BeginFrame) on a second thread one frame ahead, and the detection stage, the hook,
-//   the tracker and the observer on the calling thread. Results and their order are exactly
+//   (Pipeline::BeginFrame) on a second thread one frame ahead, and the detection stage, the
+//   tracker and the observer on the calling thread. Results and their order are exactly
 //   those of a sequential loop over Step().
 // - Step(): one frame on the calling thread (a driver that interleaves other work: the GUI).
 //
@@ -44,11 +43,6 @@ struct DecodedFrame {
 // are held ahead).
 using FrameSource = std::function<bool(int index, DecodedFrame* frame)>;
 
-// A sequence stage on one frame's complete frame-local result, before the tracker sees it and
-// before it is published (fills slots such as FrameResult::support). Called in frame order on
-// the calling thread.
-using SequenceStage = std::function<void(FrameResult* r)>;
-
 // The state after frame `frame_index`: restoring `pipeline` (its gray released: decode that
 // frame again) and copying `tracker` continues the sequence at frame_index + 1.
 struct SequenceCheckpoint {
@@ -60,11 +54,10 @@ struct SequenceCheckpoint {
 class SequenceRunner {
  public:
   struct Options {
-    bool track = true;                // run the tracker on FrameResult::confirmed_detections()
-    int first_frame = 0;              // index of the first frame the source gives
-    int checkpoint_every_frames = 0;  // 0 = keep no checkpoints
+    bool track = true;                        // run the tracker on the detection stage's detections
+    int first_frame = 0;                      // index of the first frame the source gives
+    int checkpoint_every_frames = 0;          // 0 = keep no checkpoints
     const std::atomic<bool>* stop = nullptr;  // set (by a signal handler, a UI) to stop
-    SequenceStage sequence_stage;             // may be empty
   };
   // Each published frame: its result (tracks slot filled when tracking) and its frames.csv row
   // (detect columns, decode_ms set), in frame order on the calling thread.
@@ -78,13 +71,13 @@ class SequenceRunner {
   // Frame next_frame() from `frame`, on the calling thread; `row` (may be null) gets its row.
   FrameResultPtr Step(const DecodedFrame& frame, FrameRow* row = nullptr);
 
-  // Restarts the sequence stages (the hook and a new tracker) under `params`, whose frame-local
-  // stages (features, homography, baseline, detect) must equal the runner's: the frame-local
-  // state is kept. Then Resequence() the frames so far, in order, and continue with Step().
-  void RestartSequence(const Params& params, SequenceStage stage);
+  // Restarts the sequence stages (a new tracker) under `params`, whose frame-local stages
+  // (features, homography, baseline, detect) must equal the runner's: the frame-local state is
+  // kept. Then Resequence() the frames so far, in order, and continue with Step().
+  void RestartSequence(const Params& params);
   // The sequence stages on a frame-local result published by this runner before (its images
   // may be released; frame_size_px: its frame's size, empty for a decode error): a copy with
-  // new hook slots and tracks.
+  // new tracks.
   FrameResultPtr Resequence(const FrameResult& frame_local, cv::Size frame_size_px);
 
   int next_frame() const { return next_; }
@@ -96,9 +89,9 @@ class SequenceRunner {
   // The frame stage of frame `index` (and its pipeline checkpoint when one is due).
   std::shared_ptr<FrameResult> Begin(int index, const DecodedFrame& frame,
                                      std::unique_ptr<Pipeline::Checkpoint>* checkpoint);
-  // The hook and the tracker on `r` (not published yet).
+  // The tracker on `r` (not published yet).
   void Sequence(FrameResult* r, cv::Size frame_size_px);
-  // The rest of the frame on the calling thread: detection, the hook, the tracker; publishes.
+  // The rest of the frame on the calling thread: detection, the tracker; publishes.
   FrameResultPtr Finish(std::shared_ptr<FrameResult> r, double decode_ms,
                         std::unique_ptr<Pipeline::Checkpoint> checkpoint, FrameRow* row);
 

@@ -109,10 +109,9 @@ struct TrackRun {
 // calling thread (e.g. the report keeps the few frames it will draw).
 using TrackedFrameObserver = std::function<void(const FrameResultPtr& r, const TrackFrame& t)>;
 
-// Detection (the frame-local pipeline), temporal support and tracking of the confirmed
-// detections over a video, in frame order (the sequence runner,
-// core/pipeline/sequence_runner.hpp). On an error
-// (aw::Error) the frames processed so far stay in *run; the error is rethrown.
+// Detection (the frame-local pipeline) and tracking of its detections over a video, in frame
+// order (the sequence runner, core/pipeline/sequence_runner.hpp). On an error (aw::Error) the
+// frames processed so far stay in *run; the error is rethrown.
 void RunTrackOnVideo(const std::string& video, const Params& params, TrackRun* run,
                      const std::function<void(long long done, long long total)>& progress = {},
                      const TrackedFrameObserver& on_tracked = {});
@@ -136,9 +135,7 @@ void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,
 FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks);
 
 // Tracking alone over the outputs of `aerowatch detect` (frames.csv with the estimated
-// homographies, detections.csv). detections.csv holds the confirmed detections: the
-// temporal-support stage ran in `detect` with that run's support.* parameters and is not run
-// again here (params.support is not used). `weak` (may be null): the weak candidates
+// homographies, detections.csv). `weak` (may be null): the weak candidates
 // (TrackerInput::weak_detections) by frame. frame_size_px: TrackerInput::frame_size_px of
 // every frame (empty = unknown).
 void RunTrackOnDetections(const std::vector<FrameRow>& frames,

@@ -193,22 +193,6 @@ struct StageTimings {
   }
 };
 
-// Output of the temporal-support sequence stage (core/support/temporal_support.hpp) for frame k:
-// which of the frame's raw detections (DetectionFrame::detections) were confirmed by earlier
-// frames. Made by the sequence drivers (RunBatch, the GUI's background pass), never by the
-// frame-local Pipeline; `hits` and `confirmed` are parallel to the raw detections.
-struct SupportFrame {
-  bool enabled = false;  // support.enabled: when false every raw detection is confirmed
-  // Frames of the window (the current one included) with a detection at this detection's
-  // camera-motion-compensated place, 1..support.window_frames.
-  std::vector<int> hits;
-  std::vector<std::uint8_t> confirmed;          // 1 = reported and tracked
-  std::vector<Detection> confirmed_detections;  // the confirmed subset, in raw order
-  // True when this frame had no usable homography: earlier frames could not be carried into it
-  // and the window restarts here.
-  bool window_restarted = false;
-};
-
 // Per-frame tracker output (tracks with previous box, current detection, Kalman box,
 // probability, ttc). Defined by the tracking code; this pipeline leaves the slot empty.
 struct TrackFrame;
@@ -231,15 +215,6 @@ struct FrameResult {
   // Flags for the timeline and frames.csv.
   bool decode_error = false;  // the frame could not be decoded (gray is empty; nothing ran)
   bool no_homography() const { return !homography.ok; }
-
-  // Slot for the temporal-support stage; null when it has not run on this result (the GUI's
-  // foreground result before the background pass reached the frame).
-  std::shared_ptr<const SupportFrame> support;
-  // The detections reported and tracked: the support stage's confirmed subset, or every raw
-  // detection when that stage has not run.
-  const std::vector<Detection>& confirmed_detections() const {
-    return support ? support->confirmed_detections : detection.detections;
-  }
 
   // Slot for the tracker (issue 4); null until the tracker fills it in a copy.
   std::shared_ptr<const TrackFrame> tracks;
