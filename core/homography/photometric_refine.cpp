@@ -139,6 +139,126 @@ void PhotometricRefiner::SelectSamples(const cv::Mat& prev, int wanted, double s
   }
 }
 
+namespace {
+
+// The steps of PhotometricRefiner::Refine over its samples (S: its Sample type, with the
+// normalised template coordinates u, v, the template intensity t and the steepest-descent row
+// sd[8]). m maps normalised template coordinates to normalised current-level coordinates;
+// sc, cx, cy are the level's normalisation (pixel = sc x normalised + centre).
+
+// warped[i] = the current level at sample i's image under m (bilinear), NaN outside it;
+// returns how many samples fall inside.
+template <class S>
+int WarpSamples(const std::vector<S>& samples, const cv::Mat& curr_level, const cv::Matx33d& m,
+                double sc, double cx, double cy, std::vector<float>* warped_out) {
+  std::vector<float>& warped = *warped_out;
+  const double x_max = curr_level.cols - 1.001, y_max = curr_level.rows - 1.001;
+  int valid = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const S& q = samples[i];
+    const double z = m(2, 0) * q.u + m(2, 1) * q.v + m(2, 2);
+    const double x = sc * (m(0, 0) * q.u + m(0, 1) * q.v + m(0, 2)) / z + cx;
+    const double y = sc * (m(1, 0) * q.u + m(1, 1) * q.v + m(1, 2)) / z + cy;
+    if (z > 0 && x >= 0 && y >= 0 && x < x_max && y < y_max) {
+      warped[i] = static_cast<float>(Bilinear(curr_level, x, y));
+      ++valid;
+    } else {
+      warped[i] = NAN;
+    }
+  }
+  return valid;
+}
+
+// Fits current = gain x template + offset over the valid samples (weights `weight`, gain in
+// 0.5 .. 2) and sets resid[i] = (warped[i] - offset) / gain - template (grey; NaN where warped
+// is).
+template <class S>
+void PhotometricResiduals(const std::vector<S>& samples, const std::vector<float>& warped,
+                          const std::vector<float>& weight, std::vector<float>* resid) {
+  const size_t n = samples.size();
+  double sw = 0, st = 0, si = 0, stt = 0, sti = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (std::isnan(warped[i])) continue;
+    const double w = weight[i], t = samples[i].t, v = warped[i];
+    sw += w, st += w * t, si += w * v, stt += w * t * t, sti += w * t * v;
+  }
+  Photometric p;
+  if (sw > 0) {
+    const double mt = st / sw, mi = si / sw, var = stt / sw - mt * mt;
+    if (var > 1e-6) p.gain = std::clamp((sti / sw - mt * mi) / var, 0.5, 2.0);
+    p.offset = mi - p.gain * mt;
+  }
+  for (size_t i = 0; i < n; ++i)
+    (*resid)[i] = std::isnan(warped[i])
+                      ? NAN
+                      : static_cast<float>((warped[i] - p.offset) / p.gain - samples[i].t);
+}
+
+// 1.4826 x the median |resid| of the valid samples, at least 1 (grey); scratch: reused buffer.
+double RobustSigma(const std::vector<float>& resid, std::vector<float>* scratch) {
+  scratch->clear();
+  for (const float r : resid)
+    if (!std::isnan(r)) scratch->push_back(std::abs(r));
+  if (scratch->empty()) return 1.0;
+  auto mid = scratch->begin() + static_cast<std::ptrdiff_t>(scratch->size() / 2);
+  std::nth_element(scratch->begin(), mid, scratch->end());
+  return std::max(1.0, 1.4826 * *mid);
+}
+
+// Mean Huber cost (threshold k, grey) of the valid residuals; *valid = their count.
+double HuberMeanCost(const std::vector<float>& resid, double k, int* valid) {
+  double c = 0;
+  *valid = 0;
+  for (const float r : resid) {
+    if (std::isnan(r)) continue;
+    c += HuberCost(r, k);
+    ++*valid;
+  }
+  return *valid > 0 ? c / *valid : 0.0;
+}
+
+// One robust Gauss-Newton step: sets weight (Huber, threshold k) and solves the weighted normal
+// equations for the inverse-compositional update *delta (normalised coordinates); wsd: scratch,
+// 8 per sample. False when the system is singular or the update not finite.
+template <class S>
+bool GaussNewtonStep(const std::vector<S>& samples, const std::vector<float>& resid, double k,
+                     std::vector<float>* weight, std::vector<float>* wsd_buf, cv::Matx33d* delta) {
+  const size_t n = samples.size();
+  // Normal equations A = sum w sd sd^T as one float matrix product over the samples (8 x n by
+  // n x 8; invalid samples get weight 0), and b = sum w r sd in double: its terms cancel near
+  // the optimum, and b = 0 is where the steps stop.
+  Eigen::Matrix<double, 8, 1> b = Eigen::Matrix<double, 8, 1>::Zero();
+  for (size_t i = 0; i < n; ++i) {
+    const float r = resid[i];
+    float w = 0.f;
+    if (!std::isnan(r)) {
+      const float ar = std::abs(r);
+      w = ar <= k ? 1.f : static_cast<float>(k / ar);
+    }
+    (*weight)[i] = w;
+    const double wr = std::isnan(r) ? 0.0 : static_cast<double>(w) * r;
+    for (int j = 0; j < 8; ++j) {
+      (*wsd_buf)[8 * i + static_cast<size_t>(j)] = w * samples[i].sd[j];
+      b(j) += wr * samples[i].sd[j];
+    }
+  }
+  const Eigen::Map<const Eigen::Matrix<float, 8, Eigen::Dynamic>, 0, Eigen::OuterStride<>> sd(
+      samples[0].sd, 8, static_cast<Eigen::Index>(n),
+      Eigen::OuterStride<>(sizeof(S) / sizeof(float)));
+  const Eigen::Map<const Eigen::Matrix<float, 8, Eigen::Dynamic>> wsd(wsd_buf->data(), 8,
+                                                                      static_cast<Eigen::Index>(n));
+  const Eigen::Matrix<float, 8, 8> af = wsd * sd.transpose();
+  const Eigen::Matrix<double, 8, 8> a = af.cast<double>();
+  const Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(a);
+  if (ldlt.info() != Eigen::Success) return false;
+  const Eigen::Matrix<double, 8, 1> p = ldlt.solve(b);
+  if (!p.allFinite()) return false;
+  *delta = cv::Matx33d(1 + p(0), p(1), p(2), p(3), 1 + p(4), p(5), p(6), p(7), 1);
+  return true;
+}
+
+}  // namespace
+
 PhotometricRefineResult PhotometricRefiner::Refine(const cv::Mat& prev_level,
                                                    const cv::Mat& curr_level, int level,
                                                    cv::Size full, const HomographyParams& params,
@@ -173,115 +293,28 @@ PhotometricRefineResult PhotometricRefiner::Refine(const cv::Mat& prev_level,
   resid_.resize(n);
   weight_.assign(n, 1.f);
   wsd_.resize(8 * n);
-  const double x_max = curr_level.cols - 1.001, y_max = curr_level.rows - 1.001;
 
-  // Warps every sample through hn into the current level; invalid samples get NaN.
-  auto warp_all = [&](const cv::Matx33d& m) {
-    int valid = 0;
-    for (size_t i = 0; i < n; ++i) {
-      const Sample& q = samples_[i];
-      const double z = m(2, 0) * q.u + m(2, 1) * q.v + m(2, 2);
-      const double x = sc * (m(0, 0) * q.u + m(0, 1) * q.v + m(0, 2)) / z + cx;
-      const double y = sc * (m(1, 0) * q.u + m(1, 1) * q.v + m(1, 2)) / z + cy;
-      if (z > 0 && x >= 0 && y >= 0 && x < x_max && y < y_max) {
-        warped_[i] = static_cast<float>(Bilinear(curr_level, x, y));
-        ++valid;
-      } else {
-        warped_[i] = NAN;
-      }
-    }
-    return valid;
-  };
-  // Weighted fit of current = gain x template + offset over the valid samples.
-  auto fit_photometric = [&]() {
-    double sw = 0, st = 0, si = 0, stt = 0, sti = 0;
-    for (size_t i = 0; i < n; ++i) {
-      if (std::isnan(warped_[i])) continue;
-      const double w = weight_[i], t = samples_[i].t, v = warped_[i];
-      sw += w, st += w * t, si += w * v, stt += w * t * t, sti += w * t * v;
-    }
-    Photometric p;
-    if (sw <= 0) return p;
-    const double mt = st / sw, mi = si / sw, var = stt / sw - mt * mt;
-    if (var > 1e-6) p.gain = std::clamp((sti / sw - mt * mi) / var, 0.5, 2.0);
-    p.offset = mi - p.gain * mt;
-    return p;
-  };
-  auto residuals = [&](const Photometric& p) {
-    for (size_t i = 0; i < n; ++i)
-      resid_[i] = std::isnan(warped_[i])
-                      ? NAN
-                      : static_cast<float>((warped_[i] - p.offset) / p.gain - samples_[i].t);
-  };
-  auto robust_sigma = [&]() {
-    scratch_.clear();
-    for (size_t i = 0; i < n; ++i)
-      if (!std::isnan(resid_[i])) scratch_.push_back(std::abs(resid_[i]));
-    if (scratch_.empty()) return 1.0;
-    auto mid = scratch_.begin() + static_cast<std::ptrdiff_t>(scratch_.size() / 2);
-    std::nth_element(scratch_.begin(), mid, scratch_.end());
-    return std::max(1.0, 1.4826 * *mid);
-  };
-  // Huber cost per valid sample with threshold k (the comparison before/after).
-  auto cost = [&](double k, int* valid) {
-    double c = 0;
-    *valid = 0;
-    for (size_t i = 0; i < n; ++i) {
-      if (std::isnan(resid_[i])) continue;
-      c += HuberCost(resid_[i], k);
-      ++*valid;
-    }
-    return *valid > 0 ? c / *valid : 0.0;
-  };
-
-  if (warp_all(hn) < kMinSamples) {
+  if (WarpSamples(samples_, curr_level, hn, sc, cx, cy, &warped_) < kMinSamples) {
     res.reason = "too few samples inside the current frame";
     return res;
   }
-  residuals(fit_photometric());
-  const double k = 1.345 * robust_sigma();
+  PhotometricResiduals(samples_, warped_, weight_, &resid_);
+  const double k = 1.345 * RobustSigma(resid_, &scratch_);
   int valid0 = 0;
-  const double cost_before = cost(k, &valid0);
+  const double cost_before = HuberMeanCost(resid_, k, &valid0);
   res.rms_before = std::sqrt(2 * cost_before);
 
   const double wf = full.width - 1, hf = full.height - 1;
   const cv::Point2d corners[4] = {{0, 0}, {wf, 0}, {0, hf}, {wf, hf}};
   for (int it = 0; it < params.photometric_iterations; ++it) {
     if (it > 0) {
-      if (warp_all(hn) < kMinSamples) break;
-      residuals(fit_photometric());
+      if (WarpSamples(samples_, curr_level, hn, sc, cx, cy, &warped_) < kMinSamples) break;
+      PhotometricResiduals(samples_, warped_, weight_, &resid_);
     }
-    const double kk = 1.345 * robust_sigma();
-    // Normal equations A = sum w sd sd^T as one float matrix product over the samples (8 x n by
-    // n x 8; invalid samples get weight 0), and b = sum w r sd in double: its terms cancel near
-    // the optimum, and b = 0 is where the steps stop.
-    Eigen::Matrix<double, 8, 1> b = Eigen::Matrix<double, 8, 1>::Zero();
-    for (size_t i = 0; i < n; ++i) {
-      const float r = resid_[i];
-      float w = 0.f;
-      if (!std::isnan(r)) {
-        const float ar = std::abs(r);
-        w = ar <= kk ? 1.f : static_cast<float>(kk / ar);
-      }
-      weight_[i] = w;
-      const double wr = std::isnan(r) ? 0.0 : static_cast<double>(w) * r;
-      for (int j = 0; j < 8; ++j) {
-        wsd_[8 * i + static_cast<size_t>(j)] = w * samples_[i].sd[j];
-        b(j) += wr * samples_[i].sd[j];
-      }
-    }
-    const Eigen::Map<const Eigen::Matrix<float, 8, Eigen::Dynamic>, 0, Eigen::OuterStride<>> sd(
-        samples_[0].sd, 8, static_cast<Eigen::Index>(n),
-        Eigen::OuterStride<>(sizeof(Sample) / sizeof(float)));
-    const Eigen::Map<const Eigen::Matrix<float, 8, Eigen::Dynamic>> wsd(
-        wsd_.data(), 8, static_cast<Eigen::Index>(n));
-    const Eigen::Matrix<float, 8, 8> af = wsd * sd.transpose();
-    const Eigen::Matrix<double, 8, 8> a = af.cast<double>();
-    const Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(a);
-    if (ldlt.info() != Eigen::Success) break;
-    const Eigen::Matrix<double, 8, 1> p = ldlt.solve(b);
-    if (!p.allFinite()) break;
-    const cv::Matx33d delta(1 + p(0), p(1), p(2), p(3), 1 + p(4), p(5), p(6), p(7), 1);
+    cv::Matx33d delta;
+    if (!GaussNewtonStep(samples_, resid_, 1.345 * RobustSigma(resid_, &scratch_), &weight_, &wsd_,
+                         &delta))
+      break;
     const cv::Matx33d next = hn * delta.inv();
     ++res.iterations;
     const double step = MeanCornerError(to_full(next), to_full(hn), full);
@@ -296,14 +329,14 @@ PhotometricRefineResult PhotometricRefiner::Refine(const cv::Mat& prev_level,
     shift += std::hypot(d.x, d.y) / 4;
   }
   res.shift_px = shift;
-  if (warp_all(hn) < kMinSamples) {
+  if (WarpSamples(samples_, curr_level, hn, sc, cx, cy, &warped_) < kMinSamples) {
     res.reason = "refined model leaves the current frame";
     return res;
   }
   std::fill(weight_.begin(), weight_.end(), 1.f);
-  residuals(fit_photometric());
+  PhotometricResiduals(samples_, warped_, weight_, &resid_);
   int valid1 = 0;
-  const double cost_after = cost(k, &valid1);
+  const double cost_after = HuberMeanCost(resid_, k, &valid1);
   res.rms_after = std::sqrt(2 * cost_after);
   if (!std::isfinite(shift) || shift > params.photometric_max_shift_px) {
     res.reason = "moved the corners " + std::to_string(shift) + " px";

@@ -295,33 +295,58 @@ std::string DefaultEncounterModelPath() {
       .string();
 }
 
-Encounter SampleEncounter(const EncounterModel& m, uint64_t seed, int index) {
-  Rng rng(Mix(Mix(seed) ^ (0xE1C0ull + static_cast<uint64_t>(index))));
-  Encounter e;
-  e.index = index;
-  e.seed = Mix(seed * 1000003ull + static_cast<uint64_t>(index)) >> 16;
+namespace {
 
-  // The scene and camera are drawn first, the geometry last (redrawn until the object is in view
-  // at the clip's start and stays above the ground).
-  const size_t gi = rng.Pick(m.geometries);
-  const GeometrySpec& g = m.geometries.items[gi];
-  e.geometry = m.geometries.names[gi];
-  const auto res = m.resolutions.items[rng.Pick(m.resolutions)];
-  const double hfov = rng.Draw(m.hfov_deg);
-  const double pitch = rng.Draw(m.camera_pitch_deg);
-  const double alt = rng.Draw(m.own_altitude_m);
-  const GroundKind& ground = m.grounds.items[rng.Pick(m.grounds)];
-  const SkyKind& sky = m.skies.items[rng.Pick(m.skies)];
-  const double clouds = rng.Draw(sky.clouds);
-  const double visibility = rng.Draw(m.visibility_m);
-  const SunlitSide& sun = m.sunlit.items[rng.Pick(m.sunlit)];
-  const double shake[3] = {rng.Draw(m.shake_deg), rng.Draw(m.shake_deg), rng.Draw(m.shake_deg)};
-  const double flicker_amp = rng.Draw(m.flicker_amp), flicker_hz = rng.Draw(m.flicker_hz);
-  const double random_amp = rng.Draw(m.random_gain_amp);
-  const double noise = rng.Draw(m.noise_sigma);
-  const int crf = static_cast<int>(std::lround(rng.Draw(m.crf)));
-  const double blur = rng.Draw(m.blur_exposure);
+// The scene and camera of an encounter: every draw before the geometry, in the model's order.
+struct SceneDraw {
+  std::pair<int, int> res;              // width, height (px)
+  double hfov = 0, pitch = 0, alt = 0;  // deg, deg, m
+  const GroundKind* ground = nullptr;
+  const SkyKind* sky = nullptr;
+  double clouds = 0, visibility = 0;  // 0..1, m
+  const SunlitSide* sun = nullptr;
+  double shake[3] = {0, 0, 0};  // roll, pitch, yaw RMS (deg)
+  double flicker_amp = 0, flicker_hz = 0, random_amp = 0, noise = 0;
+  int crf = 0;
+  double blur = 0;
+};
 
+SceneDraw DrawScene(const EncounterModel& m, Rng& rng) {
+  SceneDraw d;
+  d.res = m.resolutions.items[rng.Pick(m.resolutions)];
+  d.hfov = rng.Draw(m.hfov_deg);
+  d.pitch = rng.Draw(m.camera_pitch_deg);
+  d.alt = rng.Draw(m.own_altitude_m);
+  d.ground = &m.grounds.items[rng.Pick(m.grounds)];
+  d.sky = &m.skies.items[rng.Pick(m.skies)];
+  d.clouds = rng.Draw(d.sky->clouds);
+  d.visibility = rng.Draw(m.visibility_m);
+  d.sun = &m.sunlit.items[rng.Pick(m.sunlit)];
+  for (double& sh : d.shake) sh = rng.Draw(m.shake_deg);
+  d.flicker_amp = rng.Draw(m.flicker_amp);
+  d.flicker_hz = rng.Draw(m.flicker_hz);
+  d.random_amp = rng.Draw(m.random_gain_amp);
+  d.noise = rng.Draw(m.noise_sigma);
+  d.crf = static_cast<int>(std::lround(rng.Draw(m.crf)));
+  d.blur = rng.Draw(m.blur_exposure);
+  return d;
+}
+
+// The relative motion of an encounter (camera frame: x forward, y right, z up).
+struct GeometryDraw {
+  size_t target = 0;                                    // index into m.targets
+  double v_own = 0, span = 0, duration = 0, t_cpa = 0;  // m/s, m, s, s
+  Eigen::Vector3d miss_vec, v_rel;                      // m, m/s
+};
+
+// Draws the geometry of `g` until the object is in view at the clip's start and stays above the
+// ground (at most 2000 draws, else an input error naming the geometry); sets e's
+// relative_heading_deg, miss_m, closing_speed_mps, first_visibility_range_m and start_range_m.
+GeometryDraw DrawGeometry(const EncounterModel& m, const GeometrySpec& g, const SceneDraw& sc,
+                          Rng& rng, Encounter* out) {
+  Encounter& e = *out;
+  const double hfov = sc.hfov, pitch = sc.pitch, alt = sc.alt;
+  const auto res = sc.res;
   const double half_h = 0.5 * hfov * kDeg;
   const double half_v = std::atan(std::tan(half_h) * res.second / res.first);
   const double margin = 2.0 * kDeg;
@@ -384,17 +409,31 @@ Encounter SampleEncounter(const EncounterModel& m, uint64_t seed, int index) {
                 m.source + ": geometry '" + e.geometry +
                     "': no encounter in 2000 draws puts the object in view above the ground "
                     "within the closing-speed bounds (widen the distributions)");
-  const TargetKind& t = m.targets.items[ti];
-  e.target = m.targets.names[ti];
-  // The frame count rounds the duration; the clip ends at frame n - 1.
-  const int frames = std::max(2, static_cast<int>(std::lround(duration * m.fps)));
-  e.duration_s = frames / m.fps;
-  e.cpa_time_s = t_cpa;
-  e.threat = e.miss_m < m.threat_miss_m && t_cpa >= 0 && t_cpa <= (frames - 1) / m.fps;
-  const Eigen::Vector3d color = t.colors_rgb.items[rng.Pick(t.colors_rgb)];
+  if (!ok)
+    throw Error(ExitCode::kInputError,
+                m.source + ": geometry '" + e.geometry +
+                    "': no encounter in 2000 draws puts the object in view above the ground "
+                    "within the closing-speed bounds (widen the distributions)");
+  return {ti, v_own, span, duration, t_cpa, miss_vec, v_rel};
+}
 
-  char name[32];
-  std::snprintf(name, sizeof name, "enc_%04d", index);
+// The scenario file of an encounter (assets/scenarios format; `color`: the target's RGB).
+nlohmann::ordered_json EncounterScenarioJson(const EncounterModel& m, const Encounter& e,
+                                             const SceneDraw& sc, const GeometryDraw& gd,
+                                             const TargetKind& t, const Eigen::Vector3d& color,
+                                             const char* name) {
+  const auto res = sc.res;
+  const double hfov = sc.hfov, pitch = sc.pitch, alt = sc.alt, v_own = gd.v_own;
+  const double* shake = sc.shake;
+  const GroundKind& ground = *sc.ground;
+  const SkyKind& sky = *sc.sky;
+  const SunlitSide& sun = *sc.sun;
+  const double clouds = sc.clouds, visibility = sc.visibility, flicker_amp = sc.flicker_amp,
+               flicker_hz = sc.flicker_hz, random_amp = sc.random_amp, noise = sc.noise,
+               blur = sc.blur, span = gd.span;
+  const int crf = sc.crf;
+  const Eigen::Vector3d& miss_vec = gd.miss_vec;
+  const Eigen::Vector3d& v_rel = gd.v_rel;
   char desc[256];
   std::snprintf(desc, sizeof desc,
                 "%s %s: miss %.0f m, closing %.0f m/s, CPA at %.1f s, first seen at %.0f m (%s)",
@@ -449,6 +488,38 @@ Encounter SampleEncounter(const EncounterModel& m, uint64_t seed, int index) {
                        {"cpa_offset_m", json::array({miss_vec.x(), miss_vec.y(), miss_vec.z()})},
                        {"rel_velocity_mps", json::array({v_rel.x(), v_rel.y(), v_rel.z()})}};
   s["objects"] = json::array({obj});
+  return s;
+}
+
+}  // namespace
+
+Encounter SampleEncounter(const EncounterModel& m, uint64_t seed, int index) {
+  Rng rng(Mix(Mix(seed) ^ (0xE1C0ull + static_cast<uint64_t>(index))));
+  Encounter e;
+  e.index = index;
+  e.seed = Mix(seed * 1000003ull + static_cast<uint64_t>(index)) >> 16;
+
+  // The scene and camera are drawn first, the geometry last (redrawn until the object is in view
+  // at the clip's start and stays above the ground).
+  const size_t gi = rng.Pick(m.geometries);
+  const GeometrySpec& g = m.geometries.items[gi];
+  e.geometry = m.geometries.names[gi];
+  const SceneDraw sc = DrawScene(m, rng);
+  const GeometryDraw gd = DrawGeometry(m, g, sc, rng, &e);
+  const size_t ti = gd.target;
+  const double duration = gd.duration, t_cpa = gd.t_cpa;
+  const TargetKind& t = m.targets.items[ti];
+  e.target = m.targets.names[ti];
+  // The frame count rounds the duration; the clip ends at frame n - 1.
+  const int frames = std::max(2, static_cast<int>(std::lround(duration * m.fps)));
+  e.duration_s = frames / m.fps;
+  e.cpa_time_s = t_cpa;
+  e.threat = e.miss_m < m.threat_miss_m && t_cpa >= 0 && t_cpa <= (frames - 1) / m.fps;
+  const Eigen::Vector3d color = t.colors_rgb.items[rng.Pick(t.colors_rgb)];
+
+  char name[32];
+  std::snprintf(name, sizeof name, "enc_%04d", index);
+  const nlohmann::ordered_json s = EncounterScenarioJson(m, e, sc, gd, t, color, name);
   e.scenario_json = s;
   e.scenario = ParseScenario(json::parse(s.dump()), std::string(name) + ".json");
   return e;

@@ -177,123 +177,180 @@ cv::Scalar Scale(const cv::Scalar& c, double f) {
   return cv::Scalar(c[0] * f, c[1] * f, c[2] * f);
 }
 
-}  // namespace
+// The procedural ground, painted in named steps that share one random stream (the order of the
+// steps and of the draws inside them is part of the texture). Coordinates are texture pixels;
+// ppm_ texture pixels per metre.
+class GroundPainter {
+ public:
+  GroundPainter(const GroundSpec& spec, uint64_t seed)
+      : spec_(spec),
+        size_(spec.size_px),
+        ppm_(1.0 / spec.m_per_px),
+        rng_(seed * 0x9E3779B97F4A7C15ull + 0x1234567ull),
+        u01_(0, 1) {}
 
-cv::Mat MakeProceduralGround(const GroundSpec& spec, uint64_t seed) {
-  const int size = spec.size_px;
-  const double ppm = 1.0 / spec.m_per_px;  // texture pixels per metre
-  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 0x1234567ull);
-  std::uniform_real_distribution<double> u01(0, 1);
-  auto uni = [&](double a, double b) { return a + (b - a) * u01(rng); };
-
-  // Parcels.
-  std::vector<Poly> polys;
-  std::vector<Segment> segs;
-  const Poly square = {{0, 0}, {double(size), 0}, {double(size), double(size)}, {0, double(size)}};
-  const double min_area = 2.5e4 * ppm * ppm;  // 2.5 ha, about 160 m x 160 m
-  Subdivide(square, 0, min_area, rng, &polys, &segs);
-
-  // Field kinds and looks.
-  const float tree_w = static_cast<float>(spec.trees), bld_w = static_cast<float>(spec.buildings);
-  const double weights[kTypeCount] = {
-      0.26, 0.14, 0.14, 0.16, 0.12 * 2 * tree_w, 0.10 * 2 * bld_w, 0.04 * 2 * tree_w};
-  std::discrete_distribution<int> pick_type(std::begin(weights), std::end(weights));
-  const cv::Vec3f palette[kTypeCount][3] = {
-      {{60, 125, 95}, {70, 140, 110}, {55, 110, 80}},      // crop (BGR)
-      {{110, 170, 190}, {95, 155, 175}, {120, 180, 200}},  // wheat
-      {{80, 105, 130}, {70, 90, 112}, {95, 120, 145}},     // soil
-      {{95, 150, 135}, {85, 140, 120}, {100, 160, 145}},   // meadow
-      {{42, 72, 48}, {38, 64, 44}, {48, 80, 55}},          // forest floor
-      {{90, 135, 120}, {95, 140, 128}, {85, 125, 115}},    // village lawns
-      {{70, 130, 105}, {65, 120, 100}, {75, 135, 110}},    // orchard grass
-  };
-  std::vector<Field> fields;
-  for (const Poly& p : polys) {
-    Field f;
-    f.poly = p;
-    f.type = pick_type(rng);
-    const cv::Vec3f base = palette[f.type][rng() % 3];
-    const float jitter = static_cast<float>(uni(0.85, 1.15));
-    f.bgr = base * jitter;
-    const double ang = uni(0, M_PI);
-    f.stripe_cos = static_cast<float>(std::cos(ang));
-    f.stripe_sin = static_cast<float>(std::sin(ang));
-    f.stripe_period = static_cast<float>(uni(2.5, 6.0));
-    const bool striped = f.type == kCrop || f.type == kWheat || f.type == kSoil;
-    f.stripe_amp = striped ? static_cast<float>(uni(0.04, 0.12)) : 0.f;
-    f.noise_amp = static_cast<float>(f.type == kMeadow ? 0.18 : uni(0.06, 0.14));
-    fields.push_back(f);
-  }
-  cv::Mat ids(size, size, CV_16U, cv::Scalar(0));
-  for (size_t i = 0; i < fields.size(); ++i) {
-    std::vector<cv::Point> pts;
-    for (const auto& q : fields[i].poly) pts.push_back(Fix(q));
-    cv::fillConvexPoly(ids, pts, cv::Scalar(static_cast<double>(i)), cv::LINE_8, kShift);
+  cv::Mat Paint(uint64_t seed) {
+    const int size = size_;
+    // Parcels.
+    std::vector<Poly> polys;
+    std::vector<Segment> segs;
+    const Poly square = {
+        {0, 0}, {double(size), 0}, {double(size), double(size)}, {0, double(size)}};
+    const double min_area = 2.5e4 * ppm_ * ppm_;  // 2.5 ha, about 160 m x 160 m
+    Subdivide(square, 0, min_area, rng_, &polys, &segs);
+    MakeFields(polys);
+    PaintFields();
+    PlantWoods();
+    // Roads, tracks and hedgerows on the parcel boundaries; the tile edges are main roads.
+    for (const Segment& s : segs) Road(s.a, s.b, s.level);
+    Road({0, 0}, {double(size), 0}, 0);
+    Road({0, 0}, {0, double(size)}, 0);
+    BuildSettlements();
+    PlantSingleTrees();
+    AddGrain(seed);
+    return img_;
   }
 
-  // Multi-scale colour variation.
-  cv::Mat macro = TileNoise(size, 4, rng) * 0.5f + TileNoise(size, 16, rng) * 0.5f;
-  cv::Mat mid = TileNoise(size, std::min(size / 4, 64), rng) * 0.6f +
-                TileNoise(size, std::min(size / 4, 256), rng) * 0.4f;
-  cv::Mat img(size, size, CV_8UC3);
-  for (int v = 0; v < size; ++v) {
-    const uint16_t* id = ids.ptr<uint16_t>(v);
-    const float* ma = macro.ptr<float>(v);
-    const float* mi = mid.ptr<float>(v);
-    cv::Vec3b* out = img.ptr<cv::Vec3b>(v);
-    for (int u = 0; u < size; ++u) {
-      const Field& f = fields[id[u]];
-      float m = 1.f + 0.10f * ma[u] + f.noise_amp * mi[u];
-      if (f.stripe_amp > 0)
-        m += f.stripe_amp *
-             std::sin(6.2831853f * (u * f.stripe_cos + v * f.stripe_sin) / f.stripe_period);
-      out[u] = cv::Vec3b(cv::saturate_cast<uint8_t>(f.bgr[0] * m),
-                         cv::saturate_cast<uint8_t>(f.bgr[1] * m),
-                         cv::saturate_cast<uint8_t>(f.bgr[2] * m));
+ private:
+  // Shadow offset per metre of height (texture px per px) and the shadow colour.
+  const cv::Point2d sun_{0.55, 0.35};
+  const cv::Scalar shadow_ = Bgr(38, 46, 36);
+
+  double Uni(double a, double b) { return a + (b - a) * u01_(rng_); }
+  // fields_: a kind and look per parcel; ids_ (CV_16U): the parcel of every texture pixel.
+  void MakeFields(const std::vector<Poly>& polys) {
+    const GroundSpec& spec = spec_;
+    const int size = size_;
+    std::mt19937_64& rng = rng_;
+    std::vector<Field>& fields = fields_;
+    const float tree_w = static_cast<float>(spec.trees), bld_w = static_cast<float>(spec.buildings);
+    const double weights[kTypeCount] = {
+        0.26, 0.14, 0.14, 0.16, 0.12 * 2 * tree_w, 0.10 * 2 * bld_w, 0.04 * 2 * tree_w};
+    std::discrete_distribution<int> pick_type(std::begin(weights), std::end(weights));
+    const cv::Vec3f palette[kTypeCount][3] = {
+        {{60, 125, 95}, {70, 140, 110}, {55, 110, 80}},      // crop (BGR)
+        {{110, 170, 190}, {95, 155, 175}, {120, 180, 200}},  // wheat
+        {{80, 105, 130}, {70, 90, 112}, {95, 120, 145}},     // soil
+        {{95, 150, 135}, {85, 140, 120}, {100, 160, 145}},   // meadow
+        {{42, 72, 48}, {38, 64, 44}, {48, 80, 55}},          // forest floor
+        {{90, 135, 120}, {95, 140, 128}, {85, 125, 115}},    // village lawns
+        {{70, 130, 105}, {65, 120, 100}, {75, 135, 110}},    // orchard grass
+    };
+    for (const Poly& p : polys) {
+      Field f;
+      f.poly = p;
+      f.type = pick_type(rng);
+      const cv::Vec3f base = palette[f.type][rng() % 3];
+      const float jitter = static_cast<float>(Uni(0.85, 1.15));
+      f.bgr = base * jitter;
+      const double ang = Uni(0, M_PI);
+      f.stripe_cos = static_cast<float>(std::cos(ang));
+      f.stripe_sin = static_cast<float>(std::sin(ang));
+      f.stripe_period = static_cast<float>(Uni(2.5, 6.0));
+      const bool striped = f.type == kCrop || f.type == kWheat || f.type == kSoil;
+      f.stripe_amp = striped ? static_cast<float>(Uni(0.04, 0.12)) : 0.f;
+      f.noise_amp = static_cast<float>(f.type == kMeadow ? 0.18 : Uni(0.06, 0.14));
+      fields.push_back(f);
+    }
+    ids_.create(size, size, CV_16U);
+    ids_.setTo(cv::Scalar(0));
+    cv::Mat& ids = ids_;
+    for (size_t i = 0; i < fields.size(); ++i) {
+      std::vector<cv::Point> pts;
+      for (const auto& q : fields[i].poly) pts.push_back(Fix(q));
+      cv::fillConvexPoly(ids, pts, cv::Scalar(static_cast<double>(i)), cv::LINE_8, kShift);
     }
   }
 
-  const cv::Point2d sun(0.55, 0.35);  // shadow offset per metre of height, texture px per px
-  const cv::Scalar shadow = Bgr(38, 46, 36);
-  auto tree = [&](cv::Point2d c, double r_m) {
+  // img_: every parcel in its colour, with multi-scale brightness variation and, on crops,
+  // wheat and soil, stripes.
+  void PaintFields() {
+    const int size = size_;
+    std::mt19937_64& rng = rng_;
+    cv::Mat& img = img_;
+    const cv::Mat& ids = ids_;
+    std::vector<Field>& fields = fields_;
+    cv::Mat macro = TileNoise(size, 4, rng) * 0.5f + TileNoise(size, 16, rng) * 0.5f;
+    cv::Mat mid = TileNoise(size, std::min(size / 4, 64), rng) * 0.6f +
+                  TileNoise(size, std::min(size / 4, 256), rng) * 0.4f;
+    img.create(size, size, CV_8UC3);
+    for (int v = 0; v < size; ++v) {
+      const uint16_t* id = ids.ptr<uint16_t>(v);
+      const float* ma = macro.ptr<float>(v);
+      const float* mi = mid.ptr<float>(v);
+      cv::Vec3b* out = img.ptr<cv::Vec3b>(v);
+      for (int u = 0; u < size; ++u) {
+        const Field& f = fields[id[u]];
+        float m = 1.f + 0.10f * ma[u] + f.noise_amp * mi[u];
+        if (f.stripe_amp > 0)
+          m += f.stripe_amp *
+               std::sin(6.2831853f * (u * f.stripe_cos + v * f.stripe_sin) / f.stripe_period);
+        out[u] = cv::Vec3b(cv::saturate_cast<uint8_t>(f.bgr[0] * m),
+                           cv::saturate_cast<uint8_t>(f.bgr[1] * m),
+                           cv::saturate_cast<uint8_t>(f.bgr[2] * m));
+      }
+    }
+  }
+
+  // A tree of radius r_m metres at c, with its shadow.
+  void Tree(cv::Point2d c, double r_m) {
+    const double ppm = ppm_;
+    cv::Mat& img = img_;
     const double r = r_m * ppm;
-    Disc(img, c + sun * (1.6 * r), r, shadow);
-    const double g = uni(0.8, 1.2);
+    Disc(img, c + sun_ * (1.6 * r), r, shadow_);
+    const double g = Uni(0.8, 1.2);
     Disc(img, c, r, Bgr(40 * g, 72 * g, 38 * g));
     Disc(img, c - cv::Point2d(0.3 * r, 0.3 * r), 0.55 * r, Bgr(58 * g, 95 * g, 50 * g));
-  };
-  auto field_at = [&](cv::Point2d p) -> int {
+  }
+
+  // The parcel under texture point p (the texture wraps).
+  int FieldAt(cv::Point2d p) const {
+    const int size = size_;
+    const cv::Mat& ids = ids_;
     const int u = (static_cast<int>(std::floor(p.x)) % size + size) % size;
     const int v = (static_cast<int>(std::floor(p.y)) % size + size) % size;
     return ids.at<uint16_t>(v, u);
-  };
+  }
 
-  // Woods and orchards.
-  for (size_t i = 0; i < fields.size(); ++i) {
-    const Field& f = fields[i];
-    if (f.type != kForest && f.type != kOrchard) continue;
-    cv::Rect2d bb = cv::boundingRect(std::vector<cv::Point2f>(f.poly.begin(), f.poly.end()));
-    if (f.type == kForest) {
-      const double r_mean = 3.2;
-      const int n = static_cast<int>(PolyArea(f.poly) / (M_PI * r_mean * r_mean * ppm * ppm) * 1.3);
-      for (int k = 0; k < n; ++k) {
-        const cv::Point2d c(uni(bb.x, bb.x + bb.width), uni(bb.y, bb.y + bb.height));
-        if (field_at(c) != static_cast<int>(i)) continue;
-        tree(c, uni(2.2, 4.4));
-      }
-    } else {
-      const double step = uni(7, 10) * ppm;
-      for (double y = bb.y + step / 2; y < bb.y + bb.height; y += step)
-        for (double x = bb.x + step / 2; x < bb.x + bb.width; x += step) {
-          const cv::Point2d c(x, y);
-          if (field_at(c) == static_cast<int>(i) && u01(rng) < 0.9) tree(c, uni(1.8, 2.6));
+  // Trees in the forests (random) and orchards (in rows).
+  void PlantWoods() {
+    const double ppm = ppm_;
+    std::mt19937_64& rng = rng_;
+    std::uniform_real_distribution<double>& u01 = u01_;
+    std::vector<Field>& fields = fields_;
+    for (size_t i = 0; i < fields.size(); ++i) {
+      const Field& f = fields[i];
+      if (f.type != kForest && f.type != kOrchard) continue;
+      cv::Rect2d bb = cv::boundingRect(std::vector<cv::Point2f>(f.poly.begin(), f.poly.end()));
+      if (f.type == kForest) {
+        const double r_mean = 3.2;
+        const int n =
+            static_cast<int>(PolyArea(f.poly) / (M_PI * r_mean * r_mean * ppm * ppm) * 1.3);
+        for (int k = 0; k < n; ++k) {
+          const cv::Point2d c(Uni(bb.x, bb.x + bb.width), Uni(bb.y, bb.y + bb.height));
+          if (FieldAt(c) != static_cast<int>(i)) continue;
+          Tree(c, Uni(2.2, 4.4));
         }
+      } else {
+        const double step = Uni(7, 10) * ppm;
+        for (double y = bb.y + step / 2; y < bb.y + bb.height; y += step)
+          for (double x = bb.x + step / 2; x < bb.x + bb.width; x += step) {
+            const cv::Point2d c(x, y);
+            if (FieldAt(c) == static_cast<int>(i) && u01(rng) < 0.9) Tree(c, Uni(1.8, 2.6));
+          }
+      }
     }
   }
 
-  // Roads, tracks and hedgerows on the parcel boundaries; the tile edges are main roads.
-  const cv::Scalar asphalt = Bgr(92, 92, 96), dirt = Bgr(170, 156, 130);
-  auto road = [&](cv::Point2d a, cv::Point2d b, int level) {
+  // The parcel boundary a-b of subdivision level `level`: a main road (level 0), a track or a
+  // hedgerow with trees, or nothing.
+  void Road(cv::Point2d a, cv::Point2d b, int level) {
+    const GroundSpec& spec = spec_;
+    const double ppm = ppm_;
+    std::mt19937_64& rng = rng_;
+    std::uniform_real_distribution<double>& u01 = u01_;
+    cv::Mat& img = img_;
+    const cv::Scalar asphalt = Bgr(92, 92, 96), dirt = Bgr(170, 156, 130);
     const double r = u01(rng);
     if (level <= 0) {
       Line(img, a, b, 9 * ppm, Bgr(150, 150, 140));
@@ -305,19 +362,19 @@ cv::Mat MakeProceduralGround(const GroundSpec& spec, uint64_t seed) {
       Line(img, a, b, 2.5 * ppm, Bgr(48, 72, 42));
       const cv::Point2d d = b - a;
       const double len = std::hypot(d.x, d.y);
-      for (double s = uni(0, 8 * ppm); s < len; s += uni(5, 14) * ppm)
-        if (u01(rng) < 0.7) tree(a + d * (s / len), uni(2.0, 4.0));
+      for (double s = Uni(0, 8 * ppm); s < len; s += Uni(5, 14) * ppm)
+        if (u01(rng) < 0.7) Tree(a + d * (s / len), Uni(2.0, 4.0));
     }
-  };
-  for (const Segment& s : segs) road(s.a, s.b, s.level);
-  road({0, 0}, {double(size), 0}, 0);
-  road({0, 0}, {0, double(size)}, 0);
+  }
 
-  // Villages and farmsteads.
-  auto house = [&](cv::Point2d c, cv::Point2d dir, double len_m, double wid_m, double h_m) {
+  // A house centred at c, its ridge along dir, with its shadow (sizes in metres).
+  void House(cv::Point2d c, cv::Point2d dir, double len_m, double wid_m, double h_m) {
+    const double ppm = ppm_;
+    std::mt19937_64& rng = rng_;
+    cv::Mat& img = img_;
     const cv::Point2d n(-dir.y, dir.x);
     const double hx = 0.5 * len_m * ppm, hy = 0.5 * wid_m * ppm;
-    Rect(img, c + sun * (h_m * ppm), dir, hx, hy, shadow);
+    Rect(img, c + sun_ * (h_m * ppm), dir, hx, hy, shadow_);
     const int kind = static_cast<int>(rng() % 4);
     const cv::Scalar roof = kind == 0   ? Bgr(160, 78, 58)
                             : kind == 1 ? Bgr(118, 118, 124)
@@ -326,71 +383,103 @@ cv::Mat MakeProceduralGround(const GroundSpec& spec, uint64_t seed) {
     // Gable roof: the two halves lit differently.
     Rect(img, c + n * (hy * 0.5), dir, hx, hy * 0.5, roof);
     Rect(img, c - n * (hy * 0.5), dir, hx, hy * 0.5, Scale(roof, 0.72));
-  };
-  for (size_t i = 0; i < fields.size(); ++i) {
-    const Field& f = fields[i];
-    if (f.type == kVillage) {
-      // Streets along the parcel's longest edge, houses in rows on both sides.
-      size_t best = 0;
-      double best_len = 0;
-      for (size_t k = 0; k < f.poly.size(); ++k) {
-        const cv::Point2d d = f.poly[(k + 1) % f.poly.size()] - f.poly[k];
-        if (std::hypot(d.x, d.y) > best_len) best_len = std::hypot(d.x, d.y), best = k;
-      }
-      const cv::Point2d d0 = f.poly[(best + 1) % f.poly.size()] - f.poly[best];
-      const cv::Point2d dir = d0 * (1.0 / best_len), n(-dir.y, dir.x);
-      const cv::Point2d c = Centroid(f.poly);
-      const double extent = std::sqrt(PolyArea(f.poly)) * 1.5;
-      const double row_gap = uni(38, 50) * ppm;
-      for (double off = -extent; off <= extent; off += row_gap) {
-        const cv::Point2d a = c + n * off - dir * extent;
-        // Street only where it lies inside the parcel: draw in short pieces.
-        const double piece = 6 * ppm;
-        for (double s = 0; s < 2 * extent; s += piece) {
-          const cv::Point2d p = a + dir * s;
-          if (field_at(p) == static_cast<int>(i) &&
-              field_at(p + dir * piece) == static_cast<int>(i))
-            Line(img, p, p + dir * (piece + 0.5), 5 * ppm, Bgr(105, 104, 104));
+  }
+
+  // Villages (streets with rows of houses) and farmsteads.
+  void BuildSettlements() {
+    const GroundSpec& spec = spec_;
+    const double ppm = ppm_;
+    std::mt19937_64& rng = rng_;
+    std::uniform_real_distribution<double>& u01 = u01_;
+    cv::Mat& img = img_;
+    std::vector<Field>& fields = fields_;
+    for (size_t i = 0; i < fields.size(); ++i) {
+      const Field& f = fields[i];
+      if (f.type == kVillage) {
+        // Streets along the parcel's longest edge, houses in rows on both sides.
+        size_t best = 0;
+        double best_len = 0;
+        for (size_t k = 0; k < f.poly.size(); ++k) {
+          const cv::Point2d d = f.poly[(k + 1) % f.poly.size()] - f.poly[k];
+          if (std::hypot(d.x, d.y) > best_len) best_len = std::hypot(d.x, d.y), best = k;
         }
-        for (int side = -1; side <= 1; side += 2)
-          for (double s = uni(0, 10) * ppm; s < 2 * extent; s += uni(14, 24) * ppm) {
-            const cv::Point2d hc = a + dir * s + n * (side * uni(10, 14) * ppm);
-            if (field_at(hc) != static_cast<int>(i) || u01(rng) > 0.85) continue;
-            const double len = uni(8, 15), wid = uni(6.5, 10);
-            house(hc, dir, len, wid, uni(4, 8));
-            if (u01(rng) < 0.5 * (0.3 + spec.trees))
-              tree(hc + n * (side * uni(8, 11) * ppm) + dir * (uni(-6, 6) * ppm), uni(1.8, 3.5));
+        const cv::Point2d d0 = f.poly[(best + 1) % f.poly.size()] - f.poly[best];
+        const cv::Point2d dir = d0 * (1.0 / best_len), n(-dir.y, dir.x);
+        const cv::Point2d c = Centroid(f.poly);
+        const double extent = std::sqrt(PolyArea(f.poly)) * 1.5;
+        const double row_gap = Uni(38, 50) * ppm;
+        for (double off = -extent; off <= extent; off += row_gap) {
+          const cv::Point2d a = c + n * off - dir * extent;
+          // Street only where it lies inside the parcel: draw in short pieces.
+          const double piece = 6 * ppm;
+          for (double s = 0; s < 2 * extent; s += piece) {
+            const cv::Point2d p = a + dir * s;
+            if (FieldAt(p) == static_cast<int>(i) &&
+                FieldAt(p + dir * piece) == static_cast<int>(i))
+              Line(img, p, p + dir * (piece + 0.5), 5 * ppm, Bgr(105, 104, 104));
           }
+          for (int side = -1; side <= 1; side += 2)
+            for (double s = Uni(0, 10) * ppm; s < 2 * extent; s += Uni(14, 24) * ppm) {
+              const cv::Point2d hc = a + dir * s + n * (side * Uni(10, 14) * ppm);
+              if (FieldAt(hc) != static_cast<int>(i) || u01(rng) > 0.85) continue;
+              const double len = Uni(8, 15), wid = Uni(6.5, 10);
+              House(hc, dir, len, wid, Uni(4, 8));
+              if (u01(rng) < 0.5 * (0.3 + spec.trees))
+                Tree(hc + n * (side * Uni(8, 11) * ppm) + dir * (Uni(-6, 6) * ppm), Uni(1.8, 3.5));
+            }
+        }
+      } else if ((f.type == kCrop || f.type == kWheat || f.type == kMeadow) &&
+                 u01(rng) < 0.12 + 0.25 * spec.buildings) {
+        // A farmstead near the parcel's first corner.
+        const cv::Point2d c0 = f.poly[0] + (Centroid(f.poly) - f.poly[0]) * Uni(0.15, 0.3);
+        const double ang = Uni(0, M_PI);
+        const cv::Point2d dir(std::cos(ang), std::sin(ang)), n(-dir.y, dir.x);
+        Rect(img, c0, dir, 28 * ppm, 22 * ppm, Bgr(140, 135, 120));  // yard
+        House(c0 + n * (-8 * ppm), dir, Uni(25, 40), Uni(12, 16), Uni(6, 9));
+        House(c0 + n * (10 * ppm) + dir * (8 * ppm), dir, Uni(10, 14), Uni(8, 10), Uni(5, 7));
+        for (int k = 0; k < 4; ++k)
+          Tree(c0 + dir * (Uni(-30, 30) * ppm) + n * (Uni(18, 26) * ppm), Uni(2.5, 4.5));
       }
-    } else if ((f.type == kCrop || f.type == kWheat || f.type == kMeadow) &&
-               u01(rng) < 0.12 + 0.25 * spec.buildings) {
-      // A farmstead near the parcel's first corner.
-      const cv::Point2d c0 = f.poly[0] + (Centroid(f.poly) - f.poly[0]) * uni(0.15, 0.3);
-      const double ang = uni(0, M_PI);
-      const cv::Point2d dir(std::cos(ang), std::sin(ang)), n(-dir.y, dir.x);
-      Rect(img, c0, dir, 28 * ppm, 22 * ppm, Bgr(140, 135, 120));  // yard
-      house(c0 + n * (-8 * ppm), dir, uni(25, 40), uni(12, 16), uni(6, 9));
-      house(c0 + n * (10 * ppm) + dir * (8 * ppm), dir, uni(10, 14), uni(8, 10), uni(5, 7));
-      for (int k = 0; k < 4; ++k)
-        tree(c0 + dir * (uni(-30, 30) * ppm) + n * (uni(18, 26) * ppm), uni(2.5, 4.5));
     }
   }
 
   // Single trees in the open.
-  const int singles =
-      static_cast<int>(spec.trees * 60 * size * size * spec.m_per_px * spec.m_per_px / 1e6);
-  for (int k = 0; k < singles; ++k) {
-    const cv::Point2d c(uni(0, size), uni(0, size));
-    const int t = fields[field_at(c)].type;
-    if (t != kForest && t != kVillage) tree(c, uni(2.5, 5));
+  void PlantSingleTrees() {
+    const GroundSpec& spec = spec_;
+    const int size = size_;
+    std::vector<Field>& fields = fields_;
+    const int singles =
+        static_cast<int>(spec.trees * 60 * size * size * spec.m_per_px * spec.m_per_px / 1e6);
+    for (int k = 0; k < singles; ++k) {
+      const cv::Point2d c(Uni(0, size), Uni(0, size));
+      const int t = fields[FieldAt(c)].type;
+      if (t != kForest && t != kVillage) Tree(c, Uni(2.5, 5));
+    }
   }
 
   // Fine grain: the surface is never perfectly flat.
-  cv::Mat grain(size, size, CV_16SC3);
-  cv::RNG cvrng(seed ^ 0xA5A5A5A5ull);
-  cvrng.fill(grain, cv::RNG::NORMAL, 0, 3.0);
-  cv::add(img, grain, img, cv::noArray(), CV_8U);
-  return img;
+  void AddGrain(uint64_t seed) {
+    const int size = size_;
+    cv::Mat& img = img_;
+    cv::Mat grain(size, size, CV_16SC3);
+    cv::RNG cvrng(seed ^ 0xA5A5A5A5ull);
+    cvrng.fill(grain, cv::RNG::NORMAL, 0, 3.0);
+    cv::add(img, grain, img, cv::noArray(), CV_8U);
+  }
+
+  const GroundSpec& spec_;
+  const int size_;
+  const double ppm_;
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> u01_;
+  std::vector<Field> fields_;
+  cv::Mat ids_, img_;
+};
+
+}  // namespace
+
+cv::Mat MakeProceduralGround(const GroundSpec& spec, uint64_t seed) {
+  return GroundPainter(spec, seed).Paint(seed);
 }
 
 cv::Mat LoadPhotoGround(const GroundSpec& spec, const std::string& source) {

@@ -86,7 +86,33 @@ void SceneRenderer::Init(const cv::Mat& ground_bgr) {
   in_ = Intrinsics::FromFov(sc_.width_px, sc_.height_px, sc_.camera.hfov_deg);
   const double mpp = sc_.ground.m_per_px;
   tex_from_ground_ << 1.0 / mpp, 0, 0, 0, -1.0 / mpp, 0, 0, 0, 1;
+  BuildTexturePyramid(ground_bgr);
 
+  std::mt19937_64 rng(Mix(sc_.seed ^ 0x51ull));
+  MakeJitter(&rng);
+  if (sc_.sky.clouds > 0) MakeClouds(&rng);
+
+  if (sc_.imaging.noise_sigma > 0) {
+    noise_bank_.create(sc_.height_px + 128, sc_.width_px + 128, CV_16SC3);
+    cv::RNG cvrng(Mix(sc_.seed ^ 0x77ull));
+    cvrng.fill(noise_bank_, cv::RNG::NORMAL, 0, sc_.imaging.noise_sigma);
+  }
+
+  grid_step_ = 8;
+  while (grid_step_ > 1 && (sc_.width_px % grid_step_ || sc_.height_px % grid_step_))
+    grid_step_ /= 2;
+
+  models_.clear();
+  for (const ObjectSpec& o : sc_.objects) {
+    std::vector<Piece> m = Silhouette(o);
+    for (Piece& p : m)
+      for (V3& v : p.verts) v *= o.span_m;
+    models_.push_back(std::move(m));
+  }
+  FindClosestApproaches();
+}
+
+void SceneRenderer::BuildTexturePyramid(const cv::Mat& ground_bgr) {
   // Texture pyramid whose borders wrap like the texture itself.
   levels_.clear();
   levels_.push_back(ground_bgr.clone());
@@ -110,8 +136,10 @@ void SceneRenderer::Init(const cv::Mat& ground_bgr) {
     cv::hconcat(levels_[k], levels_[k], row);
     cv::vconcat(row, row, tiled_[k]);
   }
+}
 
-  std::mt19937_64 rng(Mix(sc_.seed ^ 0x51ull));
+void SceneRenderer::MakeJitter(std::mt19937_64* rng_in) {
+  std::mt19937_64& rng = *rng_in;
   std::uniform_real_distribution<double> u01(0, 1);
   // Turbulence: 8 sinusoids per axis, log-uniform frequencies, amplitude ~ 1/sqrt(f), scaled
   // to the requested RMS.
@@ -130,130 +158,120 @@ void SceneRenderer::Init(const cv::Mat& ground_bgr) {
     const double scale = power > 0 ? rms[a] * kDeg / std::sqrt(power) : 0.0;
     for (auto& s : jitter_[a]) s.amp_rad *= scale;
   }
+}
 
-  if (sc_.sky.clouds > 0) {
-    // Tileable soft clouds: a few octaves of smooth noise.
-    const int n = 256;
-    cloud_ = cv::Mat::zeros(n, n, CV_32F);
-    double w = 1.0;
-    for (int cells = 4; cells <= 32; cells *= 2, w *= 0.5) {
-      cv::Mat grid(cells, cells, CV_32F), padded, big;
-      for (int y = 0; y < cells; ++y)
-        for (int x = 0; x < cells; ++x) grid.at<float>(y, x) = static_cast<float>(u01(rng));
-      cv::copyMakeBorder(grid, padded, 2, 2, 2, 2, cv::BORDER_WRAP);
-      const int k = n / cells;
-      cv::resize(padded, big, cv::Size((cells + 4) * k, (cells + 4) * k), 0, 0, cv::INTER_CUBIC);
-      cloud_ += big(cv::Rect(2 * k, 2 * k, n, n)) * w;
-    }
-    cloud_ /= 1.875;
-    cloud_m_per_px_ = 30.0;
+void SceneRenderer::MakeClouds(std::mt19937_64* rng_in) {
+  std::mt19937_64& rng = *rng_in;
+  std::uniform_real_distribution<double> u01(0, 1);
+  // Tileable soft clouds: a few octaves of smooth noise.
+  const int n = 256;
+  cloud_ = cv::Mat::zeros(n, n, CV_32F);
+  double w = 1.0;
+  for (int cells = 4; cells <= 32; cells *= 2, w *= 0.5) {
+    cv::Mat grid(cells, cells, CV_32F), padded, big;
+    for (int y = 0; y < cells; ++y)
+      for (int x = 0; x < cells; ++x) grid.at<float>(y, x) = static_cast<float>(u01(rng));
+    cv::copyMakeBorder(grid, padded, 2, 2, 2, 2, cv::BORDER_WRAP);
+    const int k = n / cells;
+    cv::resize(padded, big, cv::Size((cells + 4) * k, (cells + 4) * k), 0, 0, cv::INTER_CUBIC);
+    cloud_ += big(cv::Rect(2 * k, 2 * k, n, n)) * w;
   }
+  cloud_ /= 1.875;
+  cloud_m_per_px_ = 30.0;
+}
 
-  if (sc_.imaging.noise_sigma > 0) {
-    noise_bank_.create(sc_.height_px + 128, sc_.width_px + 128, CV_16SC3);
-    cv::RNG cvrng(Mix(sc_.seed ^ 0x77ull));
-    cvrng.fill(noise_bank_, cv::RNG::NORMAL, 0, sc_.imaging.noise_sigma);
-  }
-
-  grid_step_ = 8;
-  while (grid_step_ > 1 && (sc_.width_px % grid_step_ || sc_.height_px % grid_step_))
-    grid_step_ /= 2;
-
-  // Silhouettes, in units of the span (car: of its length).
-  models_.clear();
-  for (const ObjectSpec& o : sc_.objects) {
-    std::vector<Piece> m;
-    using P = Eigen::Vector2d;
-    if (o.model == "bwb") {
-      m.push_back({Prism({P(0.32, 0), P(0.22, 0.10), P(-0.05, 0.16), P(-0.22, 0.14), P(-0.26, 0),
-                          P(-0.22, -0.14), P(-0.05, -0.16), P(0.22, -0.10)},
-                         -0.045, 0.045),
-                   1.0, 0});
-      const std::vector<P> wing = {P(0.10, 0.13), P(-0.13, 0.5), P(-0.23, 0.5), P(-0.20, 0.13)};
-      m.push_back({Prism(wing, -0.012, 0.012), 0.93, 0});
-      m.push_back({Prism(MirrorY(wing), -0.012, 0.012), 0.93, 0});
-      const std::vector<P> winglet = {P(-0.14, 0.0), P(-0.20, 0.08), P(-0.24, 0.08), P(-0.23, 0)};
-      m.push_back({Fin(winglet, 0.495, 0.505), 0.85, 0});
-      m.push_back({Fin(winglet, -0.505, -0.495), 0.85, 0});
-    } else if (o.model == "fixed_wing") {
-      m.push_back(
-          {Prism({P(0.25, 0.04), P(-0.42, 0.03), P(-0.42, -0.03), P(0.25, -0.04)}, -0.045, 0.045),
-           1.0, 0});
-      std::vector<V3> nose = Prism({P(0.25, 0.04), P(0.25, -0.04)}, -0.045, 0.045);
-      nose.emplace_back(0.36, 0, 0);
-      m.push_back({nose, 1.0, 0});
-      const std::vector<P> wing = {P(0.07, 0.03), P(0.04, 0.5), P(-0.06, 0.5), P(-0.09, 0.03)};
-      m.push_back({Prism(wing, 0.02, 0.035), 0.92, 0});
-      m.push_back({Prism(MirrorY(wing), 0.02, 0.035), 0.92, 0});
-      m.push_back({Prism({P(-0.33, 0.02), P(-0.36, 0.17), P(-0.42, 0.17), P(-0.42, -0.17),
-                          P(-0.36, -0.17), P(-0.33, -0.02)},
-                         0.0, 0.012),
+std::vector<SceneRenderer::Piece> SceneRenderer::Silhouette(const ObjectSpec& o) {
+  std::vector<Piece> m;
+  using P = Eigen::Vector2d;
+  if (o.model == "bwb") {
+    m.push_back({Prism({P(0.32, 0), P(0.22, 0.10), P(-0.05, 0.16), P(-0.22, 0.14), P(-0.26, 0),
+                        P(-0.22, -0.14), P(-0.05, -0.16), P(0.22, -0.10)},
+                       -0.045, 0.045),
+                 1.0, 0});
+    const std::vector<P> wing = {P(0.10, 0.13), P(-0.13, 0.5), P(-0.23, 0.5), P(-0.20, 0.13)};
+    m.push_back({Prism(wing, -0.012, 0.012), 0.93, 0});
+    m.push_back({Prism(MirrorY(wing), -0.012, 0.012), 0.93, 0});
+    const std::vector<P> winglet = {P(-0.14, 0.0), P(-0.20, 0.08), P(-0.24, 0.08), P(-0.23, 0)};
+    m.push_back({Fin(winglet, 0.495, 0.505), 0.85, 0});
+    m.push_back({Fin(winglet, -0.505, -0.495), 0.85, 0});
+  } else if (o.model == "fixed_wing") {
+    m.push_back(
+        {Prism({P(0.25, 0.04), P(-0.42, 0.03), P(-0.42, -0.03), P(0.25, -0.04)}, -0.045, 0.045),
+         1.0, 0});
+    std::vector<V3> nose = Prism({P(0.25, 0.04), P(0.25, -0.04)}, -0.045, 0.045);
+    nose.emplace_back(0.36, 0, 0);
+    m.push_back({nose, 1.0, 0});
+    const std::vector<P> wing = {P(0.07, 0.03), P(0.04, 0.5), P(-0.06, 0.5), P(-0.09, 0.03)};
+    m.push_back({Prism(wing, 0.02, 0.035), 0.92, 0});
+    m.push_back({Prism(MirrorY(wing), 0.02, 0.035), 0.92, 0});
+    m.push_back({Prism({P(-0.33, 0.02), P(-0.36, 0.17), P(-0.42, 0.17), P(-0.42, -0.17),
+                        P(-0.36, -0.17), P(-0.33, -0.02)},
+                       0.0, 0.012),
+                 0.9, 0});
+    m.push_back(
+        {Fin({P(-0.32, 0.04), P(-0.40, 0.17), P(-0.44, 0.17), P(-0.43, 0.04)}, -0.007, 0.007), 0.85,
+         0});
+  } else if (o.model == "bird") {
+    m.push_back({Prism({P(0.20, 0), P(0.14, 0.035), P(0.0, 0.055), P(-0.14, 0.04), P(-0.2, 0),
+                        P(-0.14, -0.04), P(0.0, -0.055), P(0.14, -0.035)},
+                       -0.04, 0.04),
+                 1.0, 0});
+    m.push_back(
+        {Prism({P(-0.16, 0.03), P(-0.30, 0.07), P(-0.30, -0.07), P(-0.16, -0.03)}, -0.01, 0.01),
+         0.95, 0});
+    const std::vector<P> wing = {P(0.07, 0.04), P(0.02, 0.5), P(-0.07, 0.44), P(-0.09, 0.04)};
+    m.push_back({Prism(wing, -0.008, 0.008), 0.9, +1});
+    m.push_back({Prism(MirrorY(wing), -0.008, 0.008), 0.9, -1});
+  } else if (o.model == "helicopter") {
+    // Cabin, tail boom, tail fin, and the main rotor disc (a thin 12-gon, span = its diameter).
+    m.push_back({Prism({P(0.30, 0), P(0.24, 0.09), P(0.05, 0.11), P(-0.08, 0.08), P(-0.10, 0),
+                        P(-0.08, -0.08), P(0.05, -0.11), P(0.24, -0.09)},
+                       -0.10, 0.06),
+                 1.0, 0});
+    m.push_back(
+        {Prism({P(-0.08, 0.025), P(-0.52, 0.012), P(-0.52, -0.012), P(-0.08, -0.025)}, 0.0, 0.04),
+         0.95, 0});
+    m.push_back(
+        {Fin({P(-0.44, 0.03), P(-0.50, 0.16), P(-0.55, 0.16), P(-0.53, 0.0)}, -0.006, 0.006), 0.85,
+         0});
+    std::vector<P> disc;
+    for (int k = 0; k < 12; ++k)
+      disc.emplace_back(0.5 * std::cos(k * M_PI / 6), 0.5 * std::sin(k * M_PI / 6));
+    m.push_back({Prism(disc, 0.085, 0.09), 0.80, 0});
+  } else if (o.model == "quadrotor") {
+    // Centre body, two crossed arms, four rotor discs at the arm ends (span = tip to tip).
+    m.push_back(
+        {Prism({P(0.09, 0.06), P(-0.09, 0.06), P(-0.09, -0.06), P(0.09, -0.06)}, -0.05, 0.04), 1.0,
+         0});
+    const double a = 0.25;  // arm end, each axis
+    for (int s = -1; s <= 1; s += 2) {
+      m.push_back({Prism({P(a, s * a + 0.02), P(a, s * a - 0.02), P(-a, -s * a - 0.02),
+                          P(-a, -s * a + 0.02)},
+                         -0.01, 0.01),
                    0.9, 0});
-      m.push_back(
-          {Fin({P(-0.32, 0.04), P(-0.40, 0.17), P(-0.44, 0.17), P(-0.43, 0.04)}, -0.007, 0.007),
-           0.85, 0});
-    } else if (o.model == "bird") {
-      m.push_back({Prism({P(0.20, 0), P(0.14, 0.035), P(0.0, 0.055), P(-0.14, 0.04), P(-0.2, 0),
-                          P(-0.14, -0.04), P(0.0, -0.055), P(0.14, -0.035)},
-                         -0.04, 0.04),
-                   1.0, 0});
-      m.push_back(
-          {Prism({P(-0.16, 0.03), P(-0.30, 0.07), P(-0.30, -0.07), P(-0.16, -0.03)}, -0.01, 0.01),
-           0.95, 0});
-      const std::vector<P> wing = {P(0.07, 0.04), P(0.02, 0.5), P(-0.07, 0.44), P(-0.09, 0.04)};
-      m.push_back({Prism(wing, -0.008, 0.008), 0.9, +1});
-      m.push_back({Prism(MirrorY(wing), -0.008, 0.008), 0.9, -1});
-    } else if (o.model == "helicopter") {
-      // Cabin, tail boom, tail fin, and the main rotor disc (a thin 12-gon, span = its diameter).
-      m.push_back({Prism({P(0.30, 0), P(0.24, 0.09), P(0.05, 0.11), P(-0.08, 0.08), P(-0.10, 0),
-                          P(-0.08, -0.08), P(0.05, -0.11), P(0.24, -0.09)},
-                         -0.10, 0.06),
-                   1.0, 0});
-      m.push_back(
-          {Prism({P(-0.08, 0.025), P(-0.52, 0.012), P(-0.52, -0.012), P(-0.08, -0.025)}, 0.0, 0.04),
-           0.95, 0});
-      m.push_back(
-          {Fin({P(-0.44, 0.03), P(-0.50, 0.16), P(-0.55, 0.16), P(-0.53, 0.0)}, -0.006, 0.006),
-           0.85, 0});
-      std::vector<P> disc;
-      for (int k = 0; k < 12; ++k)
-        disc.emplace_back(0.5 * std::cos(k * M_PI / 6), 0.5 * std::sin(k * M_PI / 6));
-      m.push_back({Prism(disc, 0.085, 0.09), 0.80, 0});
-    } else if (o.model == "quadrotor") {
-      // Centre body, two crossed arms, four rotor discs at the arm ends (span = tip to tip).
-      m.push_back(
-          {Prism({P(0.09, 0.06), P(-0.09, 0.06), P(-0.09, -0.06), P(0.09, -0.06)}, -0.05, 0.04),
-           1.0, 0});
-      const double a = 0.25;  // arm end, each axis
-      for (int s = -1; s <= 1; s += 2) {
-        m.push_back({Prism({P(a, s * a + 0.02), P(a, s * a - 0.02), P(-a, -s * a - 0.02),
-                            P(-a, -s * a + 0.02)},
-                           -0.01, 0.01),
-                     0.9, 0});
-      }
-      for (int sx = -1; sx <= 1; sx += 2)
-        for (int sy = -1; sy <= 1; sy += 2) {
-          std::vector<P> rotor;
-          for (int k = 0; k < 8; ++k)
-            rotor.emplace_back(sx * a + 0.2 * std::cos(k * M_PI / 4),
-                               sy * a + 0.2 * std::sin(k * M_PI / 4));
-          m.push_back({Prism(rotor, 0.015, 0.02), 0.75, 0});
-        }
-    } else {  // car
-      m.push_back(
-          {Prism({P(0.5, 0.2), P(-0.5, 0.2), P(-0.5, -0.2), P(0.5, -0.2)}, 0.05, 0.30), 1.0, 0});
-      m.push_back(
-          {Prism({P(0.12, 0.18), P(-0.32, 0.18), P(-0.32, -0.18), P(0.12, -0.18)}, 0.30, 0.44),
-           0.45, 0});
     }
-    for (Piece& p : m)
-      for (V3& v : p.verts) v *= o.span_m;
-    models_.push_back(std::move(m));
+    for (int sx = -1; sx <= 1; sx += 2)
+      for (int sy = -1; sy <= 1; sy += 2) {
+        std::vector<P> rotor;
+        for (int k = 0; k < 8; ++k)
+          rotor.emplace_back(sx * a + 0.2 * std::cos(k * M_PI / 4),
+                             sy * a + 0.2 * std::sin(k * M_PI / 4));
+        m.push_back({Prism(rotor, 0.015, 0.02), 0.75, 0});
+      }
+  } else {  // car
+    m.push_back(
+        {Prism({P(0.5, 0.2), P(-0.5, 0.2), P(-0.5, -0.2), P(0.5, -0.2)}, 0.05, 0.30), 1.0, 0});
+    m.push_back(
+        {Prism({P(0.12, 0.18), P(-0.32, 0.18), P(-0.32, -0.18), P(0.12, -0.18)}, 0.30, 0.44), 0.45,
+         0});
   }
+  return m;
+}
 
-  // Closest approach of each object: a fine scan of range over the clip (ties go to the earlier
-  // time), extended up to 30 s beyond the clip when the minimum sits at one of its ends, then
-  // refined by golden-section search.
+// Closest approach of each object: a fine scan of range over the clip (ties go to the earlier
+// time), extended up to 30 s beyond the clip when the minimum sits at one of its ends, then
+// refined by golden-section search.
+void SceneRenderer::FindClosestApproaches() {
   cpa_.clear();
   const double t_end = (frame_count() - 1) / sc_.fps;
   for (size_t k = 0; k < sc_.objects.size(); ++k) {
@@ -529,24 +547,16 @@ FrameTruth SceneRenderer::Truth(int frame) const {
   return ft;
 }
 
-void SceneRenderer::RenderBackground(const CameraPose& pose, cv::Mat* out) {
-  const int w = in_.width_px, h = in_.height_px, s = grid_step_;
-  const int gw = w / s, gh = h / s;
-  const int nlev = static_cast<int>(levels_.size());
-  const double lmax = nlev - 1;
-  grid_atm_.create(gh, gw, CV_32FC4);
-  grid_lod_.create(gh, gw, CV_32F);
-
-  const Eigen::Matrix3d img_from_tex = ImageFromGround(in_, pose) * tex_from_ground_.inverse();
-  const Eigen::Matrix3d tex_from_img = img_from_tex.inverse();
+bool SceneRenderer::ShadeGrid(const CameraPose& pose, const Eigen::Matrix3d& tex_from_img) {
+  const int s = grid_step_, gw = grid_atm_.cols, gh = grid_atm_.rows;
+  const double lmax = static_cast<int>(levels_.size()) - 1;
   const Eigen::Matrix3d ray_from_px = pose.world_from_cam * in_.K().inverse();
   const double cam_z = pose.position_m.z();
   const V3 hor = sc_.sky.horizon_rgb, zen = sc_.sky.zenith_rgb;
   const V3 cloud_col(235, 236, 240);
   const double vis = sc_.sky.visibility_m;
-
-  // Coarse grid: haze, sky colour and texture level at the centres of s x s cells.
   bool any_ground = false;
+  // Coarse grid: haze, sky colour and texture level at the centres of s x s cells.
   for (int gy = 0; gy < gh; ++gy) {
     cv::Vec4f* atm = grid_atm_.ptr<cv::Vec4f>(gy);
     float* lod = grid_lod_.ptr<float>(gy);
@@ -600,6 +610,98 @@ void SceneRenderer::RenderBackground(const CameraPose& pose, cv::Mat* out) {
       lod[gx] = level;
     }
   }
+  return any_ground;
+}
+
+void SceneRenderer::ComposeGroundBand(int by, const Eigen::Matrix3d& tex_from_img,
+                                      std::vector<int>* xmin, std::vector<int>* xmax,
+                                      cv::Mat* out) {
+  const int w = in_.width_px, s = grid_step_, gw = grid_atm_.cols, gh = grid_atm_.rows;
+  const int nlev = static_cast<int>(levels_.size());
+  const int r0 = by * s, ga = std::max(by - 1, 0), gb = std::min(by + 1, gh - 1);
+  std::fill(xmin->begin(), xmin->end(), gw);
+  std::fill(xmax->begin(), xmax->end(), -1);
+  int ux0 = gw, ux1 = -1;
+  for (int gx = 0; gx < gw; ++gx) {
+    float lo = 1e9f, hi = -1e9f, bmax = 0.f;
+    for (int gy = ga; gy <= gb; ++gy)
+      for (int cx = std::max(gx - 1, 0); cx <= std::min(gx + 1, gw - 1); ++cx) {
+        const float l = grid_lod_.at<float>(gy, cx);
+        lo = std::min(lo, l), hi = std::max(hi, l);
+        bmax = std::max(bmax, grid_atm_.at<cv::Vec4f>(gy, cx)[3]);
+      }
+    if (bmax <= 0.f) continue;
+    ux0 = std::min(ux0, gx), ux1 = std::max(ux1, gx);
+    for (int k = std::max(0, static_cast<int>(std::floor(lo)));
+         k <= std::min(nlev - 1, static_cast<int>(std::ceil(hi))); ++k)
+      (*xmin)[k] = std::min((*xmin)[k], gx), (*xmax)[k] = std::max((*xmax)[k], gx);
+  }
+  const int px0 = ux1 >= 0 ? ux0 * s : w, px1 = ux1 >= 0 ? (ux1 + 1) * s : w;
+  if (ux1 >= 0) acc_(cv::Rect(px0, r0, px1 - px0, s)).setTo(cv::Scalar::all(0));
+  for (int k = 0; k < nlev; ++k) {
+    if ((*xmax)[k] < 0) continue;
+    const cv::Rect r((*xmin)[k] * s, r0, ((*xmax)[k] + 1 - (*xmin)[k]) * s, s);
+    Eigen::Matrix3d sk = Eigen::Matrix3d::Identity();
+    sk(0, 0) = sk(1, 1) = std::ldexp(1.0, -k);
+    Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
+    shift(0, 2) = r.x;
+    shift(1, 2) = r.y;
+    // Move the texture coordinates of the rectangle's centre into the stored tiles (the
+    // texture is periodic, so whole periods can be added freely).
+    Eigen::Matrix3d m = sk * tex_from_img * shift;
+    const V3 c = m * V3(0.5 * r.width, 0.5 * r.height, 1.0);
+    if (std::abs(c.z()) > 1e-12) {
+      const double lw = levels_[k].cols, lh = levels_[k].rows;
+      const double target = k == 0 ? 0.5 : 1.0;  // centre of the single tile / of the 2 x 2
+      Eigen::Matrix3d wrap = Eigen::Matrix3d::Identity();
+      wrap(0, 2) = -lw * std::floor(c.x() / c.z() / lw - target + 0.5);
+      wrap(1, 2) = -lh * std::floor(c.y() / c.z() / lh - target + 0.5);
+      if (std::isfinite(wrap(0, 2)) && std::isfinite(wrap(1, 2))) m = wrap * m;
+    }
+    cv::Mat dst = warp_tmp_(r);
+    cv::warpPerspective(tiled_[k], dst, ToCv(m), r.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                        cv::BORDER_WRAP);
+    const float fk = static_cast<float>(k);
+    for (int y = r.y; y < r.y + r.height; ++y) {
+      const cv::Vec3b* src = warp_tmp_.ptr<cv::Vec3b>(y);
+      const float* lod = lod_.ptr<float>(y);
+      cv::Vec3f* acc = acc_.ptr<cv::Vec3f>(y);
+      for (int x = r.x; x < r.x + r.width; ++x) {
+        const float wgt = 1.f - std::abs(lod[x] - fk);
+        if (wgt <= 0.f) continue;
+        acc[x][0] += wgt * src[x][0];
+        acc[x][1] += wgt * src[x][1];
+        acc[x][2] += wgt * src[x][2];
+      }
+    }
+  }
+  for (int y = r0; y < r0 + s; ++y) {
+    const cv::Vec4f* atm = atm_.ptr<cv::Vec4f>(y);
+    cv::Vec3b* o = out->ptr<cv::Vec3b>(y);
+    const cv::Vec3f* acc = acc_.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < w; ++x) {
+      const bool g = x >= px0 && x < px1;
+      const float b = atm[x][3];
+      o[x] = g ? cv::Vec3b(cv::saturate_cast<uint8_t>(acc[x][0] * b + atm[x][0]),
+                           cv::saturate_cast<uint8_t>(acc[x][1] * b + atm[x][1]),
+                           cv::saturate_cast<uint8_t>(acc[x][2] * b + atm[x][2]))
+               : cv::Vec3b(cv::saturate_cast<uint8_t>(atm[x][0]),
+                           cv::saturate_cast<uint8_t>(atm[x][1]),
+                           cv::saturate_cast<uint8_t>(atm[x][2]));
+    }
+  }
+}
+
+void SceneRenderer::RenderBackground(const CameraPose& pose, cv::Mat* out) {
+  const int w = in_.width_px, h = in_.height_px, s = grid_step_;
+  const int gw = w / s, gh = h / s;
+  const int nlev = static_cast<int>(levels_.size());
+  grid_atm_.create(gh, gw, CV_32FC4);
+  grid_lod_.create(gh, gw, CV_32F);
+
+  const Eigen::Matrix3d img_from_tex = ImageFromGround(in_, pose) * tex_from_ground_.inverse();
+  const Eigen::Matrix3d tex_from_img = img_from_tex.inverse();
+  const bool any_ground = ShadeGrid(pose, tex_from_img);
   cv::resize(grid_atm_, atm_, cv::Size(w, h), 0, 0, cv::INTER_LINEAR);
   out->create(h, w, CV_8UC3);
 
@@ -608,82 +710,7 @@ void SceneRenderer::RenderBackground(const CameraPose& pose, cv::Mat* out) {
     acc_.create(h, w, CV_32FC3);
     warp_tmp_.create(h, w, CV_8UC3);
     std::vector<int> xmin(nlev), xmax(nlev);
-    // Row bands of s pixels: per band and level, the columns whose interpolated level can give
-    // that level weight (a pixel interpolates the nodes of its own and the neighbouring cells).
-    for (int by = 0; by < gh; ++by) {
-      const int r0 = by * s, ga = std::max(by - 1, 0), gb = std::min(by + 1, gh - 1);
-      std::fill(xmin.begin(), xmin.end(), gw);
-      std::fill(xmax.begin(), xmax.end(), -1);
-      int ux0 = gw, ux1 = -1;
-      for (int gx = 0; gx < gw; ++gx) {
-        float lo = 1e9f, hi = -1e9f, bmax = 0.f;
-        for (int gy = ga; gy <= gb; ++gy)
-          for (int cx = std::max(gx - 1, 0); cx <= std::min(gx + 1, gw - 1); ++cx) {
-            const float l = grid_lod_.at<float>(gy, cx);
-            lo = std::min(lo, l), hi = std::max(hi, l);
-            bmax = std::max(bmax, grid_atm_.at<cv::Vec4f>(gy, cx)[3]);
-          }
-        if (bmax <= 0.f) continue;
-        ux0 = std::min(ux0, gx), ux1 = std::max(ux1, gx);
-        for (int k = std::max(0, static_cast<int>(std::floor(lo)));
-             k <= std::min(nlev - 1, static_cast<int>(std::ceil(hi))); ++k)
-          xmin[k] = std::min(xmin[k], gx), xmax[k] = std::max(xmax[k], gx);
-      }
-      const int px0 = ux1 >= 0 ? ux0 * s : w, px1 = ux1 >= 0 ? (ux1 + 1) * s : w;
-      if (ux1 >= 0) acc_(cv::Rect(px0, r0, px1 - px0, s)).setTo(cv::Scalar::all(0));
-      for (int k = 0; k < nlev; ++k) {
-        if (xmax[k] < 0) continue;
-        const cv::Rect r(xmin[k] * s, r0, (xmax[k] + 1 - xmin[k]) * s, s);
-        Eigen::Matrix3d sk = Eigen::Matrix3d::Identity();
-        sk(0, 0) = sk(1, 1) = std::ldexp(1.0, -k);
-        Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
-        shift(0, 2) = r.x;
-        shift(1, 2) = r.y;
-        // Move the texture coordinates of the rectangle's centre into the stored tiles (the
-        // texture is periodic, so whole periods can be added freely).
-        Eigen::Matrix3d m = sk * tex_from_img * shift;
-        const V3 c = m * V3(0.5 * r.width, 0.5 * r.height, 1.0);
-        if (std::abs(c.z()) > 1e-12) {
-          const double lw = levels_[k].cols, lh = levels_[k].rows;
-          const double target = k == 0 ? 0.5 : 1.0;  // centre of the single tile / of the 2 x 2
-          Eigen::Matrix3d wrap = Eigen::Matrix3d::Identity();
-          wrap(0, 2) = -lw * std::floor(c.x() / c.z() / lw - target + 0.5);
-          wrap(1, 2) = -lh * std::floor(c.y() / c.z() / lh - target + 0.5);
-          if (std::isfinite(wrap(0, 2)) && std::isfinite(wrap(1, 2))) m = wrap * m;
-        }
-        cv::Mat dst = warp_tmp_(r);
-        cv::warpPerspective(tiled_[k], dst, ToCv(m), r.size(),
-                            cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_WRAP);
-        const float fk = static_cast<float>(k);
-        for (int y = r.y; y < r.y + r.height; ++y) {
-          const cv::Vec3b* src = warp_tmp_.ptr<cv::Vec3b>(y);
-          const float* lod = lod_.ptr<float>(y);
-          cv::Vec3f* acc = acc_.ptr<cv::Vec3f>(y);
-          for (int x = r.x; x < r.x + r.width; ++x) {
-            const float wgt = 1.f - std::abs(lod[x] - fk);
-            if (wgt <= 0.f) continue;
-            acc[x][0] += wgt * src[x][0];
-            acc[x][1] += wgt * src[x][1];
-            acc[x][2] += wgt * src[x][2];
-          }
-        }
-      }
-      for (int y = r0; y < r0 + s; ++y) {
-        const cv::Vec4f* atm = atm_.ptr<cv::Vec4f>(y);
-        cv::Vec3b* o = out->ptr<cv::Vec3b>(y);
-        const cv::Vec3f* acc = acc_.ptr<cv::Vec3f>(y);
-        for (int x = 0; x < w; ++x) {
-          const bool g = x >= px0 && x < px1;
-          const float b = atm[x][3];
-          o[x] = g ? cv::Vec3b(cv::saturate_cast<uint8_t>(acc[x][0] * b + atm[x][0]),
-                               cv::saturate_cast<uint8_t>(acc[x][1] * b + atm[x][1]),
-                               cv::saturate_cast<uint8_t>(acc[x][2] * b + atm[x][2]))
-                   : cv::Vec3b(cv::saturate_cast<uint8_t>(atm[x][0]),
-                               cv::saturate_cast<uint8_t>(atm[x][1]),
-                               cv::saturate_cast<uint8_t>(atm[x][2]));
-        }
-      }
-    }
+    for (int by = 0; by < gh; ++by) ComposeGroundBand(by, tex_from_img, &xmin, &xmax, out);
   } else {
     for (int y = 0; y < h; ++y) {
       const cv::Vec4f* atm = atm_.ptr<cv::Vec4f>(y);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <opencv2/core.hpp>
+#include <random>
 #include <vector>
 
 #include "core/io/mot_io.hpp"
@@ -122,7 +123,19 @@ class SceneRenderer {
     Eigen::Vector3d velocity_mps;
   };
 
+  // The steps of construction, in this order (the random streams depend on it).
   void Init(const cv::Mat& ground_bgr);
+  // levels_ (wrap-consistent pyramid of the ground texture) and tiled_ (levels as sampled).
+  void BuildTexturePyramid(const cv::Mat& ground_bgr);
+  // jitter_: per axis 8 sinusoids, log-uniform frequencies in camera.jitter's band, amplitude
+  // ~ 1/sqrt(f), scaled to the axis's RMS (degrees in the scenario, radians here).
+  void MakeJitter(std::mt19937_64* rng);
+  // cloud_: tileable soft cloud density (a few octaves of smooth noise, 0..1).
+  void MakeClouds(std::mt19937_64* rng);
+  // The object model's pieces, in units of its span (car: of its length).
+  static std::vector<Piece> Silhouette(const ObjectSpec& o);
+  // cpa_: each object's time and range of closest approach to the camera.
+  void FindClosestApproaches();
   AircraftState CameraAircraftAt(double t_s) const;
   Eigen::Matrix3d ObjectAttitude(size_t k, double t_s) const;
   // Projects object k; false when not drawable. pts: per piece, projected vertices.
@@ -130,6 +143,15 @@ class SceneRenderer {
                      std::vector<std::vector<cv::Point2f>>* pts, std::vector<double>* depth,
                      ObjectTruth* truth) const;
   void RenderBackground(const CameraPose& pose, cv::Mat* out);
+  // The steps of RenderBackground (tex_from_img: image pixels -> ground-texture pixels).
+  // Fills grid_atm_ (BGR haze-and-sky colour x (1 - transmission), transmission) and grid_lod_
+  // (texture level) at the centres of the grid_step_ x grid_step_ cells; true when some cell
+  // sees the ground through the haze.
+  bool ShadeGrid(const CameraPose& pose, const Eigen::Matrix3d& tex_from_img);
+  // Rows by x grid_step_ .. + grid_step_ - 1 of *out: the texture levels the band needs,
+  // blended by lod_ into acc_ and composed with atm_ (xmin, xmax: scratch, one per level).
+  void ComposeGroundBand(int by, const Eigen::Matrix3d& tex_from_img, std::vector<int>* xmin,
+                         std::vector<int>* xmax, cv::Mat* out);
   // Draws the objects over the background in *out; contrast_gl[k] = object k's contrast
   // (ObjectTruth::contrast_gl) against that background.
   void DrawObjects(double t_s, const CameraPose& pose, cv::Mat* out,
