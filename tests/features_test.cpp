@@ -75,26 +75,34 @@ TEST(FeatureTracker, ReplenishesOnlyTheStarvedQuadrant) {
   const cv::Mat tex = test::MakeGroundTexture({320, 240}, 4);
   cv::Mat first = tex.clone();
   first(cv::Rect(0, 0, 180, 140)).setTo(128);
-  // With the back-off on, texture appearing in the backed-off quadrant ends it at once.
-  for (int backoff : {0, 8}) {
-    SCOPED_TRACE(backoff);
-    FeatureParams p;
-    p.target_total = 200;
-    p.min_per_quadrant = 20;
-    p.replenish_fraction = 0.5;  // the frame as a whole is not low: only the starved rule acts
-    p.replenish_backoff_frames = backoff;
-    FeatureTracker t;
-    FeatureFrame f;
-    t.Process(first, p, &f, nullptr);
-    EXPECT_EQ(f.per_quadrant[0], 0);
-    for (int q = 1; q < 4; ++q)
-      EXPECT_GE(f.per_quadrant[static_cast<size_t>(q)], p.min_per_quadrant);
+  FeatureParams p;
+  p.target_total = 200;
+  p.min_per_quadrant = 20;
+  p.replenish_fraction = 0.5;  // the frame as a whole is not low: only the starved rule acts
+  FeatureTracker t;
+  FeatureFrame f;
+  t.Process(first, p, &f, nullptr);
+  EXPECT_EQ(f.per_quadrant[0], 0);
+  for (int q = 1; q < 4; ++q) EXPECT_GE(f.per_quadrant[static_cast<size_t>(q)], p.min_per_quadrant);
+  t.Process(tex, p, &f, nullptr);
+  EXPECT_EQ(f.replenished_quadrants, 1u) << "only quadrant 0 is starved";
+  const QuadrantLayout layout = QuadrantLayout::For(tex.size(), p.border_margin_px);
+  ASSERT_FALSE(f.new_px.empty());
+  for (const cv::Point2f& n : f.new_px) EXPECT_EQ(layout.QuadrantOf(n), 0);
+  EXPECT_GE(f.per_quadrant[0], p.min_per_quadrant);
+}
+
+TEST(FeatureTracker, SearchesAStarvedQuadrantEveryFrame) {
+  // The top-left quadrant is uniform sky in every frame; the rest is textured ground.
+  cv::Mat tex = test::MakeGroundTexture({320, 240}, 4);
+  tex(cv::Rect(0, 0, 175, 135)).setTo(150);
+  FeatureParams p;
+  FeatureTracker t;
+  FeatureFrame f;
+  for (int k = 0; k < 4; ++k) {
     t.Process(tex, p, &f, nullptr);
-    EXPECT_EQ(f.replenished_quadrants, 1u) << "only quadrant 0 is starved";
-    const QuadrantLayout layout = QuadrantLayout::For(tex.size(), p.border_margin_px);
-    ASSERT_FALSE(f.new_px.empty());
-    for (const cv::Point2f& n : f.new_px) EXPECT_EQ(layout.QuadrantOf(n), 0);
-    EXPECT_GE(f.per_quadrant[0], p.min_per_quadrant);
+    EXPECT_LT(f.per_quadrant[0], p.min_per_quadrant);
+    EXPECT_TRUE(f.replenished_quadrants & 1u) << "frame " << k;
   }
 }
 
@@ -384,33 +392,6 @@ TEST(CornerSelector, SameCornersInTheSameOrderAsGoodFeaturesToTrack) {
   const cv::Mat flat(100, 100, CV_8UC1, cv::Scalar(90));
   sel.Select(flat, cv::Mat(), 50, 0.01, 10, 5, &ours);
   EXPECT_TRUE(ours.empty());
-}
-
-TEST(FeatureTracker, BacksOffAQuadrantThatCannotBeFilled) {
-  // The top-left quadrant is uniform sky in every frame; the rest is textured ground.
-  cv::Mat tex = test::MakeGroundTexture({320, 240}, 4);
-  tex(cv::Rect(0, 0, 175, 135)).setTo(150);
-  FeatureParams p;
-  p.replenish_backoff_frames = 3;
-  FeatureTracker t;
-  FeatureFrame f;
-  std::vector<bool> searched;
-  for (int k = 0; k < 10; ++k) {
-    t.Process(tex, p, &f, nullptr);
-    searched.push_back((f.replenished_quadrants & 1u) != 0);
-    EXPECT_LT(f.per_quadrant[0], p.min_per_quadrant);
-  }
-  // Searched, then left alone for 3 frames, then searched again.
-  const std::vector<bool> expected = {true,  false, false, false, true,
-                                      false, false, false, true,  false};
-  EXPECT_EQ(searched, expected);
-  // With the back-off off, the starved quadrant is searched every frame.
-  p.replenish_backoff_frames = 0;
-  FeatureTracker every;
-  for (int k = 0; k < 4; ++k) {
-    every.Process(tex, p, &f, nullptr);
-    EXPECT_TRUE(f.replenished_quadrants & 1u) << "frame " << k;
-  }
 }
 
 TEST(FeatureTracker, CheckpointRestoreContinuesIdentically) {

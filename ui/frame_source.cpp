@@ -82,7 +82,7 @@ std::shared_ptr<const FrameResult> WithoutImages(const FrameResult& r) {
 // k-1 when that was the last frame computed (stepping, playing); after a seek it restores the
 // exact state a sequential run has after frame k-1: the features-stage checkpoint the
 // background pass saved at the last frame j <= k-1 with j % video.checkpoint_every_frames == 0
-// (the live features and the replenishment back-off; the picture is decoded again), then
+// (the live features; the picture is decoded again), then
 // replays frames j+1..k-1, so the result equals the sequential one. With baseline.frames = B
 // the checkpoint is the last one at j <= k-B, so the replay refills the baseline ring with the
 // frames k-B..k-1 the sequential run has (at most N+B-2 frames replayed). Ahead of the

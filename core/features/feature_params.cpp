@@ -11,8 +11,6 @@ const std::vector<FieldDesc<FeatureParams>>& FeatureParams::Fields() {
                "a quadrant below this many features is replenished (count; paper: 1)"),
       AW_PARAM(S, replenish_fraction, K::kFloat, 0.0, 1.0, 0.05,
                "below this fraction of target_total, quadrants under their share are topped up"),
-      AW_PARAM(S, replenish_backoff_frames, K::kInt, 0, 1000, 1,
-               "frames a quadrant that stayed starved after replenishing is left alone (count)"),
       AW_PARAM(S, quality_level, K::kFloat, 0.0001, 1.0, 0.0001,
                "Shi-Tomasi min eigenvalue relative to the strongest corner (ratio)"),
       AW_PARAM(S, min_corner_strength, K::kFloat, 0.0, 10000.0, 0.5,

@@ -18,12 +18,6 @@ struct FeatureParams {
   // When the live features fall below this fraction of target_total, every quadrant under its
   // share (target_total / 4) is topped up; otherwise only starved quadrants are.
   double replenish_fraction = 0.7;
-  // Back-off: a quadrant still below min_per_quadrant after a replenishment (sky, water) is not
-  // searched again for this many frames, unless its texture grows meanwhile (0 = search every
-  // frame it is starved, the paper's behaviour). Off by default: at 8 the eval-suite changed
-  // both ways (better on some scenarios, worse on crossing_only IDF1 and long_range_approach
-  // warning time), so it is opt-in until the tracking figures say otherwise.
-  int replenish_backoff_frames = 0;
   // Shi-Tomasi: minimum eigenvalue relative to the best corner's, 0..1.
   double quality_level = 0.01;
   // Shi-Tomasi: absolute floor of the minimum eigenvalue of the mean structure tensor, in

@@ -53,21 +53,6 @@ double CornerStrength(const cv::Mat& gray, cv::Point2f p, int block_size_px) {
   return 0.5 * ((a + c) - std::sqrt((a - c) * (a - c) + 4 * b * b));
 }
 
-double TextureLevel(const cv::Mat& gray, cv::Rect roi) {
-  constexpr int kStep = 4;
-  roi &= cv::Rect(0, 0, gray.cols - 1, gray.rows - 1);  // room for the +1 neighbours
-  long long sum = 0, n = 0;
-  for (int y = roi.y; y < roi.y + roi.height; y += kStep) {
-    const uchar* row = gray.ptr<uchar>(y);
-    const uchar* dn = gray.ptr<uchar>(y + 1);
-    for (int x = roi.x; x < roi.x + roi.width; x += kStep) {
-      sum += std::abs(row[x + 1] - row[x]) + std::abs(dn[x] - row[x]);
-      ++n;
-    }
-  }
-  return n > 0 ? static_cast<double>(sum) / static_cast<double>(n) : 0.0;
-}
-
 void CornerSelector::Select(const cv::Mat& image, const cv::Mat& mask, int max_corners,
                             double quality_level, double min_distance_px, int block_size_px,
                             std::vector<cv::Point2f>* corners) {
@@ -170,8 +155,6 @@ void FeatureTracker::Reset() {
   has_prev_ = false;
   points_.clear();
   prev_gray_ = cv::Mat();
-  backoff_frames_ = {0, 0, 0, 0};
-  backoff_texture_ = {0, 0, 0, 0};
   lk_gain_ = 1.0;
 }
 
@@ -405,20 +388,7 @@ void FeatureTracker::Replenish(const cv::Mat& gray, const FeatureParams& params,
   bool any = false;
   for (size_t q = 0; q < 4; ++q) {
     const int have = out->per_quadrant[q];
-    if (!(have < params.min_per_quadrant || (frame_low && have < share))) {
-      backoff_frames_[q] = 0;  // no longer starved
-      continue;
-    }
-    // Back-off: a quadrant that could not be filled last time (sky) is not searched again for
-    // a while, unless it has gained texture since (the camera turned to the ground).
-    if (backoff_frames_[q] > 0) {
-      const double tex = TextureLevel(gray, layout.quadrants[q]);
-      if (tex <= 1.25 * backoff_texture_[q] + 0.5) {
-        --backoff_frames_[q];
-        continue;
-      }
-      backoff_frames_[q] = 0;
-    }
+    if (!(have < params.min_per_quadrant || (frame_low && have < share))) continue;
     need[q] = share - have;
     any = true;
   }
@@ -452,10 +422,6 @@ void FeatureTracker::Replenish(const cv::Mat& gray, const FeatureParams& params,
       ++added;
     }
     out->per_quadrant[q] += added;
-    if (out->per_quadrant[q] < params.min_per_quadrant && params.replenish_backoff_frames > 0) {
-      backoff_frames_[q] = params.replenish_backoff_frames;
-      backoff_texture_[q] = TextureLevel(gray, roi);
-    }
     out->replenished_quadrants = static_cast<std::uint8_t>(out->replenished_quadrants | (1u << q));
   }
 }
@@ -465,8 +431,6 @@ FeatureTracker::Checkpoint FeatureTracker::Save() const {
   if (has_prev_) {
     c.gray = prev_gray_.clone();
     c.points = points_;
-    c.backoff_frames = backoff_frames_;
-    c.backoff_texture = backoff_texture_;
     c.lk_gain = lk_gain_;
   }
   return c;
@@ -477,8 +441,6 @@ void FeatureTracker::Restore(const Checkpoint& c, const FeatureParams& params) {
   if (c.gray.empty()) return;
   prev_gray_ = c.gray;
   points_ = c.points;
-  backoff_frames_ = c.backoff_frames;
-  backoff_texture_ = c.backoff_texture;
   lk_gain_ = c.lk_gain;
   BuildPyramid(prev_gray_, lk_gain_, params, &pyramids_[cur_]);
   has_prev_ = true;

@@ -32,10 +32,6 @@ struct QuadrantLayout {
 // window centred on p, in (grey levels / px)^2 (0 too close to the edge).
 double CornerStrength(const cv::Mat& gray, cv::Point2f p, int block_size_px);
 
-// Mean absolute neighbour difference (|dx| + |dy|) of `gray` inside `roi` on a 4-px grid, in
-// grey levels: a cheap texture measure used to end a quadrant's replenishment back-off.
-double TextureLevel(const cv::Mat& gray, cv::Rect roi);
-
 // Reusable Shi-Tomasi corner selection: the same corners, in the same order, as
 // cv::goodFeaturesToTrack(image, corners, max_corners, quality_level, min_distance_px, mask,
 // block_size_px, false) (points in `image` pixels; `image` may be an ROI, whose surrounding
@@ -57,9 +53,7 @@ class FeatureTracker {
   struct Checkpoint {
     cv::Mat gray;                     // the frame the features live in (a private copy)
     std::vector<cv::Point2f> points;  // live features in that frame, pixels
-    std::array<int, 4> backoff_frames{0, 0, 0, 0};      // replenishment back-off left per quadrant
-    std::array<double, 4> backoff_texture{0, 0, 0, 0};  // TextureLevel when it was started
-    double lk_gain = 1.0;  // brightness scale the frame's LK pyramid was built with
+    double lk_gain = 1.0;             // brightness scale the frame's LK pyramid was built with
   };
 
   // Tracks the live features from the previous frame into `gray` (CV_8U), discards lost,
@@ -112,10 +106,6 @@ class FeatureTracker {
   // FeatureParams::lk_gain_normalize: the last frame's pyramid is of prev_gray_ x lk_gain_.
   double lk_gain_ = 1.0;
   std::vector<cv::Point2f> points_;
-  // Replenishment back-off per quadrant: frames left, and the quadrant's TextureLevel at the
-  // replenishment that started it (more texture than that ends the back-off early).
-  std::array<int, 4> backoff_frames_{0, 0, 0, 0};
-  std::array<double, 4> backoff_texture_{0, 0, 0, 0};
 
   // Scratch reused every frame.
   std::vector<cv::Point2f> fwd_, back_from_, back_, corners_;

@@ -632,21 +632,6 @@ void HomographyEstimator::Estimate(const std::vector<cv::Point2f>& prev_px,
     TryFallback(prev_px, curr_px, image, params, out);
     return;
   }
-  // Support: the share of the frame spanned by the inliers. A model fitted on a small patch
-  // (a strip of ground under a featureless sky) extrapolates wildly over the rest of the frame.
-  if (params.min_inlier_coverage > 0) {
-    hull_in_.clear();
-    for (int i : best_inliers_) hull_in_.push_back(curr_px[static_cast<size_t>(i)]);
-    cv::convexHull(hull_in_, hull_out_);
-    const double cover = cv::contourArea(hull_out_) / std::max(1.0, image.area() * 1.0);
-    if (cover < params.min_inlier_coverage) {
-      out->status = HomographyStatus::kDegenerate;
-      out->reason = "inliers span " + std::to_string(static_cast<int>(100 * cover + 0.5)) +
-                    "% of the frame < min_inlier_coverage";
-      TryFallback(prev_px, curr_px, image, params, out);
-      return;
-    }
-  }
   if (params.max_corner_uncertainty_px > 0) {
     const double sd = CornerUncertaintyPx(prev_px, curr_px, best_inliers_, h, image);
     if (!(sd <= params.max_corner_uncertainty_px)) {

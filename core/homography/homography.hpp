@@ -72,7 +72,6 @@ class HomographyEstimator {
                    cv::Size image, const HomographyParams& params, HomographyResult* out);
   std::vector<int> fallback_inliers_;
   std::vector<int> sample_, inliers_, best_inliers_;
-  std::vector<cv::Point2f> hull_in_, hull_out_;
 };
 
 }  // namespace aw

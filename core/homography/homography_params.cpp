@@ -32,8 +32,6 @@ const std::vector<FieldDesc<HomographyParams>>& HomographyParams::Fields() {
                "largest frame-to-frame scale change accepted (ratio)"),
       AW_PARAM(S, max_anisotropy, K::kFloat, 1.0, 10.0, 0.01,
                "largest frame-to-frame shear, singular-value ratio of the affine part"),
-      AW_PARAM(S, min_inlier_coverage, K::kFloat, 0.0, 1.0, 0.01,
-               "flag the frame when the inliers' convex hull covers less of it (0..1, 0 = off)"),
       AW_PARAM(S, max_corner_uncertainty_px, K::kFloat, 0.0, 1000.0, 0.1,
                "flag the frame when the predicted corner error exceeds this (px, 0 = off)"),
       AW_PARAM(S, refine_iterations, K::kInt, 0, 100, 1,

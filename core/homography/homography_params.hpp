@@ -29,9 +29,6 @@ struct HomographyParams {
   // Largest accepted shear/anisotropy between consecutive frames: ratio of the singular values
   // of the affine part.
   double max_anisotropy = 1.3;
-  // Fewer than this share of the frame area (0..1) inside the convex hull of the inliers and
-  // the frame is flagged: the model would be extrapolated over most of the frame (0 = off).
-  double min_inlier_coverage = 0.0;
   // The frame is flagged when the predicted standard error of the corners' images (first-order
   // propagation of the inlier residuals, px) exceeds this: the inliers cover too little of the
   // frame to pin the model down there (0 = off).
@@ -53,8 +50,8 @@ struct HomographyParams {
   // Seed of the robust estimator's random sampler (results are deterministic for a seed).
   int seed = 1;
 
-  // Beyond the paper: when the full model is rejected as unconstrained (min_inlier_coverage,
-  // max_corner_uncertainty_px, or too few matches or inliers for it), fit this lower-DOF model
+  // Beyond the paper: when the full model is rejected as unconstrained (max_corner_uncertainty_px,
+  // or too few matches or inliers for it), fit this lower-DOF model
   // robustly to the matches and let the detection stage run where the current frame is smooth (a
   // featureless sky), where a few px of misregistration change |difference| little. The frame stays
   // flagged (ok = false) and is marked as a fallback. off = the paper: no detection on such a
