@@ -12,7 +12,6 @@
 #include "core/features/feature_params.hpp"
 #include "core/homography/homography_params.hpp"
 #include "core/params/track_params.hpp"
-#include "core/support/support_params.hpp"
 #include "core/tbd/tbd_params.hpp"
 #include "core/types/param_desc.hpp"
 #include "core/video/video_params.hpp"
@@ -29,7 +28,6 @@ struct Params {
   // frame as the frame stage does, so a change reruns the frame-local stages from the start.
   TbdParams tbd;
   DetectParams detect;
-  SupportParams support;  // sequence stage on the detection lists (no images)
   TrackParams track;
   HypothesisParams hypothesis;
   KalmanParams kalman;
