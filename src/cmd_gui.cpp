@@ -33,7 +33,8 @@ struct BenchOptions {
   int changes = 0;  // > 0: run the latency bench headless instead of the window
   int frame = 0;    // 1-based frame to stand on (0 = a third into the clip)
   double interval_s = 0.3;
-  std::string json;  // also write the numbers here
+  std::string json;    // also write the numbers here
+  int whole_clip = 0;  // > 0: the change-to-whole-clip bench, this many changes per key and mode
 };
 
 int RunBench(const aw::cli::GuiOptions& o, const BenchOptions& b) {
@@ -63,6 +64,22 @@ int RunBench(const aw::cli::GuiOptions& o, const BenchOptions& b) {
   return 0;
 }
 
+int RunWholeClipBench(const aw::cli::GuiOptions& o, const BenchOptions& b) {
+  if (o.video.empty()) throw aw::Error(aw::ExitCode::kUsage, "--bench-whole-clip needs a VIDEO");
+  const aw::Params params = aw::cli::ResolveParams(o.params);
+  aw::ui::OsmesaTarget target(cv::Size(o.width, o.height));
+  aw::ui::App app(&target);
+  app.state().params = params;
+  if (!app.Open(o.video)) throw aw::Error(aw::ExitCode::kInputError, app.state().status);
+  aw::ui::WholeClipBenchOptions wo;
+  wo.changes = b.whole_clip;
+  wo.frame = b.frame > 0 ? b.frame - 1 : -1;
+  const std::string table = aw::ui::FormatWholeClipBench(aw::ui::RunWholeClipBench(&app, wo));
+  std::fputs(table.c_str(), stdout);
+  if (!b.json.empty()) aw::WriteFileAtomic(b.json, table);
+  return 0;
+}
+
 int RunScripted(const aw::cli::GuiOptions& o, const std::string& script_path) {
   if (o.video.empty()) throw aw::Error(aw::ExitCode::kUsage, "--script needs a VIDEO");
   const aw::Params params = aw::cli::ResolveParams(o.params);
@@ -78,9 +95,11 @@ int RunScripted(const aw::cli::GuiOptions& o, const std::string& script_path) {
 }
 
 int RunGui(const aw::cli::GuiOptions& o, const BenchOptions& b, const std::string& script) {
-  if (!script.empty() && b.changes > 0)
-    throw aw::Error(aw::ExitCode::kUsage, "--script and --bench-latency exclude each other");
+  if ((!script.empty()) + (b.changes > 0) + (b.whole_clip > 0) > 1)
+    throw aw::Error(aw::ExitCode::kUsage,
+                    "--script, --bench-latency and --bench-whole-clip exclude each other");
   if (!script.empty()) return RunScripted(o, script);
+  if (b.whole_clip > 0) return RunWholeClipBench(o, b);
   if (b.changes > 0) return RunBench(o, b);
   (void)aw::cli::ResolveParams(o.params);  // reject bad parameters here, before any window
   const char* display = std::getenv("DISPLAY");
@@ -117,13 +136,20 @@ AW_REGISTER_COMMAND(70, [](CLI::App& app) {
                   "no window: run the tool headless (OSMesa) and measure the slider-to-redraw "
                   "latency over N threshold changes (median, p95)")
       ->check(CLI::Range(1, 10000));
+  sub->add_option("--bench-whole-clip", bench->whole_clip,
+                  "no window: measure change-to-whole-clip latency and the redraw in the same "
+                  "changes, N changes per key (detect, track, warning), the detect.* replay off "
+                  "(before) and on (after) interleaved; prints a table")
+      ->check(CLI::Range(1, 1000));
   sub->add_option("--bench-frame", bench->frame,
                   "with --bench-latency: 1-based frame to stand on (default: a third in)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--bench-interval", bench->interval_s,
                   "with --bench-latency: seconds between changes (the background pass runs then)")
       ->check(CLI::Range(0.0, 10.0));
-  sub->add_option("--bench-json", bench->json, "with --bench-latency: also write the numbers here");
+  sub->add_option("--bench-json", bench->json,
+                  "with --bench-latency (JSON) or --bench-whole-clip (the table): also write "
+                  "the numbers here");
   sub->add_option("--script", *script,
                   "no window: run the tool headless (OSMesa) through this file of commands, one "
                   "a line: set KEY=VALUE, seek FRAME, wait, export DIR, screenshot FILE, quit");

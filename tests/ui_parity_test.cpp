@@ -59,13 +59,19 @@ struct Sequence {
   std::string description;
 };
 
+// The frame stage's parameters (a change of them restarts the GUI's pass from frame 0).
+bool IsFrameStageKey(const ParamInfo& info) {
+  return info.stage == "features" || info.stage == "homography" || info.stage == "baseline";
+}
+
 // `changes` parameter changes over keys of every stage (video.* aside: it changes no result),
-// with seeks and waits between them.
-Sequence DrawSequence(unsigned seed, int frames, int changes) {
+// with seeks and waits between them; with `replay_only`, over the stages from detect on only
+// (the changes the GUI replays over its kept frame-stage outputs).
+Sequence DrawSequence(unsigned seed, int frames, int changes, bool replay_only = false) {
   std::mt19937 rng(seed);
   std::vector<const ParamInfo*> keys;
   for (const ParamInfo& info : ParamTable())
-    if (info.stage != "video") keys.push_back(&info);
+    if (info.stage != "video" && !(replay_only && IsFrameStageKey(info))) keys.push_back(&info);
   std::vector<std::string> stages;
   for (const ParamInfo* k : keys)
     if (std::find(stages.begin(), stages.end(), k->stage) == stages.end())
@@ -119,8 +125,10 @@ void ExpectScriptedExportEqualsTrack(const std::string& clip, const Sequence& s)
 }
 
 void ExpectScriptedExportEqualsTrack(const std::string& clip, int frames, unsigned seed,
-                                     int changes) {
-  const Sequence s = DrawSequence(seed, frames, changes);
+                                     int changes, bool replay_only = false) {
+  Sequence s = DrawSequence(seed, frames, changes, replay_only);
+  // A finished first pass, so the changes replay over the whole clip's kept frames.
+  if (replay_only) s.script = "wait\n" + s.script;
   SCOPED_TRACE("seed " + std::to_string(seed) + ": " + s.description);
   std::printf("seed %u: %s\n", seed, s.description.c_str());  // what this sequence changed
   ExpectScriptedExportEqualsTrack(clip, s);
@@ -143,6 +151,73 @@ TEST(UiParity, RandomChangesSeeksAndWaitsOnTheBundledClipEndWithTracksExport) {
     ExpectScriptedExportEqualsTrack(BundledClip(), 300, seed, 4);
 }
 
+// Changes of the detection stage and the sequence stages after a finished pass (and during the
+// replays they start) rerun only those stages over the kept frame-stage outputs; the export is
+// still `aerowatch track` with the final parameters.
+TEST(UiParity, DetectionAndTrackerChangesReplayedOverKeptFramesEndWithTracksExport) {
+  for (unsigned seed : {31u, 32u, 33u})
+    ExpectScriptedExportEqualsTrack(BundledClip(), 300, seed, 5, /*replay_only=*/true);
+}
+
+// The whole-clip pass of the running tool, under its current parameters, written as `aerowatch
+// track` writes it and compared with `aerowatch track --set` of every changed key.
+void ExpectAppExportEqualsTrack(ui::App* app, const std::vector<std::string>& sets) {
+  test::TempDir dir("ui_parity_app");
+  const std::string gui_out = dir / "gui", cli_out = dir / "cli";
+  ASSERT_TRUE(app->ExportTracks(gui_out)) << app->state().status;
+  std::string args;
+  for (const std::string& kv : sets) args += " --set " + test::ShellQuote(kv);
+  const test::CommandResult t = test::RunAerowatch("track " + test::ShellQuote(BundledClip()) +
+                                                   " --out " + test::ShellQuote(cli_out) + args);
+  ASSERT_EQ(t.exit_code, 0) << t.output;
+  EXPECT_EQ(ReadFileText(gui_out + "/tracks.csv"), ReadFileText(cli_out + "/tracks.csv"));
+  EXPECT_EQ(ReadFileText(gui_out + "/events.json"), ReadFileText(cli_out + "/events.json"));
+  EXPECT_EQ(WithoutTimings(gui_out + "/frames.csv"), WithoutTimings(cli_out + "/frames.csv"));
+}
+
+int FullPasses(ui::App* app) {
+  const auto h = app->session()->History();
+  return h ? h->full_passes : -1;
+}
+
+// A detect.* or track.* change recomputes from its own stage over the kept frames (no second
+// pass from frame 0); a features.* change starts a new pass.
+TEST(UiParity, OnlyAFrameStageChangeStartsANewPass) {
+  ui::OsmesaTarget target(cv::Size(640, 400));
+  ui::App app(&target);
+  ASSERT_TRUE(app.Open(BundledClip()));
+  ASSERT_TRUE(ui::WaitForPasses(&app, 600));
+  EXPECT_EQ(FullPasses(&app), 1);
+  app.Apply(ui::cmd::SetParam{"detect.adaptive_k", 10});
+  ASSERT_TRUE(ui::WaitForPasses(&app, 600));
+  app.Apply(ui::cmd::SetParam{"track.show_min_hit_ratio", 0.6});
+  ASSERT_TRUE(ui::WaitForPasses(&app, 600));
+  EXPECT_EQ(FullPasses(&app), 1);
+  ExpectAppExportEqualsTrack(&app, {"detect.adaptive_k=10", "track.show_min_hit_ratio=0.6"});
+  const ParamInfo* f = FindParam("features.target_total");
+  ASSERT_NE(f, nullptr);
+  const double changed = f->get(app.state().params) + 10 * f->step;
+  app.Apply(ui::cmd::SetParam{f->key, changed});
+  ASSERT_TRUE(ui::WaitForPasses(&app, 600));
+  EXPECT_EQ(FullPasses(&app), 2);
+  ExpectAppExportEqualsTrack(&app, {"detect.adaptive_k=10", "track.show_min_hit_ratio=0.6",
+                                    f->key + "=" + FormatParamValue(*f, changed)});
+}
+
+// With frame-stage outputs over their bound (video.cache_mb), a detect.* change starts a new
+// pass and ends with the same export.
+TEST(UiParity, ADetectionChangeBeyondTheReplayBudgetStartsANewPassWithTheSameExport) {
+  ui::OsmesaTarget target(cv::Size(640, 400));
+  ui::App app(&target);
+  app.state().params.video.cache_mb = 1;  // three gray frames of 640x480
+  ASSERT_TRUE(app.Open(BundledClip()));
+  ASSERT_TRUE(ui::WaitForPasses(&app, 600));
+  app.Apply(ui::cmd::SetParam{"detect.adaptive_k", 10});
+  ASSERT_TRUE(ui::WaitForPasses(&app, 600));
+  EXPECT_EQ(FullPasses(&app), 2);
+  ExpectAppExportEqualsTrack(&app, {"detect.adaptive_k=10"});
+}
+
 // The detection threshold changed in the running tool after a finished pass and set back: the
 // export is the defaults' (the homography-fallback frames keep their threshold and detections).
 TEST(UiParity, AThresholdChangedAndSetBackInTheRunningToolExportsTheDefaultsTracks) {
@@ -160,6 +235,7 @@ TEST(UiParity, RandomChangesSeeksAndWaitsOnARealClipEndWithTracksExport) {
   test::TempDir dir("ui_parity_real");
   const std::string clip = ClipPrefix(real, dir / "heli120.mkv", 120);
   for (unsigned seed : {21u, 22u}) ExpectScriptedExportEqualsTrack(clip, 120, seed, 4);
+  ExpectScriptedExportEqualsTrack(clip, 120, 23u, 4, /*replay_only=*/true);
 }
 
 // After a change in the running tool, the frame on screen shows the tracks the finished pass

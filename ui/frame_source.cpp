@@ -1,6 +1,7 @@
 #include "ui/frame_source.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -92,12 +93,19 @@ std::shared_ptr<const FrameResult> WithoutImages(const FrameResult& r) {
 // Background: one pass of the sequence runner over the clip (core/pipeline/sequence_runner.hpp,
 // the code `aerowatch track` runs, driven frame by frame with Step), keeping the small per-frame
 // output (frames.csv row, temporal-support flags, tracker output) and the runner's features
-// checkpoint every N frames (~2.4 KB each, instead of every frame). A change of a frame-local
-// stage (features.*, homography.*, baseline.*, detect.*) restarts the pass from frame 0 with the
-// new parameters; a change of the sequence stages only (support.*, track.* and the other stages
-// after detect) replays them in the runner over the kept frame-local results (detections and
-// homographies, no images, no decoding) and goes on from there. Either way a finished pass is
-// `aerowatch track` with those parameters. The features
+// checkpoint every N frames (~2.4 KB each, instead of every frame). It also keeps each frame's
+// frame-stage output (gray frame, baseline, features, homography; no detection images) while
+// they fit in video.cache_mb (a bound of their own, beside the decoded-frame cache's). Each change
+// recomputes only from the first stage it affects:
+// - features.*, homography.*, baseline.*: the pass restarts from frame 0 (decoding again);
+// - detect.*: the detection stage reruns over the kept frame-stage outputs (Pipeline::Redetect,
+//   no decoding, no features), then the sequence stages (a restart from frame 0 when the kept
+//   outputs did not fit the budget);
+// - the sequence stages only (support.*, track.* and the other stages after detect): they replay
+//   in the runner over the kept frame-local results (detections and homographies).
+// Replays go in slices of at most kReplaySlice_ms per call, so the foreground is served between
+// them, then the pass goes on from where it was. Either way a finished pass is `aerowatch track`
+// with those parameters. The features
 // checkpoints outlive a change that leaves the frame stage's parameters as they are (the
 // frame stage's state does not depend on the later stages).
 class PipelineProcessor : public FrameProcessor {
@@ -106,6 +114,7 @@ class PipelineProcessor : public FrameProcessor {
       : path_(path),
         random_(path, RandomOptions(params)),
         seq_(path, SequentialOptions(params)),
+        stage_budget_bytes_(static_cast<std::int64_t>(params.video.cache_mb) << 20),
         checkpoint_every_(std::max(1, params.video.checkpoint_every_frames)) {
     const VideoInfo& v = random_.info();
     info_.frame_count = static_cast<int>(v.frame_count);
@@ -134,6 +143,13 @@ class PipelineProcessor : public FrameProcessor {
       }
       if (same_frame_stage == nullptr) same_frame_stage = &c;
     }
+    if (!base && incremental_.load() && runner_ && k < pass_next_ &&
+        pass_[static_cast<size_t>(k)].stage && FrameKey(runner_->params()) == fkey) {
+      // The pass's frame-stage output of frame k: exact, only the detection stage to run.
+      base = fg_.Redetect(*pass_[static_cast<size_t>(k)].stage, params.detect);
+      approx = false;
+      Remember(base, fkey, dkey, false);
+    }
     if (!base && same_frame_stage != nullptr && same_frame_stage->result->detection.ran) {
       approx = same_frame_stage->approximate;
       base = fg_.Redetect(*same_frame_stage->result, params.detect);
@@ -158,7 +174,7 @@ class PipelineProcessor : public FrameProcessor {
     // Temporal support and tracks, when the background pass has this frame under these
     // parameters (both are sequence stages: only the pass's replay knows them). Otherwise the
     // result has no support slot and shows every raw detection.
-    if (pass_key_ == PassKey(params) && k < pass_next_ && pass_[static_cast<size_t>(k)].tracks) {
+    if (pass_key_ == PassKey(params) && k < replay_next_ && pass_[static_cast<size_t>(k)].tracks) {
       const PassFrame& pf = pass_[static_cast<size_t>(k)];
       auto with_tracks = std::make_shared<FrameResult>(*base);
       with_tracks->tracks = pf.tracks;
@@ -187,19 +203,29 @@ class PipelineProcessor : public FrameProcessor {
   bool Background(const Params& params, int max_frames) override {
     const std::string fkey = FrameKey(params);
     const std::string pkey = PassKey(params);
-    if (pkey != pass_key_ && LocalKey(params) == pass_local_key_ && runner_) {
-      // Only the sequence stages changed: replay them over the kept frame-local results.
+    const std::string lkey = LocalKey(params);
+    const bool frame_stage_same = runner_ && FrameKey(runner_->params()) == fkey;
+    // Frames whose kept frame-local result is not under lkey need the detection stage again.
+    bool redetect_needed = false;
+    if (pkey != pass_key_ && frame_stage_same)
+      for (int k = 0; k < pass_next_ && !redetect_needed; ++k)
+        redetect_needed = pass_[static_cast<size_t>(k)].local_key != lkey;
+    if (pkey != pass_key_ && frame_stage_same &&
+        (!redetect_needed || (incremental_.load() && stage_complete_))) {
+      // Same frame stage: rerun the detection stage where needed and the sequence stages over
+      // the kept frames (in slices, below).
       runner_->RestartSequence(params, TemporalSupportStage(params.support));
       tracks_.clear();
       export_.reset();
       for (int k = 0; k < pass_next_; ++k) {
         PassFrame& pf = pass_[static_cast<size_t>(k)];
-        const FrameResultPtr r = runner_->Resequence(*pf.local, pf.size_px);
-        pf.row.detections = static_cast<int>(r->confirmed_detections().size());
-        Record(k, *r, &pf);
+        pf.tracks = nullptr;
+        pf.support = nullptr;
+        pf.summary.stale = true;
       }
+      replay_next_ = 0;
       pass_key_ = pkey;
-      Publish();
+      pass_local_key_ = lkey;
     } else if (pkey != pass_key_) {
       // A new pass from frame 0 under the new parameters.
       SequenceRunner::Options o;
@@ -207,13 +233,17 @@ class PipelineProcessor : public FrameProcessor {
       o.checkpoint_every_frames = checkpoint_every_;
       o.sequence_stage = TemporalSupportStage(params.support);
       runner_ = std::make_unique<SequenceRunner>(params, std::move(o));
+      ++full_passes_;
       seq_.Rewind(0);
       pass_next_ = 0;
+      replay_next_ = 0;
       pass_.assign(static_cast<size_t>(info_.frame_count), PassFrame{});
+      stage_bytes_ = 0;
+      stage_complete_ = true;
       tracks_.clear();
       export_.reset();
       pass_key_ = pkey;
-      pass_local_key_ = LocalKey(params);
+      pass_local_key_ = lkey;
       pass_end_ = info_.frame_count;
       if (fkey != pass_frame_key_) {
         checkpoints_.clear();
@@ -221,6 +251,11 @@ class PipelineProcessor : public FrameProcessor {
         pass_state_next_ = 0;
         pass_frame_key_ = fkey;
       }
+    }
+    if (replay_next_ < pass_next_) {
+      Replay(params);
+      Publish();
+      return true;
     }
     if (pass_next_ >= pass_end_) return false;
     Frame f;
@@ -241,7 +276,9 @@ class PipelineProcessor : public FrameProcessor {
       PassFrame& pf = pass_[static_cast<size_t>(k)];
       pf.row = row;
       pf.local = WithoutImages(*r);
+      pf.local_key = pass_local_key_;
       pf.size_px = r->gray.size();
+      KeepFrameStage(*r, &pf);
       Record(k, *r, &pf);
       if (k >= pass_state_next_) {
         has_state_[static_cast<size_t>(k)] = !r->decode_error;
@@ -250,12 +287,14 @@ class PipelineProcessor : public FrameProcessor {
         pass_state_next_ = k + 1;
       }
       ++pass_next_;
+      replay_next_ = pass_next_;
     }
     Publish();
     return pass_next_ < pass_end_;
   }
 
   std::shared_ptr<const ClipHistory> History() const override { return history_; }
+  void SetIncrementalReplay(bool on) override { incremental_.store(on); }
   std::pair<std::int64_t, std::int64_t> DecodedCacheUse() const override {
     return {random_.CachedFrames(), random_.CachedBytes()};
   }
@@ -283,11 +322,62 @@ class PipelineProcessor : public FrameProcessor {
     double time_s = 0;
     FrameRow row;                              // frames.csv row as `aerowatch track` writes it
     std::shared_ptr<const FrameResult> local;  // the frame-local result without images
-    cv::Size size_px;                          // the frame's size (empty: decode error)
+    std::string local_key;                     // LocalKey of the parameters `local` was made with
+    // The frame-stage output (gray, baseline, features, homography; detection empty), or null
+    // (not kept: over the budget, or a decode error).
+    std::shared_ptr<const FrameResult> stage;
+    cv::Size size_px;  // the frame's size (empty: decode error)
     FrameSummary summary;
     std::shared_ptr<const SupportFrame> support;  // flags parallel to the raw detections
     std::shared_ptr<const TrackFrame> tracks;
   };
+
+  // The replay after a change that kept the frame stage: frames replay_next_.. in order, the
+  // detection stage again where the kept result is under other detect.* values, then the
+  // sequence stages, for at most kReplaySlice_ms.
+  void Replay(const Params& params) {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (replay_next_ < pass_next_ && MsSince(t0) < kReplaySlice_ms) {
+      const int k = replay_next_;
+      PassFrame& pf = pass_[static_cast<size_t>(k)];
+      if (pf.local_key != pass_local_key_ && pf.stage) {
+        const FrameResultPtr local = replay_.Redetect(*pf.stage, params.detect);
+        const FrameResultPtr r = runner_->Resequence(*local, pf.size_px);
+        const double decode_ms = pf.row.timings.decode_ms;
+        pf.row = SummarizeFrame(*r);
+        pf.row.timings.decode_ms = decode_ms;
+        pf.local = WithoutImages(*r);
+        Record(k, *r, &pf);
+      } else {
+        // Unchanged detections (or a decode error: nothing to detect).
+        const FrameResultPtr r = runner_->Resequence(*pf.local, pf.size_px);
+        pf.row.detections = static_cast<int>(r->confirmed_detections().size());
+        Record(k, *r, &pf);
+      }
+      pf.local_key = pass_local_key_;
+      ++replay_next_;
+    }
+  }
+
+  // Keeps frame k's frame-stage output for a later detect.* replay while the budget allows;
+  // once a frame does not fit, none is kept (a detect.* change then restarts the pass).
+  void KeepFrameStage(const FrameResult& r, PassFrame* pf) {
+    if (!stage_complete_ || r.decode_error) return;
+    const auto bytes = static_cast<std::int64_t>(r.gray.total() * r.gray.elemSize() +
+                                                 r.baseline.low_texture.total());
+    if (stage_bytes_ + bytes > stage_budget_bytes_) {
+      stage_complete_ = false;
+      for (PassFrame& p : pass_) p.stage = nullptr;
+      stage_bytes_ = 0;
+      return;
+    }
+    auto s = std::make_shared<FrameResult>(r);
+    s->detection = DetectionFrame{};
+    s->support = nullptr;
+    s->tracks = nullptr;
+    pf->stage = std::move(s);
+    stage_bytes_ += bytes;
+  }
 
   void Remember(const FrameResultPtr& r, const std::string& fkey, const std::string& dkey,
                 bool approximate) {
@@ -358,13 +448,14 @@ class PipelineProcessor : public FrameProcessor {
 
   void Publish() {
     auto h = std::make_shared<ClipHistory>();
-    h->frames_done = pass_next_;
+    h->frames_done = replay_next_;
+    h->full_passes = full_passes_;
     h->frame_count = pass_end_;
     h->frames.reserve(pass_.size());
     for (const PassFrame& pf : pass_) h->frames.push_back(pf.summary);
     h->tracks.reserve(tracks_.size());
     for (const auto& [id, t] : tracks_) h->tracks.push_back(t);
-    if (pass_next_ >= pass_end_) {
+    if (replay_next_ >= pass_end_) {
       if (!export_) {
         auto e = std::make_shared<TrackExport>();
         e->recorder.events.video = path_;
@@ -400,6 +491,18 @@ class PipelineProcessor : public FrameProcessor {
   std::string pass_local_key_;              // LocalKey of the pass's parameters
   std::string pass_frame_key_;              // FrameKey of the kept features states
   int pass_next_ = 0;                       // next frame of the pass
+  // Frames 0..replay_next_-1 carry the sequence stages under pass_key_ (< pass_next_ while a
+  // replay after a change is under way).
+  int replay_next_ = 0;
+  Pipeline replay_;                      // the detection stage of the replay
+  std::atomic<bool> incremental_{true};  // detect.* replays over kept frame-stage outputs
+  std::int64_t stage_bytes_ = 0;         // bytes of the kept frame-stage outputs
+  // video.cache_mb: the kept frame-stage outputs have a bound of their own, as large as the
+  // decoded-frame cache's (a 640x512 clip of 300 frames takes ~100 MB of gray frames).
+  const std::int64_t stage_budget_bytes_;
+  bool stage_complete_ = true;  // every frame of the pass so far has its frame stage kept
+  int full_passes_ = 0;         // ClipHistory::full_passes
+  static constexpr double kReplaySlice_ms = 40;
   int pass_state_next_ = 0;  // frames 0..pass_state_next_-1 have their features state known
   int pass_end_ = 0;
   std::vector<PassFrame> pass_;

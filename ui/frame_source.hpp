@@ -60,6 +60,9 @@ struct ClipHistory {
   std::vector<FrameSummary> frames;
   std::vector<TrackSummary> tracks;  // by id
   std::uint64_t params_version = 0;  // set by the Session: the parameters it was made with
+  // Passes started from frame 0 so far (decoding and the frame stage again); a change that
+  // keeps the frame stage replays the later stages instead and leaves it as it is.
+  int full_passes = 0;
   // Set once the pass has gone through the whole clip (null while it runs).
   std::shared_ptr<const TrackExport> track_export;
 };
@@ -93,6 +96,10 @@ class FrameProcessor {
   // Decoded frames the processor keeps for random access (scrubbing) and their pixel bytes;
   // bounded by the video.* parameters it was opened with. Same thread as Compute.
   virtual std::pair<std::int64_t, std::int64_t> DecodedCacheUse() const { return {0, 0}; }
+  // Whether a detect.* change reruns only the detection stage over the background pass's kept
+  // frame-stage outputs (on, the default) or restarts the pass from frame 0 (off: the bench's
+  // reference). Results are the same either way. Any thread.
+  virtual void SetIncrementalReplay(bool /*on*/) {}
 };
 
 // Opens a clip for the tool: the pipeline over the clip's frames, decoding with

@@ -162,6 +162,132 @@ LatencyBenchResult RunLatencyBench(App* app, const LatencyBenchOptions& o) {
   return res;
 }
 
+namespace {
+
+bool WholeClipDone(App* app) {
+  const std::shared_ptr<const ClipHistory> h = app->session()->History();
+  return h && h->track_export && h->params_version == app->params_version();
+}
+
+// Runs UI frames until the whole-clip pass under the current parameters is complete.
+void WaitWholeClip(App* app, double timeout_s, const char* what) {
+  const auto t0 = Clock::now();
+  while (!WholeClipDone(app)) {
+    if (Clock::now() - t0 > std::chrono::duration<double>(timeout_s))
+      throw Error(ExitCode::kFailure, std::string("whole-clip bench: ") + what + " timed out");
+    app->RunFrame(1.0 / 60);
+    app->target()->Present();
+    std::this_thread::sleep_for(std::chrono::milliseconds(15));
+  }
+}
+
+void Summarize(WholeClipBenchRow* row) {
+  std::sort(row->whole_ms.begin(), row->whole_ms.end());
+  std::sort(row->redraw_ms.begin(), row->redraw_ms.end());
+  row->whole_median_ms = Percentile(row->whole_ms, 0.5);
+  row->whole_p95_ms = Percentile(row->whole_ms, 0.95);
+  row->redraw_median_ms = Percentile(row->redraw_ms, 0.5);
+  row->redraw_p95_ms = Percentile(row->redraw_ms, 0.95);
+}
+
+}  // namespace
+
+WholeClipBenchResult RunWholeClipBench(App* app, const WholeClipBenchOptions& o) {
+  if (app->session() == nullptr || app->state().frame_count <= 0)
+    throw Error(ExitCode::kUsage, "whole-clip bench: no clip open");
+  WholeClipBenchResult res;
+  const UiState& s = app->state();
+  res.width_px = s.width_px;
+  res.height_px = s.height_px;
+  res.frame_count = s.frame_count;
+  res.frame = o.frame >= 0 ? std::min(o.frame, s.frame_count - 1) : s.frame_count / 3;
+  app->Apply(cmd::Seek{res.frame});
+  WaitWholeClip(app, o.timeout_s, "the first pass");
+  if (!app->WaitForCurrent(o.timeout_s))
+    throw Error(ExitCode::kFailure, "whole-clip bench: timeout");
+
+  // A detection key (the threshold in force on this frame), a tracker key and a warning key.
+  const DetectParams& d = s.params.detect;
+  struct Key {
+    std::string key;
+    double base, step;
+  };
+  std::vector<Key> keys;
+  if (d.threshold_mode != ThresholdMode::kAdaptive)
+    keys.push_back({"detect.threshold", d.threshold, 2.0});
+  else if (app->shown()->result->detection.threshold_used <= d.adaptive_min_threshold)
+    keys.push_back({"detect.adaptive_min_threshold", d.adaptive_min_threshold, 1.0});
+  else
+    keys.push_back({"detect.adaptive_k", d.adaptive_k, 0.5});
+  keys.push_back({"track.show_min_hit_ratio", s.params.track.show_min_hit_ratio, 0.05});
+  keys.push_back({"warning.probability_threshold", s.params.warning.probability_threshold, 0.02});
+
+  res.load_before = LoadAverage();
+  for (const Key& k : keys) {
+    WholeClipBenchRow off{k.key, false, {}, {}}, on{k.key, true, {}, {}};
+    for (int i = 0; i < 2 * o.changes; ++i) {
+      WholeClipBenchRow* row = i % 2 == 0 ? &off : &on;
+      app->session()->SetIncrementalReplay(row->incremental);
+      const int n = i / 2;
+      const double value = k.base + k.step * ((n % 2 == 0) ? (n / 2 + 1) : -(n / 2 + 1)) +
+                           (i % 2 == 0 ? 0 : k.step * 0.25);
+      const auto t0 = Clock::now();
+      app->Apply(cmd::SetParam{k.key, value});
+      double redraw = -1;
+      while (true) {
+        app->Pace();
+        app->RunFrame(1.0 / 60);
+        app->target()->Present();
+        if (redraw < 0 && ShowsCurrent(*app)) redraw = Ms(t0, Clock::now());
+        if (redraw >= 0 && WholeClipDone(app)) break;
+        if (Clock::now() - t0 > std::chrono::duration<double>(o.timeout_s))
+          throw Error(ExitCode::kFailure,
+                      "whole-clip bench: a change of " + k.key + " never completed the pass");
+        app->session()->WaitIdle(1.0 / 60);
+      }
+      row->whole_ms.push_back(Ms(t0, Clock::now()));
+      row->redraw_ms.push_back(redraw);
+      if (std::getenv("AW_BENCH_VERBOSE") != nullptr)
+        std::fprintf(stderr, "%s=%g (%s): whole clip %.0f ms, redraw %.0f ms\n", k.key.c_str(),
+                     value, row->incremental ? "incremental" : "restart", row->whole_ms.back(),
+                     redraw);
+    }
+    app->session()->SetIncrementalReplay(true);
+    app->Apply(cmd::SetParam{k.key, k.base});
+    WaitWholeClip(app, o.timeout_s, "the reset");
+    Summarize(&off);
+    Summarize(&on);
+    res.rows.push_back(std::move(off));
+    res.rows.push_back(std::move(on));
+  }
+  res.load_after = LoadAverage();
+  return res;
+}
+
+std::string FormatWholeClipBench(const WholeClipBenchResult& r) {
+  std::string out;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "change-to-whole-clip latency on a %dx%d video of %d frames, standing on frame "
+                "%d\n"
+                "| key | replay | changes | whole clip median ms | p95 ms | redraw median ms | "
+                "p95 ms |\n|---|---|---|---|---|---|---|\n",
+                r.width_px, r.height_px, r.frame_count, r.frame + 1);
+  out += buf;
+  for (const WholeClipBenchRow& row : r.rows) {
+    std::snprintf(buf, sizeof buf, "| %s | %s | %zu | %.0f | %.0f | %.0f | %.0f |\n",
+                  row.key.c_str(), row.incremental ? "incremental" : "restart (before)",
+                  row.whole_ms.size(), row.whole_median_ms, row.whole_p95_ms, row.redraw_median_ms,
+                  row.redraw_p95_ms);
+    out += buf;
+  }
+  std::snprintf(buf, sizeof buf,
+                "load average (1 min) %.2f before, %.2f after, on %u hardware threads\n",
+                r.load_before, r.load_after, std::thread::hardware_concurrency());
+  out += buf;
+  return out;
+}
+
 std::string FormatLatencyBench(const LatencyBenchResult& r) {
   char buf[640];
   std::snprintf(

@@ -44,6 +44,34 @@ struct LatencyBenchResult {
 // Opens nothing: `app` must have a clip open. Throws aw::Error when a change never shows.
 LatencyBenchResult RunLatencyBench(App* app, const LatencyBenchOptions& options);
 
+// Change-to-whole-clip latency: a parameter change until the whole-clip pass under it is
+// complete (timeline, plot and tracks table show the new results), and in the same changes the
+// current frame's redraw (until the viewport shows the frame under the new parameters). Changes
+// of three kinds, each made in turn with the incremental replay off (before: a detect.* change
+// restarts the pass from frame 0) and on (after), interleaved so both see the same load.
+struct WholeClipBenchOptions {
+  int changes = 6;         // per key and mode
+  int frame = -1;          // 0-based frame to stand on; -1 = a third into the clip
+  double timeout_s = 120;  // per change
+};
+
+struct WholeClipBenchRow {
+  std::string key;  // the parameter changed
+  bool incremental = false;
+  std::vector<double> whole_ms, redraw_ms;  // sorted
+  double whole_median_ms = 0, whole_p95_ms = 0, redraw_median_ms = 0, redraw_p95_ms = 0;
+};
+
+struct WholeClipBenchResult {
+  int frame = 0;
+  int width_px = 0, height_px = 0, frame_count = 0;
+  std::vector<WholeClipBenchRow> rows;  // per key: off, then on
+  double load_before = 0, load_after = 0;
+};
+
+WholeClipBenchResult RunWholeClipBench(App* app, const WholeClipBenchOptions& options);
+std::string FormatWholeClipBench(const WholeClipBenchResult& r);
+
 // Lines for people: what was measured, median, p95, max, load.
 std::string FormatLatencyBench(const LatencyBenchResult& r);
 

@@ -59,6 +59,9 @@ class Session {
   // Whether results carry the colour frame (ShownFrame::bgr). Set by the UI.
   void SetWantColor(bool on) { want_color_.store(on); }
 
+  // FrameProcessor::SetIncrementalReplay of the processor.
+  void SetIncrementalReplay(bool on) { processor_->SetIncrementalReplay(on); }
+
   // Results computed and then dropped because a newer request had arrived meanwhile.
   int cancelled() const { return cancelled_.load(); }
   // Wall time of the last foreground computation (Compute + viewport images), milliseconds.

@@ -78,9 +78,11 @@ class SequenceRunner {
   // Frame next_frame() from `frame`, on the calling thread; `row` (may be null) gets its row.
   FrameResultPtr Step(const DecodedFrame& frame, FrameRow* row = nullptr);
 
-  // Restarts the sequence stages (the hook and a new tracker) under `params`, whose frame-local
-  // stages (features, homography, baseline, detect) must equal the runner's: the frame-local
-  // state is kept. Then Resequence() the frames so far, in order, and continue with Step().
+  // Restarts the sequence stages (the hook and a new tracker) under `params`, whose frame stage
+  // (features, homography, baseline) must equal the runner's: the frame-stage state is kept.
+  // detect.* may differ (the detection stage carries nothing from frame to frame): Step() uses
+  // the new one. Then Resequence() the frames so far (their detections under `params`), in
+  // order, and continue with Step().
   void RestartSequence(const Params& params, SequenceStage stage);
   // The sequence stages on a frame-local result published by this runner before (its images
   // may be released; frame_size_px: its frame's size, empty for a decode error): a copy with
