@@ -224,6 +224,65 @@ TEST_F(UiFeatures, ExportPngWritesTheViewportAsDrawn) {
   EXPECT_EQ(app_->state().status.find("exported"), std::string::npos);
 }
 
+// The export buttons with the path field left empty: CLIPSTEM-fFRAME-pHASH.png, a new name
+// when that one exists (the first file is never overwritten), and another hash after a change.
+TEST_F(UiFeatures, AnExportWithoutANameIsNamedAfterClipFrameAndParametersAndNeverOverwrites) {
+  namespace fs = std::filesystem;
+  ASSERT_TRUE(app_->Open(clip_));
+  app_->Apply(aw::ui::cmd::Seek{4});
+  Settle(app_.get());
+  const fs::path folder = *dir_ / "unnamed-exports";
+  fs::create_directories(folder);
+  const fs::path cwd = fs::current_path();
+  fs::current_path(folder);
+  app_->Apply(aw::ui::cmd::ExportPng{""});
+  app_->RunFrame(1.0 / 60);
+  const std::string next = app_->DefaultExportPath(".png");  // the next free name now
+  app_->Apply(aw::ui::cmd::ExportPng{""});
+  app_->RunFrame(1.0 / 60);
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(folder))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  const std::string hash = aw::ui::ParamsHash(app_->state().params);
+  ASSERT_EQ(names.size(), 2u) << app_->state().status;
+  EXPECT_EQ(names[0], "pan-f0005-p" + hash + "-2.png");
+  EXPECT_EQ(names[1], "pan-f0005-p" + hash + ".png");
+  EXPECT_EQ(next, "pan-f0005-p" + hash + "-2.png");
+  EXPECT_NE(app_->state().status.find("pan-f0005-p" + hash + "-2.png"), std::string::npos);
+  app_->Apply(aw::ui::cmd::SetParam{"detect.adaptive_k", 10});
+  EXPECT_NE(aw::ui::ParamsHash(app_->state().params), hash);
+  EXPECT_EQ(app_->DefaultExportPath("-tracks"),
+            "pan-p" + aw::ui::ParamsHash(app_->state().params) + "-tracks");
+  fs::current_path(cwd);
+}
+
+TEST(UiTracksTable, SortsByTheChosenColumnWithUnknownValuesLast) {
+  std::vector<aw::ui::TrackSummary> t(4);
+  for (int i = 0; i < 4; ++i) {
+    t[i].id = i + 1;
+    t[i].first_frame = 10 * i;
+    t[i].last_frame = 10 * i + 5 + i;
+    t[i].ttc_s = i == 2 ? std::nan("") : 4.0 - i;
+    t[i].first_warning_frame = i == 1 ? 15 : -1;
+  }
+  std::vector<const aw::ui::TrackSummary*> rows;
+  for (const auto& x : t) rows.push_back(&x);
+  const auto ids = [&] {
+    std::vector<int> v;
+    for (const auto* r : rows) v.push_back(r->id);
+    return v;
+  };
+  aw::ui::SortTrackRows(&rows, -1, true);  // no sort: warned first, then the longest
+  EXPECT_EQ(ids(), (std::vector<int>{2, 4, 3, 1}));
+  aw::ui::SortTrackRows(&rows, 0, false);  // id, descending
+  EXPECT_EQ(ids(), (std::vector<int>{4, 3, 2, 1}));
+  aw::ui::SortTrackRows(&rows, 6, true);  // tau ascending, the unknown one last
+  EXPECT_EQ(ids(), (std::vector<int>{4, 2, 1, 3}));
+  aw::ui::SortTrackRows(&rows, 6, false);  // tau descending, the unknown one still last
+  EXPECT_EQ(ids(), (std::vector<int>{1, 2, 4, 3}));
+}
+
 // Columns of frames.csv that are not timings.
 std::string WithoutTimings(const std::string& csv) {
   std::istringstream in(csv);

@@ -262,10 +262,14 @@ void App::Apply(const Command& c) {
                  },
                  [&](const cmd::RerunFrom&) { ParamsChanged(); },
                  [&](const cmd::OpenFile& s) { Open(s.path); },
-                 [&](const cmd::ExportPng& s) { pending_export_ = s.path; },
+                 [&](const cmd::ExportPng& s) {
+                   pending_export_ = s.path.empty() ? DefaultExportPath(".png") : s.path;
+                 },
                  [&](const cmd::SelectTrack& s) { state_.selected_track = s.id; },
                  [&](const cmd::SetColor& s) { state_.color = s.on; },
-                 [&](const cmd::ExportTracks& s) { ExportTracks(s.dir); },
+                 [&](const cmd::ExportTracks& s) {
+                   ExportTracks(s.dir.empty() ? DefaultExportPath("-tracks") : s.dir);
+                 },
              },
              c);
   RequestCurrent();
@@ -328,6 +332,36 @@ void App::AdvancePlayback(double dt_s) {
   state_.current_frame = std::clamp(next, 0, last);
   if (next <= 0 || next >= last) state_.playing = false;
   RequestCurrent();
+}
+
+std::string ParamsHash(const Params& params) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bits
+  for (const ParamInfo& info : ParamTable()) {
+    if (info.stage == "video") continue;  // changes no result
+    for (const char c : info.key + "=" + FormatParamValue(info, info.get(params)) + ";") {
+      h ^= static_cast<unsigned char>(c);
+      h *= 1099511628211ull;
+    }
+  }
+  char buf[9];
+  std::snprintf(buf, sizeof buf, "%08x", static_cast<unsigned>(h ^ (h >> 32)));
+  return buf;
+}
+
+std::string App::DefaultExportPath(const std::string& suffix) const {
+  std::string stem = std::filesystem::path(state_.video_path).stem().string();
+  if (stem.empty()) stem = "aerowatch";
+  char frame[16];
+  std::snprintf(frame, sizeof frame, "-f%04d", state_.current_frame + 1);
+  if (hash_version_ != params_version_) {  // the hash of the current parameters, made once
+    hash_ = ParamsHash(state_.params);
+    hash_version_ = params_version_;
+  }
+  const std::string base = stem + (suffix == ".png" ? frame : "") + "-p" + hash_;
+  const std::string tail = suffix == ".png" ? ".png" : suffix;
+  std::string path = base + tail;
+  for (int n = 2; std::filesystem::exists(path); ++n) path = base + "-" + std::to_string(n) + tail;
+  return path;
 }
 
 bool App::ExportTracks(const std::string& dir) {
@@ -439,6 +473,10 @@ void App::Draw() {
   }
   if (session_) in.error = session_->LastError();
   in.playback_fps = playback_fps();
+  in.export_path = export_path_;
+  in.export_path_size = sizeof export_path_;
+  in.export_png_default = DefaultExportPath(".png");
+  in.export_tracks_default = DefaultExportPath("-tracks");
 
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(main_w, view_h));

@@ -17,6 +17,9 @@
 
 namespace aw::ui {
 
+// 8 hex digits identifying a parameter set (every key but video.*, which changes no result).
+std::string ParamsHash(const Params& params);
+
 class App {
  public:
   explicit App(RenderTarget* target);
@@ -43,6 +46,12 @@ class App {
   // finished whole-clip pass under the current parameters (cmd::ExportTracks). False, with the
   // reason in the status line, while the pass runs or when writing fails.
   bool ExportTracks(const std::string& dir);
+
+  // Where an export without a name goes (cmd::ExportPng / cmd::ExportTracks with an empty
+  // path): CLIPSTEM-fFRAME-pHASH.png for the view (FRAME 1-based, 4 digits), CLIPSTEM-pHASH-tracks
+  // for the tracks folder (HASH: ParamsHash of the current parameters), in the working folder;
+  // "-2", "-3", ... before the extension when that name exists (never an overwrite).
+  std::string DefaultExportPath(const std::string& suffix) const;
 
   UiState& state() { return state_; }
   const UiState& state() const { return state_; }
@@ -120,6 +129,9 @@ class App {
   std::vector<double> shown_times_s_;  // playback frames' ui_time_s_, in order
   int last_played_frame_ = -1;
   char open_path_[512] = "";
+  char export_path_[512] = "";  // the export panel's path field
+  mutable std::string hash_;    // ParamsHash(state_.params) at params_version hash_version_
+  mutable std::uint64_t hash_version_ = 0;
 };
 
 }  // namespace aw::ui

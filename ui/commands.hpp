@@ -65,7 +65,7 @@ struct OpenFile {
   std::string path;
 };
 struct ExportPng {
-  std::string path;
+  std::string path;  // "" = App::DefaultExportPath(".png")
 };
 struct SelectTrack {
   int id;  // -1 = none
@@ -74,7 +74,9 @@ struct SetColor {
   bool on;  // colour frame (true) or the gray plane the pipeline sees
 };
 struct ExportTracks {
-  std::string dir;  // tracks.csv, events.json, frames.csv as `aerowatch track --out DIR` writes
+  // tracks.csv, events.json, frames.csv as `aerowatch track --out DIR` writes them;
+  // "" = App::DefaultExportPath("-tracks")
+  std::string dir;
 };
 }  // namespace cmd
 

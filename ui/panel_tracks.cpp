@@ -9,6 +9,44 @@
 
 namespace aw::ui {
 
+void SortTrackRows(std::vector<const TrackSummary*>* rows, int column, bool ascending) {
+  // Warned tracks first (earliest warning first), then the longest: the order without a sort.
+  const auto age = [](const TrackSummary* t) { return t->last_frame - t->first_frame + 1; };
+  std::stable_sort(rows->begin(), rows->end(), [&](const TrackSummary* x, const TrackSummary* y) {
+    const bool wx = x->first_warning_frame >= 0, wy = y->first_warning_frame >= 0;
+    if (wx != wy) return wx;
+    if (wx) return x->first_warning_frame < y->first_warning_frame;
+    return age(x) > age(y);
+  });
+  if (column < 0 || column >= kTrackColumns) return;
+  // Unknown values (no time to collision, no warning) sort last either way.
+  const auto key = [&](const TrackSummary* t) -> double {
+    switch (column) {
+      case 0:
+        return t->id;
+      case 1:
+        return t->first_frame;
+      case 2:
+        return t->last_frame;
+      case 3:
+        return age(t);
+      case 4:
+        return t->area_growth;
+      case 5:
+        return t->max_probability;
+      case 6:
+        return std::isfinite(t->ttc_s) && t->ttc_s > 0 ? t->ttc_s : NAN;
+      default:
+        return t->first_warning_frame >= 0 ? t->first_warning_frame : NAN;
+    }
+  };
+  std::stable_sort(rows->begin(), rows->end(), [&](const TrackSummary* x, const TrackSummary* y) {
+    const double a = key(x), b = key(y);
+    if (std::isnan(a) || std::isnan(b)) return !std::isnan(a) && std::isnan(b);
+    return ascending ? a < b : a > b;
+  });
+}
+
 void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds) {
   const UiState& s = *in.state;
   if (in.history == nullptr) {
@@ -19,29 +57,32 @@ void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds) {
   ImGui::Text("%zu tracks in frames 1..%d of %d%s", h.tracks.size(), h.frames_done, h.frame_count,
               in.history_stale ? "  (recomputing)" : "");
   ImGui::TextDisabled("Click a row: select the track and jump to its warning (or first) frame.");
+  ImGui::TextDisabled("Click a header: sort by it (again: reverse, a third time: warned first).");
   int hidden = 0;
   if (ImGui::BeginTable("tracks", 8,
                         ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders | ImGuiTableFlags_ScrollY |
-                            ImGuiTableFlags_SizingStretchProp,
+                            ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_Sortable |
+                            ImGuiTableFlags_SortTristate,
                         ImVec2(0, ImGui::GetContentRegionAvail().y - 20))) {
     for (const char* name : {"id", "first", "last", "age", "growth", "p max", "tau s", "warned"})
       ImGui::TableSetupColumn(name);
     ImGui::TableSetupScrollFreeze(0, 1);
     ImGui::TableHeadersRow();
-    // Warned tracks first (earliest warning first), then the longest; tracks shorter than
-    // kMinAge frames are noise for an analyst and are counted, not listed.
+    // Tracks shorter than kMinAge frames are noise for an analyst and are counted, not listed.
     constexpr int kMinAge = 5;
     std::vector<const TrackSummary*> rows;
     for (const TrackSummary& t : h.tracks)
       if (t.first_warning_frame >= 0 || t.id == s.selected_track ||
           t.last_frame - t.first_frame + 1 >= kMinAge)
         rows.push_back(&t);
-    std::stable_sort(rows.begin(), rows.end(), [](const TrackSummary* x, const TrackSummary* y) {
-      const bool wx = x->first_warning_frame >= 0, wy = y->first_warning_frame >= 0;
-      if (wx != wy) return wx;
-      if (wx) return x->first_warning_frame < y->first_warning_frame;
-      return x->last_frame - x->first_frame > y->last_frame - y->first_frame;
-    });
+    int column = -1;
+    bool ascending = true;
+    if (const ImGuiTableSortSpecs* spec = ImGui::TableGetSortSpecs();
+        spec != nullptr && spec->SpecsCount > 0) {
+      column = spec->Specs[0].ColumnIndex;
+      ascending = spec->Specs[0].SortDirection == ImGuiSortDirection_Ascending;
+    }
+    SortTrackRows(&rows, column, ascending);
     hidden = static_cast<int>(h.tracks.size() - rows.size());
     for (const TrackSummary* tp : rows) {
       const TrackSummary& t = *tp;

@@ -619,13 +619,24 @@ void DrawLayersPanel(const ViewInput& in, CommandQueue* cmds) {
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("off: the gray (luma) plane the pipeline works on");
   ImGui::TextDisabled("Wheel: zoom at the cursor. Drag: pan.");
   ImGui::TextDisabled("Double-click: fit.");
-  if (ImGui::Button("Export view as PNG")) cmds->push_back(cmd::ExportPng{"aerowatch-view.png"});
+  ImGui::Separator();
+  // Export: a path typed here, or (empty) a name made of clip, frame and parameter hash.
+  ImGui::TextDisabled("Export to (empty: a new name from clip, frame, parameters)");
+  std::string typed;
+  if (in.export_path != nullptr) {
+    ImGui::SetNextItemWidth(-1);
+    ImGui::InputTextWithHint("##export", in.export_png_default.c_str(), in.export_path,
+                             in.export_path_size);
+    typed = in.export_path;
+  }
+  if (ImGui::Button("Export view as PNG")) cmds->push_back(cmd::ExportPng{typed});
   ImGui::SameLine();
-  if (ImGui::Button("Export tracks/events")) cmds->push_back(cmd::ExportTracks{"aerowatch-tracks"});
+  if (ImGui::Button("Export tracks/events")) cmds->push_back(cmd::ExportTracks{typed});
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip(
-        "tracks.csv, events.json, frames.csv into ./aerowatch-tracks, as "
-        "`aerowatch track --out` writes them");
+        "tracks.csv, events.json, frames.csv into the folder typed above (empty: %s), as "
+        "`aerowatch track --out` writes them",
+        in.export_tracks_default.c_str());
 }
 
 }  // namespace aw::ui

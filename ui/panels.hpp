@@ -51,6 +51,10 @@ struct ViewInput {
   const std::vector<TruthObject>* truth = nullptr;  // ground truth of the shown frame, or null
   std::string error;                                // last worker error, one line
   double playback_fps = 0;  // frames put on screen per second of playback (0 = not measured)
+  // The export path field's buffer (null: no field) and the names an empty field exports to.
+  char* export_path = nullptr;
+  size_t export_path_size = 0;
+  std::string export_png_default, export_tracks_default;
 };
 
 // What the viewport measured while drawing (for the status bar and for tests).
@@ -84,6 +88,11 @@ void DrawParamsPanel(const ViewInput& in, ParamsPanelMemory* mem, CommandQueue* 
 
 // Tracks table and the probability-against-frame plot (paper Fig. 8).
 void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds);
+// The tracks table's order: warned tracks first (earliest warning first), then the longest;
+// then, for column 0..kTrackColumns-1 (id, first, last, age, growth, p max, tau s, warned;
+// -1 = none), stably by that column, ascending or not, unknown values (no tau, no warning) last.
+inline constexpr int kTrackColumns = 8;
+void SortTrackRows(std::vector<const TrackSummary*>* rows, int column, bool ascending);
 void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds);
 
 // Homography, inliers, residual, features per quadrant, stage timings of the shown frame.
