@@ -1,12 +1,14 @@
 #include "ui/frame_source.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <filesystem>
 #include <map>
+#include <thread>
 
 #include "core/common/error.hpp"
 #include "core/pipeline/pipeline.hpp"
@@ -338,24 +340,39 @@ class PipelineProcessor : public FrameProcessor {
   void Replay(const Params& params) {
     const auto t0 = std::chrono::steady_clock::now();
     while (replay_next_ < pass_next_ && MsSince(t0) < kReplaySlice_ms) {
-      const int k = replay_next_;
-      PassFrame& pf = pass_[static_cast<size_t>(k)];
-      if (pf.local_key != pass_local_key_ && pf.stage) {
-        const FrameResultPtr local = replay_.Redetect(*pf.stage, params.detect);
-        const FrameResultPtr r = runner_->Resequence(*local, pf.size_px);
-        const double decode_ms = pf.row.timings.decode_ms;
-        pf.row = SummarizeFrame(*r);
-        pf.row.timings.decode_ms = decode_ms;
-        pf.local = WithoutImages(*r);
-        Record(k, *r, &pf);
-      } else {
-        // Unchanged detections (or a decode error: nothing to detect).
-        const FrameResultPtr r = runner_->Resequence(*pf.local, pf.size_px);
-        pf.row.detections = static_cast<int>(r->confirmed_detections().size());
-        Record(k, *r, &pf);
+      // A batch: the detection stage where needed on two threads (frames alternating), then
+      // the sequence stages in frame order.
+      const int begin = replay_next_;
+      const int end = std::min(pass_next_, begin + kReplayBatch);
+      std::array<FrameResultPtr, kReplayBatch> redone;
+      const auto detect = [&](Pipeline* p, int first) {
+        for (int k = begin + first; k < end; k += 2) {
+          const PassFrame& pf = pass_[static_cast<size_t>(k)];
+          if (pf.local_key != pass_local_key_ && pf.stage)
+            redone[static_cast<size_t>(k - begin)] = p->Redetect(*pf.stage, params.detect);
+        }
+      };
+      std::thread helper(detect, &replay_helper_, 1);
+      detect(&replay_, 0);
+      helper.join();
+      for (int k = begin; k < end; ++k) {
+        PassFrame& pf = pass_[static_cast<size_t>(k)];
+        if (const FrameResultPtr& local = redone[static_cast<size_t>(k - begin)]) {
+          const FrameResultPtr r = runner_->Resequence(*local, pf.size_px);
+          const double decode_ms = pf.row.timings.decode_ms;
+          pf.row = SummarizeFrame(*r);
+          pf.row.timings.decode_ms = decode_ms;
+          pf.local = WithoutImages(*r);
+          Record(k, *r, &pf);
+        } else {
+          // Unchanged detections (or a decode error: nothing to detect).
+          const FrameResultPtr r = runner_->Resequence(*pf.local, pf.size_px);
+          pf.row.detections = static_cast<int>(r->confirmed_detections().size());
+          Record(k, *r, &pf);
+        }
+        pf.local_key = pass_local_key_;
       }
-      pf.local_key = pass_local_key_;
-      ++replay_next_;
+      replay_next_ = end;
     }
   }
 
@@ -494,7 +511,7 @@ class PipelineProcessor : public FrameProcessor {
   // Frames 0..replay_next_-1 carry the sequence stages under pass_key_ (< pass_next_ while a
   // replay after a change is under way).
   int replay_next_ = 0;
-  Pipeline replay_;                      // the detection stage of the replay
+  Pipeline replay_, replay_helper_;      // the detection stage of the replay, on two threads
   std::atomic<bool> incremental_{true};  // detect.* replays over kept frame-stage outputs
   std::int64_t stage_bytes_ = 0;         // bytes of the kept frame-stage outputs
   // video.cache_mb: the kept frame-stage outputs have a bound of their own, as large as the
@@ -503,6 +520,7 @@ class PipelineProcessor : public FrameProcessor {
   bool stage_complete_ = true;  // every frame of the pass so far has its frame stage kept
   int full_passes_ = 0;         // ClipHistory::full_passes
   static constexpr double kReplaySlice_ms = 40;
+  static constexpr int kReplayBatch = 8;  // frames per batch of the replay
   int pass_state_next_ = 0;  // frames 0..pass_state_next_-1 have their features state known
   int pass_end_ = 0;
   std::vector<PassFrame> pass_;

@@ -188,6 +188,8 @@ void Summarize(WholeClipBenchRow* row) {
   row->whole_p95_ms = Percentile(row->whole_ms, 0.95);
   row->redraw_median_ms = Percentile(row->redraw_ms, 0.5);
   row->redraw_p95_ms = Percentile(row->redraw_ms, 0.95);
+  std::sort(row->cpu_ms.begin(), row->cpu_ms.end());
+  row->cpu_median_ms = Percentile(row->cpu_ms, 0.5);
 }
 
 }  // namespace
@@ -224,13 +226,16 @@ WholeClipBenchResult RunWholeClipBench(App* app, const WholeClipBenchOptions& o)
 
   res.load_before = LoadAverage();
   for (const Key& k : keys) {
-    WholeClipBenchRow off{k.key, false, {}, {}}, on{k.key, true, {}, {}};
+    WholeClipBenchRow off, on;
+    off.key = on.key = k.key;
+    on.incremental = true;
     for (int i = 0; i < 2 * o.changes; ++i) {
       WholeClipBenchRow* row = i % 2 == 0 ? &off : &on;
       app->session()->SetIncrementalReplay(row->incremental);
       const int n = i / 2;
       const double value = k.base + k.step * ((n % 2 == 0) ? (n / 2 + 1) : -(n / 2 + 1)) +
                            (i % 2 == 0 ? 0 : k.step * 0.25);
+      const double c0 = ProcessCpuMs();
       const auto t0 = Clock::now();
       app->Apply(cmd::SetParam{k.key, value});
       double redraw = -1;
@@ -246,6 +251,7 @@ WholeClipBenchResult RunWholeClipBench(App* app, const WholeClipBenchOptions& o)
         app->session()->WaitIdle(1.0 / 60);
       }
       row->whole_ms.push_back(Ms(t0, Clock::now()));
+      row->cpu_ms.push_back(ProcessCpuMs() - c0);
       row->redraw_ms.push_back(redraw);
       if (std::getenv("AW_BENCH_VERBOSE") != nullptr)
         std::fprintf(stderr, "%s=%g (%s): whole clip %.0f ms, redraw %.0f ms\n", k.key.c_str(),
@@ -271,14 +277,14 @@ std::string FormatWholeClipBench(const WholeClipBenchResult& r) {
                 "change-to-whole-clip latency on a %dx%d video of %d frames, standing on frame "
                 "%d\n"
                 "| key | replay | changes | whole clip median ms | p95 ms | redraw median ms | "
-                "p95 ms |\n|---|---|---|---|---|---|---|\n",
+                "p95 ms | CPU median ms |\n|---|---|---|---|---|---|---|---|\n",
                 r.width_px, r.height_px, r.frame_count, r.frame + 1);
   out += buf;
   for (const WholeClipBenchRow& row : r.rows) {
-    std::snprintf(buf, sizeof buf, "| %s | %s | %zu | %.0f | %.0f | %.0f | %.0f |\n",
+    std::snprintf(buf, sizeof buf, "| %s | %s | %zu | %.0f | %.0f | %.0f | %.0f | %.0f |\n",
                   row.key.c_str(), row.incremental ? "incremental" : "restart (before)",
                   row.whole_ms.size(), row.whole_median_ms, row.whole_p95_ms, row.redraw_median_ms,
-                  row.redraw_p95_ms);
+                  row.redraw_p95_ms, row.cpu_median_ms);
     out += buf;
   }
   std::snprintf(buf, sizeof buf,

@@ -59,6 +59,10 @@ struct WholeClipBenchRow {
   std::string key;  // the parameter changed
   bool incremental = false;
   std::vector<double> whole_ms, redraw_ms;  // sorted
+  // Process CPU time (all threads) from the change to the complete pass: what it costs
+  // whatever else shares the cores.
+  std::vector<double> cpu_ms;
+  double cpu_median_ms = 0;
   double whole_median_ms = 0, whole_p95_ms = 0, redraw_median_ms = 0, redraw_p95_ms = 0;
 };
 
