@@ -10,8 +10,12 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/common/error.hpp"
+#include "core/common/fs_util.hpp"
+#include "core/eval/track_eval.hpp"
+#include "core/io/mot_io.hpp"
 #include "tests/test_support.hpp"
 #include "tests/ui_support.hpp"
+#include "ui/ab_compare.hpp"
 #include "ui/osmesa_target.hpp"
 #include "ui/script.hpp"
 
@@ -165,6 +169,79 @@ TEST(UiScript, UndoGivesBackTheEarlierParametersAndTheirTracks) {
     EXPECT_EQ(Slurp(redone + "/" + f), fb);
   }
   EXPECT_TRUE(any_differs) << "A and B give the same exports: the test cannot tell them apart";
+}
+
+}  // namespace
+}  // namespace aw
+
+namespace aw {
+namespace {
+
+// pin / compare: the tracks and warnings gained and lost between the pinned parameters (A) and
+// the current ones (B) are those between `aerowatch track` with A and with B.
+TEST(UiScript, CompareListsWhatTwoTrackRunsGainAndLose) {
+  test::TempDir dir("ui_script_ab");
+  const std::string diff = dir / "ab.txt", a = dir / "a", b = dir / "b";
+  const std::string script =
+      WriteScript(dir, "pin\nset detect.adaptive_k=7\nset track.show_min_hit_ratio=0.3\ncompare " +
+                           diff + "\n");
+  const test::CommandResult g = RunScriptFile(BundledClip(), script);
+  ASSERT_EQ(g.exit_code, 0) << g.output;
+  ASSERT_EQ(
+      test::RunAerowatch("track " + test::ShellQuote(BundledClip()) + " --out " + a).exit_code, 0);
+  ASSERT_EQ(test::RunAerowatch("track " + test::ShellQuote(BundledClip()) + " --out " + b +
+                               " --set detect.adaptive_k=7 --set track.show_min_hit_ratio=0.3")
+                .exit_code,
+            0);
+  const ui::TrackDiff d =
+      ui::CompareTrackRuns(ReadMotCsv(a + "/tracks.csv"), ReadEventsJson(a + "/events.json"),
+                           ReadMotCsv(b + "/tracks.csv"), ReadEventsJson(b + "/events.json"));
+  EXPECT_FALSE(d.gained.empty() && d.lost.empty()) << "the change made no difference to compare";
+  EXPECT_EQ(ReadFileText(diff), ui::FormatTrackDiff(d));
+}
+
+TEST(UiScript, CompareWithNothingPinnedIsAnErrorNamingItsLine) {
+  test::TempDir dir("ui_script_ab_bad");
+  const std::string script = WriteScript(dir, "set detect.adaptive_k=9\ncompare x.txt\npin\n");
+  ExpectErrorAtLine(RunScriptFile(BundledClip(), script), script, 2, "nothing pinned");
+}
+
+// Matching by box overlap: a track of B over a track of A is the same track (its warning,
+// absent in A, is gained); A's other track and its warning are lost; B's far track is gained.
+TEST(AbCompare, MatchesTracksByOverlapAndListsWhatIsGainedAndLost) {
+  std::vector<MotRow> ra, rb;
+  const auto row = [](int frame, int id, double x, double y) {
+    MotRow r;
+    r.frame = frame;
+    r.id = id;
+    r.x_px = x;
+    r.y_px = y;
+    r.w_px = r.h_px = 10;
+    return r;
+  };
+  for (int f = 1; f <= 10; ++f) ra.push_back(row(f, 1, 0, 0));
+  for (int f = 5; f <= 8; ++f) ra.push_back(row(f, 2, 50, 50));
+  for (int f = 2; f <= 10; ++f) rb.push_back(row(f, 7, 1, 0));
+  for (int f = 20; f <= 25; ++f) rb.push_back(row(f, 8, 200, 100));
+  EventsFile ea, eb;
+  ea.warnings.push_back({2, 7, 0, 0.9, {}, 1});
+  eb.warnings.push_back({7, 9, 0, 0.9, {}, 1});
+  const ui::TrackDiff d = ui::CompareTrackRuns(ra, ea, rb, eb);
+  ASSERT_EQ(d.matched.size(), 1u);
+  EXPECT_EQ(d.matched[0].a.id, 1);
+  EXPECT_EQ(d.matched[0].b.id, 7);
+  EXPECT_EQ(d.matched[0].overlapping_frames, 9);
+  ASSERT_EQ(d.lost.size(), 1u);
+  EXPECT_EQ(d.lost[0].id, 2);
+  ASSERT_EQ(d.gained.size(), 1u);
+  EXPECT_EQ(d.gained[0].id, 8);
+  ASSERT_EQ(d.warnings_lost.size(), 1u);
+  EXPECT_EQ(d.warnings_lost[0].warning_frame, 7);
+  ASSERT_EQ(d.warnings_gained.size(), 1u);
+  EXPECT_EQ(d.warnings_gained[0].id, 7);
+  EXPECT_EQ(ui::FormatTrackDiff(d),
+            "lost A2 frames 5-8\ngained B8 frames 20-25\nwarning lost A2 at frame 7\n"
+            "warning gained B7 at frame 9\nmatched A1 B7 frames 1-10 -> 2-10, warning none -> 9\n");
 }
 
 }  // namespace

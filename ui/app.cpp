@@ -267,6 +267,7 @@ void App::Apply(const Command& c) {
                  },
                  [&](const cmd::SelectTrack& s) { state_.selected_track = s.id; },
                  [&](const cmd::SetColor& s) { state_.color = s.on; },
+                 [&](const cmd::PinA&) { PinA(); },
                  [&](const cmd::ExportTracks& s) {
                    ExportTracks(s.dir.empty() ? DefaultExportPath("-tracks") : s.dir);
                  },
@@ -362,6 +363,29 @@ std::string App::DefaultExportPath(const std::string& suffix) const {
   std::string path = base + tail;
   for (int n = 2; std::filesystem::exists(path); ++n) path = base + "-" + std::to_string(n) + tail;
   return path;
+}
+
+bool App::PinA() {
+  const std::shared_ptr<const ClipHistory> h = session_ ? session_->History() : nullptr;
+  if (!h || !h->track_export || h->params_version != params_version_) {
+    state_.status =
+        "pin as A: the tracks are still being computed; pin when the timeline is "
+        "complete";
+    return false;
+  }
+  pinned_ = h->track_export;
+  pinned_params_ = state_.params;
+  ab_for_ = nullptr;
+  state_.status = "pinned the current parameters as A (" + ParamsHash(state_.params) + ")";
+  return true;
+}
+
+bool App::CompareWithA(TrackDiff* out) const {
+  const std::shared_ptr<const ClipHistory> h = session_ ? session_->History() : nullptr;
+  if (!pinned_ || !h || !h->track_export || h->params_version != params_version_) return false;
+  *out = CompareTrackRuns(pinned_->recorder.rows, pinned_->recorder.events,
+                          h->track_export->recorder.rows, h->track_export->recorder.events);
+  return true;
 }
 
 bool App::ExportTracks(const std::string& dir) {
@@ -473,6 +497,17 @@ void App::Draw() {
   }
   if (session_) in.error = session_->LastError();
   in.playback_fps = playback_fps();
+  if (pinned_) {
+    TrackDiff diff;
+    const void* b = history ? history->track_export.get() : nullptr;
+    if (b != ab_for_ && CompareWithA(&diff)) {
+      ab_text_ = FormatTrackDiff(diff);
+      if (ab_text_.empty()) ab_text_ = "no change\n";
+      ab_for_ = b;
+    }
+    in.ab_text = b != nullptr && b == ab_for_ ? &ab_text_ : nullptr;
+  }
+  in.ab_pinned = pinned_ != nullptr;
   in.export_path = export_path_;
   in.export_path_size = sizeof export_path_;
   in.export_png_default = DefaultExportPath(".png");

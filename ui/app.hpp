@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "ui/ab_compare.hpp"
 #include "ui/commands.hpp"
 #include "ui/panels.hpp"
 #include "ui/param_history.hpp"
@@ -52,6 +53,14 @@ class App {
   // for the tracks folder (HASH: ParamsHash of the current parameters), in the working folder;
   // "-2", "-3", ... before the extension when that name exists (never an overwrite).
   std::string DefaultExportPath(const std::string& suffix) const;
+
+  // A/B comparison. PinA (cmd::PinA) keeps the finished pass under the current parameters as
+  // A; false, with the reason in the status line, while it runs. CompareWithA: A against the
+  // finished pass under the current parameters (B); false while B runs or with nothing pinned.
+  bool PinA();
+  bool CompareWithA(TrackDiff* out) const;
+  bool has_pinned() const { return pinned_ != nullptr; }
+  const Params& pinned_params() const { return pinned_params_; }
 
   UiState& state() { return state_; }
   const UiState& state() const { return state_; }
@@ -129,8 +138,12 @@ class App {
   std::vector<double> shown_times_s_;  // playback frames' ui_time_s_, in order
   int last_played_frame_ = -1;
   char open_path_[512] = "";
-  char export_path_[512] = "";  // the export panel's path field
-  mutable std::string hash_;    // ParamsHash(state_.params) at params_version hash_version_
+  char export_path_[512] = "";                 // the export panel's path field
+  std::shared_ptr<const TrackExport> pinned_;  // A's pass (null: nothing pinned)
+  Params pinned_params_;
+  std::string ab_text_;           // FormatTrackDiff of A against B, for the Tracks tab
+  const void* ab_for_ = nullptr;  // the B pass ab_text_ was made for
+  mutable std::string hash_;      // ParamsHash(state_.params) at params_version hash_version_
   mutable std::uint64_t hash_version_ = 0;
 };
 

@@ -73,6 +73,8 @@ struct SelectTrack {
 struct SetColor {
   bool on;  // colour frame (true) or the gray plane the pipeline sees
 };
+// Pins the finished whole-clip pass under the current parameters as A of an A/B comparison.
+struct PinA {};
 struct ExportTracks {
   // tracks.csv, events.json, frames.csv as `aerowatch track --out DIR` writes them;
   // "" = App::DefaultExportPath("-tracks")
@@ -85,7 +87,7 @@ using Command =
                  cmd::SpeedStep, cmd::ToggleHelp, cmd::CloseHelp, cmd::SetLayer, cmd::SetView,
                  cmd::SetSideBySide, cmd::SetParam, cmd::Undo, cmd::Redo, cmd::ResetParams,
                  cmd::LoadParams, cmd::SaveParams, cmd::RerunFrom, cmd::OpenFile, cmd::ExportPng,
-                 cmd::SelectTrack, cmd::SetColor, cmd::ExportTracks>;
+                 cmd::SelectTrack, cmd::SetColor, cmd::ExportTracks, cmd::PinA>;
 
 using CommandQueue = std::vector<Command>;
 

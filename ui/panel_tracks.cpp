@@ -122,6 +122,19 @@ void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds) {
     ImGui::EndTable();
   }
   if (hidden > 0) ImGui::TextDisabled("%d tracks shorter than 5 frames not listed", hidden);
+  // A/B: the pinned parameters (A) against the current ones (B).
+  ImGui::Separator();
+  if (ImGui::Button("Pin as A")) cmds->push_back(cmd::PinA{});
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("keep this pass as A; change parameters (B) to see tracks gained and lost");
+  ImGui::SameLine();
+  if (!in.ab_pinned)
+    ImGui::TextDisabled("A/B: nothing pinned");
+  else if (in.ab_text == nullptr)
+    ImGui::TextDisabled("A/B: B is being computed");
+  else
+    ImGui::TextUnformatted("A/B: A (pinned) -> B (current)");
+  if (in.ab_text != nullptr) ImGui::TextUnformatted(in.ab_text->c_str());
 }
 
 void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {

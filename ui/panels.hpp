@@ -51,6 +51,10 @@ struct ViewInput {
   const std::vector<TruthObject>* truth = nullptr;  // ground truth of the shown frame, or null
   std::string error;                                // last worker error, one line
   double playback_fps = 0;  // frames put on screen per second of playback (0 = not measured)
+  // A/B: whether parameters are pinned as A, and A against the current pass (B) as lines
+  // (FormatTrackDiff; null while B's pass runs).
+  bool ab_pinned = false;
+  const std::string* ab_text = nullptr;
   // The export path field's buffer (null: no field) and the names an empty field exports to.
   char* export_path = nullptr;
   size_t export_path_size = 0;

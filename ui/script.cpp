@@ -33,6 +33,7 @@ std::vector<ScriptCommand> ParseScript(const std::string& text, const std::strin
   std::vector<ScriptCommand> script;
   Params params = initial;
   ParamHistory history;  // as the App keeps it, so the lines after an undo check against it
+  bool pinned = false;
   std::istringstream in(text);
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
@@ -94,12 +95,22 @@ std::vector<ScriptCommand> ParseScript(const std::string& text, const std::strin
       args(1, "screenshot FILE");
       c.kind = ScriptCommand::Kind::kScreenshot;
       c.path = w[1];
+    } else if (verb == "pin") {
+      args(0, "pin");
+      c.kind = ScriptCommand::Kind::kPin;
+      pinned = true;
+    } else if (verb == "compare") {
+      args(1, "compare FILE");
+      if (!pinned) Bad(name, n, "compare: nothing pinned as A (a `pin` line first)");
+      c.kind = ScriptCommand::Kind::kCompare;
+      c.path = w[1];
     } else if (verb == "quit") {
       args(0, "quit");
       c.kind = ScriptCommand::Kind::kQuit;
     } else {
       Bad(name, n,
-          "unknown command '" + verb + "' (set, undo, redo, seek, wait, export, screenshot, quit)");
+          "unknown command '" + verb +
+              "' (set, undo, redo, seek, wait, export, screenshot, pin, compare, quit)");
     }
     script.push_back(c);
   }
@@ -174,6 +185,19 @@ void RunScript(const std::vector<ScriptCommand>& script, App* app, double wait_t
         cv::imencode(".png", bgra, png);
         WriteFileAtomic(c.path,
                         std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+        break;
+      }
+      case ScriptCommand::Kind::kPin:
+        wait(c);
+        if (!app->PinA()) throw Error(ExitCode::kFailure, app->state().status);
+        break;
+      case ScriptCommand::Kind::kCompare: {
+        wait(c);
+        TrackDiff diff;
+        if (!app->CompareWithA(&diff))
+          throw Error(ExitCode::kFailure,
+                      "script line " + std::to_string(c.line) + ": compare: no pinned A or B");
+        WriteFileAtomic(c.path, FormatTrackDiff(diff));
         break;
       }
       case ScriptCommand::Kind::kQuit:

@@ -10,6 +10,10 @@
 //   export DIR      waits as `wait`, then writes tracks.csv, events.json and frames.csv as
 //                   `aerowatch track --out DIR` writes them (cmd::ExportTracks)
 //   screenshot FILE a PNG of the whole window
+//   pin             waits as `wait`, then pins the current parameters' pass as A (cmd::PinA)
+//   compare FILE    waits as `wait`, then writes A (pinned) against the current pass (B) as
+//                   FormatTrackDiff lines (tracks and warnings gained and lost, matched tracks);
+//                   an error when nothing is pinned
 //   quit            ends the script (the lines after it are still checked)
 // Blank lines and lines starting with '#' are skipped; words are separated by spaces.
 #pragma once
@@ -23,13 +27,13 @@
 namespace aw::ui {
 
 struct ScriptCommand {
-  enum class Kind { kSet, kUndo, kRedo, kSeek, kWait, kExport, kScreenshot, kQuit };
+  enum class Kind { kSet, kUndo, kRedo, kSeek, kWait, kExport, kScreenshot, kPin, kCompare, kQuit };
   Kind kind = Kind::kWait;
   int line = 0;      // 1-based line in the file
   std::string key;   // kSet
   double value = 0;  // kSet
   int frame = 0;     // kSeek: 1-based
-  std::string path;  // kExport (folder), kScreenshot (file)
+  std::string path;  // kExport (folder), kScreenshot, kCompare (file)
 };
 
 // Parses a script. Throws aw::Error(kUsage) "NAME:LINE: ..." for an unknown command, a missing
