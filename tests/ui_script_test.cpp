@@ -246,3 +246,28 @@ TEST(AbCompare, MatchesTracksByOverlapAndListsWhatIsGainedAndLost) {
 
 }  // namespace
 }  // namespace aw
+
+namespace aw {
+namespace {
+
+// tab NAME [SEARCH]: the tab comes to the front (the Parameters tab draws its rows, filtered by
+// the search text); an unknown tab is an error naming its line.
+TEST(UiScript, TabBringsASidePanelTabToTheFrontWithItsSearch) {
+  ui::OsmesaTarget target(cv::Size(1280, 800));
+  ui::App app(&target);
+  ASSERT_TRUE(app.Open(BundledClip()));
+  app.RunFrame(1.0 / 60);
+  EXPECT_TRUE(app.param_rows_drawn().empty());  // the Layers tab is in front at first
+  ui::RunScript(ui::ParseScript("tab Parameters adaptive\n", "s", app.state().params), &app);
+  ASSERT_FALSE(app.param_rows_drawn().empty());
+  for (const std::string& key : app.param_rows_drawn())
+    EXPECT_NE(key.find("adaptive"), std::string::npos) << key;
+  ui::RunScript(ui::ParseScript("tab Layers\n", "s", app.state().params), &app);
+  EXPECT_TRUE(app.param_rows_drawn().empty());
+  test::TempDir dir("ui_script_tab");
+  const std::string script = WriteScript(dir, "wait\ntab Options\n");
+  ExpectErrorAtLine(RunScriptFile(BundledClip(), script), script, 2, "'Options'");
+}
+
+}  // namespace
+}  // namespace aw

@@ -365,6 +365,17 @@ std::string App::DefaultExportPath(const std::string& suffix) const {
   return path;
 }
 
+bool App::ShowTab(const std::string& tab, const std::string& search) {
+  if (tab != "Layers" && tab != "Parameters" && tab != "Tracks" && tab != "Inspector") return false;
+  tab_request_ = tab;
+  if (tab == "Parameters") {
+    const size_t n = std::min(search.size(), sizeof params_mem_.search - 1);
+    search.copy(params_mem_.search, n);
+    params_mem_.search[n] = '\0';
+  }
+  return true;
+}
+
 bool App::PinA() {
   const std::shared_ptr<const ClipHistory> h = session_ ? session_->History() : nullptr;
   if (!h || !h->track_export || h->params_version != params_version_) {
@@ -553,23 +564,27 @@ void App::Draw() {
     }
     params_mem_.rows_drawn.clear();
     if (ImGui::BeginTabBar("tabs")) {
-      if (ImGui::BeginTabItem("Layers")) {
+      const auto flags = [&](const char* tab) {
+        return tab_request_ == tab ? ImGuiTabItemFlags_SetSelected : ImGuiTabItemFlags_None;
+      };
+      if (ImGui::BeginTabItem("Layers", nullptr, flags("Layers"))) {
         DrawLayersPanel(in, &queue_);
         ImGui::EndTabItem();
       }
-      if (ImGui::BeginTabItem("Parameters")) {
+      if (ImGui::BeginTabItem("Parameters", nullptr, flags("Parameters"))) {
         DrawParamsPanel(in, &params_mem_, &queue_);
         ImGui::EndTabItem();
       }
-      if (ImGui::BeginTabItem("Tracks")) {
+      if (ImGui::BeginTabItem("Tracks", nullptr, flags("Tracks"))) {
         DrawTracksPanel(in, &queue_);
         ImGui::EndTabItem();
       }
-      if (ImGui::BeginTabItem("Inspector")) {
+      if (ImGui::BeginTabItem("Inspector", nullptr, flags("Inspector"))) {
         DrawInspector(in);
         ImGui::EndTabItem();
       }
       ImGui::EndTabBar();
+      tab_request_.clear();
     }
   }
   ImGui::End();

@@ -58,6 +58,10 @@ class App {
   // A; false, with the reason in the status line, while it runs. CompareWithA: A against the
   // finished pass under the current parameters (B); false while B runs or with nothing pinned.
   bool PinA();
+  // Brings a tab of the side panel to the front on the next frame ("Layers", "Parameters",
+  // "Tracks", "Inspector"; false for another name), with `search` typed into the parameter
+  // search box when it is the Parameters tab (scripted screenshots).
+  bool ShowTab(const std::string& tab, const std::string& search = "");
   bool CompareWithA(TrackDiff* out) const;
   bool has_pinned() const { return pinned_ != nullptr; }
   const Params& pinned_params() const { return pinned_params_; }
@@ -141,6 +145,7 @@ class App {
   char export_path_[512] = "";                 // the export panel's path field
   std::shared_ptr<const TrackExport> pinned_;  // A's pass (null: nothing pinned)
   Params pinned_params_;
+  std::string tab_request_;       // ShowTab: selected on the next frame, then cleared
   std::string ab_text_;           // FormatTrackDiff of A against B, for the Tracks tab
   const void* ab_for_ = nullptr;  // the B pass ab_text_ was made for
   mutable std::string hash_;      // ParamsHash(state_.params) at params_version hash_version_

@@ -56,14 +56,24 @@ void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds) {
   const ClipHistory& h = *in.history;
   ImGui::Text("%zu tracks in frames 1..%d of %d%s", h.tracks.size(), h.frames_done, h.frame_count,
               in.history_stale ? "  (recomputing)" : "");
-  ImGui::TextDisabled("Click a row: select the track and jump to its warning (or first) frame.");
-  ImGui::TextDisabled("Click a header: sort by it (again: reverse, a third time: warned first).");
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+  ImGui::TextWrapped(
+      "Click a row: select the track and jump to its warning (or first) frame. Click a header: "
+      "sort by it (again: reverse; a third time: warned first).");
+  ImGui::PopStyleColor();
+  // Room below the table for the hidden-tracks line and the A/B section (its lines).
+  const float line = ImGui::GetTextLineHeightWithSpacing();
+  int ab_lines = 0;
+  if (in.ab_text != nullptr)
+    ab_lines = static_cast<int>(std::count(in.ab_text->begin(), in.ab_text->end(), '\n'));
+  const float reserve = line * static_cast<float>(3 + std::min(ab_lines, 12)) + 8;
   int hidden = 0;
-  if (ImGui::BeginTable("tracks", 8,
-                        ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders | ImGuiTableFlags_ScrollY |
-                            ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_Sortable |
-                            ImGuiTableFlags_SortTristate,
-                        ImVec2(0, ImGui::GetContentRegionAvail().y - 20))) {
+  if (ImGui::BeginTable(
+          "tracks", 8,
+          ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders | ImGuiTableFlags_ScrollY |
+              ImGuiTableFlags_ScrollX | ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_Sortable |
+              ImGuiTableFlags_SortTristate,
+          ImVec2(0, std::max(6 * line, ImGui::GetContentRegionAvail().y - reserve)))) {
     for (const char* name : {"id", "first", "last", "age", "growth", "p max", "tau s", "warned"})
       ImGui::TableSetupColumn(name);
     ImGui::TableSetupScrollFreeze(0, 1);
@@ -134,7 +144,12 @@ void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds) {
     ImGui::TextDisabled("A/B: B is being computed");
   else
     ImGui::TextUnformatted("A/B: A (pinned) -> B (current)");
-  if (in.ab_text != nullptr) ImGui::TextUnformatted(in.ab_text->c_str());
+  if (in.ab_text != nullptr) {
+    // Its own scrolling region: a long list never pushes the section off the panel.
+    ImGui::BeginChild("ab", ImVec2(0, 0), false, ImGuiWindowFlags_HorizontalScrollbar);
+    ImGui::TextUnformatted(in.ab_text->c_str());
+    ImGui::EndChild();
+  }
 }
 
 void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {

@@ -621,7 +621,9 @@ void DrawLayersPanel(const ViewInput& in, CommandQueue* cmds) {
   ImGui::TextDisabled("Double-click: fit.");
   ImGui::Separator();
   // Export: a path typed here, or (empty) a name made of clip, frame and parameter hash.
-  ImGui::TextDisabled("Export to (empty: a new name from clip, frame, parameters)");
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+  ImGui::TextWrapped("Export to (empty: a new name from clip, frame and parameters):");
+  ImGui::PopStyleColor();
   std::string typed;
   if (in.export_path != nullptr) {
     ImGui::SetNextItemWidth(-1);

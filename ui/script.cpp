@@ -104,13 +104,20 @@ std::vector<ScriptCommand> ParseScript(const std::string& text, const std::strin
       if (!pinned) Bad(name, n, "compare: nothing pinned as A (a `pin` line first)");
       c.kind = ScriptCommand::Kind::kCompare;
       c.path = w[1];
+    } else if (verb == "tab") {
+      if (w.size() != 2 && w.size() != 3) Bad(name, n, "usage: tab NAME [SEARCH]");
+      if (w[1] != "Layers" && w[1] != "Parameters" && w[1] != "Tracks" && w[1] != "Inspector")
+        Bad(name, n, "tab: '" + w[1] + "' is not Layers, Parameters, Tracks or Inspector");
+      c.kind = ScriptCommand::Kind::kTab;
+      c.key = w[1];
+      if (w.size() == 3) c.path = w[2];
     } else if (verb == "quit") {
       args(0, "quit");
       c.kind = ScriptCommand::Kind::kQuit;
     } else {
       Bad(name, n,
           "unknown command '" + verb +
-              "' (set, undo, redo, seek, wait, export, screenshot, pin, compare, quit)");
+              "' (set, undo, redo, seek, wait, export, screenshot, pin, compare, tab, quit)");
     }
     script.push_back(c);
   }
@@ -200,6 +207,10 @@ void RunScript(const std::vector<ScriptCommand>& script, App* app, double wait_t
         WriteFileAtomic(c.path, FormatTrackDiff(diff));
         break;
       }
+      case ScriptCommand::Kind::kTab:
+        app->ShowTab(c.key, c.path);
+        app->RunFrame(1.0 / 60);  // the tab comes to the front
+        break;
       case ScriptCommand::Kind::kQuit:
         return;
     }

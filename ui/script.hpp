@@ -14,6 +14,8 @@
 //   compare FILE    waits as `wait`, then writes A (pinned) against the current pass (B) as
 //                   FormatTrackDiff lines (tracks and warnings gained and lost, matched tracks);
 //                   an error when nothing is pinned
+//   tab NAME [TEXT] brings a side-panel tab to the front (Layers, Parameters, Tracks,
+//                   Inspector); for Parameters, TEXT is typed into its search box
 //   quit            ends the script (the lines after it are still checked)
 // Blank lines and lines starting with '#' are skipped; words are separated by spaces.
 #pragma once
@@ -27,10 +29,22 @@
 namespace aw::ui {
 
 struct ScriptCommand {
-  enum class Kind { kSet, kUndo, kRedo, kSeek, kWait, kExport, kScreenshot, kPin, kCompare, kQuit };
+  enum class Kind {
+    kSet,
+    kUndo,
+    kRedo,
+    kSeek,
+    kWait,
+    kExport,
+    kScreenshot,
+    kPin,
+    kCompare,
+    kTab,
+    kQuit
+  };
   Kind kind = Kind::kWait;
   int line = 0;      // 1-based line in the file
-  std::string key;   // kSet
+  std::string key;   // kSet; kTab: the tab's name (path: the search text)
   double value = 0;  // kSet
   int frame = 0;     // kSeek: 1-based
   std::string path;  // kExport (folder), kScreenshot, kCompare (file)
