@@ -84,7 +84,12 @@ bool KeyMatches(const std::string& key, const char* needle) {
 void DrawParamsPanel(const ViewInput& in, ParamsPanelMemory* mem, CommandQueue* cmds) {
   const UiState& s = *in.state;
   const Params defaults;
-  ImGui::SetNextItemWidth(-150);
+  // The path field takes what the three buttons after it leave (none of them clipped).
+  const ImGuiStyle& style = ImGui::GetStyle();
+  float buttons = 0;
+  for (const char* label : {"Load", "Save", "Reset all"})
+    buttons += ImGui::CalcTextSize(label).x + 2 * style.FramePadding.x + style.ItemSpacing.x;
+  ImGui::SetNextItemWidth(-buttons);
   ImGui::InputText("##ppath", mem->path, sizeof mem->path);
   ImGui::SameLine();
   if (ImGui::Button("Load")) cmds->push_back(cmd::LoadParams{mem->path});
