@@ -105,8 +105,9 @@ std::shared_ptr<const FrameResult> WithoutImages(const FrameResult& r) {
 //   outputs did not fit the budget);
 // - the sequence stages only (support.*, track.* and the other stages after detect): they replay
 //   in the runner over the kept frame-local results (detections and homographies).
-// Replays go in slices of at most kReplaySlice_ms per call, so the foreground is served between
-// them, then the pass goes on from where it was. Either way a finished pass is `aerowatch track`
+// A replay with the detection stage goes in slices of at most kReplaySlice_ms per call, so the
+// foreground is served between them (the sequence stages alone replay in one call), then the
+// pass goes on from where it was. Either way a finished pass is `aerowatch track`
 // with those parameters. The features
 // checkpoints outlive a change that leaves the frame stage's parameters as they are (the
 // frame stage's state does not depend on the later stages).
@@ -226,6 +227,7 @@ class PipelineProcessor : public FrameProcessor {
         pf.summary.stale = true;
       }
       replay_next_ = 0;
+      replay_redetects_ = redetect_needed;
       pass_key_ = pkey;
       pass_local_key_ = lkey;
     } else if (pkey != pass_key_) {
@@ -257,7 +259,7 @@ class PipelineProcessor : public FrameProcessor {
     if (replay_next_ < pass_next_) {
       Replay(params);
       Publish();
-      return true;
+      if (replay_next_ < pass_next_) return true;
     }
     if (pass_next_ >= pass_end_) return false;
     Frame f;
@@ -339,7 +341,8 @@ class PipelineProcessor : public FrameProcessor {
   // sequence stages, for at most kReplaySlice_ms.
   void Replay(const Params& params) {
     const auto t0 = std::chrono::steady_clock::now();
-    while (replay_next_ < pass_next_ && MsSince(t0) < kReplaySlice_ms) {
+    // The sequence stages alone are cheap (a fraction of a millisecond a frame): in one go.
+    while (replay_next_ < pass_next_ && (!replay_redetects_ || MsSince(t0) < kReplaySlice_ms)) {
       // A batch: the detection stage where needed on two threads (frames alternating), then
       // the sequence stages in frame order.
       const int begin = replay_next_;
@@ -520,6 +523,7 @@ class PipelineProcessor : public FrameProcessor {
   bool stage_complete_ = true;  // every frame of the pass so far has its frame stage kept
   int full_passes_ = 0;         // ClipHistory::full_passes
   static constexpr double kReplaySlice_ms = 40;
+  bool replay_redetects_ = false;         // the replay under way reruns the detection stage
   static constexpr int kReplayBatch = 8;  // frames per batch of the replay
   int pass_state_next_ = 0;  // frames 0..pass_state_next_-1 have their features state known
   int pass_end_ = 0;
