@@ -262,10 +262,15 @@ void App::Apply(const Command& c) {
                  },
                  [&](const cmd::RerunFrom&) { ParamsChanged(); },
                  [&](const cmd::OpenFile& s) { Open(s.path); },
-                 [&](const cmd::ExportPng& s) { pending_export_ = s.path; },
+                 [&](const cmd::ExportPng& s) {
+                   pending_export_ = s.path.empty() ? DefaultExportPath(".png") : s.path;
+                 },
                  [&](const cmd::SelectTrack& s) { state_.selected_track = s.id; },
                  [&](const cmd::SetColor& s) { state_.color = s.on; },
-                 [&](const cmd::ExportTracks& s) { ExportTracks(s.dir); },
+                 [&](const cmd::PinA&) { PinA(); },
+                 [&](const cmd::ExportTracks& s) {
+                   ExportTracks(s.dir.empty() ? DefaultExportPath("-tracks") : s.dir);
+                 },
              },
              c);
   RequestCurrent();
@@ -328,6 +333,70 @@ void App::AdvancePlayback(double dt_s) {
   state_.current_frame = std::clamp(next, 0, last);
   if (next <= 0 || next >= last) state_.playing = false;
   RequestCurrent();
+}
+
+std::string ParamsHash(const Params& params) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bits
+  for (const ParamInfo& info : ParamTable()) {
+    if (info.stage == "video") continue;  // changes no result
+    for (const char c : info.key + "=" + FormatParamValue(info, info.get(params)) + ";") {
+      h ^= static_cast<unsigned char>(c);
+      h *= 1099511628211ull;
+    }
+  }
+  char buf[9];
+  std::snprintf(buf, sizeof buf, "%08x", static_cast<unsigned>(h ^ (h >> 32)));
+  return buf;
+}
+
+std::string App::DefaultExportPath(const std::string& suffix) const {
+  std::string stem = std::filesystem::path(state_.video_path).stem().string();
+  if (stem.empty()) stem = "aerowatch";
+  char frame[16];
+  std::snprintf(frame, sizeof frame, "-f%04d", state_.current_frame + 1);
+  if (hash_version_ != params_version_) {  // the hash of the current parameters, made once
+    hash_ = ParamsHash(state_.params);
+    hash_version_ = params_version_;
+  }
+  const std::string base = stem + (suffix == ".png" ? frame : "") + "-p" + hash_;
+  const std::string tail = suffix == ".png" ? ".png" : suffix;
+  std::string path = base + tail;
+  for (int n = 2; std::filesystem::exists(path); ++n) path = base + "-" + std::to_string(n) + tail;
+  return path;
+}
+
+bool App::ShowTab(const std::string& tab, const std::string& search) {
+  if (tab != "Layers" && tab != "Parameters" && tab != "Tracks" && tab != "Inspector") return false;
+  tab_request_ = tab;
+  if (tab == "Parameters") {
+    const size_t n = std::min(search.size(), sizeof params_mem_.search - 1);
+    search.copy(params_mem_.search, n);
+    params_mem_.search[n] = '\0';
+  }
+  return true;
+}
+
+bool App::PinA() {
+  const std::shared_ptr<const ClipHistory> h = session_ ? session_->History() : nullptr;
+  if (!h || !h->track_export || h->params_version != params_version_) {
+    state_.status =
+        "pin as A: the tracks are still being computed; pin when the timeline is "
+        "complete";
+    return false;
+  }
+  pinned_ = h->track_export;
+  pinned_params_ = state_.params;
+  ab_for_ = nullptr;
+  state_.status = "pinned the current parameters as A (" + ParamsHash(state_.params) + ")";
+  return true;
+}
+
+bool App::CompareWithA(TrackDiff* out) const {
+  const std::shared_ptr<const ClipHistory> h = session_ ? session_->History() : nullptr;
+  if (!pinned_ || !h || !h->track_export || h->params_version != params_version_) return false;
+  *out = CompareTrackRuns(pinned_->recorder.rows, pinned_->recorder.events,
+                          h->track_export->recorder.rows, h->track_export->recorder.events);
+  return true;
 }
 
 bool App::ExportTracks(const std::string& dir) {
@@ -439,6 +508,21 @@ void App::Draw() {
   }
   if (session_) in.error = session_->LastError();
   in.playback_fps = playback_fps();
+  if (pinned_) {
+    TrackDiff diff;
+    const void* b = history ? history->track_export.get() : nullptr;
+    if (b != ab_for_ && CompareWithA(&diff)) {
+      ab_text_ = FormatTrackDiff(diff);
+      if (ab_text_.empty()) ab_text_ = "no change\n";
+      ab_for_ = b;
+    }
+    in.ab_text = b != nullptr && b == ab_for_ ? &ab_text_ : nullptr;
+  }
+  in.ab_pinned = pinned_ != nullptr;
+  in.export_path = export_path_;
+  in.export_path_size = sizeof export_path_;
+  in.export_png_default = DefaultExportPath(".png");
+  in.export_tracks_default = DefaultExportPath("-tracks");
 
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(main_w, view_h));
@@ -480,23 +564,27 @@ void App::Draw() {
     }
     params_mem_.rows_drawn.clear();
     if (ImGui::BeginTabBar("tabs")) {
-      if (ImGui::BeginTabItem("Layers")) {
+      const auto flags = [&](const char* tab) {
+        return tab_request_ == tab ? ImGuiTabItemFlags_SetSelected : ImGuiTabItemFlags_None;
+      };
+      if (ImGui::BeginTabItem("Layers", nullptr, flags("Layers"))) {
         DrawLayersPanel(in, &queue_);
         ImGui::EndTabItem();
       }
-      if (ImGui::BeginTabItem("Parameters")) {
+      if (ImGui::BeginTabItem("Parameters", nullptr, flags("Parameters"))) {
         DrawParamsPanel(in, &params_mem_, &queue_);
         ImGui::EndTabItem();
       }
-      if (ImGui::BeginTabItem("Tracks")) {
+      if (ImGui::BeginTabItem("Tracks", nullptr, flags("Tracks"))) {
         DrawTracksPanel(in, &queue_);
         ImGui::EndTabItem();
       }
-      if (ImGui::BeginTabItem("Inspector")) {
+      if (ImGui::BeginTabItem("Inspector", nullptr, flags("Inspector"))) {
         DrawInspector(in);
         ImGui::EndTabItem();
       }
       ImGui::EndTabBar();
+      tab_request_.clear();
     }
   }
   ImGui::End();

@@ -65,7 +65,7 @@ struct OpenFile {
   std::string path;
 };
 struct ExportPng {
-  std::string path;
+  std::string path;  // "" = App::DefaultExportPath(".png")
 };
 struct SelectTrack {
   int id;  // -1 = none
@@ -73,8 +73,12 @@ struct SelectTrack {
 struct SetColor {
   bool on;  // colour frame (true) or the gray plane the pipeline sees
 };
+// Pins the finished whole-clip pass under the current parameters as A of an A/B comparison.
+struct PinA {};
 struct ExportTracks {
-  std::string dir;  // tracks.csv, events.json, frames.csv as `aerowatch track --out DIR` writes
+  // tracks.csv, events.json, frames.csv as `aerowatch track --out DIR` writes them;
+  // "" = App::DefaultExportPath("-tracks")
+  std::string dir;
 };
 }  // namespace cmd
 
@@ -83,7 +87,7 @@ using Command =
                  cmd::SpeedStep, cmd::ToggleHelp, cmd::CloseHelp, cmd::SetLayer, cmd::SetView,
                  cmd::SetSideBySide, cmd::SetParam, cmd::Undo, cmd::Redo, cmd::ResetParams,
                  cmd::LoadParams, cmd::SaveParams, cmd::RerunFrom, cmd::OpenFile, cmd::ExportPng,
-                 cmd::SelectTrack, cmd::SetColor, cmd::ExportTracks>;
+                 cmd::SelectTrack, cmd::SetColor, cmd::ExportTracks, cmd::PinA>;
 
 using CommandQueue = std::vector<Command>;
 

@@ -33,6 +33,7 @@ std::vector<ScriptCommand> ParseScript(const std::string& text, const std::strin
   std::vector<ScriptCommand> script;
   Params params = initial;
   ParamHistory history;  // as the App keeps it, so the lines after an undo check against it
+  bool pinned = false;
   std::istringstream in(text);
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
@@ -94,12 +95,29 @@ std::vector<ScriptCommand> ParseScript(const std::string& text, const std::strin
       args(1, "screenshot FILE");
       c.kind = ScriptCommand::Kind::kScreenshot;
       c.path = w[1];
+    } else if (verb == "pin") {
+      args(0, "pin");
+      c.kind = ScriptCommand::Kind::kPin;
+      pinned = true;
+    } else if (verb == "compare") {
+      args(1, "compare FILE");
+      if (!pinned) Bad(name, n, "compare: nothing pinned as A (a `pin` line first)");
+      c.kind = ScriptCommand::Kind::kCompare;
+      c.path = w[1];
+    } else if (verb == "tab") {
+      if (w.size() != 2 && w.size() != 3) Bad(name, n, "usage: tab NAME [SEARCH]");
+      if (w[1] != "Layers" && w[1] != "Parameters" && w[1] != "Tracks" && w[1] != "Inspector")
+        Bad(name, n, "tab: '" + w[1] + "' is not Layers, Parameters, Tracks or Inspector");
+      c.kind = ScriptCommand::Kind::kTab;
+      c.key = w[1];
+      if (w.size() == 3) c.path = w[2];
     } else if (verb == "quit") {
       args(0, "quit");
       c.kind = ScriptCommand::Kind::kQuit;
     } else {
       Bad(name, n,
-          "unknown command '" + verb + "' (set, undo, redo, seek, wait, export, screenshot, quit)");
+          "unknown command '" + verb +
+              "' (set, undo, redo, seek, wait, export, screenshot, pin, compare, tab, quit)");
     }
     script.push_back(c);
   }
@@ -176,6 +194,23 @@ void RunScript(const std::vector<ScriptCommand>& script, App* app, double wait_t
                         std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
         break;
       }
+      case ScriptCommand::Kind::kPin:
+        wait(c);
+        if (!app->PinA()) throw Error(ExitCode::kFailure, app->state().status);
+        break;
+      case ScriptCommand::Kind::kCompare: {
+        wait(c);
+        TrackDiff diff;
+        if (!app->CompareWithA(&diff))
+          throw Error(ExitCode::kFailure,
+                      "script line " + std::to_string(c.line) + ": compare: no pinned A or B");
+        WriteFileAtomic(c.path, FormatTrackDiff(diff));
+        break;
+      }
+      case ScriptCommand::Kind::kTab:
+        app->ShowTab(c.key, c.path);
+        app->RunFrame(1.0 / 60);  // the tab comes to the front
+        break;
       case ScriptCommand::Kind::kQuit:
         return;
     }
