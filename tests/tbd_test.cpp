@@ -9,7 +9,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/tbd/rotation.hpp"
+#include "core/homography/camera_rotation.hpp"
 #include "core/tbd/small_target_filter.hpp"
 #include "core/tbd/tbd.hpp"
 

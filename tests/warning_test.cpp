@@ -15,8 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/common/error.hpp"
-#include "core/warning/collision.hpp"
 #include "core/eval/warning_replay.hpp"
+#include "core/warning/collision.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -66,11 +66,10 @@ struct Frame {
 
 // The box of each frame: pinhole projection, noise, clipping to the frame (a box partly outside
 // keeps its part inside; one wholly outside or behind the camera is not visible).
-std::vector<Frame> Render(const Scene& sc, double duration_s, const aw::CameraIntrinsics& k,
-                          unsigned seed) {
+std::vector<Frame> Render(const Scene& sc, double duration_s, const cv::Matx33d& k, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n01(0.0, 1.0);
-  const cv::Matx33d kk(k.f_px, 0, k.cx_px, 0, k.f_px, k.cy_px, 0, 0, 1);
+  const double f_px = k(0, 0), cx_px = k(0, 2), cy_px = k(1, 2);
   std::vector<Frame> out;
   const int n = static_cast<int>(duration_s * kFps);
   for (int i = 0; i < n; ++i) {
@@ -79,14 +78,14 @@ std::vector<Frame> Render(const Scene& sc, double duration_s, const aw::CameraIn
     if (i > 0) {
       const cv::Matx33d curr_from_prev_rot =
           sc.RefFromCam(f.t).t() * sc.RefFromCam(f.t - 1.0 / kFps);
-      f.curr_from_prev = kk * curr_from_prev_rot * kk.inv();
+      f.curr_from_prev = k * curr_from_prev_rot * k.inv();
     }
     const cv::Vec3d pc = sc.RefFromCam(f.t).t() * sc.P(f.t);
     if (pc[2] > 0.5) {
-      const double s = k.f_px / pc[2] * (1.0 + sc.rel_size_noise * n01(rng));
+      const double s = f_px / pc[2] * (1.0 + sc.rel_size_noise * n01(rng));
       const double w = s / std::sqrt(sc.aspect), h = s * std::sqrt(sc.aspect);
-      const double xc = k.cx_px + k.f_px * pc[0] / pc[2] + sc.pos_noise_px * n01(rng);
-      const double yc = k.cy_px + k.f_px * pc[1] / pc[2] + sc.pos_noise_px * n01(rng);
+      const double xc = cx_px + f_px * pc[0] / pc[2] + sc.pos_noise_px * n01(rng);
+      const double yc = cy_px + f_px * pc[1] / pc[2] + sc.pos_noise_px * n01(rng);
       const cv::Rect2d full(xc - 0.5 * w, yc - 0.5 * h, w, h);
       const cv::Rect2d in = full & cv::Rect2d(0, 0, kFrame.width, kFrame.height);
       if (in.area() > 0) {
@@ -106,14 +105,14 @@ struct Replay {
 };
 
 Replay ReplayFrames(const std::vector<Frame>& frames, const aw::CollisionParams& p,
-                    const aw::CameraIntrinsics& k) {
-  aw::CollisionFilter filter(p, k);
+                    const cv::Matx33d& k) {
+  aw::CollisionFilter filter(p, k, kFrame);
   aw::CameraOrientation orient;
   Replay r;
   for (size_t i = 0; i < frames.size(); ++i) {
     const Frame& f = frames[i];
     if (i > 0) {
-      orient.Advance(f.curr_from_prev, k);
+      orient.Advance(f.curr_from_prev, k, kFrame);
       filter.Predict(f.t - frames[i - 1].t);
     }
     if (f.visible && filter.Update(f.box, orient.ref_from_cam()) && f.clipped)
@@ -169,7 +168,7 @@ struct Coverage {
 
 // Over seeds: is the truth within 3 σ (and within 1 σ) at time check_t_s?
 Coverage CheckCoverage(const Scene& sc, double duration_s, double check_t_s, int seeds) {
-  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
+  const cv::Matx33d k = aw::IntrinsicsFromFov(kFrame, 60.0);
   const aw::CollisionParams p = Defaults();
   Coverage c;
   const size_t at = static_cast<size_t>(std::lround(check_t_s * kFps));
@@ -229,15 +228,6 @@ TEST(CollisionProbability, FallsAsTheMissMeanMovesOutOfTheDisc) {
   EXPECT_LT(prev, 0.01);
 }
 
-TEST(NearestRotationOfHomography, RecoversTheCameraRotationOfAPureRotationHomography) {
-  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
-  const cv::Matx33d kk(k.f_px, 0, k.cx_px, 0, k.f_px, k.cy_px, 0, 0, 1);
-  const cv::Matx33d r = RotY(0.02) * RotX(-0.01);
-  const cv::Matx33d h = (kk * r * kk.inv()) * 1.7;  // any scale
-  const cv::Matx33d got = aw::NearestRotationOfHomography(h, k);
-  for (int i = 0; i < 9; ++i) EXPECT_NEAR(got.val[i], r.val[i], 1e-9);
-}
-
 TEST(CollisionFilter, RecoversTauAndMissWithinTheirStatedUncertainty) {
   constexpr int kSeeds = 60;
   // Check times: head-on and passing wide at true τ = 2.5 s; crossing 1.5 s into the track;
@@ -249,7 +239,7 @@ TEST(CollisionFilter, RecoversTauAndMissWithinTheirStatedUncertainty) {
 }
 
 TEST(CollisionFilter, EstimateSharpensAsTheHeadOnTargetCloses) {
-  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
+  const cv::Matx33d k = aw::IntrinsicsFromFov(kFrame, 60.0);
   const Replay r = ReplayFrames(Render(HeadOn(), 5.8, k, 7u), Defaults(), k);
   const aw::CollisionEstimate& early = r.est.at(45);  // τ 4.5 s
   const aw::CollisionEstimate& late = r.est.at(150);  // τ 1.0 s
@@ -264,7 +254,7 @@ namespace {
 // Per seed the first frame whose decision holds (-1: none), with the paper probability given.
 std::vector<int> FirstWarnings(const Scene& sc, double duration_s, int seeds,
                                double paper_probability, int* clipped = nullptr) {
-  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
+  const cv::Matx33d k = aw::IntrinsicsFromFov(kFrame, 60.0);
   const aw::CollisionParams p = Defaults();
   std::vector<int> first;
   for (int s = 0; s < seeds; ++s) {
@@ -323,7 +313,7 @@ TEST(CollisionDecision, JudgesAnApproachWhoseBoxIsClippedByTheFrameEdge) {
   for (int f : first) warned += f >= 0 && sc.TrueTtc(f / kFps) >= 1.0;
   EXPECT_GE(warned, 0.95 * kSeeds);
   // And the estimate stays honest on the clipped frames.
-  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
+  const cv::Matx33d k = aw::IntrinsicsFromFov(kFrame, 60.0);
   int within = 0, checked = 0;
   for (int s = 0; s < kSeeds; ++s) {
     const std::vector<Frame> frames = Render(sc, 5.9, k, 9000u + static_cast<unsigned>(s));
@@ -337,8 +327,8 @@ TEST(CollisionDecision, JudgesAnApproachWhoseBoxIsClippedByTheFrameEdge) {
 }
 
 TEST(CollisionFilter, IgnoresAClippedBoxBeforeAnyWholeOne) {
-  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
-  aw::CollisionFilter f(Defaults(), k);
+  const cv::Matx33d k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  aw::CollisionFilter f(Defaults(), k, kFrame);
   EXPECT_FALSE(f.Update(cv::Rect2d(0, 200, 20, 10), cv::Matx33d::eye()));
   EXPECT_FALSE(f.started());
   EXPECT_TRUE(f.Update(cv::Rect2d(100, 200, 20, 10), cv::Matx33d::eye()));
@@ -369,7 +359,7 @@ TEST(ClippedSides, ASideAtTheWarpedPreviousFrameEdgeIsClipped) {
 }
 
 TEST(CollisionFilter, BoxesJitteringMoreThanStatedWidenTheEstimate) {
-  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
+  const cv::Matx33d k = aw::IntrinsicsFromFov(kFrame, 60.0);
   Scene clean = HeadOn();
   Scene jittery = HeadOn();
   jittery.rel_size_noise = 0.3;
@@ -380,12 +370,12 @@ TEST(CollisionFilter, BoxesJitteringMoreThanStatedWidenTheEstimate) {
     const unsigned seed = 300u + static_cast<unsigned>(s);
     const aw::CollisionEstimate c =
         ReplayFrames(Render(clean, 4.0, k, seed), Defaults(), k).est.back();
-    aw::CollisionFilter f(Defaults(), k);
+    aw::CollisionFilter f(Defaults(), k, kFrame);
     aw::CameraOrientation orient;
     const std::vector<Frame> frames = Render(jittery, 4.0, k, seed);
     for (size_t i = 0; i < frames.size(); ++i) {
       if (i > 0) {
-        orient.Advance(frames[i].curr_from_prev, k);
+        orient.Advance(frames[i].curr_from_prev, k, kFrame);
         f.Predict(frames[i].t - frames[i - 1].t);
       }
       if (frames[i].visible) f.Update(frames[i].box, orient.ref_from_cam());
@@ -424,7 +414,7 @@ std::vector<aw::ReplayFrame> ReplayFramesOf(const std::vector<Frame>& frames) {
 }  // namespace
 
 TEST(WarningReplay, WarnsOnceAndOnlyWhileTheTrackIsShown) {
-  const aw::CameraIntrinsics k = aw::CameraIntrinsicsFromFov(kFrame, 60.0);
+  const cv::Matx33d k = aw::IntrinsicsFromFov(kFrame, 60.0);
   const std::vector<Frame> frames = Render(HeadOn(), 5.8, k, 11u);
   const std::vector<aw::TrackLogRow> log = LogOf(frames, 0.3);
   // Shown only from frame 120 (true τ 2.0 s) on.

@@ -108,14 +108,14 @@ CollisionReplay ReplayCollisionDecision(const std::vector<ReplayFrame>& frames,
                                         const std::set<std::pair<int, int>>& shown,
                                         const CollisionParams& params, cv::Size frame_px,
                                         double fps) {
-  const CameraIntrinsics k = CameraIntrinsicsFromFov(frame_px, params.hfov_deg);
+  const cv::Matx33d k = IntrinsicsFromFov(frame_px, params.hfov_deg);
   // The camera's orientation at every frame (by 1-based frame number).
   std::map<int, cv::Matx33d> ref_from_cam;
   std::map<int, double> time_s;
   std::map<int, cv::Matx33d> curr_from_prev;
   CameraOrientation orient;
   for (size_t i = 0; i < frames.size(); ++i) {
-    if (i > 0) orient.Advance(frames[i].curr_from_prev, k);
+    if (i > 0) orient.Advance(frames[i].curr_from_prev, k, frame_px);
     ref_from_cam[frames[i].frame] = orient.ref_from_cam();
     time_s[frames[i].frame] = frames[i].time_s;
     curr_from_prev[frames[i].frame] = frames[i].curr_from_prev;
@@ -137,7 +137,7 @@ CollisionReplay ReplayCollisionDecision(const std::vector<ReplayFrame>& frames,
     const double t = time_s.at(r.frame);
     auto it = tracks.find(r.id);
     if (it == tracks.end())
-      it = tracks.emplace(r.id, TrackState{CollisionFilter(params, k), t, false}).first;
+      it = tracks.emplace(r.id, TrackState{CollisionFilter(params, k, frame_px), t, false}).first;
     TrackState& ts = it->second;
     ts.filter.Predict(t - ts.last_time_s);
     ts.last_time_s = t;

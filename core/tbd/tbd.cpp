@@ -5,7 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/tbd/rotation.hpp"
+#include "core/homography/camera_rotation.hpp"
 
 namespace aw {
 

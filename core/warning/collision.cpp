@@ -3,7 +3,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -87,38 +86,6 @@ Vec3 ClosestApproach(const Vec6& x, const Vec3& e1, const Vec3& e2) {
 
 }  // namespace
 
-CameraIntrinsics CameraIntrinsicsFromFov(cv::Size frame_px, double hfov_deg) {
-  CameraIntrinsics k;
-  k.frame_px = frame_px;
-  k.cx_px = 0.5 * frame_px.width;
-  k.cy_px = 0.5 * frame_px.height;
-  k.f_px = 0.5 * frame_px.width / std::tan(0.5 * hfov_deg * kPi / 180.0);
-  return k;
-}
-
-cv::Matx33d NearestRotationOfHomography(const cv::Matx33d& h, const CameraIntrinsics& k) {
-  const Mat3 kk = (Mat3() << k.f_px, 0, k.cx_px, 0, k.f_px, k.cy_px, 0, 0, 1).finished();
-  const Mat3 kinv = kk.inverse();
-  const Mat3 m = kinv * ToEigen(h) * kk;
-  const double det = m.determinant();
-  if (!m.allFinite() || !std::isfinite(det) || std::abs(det) < 1e-12) return cv::Matx33d::eye();
-  const Mat3 ms = m / std::cbrt(det);
-  Eigen::JacobiSVD<Mat3> svd(ms, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Mat3 u = svd.matrixU();
-  const Mat3 v = svd.matrixV();
-  if ((u * v.transpose()).determinant() < 0) u.col(2) *= -1.0;
-  const Mat3 r = u * v.transpose();
-  cv::Matx33d out;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) out(i, j) = r(i, j);
-  return out;
-}
-
-void CameraOrientation::Advance(const cv::Matx33d& curr_from_prev, const CameraIntrinsics& k) {
-  // ray_curr = R ray_prev, so ref_from_curr = ref_from_prev R'.
-  ref_from_cam_ = ref_from_cam_ * NearestRotationOfHomography(curr_from_prev, k).t();
-}
-
 ClippedSides FindClippedSides(const cv::Rect2d& b, cv::Size frame, double margin,
                               const cv::Matx33d& curr_from_prev) {
   ClippedSides c;
@@ -162,8 +129,9 @@ double CollisionProbability(const Vec3& mean, const Mat3& cov, double horizon_s,
   return std::clamp(Simpson(f, lo, hi), 0.0, 1.0);
 }
 
-CollisionFilter::CollisionFilter(const CollisionParams& params, const CameraIntrinsics& k)
-    : p_(params), k_(k) {}
+CollisionFilter::CollisionFilter(const CollisionParams& params, const cv::Matx33d& k,
+                                 cv::Size frame_px)
+    : p_(params), f_px_(k(0, 0)), cx_px_(k(0, 2)), cy_px_(k(1, 2)), frame_px_(frame_px) {}
 
 void CollisionFilter::Reset() {
   started_ = false;
@@ -194,7 +162,7 @@ void CollisionFilter::Predict(double dt) {
 bool CollisionFilter::Update(const cv::Rect2d& box, const cv::Matx33d& ref_from_cam,
                              const cv::Matx33d& curr_from_prev) {
   if (!(box.width > 0) || !(box.height > 0)) return false;
-  const ClippedSides c = FindClippedSides(box, k_.frame_px, p_.edge_margin_px, curr_from_prev);
+  const ClippedSides c = FindClippedSides(box, frame_px_, p_.edge_margin_px, curr_from_prev);
   const bool w_clip = c.left || c.right, h_clip = c.top || c.bottom;
   if ((c.left && c.right) || (c.top && c.bottom) || (w_clip && h_clip)) return false;
   if ((w_clip || h_clip) && aspect_count_ == 0) return false;
@@ -225,7 +193,7 @@ bool CollisionFilter::Update(const cv::Rect2d& box, const cv::Matx33d& ref_from_
     extra_s = p_.clipped_rel_size * s;
   }
   const Mat3 rot = ToEigen(ref_from_cam);
-  const double f = k_.f_px, dx = xc - k_.cx_px, dy = yc - k_.cy_px;
+  const double f = f_px_, dx = xc - cx_px_, dy = yc - cy_px_;
   const Vec3 z_cam(dx / s, dy / s, f / s);
   // The noise is evaluated at the predicted size where there is one, so a box that happens to
   // come out small (far) is not given less weight than one that comes out large.

@@ -25,35 +25,10 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "core/homography/camera_rotation.hpp"
 #include "core/warning/collision_params.hpp"
 
 namespace aw {
-
-struct CameraIntrinsics {
-  double f_px = 0;  // focal length (px)
-  double cx_px = 0, cy_px = 0;
-  cv::Size frame_px;
-};
-// Square pixels, principal point at the image centre, horizontal field of view hfov_deg.
-CameraIntrinsics CameraIntrinsicsFromFov(cv::Size frame_px, double hfov_deg);
-
-// The rotation R of a homography curr_from_prev = K (R + t n' / d) K^-1: the rotation nearest
-// (Frobenius) to K^-1 H K scaled to unit determinant. A ray of the previous camera frame is
-// R times that ray in the current one. Identity when H is not finite or singular.
-cv::Matx33d NearestRotationOfHomography(const cv::Matx33d& curr_from_prev,
-                                        const CameraIntrinsics& k);
-
-// The camera's orientation over a clip: ref_from_cam() maps a ray of the current camera frame
-// into the reference frame (the first frame's camera axes).
-class CameraOrientation {
- public:
-  // The next frame, from its curr_from_prev (rotation part only).
-  void Advance(const cv::Matx33d& curr_from_prev, const CameraIntrinsics& k);
-  const cv::Matx33d& ref_from_cam() const { return ref_from_cam_; }
-
- private:
-  cv::Matx33d ref_from_cam_ = cv::Matx33d::eye();
-};
 
 // Sides of a box (top-left x, y, w, h; px) within margin_px of the frame's edges, or whose
 // corners curr_from_prev^-1 carries to within margin_px of (or beyond) the previous frame's
@@ -83,7 +58,8 @@ double CollisionProbability(const Eigen::Vector3d& mean, const Eigen::Matrix3d& 
 
 class CollisionFilter {
  public:
-  CollisionFilter(const CollisionParams& params, const CameraIntrinsics& k);
+  // k: the camera's intrinsics (IntrinsicsFromFov), frame_px its frame size.
+  CollisionFilter(const CollisionParams& params, const cv::Matx33d& k, cv::Size frame_px);
   void Reset();
   // Moves the state dt_s seconds forward (constant velocity, white acceleration).
   void Predict(double dt_s);
@@ -102,7 +78,8 @@ class CollisionFilter {
 
  private:
   CollisionParams p_;
-  CameraIntrinsics k_;
+  double f_px_ = 0, cx_px_ = 0, cy_px_ = 0;  // focal length and principal point of k (px)
+  cv::Size frame_px_;
   bool started_ = false;
   int measurements_ = 0;
   double log_aspect_sum_ = 0;  // sum of log(h / w) over unclipped boxes

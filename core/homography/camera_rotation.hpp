@@ -1,7 +1,9 @@
-// The rotation-only part of a frame-to-frame homography: the camera rotation R that best explains
-// it, and the homography K R K^-1 it induces on directions (points at infinity). A target on a
-// collision course holds its bearing in the world, so it stays at the same place in image
-// coordinates carried from frame to frame by K R K^-1, while ground clutter moves.
+// The camera's rotation read from frame-to-frame homographies, for every stage that needs it
+// (track-before-detect, the collision estimate): pinhole intrinsics from a field of view, the
+// rotation R that best explains a homography, the homography K R K^-1 it induces on directions
+// (points at infinity), and the orientation accumulated over a clip. A target on a collision
+// course holds its bearing in the world, so it stays at the same place in image coordinates
+// carried from frame to frame by K R K^-1, while ground clutter moves.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -35,5 +37,18 @@ cv::Matx33d RotationFromRays(const cv::Matx33d& curr_from_prev, const cv::Matx33
 // K R K^-1 for that R, normalised to (2, 2) = 1: the rotation-only curr_from_prev (px).
 cv::Matx33d RotationOnlyHomography(const cv::Matx33d& curr_from_prev, const cv::Matx33d& k,
                                    cv::Size image);
+
+// The camera's orientation over a clip: ref_from_cam() maps a ray of the current camera frame
+// into the reference frame (the first frame's camera axes).
+class CameraOrientation {
+ public:
+  // The next frame, from its curr_from_prev (its RotationFromHomography only).
+  void Advance(const cv::Matx33d& curr_from_prev, const cv::Matx33d& k, cv::Size image);
+  void Reset() { ref_from_cam_ = cv::Matx33d::eye(); }
+  const cv::Matx33d& ref_from_cam() const { return ref_from_cam_; }
+
+ private:
+  cv::Matx33d ref_from_cam_ = cv::Matx33d::eye();
+};
 
 }  // namespace aw

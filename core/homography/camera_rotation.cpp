@@ -1,4 +1,4 @@
-#include "core/tbd/rotation.hpp"
+#include "core/homography/camera_rotation.hpp"
 
 #include <cmath>
 #include <vector>
@@ -69,6 +69,12 @@ cv::Matx33d RotationOnlyHomography(const cv::Matx33d& curr_from_prev, const cv::
                                    cv::Size image) {
   cv::Matx33d h = k * RotationFromHomography(curr_from_prev, k, image) * k.inv();
   return h * (1.0 / h(2, 2));
+}
+
+void CameraOrientation::Advance(const cv::Matx33d& curr_from_prev, const cv::Matx33d& k,
+                                cv::Size image) {
+  // ray_curr = R ray_prev, so ref_from_curr = ref_from_prev R^T.
+  ref_from_cam_ = ref_from_cam_ * RotationFromHomography(curr_from_prev, k, image).t();
 }
 
 }  // namespace aw
