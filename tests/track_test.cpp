@@ -13,6 +13,7 @@
 #include <string>
 #include <tuple>
 
+#include "core/homography/camera_rotation.hpp"
 #include "core/run/track_run.hpp"
 #include "core/track/assignment.hpp"
 #include "core/track/hypothesis.hpp"
@@ -525,6 +526,75 @@ TEST(Tracker, WarnsOnApproachAndNotOnCrossingObject) {
       EXPECT_EQ(warnings, 0) << "mode " << mode;
     }
   }
+}
+
+// warning.decision = collision on ApproachDet's approach (8 m object, 400 m at 30 m/s,
+// collision at 13.3 s) seen by an 800 x 600 camera with f = 800 px (hfov 2 atan(1/2)) that yaws
+// at yaw_rad_s: the object's bearing is fixed in the world, so its box moves across the image
+// only by the turn (fed to the tracker as K R K^-1). The first warning frame, or -1.
+int FirstCollisionWarningOnTurningApproach(const Params& p, double yaw_rad_s, unsigned seed) {
+  const cv::Size frame(800, 600);
+  const cv::Matx33d k = aw::IntrinsicsFromFov(frame, 2.0 * std::atan(0.5) * 180.0 / CV_PI);
+  const auto rot_y = [](double a) {
+    return cv::Matx33d(std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a));
+  };
+  const cv::Matx33d step = k * rot_y(-yaw_rad_s / 30.0) * k.inv();  // curr_from_prev
+  std::mt19937 rng(seed);
+  Tracker tr(p);
+  for (int i = 0; i < 390; ++i) {
+    std::vector<Detection> d = ApproachDet(i, 30, 400, 30, &rng);
+    const cv::Vec3d ray = rot_y(-yaw_rad_s * i / 30.0) * cv::Vec3d(0, 0, 1);
+    const double dx = k(0, 0) * ray[0] / ray[2] + k(0, 2) - 400.0;
+    d[0].centroid_px.x += dx;
+    d[0].bbox_px.x += dx;
+    const TrackFrame f = Feed(&tr, i, d, i > 0 ? step : cv::Matx33d::eye(), true, 30, frame);
+    if (!f.new_warning_ids.empty()) return i;
+  }
+  return -1;
+}
+
+TEST(Tracker, CollisionDecisionWarnsWithinTheHorizonOnATurningApproachAndNotOnACrosser) {
+  Params p;
+  p.warning.decision = WarningDecision::kCollision;
+  p.collision.hfov_deg = 2.0 * std::atan(0.5) * 180.0 / CV_PI;
+  constexpr int kSeeds = 10;
+  int on_time = 0;
+  for (unsigned s = 0; s < kSeeds; ++s) {
+    for (const double yaw : {0.0, 0.03}) {
+      const int first = FirstCollisionWarningOnTurningApproach(p, yaw, 100 + s);
+      const double tau = 40.0 / 3.0 - first / 30.0;  // true time to collision at the warning
+      if (first >= 0 && tau <= p.collision.alert_horizon_s + 0.5 && tau >= 1.5) ++on_time;
+    }
+  }
+  EXPECT_GE(on_time, 2 * kSeeds - 1) << "warned 1.5 s to horizon + 0.5 s before collision";
+
+  // Crossing at constant range (size constant, 3 % noise), 3 px a frame across the frame.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 0.03);
+  Tracker cross(p);
+  int warnings = 0;
+  for (int i = 0; i < 200; ++i) {
+    const double s = 20 * (1 + n(rng));
+    const TrackFrame f = Feed(&cross, i, {Det(50 + 3.0 * i, 200, s, s * 0.4)}, cv::Matx33d::eye(),
+                              true, 30, {800, 600});
+    warnings += static_cast<int>(f.new_warning_ids.size());
+    for (const TrackReport& r : f.tracks) {
+      if (r.warning_tests.shown) {
+        EXPECT_EQ(r.warning_blocked_by, "collision") << i;
+      }
+      // No guard is part of this decision: the inspector lists them as unused.
+      for (const WarningTestLine& line : DescribeWarningTests(r, p))
+        EXPECT_EQ(line.used, std::string(line.name) == "shown") << line.name;
+    }
+  }
+  EXPECT_EQ(warnings, 0);
+}
+
+TEST(Tracker, CollisionDecisionNeedsTheFrameSize) {
+  Params p;
+  p.warning.decision = WarningDecision::kCollision;
+  std::mt19937 rng(5);
+  EXPECT_EQ(FirstWarningFrameOnApproach(p, &rng), -1);  // no frame size: no intrinsics
 }
 
 // warning.min_edge_distance_frac: a first warning needs the track's box away from the frame's

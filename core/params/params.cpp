@@ -44,6 +44,7 @@ void VisitStages(V&& visit) {
   visit(&Params::kalman);
   visit(&Params::looming);
   visit(&Params::warning);
+  visit(&Params::collision);
   visit(&Params::video);
 }
 

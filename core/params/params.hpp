@@ -15,6 +15,7 @@
 #include "core/support/support_params.hpp"
 #include "core/types/param_desc.hpp"
 #include "core/video/video_params.hpp"
+#include "core/warning/collision_params.hpp"
 
 namespace aw {
 
@@ -31,6 +32,7 @@ struct Params {
   KalmanParams kalman;
   LoomingParams looming;
   WarningParams warning;
+  CollisionParams collision;  // warning.decision = collision
   // Video input: speed and memory only, never results, so it comes last (invalidates nothing).
   VideoParams video;
 

@@ -162,6 +162,10 @@ const std::vector<FieldDesc<WarningParams>>& WarningParams::Fields() {
   using S = WarningParams;
   using K = ParamKind;
   static const std::vector<FieldDesc<S>> fields = {
+      AW_PARAM_CHOICE(S, decision,
+                      "warning decision: warning.mode over the paper probability and the "
+                      "looming guards, or the collision test of collision.*",
+                      "guards", "collision"),
       AW_PARAM_CHOICE(S, mode,
                       "warning decision: paper probability, looming evidence, both, or either",
                       "probability", "looming", "both", "either"),

@@ -219,6 +219,12 @@ struct LoomingParams {
   bool Check(std::vector<std::string>* errors) const;
 };
 
+// Which decision warns (WarningParams::decision).
+enum class WarningDecision : int {
+  kGuards = 0,     // warning.mode over the paper probability and the looming tests, edge guard
+  kCollision = 1,  // P(τ <= horizon and miss <= bound) >= p* (collision.*, core/warning)
+};
+
 enum class WarningMode : int {
   kProbability = 0,  // paper: approach probability above probability_threshold
   kLooming = 1,      // looming evidence: significant growth, τ short, bearing near-constant
@@ -230,6 +236,9 @@ enum class WarningMode : int {
 // the looming evidence (the tests below); the edge guard applies in every mode. Measurements
 // behind the defaults: docs/experiments/2026-12-24-parameter-history.md.
 struct WarningParams {
+  // guards: the tests below, combined by mode; collision: the collision test of the
+  // collision.* stage (the tests below are still evaluated and reported, not used).
+  WarningDecision decision = WarningDecision::kGuards;
   WarningMode mode = WarningMode::kBoth;
   double probability_threshold = 0.55;
   // Looming evidence: growth rate at least min_growth_z standard errors above zero, ...

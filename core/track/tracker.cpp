@@ -40,8 +40,10 @@ std::string FailedWarningTests(const WarningTests& t, WarningMode mode) {
 std::vector<WarningTestLine> DescribeWarningTests(const TrackReport& r, const Params& p) {
   const WarningParams& w = p.warning;
   const WarningTests& t = r.warning_tests;
-  const bool probability = w.mode != WarningMode::kLooming;
-  const bool looming = w.mode != WarningMode::kProbability;
+  // Under warning.decision = collision no guard is used (the tests are still shown).
+  const bool guards = w.decision == WarningDecision::kGuards;
+  const bool probability = guards && w.mode != WarningMode::kLooming;
+  const bool looming = guards && w.mode != WarningMode::kProbability;
   std::vector<WarningTestLine> out;
   char b[160];
   auto add = [&](const char* name, bool used, bool holds) {
@@ -106,7 +108,7 @@ std::vector<WarningTestLine> DescribeWarningTests(const TrackReport& r, const Pa
   else
     std::snprintf(b, sizeof b, "%.0f px from the nearest frame edge (>= %.3f of the width)",
                   r.edge_distance_px, w.min_edge_distance_frac);
-  add("edge", w.min_edge_distance_frac > 0, t.edge);
+  add("edge", guards && w.min_edge_distance_frac > 0, t.edge);
   return out;
 }
 
@@ -452,6 +454,7 @@ TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_
 
 TrackFrame Tracker::Step(const TrackerInput& in) {
   AdvanceClock(in);
+  AdvanceCamera(in);
   ForgetDead(in.frame_index);
   CarryAll(in);
   FrameWork w;
@@ -488,6 +491,29 @@ void Tracker::AdvanceClock(const TrackerInput& in) {
   prev_frame_ = in.frame_index;
   prev_time_s_ = in.time_s;
   if (in.frame_size_px.width > 0 && in.frame_size_px.height > 0) frame_size_ = in.frame_size_px;
+}
+
+void Tracker::AdvanceCamera(const TrackerInput& in) {
+  if (params_.warning.decision != WarningDecision::kCollision || frame_size_.empty()) return;
+  if (frame_size_ != camera_size_) {
+    camera_size_ = frame_size_;
+    camera_k_ = IntrinsicsFromFov(camera_size_, params_.collision.hfov_deg);
+  }
+  if (in.homography_ok) orientation_.Advance(in.curr_from_prev, camera_k_, camera_size_);
+}
+
+void Tracker::StepCollision(Track& t, const Measurement* m, const TrackerInput& in) const {
+  if (camera_size_.empty()) return;
+  if (!t.collision_ready) {
+    t.collision = CollisionFilter(params_.collision, camera_k_, camera_size_);
+    t.collision_ready = true;
+  } else {
+    t.collision.Predict(in.time_s - t.collision_time_s);
+  }
+  t.collision_time_s = in.time_s;
+  if (m && !m->weak)
+    t.collision.Update(m->det.bbox_px, orientation_.ref_from_cam(),
+                       in.homography_ok ? in.curr_from_prev : cv::Matx33d::eye());
 }
 
 void Tracker::ForgetDead(int frame_index) {
@@ -837,12 +863,20 @@ void Tracker::Birth(const TrackerInput& in, FrameWork* w) {
 Tracker::WarningVerdict Tracker::DecideWarning(const Track& t) const {
   WarningVerdict v;
   v.tests = EvaluateWarningTests(t, ApproachProbability(t.log_likelihood, params_.hypothesis));
+  if (params_.warning.decision == WarningDecision::kCollision) {
+    v.warns = v.tests.shown && t.collision_ready &&
+              CollisionWarns(t.collision.Estimate(),
+                             ApproachProbability(t.log_likelihood, params_.hypothesis),
+                             params_.collision);
+    return v;
+  }
   v.warns = WarningHolds(v.tests, params_.warning.mode);
   return v;
 }
 
 void Tracker::Finish(Track& t, bool had_prev, const cv::Rect2d& prev_box, const Measurement* m,
                      const TrackerInput& in, FrameWork* w) const {
+  if (params_.warning.decision == WarningDecision::kCollision) StepCollision(t, m, in);
   const WarningVerdict v = DecideWarning(t);
   if (m && t.state == TrackState::kConfirmed) {
     t.warning = v.warns;
@@ -854,6 +888,8 @@ void Tracker::Finish(Track& t, bool had_prev, const cv::Rect2d& prev_box, const 
     t.warning = false;
   }
   w->out.tracks.push_back(Report(t, v.tests, had_prev, prev_box, m));
+  if (params_.warning.decision == WarningDecision::kCollision)
+    w->out.tracks.back().warning_blocked_by = !v.tests.shown ? "shown" : v.warns ? "" : "collision";
 }
 
 }  // namespace aw

@@ -12,11 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "core/homography/camera_rotation.hpp"
 #include "core/params/params.hpp"
 #include "core/track/kalman_box.hpp"
 #include "core/track/looming.hpp"
 #include "core/track/track_frame.hpp"
 #include "core/types/detection.hpp"
+#include "core/warning/collision.hpp"
 
 namespace aw {
 
@@ -99,6 +101,11 @@ class Tracker {
     // 0 until kPastRun have left). Rescaled as the window's samples.
     std::deque<double> past_sizes_px;
     double past_peak_px = 0;
+    // warning.decision = collision: the track's τ / miss filter (fed its strong boxes) and the
+    // time it was last moved to (s); collision_ready once it has the camera's intrinsics.
+    CollisionFilter collision;
+    double collision_time_s = 0;
+    bool collision_ready = false;
     bool warning = false;
     int first_warning_frame = -1;
     bool was_confirmed = false;  // deleted tracks: it had been confirmed before it was deleted
@@ -168,6 +175,12 @@ class Tracker {
   // The steps of Step, in order. Each works on the tracker's tracks and on `w`.
   // Clock: the frame interval seen so far and the last known frame size.
   void AdvanceClock(const TrackerInput& in);
+  // warning.decision = collision: the intrinsics of the known frame size and the camera's
+  // orientation carried by in.curr_from_prev (when in.homography_ok).
+  void AdvanceCamera(const TrackerInput& in);
+  // warning.decision = collision: t's filter moved to in.time_s and fed m's box (a strong
+  // measurement; null or weak: none).
+  void StepCollision(Track& t, const Measurement* m, const TrackerInput& in) const;
   // Re-birth candidates: forgets those deleted more than track.rebirth_frames ago; the others
   // miss once more.
   void ForgetDead(int frame_index);
@@ -242,6 +255,11 @@ class Tracker {
   int prev_frame_ = -1;     // frame index of the previous Step (-1 before the first)
   double prev_time_s_ = 0;  // its time (s)
   double frame_s_ = 0;      // frame interval seen so far (s; 0 = unknown)
+  // warning.decision = collision: intrinsics of camera_size_ (collision.hfov_deg) and the
+  // camera's orientation since the first frame.
+  cv::Size camera_size_;
+  cv::Matx33d camera_k_ = cv::Matx33d::eye();
+  CameraOrientation orientation_;
 };
 
 }  // namespace aw

@@ -58,6 +58,8 @@ double CollisionProbability(const Eigen::Vector3d& mean, const Eigen::Matrix3d& 
 
 class CollisionFilter {
  public:
+  // Not usable until assigned one built with intrinsics (started() stays false).
+  CollisionFilter() = default;
   // k: the camera's intrinsics (IntrinsicsFromFov), frame_px its frame size.
   CollisionFilter(const CollisionParams& params, const cv::Matx33d& k, cv::Size frame_px);
   void Reset();
