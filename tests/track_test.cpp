@@ -872,9 +872,9 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   r.warning_tests.side_growth = false;
   r.projected_miss_sizes = 3.3;
   const std::vector<WarningTestLine> lines = DescribeWarningTests(r, p);
-  ASSERT_EQ(lines.size(), 9u);
-  const char* names[] = {"shown",    "probability", "growth_z", "ttc", "side_growth",
-                         "new_size", "bearing",     "miss",     "edge"};
+  ASSERT_EQ(lines.size(), 8u);
+  const char* names[] = {"shown",       "probability", "growth_z", "ttc",
+                         "side_growth", "new_size",    "miss",     "edge"};
   for (size_t i = 0; i < lines.size(); ++i) EXPECT_STREQ(lines[i].name, names[i]);
   EXPECT_EQ(lines[0].text, "detected in 0.35 of its last 20 frames (>= 0.50)");
   EXPECT_FALSE(lines[0].holds);
@@ -884,36 +884,34 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   EXPECT_EQ(lines[4].text, "z 2.00 (>= 2.50), smaller side 0.300/s");
   EXPECT_FALSE(lines[4].holds);
   EXPECT_EQ(lines[5].text, "no size has left the looming window yet");
-  EXPECT_EQ(lines[6].text, "off (warning.max_bearing_rate_px_s = 0)");
-  EXPECT_EQ(lines[7].text, "miss 3.3 sizes: bearing rate x tau / size (<= 8.0)");
+  EXPECT_EQ(lines[6].text, "miss 3.3 sizes: bearing rate x tau / size (<= 8.0)");
   for (size_t i = 0; i < 6; ++i) EXPECT_TRUE(lines[i].used) << names[i];
-  EXPECT_FALSE(lines[6].used);
+  EXPECT_TRUE(lines[6].used);
+  EXPECT_EQ(lines[7].text, "0 px from the nearest frame edge (>= 0.062 of the width)");
   EXPECT_TRUE(lines[7].used);
-  EXPECT_EQ(lines[8].text, "0 px from the nearest frame edge (>= 0.062 of the width)");
-  EXPECT_TRUE(lines[8].used);
   p.warning.max_projected_miss_sizes = 0;
   const std::vector<WarningTestLine> off = DescribeWarningTests(r, p);
-  EXPECT_EQ(off[7].text, "off (warning.max_projected_miss_sizes = 0)");
-  EXPECT_FALSE(off[7].used);
+  EXPECT_EQ(off[6].text, "off (warning.max_projected_miss_sizes = 0)");
+  EXPECT_FALSE(off[6].used);
   p.warning.max_projected_miss_sizes = 5;
   r.projected_miss_sizes = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(DescribeWarningTests(r, p)[7].text, "bearing rate or tau unknown");
+  EXPECT_EQ(DescribeWarningTests(r, p)[6].text, "bearing rate or tau unknown");
   // The edge guard; once the track has warned it passes.
   r.edge_distance_px = 12.4;
   r.warning_tests.edge = false;
   const std::vector<WarningTestLine> edge = DescribeWarningTests(r, p);
-  EXPECT_EQ(edge[8].text, "12 px from the nearest frame edge (>= 0.062 of the width)");
-  EXPECT_TRUE(edge[8].used);
-  EXPECT_FALSE(edge[8].holds);
+  EXPECT_EQ(edge[7].text, "12 px from the nearest frame edge (>= 0.062 of the width)");
+  EXPECT_TRUE(edge[7].used);
+  EXPECT_FALSE(edge[7].holds);
   r.first_warning_frame = 30;
-  EXPECT_EQ(DescribeWarningTests(r, p)[8].text,
+  EXPECT_EQ(DescribeWarningTests(r, p)[7].text,
             "12 px from the nearest frame edge (has warned: passes)");
   r.edge_distance_px = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(DescribeWarningTests(r, p)[8].text, "frame size unknown");
+  EXPECT_EQ(DescribeWarningTests(r, p)[7].text, "frame size unknown");
   r.first_warning_frame = -1;
   p.warning.min_edge_distance_frac = 0;
-  EXPECT_EQ(DescribeWarningTests(r, p)[8].text, "off (warning.min_edge_distance_frac = 0)");
-  EXPECT_FALSE(DescribeWarningTests(r, p)[8].used);
+  EXPECT_EQ(DescribeWarningTests(r, p)[7].text, "off (warning.min_edge_distance_frac = 0)");
+  EXPECT_FALSE(DescribeWarningTests(r, p)[7].used);
   // The paper's probability decision uses no looming test; a tentative track is never shown.
   p.warning.mode = WarningMode::kProbability;
   r.state = TrackState::kTentative;

@@ -175,8 +175,6 @@ const std::vector<FieldDesc<WarningParams>>& WarningParams::Fields() {
                "looming: growth rate / its standard error must reach this"),
       AW_PARAM(S, max_ttc_s, K::kFloat, 0.1, 600.0, 0.1,
                "looming: warn only when time to collision is below this (s)"),
-      AW_PARAM(S, max_bearing_rate_px_s, K::kFloat, 0.0, 10000.0, 1.0,
-               "looming: largest compensated bearing rate of an approach (px/s; 0 = off)"),
       AW_PARAM(S, min_side_growth_z, K::kFloat, 0.0, 50.0, 0.1,
                "looming: growth of the box's smaller side / its standard error must reach "
                "this (isotropic growth; 0 = off)"),

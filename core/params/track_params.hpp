@@ -245,8 +245,6 @@ struct WarningParams {
   double min_growth_z = 3.5;
   // ... τ at most max_ttc_s (s) ...
   double max_ttc_s = 5.0;
-  // ... and the compensated bearing rate at most this (px/s; 0 disables the bearing test).
-  double max_bearing_rate_px_s = 0.0;
   // Isotropic growth (beyond the paper): the looming evidence also needs the growth of the
   // box's smaller side, min(w, h), fitted as the size is (Theil-Sen on its log over the same
   // window, ground-relative when looming.ground_relative), at least this many standard errors

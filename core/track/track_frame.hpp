@@ -26,12 +26,11 @@ struct WarningTests {
   bool ttc = false;         // τ finite and <= warning.max_ttc_s
   bool side_growth = true;  // warning.min_side_growth_z (smaller side grows too)
   bool new_size = true;     // warning.min_size_over_past_peak (larger than ever before)
-  bool bearing = true;      // warning.max_bearing_rate_px_s
   bool miss = true;         // warning.max_projected_miss_sizes (foretold miss distance small)
   // Not looming evidence: warning.min_edge_distance_frac (a first warning needs the box away
   // from the frame's edges; a track that has warned passes).
   bool edge = true;
-  bool Looming() const { return growth_z && ttc && side_growth && new_size && bearing && miss; }
+  bool Looming() const { return growth_z && ttc && side_growth && new_size && miss; }
 };
 
 struct TrackReport {

@@ -31,7 +31,6 @@ std::string FailedWarningTests(const WarningTests& t, WarningMode mode) {
   add(looming, t.ttc, "ttc");
   add(looming, t.side_growth, "side_growth");
   add(looming, t.new_size, "new_size");
-  add(looming, t.bearing, "bearing");
   add(looming, t.miss, "miss");
   add(true, t.edge, "edge");
   return out;
@@ -90,10 +89,6 @@ std::vector<WarningTestLine> DescribeWarningTests(const TrackReport& r, const Pa
   switchable("new_size", "min_size_over_past_peak", w.min_size_over_past_peak > 0,
              std::isfinite(r.size_over_past_peak), "no size has left the looming window yet",
              t.new_size);
-  std::snprintf(b, sizeof b, "bearing rate %.1f px/s (<= %.1f px/s)", r.bearing_rate_px_s,
-                w.max_bearing_rate_px_s);
-  switchable("bearing", "max_bearing_rate_px_s", w.max_bearing_rate_px_s > 0,
-             std::isfinite(r.bearing_rate_px_s), "bearing rate unknown", t.bearing);
   std::snprintf(b, sizeof b, "miss %.1f sizes: bearing rate x tau / size (<= %.1f)",
                 r.projected_miss_sizes, w.max_projected_miss_sizes);
   switchable("miss", "max_projected_miss_sizes", w.max_projected_miss_sizes > 0,
@@ -390,9 +385,6 @@ WarningTests Tracker::EvaluateWarningTests(const Track& t, double probability) c
     const double d = EdgeDistancePx(t);
     r.edge = !std::isfinite(d) || d >= w.min_edge_distance_frac * frame_size_.width;
   }
-  if (w.max_bearing_rate_px_s > 0)
-    r.bearing =
-        std::isfinite(e.bearing_rate_px_s) && e.bearing_rate_px_s <= w.max_bearing_rate_px_s;
   return r;
 }
 
