@@ -9,8 +9,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/homography/camera_rotation.hpp"
 #include "core/pipeline/pipeline.hpp"
-#include "core/tbd/rotation.hpp"
 #include "core/tbd/small_target_filter.hpp"
 #include "core/tbd/tbd.hpp"
 

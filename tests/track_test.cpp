@@ -13,6 +13,7 @@
 #include <string>
 #include <tuple>
 
+#include "core/homography/camera_rotation.hpp"
 #include "core/run/track_run.hpp"
 #include "core/track/assignment.hpp"
 #include "core/track/hypothesis.hpp"
@@ -527,6 +528,75 @@ TEST(Tracker, WarnsOnApproachAndNotOnCrossingObject) {
   }
 }
 
+// warning.decision = collision on ApproachDet's approach (8 m object, 400 m at 30 m/s,
+// collision at 13.3 s) seen by an 800 x 600 camera with f = 800 px (hfov 2 atan(1/2)) that yaws
+// at yaw_rad_s: the object's bearing is fixed in the world, so its box moves across the image
+// only by the turn (fed to the tracker as K R K^-1). The first warning frame, or -1.
+int FirstCollisionWarningOnTurningApproach(const Params& p, double yaw_rad_s, unsigned seed) {
+  const cv::Size frame(800, 600);
+  const cv::Matx33d k = aw::IntrinsicsFromFov(frame, 2.0 * std::atan(0.5) * 180.0 / CV_PI);
+  const auto rot_y = [](double a) {
+    return cv::Matx33d(std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a));
+  };
+  const cv::Matx33d step = k * rot_y(-yaw_rad_s / 30.0) * k.inv();  // curr_from_prev
+  std::mt19937 rng(seed);
+  Tracker tr(p);
+  for (int i = 0; i < 390; ++i) {
+    std::vector<Detection> d = ApproachDet(i, 30, 400, 30, &rng);
+    const cv::Vec3d ray = rot_y(-yaw_rad_s * i / 30.0) * cv::Vec3d(0, 0, 1);
+    const double dx = k(0, 0) * ray[0] / ray[2] + k(0, 2) - 400.0;
+    d[0].centroid_px.x += dx;
+    d[0].bbox_px.x += dx;
+    const TrackFrame f = Feed(&tr, i, d, i > 0 ? step : cv::Matx33d::eye(), true, 30, frame);
+    if (!f.new_warning_ids.empty()) return i;
+  }
+  return -1;
+}
+
+TEST(Tracker, CollisionDecisionWarnsWithinTheHorizonOnATurningApproachAndNotOnACrosser) {
+  Params p;
+  p.warning.decision = WarningDecision::kCollision;
+  p.collision.hfov_deg = 2.0 * std::atan(0.5) * 180.0 / CV_PI;
+  constexpr int kSeeds = 10;
+  int on_time = 0;
+  for (unsigned s = 0; s < kSeeds; ++s) {
+    for (const double yaw : {0.0, 0.03}) {
+      const int first = FirstCollisionWarningOnTurningApproach(p, yaw, 100 + s);
+      const double tau = 40.0 / 3.0 - first / 30.0;  // true time to collision at the warning
+      if (first >= 0 && tau <= p.collision.alert_horizon_s + 0.5 && tau >= 1.5) ++on_time;
+    }
+  }
+  EXPECT_GE(on_time, 2 * kSeeds - 1) << "warned 1.5 s to horizon + 0.5 s before collision";
+
+  // Crossing at constant range (size constant, 3 % noise), 3 px a frame across the frame.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 0.03);
+  Tracker cross(p);
+  int warnings = 0;
+  for (int i = 0; i < 200; ++i) {
+    const double s = 20 * (1 + n(rng));
+    const TrackFrame f = Feed(&cross, i, {Det(50 + 3.0 * i, 200, s, s * 0.4)}, cv::Matx33d::eye(),
+                              true, 30, {800, 600});
+    warnings += static_cast<int>(f.new_warning_ids.size());
+    for (const TrackReport& r : f.tracks) {
+      if (r.warning_tests.shown) {
+        EXPECT_EQ(r.warning_blocked_by, "collision") << i;
+      }
+      // No guard is part of this decision: the inspector lists them as unused.
+      for (const WarningTestLine& line : DescribeWarningTests(r, p))
+        EXPECT_EQ(line.used, std::string(line.name) == "shown") << line.name;
+    }
+  }
+  EXPECT_EQ(warnings, 0);
+}
+
+TEST(Tracker, CollisionDecisionNeedsTheFrameSize) {
+  Params p;
+  p.warning.decision = WarningDecision::kCollision;
+  std::mt19937 rng(5);
+  EXPECT_EQ(FirstWarningFrameOnApproach(p, &rng), -1);  // no frame size: no intrinsics
+}
+
 // warning.min_edge_distance_frac: a first warning needs the track's box away from the frame's
 // edges (ApproachDet's box is centred at x = 400 px), and a track that has warned keeps warning
 // when its growing box reaches the edge.
@@ -802,9 +872,9 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   r.warning_tests.side_growth = false;
   r.projected_miss_sizes = 3.3;
   const std::vector<WarningTestLine> lines = DescribeWarningTests(r, p);
-  ASSERT_EQ(lines.size(), 9u);
-  const char* names[] = {"shown",    "probability", "growth_z", "ttc", "side_growth",
-                         "new_size", "bearing",     "miss",     "edge"};
+  ASSERT_EQ(lines.size(), 8u);
+  const char* names[] = {"shown",       "probability", "growth_z", "ttc",
+                         "side_growth", "new_size",    "miss",     "edge"};
   for (size_t i = 0; i < lines.size(); ++i) EXPECT_STREQ(lines[i].name, names[i]);
   EXPECT_EQ(lines[0].text, "detected in 0.35 of its last 20 frames (>= 0.50)");
   EXPECT_FALSE(lines[0].holds);
@@ -814,36 +884,34 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   EXPECT_EQ(lines[4].text, "z 2.00 (>= 2.50), smaller side 0.300/s");
   EXPECT_FALSE(lines[4].holds);
   EXPECT_EQ(lines[5].text, "no size has left the looming window yet");
-  EXPECT_EQ(lines[6].text, "off (warning.max_bearing_rate_px_s = 0)");
-  EXPECT_EQ(lines[7].text, "miss 3.3 sizes: bearing rate x tau / size (<= 8.0)");
+  EXPECT_EQ(lines[6].text, "miss 3.3 sizes: bearing rate x tau / size (<= 8.0)");
   for (size_t i = 0; i < 6; ++i) EXPECT_TRUE(lines[i].used) << names[i];
-  EXPECT_FALSE(lines[6].used);
+  EXPECT_TRUE(lines[6].used);
+  EXPECT_EQ(lines[7].text, "0 px from the nearest frame edge (>= 0.062 of the width)");
   EXPECT_TRUE(lines[7].used);
-  EXPECT_EQ(lines[8].text, "0 px from the nearest frame edge (>= 0.062 of the width)");
-  EXPECT_TRUE(lines[8].used);
   p.warning.max_projected_miss_sizes = 0;
   const std::vector<WarningTestLine> off = DescribeWarningTests(r, p);
-  EXPECT_EQ(off[7].text, "off (warning.max_projected_miss_sizes = 0)");
-  EXPECT_FALSE(off[7].used);
+  EXPECT_EQ(off[6].text, "off (warning.max_projected_miss_sizes = 0)");
+  EXPECT_FALSE(off[6].used);
   p.warning.max_projected_miss_sizes = 5;
   r.projected_miss_sizes = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(DescribeWarningTests(r, p)[7].text, "bearing rate or tau unknown");
+  EXPECT_EQ(DescribeWarningTests(r, p)[6].text, "bearing rate or tau unknown");
   // The edge guard; once the track has warned it passes.
   r.edge_distance_px = 12.4;
   r.warning_tests.edge = false;
   const std::vector<WarningTestLine> edge = DescribeWarningTests(r, p);
-  EXPECT_EQ(edge[8].text, "12 px from the nearest frame edge (>= 0.062 of the width)");
-  EXPECT_TRUE(edge[8].used);
-  EXPECT_FALSE(edge[8].holds);
+  EXPECT_EQ(edge[7].text, "12 px from the nearest frame edge (>= 0.062 of the width)");
+  EXPECT_TRUE(edge[7].used);
+  EXPECT_FALSE(edge[7].holds);
   r.first_warning_frame = 30;
-  EXPECT_EQ(DescribeWarningTests(r, p)[8].text,
+  EXPECT_EQ(DescribeWarningTests(r, p)[7].text,
             "12 px from the nearest frame edge (has warned: passes)");
   r.edge_distance_px = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(DescribeWarningTests(r, p)[8].text, "frame size unknown");
+  EXPECT_EQ(DescribeWarningTests(r, p)[7].text, "frame size unknown");
   r.first_warning_frame = -1;
   p.warning.min_edge_distance_frac = 0;
-  EXPECT_EQ(DescribeWarningTests(r, p)[8].text, "off (warning.min_edge_distance_frac = 0)");
-  EXPECT_FALSE(DescribeWarningTests(r, p)[8].used);
+  EXPECT_EQ(DescribeWarningTests(r, p)[7].text, "off (warning.min_edge_distance_frac = 0)");
+  EXPECT_FALSE(DescribeWarningTests(r, p)[7].used);
   // The paper's probability decision uses no looming test; a tentative track is never shown.
   p.warning.mode = WarningMode::kProbability;
   r.state = TrackState::kTentative;

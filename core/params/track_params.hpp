@@ -219,6 +219,12 @@ struct LoomingParams {
   bool Check(std::vector<std::string>* errors) const;
 };
 
+// Which decision warns (WarningParams::decision).
+enum class WarningDecision : int {
+  kGuards = 0,     // warning.mode over the paper probability and the looming tests, edge guard
+  kCollision = 1,  // P(τ <= horizon and miss <= bound) >= p* (collision.*, core/warning)
+};
+
 enum class WarningMode : int {
   kProbability = 0,  // paper: approach probability above probability_threshold
   kLooming = 1,      // looming evidence: significant growth, τ short, bearing near-constant
@@ -230,14 +236,15 @@ enum class WarningMode : int {
 // the looming evidence (the tests below); the edge guard applies in every mode. Measurements
 // behind the defaults: docs/experiments/2026-12-24-parameter-history.md.
 struct WarningParams {
+  // guards: the tests below, combined by mode; collision: the collision test of the
+  // collision.* stage (the tests below are still evaluated and reported, not used).
+  WarningDecision decision = WarningDecision::kGuards;
   WarningMode mode = WarningMode::kBoth;
   double probability_threshold = 0.55;
   // Looming evidence: growth rate at least min_growth_z standard errors above zero, ...
   double min_growth_z = 3.5;
   // ... τ at most max_ttc_s (s) ...
   double max_ttc_s = 5.0;
-  // ... and the compensated bearing rate at most this (px/s; 0 disables the bearing test).
-  double max_bearing_rate_px_s = 0.0;
   // Isotropic growth (beyond the paper): the looming evidence also needs the growth of the
   // box's smaller side, min(w, h), fitted as the size is (Theil-Sen on its log over the same
   // window, ground-relative when looming.ground_relative), at least this many standard errors

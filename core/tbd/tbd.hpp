@@ -16,7 +16,7 @@
 //    coordinates carried from frame to frame by the camera's rotation only:
 //      S_k(c) = max(0, memory x max_{|d| <= search_radius_cells} S_{k-1}(H^-1 c + d)
 //                      + z_k(c) - bias_sigma)
-//    with H the rotation-only homography K R K^-1 (core/tbd/rotation.hpp: R from decomposing the
+//    with H the rotation-only homography K R K^-1 (core/homography/camera_rotation.hpp: R from decomposing the
 //    pipeline's curr_from_prev as a plane-induced homography, K from hfov_deg) in grid
 //    coordinates, 0 outside the
 //    previous frame. S is kept on a canvas, the grid of an anchor frame, into which each frame's

@@ -21,7 +21,7 @@ struct TbdParams {
   bool enabled = false;
   // Horizontal field of view of the camera (degrees): the focal length of K = diag(f, f, 1) with
   // the principal point at the image centre, used to take the rotation-only part of each
-  // frame-to-frame homography (core/tbd/rotation.hpp).
+  // frame-to-frame homography (core/homography/camera_rotation.hpp).
   double hfov_deg = 60.0;
   // Side (px, odd) of the square structuring element of the close-minus-open filter at every
   // pyramid level. At level l (image halved l times) the filter passes dark and bright
