@@ -365,7 +365,7 @@ class PipelineProcessor : public FrameProcessor {
         } else {
           // Unchanged detections (or a decode error: nothing to detect).
           const FrameResultPtr r = runner_->Resequence(*pf.local, pf.size_px);
-          pf.row.detections = static_cast<int>(r->confirmed_detections().size());
+          pf.row.detections = static_cast<int>(r->detection.detections.size());
           Record(k, *r, &pf);
         }
         pf.local_key = pass_local_key_;
@@ -453,7 +453,7 @@ class PipelineProcessor : public FrameProcessor {
     pf->summary.decode_error = r.decode_error;
     pf->summary.no_homography =
         k > 0 && !r.homography.ok && r.homography.status != HomographyStatus::kNotComputed;
-    pf->summary.detections = static_cast<int>(r.confirmed_detections().size());
+    pf->summary.detections = static_cast<int>(r.detection.detections.size());
     pf->summary.warning = r.tracks && r.tracks->warnings > 0;
     if (r.tracks)
       for (const TrackReport& t : r.tracks->tracks) AddToTrackSummary(t, k, &tracks_[t.id]);
