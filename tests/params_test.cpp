@@ -346,6 +346,18 @@ TEST(ParamsIo, BundledPlainErosionPresetChangesOnlyItsKeys) {
   }
 }
 
+// The collision-course profile: the defaults with the second detection channel (tbd.*) and the
+// calibrated collision decision (collision.*) switched on, nothing else.
+TEST(ParamsIo, BundledCollisionCourseProfileSwitchesOnTheChannelAndTheDecisionOnly) {
+  std::vector<std::string> changed;
+  const Params preset = LoadPreset("collision_course", &changed);
+  EXPECT_EQ(changed, (std::vector<std::string>{"tbd.enabled", "warning.decision"}));
+  EXPECT_TRUE(preset.tbd.enabled);
+  EXPECT_EQ(preset.warning.decision, WarningDecision::kCollision);
+  EXPECT_FALSE(Params().tbd.enabled);
+  EXPECT_NE(Params().warning.decision, WarningDecision::kCollision);
+}
+
 // The feature-homography preset (README, "Presets"): the homography of the defaults before
 // features alone over a 3-level LK pyramid, nothing else.
 TEST(ParamsIo, BundledFeatureHomographyPresetChangesOnlyItsKeys) {
@@ -375,9 +387,9 @@ TEST(ParamsIo, BundledFastFlowPresetChangesOnlyItsKeys) {
 // The bundled presets, as eval-suite --config and the GUI's preset list see them: every
 // assets/params/NAME.json but the full default set, and no name that could reach elsewhere.
 TEST(Presets, NamesAreTheBundledPartialFilesAndPathsStayInTheirFolder) {
-  EXPECT_EQ(PresetNames(),
-            (std::vector<std::string>{"beyond", "edge_aware", "fast_flow", "feature_homography",
-                                      "long_baseline", "paper", "plain_erosion"}));
+  EXPECT_EQ(PresetNames(), (std::vector<std::string>{"beyond", "collision_course", "edge_aware",
+                                                     "fast_flow", "feature_homography",
+                                                     "long_baseline", "paper", "plain_erosion"}));
   const std::string pe = PresetPath("plain_erosion");
   EXPECT_EQ(pe, PresetDir() + "/plain_erosion.json");
   EXPECT_FALSE(LoadParamsFile(pe).detect.erode_reconstruct);
