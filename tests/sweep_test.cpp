@@ -35,6 +35,29 @@ json OkResult(long long frames, json approaches, int false_alerts) {
           {"false_alerts", false_alerts}};
 }
 
+// A 12-frame clip (clips/good) and two parameter sets (a, b) under `dir`, planned and begun in
+// dir/out: what the worker tests share, with the run's id and this host's name.
+struct TwoTaskRun {
+  std::string out, run, host;
+  aw::sweep::Plan plan;
+};
+
+TwoTaskRun BeginTwoTaskRun(const aw::test::TempDir& dir) {
+  aw::test::RenderBundledScenario("approach_with_crossing", dir / "clips/good", 320, 240, 12);
+  Write(dir / "spec.json", R"({"aerowatch_sweep": 1,
+    "encounters": [{"name": "c", "clips": "clips"}],
+    "param_sets": [{"name": "a"}, {"name": "b", "set": ["detect.threshold=30"]}]})");
+  TwoTaskRun r;
+  r.out = dir / "out";
+  r.plan = aw::sweep::BuildPlan(dir / "spec.json", r.out);
+  aw::sweep::BeginRun(r.out);
+  std::ifstream(r.out + "/run_id") >> r.run;
+  char host[256] = {0};
+  gethostname(host, sizeof host - 1);
+  r.host = host;
+  return r;
+}
+
 json Approach(bool warned, double lead, double first_track) {
   return {{"id", 1},
           {"warned", warned},
@@ -255,29 +278,18 @@ TEST(Sweep, FailedTaskIsReportedRerunSkipsFinishedAndRetriesFailed) {
 
 TEST(Sweep, DeadWorkerLosesOnlyTheTaskItWasRunning) {
   aw::test::TempDir dir("sweep_dead");
-  aw::test::RenderBundledScenario("approach_with_crossing", dir / "clips/good", 320, 240, 12);
-  Write(dir / "spec.json", R"({"aerowatch_sweep": 1,
-    "encounters": [{"name": "c", "clips": "clips"}],
-    "param_sets": [{"name": "a"}, {"name": "b", "set": ["detect.threshold=30"]}]})");
-  const std::string out = dir / "out";
-  const aw::sweep::Plan plan = aw::sweep::BuildPlan(dir / "spec.json", out);
-  aw::sweep::BeginRun(out);
+  const TwoTaskRun t = BeginTwoTaskRun(dir);
+  const std::string& out = t.out;
+  const aw::sweep::Plan& plan = t.plan;
   // A worker (pid 999999 on this host) claimed the clip and died while running task (clip, a).
-  char host[256] = {0};
-  gethostname(host, sizeof host - 1);
-  const std::string run = [&] {
-    std::string s;
-    std::ifstream(out + "/run_id") >> s;
-    return s;
-  }();
-  const std::string claim = out + "/claims/" + run + "/c_good";
-  Write(claim, std::string(host) + " 999999\n");
+  const std::string claim = out + "/claims/" + t.run + "/c_good";
+  Write(claim, t.host + " 999999\n");
   json cur = {{"path", plan.ResultPath(0, 0)},
               {"clip", "c/good"},
               {"param_set", "a"},
               {"params_hash", plan.param_sets[0].hash},
               {"claim", claim}};
-  Write(out + "/logs/progress/" + host + "-999999.current", cur.dump());
+  Write(out + "/logs/progress/" + t.host + "-999999.current", cur.dump());
   EXPECT_EQ(aw::sweep::RecordDeadWorker(out, 999999, "signal 9"), plan.ResultPath(0, 0));
   const json failed = Read(plan.ResultPath(0, 0));
   EXPECT_EQ(failed["status"], "failed");
@@ -298,20 +310,11 @@ TEST(Sweep, DeadWorkerLosesOnlyTheTaskItWasRunning) {
 // second worker takes the clip's other one instead of leaving it queued behind the first.
 TEST(Sweep, WorkerTakesTheOtherTaskOfAClipAnotherWorkerIsOn) {
   aw::test::TempDir dir("sweep_share");
-  aw::test::RenderBundledScenario("approach_with_crossing", dir / "clips/good", 320, 240, 12);
-  Write(dir / "spec.json", R"({"aerowatch_sweep": 1,
-    "encounters": [{"name": "c", "clips": "clips"}],
-    "param_sets": [{"name": "a"}, {"name": "b", "set": ["detect.threshold=30"]}]})");
-  const std::string out = dir / "out";
-  const aw::sweep::Plan plan = aw::sweep::BuildPlan(dir / "spec.json", out);
-  aw::sweep::BeginRun(out);
-  std::string run;
-  std::ifstream(out + "/run_id") >> run;
-  char host[256] = {0};
-  gethostname(host, sizeof host - 1);
+  const TwoTaskRun t = BeginTwoTaskRun(dir);
+  const std::string& out = t.out;
+  const aw::sweep::Plan& plan = t.plan;
   // Task (clip, a) is held by a live worker (this process).
-  Write(out + "/claims/" + run + "/c_good#0",
-        std::string(host) + " " + std::to_string(getpid()) + "\n");
+  Write(out + "/claims/" + t.run + "/c_good#0", t.host + " " + std::to_string(getpid()) + "\n");
   EXPECT_EQ(aw::sweep::RunShare(out, 1, 2), 0);
   EXPECT_FALSE(fs::exists(plan.ResultPath(0, 0)));
   EXPECT_EQ(Read(plan.ResultPath(0, 1))["status"], "ok");
