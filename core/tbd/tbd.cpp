@@ -77,13 +77,9 @@ void TbdChannel::Process(const cv::Mat& gray, const cv::Matx33d& curr_from_prev,
   const double c = params.cell_px, o = 0.5 * (c - 1);
   const cv::Matx33d px_from_grid(c, 0, o, 0, c, o, 0, 0, 1);
   const cv::Matx33d grid_prev_from_curr = px_from_grid.inv() * rot_h_.inv() * px_from_grid;
-  const cv::Matx33d grid_curr_from_prev =
-      px_from_grid.inv() * (frames_ > 0 && homography_ok ? curr_from_prev : cv::Matx33d::eye()) *
-      px_from_grid;
   MoveCanvas(grid_prev_from_curr, grid);
   for (int p = 0; p < kPolarities; ++p) {
     Ensure(&z_[p], grid, CV_32F);
-    CancelGround(p, grid_curr_from_prev, frames_ > 0 && homography_ok, params);
     Standardise(p, params);
     Integrate(p, params);
   }
@@ -117,58 +113,8 @@ void TbdChannel::MoveCanvas(const cv::Matx33d& grid_prev_from_curr, cv::Size gri
       std::abs(t.x) > grid.width / 8.0 || std::abs(t.y) > grid.height / 8.0 || departure > 2.0;
 }
 
-void TbdChannel::CancelGround(int p, const cv::Matx33d& grid_curr_from_prev, bool ok,
-                              const TbdParams& params) {
-  const cv::Mat& r = filter_.pooled(static_cast<Polarity>(p));
-  const int lag = params.ground_lag_frames;
-  Ensure(&input_[p], r.size(), CV_32F);
-  if (lag == 0) {
-    r.copyTo(input_[p]);
-    return;
-  }
-  const size_t n = static_cast<size_t>(lag) + 1;
-  if (p == 0 && (frames_ == 0 || ring_h_.size() != n)) {
-    for (std::vector<cv::Mat>& ring : ring_) ring.resize(n);
-    ring_h_.assign(n, cv::Matx33d::eye());
-    ring_ok_.assign(n, 0);
-  }
-  const size_t slot = static_cast<size_t>(frames_) % n;
-  r.copyTo(ring_[p][slot]);
-  if (p == 0) {
-    ring_h_[slot] = grid_curr_from_prev;
-    ring_ok_[slot] = ok ? 1 : 0;
-  }
-  bool chain_ok = frames_ >= lag;
-  cv::Matx33d chain = cv::Matx33d::eye();  // current grid from the grid lag frames before
-  for (int i = 0; chain_ok && i < lag; ++i) {
-    const size_t s = (slot + n - static_cast<size_t>(i)) % n;
-    chain_ok = ring_ok_[s] != 0;
-    chain = chain * ring_h_[s];
-  }
-  if (!chain_ok) {
-    input_[p].setTo(0);
-    return;
-  }
-  const cv::Mat& old = ring_[p][(slot + 1) % n];
-  Ensure(&old_warped_, r.size(), CV_32F);
-  Ensure(&old_max_, r.size(), CV_32F);
-  cv::warpPerspective(old, old_warped_, cv::Mat(chain.inv()), r.size(),
-                      cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT, 255.0);
-  const int side = 2 * params.ground_tolerance_cells + 1;
-  if (side > 1)
-    cv::dilate(old_warped_, old_max_, cv::getStructuringElement(cv::MORPH_RECT, {side, side}));
-  else
-    old_warped_.copyTo(old_max_);
-  for (int y = 0; y < r.rows; ++y) {
-    const float* a = r.ptr<float>(y);
-    const float* b = old_max_.ptr<float>(y);
-    float* o = input_[p].ptr<float>(y);
-    for (int x = 0; x < r.cols; ++x) o[x] = std::max(0.0f, a[x] - b[x]);
-  }
-}
-
 void TbdChannel::Standardise(int p, const TbdParams& params) {
-  const cv::Mat& r = input_[p];
+  const cv::Mat& r = filter_.pooled(static_cast<Polarity>(p));
   const cv::Size win(params.clutter_window_cells, params.clutter_window_cells);
   Ensure(&mean_, r.size(), CV_32F);
   Ensure(&sq_, r.size(), CV_32F);

@@ -6,26 +6,22 @@
 // 1. SmallTargetFilter (core/tbd/small_target_filter.hpp): the dark and the bright close-minus-
 //    open responses over the pyramid, pooled (mean or max, TbdParams::pooling) into cells of
 //    cell_px px.
-// 2. Optional ground cancellation (ground_lag_frames > 0): r becomes max(0, r - r_old), r_old the
-//    maximum within +-ground_tolerance_cells of the pooled response ground_lag_frames frames
-//    before, carried into this frame by the chained frame-to-frame homographies (clutter fixed on
-//    the ground cancels). Standardisation per polarity: z = min(z_clip_sigma, (r - m) / max(s,
+// 2. Standardisation per polarity of the pooled response r: z = min(z_clip_sigma, (r - m) / max(s,
 //    noise_floor_gl)), m and s the mean and standard deviation of r over clutter_window_cells^2
 //    cells around the cell, so textured ground and smooth sky are held to their own clutter.
 // 3. Dynamic-programming (Viterbi) integration per polarity on the cell grid, in image
 //    coordinates carried from frame to frame by the camera's rotation only:
 //      S_k(c) = max(0, memory x max_{|d| <= search_radius_cells} S_{k-1}(H^-1 c + d)
 //                      + z_k(c) - bias_sigma)
-//    with H the rotation-only homography K R K^-1 (core/homography/camera_rotation.hpp: R from decomposing the
-//    pipeline's curr_from_prev as a plane-induced homography, K from hfov_deg) in grid
-//    coordinates, 0 outside the
-//    previous frame. S is kept on a canvas, the grid of an anchor frame, into which each frame's
-//    z is carried through the chained rotations as the largest z of the (up to) four cells
-//    around the carried point (a target falling between cells reaches all of them, and is not
-//    averaged with its neighbours), so the statistic itself is not resampled frame after frame
-//    (which would average a peak down under sub-cell motion); the anchor moves to the current
-//    frame (one bilinear resampling of S) once the view has turned by an eighth of the grid or
-//    warped by two cells at a corner. The statistic of the current grid is read from the canvas
+//    with H the rotation-only homography K R K^-1 (core/homography/camera_rotation.hpp: R from
+//    decomposing the pipeline's curr_from_prev as a plane-induced homography, K from hfov_deg) in
+//    grid coordinates, 0 outside the previous frame. S is kept on a canvas, the grid of an anchor
+//    frame, into which each frame's z is carried through the chained rotations as the largest z of
+//    the (up to) four cells around the carried point (a target falling between cells reaches all of
+//    them, and is not averaged with its neighbours), so the statistic itself is not resampled frame
+//    after frame (which would average a peak down under sub-cell motion); the anchor moves to the
+//    current frame (one bilinear resampling of S) once the view has turned by an eighth of the grid
+//    or warped by two cells at a corner. The statistic of the current grid is read from the canvas
 //    the same way (largest of four). The max over the neighbourhood is the Viterbi
 //    step over the velocity hypotheses |v| <= search_radius_cells cells per frame; the clamp at
 //    0 and the drift make it a CUSUM: a cell whose standardised response stays above
@@ -37,18 +33,18 @@
 //    polarities) within +-(search_radius_cells + 1) cells, the highest first, at most
 //    max_candidates, each boxed from the filter response around the cell (the 4-connected
 //    pixels of at least half the peak response at the level that gave the cell's response).
-// Deterministic (no randomness, no threads of its own). After the first frames of a size (the
-// ground-cancellation ring fills during the first ground_lag_frames), Process allocates only
-// the homography decomposition's few 3x3 matrices and the candidates' vector growth.
+// Deterministic (no randomness, no threads of its own). After the first frame of a size, Process
+// allocates only the homography decomposition's few 3x3 matrices and the candidates' vector
+// growth.
 #pragma once
 
 #include <vector>
 
 #include <opencv2/core.hpp>
 
-#include "core/types/detection.hpp"
 #include "core/tbd/small_target_filter.hpp"
 #include "core/tbd/tbd_params.hpp"
+#include "core/types/detection.hpp"
 
 namespace aw {
 
@@ -91,9 +87,6 @@ class TbdChannel {
 
   // The statistic S of polarity p after the last frame (CV_32F, cells; see grid()).
   const cv::Mat& statistic(Polarity p) const { return stat_[static_cast<int>(p)]; }
-  // The last frame's response the integration took (CV_32F, cells, grey levels): the pooled
-  // response, after ground cancellation when it is on.
-  const cv::Mat& input(Polarity p) const { return input_[static_cast<int>(p)]; }
   // The last frame's standardised response z of polarity p (CV_32F, cells).
   const cv::Mat& standardised(Polarity p) const { return z_[static_cast<int>(p)]; }
   const SmallTargetFilter& filter() const { return filter_; }
@@ -105,8 +98,6 @@ class TbdChannel {
 
  private:
   void MoveCanvas(const cv::Matx33d& grid_prev_from_curr, cv::Size grid);
-  void CancelGround(int p, const cv::Matx33d& grid_curr_from_prev, bool ok,
-                    const TbdParams& params);
   void Standardise(int p, const TbdParams& params);
   void Integrate(int p, const TbdParams& params);
   void Extract(const TbdParams& params, std::vector<TbdCandidate>* out);
@@ -123,12 +114,6 @@ class TbdChannel {
   bool reanchor_ = false;
   cv::Mat canvas_[kPolarities], zc_;
   cv::Mat z_[kPolarities], stat_[kPolarities];
-  // Ground cancellation: the last ground_lag_frames + 1 pooled responses per polarity and the
-  // grid homographies (curr_from_prev) and their usability, indexed by frame mod the ring size.
-  std::vector<cv::Mat> ring_[kPolarities];
-  std::vector<cv::Matx33d> ring_h_;
-  std::vector<uint8_t> ring_ok_;
-  cv::Mat input_[kPolarities], old_warped_, old_max_;
   cv::Mat mean_, sq_, mean_sq_, warped_, best_, combined_, combined_max_;
   struct Peak {
     float s;

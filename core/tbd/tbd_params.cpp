@@ -22,11 +22,6 @@ const std::vector<FieldDesc<TbdParams>>& TbdParams::Fields() {
                "window for the local clutter mean and spread (cells, odd)"),
       AW_PARAM(S, noise_floor_gl, K::kFloat, 0.1, 50.0, 0.1,
                "smallest clutter spread used to standardise the response (grey levels)"),
-      AW_PARAM(S, ground_lag_frames, K::kInt, 0, 120, 1,
-               "subtract the response of this many frames before, carried by the ground "
-               "homographies (frames, 0 = off)"),
-      AW_PARAM(S, ground_tolerance_cells, K::kInt, 0, 3, 1,
-               "ground cancellation takes the old response's maximum within +-this (cells)"),
       AW_PARAM(S, z_clip_sigma, K::kFloat, 0.5, 100.0, 0.5,
                "standardised response clipped to this before integration (clutter spreads)"),
       AW_PARAM(S, bias_sigma, K::kFloat, 0.0, 10.0, 0.05,

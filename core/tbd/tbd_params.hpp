@@ -41,16 +41,6 @@ struct TbdParams {
   // The spread in z never drops below this (grey levels of filter response): on smooth sky the
   // response is coder noise, and a target must stand out from it by a few grey levels.
   double noise_floor_gl = 2.0;
-  // Ground cancellation (0 = off): the response the integration takes is the current pooled
-  // response minus the largest, within +-ground_tolerance_cells, of the pooled response of this
-  // many frames before carried to the current frame by the chained curr_from_prev homographies (the
-  // ground's motion), floored at 0. Ground clutter, fixed on the ground, cancels; a target
-  // holding its bearing has moved over the ground by then and keeps its response. The first
-  // ground_lag_frames frames, and frames whose chain holds a frame without a usable homography,
-  // give no input (0).
-  int ground_lag_frames = 0;
-  // Registration slack of the ground cancellation (cells).
-  int ground_tolerance_cells = 0;
   // The standardised response is clipped to at most this (clutter spreads) before it is
   // integrated, so a statistic is reached by persistence over frames, not by one strong frame.
   double z_clip_sigma = 3.0;
