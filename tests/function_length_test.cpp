@@ -218,18 +218,14 @@ std::vector<FunctionSpan> FunctionSpans(const std::string& src) {
 // "FILE:LINE: NAME is N lines (> max)" for every function under root longer than max_lines.
 std::vector<std::string> LongFunctions(const std::filesystem::path& root, int max_lines) {
   std::vector<std::string> hits;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
-    if (!entry.is_regular_file()) continue;
-    const auto ext = entry.path().extension().string();
-    if (ext != ".hpp" && ext != ".cpp" && ext != ".h" && ext != ".cc") continue;
-    std::ifstream in(entry.path());
+  for (const std::filesystem::path& file : aw::test::CppSourceFiles(root)) {
+    std::ifstream in(file);
     std::stringstream ss;
     ss << in.rdbuf();
     for (const FunctionSpan& f : FunctionSpans(ss.str()))
       if (f.lines() > max_lines)
-        hits.push_back(entry.path().string() + ":" + std::to_string(f.open_line) + ": " + f.name +
-                       " is " + std::to_string(f.lines()) + " lines (> " +
-                       std::to_string(max_lines) + ")");
+        hits.push_back(file.string() + ":" + std::to_string(f.open_line) + ": " + f.name + " is " +
+                       std::to_string(f.lines()) + " lines (> " + std::to_string(max_lines) + ")");
   }
   return hits;
 }

@@ -39,17 +39,14 @@ bool IsForbidden(std::string header) {
 
 std::vector<std::string> ForbiddenIncludes(const std::filesystem::path& root) {
   std::vector<std::string> hits;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
-    if (!entry.is_regular_file()) continue;
-    const auto ext = entry.path().extension().string();
-    if (ext != ".hpp" && ext != ".cpp" && ext != ".h" && ext != ".cc") continue;
-    std::ifstream in(entry.path());
+  for (const std::filesystem::path& file : aw::test::CppSourceFiles(root)) {
+    std::ifstream in(file);
     std::string line;
     int n = 0;
     while (std::getline(in, line)) {
       ++n;
       if (IsForbidden(IncludedHeader(line)))
-        hits.push_back(entry.path().string() + ":" + std::to_string(n) + ": " + line);
+        hits.push_back(file.string() + ":" + std::to_string(n) + ": " + line);
     }
   }
   return hits;
@@ -92,19 +89,16 @@ std::string ModuleOf(const std::string& rel) {
 std::vector<std::string> LayeringViolations(const std::filesystem::path& root) {
   const auto level = ModuleLevels();
   std::vector<std::string> hits;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
-    if (!entry.is_regular_file()) continue;
-    const auto ext = entry.path().extension().string();
-    if (ext != ".hpp" && ext != ".cpp" && ext != ".h" && ext != ".cc") continue;
-    const std::string rel = std::filesystem::relative(entry.path(), root).generic_string();
+  for (const std::filesystem::path& file : aw::test::CppSourceFiles(root)) {
+    const std::string rel = std::filesystem::relative(file, root).generic_string();
     const std::string from = ModuleOf(rel);
     const auto from_it = level.find(from);
     if (from_it == level.end()) {
-      hits.push_back(entry.path().string() + ":1: module '" + from +
+      hits.push_back(file.string() + ":1: module '" + from +
                      "' is not in the module order (tests/layering_test.cpp)");
       continue;
     }
-    std::ifstream in(entry.path());
+    std::ifstream in(file);
     std::string line;
     int n = 0;
     while (std::getline(in, line)) {
@@ -114,7 +108,7 @@ std::vector<std::string> LayeringViolations(const std::filesystem::path& root) {
       const std::string to = ModuleOf(header.substr(5));
       if (to == from) continue;
       const auto to_it = level.find(to);
-      const std::string where = entry.path().string() + ":" + std::to_string(n) + ": ";
+      const std::string where = file.string() + ":" + std::to_string(n) + ": ";
       if (to_it == level.end())
         hits.push_back(where + "includes '" + header + "' of a module not in the order");
       else if (to_it->second >= from_it->second)

@@ -76,6 +76,17 @@ void RenderBundledScenario(const std::string& name, const std::string& out_dir, 
   synth::WriteSyntheticClip(s, so);
 }
 
+std::vector<std::filesystem::path> CppSourceFiles(const std::filesystem::path& root) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
+    if (!entry.is_regular_file()) continue;
+    const auto ext = entry.path().extension().string();
+    if (ext == ".hpp" || ext == ".cpp" || ext == ".h" || ext == ".cc")
+      files.push_back(entry.path());
+  }
+  return files;
+}
+
 std::vector<std::string> SplitCsvLine(const std::string& line) {
   std::vector<std::string> cells(1);
   for (char ch : line) {

@@ -1,6 +1,7 @@
 // Helpers shared by the test suites: scratch folders, running the real binary, paths.
 #pragma once
 
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -43,6 +44,9 @@ std::string RealClipsDir();
 // MAX_FRAMES frames, into OUT_DIR (clip.mp4 beside its ground truth, as `aerowatch synth` does).
 void RenderBundledScenario(const std::string& name, const std::string& out_dir, int width_px,
                            int height_px, int max_frames);
+
+// Every C++ source or header (.cpp, .hpp, .cc, .h) under root, recursively, in directory order.
+std::vector<std::filesystem::path> CppSourceFiles(const std::filesystem::path& root);
 
 // The cells of one CSV line without quoting, empty ones (a trailing one too) kept as "".
 std::vector<std::string> SplitCsvLine(const std::string& line);
