@@ -4,8 +4,11 @@
 #include <backends/imgui_impl_opengl2.h>
 
 #include <cstdint>
+#include <cstring>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <stdexcept>
+#include <vector>
 
 namespace aw::ui::gl {
 
@@ -70,12 +73,100 @@ void ReleaseTexture(Texture* tex) {
   *tex = Texture{};
 }
 
+void EnableLargeMeshes() {
+  ImGui::GetIO().BackendFlags |= ImGuiBackendFlags_RendererHasVtxOffset;
+}
+
+namespace {
+
+// Lists that hold one run of a draw list's commands sharing one ImDrawCmd::VtxOffset, each
+// rebased to its own first vertex: the GL2 backend draws every list from its first vertex.
+class RebasedLists {
+ public:
+  // Replaces draw_data's lists that use vertex offsets by rebased copies (valid until the next
+  // call); lists without offsets are drawn as they are.
+  void Apply(ImDrawData* draw_data) {
+    lists_used_ = 0;
+    order_.clear();
+    bool any = false;
+    for (int n = 0; n < draw_data->CmdListsCount; ++n)
+      any = any || HasOffsets(*draw_data->CmdLists[n]);
+    if (!any) return;
+    for (int n = 0; n < draw_data->CmdListsCount; ++n) {
+      ImDrawList* list = draw_data->CmdLists[n];
+      if (HasOffsets(*list))
+        Split(*list);
+      else
+        order_.push_back(list);
+    }
+    draw_data->CmdLists = order_.data();
+    draw_data->CmdListsCount = static_cast<int>(order_.size());
+  }
+
+ private:
+  static bool HasOffsets(const ImDrawList& list) {
+    for (const ImDrawCmd& c : list.CmdBuffer)
+      if (c.VtxOffset != 0) return true;
+    return false;
+  }
+
+  // The copies only carry buffers to the backend: they never draw, so need no shared data.
+  ImDrawList* Fresh() {
+    if (lists_used_ == lists_.size()) lists_.push_back(std::make_unique<ImDrawList>(nullptr));
+    ImDrawList* l = lists_[lists_used_++].get();
+    l->CmdBuffer.resize(0);
+    l->IdxBuffer.resize(0);
+    l->VtxBuffer.resize(0);
+    return l;
+  }
+
+  void Split(const ImDrawList& list) {
+    const int cmds = list.CmdBuffer.Size;
+    for (int i = 0; i < cmds;) {
+      const unsigned int vtx0 = list.CmdBuffer[i].VtxOffset;
+      int j = i;
+      while (j < cmds && list.CmdBuffer[j].VtxOffset == vtx0) ++j;
+      const unsigned int vtx1 =
+          j < cmds ? list.CmdBuffer[j].VtxOffset : static_cast<unsigned int>(list.VtxBuffer.Size);
+      const unsigned int idx0 = list.CmdBuffer[i].IdxOffset;
+      const unsigned int idx1 = list.CmdBuffer[j - 1].IdxOffset + list.CmdBuffer[j - 1].ElemCount;
+      ImDrawList* out = Fresh();
+      out->Flags = list.Flags;
+      out->VtxBuffer.resize(static_cast<int>(vtx1 - vtx0));
+      if (vtx1 > vtx0)
+        std::memcpy(out->VtxBuffer.Data, list.VtxBuffer.Data + vtx0,
+                    sizeof(ImDrawVert) * (vtx1 - vtx0));
+      out->IdxBuffer.resize(static_cast<int>(idx1 - idx0));
+      if (idx1 > idx0)
+        std::memcpy(out->IdxBuffer.Data, list.IdxBuffer.Data + idx0,
+                    sizeof(ImDrawIdx) * (idx1 - idx0));
+      for (int k = i; k < j; ++k) {
+        ImDrawCmd c = list.CmdBuffer[k];
+        c.VtxOffset = 0;
+        c.IdxOffset -= idx0;
+        out->CmdBuffer.push_back(c);
+      }
+      order_.push_back(out);
+      i = j;
+    }
+  }
+
+  std::vector<std::unique_ptr<ImDrawList>> lists_;
+  size_t lists_used_ = 0;
+  std::vector<ImDrawList*> order_;
+};
+
+}  // namespace
+
 void RenderImGui(cv::Size framebuffer) {
   ImGui::Render();
   glViewport(0, 0, framebuffer.width, framebuffer.height);
   glClearColor(0.09f, 0.10f, 0.11f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
-  ImGui_ImplOpenGL2_RenderDrawData(ImGui::GetDrawData());
+  static thread_local RebasedLists rebased;
+  ImDrawData* draw_data = ImGui::GetDrawData();
+  rebased.Apply(draw_data);
+  ImGui_ImplOpenGL2_RenderDrawData(draw_data);
 }
 
 cv::Mat ReadPixels(cv::Size framebuffer) {

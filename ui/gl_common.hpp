@@ -8,6 +8,9 @@ namespace aw::ui::gl {
 
 void UploadTexture(const cv::Mat& image, Texture* tex, TextureFormat format);
 void ReleaseTexture(Texture* tex);
+// Lets ImGui build draw lists of more than 65536 vertices (ImGuiBackendFlags_RendererHasVtxOffset;
+// RenderImGui draws them): call once after the renderer backend's Init.
+void EnableLargeMeshes();
 // Clears to the UI background and renders ImGui's draw data for the current frame.
 void RenderImGui(cv::Size framebuffer);
 // The current framebuffer's colour (back buffer) as RGBA, top row first.

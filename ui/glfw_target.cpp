@@ -68,6 +68,7 @@ GlfwTarget::GlfwTarget(cv::Size size, const std::string& title, const std::strin
   impl_->gl_backend = ImGui_ImplOpenGL2_Init();
   if (!impl_->glfw_backend || !impl_->gl_backend)
     throw Error(ExitCode::kNoDisplay, "the ImGui GLFW/OpenGL2 backends failed to start");
+  gl::EnableLargeMeshes();
 }
 
 GlfwTarget::~GlfwTarget() {

@@ -49,6 +49,7 @@ OsmesaTarget::OsmesaTarget(cv::Size size) : impl_(std::make_unique<Impl>()), siz
     impl_->ctx = nullptr;
     throw Error(ExitCode::kNoDisplay, "OSMesa: the ImGui opengl2 backend failed to start");
   }
+  gl::EnableLargeMeshes();
 }
 
 OsmesaTarget::~OsmesaTarget() {

@@ -1,0 +1,55 @@
+// The offscreen render target draws what the views put into ImGui, however large.
+#include <gtest/gtest.h>
+#include <imgui.h>
+
+#include <opencv2/core.hpp>
+
+#include "ui/osmesa_target.hpp"
+
+namespace {
+
+// One window covering the framebuffer whose draw list holds `rects` filled 1x1 rectangles (4
+// vertices each) in dark grey, then one 8x8 square in pure green at (x, y).
+cv::Mat DrawRectsThenAGreenSquare(aw::ui::OsmesaTarget* target, int rects, int x, int y) {
+  EXPECT_TRUE(target->BeginFrame(1.0 / 30));
+  const cv::Size size = target->size();
+  ImGui::SetNextWindowPos(ImVec2(0, 0));
+  ImGui::SetNextWindowSize(ImVec2(static_cast<float>(size.width), static_cast<float>(size.height)));
+  ImGui::Begin("mesh", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoBackground);
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  for (int i = 0; i < rects; ++i) {
+    const float px = static_cast<float>(i % 64), py = static_cast<float>((i / 64) % 16);
+    dl->AddRectFilled(ImVec2(px, py), ImVec2(px + 1, py + 1), IM_COL32(60, 60, 60, 255));
+  }
+  dl->AddRectFilled(ImVec2(static_cast<float>(x), static_cast<float>(y)),
+                    ImVec2(static_cast<float>(x + 8), static_cast<float>(y + 8)),
+                    IM_COL32(0, 255, 0, 255));
+  ImGui::End();
+  target->EndFrame();
+  return target->ReadPixels();
+}
+
+}  // namespace
+
+TEST(OsmesaTarget, DrawsADrawListOfMoreThan65536VerticesUpToItsLastShape) {
+  aw::ui::OsmesaTarget target(cv::Size(160, 120));
+  // 40000 rectangles: 160000 vertices, beyond what 16-bit indices address from one base.
+  const cv::Mat rgba = DrawRectsThenAGreenSquare(&target, 40000, 100, 80);
+  ASSERT_EQ(rgba.type(), CV_8UC4);
+  const cv::Vec4b green = rgba.at<cv::Vec4b>(84, 104);
+  EXPECT_EQ(green[0], 0);
+  EXPECT_EQ(green[1], 255);
+  EXPECT_EQ(green[2], 0);
+  const cv::Vec4b grey = rgba.at<cv::Vec4b>(5, 5);  // a rectangle from the first vertices
+  EXPECT_EQ(grey[0], 60);
+  EXPECT_EQ(grey[1], 60);
+}
+
+TEST(OsmesaTarget, ASmallDrawListDrawsTheSameAfterALargeOne) {
+  aw::ui::OsmesaTarget target(cv::Size(160, 120));
+  const cv::Mat before = DrawRectsThenAGreenSquare(&target, 100, 20, 40).clone();
+  DrawRectsThenAGreenSquare(&target, 40000, 100, 80);
+  const cv::Mat after = DrawRectsThenAGreenSquare(&target, 100, 20, 40);
+  EXPECT_EQ(cv::norm(before, after, cv::NORM_INF), 0.0);
+  EXPECT_EQ(after.at<cv::Vec4b>(44, 24)[1], 255);
+}
