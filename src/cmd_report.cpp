@@ -1,10 +1,10 @@
 // `aerowatch report VIDEO --out DIR [--params F] [--set k=v] [--gt GT_DIR] [--video]
-// [--every N] [--compare OTHER]`: the pipeline and tracker over a clip, drawn headless (OSMesa)
-// with the analysis tool's own views into DIR/index.html (images inlined, overlay.mp4 beside
-// it), DIR/summary.json, the images, and tracks.csv / events.json / frames.csv as `track`
-// writes them (ui/report.hpp). Exit codes as `track`: 6 when the clip is truncated (the report
-// of the frames so far is written and says so).
-// `aerowatch report-suite --out DIR`: the same for every bundled scenario plus an index page.
+// [--every N] [--key-tracks N] [--compare OTHER]`: the pipeline and tracker over a clip, drawn
+// headless (OSMesa) with the analysis tool's own views into DIR/index.html (images inlined,
+// overlay.mp4 beside it), DIR/summary.json, the images, and tracks.csv / events.json / frames.csv
+// as `track` writes them (ui/report.hpp). Exit codes as `track`: 6 when the clip is truncated (the
+// report of the frames so far is written and says so). `aerowatch report-suite --out DIR`: the same
+// for every bundled scenario plus an index page.
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -91,6 +91,7 @@ struct ReportOpts {
   std::string gt;
   bool video_out = false;
   int every = 0;
+  int key_tracks = 24;
   std::string compare;
   aw::cli::ParamsOptions params;
 };
@@ -104,6 +105,7 @@ int RunReport(const ReportOpts& o) {
   ro.gt_dir = o.gt;
   ro.write_video = o.video_out;
   ro.every = o.every;
+  ro.max_warned_key_tracks = o.key_tracks;
   ro.compare = o.compare;
   Bar bar{"report", nullptr};
   aw::ui::ReportOutcome out;
@@ -166,6 +168,10 @@ AW_REGISTER_COMMAND(45, [](CLI::App& app) {
   sub->add_flag("--video", opts->video_out, "also write overlay.mp4 with the rectangles burned in");
   sub->add_option("--every", opts->every, "contact sheet: every Nth frame (default: ~24 cells)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--key-tracks", opts->key_tracks,
+                  "warned tracks whose key frames and filmstrip are drawn, the first to end "
+                  "(default 24; the others are in the tables)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--compare", opts->compare,
                   "run against run: a parameter file (the clip is tracked again with it) or an "
                   "earlier report folder of the same clip");

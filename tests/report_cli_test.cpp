@@ -5,6 +5,7 @@
 // kept in the build folder (build/release/report-default/) for CI to archive.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -298,6 +299,48 @@ TEST(ReportBundledClip, SectionsImagesAndSummaryAgreeWithTrack) {
     SCOPED_TRACE("summary.json");
     CheckSummaryAgainstTrack(clip, out, track_dir.path());
   }
+}
+
+// A long flight warns many times: the page draws key frames and a filmstrip for the first
+// --key-tracks warned tracks only (its size and the report's memory stay bounded), and its
+// tables still list every warning.
+TEST(ReportLongClip, KeyFramesAreDrawnForTheFirstKeyTracksWarnedTracksOnly) {
+  ::unsetenv("DISPLAY");
+  aw::test::TempDir dir("report-long");
+  const std::string clip = dir / "twice.mkv";
+  {
+    aw::VideoSourceOptions so;
+    so.bgr = true;
+    aw::VideoSource src(aw::test::SourceDir() + "/assets/clips/default/clip.mp4", so);
+    aw::VideoWriterOptions o;
+    o.codec = "ffv1";
+    aw::VideoWriter w(clip, src.info().width_px, src.info().height_px, o);
+    aw::Frame f;
+    for (int loop = 0; loop < 2; ++loop) {
+      src.Rewind(0);
+      while (src.Next(&f)) w.Write(f.bgr);
+    }
+    w.Close();
+  }
+  const std::string out = dir / "r";
+  const auto r = aw::test::RunAerowatch("report " + aw::test::ShellQuote(clip) + " --out " +
+                                        aw::test::ShellQuote(out) + " --key-tracks 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json events = json::parse(aw::ReadFileText(out + "/events.json"));
+  std::vector<int> warned;
+  for (const json& w : events["warnings"]) warned.push_back(w["track_id"].get<int>());
+  std::sort(warned.begin(), warned.end());
+  warned.erase(std::unique(warned.begin(), warned.end()), warned.end());
+  ASSERT_GE(warned.size(), 2u) << "the clip played twice warns on two tracks";
+  int filmstrips = 0;
+  for (const auto& e : fs::directory_iterator(out))
+    if (e.path().filename().string().rfind("filmstrip_track_", 0) == 0) ++filmstrips;
+  EXPECT_EQ(filmstrips, 1);
+  const std::string html = aw::ReadFileText(out + "/index.html");
+  EXPECT_NE(html.find("the first 1 warned tracks to end, with their filmstrips"),
+            std::string::npos);
+  for (int id : warned)  // every warned track keeps its row in the tracks table
+    EXPECT_NE(html.find("<td>#" + std::to_string(id) + "</td>"), std::string::npos) << id;
 }
 
 // A tiny clip: changed parameters are marked, --video burns in an overlay of every frame,

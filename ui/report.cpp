@@ -90,7 +90,8 @@ std::string HtmlEscape(const std::string& s) {
 
 namespace {
 
-constexpr int kMaxKeyTracks = 8;       // tracks whose key frames are drawn (warned ones always)
+// Tracks drawn in all below which an unwarned track that ends has its key frames drawn too.
+constexpr int kMaxKeyTracks = 8;
 constexpr int kMaxStrips = 24;         // warning stage strips
 constexpr int kMaxSheetCells = 240;    // contact sheet cells
 constexpr int kNotableMinFrames = 10;  // a track with tracks.csv rows and this long is shown
@@ -770,8 +771,12 @@ class ReportBuilder {
     row.summary = tracks_.at(id);
     row.largest_frame = keys.largest.index;
     row.largest_area_px2 = keys.largest.area_px2;
-    if (warned || drawn_tracks_ < kMaxKeyTracks) {
+    const bool draw =
+        warned ? drawn_warned_ < o_.max_warned_key_tracks : drawn_tracks_ < kMaxKeyTracks;
+    if (warned && !draw) ++undrawn_warned_;
+    if (draw) {
       ++drawn_tracks_;
+      if (warned) ++drawn_warned_;
       struct Pick {
         const KeyFrame* key;
         const char* what;
@@ -799,7 +804,7 @@ class ReportBuilder {
         row.images.push_back(file);
       }
     }
-    if (warned) DrawFilmstrip(id, keys);
+    if (warned && draw) DrawFilmstrip(id, keys);
     rows_.push_back(std::move(row));
   }
 
@@ -1572,8 +1577,11 @@ class ReportBuilder {
     }
     if (drawn_tracks_ < static_cast<int>(rows_.size()))
       h += "<p>Key frames drawn for " + std::to_string(drawn_tracks_) + " of " +
-           std::to_string(rows_.size()) + " tracks (every warned track, then the first " +
-           std::to_string(kMaxKeyTracks) + " to end).</p>\n";
+           std::to_string(rows_.size()) + " tracks (" +
+           (undrawn_warned_ > 0 ? "the first " + std::to_string(o_.max_warned_key_tracks) +
+                                      " warned tracks to end, with their filmstrips"
+                                : std::string("every warned track")) +
+           ", then the first " + std::to_string(kMaxKeyTracks) + " to end).</p>\n";
 
     h += "<h2 id=\"contact-sheet\">Contact sheet</h2>\n";
     if (sheet_image_) h += Img(*sheet_image_);
@@ -1759,6 +1767,8 @@ class ReportBuilder {
   std::map<int, int> deleted_at_;  // id -> frame (0-based) of its deletion, not yet finished
   std::vector<TrackRow> rows_;
   int drawn_tracks_ = 0;
+  int drawn_warned_ = 0;    // warned tracks drawn (at most max_warned_key_tracks)
+  int undrawn_warned_ = 0;  // warned tracks beyond that
   std::vector<Image> key_images_;
   std::vector<Image> strips_;
   std::vector<cv::Mat> sheet_;

@@ -49,7 +49,10 @@ struct ReportOptions {
   std::string gt_dir;                      // ground-truth folder (gt.csv, ...); "" = none
   bool write_video = false;                // DIR/overlay.mp4
   int every = 0;                           // contact sheet: every Nth frame (0 = ~24 cells)
-  std::string title;                       // page title ("" = the video's file name)
+  // Warned tracks whose key frames and filmstrip are drawn, the first to end (the page and its
+  // memory stay bounded on a clip of any length; the tables list every track).
+  int max_warned_key_tracks = 24;
+  std::string title;  // page title ("" = the video's file name)
   // Run against run: "" = none; a parameter file (the clip is tracked again with it, into
   // DIR/compare/) or an earlier report folder of the same clip (its summary.json, tracks.csv,
   // events.json, frames.csv).
