@@ -83,6 +83,8 @@ TEST(UiScript, EveryBadArgumentNamesItsLine) {
       {"set detect.adaptive_k=9\nredo\n", 2, "redo: no parameter change to redo"},
       {"set detect.adaptive_k=9\nundo\nset detect.threshold=30\nredo\n", 4, "redo"},
       {"undo 2\n", 1, "usage: undo"},
+      {"split on\npin\n", 1, "split on: nothing pinned as A"},
+      {"pin\nsplit yes\n", 2, "split: 'yes' is not on or off"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.text);
@@ -267,6 +269,101 @@ TEST(UiScript, TabBringsASidePanelTabToTheFrontWithItsSearch) {
   test::TempDir dir("ui_script_tab");
   const std::string script = WriteScript(dir, "wait\ntab Options\n");
   ExpectErrorAtLine(RunScriptFile(BundledClip(), script), script, 2, "'Options'");
+}
+
+}  // namespace
+}  // namespace aw
+
+namespace aw {
+namespace {
+
+// Kalman-box green (colors::kTrackKalman, 40 235 80) in a BGRA screenshot pixel: a box drawn
+// at full opacity, not the faint one of a tentative track nor the sky or the fields.
+bool KalmanGreen(const cv::Vec4b& bgra) {
+  return bgra[1] >= 190 && bgra[2] <= 110 && bgra[0] <= 140;
+}
+
+// Kalman-green pixels of the screenshot within 2 px of the left edge of image box `r` (a
+// tracks.csv row) as the left or the right view of the viewport draws it.
+int GreenOnLeftEdge(const cv::Mat& shot, const ui::ViewportReadout& v, const MotRow& r,
+                    bool right) {
+  const ImVec2 top =
+      v.ImageToScreen(static_cast<float>(r.x_px) - 0.5f, static_cast<float>(r.y_px) - 0.5f, right);
+  const ImVec2 bottom = v.ImageToScreen(static_cast<float>(r.x_px) - 0.5f,
+                                        static_cast<float>(r.y_px + r.h_px) - 0.5f, right);
+  int n = 0;
+  for (int y = static_cast<int>(top.y) - 1; y <= static_cast<int>(bottom.y) + 1; ++y)
+    for (int x = static_cast<int>(top.x) - 2; x <= static_cast<int>(top.x) + 2; ++x)
+      if (x >= 0 && y >= 0 && x < shot.cols && y < shot.rows &&
+          KalmanGreen(shot.at<cv::Vec4b>(y, x)))
+        ++n;
+  return n;
+}
+
+bool Near(const MotRow& a, const MotRow& b, double margin_px) {
+  return a.x_px - margin_px < b.x_px + b.w_px && b.x_px < a.x_px + a.w_px + margin_px &&
+         a.y_px - margin_px < b.y_px + b.h_px && b.y_px < a.y_px + a.h_px + margin_px;
+}
+
+// split on: with A pinned at the defaults and B at a detect.adaptive_k that loses a track of A
+// (`aerowatch track` with each), the left view of a screenshot has that track's green Kalman
+// box where A's tracks.csv puts it and the right view has not, while the right view has B's
+// own track at its box; split off (or the A key) leaves one view.
+TEST(UiScript, SplitViewDrawsThePinnedTracksLeftAndTheCurrentTracksRight) {
+  test::TempDir dir("ui_script_split");
+  const std::string a = dir / "a", b = dir / "b", png = dir / "split.png";
+  const std::string clip = test::ShellQuote(BundledClip());
+  ASSERT_EQ(test::RunAerowatch("track " + clip + " --out " + a).exit_code, 0);
+  ASSERT_EQ(
+      test::RunAerowatch("track " + clip + " --out " + b + " --set detect.adaptive_k=20").exit_code,
+      0);
+  const std::vector<MotRow> ra = ReadMotCsv(a + "/tracks.csv"), rb = ReadMotCsv(b + "/tracks.csv");
+  const ui::TrackDiff d = ui::CompareTrackRuns(ra, ReadEventsJson(a + "/events.json"), rb,
+                                               ReadEventsJson(b + "/events.json"));
+  ASSERT_FALSE(d.lost.empty()) << "detect.adaptive_k=20 loses no track: nothing to look for";
+  // A frame of a lost track where B has a track, none of B's near the lost one's box.
+  MotRow lost, kept;
+  for (const ui::TrackSpan& span : d.lost) {
+    for (const MotRow& r : ra) {
+      if (r.id != span.id || lost.frame != 0) continue;
+      bool clear = true, has_b = false;
+      for (const MotRow& q : rb) {
+        if (q.frame != r.frame) continue;
+        clear = clear && !Near(r, q, 6);
+        if (!has_b) kept = q;
+        has_b = true;
+      }
+      if (clear && has_b) lost = r;
+    }
+  }
+  ASSERT_NE(lost.frame, 0) << "no frame shows a lost track of A apart from B's tracks";
+
+  ui::OsmesaTarget target(cv::Size(1920, 1080));
+  ui::App app(&target);
+  ASSERT_TRUE(app.Open(BundledClip()));
+  ui::RunScript(ui::ParseScript("seek " + std::to_string(lost.frame) +
+                                    "\npin\nset detect.adaptive_k=20\nsplit on\nwait\nscreenshot " +
+                                    png + "\n",
+                                "s", app.state().params),
+                &app);
+  ASSERT_TRUE(app.state().split_ab);
+  const ui::ViewportReadout v = app.viewport();
+  ASSERT_GT(v.right_max.x, v.right_min.x);   // two views
+  EXPECT_GE(v.right_min.x, v.canvas_max.x);  // B's right of A's
+  const cv::Mat shot = cv::imread(png, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(shot.type(), CV_8UC4);
+  SCOPED_TRACE("lost A" + std::to_string(lost.id) + " at frame " + std::to_string(lost.frame));
+  EXPECT_GT(GreenOnLeftEdge(shot, v, lost, false), 0) << "A's view lacks A's track";
+  EXPECT_EQ(GreenOnLeftEdge(shot, v, lost, true), 0) << "B's view shows a track B lost";
+  EXPECT_GT(GreenOnLeftEdge(shot, v, kept, true), 0) << "B's view lacks B's own track";
+
+  ui::RunScript(ui::ParseScript("split off\n", "s", app.state().params), &app);
+  EXPECT_FALSE(app.state().split_ab);
+  EXPECT_EQ(app.viewport().right_max.x, 0);
+  test::PressKey(&app, ui::Key::kA);  // the hotkey
+  app.RunFrame(1.0 / 60);
+  EXPECT_TRUE(app.state().split_ab);
+  EXPECT_GT(app.viewport().right_max.x, 0);
 }
 
 }  // namespace

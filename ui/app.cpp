@@ -67,6 +67,9 @@ void App::OpenProcessor(std::unique_ptr<FrameProcessor> processor, const std::st
   session_.reset();
   shown_.reset();
   truth_.clear();
+  pinned_.reset();  // A belongs to the clip it was pinned on
+  ab_for_ = nullptr;
+  state_.split_ab = false;
   session_ = std::make_unique<Session>(std::move(processor));
   const ClipInfo& info = session_->info();
   state_.video_path = label;
@@ -188,7 +191,9 @@ void App::Apply(const Command& c) {
                  [&](const cmd::SetSideBySide& s) {
                    state_.side_by_side = s.on;
                    state_.side_layer = s.layer;
+                   if (s.on) state_.split_ab = false;
                  },
+                 [&](const cmd::SetSplitAB& s) { SetSplitAB(s.on); },
                  [&](const cmd::SetParam& s) {
                    const ParamInfo* info = FindParam(s.key);
                    if (info == nullptr) {
@@ -354,15 +359,33 @@ std::string App::DefaultExportPath(const std::string& suffix) const {
   if (stem.empty()) stem = "aerowatch";
   char frame[16];
   std::snprintf(frame, sizeof frame, "-f%04d", state_.current_frame + 1);
-  if (hash_version_ != params_version_) {  // the hash of the current parameters, made once
-    hash_ = ParamsHash(state_.params);
-    hash_version_ = params_version_;
-  }
-  const std::string base = stem + (suffix == ".png" ? frame : "") + "-p" + hash_;
+  const std::string base = stem + (suffix == ".png" ? frame : "") + "-p" + CurrentHash();
   const std::string tail = suffix == ".png" ? ".png" : suffix;
   std::string path = base + tail;
   for (int n = 2; std::filesystem::exists(path); ++n) path = base + "-" + std::to_string(n) + tail;
   return path;
+}
+
+const std::string& App::CurrentHash() const {
+  if (hash_version_ != params_version_) {  // made once per parameter set
+    hash_ = ParamsHash(state_.params);
+    hash_version_ = params_version_;
+  }
+  return hash_;
+}
+
+const TrackFrame* App::PinnedTracks(int k) const {
+  if (!pinned_ || k < 0 || k >= static_cast<int>(pinned_->track_frames.size())) return nullptr;
+  return pinned_->track_frames[static_cast<size_t>(k)].get();
+}
+
+void App::SetSplitAB(bool on) {
+  if (on && !pinned_) {
+    state_.status = "split A/B view: pin parameters as A first (Tracks tab: Pin as A)";
+    return;
+  }
+  state_.split_ab = on;
+  if (on) state_.side_by_side = false;
 }
 
 bool App::ShowTab(const std::string& tab, const std::string& search) {
@@ -386,8 +409,9 @@ bool App::PinA() {
   }
   pinned_ = h->track_export;
   pinned_params_ = state_.params;
+  pinned_hash_ = ParamsHash(state_.params);
   ab_for_ = nullptr;
-  state_.status = "pinned the current parameters as A (" + ParamsHash(state_.params) + ")";
+  state_.status = "pinned the current parameters as A (" + pinned_hash_ + ")";
   return true;
 }
 
@@ -519,6 +543,11 @@ void App::Draw() {
     in.ab_text = b != nullptr && b == ab_for_ ? &ab_text_ : nullptr;
   }
   in.ab_pinned = pinned_ != nullptr;
+  if (pinned_ && state_.split_ab) {
+    if (shown_ && shown_->result) in.ab_a_tracks = PinnedTracks(shown_->result->frame_index);
+    in.ab_a_hash = pinned_hash_;
+    in.ab_b_hash = CurrentHash();
+  }
   in.export_path = export_path_;
   in.export_path_size = sizeof export_path_;
   in.export_png_default = DefaultExportPath(".png");

@@ -65,6 +65,11 @@ class App {
   bool CompareWithA(TrackDiff* out) const;
   bool has_pinned() const { return pinned_ != nullptr; }
   const Params& pinned_params() const { return pinned_params_; }
+  // A's tracker output for 0-based frame k (what the split A/B view draws on the left); null
+  // with nothing pinned or none for that frame.
+  const TrackFrame* PinnedTracks(int k) const;
+  // ParamsHash of the current parameters (B), made once per parameter set.
+  const std::string& CurrentHash() const;
 
   UiState& state() { return state_; }
   const UiState& state() const { return state_; }
@@ -115,6 +120,7 @@ class App {
   void RequestCurrent();
   void ParamsChanged();
   void ExportViewport(const std::string& path);
+  void SetSplitAB(bool on);  // cmd::SetSplitAB: on only with parameters pinned as A
   bool history_incomplete() const;
 
   RenderTarget* target_;
@@ -145,6 +151,7 @@ class App {
   char export_path_[512] = "";                 // the export panel's path field
   std::shared_ptr<const TrackExport> pinned_;  // A's pass (null: nothing pinned)
   Params pinned_params_;
+  std::string pinned_hash_;       // ParamsHash(pinned_params_)
   std::string tab_request_;       // ShowTab: selected on the next frame, then cleared
   std::string ab_text_;           // FormatTrackDiff of A against B, for the Tracks tab
   const void* ab_for_ = nullptr;  // the B pass ab_text_ was made for

@@ -75,6 +75,10 @@ struct SetColor {
 };
 // Pins the finished whole-clip pass under the current parameters as A of an A/B comparison.
 struct PinA {};
+// The split A/B view on or off (UiState::split_ab); on needs parameters pinned as A.
+struct SetSplitAB {
+  bool on;
+};
 struct ExportTracks {
   // tracks.csv, events.json, frames.csv as `aerowatch track --out DIR` writes them;
   // "" = App::DefaultExportPath("-tracks")
@@ -87,7 +91,7 @@ using Command =
                  cmd::SpeedStep, cmd::ToggleHelp, cmd::CloseHelp, cmd::SetLayer, cmd::SetView,
                  cmd::SetSideBySide, cmd::SetParam, cmd::Undo, cmd::Redo, cmd::ResetParams,
                  cmd::LoadParams, cmd::SaveParams, cmd::RerunFrom, cmd::OpenFile, cmd::ExportPng,
-                 cmd::SelectTrack, cmd::SetColor, cmd::ExportTracks, cmd::PinA>;
+                 cmd::SelectTrack, cmd::SetColor, cmd::ExportTracks, cmd::PinA, cmd::SetSplitAB>;
 
 using CommandQueue = std::vector<Command>;
 

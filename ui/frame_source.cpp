@@ -474,9 +474,11 @@ class PipelineProcessor : public FrameProcessor {
         e->recorder.events.video = path_;
         e->recorder.events.fps = random_.info().fps;
         e->frames.reserve(static_cast<size_t>(pass_end_));
+        e->track_frames.reserve(static_cast<size_t>(pass_end_));
         for (int k = 0; k < pass_end_; ++k) {
           const PassFrame& pf = pass_[static_cast<size_t>(k)];
           e->frames.push_back(pf.row);
+          e->track_frames.push_back(pf.tracks);
           if (pf.tracks) e->recorder.Add(*pf.tracks);
           e->recorder.events.frames = k + 1;
         }

@@ -51,6 +51,10 @@ struct TrackSummary {
 struct TrackExport {
   std::vector<FrameRow> frames;
   TrackRecorder recorder;
+  // Per frame (0-based), the tracker's output the pass published for it (shared with the pass,
+  // not copied; null for a frame without one). Pinned as A, they are what the split A/B view
+  // draws: a pinned pass keeps one pass's tracker outputs alive, no more.
+  std::vector<std::shared_ptr<const TrackFrame>> track_frames;
 };
 
 // The whole-clip pass: every frame's marks and every track, as far as it has got.

@@ -41,6 +41,8 @@ const std::vector<KeyBinding>& KeyBindings() {
       {Key::k8, false, LayerAction(Layer::kTruth), "8", "layer: ground truth", false},
       {Key::kLeftBracket, false, Action::kSlower, "[", "playback speed / 2", false},
       {Key::kRightBracket, false, Action::kFaster, "]", "playback speed x 2", false},
+      {Key::kA, false, Action::kToggleSplitAB, "A",
+       "split A/B view: pinned A's tracks beside the current B's", false},
       {Key::kC, false, Action::kToggleColor, "C", "colour frame / gray (what the pipeline sees)",
        false},
       {Key::kSlash, true, Action::kToggleHelp, "?", "this help", false},
@@ -92,6 +94,8 @@ Command CommandFor(Action action, const UiState& state) {
       return cmd::JumpWarning{1};
     case Action::kPrevWarning:
       return cmd::JumpWarning{-1};
+    case Action::kToggleSplitAB:
+      return cmd::SetSplitAB{!state.split_ab};
     case Action::kToggleLayer0:  // handled above with the other layers
       break;
     case Action::kUndo:

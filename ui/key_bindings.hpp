@@ -24,6 +24,7 @@ enum class Key : int {
   k6 = 54,
   k7 = 55,
   k8 = 56,
+  kA = 65,
   kC = 67,
   kJ = 74,
   kK = 75,
@@ -60,6 +61,7 @@ enum class Action {
   kRedo,
   kNextWarning,
   kPrevWarning,
+  kToggleSplitAB,
   // Show / hide one layer: kToggleLayer0 + static_cast<int>(Layer), all kLayerCount of them.
   kToggleLayer0,
 };

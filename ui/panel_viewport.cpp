@@ -185,19 +185,13 @@ const LayerState& L(const UiState& s, Layer l) {
   return s.layers[static_cast<size_t>(l)];
 }
 
-// The frame and every visible layer through transform t.
-void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t, ImDrawList* dl,
-                std::vector<std::pair<ImVec2, ImVec2>>* label_rects) {
+// The pixel layers and markers of the shown frame's result (difference, masks, flow, features,
+// detections), each at its opacity, dimmed by `stale_dim`.
+void DrawFrameLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
+                     ImDrawList* dl, float stale_dim) {
   const UiState& s = *in.state;
   const ShownFrame* f = in.frame;
-  if (f == nullptr || !f->result) return;
   const FrameResult& r = *f->result;
-  const float stale_dim = in.stale ? 0.5f : 1.0f;
-
-  const cv::Mat& picture = s.color && !f->bgr.empty() ? f->bgr : r.gray;
-  DrawImageLayer(dl, t,
-                 textures->Get(TextureCache::kFrame, f->serial, picture, TextureFormat::kAuto),
-                 ImVec4(1, 1, 1, 1));
   if (L(s, Layer::kDifference).visible)
     DrawImageLayer(
         dl, t, textures->Get(TextureCache::kHeat, f->serial, f->heat_rgba, TextureFormat::kAuto),
@@ -252,62 +246,113 @@ void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t,
     for (const Detection& c : r.tbd.detections)
       DrawCorners(dl, t, c.bbox_px, WithAlpha(IM_COL32(255, 0, 255, 255), 0.8f * a), 1.2f);
   }
-  if (r.tracks && L(s, Layer::kTracks).visible) {
-    const float a = L(s, Layer::kTracks).opacity * stale_dim;
-    char buf[160];
-    LabelLayout labels;
-    for (const TrackReport& tr : r.tracks->tracks) {
-      if (tr.state == TrackState::kDeleted) continue;
-      const bool selected = tr.id == s.selected_track;
-      // Tracks without a tracks.csv row in this frame (tentative, or detected too rarely
-      // lately: track.show_window_frames) are drawn faint and unlabelled unless selected.
-      const bool quiet = !tr.shown && !selected && !tr.warning;
-      const float ta = quiet ? 0.4f * a : a;
-      const float thick = selected ? 3.0f : quiet ? 1.0f : 1.6f;
-      if (tr.has_prev_box)
-        DrawRect(dl, t, tr.prev_box_px, WithAlpha(colors::kTrackPrevious, ta), 1.2f);
-      if (tr.has_detection && tr.detection_weak)
-        DrawCorners(dl, t, tr.detection_box_px, WithAlpha(colors::kTrackCurrent, ta), thick);
-      else if (tr.has_detection)
-        DrawRect(dl, t, tr.detection_box_px, WithAlpha(colors::kTrackCurrent, ta), thick);
-      DrawRect(dl, t, tr.kalman_box_px, WithAlpha(colors::kTrackKalman, ta), thick);
-      if (quiet) continue;
-      if (std::isfinite(tr.ttc_s) && tr.ttc_s > 0)
-        std::snprintf(buf, sizeof buf, "#%d p %.2f tau %.1fs", tr.id, tr.probability, tr.ttc_s);
-      else
-        std::snprintf(buf, sizeof buf, "#%d p %.2f", tr.id, tr.probability);
-      // The selected track says what keeps it from warning (the decision's failing tests).
-      if (selected && !tr.warning && !tr.warning_blocked_by.empty()) {
-        const size_t used = std::strlen(buf);
-        std::snprintf(buf + used, sizeof buf - used, "  not: %s", tr.warning_blocked_by.c_str());
-      }
-      const cv::Rect2d& k = tr.kalman_box_px;
-      const ImVec2 at = t.ToScreen(static_cast<float>(k.x) - 0.5f, static_cast<float>(k.y) - 0.5f);
-      const ImVec2 bottom = t.ToScreen(static_cast<float>(k.x + k.width) - 0.5f,
-                                       static_cast<float>(k.y + k.height) - 0.5f);
-      labels.Add(at, bottom,
-                 tr.warning ? colors::kWarning : WithAlpha(IM_COL32(235, 235, 235, 255), a), buf);
+}
+
+// One frame's tracker output: yellow previous, red current, green Kalman boxes and labels, at
+// opacity `a`; the labels' screen rectangles go to `label_rects` when not null.
+void DrawTracks(const UiState& s, const TrackFrame& tracks, const Transform& t, ImDrawList* dl,
+                float a, std::vector<std::pair<ImVec2, ImVec2>>* label_rects) {
+  char buf[160];
+  LabelLayout labels;
+  for (const TrackReport& tr : tracks.tracks) {
+    if (tr.state == TrackState::kDeleted) continue;
+    const bool selected = tr.id == s.selected_track;
+    // Tracks without a tracks.csv row in this frame (tentative, or detected too rarely
+    // lately: track.show_window_frames) are drawn faint and unlabelled unless selected.
+    const bool quiet = !tr.shown && !selected && !tr.warning;
+    const float ta = quiet ? 0.4f * a : a;
+    const float thick = selected ? 3.0f : quiet ? 1.0f : 1.6f;
+    if (tr.has_prev_box)
+      DrawRect(dl, t, tr.prev_box_px, WithAlpha(colors::kTrackPrevious, ta), 1.2f);
+    if (tr.has_detection && tr.detection_weak)
+      DrawCorners(dl, t, tr.detection_box_px, WithAlpha(colors::kTrackCurrent, ta), thick);
+    else if (tr.has_detection)
+      DrawRect(dl, t, tr.detection_box_px, WithAlpha(colors::kTrackCurrent, ta), thick);
+    DrawRect(dl, t, tr.kalman_box_px, WithAlpha(colors::kTrackKalman, ta), thick);
+    if (quiet) continue;
+    if (std::isfinite(tr.ttc_s) && tr.ttc_s > 0)
+      std::snprintf(buf, sizeof buf, "#%d p %.2f tau %.1fs", tr.id, tr.probability, tr.ttc_s);
+    else
+      std::snprintf(buf, sizeof buf, "#%d p %.2f", tr.id, tr.probability);
+    // The selected track says what keeps it from warning (the decision's failing tests).
+    if (selected && !tr.warning && !tr.warning_blocked_by.empty()) {
+      const size_t used = std::strlen(buf);
+      std::snprintf(buf + used, sizeof buf - used, "  not: %s", tr.warning_blocked_by.c_str());
     }
-    const auto& rects = labels.Draw(dl);
-    if (label_rects != nullptr) *label_rects = rects;
+    const cv::Rect2d& k = tr.kalman_box_px;
+    const ImVec2 at = t.ToScreen(static_cast<float>(k.x) - 0.5f, static_cast<float>(k.y) - 0.5f);
+    const ImVec2 bottom = t.ToScreen(static_cast<float>(k.x + k.width) - 0.5f,
+                                     static_cast<float>(k.y + k.height) - 0.5f);
+    labels.Add(at, bottom,
+               tr.warning ? colors::kWarning : WithAlpha(IM_COL32(235, 235, 235, 255), a), buf);
   }
-  if (in.truth != nullptr && L(s, Layer::kTruth).visible) {
-    const float a = L(s, Layer::kTruth).opacity;
-    char buf[48];
-    for (const TruthObject& o : *in.truth) {
-      const MotRow& g = o.box;
-      const cv::Rect2d box(g.x_px, g.y_px, g.w_px, g.h_px);
-      DrawRect(dl, t, box, WithAlpha(colors::kTruth, a), 1.0f);
-      if (std::isfinite(o.contrast_gl))
-        std::snprintf(buf, sizeof buf, "gt %d  %.0f gl", g.id, o.contrast_gl);
-      else
-        std::snprintf(buf, sizeof buf, "gt %d", g.id);
-      const ImVec2 at = t.ToScreen(static_cast<float>(g.x_px), static_cast<float>(g.y_px + g.h_px));
-      Label(dl, ImVec2(at.x, at.y + 2), WithAlpha(colors::kTruth, a), buf);
-    }
+  const auto& rects = labels.Draw(dl);
+  if (label_rects != nullptr) *label_rects = rects;
+}
+
+// Ground-truth boxes with their labels, at opacity `a`.
+void DrawTruth(const std::vector<TruthObject>& truth, const Transform& t, ImDrawList* dl, float a) {
+  char buf[48];
+  for (const TruthObject& o : truth) {
+    const MotRow& g = o.box;
+    const cv::Rect2d box(g.x_px, g.y_px, g.w_px, g.h_px);
+    DrawRect(dl, t, box, WithAlpha(colors::kTruth, a), 1.0f);
+    if (std::isfinite(o.contrast_gl))
+      std::snprintf(buf, sizeof buf, "gt %d  %.0f gl", g.id, o.contrast_gl);
+    else
+      std::snprintf(buf, sizeof buf, "gt %d", g.id);
+    const ImVec2 at = t.ToScreen(static_cast<float>(g.x_px), static_cast<float>(g.y_px + g.h_px));
+    Label(dl, ImVec2(at.x, at.y + 2), WithAlpha(colors::kTruth, a), buf);
   }
 }
 
+// The frame and every visible layer through transform t, the tracks layer from `tracks` (the
+// shown result's, or A's in the split A/B view) dimmed by `tracks_dim`. With `tracks_only`
+// (either view of the split A/B view) only the frame, the tracks and the ground truth.
+void DrawLayers(const ViewInput& in, TextureCache* textures, const Transform& t, ImDrawList* dl,
+                std::vector<std::pair<ImVec2, ImVec2>>* label_rects, const TrackFrame* tracks,
+                float tracks_dim, bool tracks_only) {
+  const UiState& s = *in.state;
+  const ShownFrame* f = in.frame;
+  if (f == nullptr || !f->result) return;
+  const FrameResult& r = *f->result;
+  const float stale_dim = in.stale ? 0.5f : 1.0f;
+
+  const cv::Mat& picture = s.color && !f->bgr.empty() ? f->bgr : r.gray;
+  DrawImageLayer(dl, t,
+                 textures->Get(TextureCache::kFrame, f->serial, picture, TextureFormat::kAuto),
+                 ImVec4(1, 1, 1, 1));
+  if (!tracks_only) DrawFrameLayers(in, textures, t, dl, stale_dim);
+  if (tracks != nullptr && L(s, Layer::kTracks).visible)
+    DrawTracks(s, *tracks, t, dl, L(s, Layer::kTracks).opacity * tracks_dim, label_rects);
+  if (in.truth != nullptr && L(s, Layer::kTruth).visible)
+    DrawTruth(*in.truth, t, dl, L(s, Layer::kTruth).opacity);
+}
+
+// The warning banner and a red border around the view [origin, origin + size] while a track of
+// `tf` is above the warning threshold.
+void DrawWarningBanner(ImDrawList* dl, ImVec2 origin, ImVec2 size, const TrackFrame& tf) {
+  if (tf.warnings <= 0) return;
+  dl->AddRect(origin, ImVec2(origin.x + size.x, origin.y + size.y), colors::kWarning, 0, 0, 5.0f);
+  std::string msg = "WARNING  approaching:";
+  char buf[80];
+  for (const TrackReport& tr : tf.tracks) {
+    if (!tr.warning) continue;
+    if (std::isfinite(tr.ttc_s) && tr.ttc_s > 0)
+      std::snprintf(buf, sizeof buf, "  #%d p %.2f tau %.1f s", tr.id, tr.probability, tr.ttc_s);
+    else
+      std::snprintf(buf, sizeof buf, "  #%d p %.2f", tr.id, tr.probability);
+    msg += buf;
+  }
+  const ImVec2 sz = ImGui::CalcTextSize(msg.c_str());
+  const float bx = origin.x + std::max(14.0f, (size.x - sz.x) * 0.5f);
+  const float by = origin.y + size.y - sz.y - 24;
+  dl->PushClipRect(origin, ImVec2(origin.x + size.x, origin.y + size.y), true);
+  dl->AddRectFilled(ImVec2(bx - 14, by - 7), ImVec2(bx + sz.x + 14, by + sz.y + 7),
+                    IM_COL32(200, 20, 20, 235), 3);
+  dl->AddText(ImVec2(bx, by), IM_COL32(255, 255, 255, 255), msg.c_str());
+  dl->PopClipRect();
+}
 // Only the chosen layer, on black (right-hand view of side-by-side).
 void DrawSingleLayer(const ViewInput& in, TextureCache* textures, const Transform& t, Layer layer,
                      ImDrawList* dl) {
@@ -419,6 +464,15 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
     }
   }
   ImGui::SameLine();
+  bool split_on = s.split_ab && in.ab_pinned;
+  ImGui::BeginDisabled(!in.ab_pinned);
+  if (ImGui::Checkbox("split A/B (A)", &split_on)) cmds->push_back(cmd::SetSplitAB{split_on});
+  ImGui::EndDisabled();
+  if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+    ImGui::SetTooltip(in.ab_pinned ? "left: the tracks of the pinned parameters (A); right: those "
+                                     "of the current parameters (B)"
+                                   : "pin parameters as A first (Tracks tab: Pin as A)");
+  ImGui::SameLine();
   // Frame and time, right-aligned in the toolbar.
   char info[160];
   if (s.frame_count > 0) {
@@ -446,15 +500,20 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
   const int w = in.frame && in.frame->result ? in.frame->result->gray.cols : s.width_px;
   const int h = in.frame && in.frame->result ? in.frame->result->gray.rows : s.height_px;
   const float gap = 4;
-  const ImVec2 view_size = s.side_by_side ? ImVec2((canvas.x - gap) * 0.5f, canvas.y) : canvas;
+  const bool split = s.split_ab && in.ab_pinned;
+  const bool two_views = s.side_by_side || split;
+  const ImVec2 view_size = two_views ? ImVec2((canvas.x - gap) * 0.5f, canvas.y) : canvas;
   const Transform left = MakeTransform(s.view, origin, view_size, w, h);
   out->canvas_min = origin;
   out->canvas_max = ImVec2(origin.x + view_size.x, origin.y + view_size.y);
+  out->zoom = left.zoom;
+  out->center_x_px = left.cx;
+  out->center_y_px = left.cy;
   // Background only where the frame does not cover the canvas (fill rate is what a software
   // renderer spends its time on).
   {
     const ImVec2 c1(origin.x + canvas.x, origin.y + canvas.y);
-    const bool opaque_frame = in.frame && in.frame->result && !s.side_by_side;
+    const bool opaque_frame = in.frame && in.frame->result && !two_views;
     const ImVec2 a = opaque_frame ? left.ToScreen(-0.5f, -0.5f) : c1;
     const ImVec2 b = opaque_frame
                          ? left.ToScreen(static_cast<float>(w) - 0.5f, static_cast<float>(h) - 0.5f)
@@ -471,23 +530,45 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
     }
   }
 
+  const FrameResult* shown = in.frame && in.frame->result ? in.frame->result.get() : nullptr;
+  const TrackFrame* b_tracks = shown != nullptr ? shown->tracks.get() : nullptr;
+  const float stale_dim = in.stale ? 0.5f : 1.0f;
   dl->PushClipRect(origin, out->canvas_max, true);
-  DrawLayers(in, textures, left, dl, &out->track_labels);
+  if (split)  // A: the pinned pass's tracks of the frame shown
+    DrawLayers(in, textures, left, dl, &out->track_labels, in.ab_a_tracks, 1.0f, true);
+  else
+    DrawLayers(in, textures, left, dl, &out->track_labels, b_tracks, stale_dim, false);
   dl->PopClipRect();
   Transform right = left;
-  if (s.side_by_side) {
+  if (two_views) {
     right.origin = ImVec2(origin.x + view_size.x + gap, origin.y);
     const ImVec2 rmax(right.origin.x + view_size.x, right.origin.y + view_size.y);
+    out->right_min = right.origin;
+    out->right_max = rmax;
     dl->PushClipRect(right.origin, rmax, true);
-    DrawSingleLayer(in, textures, right, s.side_layer, dl);
+    if (split)  // B: the current parameters' tracks
+      DrawLayers(in, textures, right, dl, nullptr, b_tracks, stale_dim, true);
+    else
+      DrawSingleLayer(in, textures, right, s.side_layer, dl);
     dl->PopClipRect();
-    Label(dl, ImVec2(right.origin.x + 6, right.origin.y + 6), IM_COL32(230, 230, 230, 255),
-          LayerName(s.side_layer));
+    if (!split)
+      Label(dl, ImVec2(right.origin.x + 6, right.origin.y + 6), IM_COL32(230, 230, 230, 255),
+            LayerName(s.side_layer));
+  }
+  if (split && shown != nullptr) {
+    // Each view says whose tracks it shows: A (pinned) or B (current), with the parameter hash.
+    const std::string a_tag = "A  " + in.ab_a_hash + "  pinned" +
+                              (in.ab_a_tracks == nullptr ? "  (no tracks for this frame)" : "");
+    const std::string b_tag = "B  " + in.ab_b_hash + "  current" +
+                              (b_tracks == nullptr ? "  (tracks: pass running)" : "");
+    Label(dl, ImVec2(origin.x + 6, origin.y + 6), IM_COL32(255, 255, 255, 255), a_tag.c_str());
+    Label(dl, ImVec2(right.origin.x + 6, right.origin.y + 6), IM_COL32(255, 255, 255, 255),
+          b_tag.c_str());
   }
 
   // Which view is under the cursor, for zoom/pan and the readout (views are linked).
   const ImGuiIO& io = ImGui::GetIO();
-  const bool in_right = s.side_by_side && io.MousePos.x >= right.origin.x;
+  const bool in_right = two_views && io.MousePos.x >= right.origin.x;
   const Transform& under = in_right ? right : left;
   HandleViewInput(s, under, hovered, active, cmds);
   if (hovered && in.frame && in.frame->result) {
@@ -505,42 +586,28 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
     }
   }
 
-  // Warning banner and red frame border while any track is above the warning threshold.
-  if (in.frame && in.frame->result && in.frame->result->tracks &&
-      in.frame->result->tracks->warnings > 0) {
-    const TrackFrame& tf = *in.frame->result->tracks;
-    dl->AddRect(origin, ImVec2(origin.x + canvas.x, origin.y + canvas.y), colors::kWarning, 0, 0,
-                5.0f);
-    std::string msg = "WARNING  approaching:";
-    char buf[80];
-    for (const TrackReport& tr : tf.tracks) {
-      if (!tr.warning) continue;
-      if (std::isfinite(tr.ttc_s) && tr.ttc_s > 0)
-        std::snprintf(buf, sizeof buf, "  #%d p %.2f tau %.1f s", tr.id, tr.probability, tr.ttc_s);
-      else
-        std::snprintf(buf, sizeof buf, "  #%d p %.2f", tr.id, tr.probability);
-      msg += buf;
-    }
-    const ImVec2 sz = ImGui::CalcTextSize(msg.c_str());
-    const float bx = origin.x + (canvas.x - sz.x) * 0.5f;
-    const float by = origin.y + canvas.y - sz.y - 24;
-    dl->AddRectFilled(ImVec2(bx - 14, by - 7), ImVec2(bx + sz.x + 14, by + sz.y + 7),
-                      IM_COL32(200, 20, 20, 235), 3);
-    dl->AddText(ImVec2(bx, by), IM_COL32(255, 255, 255, 255), msg.c_str());
+  // Warning banner and red frame border while any track is above the warning threshold (in
+  // the split A/B view, per view: A's tracks on the left, B's on the right).
+  if (split) {
+    if (in.ab_a_tracks != nullptr) DrawWarningBanner(dl, origin, view_size, *in.ab_a_tracks);
+    if (b_tracks != nullptr) DrawWarningBanner(dl, right.origin, view_size, *b_tracks);
+  } else if (b_tracks != nullptr) {
+    DrawWarningBanner(dl, origin, canvas, *b_tracks);
   }
 
-  // Stale marker, no-homography notice.
+  // Stale marker, no-homography notice (about the shown result: B's view when split).
   if (in.frame && in.frame->result) {
     const FrameResult& r = *in.frame->result;
-    float y = origin.y + 8;
+    const ImVec2 note = split ? ImVec2(right.origin.x, origin.y + 22) : origin;
+    float y = note.y + 8;
     if (in.stale) {
-      Label(dl, ImVec2(origin.x + 8, y), IM_COL32(255, 190, 70, 255),
+      Label(dl, ImVec2(note.x + 8, y), IM_COL32(255, 190, 70, 255),
             r.frame_index != s.current_frame ? "decoding / recomputing... (showing an older frame)"
                                              : "recomputing with the new parameters... (stale)");
       y += 18;
     }
     if (in.frame->approximate) {
-      Label(dl, ImVec2(origin.x + 8, y), IM_COL32(255, 190, 70, 255),
+      Label(dl, ImVec2(note.x + 8, y), IM_COL32(255, 190, 70, 255),
             "approximate: features re-seeded at the previous frame after a far seek; exact once "
             "the background pass reaches this frame");
       y += 18;
@@ -551,7 +618,7 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
       std::snprintf(msg, sizeof msg, "no usable homography: %s%s%s",
                     HomographyStatusName(r.homography.status),
                     r.homography.reason.empty() ? "" : " - ", r.homography.reason.c_str());
-      Label(dl, ImVec2(origin.x + 8, y), IM_COL32(200, 200, 200, 255), msg);
+      Label(dl, ImVec2(note.x + 8, y), IM_COL32(200, 200, 200, 255), msg);
     }
   } else if (s.frame_count == 0) {
     const char* msg = "Open a video: type its path on the right, or drop the file on the window.";

@@ -55,6 +55,10 @@ struct ViewInput {
   // (FormatTrackDiff; null while B's pass runs).
   bool ab_pinned = false;
   const std::string* ab_text = nullptr;
+  // The split A/B view (state->split_ab, A pinned): A's tracker output for the shown frame
+  // (null when A has none for it) and the parameter hashes the two views are labelled with.
+  const TrackFrame* ab_a_tracks = nullptr;
+  std::string ab_a_hash, ab_b_hash;
   // The export path field's buffer (null: no field) and the names an empty field exports to.
   char* export_path = nullptr;
   size_t export_path_size = 0;
@@ -64,6 +68,16 @@ struct ViewInput {
 // What the viewport measured while drawing (for the status bar and for tests).
 struct ViewportReadout {
   ImVec2 canvas_min, canvas_max;  // screen rectangle of the (left) view
+  // The right view's screen rectangle beside it (side by side, split A/B; both 0 with one view)
+  // and the views' common image -> screen mapping (they are linked).
+  ImVec2 right_min, right_max;
+  float zoom = 1, center_x_px = 0, center_y_px = 0;
+  // Screen position of image pixel centre (x, y) in the left (or the right) view.
+  ImVec2 ImageToScreen(float x, float y, bool right = false) const {
+    const ImVec2 a = right ? right_min : canvas_min, b = right ? right_max : canvas_max;
+    return ImVec2(a.x + (b.x - a.x) * 0.5f + (x - center_x_px) * zoom,
+                  a.y + (b.y - a.y) * 0.5f + (y - center_y_px) * zoom);
+  }
   bool hovered = false;
   int pixel_x = -1, pixel_y = -1;  // image pixel under the cursor
   int gray = -1, diff = -1, mask = -1;

@@ -104,6 +104,13 @@ std::vector<ScriptCommand> ParseScript(const std::string& text, const std::strin
       if (!pinned) Bad(name, n, "compare: nothing pinned as A (a `pin` line first)");
       c.kind = ScriptCommand::Kind::kCompare;
       c.path = w[1];
+    } else if (verb == "split") {
+      args(1, "split on|off");
+      if (w[1] != "on" && w[1] != "off") Bad(name, n, "split: '" + w[1] + "' is not on or off");
+      if (w[1] == "on" && !pinned)
+        Bad(name, n, "split on: nothing pinned as A (a `pin` line first)");
+      c.kind = ScriptCommand::Kind::kSplit;
+      c.value = w[1] == "on" ? 1 : 0;
     } else if (verb == "tab") {
       if (w.size() != 2 && w.size() != 3) Bad(name, n, "usage: tab NAME [SEARCH]");
       if (w[1] != "Layers" && w[1] != "Parameters" && w[1] != "Tracks" && w[1] != "Inspector")
@@ -117,7 +124,8 @@ std::vector<ScriptCommand> ParseScript(const std::string& text, const std::strin
     } else {
       Bad(name, n,
           "unknown command '" + verb +
-              "' (set, undo, redo, seek, wait, export, screenshot, pin, compare, tab, quit)");
+              "' (set, undo, redo, seek, wait, export, screenshot, pin, compare, split, tab, "
+              "quit)");
     }
     script.push_back(c);
   }
@@ -207,6 +215,12 @@ void RunScript(const std::vector<ScriptCommand>& script, App* app, double wait_t
         WriteFileAtomic(c.path, FormatTrackDiff(diff));
         break;
       }
+      case ScriptCommand::Kind::kSplit:
+        app->Apply(cmd::SetSplitAB{c.value != 0});
+        if (app->state().split_ab != (c.value != 0))
+          throw Error(ExitCode::kFailure,
+                      "script line " + std::to_string(c.line) + ": " + app->state().status);
+        break;
       case ScriptCommand::Kind::kTab:
         app->ShowTab(c.key, c.path);
         app->RunFrame(1.0 / 60);  // the tab comes to the front

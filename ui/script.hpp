@@ -14,6 +14,8 @@
 //   compare FILE    waits as `wait`, then writes A (pinned) against the current pass (B) as
 //                   FormatTrackDiff lines (tracks and warnings gained and lost, matched tracks);
 //                   an error when nothing is pinned
+//   split on|off    the split A/B view (cmd::SetSplitAB, key A): A's tracks beside B's; `on`
+//                   needs a `pin` line before it
 //   tab NAME [TEXT] brings a side-panel tab to the front (Layers, Parameters, Tracks,
 //                   Inspector); for Parameters, TEXT is typed into its search box
 //   quit            ends the script (the lines after it are still checked)
@@ -39,13 +41,14 @@ struct ScriptCommand {
     kScreenshot,
     kPin,
     kCompare,
+    kSplit,
     kTab,
     kQuit
   };
   Kind kind = Kind::kWait;
   int line = 0;      // 1-based line in the file
   std::string key;   // kSet; kTab: the tab's name (path: the search text)
-  double value = 0;  // kSet
+  double value = 0;  // kSet; kSplit: 1 on, 0 off
   int frame = 0;     // kSeek: 1-based
   std::string path;  // kExport (folder), kScreenshot, kCompare (file)
 };

@@ -59,6 +59,10 @@ struct UiState {
   std::array<LayerState, kLayerCount> layers{};
   bool side_by_side = false;
   Layer side_layer = Layer::kMask;  // what the right-hand linked view shows
+  // Split A/B view (only with parameters pinned as A): two linked views of the frame, the left
+  // with the tracks (and warnings) of A's pass, the right with those of the current parameters
+  // (B). Never on together with side_by_side.
+  bool split_ab = false;
   bool show_help = false;
   bool color = true;        // the frame in colour (when the source has it) or its gray (luma) plane
   int selected_track = -1;  // track id, -1 = none
