@@ -283,6 +283,36 @@ TEST(UiTracksTable, SortsByTheChosenColumnWithUnknownValuesLast) {
   EXPECT_EQ(ids(), (std::vector<int>{1, 2, 4, 3}));
 }
 
+// The plot's x-axis labels: the last is the clip's last frame (300, 302, one frame too), they
+// start at frame 1, rise, and keep the asked-for spacing on screen at each plot width.
+TEST(UiProbabilityPlot, AxisLabelsEndAtTheLastFrameAndKeepTheirSpacing) {
+  EXPECT_TRUE(aw::ui::FrameAxisTicks(0, 800, 40).empty());
+  EXPECT_EQ(aw::ui::FrameAxisTicks(1, 800, 40), (std::vector<int>{1}));
+  for (const int frames : {2, 17, 281, 295, 300, 302, 9000}) {
+    for (const float width : {60.0f, 420.0f, 850.0f, 1420.0f}) {
+      SCOPED_TRACE(std::to_string(frames) + " frames, " + std::to_string(width) + " px");
+      const float gap_px = 40;
+      const std::vector<int> ticks = aw::ui::FrameAxisTicks(frames, width, gap_px);
+      ASSERT_FALSE(ticks.empty());
+      EXPECT_EQ(ticks.back(), frames);
+      if (ticks.size() > 1) {
+        EXPECT_EQ(ticks.front(), 1);
+      }
+      const float per_px = width / static_cast<float>(frames);
+      for (size_t i = 1; i < ticks.size(); ++i) {
+        EXPECT_GT(ticks[i], ticks[i - 1]);
+        EXPECT_GE(static_cast<float>(ticks[i] - ticks[i - 1]) * per_px, gap_px - 1e-3f)
+            << ticks[i - 1] << " and " << ticks[i] << " overlap";
+      }
+    }
+  }
+  // Round steps in between: 300 frames over 850 px, 40 px apart -> every 20 frames.
+  const std::vector<int> t = aw::ui::FrameAxisTicks(300, 850, 40);
+  ASSERT_GE(t.size(), 4u);
+  EXPECT_EQ(t[1], 20);
+  EXPECT_EQ(t[2], 40);
+}
+
 // Columns of frames.csv that are not timings.
 std::string WithoutTimings(const std::string& csv) {
   std::istringstream in(csv);

@@ -47,6 +47,28 @@ void SortTrackRows(std::vector<const TrackSummary*>* rows, int column, bool asce
   });
 }
 
+std::vector<int> FrameAxisTicks(int frame_count, float plot_w_px, float min_gap_px) {
+  std::vector<int> ticks;
+  if (frame_count <= 0) return ticks;
+  const double per_px = std::max(1e-3, static_cast<double>(plot_w_px) / frame_count);
+  const double gap_frames = std::max(1.0, static_cast<double>(min_gap_px) / per_px);
+  int step = 1;
+  for (int scale = 1; step < gap_frames; scale *= 10) {
+    for (const int m : {1, 2, 5}) {
+      step = m * scale;
+      if (step >= gap_frames) break;
+    }
+  }
+  ticks.push_back(1);
+  for (int n = step; n < frame_count; n += step)
+    if (n - ticks.back() >= gap_frames && frame_count - n >= gap_frames) ticks.push_back(n);
+  if (frame_count > 1) {
+    if (frame_count - ticks.back() < gap_frames) ticks.pop_back();  // only frame 1 can be
+    ticks.push_back(frame_count);
+  }
+  return ticks;
+}
+
 void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds) {
   const UiState& s = *in.state;
   if (in.history == nullptr) {
@@ -145,9 +167,19 @@ void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds) {
   else
     ImGui::TextUnformatted("A/B: A (pinned) -> B (current)");
   if (in.ab_text != nullptr) {
-    // Its own scrolling region: a long list never pushes the section off the panel.
-    ImGui::BeginChild("ab", ImVec2(0, 0), false, ImGuiWindowFlags_HorizontalScrollbar);
-    ImGui::TextUnformatted(in.ab_text->c_str());
+    // Its own scrolling region: a long list never pushes the section off the panel. A line
+    // wider than the panel wraps under its own start (after the bullet).
+    ImGui::BeginChild("ab", ImVec2(0, 0), false);
+    ImGui::PushTextWrapPos(0.0f);
+    const std::string& text = *in.ab_text;
+    for (size_t i = 0; i < text.size();) {
+      size_t end = text.find('\n', i);
+      if (end == std::string::npos) end = text.size();
+      ImGui::Bullet();
+      ImGui::TextUnformatted(text.data() + i, text.data() + end);
+      i = end + 1;
+    }
+    ImGui::PopTextWrapPos();
     ImGui::EndChild();
   }
 }
@@ -213,11 +245,16 @@ void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
   dl->AddText(ImVec2(a.x + 6, a.y + 2), IM_COL32(150, 150, 150, 255), title);
   const float cx = X(s.current_frame);
   dl->AddLine(ImVec2(cx, a.y), ImVec2(cx, b.y), colors::kCursor, 1.0f);
-  const int step = std::max(1, static_cast<int>(100.0f / std::max(per, 1e-3f)));
-  for (int k = 0; k < s.frame_count; k += step) {
-    char buf[16];
-    std::snprintf(buf, sizeof buf, "%d", k + 1);
-    dl->AddText(ImVec2(X(k), b.y + 1), IM_COL32(120, 120, 120, 255), buf);
+  // Frame numbers under their ticks, centred, kept inside the plot: the last is the clip's last.
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%d", s.frame_count);
+  const float label_w = ImGui::CalcTextSize(buf).x;
+  for (const int n : FrameAxisTicks(s.frame_count, plot_w, label_w + 28)) {
+    std::snprintf(buf, sizeof buf, "%d", n);
+    const float w = ImGui::CalcTextSize(buf).x;
+    const float x = std::clamp(X(n - 1) - w * 0.5f, a.x, b.x - w);
+    dl->AddLine(ImVec2(X(n - 1), b.y), ImVec2(X(n - 1), b.y + 2), IM_COL32(90, 94, 100, 255));
+    dl->AddText(ImVec2(x, b.y + 1), IM_COL32(120, 120, 120, 255), buf);
   }
   if (ImGui::IsItemActive() ||
       (ImGui::IsItemHovered() && ImGui::IsMouseClicked(ImGuiMouseButton_Left))) {

@@ -124,19 +124,25 @@ void Label(ImDrawList* dl, ImVec2 at, ImU32 col, const char* text) {
 
 // Track labels placed so that none overlaps another: each wants to sit just above its box; when
 // that spot is taken it tries below the box, then further up and down in label-height steps,
-// and is tied to its box by a thin line when it had to move.
+// and is tied to its box by a thin line when it had to move. A label is shifted left as far as
+// needed to stay inside the view (it never runs off the right edge).
 class LabelLayout {
  public:
-  void Add(ImVec2 box_min, ImVec2 box_max, ImU32 col, const char* text) {
-    items_.push_back({box_min, box_max, col, text});
+  // `bg`: the label's background (dark for most, red for a warning: red text on dark grey is
+  // hard to read).
+  void Add(ImVec2 box_min, ImVec2 box_max, ImU32 col, ImU32 bg, const char* text) {
+    items_.push_back({box_min, box_max, col, bg, text});
   }
-  // Rectangles the labels were drawn in (screen pixels), in Add order.
-  const std::vector<std::pair<ImVec2, ImVec2>>& Draw(ImDrawList* dl) {
+  // Rectangles the labels were drawn in (screen pixels), in Add order; `view_max_x`: the view's
+  // right edge.
+  const std::vector<std::pair<ImVec2, ImVec2>>& Draw(ImDrawList* dl, float view_max_x) {
     placed_.clear();
     const float h = ImGui::GetTextLineHeight() + 2;
-    for (const Item& it : items_) {
+    for (Item it : items_) {
       const ImVec2 sz = ImGui::CalcTextSize(it.text.c_str());
       const float w = sz.x + 4;
+      const float shift = std::max(0.0f, it.box_min.x - 1 + w - view_max_x);
+      it.box_min.x -= shift;  // where the label goes (its tie still meets the box)
       const float above = it.box_min.y - h - 1;
       const float below = it.box_max.y + 2;
       float candidates[10] = {above, below};
@@ -157,9 +163,9 @@ class LabelLayout {
       if (y != above && y != below) {
         const float ly = y < it.box_min.y ? b.y : a.y;
         const float by = y < it.box_min.y ? it.box_min.y : it.box_max.y;
-        dl->AddLine(ImVec2(a.x + 2, ly), ImVec2(it.box_min.x, by), it.col, 1.0f);
+        dl->AddLine(ImVec2(a.x + 2, ly), ImVec2(it.box_min.x + shift, by), it.col, 1.0f);
       }
-      dl->AddRectFilled(a, b, IM_COL32(0, 0, 0, 170));
+      dl->AddRectFilled(a, b, it.bg);
       dl->AddText(ImVec2(a.x + 2, a.y + 1), it.col, it.text.c_str());
       placed_.emplace_back(a, b);
     }
@@ -169,7 +175,7 @@ class LabelLayout {
  private:
   struct Item {
     ImVec2 box_min, box_max;
-    ImU32 col;
+    ImU32 col, bg;
     std::string text;
   };
   bool Free(float x, float y, float w, float h) const {
@@ -283,10 +289,13 @@ void DrawTracks(const UiState& s, const TrackFrame& tracks, const Transform& t, 
     const ImVec2 at = t.ToScreen(static_cast<float>(k.x) - 0.5f, static_cast<float>(k.y) - 0.5f);
     const ImVec2 bottom = t.ToScreen(static_cast<float>(k.x + k.width) - 0.5f,
                                      static_cast<float>(k.y + k.height) - 0.5f);
-    labels.Add(at, bottom,
-               tr.warning ? colors::kWarning : WithAlpha(IM_COL32(235, 235, 235, 255), a), buf);
+    if (tr.warning)  // white on the banner's red
+      labels.Add(at, bottom, IM_COL32(255, 255, 255, 255), IM_COL32(200, 20, 20, 235), buf);
+    else
+      labels.Add(at, bottom, WithAlpha(IM_COL32(235, 235, 235, 255), a), IM_COL32(0, 0, 0, 170),
+                 buf);
   }
-  const auto& rects = labels.Draw(dl);
+  const auto& rects = labels.Draw(dl, t.origin.x + t.size.x);
   if (label_rects != nullptr) *label_rects = rects;
 }
 
@@ -631,9 +640,17 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
 void DrawLayersPanel(const ViewInput& in, CommandQueue* cmds) {
   const UiState& s = *in.state;
   ImGui::TextDisabled("Overlays on the viewport (drawn bottom to top)");
-  if (ImGui::BeginTable("layers", 3, ImGuiTableFlags_SizingStretchProp)) {
-    ImGui::TableSetupColumn("layer", ImGuiTableColumnFlags_WidthStretch, 1.6f);
+  // The opacity slider carries no text (its grab would cover it): the value is beside it.
+  // The names keep their measured width (a checkbox and the longest name); the slider stretches.
+  const float value_w = ImGui::CalcTextSize("0.00").x + 4;
+  float name_w = 0;
+  for (int i = 0; i < kLayerCount; ++i)
+    name_w = std::max(name_w, ImGui::CalcTextSize(LayerName(static_cast<Layer>(i))).x);
+  name_w += ImGui::GetFrameHeight() + ImGui::GetStyle().ItemInnerSpacing.x + 2;
+  if (ImGui::BeginTable("layers", 4, ImGuiTableFlags_SizingStretchProp)) {
+    ImGui::TableSetupColumn("layer", ImGuiTableColumnFlags_WidthFixed, name_w);
     ImGui::TableSetupColumn("opacity", ImGuiTableColumnFlags_WidthStretch, 1.0f);
+    ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthFixed, value_w);
     ImGui::TableSetupColumn("key", ImGuiTableColumnFlags_WidthFixed, 26.0f);
     const ImU32 swatch[kLayerCount] = {
         IM_COL32(250, 140, 30, 255), colors::kMaskRaw,   colors::kMask,         colors::kFlow,
@@ -650,8 +667,10 @@ void DrawLayersPanel(const ViewInput& in, CommandQueue* cmds) {
       ImGui::TableNextColumn();
       float op = l.opacity;
       ImGui::SetNextItemWidth(-1);
-      if (ImGui::SliderFloat("##op", &op, 0.0f, 1.0f, "%.2f"))
+      if (ImGui::SliderFloat("##op", &op, 0.0f, 1.0f, ""))
         cmds->push_back(cmd::SetLayer{layer, l.visible, op});
+      ImGui::TableNextColumn();
+      ImGui::Text("%.2f", static_cast<double>(l.opacity));
       ImGui::TableNextColumn();
       const ImVec2 p = ImGui::GetCursorScreenPos();
       ImGui::GetWindowDrawList()->AddRectFilled(ImVec2(p.x + 4, p.y + 4),

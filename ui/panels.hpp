@@ -112,6 +112,11 @@ void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds);
 inline constexpr int kTrackColumns = 8;
 void SortTrackRows(std::vector<const TrackSummary*>* rows, int column, bool ascending);
 void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds);
+// The 1-based frame numbers the probability plot labels under its x axis (`plot_w_px` wide over
+// frame_count frames, labels at least `min_gap_px` apart): frame 1, the multiples of a round step
+// (1, 2 or 5 x 10^n frames), and always the clip's last frame (a multiple too close to it is
+// dropped). Empty for no frames.
+std::vector<int> FrameAxisTicks(int frame_count, float plot_w_px, float min_gap_px);
 
 // Homography, inliers, residual, features per quadrant, stage timings of the shown frame.
 void DrawInspector(const ViewInput& in);
