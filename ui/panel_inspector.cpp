@@ -81,23 +81,24 @@ void DrawInspector(const ViewInput& in) {
     }
     ImGui::EndTable();
   }
-  ImGui::Text("inliers %d / %d matches   residual %.3f px   %d iterations", h.inliers, h.matches,
-              h.residual_px, h.iterations);
+  ImGui::TextWrapped("inliers %d / %d matches   residual %.3f px   %d iterations", h.inliers,
+                     h.matches, h.residual_px, h.iterations);
   if (h.photometric_refined)
-    ImGui::Text("refined by direct alignment: corners moved %.3f px", h.photometric_shift_px);
+    ImGui::TextWrapped("refined by direct alignment: corners moved %.3f px",
+                       h.photometric_shift_px);
   else if (!h.photometric_note.empty())
     ImGui::TextWrapped("direct alignment not applied: %s", h.photometric_note.c_str());
 
   Section("features");
   const FeatureFrame& f = r.features;
-  ImGui::Text("kept %zu   new %zu   discarded %zu   alive %d", f.kept_curr_px.size(),
-              f.new_px.size(), f.discarded.size(), f.total());
+  ImGui::TextWrapped("kept %zu   new %zu   discarded %zu   alive %d", f.kept_curr_px.size(),
+                     f.new_px.size(), f.discarded.size(), f.total());
   int reasons[3] = {0, 0, 0};
   for (const DiscardedFeature& d : f.discarded)
     ++reasons[std::min<int>(2, static_cast<int>(d.reason))];
-  ImGui::Text("discarded: lost %d  forward-backward %d  border %d", reasons[0], reasons[1],
-              reasons[2]);
-  ImGui::TextUnformatted(FlowSummary(f).c_str());
+  ImGui::TextWrapped("discarded: lost %d  forward-backward %d  border %d", reasons[0], reasons[1],
+                     reasons[2]);
+  ImGui::TextWrapped("%s", FlowSummary(f).c_str());
   if (ImGui::BeginTable("quad", 2, ImGuiTableFlags_Borders)) {
     const char* names[4] = {"top-left", "top-right", "bottom-left", "bottom-right"};
     for (int row = 0; row < 2; ++row) {
@@ -117,23 +118,23 @@ void DrawInspector(const ViewInput& in) {
   if (!d.ran) {
     ImGui::TextDisabled("did not run on this frame");
   } else {
-    ImGui::Text("threshold %.1f   noise sigma %.2f   gain %.3f  offset %+.2f", d.threshold_used,
-                d.noise_sigma, d.gain, d.offset);
+    ImGui::TextWrapped("threshold %.1f   noise sigma %.2f   gain %.3f  offset %+.2f",
+                       d.threshold_used, d.noise_sigma, d.gain, d.offset);
     if (d.edge_allowance_used > 0)
-      ImGui::Text("edge allowance %.3f x edge strength%s", d.edge_allowance_used,
-                  d.edge_eroded ? " (above its bound: eroded)" : "");
+      ImGui::TextWrapped("edge allowance %.3f x edge strength%s", d.edge_allowance_used,
+                         d.edge_eroded ? " (above its bound: eroded)" : "");
     else if (in.state->params.detect.edge_allowance > 0 && !r.homography.ok &&
              r.homography.fallback)
       ImGui::TextDisabled("edge allowance off: homography-fallback frame (smooth part only)");
     ImGui::Text("%zu detections", d.detections.size());
     if (!d.weak_detections.empty())
-      ImGui::Text("%zu weak candidates (erased by erosion, strong in the difference)",
-                  d.weak_detections.size());
+      ImGui::TextWrapped("%zu weak candidates (erased by erosion, strong in the difference)",
+                         d.weak_detections.size());
   }
   if (in.truth != nullptr && !in.truth->empty()) {
     Section("ground truth (truth layer)");
     for (const TruthObject& t : *in.truth)
-      ImGui::TextUnformatted(TruthSummary(t, d.detections).c_str());
+      ImGui::TextWrapped("%s", TruthSummary(t, d.detections).c_str());
   }
 
   if (r.tracks && in.state->selected_track >= 0) {
@@ -147,8 +148,9 @@ void DrawInspector(const ViewInput& in) {
     if (it == tracks.end()) {
       ImGui::TextDisabled("not alive in this frame");
     } else {
-      ImGui::Text("%s   %d detections   l %.2f   %s", TrackStateName(it->state), it->detections,
-                  it->log_likelihood, it->warning ? "WARNING" : "no warning");
+      ImGui::TextWrapped("%s   %d detections   l %.2f   %s", TrackStateName(it->state),
+                         it->detections, it->log_likelihood,
+                         it->warning ? "WARNING" : "no warning");
       if (it->detection_weak)
         ImGui::TextDisabled("held by a weak candidate: a hit, no size evidence this frame");
       // Each test against its bound; the ones the configured decision does not use are dim.
