@@ -135,7 +135,7 @@ void DrawScrubber(const ViewInput& in, CommandQueue* cmds) {
                        ImVec2(220, 14), label);
     ImGui::SameLine();
   }
-  ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kWarning), "| warning");
+  ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kWarningText), "| warning");
   ImGui::SameLine();
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(colors::kDetection), "| detections");
   ImGui::SameLine();

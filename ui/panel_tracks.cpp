@@ -124,7 +124,7 @@ void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds) {
       std::snprintf(id, sizeof id, "%d", t.id);
       const bool warned = t.first_warning_frame >= 0;
       if (warned)
-        ImGui::PushStyleColor(ImGuiCol_Text, ImGui::ColorConvertU32ToFloat4(colors::kWarning));
+        ImGui::PushStyleColor(ImGuiCol_Text, ImGui::ColorConvertU32ToFloat4(colors::kWarningText));
       if (ImGui::Selectable(id, t.id == s.selected_track, ImGuiSelectableFlags_SpanAllColumns)) {
         cmds->push_back(cmd::SelectTrack{t.id});
         cmds->push_back(cmd::Seek{warned ? t.first_warning_frame : t.first_frame});
