@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -21,6 +22,7 @@
 #include "core/video/video_source.hpp"
 #include "core/video/video_writer.hpp"
 #include "tests/test_support.hpp"
+#include "ui/osmesa_target.hpp"
 #include "ui/report.hpp"
 
 namespace {
@@ -194,6 +196,9 @@ void CheckSummaryAgainstTrack(const std::string& clip, const std::string& out,
   const json ev = json::parse(aw::ReadFileText(track_dir + "/events.json"));
   ASSERT_TRUE(ev.contains("warnings"));
   ASSERT_FALSE(ev["warnings"].empty()) << "the bundled clip warns (README)";
+  // At the default limit no track of the bundled clip gives up its key frames.
+  EXPECT_EQ(sum["key_frames"]["tracks_released"], 0);
+  EXPECT_LE(sum["key_frames"]["held_peak"].get<int>(), sum["key_frames"]["held_limit"].get<int>());
   ASSERT_EQ(sum["warnings"].size(), ev["warnings"].size());
   for (size_t i = 0; i < ev["warnings"].size(); ++i) {
     const json& a = sum["warnings"][i];
@@ -341,6 +346,31 @@ TEST(ReportLongClip, KeyFramesAreDrawnForTheFirstKeyTracksWarnedTracksOnly) {
             std::string::npos);
   for (int id : warned)  // every warned track keeps its row in the tracks table
     EXPECT_NE(html.find("<td>#" + std::to_string(id) + "</td>"), std::string::npos) << id;
+}
+
+// The frames held for key images are bounded: past the limit, unwarned tracks give up theirs
+// (the report's memory stays flat with clip length) and a warned track keeps its warning image.
+TEST(ReportHeldFrames, PastTheLimitUnwarnedTracksGiveUpTheirKeyFrames) {
+  ::unsetenv("DISPLAY");
+  aw::test::TempDir dir("report-held");
+  aw::ui::ReportOptions o;
+  o.video = aw::test::SourceDir() + "/assets/clips/default/clip.mp4";
+  o.out_dir = dir / "r";
+  o.max_held_key_frames = 2;
+  const aw::ui::ReportOutcome out =
+      aw::ui::WriteReport(o, [](cv::Size s) { return std::make_unique<aw::ui::OsmesaTarget>(s); });
+  ASSERT_GE(out.warnings, 1);
+  const json sum = json::parse(aw::ReadFileText(o.out_dir + "/summary.json"));
+  const json& k = sum["key_frames"];
+  EXPECT_EQ(k["held_limit"], 2);
+  EXPECT_GT(k["held_peak"].get<int>(), 2);
+  EXPECT_GT(k["tracks_released"].get<int>(), 0);
+  const json events = json::parse(aw::ReadFileText(o.out_dir + "/events.json"));
+  for (const json& w : events["warnings"]) {
+    const std::string f =
+        o.out_dir + "/track_" + std::to_string(w["track_id"].get<int>()) + "_warning.jpg";
+    EXPECT_TRUE(fs::exists(f)) << f;
+  }
 }
 
 // A tiny clip: changed parameters are marked, --video burns in an overlay of every frame,

@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <set>
+#include <tuple>
 
 #include "core/common/duration_stats.hpp"
 #include "core/common/error.hpp"
@@ -170,6 +171,9 @@ struct KeyFrame {
 };
 struct TrackKeys {
   KeyFrame first, warning, largest;
+  // Gave up its first and largest frames to keep the held frames bounded (LimitHeldFrames):
+  // they are not taken again, so a later frame is never shown as the first detection.
+  bool released = false;
   bool shown = false;  // had a tracks.csv row (TrackReport::shown) in some frame
   bool drawn = false;
 };
@@ -548,8 +552,8 @@ class ReportBuilder {
 
       TrackKeys& keys = keys_[t.id];
       if (t.shown) keys.shown = true;
-      if (!keys.first.frame && t.has_detection) keys.first = {framed(), k, 0};
-      if (t.has_detection) {
+      if (!keys.first.frame && !keys.released && t.has_detection) keys.first = {framed(), k, 0};
+      if (t.has_detection && !keys.released) {
         const double a = t.detection_box_px.area();
         if (!keys.largest.frame || a > keys.largest.area_px2) keys.largest = {framed(), k, a};
       }
@@ -567,6 +571,7 @@ class ReportBuilder {
               break;
             }
     }
+    LimitHeldFrames();
     // A deleted track may be re-born with its id and history (track.rebirth_frames): its key
     // frames are drawn once that can no longer happen, so each id has one row and one set.
     for (auto it = deleted_at_.begin(); it != deleted_at_.end();) {
@@ -583,6 +588,39 @@ class ReportBuilder {
       DrawSheetCell(framed());
     if (overlay_) DrawOverlayFrame(framed(), !tf.new_warning_ids.empty());
     render_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+
+  // Distinct frames held for the key images of open tracks, at most max_held_key_frames: past
+  // that, unwarned tracks give up their first and largest frames, unshown ones before shown ones,
+  // each the fewest frames alive first (a warned track keeps its frames). Each held frame keeps
+  // its pipeline images alive, so this bounds the report's memory on a clip of any length.
+  void LimitHeldFrames() {
+    auto held = [this] {
+      held_.clear();
+      for (const auto& [id, keys] : keys_)
+        for (const KeyFrame* f : {&keys.first, &keys.warning, &keys.largest})
+          if (f->frame) held_.push_back(f->frame.get());
+      std::sort(held_.begin(), held_.end());
+      return static_cast<size_t>(std::unique(held_.begin(), held_.end()) - held_.begin());
+    };
+    size_t n = held();
+    held_peak_ = std::max(held_peak_, n);
+    if (n <= static_cast<size_t>(o_.max_held_key_frames)) return;
+    std::vector<std::tuple<bool, size_t, int>> unwarned;  // (shown, frames alive, id)
+    for (const auto& [id, keys] : keys_)
+      if (!keys.warning.frame && tracks_.at(id).first_warning_frame < 0 &&
+          (keys.first.frame || keys.largest.frame))
+        unwarned.emplace_back(keys.shown, tracks_.at(id).probability.size(), id);
+    std::sort(unwarned.begin(), unwarned.end());
+    for (const auto& [shown, alive, id] : unwarned) {
+      if (n <= static_cast<size_t>(o_.max_held_key_frames)) break;
+      TrackKeys& keys = keys_.at(id);
+      keys.first = {};
+      keys.largest = {};
+      keys.released = true;
+      ++released_tracks_;
+      n = held();
+    }
   }
 
   // After the pass: the tracks still alive, the plot and the timeline.
@@ -1333,6 +1371,9 @@ class ReportBuilder {
     j["tracks"] = tracks;
     j["timings"] = Timings();
     j["wall_s"] = {{"pass", pass_s}, {"drawing_in_pass", render_s_}};
+    j["key_frames"] = {{"held_peak", held_peak_},
+                       {"held_limit", o_.max_held_key_frames},
+                       {"tracks_released", released_tracks_}};
     if (out.has_eval) j["eval"] = nlohmann::json::parse(RunEvaluationJson(out.eval));
     if (other_ != nullptr) {
       const Comparison c = Compare(run.recorder.events);
@@ -1767,8 +1808,11 @@ class ReportBuilder {
   std::map<int, int> deleted_at_;  // id -> frame (0-based) of its deletion, not yet finished
   std::vector<TrackRow> rows_;
   int drawn_tracks_ = 0;
-  int drawn_warned_ = 0;    // warned tracks drawn (at most max_warned_key_tracks)
-  int undrawn_warned_ = 0;  // warned tracks beyond that
+  int drawn_warned_ = 0;                  // warned tracks drawn (at most max_warned_key_tracks)
+  std::vector<const FrameResult*> held_;  // LimitHeldFrames' scratch
+  size_t held_peak_ = 0;                  // most distinct frames held at once (before the limit)
+  int released_tracks_ = 0;               // tracks that gave up their frames
+  int undrawn_warned_ = 0;                // warned tracks beyond that
   std::vector<Image> key_images_;
   std::vector<Image> strips_;
   std::vector<cv::Mat> sheet_;

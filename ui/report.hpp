@@ -52,6 +52,10 @@ struct ReportOptions {
   // Warned tracks whose key frames and filmstrip are drawn, the first to end (the page and its
   // memory stay bounded on a clip of any length; the tables list every track).
   int max_warned_key_tracks = 24;
+  // Distinct frames held at once for the key images of tracks still open (each keeps that
+  // frame's pipeline images alive): past it, unwarned tracks give up their first and largest
+  // frames, unshown and shortest-lived first. Bounds the report's memory on a clip of any length.
+  int max_held_key_frames = 32;
   std::string title;  // page title ("" = the video's file name)
   // Run against run: "" = none; a parameter file (the clip is tracked again with it, into
   // DIR/compare/) or an earlier report folder of the same clip (its summary.json, tracks.csv,
