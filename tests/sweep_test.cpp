@@ -164,6 +164,14 @@ TEST(Sweep, ScoresAHandMadeClip) {
   EXPECT_FALSE(f["approaches"][0]["warned"].get<bool>());
   EXPECT_TRUE(f["approaches"][0]["first_track_s_before_cpa"].is_null());
   EXPECT_EQ(f["false_alerts"], 1);
+
+  // A track on a piece of the object (a 3x3 box inside its 10x10 box, IoU 0.09): the warning is
+  // of the object, and so is the first track.
+  for (auto& r : tracks) r.x_px = 103, r.y_px = 103, r.w_px = 3, r.h_px = 3;
+  const auto piece = aw::sweep::ScoreTracks(dir.path(), tracks, ev, 90, 30);
+  EXPECT_TRUE(piece["approaches"][0]["warned"].get<bool>());
+  EXPECT_NEAR(piece["approaches"][0]["first_track_s_before_cpa"].get<double>(), 3.0 - 10 / 30.0,
+              1e-6);
 }
 
 TEST(Sweep, PlanExpandsGridsAndRandomDrawsAndRejectsBadSpecs) {

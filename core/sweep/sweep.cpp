@@ -416,17 +416,22 @@ ojson ScoreTracks(const std::string& gt_dir, const std::vector<MotRow>& tracks,
       double cpa_s = NAN;
       for (const GtObject& g : objs)
         if (g.id == o.gt_id) cpa_s = g.closest_time_s;
-      // First frame a track box matches this object's gt box (extended IoU).
+      // First frame a track box is on this object's gt box, as a warning's track is
+      // (EvaluateEvents): extended IoU >= kMatchIoU, or a piece of it (at least
+      // kPieceInsideFraction of the track box inside the gt box).
       int first = 0;
       for (const MotRow& g : gt) {
         if (g.id != o.gt_id || (first && g.frame >= first)) continue;
         const cv::Rect2d gb(g.x_px, g.y_px, g.w_px, g.h_px);
-        for (const MotRow& t : tracks)
-          if (t.frame == g.frame &&
-              ExtendedIoU(gb, cv::Rect2d(t.x_px, t.y_px, t.w_px, t.h_px)) >= kMatchIoU) {
+        for (const MotRow& t : tracks) {
+          if (t.frame != g.frame) continue;
+          const cv::Rect2d tb(t.x_px, t.y_px, t.w_px, t.h_px);
+          if (ExtendedIoU(gb, tb) >= kMatchIoU ||
+              (tb.area() > 0 && (gb & tb).area() >= kPieceInsideFraction * tb.area())) {
             first = g.frame;
             break;
           }
+        }
       }
       ojson a;
       a["id"] = o.gt_id;
