@@ -4,7 +4,10 @@
 
 #include <opencv2/core.hpp>
 
+#include "ui/frame_source.hpp"
 #include "ui/osmesa_target.hpp"
+#include "ui/panels.hpp"
+#include "ui/ui_state.hpp"
 
 namespace {
 
@@ -52,4 +55,48 @@ TEST(OsmesaTarget, ASmallDrawListDrawsTheSameAfterALargeOne) {
   const cv::Mat after = DrawRectsThenAGreenSquare(&target, 100, 20, 40);
   EXPECT_EQ(cv::norm(before, after, cv::NORM_INF), 0.0);
   EXPECT_EQ(after.at<cv::Vec4b>(44, 24)[1], 255);
+}
+
+// The probability plot of a long clip draws a bounded mesh: a track's points are kept at most
+// four per pixel column, so 20 tracks over 36000 frames (720000 points) stay under 400000
+// vertices in a 600-px plot, and the tracks are still drawn.
+TEST(ProbabilityPlot, ALongClipsTracksDrawABoundedMeshAndStillShow) {
+  aw::ui::OsmesaTarget target(cv::Size(640, 200));
+  aw::ui::UiState s = aw::ui::DefaultUiState();
+  s.frame_count = 36000;
+  s.current_frame = 0;
+  aw::ui::ClipHistory h;
+  h.frame_count = h.frames_done = s.frame_count;
+  for (int id = 1; id <= 20; ++id) {
+    aw::ui::TrackSummary t;
+    t.id = id;
+    t.first_frame = 0;
+    t.last_frame = s.frame_count - 1;
+    for (int k = 0; k < s.frame_count; ++k)
+      t.probability.emplace_back(
+          k, 0.2f + 0.02f * static_cast<float>(id) + 0.1f * static_cast<float>((k / 7) % 2));
+    h.tracks.push_back(std::move(t));
+  }
+  aw::ui::ViewInput in;
+  in.state = &s;
+  in.history = &h;
+  ASSERT_TRUE(target.BeginFrame(1.0 / 30));
+  ImGui::SetNextWindowPos(ImVec2(0, 0));
+  ImGui::SetNextWindowSize(ImVec2(640, 200));
+  ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration);
+  aw::ui::CommandQueue cmds;
+  aw::ui::DrawProbabilityPlot(in, ImVec2(620, 180), &cmds);
+  ImGui::End();
+  target.EndFrame();
+  const ImDrawData* dd = ImGui::GetDrawData();
+  ASSERT_NE(dd, nullptr);
+  EXPECT_LT(dd->TotalVtxCount, 400000);
+  const cv::Mat rgba = target.ReadPixels();
+  int blue = 0;  // the unwarned tracks' colour (110, 170, 230), blended
+  for (int y = 0; y < rgba.rows; ++y)
+    for (int x = 0; x < rgba.cols; ++x) {
+      const cv::Vec4b p = rgba.at<cv::Vec4b>(y, x);
+      if (p[2] > 150 && p[2] > p[0] + 60) ++blue;
+    }
+  EXPECT_GT(blue, 2000);
 }

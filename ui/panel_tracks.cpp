@@ -184,6 +184,30 @@ void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds) {
   }
 }
 
+namespace {
+
+// A polyline's points (in time order) reduced to at most four per pixel column: the first, the
+// lowest, the highest and the last of each column, in their order. The same picture, with a
+// vertex count bounded by the plot's width instead of the clip's length.
+void KeepFourPerColumn(std::vector<ImVec2>* pts) {
+  size_t out = 0;
+  for (size_t i = 0; i < pts->size();) {
+    const float column = std::floor((*pts)[i].x);
+    size_t j = i, lo = i, hi = i;
+    for (; j < pts->size() && std::floor((*pts)[j].x) == column; ++j) {
+      if ((*pts)[j].y < (*pts)[lo].y) lo = j;
+      if ((*pts)[j].y > (*pts)[hi].y) hi = j;
+    }
+    const size_t keep[4] = {i, std::min(lo, hi), std::max(lo, hi), j - 1};
+    for (size_t n = 0; n < 4; ++n)
+      if (n == 0 || keep[n] > keep[n - 1]) (*pts)[out++] = (*pts)[keep[n]];
+    i = j;
+  }
+  pts->resize(out);
+}
+
+}  // namespace
+
 void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
   const UiState& s = *in.state;
   const ImVec2 p0 = ImGui::GetCursorScreenPos();
@@ -224,6 +248,7 @@ void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
         if (t.probability.size() < 3 && !selected) continue;  // one-frame blips: noise
         std::vector<ImVec2> run;
         auto flush = [&] {
+          if (per < 1.0f) KeepFourPerColumn(&run);  // more frames than pixels
           if (run.size() >= 2)
             dl->AddPolyline(run.data(), static_cast<int>(run.size()), col, 0,
                             selected ? 2.5f : 1.3f);
