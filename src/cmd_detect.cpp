@@ -109,7 +109,7 @@ AW_REGISTER_COMMAND(30, [](CLI::App& app) {
   sub->add_option("--out", opts->out, "output folder (frames.csv, detections.csv)")->required();
   sub->add_option("--dump-frame", opts->dump_frame,
                   "also write PNGs of this frame's stages (1-based)")
-      ->check(CLI::PositiveNumber);
+      ->check(aw::cli::AtLeast(1));
   aw::cli::AddParamsOptions(sub, &opts->params);
   return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
 });

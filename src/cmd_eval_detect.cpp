@@ -337,7 +337,7 @@ AW_REGISTER_COMMAND(35, [](CLI::App& app) {
                   "--suite: folder of real clips (default: clips/real of the assets)");
   sub->add_option("--frames", opts->max_frames,
                   "--suite: render and detect only the first N frames of each clip")
-      ->check(CLI::NonNegativeNumber);
+      ->check(aw::cli::AtLeast(0));
   aw::cli::AddParamsOptions(sub, &opts->params);
   return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
 });

@@ -14,10 +14,10 @@
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
-#include "core/io/mot_io.hpp"
 #include "core/eval/track_eval.hpp"
-#include "core/pipeline/detect_io.hpp"
 #include "core/eval/warning_replay.hpp"
+#include "core/io/mot_io.hpp"
+#include "core/pipeline/detect_io.hpp"
 #include "src/command.hpp"
 
 namespace {

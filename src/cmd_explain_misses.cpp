@@ -211,7 +211,7 @@ AW_REGISTER_COMMAND(36, [](CLI::App& app) {
   sub->add_option("--match-iou", opts->match_iou, "extended-IoU match threshold")
       ->check(CLI::Range(0.01, 1.0));
   sub->add_option("--min-side", opts->min_side_px, "smallest object side considered (px)")
-      ->check(CLI::PositiveNumber);
+      ->check(aw::cli::AtLeast(1));
   sub->add_option("--min-contrast", opts->min_contrast_gl,
                   "grey levels under which an object counts as faint in the summary (synthetic "
                   "clips: gt_frames.csv contrast_gl_<id>)")

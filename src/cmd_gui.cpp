@@ -143,7 +143,7 @@ AW_REGISTER_COMMAND(70, [](CLI::App& app) {
       ->check(CLI::Range(1, 1000));
   sub->add_option("--bench-frame", bench->frame,
                   "with --bench-latency: 1-based frame to stand on (default: a third in)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(aw::cli::AtLeast(0));
   sub->add_option("--bench-interval", bench->interval_s,
                   "with --bench-latency: seconds between changes (the background pass runs then)")
       ->check(CLI::Range(0.0, 10.0));

@@ -167,11 +167,11 @@ AW_REGISTER_COMMAND(45, [](CLI::App& app) {
   sub->add_option("--gt", opts->gt, "ground-truth folder (gt.csv, gt_objects.json): adds eval");
   sub->add_flag("--video", opts->video_out, "also write overlay.mp4 with the rectangles burned in");
   sub->add_option("--every", opts->every, "contact sheet: every Nth frame (default: ~24 cells)")
-      ->check(CLI::PositiveNumber);
+      ->check(aw::cli::AtLeast(1));
   sub->add_option("--key-tracks", opts->key_tracks,
                   "warned tracks whose key frames and filmstrip are drawn, the first to end "
                   "(default 24; the others are in the tables)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(aw::cli::AtLeast(0));
   sub->add_option("--compare", opts->compare,
                   "run against run: a parameter file (the clip is tracked again with it) or an "
                   "earlier report folder of the same clip");

@@ -271,7 +271,7 @@ AW_REGISTER_COMMAND(75, [](CLI::App& app) {
   sub->add_flag("--slurm", opts->slurm, "submit the tasks as a Slurm job array (sbatch)");
   sub->add_option("--partition", opts->partition, "Slurm partition");
   sub->add_option("--max-parallel", opts->max_parallel, "Slurm: array tasks running at once")
-      ->check(CLI::PositiveNumber);
+      ->check(aw::cli::AtLeast(1));
   sub->add_flag("--wait", opts->wait, "Slurm: wait for the array to end, then collect");
   sub->add_flag("--dry-run", opts->dry_run,
                 "check the spec, write DIR/plan.json, print the task count; run nothing");

@@ -111,16 +111,16 @@ AW_REGISTER_COMMAND(15, [](CLI::App& app) {
                   "override the scenario's seed (with --sample: the sampling seed, default 1)");
   sub->add_option("--sample", opts->sample,
                   "draw N encounters from the encounter model into OUT/enc_NNNN")
-      ->check(CLI::PositiveNumber);
+      ->check(aw::cli::AtLeast(1));
   sub->add_flag("--list", opts->list, "with --sample: print the encounters, render nothing");
   sub->add_option("--model", opts->model,
                   "encounter model for --sample (default assets/encounters/default.json)");
   sub->add_option("--frames", opts->frames, "render only the first N frames")
-      ->check(CLI::PositiveNumber);
+      ->check(aw::cli::AtLeast(1));
   sub->add_option("--threads", opts->threads,
                   "OpenCV worker threads for rendering (1 = single-threaded, for measuring)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(aw::cli::AtLeast(0));
   sub->add_option("--png-every", opts->png_every, "also write every Nth frame as PNG to OUT/frames")
-      ->check(CLI::PositiveNumber);
+      ->check(aw::cli::AtLeast(1));
   return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
 });

@@ -2,7 +2,10 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "core/common/error.hpp"
@@ -19,6 +22,21 @@ std::vector<CommandSpec>& Registry() {
 bool RegisterCommand(CommandSpec spec) {
   Registry().push_back(std::move(spec));
   return true;
+}
+
+CLI::Validator AtLeast(long long min) {
+  return CLI::Validator(
+      [min](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const double v = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != '\0' || errno != 0 || !std::isfinite(v))
+          return "expects a number, got '" + text + "'";
+        if (v < static_cast<double>(min))
+          return "must be at least " + std::to_string(min) + ", got " + text;
+        return {};
+      },
+      ">= " + std::to_string(min));
 }
 
 int RunReportingErrors(const std::function<int()>& body) {

@@ -38,6 +38,10 @@ bool RegisterCommand(CommandSpec spec);
 // ("aerowatch: error: ...") and its ExitCode; any other exception an internal error (kFailure).
 int RunReportingErrors(const std::function<int()>& body);
 
+// A count option's lower bound, with a one-line message naming it ("must be at least 1, got 0");
+// CLI11's PositiveNumber and NonNegativeNumber name a range up to DBL_MAX instead.
+CLI::Validator AtLeast(long long min);
+
 // --config NAME (a bundled profile, assets/params/NAME.json), --params FILE (a parameter file,
 // or the name of a bundled profile) and --set stage.field=value (repeatable) on a subcommand.
 struct ParamsOptions {

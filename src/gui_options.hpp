@@ -23,7 +23,7 @@ inline void AddGuiOptions(CLI::App* sub, GuiOptions* o) {
   AddParamsOptions(sub, &o->params);
   sub->add_option("--quit-after-frames", o->quit_after_frames,
                   "play N frames of the clip, then exit (with --screenshot: write it first)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(AtLeast(0));
   sub->add_option("--screenshot", o->screenshot, "write a PNG of the whole window when quitting");
   sub->add_option("--width", o->width, "window width in pixels")->check(CLI::Range(320, 7680));
   sub->add_option("--height", o->height, "window height in pixels")->check(CLI::Range(240, 4320));
