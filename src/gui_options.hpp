@@ -19,7 +19,8 @@ struct GuiOptions {
 };
 
 inline void AddGuiOptions(CLI::App* sub, GuiOptions* o) {
-  sub->add_option("VIDEO", o->video, "video to open (optional; or drop one on the window)");
+  sub->add_option("VIDEO", o->video,
+                  "video to open, or a sweep folder (optional; or drop one on the window)");
   AddParamsOptions(sub, &o->params);
   sub->add_option("--quit-after-frames", o->quit_after_frames,
                   "play N frames of the clip, then exit (with --screenshot: write it first)")

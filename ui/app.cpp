@@ -41,6 +41,7 @@ App::App(RenderTarget* target) : target_(target), state_(DefaultUiState()), text
 App::~App() = default;
 
 bool App::Open(const std::string& path) {
+  if (IsSweepFolder(path)) return OpenSweep(path);
   try {
     OpenProcessor(OpenClip(path, state_.params), path);
   } catch (const Error& e) {
@@ -276,6 +277,10 @@ void App::Apply(const Command& c) {
                  [&](const cmd::ExportTracks& s) {
                    ExportTracks(s.dir.empty() ? DefaultExportPath("-tracks") : s.dir);
                  },
+                 [&](const cmd::OpenSweep& s) { OpenSweep(s.dir); },
+                 [&](const cmd::SelectSweepSet& s) { SelectSweepSet(s.param_set); },
+                 [&](const cmd::ApplySweepSet& s) { ApplySweepSet(s.param_set); },
+                 [&](const cmd::OpenSweepClip& s) { OpenSweepClip(s.clip, s.param_set); },
              },
              c);
   RequestCurrent();
@@ -388,8 +393,59 @@ void App::SetSplitAB(bool on) {
   if (on) state_.side_by_side = false;
 }
 
+bool App::OpenSweep(const std::string& dir) {
+  try {
+    auto view = std::make_unique<SweepView>(LoadSweepView(dir));
+    const bool same = sweep_ && sweep_->dir == view->dir;
+    sweep_ = std::move(view);
+    if (!same || sweep_set_ >= static_cast<int>(sweep_->plan.param_sets.size())) sweep_set_ = 0;
+  } catch (const Error& e) {
+    state_.status = e.what();
+    return false;
+  }
+  state_.status = "sweep " + sweep_->dir + ": " + std::to_string(sweep_->plan.clips.size()) +
+                  " encounters, " + std::to_string(sweep_->plan.param_sets.size()) +
+                  " parameter sets";
+  tab_request_ = "Sweep";
+  return true;
+}
+
+void App::SelectSweepSet(int param_set) {
+  if (sweep_ && param_set >= 0 && param_set < static_cast<int>(sweep_->plan.param_sets.size()))
+    sweep_set_ = param_set;
+}
+
+bool App::ApplySweepSet(int param_set) {
+  if (!sweep_ || param_set < 0 || param_set >= static_cast<int>(sweep_->plan.param_sets.size()))
+    return false;
+  const sweep::ParamSetEntry& set = sweep_->plan.param_sets[static_cast<size_t>(param_set)];
+  sweep_set_ = param_set;
+  try {
+    Params loaded = LoadParamsFile(set.file);
+    if (!ParamsEqual(loaded, state_.params)) {
+      undo_.Record(state_.params);
+      state_.params = loaded;
+      ParamsChanged();
+    }
+    state_.params_path = set.file;
+    state_.status = "parameter set " + set.name + " of the sweep applied";
+  } catch (const Error& e) {
+    state_.status = e.what();
+    return false;
+  }
+  return true;
+}
+
+void App::OpenSweepClip(int clip, int param_set) {
+  if (!sweep_ || clip < 0 || clip >= static_cast<int>(sweep_->plan.clips.size())) return;
+  const std::string video = sweep_->plan.clips[static_cast<size_t>(clip)].video;
+  if (ApplySweepSet(param_set)) Open(video);
+}
+
 bool App::ShowTab(const std::string& tab, const std::string& search) {
-  if (tab != "Layers" && tab != "Parameters" && tab != "Tracks" && tab != "Inspector") return false;
+  if (tab != "Layers" && tab != "Parameters" && tab != "Tracks" && tab != "Inspector" &&
+      tab != "Sweep")
+    return false;
   tab_request_ = tab;
   if (tab == "Parameters") {
     const size_t n = std::min(search.size(), sizeof params_mem_.search - 1);
@@ -552,6 +608,8 @@ void App::Draw() {
   in.export_path_size = sizeof export_path_;
   in.export_png_default = DefaultExportPath(".png");
   in.export_tracks_default = DefaultExportPath("-tracks");
+  in.sweep = sweep_.get();
+  in.sweep_set = sweep_set_;
 
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(main_w, view_h));
@@ -581,7 +639,7 @@ void App::Draw() {
     // Open a clip: path field with recent files (also drag and drop onto the window).
     ImGui::SetNextItemWidth(side_w - 70);
     const bool enter =
-        ImGui::InputTextWithHint("##open", "video path (or drop a file)", open_path_,
+        ImGui::InputTextWithHint("##open", "video or sweep folder (or drop one)", open_path_,
                                  sizeof open_path_, ImGuiInputTextFlags_EnterReturnsTrue);
     ImGui::SameLine();
     if ((ImGui::Button("Open") || enter) && open_path_[0] != '\0')
@@ -610,6 +668,12 @@ void App::Draw() {
       }
       if (ImGui::BeginTabItem("Inspector", nullptr, flags("Inspector"))) {
         DrawInspector(in);
+        ImGui::EndTabItem();
+      }
+      sweep_readout_.points.clear();
+      sweep_readout_.rows.clear();
+      if (ImGui::BeginTabItem("Sweep", nullptr, flags("Sweep"))) {
+        DrawSweepPanel(in, &queue_, &sweep_readout_);
         ImGui::EndTabItem();
       }
       ImGui::EndTabBar();

@@ -29,8 +29,20 @@ class App {
   App& operator=(const App&) = delete;
 
   // Opens a clip (the pipeline over it), or any processor (tests). A gt.csv beside the clip
-  // becomes the truth layer. Open() reports a bad file in the status line and returns false.
+  // becomes the truth layer. A sweep folder (plan.json inside) opens as OpenSweep does. Open()
+  // reports a bad file in the status line and returns false.
   bool Open(const std::string& path);
+  // Reads a sweep folder into the Sweep tab (cmd::OpenSweep) and brings the tab to the front;
+  // the clip open stays open. False, with the reason in the status line, for a folder that is
+  // not a sweep's. Opening the same folder again re-reads its results.
+  bool OpenSweep(const std::string& dir);
+  // Applies a parameter set of the open sweep (cmd::ApplySweepSet): its params/NAME.json become
+  // the current parameters (one undo step) and the encounter list shows its results.
+  bool ApplySweepSet(int param_set);
+  const SweepView* sweep() const { return sweep_.get(); }
+  int sweep_set() const { return sweep_set_; }  // the set the encounter list shows
+  // What the Sweep tab drew last (empty while another tab shows).
+  const SweepPanelReadout& sweep_readout() const { return sweep_readout_; }
   void OpenProcessor(std::unique_ptr<FrameProcessor> processor, const std::string& label);
 
   // One UI frame: BeginFrame, keys, panels, EndFrame, then the queued commands are applied and
@@ -59,7 +71,7 @@ class App {
   // finished pass under the current parameters (B); false while B runs or with nothing pinned.
   bool PinA();
   // Brings a tab of the side panel to the front on the next frame ("Layers", "Parameters",
-  // "Tracks", "Inspector"; false for another name), with `search` typed into the parameter
+  // "Tracks", "Inspector", "Sweep"; false for another name), with `search` typed into the parameter
   // search box when it is the Parameters tab (scripted screenshots).
   bool ShowTab(const std::string& tab, const std::string& search = "");
   bool CompareWithA(TrackDiff* out) const;
@@ -120,7 +132,9 @@ class App {
   void RequestCurrent();
   void ParamsChanged();
   void ExportViewport(const std::string& path);
-  void SetSplitAB(bool on);  // cmd::SetSplitAB: on only with parameters pinned as A
+  void SetSplitAB(bool on);            // cmd::SetSplitAB: on only with parameters pinned as A
+  void SelectSweepSet(int param_set);  // cmd::SelectSweepSet
+  void OpenSweepClip(int clip, int param_set);  // cmd::OpenSweepClip
   bool history_incomplete() const;
 
   RenderTarget* target_;
@@ -148,7 +162,10 @@ class App {
   std::vector<double> shown_times_s_;  // playback frames' ui_time_s_, in order
   int last_played_frame_ = -1;
   char open_path_[512] = "";
-  char export_path_[512] = "";                 // the export panel's path field
+  char export_path_[512] = "";        // the export panel's path field
+  std::unique_ptr<SweepView> sweep_;  // the open sweep folder (null: none)
+  int sweep_set_ = 0;                 // its parameter set the encounter list shows
+  SweepPanelReadout sweep_readout_;
   std::shared_ptr<const TrackExport> pinned_;  // A's pass (null: nothing pinned)
   Params pinned_params_;
   std::string pinned_hash_;       // ParamsHash(pinned_params_)

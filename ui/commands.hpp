@@ -84,6 +84,24 @@ struct ExportTracks {
   // "" = App::DefaultExportPath("-tracks")
   std::string dir;
 };
+// Opens a sweep folder (`aerowatch sweep --out DIR`) in the Sweep tab.
+struct OpenSweep {
+  std::string dir;
+};
+// The parameter set of the open sweep (index in its plan) whose results the encounter list shows.
+struct SelectSweepSet {
+  int param_set;
+};
+// Applies a parameter set of the open sweep (its params/NAME.json; one undo step) and lists its
+// encounter results.
+struct ApplySweepSet {
+  int param_set;
+};
+// Opens an encounter of the open sweep (index in its plan) under one of its parameter sets.
+struct OpenSweepClip {
+  int clip;
+  int param_set;
+};
 }  // namespace cmd
 
 using Command =
@@ -91,7 +109,8 @@ using Command =
                  cmd::SpeedStep, cmd::ToggleHelp, cmd::CloseHelp, cmd::SetLayer, cmd::SetView,
                  cmd::SetSideBySide, cmd::SetParam, cmd::Undo, cmd::Redo, cmd::ResetParams,
                  cmd::LoadParams, cmd::SaveParams, cmd::RerunFrom, cmd::OpenFile, cmd::ExportPng,
-                 cmd::SelectTrack, cmd::SetColor, cmd::ExportTracks, cmd::PinA, cmd::SetSplitAB>;
+                 cmd::SelectTrack, cmd::SetColor, cmd::ExportTracks, cmd::PinA, cmd::SetSplitAB,
+                 cmd::OpenSweep, cmd::SelectSweepSet, cmd::ApplySweepSet, cmd::OpenSweepClip>;
 
 using CommandQueue = std::vector<Command>;
 

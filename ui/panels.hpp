@@ -12,6 +12,7 @@
 #include "ui/commands.hpp"
 #include "ui/render_target.hpp"
 #include "ui/session.hpp"
+#include "ui/sweep_view.hpp"
 
 namespace aw::ui {
 
@@ -63,6 +64,9 @@ struct ViewInput {
   char* export_path = nullptr;
   size_t export_path_size = 0;
   std::string export_png_default, export_tracks_default;
+  // The open sweep folder (null: none) and the parameter set its encounter list shows.
+  const SweepView* sweep = nullptr;
+  int sweep_set = 0;
 };
 
 // What the viewport measured while drawing (for the status bar and for tests).
@@ -117,6 +121,18 @@ void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds);
 // (1, 2 or 5 x 10^n frames), and always the clip's last frame (a multiple too close to it is
 // dropped). Empty for no frames.
 std::vector<int> FrameAxisTicks(int frame_count, float plot_w_px, float min_gap_px);
+
+// What the Sweep tab drew (for tests): each plotted parameter set's point and each listed
+// encounter's row, in screen coordinates.
+struct SweepPanelReadout {
+  std::vector<std::pair<size_t, ImVec2>> points;  // (param set, centre)
+  std::vector<std::pair<size_t, ImVec2>> rows;    // (clip, a point inside its row)
+};
+// The Sweep tab: the open sweep's parameter sets on median lead against false alerts per hour
+// (Pareto front in red; a click applies a set), their table (a click lists a set's results), and
+// the encounters under the listed set, worst first (a double-click opens the clip with that
+// set's parameters). Without a sweep: how to open one.
+void DrawSweepPanel(const ViewInput& in, CommandQueue* cmds, SweepPanelReadout* out);
 
 // Homography, inliers, residual, features per quadrant, stage timings of the shown frame.
 void DrawInspector(const ViewInput& in);

@@ -113,8 +113,9 @@ std::vector<ScriptCommand> ParseScript(const std::string& text, const std::strin
       c.value = w[1] == "on" ? 1 : 0;
     } else if (verb == "tab") {
       if (w.size() != 2 && w.size() != 3) Bad(name, n, "usage: tab NAME [SEARCH]");
-      if (w[1] != "Layers" && w[1] != "Parameters" && w[1] != "Tracks" && w[1] != "Inspector")
-        Bad(name, n, "tab: '" + w[1] + "' is not Layers, Parameters, Tracks or Inspector");
+      if (w[1] != "Layers" && w[1] != "Parameters" && w[1] != "Tracks" && w[1] != "Inspector" &&
+          w[1] != "Sweep")
+        Bad(name, n, "tab: '" + w[1] + "' is not Layers, Parameters, Tracks, Inspector or Sweep");
       c.kind = ScriptCommand::Kind::kTab;
       c.key = w[1];
       if (w.size() == 3) c.path = w[2];

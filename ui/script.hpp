@@ -17,7 +17,7 @@
 //   split on|off    the split A/B view (cmd::SetSplitAB, key A): A's tracks beside B's; `on`
 //                   needs a `pin` line before it
 //   tab NAME [TEXT] brings a side-panel tab to the front (Layers, Parameters, Tracks,
-//                   Inspector); for Parameters, TEXT is typed into its search box
+//                   Inspector, Sweep); for Parameters, TEXT is typed into its search box
 //   quit            ends the script (the lines after it are still checked)
 // Blank lines and lines starting with '#' are skipped; words are separated by spaces.
 #pragma once

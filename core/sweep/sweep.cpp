@@ -928,11 +928,12 @@ std::string IndexHtml(const Plan& plan, const ojson& summary) {
     h += "<text x='" + F("%.0f", L) + "' y='" + F("%.0f", H + B + 15) +
          "' font-size='11'>false alerts per hour (0 .. " + F("%.1f", fa_max) +
          ")</text><text x='2' y='20' font-size='11'>lead " + F("%.1f", lead_max) + " s</text>";
-    for (const Pt& p : pts) {
-      bool dominated = false;
-      for (const Pt& q : pts)
-        dominated =
-            dominated || ((q.fa <= p.fa && q.lead >= p.lead) && (q.fa < p.fa || q.lead > p.lead));
+    std::vector<std::pair<double, double>> fa_lead;
+    for (const Pt& p : pts) fa_lead.push_back({p.fa, p.lead});
+    const std::vector<bool> front = ParetoFront(fa_lead);
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const Pt& p = pts[i];
+      const bool dominated = !front[i];
       const double x = L + W * p.fa / fa_max, y = 10 + H - H * p.lead / lead_max;
       h += "<circle cx='" + F("%.1f", x) + "' cy='" + F("%.1f", y) + "' r='5' fill='" +
            (dominated ? "#bbb" : "#c33") + "'><title>" + Esc(p.name) + ": lead " +
@@ -947,8 +948,7 @@ std::string IndexHtml(const Plan& plan, const ojson& summary) {
   return h;
 }
 
-ojson Collect(const std::string& dir) {
-  const Plan plan = LoadPlan(dir);
+std::vector<std::vector<json>> LoadResults(const Plan& plan) {
   std::vector<std::vector<json>> results(plan.clips.size(),
                                          std::vector<json>(plan.param_sets.size()));
   for (size_t c = 0; c < plan.clips.size(); ++c)
@@ -963,6 +963,33 @@ ojson Collect(const std::string& dir) {
         // unreadable: counted as missing
       }
     }
+  return results;
+}
+
+std::vector<bool> ParetoFront(const std::vector<std::pair<double, double>>& fa_per_h_lead_s) {
+  std::vector<bool> front(fa_per_h_lead_s.size(), true);
+  for (size_t i = 0; i < fa_per_h_lead_s.size(); ++i) {
+    const auto [fa, lead] = fa_per_h_lead_s[i];
+    for (const auto& [qfa, qlead] : fa_per_h_lead_s)
+      if (qfa <= fa && qlead >= lead && (qfa < fa || qlead > lead)) front[i] = false;
+  }
+  return front;
+}
+
+std::string EncounterDescription(const ClipEntry& clip) {
+  if (!clip.sampled || !fs::exists(clip.dir + "/encounter.json")) return "";
+  try {
+    const json e = json::parse(ReadFileText(clip.dir + "/encounter.json"));
+    return e.value("geometry", "") + " " + e.value("target", "") + ", miss " +
+           F("%.0f", e.value("miss_m", 0.0)) + " m";
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
+ojson Collect(const std::string& dir) {
+  const Plan plan = LoadPlan(dir);
+  const std::vector<std::vector<json>> results = LoadResults(plan);
   ojson s = Summarize(plan, results);
   // Worst encounters per parameter set: threats not warned, then the shortest leads.
   std::string worst = "<h2>Worst encounters</h2>";
@@ -974,12 +1001,7 @@ ojson Collect(const std::string& dir) {
       for (const json& a : r["approaches"]) {
         const double lead =
             a["warned"].get<bool>() && a["lead_s"].is_number() ? a["lead_s"].get<double>() : -1e9;
-        std::string info;
-        if (plan.clips[c].sampled && fs::exists(plan.clips[c].dir + "/encounter.json")) {
-          const json e = json::parse(ReadFileText(plan.clips[c].dir + "/encounter.json"));
-          info = e.value("geometry", "") + " " + e.value("target", "") + ", miss " +
-                 F("%.0f", e.value("miss_m", 0.0)) + " m";
-        }
+        const std::string info = EncounterDescription(plan.clips[c]);
         const std::string rel = fs::relative(plan.clips[c].video, plan.dir).string();
         rows.push_back({lead, "<tr><td><a href='" + Esc(rel) + "'>" + Esc(plan.clips[c].key) +
                                   "</a></td><td>" + Esc(info) + "</td><td>" +

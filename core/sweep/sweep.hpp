@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -97,6 +98,15 @@ long long RunProgress(const std::string& dir, long long* failed = nullptr);
 
 // Scores every result of the plan: DIR/summary.json and DIR/index.html. Returns the summary.
 nlohmann::ordered_json Collect(const std::string& dir);
+// The result JSON of every task of the plan, results[clip][pset]: null where the file is missing,
+// unreadable, or was made with another version of the parameter set (another hash).
+std::vector<std::vector<nlohmann::json>> LoadResults(const Plan& plan);
+// Which of the points (false alerts per hour, median lead s) are on the Pareto front: no other
+// point has at least as long a lead with at most as many false alerts, and is better in one.
+std::vector<bool> ParetoFront(const std::vector<std::pair<double, double>>& fa_per_h_lead_s);
+// One line on a sampled encounter as its encounter.json describes it ("head_on light_aircraft,
+// miss 12 m"); "" for a clip from a folder or an encounter not rendered yet.
+std::string EncounterDescription(const ClipEntry& clip);
 // The summary from the result JSONs of the plan's tasks (results[clip][pset], null when
 // missing), without writing anything.
 nlohmann::ordered_json Summarize(const Plan& plan,
