@@ -532,7 +532,11 @@ TEST(Tracker, WarnsOnApproachAndNotOnCrossingObject) {
 // collision at 13.3 s) seen by an 800 x 600 camera with f = 800 px (hfov 2 atan(1/2)) that yaws
 // at yaw_rad_s: the object's bearing is fixed in the world, so its box moves across the image
 // only by the turn (fed to the tracker as K R K^-1). The first warning frame, or -1.
-int FirstCollisionWarningOnTurningApproach(const Params& p, double yaw_rad_s, unsigned seed) {
+// at_warning (when not null): the warned track's report in that frame; reports (when not null):
+// every report of every frame until then.
+int FirstCollisionWarningOnTurningApproach(const Params& p, double yaw_rad_s, unsigned seed,
+                                           TrackReport* at_warning = nullptr,
+                                           std::vector<TrackReport>* reports = nullptr) {
   const cv::Size frame(800, 600);
   const cv::Matx33d k = aw::IntrinsicsFromFov(frame, 2.0 * std::atan(0.5) * 180.0 / CV_PI);
   const auto rot_y = [](double a) {
@@ -548,7 +552,12 @@ int FirstCollisionWarningOnTurningApproach(const Params& p, double yaw_rad_s, un
     d[0].centroid_px.x += dx;
     d[0].bbox_px.x += dx;
     const TrackFrame f = Feed(&tr, i, d, i > 0 ? step : cv::Matx33d::eye(), true, 30, frame);
-    if (!f.new_warning_ids.empty()) return i;
+    if (reports) reports->insert(reports->end(), f.tracks.begin(), f.tracks.end());
+    if (!f.new_warning_ids.empty()) {
+      for (const TrackReport& r : f.tracks)
+        if (at_warning && r.id == f.new_warning_ids.front()) *at_warning = r;
+      return i;
+    }
   }
   return -1;
 }
@@ -582,12 +591,67 @@ TEST(Tracker, CollisionDecisionWarnsWithinTheHorizonOnATurningApproachAndNotOnAC
       if (r.warning_tests.shown) {
         EXPECT_EQ(r.warning_blocked_by, "collision") << i;
       }
-      // No guard is part of this decision: the inspector lists them as unused.
-      for (const WarningTestLine& line : DescribeWarningTests(r, p))
-        EXPECT_EQ(line.used, std::string(line.name) == "shown") << line.name;
+      // No guard is part of this decision: the inspector lists them as unused, and the
+      // collision test as failing.
+      for (const WarningTestLine& line : DescribeWarningTests(r, p)) {
+        const std::string name = line.name;
+        EXPECT_EQ(line.used, name == "shown" || name == "collision") << name;
+        if (name == "collision" && r.warning_tests.shown) {
+          EXPECT_FALSE(line.holds) << line.text;
+        }
+      }
     }
   }
   EXPECT_EQ(warnings, 0);
+}
+
+// The report of a track under the collision decision carries the estimate the decision used
+// (track_log.csv, the inspector): at the first warning p_warn has reached p*, and τ is near the
+// true time to collision; under the guards, and before the filter has an estimate, the fields are
+// unknown (NaN).
+TEST(Tracker, CollisionReportsCarryTheEstimateTheDecisionUsed) {
+  Params p;
+  p.warning.decision = WarningDecision::kCollision;
+  p.collision.hfov_deg = 2.0 * std::atan(0.5) * 180.0 / CV_PI;
+  TrackReport at;
+  std::vector<TrackReport> reports;
+  const int first = FirstCollisionWarningOnTurningApproach(p, 0.0, 100, &at, &reports);
+  ASSERT_GE(first, 0);
+  const double tau = 40.0 / 3.0 - first / 30.0;
+  EXPECT_GE(at.p_warn, p.collision.p_star);
+  EXPECT_GT(at.p_collision, 0.0);
+  EXPECT_LE(at.p_collision, 1.0);
+  EXPECT_NEAR(at.collision_ttc_s, tau, 1.0);
+  EXPECT_GT(at.collision_ttc_sigma_s, 0.0);
+  EXPECT_LT(at.miss_sizes, p.collision.max_miss_sizes + 3 * at.miss_sigma_sizes);
+  const std::vector<WarningTestLine> lines = DescribeWarningTests(at, p);
+  ASSERT_EQ(std::string(lines.back().name), "collision");
+  EXPECT_TRUE(lines.back().used);
+  EXPECT_TRUE(lines.back().holds);
+  EXPECT_EQ(lines.back().text.rfind("p_warn ", 0), 0u) << lines.back().text;
+  ASSERT_FALSE(reports.empty());
+  EXPECT_TRUE(std::isnan(reports.front().p_warn));  // one box: no estimate yet
+  int unknown_before = 0, known = 0;
+  for (const TrackReport& r : reports) {
+    unknown_before += std::isnan(r.p_collision) && known == 0;
+    known += !std::isnan(r.p_collision);
+    if (!std::isnan(r.p_collision)) {
+      EXPECT_FALSE(std::isnan(r.collision_ttc_s));
+    }
+  }
+  EXPECT_GT(unknown_before, 0);
+  EXPECT_GT(known, 0);
+
+  // The guards' decision does not run the filter: nothing to report.
+  Params guards = p;
+  guards.warning.decision = WarningDecision::kGuards;
+  std::vector<TrackReport> guard_reports;
+  FirstCollisionWarningOnTurningApproach(guards, 0.0, 100, nullptr, &guard_reports);
+  ASSERT_FALSE(guard_reports.empty());
+  for (const TrackReport& r : guard_reports) {
+    EXPECT_TRUE(std::isnan(r.p_warn));
+    EXPECT_TRUE(std::isnan(r.collision_ttc_s));
+  }
 }
 
 TEST(Tracker, CollisionDecisionNeedsTheFrameSize) {
@@ -830,17 +894,26 @@ TEST(TrackLog, RowEndsWithTheTestValuesAndTheFailingTests) {
   r.has_detection = true;
   r.detection_weak = true;
   r.warning_blocked_by = "probability|new_size";
+  r.collision_ttc_s = 3.25;
+  r.collision_ttc_sigma_s = 0.5;
+  r.miss_sizes = 1.5;
+  r.miss_sigma_sizes = 0.75;
+  r.p_collision = 0.875;
+  r.p_warn = 0.9375;
   f.tracks.push_back(r);
   std::string log;
   AppendTrackLog(f, &log);
   ASSERT_GE(log.size(), 1u);
-  EXPECT_NE(log.find(",0,0.95,0.5,0.25,0.35,11.4,1,37.5,probability|new_size\n"), std::string::npos)
+  EXPECT_NE(log.find(",0,0.95,0.5,0.25,0.35,11.4,1,37.5,probability|new_size,3.25,0.5,1.5,0.75,"
+                     "0.875,0.9375\n"),
+            std::string::npos)
       << log;
   // The header names the same columns.
   const std::string header = kTrackLogHeader;
   EXPECT_NE(header.find(",warning,size_over_past_peak,side_growth_per_s,side_growth_sigma_per_s,"
                         "show_hit_ratio,projected_miss_sizes,detected_weak,edge_distance_px,"
-                        "warning_blocked_by\n"),
+                        "warning_blocked_by,collision_ttc_s,collision_ttc_sigma_s,miss_sizes,"
+                        "miss_sigma_sizes,p_collision,p_warn\n"),
             std::string::npos);
   // Unknown values are empty fields.
   r.side_growth_per_s = r.side_growth_sigma_per_s = std::numeric_limits<double>::quiet_NaN();
@@ -872,10 +945,12 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   r.warning_tests.side_growth = false;
   r.projected_miss_sizes = 3.3;
   const std::vector<WarningTestLine> lines = DescribeWarningTests(r, p);
-  ASSERT_EQ(lines.size(), 8u);
-  const char* names[] = {"shown",       "probability", "growth_z", "ttc",
-                         "side_growth", "new_size",    "miss",     "edge"};
+  ASSERT_EQ(lines.size(), 9u);
+  const char* names[] = {"shown",    "probability", "growth_z", "ttc",      "side_growth",
+                         "new_size", "miss",        "edge",     "collision"};
   for (size_t i = 0; i < lines.size(); ++i) EXPECT_STREQ(lines[i].name, names[i]);
+  EXPECT_EQ(lines[8].text, "off (warning.decision = guards)");
+  EXPECT_FALSE(lines[8].used);
   EXPECT_EQ(lines[0].text, "detected in 0.35 of its last 20 frames (>= 0.50)");
   EXPECT_FALSE(lines[0].holds);
   EXPECT_EQ(lines[1].text, "p 0.600 (> 0.55)");

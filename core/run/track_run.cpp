@@ -66,7 +66,10 @@ void AppendTrackLog(const TrackFrame& f, std::string* log_csv) {
                 num(t.size_over_past_peak) + "," + num(t.side_growth_per_s) + "," +
                 num(t.side_growth_sigma_per_s) + "," + num(t.show_hit_ratio) + "," +
                 num(t.projected_miss_sizes) + "," + (t.detection_weak ? "1" : "0") + "," +
-                num(t.edge_distance_px) + "," + t.warning_blocked_by + "\n";
+                num(t.edge_distance_px) + "," + t.warning_blocked_by + "," +
+                num(t.collision_ttc_s) + "," + num(t.collision_ttc_sigma_s) + "," +
+                num(t.miss_sizes) + "," + num(t.miss_sigma_sizes) + "," + num(t.p_collision) + "," +
+                num(t.p_warn) + "\n";
   }
 }
 

@@ -2,6 +2,8 @@
 // FrameResult::tracks as std::shared_ptr<const TrackFrame>). Boxes are (top-left x, y, w, h).
 #pragma once
 
+#include <limits>
+
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -83,6 +85,16 @@ struct TrackReport {
   // is younger), as a ratio over show_frames of them; NaN (and 0 frames) when the window is off.
   double show_hit_ratio = 0;
   int show_frames = 0;
+  // The collision test of warning.decision = collision (core/warning/collision.hpp), NaN under
+  // another decision or while its estimate is not ok: time to closest approach and its standard
+  // deviation (s), miss distance and its standard deviation (target sizes), P(0 <= τ <= horizon and
+  // miss <= bound), and p_warn, the decision's probability with the paper's evidence.
+  double collision_ttc_s = std::numeric_limits<double>::quiet_NaN();
+  double collision_ttc_sigma_s = std::numeric_limits<double>::quiet_NaN();
+  double miss_sizes = std::numeric_limits<double>::quiet_NaN();
+  double miss_sigma_sizes = std::numeric_limits<double>::quiet_NaN();
+  double p_collision = std::numeric_limits<double>::quiet_NaN();
+  double p_warn = std::numeric_limits<double>::quiet_NaN();
   WarningTests warning_tests;  // this frame's tests of the warning decision
   // The tests the configured decision needs that fail (FailedWarningTests); "" = may warn.
   std::string warning_blocked_by;

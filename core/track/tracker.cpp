@@ -104,6 +104,18 @@ std::vector<WarningTestLine> DescribeWarningTests(const TrackReport& r, const Pa
     std::snprintf(b, sizeof b, "%.0f px from the nearest frame edge (>= %.3f of the width)",
                   r.edge_distance_px, w.min_edge_distance_frac);
   add("edge", guards && w.min_edge_distance_frac > 0, t.edge);
+  const CollisionParams& c = p.collision;
+  if (guards)
+    std::snprintf(b, sizeof b, "off (warning.decision = guards)");
+  else if (!std::isfinite(r.p_warn))
+    std::snprintf(b, sizeof b, "no estimate yet (needs %d measured boxes)", c.min_measurements);
+  else
+    std::snprintf(b, sizeof b,
+                  "p_warn %.3f (>= %.2f): P(tau <= %.1f s, miss <= %.1f) %.3f; tau %.2f +- %.2f s, "
+                  "miss %.1f +- %.1f sizes",
+                  r.p_warn, c.p_star, c.alert_horizon_s, c.max_miss_sizes, r.p_collision,
+                  r.collision_ttc_s, r.collision_ttc_sigma_s, r.miss_sizes, r.miss_sigma_sizes);
+  add("collision", !guards, std::isfinite(r.p_warn) && r.p_warn >= c.p_star);
   return out;
 }
 
@@ -858,10 +870,13 @@ Tracker::WarningVerdict Tracker::DecideWarning(const Track& t) const {
   WarningVerdict v;
   v.tests = EvaluateWarningTests(t, ApproachProbability(t.log_likelihood, params_.hypothesis));
   if (params_.warning.decision == WarningDecision::kCollision) {
-    v.warns = v.tests.shown && t.collision_ready &&
-              CollisionWarns(t.collision.Estimate(),
-                             ApproachProbability(t.log_likelihood, params_.hypothesis),
-                             params_.collision);
+    if (t.collision_ready) {
+      v.collision = t.collision.Estimate();
+      const bool warns =
+          CollisionWarns(v.collision, ApproachProbability(t.log_likelihood, params_.hypothesis),
+                         params_.collision, &v.p_warn);
+      v.warns = v.tests.shown && warns;
+    }
     return v;
   }
   v.warns = WarningHolds(v.tests, params_.warning.mode);
@@ -882,8 +897,18 @@ void Tracker::Finish(Track& t, bool had_prev, const cv::Rect2d& prev_box, const 
     t.warning = false;
   }
   w->out.tracks.push_back(Report(t, v.tests, had_prev, prev_box, m));
-  if (params_.warning.decision == WarningDecision::kCollision)
-    w->out.tracks.back().warning_blocked_by = !v.tests.shown ? "shown" : v.warns ? "" : "collision";
+  if (params_.warning.decision == WarningDecision::kCollision) {
+    TrackReport& r = w->out.tracks.back();
+    r.warning_blocked_by = !v.tests.shown ? "shown" : v.warns ? "" : "collision";
+    if (v.collision.ok) {
+      r.collision_ttc_s = v.collision.ttc_s;
+      r.collision_ttc_sigma_s = v.collision.ttc_sigma_s;
+      r.miss_sizes = v.collision.miss_sizes;
+      r.miss_sigma_sizes = v.collision.miss_sigma_sizes;
+      r.p_collision = v.collision.p_collision;
+      r.p_warn = v.p_warn;
+    }
+  }
 }
 
 }  // namespace aw

@@ -175,6 +175,9 @@ class Tracker {
   struct WarningVerdict {
     WarningTests tests;  // every test's verdict (reported whatever the decision)
     bool warns = false;  // the decision of warning.mode on them
+    // warning.decision = collision: the track's estimate (ok false before it has one) and p_warn.
+    CollisionEstimate collision;
+    double p_warn = std::numeric_limits<double>::quiet_NaN();
   };
 
   // The steps of Step, in order. Each works on the tracker's tracks and on `w`.
