@@ -17,11 +17,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-void Write(const std::string& path, const std::string& text) {
-  fs::create_directories(fs::path(path).parent_path());
-  std::ofstream(path) << text;
-}
-
 json Read(const std::string& path) {
   std::ifstream in(path);
   return json::parse(in);
@@ -44,7 +39,7 @@ struct TwoTaskRun {
 
 TwoTaskRun BeginTwoTaskRun(const aw::test::TempDir& dir) {
   aw::test::RenderBundledScenario("approach_with_crossing", dir / "clips/good", 320, 240, 12);
-  Write(dir / "spec.json", R"({"aerowatch_sweep": 1,
+  aw::test::WriteTextFile(dir / "spec.json", R"({"aerowatch_sweep": 1,
     "encounters": [{"name": "c", "clips": "clips"}],
     "param_sets": [{"name": "a"}, {"name": "b", "set": ["detect.threshold=30"]}]})");
   TwoTaskRun r;
@@ -134,10 +129,10 @@ TEST(Sweep, ScoresAHandMadeClip) {
       tracks.push_back(r);
     }
   }
-  Write(dir / "gt.csv", gt);
-  Write(dir / "gt_frames.csv", frames);
-  Write(dir / "gt_objects.json",
-        R"({"objects": [{"id": 1, "class": 1, "approaching": true,
+  aw::test::WriteTextFile(dir / "gt.csv", gt);
+  aw::test::WriteTextFile(dir / "gt_frames.csv", frames);
+  aw::test::WriteTextFile(dir / "gt_objects.json",
+                          R"({"objects": [{"id": 1, "class": 1, "approaching": true,
              "closest_approach": {"time_s": 3.0, "range_m": 5.0}}]})");
   aw::EventsFile ev;
   ev.fps = 30;
@@ -176,8 +171,8 @@ TEST(Sweep, ScoresAHandMadeClip) {
 
 TEST(Sweep, PlanExpandsGridsAndRandomDrawsAndRejectsBadSpecs) {
   aw::test::TempDir dir("sweep_plan");
-  Write(dir / "clips/one/clip.mp4", "x");
-  Write(dir / "spec.json", R"({"aerowatch_sweep": 1,
+  aw::test::WriteTextFile(dir / "clips/one/clip.mp4", "x");
+  aw::test::WriteTextFile(dir / "spec.json", R"({"aerowatch_sweep": 1,
     "encounters": [{"name": "c", "clips": "clips"}],
     "param_sets": [
       {"name": "g", "grid": {"detect.threshold": [10, 20], "warning.probability_threshold": [0.6, 0.8]}},
@@ -208,7 +203,7 @@ TEST(Sweep, PlanExpandsGridsAndRandomDrawsAndRejectsBadSpecs) {
   EXPECT_EQ(again.param_sets[5].hash, plan.param_sets[5].hash);
 
   auto rejects = [&](const std::string& spec, const std::string& needle) {
-    Write(dir / "bad.json", spec);
+    aw::test::WriteTextFile(dir / "bad.json", spec);
     try {
       aw::sweep::BuildPlan(dir / "bad.json", dir / "bad_out");
       ADD_FAILURE() << "accepted: " << spec;
@@ -236,8 +231,8 @@ TEST(Sweep, PlanExpandsGridsAndRandomDrawsAndRejectsBadSpecs) {
 TEST(Sweep, FailedTaskIsReportedRerunSkipsFinishedAndRetriesFailed) {
   aw::test::TempDir dir("sweep_cli");
   aw::test::RenderBundledScenario("approach_with_crossing", dir / "clips/good", 320, 240, 24);
-  Write(dir / "clips/broken/clip.mp4", "not a video");
-  Write(dir / "spec.json", R"({"aerowatch_sweep": 1,
+  aw::test::WriteTextFile(dir / "clips/broken/clip.mp4", "not a video");
+  aw::test::WriteTextFile(dir / "spec.json", R"({"aerowatch_sweep": 1,
     "encounters": [{"name": "c", "clips": "clips"}],
     "param_sets": [{"name": "default"}, {"name": "strict", "set": ["detect.threshold=30"]}]})");
   const std::string out = dir / "out";
@@ -257,7 +252,7 @@ TEST(Sweep, FailedTaskIsReportedRerunSkipsFinishedAndRetriesFailed) {
   // succeed with a playable clip.
   json good = Read(out + "/results/c/good/default.json");
   good["marker"] = 1;
-  Write(out + "/results/c/good/default.json", good.dump());
+  aw::test::WriteTextFile(out + "/results/c/good/default.json", good.dump());
   fs::copy(dir / "clips/good", dir / "clips/broken",
            fs::copy_options::overwrite_existing | fs::copy_options::recursive);
   const auto r2 =
@@ -275,7 +270,7 @@ TEST(Sweep, FailedTaskIsReportedRerunSkipsFinishedAndRetriesFailed) {
   EXPECT_EQ(a.dump(), b.dump());
 
   // Changing a parameter set reruns only its tasks.
-  Write(dir / "spec.json", R"({"aerowatch_sweep": 1,
+  aw::test::WriteTextFile(dir / "spec.json", R"({"aerowatch_sweep": 1,
     "encounters": [{"name": "c", "clips": "clips"}],
     "param_sets": [{"name": "default"}, {"name": "strict", "set": ["detect.threshold=31"]}]})");
   const auto r3 = aw::test::RunAerowatch("sweep " + dir / "spec.json" + " --out " + out);
@@ -291,13 +286,13 @@ TEST(Sweep, DeadWorkerLosesOnlyTheTaskItWasRunning) {
   const aw::sweep::Plan& plan = t.plan;
   // A worker (pid 999999 on this host) claimed the clip and died while running task (clip, a).
   const std::string claim = out + "/claims/" + t.run + "/c_good";
-  Write(claim, t.host + " 999999\n");
+  aw::test::WriteTextFile(claim, t.host + " 999999\n");
   json cur = {{"path", plan.ResultPath(0, 0)},
               {"clip", "c/good"},
               {"param_set", "a"},
               {"params_hash", plan.param_sets[0].hash},
               {"claim", claim}};
-  Write(out + "/logs/progress/" + t.host + "-999999.current", cur.dump());
+  aw::test::WriteTextFile(out + "/logs/progress/" + t.host + "-999999.current", cur.dump());
   EXPECT_EQ(aw::sweep::RecordDeadWorker(out, 999999, "signal 9"), plan.ResultPath(0, 0));
   const json failed = Read(plan.ResultPath(0, 0));
   EXPECT_EQ(failed["status"], "failed");
@@ -322,7 +317,8 @@ TEST(Sweep, WorkerTakesTheOtherTaskOfAClipAnotherWorkerIsOn) {
   const std::string& out = t.out;
   const aw::sweep::Plan& plan = t.plan;
   // Task (clip, a) is held by a live worker (this process).
-  Write(out + "/claims/" + t.run + "/c_good#0", t.host + " " + std::to_string(getpid()) + "\n");
+  aw::test::WriteTextFile(out + "/claims/" + t.run + "/c_good#0",
+                          t.host + " " + std::to_string(getpid()) + "\n");
   EXPECT_EQ(aw::sweep::RunShare(out, 1, 2), 0);
   EXPECT_FALSE(fs::exists(plan.ResultPath(0, 0)));
   EXPECT_EQ(Read(plan.ResultPath(0, 1))["status"], "ok");
@@ -330,7 +326,8 @@ TEST(Sweep, WorkerTakesTheOtherTaskOfAClipAnotherWorkerIsOn) {
 
 TEST(Sweep, BadSpecFailsBeforeAnyWork) {
   aw::test::TempDir dir("sweep_bad");
-  Write(dir / "spec.json", R"({"aerowatch_sweep": 1, "encounters": [{"name": "m", "count": 2,
+  aw::test::WriteTextFile(dir / "spec.json",
+                          R"({"aerowatch_sweep": 1, "encounters": [{"name": "m", "count": 2,
     "model": "missing_model.json"}], "param_sets": [{"name": "d"}]})");
   const auto r = aw::test::RunAerowatch("sweep " + dir / "spec.json" + " --out " + dir / "out");
   EXPECT_EQ(r.exit_code, 4) << r.output;

@@ -65,6 +65,11 @@ std::string RealClipsDir() {
   return SourceDir() + "/assets/clips/real";
 }
 
+void WriteTextFile(const std::string& path, const std::string& text) {
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+  std::ofstream(path) << text;
+}
+
 void RenderBundledScenario(const std::string& name, const std::string& out_dir, int width_px,
                            int height_px, int max_frames) {
   synth::Scenario s = synth::LoadScenario(SourceDir() + "/assets/scenarios/" + name + ".json");

@@ -40,6 +40,9 @@ std::string TestDataDir();
 std::string SourceDir();
 std::string RealClipsDir();
 
+// Writes `text` to `path`, creating its parent folders (test fixtures; no atomic rename).
+void WriteTextFile(const std::string& path, const std::string& text);
+
 // Renders the bundled scenario assets/scenarios/NAME.json at WIDTH_PX x HEIGHT_PX, its first
 // MAX_FRAMES frames, into OUT_DIR (clip.mp4 beside its ground truth, as `aerowatch synth` does).
 void RenderBundledScenario(const std::string& name, const std::string& out_dir, int width_px,

@@ -20,11 +20,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-void Write(const std::string& path, const std::string& text) {
-  fs::create_directories(fs::path(path).parent_path());
-  std::ofstream(path) << text;
-}
-
 json Result(const aw::sweep::Plan& plan, size_t pset, long long frames, json approaches,
             int false_alerts) {
   return {{"status", "ok"},
@@ -52,7 +47,7 @@ json Approach(bool warned, double lead_s) {
 std::string MakeSweep(const aw::test::TempDir& dir) {
   aw::test::RenderBundledScenario("approach_with_crossing", dir / "clips/app", 320, 240, 12);
   aw::test::RenderBundledScenario("approach_with_crossing", dir / "clips/quiet", 320, 240, 12);
-  Write(dir / "spec.json", R"({"aerowatch_sweep": 1,
+  aw::test::WriteTextFile(dir / "spec.json", R"({"aerowatch_sweep": 1,
     "encounters": [{"name": "c", "clips": "clips"}],
     "param_sets": [{"name": "default"}, {"name": "strict", "set": ["detect.threshold=30"]},
                    {"name": "loose", "set": ["detect.threshold=15"]},
@@ -68,7 +63,7 @@ std::string MakeSweep(const aw::test::TempDir& dir) {
       const bool app = plan.clips[c].key == "c/app";
       const json r = app ? Result(plan, p, 12, Approach(rows[p].lead_s >= 0, rows[p].lead_s), 0)
                          : Result(plan, p, 900, json::array(), rows[p].false_alerts);
-      Write(plan.ResultPath(c, p), r.dump());
+      aw::test::WriteTextFile(plan.ResultPath(c, p), r.dump());
     }
   return out;
 }
