@@ -25,7 +25,7 @@ std::string Num(const nlohmann::ordered_json& v, const char* fmt) {
 
 // Median lead (y) against false alerts per hour (x); a click on a point applies its set.
 void DrawParetoPlot(const SweepView& v, int selected, CommandQueue* cmds, SweepPanelReadout* out) {
-  const std::vector<SweepPoint> points = SweepPoints(v);
+  const std::vector<SweepPoint>& points = v.points;
   ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
   ImGui::TextWrapped(
       "Median lead (s) against false alerts per flight hour; red: the Pareto front. Click a "
@@ -169,7 +169,7 @@ void DrawSetsTable(const SweepView& v, int selected, CommandQueue* cmds) {
 }
 
 void DrawEncounterList(const SweepView& v, int pset, CommandQueue* cmds, SweepPanelReadout* out) {
-  const std::vector<SweepEncounterRow> rows = SweepEncounterRows(v, static_cast<size_t>(pset));
+  const std::vector<SweepEncounterRow>& rows = v.rows[static_cast<size_t>(pset)];
   if (!ImGui::BeginTable("sweep_encounters", 3,
                          ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders | ImGuiTableFlags_ScrollY |
                              ImGuiTableFlags_SizingFixedFit,

@@ -1809,10 +1809,10 @@ class ReportBuilder {
   std::vector<TrackRow> rows_;
   int drawn_tracks_ = 0;
   int drawn_warned_ = 0;                  // warned tracks drawn (at most max_warned_key_tracks)
+  int undrawn_warned_ = 0;                // warned tracks beyond that
   std::vector<const FrameResult*> held_;  // LimitHeldFrames' scratch
   size_t held_peak_ = 0;                  // most distinct frames held at once (before the limit)
   int released_tracks_ = 0;               // tracks that gave up their frames
-  int undrawn_warned_ = 0;                // warned tracks beyond that
   std::vector<Image> key_images_;
   std::vector<Image> strips_;
   std::vector<cv::Mat> sheet_;

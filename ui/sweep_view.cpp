@@ -22,6 +22,8 @@ SweepView LoadSweepView(const std::string& dir) {
   v.summary = sweep::Summarize(v.plan, v.results);
   for (const sweep::ClipEntry& c : v.plan.clips)
     v.descriptions.push_back(sweep::EncounterDescription(c));
+  v.points = SweepPoints(v);
+  for (size_t p = 0; p < v.plan.param_sets.size(); ++p) v.rows.push_back(SweepEncounterRows(v, p));
   return v;
 }
 

@@ -13,20 +13,6 @@
 
 namespace aw::ui {
 
-struct SweepView {
-  std::string dir;
-  sweep::Plan plan;
-  std::vector<std::vector<nlohmann::json>> results;  // [clip][param set]; null: not run
-  nlohmann::ordered_json summary;                    // sweep::Summarize of `results`
-  std::vector<std::string> descriptions;             // sweep::EncounterDescription per clip
-};
-
-// True when `path` is a folder holding a sweep's plan.json.
-bool IsSweepFolder(const std::string& path);
-// Reads the plan, every task's result and scores them (nothing is written). Throws aw::Error
-// naming the folder when it is not a sweep folder or its plan is malformed.
-SweepView LoadSweepView(const std::string& dir);
-
 // One parameter set on the lead-against-false-alerts plot: sets whose median lead is known.
 struct SweepPoint {
   size_t param_set = 0;
@@ -34,7 +20,6 @@ struct SweepPoint {
   double median_lead_s = 0;
   bool pareto = false;  // sweep::ParetoFront over the plotted sets
 };
-std::vector<SweepPoint> SweepPoints(const SweepView& view);
 
 // One encounter's result under one parameter set, as the encounter list shows it.
 struct SweepEncounterRow {
@@ -48,6 +33,29 @@ struct SweepEncounterRow {
   // alerts (1e6 - count), quiet non-threats (2e6), failed (3e6), not run (4e6).
   double badness = 0;
 };
+
+struct SweepView {
+  std::string dir;
+  sweep::Plan plan;
+  std::vector<std::vector<nlohmann::json>> results;  // [clip][param set]; null: not run
+  nlohmann::ordered_json summary;                    // sweep::Summarize of `results`
+  std::vector<std::string> descriptions;             // sweep::EncounterDescription per clip
+  // Derived once by LoadSweepView (the tab draws them every frame): SweepPoints, and
+  // SweepEncounterRows of every parameter set.
+  std::vector<SweepPoint> points;
+  std::vector<std::vector<SweepEncounterRow>> rows;  // [param set]
+};
+
+// True when `path` is a folder holding a sweep's plan.json.
+bool IsSweepFolder(const std::string& path);
+// Reads the plan, every task's result and scores them (nothing is written), and fills the points
+// and rows. Throws aw::Error naming the folder when it is not a sweep folder or its plan is
+// malformed.
+SweepView LoadSweepView(const std::string& dir);
+
+// The plotted sets of `view` (its plan and summary), with their Pareto flags.
+std::vector<SweepPoint> SweepPoints(const SweepView& view);
+
 // Every clip of the plan under parameter set `pset`, worst first (ties in plan order).
 std::vector<SweepEncounterRow> SweepEncounterRows(const SweepView& view, size_t pset);
 
