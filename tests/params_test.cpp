@@ -346,12 +346,22 @@ TEST(ParamsIo, BundledPlainErosionPresetChangesOnlyItsKeys) {
   }
 }
 
-// The collision-course profile: the defaults with the second detection channel (tbd.*) and the
-// calibrated collision decision (collision.*) switched on, nothing else.
-TEST(ParamsIo, BundledCollisionCourseProfileSwitchesOnTheChannelAndTheDecisionOnly) {
+// The collision-course profile: long_baseline's frame stage and track management with the second
+// detection channel (tbd.*) and the calibrated collision decision (collision.*) switched on;
+// long_baseline's guard thresholds (warning.max_ttc_s, min_side_growth_z) are not taken, the
+// decision does not use them.
+TEST(ParamsIo, BundledCollisionCourseProfileIsLongBaselinesTracksWithTheChannelAndTheDecision) {
   std::vector<std::string> changed;
   const Params preset = LoadPreset("collision_course", &changed);
-  EXPECT_EQ(changed, (std::vector<std::string>{"tbd.enabled", "warning.decision"}));
+  std::vector<std::string> long_baseline;
+  LoadPreset("long_baseline", &long_baseline);
+  std::vector<std::string> expected;
+  for (const std::string& k : long_baseline)
+    if (k.rfind("warning.", 0) != 0) expected.push_back(k);
+  expected.push_back("tbd.enabled");
+  expected.push_back("warning.decision");
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(changed, expected);
   EXPECT_TRUE(preset.tbd.enabled);
   EXPECT_EQ(preset.warning.decision, WarningDecision::kCollision);
   EXPECT_FALSE(Params().tbd.enabled);

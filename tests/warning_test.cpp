@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -41,6 +42,11 @@ struct Scene {
   double wobble = 0;    // amplitude of a pitch and yaw oscillation (rad)
   double pos_noise_px = 1.0;
   double rel_size_noise = 0.05;
+  // Share of frames whose detection box is not the target's: fragment_w x its width and
+  // fragment_h x its height, placed at random inside it (factors below 1: a fragment of the
+  // target) or around it (above 1: the target merged with clutter).
+  double fragment_share = 0;
+  double fragment_w = 0.45, fragment_h = 0.8;
 
   cv::Matx33d RefFromCam(double t) const {
     return RotY(yaw_rate * t + wobble * std::sin(5.0 * t)) * RotX(wobble * std::sin(3.0 * t));
@@ -69,6 +75,7 @@ struct Frame {
 std::vector<Frame> Render(const Scene& sc, double duration_s, const cv::Matx33d& k, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
   const double f_px = k(0, 0), cx_px = k(0, 2), cy_px = k(1, 2);
   std::vector<Frame> out;
   const int n = static_cast<int>(duration_s * kFps);
@@ -86,7 +93,11 @@ std::vector<Frame> Render(const Scene& sc, double duration_s, const cv::Matx33d&
       const double w = s / std::sqrt(sc.aspect), h = s * std::sqrt(sc.aspect);
       const double xc = cx_px + f_px * pc[0] / pc[2] + sc.pos_noise_px * n01(rng);
       const double yc = cy_px + f_px * pc[1] / pc[2] + sc.pos_noise_px * n01(rng);
-      const cv::Rect2d full(xc - 0.5 * w, yc - 0.5 * h, w, h);
+      cv::Rect2d full(xc - 0.5 * w, yc - 0.5 * h, w, h);
+      if (sc.fragment_share > 0 && u01(rng) < sc.fragment_share) {
+        const double fw = w * sc.fragment_w, fh = h * sc.fragment_h;
+        full = cv::Rect2d(full.x + (w - fw) * u01(rng), full.y + (h - fh) * u01(rng), fw, fh);
+      }
       const cv::Rect2d in = full & cv::Rect2d(0, 0, kFrame.width, kFrame.height);
       if (in.area() > 0) {
         f.visible = true;
@@ -253,9 +264,9 @@ namespace {
 
 // Per seed the first frame whose decision holds (-1: none), with the paper probability given.
 std::vector<int> FirstWarnings(const Scene& sc, double duration_s, int seeds,
-                               double paper_probability, int* clipped = nullptr) {
+                               double paper_probability, int* clipped = nullptr,
+                               const aw::CollisionParams& p = Defaults()) {
   const cv::Matx33d k = aw::IntrinsicsFromFov(kFrame, 60.0);
-  const aw::CollisionParams p = Defaults();
   std::vector<int> first;
   for (int s = 0; s < seeds; ++s) {
     const Replay r =
@@ -326,9 +337,72 @@ TEST(CollisionDecision, JudgesAnApproachWhoseBoxIsClippedByTheFrameEdge) {
   EXPECT_GE(within, 0.95 * checked);
 }
 
+TEST(CollisionDecision, TheGateKeepsBoxesMergedWithClutterFromReadingAsLooming) {
+  // An aircraft passing 12 sizes wide of the camera, closing from 40 sizes, whose detection
+  // blob merges with a neighbour on a tenth of the frames (a box 2.4 x as wide and 1.3 x as
+  // tall that holds the aircraft's), judged with a miss bound of 10 sizes: without the gate the
+  // jumps read as growth.
+  constexpr int kSeeds = 40;
+  Scene passing{{12.0, -1.0, 40.0}, {0.0, 0.0, -8.0}};
+  passing.wobble = 0.01;
+  passing.fragment_share = 0.1;
+  passing.fragment_w = 2.4;
+  passing.fragment_h = 1.3;
+  aw::CollisionParams ungated = Defaults();
+  ungated.max_miss_sizes = 10;
+  ungated.gate_nis_per_dof = 1e6;
+  ungated.max_gated_in_row = 0;
+  aw::CollisionParams gated = ungated;
+  gated.gate_nis_per_dof = 4;
+  gated.max_gated_in_row = 3;
+  const auto warned = [&](const Scene& sc, double duration_s, const aw::CollisionParams& p,
+                          double min_tau_s) {
+    int n = 0;
+    for (int f : FirstWarnings(sc, duration_s, kSeeds, 0.5, nullptr, p))
+      n += f >= 0 && sc.TrueTtc(f / kFps) >= min_tau_s;
+    return n;
+  };
+  const int false_ungated = warned(passing, 3.0, ungated, 0.0);
+  const int false_gated = warned(passing, 3.0, gated, 0.0);
+  std::printf("passing with merged boxes: %d of %d seeds warn without the gate, %d with it\n",
+              false_ungated, kSeeds, false_gated);
+  EXPECT_GE(false_ungated, 0.25 * kSeeds) << "the scene must fool the ungated filter";
+  EXPECT_LE(false_gated, 0.05 * kSeeds);
+  // The gate does not cost the collision course its warning.
+  Scene head_on = HeadOn();
+  head_on.fragment_share = passing.fragment_share;
+  head_on.fragment_w = passing.fragment_w;
+  head_on.fragment_h = passing.fragment_h;
+  EXPECT_GE(warned(head_on, 5.9, gated, 1.5), 0.95 * kSeeds);
+}
+
+TEST(CollisionFilter, TheGateFusesABoxAfterMaxGatedInRowLeftOut) {
+  const cv::Matx33d k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  aw::CollisionParams p = Defaults();
+  p.gate_nis_per_dof = 4;
+  p.max_gated_in_row = 2;
+  aw::CollisionFilter f(p, k, kFrame);
+  const cv::Rect2d small(300, 230, 20, 10), big(290, 225, 40, 20);
+  for (int i = 0; i < 10; ++i) {
+    if (i > 0) f.Predict(1.0 / kFps);
+    ASSERT_TRUE(f.Update(small, cv::Matx33d::eye())) << i;
+  }
+  // The box doubles: left out twice, then fused.
+  f.Predict(1.0 / kFps);
+  EXPECT_FALSE(f.Update(big, cv::Matx33d::eye()));
+  f.Predict(1.0 / kFps);
+  EXPECT_FALSE(f.Update(big, cv::Matx33d::eye()));
+  f.Predict(1.0 / kFps);
+  EXPECT_TRUE(f.Update(big, cv::Matx33d::eye()));
+  EXPECT_EQ(f.Estimate().measurements, 11);
+}
+
 TEST(CollisionFilter, IgnoresAClippedBoxBeforeAnyWholeOne) {
   const cv::Matx33d k = aw::IntrinsicsFromFov(kFrame, 60.0);
-  aw::CollisionFilter f(Defaults(), k, kFrame);
+  // Without the gate: the boxes below jump by 100 px, which the gate would leave out.
+  aw::CollisionParams p = Defaults();
+  p.max_gated_in_row = 0;
+  aw::CollisionFilter f(p, k, kFrame);
   EXPECT_FALSE(f.Update(cv::Rect2d(0, 200, 20, 10), cv::Matx33d::eye()));
   EXPECT_FALSE(f.started());
   EXPECT_TRUE(f.Update(cv::Rect2d(100, 200, 20, 10), cv::Matx33d::eye()));

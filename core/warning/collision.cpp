@@ -140,6 +140,7 @@ void CollisionFilter::Reset() {
   aspect_count_ = 0;
   nis_sum_ = 0;
   nis_count_ = 0;
+  gated_in_row_ = 0;
   noise_scale_ = 1.0;
   x_.setZero();
   cov_.setIdentity();
@@ -171,12 +172,11 @@ bool CollisionFilter::Update(const cv::Rect2d& box, const cv::Matx33d& ref_from_
   // An unclipped box's log aspect against the track's mean so far (NaN: none to compare).
   double aspect_dev = std::numeric_limits<double>::quiet_NaN();
   const int aspect_n = aspect_count_;
-  if (!w_clip && !h_clip) {
+  const bool unclipped = !w_clip && !h_clip;
+  const double log_aspect = unclipped ? std::log(box.height / box.width) : 0.0;
+  if (unclipped) {
     s = std::sqrt(box.width * box.height);
-    const double la = std::log(box.height / box.width);
-    if (aspect_count_ > 0) aspect_dev = la - log_aspect_sum_ / aspect_count_;
-    log_aspect_sum_ += la;
-    ++aspect_count_;
+    if (aspect_count_ > 0) aspect_dev = log_aspect - log_aspect_sum_ / aspect_count_;
   } else {
     const double aspect = std::exp(log_aspect_sum_ / aspect_count_);  // h / w
     if (w_clip) {
@@ -211,7 +211,14 @@ bool CollisionFilter::Update(const cv::Rect2d& box, const cv::Matx33d& ref_from_
   const Mat3 r = rot * r_cam * rot.transpose();
   const Vec3 z = rot * z_cam;
   if (!z.allFinite() || !r.allFinite()) return false;
+  // The box's shape joins the track's mean aspect once the box is fused.
+  const auto take_aspect = [&] {
+    if (!unclipped) return;
+    log_aspect_sum_ += log_aspect;
+    ++aspect_count_;
+  };
   if (!started_) {
+    take_aspect();
     x_.head<3>() = z;
     x_.tail<3>().setZero();
     cov_.setZero();
@@ -227,10 +234,12 @@ bool CollisionFilter::Update(const cv::Rect2d& box, const cv::Matx33d& ref_from_
   // the frame, a blob that fragments) is as inconsistent as one that jumps.
   const Vec3 innov = z - x_.head<3>();
   double nis = innov.dot((cov_.block<3, 3>(0, 0) + r).inverse() * innov);
+  double aspect_nis = 0;
   double dof = 3.0;
   if (std::isfinite(aspect_dev)) {
     const double rel = sig_s / se;
-    nis += aspect_dev * aspect_dev / (4.0 * rel * rel * (1.0 + 1.0 / aspect_n));
+    aspect_nis = aspect_dev * aspect_dev / (4.0 * rel * rel * (1.0 + 1.0 / aspect_n));
+    nis += aspect_nis;
     dof += 1.0;
   }
   if (std::isfinite(nis)) {
@@ -241,6 +250,21 @@ bool CollisionFilter::Update(const cv::Rect2d& box, const cv::Matx33d& ref_from_
       std::max(1.0, (p_.noise_prior_boxes + nis_sum_) / (p_.noise_prior_boxes + nis_count_));
   if (scale > noise_scale_) cov_ *= scale / noise_scale_;
   noise_scale_ = scale;
+  // Gate: a box far outside the prediction under the noise scale it has just updated (a blob
+  // that covers part of the target on this frame, another object) is left out, up to
+  // max_gated_in_row boxes in a row; the next one is fused whatever its innovation, so a track
+  // whose boxes really changed is followed.
+  if (p_.max_gated_in_row > 0 && gated_in_row_ < p_.max_gated_in_row) {
+    const double gate_nis =
+        innov.dot((cov_.block<3, 3>(0, 0) + r * noise_scale_).inverse() * innov) +
+        aspect_nis / noise_scale_;
+    if (!(gate_nis / dof <= p_.gate_nis_per_dof)) {
+      ++gated_in_row_;
+      return false;
+    }
+  }
+  gated_in_row_ = 0;
+  take_aspect();
   const Mat3 rs = r * noise_scale_;
   const Mat3 s_inn = cov_.block<3, 3>(0, 0) + rs;
   const Eigen::Matrix<double, 6, 3> gain = cov_.block<6, 3>(0, 0) * s_inn.inverse();

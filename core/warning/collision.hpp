@@ -68,7 +68,7 @@ class CollisionFilter {
   // Fuses one box (current-frame px) seen with the camera at ref_from_cam, in a frame whose
   // homography is curr_from_prev (for the clipped sides); false when the box gives no
   // measurement (clipped as described above, degenerate). The first measured box starts the
-  // filter.
+  // filter. A box outside the gate (CollisionParams::gate_nis_per_dof) is left out too (false).
   bool Update(const cv::Rect2d& box_px, const cv::Matx33d& ref_from_cam,
               const cv::Matx33d& curr_from_prev = cv::Matx33d::eye());
   double noise_scale() const { return noise_scale_; }  // λ (noise_prior_boxes)
@@ -88,6 +88,7 @@ class CollisionFilter {
   int aspect_count_ = 0;
   double nis_sum_ = 0;  // Σ NIS / 3 over the updates after the first
   int nis_count_ = 0;
+  int gated_in_row_ = 0;  // boxes left out by the gate since the last fused one
   double noise_scale_ = 1.0;
   Eigen::Matrix<double, 6, 1> x_ = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Matrix<double, 6, 6> cov_ = Eigen::Matrix<double, 6, 6>::Identity();

@@ -39,12 +39,20 @@ struct CollisionParams {
   // track whose boxes jump more than the model allows gets a wider τ and miss. Weight of the
   // stated stds, in boxes.
   double noise_prior_boxes = 5.0;
+  // Gate on each box: its NIS per degree of freedom (position and, for an unclipped box, log
+  // aspect; under the current noise scale) above gate_nis_per_dof leaves the box out, at most
+  // max_gated_in_row boxes in a row (0: no gate, every box is fused). A detection blob that
+  // covers a fragment of the target on one frame and all of it (or the target merged with a
+  // neighbour) on the next changes size by a factor of 2-3, which the filter would read as
+  // looming.
+  double gate_nis_per_dof = 4.0;
+  int max_gated_in_row = 3;
   // Relative motion: white acceleration std per axis (target sizes / s²).
   double accel_sizes_s2 = 3.0;
   // Prior std of each velocity component at a track's first measurement (target sizes / s).
   double init_speed_sizes_s = 15.0;
   // Measurements (box updates) before the estimate is used (count).
-  int min_measurements = 8;
+  int min_measurements = 20;
   // The decision: warn when p_warn >= p_star, p_warn = sigmoid(logit(p_collision) +
   // aircraft_weight x logit(paper probability)); p_collision = P(0 <= τ <= alert_horizon_s and
   // miss <= max_miss_sizes). The paper's approach probability (eqs. 7-8 and the sigmoid) is the
@@ -52,8 +60,8 @@ struct CollisionParams {
   // ratio's weighted log-odds: 0.5 (no evidence) leaves p_collision as it is, 0.22 (its floor
   // with hypothesis.max_abs_log_likelihood 5) lowers it (0.95 -> 0.91 at weight 0.5), and a
   // clear looming case (p_collision near 1) is never vetoed. aircraft_weight 0 ignores it.
-  double alert_horizon_s = 4.0;
-  double max_miss_sizes = 4.0;
+  double alert_horizon_s = 6.0;
+  double max_miss_sizes = 10.0;
   double p_star = 0.9;
   double aircraft_weight = 0.5;
 
