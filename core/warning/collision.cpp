@@ -254,10 +254,10 @@ bool CollisionFilter::Update(const cv::Rect2d& box, const cv::Matx33d& ref_from_
   // that covers part of the target on this frame, another object) is left out, up to
   // max_gated_in_row boxes in a row; the next one is fused whatever its innovation, so a track
   // whose boxes really changed is followed.
-  if (p_.max_gated_in_row > 0 && gated_in_row_ < p_.max_gated_in_row) {
-    const double gate_nis =
-        innov.dot((cov_.block<3, 3>(0, 0) + r * noise_scale_).inverse() * innov) +
-        aspect_nis / noise_scale_;
+  const Mat3 rs = r * noise_scale_;
+  const Mat3 s_inn_inv = (cov_.block<3, 3>(0, 0) + rs).inverse();
+  if (gated_in_row_ < p_.max_gated_in_row) {
+    const double gate_nis = innov.dot(s_inn_inv * innov) + aspect_nis / noise_scale_;
     if (!(gate_nis / dof <= p_.gate_nis_per_dof)) {
       ++gated_in_row_;
       return false;
@@ -265,9 +265,7 @@ bool CollisionFilter::Update(const cv::Rect2d& box, const cv::Matx33d& ref_from_
   }
   gated_in_row_ = 0;
   take_aspect();
-  const Mat3 rs = r * noise_scale_;
-  const Mat3 s_inn = cov_.block<3, 3>(0, 0) + rs;
-  const Eigen::Matrix<double, 6, 3> gain = cov_.block<6, 3>(0, 0) * s_inn.inverse();
+  const Eigen::Matrix<double, 6, 3> gain = cov_.block<6, 3>(0, 0) * s_inn_inv;
   x_ += gain * innov;
   Eigen::Matrix<double, 6, 6> ikh = Mat6::Identity();
   ikh.block<6, 3>(0, 0) -= gain;
