@@ -234,6 +234,49 @@ TEST(SynthRender, PaintedGroundMarkerAppearsWhereProjected) {
   }
 }
 
+// A smooth tile-periodic texture seen from low over many tiles: every ground pixel shows the
+// texture at the point the true homography gives, whichever tile and texture level it falls in.
+TEST(SynthRender, GroundShowsTheTextureWhereTheHomographyPointsAcrossManyTiles) {
+  json j = SmallScene();
+  j["width_px"] = 640;
+  j["height_px"] = 480;
+  j["camera"]["path"] = json::parse(
+      R"({"kind": "straight", "start_m": [13, -7, 120], "heading_deg": 33, "speed_mps": 20})");
+  j["camera"]["mount"] = json::parse(R"({"pitch_deg": -22})");
+  j["camera"]["jitter"] = json::parse(R"({"roll_deg": 0, "pitch_deg": 0, "yaw_deg": 0})");
+  j["ground"]["m_per_px"] = 0.25;  // a 128 m tile
+  const Scenario sc = Parse(j);
+  const int n = 512;
+  const auto texel = [n](double u, double v) {
+    return 128 + 50 * std::sin(2 * M_PI * u / n) + 30 * std::cos(2 * M_PI * v / n);
+  };
+  cv::Mat tex(n, n, CV_8UC3);
+  for (int v = 0; v < n; ++v)
+    for (int u = 0; u < n; ++u)
+      tex.at<cv::Vec3b>(v, u) = cv::Vec3b::all(cv::saturate_cast<uint8_t>(texel(u, v)));
+  SceneRenderer r(sc, tex);
+  cv::Mat img;
+  for (int i : {0, 20}) {
+    r.Render(i, &img, nullptr);
+    const Eigen::Matrix3d ground_from_img = r.ImageFromGroundAt(r.TimeOfFrame(i)).inverse();
+    double sum = 0, worst = 0;
+    long count = 0;
+    std::set<std::pair<long, long>> tiles;
+    for (int y = img.rows / 2; y < img.rows; y += 3)
+      for (int x = 0; x < img.cols; x += 3) {
+        const Eigen::Vector3d g = ground_from_img * Eigen::Vector3d(x, y, 1);
+        const double u = g.x() / g.z() / sc.ground.m_per_px,
+                     v = -g.y() / g.z() / sc.ground.m_per_px;
+        tiles.insert({static_cast<long>(std::floor(u / n)), static_cast<long>(std::floor(v / n))});
+        const double err = std::abs(img.at<cv::Vec3b>(y, x)[1] - texel(u, v));
+        sum += err, worst = std::max(worst, err), ++count;
+      }
+    EXPECT_GE(tiles.size(), 6u) << "frame " << i;  // the view spans many tiles
+    EXPECT_LT(sum / count, 1.0) << "frame " << i;
+    EXPECT_LT(worst, 4.0) << "frame " << i;
+  }
+}
+
 json EncounterScene() {
   json j = SmallScene();
   j["duration_s"] = 3.0;

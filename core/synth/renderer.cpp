@@ -17,6 +17,8 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr double kG = 9.81;
 constexpr int kShift = 4;
 constexpr double kMinDepthM = 0.3;
+// Wrapped border of each sampled texture level (pixels); see SceneRenderer::padded_.
+constexpr int kTexturePadPx = 256;
 
 uint64_t Mix(uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
@@ -156,18 +158,12 @@ void SceneRenderer::BuildTexturePyramid(const cv::Mat& ground_bgr) {
     cv::pyrDown(padded, down);
     levels_.push_back(down(cv::Rect(4, 4, src.cols / 2, src.rows / 2)).clone());
   }
-  // Coarser levels cover far ground, where one frame spans several tiles: keep them as 2 x 2
-  // tilings so that most samples fall inside (out-of-range samples take OpenCV's slow path).
-  tiled_.assign(levels_.size(), cv::Mat());
-  for (size_t k = 0; k < levels_.size(); ++k) {
-    if (k == 0) {
-      tiled_[k] = levels_[k];
-      continue;
-    }
-    cv::Mat row;
-    cv::hconcat(levels_[k], levels_[k], row);
-    cv::vconcat(row, row, tiled_[k]);
-  }
+  // Each level with a wrapped border of kTexturePadPx, so that a footprint of up to that much
+  // beyond the tile is sampled inside the image (OpenCV's border path is several times slower).
+  padded_.assign(levels_.size(), cv::Mat());
+  for (size_t k = 0; k < levels_.size(); ++k)
+    cv::copyMakeBorder(levels_[k], padded_[k], kTexturePadPx, kTexturePadPx, kTexturePadPx,
+                       kTexturePadPx, cv::BORDER_WRAP);
 }
 
 void SceneRenderer::MakeJitter(std::mt19937_64* rng_in) {
@@ -678,21 +674,7 @@ void SceneRenderer::ComposeGroundBand(int by, const Eigen::Matrix3d& tex_from_im
     Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
     shift(0, 2) = r.x;
     shift(1, 2) = r.y;
-    // Move the texture coordinates of the rectangle's centre into the stored tiles (the
-    // texture is periodic, so whole periods can be added freely).
-    Eigen::Matrix3d m = sk * tex_from_img * shift;
-    const V3 c = m * V3(0.5 * r.width, 0.5 * r.height, 1.0);
-    if (std::abs(c.z()) > 1e-12) {
-      const double lw = levels_[k].cols, lh = levels_[k].rows;
-      const double target = k == 0 ? 0.5 : 1.0;  // centre of the single tile / of the 2 x 2
-      Eigen::Matrix3d wrap = Eigen::Matrix3d::Identity();
-      wrap(0, 2) = -lw * std::floor(c.x() / c.z() / lw - target + 0.5);
-      wrap(1, 2) = -lh * std::floor(c.y() / c.z() / lh - target + 0.5);
-      if (std::isfinite(wrap(0, 2)) && std::isfinite(wrap(1, 2))) m = wrap * m;
-    }
-    cv::Mat dst = warp_tmp_(r);
-    cv::warpPerspective(tiled_[k], dst, ToCv(m), r.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                        cv::BORDER_WRAP);
+    WarpLevel(k, sk * tex_from_img * shift, 0, r.width, warp_tmp_(r));
     const float fk = static_cast<float>(k);
     for (int y = r.y; y < r.y + r.height; ++y) {
       const cv::Vec3b* src = warp_tmp_.ptr<cv::Vec3b>(y);
@@ -722,6 +704,53 @@ void SceneRenderer::ComposeGroundBand(int by, const Eigen::Matrix3d& tex_from_im
                            cv::saturate_cast<uint8_t>(atm[x][2]));
     }
   }
+}
+
+void SceneRenderer::WarpLevel(int k, const Eigen::Matrix3d& tex_from_rect, int x0, int width,
+                              cv::Mat dst) {
+  const cv::Mat& level = levels_[k];
+  const double lw = level.cols, lh = level.rows;
+  const int h = dst.rows;
+  Eigen::Matrix3d m = tex_from_rect;
+  m.col(2) += m.col(0) * x0;  // piece-local pixel -> texture pixel
+  double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+  int positive = 0;
+  bool finite = true;
+  for (const double cx : {0.0, width - 1.0})
+    for (const double cy : {0.0, h - 1.0}) {
+      const V3 q = m * V3(cx, cy, 1.0);
+      positive += q.z() > 1e-12;
+      finite = finite && std::abs(q.z()) > 1e-12;
+      const double u = q.x() / q.z(), v = q.y() / q.z();
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    }
+  // With W of one sign over the piece its image is the convex hull of the corners' images.
+  finite = finite && (positive == 0 || positive == 4) && std::isfinite(u0 + u1 + v0 + v1);
+  const double half = 2 + 0.5 * std::max(u1 - u0, v1 - v0);
+  cv::Mat piece = dst.colRange(x0, x0 + width);
+  if (finite && half <= kTexturePadPx) {
+    Eigen::Matrix3d wrap = Eigen::Matrix3d::Identity();
+    wrap(0, 2) = kTexturePadPx - lw * std::floor(0.5 * (u0 + u1) / lw);
+    wrap(1, 2) = kTexturePadPx - lh * std::floor(0.5 * (v0 + v1) / lh);
+    cv::warpPerspective(padded_[k], piece, ToCv(wrap * m), piece.size(),
+                        cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_WRAP);
+    return;
+  }
+  if (finite && width >= 32) {  // footprint too wide for the border: halve the piece
+    WarpLevel(k, tex_from_rect, x0, width / 2, dst);
+    WarpLevel(k, tex_from_rect, x0 + width / 2, width - width / 2, dst);
+    return;
+  }
+  // Near the horizon: wrap every sample (move the centre into the tile first).
+  const V3 c = m * V3(0.5 * width, 0.5 * h, 1.0);
+  if (std::abs(c.z()) > 1e-12) {
+    Eigen::Matrix3d wrap = Eigen::Matrix3d::Identity();
+    wrap(0, 2) = -lw * std::floor(c.x() / c.z() / lw);
+    wrap(1, 2) = -lh * std::floor(c.y() / c.z() / lh);
+    if (std::isfinite(wrap(0, 2)) && std::isfinite(wrap(1, 2))) m = wrap * m;
+  }
+  cv::warpPerspective(level, piece, ToCv(m), piece.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                      cv::BORDER_WRAP);
 }
 
 void SceneRenderer::RenderBackground(const CameraPose& pose, cv::Mat* out) {

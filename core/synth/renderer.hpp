@@ -126,7 +126,7 @@ class SceneRenderer {
 
   // The steps of construction, in this order (the random streams depend on it).
   void Init(const cv::Mat& ground_bgr);
-  // levels_ (wrap-consistent pyramid of the ground texture) and tiled_ (levels as sampled).
+  // levels_ (wrap-consistent pyramid of the ground texture) and padded_ (levels as sampled).
   void BuildTexturePyramid(const cv::Mat& ground_bgr);
   // jitter_: per axis 8 sinusoids, log-uniform frequencies in camera.jitter's band, amplitude
   // ~ 1/sqrt(f), scaled to the axis's RMS (degrees in the scenario, radians here).
@@ -151,6 +151,10 @@ class SceneRenderer {
   bool ShadeGrid(const CameraPose& pose, const Eigen::Matrix3d& tex_from_img);
   // Rows by x grid_step_ .. + grid_step_ - 1 of *out: the texture levels the band needs,
   // blended by lod_ into acc_ and composed with atm_ (xmin, xmax: scratch, one per level).
+  // Samples texture level k bilinearly into columns x0 .. x0 + width - 1 of dst (one band of
+  // rows; tex_from_rect maps dst's pixels to level-k texture pixels), from padded_ where the
+  // footprint fits its border, else with wrapped samples.
+  void WarpLevel(int k, const Eigen::Matrix3d& tex_from_rect, int x0, int width, cv::Mat dst);
   void ComposeGroundBand(int by, const Eigen::Matrix3d& tex_from_img, std::vector<int>* xmin,
                          std::vector<int>* xmax, cv::Mat* out);
   // Draws the objects over the background in *out; contrast_gl[k] = object k's contrast
@@ -170,8 +174,9 @@ class SceneRenderer {
   Timings timings_;
   Eigen::Matrix3d tex_from_ground_;
   std::vector<cv::Mat> levels_;  // wrap-consistent texture pyramid, level 0 = texture
-  std::vector<cv::Mat> tiled_;   // levels as sampled: level 0 itself, others 2 x 2 tiled
-  cv::Mat cloud_;                // CV_32F tileable cloud density
+  // levels_ with a wrapped border of kTexturePadPx on every side (what WarpLevel samples).
+  std::vector<cv::Mat> padded_;
+  cv::Mat cloud_;  // CV_32F tileable cloud density
   double cloud_m_per_px_ = 20.0;
   cv::Mat noise_bank_;                      // CV_16SC3, larger than the frame
   std::vector<std::vector<Piece>> models_;  // per object
