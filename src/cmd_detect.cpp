@@ -43,10 +43,10 @@ int Run(const Opts& o) {
   // write error (disk full) leaves no temporary file and the previous files untouched.
   // SIGINT/SIGTERM stops the run at the next frame: the frames so far are written, exit 6.
   const aw::StoppableRun stoppable;
-  aw::DetectRunWriter writer(o.out, o.video, size, info.fps);
+  aw::DetectRunWriter writer(o.out, o.video, size, info.fps, params.tbd.enabled);
   aw::BatchOutput out;
   out.sink = [&](const aw::FrameRow& row, const aw::FrameResult& r) {
-    writer.Add(row, r.detection.detections, r.detection.weak_detections);
+    writer.Add(row, r.detection.detections, r.detection.weak_detections, r.tbd.detections);
   };
   aw::cli::Progress progress("detect", info.frame_count);
   aw::Frame frame;

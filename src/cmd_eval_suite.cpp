@@ -88,6 +88,7 @@ struct Detected {
   std::vector<aw::FrameRow> frames;
   std::vector<aw::DetectionRow> dets;
   std::vector<aw::DetectionRow> weak;  // weak candidates (detect.weak_seed_ratio)
+  std::vector<aw::DetectionRow> tbd;   // track-before-detect candidates (tbd.enabled)
   cv::Size frame_size_px;              // from run.json (TrackerInput::frame_size_px)
 };
 
@@ -99,10 +100,13 @@ Detected DetectClip(const std::string& name, const std::string& video, const std
   const std::string key = DetectionParamsText(params);
   const std::string key_path = det_dir + "/detect_params.txt";
   // run.json holds the frame size (the warning's edge guard): a folder without it is redone.
+  // With the channel on, so is tbd_detections.csv (folders from before it was kept are redone).
   const bool have = fs::exists(det_dir + "/frames.csv") &&
-                    fs::exists(det_dir + "/detections.csv") && fs::exists(det_dir + "/run.json");
+                    fs::exists(det_dir + "/detections.csv") && fs::exists(det_dir + "/run.json") &&
+                    (!params.tbd.enabled || fs::exists(det_dir + "/" + aw::kTbdDetectionsCsv));
   if (have && fs::exists(key_path) && aw::ReadFileText(key_path) == key) {
     aw::ReadDetectRun(det_dir, &d.frames, &d.dets, &d.weak, &d.frame_size_px);
+    aw::ReadTbdCandidates(det_dir, &d.tbd);
     return d;
   }
   if (have)
@@ -112,11 +116,13 @@ Detected DetectClip(const std::string& name, const std::string& video, const std
   aw::RunTrackOnVideo(video, params, &run);
   aw::EnsureOutputDir(det_dir);
   aw::WriteDetectRun(det_dir, video, run.frame_size_px, run.recorder.events.fps, run.batch.frames,
-                     run.batch.detections, run.batch.weak_detections);
+                     run.batch.detections, run.batch.weak_detections,
+                     params.tbd.enabled ? &run.batch.tbd_detections : nullptr);
   aw::WriteFileAtomic(key_path, key);
   d.frames = std::move(run.batch.frames);
   d.dets = std::move(run.batch.detections);
   d.weak = std::move(run.batch.weak_detections);
+  d.tbd = std::move(run.batch.tbd_detections);
   d.frame_size_px = run.frame_size_px;
   return d;
 }
@@ -222,7 +228,8 @@ int Run(const Opts& o) {
       rec.keep_log = true;
       rec.events.video = c.video;
       aw::RunTrackOnDetections(frames, it->second.dets, params, &rec, &it->second.weak,
-                               it->second.frame_size_px);
+                               it->second.frame_size_px,
+                               params.tbd.enabled ? &it->second.tbd : nullptr);
       const std::string run_dir = o.out + "/runs/" + cfg + "/" + c.name;
       aw::EnsureOutputDir(run_dir);
       aw::WriteTrackOutputs(run_dir, frames, rec);

@@ -47,6 +47,12 @@ int Run(const Opts& o) {
     std::vector<aw::DetectionRow> dets, weak;
     cv::Size frame_size_px;
     aw::ReadDetectRun(o.from_detect, &frames, &dets, &weak, &frame_size_px);
+    std::vector<aw::DetectionRow> tbd;
+    if (params.tbd.enabled && !aw::ReadTbdCandidates(o.from_detect, &tbd))
+      throw aw::Error(aw::ExitCode::kInputError,
+                      o.from_detect + ": no " + aw::kTbdDetectionsCsv +
+                          " (detected with tbd.enabled=false): detect again with the channel on, "
+                          "or track with tbd.enabled=false");
     if (frame_size_px.empty() && params.warning.min_edge_distance_frac > 0)
       std::fprintf(stderr,
                    "aerowatch: note: %s: no frame size (run.json); the edge guard "
@@ -55,7 +61,8 @@ int Run(const Opts& o) {
     aw::TrackRecorder rec;
     rec.keep_log = o.log;
     rec.events.video = o.video;
-    aw::RunTrackOnDetections(frames, dets, params, &rec, &weak, frame_size_px);
+    aw::RunTrackOnDetections(frames, dets, params, &rec, &weak, frame_size_px,
+                             params.tbd.enabled ? &tbd : nullptr);
     aw::WriteTrackOutputs(o.out, frames, rec);
     PrintSummary(rec.events, static_cast<long long>(frames.size()),
                  static_cast<long long>(rec.rows.size()), o.out);

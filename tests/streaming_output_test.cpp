@@ -250,15 +250,16 @@ TEST(StreamingWriters, TrackAndDetectFilesEqualTheInMemoryWritersByteForByte) {
   // One streamed run: every file written as the frames come; the rows seen are kept by the test
   // only, to write the same frames with the in-memory writers.
   std::vector<FrameRow> rows;
-  std::vector<DetectionRow> dets, weak;
+  std::vector<DetectionRow> dets, weak, tbd;
   Params params;
   params.detect.weak_seed_ratio = 1.5;  // weak candidates too, in their own file
+  params.tbd.enabled = true;            // and the track-before-detect channel's, in theirs
   TrackRecorder rec;
   rec.keep_log = true;
   TrackRun run;
   {
     TrackOutputWriter writer(streamed.path(), /*log=*/true);
-    DetectRunWriter det_writer(det_streamed.path(), clip, {640, 480}, 30.0);
+    DetectRunWriter det_writer(det_streamed.path(), clip, {640, 480}, 30.0, /*with_tbd=*/true);
     run.on_row = [&](const FrameRow& row, const TrackFrame& tf) {
       writer.Add(row, tf);
       rows.push_back(row);
@@ -269,11 +270,13 @@ TEST(StreamingWriters, TrackAndDetectFilesEqualTheInMemoryWritersByteForByte) {
     RunTrackOnFrames(ClipFrames(&src, kFrames), 30.0, kFrames, params, &run, {},
                      [&](const FrameResultPtr& r, const TrackFrame&) {
                        det_writer.Add(rows.back(), r->detection.detections,
-                                      r->detection.weak_detections);
+                                      r->detection.weak_detections, r->tbd.detections);
                        for (const Detection& d : r->detection.detections)
                          dets.push_back({r->frame_index, d});
                        for (const Detection& d : r->detection.weak_detections)
                          weak.push_back({r->frame_index, d});
+                       for (const Detection& d : r->tbd.detections)
+                         tbd.push_back({r->frame_index, d});
                        ++shown;
                      });
     EXPECT_EQ(shown, kFrames);
@@ -295,15 +298,16 @@ TEST(StreamingWriters, TrackAndDetectFilesEqualTheInMemoryWritersByteForByte) {
       << "the clip's aircraft must be tracked for the test to mean anything";
   ASSERT_GT(dets.size(), 20u);
   ASSERT_GT(weak.size(), 0u);
+  ASSERT_GT(tbd.size(), 0u);
   WriteTrackOutputs(kept.path(), rows, rec);
-  WriteDetectRun(det_kept.path(), clip, {640, 480}, 30.0, rows, dets, weak);
+  WriteDetectRun(det_kept.path(), clip, {640, 480}, 30.0, rows, dets, weak, &tbd);
   const std::vector<std::string> track_files = {"events.json", "frames.csv", "track_log.csv",
                                                 "tracks.csv"};
   EXPECT_EQ(Names(streamed.path()), track_files);
   for (const std::string& f : track_files)
     EXPECT_EQ(ReadFileText(streamed / f), ReadFileText(kept / f)) << f;
   const std::vector<std::string> detect_files = {"detections.csv", "frames.csv", "run.json",
-                                                 "weak_detections.csv"};
+                                                 "tbd_detections.csv", "weak_detections.csv"};
   EXPECT_EQ(Names(det_streamed.path()), detect_files);
   for (const std::string& f : detect_files)
     EXPECT_EQ(ReadFileText(det_streamed / f), ReadFileText(det_kept / f)) << f;
@@ -317,6 +321,25 @@ TEST(StreamingWriters, TrackAndDetectFilesEqualTheInMemoryWritersByteForByte) {
     EXPECT_EQ(read_weak[i].frame_index, weak[i].frame_index);
     EXPECT_NEAR(read_weak[i].det.bbox_px.x, weak[i].det.bbox_px.x, 1e-6);
   }
+  std::vector<DetectionRow> read_tbd;
+  ASSERT_TRUE(ReadTbdCandidates(det_streamed.path(), &read_tbd));
+  ASSERT_EQ(read_tbd.size(), tbd.size());
+  for (size_t i = 0; i < tbd.size(); ++i) {
+    EXPECT_EQ(read_tbd[i].frame_index, tbd[i].frame_index);
+    EXPECT_NEAR(read_tbd[i].det.bbox_px.y, tbd[i].det.bbox_px.y, 1e-6);
+  }
+  // The same folder written again without the channel holds no candidates of the run before.
+  WriteDetectRun(det_kept.path(), clip, {640, 480}, 30.0, rows, dets, weak);
+  EXPECT_FALSE(ReadTbdCandidates(det_kept.path(), &read_tbd));
+  EXPECT_TRUE(read_tbd.empty());
+  WriteDetectRun(det_kept.path(), clip, {640, 480}, 30.0, rows, dets, weak, &tbd);
+  ASSERT_TRUE(std::filesystem::exists(det_kept / "tbd_detections.csv"));
+  {
+    DetectRunWriter again(det_kept.path(), clip, {640, 480}, 30.0);
+    again.Add(rows.front(), {});
+    again.Commit();
+  }
+  EXPECT_FALSE(std::filesystem::exists(det_kept / "tbd_detections.csv"));
   // A folder without the file (written before weak candidates existed) reads as none.
   std::filesystem::remove(det_streamed / "weak_detections.csv");
   ReadDetectRun(det_streamed.path(), &read_frames, &read_dets, &read_weak);

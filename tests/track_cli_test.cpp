@@ -2,7 +2,9 @@
 // sequence: an approaching object (size ~ 1/range) and a constant-size crossing object.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -119,6 +121,48 @@ TEST(TrackCli, FromDetectWritesTracksEventsFramesAndEvalScoresThem) {
   EXPECT_EQ(n.output.find("no frame size"), std::string::npos) << n.output;
   EXPECT_TRUE(ReadEventsJson(narrow + "/events.json").warnings.empty())
       << ReadFileText(narrow + "/events.json");
+}
+
+// A detect folder replays the track-before-detect channel: tracking it with the channel on gives
+// the tracks of tracking the video with the channel on, and a folder detected without the
+// channel is refused for such a run, naming the missing file.
+TEST(TrackCli, FromDetectReplaysTheTbdChannelAndRefusesAFolderDetectedWithoutIt) {
+  test::TempDir dir("track_cli_tbd");
+  const std::string clip_dir = dir / "clip";
+  const auto s = test::RunAerowatch(
+      "synth " + test::ShellQuote(test::TestDataDir() + "/data/tbd_crossing_scenario.json") +
+      " --frames 60 --out " + test::ShellQuote(clip_dir));
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  const std::string clip = test::ShellQuote(clip_dir + "/clip.mp4");
+  const auto run = [&](const std::string& args) {
+    const auto r = test::RunAerowatch(args);
+    EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.output;
+  };
+  const std::string live_on = dir / "live_on", live_off = dir / "live_off";
+  const std::string det_on = dir / "det_on", det_off = dir / "det_off";
+  const std::string replay_on = dir / "replay_on", replay_off = dir / "replay_off";
+  run("track " + clip + " --config tbd --out " + test::ShellQuote(live_on));
+  run("track " + clip + " --out " + test::ShellQuote(live_off));
+  run("detect " + clip + " --config tbd --out " + test::ShellQuote(det_on));
+  run("detect " + clip + " --out " + test::ShellQuote(det_off));
+  run("track x --from-detect " + test::ShellQuote(det_on) + " --config tbd --out " +
+      test::ShellQuote(replay_on));
+  run("track x --from-detect " + test::ShellQuote(det_on) + " --out " +
+      test::ShellQuote(replay_off));
+  const std::string tracks_on = ReadFileText(live_on + "/tracks.csv");
+  ASSERT_NE(tracks_on, ReadFileText(live_off + "/tracks.csv")) << "the channel changes nothing";
+  EXPECT_GT(test::ReadCsvRecords(det_on + "/" + kTbdDetectionsCsv).size(), 10u);
+  EXPECT_FALSE(std::filesystem::exists(det_off + "/" + kTbdDetectionsCsv));
+  EXPECT_EQ(ReadFileText(replay_on + "/tracks.csv"), tracks_on);
+  EXPECT_EQ(ReadFileText(replay_off + "/tracks.csv"), ReadFileText(live_off + "/tracks.csv"));
+
+  const std::string refused = dir / "refused";
+  const auto r = test::RunAerowatch("track x --from-detect " + test::ShellQuote(det_off) +
+                                    " --config tbd --out " + test::ShellQuote(refused));
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find(std::string("no ") + kTbdDetectionsCsv), std::string::npos) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(refused + "/tracks.csv"));
 }
 
 TEST(TrackCli, BadInputsGiveOneLineErrors) {

@@ -39,6 +39,7 @@ void BatchOutput::Add(const FrameRow& row, const FrameResult& r) {
   for (const Detection& d : r.detection.detections) detections.push_back({row.frame_index, d});
   for (const Detection& d : r.detection.weak_detections)
     weak_detections.push_back({row.frame_index, d});
+  for (const Detection& d : r.tbd.detections) tbd_detections.push_back({row.frame_index, d});
 }
 
 bool RunBatch(const FrameSource& source, Pipeline* pipeline, BatchOutput* out,

@@ -22,6 +22,7 @@ struct BatchOutput {
   std::vector<FrameRow> frames;
   std::vector<DetectionRow> detections;       // DetectionFrame::detections
   std::vector<DetectionRow> weak_detections;  // DetectionFrame::weak_detections
+  std::vector<DetectionRow> tbd_detections;   // TbdFrame::detections (empty when tbd is off)
   std::function<void(const FrameRow& row, const FrameResult& r)> sink;
   long long frames_done = 0;  // rows produced so far, either way
   void Add(const FrameRow& row, const FrameResult& r);

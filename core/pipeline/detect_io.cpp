@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -93,6 +94,7 @@ constexpr const char* kDetectionsCsvHeader = "frame,x,y,w,h,area,mean_diff\n";
 }  // namespace
 
 const char* const kWeakDetectionsCsv = "weak_detections.csv";
+const char* const kTbdDetectionsCsv = "tbd_detections.csv";
 
 std::string FormatFramesCsv(const std::vector<FrameRow>& rows) {
   std::string s = std::string(kFramesCsvHeader) + "\n";
@@ -273,7 +275,7 @@ std::string RunJson(const std::string& video, cv::Size size, double fps, long lo
 }  // namespace
 
 DetectRunWriter::DetectRunWriter(const std::string& dir, const std::string& video, cv::Size size,
-                                 double fps)
+                                 double fps, bool with_tbd)
     : dir_(dir),
       video_(video),
       size_(size),
@@ -285,29 +287,39 @@ DetectRunWriter::DetectRunWriter(const std::string& dir, const std::string& vide
   frames_csv_->Append("\n");
   detections_csv_->Append(kDetectionsCsvHeader);
   weak_csv_->Append(kDetectionsCsvHeader);
+  if (with_tbd) {
+    tbd_csv_ = std::make_unique<AtomicFileWriter>(dir + "/" + kTbdDetectionsCsv);
+    tbd_csv_->Append(kDetectionsCsvHeader);
+  }
 }
 
 DetectRunWriter::~DetectRunWriter() = default;
 
 void DetectRunWriter::Add(const FrameRow& row, const std::vector<Detection>& detections,
-                          const std::vector<Detection>& weak) {
+                          const std::vector<Detection>& weak, const std::vector<Detection>& tbd) {
   frames_csv_->Append(FormatFrameRow(row) + "\n");
   if (!detections.empty())
     detections_csv_->Append(FormatDetectionRows(row.frame_index, detections));
   if (!weak.empty()) weak_csv_->Append(FormatDetectionRows(row.frame_index, weak));
+  if (tbd_csv_ && !tbd.empty()) tbd_csv_->Append(FormatDetectionRows(row.frame_index, tbd));
   ++frames_;
   detections_ += static_cast<long long>(detections.size());
   homography_ok_ += row.homography_ok ? 1 : 0;
 }
 
 bool DetectRunWriter::writable() const {
-  return !frames_csv_->aborted() && !detections_csv_->aborted() && !weak_csv_->aborted();
+  return !frames_csv_->aborted() && !detections_csv_->aborted() && !weak_csv_->aborted() &&
+         !(tbd_csv_ && tbd_csv_->aborted());
 }
 
 void DetectRunWriter::Commit() {
   AtomicFileWriter run(dir_ + "/run.json");
   run.Append(RunJson(video_, size_, fps_, frames_));
-  CommitAll({&run, frames_csv_.get(), detections_csv_.get(), weak_csv_.get()});
+  CommitAll({&run, frames_csv_.get(), detections_csv_.get(), weak_csv_.get(), tbd_csv_.get()});
+  if (!tbd_csv_) {  // a previous run's candidates are not this run's
+    std::error_code ec;
+    std::filesystem::remove(dir_ + "/" + kTbdDetectionsCsv, ec);
+  }
 }
 
 cv::Size ReadRunJsonFrameSize(const std::string& path) {
@@ -333,12 +345,19 @@ cv::Size ReadRunJsonFrameSize(const std::string& path) {
 void WriteDetectRun(const std::string& dir, const std::string& video, cv::Size size, double fps,
                     const std::vector<FrameRow>& frames,
                     const std::vector<DetectionRow>& detections,
-                    const std::vector<DetectionRow>& weak) {
+                    const std::vector<DetectionRow>& weak, const std::vector<DetectionRow>* tbd) {
   WriteFileAtomic(dir + "/run.json",
                   RunJson(video, size, fps, static_cast<long long>(frames.size())));
   WriteFileAtomic(dir + "/frames.csv", FormatFramesCsv(frames));
   WriteFileAtomic(dir + "/detections.csv", FormatDetectionsCsv(detections));
   WriteFileAtomic(dir + "/" + kWeakDetectionsCsv, FormatDetectionsCsv(weak));
+  const std::string tbd_path = dir + "/" + kTbdDetectionsCsv;
+  if (tbd) {
+    WriteFileAtomic(tbd_path, FormatDetectionsCsv(*tbd));
+  } else {
+    std::error_code ec;
+    std::filesystem::remove(tbd_path, ec);  // a previous run's candidates are not this run's
+  }
 }
 
 }  // namespace aw

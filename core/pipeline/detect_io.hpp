@@ -18,6 +18,9 @@
 //   frame,x,y,w,h,area,mean_diff        (bbox top-left and size in current-frame pixels)
 // DIR/weak_detections.csv, the same columns, one row per weak candidate
 //   (DetectionFrame::weak_detections; header only when detect.weak_seed_ratio is off)
+// DIR/tbd_detections.csv, the same columns, one row per candidate of the track-before-detect
+//   channel (TbdFrame::detections); only when the channel ran (tbd.enabled), so that its absence
+//   says the folder cannot replay a run with the channel on
 #pragma once
 
 #include <memory>
@@ -55,8 +58,9 @@ struct DetectionRow {
   int frame_index = 0;  // 0-based
   Detection det;
 };
-// The weak candidates' file name inside a detect folder.
+// The weak candidates' and the track-before-detect candidates' file names inside a detect folder.
 extern const char* const kWeakDetectionsCsv;
+extern const char* const kTbdDetectionsCsv;
 
 // The frames.csv header (no newline) and one frame's line (no newline).
 extern const char* const kFramesCsvHeader;
@@ -69,18 +73,21 @@ std::string FormatDetectionsCsv(const std::vector<DetectionRow>& rows);
 
 class AtomicFileWriter;
 
-// Streams a `detect` output folder: frames.csv, detections.csv and weak_detections.csv grow frame
-// by frame under temporary names (AtomicFileWriter); Commit() writes run.json (with the frame
-// count) and renames the four into place. Destroyed without Commit() (a write error, an abort), it
-// leaves no temporary file and the previous files untouched. Holds no per-frame data: the files'
-// bytes go out through a fixed buffer each. Throws aw::Error(kOutputError) naming the file.
+// Streams a `detect` output folder: frames.csv, detections.csv, weak_detections.csv and, with
+// `with_tbd`, tbd_detections.csv grow frame by frame under temporary names (AtomicFileWriter);
+// Commit() writes run.json (with the frame count) and renames them all into place. Destroyed
+// without Commit() (a write error, an abort), it leaves no temporary file and the previous files
+// untouched. Holds no per-frame data: the files' bytes go out through a fixed buffer each. Throws
+// aw::Error(kOutputError) naming the file.
 class DetectRunWriter {
  public:
-  DetectRunWriter(const std::string& dir, const std::string& video, cv::Size size, double fps);
+  DetectRunWriter(const std::string& dir, const std::string& video, cv::Size size, double fps,
+                  bool with_tbd = false);
   ~DetectRunWriter();
-  // One frame's row, its detections and its weak candidates, in frame order.
+  // One frame's row, its detections, its weak candidates and its track-before-detect candidates
+  // (kept only `with_tbd`), in frame order.
   void Add(const FrameRow& row, const std::vector<Detection>& detections,
-           const std::vector<Detection>& weak = {});
+           const std::vector<Detection>& weak = {}, const std::vector<Detection>& tbd = {});
   void Commit();
 
   long long frames() const { return frames_; }
@@ -94,16 +101,18 @@ class DetectRunWriter {
   cv::Size size_;
   double fps_ = 0;
   std::unique_ptr<AtomicFileWriter> frames_csv_, detections_csv_, weak_csv_;
+  std::unique_ptr<AtomicFileWriter> tbd_csv_;  // null without with_tbd
   long long frames_ = 0, detections_ = 0, homography_ok_ = 0;
 };
 
 // Writes a `detect` output folder: DIR/run.json (video, width, height, fps, frames),
-// DIR/frames.csv, DIR/detections.csv and DIR/weak_detections.csv (each to a temporary name, then
-// renamed).
+// DIR/frames.csv, DIR/detections.csv, DIR/weak_detections.csv and, when `tbd` is given,
+// DIR/tbd_detections.csv (each to a temporary name, then renamed).
 void WriteDetectRun(const std::string& dir, const std::string& video, cv::Size size, double fps,
                     const std::vector<FrameRow>& frames,
                     const std::vector<DetectionRow>& detections,
-                    const std::vector<DetectionRow>& weak = {});
+                    const std::vector<DetectionRow>& weak = {},
+                    const std::vector<DetectionRow>* tbd = nullptr);
 
 // The frame size (px) in a run.json that WriteDetectRun or DetectRunWriter wrote: empty when it
 // names no width or height; throws aw::Error(kInputError) naming the file when it is missing,

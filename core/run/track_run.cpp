@@ -237,6 +237,14 @@ void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,
   }
 }
 
+bool ReadTbdCandidates(const std::string& dir, std::vector<DetectionRow>* tbd) {
+  const std::string path = dir + "/" + kTbdDetectionsCsv;
+  tbd->clear();
+  if (!std::filesystem::exists(path)) return false;
+  *tbd = ReadDetectionsCsv(path);
+  return true;
+}
+
 FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks) {
   auto copy = std::make_shared<FrameResult>(*r);
   copy->tracks = std::make_shared<const TrackFrame>(std::move(tracks));
@@ -246,12 +254,13 @@ FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks) {
 void RunTrackOnDetections(const std::vector<FrameRow>& frames,
                           const std::vector<DetectionRow>& detections, const Params& params,
                           TrackRecorder* rec, const std::vector<DetectionRow>* weak,
-                          cv::Size frame_size_px) {
+                          cv::Size frame_size_px, const std::vector<DetectionRow>* tbd) {
   Tracker tracker(params);
   static const std::vector<DetectionRow> kNone;
   const std::vector<DetectionRow>& weak_rows = weak ? *weak : kNone;
-  size_t di = 0, wi = 0;
-  std::vector<Detection> dets, weak_dets;
+  const std::vector<DetectionRow>& tbd_rows = tbd ? *tbd : kNone;
+  size_t di = 0, wi = 0, ti = 0;
+  std::vector<Detection> dets, weak_dets, tbd_dets;
   // The rows of frame `index` from rows[*i] on (rows in frame order) into *out.
   const auto take = [](const std::vector<DetectionRow>& rows, int index, size_t* i,
                        std::vector<Detection>* out) {
@@ -262,11 +271,13 @@ void RunTrackOnDetections(const std::vector<FrameRow>& frames,
   for (const FrameRow& f : frames) {
     take(detections, f.frame_index, &di, &dets);
     take(weak_rows, f.frame_index, &wi, &weak_dets);
+    take(tbd_rows, f.frame_index, &ti, &tbd_dets);
     TrackerInput in;
     in.frame_index = f.frame_index;
     in.time_s = f.time_s;
     in.detections = &dets;
     in.weak_detections = &weak_dets;
+    if (tbd) in.tbd_detections = &tbd_dets;
     in.curr_from_prev = f.curr_from_prev;
     in.homography_ok = f.homography_ok;
     in.frame_size_px = frame_size_px;

@@ -136,13 +136,19 @@ void ReadDetectRun(const std::string& dir, std::vector<FrameRow>* frames,
 // A copy of r whose `tracks` slot holds this frame's tracker output (images stay shared).
 FrameResultPtr WithTracks(const FrameResultPtr& r, TrackFrame tracks);
 
+// The track-before-detect candidates of a detect folder (tbd_detections.csv) into *tbd; false
+// (and *tbd empty) when the folder has none because the channel did not run.
+bool ReadTbdCandidates(const std::string& dir, std::vector<DetectionRow>* tbd);
+
 // Tracking alone over the outputs of `aerowatch detect` (frames.csv with the estimated
 // homographies, detections.csv). `weak` (may be null): the weak candidates
 // (TrackerInput::weak_detections) by frame. frame_size_px: TrackerInput::frame_size_px of
-// every frame (empty = unknown).
+// every frame (empty = unknown). `tbd` (may be null): the track-before-detect candidates
+// (TrackerInput::tbd_detections) by frame, as a run on the video with tbd.enabled gives them.
 void RunTrackOnDetections(const std::vector<FrameRow>& frames,
                           const std::vector<DetectionRow>& detections, const Params& params,
                           TrackRecorder* rec, const std::vector<DetectionRow>* weak = nullptr,
-                          cv::Size frame_size_px = {});
+                          cv::Size frame_size_px = {},
+                          const std::vector<DetectionRow>* tbd = nullptr);
 
 }  // namespace aw
