@@ -346,11 +346,11 @@ TEST(ParamsIo, BundledPlainErosionPresetChangesOnlyItsKeys) {
   }
 }
 
-// The collision-course profile: long_baseline's frame stage and track management with the second
-// detection channel (tbd.*) and the calibrated collision decision (collision.*) switched on;
-// long_baseline's guard thresholds (warning.max_ttc_s, min_side_growth_z) are not taken, the
-// decision does not use them.
-TEST(ParamsIo, BundledCollisionCourseProfileIsLongBaselinesTracksWithTheChannelAndTheDecision) {
+// The collision-course profile: long_baseline's frame stage and track management with the
+// calibrated collision decision (collision.*) switched on, the second detection channel (tbd.*)
+// left off; long_baseline's guard thresholds (warning.max_ttc_s, min_side_growth_z) are not
+// taken, the decision does not use them.
+TEST(ParamsIo, BundledCollisionCourseProfileIsLongBaselinesTracksWithTheCollisionDecision) {
   std::vector<std::string> changed;
   const Params preset = LoadPreset("collision_course", &changed);
   std::vector<std::string> long_baseline;
@@ -358,14 +358,22 @@ TEST(ParamsIo, BundledCollisionCourseProfileIsLongBaselinesTracksWithTheChannelA
   std::vector<std::string> expected;
   for (const std::string& k : long_baseline)
     if (k.rfind("warning.", 0) != 0) expected.push_back(k);
-  expected.push_back("tbd.enabled");
   expected.push_back("warning.decision");
   std::sort(expected.begin(), expected.end());
   EXPECT_EQ(changed, expected);
-  EXPECT_TRUE(preset.tbd.enabled);
+  EXPECT_FALSE(preset.tbd.enabled);
   EXPECT_EQ(preset.warning.decision, WarningDecision::kCollision);
-  EXPECT_FALSE(Params().tbd.enabled);
   EXPECT_NE(Params().warning.decision, WarningDecision::kCollision);
+}
+
+// The tbd preset (README, "Presets"): the defaults with the track-before-detect channel on,
+// nothing else.
+TEST(ParamsIo, BundledTbdPresetSwitchesOnlyTheChannelOn) {
+  std::vector<std::string> changed;
+  const Params preset = LoadPreset("tbd", &changed);
+  EXPECT_EQ(changed, (std::vector<std::string>{"tbd.enabled"}));
+  EXPECT_TRUE(preset.tbd.enabled);
+  EXPECT_FALSE(Params().tbd.enabled);
 }
 
 // The feature-homography preset (README, "Presets"): the homography of the defaults before
@@ -397,9 +405,10 @@ TEST(ParamsIo, BundledFastFlowPresetChangesOnlyItsKeys) {
 // The bundled presets, as eval-suite --config and the GUI's preset list see them: every
 // assets/params/NAME.json but the full default set, and no name that could reach elsewhere.
 TEST(Presets, NamesAreTheBundledPartialFilesAndPathsStayInTheirFolder) {
-  EXPECT_EQ(PresetNames(), (std::vector<std::string>{"beyond", "collision_course", "edge_aware",
-                                                     "fast_flow", "feature_homography",
-                                                     "long_baseline", "paper", "plain_erosion"}));
+  EXPECT_EQ(PresetNames(),
+            (std::vector<std::string>{"beyond", "collision_course", "edge_aware", "fast_flow",
+                                      "feature_homography", "long_baseline", "paper",
+                                      "plain_erosion", "tbd"}));
   const std::string pe = PresetPath("plain_erosion");
   EXPECT_EQ(pe, PresetDir() + "/plain_erosion.json");
   EXPECT_FALSE(LoadParamsFile(pe).detect.erode_reconstruct);
