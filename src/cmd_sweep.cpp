@@ -105,6 +105,13 @@ void PrintSummary(const nlohmann::ordered_json& s, const std::string& dir) {
   for (const auto& e : s["failed"])
     std::printf("failed: %s x %s: %s\n", e["clip"].get<std::string>().c_str(),
                 e["param_set"].get<std::string>().c_str(), e["error"].get<std::string>().c_str());
+  if (s["builds"].size() > 1) {
+    std::printf("note: the results come from %zu builds:", s["builds"].size());
+    for (const auto& b : s["builds"])
+      std::printf(" %s (%lld)", b["tool"].get<std::string>().c_str(),
+                  b["results"].get<long long>());
+    std::printf("\n");
+  }
   std::printf("-> %s/summary.json, %s/index.html\n", dir.c_str(), dir.c_str());
 }
 

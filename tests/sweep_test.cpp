@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "core/common/error.hpp"
+#include "core/common/fs_util.hpp"
 #include "core/params/params_io.hpp"
 #include "core/sweep/sweep.hpp"
 #include "test_support.hpp"
@@ -263,6 +264,30 @@ TEST(Sweep, FailedTaskIsReportedRerunSkipsFinishedAndRetriesFailed) {
   EXPECT_EQ(Read(out + "/results/c/broken/default.json")["status"], "ok");
   const json s2 = Read(out + "/summary.json");
   EXPECT_TRUE(s2["failed"].empty());
+  // Every result names the binary that made it; one build here.
+  const std::string tool = good["tool"].get<std::string>();
+  const std::string prefix = std::string("aerowatch ") + AW_VERSION + " exe ";
+  ASSERT_EQ(tool.rfind(prefix, 0), 0u) << tool;
+  EXPECT_EQ(tool.size(), prefix.size() + 16) << tool;
+  EXPECT_EQ(tool.find_first_not_of("0123456789abcdef", prefix.size()), std::string::npos) << tool;
+  EXPECT_EQ(Read(out + "/results/c/broken/default.json")["tool"], tool);
+  ASSERT_EQ(s2["builds"].size(), 1u);
+  EXPECT_EQ(s2["builds"][0]["tool"], tool);
+  EXPECT_EQ(s2["builds"][0]["results"], 4);
+  // A result kept from another build is reused, and the summary, its page and the command say
+  // that the numbers mix builds.
+  good["tool"] = "aerowatch 0.0.9 exe 0123456789abcdef";
+  aw::test::WriteTextFile(out + "/results/c/good/default.json", good.dump());
+  const auto mixed = aw::test::RunAerowatch("sweep " + dir / "spec.json" + " --out " + out);
+  EXPECT_EQ(mixed.exit_code, 0) << mixed.output;
+  EXPECT_NE(mixed.output.find("note: the results come from 2 builds: " + tool +
+                              " (3) "
+                              "aerowatch 0.0.9 exe 0123456789abcdef (1)"),
+            std::string::npos)
+      << mixed.output;
+  EXPECT_EQ(Read(out + "/summary.json")["builds"].size(), 2u);
+  EXPECT_NE(aw::ReadFileText(out + "/index.html").find("come from 2 different builds"),
+            std::string::npos);
   // The same clip scores the same under both folder names (tasks are deterministic).
   json a = Read(out + "/results/c/good/strict.json"),
        b = Read(out + "/results/c/broken/strict.json");

@@ -13,11 +13,13 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <map>
 #include <random>
 #include <set>
 #include <thread>
 
 #include "core/common/error.hpp"
+#include "core/common/file_hash.hpp"
 #include "core/common/fs_util.hpp"
 #include "core/params/params_io.hpp"
 #include "core/params/presets.hpp"
@@ -371,6 +373,18 @@ Plan LoadPlan(const std::string& out_dir) {
   return p;
 }
 
+const std::string& ToolBuild() {
+  static const std::string id = [] {
+    std::string digest = "unknown";
+    try {
+      digest = Sha256FileHex("/proc/self/exe").substr(0, 16);
+    } catch (const std::exception&) {
+    }
+    return std::string("aerowatch ") + AW_VERSION + " exe " + digest;
+  }();
+  return id;
+}
+
 bool TaskDone(const Plan& plan, size_t clip, size_t pset) {
   const std::string path = plan.ResultPath(clip, pset);
   std::error_code ec;
@@ -508,6 +522,7 @@ bool RunTask(const Plan& plan, size_t clip, size_t pset, const std::string& run_
       1e3;
   r["track_cpu_s"] = std::round((ProcessCpuS() - c0) * 1e3) / 1e3;
   if (!run_id.empty()) r["run"] = run_id;
+  r["tool"] = ToolBuild();
   if (render_wall_s > 0) {  // this task rendered the clip (timed apart from tracking)
     r["render_wall_s"] = std::round(render_wall_s * 1e3) / 1e3;
     r["render_cpu_s"] = std::round(render_cpu_s * 1e3) / 1e3;
@@ -733,6 +748,7 @@ ojson Summarize(const Plan& plan, const std::vector<std::vector<json>>& results)
   out["clips"] = plan.clips.size();
   ojson failed = ojson::array();
   long long missing = 0;
+  std::map<std::string, long long> builds;  // "tool" -> results
   ojson sets = ojson::array();
   for (size_t p = 0; p < plan.param_sets.size(); ++p) {
     int encounters = 0, threat_clips = 0, approaches = 0, warned = 0, false_alerts = 0;
@@ -748,6 +764,7 @@ ojson Summarize(const Plan& plan, const std::vector<std::vector<json>>& results)
         ++missing;
         continue;
       }
+      ++builds[r.value("tool", "unrecorded")];
       if (r.value("status", "") != "ok") {
         ++failed_here;
         failed.push_back({{"clip", plan.clips[c].key},
@@ -815,6 +832,12 @@ ojson Summarize(const Plan& plan, const std::vector<std::vector<json>>& results)
   }
   out["missing"] = missing;
   out["failed"] = failed;
+  std::vector<std::pair<std::string, long long>> by_count(builds.begin(), builds.end());
+  std::stable_sort(by_count.begin(), by_count.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
+  ojson bj = ojson::array();
+  for (const auto& [tool, n] : by_count) bj.push_back({{"tool", tool}, {"results", n}});
+  out["builds"] = bj;
   out["param_sets"] = sets;
   return out;
 }
@@ -884,6 +907,18 @@ std::string IndexHtml(const Plan& plan, const ojson& summary) {
        std::to_string(plan.param_sets.size()) + " parameter sets; " +
        std::to_string(summary["failed"].size()) + " failed, " +
        std::to_string(summary["missing"].get<long long>()) + " missing tasks.</p>";
+  const ojson& builds = summary["builds"];
+  if (builds.size() > 1) {
+    h += "<p><b>These results come from " + std::to_string(builds.size()) +
+         " different builds</b> (a rerun keeps finished tasks whatever binary made them; remove "
+         "DIR/results to redo them with one):";
+    for (const auto& b : builds)
+      h += " " + Esc(b["tool"].get<std::string>()) + " (" +
+           std::to_string(b["results"].get<long long>()) + ")";
+    h += ".</p>";
+  } else if (builds.size() == 1) {
+    h += "<p>Made by " + Esc(builds[0]["tool"].get<std::string>()) + ".</p>";
+  }
   h += "<table><tr><th>parameter set</th><th>approaches</th><th>warned</th><th>median lead "
        "s</th><th>lead p10 s</th><th>first track s before CPA</th><th>false alerts / h</th>"
        "<th>flight h</th><th>MOTA</th><th>IDF1</th><th>lead distribution</th></tr>";

@@ -58,6 +58,11 @@ Plan BuildPlan(const std::string& spec_path, const std::string& out_dir);
 // Reads DIR/plan.json as BuildPlan wrote it.
 Plan LoadPlan(const std::string& out_dir);
 
+// The running binary as result files name it ("tool"): "aerowatch VERSION exe H", H the first
+// 16 hex digits of the SHA-256 of /proc/self/exe (or "exe unknown" when it cannot be read). Two
+// results carry the same text exactly when the same executable made them.
+const std::string& ToolBuild();
+
 // True when the task's result file exists with status "ok" and the parameter set's hash.
 bool TaskDone(const Plan& plan, size_t clip, size_t pset);
 
@@ -97,6 +102,10 @@ void BeginRun(const std::string& dir);
 long long RunProgress(const std::string& dir, long long* failed = nullptr);
 
 // Scores every result of the plan: DIR/summary.json and DIR/index.html. Returns the summary.
+// Its "builds" lists each binary that made some of the results ("tool"; "unrecorded" for results
+// written before results named it) with their count, most first: a rerun keeps finished tasks
+// whatever binary made them, so more than one entry means the numbers mix builds (index.html
+// says so).
 nlohmann::ordered_json Collect(const std::string& dir);
 // The result JSON of every task of the plan, results[clip][pset]: null where the file is missing,
 // unreadable, or was made with another version of the parameter set (another hash).
