@@ -4,9 +4,9 @@
 // a second table summarising each scenario over its renders: one render's lead can be luck), runs
 // detection once per clip and per distinct set of detection parameters, tracking per
 // configuration, scores each run (core/eval/track_eval.hpp) and prints the table. Configurations:
-// "default" (the parameters given by --params/--set, i.e. the shipped defaults) and the bundled
-// profiles of assets/params applied over them: "paper" (the method as written), "beyond" (every
-// beyond-the-paper part on), the presets.
+// "default" (the shipped defaults) and the bundled profiles of assets/params: "paper" (the method
+// as written), "beyond" (every beyond-the-paper part on), the presets; --params and --set apply
+// over every configuration's profile, as with `track --config`.
 //
 // Detections are kept in DIR/detect/CLIP (the --params/--set detection parameters) and
 // DIR/detect-CONFIG/CLIP (a configuration whose overrides change a detection parameter, e.g.
@@ -59,17 +59,16 @@ std::string JoinedPresetNames() {
   return s;
 }
 
-// A configuration: "default" (`base`: the defaults with --params and --set) or a bundled profile
-// (assets/params/NAME.json: paper, beyond, the presets) applied over `base`.
-aw::Params ConfigParams(const std::string& name, const aw::Params& base) {
-  aw::Params p = base;
-  if (name == "default") return p;
-  const std::string profile = aw::PresetPath(name);
-  if (profile.empty())
+// A configuration's parameters: the defaults, its bundled profile (assets/params/NAME.json:
+// paper, beyond, the presets; none for "default"), then --params and --set over it, as `track
+// --config NAME --params ... --set ...` resolves them.
+aw::Params ConfigParams(const std::string& name, const aw::cli::ParamsOptions& given) {
+  if (name != "default" && aw::PresetPath(name).empty())
     throw aw::Error(aw::ExitCode::kUsage, "eval-suite: unknown configuration '" + name +
                                               "' (default|" + JoinedPresetNames() + ")");
-  aw::ApplyParamsFile(profile, &p);
-  return p;
+  aw::cli::ParamsOptions o = given;
+  o.config = name == "default" ? "" : name;
+  return aw::cli::ResolveParams(o);
 }
 
 // The parameters that decide a clip's detections: every stage up to and including detect, one
@@ -135,7 +134,7 @@ std::string Fmt(const char* f, double v) {
 }
 
 int Run(const Opts& o) {
-  const aw::Params base = aw::cli::ResolveParams(o.params);
+  const aw::Params base = ConfigParams("default", o.params);
   // Each configuration (with its --perturb variants): its row name, its parameters, resolved
   // (and its name validated) before any work, and the detection parameters that key its
   // detections.
@@ -146,7 +145,7 @@ int Run(const Opts& o) {
   };
   std::vector<Config> configs;
   for (const std::string& c : o.configs) {
-    const aw::Params p = ConfigParams(c, base);
+    const aw::Params p = ConfigParams(c, o.params);
     for (int k = 0; k <= o.perturb; ++k) {
       Config cfg{k == 0 ? c : c + "~" + std::to_string(k), p, ""};
       cfg.params.homography.seed = p.homography.seed + k;

@@ -150,6 +150,21 @@ TEST(EvalSuiteCli, BundledPresetIsAConfiguration) {
   EXPECT_NE(bad.output.find("long_baseline|paper|plain_erosion"), std::string::npos) << bad.output;
 }
 
+// --set applies over every configuration's profile, as with `track --config NAME --set ...`:
+// plain_erosion with its one detection key set back detects as the defaults do.
+TEST(EvalSuiteCli, SetAppliesOverEveryConfigurationsProfile) {
+  test::TempDir dir("eval_suite_set");
+  const std::string args = CrossingOnlySuite(dir);
+  const test::CommandResult r = test::RunAerowatch(
+      args + " --config default plain_erosion --set detect.erode_reconstruct=true");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "suite/detect-plain_erosion"));
+  EXPECT_NE(ReadFileText(dir / "suite/detect/crossing_only/detect_params.txt")
+                .find("detect.erode_reconstruct=true\n"),
+            std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir / "suite/runs/plain_erosion/crossing_only/tracks.csv"));
+}
+
 // --seeds renders each scenario again with every seed given (its own seed is not rendered
 // twice), scores each render in its own row, and summarises the scenario over all its renders.
 TEST(EvalSuiteCli, SeedsRenderEachScenarioAgainAndSummariseItsRenders) {
