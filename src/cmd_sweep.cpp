@@ -6,12 +6,15 @@
 // `sweep --collect DIR` merges the results later. docs/encounters.md describes the spec.
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <thread>
 
@@ -25,6 +28,9 @@ extern char** environ;
 namespace {
 
 namespace fs = std::filesystem;
+
+// Set in a local worker's environment to the coordinator's pid: the worker ends with it.
+constexpr const char* kCoordinatorEnv = "AW_SWEEP_COORDINATOR";
 
 struct Opts {
   std::string spec;
@@ -57,8 +63,15 @@ pid_t SpawnWorker(const std::string& exe, const std::string& dir, int k, int m) 
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  std::vector<std::string> env_text;
+  for (char** e = environ; *e; ++e)
+    if (std::string(*e).rfind(std::string(kCoordinatorEnv) + "=", 0) != 0) env_text.push_back(*e);
+  env_text.push_back(std::string(kCoordinatorEnv) + "=" + std::to_string(getpid()));
+  std::vector<char*> envp;
+  for (auto& e : env_text) envp.push_back(e.data());
+  envp.push_back(nullptr);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw aw::Error(aw::ExitCode::kFailure, "sweep: cannot start a worker process");
   return pid;
@@ -244,6 +257,13 @@ int RunSweep(const Opts& o) {
     int k = 0, m = 0;
     if (std::sscanf(o.share_args[0].c_str(), "%d/%d", &k, &m) != 2 || m < 1 || k < 0 || k >= m)
       throw aw::Error(aw::ExitCode::kUsage, "sweep: --run-share: K/M with 0 <= K < M");
+    if (const char* coordinator = std::getenv(kCoordinatorEnv)) {
+      // A local worker ends with its coordinator (killed, or stopped by a signal): a worker left
+      // behind would go on writing into a folder that a new run may be using.
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (getppid() != static_cast<pid_t>(std::atol(coordinator)))
+        return aw::ToInt(aw::ExitCode::kFailure);  // it ended before this line
+    }
     aw::sweep::RunShare(o.share_args[1], k, m);
     return 0;  // failed tasks are in their result files; the coordinator reports them
   }

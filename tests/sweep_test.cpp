@@ -3,9 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <thread>
 
 #include "core/common/error.hpp"
 #include "core/common/fs_util.hpp"
@@ -332,6 +336,53 @@ TEST(Sweep, DeadWorkerLosesOnlyTheTaskItWasRunning) {
   aw::sweep::BeginRun(out);
   EXPECT_EQ(aw::sweep::RunShare(out, 0, 1), 0);
   EXPECT_EQ(Read(plan.ResultPath(0, 0))["status"], "ok");
+}
+
+// Processes whose command line holds both texts (/proc/PID/cmdline).
+int ProcessesWith(const std::string& a, const std::string& b) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream f(e.path() / "cmdline", std::ios::binary);
+    std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::replace(cmd.begin(), cmd.end(), '\0', ' ');
+    n += cmd.find(a) != std::string::npos && cmd.find(b) != std::string::npos;
+  }
+  return n;
+}
+
+// Killing a local sweep's command ends its workers with it: none goes on writing into the folder
+// (where a new run may be working) after the command is gone.
+TEST(Sweep, KillingTheCommandEndsItsWorkers) {
+  aw::test::TempDir dir("sweep_kill");
+  aw::test::RenderBundledScenario("approach_with_crossing", dir / "clips/good", 320, 240, 150);
+  std::string sets;
+  for (int t = 10; t < 30; ++t)
+    sets += std::string(sets.empty() ? "" : ", ") + R"({"name": "t)" + std::to_string(t) +
+            R"(", "set": ["detect.threshold=)" + std::to_string(t) + R"("]})";
+  aw::test::WriteTextFile(dir / "spec.json", R"({"aerowatch_sweep": 1,
+    "encounters": [{"name": "c", "clips": "clips"}], "param_sets": [)" +
+                                                 sets + "]}");
+  const std::string out = dir / "out";
+  const auto r = aw::test::RunShell(
+      aw::test::ShellQuote(aw::test::AerowatchBinary()) + " sweep " +
+      aw::test::ShellQuote(dir / "spec.json") + " --out " + aw::test::ShellQuote(out) +
+      " --jobs 2 >/dev/null 2>&1 & pid=$!; i=0; while ! ls " + aw::test::ShellQuote(out) +
+      "/logs/progress/*.current >/dev/null 2>&1 && [ $i -lt 6000 ]; do sleep 0.01; i=$((i+1)); "
+      "done; kill -9 $pid; wait $pid; echo rc=$?");
+  EXPECT_NE(r.output.find("rc=137"), std::string::npos) << r.output;
+  int left = -1;
+  for (int i = 0; i < 30 && left != 0; ++i) {
+    left = ProcessesWith("--run-share", out);
+    if (left) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_EQ(left, 0) << "workers still running 3 s after the command was killed";
+  int results = 0;
+  if (fs::exists(out + "/results"))
+    for (const auto& e : fs::recursive_directory_iterator(out + "/results"))
+      results += e.path().extension() == ".json";
+  EXPECT_LT(results, 20) << "the sweep ended before the kill: the test says nothing";
 }
 
 // Workers claim tasks, not whole clips: while another worker runs one parameter set of a clip, a

@@ -34,6 +34,10 @@ std::string ShellQuote(const std::string& s) {
   return out + "'";
 }
 
+std::string AerowatchBinary() {
+  return AW_BINARY;
+}
+
 CommandResult RunAerowatch(const std::string& args) {
   return RunShell(ShellQuote(AW_BINARY) + " " + args);
 }

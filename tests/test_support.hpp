@@ -29,6 +29,8 @@ struct CommandResult {
 
 // Runs `aerowatch ARGS` (ARGS already shell-quoted where needed) and captures its output.
 CommandResult RunAerowatch(const std::string& args);
+// The path of the aerowatch binary the tests run.
+std::string AerowatchBinary();
 // Runs a /bin/sh command line and captures its stdout and stderr the same way.
 CommandResult RunShell(const std::string& command);
 
