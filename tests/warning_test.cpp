@@ -376,6 +376,41 @@ TEST(CollisionDecision, TheGateKeepsBoxesMergedWithClutterFromReadingAsLooming) 
   EXPECT_GE(warned(head_on, 5.9, gated, 1.5), 0.95 * kSeeds);
 }
 
+// With min_measurements_imminent, an estimate from fewer boxes than min_measurements is used
+// only when the collision is due before the rest of the boxes would be: a head-on target first
+// seen 0.6 s out is judged after a handful of boxes, one first seen 6 s out still waits for
+// min_measurements, and without the rule (imminent = min_measurements) nothing is used early.
+TEST(CollisionFilter, AnEstimateFromFewBoxesIsUsedOnlyWhenTheCollisionIsDueBeforeTheRest) {
+  constexpr int kSeeds = 40;
+  const cv::Matx33d k = aw::IntrinsicsFromFov(kFrame, 60.0);
+  aw::CollisionParams rule = Defaults(), off = Defaults();
+  rule.min_measurements = 20;
+  rule.min_measurements_imminent = 5;
+  off.min_measurements = off.min_measurements_imminent = 20;
+  Scene close = HeadOn();
+  close.p0[2] = 12.0;  // 0.6 s from the collision at 20 sizes/s
+  int judged_early = 0;
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    const unsigned u = 3000u + static_cast<unsigned>(seed);
+    const Replay near = ReplayFrames(Render(close, 0.55, k, u), rule, k);
+    bool early = false;
+    for (const aw::CollisionEstimate& e : near.est) {
+      if (!e.ok) continue;
+      EXPECT_GE(e.measurements, rule.min_measurements_imminent);
+      if (e.measurements < rule.min_measurements) {
+        early = true;
+        EXPECT_LT(e.ttc_s + 2 * e.ttc_sigma_s, (rule.min_measurements - e.measurements) / kFps);
+      }
+    }
+    judged_early += early;
+    for (const aw::CollisionEstimate& e : ReplayFrames(Render(close, 0.55, k, u), off, k).est)
+      EXPECT_TRUE(!e.ok || e.measurements >= off.min_measurements);
+    for (const aw::CollisionEstimate& e : ReplayFrames(Render(HeadOn(), 3.0, k, u), rule, k).est)
+      EXPECT_TRUE(!e.ok || e.measurements >= rule.min_measurements) << "far target used early";
+  }
+  EXPECT_GE(judged_early, 0.9 * kSeeds);
+}
+
 TEST(CollisionFilter, TheGateFusesABoxAfterMaxGatedInRowLeftOut) {
   const cv::Matx33d k = aw::IntrinsicsFromFov(kFrame, 60.0);
   aw::CollisionParams p = Defaults();

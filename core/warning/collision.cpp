@@ -148,6 +148,7 @@ void CollisionFilter::Reset() {
 
 void CollisionFilter::Predict(double dt) {
   if (!started_ || !(dt > 0)) return;
+  last_dt_s_ = dt;
   Mat6 f = Mat6::Identity();
   f.block<3, 3>(0, 3) = Mat3::Identity() * dt;
   const double q = p_.accel_sizes_s2 * p_.accel_sizes_s2;
@@ -310,7 +311,9 @@ CollisionEstimate CollisionFilter::Estimate() const {
   e.miss_sizes = m.norm();
   e.miss_sigma_sizes =
       e.miss_sizes > 1e-9 ? std::sqrt(m.dot(cm * m)) / e.miss_sizes : std::sqrt(0.5 * cm.trace());
-  e.ok = measurements_ >= p_.min_measurements;
+  const int still_needed = p_.min_measurements - measurements_;
+  e.ok = still_needed <= 0 || (measurements_ >= p_.min_measurements_imminent && last_dt_s_ > 0 &&
+                               e.ttc_s + 2 * e.ttc_sigma_s < still_needed * last_dt_s_);
   e.p_collision = CollisionProbability(mean, cov, p_.alert_horizon_s, p_.max_miss_sizes);
   return e;
 }

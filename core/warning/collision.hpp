@@ -41,7 +41,9 @@ ClippedSides FindClippedSides(const cv::Rect2d& box_px, cv::Size frame_px, doubl
                               const cv::Matx33d& curr_from_prev = cv::Matx33d::eye());
 
 struct CollisionEstimate {
-  bool ok = false;  // at least min_measurements boxes measured
+  // At least min_measurements boxes measured, or min_measurements_imminent and the collision
+  // (ttc + 2 ttc_sigma) due before the rest would be.
+  bool ok = false;
   int measurements = 0;
   // Time to closest approach from now (s; negative: closest approach is past) and its std.
   double ttc_s = 0, ttc_sigma_s = 0;
@@ -89,6 +91,7 @@ class CollisionFilter {
   double nis_sum_ = 0;  // Σ NIS / 3 over the updates after the first
   int nis_count_ = 0;
   int gated_in_row_ = 0;  // boxes left out by the gate since the last fused one
+  double last_dt_s_ = 0;  // the latest Predict interval (s): the frame interval
   double noise_scale_ = 1.0;
   Eigen::Matrix<double, 6, 1> x_ = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Matrix<double, 6, 6> cov_ = Eigen::Matrix<double, 6, 6>::Identity();

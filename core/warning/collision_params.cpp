@@ -29,6 +29,9 @@ const std::vector<FieldDesc<CollisionParams>>& CollisionParams::Fields() {
                "prior velocity std per axis at a track's first box (target sizes/s)"),
       AW_PARAM(S, min_measurements, K::kInt, 2, 1000, 1,
                "box updates before the estimate is used (count)"),
+      AW_PARAM(S, min_measurements_imminent, K::kInt, 2, 1000, 1,
+               "box updates before the estimate is used when waiting for min_measurements would "
+               "outlast the collision (count)"),
       AW_PARAM(S, alert_horizon_s, K::kFloat, 0.1, 600.0, 0.1,
                "warn of a collision expected within this time (s)"),
       AW_PARAM(S, max_miss_sizes, K::kFloat, 0.0, 1000.0, 0.1,

@@ -53,6 +53,10 @@ struct CollisionParams {
   double init_speed_sizes_s = 15.0;
   // Measurements (box updates) before the estimate is used (count).
   int min_measurements = 20;
+  // An estimate from at least this many boxes is used before min_measurements when waiting for
+  // the rest would outlast the collision: ttc + 2 ttc_sigma < (min_measurements - boxes) x the
+  // frame interval (count; min_measurements or more: never).
+  int min_measurements_imminent = 5;
   // The decision: warn when p_warn >= p_star, p_warn = sigmoid(logit(p_collision) +
   // aircraft_weight x logit(paper probability)); p_collision = P(0 <= τ <= alert_horizon_s and
   // miss <= max_miss_sizes). The paper's approach probability (eqs. 7-8 and the sigmoid) is the
