@@ -47,6 +47,9 @@ struct Scene {
   // target) or around it (above 1: the target merged with clutter).
   double fragment_share = 0;
   double fragment_w = 0.45, fragment_h = 0.8;
+  // The detection box stops this far inside the frame's edge (px): the difference image's
+  // border, where an object entering the frame is not detected.
+  double edge_inset_px = 0;
 
   cv::Matx33d RefFromCam(double t) const {
     return RotY(yaw_rate * t + wobble * std::sin(5.0 * t)) * RotX(wobble * std::sin(3.0 * t));
@@ -98,7 +101,8 @@ std::vector<Frame> Render(const Scene& sc, double duration_s, const cv::Matx33d&
         const double fw = w * sc.fragment_w, fh = h * sc.fragment_h;
         full = cv::Rect2d(full.x + (w - fw) * u01(rng), full.y + (h - fh) * u01(rng), fw, fh);
       }
-      const cv::Rect2d in = full & cv::Rect2d(0, 0, kFrame.width, kFrame.height);
+      const double e = sc.edge_inset_px;
+      const cv::Rect2d in = full & cv::Rect2d(e, e, kFrame.width - 2 * e, kFrame.height - 2 * e);
       if (in.area() > 0) {
         f.visible = true;
         f.box = in;
@@ -312,6 +316,27 @@ TEST(CollisionDecision, DoesNotWarnOnPassingWideCrossingOrReceding) {
     for (int f : first) warned += f >= 0;
     EXPECT_EQ(warned, 0) << c.name;
   }
+}
+
+// An aircraft crossing into the frame from its left edge, its detection box stopping 5 px short of
+// the edge while it enters: the box grows as more of it comes in, which must not read as
+// looming. Within collision.edge_margin_px (6) of the edge the side counts as clipped; with a
+// margin of 4 px, inside which the box never comes, the entry reads as a collision course.
+TEST(CollisionDecision, AnAircraftEnteringAtTheEdgeIsNotLoomingWhileItsBoxStopsShortOfTheEdge) {
+  constexpr int kSeeds = 40;
+  // 15 sizes ahead, half of it beyond the left edge (60° field: 8.66 sizes to the edge), crossing
+  // at 2.4 sizes/s: about 40 px wide, fully in after some 10 frames.
+  Scene sc{{-9.2, 0.5, 15.0}, {2.4, 0.0, 0.0}};
+  sc.wobble = 0.005;
+  sc.edge_inset_px = 5;
+  int warned = 0;
+  for (int f : FirstWarnings(sc, 3.0, kSeeds, 0.78)) warned += f >= 0;
+  EXPECT_EQ(warned, 0);
+  aw::CollisionParams narrow = Defaults();
+  narrow.edge_margin_px = 4;
+  int warned_narrow = 0;
+  for (int f : FirstWarnings(sc, 3.0, kSeeds, 0.78, nullptr, narrow)) warned_narrow += f >= 0;
+  EXPECT_GT(warned_narrow, 0) << "the scene does not exercise the margin";
 }
 
 TEST(CollisionDecision, JudgesAnApproachWhoseBoxIsClippedByTheFrameEdge) {

@@ -29,7 +29,7 @@ struct CollisionParams {
   // frame carried into this one by curr_from_prev (the warped difference sees nothing beyond
   // it), is clipped (px): its extent along that axis is not measured, the other side and the
   // track's aspect ratio stand in.
-  double edge_margin_px = 4.0;
+  double edge_margin_px = 6.0;
   // Extra relative std of a size inferred from one side and the aspect ratio (ratio).
   double clipped_rel_size = 0.15;
   // Adaptive measurement noise: detection boxes jitter more on some tracks (fragmenting blobs,
