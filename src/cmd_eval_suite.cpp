@@ -227,8 +227,7 @@ int Run(const Opts& o) {
       rec.keep_log = true;
       rec.events.video = c.video;
       aw::RunTrackOnDetections(frames, it->second.dets, params, &rec, &it->second.weak,
-                               it->second.frame_size_px,
-                               params.tbd.enabled ? &it->second.tbd : nullptr);
+                               it->second.frame_size_px, &it->second.tbd);
       const std::string run_dir = o.out + "/runs/" + cfg + "/" + c.name;
       aw::EnsureOutputDir(run_dir);
       aw::WriteTrackOutputs(run_dir, frames, rec);

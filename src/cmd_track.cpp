@@ -61,8 +61,7 @@ int Run(const Opts& o) {
     aw::TrackRecorder rec;
     rec.keep_log = o.log;
     rec.events.video = o.video;
-    aw::RunTrackOnDetections(frames, dets, params, &rec, &weak, frame_size_px,
-                             params.tbd.enabled ? &tbd : nullptr);
+    aw::RunTrackOnDetections(frames, dets, params, &rec, &weak, frame_size_px, &tbd);
     aw::WriteTrackOutputs(o.out, frames, rec);
     PrintSummary(rec.events, static_cast<long long>(frames.size()),
                  static_cast<long long>(rec.rows.size()), o.out);

@@ -272,6 +272,13 @@ std::string RunJson(const std::string& video, cv::Size size, double fps, long lo
                               {"frames", frames}};
   return run.dump(2) + "\n";
 }
+// A detect folder written without the channel holds no tbd_detections.csv: a previous run's
+// candidates are not this run's.
+void RemoveTbdCandidates(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::remove(dir + "/" + kTbdDetectionsCsv, ec);
+}
+
 }  // namespace
 
 DetectRunWriter::DetectRunWriter(const std::string& dir, const std::string& video, cv::Size size,
@@ -316,10 +323,7 @@ void DetectRunWriter::Commit() {
   AtomicFileWriter run(dir_ + "/run.json");
   run.Append(RunJson(video_, size_, fps_, frames_));
   CommitAll({&run, frames_csv_.get(), detections_csv_.get(), weak_csv_.get(), tbd_csv_.get()});
-  if (!tbd_csv_) {  // a previous run's candidates are not this run's
-    std::error_code ec;
-    std::filesystem::remove(dir_ + "/" + kTbdDetectionsCsv, ec);
-  }
+  if (!tbd_csv_) RemoveTbdCandidates(dir_);
 }
 
 cv::Size ReadRunJsonFrameSize(const std::string& path) {
@@ -351,13 +355,10 @@ void WriteDetectRun(const std::string& dir, const std::string& video, cv::Size s
   WriteFileAtomic(dir + "/frames.csv", FormatFramesCsv(frames));
   WriteFileAtomic(dir + "/detections.csv", FormatDetectionsCsv(detections));
   WriteFileAtomic(dir + "/" + kWeakDetectionsCsv, FormatDetectionsCsv(weak));
-  const std::string tbd_path = dir + "/" + kTbdDetectionsCsv;
-  if (tbd) {
-    WriteFileAtomic(tbd_path, FormatDetectionsCsv(*tbd));
-  } else {
-    std::error_code ec;
-    std::filesystem::remove(tbd_path, ec);  // a previous run's candidates are not this run's
-  }
+  if (tbd)
+    WriteFileAtomic(dir + "/" + kTbdDetectionsCsv, FormatDetectionsCsv(*tbd));
+  else
+    RemoveTbdCandidates(dir);
 }
 
 }  // namespace aw

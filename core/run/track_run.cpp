@@ -277,7 +277,7 @@ void RunTrackOnDetections(const std::vector<FrameRow>& frames,
     in.time_s = f.time_s;
     in.detections = &dets;
     in.weak_detections = &weak_dets;
-    if (tbd) in.tbd_detections = &tbd_dets;
+    if (tbd && params.tbd.enabled) in.tbd_detections = &tbd_dets;
     in.curr_from_prev = f.curr_from_prev;
     in.homography_ok = f.homography_ok;
     in.frame_size_px = frame_size_px;

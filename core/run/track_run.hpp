@@ -144,7 +144,8 @@ bool ReadTbdCandidates(const std::string& dir, std::vector<DetectionRow>* tbd);
 // homographies, detections.csv). `weak` (may be null): the weak candidates
 // (TrackerInput::weak_detections) by frame. frame_size_px: TrackerInput::frame_size_px of
 // every frame (empty = unknown). `tbd` (may be null): the track-before-detect candidates
-// (TrackerInput::tbd_detections) by frame, as a run on the video with tbd.enabled gives them.
+// (TrackerInput::tbd_detections) by frame, as a run on the video with tbd.enabled gives them;
+// taken only with params.tbd.enabled, as the live pipeline runs the channel only then.
 void RunTrackOnDetections(const std::vector<FrameRow>& frames,
                           const std::vector<DetectionRow>& detections, const Params& params,
                           TrackRecorder* rec, const std::vector<DetectionRow>* weak = nullptr,
