@@ -22,11 +22,6 @@ std::string BundledClip() {
   return test::SourceDir() + "/assets/clips/default/clip.mp4";
 }
 
-// The aerowatch binary beside the tests' folder (build/aerowatch, this is build/tests/NAME).
-std::string Binary() {
-  return (fs::read_symlink("/proc/self/exe").parent_path().parent_path() / "aerowatch").string();
-}
-
 int TemporaryFiles(const std::string& dir) {
   int n = 0;
   for (const auto& e : fs::directory_iterator(dir))
@@ -42,8 +37,8 @@ test::CommandResult Interrupt(const std::string& args, const std::string& out,
   const std::string q = test::ShellQuote(out);
   return test::RunShell(
       // A background job of a shell without job control starts with SIGINT ignored: undone.
-      "mkdir -p " + q + "; env --default-signal=INT " + test::ShellQuote(Binary()) + " " + args +
-      " 2>" + q +
+      "mkdir -p " + q + "; env --default-signal=INT " + test::ShellQuote(test::AerowatchBinary()) +
+      " " + args + " 2>" + q +
       "/stderr.txt & pid=$!; "
       "i=0; while [ ! -e " +
       q +
