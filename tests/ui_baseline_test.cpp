@@ -116,12 +116,13 @@ TEST(UiBaseline, SeeksDetectChangesAndThePassGiveTheBatchResultWithAFiveFrameBas
   EXPECT_GT(total, 0);
   // A baseline change is a frame-stage change: the shown frame is recomputed, never redetected
   // from a result with another base frame. Until the new pass is there it says it is
-  // approximate; then it is exact.
+  // approximate (the features seeded three frames back, so it has its full baseline); then it
+  // is exact.
   Params p3 = p;
   p3.baseline.frames = 3;
   const FrameResultPtr before = proc->Compute(22, p3);
   EXPECT_TRUE(proc->LastComputeApproximate());
-  EXPECT_LT(before->baseline.frames, 3);
+  EXPECT_EQ(before->baseline.frames, 3);
   while (proc->Background(p3, 1000)) {
   }
   const FrameResultPtr r3 = proc->Compute(22, p3);

@@ -413,16 +413,16 @@ class PipelineProcessor : public FrameProcessor {
 
   // Leaves fg_ in the state after frame k-1 (reset for k = 0). True when that state is the one
   // a sequential run has (then frame k's result is exact), false when the features were
-  // re-seeded at k-1.
+  // re-seeded baseline.frames before k (so frame k still has its full baseline).
   bool PositionBefore(int k, const std::string& fkey) {
     fg_.Reset();
     if (k == 0) return true;
+    const int ring_frames = std::max(1, fg_.params().baseline.RingFrames());
     if (pass_frame_key_ == fkey && k - 1 < pass_state_next_) {
       // Back to the nearest frame j <= k-1 whose state the pass knows: a checkpoint at least
       // baseline.frames back (the older base's with ghost suppression, so the replay refills the
       // baseline ring), or a decode error (a sequential run restarts after it); then frames
       // j+1..k-1 again.
-      const int ring_frames = std::max(1, fg_.params().baseline.RingFrames());
       int j = k - 1;
       for (; j >= 0; --j) {
         if (!has_state_[static_cast<size_t>(j)]) {
@@ -440,8 +440,9 @@ class PipelineProcessor : public FrameProcessor {
       for (int i = j + 1; i <= k - 1; ++i) (void)ProcessOne(&fg_, i);
       return true;
     }
-    // Ahead of the background pass: seed the features at k-1 (approximate until it gets here).
-    (void)ProcessOne(&fg_, k - 1);
+    // Ahead of the background pass: seed the features baseline.frames before k and track them to
+    // k-1 (approximate until the pass gets here).
+    for (int i = std::max(0, k - ring_frames); i <= k - 1; ++i) (void)ProcessOne(&fg_, i);
     return false;
   }
 
