@@ -27,7 +27,6 @@ if [ -z "$preset" ]; then
 else
   suite=${1:-$src/build/eval-suite-$preset}
   case $preset in
-    long_baseline) names="heavy_shake paper_head_on_circle" ;;
     edge_aware) names="long_range_approach" ;;
     *) echo "track-fixtures: no scenario list for preset '$preset'" >&2; exit 2 ;;
   esac

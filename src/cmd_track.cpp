@@ -53,11 +53,11 @@ int Run(const Opts& o) {
                       o.from_detect + ": no " + aw::kTbdDetectionsCsv +
                           " (detected with tbd.enabled=false): detect again with the channel on, "
                           "or track with tbd.enabled=false");
-    if (frame_size_px.empty() && params.warning.min_edge_distance_frac > 0)
-      std::fprintf(stderr,
-                   "aerowatch: note: %s: no frame size (run.json); the edge guard "
-                   "(warning.min_edge_distance_frac) is not applied\n",
-                   o.from_detect.c_str());
+    if (frame_size_px.empty() && params.warning.decision == aw::WarningDecision::kCollision)
+      throw aw::Error(aw::ExitCode::kInputError,
+                      o.from_detect +
+                          ": no frame size (run.json): the collision decision needs the camera's "
+                          "frame; detect again, or track with warning.decision=paper");
     aw::TrackRecorder rec;
     rec.keep_log = o.log;
     rec.events.video = o.video;

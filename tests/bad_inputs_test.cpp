@@ -239,14 +239,19 @@ void MakeFixtures(const std::string& dir) {
   write("gt_nul/gt.csv", gt_rows + "3,1,10,10,5,5" + '\0' + "garbage,1,1,1\n");
   ::mkfifo((dir + "/gt_fifo/gt.csv").c_str(), 0644);
   write("gt_long/gt.csv", gt_rows + "3,1,10,10,5,x" + std::string(100000, 'y') + "\n");
-  // `track --from-detect` folders: frames.csv with a bad cell each (detections.csv valid).
+  // `track --from-detect` folders: frames.csv with a bad cell each (detections.csv and run.json
+  // valid), and one without run.json (the frame size the collision decision needs).
   const std::string fh = "frame,time_s,homography_ok,detections\n";
   const auto det_dir = [&](const std::string& name, const std::string& frames) {
     std::filesystem::create_directories(dir + "/" + name);
     write(name + "/frames.csv", fh + frames);
     write(name + "/detections.csv", "frame,x,y,w,h\n2,10,10,4,4\n");
+    write(name + "/run.json",
+          R"({"video": "x", "width": 64, "height": 48, "fps": 30.0, "frames": 3})");
   };
   det_dir("det_ok", "1,0,0,0\n2,0.033333,1,1\n3,0.066667,1,0\n");
+  det_dir("det_no_size", "1,0,0,0\n2,0.033333,1,1\n3,0.066667,1,0\n");
+  std::filesystem::remove(dir + "/det_no_size/run.json");
   det_dir("det_empty_time", "1,0,0,0\n2,,1,1\n3,0.066667,1,0\n");
   det_dir("det_huge_frame", "1,0,0,0\n1e300,0.033333,1,1\n3,0.066667,1,0\n");
   det_dir("det_zero_times", "1,0,0,0\n2,0,1,1\n3,0,1,0\n");

@@ -136,7 +136,9 @@ TEST(Baseline, OneFrameIsExactlyThePapersPair) {
   o.object_velocity = {2.0, -0.5};  // a fast mover: detections to compare
   o.frames = 12;
   const test::Scene s = test::MakeScene(o);
-  Pipeline pipe;  // baseline.frames = 1 by default
+  Params one;
+  one.baseline.frames = 1;
+  Pipeline pipe(one);
   Detector paper;
   int detections = 0;
   for (size_t k = 0; k < s.frames.size(); ++k) {
@@ -225,6 +227,7 @@ TEST(Baseline, RequireFullChainGivesNoBaselineUntilTheChainIsFull) {
   const Chain c = MakeChain(12, 7);
   BaselineParams bp;
   bp.frames = 5;
+  bp.require_full_chain = false;
   BaselineRing lengthening(bp);
   bp.require_full_chain = true;
   BaselineRing full_only(bp);

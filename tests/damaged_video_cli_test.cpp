@@ -48,7 +48,14 @@ TEST(DamagedVideo, FramesLostMidFileKeepTheWarningAtItsFrame) {
   const test::CommandResult r =
       test::RunAerowatch("track " + test::ShellQuote(bad) + " --out " + test::ShellQuote(out));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(FirstWarningFrame(out), 243) << r.output;
+  // The warning comes at the frame it comes at on the undamaged clip, after the lost frames.
+  const std::string whole = dir / "whole";
+  ASSERT_EQ(
+      test::RunAerowatch("track " + test::ShellQuote(clip) + " --out " + test::ShellQuote(whole))
+          .exit_code,
+      0);
+  ASSERT_GT(FirstWarningFrame(whole), 150);
+  EXPECT_EQ(FirstWarningFrame(out), FirstWarningFrame(whole)) << r.output;
   const auto rows = test::ReadCsvRecords(out + "/frames.csv");
   ASSERT_EQ(rows.size(), 300u);
   int flagged = 0;

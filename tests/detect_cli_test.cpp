@@ -52,8 +52,12 @@ TEST(DetectCli, WritesFramesAndDetectionsAndEvalScoresThem) {
   so.object_side_px = 7;
   const test::Scene s = test::MakeScene(so);
   WriteSceneClip(s, tmp / "gt");
+  // The paper's one-frame difference: the moving object is one blob. The default three-frame
+  // baseline also shows where it was three frames before (its ghost), which the tracker drops
+  // (track.ghost_radius_rel); TrackCli and the scenario suites judge that.
   const auto r = test::RunAerowatch("detect " + test::ShellQuote(tmp / "gt/clip.mp4") + " --out " +
-                                    test::ShellQuote(tmp / "run") + " --dump-frame 20");
+                                    test::ShellQuote(tmp / "run") +
+                                    " --dump-frame 20 --set baseline.frames=1");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto frames = Lines(tmp / "run/frames.csv");
   ASSERT_EQ(frames.size(), 41u);

@@ -52,11 +52,14 @@ SceneScore RunScene(const test::Scene& s, const Params& params) {
   return sc;
 }
 
+// With the paper's one-frame difference (the moving object is one blob; see
+// DetectScenario.RecallCrossingOnly for the three-frame baseline's ghosts).
 TEST(Pipeline, TexturedSceneHomographyWithinHalfPixelAndObjectDetected) {
   test::SceneOptions o;
   const test::Scene s = test::MakeScene(o);
   for (ThresholdMode mode : {ThresholdMode::kFixed, ThresholdMode::kAdaptive}) {
     Params p;
+    p.baseline.frames = 1;
     p.detect.threshold_mode = mode;
     const SceneScore sc = RunScene(s, p);
     EXPECT_EQ(sc.h_ok, sc.frames);
@@ -174,7 +177,7 @@ TEST(Detector, WarpBorderNeverProducesDetectionsAndDetectionsAreConsistent) {
 
 TEST(Pipeline, RedetectRerunsOnlyTheDetectionStage) {
   test::SceneOptions o;
-  o.frames = 3;
+  o.frames = 5;  // the last frames have the full three-frame baseline
   const test::Scene s = test::MakeScene(o);
   Pipeline pipe;
   FrameResultPtr r;
@@ -195,19 +198,42 @@ TEST(Pipeline, RedetectRerunsOnlyTheDetectionStage) {
   EXPECT_EQ(cv::norm(mask_before, r->detection.mask, cv::NORM_INF), 0);
 }
 
+// A restored checkpoint continues as the sequential run does: with a one-frame baseline from
+// the next frame on, with baseline.frames = N once the frames after a checkpoint at least N back
+// are replayed (the ring refills).
 TEST(Pipeline, CheckpointRestoreGivesTheSameNextFrame) {
   test::SceneOptions o;
-  o.frames = 5;
+  o.frames = 6;
   const test::Scene s = test::MakeScene(o);
-  Pipeline a;
+  Params one;
+  one.baseline.frames = 1;
+  Pipeline a(one);
   for (int k = 0; k < 3; ++k) a.Process(k, 0, s.frames[static_cast<size_t>(k)]);
   const Pipeline::Checkpoint c = a.Save();
   const FrameResultPtr ra = a.Process(3, 0, s.frames[3]);
-  Pipeline b;
+  Pipeline b(one);
   b.Restore(c);
   const FrameResultPtr rb = b.Process(3, 0, s.frames[3]);
   EXPECT_EQ(ra->homography.curr_from_prev, rb->homography.curr_from_prev);
+  ASSERT_FALSE(ra->detection.detections.empty());
   EXPECT_EQ(ra->detection.detections.size(), rb->detection.detections.size());
+
+  Pipeline seq;  // baseline.frames = 3
+  ASSERT_EQ(seq.params().baseline.frames, 3);
+  seq.Process(0, 0, s.frames[0]);
+  const Pipeline::Checkpoint c0 = seq.Save();
+  FrameResultPtr r_seq;
+  for (int k = 1; k < 6; ++k) r_seq = seq.Process(k, 0, s.frames[static_cast<size_t>(k)]);
+  Pipeline replay;
+  replay.Restore(c0);
+  FrameResultPtr r_replay;
+  for (int k = 1; k < 6; ++k) r_replay = replay.Process(k, 0, s.frames[static_cast<size_t>(k)]);
+  EXPECT_EQ(r_seq->baseline.frames, 3);
+  EXPECT_EQ(r_replay->baseline.frames, 3);
+  ASSERT_FALSE(r_seq->detection.detections.empty());
+  ASSERT_EQ(r_seq->detection.detections.size(), r_replay->detection.detections.size());
+  for (size_t i = 0; i < r_seq->detection.detections.size(); ++i)
+    EXPECT_EQ(r_seq->detection.detections[i].bbox_px, r_replay->detection.detections[i].bbox_px);
 }
 
 TEST(ExtendedIou, GrowsSmallBoxesToHundredSquarePixels) {

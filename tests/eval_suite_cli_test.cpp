@@ -147,7 +147,8 @@ TEST(EvalSuiteCli, BundledPresetIsAConfiguration) {
   const test::CommandResult bad = test::RunAerowatch(args + " --config plain_eros");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("unknown configuration 'plain_eros'"), std::string::npos);
-  EXPECT_NE(bad.output.find("long_baseline|paper|plain_erosion"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("feature_homography|paper|plain_erosion"), std::string::npos)
+      << bad.output;
 }
 
 // --set applies over every configuration's profile, as with `track --config NAME --set ...`:

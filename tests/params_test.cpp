@@ -73,9 +73,7 @@ TEST(ParamsIo, SaveThenLoadGivesBackTheSameValues) {
   changed.features.lk_guided_window_px = 13;
   changed.detect.min_area_px = 5;
   changed.detect.max_area_px = 5000;
-  changed.detect.weak_seed_ratio = 2.5;  // 0 or >= 1
-  changed.looming.min_frames = defaults.looming.min_frames;
-  changed.looming.window_frames = defaults.looming.window_frames;
+  changed.detect.weak_seed_ratio = 2.5;                                          // 0 or >= 1
   changed.homography.texture_window_px = defaults.homography.texture_window_px;  // must be odd
   changed.homography.fallback_min_inliers = defaults.homography.fallback_min_inliers;
   changed.tbd.structuring_px = 9;  // must be odd
@@ -301,39 +299,13 @@ Params LoadPreset(const std::string& name, std::vector<std::string>* changed) {
   return preset;
 }
 
-// The bundled preset for the three-frame baseline (README, "Presets") loads and changes exactly
-// its keys: a renamed key or a changed range breaks it here rather than in an analyst's run.
-TEST(ParamsIo, BundledLongBaselinePresetChangesOnlyItsKeys) {
-  std::vector<std::string> changed;
-  const Params preset = LoadPreset("long_baseline", &changed);
-  EXPECT_EQ(changed,
-            (std::vector<std::string>{"baseline.frames", "baseline.require_full_chain",
-                                      "track.coast_gate_px_per_frame", "track.ghost_radius_rel",
-                                      "track.min_area_growth", "track.show_min_hit_ratio",
-                                      "warning.max_ttc_s", "warning.min_side_growth_z"}));
-  EXPECT_TRUE(preset.detect.erode_reconstruct);
-  EXPECT_EQ(preset.baseline.frames, 3);
-  EXPECT_TRUE(preset.baseline.require_full_chain);
-  EXPECT_DOUBLE_EQ(preset.warning.min_side_growth_z, 3.5);
-  EXPECT_DOUBLE_EQ(preset.track.ghost_radius_rel, 0.5);
-  EXPECT_EQ(preset.track.show_window_frames, 20);
-  EXPECT_DOUBLE_EQ(preset.track.show_min_hit_ratio, 0.75);
-  EXPECT_DOUBLE_EQ(preset.track.coast_gate_px_per_frame, 0);
-}
-
-// The plain-erosion preset (README, "Presets"): the defaults before whole blobs became the
-// default, i.e. the paper's plain erosion, no re-birth or tentative coasting, no side-growth
-// test and the looming test at 4 sigma with the paper probability above 0.5, nothing else.
+// The plain-erosion preset (README, "Presets"): the paper's plain erosion, no re-birth or
+// tentative coasting, the paper's scoring of a gap, nothing else.
 TEST(ParamsIo, BundledPlainErosionPresetChangesOnlyItsKeys) {
   const std::map<std::string, std::string> expected = {{"detect.erode_reconstruct", "false"},
                                                        {"hypothesis.gap_per_frame", "false"},
-                                                       {"looming.min_log_size_sigma", "0.12"},
-                                                       {"track.coast_gate_px_per_frame", "0"},
                                                        {"track.max_tentative_coast_frames", "0"},
-                                                       {"track.rebirth_frames", "0"},
-                                                       {"warning.min_growth_z", "4"},
-                                                       {"warning.min_side_growth_z", "0"},
-                                                       {"warning.probability_threshold", "0.5"}};
+                                                       {"track.rebirth_frames", "0"}};
   std::vector<std::string> changed;
   const Params preset = LoadPreset("plain_erosion", &changed);
   std::vector<std::string> keys;
@@ -346,24 +318,23 @@ TEST(ParamsIo, BundledPlainErosionPresetChangesOnlyItsKeys) {
   }
 }
 
-// The collision-course profile: long_baseline's frame stage and track management with the
-// calibrated collision decision (collision.*) switched on, the second detection channel (tbd.*)
-// left off; long_baseline's guard thresholds (warning.max_ttc_s, min_side_growth_z) are not
-// taken, the decision does not use them.
-TEST(ParamsIo, BundledCollisionCourseProfileIsLongBaselinesTracksWithTheCollisionDecision) {
-  std::vector<std::string> changed;
-  const Params preset = LoadPreset("collision_course", &changed);
-  std::vector<std::string> long_baseline;
-  LoadPreset("long_baseline", &long_baseline);
-  std::vector<std::string> expected;
-  for (const std::string& k : long_baseline)
-    if (k.rfind("warning.", 0) != 0) expected.push_back(k);
-  expected.push_back("warning.decision");
-  std::sort(expected.begin(), expected.end());
-  EXPECT_EQ(changed, expected);
-  EXPECT_FALSE(preset.tbd.enabled);
-  EXPECT_EQ(preset.warning.decision, WarningDecision::kCollision);
-  EXPECT_NE(Params().warning.decision, WarningDecision::kCollision);
+// The defaults decide by the collision test (collision.*) on the three-frame baseline's
+// detections and tracks; the second detection channel (tbd.*) is off. The paper's profile keeps
+// the paper's one-frame difference, its growth rule and its probability rule.
+TEST(ParamsIo, DefaultsDecideByTheCollisionTestOnAThreeFrameBaseline) {
+  const Params d;
+  EXPECT_EQ(d.warning.decision, WarningDecision::kCollision);
+  EXPECT_EQ(d.baseline.frames, 3);
+  EXPECT_TRUE(d.baseline.require_full_chain);
+  EXPECT_DOUBLE_EQ(d.track.ghost_radius_rel, 0.5);
+  EXPECT_FALSE(d.tbd.enabled);
+  const Params paper = LoadParamsFile(test::SourceDir() + "/assets/params/paper.json");
+  EXPECT_EQ(paper.baseline.frames, 1);
+  EXPECT_FALSE(paper.baseline.require_full_chain);
+  EXPECT_DOUBLE_EQ(paper.track.min_area_growth, 1.0);
+  EXPECT_DOUBLE_EQ(paper.track.ghost_radius_rel, 0.0);
+  EXPECT_EQ(paper.warning.decision, WarningDecision::kPaper);
+  EXPECT_DOUBLE_EQ(paper.warning.probability_threshold, 0.75);
 }
 
 // The tbd preset (README, "Presets"): the defaults with the track-before-detect channel on,
@@ -406,9 +377,8 @@ TEST(ParamsIo, BundledFastFlowPresetChangesOnlyItsKeys) {
 // assets/params/NAME.json but the full default set, and no name that could reach elsewhere.
 TEST(Presets, NamesAreTheBundledPartialFilesAndPathsStayInTheirFolder) {
   EXPECT_EQ(PresetNames(),
-            (std::vector<std::string>{"beyond", "collision_course", "edge_aware", "fast_flow",
-                                      "feature_homography", "long_baseline", "paper",
-                                      "plain_erosion", "tbd"}));
+            (std::vector<std::string>{"beyond", "edge_aware", "fast_flow", "feature_homography",
+                                      "paper", "plain_erosion", "tbd"}));
   const std::string pe = PresetPath("plain_erosion");
   EXPECT_EQ(pe, PresetDir() + "/plain_erosion.json");
   EXPECT_FALSE(LoadParamsFile(pe).detect.erode_reconstruct);
@@ -423,13 +393,12 @@ TEST(Presets, NamesAreTheBundledPartialFilesAndPathsStayInTheirFolder) {
 TEST(ParamsIo, ApplyParamsTextReplacesOnlyItsFields) {
   Params p;
   p.detect.threshold = 40;
-  p.warning.min_side_growth_z = 1;
-  ApplyParamsText(R"({"aerowatch_params": 1, "warning": {"min_side_growth_z": 3}})", "t", &p);
+  p.collision.p_star = 0.8;
+  ApplyParamsText(R"({"aerowatch_params": 1, "collision": {"p_star": 0.95}})", "t", &p);
   EXPECT_DOUBLE_EQ(p.detect.threshold, 40);
-  EXPECT_DOUBLE_EQ(p.warning.min_side_growth_z, 3);
-  EXPECT_THROW(ApplyParamsText(R"({"warning": {"min_side_growth_z": 1, "bogus": 2}})", "t", &p),
-               Error);
-  EXPECT_DOUBLE_EQ(p.warning.min_side_growth_z, 3);
+  EXPECT_DOUBLE_EQ(p.collision.p_star, 0.95);
+  EXPECT_THROW(ApplyParamsText(R"({"collision": {"p_star": 0.7, "bogus": 2}})", "t", &p), Error);
+  EXPECT_DOUBLE_EQ(p.collision.p_star, 0.95);
 }
 
 // The paper profile (assets/params/paper.json) is the method as written: nearest-neighbour
@@ -443,8 +412,9 @@ TEST(ParamsIo, BundledPaperProfileIsTheMethodAsWritten) {
   EXPECT_FALSE(paper.track.lifecycle);
   EXPECT_TRUE(paper.track.reset_on_no_growth);
   EXPECT_TRUE(paper.kalman.eq10_size_velocity);
-  EXPECT_EQ(paper.warning.mode, WarningMode::kProbability);
+  EXPECT_EQ(paper.warning.decision, WarningDecision::kPaper);
   EXPECT_DOUBLE_EQ(paper.warning.probability_threshold, 0.75);
+  EXPECT_EQ(paper.baseline.frames, 1);
   EXPECT_FALSE(paper.detect.erode_reconstruct);
   EXPECT_DOUBLE_EQ(paper.detect.weak_seed_ratio, 0);
   EXPECT_EQ(paper.homography.fallback_model, FallbackModel::kOff);
@@ -452,15 +422,15 @@ TEST(ParamsIo, BundledPaperProfileIsTheMethodAsWritten) {
   EXPECT_DOUBLE_EQ(paper.track.group_margin_rel, 0);
   // The paper alone: no second detection channel.
   EXPECT_FALSE(paper.tbd.enabled);
-  EXPECT_EQ(changed.size(), 23u);  // the others it holds (looming.fit, ...) equal the defaults
+  EXPECT_EQ(changed.size(), 20u);  // the others it holds (track.coast_gate_px_per_frame, ...)
+                                   // equal the defaults
   std::vector<std::string> beyond_changed;
   const Params beyond = LoadPreset("beyond", &beyond_changed);
-  EXPECT_EQ(beyond.warning.mode, WarningMode::kEither);
+  EXPECT_EQ(beyond.warning.decision, WarningDecision::kCollision);
   EXPECT_EQ(beyond.track.max_tentative_coast_frames, 8);
-  EXPECT_EQ(beyond_changed,
-            (std::vector<std::string>{
-                "hypothesis.max_abs_log_likelihood", "track.max_tentative_coast_frames",
-                "track.show_window_frames", "warning.mode", "warning.probability_threshold"}));
+  EXPECT_EQ(beyond_changed, (std::vector<std::string>{"hypothesis.max_abs_log_likelihood",
+                                                      "track.max_tentative_coast_frames",
+                                                      "track.show_window_frames"}));
 }
 
 // --config NAME and --params NAME both load a bundled profile over the defaults, as the file does;
@@ -481,7 +451,8 @@ TEST(ParamsCli, ConfigAndParamsResolveABundledProfileByName) {
   const auto bad = test::RunAerowatch("params --config papr");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("unknown profile 'papr'"), std::string::npos) << bad.output;
-  EXPECT_NE(bad.output.find("long_baseline|paper|plain_erosion"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("feature_homography|paper|plain_erosion"), std::string::npos)
+      << bad.output;
 }
 
 TEST(ParamsCli, SetIsRejectedBeforeWorkWithExitCode3) {

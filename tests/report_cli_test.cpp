@@ -28,7 +28,7 @@
 namespace {
 
 // The bundled clip's report is made with the shipped defaults, as the README's quick start
-// makes it: the default warning rule (probability and looming together) warns on the clip's
+// makes it: the default warning rule (the collision decision) warns on the clip's
 // approaching aircraft, and the page's warning strips and summary are what this test checks.
 // kWarnRule lists the --set overrides of the run (none: nothing may be marked changed).
 const std::vector<std::string> kWarnRule = {};

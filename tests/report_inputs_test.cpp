@@ -215,8 +215,7 @@ TEST(ReportCompareBundledClip, AnEarlierReportFolderGivesTheWarningsGainedAndLos
   aw::test::TempDir dir("report-compare");
   const std::string clip = aw::test::SourceDir() + "/assets/clips/default/clip.mp4";
   const std::string before = dir / "before", after = dir / "after";
-  const auto b =
-      aw::test::RunAerowatch(Report(clip, before, " --set warning.probability_threshold=0.999"));
+  const auto b = aw::test::RunAerowatch(Report(clip, before, " --set collision.max_miss_sizes=0"));
   ASSERT_EQ(b.exit_code, 0) << b.output;
   const auto a = aw::test::RunAerowatch(Report(clip, after, " --compare " + ShellQuote(before)));
   ASSERT_EQ(a.exit_code, 0) << a.output;
@@ -226,7 +225,7 @@ TEST(ReportCompareBundledClip, AnEarlierReportFolderGivesTheWarningsGainedAndLos
   EXPECT_EQ(sum["compare"]["warnings_gained"].size(), ev["warnings"].size());
   EXPECT_TRUE(sum["compare"]["warnings_lost"].empty());
   EXPECT_TRUE(sum["compare"]["warnings_kept"].empty());
-  EXPECT_EQ(sum["compare"]["params_differ"], json::array({"warning.probability_threshold"}));
+  EXPECT_EQ(sum["compare"]["params_differ"], json::array({"collision.max_miss_sizes"}));
   const std::string html = aw::ReadFileText(after + "/index.html");
   EXPECT_NE(html.find("<td>gained</td>"), std::string::npos);
   EXPECT_NE(html.find("warned in this run only"), std::string::npos);
@@ -253,7 +252,7 @@ TEST(ReportSuiteCompare, BadParameterFileIsRefusedBeforeAnyScenarioIsRendered) {
 TEST(ReportSuiteCompare, EveryScenarioGetsBothRunsSideBySide) {
   ::unsetenv("DISPLAY");
   aw::test::TempDir dir("report-suite-compare");
-  WriteText(dir / "strict.json", "{\"warning\": {\"probability_threshold\": 0.999}}");
+  WriteText(dir / "strict.json", "{\"collision\": {\"max_miss_sizes\": 0}}");
   const std::string out = dir / "suite";
   const auto r = aw::test::RunAerowatch("report-suite --out " + ShellQuote(out) +
                                         " --scenario approach_with_crossing --compare " +
@@ -268,7 +267,7 @@ TEST(ReportSuiteCompare, EveryScenarioGetsBothRunsSideBySide) {
   const std::string html = aw::ReadFileText(out + "/index.html");
   EXPECT_NE(html.find("id=\"suite-compare\""), std::string::npos);
   const json sum = json::parse(aw::ReadFileText(out + "/approach_with_crossing/summary.json"));
-  EXPECT_EQ(sum["compare"]["params_differ"], json::array({"warning.probability_threshold"}));
+  EXPECT_EQ(sum["compare"]["params_differ"], json::array({"collision.max_miss_sizes"}));
   EXPECT_EQ(sum["compare"]["warnings_gained"].size(), s["warnings"].get<size_t>());
 }
 

@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 // Warned share and median lead (s before closest approach) the defaults must reach on the set;
-// measured with the defaults: 2 of the 5 threats warned (0.4), median lead 1.72 s, no false alert.
+// measured with the defaults: 2 of the 5 threats warned (0.4), median lead 2.12 s, no false alert.
 constexpr double kMinWarnedShare = 0.2;
 constexpr double kMinMedianLeadS = 1.0;
 

@@ -73,6 +73,17 @@ TEST(TrackCli, FromDetectWritesTracksEventsFramesAndEvalScoresThem) {
   }
   WriteFileAtomic(gt + "/gt_frames.csv", frames_csv);
 
+  // The collision decision needs the camera's frame (run.json): without one the folder is
+  // refused before anything is written.
+  const auto no_size = test::RunAerowatch("track x --from-detect " + test::ShellQuote(det) +
+                                          " --out " + test::ShellQuote(run));
+  EXPECT_EQ(no_size.exit_code, 4) << no_size.output;
+  EXPECT_NE(no_size.output.find("no frame size (run.json)"), std::string::npos) << no_size.output;
+  EXPECT_FALSE(std::filesystem::exists(run + "/tracks.csv"));
+  // A 924 px wide frame: focal length 800 px at the default 60 degree field of view, as the
+  // scene's sizes (800 px x 6 m / range) say.
+  WriteFileAtomic(det + "/run.json",
+                  R"({"video": "x", "width": 924, "height": 520, "fps": 30.0, "frames": 300})");
   const auto r = test::RunAerowatch("track x --from-detect " + test::ShellQuote(det) + " --out " +
                                     test::ShellQuote(run));
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -106,21 +117,6 @@ TEST(TrackCli, FromDetectWritesTracksEventsFramesAndEvalScoresThem) {
   EXPECT_GT(j["mota"].get<double>(), 0.9);
   EXPECT_GT(j["idf1"].get<double>(), 0.9);
   EXPECT_EQ(j["id_switches"], 0);
-
-  // The edge guard (warning.min_edge_distance_frac) takes the frame size from run.json: without
-  // one the command says the guard is not applied; in a 330 px wide frame the approaching
-  // object's box (centred at x = 300 px) stays within 21 px (0.0625 of the width) of the right
-  // edge, so it is never warned.
-  EXPECT_NE(r.output.find("no frame size (run.json)"), std::string::npos) << r.output;
-  WriteFileAtomic(det + "/run.json",
-                  R"({"video": "x", "width": 330, "height": 480, "fps": 30.0, "frames": 300})");
-  const std::string narrow = dir / "narrow";
-  const auto n = test::RunAerowatch("track x --from-detect " + test::ShellQuote(det) + " --out " +
-                                    test::ShellQuote(narrow));
-  ASSERT_EQ(n.exit_code, 0) << n.output;
-  EXPECT_EQ(n.output.find("no frame size"), std::string::npos) << n.output;
-  EXPECT_TRUE(ReadEventsJson(narrow + "/events.json").warnings.empty())
-      << ReadFileText(narrow + "/events.json");
 }
 
 // A detect folder replays the track-before-detect channel: tracking it with the channel on gives
@@ -176,7 +172,7 @@ TEST(TrackCli, BadInputsGiveOneLineErrors) {
   EXPECT_EQ(r.exit_code, 4) << r.output;
   EXPECT_NE(r.output.find("gt.csv"), std::string::npos);
   r = test::RunAerowatch("track x --out " + test::ShellQuote(dir / "o") +
-                         " --set warning.mode=sometimes");
+                         " --set warning.decision=sometimes");
   EXPECT_EQ(r.exit_code, 3) << r.output;
 }
 

@@ -11,6 +11,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <string>
 
 #include "core/common/fs_util.hpp"
 #include "core/eval/track_eval.hpp"
@@ -110,38 +111,14 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, NonApproachScenario,
                                            "ground_vehicle_only", "background_only_turn",
                                            "sky_only"));
 
-// A whole blob of an object entering at the image edge joins its own trail and lengthens along
-// the motion only. Two rules keep it from being warned, each on its own: the side-growth test
-// (its height does not grow) and the edge guard (warning.min_edge_distance_frac: it is at the
-// edge). On the bundled render the direct-alignment registration leaves no such blob;
-// crossing_only rendered with seed 202 (fixture crossing_only@202, as eval-suite --seeds 202
-// renders it) still has one.
-TEST(CrossingOnly, SideGrowthTestAndEdgeGuardEachKeepAnObjectEnteringAtTheEdgeFromWarning) {
+// An object entering at the image edge: its detection box stops a few pixels short of the edge
+// while more of the object comes in, which reads as growth unless those sides count as clipped
+// (collision.edge_margin_px). crossing_only rendered with seed 202 (fixture crossing_only@202,
+// as eval-suite --seeds 202 renders it) has such an entry.
+TEST(CrossingOnly, AnObjectEnteringAtTheEdgeIsNotWarned) {
   Params p;
   EXPECT_EQ(RunScenario("crossing_only@202", p).warnings, 0u);
   EXPECT_EQ(RunScenario("crossing_only", p).warnings, 0u);
-  Params no_side = p;
-  no_side.warning.min_side_growth_z = 0;
-  EXPECT_EQ(RunScenario("crossing_only@202", no_side).warnings, 0u);
-  Params no_guard = p;
-  no_guard.warning.min_edge_distance_frac = 0;
-  EXPECT_EQ(RunScenario("crossing_only@202", no_guard).warnings, 0u);
-  no_side.warning.min_edge_distance_frac = 0;
-  EXPECT_GT(RunScenario("crossing_only@202", no_side).warnings, 0u);
-}
-
-// Why it was kept off: its τ brings bird_only's bird under the 5 s limit. With the projected-miss
-// test on (warning.max_projected_miss_sizes, on by default) the bird is silent
-// with either fit, and warned with either without the test.
-TEST(InverseSizeFit, TheMissTestKeepsTheBirdSilentWithEitherFit) {
-  Params p;
-  EXPECT_EQ(RunScenario("bird_only", p).warnings, 0u);
-  p.looming.fit = LoomingFit::kInverse;
-  EXPECT_EQ(RunScenario("bird_only", p).warnings, 0u);
-  p.warning.max_projected_miss_sizes = 0;
-  EXPECT_EQ(RunScenario("bird_only", p).warnings, 1u);
-  p.looming.fit = Params().looming.fit;
-  EXPECT_EQ(RunScenario("bird_only", p).warnings, 1u);
 }
 
 // Tracks scenario `name` with preset assets/params/PRESET.json on the detection run made with
@@ -149,25 +126,6 @@ TEST(InverseSizeFit, TheMissTestKeepsTheBirdSilentWithEitherFit) {
 ScenarioRun RunPreset(const std::string& name, const std::string& preset) {
   return RunScenario(name, LoadParamsFile(test::SourceDir() + "/assets/params/" + preset + ".json"),
                      "track_scenarios_" + preset);
-}
-
-// The long-baseline preset (assets/params/long_baseline.json) on detection runs made with it
-// (tests/data/track_scenarios_long_baseline): it warns paper_head_on_circle and heavy_shake with
-// no false warning (with track.coast_gate_px_per_frame at the default 6, or with the
-// direct-alignment registration and warning.min_side_growth_z at 2.5 instead of the preset's 3.5,
-// a clutter track on heavy_shake is warned).
-TEST(LongBaselinePreset, WarnsPaperHeadOn) {
-  const ScenarioRun s = RunPreset("paper_head_on_circle", "long_baseline");
-  EXPECT_EQ(s.eval.events.false_warnings, 0);
-  ASSERT_EQ(s.eval.events.approaching, 1);
-  EXPECT_EQ(s.eval.events.approaching_warned, 1);
-}
-
-TEST(LongBaselinePreset, WarnsHeavyShake) {
-  const ScenarioRun s = RunPreset("heavy_shake", "long_baseline");
-  EXPECT_EQ(s.eval.events.false_warnings, 0);
-  ASSERT_EQ(s.eval.events.approaching, 1);
-  EXPECT_EQ(s.eval.events.approaching_warned, 1);
 }
 
 // The edge-aware preset (assets/params/edge_aware.json: edge allowance, two-frame baseline) on
@@ -186,14 +144,17 @@ TEST(EdgeAwarePreset, WarnsLongRangeApproachEarlierThanTheDefaults) {
 // Weak candidates (detect.weak_seed_ratio = 2, the default): where erosion erases a small
 // target for a few frames, the track keeps it through the weak candidates instead of ending and
 // starting anew. The fixtures hold them (weak_detections.csv); tracked without them the same
-// detections give the shorter tracks, with the same warnings.
+// detections give the shorter tracks on receding_only (and no better ones on
+// approach_with_crossing, whose three-frame-baseline blobs erosion no longer erases), with the
+// same warnings.
 TEST(WeakCandidates, KeepSmallTargetsTrackedThroughErosionGapsWithTheSameWarnings) {
   for (const char* name : {"approach_with_crossing", "receding_only"}) {
     SCOPED_TRACE(name);
     const ScenarioRun with = RunScenario(name);
     ASSERT_FALSE(with.weak.empty());
     const ScenarioRun without = RunScenario(name, Params{}, "track_scenarios", /*use_weak=*/false);
-    EXPECT_GT(with.eval.mot.idf1, without.eval.mot.idf1 + 0.1);
+    const double gain = std::string(name) == "receding_only" ? 0.1 : 0.0;
+    EXPECT_GE(with.eval.mot.idf1, without.eval.mot.idf1 + gain);
     EXPECT_LE(with.eval.mot.id_switches, without.eval.mot.id_switches);
     EXPECT_EQ(with.eval.events.false_warnings, 0);
     EXPECT_EQ(with.eval.events.approaching_warned, without.eval.events.approaching_warned);

@@ -1,5 +1,5 @@
 // Tracker: the paper's formulas, the Kalman filter, the assignment solver, the lifecycle,
-// camera-motion compensation, looming and the warning on synthetic detection sequences.
+// camera-motion compensation and the warning decisions on synthetic detection sequences.
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
@@ -18,7 +18,6 @@
 #include "core/track/assignment.hpp"
 #include "core/track/hypothesis.hpp"
 #include "core/track/kalman_box.hpp"
-#include "core/track/looming.hpp"
 #include "core/track/tracker.hpp"
 
 namespace aw {
@@ -42,12 +41,12 @@ Params PaperParams() {
   p.track.reset_on_no_growth = true;
   p.kalman.eq10_size_velocity = true;
   p.kalman.meas_rel_size = 0.0;
-  p.looming.ground_relative = false;
-  p.warning.mode = WarningMode::kProbability;
+  p.warning.decision = WarningDecision::kPaper;
   p.warning.probability_threshold = 0.75;
   p.track.group_margin_rel = 0;
-  p.looming.fit = LoomingFit::kTheilSen;
-  p.looming.size_source = SizeSource::kBox;
+  p.track.min_area_growth = 1.0;
+  p.track.ghost_radius_rel = 0;
+  p.baseline.frames = 1;
   p.track.rebirth_frames = 0;
   p.track.coast_gate_px_per_frame = 0;
   p.hypothesis.gap_per_frame = false;
@@ -199,143 +198,6 @@ TEST(Assignment, EqualsBruteForceOnRandomMatrices) {
     EXPECT_EQ(pairs, best_pairs) << "trial " << trial;
     EXPECT_NEAR(cost, best_cost, 1e-9) << "trial " << trial;
   }
-}
-
-// The last `window` samples of a looming track: appends one and drops the oldest beyond it.
-struct LoomingWindow {
-  size_t window;
-  std::vector<double> t, s, x, y;
-  void Push(double time, double size, double cx, double cy) {
-    t.push_back(time);
-    s.push_back(size);
-    x.push_back(cx);
-    y.push_back(cy);
-    if (t.size() <= window) return;
-    for (std::vector<double>* v : {&t, &s, &x, &y}) v->erase(v->begin());
-  }
-  bool Full() const { return t.size() >= window; }
-};
-
-TEST(Looming, TauOnNoisyInverseRangeSizes) {
-  // An object of 10 m span seen with f = 800 px closing at 30 m/s from 400 m: size = f L / R,
-  // with 3 % multiplicative size noise (seeded) and 0.5 px centre noise, 30 fps. Over a 60-frame
-  // (2 s) window, wherever the true τ is 3..10 s the estimate must be within 20 % of it, its
-  // 2-sigma interval must cover the truth in most checks, and the bearing rate stays small.
-  std::mt19937 rng(11);
-  std::normal_distribution<double> noise(0.0, 0.03);
-  std::normal_distribution<double> px(0.0, 0.5);
-  const double fps = 30, v = 30, r0 = 400, f = 800, span = 10;
-  LoomingWindow w{60, {}, {}, {}, {}};
-  const std::vector<double>&t = w.t, &s = w.s, &x = w.x, &y = w.y;
-  int checked = 0, covered = 0;
-  for (int k = 0; k < 380; ++k) {
-    const double time = k / fps;
-    const double range = r0 - v * time;
-    const double size = f * span / range * (1 + noise(rng));
-    const double cx = 320 + px(rng);
-    w.Push(time, size, cx, 240 + px(rng));
-    if (!w.Full() || k % 15 != 0) continue;
-    // The fit estimates τ at the window's centre; compare with the true τ there.
-    const double tc = (t.front() + t.back()) / 2;
-    const double tau_true = (r0 - v * tc) / v;
-    if (tau_true < 3 || tau_true > 10) continue;
-    const LoomingEstimate e = EstimateLooming(t, s, x, y, 8);
-    ASSERT_TRUE(e.ok);
-    EXPECT_NEAR(e.ttc_s, tau_true, 0.2 * tau_true) << "k=" << k;
-    if (std::abs(e.ttc_s - tau_true) <= 2 * e.ttc_sigma_s) ++covered;
-    ++checked;
-    EXPECT_LT(e.bearing_rate_px_s, 2.0);
-  }
-  EXPECT_GE(checked, 10);
-  EXPECT_GE(covered, checked * 7 / 10);
-}
-
-// The same closing object: the inverse-size fit (looming.fit=inverse) gives τ at the window's
-// newest sample, where the warning is decided, within 15 % wherever the true τ there is 2..8 s;
-// the log-size line reports τ at the window's centre, about half the 2 s window (1 s) too long
-// for the newest sample. The growth's significance is comparable between the two.
-TEST(Looming, InverseSizeFitGivesTauAtTheNewestSample) {
-  std::mt19937 rng(11);
-  std::normal_distribution<double> noise(0.0, 0.03);
-  const double fps = 30, v = 30, r0 = 400, f = 800, span = 10;
-  LoomingWindow w{60, {}, {}, {}, {}};
-  const std::vector<double>&t = w.t, &s = w.s, &x = w.x, &y = w.y;
-  int checked = 0;
-  double log_excess_s = 0;
-  for (int k = 0; k < 380; ++k) {
-    const double time = k / fps;
-    w.Push(time, f * span / (r0 - v * time) * (1 + noise(rng)), 320, 240);
-    if (!w.Full() || k % 15 != 0) continue;
-    const double tau_last = (r0 - v * t.back()) / v;
-    if (tau_last < 2 || tau_last > 8) continue;
-    const LoomingEstimate inv = EstimateLoomingInverse(t, s, x, y, 8, 0.11);
-    const LoomingEstimate lin = EstimateLooming(t, s, x, y, 8, 0.11);
-    ASSERT_TRUE(inv.ok);
-    ASSERT_TRUE(lin.ok);
-    EXPECT_NEAR(inv.ttc_s, tau_last, 0.15 * tau_last) << "k=" << k;
-    const double z_inv = inv.growth_per_s / inv.growth_sigma_per_s;
-    const double z_log = lin.growth_per_s / lin.growth_sigma_per_s;
-    EXPECT_GT(z_inv, 0.5 * z_log) << "k=" << k;
-    log_excess_s += lin.ttc_s - tau_last;
-    ++checked;
-  }
-  ASSERT_GE(checked, 10);
-  EXPECT_GT(log_excess_s / checked, 0.7);
-}
-
-// Fewer samples than min_frames, or a line that has already reached 1/s = 0: no estimate, or a
-// short positive τ, never a negative one.
-TEST(Looming, InverseSizeFitEdgeCases) {
-  EXPECT_FALSE(EstimateLoomingInverse({0, 0.1}, {10, 11}, {0, 0}, {0, 0}, 6).ok);
-  std::vector<double> t, s, c;
-  for (int k = 0; k < 10; ++k) {
-    t.push_back(k / 30.0);
-    s.push_back(k < 9 ? 10.0 + 10.0 * k : 1e6);  // the last sample 'at collision'
-    c.push_back(0);
-  }
-  const LoomingEstimate e = EstimateLoomingInverse(t, s, c, c, 6);
-  ASSERT_TRUE(e.ok);
-  EXPECT_GT(e.ttc_s, 0.0);
-  EXPECT_LT(e.ttc_s, 0.5);
-}
-
-TEST(Looming, TheilSenIgnoresOutliers) {
-  std::vector<double> t, y;
-  for (int i = 0; i < 20; ++i) {
-    t.push_back(i);
-    y.push_back(2.0 + 0.5 * i + (i % 7 == 3 ? 40.0 : 0.0));
-  }
-  const RobustLine l = FitTheilSen(t, y);
-  EXPECT_NEAR(l.slope, 0.5, 1e-9);
-  EXPECT_NEAR(l.intercept, 2.0, 1e-9);
-}
-
-TEST(Looming, LogSizeNoiseFloorBoundsTheGrowthError) {
-  // Six samples exactly on log s = 2 t (30 fps): the robust residual scale is 0, so without
-  // the floor the growth's standard error is 0; with it, floor / sqrt(sum (t - mean)^2).
-  std::vector<double> t, s, x, y;
-  for (int i = 0; i < 6; ++i) {
-    t.push_back(i / 30.0);
-    s.push_back(10.0 * std::exp(2.0 * i / 30.0));
-    x.push_back(100);
-    y.push_back(100);
-  }
-  const LoomingEstimate raw = EstimateLooming(t, s, x, y, 6, 0.0);
-  ASSERT_TRUE(raw.ok);
-  EXPECT_NEAR(raw.growth_per_s, 2.0, 1e-9);
-  EXPECT_LT(raw.growth_sigma_per_s, 1e-9);
-  const LoomingEstimate floored = EstimateLooming(t, s, x, y, 6, 0.12);
-  double stt = 0;
-  for (double ti : t) stt += (ti - 2.5 / 30.0) * (ti - 2.5 / 30.0);
-  EXPECT_NEAR(floored.growth_sigma_per_s, 0.12 / std::sqrt(stt), 1e-9);
-  EXPECT_NEAR(floored.growth_per_s, 2.0, 1e-9);
-  // A blob that is detected as a fragment twice and then whole (9 px -> 20 px, no growth
-  // after): with the floor its growth is not 4 sigma significant.
-  std::vector<double> step = {9, 9, 20, 20, 20, 20};
-  const LoomingEstimate st = EstimateLooming(t, step, x, y, 6, 0.12);
-  ASSERT_TRUE(st.ok);
-  EXPECT_LT(st.growth_per_s, 4.0 * st.growth_sigma_per_s);
-  EXPECT_FALSE(EstimateLooming(t, s, x, y, 7, 0.12).ok);  // fewer than min_frames
 }
 
 // Feeds one frame; returns the output.
@@ -502,32 +364,6 @@ int FirstWarningFrameOnApproach(const Params& p, std::mt19937* rng, double drift
   return -1;
 }
 
-TEST(Tracker, WarnsOnApproachAndNotOnCrossingObject) {
-  for (int mode = 0; mode < 3; ++mode) {
-    Params p;
-    p.warning.mode = static_cast<WarningMode>(mode);
-    std::mt19937 rng(5);
-    const int first_warn = FirstWarningFrameOnApproach(p, &rng);
-    ASSERT_GE(first_warn, 0) << "mode " << mode;
-    EXPECT_LT(first_warn / 30.0, 13.3 - 2.0) << "mode " << mode;
-    // Crossing at constant range: size constant with 3 % noise, 3 px/frame across.
-    Tracker cross(p);
-    std::normal_distribution<double> n(0.0, 0.03);
-    int warnings = 0;
-    for (int k = 0; k < 200; ++k) {
-      const double s = 20 * (1 + n(rng));
-      const TrackFrame f = Feed(&cross, k, {Det(50 + 3.0 * k, 200, s, s * 0.4)});
-      warnings += static_cast<int>(f.new_warning_ids.size());
-    }
-    // The paper's probability alone integrates frame-to-frame area noise (half the frames of a
-    // constant-size object "grow") and can cross the threshold on a crossing object; only the
-    // looming-based decisions must stay silent here.
-    if (p.warning.mode != WarningMode::kProbability) {
-      EXPECT_EQ(warnings, 0) << "mode " << mode;
-    }
-  }
-}
-
 // warning.decision = collision on ApproachDet's approach (8 m object, 400 m at 30 m/s,
 // collision at 13.3 s) seen by an 800 x 600 camera with f = 800 px (hfov 2 atan(1/2)) that yaws
 // at yaw_rad_s: the object's bearing is fixed in the world, so its box moves across the image
@@ -607,8 +443,8 @@ TEST(Tracker, CollisionDecisionWarnsWithinTheHorizonOnATurningApproachAndNotOnAC
 
 // The report of a track under the collision decision carries the estimate the decision used
 // (track_log.csv, the inspector): at the first warning p_warn has reached p*, and τ is near the
-// true time to collision; under the guards, and before the filter has an estimate, the fields are
-// unknown (NaN).
+// true time to collision; under the paper's decision, and before the filter has an estimate, the
+// fields are unknown (NaN).
 TEST(Tracker, CollisionReportsCarryTheEstimateTheDecisionUsed) {
   Params p;
   p.warning.decision = WarningDecision::kCollision;
@@ -621,8 +457,8 @@ TEST(Tracker, CollisionReportsCarryTheEstimateTheDecisionUsed) {
   EXPECT_GE(at.p_warn, p.collision.p_star);
   EXPECT_GT(at.p_collision, 0.0);
   EXPECT_LE(at.p_collision, 1.0);
-  EXPECT_NEAR(at.collision_ttc_s, tau, 1.0);
-  EXPECT_GT(at.collision_ttc_sigma_s, 0.0);
+  EXPECT_NEAR(at.ttc_s, tau, 1.0);
+  EXPECT_GT(at.ttc_sigma_s, 0.0);
   EXPECT_LT(at.miss_sizes, p.collision.max_miss_sizes + 3 * at.miss_sigma_sizes);
   const std::vector<WarningTestLine> lines = DescribeWarningTests(at, p);
   ASSERT_EQ(std::string(lines.back().name), "collision");
@@ -636,21 +472,21 @@ TEST(Tracker, CollisionReportsCarryTheEstimateTheDecisionUsed) {
     unknown_before += std::isnan(r.p_collision) && known == 0;
     known += !std::isnan(r.p_collision);
     if (!std::isnan(r.p_collision)) {
-      EXPECT_FALSE(std::isnan(r.collision_ttc_s));
+      EXPECT_FALSE(std::isnan(r.ttc_s));
     }
   }
   EXPECT_GT(unknown_before, 0);
   EXPECT_GT(known, 0);
 
-  // The guards' decision does not run the filter: nothing to report.
-  Params guards = p;
-  guards.warning.decision = WarningDecision::kGuards;
-  std::vector<TrackReport> guard_reports;
-  FirstCollisionWarningOnTurningApproach(guards, 0.0, 100, nullptr, &guard_reports);
-  ASSERT_FALSE(guard_reports.empty());
-  for (const TrackReport& r : guard_reports) {
+  // The paper's decision does not run the filter: nothing to report.
+  Params paper = p;
+  paper.warning.decision = WarningDecision::kPaper;
+  std::vector<TrackReport> paper_reports;
+  FirstCollisionWarningOnTurningApproach(paper, 0.0, 100, nullptr, &paper_reports);
+  ASSERT_FALSE(paper_reports.empty());
+  for (const TrackReport& r : paper_reports) {
     EXPECT_TRUE(std::isnan(r.p_warn));
-    EXPECT_TRUE(std::isnan(r.collision_ttc_s));
+    EXPECT_TRUE(std::isnan(r.ttc_s));
   }
 }
 
@@ -661,241 +497,32 @@ TEST(Tracker, CollisionDecisionNeedsTheFrameSize) {
   EXPECT_EQ(FirstWarningFrameOnApproach(p, &rng), -1);  // no frame size: no intrinsics
 }
 
-// warning.min_edge_distance_frac: a first warning needs the track's box away from the frame's
-// edges (ApproachDet's box is centred at x = 400 px), and a track that has warned keeps warning
-// when its growing box reaches the edge.
-TEST(Tracker, EdgeGuardHoldsBackAFirstWarningAtTheFrameEdge) {
-  Params p;
-  std::mt19937 rng(5);
-  const int free = FirstWarningFrameOnApproach(p, &rng);
-  ASSERT_GE(free, 0);
-  p.warning.min_edge_distance_frac = 0.0625;
-  rng.seed(5);  // frame size unknown: the guard passes
-  EXPECT_EQ(FirstWarningFrameOnApproach(p, &rng), free);
-  std::vector<TrackReport> at;
-  rng.seed(5);  // 640 x 480: the box is more than 150 px from every edge
-  EXPECT_EQ(FirstWarningFrameOnApproach(p, &rng, 0, &at, {640, 480}), free);
-  ASSERT_EQ(at.size(), 1u);
-  EXPECT_GT(at[0].edge_distance_px, 150);
-  rng.seed(5);  // 420 px wide: the box's right side is less than 20 px from the edge (26 needed)
-  EXPECT_EQ(FirstWarningFrameOnApproach(p, &rng, 0, nullptr, {420, 480}), -1);
-  rng.seed(5);  // without the guard the same frame warns on time
-  p.warning.min_edge_distance_frac = 0;
-  EXPECT_EQ(FirstWarningFrameOnApproach(p, &rng, 0, nullptr, {420, 480}), free);
-
-  // 460 px wide (margin 28.75 px): the box is clear of the margin at its first warning and
-  // grows into it afterwards; the warning goes on.
-  p.warning.min_edge_distance_frac = 0.0625;
-  Tracker tr(p);
-  rng.seed(5);
-  int first = -1, warned_in_margin = 0, silent_in_margin = 0;
-  for (int k = 0; k < 360; ++k) {
-    std::vector<Detection> d = ApproachDet(k, 30, 400, 30, &rng);
-    const TrackFrame f = Feed(&tr, k, d, cv::Matx33d::eye(), true, 30, {460, 480});
-    ASSERT_EQ(f.tracks.size(), 1u) << k;
-    const TrackReport& r = f.tracks[0];
-    if (!f.new_warning_ids.empty()) {
-      first = k;
-      EXPECT_GE(r.edge_distance_px, 28.75);
-    }
-    if (first >= 0 && r.edge_distance_px < 28.75) {
-      EXPECT_TRUE(r.warning_tests.edge) << k;
-      ++(r.warning ? warned_in_margin : silent_in_margin);
-    }
-  }
-  EXPECT_EQ(first, free);
-  EXPECT_GT(warned_in_margin, 30);
-  EXPECT_EQ(silent_in_margin, 0);
-}
-
-// warning.min_side_growth_z. A temporal baseline of N frames shows a moving object twice: where
-// it is and where it was N frames ago (its ghost). Here a 17 x 12 px object crosses at 3 px
-// per frame, its ghost 18 px behind; for the first 12 frames the blob is the object alone,
-// then for 8 frames it alternates with the object joined to its ghost (35 px long, as tall),
-// then stays joined. Its box size sqrt(w h) steps up by 1.4x like an approach; its height does
-// not grow. Tracker as configuration A (min_area_growth 0.8, τ <= 4 s), without the
-// projected-miss test (it rejects this crosser too: it drifts 3 px a frame).
-int WarningsOnACrosserJoiningItsGhost(double min_side_growth_z) {
-  Params p;
-  p.warning.max_projected_miss_sizes = 0;
-  p.track.min_area_growth = 0.8;
-  p.warning.max_ttc_s = 4;
-  p.warning.min_side_growth_z = min_side_growth_z;
-  Tracker tr(p);
-  std::mt19937 rng(17);
-  std::normal_distribution<double> n(0.0, 0.03);
-  int warnings = 0;
-  for (int k = 0; k < 60; ++k) {
-    const double x = 40 + 3.0 * k;
-    const bool joined = k >= 20 || (k >= 12 && k % 2 == 0);
-    const double w = (joined ? 35 : 17) * (1 + n(rng)), h = 12 * (1 + n(rng));
-    const TrackFrame f = Feed(&tr, k, {Det(joined ? x - 9 : x, 150, w, h)});
-    warnings += static_cast<int>(f.new_warning_ids.size());
-  }
-  return warnings;
-}
-
-TEST(Tracker, IsotropicGrowthTestDoesNotWarnOnAnObjectJoiningItsGhost) {
-  EXPECT_GE(WarningsOnACrosserJoiningItsGhost(0.0), 1) << "the box size alone reads an approach";
-  EXPECT_EQ(WarningsOnACrosserJoiningItsGhost(2.5), 0);
-  // A true approach grows along both axes and is still warned early with the test on.
-  Params p;
-  p.track.min_area_growth = 0.8;
-  p.warning.max_ttc_s = 4;
-  p.warning.min_side_growth_z = 2.5;
-  std::mt19937 rng(5);
-  const int first_warn = FirstWarningFrameOnApproach(p, &rng);
-  ASSERT_GE(first_warn, 0);
-  EXPECT_LT(first_warn / 30.0, 13.3 - 2.0);
-}
-
-// A looming-only tracker (the approach probability plays no part) with p fed one detection a
-// frame, det(k, e) with e a draw of 3 % size noise from a generator seeded with seed: its warnings
-// and the reports that the named test alone kept from warning (TrackReport::warning_blocked_by).
-struct BlockedRun {
-  int warnings = 0;
-  std::vector<TrackReport> blocked;
-};
-BlockedRun RunLoomingOnly(Params p, unsigned seed, int frames,
-                          const std::function<Detection(int, double)>& det, const char* test) {
-  p.warning.mode = WarningMode::kLooming;
-  Tracker tr(p);
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> n(0.0, 0.03);
-  BlockedRun out;
-  for (int k = 0; k < frames; ++k) {
-    const TrackFrame f = Feed(&tr, k, {det(k, n(rng))});
-    out.warnings += static_cast<int>(f.new_warning_ids.size());
-    for (const TrackReport& r : f.tracks)
-      if (r.warning_blocked_by == test) out.blocked.push_back(r);
-  }
-  return out;
-}
-
-// warning.min_size_over_past_peak. A hovering drone at constant range is detected whole
-// (sqrt(w h) = 22 px) for 70 frames, then only in part (14 px) for 60, and then the detected part
-// grows back to the whole drone over 40 frames and stays there. Inside a 45-frame window the
-// regrowth looks like an approach (τ about 3 s); the track has been that large before.
-// Returns the warnings; *blocked_by_size: frames where the new-size test alone kept the track
-// from warning, with the size ratio it reported below 1.1.
-int WarningsOnAFragmentRegrowing(double min_size_over_past_peak, int* blocked_by_size) {
-  Params p;
-  p.warning.min_size_over_past_peak = min_size_over_past_peak;
-  const BlockedRun run = RunLoomingOnly(
-      p, 23, 200,
-      [](int k, double e) {
-        const double s = k < 70 ? 22 : k < 130 ? 14 : k < 170 ? 14 + 8 * (k - 130) / 40.0 : 22;
-        return Det(300, 200, 1.25 * s * (1 + e), 0.8 * s);
-      },
-      "new_size");
-  *blocked_by_size = static_cast<int>(
-      std::count_if(run.blocked.begin(), run.blocked.end(),
-                    [](const TrackReport& r) { return r.size_over_past_peak < 1.1; }));
-  return run.warnings;
-}
-
-// run(bound, &blocked) with the test off (bound 0) warns and names no blocking test; with the
-// bound on it does not warn, and its reports name the test as what keeps it silent.
-void ExpectTheTestAloneSilencesIt(const std::function<int(double, int*)>& run, double bound) {
-  int blocked_off = 0, blocked_on = 0;
-  EXPECT_GE(run(0.0, &blocked_off), 1) << "the window alone reads an approach";
-  EXPECT_EQ(blocked_off, 0);
-  EXPECT_EQ(run(bound, &blocked_on), 0);
-  EXPECT_GT(blocked_on, 0) << "the reports name the test as what keeps it silent";
-}
-
-TEST(Tracker, NewSizeTestDoesNotWarnOnAFragmentRegrowingToAnEarlierSize) {
-  ExpectTheTestAloneSilencesIt(WarningsOnAFragmentRegrowing, 1.1);
-  // A true approach is larger than ever before and is still warned early with the test on.
-  Params p;
-  p.warning.min_size_over_past_peak = 1.1;
-  std::mt19937 rng(5);
-  const int first_warn = FirstWarningFrameOnApproach(p, &rng);
-  ASSERT_GE(first_warn, 0);
-  EXPECT_LT(first_warn / 30.0, 13.3 - 2.0);
-}
-
-// warning.max_projected_miss_sizes. A crossing object whose detected blob fills in (sqrt(w h)
-// from 14 to 22 px over 40 frames, then constant: a flapping bird's blob as its wings open)
-// while it drifts across the ground at 2 px per frame (60 px/s): inside the looming window the
-// fill-in reads as an approach (τ about 3 s), but at that bearing rate it would drift about 9 of
-// its sizes before the "collision". Returns the warnings; *blocked_by_miss: frames where the miss
-// test alone kept it from warning (each with a projected miss above the bound).
-int WarningsOnAFillingInCrosser(double max_projected_miss_sizes, int* blocked_by_miss) {
-  Params p;
-  p.warning.max_projected_miss_sizes = max_projected_miss_sizes;
-  const BlockedRun run = RunLoomingOnly(
-      p, 29, 120,
-      [](int k, double e) {
-        const double s = k < 20 ? 14 : k < 60 ? 14 + 8 * (k - 20) / 40.0 : 22;
-        return Det(60 + 2.0 * k, 200, 1.25 * s * (1 + e), 0.8 * s);
-      },
-      "miss");
-  for (const TrackReport& r : run.blocked)
-    EXPECT_GT(r.projected_miss_sizes, max_projected_miss_sizes);
-  *blocked_by_miss = static_cast<int>(run.blocked.size());
-  return run.warnings;
-}
-
-TEST(Tracker, ProjectedMissTestDoesNotWarnOnADriftingObjectThatOnlySeemsToGrow) {
-  ExpectTheTestAloneSilencesIt(WarningsOnAFillingInCrosser, 5.0);
-  // A true approach on a constant bearing is still warned early with the test on, and so is one
-  // whose line of sight drifts by 0.3 px per frame (a collision course seen against the ground's
-  // flow: about 1 size of drift before the collision at the warning).
-  for (const double drift_px : {0.0, 0.3}) {
-    Params p;
-    p.warning.max_projected_miss_sizes = 5.0;
-    std::mt19937 rng(5);
-    std::vector<TrackReport> at_warning;
-    const int first_warn = FirstWarningFrameOnApproach(p, &rng, drift_px, &at_warning);
-    ASSERT_GE(first_warn, 0) << "drift " << drift_px;
-    EXPECT_LT(first_warn / 30.0, 13.3 - 2.0) << "drift " << drift_px;
-    ASSERT_EQ(at_warning.size(), 1u);
-    EXPECT_LT(std::abs(at_warning[0].projected_miss_sizes), 5.0) << "drift " << drift_px;
-  }
-}
-
-TEST(Tracker, FailedWarningTestsNameWhatTheModeNeeds) {
+TEST(Tracker, FailedWarningTestsNameWhatTheDecisionNeeds) {
   WarningTests t;
   t.shown = true;
   t.probability = false;
-  t.growth_z = true;
-  t.ttc = false;
-  t.new_size = false;
-  EXPECT_EQ(FailedWarningTests(t, WarningMode::kProbability), "probability");
-  EXPECT_EQ(FailedWarningTests(t, WarningMode::kLooming), "ttc|new_size");
-  EXPECT_EQ(FailedWarningTests(t, WarningMode::kBoth), "probability|ttc|new_size");
-  EXPECT_EQ(FailedWarningTests(t, WarningMode::kEither), "probability|ttc|new_size");
-  t.probability = true;  // either mode: one side holding is enough
-  EXPECT_EQ(FailedWarningTests(t, WarningMode::kEither), "");
-  EXPECT_EQ(FailedWarningTests(t, WarningMode::kBoth), "ttc|new_size");
+  t.collision = true;
+  EXPECT_EQ(FailedWarningTests(t, WarningDecision::kPaper), "probability");
+  EXPECT_EQ(FailedWarningTests(t, WarningDecision::kCollision), "");
+  t.probability = true;
+  t.collision = false;
+  EXPECT_EQ(FailedWarningTests(t, WarningDecision::kPaper), "");
+  EXPECT_EQ(FailedWarningTests(t, WarningDecision::kCollision), "collision");
   t.shown = false;
-  EXPECT_EQ(FailedWarningTests(t, WarningMode::kProbability), "shown");
-  // The edge guard is named in every mode, and alone it blocks the warning.
-  t.shown = true;
-  t.edge = false;
-  EXPECT_EQ(FailedWarningTests(t, WarningMode::kEither), "edge");
-  EXPECT_EQ(FailedWarningTests(t, WarningMode::kProbability), "edge");
-  EXPECT_FALSE(WarningHolds(t, WarningMode::kEither));
-  t.edge = true;
-  EXPECT_TRUE(WarningHolds(t, WarningMode::kEither));
+  EXPECT_EQ(FailedWarningTests(t, WarningDecision::kPaper), "shown");
+  EXPECT_EQ(FailedWarningTests(t, WarningDecision::kCollision), "shown|collision");
 }
 
-TEST(TrackLog, RowEndsWithTheTestValuesAndTheFailingTests) {
+TEST(TrackLog, RowEndsWithTheFailingTestsAndTheCollisionEstimate) {
   TrackFrame f;
   TrackReport r;
   r.id = 4;
-  r.size_over_past_peak = 0.95;
-  r.side_growth_per_s = 0.5;
-  r.side_growth_sigma_per_s = 0.25;
   r.show_hit_ratio = 0.35;
-  r.projected_miss_sizes = 11.4;
-  r.edge_distance_px = 37.5;
   r.has_detection = true;
   r.detection_weak = true;
-  r.warning_blocked_by = "probability|new_size";
-  r.collision_ttc_s = 3.25;
-  r.collision_ttc_sigma_s = 0.5;
+  r.warning_blocked_by = "shown|collision";
+  r.ttc_s = 3.25;
+  r.ttc_sigma_s = 0.5;
   r.miss_sizes = 1.5;
   r.miss_sigma_sizes = 0.75;
   r.p_collision = 0.875;
@@ -904,183 +531,65 @@ TEST(TrackLog, RowEndsWithTheTestValuesAndTheFailingTests) {
   std::string log;
   AppendTrackLog(f, &log);
   ASSERT_GE(log.size(), 1u);
-  EXPECT_NE(log.find(",0,0.95,0.5,0.25,0.35,11.4,1,37.5,probability|new_size,3.25,0.5,1.5,0.75,"
-                     "0.875,0.9375\n"),
+  EXPECT_NE(log.find(",0,0.35,1,shown|collision,3.25,0.5,1.5,0.75,0.875,0.9375\n"),
             std::string::npos)
       << log;
   // The header names the same columns.
   const std::string header = kTrackLogHeader;
-  EXPECT_NE(header.find(",warning,size_over_past_peak,side_growth_per_s,side_growth_sigma_per_s,"
-                        "show_hit_ratio,projected_miss_sizes,detected_weak,edge_distance_px,"
-                        "warning_blocked_by,collision_ttc_s,collision_ttc_sigma_s,miss_sizes,"
-                        "miss_sigma_sizes,p_collision,p_warn\n"),
+  EXPECT_NE(header.find(",warning,show_hit_ratio,detected_weak,warning_blocked_by,ttc_s,"
+                        "ttc_sigma_s,miss_sizes,miss_sigma_sizes,p_collision,p_warn\n"),
             std::string::npos);
   // Unknown values are empty fields.
-  r.side_growth_per_s = r.side_growth_sigma_per_s = std::numeric_limits<double>::quiet_NaN();
+  r.ttc_s = r.ttc_sigma_s = std::numeric_limits<double>::quiet_NaN();
   f.tracks = {r};
   log.clear();
   AppendTrackLog(f, &log);
-  EXPECT_NE(log.find(",0.95,,,0.35,"), std::string::npos) << log;
+  EXPECT_NE(log.find(",shown|collision,,,1.5,"), std::string::npos) << log;
 }
 
 // What an analyst reads for each test of the decision: the value against its bound, whether the
-// configured mode uses the test at all, and the verdict the tracker reached.
+// configured decision uses the test at all, and the verdict the tracker reached.
 TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
-  Params p;  // mode both, probability > 0.55, growth >= 3.5 sigma, tau <= 5 s, side >= 3 sigma
+  Params p;  // the collision decision, p* 0.9
   TrackReport r;
   r.state = TrackState::kConfirmed;
   r.show_hit_ratio = 0.35;
   r.show_frames = 20;
   r.probability = 0.6;
-  r.growth_per_s = 0.8;
-  r.growth_sigma_per_s = 0.2;
-  r.ttc_s = 1.25;
-  r.side_growth_per_s = 0.3;
-  r.side_growth_sigma_per_s = 0.15;
-  r.size_over_past_peak = std::numeric_limits<double>::quiet_NaN();
   r.warning_tests.shown = false;
-  r.warning_tests.probability = true;
-  r.warning_tests.growth_z = true;
-  r.warning_tests.ttc = true;
-  r.warning_tests.side_growth = false;
-  r.projected_miss_sizes = 3.3;
+  r.warning_tests.probability = false;
   const std::vector<WarningTestLine> lines = DescribeWarningTests(r, p);
-  ASSERT_EQ(lines.size(), 9u);
-  const char* names[] = {"shown",    "probability", "growth_z", "ttc",      "side_growth",
-                         "new_size", "miss",        "edge",     "collision"};
+  ASSERT_EQ(lines.size(), 3u);
+  const char* names[] = {"shown", "probability", "collision"};
   for (size_t i = 0; i < lines.size(); ++i) EXPECT_STREQ(lines[i].name, names[i]);
-  EXPECT_EQ(lines[8].text, "off (warning.decision = guards)");
-  EXPECT_FALSE(lines[8].used);
-  EXPECT_EQ(lines[0].text, "detected in 0.35 of its last 20 frames (>= 0.50)");
+  EXPECT_EQ(lines[0].text, "detected in 0.35 of its last 20 frames (>= 0.75)");
+  EXPECT_TRUE(lines[0].used);
   EXPECT_FALSE(lines[0].holds);
-  EXPECT_EQ(lines[1].text, "p 0.600 (> 0.55)");
-  EXPECT_EQ(lines[2].text, "z 4.00 (>= 3.50), growth 0.800/s");
-  EXPECT_EQ(lines[3].text, "tau 1.25 s (<= 5.00 s)");
-  EXPECT_EQ(lines[4].text, "z 2.00 (>= 2.50), smaller side 0.300/s");
-  EXPECT_FALSE(lines[4].holds);
-  EXPECT_EQ(lines[5].text, "no size has left the looming window yet");
-  EXPECT_EQ(lines[6].text, "miss 3.3 sizes: bearing rate x tau / size (<= 8.0)");
-  for (size_t i = 0; i < 6; ++i) EXPECT_TRUE(lines[i].used) << names[i];
-  EXPECT_TRUE(lines[6].used);
-  EXPECT_EQ(lines[7].text, "0 px from the nearest frame edge (>= 0.062 of the width)");
-  EXPECT_TRUE(lines[7].used);
-  p.warning.max_projected_miss_sizes = 0;
-  const std::vector<WarningTestLine> off = DescribeWarningTests(r, p);
-  EXPECT_EQ(off[6].text, "off (warning.max_projected_miss_sizes = 0)");
-  EXPECT_FALSE(off[6].used);
-  p.warning.max_projected_miss_sizes = 5;
-  r.projected_miss_sizes = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(DescribeWarningTests(r, p)[6].text, "bearing rate or tau unknown");
-  // The edge guard; once the track has warned it passes.
-  r.edge_distance_px = 12.4;
-  r.warning_tests.edge = false;
-  const std::vector<WarningTestLine> edge = DescribeWarningTests(r, p);
-  EXPECT_EQ(edge[7].text, "12 px from the nearest frame edge (>= 0.062 of the width)");
-  EXPECT_TRUE(edge[7].used);
-  EXPECT_FALSE(edge[7].holds);
-  r.first_warning_frame = 30;
-  EXPECT_EQ(DescribeWarningTests(r, p)[7].text,
-            "12 px from the nearest frame edge (has warned: passes)");
-  r.edge_distance_px = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(DescribeWarningTests(r, p)[7].text, "frame size unknown");
-  r.first_warning_frame = -1;
-  p.warning.min_edge_distance_frac = 0;
-  EXPECT_EQ(DescribeWarningTests(r, p)[7].text, "off (warning.min_edge_distance_frac = 0)");
-  EXPECT_FALSE(DescribeWarningTests(r, p)[7].used);
-  // The paper's probability decision uses no looming test; a tentative track is never shown.
-  p.warning.mode = WarningMode::kProbability;
+  EXPECT_EQ(lines[1].text, "p 0.600 (> 0.75)");
+  EXPECT_FALSE(lines[1].used);
+  EXPECT_EQ(lines[2].text, "no estimate yet (needs 20 measured boxes)");
+  EXPECT_TRUE(lines[2].used);
+  EXPECT_FALSE(lines[2].holds);
+  r.p_warn = 0.95;
+  r.p_collision = 0.93;
+  r.ttc_s = 2.5;
+  r.ttc_sigma_s = 0.25;
+  r.miss_sizes = 1.5;
+  r.miss_sigma_sizes = 0.5;
+  r.warning_tests.collision = true;
+  const std::vector<WarningTestLine> known = DescribeWarningTests(r, p);
+  EXPECT_EQ(known[2].text,
+            "p_warn 0.950 (>= 0.90): P(tau <= 6.0 s, miss <= 10.0) 0.930; tau 2.50 +- 0.25 s, "
+            "miss 1.5 +- 0.5 sizes");
+  EXPECT_TRUE(known[2].holds);
+  // The paper's decision uses the probability alone; a tentative track is never shown.
+  p.warning.decision = WarningDecision::kPaper;
   r.state = TrackState::kTentative;
   const std::vector<WarningTestLine> paper = DescribeWarningTests(r, p);
   EXPECT_TRUE(paper[0].used && paper[1].used);
-  for (size_t i = 2; i < paper.size(); ++i) EXPECT_FALSE(paper[i].used) << names[i];
+  EXPECT_FALSE(paper[2].used);
+  EXPECT_EQ(paper[2].text, "off (warning.decision = paper)");
   EXPECT_EQ(paper[0].text, "tentative (only confirmed or coasting tracks are shown)");
-}
-
-// The reports carry the smaller side's growth fit while the side-growth test is on (and nothing
-// when it is off), and the growth of a box growing on both axes is that of its size.
-TEST(Tracker, ReportsTheSmallerSidesGrowthFit) {
-  auto last = [](double side_z) {
-    Params p;
-    p.warning.min_side_growth_z = side_z;
-    Tracker tr(p);
-    TrackReport out;
-    for (int k = 0; k < 40; ++k) {
-      const double s = 10 * std::exp(0.5 * k / 30.0);  // 0.5 / s on both axes
-      const TrackFrame f = Feed(&tr, k, {Det(300, 200, 2 * s, s)});
-      if (const TrackReport* r = WithDetection(f)) out = *r;
-    }
-    return out;
-  };
-  const TrackReport on = last(3.0);
-  ASSERT_TRUE(std::isfinite(on.side_growth_per_s));
-  EXPECT_NEAR(on.side_growth_per_s, 0.5, 0.05);
-  EXPECT_NEAR(on.side_growth_per_s, on.growth_per_s, 0.05);
-  EXPECT_GT(on.side_growth_sigma_per_s, 0);
-  const TrackReport off = last(0.0);
-  EXPECT_TRUE(std::isnan(off.side_growth_per_s));
-  EXPECT_TRUE(std::isnan(off.side_growth_sigma_per_s));
-}
-
-// The past peak is carried through the homographies as the window is. The camera zooms out by
-// 1 % per frame about the object; the object keeps its size relative to the ground (30 px when
-// the clip starts, 11 px in image pixels by frame 100), then approaches: relative to the
-// ground it grows with τ = 3 s. In image pixels it never regains its early size; relative to
-// the ground it is larger than ever.
-TEST(Tracker, NewSizeTestComparesSizesRelativeToTheGround) {
-  Params p;
-  p.warning.mode = WarningMode::kLooming;
-  p.warning.min_size_over_past_peak = 1.2;
-  Tracker tr(p);
-  std::mt19937 rng(29);
-  std::normal_distribution<double> n(0.0, 0.02);
-  const double g = 0.99;
-  const cv::Matx33d h(g, 0, 320 * (1 - g), 0, g, 240 * (1 - g), 0, 0, 1);
-  int first_warn = -1;
-  double raw_at_warning = 0;
-  for (int k = 0; k < 170 && first_warn < 0; ++k) {
-    const double relative = k < 100 ? 30 : 30 * std::exp((k - 100) / 90.0);
-    const double s = relative * std::pow(g, k) * (1 + n(rng));
-    const TrackFrame f = Feed(&tr, k, {Det(320, 240, s, s * 0.5)}, h, k > 0);
-    if (!f.new_warning_ids.empty()) {
-      first_warn = k;
-      raw_at_warning = s;
-    }
-  }
-  ASSERT_GE(first_warn, 100);
-  EXPECT_LT(raw_at_warning, 0.5 * 30) << "warned although smaller in pixels than at the start";
-}
-
-// The camera flies towards the ground: every frame the ground expands by 1 % about the image
-// centre (curr_from_prev a scaling), and a car on it grows and drifts outwards with it. Its
-// raw image size grows like an approach (τ = 1 / (30 ln 1.01) = 3.4 s); relative to the ground
-// it does not grow at all.
-int LoomingWarningsOnGroundObject(bool ground_relative) {
-  Params p;
-  p.warning.mode = WarningMode::kLooming;
-  p.looming.ground_relative = ground_relative;
-  Tracker tr(p);
-  std::mt19937 rng(9);
-  std::normal_distribution<double> n(0.0, 0.02);
-  const double g = 1.01;
-  const cv::Matx33d h(g, 0, 320 * (1 - g), 0, g, 240 * (1 - g), 0, 0, 1);
-  double x = 400, y = 300, s = 12;
-  int warnings = 0;
-  for (int k = 0; k < 90; ++k) {
-    if (k > 0) {
-      x = 320 + g * (x - 320);
-      y = 240 + g * (y - 240);
-      s *= g;
-    }
-    const double sn = s * (1 + n(rng));
-    const TrackFrame f = Feed(&tr, k, {Det(x, y, sn, sn * 0.5)}, h, k > 0);
-    warnings += static_cast<int>(f.new_warning_ids.size());
-  }
-  return warnings;
-}
-
-TEST(Tracker, GroundRelativeGrowthDoesNotWarnOnAnObjectExpandingWithTheGround) {
-  EXPECT_EQ(LoomingWarningsOnGroundObject(true), 0);
-  EXPECT_EQ(LoomingWarningsOnGroundObject(false), 1);
 }
 
 // A small target detected only every other frame (10 detections in 20 frames): the ids of the
@@ -1398,8 +907,6 @@ TEST(Tracker, WeakCandidatesKeepAConfirmedTrackDetectedButStartNoTrack) {
       EXPECT_NEAR(r.kalman_box_px.y + r.kalman_box_px.height / 2, 100, 1.0);
       EXPECT_EQ(r.log_likelihood, at9.log_likelihood);
       EXPECT_EQ(r.area_growth, at9.area_growth);
-      EXPECT_TRUE(r.growth_per_s == at9.growth_per_s ||
-                  (std::isnan(r.growth_per_s) && std::isnan(at9.growth_per_s)));
       EXPECT_DOUBLE_EQ(r.show_hit_ratio, 1.0);
     }
   }

@@ -417,19 +417,19 @@ TEST_F(UiApp, ParameterSearchShowsOnlyTheMatchingRows) {
   ASSERT_FALSE(before.empty()) << "the Parameters tab is not showing";
   aw::test::Click(app_.get(), ImVec2(1000, 126));  // the search box, under Load/Save and presets
   ASSERT_TRUE(ImGui::GetIO().WantTextInput) << "the click did not focus the search box";
-  ImGui::GetIO().AddInputCharactersUTF8("TTC");
+  ImGui::GetIO().AddInputCharactersUTF8("GATE");  // keys of two stages, track and collision
   app_->RunFrame(1.0 / 60);
   app_->RunFrame(1.0 / 60);
   const std::vector<std::string> found = app_->param_rows_drawn();
   ASSERT_FALSE(found.empty());
-  int all_ttc = 0;
+  int all_gate = 0;
   for (const aw::ParamInfo& p : aw::ParamTable())
-    all_ttc += p.key.find("ttc") != std::string::npos ? 1 : 0;
-  EXPECT_EQ(static_cast<int>(found.size()), all_ttc);  // every stage opened, every match shown
-  for (const std::string& k : found) EXPECT_NE(k.find("ttc"), std::string::npos) << k;
+    all_gate += p.key.find("gate") != std::string::npos ? 1 : 0;
+  EXPECT_EQ(static_cast<int>(found.size()), all_gate);  // every stage opened, every match shown
+  for (const std::string& k : found) EXPECT_NE(k.find("gate"), std::string::npos) << k;
   EXPECT_LT(found.size(), aw::ParamTable().size());
   ImGuiIO& io = ImGui::GetIO();
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < 4; ++i) {  // one backspace per letter of "GATE"
     io.KeysDown[io.KeyMap[ImGuiKey_Backspace]] = true;
     app_->RunFrame(1.0 / 60);
     io.KeysDown[io.KeyMap[ImGuiKey_Backspace]] = false;

@@ -152,9 +152,9 @@ TEST_F(UiPipeline, TheMaskLayerShowsThePipelinesMask) {
   EXPECT_GT(aw::test::MeanAbsDiff(with_mask, without), 0.0);
 }
 
-// On the bundled clip (an approaching aircraft with a crossing distractor), with the paper's
-// warning rule: the frame of the first
-// warning shows the banner and the red border. Writes screenshots at 1280x800 and 1920x1080 when
+// On the bundled clip (an approaching aircraft with a crossing distractor), with the defaults
+// (the README's quick start warns once there): the frame of the first warning shows the banner
+// and the red border. Writes screenshots at 1280x800 and 1920x1080 when
 // AW_UI_SCREENSHOTS names a folder.
 TEST(UiBundledClip, FirstWarningFrameShowsBannerAndRedBorder) {
   const std::string clip = aw::test::SourceDir() + "/assets/clips/default/clip.mp4";
@@ -163,8 +163,6 @@ TEST(UiBundledClip, FirstWarningFrameShowsBannerAndRedBorder) {
     aw::ui::OsmesaTarget target(size);
     App app(&target);
     ASSERT_TRUE(app.Open(clip)) << app.state().status;
-    // The paper's warning rule (probability above threshold) warns on this clip.
-    app.Apply(aw::ui::cmd::SetParam{"warning.mode", 0});
     // Let the tracking pass run through the clip.
     const auto t0 = std::chrono::steady_clock::now();
     std::shared_ptr<const aw::ui::ClipHistory> h;
@@ -182,7 +180,7 @@ TEST(UiBundledClip, FirstWarningFrameShowsBannerAndRedBorder) {
         first_warning = t.first_warning_frame;
         track_id = t.id;
       }
-    if (first_warning < 0) GTEST_SKIP() << "the tracker raised no warning on this clip";
+    ASSERT_GE(first_warning, 0) << "the defaults warn once on the bundled clip";
     app.Apply(aw::ui::cmd::SelectTrack{track_id});
     app.Apply(aw::ui::cmd::Seek{first_warning});
     ASSERT_TRUE(app.WaitForCurrent(60));

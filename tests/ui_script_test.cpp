@@ -315,12 +315,12 @@ TEST(UiScript, SplitViewDrawsThePinnedTracksLeftAndTheCurrentTracksRight) {
   const std::string clip = test::ShellQuote(BundledClip());
   ASSERT_EQ(test::RunAerowatch("track " + clip + " --out " + a).exit_code, 0);
   ASSERT_EQ(
-      test::RunAerowatch("track " + clip + " --out " + b + " --set detect.adaptive_k=20").exit_code,
+      test::RunAerowatch("track " + clip + " --out " + b + " --set detect.adaptive_k=40").exit_code,
       0);
   const std::vector<MotRow> ra = ReadMotCsv(a + "/tracks.csv"), rb = ReadMotCsv(b + "/tracks.csv");
   const ui::TrackDiff d = ui::CompareTrackRuns(ra, ReadEventsJson(a + "/events.json"), rb,
                                                ReadEventsJson(b + "/events.json"));
-  ASSERT_FALSE(d.lost.empty()) << "detect.adaptive_k=20 loses no track: nothing to look for";
+  ASSERT_FALSE(d.lost.empty()) << "detect.adaptive_k=40 loses no track: nothing to look for";
   // A frame of a lost track where B has a track, none of B's near the lost one's box.
   MotRow lost, kept;
   for (const ui::TrackSpan& span : d.lost) {
@@ -342,7 +342,7 @@ TEST(UiScript, SplitViewDrawsThePinnedTracksLeftAndTheCurrentTracksRight) {
   ui::App app(&target);
   ASSERT_TRUE(app.Open(BundledClip()));
   ui::RunScript(ui::ParseScript("seek " + std::to_string(lost.frame) +
-                                    "\npin\nset detect.adaptive_k=20\nsplit on\nwait\nscreenshot " +
+                                    "\npin\nset detect.adaptive_k=40\nsplit on\nwait\nscreenshot " +
                                     png + "\n",
                                 "s", app.state().params),
                 &app);

@@ -222,7 +222,7 @@ WholeClipBenchResult RunWholeClipBench(App* app, const WholeClipBenchOptions& o)
   else
     keys.push_back({"detect.adaptive_k", d.adaptive_k, 0.5});
   keys.push_back({"track.show_min_hit_ratio", s.params.track.show_min_hit_ratio, 0.05});
-  keys.push_back({"warning.probability_threshold", s.params.warning.probability_threshold, 0.02});
+  keys.push_back({"collision.p_star", s.params.collision.p_star, 0.02});
 
   res.load_before = LoadAverage();
   for (const Key& k : keys) {

@@ -231,10 +231,13 @@ void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
   const float per = plot_w / static_cast<float>(s.frame_count);
   auto X = [&](int k) { return a.x + (static_cast<float>(k) + 0.5f) * per; };
   auto Y = [&](double p) { return b.y - static_cast<float>(std::clamp(p, 0.0, 1.0)) * plot_h; };
-  // Threshold line.
+  // Threshold line: the paper's decision warns above it; the collision decision has its own test
+  // (the inspector's "collision" line), so there is none.
+  const bool paper = s.params.warning.decision == WarningDecision::kPaper;
   const double thr = s.params.warning.probability_threshold;
-  for (float x = a.x; x < b.x; x += 8)
-    dl->AddLine(ImVec2(x, Y(thr)), ImVec2(std::min(x + 4, b.x), Y(thr)), colors::kWarning, 1.0f);
+  if (paper)
+    for (float x = a.x; x < b.x; x += 8)
+      dl->AddLine(ImVec2(x, Y(thr)), ImVec2(std::min(x + 4, b.x), Y(thr)), colors::kWarning, 1.0f);
   dl->PushClipRect(a, b, true);
   if (in.history != nullptr) {
     const ImU32 dim = in.history_stale ? IM_COL32(90, 110, 130, 160) : IM_COL32(110, 170, 230, 220);
@@ -264,9 +267,15 @@ void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
     }
   }
   dl->PopClipRect();
-  char title[96];
-  std::snprintf(title, sizeof title,
-                "approach probability per track vs frame (Fig. 8), threshold %.2f", thr);
+  char title[112];
+  if (paper)
+    std::snprintf(title, sizeof title,
+                  "approach probability per track vs frame (Fig. 8), threshold %.2f", thr);
+  else
+    std::snprintf(title, sizeof title,
+                  "approach probability per track vs frame (Fig. 8); warning: collision test, "
+                  "p* %.2f",
+                  s.params.collision.p_star);
   dl->AddText(ImVec2(a.x + 6, a.y + 2), IM_COL32(150, 150, 150, 255), title);
   const float cx = X(s.current_frame);
   dl->AddLine(ImVec2(cx, a.y), ImVec2(cx, b.y), colors::kCursor, 1.0f);

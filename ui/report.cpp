@@ -674,8 +674,8 @@ class ReportBuilder {
     plot_ = MakeImage("probability.png",
                       "Approach probability p of the notable tracks (" + which +
                           ": warned in red, the first warned in white, then those on a truth "
-                          "object and the longest) against frame; dashed: the warning "
-                          "threshold; cursor at the first warning",
+                          "object and the longest) against frame; dashed: the paper decision's "
+                          "threshold (under warning.decision=paper); cursor at the first warning",
                       plot);
     if (history_.tracks.size() > pick.size())
       plot_all_ =
@@ -1681,10 +1681,12 @@ class ReportBuilder {
   static std::string GlossaryHtml() {
     return "<h2 id=\"glossary\">Glossary</h2>\n<dl class=\"gloss\">\n"
            "<dt>p</dt><dd>approach probability of a track: the sigmoid of its accumulated "
-           "log-likelihood of approaching (paper &sect;III); a warning needs p over the "
-           "threshold.</dd>\n"
-           "<dt>&tau; (tau)</dt><dd>time to collision estimated from the growth of the track's "
-           "box (s): size divided by its rate of growth.</dd>\n"
+           "log-likelihood of approaching (paper &sect;III). The paper's decision warns when p "
+           "is over its threshold; the collision decision weighs p as evidence that the track "
+           "is an aircraft.</dd>\n"
+           "<dt>&tau; (tau)</dt><dd>time to closest approach from the track's collision filter "
+           "(s): its box's size and bearing in a frame that does not turn with the "
+           "camera.</dd>\n"
            "<dt>lead</dt><dd>time from a warning to the truth object's closest approach (s); "
            "larger is earlier.</dd>\n"
            "<dt>false warning</dt><dd>a warning whose track is on no approaching truth object "

@@ -1,4 +1,4 @@
-// Small order statistics shared by the tracker, the looming fits and the benchmark.
+// Small order statistics shared by the tracker and the benchmark.
 #pragma once
 
 #include <algorithm>

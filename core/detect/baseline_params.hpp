@@ -19,11 +19,12 @@
 namespace aw {
 
 struct BaselineParams {
-  // Frame t is differenced against frame t - frames (1 = the paper: the previous frame). When
+  // Frame t is differenced against frame t - frames (1 = the paper: the previous frame; 3 lets a
+  // target that holds its bearing move three frames' worth between the two images). When
   // a homography in the chain is not usable, or fewer frames are kept (start of the clip,
   // after a decode error or a seek), the longest usable baseline below it is taken and the
   // result says so (BaselineFrame::frames < requested).
-  int frames = 1;
+  int frames = 3;
   // Warm-up (beyond the paper): a frame whose usable chain is too short for the full baseline
   // (`frames`) gets no baseline: the first frames
   // of the clip, the frames after a break of the chain (a frame without homography, a decode
@@ -31,9 +32,9 @@ struct BaselineParams {
   // (the homography fallback's 1-frame difference still does). Off: the longest usable
   // baseline below `frames` is taken; then while the ring refills the baseline
   // lengthens frame by frame and a moving object's blob (joined to its ghost, N frames of motion
-  // away) lengthens with it, which the tracker's looming fit reads as an approach. No effect
+  // away) lengthens with it, which the collision filter reads as an approach. No effect
   // with frames = 1.
-  bool require_full_chain = false;
+  bool require_full_chain = true;
   // Frames the ring must keep (= frames).
   int RingFrames() const { return frames; }
 

@@ -41,7 +41,6 @@ void VisitStages(V&& visit) {
   visit(&Params::track);
   visit(&Params::hypothesis);
   visit(&Params::kalman);
-  visit(&Params::looming);
   visit(&Params::warning);
   visit(&Params::collision);
   visit(&Params::video);

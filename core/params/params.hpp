@@ -32,7 +32,6 @@ struct Params {
   TrackParams track;
   HypothesisParams hypothesis;
   KalmanParams kalman;
-  LoomingParams looming;
   WarningParams warning;
   CollisionParams collision;  // warning.decision = collision
   // Video input: speed and memory only, never results, so it comes last (invalidates nothing).

@@ -126,67 +126,16 @@ bool KalmanParams::Check(std::vector<std::string>* errors) const {
   return errors->size() == before;
 }
 
-const std::vector<FieldDesc<LoomingParams>>& LoomingParams::Fields() {
-  using S = LoomingParams;
-  using K = ParamKind;
-  static const std::vector<FieldDesc<S>> fields = {
-      AW_PARAM_CHOICE(S, fit,
-                      "growth estimate: robust line on log size, noise-model weighted fit, Kalman "
-                      "size state, robust line on inverse size",
-                      "theil_sen", "weighted", "kalman", "inverse"),
-      AW_PARAM_CHOICE(S, size_source, "linear size: sqrt(w h) of the box, or sqrt(pixel area)",
-                      "box", "area"),
-      AW_PARAM(S, window_frames, K::kInt, 3, 300, 1,
-               "sliding window of the log-size fit (detections)"),
-      AW_PARAM(S, min_frames, K::kInt, 3, 300, 1,
-               "detections in the window needed for τ (detections)"),
-      AW_PARAM(S, ground_relative, K::kBool, 0, 1, 1,
-               "growth relative to the ground texture's expansion at the object"),
-      AW_PARAM(S, max_ground_scale_step, K::kFloat, 0.0, 0.5, 0.001,
-               "clamp of the per-frame ground scale used by ground_relative (ratio)"),
-      AW_PARAM(S, min_log_size_sigma, K::kFloat, 0.0, 2.0, 0.01,
-               "floor of the log-size noise in the growth's standard error (log units)"),
-  };
-  return fields;
-}
-
-bool LoomingParams::Check(std::vector<std::string>* errors) const {
-  const size_t before = errors->size();
-  CheckFieldRanges(*this, kStage, errors);
-  if (min_frames > window_frames)
-    errors->push_back("looming.min_frames must be <= looming.window_frames");
-  return errors->size() == before;
-}
-
 const std::vector<FieldDesc<WarningParams>>& WarningParams::Fields() {
   using S = WarningParams;
   using K = ParamKind;
   static const std::vector<FieldDesc<S>> fields = {
       AW_PARAM_CHOICE(S, decision,
-                      "warning decision: warning.mode over the paper probability and the "
-                      "looming guards, or the collision test of collision.*",
-                      "guards", "collision"),
-      AW_PARAM_CHOICE(S, mode,
-                      "warning decision: paper probability, looming evidence, both, or either",
-                      "probability", "looming", "both", "either"),
+                      "warning decision: the paper's approach probability, or the collision "
+                      "test of collision.*",
+                      "paper", "collision"),
       AW_PARAM(S, probability_threshold, K::kFloat, 0.5, 0.999, 0.01,
-               "approach probability above which a track warns"),
-      AW_PARAM(S, min_growth_z, K::kFloat, 0.0, 50.0, 0.1,
-               "looming: growth rate / its standard error must reach this"),
-      AW_PARAM(S, max_ttc_s, K::kFloat, 0.1, 600.0, 0.1,
-               "looming: warn only when time to collision is below this (s)"),
-      AW_PARAM(S, min_side_growth_z, K::kFloat, 0.0, 50.0, 0.1,
-               "looming: growth of the box's smaller side / its standard error must reach "
-               "this (isotropic growth; 0 = off)"),
-      AW_PARAM(S, min_size_over_past_peak, K::kFloat, 0.0, 10.0, 0.01,
-               "looming: current size / largest size before the looming window must reach "
-               "this (ratio; 0 = off)"),
-      AW_PARAM(S, max_projected_miss_sizes, K::kFloat, 0.0, 1000.0, 0.5,
-               "looming: bearing rate x time to collision / size, the miss distance in "
-               "object sizes, must be at most this (sizes; 0 = off)"),
-      AW_PARAM(S, min_edge_distance_frac, K::kFloat, 0.0, 0.4, 0.005,
-               "a first warning needs the track's box this far from every frame edge "
-               "(fraction of the frame width; 0 = off)"),
+               "decision paper: approach probability above which a track warns"),
   };
   return fields;
 }

@@ -1,6 +1,6 @@
 // Parameters of the tracking stages (paper §III): association and track lifecycle (MTIM,
 // §III.A), the hypothesis probabilities (§III.B, eqs. 7-8), the Kalman filter (§III.C, eqs.
-// 9-10), looming / time to collision, and the warning decision.
+// 9-10), and the warning decision.
 //
 // The paper's method as written is the profile assets/params/paper.json (`--config paper`);
 // every other value of the switches it sets is beyond the paper.
@@ -31,8 +31,10 @@ struct TrackParams {
   // Hungarian mode: a detection whose box area differs from the prediction by more than this
   // factor (either way) is not the track's contour (ratio).
   double max_area_ratio = 4.0;
-  // Assumption 3: the area must grow by at least this ratio per frame to count as approaching.
-  double min_area_growth = 1.0;
+  // Assumption 3: the area must grow by at least this ratio per frame to count as approaching
+  // (1 = the paper). Below 1 the hypothesis tolerates a box that shrinks a little between frames
+  // (a temporal baseline's blob alternating between the object and the object with its ghost).
+  double min_area_growth = 0.8;
   // Paper (Fig. 3): a track whose object breaks assumption 3 is reset (restarted as a new track
   // from the current detection). Off: the identity is kept and only the hypothesis suffers.
   bool reset_on_no_growth = false;
@@ -52,11 +54,11 @@ struct TrackParams {
   // Gate widening for a track that has missed detections: max_match_distance_px grows by this
   // much per missed frame (px/frame), so a small target whose prediction is uncertain (a
   // tentative track has no velocity yet) can still be found a few frames later. 0 = fixed gate.
-  double coast_gate_px_per_frame = 6.0;
+  double coast_gate_px_per_frame = 0.0;
   // Re-birth that keeps the evidence: a detection left over after association that lies in the
   // gate (as above, widened per frame since its last detection) of exactly one track deleted for
   // missing detections at most this many frames ago, and is the only such detection for that
-  // track, continues it: same id, its looming history, detection count and log-likelihood. The
+  // track, continues it: same id, its collision filter, detection count and log-likelihood. The
   // deleted track's prediction is carried through the homographies meanwhile. Frames; 0 = off
   // (a detection after a deletion starts a new track with no history, paper Fig. 3).
   int rebirth_frames = 10;
@@ -84,18 +86,16 @@ struct TrackParams {
   //    track's velocity, that shift again being at least 2r of its width or height.
   // Otherwise the ghost is merged into the object's box, pulls the track back N frames, or
   // starts a second track trailing the object. Ratio; 0 = off (paper).
-  double ghost_radius_rel = 0.0;
+  double ghost_radius_rel = 0.5;
   // Shown tracks (beyond the paper): a confirmed or coasting track is shown (a tracks.csv row,
   // TrackReport::shown) and may warn only while it was detected in at least show_min_hit_ratio
   // of its last show_window_frames frames (of all its frames while it is younger). Clutter
   // (parallax, misregistered edges; more of it with a temporal baseline) flickers: it is
   // confirmed by three hits in a row, then coasts and is re-detected, and draws a box in most
   // frames although it is detected in few. Frames, at most 64; 0 = off (every confirmed or
-  // coasting track is shown, paper). Default 20 at 0.5: on the real clips a third fewer false
-  // boxes per frame, every recall and warning unchanged (0.75, as in long_baseline.json, hides
-  // more clutter and loses IR_HELICOPTER_022's only track with the one-frame baseline).
+  // coasting track is shown, paper).
   int show_window_frames = 20;
-  double show_min_hit_ratio = 0.5;  // ratio of frames with a detection in the window
+  double show_min_hit_ratio = 0.75;  // ratio of frames with a detection in the window
 
   static constexpr const char* kStage = "track";
   static const std::vector<FieldDesc<TrackParams>>& Fields();
@@ -173,118 +173,17 @@ struct KalmanParams {
   bool Check(std::vector<std::string>* errors) const;
 };
 
-// Looming: the growth rate g = d log s / dt of a track's linear size s (1/s) gives τ = 1/g (s);
-// the bearing rate is the Theil-Sen slope of the camera-compensated centre over the window
-// (px/s). How g and its standard error are estimated (fit):
-//   theil_sen  robust (Theil-Sen) line through log s against time over the last window_frames
-//              detections; standard error from the residuals' MAD, floored by
-//              min_log_size_sigma;
-//   weighted   weighted least squares on the same samples with each sample's log-size std
-//              from the Kalman measurement noise model (max(meas_size_px, meas_rel_size x side)
-//              per side, floored by min_log_size_sigma), Huber-reweighted (robust); standard
-//              error from the model, inflated when the residuals are larger than the model;
-//   kalman     from the Kalman filter's size state: g = (ẇ/w + ḣ/h)/2 per frame, its std from
-//              the state covariance (no window; ground_relative does not apply, the camera
-//              compensation already scales the box);
-//   inverse    robust (Theil-Sen) line through the inverse size 1/s against time over the
-//              same window: for an object closing at constant speed 1/s is linear in time and
-//              reaches 0 at collision, so g = 1/τ at the newest sample = -slope / (1/s there),
-//              unbiased however long the window. A log-size line assumes a constant g and, as
-//              g rises towards collision, reports the window's average: τ too long, later the
-//              longer the window. Significance as theil_sen: the slope over its robust error
-//              (min_log_size_sigma floors the per-sample noise, relative to the window's median
-//              1/s); the side-growth test fits its smaller side the same way.
-// size_source: box = sqrt(w h) of the detection box; area = sqrt of its pixel count.
-enum class LoomingFit : int { kTheilSen = 0, kWeighted = 1, kKalman = 2, kInverse = 3 };
-enum class SizeSource : int { kBox = 0, kArea = 1 };
-struct LoomingParams {
-  LoomingFit fit = LoomingFit::kTheilSen;
-  SizeSource size_source = SizeSource::kBox;
-  int window_frames = 45;  // sliding window (frames with a detection)
-  int min_frames = 6;      // fewer detections in the window: τ unknown
-  // Ground-relative growth: each earlier size sample is scaled, frame by frame, by the local
-  // scale of curr_from_prev at its centre (the expansion of the ground texture there), so an
-  // object that grows only as the ground under it does (a car below the horizon while the
-  // camera flies towards it) shows no growth. The per-frame scale is clamped to
-  // [1 - max_ground_scale_step, 1 + max_ground_scale_step] (the ground homography is
-  // meaningless above the horizon). Off: raw image sizes.
-  bool ground_relative = true;
-  double max_ground_scale_step = 0.02;  // ratio per frame
-  // Floor of the per-detection log-size noise used for the growth's standard error (log
-  // units; 0.1 = a 10 % box-size jitter). With few samples the robust residual scale can come
-  // out near 0 and make any slope "significant". 0 = the residual scale alone.
-  double min_log_size_sigma = 0.11;
-  static constexpr const char* kStage = "looming";
-  static const std::vector<FieldDesc<LoomingParams>>& Fields();
-  bool Check(std::vector<std::string>* errors) const;
-};
-
-// Which decision warns (WarningParams::decision).
+// Which decision warns (WarningParams::decision). A track that is not shown never warns.
 enum class WarningDecision : int {
-  kGuards = 0,     // warning.mode over the paper probability and the looming tests, edge guard
+  kPaper = 0,      // the paper: approach probability above probability_threshold
   kCollision = 1,  // P(τ <= horizon and miss <= bound) >= p* (collision.*, core/warning)
 };
 
-enum class WarningMode : int {
-  kProbability = 0,  // paper: approach probability above probability_threshold
-  kLooming = 1,      // looming evidence: significant growth, τ short, bearing near-constant
-  kBoth = 2,         // both of the above
-  kEither = 3,       // either of the above
-};
-
-// The warning decision: mode combines the paper's probability rule (probability_threshold) and
-// the looming evidence (the tests below); the edge guard applies in every mode. Measurements
-// behind the defaults: docs/experiments/2026-12-24-parameter-history.md.
 struct WarningParams {
-  // guards: the tests below, combined by mode; collision: the collision test of the
-  // collision.* stage (the tests below are still evaluated and reported, not used).
-  WarningDecision decision = WarningDecision::kGuards;
-  WarningMode mode = WarningMode::kBoth;
-  double probability_threshold = 0.55;
-  // Looming evidence: growth rate at least min_growth_z standard errors above zero, ...
-  double min_growth_z = 3.5;
-  // ... τ at most max_ttc_s (s) ...
-  double max_ttc_s = 5.0;
-  // Isotropic growth (beyond the paper): the looming evidence also needs the growth of the
-  // box's smaller side, min(w, h), fitted as the size is (Theil-Sen on its log over the same
-  // window, ground-relative when looming.ground_relative), at least this many standard errors
-  // above zero. An approaching object grows along both axes; a blob that lengthens along one
-  // axis only does not: with a temporal baseline (baseline.frames > 1) a moving object's blob
-  // alternates between the object alone and the object joined to its ghost, N frames of motion
-  // behind it (twice as long along the motion, as tall), and an object entering at the image
-  // border lengthens as more of it comes in. 0 disables the test.
-  double min_side_growth_z = 2.5;
-  // New size (beyond the paper): the looming evidence also needs the track's current size (the
-  // median of its last 5 looming samples) to be at least this ratio times the largest size it
-  // had before the looming window (the largest median of 5 consecutive samples that have left
-  // the window; sizes rescaled as the window's when looming.ground_relative). An approaching
-  // object is larger now than it has ever been; a blob that covers more of an object frame by
-  // frame (a drone whose detected part grows from 19 x 12 to 24 x 16 px while the drone stays
-  // 38 x 24) grows like an approach inside the window, but only back to a size its track has
-  // had before. A track with fewer than 5 samples past the window passes. Ratio; 0 disables.
-  double min_size_over_past_peak = 1.1;
-  // Projected miss (beyond the paper): the looming evidence also needs the distance the track
-  // would drift before the collision, bearing rate × τ (the compensated bearing rate, px/s,
-  // times the looming τ, s), to be at most this many times its current size (the median of its
-  // last 5 looming samples, px). Range cancels out: the ratio is the miss distance in object
-  // sizes that the line of sight's drift foretells, the detect-and-avoid literature's
-  // range × LOS rate × τ. A bird or crossing object that only seems to grow (a wing beat, a
-  // blob that fills in) drifts across the ground it is seen against: bird_only's flapping bird
-  // at 40 m, at the frame where its looming fit first passed, 54 px/s × τ 4.56 s / 21.6 px =
-  // 11.4 sizes. An approach's track at its first warning: at most 6.2 over the bundled renders
-  // (long_range_approach@303: τ 3.5 s, 29 px/s; the ground-relative bearing rate of an aircraft
-  // on a collision course is the ground's own flow where it is seen), so a bound of 5 or 6 delays
-  // that warning and 8 does not. Ground clutter does not drift (about 0): this test does not
-  // reject it. Unknown bearing rate or τ passes. Object sizes; 0 disables.
-  double max_projected_miss_sizes = 8.0;
-  // Edge guard (beyond the paper; any mode, not looming evidence): a track's first warning
-  // needs its Kalman box at least this far from every edge of the frame, as a fraction of the
-  // frame width (0.0625 = 40 px at 640 px, 80 px at 1280 px); a track that has warned keeps
-  // passing, so an approach that grows out of the frame stays warned. A blob at the border is
-  // part object and part image edge: it lengthens as more of whatever it is comes in (or as
-  // the warp's undefined strip moves), which looks like growth. Not tested when the frame size
-  // is unknown (TrackerInput::frame_size_px). Fraction of the width; 0 disables.
-  double min_edge_distance_frac = 0.0625;
+  WarningDecision decision = WarningDecision::kCollision;
+  // decision = paper: a shown track warns while its approach probability (the sigmoid of its
+  // log-likelihood, eqs. 7-8) is above this. The paper: 0.75.
+  double probability_threshold = 0.75;
 
   static constexpr const char* kStage = "warning";
   static const std::vector<FieldDesc<WarningParams>>& Fields();

@@ -60,14 +60,9 @@ void AppendTrackLog(const TrackFrame& f, std::string* log_csv) {
     std::snprintf(line, sizeof line, "%d,%d,%s,%d,%.1f,%.1f,%.1f,%.1f,", f.frame_index + 1, t.id,
                   TrackStateName(t.state), t.has_detection ? 1 : 0, b.x, b.y, b.width, b.height);
     *log_csv += line;
-    *log_csv += num(t.probability) + "," + num(t.log_likelihood) + "," + num(t.ttc_s) + "," +
-                num(t.growth_per_s) + "," + num(t.growth_sigma_per_s) + "," +
-                num(t.bearing_rate_px_s) + "," + (t.warning ? "1" : "0") + "," +
-                num(t.size_over_past_peak) + "," + num(t.side_growth_per_s) + "," +
-                num(t.side_growth_sigma_per_s) + "," + num(t.show_hit_ratio) + "," +
-                num(t.projected_miss_sizes) + "," + (t.detection_weak ? "1" : "0") + "," +
-                num(t.edge_distance_px) + "," + t.warning_blocked_by + "," +
-                num(t.collision_ttc_s) + "," + num(t.collision_ttc_sigma_s) + "," +
+    *log_csv += num(t.probability) + "," + num(t.log_likelihood) + "," + (t.warning ? "1" : "0") +
+                "," + num(t.show_hit_ratio) + "," + (t.detection_weak ? "1" : "0") + "," +
+                t.warning_blocked_by + "," + num(t.ttc_s) + "," + num(t.ttc_sigma_s) + "," +
                 num(t.miss_sizes) + "," + num(t.miss_sigma_sizes) + "," + num(t.p_collision) + "," +
                 num(t.p_warn) + "\n";
   }

@@ -21,14 +21,12 @@ namespace aw {
 
 // Columns of TrackRecorder::log_csv (frame 1-based, boxes in that frame's pixels, NaN empty;
 // detected_weak: 1 when the frame's hit is a weak candidate (TrackReport::detection_weak; then
-// detected is 1 too); edge_distance_px: TrackReport::edge_distance_px; warning_blocked_by:
-// TrackReport::warning_blocked_by, the failing tests of the decision).
+// detected is 1 too); warning_blocked_by: TrackReport::warning_blocked_by, the failing tests of
+// the decision; ttc_s .. p_warn: the collision estimate, TrackReport's fields of those names).
 inline constexpr const char* kTrackLogHeader =
-    "frame,id,state,detected,x,y,w,h,probability,log_likelihood,ttc_s,growth_per_s,"
-    "growth_sigma_per_s,bearing_rate_px_s,warning,size_over_past_peak,side_growth_per_s,"
-    "side_growth_sigma_per_s,show_hit_ratio,projected_miss_sizes,detected_weak,"
-    "edge_distance_px,warning_blocked_by,collision_ttc_s,collision_ttc_sigma_s,miss_sizes,"
-    "miss_sigma_sizes,p_collision,p_warn\n";
+    "frame,id,state,detected,x,y,w,h,probability,log_likelihood,warning,show_hit_ratio,"
+    "detected_weak,warning_blocked_by,ttc_s,ttc_sigma_s,miss_sizes,miss_sigma_sizes,p_collision,"
+    "p_warn\n";
 
 // One frame's share of the files, from the tracker's output: its tracks.csv rows (confirmed and
 // coasting tracks; returns how many), its warning events, its track_log.csv lines.

@@ -7,18 +7,13 @@
 #include <cstdio>
 #include <limits>
 
-#include "core/common/stats.hpp"
 #include "core/track/assignment.hpp"
 #include "core/track/fragments.hpp"
 #include "core/track/hypothesis.hpp"
 
 namespace aw {
 
-std::string FailedWarningTests(const WarningTests& t, WarningMode mode) {
-  const bool probability = mode == WarningMode::kProbability || mode == WarningMode::kBoth ||
-                           (mode == WarningMode::kEither && !t.Looming());
-  const bool looming = mode == WarningMode::kLooming || mode == WarningMode::kBoth ||
-                       (mode == WarningMode::kEither && !t.probability);
+std::string FailedWarningTests(const WarningTests& t, WarningDecision decision) {
   std::string out;
   auto add = [&](bool needed, bool holds, const char* name) {
     if (!needed || holds) return;
@@ -26,25 +21,17 @@ std::string FailedWarningTests(const WarningTests& t, WarningMode mode) {
     out += name;
   };
   add(true, t.shown, "shown");
-  add(probability, t.probability, "probability");
-  add(looming, t.growth_z, "growth_z");
-  add(looming, t.ttc, "ttc");
-  add(looming, t.side_growth, "side_growth");
-  add(looming, t.new_size, "new_size");
-  add(looming, t.miss, "miss");
-  add(true, t.edge, "edge");
+  add(decision == WarningDecision::kPaper, t.probability, "probability");
+  add(decision == WarningDecision::kCollision, t.collision, "collision");
   return out;
 }
 
 std::vector<WarningTestLine> DescribeWarningTests(const TrackReport& r, const Params& p) {
   const WarningParams& w = p.warning;
   const WarningTests& t = r.warning_tests;
-  // Under warning.decision = collision no guard is used (the tests are still shown).
-  const bool guards = w.decision == WarningDecision::kGuards;
-  const bool probability = guards && w.mode != WarningMode::kLooming;
-  const bool looming = guards && w.mode != WarningMode::kProbability;
+  const bool paper = w.decision == WarningDecision::kPaper;
   std::vector<WarningTestLine> out;
-  char b[160];
+  char b[200];
   auto add = [&](const char* name, bool used, bool holds) {
     out.push_back({name, used, holds, b});
   };
@@ -58,64 +45,19 @@ std::vector<WarningTestLine> DescribeWarningTests(const TrackReport& r, const Pa
                   r.show_frames, p.track.show_min_hit_ratio);
   add("shown", true, t.shown);
   std::snprintf(b, sizeof b, "p %.3f (> %.2f)", r.probability, w.probability_threshold);
-  add("probability", probability, t.probability);
-  if (std::isfinite(r.growth_per_s))
-    std::snprintf(b, sizeof b, "z %.2f (>= %.2f), growth %.3f/s",
-                  r.growth_per_s / r.growth_sigma_per_s, w.min_growth_z, r.growth_per_s);
-  else
-    std::snprintf(b, sizeof b, "no looming fit yet (needs %d detections)", p.looming.min_frames);
-  add("growth_z", looming, t.growth_z);
-  if (std::isfinite(r.ttc_s))
-    std::snprintf(b, sizeof b, "tau %.2f s (<= %.2f s)", r.ttc_s, w.max_ttc_s);
-  else
-    std::snprintf(b, sizeof b, "tau unknown: no growth");
-  add("ttc", looming, t.ttc);
-  // The switchable looming tests: b holds the measured value's text when it is known.
-  auto switchable = [&](const char* name, const char* param, bool on, bool known,
-                        const char* unknown, bool holds) {
-    if (!on)
-      std::snprintf(b, sizeof b, "off (warning.%s = 0)", param);
-    else if (!known)
-      std::snprintf(b, sizeof b, "%s", unknown);
-    add(name, looming && on, holds);
-  };
-  std::snprintf(b, sizeof b, "z %.2f (>= %.2f), smaller side %.3f/s",
-                r.side_growth_per_s / r.side_growth_sigma_per_s, w.min_side_growth_z,
-                r.side_growth_per_s);
-  switchable("side_growth", "min_side_growth_z", w.min_side_growth_z > 0,
-             std::isfinite(r.side_growth_per_s), "no fit of the smaller side yet", t.side_growth);
-  std::snprintf(b, sizeof b, "%.2f x the largest size before the window (>= %.2f)",
-                r.size_over_past_peak, w.min_size_over_past_peak);
-  switchable("new_size", "min_size_over_past_peak", w.min_size_over_past_peak > 0,
-             std::isfinite(r.size_over_past_peak), "no size has left the looming window yet",
-             t.new_size);
-  std::snprintf(b, sizeof b, "miss %.1f sizes: bearing rate x tau / size (<= %.1f)",
-                r.projected_miss_sizes, w.max_projected_miss_sizes);
-  switchable("miss", "max_projected_miss_sizes", w.max_projected_miss_sizes > 0,
-             std::isfinite(r.projected_miss_sizes), "bearing rate or tau unknown", t.miss);
-  if (!(w.min_edge_distance_frac > 0))
-    std::snprintf(b, sizeof b, "off (warning.min_edge_distance_frac = 0)");
-  else if (!std::isfinite(r.edge_distance_px))
-    std::snprintf(b, sizeof b, "frame size unknown");
-  else if (r.first_warning_frame >= 0)
-    std::snprintf(b, sizeof b, "%.0f px from the nearest frame edge (has warned: passes)",
-                  r.edge_distance_px);
-  else
-    std::snprintf(b, sizeof b, "%.0f px from the nearest frame edge (>= %.3f of the width)",
-                  r.edge_distance_px, w.min_edge_distance_frac);
-  add("edge", guards && w.min_edge_distance_frac > 0, t.edge);
+  add("probability", paper, t.probability);
   const CollisionParams& c = p.collision;
-  if (guards)
-    std::snprintf(b, sizeof b, "off (warning.decision = guards)");
+  if (paper)
+    std::snprintf(b, sizeof b, "off (warning.decision = paper)");
   else if (!std::isfinite(r.p_warn))
     std::snprintf(b, sizeof b, "no estimate yet (needs %d measured boxes)", c.min_measurements);
   else
     std::snprintf(b, sizeof b,
                   "p_warn %.3f (>= %.2f): P(tau <= %.1f s, miss <= %.1f) %.3f; tau %.2f +- %.2f s, "
                   "miss %.1f +- %.1f sizes",
-                  r.p_warn, c.p_star, c.alert_horizon_s, c.max_miss_sizes, r.p_collision,
-                  r.collision_ttc_s, r.collision_ttc_sigma_s, r.miss_sizes, r.miss_sigma_sizes);
-  add("collision", !guards, std::isfinite(r.p_warn) && r.p_warn >= c.p_star);
+                  r.p_warn, c.p_star, c.alert_horizon_s, c.max_miss_sizes, r.p_collision, r.ttc_s,
+                  r.ttc_sigma_s, r.miss_sizes, r.miss_sigma_sizes);
+  add("collision", !paper, t.collision);
   return out;
 }
 
@@ -143,35 +85,11 @@ cv::Point2d CentreOf(const Detection& d) {
   return {d.bbox_px.x + d.bbox_px.width / 2.0, d.bbox_px.y + d.bbox_px.height / 2.0};
 }
 
-// Local linear scale of h at p: sqrt |det J| by central differences (1 px).
-double LocalScale(const cv::Matx33d& h, const cv::Point2d& p) {
-  const cv::Point2d dx =
-      (MapPoint(h, p + cv::Point2d(1, 0)) - MapPoint(h, p - cv::Point2d(1, 0))) * 0.5;
-  const cv::Point2d dy =
-      (MapPoint(h, p + cv::Point2d(0, 1)) - MapPoint(h, p - cv::Point2d(0, 1))) * 0.5;
-  const double det = dx.x * dy.y - dy.x * dx.y;
-  return std::isfinite(det) ? std::sqrt(std::abs(det)) : 1.0;
-}
-
-double SizeOf(const cv::Rect2d& r) {
-  return std::sqrt(std::max(r.width * r.height, 1e-6));
-}
-
 }  // namespace
 
 Tracker::Tracker(const Params& params) : params_(params) {}
 
-Tracker::Sample Tracker::MakeSample(const Detection& d, double time_s) const {
-  const LoomingParams& lp = params_.looming;
-  const double size = lp.size_source == SizeSource::kArea ? std::sqrt(std::max(AreaOf(d), 1e-6))
-                                                          : SizeOf(d.bbox_px);
-  const double sigma = LogSizeSigma(d.bbox_px.width, d.bbox_px.height, params_.kalman.meas_size_px,
-                                    params_.kalman.meas_rel_size, lp.min_log_size_sigma);
-  const double side = std::max(std::min(d.bbox_px.width, d.bbox_px.height), 1e-3);
-  return {time_s, size, side, sigma, CentreOf(d)};
-}
-
-Tracker::Track Tracker::NewTrack(const Detection& d, int frame, double time_s) {
+Tracker::Track Tracker::NewTrack(const Detection& d, int frame) {
   Track t;
   t.id = next_id_++;
   t.first_frame = frame;
@@ -187,7 +105,6 @@ Tracker::Track Tracker::NewTrack(const Detection& d, int frame, double time_s) {
       0.0, {HypothesisTerm{params_.hypothesis.reference_probability, 0.5}}, params_.hypothesis);
   t.hit_bits = 1;
   t.frames_alive = 1;
-  t.history.push_back(MakeSample(d, time_s));
   if (params_.track.ghost_radius_rel > 0) t.recent_boxes_px.emplace_back(frame, d.bbox_px);
   t.state = (!params_.track.lifecycle || params_.track.confirm_hits > 1) ? TrackState::kTentative
                                                                          : TrackState::kConfirmed;
@@ -350,69 +267,11 @@ int Tracker::ShowFrames(const Track& t) const {
   return std::max(0, std::min(t.frames_alive, params_.track.show_window_frames));
 }
 
-double Tracker::RecentSizePx(const Track& t) {
-  std::vector<double> sizes;
-  const size_t n = std::min<size_t>(t.history.size(), kPastRun);
-  for (size_t k = t.history.size() - n; k < t.history.size(); ++k)
-    sizes.push_back(t.history[k].size_px);
-  return Median(std::move(sizes));
-}
-
-double Tracker::ProjectedMissSizes(const Track& t) {
-  const LoomingEstimate& e = t.looming;
-  const double size = RecentSizePx(t);
-  if (!e.ok || !std::isfinite(e.ttc_s) || !std::isfinite(e.bearing_rate_px_s) || !(size > 0))
-    return std::numeric_limits<double>::quiet_NaN();
-  return e.bearing_rate_px_s * e.ttc_s / size;
-}
-
-double Tracker::EdgeDistancePx(const Track& t) const {
-  if (frame_size_.width <= 0 || frame_size_.height <= 0)
-    return std::numeric_limits<double>::quiet_NaN();
-  const cv::Rect2d b = t.kf.Box();
-  return std::min(
-      {b.x, b.y, frame_size_.width - (b.x + b.width), frame_size_.height - (b.y + b.height)});
-}
-
 WarningTests Tracker::EvaluateWarningTests(const Track& t, double probability) const {
-  const WarningParams& w = params_.warning;
   WarningTests r;
   r.shown = Shown(t);
-  r.probability = probability > w.probability_threshold;
-  const LoomingEstimate& e = t.looming;
-  r.growth_z = e.ok && e.growth_per_s >= w.min_growth_z * e.growth_sigma_per_s;
-  r.ttc = e.ok && std::isfinite(e.ttc_s) && e.ttc_s <= w.max_ttc_s;
-  if (w.min_side_growth_z > 0) {
-    const LoomingEstimate& side = t.side_looming;
-    r.side_growth = side.ok && side.growth_per_s > 0 &&
-                    side.growth_per_s >= w.min_side_growth_z * side.growth_sigma_per_s;
-  }
-  if (w.min_size_over_past_peak > 0 && t.past_peak_px > 0)
-    r.new_size = RecentSizePx(t) >= w.min_size_over_past_peak * t.past_peak_px;
-  if (w.max_projected_miss_sizes > 0) {
-    const double miss = ProjectedMissSizes(t);
-    r.miss = !std::isfinite(miss) || miss <= w.max_projected_miss_sizes;
-  }
-  if (w.min_edge_distance_frac > 0 && t.first_warning_frame < 0) {
-    const double d = EdgeDistancePx(t);
-    r.edge = !std::isfinite(d) || d >= w.min_edge_distance_frac * frame_size_.width;
-  }
+  r.probability = probability > params_.warning.probability_threshold;
   return r;
-}
-
-bool WarningHolds(const WarningTests& t, WarningMode mode) {
-  if (!t.shown || !t.edge) return false;
-  switch (mode) {
-    case WarningMode::kProbability:
-      return t.probability;
-    case WarningMode::kLooming:
-      return t.Looming();
-    case WarningMode::kBoth:
-      return t.probability && t.Looming();
-    case WarningMode::kEither:
-      return t.probability || t.Looming();
-  }
-  return false;
 }
 
 TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_prev,
@@ -434,31 +293,20 @@ TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_
   r.probability = ApproachProbability(t.log_likelihood, params_.hypothesis);
   r.area_growth = t.first_area_px > 0 ? t.last_area_px / t.first_area_px : 1.0;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  r.ttc_s = t.looming.ok ? t.looming.ttc_s : nan;
-  r.ttc_sigma_s = t.looming.ok ? t.looming.ttc_sigma_s : nan;
-  r.growth_per_s = t.looming.ok ? t.looming.growth_per_s : nan;
-  r.growth_sigma_per_s = t.looming.ok ? t.looming.growth_sigma_per_s : nan;
-  r.bearing_rate_px_s = t.looming.ok ? t.looming.bearing_rate_px_s : nan;
   r.shown = tests.shown;
-  r.size_over_past_peak = t.past_peak_px > 0 ? RecentSizePx(t) / t.past_peak_px : nan;
-  r.projected_miss_sizes = ProjectedMissSizes(t);
-  r.edge_distance_px = EdgeDistancePx(t);
-  const bool side = params_.warning.min_side_growth_z > 0 && t.side_looming.ok;
-  r.side_growth_per_s = side ? t.side_looming.growth_per_s : nan;
-  r.side_growth_sigma_per_s = side ? t.side_looming.growth_sigma_per_s : nan;
   r.show_frames = ShowFrames(t);
   r.show_hit_ratio =
       r.show_frames > 0 ? static_cast<double>(RecentHits(t.hit_bits, r.show_frames)) / r.show_frames
                         : nan;
   r.warning_tests = tests;
-  r.warning_blocked_by = FailedWarningTests(r.warning_tests, params_.warning.mode);
+  r.warning_blocked_by = FailedWarningTests(r.warning_tests, params_.warning.decision);
   r.warning = t.warning;
   r.first_warning_frame = t.first_warning_frame;
   return r;
 }
 
 TrackFrame Tracker::Step(const TrackerInput& in) {
-  AdvanceClock(in);
+  TakeFrameSize(in);
   AdvanceCamera(in);
   ForgetDead(in.frame_index);
   CarryAll(in);
@@ -491,11 +339,7 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
   return std::move(w.out);
 }
 
-void Tracker::AdvanceClock(const TrackerInput& in) {
-  if (prev_frame_ >= 0 && in.frame_index > prev_frame_ && in.time_s > prev_time_s_)
-    frame_s_ = (in.time_s - prev_time_s_) / (in.frame_index - prev_frame_);
-  prev_frame_ = in.frame_index;
-  prev_time_s_ = in.time_s;
+void Tracker::TakeFrameSize(const TrackerInput& in) {
   if (in.frame_size_px.width > 0 && in.frame_size_px.height > 0) frame_size_ = in.frame_size_px;
 }
 
@@ -533,25 +377,6 @@ void Tracker::ForgetDead(int frame_index) {
 
 void Tracker::Carry(Track& t, const TrackerInput& in) const {
   if (in.homography_ok) {
-    const LoomingParams& lp = params_.looming;
-    const auto ground_scale = [&](const cv::Point2d& at) {
-      return std::clamp(LocalScale(in.curr_from_prev, at), 1.0 - lp.max_ground_scale_step,
-                        1.0 + lp.max_ground_scale_step);
-    };
-    if (lp.ground_relative && !t.history.empty()) {
-      // The past sizes were measured about where the window's oldest sample is.
-      const double scale = ground_scale(t.history.front().centre_px);
-      for (double& s : t.past_sizes_px) s *= scale;
-      t.past_peak_px *= scale;
-    }
-    for (Sample& s : t.history) {
-      if (lp.ground_relative) {
-        const double scale = ground_scale(s.centre_px);
-        s.size_px *= scale;
-        s.min_side_px *= scale;
-      }
-      s.centre_px = MapPoint(in.curr_from_prev, s.centre_px);
-    }
     for (auto& fb : t.recent_boxes_px) {
       const cv::Point2d c = MapPoint(
           in.curr_from_prev,
@@ -788,7 +613,7 @@ void Tracker::Hit(Track& t, const cv::Rect2d& prev_box, size_t k, const TrackerI
     return;
   }
   // A weak candidate is a hit that updates the Kalman box, but its size, cut down by the
-  // erosion that erased it, is no evidence of approach: eq. 8 and the looming fit skip it.
+  // erosion that erased it, is no evidence of approach: eq. 8 skips it.
   if (!m.weak) Score(t, e, NearestTo(t, k, e.delta_d_px, *w));
   UpdateKalman(t, m.det);
   t.last_box_px = m.det.bbox_px;
@@ -801,66 +626,15 @@ void Tracker::Hit(Track& t, const cv::Rect2d& prev_box, size_t k, const TrackerI
   // Without tentative coasting every detection of a tentative track is consecutive.
   if (t.state == TrackState::kCoasting || t.detections >= need || t.state == TrackState::kConfirmed)
     t.state = TrackState::kConfirmed;
-  if (!m.weak) t.history.push_back(MakeSample(m.det, in.time_s));
   if (tp.ghost_radius_rel > 0) t.recent_boxes_px.emplace_back(in.frame_index, m.det.bbox_px);
-  TrimLoomingWindow(t);
-  FitLooming(t);
   Finish(t, true, prev_box, &m, in, w);
   w->next.push_back(t);
-}
-
-void Tracker::TrimLoomingWindow(Track& t) const {
-  while (static_cast<int>(t.history.size()) > params_.looming.window_frames) {
-    t.past_sizes_px.push_back(t.history.front().size_px);
-    t.history.pop_front();
-    if (static_cast<int>(t.past_sizes_px.size()) > kPastRun) t.past_sizes_px.pop_front();
-    if (static_cast<int>(t.past_sizes_px.size()) == kPastRun)
-      t.past_peak_px =
-          std::max(t.past_peak_px,
-                   Median(std::vector<double>(t.past_sizes_px.begin(), t.past_sizes_px.end())));
-  }
-}
-
-void Tracker::FitLooming(Track& t) const {
-  const LoomingParams& lp = params_.looming;
-  std::vector<double> ts, ss, sides, sig, xs, ys;
-  for (const Sample& s : t.history) {
-    ts.push_back(s.time_s);
-    ss.push_back(s.size_px);
-    sides.push_back(s.min_side_px);
-    sig.push_back(s.log_sigma);
-    xs.push_back(s.centre_px.x);
-    ys.push_back(s.centre_px.y);
-  }
-  switch (lp.fit) {
-    case LoomingFit::kTheilSen:
-      t.looming = EstimateLooming(ts, ss, xs, ys, lp.min_frames, lp.min_log_size_sigma);
-      break;
-    case LoomingFit::kWeighted:
-      t.looming = EstimateLoomingWeighted(ts, ss, sig, xs, ys, lp.min_frames);
-      break;
-    case LoomingFit::kInverse:
-      t.looming = EstimateLoomingInverse(ts, ss, xs, ys, lp.min_frames, lp.min_log_size_sigma);
-      break;
-    case LoomingFit::kKalman: {
-      const BoxState& x = t.kf.state();
-      const BoxCov& P = t.kf.cov();
-      t.looming = EstimateLoomingKalman(x(4), x(6), x(5), x(7), P(5, 5), P(7, 7), P(5, 7), frame_s_,
-                                        ts, xs, ys, lp.min_frames);
-      break;
-    }
-  }
-  if (params_.warning.min_side_growth_z > 0)
-    t.side_looming =
-        lp.fit == LoomingFit::kInverse
-            ? EstimateLoomingInverse(ts, sides, xs, ys, lp.min_frames, lp.min_log_size_sigma)
-            : EstimateLooming(ts, sides, xs, ys, lp.min_frames, lp.min_log_size_sigma);
 }
 
 void Tracker::Birth(const TrackerInput& in, FrameWork* w) {
   for (size_t k = 0; k < w->strong_count; ++k) {
     if (w->meas[k].taken) continue;
-    Track t = NewTrack(w->meas[k].det, in.frame_index, in.time_s);
+    Track t = NewTrack(w->meas[k].det, in.frame_index);
     Finish(t, false, cv::Rect2d(), &w->meas[k], in, w);
     w->next.push_back(std::move(t));
   }
@@ -868,18 +642,17 @@ void Tracker::Birth(const TrackerInput& in, FrameWork* w) {
 
 Tracker::WarningVerdict Tracker::DecideWarning(const Track& t) const {
   WarningVerdict v;
-  v.tests = EvaluateWarningTests(t, ApproachProbability(t.log_likelihood, params_.hypothesis));
+  const double probability = ApproachProbability(t.log_likelihood, params_.hypothesis);
+  v.tests = EvaluateWarningTests(t, probability);
   if (params_.warning.decision == WarningDecision::kCollision) {
     if (t.collision_ready) {
       v.collision = t.collision.Estimate();
-      const bool warns =
-          CollisionWarns(v.collision, ApproachProbability(t.log_likelihood, params_.hypothesis),
-                         params_.collision, &v.p_warn);
-      v.warns = v.tests.shown && warns;
+      v.tests.collision = CollisionWarns(v.collision, probability, params_.collision, &v.p_warn);
     }
-    return v;
+    v.warns = v.tests.shown && v.tests.collision;
+  } else {
+    v.warns = v.tests.shown && v.tests.probability;
   }
-  v.warns = WarningHolds(v.tests, params_.warning.mode);
   return v;
 }
 
@@ -897,17 +670,14 @@ void Tracker::Finish(Track& t, bool had_prev, const cv::Rect2d& prev_box, const 
     t.warning = false;
   }
   w->out.tracks.push_back(Report(t, v.tests, had_prev, prev_box, m));
-  if (params_.warning.decision == WarningDecision::kCollision) {
+  if (v.collision.ok) {
     TrackReport& r = w->out.tracks.back();
-    r.warning_blocked_by = !v.tests.shown ? "shown" : v.warns ? "" : "collision";
-    if (v.collision.ok) {
-      r.collision_ttc_s = v.collision.ttc_s;
-      r.collision_ttc_sigma_s = v.collision.ttc_sigma_s;
-      r.miss_sizes = v.collision.miss_sizes;
-      r.miss_sigma_sizes = v.collision.miss_sigma_sizes;
-      r.p_collision = v.collision.p_collision;
-      r.p_warn = v.p_warn;
-    }
+    r.ttc_s = v.collision.ttc_s;
+    r.ttc_sigma_s = v.collision.ttc_sigma_s;
+    r.miss_sizes = v.collision.miss_sizes;
+    r.miss_sigma_sizes = v.collision.miss_sigma_sizes;
+    r.p_collision = v.collision.p_collision;
+    r.p_warn = v.p_warn;
   }
 }
 

@@ -1,6 +1,6 @@
 // Multiple-target tracker (paper §III): association (MTIM), hypotheses (eqs. 7-8), a Kalman
 // filter per track (eqs. 9-10), and beyond the paper camera-motion compensation, gated optimal
-// assignment, a lifecycle, looming / time to collision and the warning decision. Which parts
+// assignment, a lifecycle and the collision decision (core/warning/collision.hpp). Which parts
 // run is chosen by Params (see core/params/track_params.hpp).
 //
 // The tracker is a plain value: copy it to checkpoint, assign the copy back to restore (the
@@ -15,7 +15,6 @@
 #include "core/homography/camera_rotation.hpp"
 #include "core/params/params.hpp"
 #include "core/track/kalman_box.hpp"
-#include "core/track/looming.hpp"
 #include "core/track/track_frame.hpp"
 #include "core/types/detection.hpp"
 #include "core/warning/collision.hpp"
@@ -35,23 +34,19 @@ struct TrackerInput {
   const std::vector<Detection>* tbd_detections = nullptr;
   cv::Matx33d curr_from_prev = cv::Matx33d::eye();  // previous -> current frame pixels
   bool homography_ok = false;  // false: curr_from_prev is not used (treated as no motion)
-  // The frame's size (px); empty = unknown (the last known size is kept, and until one is
-  // known warning.min_edge_distance_frac's test passes).
+  // The frame's size (px); empty = unknown (the last known size is kept; until one is known
+  // the collision decision has no camera and no track warns under it).
   cv::Size frame_size_px;
 };
 
-// The tests of t that the decision of `mode` needs and that fail, as names joined by '|' in
-// WarningTests' order ("" when the track may warn): probability mode names only probability,
-// looming mode only the looming tests, both mode either kind, either mode both kinds when
-// both fail; "shown" in every mode.
-std::string FailedWarningTests(const WarningTests& t, WarningMode mode);
-// The warning decision of `mode` on these tests (a track that is not shown never warns).
-bool WarningHolds(const WarningTests& t, WarningMode mode);
+// The tests of t that `decision` needs and that fail, as names joined by '|' in WarningTests'
+// order ("" when the track may warn): "shown", then "probability" (paper) or "collision".
+std::string FailedWarningTests(const WarningTests& t, WarningDecision decision);
 
 // One test of the warning decision as an analyst reads it (DescribeWarningTests).
 struct WarningTestLine {
-  const char* name = "";  // as in FailedWarningTests: "shown", "probability", "growth_z", ...
-  bool used = false;      // the configured decision has the test (warning.mode, switched on)
+  const char* name = "";  // as in FailedWarningTests: "shown", "probability", "collision"
+  bool used = false;      // the configured decision (warning.decision) has the test
   bool holds = false;     // WarningTests' verdict in this frame
   std::string text;  // the measured value against its bound, e.g. "z 2.10 (>= 3.00), growth 0.52/s"
 };
@@ -68,13 +63,6 @@ class Tracker {
   int next_id() const { return next_id_; }
 
  private:
-  struct Sample {
-    double time_s;
-    double size_px;         // linear size; rescaled frame by frame when looming.ground_relative
-    double min_side_px;     // min(w, h) of the box; rescaled as size_px
-    double log_sigma;       // std of log(size_px) under the measurement noise model (log units)
-    cv::Point2d centre_px;  // carried into the current frame's pixels
-  };
   struct Track {
     int id = 0;
     TrackState state = TrackState::kTentative;
@@ -90,21 +78,12 @@ class Tracker {
     double last_area_px = 0;
     double first_area_px = 0;
     double log_likelihood = 0;
-    std::deque<Sample> history;
     // track.ghost_radius_rel > 0: the detection boxes of the last baseline.frames frames, by
     // frame, carried into the current frame's pixels (centre mapped, size kept).
     std::deque<std::pair<int, cv::Rect2d>> recent_boxes_px;
     // Detection per frame since birth, newest in bit 0 (track.show_window_frames).
     uint64_t hit_bits = 0;
     int frames_alive = 0;
-    LoomingEstimate looming;
-    // warning.min_side_growth_z > 0: the same fit on the smaller side's samples.
-    LoomingEstimate side_looming;
-    // Sizes that have left the looming window (warning.min_size_over_past_peak): the last
-    // kPastRun of them, oldest first, and the largest median of kPastRun consecutive ones (px;
-    // 0 until kPastRun have left). Rescaled as the window's samples.
-    std::deque<double> past_sizes_px;
-    double past_peak_px = 0;
     // warning.decision = collision: the track's τ / miss filter (fed its strong boxes) and the
     // time it was last moved to (s); collision_ready once it has the camera's intrinsics.
     CollisionFilter collision;
@@ -118,22 +97,14 @@ class Tracker {
 
   // Per input detection: 1 when it is a track's ghost (track.ghost_radius_rel).
   std::vector<char> GhostDetections(const std::vector<Detection>& input, int frame_index) const;
-  Track NewTrack(const Detection& d, int frame, double time_s);
+  Track NewTrack(const Detection& d, int frame);
   // Distance gate after `misses` frames without detection (px).
   double MatchDistancePx(int misses) const;
   // The association gate of one track for one detection (the mode's distance, Mahalanobis and
   // area tests; fragment ownership aside).
   bool InGate(const Track& t, const Detection& d) const;
-  Sample MakeSample(const Detection& d, double time_s) const;
+  // shown and probability of the warning decision (collision is DecideWarning's).
   WarningTests EvaluateWarningTests(const Track& t, double probability) const;
-  // Samples per median of warning.min_size_over_past_peak (the current size, the past peak).
-  static constexpr int kPastRun = 5;
-  // The median of the last kPastRun looming samples' sizes (fewer while the track is young).
-  static double RecentSizePx(const Track& t);
-  // Bearing rate × τ / RecentSizePx (warning.max_projected_miss_sizes); NaN when unknown.
-  static double ProjectedMissSizes(const Track& t);
-  // The Kalman box's distance to the nearest edge of a frame_size_ frame (px; NaN when unknown).
-  double EdgeDistancePx(const Track& t) const;
   // Confirmed or coasting, and detected often enough lately (track.show_window_frames).
   bool Shown(const Track& t) const;
   // Frames of the show window: track.show_window_frames, fewer while the track is younger (0 when
@@ -174,15 +145,15 @@ class Tracker {
   // The warning decision on one track in one frame.
   struct WarningVerdict {
     WarningTests tests;  // every test's verdict (reported whatever the decision)
-    bool warns = false;  // the decision of warning.mode on them
+    bool warns = false;  // the decision of warning.decision on them
     // warning.decision = collision: the track's estimate (ok false before it has one) and p_warn.
     CollisionEstimate collision;
     double p_warn = std::numeric_limits<double>::quiet_NaN();
   };
 
   // The steps of Step, in order. Each works on the tracker's tracks and on `w`.
-  // Clock: the frame interval seen so far and the last known frame size.
-  void AdvanceClock(const TrackerInput& in);
+  // The last known frame size (TrackerInput::frame_size_px).
+  void TakeFrameSize(const TrackerInput& in);
   // warning.decision = collision: the intrinsics of the known frame size and the camera's
   // orientation carried by in.curr_from_prev (when in.homography_ok).
   void AdvanceCamera(const TrackerInput& in);
@@ -192,7 +163,7 @@ class Tracker {
   // Re-birth candidates: forgets those deleted more than track.rebirth_frames ago; the others
   // miss once more.
   void ForgetDead(int frame_index);
-  // Carry and predict: one track's box, reference centre, looming samples and recent boxes
+  // Carry and predict: one track's box, reference centre and recent boxes
   // into the current frame's pixels (when in.homography_ok), then the Kalman prediction.
   void Carry(Track& t, const TrackerInput& in) const;
   // Carry for the live tracks (after dropping recent boxes older than baseline.frames) and for
@@ -223,7 +194,7 @@ class Tracker {
   // True when a larger matched, claiming track's predicted box grown by track.group_margin_rel
   // holds tracks_[i]'s predicted box.
   bool MergedIntoLarger(size_t i, const FrameWork& w) const;
-  // A hit of t by w->meas[k]: the growth rule, scoring, Kalman update, lifecycle, looming;
+  // A hit of t by w->meas[k]: the growth rule, scoring, Kalman update, lifecycle;
   // reports it and keeps it in w->next (or, reset by the growth rule, frees the measurement).
   void Hit(Track& t, const cv::Rect2d& prev_box, size_t k, const TrackerInput& in, FrameWork* w);
   HitEvidence MeasureHit(const Track& t, const Detection& d) const;
@@ -235,11 +206,6 @@ class Tracker {
   // Kalman update with detection d: eq. 10's velocity start on the second consecutive
   // detection, else the filter's update (eq. 9).
   void UpdateKalman(Track& t, const Detection& d) const;
-  // Looming window: samples beyond looming.window_frames leave it (feeding the past peak).
-  void TrimLoomingWindow(Track& t) const;
-  // Looming fit of the window's samples (looming.fit), and of the smaller side when
-  // warning.min_side_growth_z is on.
-  void FitLooming(Track& t) const;
   // Birth: every strong measurement no track holds starts a track.
   void Birth(const TrackerInput& in, FrameWork* w);
   // Warning decision (the seam of a new decision): a track's evidence this frame -> its tests
@@ -260,10 +226,7 @@ class Tracker {
   // carried and predicted, candidates for re-birth (empty when rebirth_frames = 0).
   std::vector<Track> dead_;
   int next_id_ = 1;
-  cv::Size frame_size_;     // the last known TrackerInput::frame_size_px
-  int prev_frame_ = -1;     // frame index of the previous Step (-1 before the first)
-  double prev_time_s_ = 0;  // its time (s)
-  double frame_s_ = 0;      // frame interval seen so far (s; 0 = unknown)
+  cv::Size frame_size_;  // the last known TrackerInput::frame_size_px
   // warning.decision = collision: intrinsics of camera_size_ (collision.hfov_deg) and the
   // camera's orientation since the first frame.
   cv::Size camera_size_;
