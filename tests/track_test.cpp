@@ -513,6 +513,17 @@ TEST(Tracker, FailedWarningTestsNameWhatTheDecisionNeeds) {
   EXPECT_EQ(FailedWarningTests(t, WarningDecision::kCollision), "shown|collision");
 }
 
+// A report's collision estimate (TrackReport::ttc_s .. p_warn).
+void SetEstimate(TrackReport* r, double ttc_s, double ttc_sigma_s, double miss_sizes,
+                 double miss_sigma_sizes, double p_collision, double p_warn) {
+  r->ttc_s = ttc_s;
+  r->ttc_sigma_s = ttc_sigma_s;
+  r->miss_sizes = miss_sizes;
+  r->miss_sigma_sizes = miss_sigma_sizes;
+  r->p_collision = p_collision;
+  r->p_warn = p_warn;
+}
+
 TEST(TrackLog, RowEndsWithTheFailingTestsAndTheCollisionEstimate) {
   TrackFrame f;
   TrackReport r;
@@ -521,12 +532,7 @@ TEST(TrackLog, RowEndsWithTheFailingTestsAndTheCollisionEstimate) {
   r.has_detection = true;
   r.detection_weak = true;
   r.warning_blocked_by = "shown|collision";
-  r.ttc_s = 3.25;
-  r.ttc_sigma_s = 0.5;
-  r.miss_sizes = 1.5;
-  r.miss_sigma_sizes = 0.75;
-  r.p_collision = 0.875;
-  r.p_warn = 0.9375;
+  SetEstimate(&r, 3.25, 0.5, 1.5, 0.75, 0.875, 0.9375);
   f.tracks.push_back(r);
   std::string log;
   AppendTrackLog(f, &log);
@@ -570,12 +576,7 @@ TEST(Tracker, DescribeWarningTestsGivesEachValueAgainstItsBound) {
   EXPECT_EQ(lines[2].text, "no estimate yet (needs 20 measured boxes)");
   EXPECT_TRUE(lines[2].used);
   EXPECT_FALSE(lines[2].holds);
-  r.p_warn = 0.95;
-  r.p_collision = 0.93;
-  r.ttc_s = 2.5;
-  r.ttc_sigma_s = 0.25;
-  r.miss_sizes = 1.5;
-  r.miss_sigma_sizes = 0.5;
+  SetEstimate(&r, 2.5, 0.25, 1.5, 0.5, 0.93, 0.95);
   r.warning_tests.collision = true;
   const std::vector<WarningTestLine> known = DescribeWarningTests(r, p);
   EXPECT_EQ(known[2].text,
