@@ -98,7 +98,8 @@ Detected DetectClip(const std::string& name, const std::string& video, const std
   Detected d;
   const std::string key = DetectionParamsText(params);
   const std::string key_path = det_dir + "/detect_params.txt";
-  // run.json holds the frame size (the warning's edge guard): a folder without it is redone.
+  // run.json holds the frame size (the collision decision's camera): a folder without it is
+  // redone.
   // With the channel on, so is tbd_detections.csv (folders from before it was kept are redone).
   const bool have = fs::exists(det_dir + "/frames.csv") &&
                     fs::exists(det_dir + "/detections.csv") && fs::exists(det_dir + "/run.json") &&

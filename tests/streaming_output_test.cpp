@@ -345,7 +345,7 @@ TEST(StreamingWriters, TrackAndDetectFilesEqualTheInMemoryWritersByteForByte) {
   ReadDetectRun(det_streamed.path(), &read_frames, &read_dets, &read_weak);
   EXPECT_TRUE(read_weak.empty());
   EXPECT_EQ(read_dets.size(), dets.size());
-  // The frame size (the warning's edge guard) comes from run.json; none without one, and a
+  // The frame size (the collision decision's camera) comes from run.json; none without one, and a
   // run.json whose size is not a size is an input error naming the file.
   cv::Size size_px;
   ReadDetectRun(det_streamed.path(), &read_frames, &read_dets, nullptr, &size_px);

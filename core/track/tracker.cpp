@@ -274,7 +274,7 @@ WarningTests Tracker::EvaluateWarningTests(const Track& t, double probability) c
   return r;
 }
 
-TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_prev,
+TrackReport Tracker::Report(const Track& t, const WarningVerdict& v, bool had_prev,
                             const cv::Rect2d& prev_box, const Measurement* m) const {
   TrackReport r;
   r.id = t.id;
@@ -293,12 +293,20 @@ TrackReport Tracker::Report(const Track& t, const WarningTests& tests, bool had_
   r.probability = ApproachProbability(t.log_likelihood, params_.hypothesis);
   r.area_growth = t.first_area_px > 0 ? t.last_area_px / t.first_area_px : 1.0;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  r.shown = tests.shown;
+  r.shown = v.tests.shown;
   r.show_frames = ShowFrames(t);
   r.show_hit_ratio =
       r.show_frames > 0 ? static_cast<double>(RecentHits(t.hit_bits, r.show_frames)) / r.show_frames
                         : nan;
-  r.warning_tests = tests;
+  if (v.collision.ok) {
+    r.ttc_s = v.collision.ttc_s;
+    r.ttc_sigma_s = v.collision.ttc_sigma_s;
+    r.miss_sizes = v.collision.miss_sizes;
+    r.miss_sigma_sizes = v.collision.miss_sigma_sizes;
+    r.p_collision = v.collision.p_collision;
+    r.p_warn = v.p_warn;
+  }
+  r.warning_tests = v.tests;
   r.warning_blocked_by = FailedWarningTests(r.warning_tests, params_.warning.decision);
   r.warning = t.warning;
   r.first_warning_frame = t.first_warning_frame;
@@ -669,16 +677,7 @@ void Tracker::Finish(Track& t, bool had_prev, const cv::Rect2d& prev_box, const 
   } else if (t.state == TrackState::kDeleted || t.state == TrackState::kTentative) {
     t.warning = false;
   }
-  w->out.tracks.push_back(Report(t, v.tests, had_prev, prev_box, m));
-  if (v.collision.ok) {
-    TrackReport& r = w->out.tracks.back();
-    r.ttc_s = v.collision.ttc_s;
-    r.ttc_sigma_s = v.collision.ttc_sigma_s;
-    r.miss_sizes = v.collision.miss_sizes;
-    r.miss_sigma_sizes = v.collision.miss_sigma_sizes;
-    r.p_collision = v.collision.p_collision;
-    r.p_warn = v.p_warn;
-  }
+  w->out.tracks.push_back(Report(t, v, had_prev, prev_box, m));
 }
 
 }  // namespace aw

@@ -216,8 +216,9 @@ class Tracker {
   // coasting one keeps its state. Appends t's report to w->out.tracks.
   void Finish(Track& t, bool had_prev, const cv::Rect2d& prev_box, const Measurement* m,
               const TrackerInput& in, FrameWork* w) const;
-  // The report of t: m its measurement this frame (null: none); tests this frame's warning tests.
-  TrackReport Report(const Track& t, const WarningTests& tests, bool had_prev,
+  // The report of t: m its measurement this frame (null: none); v this frame's warning verdict
+  // (its tests and, when ok, the collision estimate).
+  TrackReport Report(const Track& t, const WarningVerdict& v, bool had_prev,
                      const cv::Rect2d& prev_box, const Measurement* m) const;
 
   Params params_;
