@@ -75,6 +75,7 @@ TEST(ProbabilityPlot, ALongClipsTracksDrawABoundedMeshAndStillShow) {
     for (int k = 0; k < s.frame_count; ++k)
       t.probability.emplace_back(
           k, 0.2f + 0.02f * static_cast<float>(id) + 0.1f * static_cast<float>((k / 7) % 2));
+    t.p_warn = t.probability;  // the default decision's series
     h.tracks.push_back(std::move(t));
   }
   aw::ui::ViewInput in;
@@ -99,4 +100,62 @@ TEST(ProbabilityPlot, ALongClipsTracksDrawABoundedMeshAndStillShow) {
       if (p[2] > 150 && p[2] > p[0] + 60) ++blue;
     }
   EXPECT_GT(blue, 2000);
+}
+
+namespace {
+
+// The row (of the rendered plot) holding the most pure-white pixels: the selected track's line
+// where it is flat.
+int WhitestRow(aw::ui::OsmesaTarget* target, const aw::ui::ViewInput& in) {
+  EXPECT_TRUE(target->BeginFrame(1.0 / 30));
+  ImGui::SetNextWindowPos(ImVec2(0, 0));
+  ImGui::SetNextWindowSize(ImVec2(640, 200));
+  ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration);
+  aw::ui::CommandQueue cmds;
+  aw::ui::DrawProbabilityPlot(in, ImVec2(620, 180), &cmds);
+  ImGui::End();
+  target->EndFrame();
+  const cv::Mat rgba = target->ReadPixels();
+  int best_row = -1, best = 0;
+  for (int y = 0; y < rgba.rows; ++y) {
+    int n = 0;
+    for (int x = 0; x < rgba.cols; ++x) {
+      const cv::Vec4b p = rgba.at<cv::Vec4b>(y, x);
+      n += p[0] > 240 && p[1] > 240 && p[2] > 240;
+    }
+    if (n > best) best = n, best_row = y;
+  }
+  return best_row;
+}
+
+}  // namespace
+
+// The plot shows the probability the warning decision thresholds: under the collision decision a
+// track's p_warn (here 0.95, over p*), under the paper's decision its approach probability (0.3).
+TEST(ProbabilityPlot, PlotsTheProbabilityTheWarningDecisionThresholds) {
+  aw::ui::OsmesaTarget target(cv::Size(640, 200));
+  aw::ui::UiState s = aw::ui::DefaultUiState();
+  s.frame_count = 100;
+  s.current_frame = 0;
+  s.selected_track = 7;  // drawn in white
+  aw::ui::ClipHistory h;
+  h.frame_count = h.frames_done = s.frame_count;
+  aw::ui::TrackSummary t;
+  t.id = 7;
+  t.first_frame = 5;
+  t.last_frame = 95;
+  for (int k = 5; k <= 95; ++k) t.probability.emplace_back(k, 0.3f);
+  for (int k = 30; k <= 95; ++k) t.p_warn.emplace_back(k, 0.95f);
+  h.tracks.push_back(t);
+  aw::ui::ViewInput in;
+  in.state = &s;
+  in.history = &h;
+  s.params.warning.decision = aw::WarningDecision::kCollision;
+  const int collision_row = WhitestRow(&target, in);
+  s.params.warning.decision = aw::WarningDecision::kPaper;
+  const int paper_row = WhitestRow(&target, in);
+  ASSERT_GE(collision_row, 0);
+  ASSERT_GE(paper_row, 0);
+  // The plot area is 180 - 6 - 14 = 160 px high: 0.95 and 0.3 are 104 px apart.
+  EXPECT_NEAR(paper_row - collision_row, 104, 3);
 }

@@ -547,6 +547,7 @@ void AddToTrackSummary(const TrackReport& t, int k, TrackSummary* s) {
   if (t.first_warning_frame >= 0 && s->first_warning_frame < 0)
     s->first_warning_frame = t.first_warning_frame;
   s->probability.emplace_back(k, static_cast<float>(t.probability));
+  if (std::isfinite(t.p_warn)) s->p_warn.emplace_back(k, static_cast<float>(t.p_warn));
 }
 
 std::unique_ptr<FrameProcessor> OpenClip(const std::string& path, const Params& params) {

@@ -44,6 +44,13 @@ struct TrackSummary {
   double ttc_s = 0;        // last known time to collision (NaN when unknown)
   int first_warning_frame = -1;
   std::vector<std::pair<int, float>> probability;  // (frame, probability) per frame alive
+  // (frame, p_warn) on the frames with a collision estimate (warning.decision = collision): the
+  // probability that decision compares with collision.p_star.
+  std::vector<std::pair<int, float>> p_warn;
+  // The series the warning decision of `decision` thresholds: probability (paper) or p_warn.
+  const std::vector<std::pair<int, float>>& DecisionSeries(WarningDecision decision) const {
+    return decision == WarningDecision::kPaper ? probability : p_warn;
+  }
 };
 
 // What `aerowatch track` writes, as recorded by a finished whole-clip pass (core/run/track_run:

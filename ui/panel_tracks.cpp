@@ -231,13 +231,15 @@ void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
   const float per = plot_w / static_cast<float>(s.frame_count);
   auto X = [&](int k) { return a.x + (static_cast<float>(k) + 0.5f) * per; };
   auto Y = [&](double p) { return b.y - static_cast<float>(std::clamp(p, 0.0, 1.0)) * plot_h; };
-  // Threshold line: the paper's decision warns above it; the collision decision has its own test
-  // (the inspector's "collision" line), so there is none.
-  const bool paper = s.params.warning.decision == WarningDecision::kPaper;
-  const double thr = s.params.warning.probability_threshold;
-  if (paper)
-    for (float x = a.x; x < b.x; x += 8)
-      dl->AddLine(ImVec2(x, Y(thr)), ImVec2(std::min(x + 4, b.x), Y(thr)), colors::kWarning, 1.0f);
+  // Each track's series is the probability its warning decision thresholds: the paper's
+  // approach probability against warning.probability_threshold, or the collision decision's
+  // p_warn against collision.p_star (only on frames with an estimate). The dashed line is that
+  // threshold.
+  const WarningDecision decision = s.params.warning.decision;
+  const bool paper = decision == WarningDecision::kPaper;
+  const double thr = paper ? s.params.warning.probability_threshold : s.params.collision.p_star;
+  for (float x = a.x; x < b.x; x += 8)
+    dl->AddLine(ImVec2(x, Y(thr)), ImVec2(std::min(x + 4, b.x), Y(thr)), colors::kWarning, 1.0f);
   dl->PushClipRect(a, b, true);
   if (in.history != nullptr) {
     const ImU32 dim = in.history_stale ? IM_COL32(90, 110, 130, 160) : IM_COL32(110, 170, 230, 220);
@@ -257,9 +259,10 @@ void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
                             selected ? 2.5f : 1.3f);
           run.clear();
         };
-        for (size_t i = 0; i < t.probability.size(); ++i) {
-          const auto& [k, v] = t.probability[i];
-          if (i > 0 && k - t.probability[i - 1].first > 1) flush();  // a gap: do not join
+        const std::vector<std::pair<int, float>>& series = t.DecisionSeries(decision);
+        for (size_t i = 0; i < series.size(); ++i) {
+          const auto& [k, v] = series[i];
+          if (i > 0 && k - series[i - 1].first > 1) flush();  // a gap: do not join
           run.emplace_back(X(k), Y(v));
         }
         flush();
@@ -272,10 +275,8 @@ void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
     std::snprintf(title, sizeof title,
                   "approach probability per track vs frame (Fig. 8), threshold %.2f", thr);
   else
-    std::snprintf(title, sizeof title,
-                  "approach probability per track vs frame (Fig. 8); warning: collision test, "
-                  "p* %.2f",
-                  s.params.collision.p_star);
+    std::snprintf(title, sizeof title, "warning probability p_warn per track vs frame, p* %.2f",
+                  thr);
   dl->AddText(ImVec2(a.x + 6, a.y + 2), IM_COL32(150, 150, 150, 255), title);
   const float cx = X(s.current_frame);
   dl->AddLine(ImVec2(cx, a.y), ImVec2(cx, b.y), colors::kCursor, 1.0f);

@@ -115,6 +115,8 @@ void DrawTracksPanel(const ViewInput& in, CommandQueue* cmds);
 // -1 = none), stably by that column, ascending or not, unknown values (no tau, no warning) last.
 inline constexpr int kTrackColumns = 8;
 void SortTrackRows(std::vector<const TrackSummary*>* rows, int column, bool ascending);
+// Per track against frame, the probability the warning decision thresholds (the paper's approach
+// probability, or the collision decision's p_warn) with that threshold dashed; a click seeks.
 void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds);
 // The 1-based frame numbers the probability plot labels under its x axis (`plot_w_px` wide over
 // frame_count frames, labels at least `min_gap_px` apart): frame 1, the multiples of a round step

@@ -113,6 +113,20 @@ std::string Fmt(const char* f, double v) {
   return b;
 }
 
+// The plotted series (DrawProbabilityPlot) and its dashed threshold, in words, under the
+// decision of `params`.
+std::string PlottedSeries(const Params& params) {
+  return params.warning.decision == WarningDecision::kPaper ? "Approach probability p (Fig. 8)"
+                                                            : "Warning probability p_warn";
+}
+std::string PlottedThreshold(const Params& params) {
+  return params.warning.decision == WarningDecision::kPaper
+             ? "the paper decision's threshold, warning.probability_threshold " +
+                   Fmt("%.2f", params.warning.probability_threshold)
+             : "the collision decision's threshold, collision.p_star " +
+                   Fmt("%.2f", params.collision.p_star);
+}
+
 nlohmann::json Num(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
@@ -671,18 +685,18 @@ class ReportBuilder {
     for (const TrackSummary* t : pick)
       which += (which.empty() ? "#" : ", #") + std::to_string(t->id);
     plot_tracks_ = static_cast<int>(pick.size());
+    const std::string series = PlottedSeries(s.params);
     plot_ = MakeImage("probability.png",
-                      "Approach probability p of the notable tracks (" + which +
+                      series + " of the notable tracks (" + which +
                           ": warned in red, the first warned in white, then those on a truth "
-                          "object and the longest) against frame; dashed: the paper decision's "
-                          "threshold (under warning.decision=paper); cursor at the first warning",
+                          "object and the longest) against frame; dashed: " +
+                          PlottedThreshold(s.params) + "; cursor at the first warning",
                       plot);
     if (history_.tracks.size() > pick.size())
-      plot_all_ =
-          MakeImage("probability_all.png",
-                    "Approach probability of all " + std::to_string(history_.tracks.size()) +
-                        " tracks (one-frame blips left out)",
-                    views_.ProbabilityPlot(s, history_, kPlotSize));
+      plot_all_ = MakeImage("probability_all.png",
+                            series + " of all " + std::to_string(history_.tracks.size()) +
+                                " tracks (one-frame blips left out)",
+                            views_.ProbabilityPlot(s, history_, kPlotSize));
     if (overlay_) overlay_->Close();
   }
 
@@ -694,9 +708,11 @@ class ReportBuilder {
     const double per = (bx - ax) / s.frame_count;
     std::vector<cv::Rect> used;
     for (const TrackSummary& t : h.tracks) {
-      if (t.probability.empty()) continue;
+      const std::vector<std::pair<int, float>>& series =
+          t.DecisionSeries(s.params.warning.decision);
+      if (series.empty()) continue;
       const auto peak =
-          std::max_element(t.probability.begin(), t.probability.end(),
+          std::max_element(series.begin(), series.end(),
                            [](const auto& a, const auto& b) { return a.second < b.second; });
       const std::string text = "#" + std::to_string(t.id);
       int x = static_cast<int>(ax + (peak->first + 0.5) * per) + 3;
@@ -1579,7 +1595,7 @@ class ReportBuilder {
            "banner when a track warns</figcaption></figure>\n";
 
     h += "<h2 id=\"timeline\">Timeline</h2>\n" + Img(timeline_);
-    h += "<h2 id=\"probability\">Approach probability (Fig. 8)</h2>\n" + Img(plot_);
+    h += "<h2 id=\"probability\">" + HtmlEscape(PlottedSeries(o_.params)) + "</h2>\n" + Img(plot_);
     if (plot_all_)
       h += "<details><summary>all " + std::to_string(history_.tracks.size()) +
            " tracks</summary>\n" + Img(*plot_all_) + "</details>\n";

@@ -40,8 +40,8 @@ class ViewRenderer {
   void SideBySide(const UiState& state, const ShownFrame& frame, cv::Size view_size, cv::Mat* left,
                   cv::Mat* right, const std::vector<TruthObject>* truth = nullptr);
 
-  // The tracks panel's probability-against-frame plot (paper Fig. 8) of `history` with the
-  // threshold line of state.params and the cursor at state.current_frame.
+  // The tracks panel's probability-against-frame plot (DrawProbabilityPlot) of `history` under
+  // state.params' decision, with the cursor at state.current_frame.
   cv::Mat ProbabilityPlot(const UiState& state, const ClipHistory& history, cv::Size size);
 
   // The scrubber panel: transport, frame slider and the timeline strip of `history`.
