@@ -126,7 +126,7 @@ TEST(TrackCli, FromDetectReplaysTheTbdChannelAndRefusesAFolderDetectedWithoutIt)
   test::TempDir dir("track_cli_tbd");
   const std::string clip_dir = dir / "clip";
   const auto s = test::RunAerowatch(
-      "synth " + test::ShellQuote(test::TestDataDir() + "/data/tbd_crossing_scenario.json") +
+      "synth " + test::ShellQuote(test::TestDataDir() + "/data/tbd_replay_scenario.json") +
       " --frames 60 --out " + test::ShellQuote(clip_dir));
   ASSERT_EQ(s.exit_code, 0) << s.output;
   const std::string clip = test::ShellQuote(clip_dir + "/clip.mp4");

@@ -856,6 +856,28 @@ TEST(Tracker, GhostRejectionDropsTheBaselineGhostOfAMovingTarget) {
   EXPECT_EQ(slow.target_hits, 30);
 }
 
+// A track whose prediction lags its object (the object sped up out of the gate, as an aircraft
+// does in its last frames) has moved only part of its box from where it was three frames
+// before; a detection there is the ghost all the same, and neither feeds the track nor starts
+// one. Here a 30 x 12 px target moves 3 px a frame down for 10 frames, then is not detected for
+// two: in frame 12 the prediction is 9 px (3/4 of the box's height) from the box of frame 9, and
+// the one detection is that box.
+TEST(Tracker, ADetectionOnTheBoxOfThreeFramesBeforeIsTheGhostOnceThePredictionMovedHalfTheBox) {
+  Params p;
+  p.baseline.frames = 3;
+  p.track.ghost_radius_rel = 0.5;
+  Tracker tr(p);
+  const auto box_at = [](int k) { return Det(200, 100 + 3.0 * k, 30, 12); };
+  for (int k = 0; k < 10; ++k) Feed(&tr, k, {box_at(k)});
+  Feed(&tr, 10, {});
+  Feed(&tr, 11, {});
+  const TrackFrame f = Feed(&tr, 12, {box_at(9)});
+  EXPECT_EQ(f.ghosts, 1);
+  ASSERT_EQ(f.tracks.size(), 1u);
+  EXPECT_FALSE(f.tracks[0].has_detection);
+  EXPECT_EQ(f.tracks[0].state, TrackState::kCoasting);
+}
+
 // Steps tr with detections d and weak candidates weak in frame k (30 fps, no camera motion).
 TrackFrame FeedWithWeak(Tracker* tr, int k, const std::vector<Detection>& d,
                         const std::vector<Detection>& weak) {

@@ -79,8 +79,8 @@ struct TrackParams {
   // dropped before grouping and association (it neither feeds nor starts a track), when
   //  - its centre lies within this fraction r of the larger side of the track's detection box
   //    of frame t-N (carried into frame t's pixels), closer to it than to the track's predicted
-  //    centre, and the prediction has moved from that box by at least 2r of its width or of
-  //    its height (so the two cannot be one blob); or
+  //    centre, and the prediction has moved from that box by at least r of its width or of
+  //    its height (a prediction that lags an accelerating object still counts as moved); or
   //  - (for a track whose old boxes are unions of object and ghost) its centre lies within r
   //    of its larger side of another detection near the prediction minus N frames of the
   //    track's velocity, that shift again being at least 2r of its width or height.

@@ -150,7 +150,7 @@ std::vector<char> Tracker::GhostDetections(const std::vector<Detection>& input,
       if (frame != base_frame) continue;
       const double side = std::max(box.width, box.height);
       const cv::Point2d old_c(box.x + box.width / 2, box.y + box.height / 2);
-      if (!Apart(pred_c - old_c, box, 2 * r)) break;  // not moved away: no separate ghost
+      if (!Apart(pred_c - old_c, box, r)) break;  // not moved from it: no separate ghost
       for (size_t k = 0; k < input.size(); ++k) {
         const cv::Point2d c = CentreOf(input[k]);
         const double d_old = cv::norm(c - old_c);
