@@ -32,6 +32,20 @@ cv::Mat DrawRectsThenAGreenSquare(aw::ui::OsmesaTarget* target, int rects, int x
   return target->ReadPixels();
 }
 
+// Draws the probability plot of `in` (620 x 180 px) in a window over a 640 x 200 target and reads
+// the pixels back; ImGui::GetDrawData() holds its draw lists until the next frame.
+cv::Mat DrawPlot(aw::ui::OsmesaTarget* target, const aw::ui::ViewInput& in) {
+  EXPECT_TRUE(target->BeginFrame(1.0 / 30));
+  ImGui::SetNextWindowPos(ImVec2(0, 0));
+  ImGui::SetNextWindowSize(ImVec2(640, 200));
+  ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration);
+  aw::ui::CommandQueue cmds;
+  aw::ui::DrawProbabilityPlot(in, ImVec2(620, 180), &cmds);
+  ImGui::End();
+  target->EndFrame();
+  return target->ReadPixels();
+}
+
 }  // namespace
 
 TEST(OsmesaTarget, DrawsADrawListOfMoreThan65536VerticesUpToItsLastShape) {
@@ -81,18 +95,10 @@ TEST(ProbabilityPlot, ALongClipsTracksDrawABoundedMeshAndStillShow) {
   aw::ui::ViewInput in;
   in.state = &s;
   in.history = &h;
-  ASSERT_TRUE(target.BeginFrame(1.0 / 30));
-  ImGui::SetNextWindowPos(ImVec2(0, 0));
-  ImGui::SetNextWindowSize(ImVec2(640, 200));
-  ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration);
-  aw::ui::CommandQueue cmds;
-  aw::ui::DrawProbabilityPlot(in, ImVec2(620, 180), &cmds);
-  ImGui::End();
-  target.EndFrame();
+  const cv::Mat rgba = DrawPlot(&target, in);
   const ImDrawData* dd = ImGui::GetDrawData();
   ASSERT_NE(dd, nullptr);
   EXPECT_LT(dd->TotalVtxCount, 400000);
-  const cv::Mat rgba = target.ReadPixels();
   int blue = 0;  // the unwarned tracks' colour (110, 170, 230), blended
   for (int y = 0; y < rgba.rows; ++y)
     for (int x = 0; x < rgba.cols; ++x) {
@@ -107,15 +113,7 @@ namespace {
 // The row (of the rendered plot) holding the most pure-white pixels: the selected track's line
 // where it is flat.
 int WhitestRow(aw::ui::OsmesaTarget* target, const aw::ui::ViewInput& in) {
-  EXPECT_TRUE(target->BeginFrame(1.0 / 30));
-  ImGui::SetNextWindowPos(ImVec2(0, 0));
-  ImGui::SetNextWindowSize(ImVec2(640, 200));
-  ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration);
-  aw::ui::CommandQueue cmds;
-  aw::ui::DrawProbabilityPlot(in, ImVec2(620, 180), &cmds);
-  ImGui::End();
-  target->EndFrame();
-  const cv::Mat rgba = target->ReadPixels();
+  const cv::Mat rgba = DrawPlot(target, in);
   int best_row = -1, best = 0;
   for (int y = 0; y < rgba.rows; ++y) {
     int n = 0;
