@@ -130,8 +130,9 @@ AW_REGISTER_COMMAND(40, [](CLI::App& app) {
   sub->add_option("--from-detect", opts->from_detect,
                   "reuse this `aerowatch detect` output folder instead of running detection");
   sub->add_flag("--log", opts->log,
-                "also write DIR/track_log.csv: every track report of every frame (probability, "
-                "τ, growth, bearing rate)");
+                "also write DIR/track_log.csv: every track report of every frame (state, box, "
+                "probability, the warning decision's estimate and verdict, the channel that fed "
+                "it)");
   aw::cli::AddParamsOptions(sub, &opts->params);
   return aw::cli::Runner{sub, [opts] { return Run(*opts); }};
 });

@@ -120,8 +120,9 @@ TEST(TrackCli, FromDetectWritesTracksEventsFramesAndEvalScoresThem) {
 }
 
 // A detect folder replays the track-before-detect channel: tracking it with the channel on gives
-// the tracks of tracking the video with the channel on, and a folder detected without the
-// channel is refused for such a run, naming the missing file.
+// the tracks of tracking the video with the channel on (whose log names the frames the channel
+// fed a track), and a folder detected without the channel is refused for such a run, naming the
+// missing file.
 TEST(TrackCli, FromDetectReplaysTheTbdChannelAndRefusesAFolderDetectedWithoutIt) {
   test::TempDir dir("track_cli_tbd");
   const std::string clip_dir = dir / "clip";
@@ -137,7 +138,7 @@ TEST(TrackCli, FromDetectReplaysTheTbdChannelAndRefusesAFolderDetectedWithoutIt)
   const std::string live_on = dir / "live_on", live_off = dir / "live_off";
   const std::string det_on = dir / "det_on", det_off = dir / "det_off";
   const std::string replay_on = dir / "replay_on", replay_off = dir / "replay_off";
-  run("track " + clip + " --config tbd --out " + test::ShellQuote(live_on));
+  run("track " + clip + " --config tbd --log --out " + test::ShellQuote(live_on));
   run("track " + clip + " --out " + test::ShellQuote(live_off));
   run("detect " + clip + " --config tbd --out " + test::ShellQuote(det_on));
   run("detect " + clip + " --out " + test::ShellQuote(det_off));
@@ -147,6 +148,10 @@ TEST(TrackCli, FromDetectReplaysTheTbdChannelAndRefusesAFolderDetectedWithoutIt)
       test::ShellQuote(replay_off));
   const std::string tracks_on = ReadFileText(live_on + "/tracks.csv");
   ASSERT_NE(tracks_on, ReadFileText(live_off + "/tracks.csv")) << "the channel changes nothing";
+  // The log names the channel that fed each track: some frames by the channel.
+  const std::string log_on = ReadFileText(live_on + "/track_log.csv");
+  EXPECT_NE(log_on.find(",tbd\n"), std::string::npos);
+  EXPECT_NE(log_on.find(",difference\n"), std::string::npos);
   EXPECT_GT(test::ReadCsvRecords(det_on + "/" + kTbdDetectionsCsv).size(), 10u);
   EXPECT_FALSE(std::filesystem::exists(det_off + "/" + kTbdDetectionsCsv));
   EXPECT_EQ(ReadFileText(replay_on + "/tracks.csv"), tracks_on);

@@ -537,14 +537,27 @@ TEST(TrackLog, RowEndsWithTheFailingTestsAndTheCollisionEstimate) {
   std::string log;
   AppendTrackLog(f, &log);
   ASSERT_GE(log.size(), 1u);
-  EXPECT_NE(log.find(",0,0.35,1,shown|collision,3.25,0.5,1.5,0.75,0.875,0.9375\n"),
+  EXPECT_NE(log.find(",0,0.35,1,shown|collision,3.25,0.5,1.5,0.75,0.875,0.9375,weak\n"),
             std::string::npos)
       << log;
   // The header names the same columns.
   const std::string header = kTrackLogHeader;
   EXPECT_NE(header.find(",warning,show_hit_ratio,detected_weak,warning_blocked_by,ttc_s,"
-                        "ttc_sigma_s,miss_sizes,miss_sigma_sizes,p_collision,p_warn\n"),
+                        "ttc_sigma_s,miss_sizes,miss_sigma_sizes,p_collision,p_warn,channel\n"),
             std::string::npos);
+  // The channel that fed the track: a track-before-detect candidate, a frame-difference
+  // detection, none.
+  TrackReport tbd = r, difference = r, none = r;
+  tbd.detection_tbd = true;
+  difference.detection_weak = false;
+  none.has_detection = false;
+  none.detection_weak = false;
+  f.tracks = {tbd, difference, none};
+  log.clear();
+  AppendTrackLog(f, &log);
+  EXPECT_NE(log.find(",0.9375,tbd\n"), std::string::npos) << log;
+  EXPECT_NE(log.find(",0.9375,difference\n"), std::string::npos) << log;
+  EXPECT_NE(log.find(",0.9375,\n"), std::string::npos) << log;
   // Unknown values are empty fields.
   r.ttc_s = r.ttc_sigma_s = std::numeric_limits<double>::quiet_NaN();
   f.tracks = {r};

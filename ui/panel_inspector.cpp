@@ -151,7 +151,10 @@ void DrawInspector(const ViewInput& in) {
       ImGui::TextWrapped("%s   %d detections   l %.2f   %s", TrackStateName(it->state),
                          it->detections, it->log_likelihood,
                          it->warning ? "WARNING" : "no warning");
-      if (it->detection_weak)
+      if (it->detection_tbd)
+        ImGui::TextDisabled(
+            "held by a track-before-detect candidate: a hit, no size evidence this frame");
+      else if (it->detection_weak)
         ImGui::TextDisabled("held by a weak candidate: a hit, no size evidence this frame");
       // Each test against its bound; the ones the configured decision does not use are dim.
       ImGui::PushTextWrapPos(0.0f);

@@ -64,8 +64,14 @@ void AppendTrackLog(const TrackFrame& f, std::string* log_csv) {
                 "," + num(t.show_hit_ratio) + "," + (t.detection_weak ? "1" : "0") + "," +
                 t.warning_blocked_by + "," + num(t.ttc_s) + "," + num(t.ttc_sigma_s) + "," +
                 num(t.miss_sizes) + "," + num(t.miss_sigma_sizes) + "," + num(t.p_collision) + "," +
-                num(t.p_warn) + "\n";
+                num(t.p_warn) + "," + TrackLogChannel(t) + "\n";
   }
+}
+
+const char* TrackLogChannel(const TrackReport& t) {
+  if (!t.has_detection) return "";
+  if (t.detection_tbd) return "tbd";
+  return t.detection_weak ? "weak" : "difference";
 }
 
 std::string FormatTrackFrameRow(const FrameRow& row, int tracks, int warnings) {

@@ -22,11 +22,17 @@ namespace aw {
 // Columns of TrackRecorder::log_csv (frame 1-based, boxes in that frame's pixels, NaN empty;
 // detected_weak: 1 when the frame's hit is a weak candidate (TrackReport::detection_weak; then
 // detected is 1 too); warning_blocked_by: TrackReport::warning_blocked_by, the failing tests of
-// the decision; ttc_s .. p_warn: the collision estimate, TrackReport's fields of those names).
+// the decision; ttc_s .. p_warn: the collision estimate, TrackReport's fields of those names;
+// channel: what fed the track this frame, TrackLogChannel).
 inline constexpr const char* kTrackLogHeader =
     "frame,id,state,detected,x,y,w,h,probability,log_likelihood,warning,show_hit_ratio,"
     "detected_weak,warning_blocked_by,ttc_s,ttc_sigma_s,miss_sizes,miss_sigma_sizes,p_collision,"
-    "p_warn\n";
+    "p_warn,channel\n";
+
+// The detection channel that fed a track this frame: "difference" (a frame-difference
+// detection), "weak" (a weak candidate of the frame difference), "tbd" (a track-before-detect
+// candidate), "" (not detected).
+const char* TrackLogChannel(const TrackReport& t);
 
 // One frame's share of the files, from the tracker's output: its tracks.csv rows (confirmed and
 // coasting tracks; returns how many), its warning events, its track_log.csv lines.
