@@ -524,7 +524,7 @@ void SetEstimate(TrackReport* r, double ttc_s, double ttc_sigma_s, double miss_s
   r->p_warn = p_warn;
 }
 
-TEST(TrackLog, RowEndsWithTheFailingTestsAndTheCollisionEstimate) {
+TEST(TrackLog, RowEndsWithTheFailingTestsTheCollisionEstimateAndTheFeedingChannel) {
   TrackFrame f;
   TrackReport r;
   r.id = 4;
