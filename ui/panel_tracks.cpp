@@ -277,7 +277,14 @@ void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
   else
     std::snprintf(title, sizeof title, "warning probability p_warn per track vs frame, p* %.2f",
                   thr);
-  dl->AddText(ImVec2(a.x + 6, a.y + 2), IM_COL32(150, 150, 150, 255), title);
+  // The title on a translucent patch of the background, so a threshold line near 1 (p* 0.9)
+  // does not run through it.
+  const ImVec2 title_at(a.x + 6, a.y + 2);
+  const ImVec2 title_size = ImGui::CalcTextSize(title);
+  dl->AddRectFilled(ImVec2(title_at.x - 3, title_at.y),
+                    ImVec2(title_at.x + title_size.x + 3, title_at.y + title_size.y),
+                    IM_COL32(20, 22, 25, 235));
+  dl->AddText(title_at, IM_COL32(150, 150, 150, 255), title);
   const float cx = X(s.current_frame);
   dl->AddLine(ImVec2(cx, a.y), ImVec2(cx, b.y), colors::kCursor, 1.0f);
   // Frame numbers under their ticks, centred, kept inside the plot: the last is the clip's last.
