@@ -53,6 +53,13 @@ struct TrackSummary {
   }
 };
 
+// The threshold the warning decision of `params` compares TrackSummary::DecisionSeries with:
+// warning.probability_threshold (paper) or collision.p_star (collision).
+inline double DecisionThreshold(const Params& params) {
+  return params.warning.decision == WarningDecision::kPaper ? params.warning.probability_threshold
+                                                            : params.collision.p_star;
+}
+
 // What `aerowatch track` writes, as recorded by a finished whole-clip pass (core/run/track_run:
 // WriteTrackOutputs(dir, frames, recorder) writes tracks.csv, events.json, frames.csv).
 struct TrackExport {

@@ -237,7 +237,7 @@ void DrawProbabilityPlot(const ViewInput& in, ImVec2 size, CommandQueue* cmds) {
   // threshold.
   const WarningDecision decision = s.params.warning.decision;
   const bool paper = decision == WarningDecision::kPaper;
-  const double thr = paper ? s.params.warning.probability_threshold : s.params.collision.p_star;
+  const double thr = DecisionThreshold(s.params);
   for (float x = a.x; x < b.x; x += 8)
     dl->AddLine(ImVec2(x, Y(thr)), ImVec2(std::min(x + 4, b.x), Y(thr)), colors::kWarning, 1.0f);
   dl->PushClipRect(a, b, true);

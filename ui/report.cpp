@@ -120,11 +120,10 @@ std::string PlottedSeries(const Params& params) {
                                                             : "Warning probability p_warn";
 }
 std::string PlottedThreshold(const Params& params) {
-  return params.warning.decision == WarningDecision::kPaper
-             ? "the paper decision's threshold, warning.probability_threshold " +
-                   Fmt("%.2f", params.warning.probability_threshold)
-             : "the collision decision's threshold, collision.p_star " +
-                   Fmt("%.2f", params.collision.p_star);
+  return (params.warning.decision == WarningDecision::kPaper
+              ? "the paper decision's threshold, warning.probability_threshold "
+              : "the collision decision's threshold, collision.p_star ") +
+         Fmt("%.2f", DecisionThreshold(params));
 }
 
 nlohmann::json Num(double v) {
