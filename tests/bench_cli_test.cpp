@@ -55,8 +55,9 @@ TEST(BenchCli, TinyClipJsonHasEveryField) {
               1e-9);
   EXPECT_GT(c.at("peak_rss_mb").get<double>(), 1.0);
   const nlohmann::json& st = c.at("aerowatch_stages");
-  for (const char* stage : {"decode", "pyramid", "flow", "features", "homography", "warp",
-                            "difference", "threshold", "morphology", "blobs", "track", "total"}) {
+  for (const char* stage :
+       {"decode", "pyramid", "flow", "features", "homography", "warp", "difference", "threshold",
+        "morphology", "blobs", "tbd", "track", "total"}) {
     SCOPED_TRACE(stage);
     ASSERT_TRUE(st.contains(stage));
     EXPECT_GE(st.at(stage).at("median_ms").get<double>(), 0);
@@ -65,6 +66,24 @@ TEST(BenchCli, TinyClipJsonHasEveryField) {
   // Every frame runs the pipeline, so the total is at least the flow stage.
   EXPECT_GE(st.at("total").at("median_ms").get<double>(),
             st.at("flow").at("median_ms").get<double>());
+  // The track-before-detect channel is off by default: its stage takes no time.
+  EXPECT_EQ(st.at("tbd").at("p95_ms").get<double>(), 0.0);
+}
+
+TEST(BenchCli, TimesTheTrackBeforeDetectChannelAsItsOwnStageWhenItIsOn) {
+  test::TempDir dir("bench_cli_tbd");
+  test::RenderBundledScenario("approach_with_crossing", dir / "clip", 320, 240, 24);
+  const std::string json_path = dir / "bench.json";
+  const test::CommandResult r = test::RunAerowatch(
+      "bench " + test::ShellQuote(dir / "clip/clip.mp4") +
+      " --reps 1 --no-textbook --set tbd.enabled=true --json " + test::ShellQuote(json_path));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(ReadFileText(json_path));
+  const nlohmann::json& st = j.at("clips")[0].at("aerowatch_stages");
+  const double tbd_ms = st.at("tbd").at("median_ms").get<double>();
+  EXPECT_GT(tbd_ms, 0.0);
+  // The channel's time is part of the frame's work.
+  EXPECT_GE(st.at("total").at("median_ms").get<double>(), tbd_ms);
 }
 
 TEST(BenchCli, MissingVideoIsOneLineInputError) {

@@ -86,10 +86,11 @@ PassTime TextbookPass(const std::string& path) {
   return MakePassTime(n, MsSince(t0), CpuMs() - c0);
 }
 
-constexpr int kStages = 12;
-const char* const kStageNames[kStages] = {"decode",     "pyramid", "flow",       "features",
-                                          "homography", "warp",    "difference", "threshold",
-                                          "morphology", "blobs",   "track",      "total"};
+// "tbd" is the track-before-detect channel (0 on every frame when tbd.enabled is off).
+constexpr int kStages = 13;
+const char* const kStageNames[kStages] = {
+    "decode",    "pyramid",    "flow",  "features", "homography", "warp", "difference",
+    "threshold", "morphology", "blobs", "tbd",      "track",      "total"};
 
 struct AerowatchPass {
   PassTime time;
@@ -114,7 +115,7 @@ AerowatchPass AerowatchRun(const std::string& path, const BenchOptions& opts,
     const StageTimings& t = r->timings;
     const double v[kStages - 2] = {t.pyramid_ms, t.flow_ms,       t.features_ms,  t.homography_ms,
                                    t.warp_ms,    t.difference_ms, t.threshold_ms, t.morphology_ms,
-                                   t.blobs_ms,   tf.step_ms};
+                                   t.blobs_ms,   t.tbd_ms,        tf.step_ms};
     for (int s = 1; s < kStages - 1; ++s) mine[static_cast<size_t>(s)].push_back(v[s - 1]);
   });
   const long long n = static_cast<long long>(run.batch.frames.size());
