@@ -365,6 +365,56 @@ TEST(TbdPipeline, RunsTheChannelOnlyWhenEnabledAndLeavesTheDetectionsAlone) {
   EXPECT_GE(hit_frames, (frames - warmup) / 4);
 }
 
+// Asked for them (the views), the pipeline's results carry the channel's grids: the pooled
+// response and the statistic S of the larger polarity per cell, the channel's own values, each
+// candidate's statistic on a cell of its box; not asked, no grid (writers do not read them).
+TEST(TbdPipeline, KeepsTheResponseAndStatisticGridsOnlyWhenAsked) {
+  const int frames = 60;
+  const std::vector<cv::Point2d> at(frames, cv::Point2d(152, 152));
+  Scene sc;
+  std::vector<cv::Mat> rendered;
+  RunScene(sc, TbdParams{}, frames, 40, at, true, nullptr, nullptr, &rendered);
+  aw::Params on;
+  on.tbd.enabled = true;
+  aw::Pipeline plain(on), viewed(on);
+  viewed.SetKeepTbdMaps(true);
+  TbdChannel alone;
+  std::vector<TbdCandidate> cands;
+  size_t candidates_checked = 0;
+  for (int k = 0; k < frames; ++k) {
+    const cv::Mat& frame = rendered[static_cast<size_t>(k)];
+    const aw::FrameResultPtr a = plain.Process(k, k / 30.0, frame);
+    const aw::FrameResultPtr b = viewed.Process(k, k / 30.0, frame);
+    EXPECT_TRUE(a->tbd.response_gl.empty());
+    EXPECT_TRUE(a->tbd.statistic_map.empty());
+    ASSERT_FALSE(b->tbd.response_gl.empty()) << "frame " << k;
+    const int cell = on.tbd.cell_px;
+    EXPECT_EQ(b->tbd.cell_px, cell);
+    EXPECT_EQ(b->tbd.threshold, on.tbd.threshold);
+    const cv::Size grid((frame.cols + cell - 1) / cell, (frame.rows + cell - 1) / cell);
+    EXPECT_EQ(b->tbd.response_gl.size(), grid);
+    EXPECT_EQ(b->tbd.statistic_map.size(), grid);
+    alone.Process(frame, b->homography.curr_from_prev, b->homography.ok, on.tbd, &cands);
+    cv::Mat response, statistic;
+    cv::max(alone.filter().pooled(Polarity::kDark), alone.filter().pooled(Polarity::kBright),
+            response);
+    cv::max(alone.statistic(Polarity::kDark), alone.statistic(Polarity::kBright), statistic);
+    EXPECT_EQ(cv::norm(response, b->tbd.response_gl, cv::NORM_INF), 0.0) << "frame " << k;
+    EXPECT_EQ(cv::norm(statistic, b->tbd.statistic_map, cv::NORM_INF), 0.0) << "frame " << k;
+    for (size_t i = 0; i < b->tbd.detections.size(); ++i, ++candidates_checked) {
+      const cv::Rect2d& box = b->tbd.detections[i].bbox_px;
+      const cv::Rect cells(
+          static_cast<int>(box.x) / cell, static_cast<int>(box.y) / cell,
+          static_cast<int>(box.x + box.width - 1) / cell - static_cast<int>(box.x) / cell + 1,
+          static_cast<int>(box.y + box.height - 1) / cell - static_cast<int>(box.y) / cell + 1);
+      double hi = 0;
+      cv::minMaxLoc(b->tbd.statistic_map(cells & cv::Rect(cv::Point(), grid)), nullptr, &hi);
+      EXPECT_GE(hi + 1e-4, b->tbd.statistic[i]) << "frame " << k << " candidate " << i;
+    }
+  }
+  EXPECT_GT(candidates_checked, 0u);
+}
+
 TEST(TbdParams, DefaultsPassAndInconsistentSizesAreNamed) {
   std::vector<std::string> errors;
   EXPECT_TRUE(TbdParams{}.Check(&errors));

@@ -967,14 +967,23 @@ TEST(Tracker, AFrameWithMoreWeakCandidatesThanTheLimitUsesNone) {
 
 // The track-before-detect channel's candidates (TrackerInput::tbd_detections) are weak ones with
 // no per-frame cap: a confirmed track that lost its detection takes the one on its path even
-// among many elsewhere, the hit is marked as theirs, and they start no track of their own.
+// among many elsewhere, the hit is marked as theirs with that candidate's statistic, and they
+// start no track of their own.
 TEST(Tracker, TbdCandidatesKeepAConfirmedTrackDetectedWithoutACapAndStartNoTrack) {
   Tracker tr(Params{});  // track.weak_max_per_frame = 2 (the weak candidates' cap only)
   for (int k = 0; k < 5; ++k) FeedWithWeak(&tr, k, {Det(100 + 2.0 * k, 100, 12, 8)}, {});
   for (int k = 5; k < 10; ++k) {
-    std::vector<Detection> none, weak, tbd = {Det(100 + 2.0 * k, 100, 8, 6)};
-    for (int i = 0; i < 10; ++i) tbd.push_back(Det(400 + 20.0 * i, 300, 6, 6));
+    // The candidate on the path comes last, so its statistic is not the list's first.
+    std::vector<Detection> none, weak, tbd;
+    std::vector<double> statistics;
+    for (int i = 0; i < 10; ++i) {
+      tbd.push_back(Det(400 + 20.0 * i, 300, 6, 6));
+      statistics.push_back(40.0 - i);
+    }
+    tbd.push_back(Det(100 + 2.0 * k, 100, 8, 6));
+    statistics.push_back(12.5 + k);
     TrackerInput in;
+    in.tbd_statistics = &statistics;
     in.frame_index = k;
     in.time_s = k / 30.0;
     in.detections = &none;
@@ -987,7 +996,8 @@ TEST(Tracker, TbdCandidatesKeepAConfirmedTrackDetectedWithoutACapAndStartNoTrack
     EXPECT_EQ(r.state, TrackState::kConfirmed);
     EXPECT_TRUE(r.detection_weak);
     EXPECT_TRUE(r.detection_tbd);
-    EXPECT_EQ(r.detection_box_px, tbd[0].bbox_px);
+    EXPECT_EQ(r.detection_box_px, tbd.back().bbox_px);
+    EXPECT_EQ(r.tbd_statistic, 12.5 + k);
   }
   // A weak candidate of the frame difference on the path is taken first, and is not marked.
   std::vector<Detection> none, weak = {Det(120, 100, 6, 4)}, tbd = {Det(121, 100, 8, 6)};
@@ -1002,6 +1012,7 @@ TEST(Tracker, TbdCandidatesKeepAConfirmedTrackDetectedWithoutACapAndStartNoTrack
   ASSERT_EQ(f.tracks.size(), 1u);
   EXPECT_TRUE(f.tracks[0].detection_weak);
   EXPECT_FALSE(f.tracks[0].detection_tbd);
+  EXPECT_TRUE(std::isnan(f.tracks[0].tbd_statistic));
   EXPECT_EQ(f.tracks[0].detection_box_px, weak[0].bbox_px);
 }
 

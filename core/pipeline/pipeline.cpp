@@ -103,11 +103,22 @@ void Pipeline::RunTbd(FrameResult* r) {
   tbd_.Process(r->gray, r->homography.curr_from_prev, r->homography.ok, params_.tbd,
                &tbd_candidates_);
   r->tbd.ran = true;
+  r->tbd.threshold = params_.tbd.threshold;
   r->tbd.detections.clear();
   r->tbd.statistic.clear();
   for (const TbdCandidate& c : tbd_candidates_) {
     r->tbd.detections.push_back(ToDetection(c));
     r->tbd.statistic.push_back(c.statistic);
+  }
+  if (keep_tbd_maps_) {
+    // Fresh matrices: the result is shared read-only once published.
+    const SmallTargetFilter& f = tbd_.filter();
+    r->tbd.cell_px = f.cell_px();
+    r->tbd.response_gl = cv::Mat();
+    r->tbd.statistic_map = cv::Mat();
+    cv::max(f.pooled(Polarity::kDark), f.pooled(Polarity::kBright), r->tbd.response_gl);
+    cv::max(tbd_.statistic(Polarity::kDark), tbd_.statistic(Polarity::kBright),
+            r->tbd.statistic_map);
   }
   r->timings.tbd_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -63,6 +63,10 @@ class Pipeline {
 
   // Changing features.*, homography.* or baseline.* takes effect from the next frame; the
   // tracker state and the newest kept frames are kept (call Reset() for a clean restart).
+  // Whether each result's TbdFrame carries the channel's response and statistic grids
+  // (response_gl, statistic_map) when tbd.enabled: for views. Off by default (two grid
+  // allocations a frame that writers do not read).
+  void SetKeepTbdMaps(bool on) { keep_tbd_maps_ = on; }
   void SetParams(const Params& params) {
     params_ = params;
     baseline_.SetFrames(params.baseline);
@@ -112,6 +116,7 @@ class Pipeline {
   void RunTbd(FrameResult* r);
   TbdChannel tbd_;
   int tbd_last_index_ = -1;
+  bool keep_tbd_maps_ = false;
   std::vector<TbdCandidate> tbd_candidates_;
   int last_index_ = -1;
   cv::Mat prev_gray_;

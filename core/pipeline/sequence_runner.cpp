@@ -104,7 +104,9 @@ SequenceRunner::SequenceRunner(const Params& params, Options options)
     : options_(std::move(options)),
       pipeline_(params),
       tracker_(params),
-      next_(options_.first_frame) {}
+      next_(options_.first_frame) {
+  pipeline_.SetKeepTbdMaps(options_.tbd_maps);
+}
 
 std::shared_ptr<FrameResult> SequenceRunner::Begin(
     int index, const DecodedFrame& frame, std::unique_ptr<Pipeline::Checkpoint>* checkpoint) {
@@ -127,6 +129,7 @@ void SequenceRunner::Sequence(FrameResult* r, cv::Size frame_size_px) {
   in.detections = &r->detection.detections;
   in.weak_detections = &r->detection.weak_detections;
   in.tbd_detections = &r->tbd.detections;
+  in.tbd_statistics = &r->tbd.statistic;
   in.curr_from_prev = r->homography.curr_from_prev;
   in.homography_ok = r->homography.ok;
   in.frame_size_px = frame_size_px;

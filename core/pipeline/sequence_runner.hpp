@@ -58,6 +58,7 @@ class SequenceRunner {
     int first_frame = 0;                      // index of the first frame the source gives
     int checkpoint_every_frames = 0;          // 0 = keep no checkpoints
     const std::atomic<bool>* stop = nullptr;  // set (by a signal handler, a UI) to stop
+    bool tbd_maps = false;  // results carry the tbd channel's grids (Pipeline::SetKeepTbdMaps)
   };
   // Each published frame: its result (tracks slot filled when tracking) and its frames.csv row
   // (detect columns, decode_ms set), in frame order on the calling thread.

@@ -199,6 +199,7 @@ void RunTrackOnFrames(const FrameSource& source, double fps, long long total, co
   options.track = true;
   options.first_frame = static_cast<int>(run->batch.frames_done);
   options.stop = run->stop;
+  options.tbd_maps = run->tbd_maps;
   SequenceRunner runner(params, std::move(options));
   const bool ended = runner.Run(source, [&](const FrameResultPtr& r, const FrameRow& row) {
     const TrackFrame& tf = *r->tracks;

@@ -109,6 +109,9 @@ struct TrackRun {
   // delivered and `stopped` is true; the frames delivered so far are the run's output.
   const std::atomic<bool>* stop = nullptr;
   bool stopped = false;
+  // Each frame's result carries the track-before-detect channel's grids when it runs
+  // (Pipeline::SetKeepTbdMaps), for an observer that draws them (the report).
+  bool tbd_maps = false;
 };
 
 // Sees each frame's pipeline result and the tracker's output for it, in frame order, on the

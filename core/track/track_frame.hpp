@@ -45,6 +45,9 @@ struct TrackReport {
   bool detection_weak = false;
   // The weak measurement came from the track-before-detect channel (TrackerInput::tbd_detections).
   bool detection_tbd = false;
+  // That candidate's integrated statistic (TrackerInput::tbd_statistics; the units of
+  // tbd.threshold), NaN when detection_tbd is false or the input gave none.
+  double tbd_statistic = std::numeric_limits<double>::quiet_NaN();
   // Green: the Kalman estimate after this frame's update (current-frame pixels).
   cv::Rect2d kalman_box_px;
   double log_likelihood = 0;  // l_i of eq. 8

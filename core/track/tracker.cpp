@@ -288,6 +288,7 @@ TrackReport Tracker::Report(const Track& t, const WarningVerdict& v, bool had_pr
   if (m) r.detection_box_px = m->det.bbox_px;
   r.detection_weak = m && m->weak;
   r.detection_tbd = m && m->tbd;
+  if (r.detection_tbd) r.tbd_statistic = m->tbd_statistic;
   r.kalman_box_px = t.kf.Box();
   r.log_likelihood = t.log_likelihood;
   r.probability = ApproachProbability(t.log_likelihood, params_.hypothesis);
@@ -322,8 +323,8 @@ TrackFrame Tracker::Step(const TrackerInput& in) {
   Measure(in, &w);
   Associate(&w);
   Rebirth(&w);
-  TakeWeak(in.weak_detections, params_.track.weak_max_per_frame, false, &w);
-  TakeWeak(in.tbd_detections, 0, true, &w);
+  TakeWeak(in.weak_detections, nullptr, params_.track.weak_max_per_frame, false, &w);
+  TakeWeak(in.tbd_detections, in.tbd_statistics, 0, true, &w);
   w.out.frame_index = in.frame_index;
   w.out.time_s = in.time_s;
   w.next.reserve(tracks_.size() + w.strong_count);
@@ -490,8 +491,8 @@ void Tracker::Rebirth(FrameWork* w) {
   dead_ = std::move(still_dead);
 }
 
-void Tracker::TakeWeak(const std::vector<Detection>* weak_in, int max_per_frame, bool tbd,
-                       FrameWork* w) const {
+void Tracker::TakeWeak(const std::vector<Detection>* weak_in, const std::vector<double>* statistics,
+                       int max_per_frame, bool tbd, FrameWork* w) const {
   if (!weak_in || weak_in->empty() ||
       (max_per_frame > 0 && static_cast<int>(weak_in->size()) > max_per_frame))
     return;
@@ -517,6 +518,8 @@ void Tracker::TakeWeak(const std::vector<Detection>* weak_in, int max_per_frame,
     m.det = weak[static_cast<size_t>(taken[i])];
     m.weak = true;
     m.tbd = tbd;
+    if (statistics && static_cast<size_t>(taken[i]) < statistics->size())
+      m.tbd_statistic = (*statistics)[static_cast<size_t>(taken[i])];
     m.taken = true;
     w->meas.push_back(std::move(m));
   }

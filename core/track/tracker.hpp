@@ -32,6 +32,9 @@ struct TrackerInput {
   // weak candidates are, by the tracks the weak ones left without a measurement, with no
   // per-frame cap.
   const std::vector<Detection>* tbd_detections = nullptr;
+  // Parallel to tbd_detections (may be null): each candidate's statistic (TbdFrame::statistic),
+  // reported with the track that takes it (TrackReport::tbd_statistic).
+  const std::vector<double>* tbd_statistics = nullptr;
   cv::Matx33d curr_from_prev = cv::Matx33d::eye();  // previous -> current frame pixels
   bool homography_ok = false;  // false: curr_from_prev is not used (treated as no motion)
   // The frame's size (px); empty = unknown (the last known size is kept; until one is known
@@ -119,7 +122,8 @@ class Tracker {
     int owner = -1;        // the only track that may take it (a fragment group's owner), or -1
     bool weak = false;     // secondary: updates the Kalman box, no evidence of approach
     bool tbd = false;      // weak, from the track-before-detect channel
-    bool taken = false;    // a track holds it (association, re-birth or a weak take)
+    double tbd_statistic = std::numeric_limits<double>::quiet_NaN();  // its statistic, if given
+    bool taken = false;  // a track holds it (association, re-birth or a weak take)
   };
   // One live track's state within a frame, aligned with tracks_.
   struct Slot {
@@ -184,9 +188,10 @@ class Tracker {
   // Secondary candidates (the seam of a second detection channel): a confirmed or coasting
   // track left without a measurement takes a weak candidate in its gate, pairs in increasing
   // distance from the predicted centre (each at most once); none in a frame with more of them
-  // than max_per_frame (0 = no cap). Appended to w->meas as weak (and tbd when `tbd`).
-  void TakeWeak(const std::vector<Detection>* weak_in, int max_per_frame, bool tbd,
-                FrameWork* w) const;
+  // than max_per_frame (0 = no cap). Appended to w->meas as weak (and tbd when `tbd`), with
+  // the candidate's entry of `statistics` (parallel to weak_in; may be null).
+  void TakeWeak(const std::vector<Detection>* weak_in, const std::vector<double>* statistics,
+                int max_per_frame, bool tbd, FrameWork* w) const;
   // Lifecycle on a miss of tracks_[i]: coast, or delete (timed out, or merged into a larger
   // matched track whose grown predicted box holds its own); timed-out ones become re-birth
   // candidates. Reports it and keeps it in w->next when it lives on.

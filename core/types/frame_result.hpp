@@ -183,6 +183,15 @@ struct TbdFrame {
   bool ran = false;                   // false when tbd.enabled is off or the frame failed
   std::vector<Detection> detections;  // the candidates
   std::vector<double> statistic;      // parallel: each one's integrated statistic (TbdCandidate)
+  double threshold = 0;               // tbd.threshold the candidates' statistic reached
+  // Only for a pipeline asked for them (Pipeline::SetKeepTbdMaps; views), else empty: per cell
+  // of cell_px x cell_px current-frame pixels (CV_32F, ceil(width / cell_px) x ceil(height /
+  // cell_px) cells, cell (0, 0) at the top left), the larger over both polarities of the pooled
+  // small-target filter response (grey levels) and of the integrated statistic S (the units of
+  // threshold).
+  int cell_px = 0;
+  cv::Mat response_gl;
+  cv::Mat statistic_map;
 };
 
 // Wall-clock time of each stage for this frame, milliseconds (0 when the stage did not run).
