@@ -61,6 +61,10 @@ TEST(ReportGolden, BundledClipFrameThroughTheViewportMatchesTheStoredImage) {
   s.current_frame = kFrame;
   for (aw::ui::LayerState& l : s.layers) l.visible = true;
   s.layers[static_cast<size_t>(aw::ui::Layer::kTruth)].visible = false;
+  // The track-before-detect channel is off in the defaults: its layers would only add their
+  // "no grid" note.
+  s.layers[static_cast<size_t>(aw::ui::Layer::kTbdResponse)].visible = false;
+  s.layers[static_cast<size_t>(aw::ui::Layer::kTbdStatistic)].visible = false;
   const aw::ui::ShownFramePtr shown = aw::ui::MakeShownFrame(frame, 1, true);
   const cv::Mat bgr = views.Viewport(s, *shown, cv::Size(640, 480 + 30));
   ASSERT_EQ(bgr.size(), cv::Size(640, 510));

@@ -380,9 +380,12 @@ TEST_F(UiApp, NJumpsToTheNextWarningAndTheGoToBoxSeeks) {
   EXPECT_EQ(app_->state().current_frame, 32);
 }
 
-// Number keys 1..8 toggle the layers in Layer order (opacity kept), and the help lists them.
+// Number keys toggle the layers (opacity kept), and the help lists them: 1..8 the layers of the
+// paper's pipeline, 9 and 0 the track-before-detect heat maps (listed, in Layer order, after the
+// masks they are drawn over).
 TEST_F(UiApp, NumberKeysToggleTheLayers) {
-  const Key keys[] = {Key::k1, Key::k2, Key::k3, Key::k4, Key::k5, Key::k6, Key::k7, Key::k8};
+  const Key keys[] = {Key::k1, Key::k2, Key::k3, Key::k9, Key::k0,
+                      Key::k4, Key::k5, Key::k6, Key::k7, Key::k8};
   static_assert(sizeof keys / sizeof keys[0] == aw::ui::kLayerCount);
   app_->Apply(aw::ui::cmd::SetLayer{Layer::kTracks, true, 0.4f});
   for (int i = 0; i < aw::ui::kLayerCount; ++i) {

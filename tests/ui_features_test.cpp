@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -187,6 +188,44 @@ TEST_F(UiFeatures, GroundTruthBesideTheClipIsDrawnAsALayer) {
   EXPECT_EQ(aw::test::MeanAbsDiff(none_with, ViewportPixels(app_.get())), 0.0);
 }
 
+// With the track-before-detect channel on, the whole-clip pass records per track the
+// statistics of the candidates that held it (the inspector's history): on exactly the frames
+// where `aerowatch track --log` names the channel `tbd`, each at least tbd.threshold.
+TEST(UiBundled, ThePassRecordsTheTbdStatisticOnTheFramesTheCliLogsAsTbd) {
+  const std::string clip = aw::test::SourceDir() + "/assets/clips/default/clip.mp4";
+  if (!std::filesystem::exists(clip)) GTEST_SKIP() << clip << " not available";
+  aw::test::TempDir dir("ui-tbd-history");
+  const aw::test::CommandResult cli =
+      aw::test::RunAerowatch("track " + aw::test::ShellQuote(clip) + " --out " +
+                             aw::test::ShellQuote(dir / "run") + " --log --set tbd.enabled=true");
+  ASSERT_EQ(cli.exit_code, 0) << cli.output;
+  std::map<int, std::vector<int>> logged;  // track id -> 0-based frames held by tbd
+  std::istringstream log(aw::ReadFileText(dir / "run/track_log.csv"));
+  std::string line;
+  std::getline(log, line);  // header; the channel is the last column
+  while (std::getline(log, line)) {
+    if (line.size() < 4 || line.compare(line.size() - 4, 4, ",tbd") != 0) continue;
+    int frame = 0, id = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%d,%d,", &frame, &id), 2) << line;
+    logged[id].push_back(frame - 1);
+  }
+  ASSERT_FALSE(logged.empty()) << "no frame of the bundled clip is held by a tbd candidate";
+
+  aw::ui::OsmesaTarget target(cv::Size(1280, 800));
+  App app(&target);
+  ASSERT_TRUE(app.Open(clip)) << app.state().status;
+  app.Apply(aw::ui::cmd::SetParam{"tbd.enabled", 1});
+  const auto history = WaitForPass(&app);
+  ASSERT_NE(history, nullptr);
+  std::map<int, std::vector<int>> recorded;
+  for (const aw::ui::TrackSummary& t : history->tracks)
+    for (const auto& [frame, s] : t.tbd_statistic) {
+      recorded[t.id].push_back(frame);
+      EXPECT_GE(s, app.state().params.tbd.threshold) << "track " << t.id << " frame " << frame;
+    }
+  EXPECT_EQ(recorded, logged);
+}
+
 TEST(UiBundled, TheBundledClipsGroundTruthLoads) {
   const std::string clip = aw::test::SourceDir() + "/assets/clips/default/clip.mp4";
   if (!std::filesystem::exists(clip)) GTEST_SKIP() << clip << " not available";
@@ -200,6 +239,58 @@ TEST(UiBundled, TheBundledClipsGroundTruthLoads) {
   // The synthetic clip's gt_frames.csv adds each object's contrast and textured-ground share.
   EXPECT_GT((*app.truth(0))[0].contrast_gl, 0.0);
   EXPECT_GE((*app.truth(0))[0].ground_share, 0.0);
+}
+
+// With the track-before-detect channel on, its statistic layer draws the channel's grid of the
+// shown frame as a heat map, one texel per cell: a cell of high statistic is painted, a cell of
+// statistic 0 is left as the frame, and a scale with the threshold is drawn at the bottom left.
+TEST_F(UiFeatures, TheTrackBeforeDetectStatisticLayerPaintsTheChannelsCellsWithAScale) {
+  ASSERT_TRUE(app_->Open(clip_)) << app_->state().status;
+  app_->Apply(aw::ui::cmd::SetParam{"tbd.enabled", 1});
+  app_->Apply(aw::ui::cmd::SetParam{"tbd.threshold", 2});  // many cells above it on this clip
+  for (int k = 1; k <= 24; ++k) {  // stepped: the integration runs frame after frame
+    app_->Apply(aw::ui::cmd::Seek{k});
+    Settle(app_.get());
+  }
+  const aw::FrameResult& r = *app_->shown()->result;
+  ASSERT_EQ(r.frame_index, 24);
+  ASSERT_FALSE(r.tbd.statistic_map.empty());
+  EXPECT_EQ(r.tbd.statistic_map.size(), cv::Size(480 / r.tbd.cell_px, 270 / r.tbd.cell_px + 1));
+  EXPECT_EQ(app_->shown()->tbd_statistic_rgba.size(), r.tbd.statistic_map.size());
+  OnlyLayer(app_.get(), Layer::kTbdStatistic);
+  app_->RunFrame(1.0 / 60);
+  const cv::Mat with = ViewportPixels(app_.get());
+  app_->Apply(aw::ui::cmd::SetLayer{Layer::kTbdStatistic, false, 1.0f});
+  app_->RunFrame(1.0 / 60);
+  const cv::Mat without = ViewportPixels(app_.get());
+  const double zoom = std::min(with.cols / 480.0, with.rows / 270.0);
+  const auto screen = [&](cv::Point cell) {
+    const double c = r.tbd.cell_px;
+    return cv::Point(static_cast<int>(with.cols / 2.0 + ((cell.x + 0.5) * c - 240) * zoom),
+                     static_cast<int>(with.rows / 2.0 + ((cell.y + 0.5) * c - 135) * zoom));
+  };
+  const auto changed = [&](cv::Point p) {
+    const cv::Vec4b a = with.at<cv::Vec4b>(p), b = without.at<cv::Vec4b>(p);
+    return std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]) > 30;
+  };
+  // The strongest cell in the upper half (the scale sits at the bottom left).
+  const cv::Mat upper =
+      r.tbd.statistic_map(cv::Rect(0, 0, r.tbd.statistic_map.cols, r.tbd.statistic_map.rows / 2));
+  double hi = 0;
+  cv::Point hi_at, zero_at(-1, -1);
+  cv::minMaxLoc(upper, nullptr, &hi, nullptr, &hi_at);
+  ASSERT_GT(hi, r.tbd.threshold);
+  EXPECT_TRUE(changed(screen(hi_at))) << "cell " << hi_at << " of statistic " << hi;
+  for (int y = 2; y < upper.rows && zero_at.x < 0; ++y)
+    for (int x = 2; x < upper.cols - 2 && zero_at.x < 0; ++x)
+      if (upper.at<float>(y, x) == 0.0f) zero_at = cv::Point(x, y);
+  ASSERT_GE(zero_at.x, 0) << "no cell of statistic 0";
+  EXPECT_FALSE(changed(screen(zero_at))) << "cell " << zero_at;
+  // The scale: the palette's top colour appears in the bottom-left corner only with the layer.
+  const cv::Rect corner(0, with.rows - 60, with.cols / 3, 60);
+  cv::Mat diff;
+  cv::absdiff(with(corner), without(corner), diff);
+  EXPECT_GT(cv::countNonZero(diff.reshape(1) > 40), 200);
 }
 
 TEST_F(UiFeatures, ExportPngWritesTheViewportAsDrawn) {

@@ -697,6 +697,11 @@ void App::Draw() {
         ImGui::SameLine();
         ImGui::Text(" mask %s", readout_.mask > 0 ? "on" : "off");
       }
+      if (std::isfinite(readout_.tbd_response_gl)) {
+        ImGui::SameLine();
+        ImGui::Text(" tbd response %.1f gl  S %.1f", readout_.tbd_response_gl,
+                    readout_.tbd_statistic);
+      }
       ImGui::SameLine();
       ImGui::TextUnformatted("  |  ");
       ImGui::SameLine();

@@ -76,6 +76,8 @@ std::shared_ptr<const FrameResult> WithoutImages(const FrameResult& r) {
   s->detection.threshold_used = r.detection.threshold_used;
   s->detection.ran = r.detection.ran;
   s->tbd = r.tbd;
+  s->tbd.response_gl = cv::Mat();  // grids are images too: the kept frame stage holds them
+  s->tbd.statistic_map = cv::Mat();
   s->decode_error = r.decode_error;
   return s;
 }
@@ -127,6 +129,7 @@ class PipelineProcessor : public FrameProcessor {
     info_.width_px = v.width_px;
     info_.height_px = v.height_px;
     if (info_.frame_count <= 0) throw Error(ExitCode::kInputError, path + ": no video frames");
+    fg_.SetKeepTbdMaps(true);  // the viewport's tbd layers
   }
 
   ClipInfo Info() const override { return info_; }
@@ -232,6 +235,8 @@ class PipelineProcessor : public FrameProcessor {
       SequenceRunner::Options o;
       o.track = true;
       o.checkpoint_every_frames = checkpoint_every_;
+      // The tbd layers of a frame the pass has reached show the pass's own (exact) grids.
+      o.tbd_maps = true;
       runner_ = std::make_unique<SequenceRunner>(params, std::move(o));
       ++full_passes_;
       seq_.Rewind(0);
@@ -378,8 +383,10 @@ class PipelineProcessor : public FrameProcessor {
   // once a frame does not fit, none is kept (a detect.* change then restarts the pass).
   void KeepFrameStage(const FrameResult& r, PassFrame* pf) {
     if (!stage_complete_ || r.decode_error) return;
-    const auto bytes = static_cast<std::int64_t>(r.gray.total() * r.gray.elemSize() +
-                                                 r.baseline.low_texture.total());
+    const auto bytes = static_cast<std::int64_t>(
+        r.gray.total() * r.gray.elemSize() + r.baseline.low_texture.total() +
+        r.tbd.response_gl.total() * r.tbd.response_gl.elemSize() +
+        r.tbd.statistic_map.total() * r.tbd.statistic_map.elemSize());
     if (stage_bytes_ + bytes > stage_budget_bytes_) {
       stage_complete_ = false;
       for (PassFrame& p : pass_) p.stage = nullptr;
@@ -548,6 +555,8 @@ void AddToTrackSummary(const TrackReport& t, int k, TrackSummary* s) {
     s->first_warning_frame = t.first_warning_frame;
   s->probability.emplace_back(k, static_cast<float>(t.probability));
   if (std::isfinite(t.p_warn)) s->p_warn.emplace_back(k, static_cast<float>(t.p_warn));
+  if (std::isfinite(t.tbd_statistic))
+    s->tbd_statistic.emplace_back(k, static_cast<float>(t.tbd_statistic));
 }
 
 std::unique_ptr<FrameProcessor> OpenClip(const std::string& path, const Params& params) {

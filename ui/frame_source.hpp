@@ -47,6 +47,9 @@ struct TrackSummary {
   // (frame, p_warn) on the frames with a collision estimate (warning.decision = collision): the
   // probability that decision compares with collision.p_star.
   std::vector<std::pair<int, float>> p_warn;
+  // (frame, statistic) on the frames a track-before-detect candidate held the track
+  // (TrackReport::tbd_statistic).
+  std::vector<std::pair<int, float>> tbd_statistic;
   // The series the warning decision of `decision` thresholds: probability (paper) or p_warn.
   const std::vector<std::pair<int, float>>& DecisionSeries(WarningDecision decision) const {
     return decision == WarningDecision::kPaper ? probability : p_warn;

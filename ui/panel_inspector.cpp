@@ -16,6 +16,38 @@ void Section(const char* title) {
   ImGui::TextColored(ImVec4(0.55f, 0.75f, 1.0f, 1), "%s", title);
   ImGui::Separator();
 }
+
+// The statistics of the track-before-detect candidates that held track `id`, over the whole-clip
+// pass: how many frames, their range, and the series in frame order.
+void DrawTbdHistory(const ViewInput& in, int id) {
+  if (!in.state->params.tbd.enabled || in.history == nullptr) return;
+  const auto& tracks = in.history->tracks;
+  const auto it =
+      std::find_if(tracks.begin(), tracks.end(), [&](const TrackSummary& t) { return t.id == id; });
+  if (it == tracks.end()) return;
+  const auto& series = it->tbd_statistic;
+  if (series.empty()) {
+    ImGui::TextDisabled("no track-before-detect candidate has held this track%s",
+                        in.history_stale ? " (pass not finished)" : "");
+    return;
+  }
+  std::vector<float> values;
+  values.reserve(series.size());
+  float lo = series.front().second, hi = lo;
+  for (const auto& [frame, s] : series) {
+    values.push_back(s);
+    lo = std::min(lo, s);
+    hi = std::max(hi, s);
+  }
+  ImGui::TextWrapped(
+      "track-before-detect candidates held it on %zu frames (%d-%d), statistic %.1f-%.1f:",
+      series.size(), series.front().first + 1, series.back().first + 1, static_cast<double>(lo),
+      static_cast<double>(hi));
+  ImGui::PlotLines("##tbdhistory", values.data(), static_cast<int>(values.size()), 0, nullptr, 0.0f,
+                   std::max(hi, static_cast<float>(in.state->params.tbd.threshold)) * 1.1f,
+                   ImVec2(-1, 48));
+}
+
 }  // namespace
 
 std::string TruthSummary(const TruthObject& t, const std::vector<Detection>& detections) {
@@ -131,6 +163,32 @@ void DrawInspector(const ViewInput& in) {
       ImGui::TextWrapped("%zu weak candidates (erased by erosion, strong in the difference)",
                          d.weak_detections.size());
   }
+  if (r.tbd.ran) {
+    Section("track-before-detect");
+    ImGui::TextWrapped("%zu candidates (statistic >= threshold %.1f), strongest first",
+                       r.tbd.detections.size(), r.tbd.threshold);
+    if (!r.tbd.detections.empty() &&
+        ImGui::BeginTable("tbd", 3, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingFixedFit)) {
+      ImGui::TableSetupColumn("statistic");
+      ImGui::TableSetupColumn("response gl");
+      ImGui::TableSetupColumn("box x, y, w x h px");
+      ImGui::TableHeadersRow();
+      for (size_t i = 0; i < r.tbd.detections.size() && i < 8; ++i) {
+        const Detection& c = r.tbd.detections[i];
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::Text("%.1f", i < r.tbd.statistic.size() ? r.tbd.statistic[i] : 0.0);
+        ImGui::TableNextColumn();
+        ImGui::Text("%.0f", c.mean_diff);
+        ImGui::TableNextColumn();
+        ImGui::Text("%.0f, %.0f, %.0f x %.0f", c.bbox_px.x, c.bbox_px.y, c.bbox_px.width,
+                    c.bbox_px.height);
+      }
+      ImGui::EndTable();
+      if (r.tbd.detections.size() > 8)
+        ImGui::TextDisabled("... %zu more", r.tbd.detections.size() - 8);
+    }
+  }
   if (in.truth != nullptr && !in.truth->empty()) {
     Section("ground truth (truth layer)");
     for (const TruthObject& t : *in.truth)
@@ -151,7 +209,12 @@ void DrawInspector(const ViewInput& in) {
       ImGui::TextWrapped("%s   %d detections   l %.2f   %s", TrackStateName(it->state),
                          it->detections, it->log_likelihood,
                          it->warning ? "WARNING" : "no warning");
-      if (it->detection_tbd)
+      if (it->detection_tbd && std::isfinite(it->tbd_statistic))
+        ImGui::TextDisabled(
+            "held by a track-before-detect candidate of statistic %.1f (threshold %.1f): a hit, "
+            "no size evidence this frame",
+            it->tbd_statistic, r.tbd.threshold);
+      else if (it->detection_tbd)
         ImGui::TextDisabled(
             "held by a track-before-detect candidate: a hit, no size evidence this frame");
       else if (it->detection_weak)
@@ -170,6 +233,7 @@ void DrawInspector(const ViewInput& in) {
       }
       ImGui::PopTextWrapPos();
     }
+    DrawTbdHistory(in, in.state->selected_track);
   }
 
   Section("stage timings (ms)");
@@ -186,7 +250,8 @@ void DrawInspector(const ViewInput& in) {
               {"difference", t.difference_ms},
               {"threshold", t.threshold_ms},
               {"morphology", t.morphology_ms},
-              {"blobs", t.blobs_ms}};
+              {"blobs", t.blobs_ms},
+              {"tbd", t.tbd_ms}};
   double total = 0;
   for (const auto& row : rows) total += row.ms;
   if (ImGui::BeginTable("timings", 3, ImGuiTableFlags_RowBg)) {

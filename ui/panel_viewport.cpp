@@ -89,6 +89,29 @@ void DrawImageLayer(ImDrawList* dl, const Transform& t, const Texture* tex, ImVe
   dl->AddImage(tex->id, a, b, ImVec2(0, 0), ImVec2(1, 1), ImGui::ColorConvertFloat4ToU32(tint));
 }
 
+// A texture of one texel per cell of cell_px x cell_px image pixels (the tbd grids), its cell
+// (0, 0) on the image's top-left pixels.
+void DrawGridLayer(ImDrawList* dl, const Transform& t, const Texture* tex, int cell_px,
+                   ImVec4 tint) {
+  if (tex == nullptr || cell_px <= 0) return;
+  const float c = static_cast<float>(cell_px);
+  const ImVec2 a = t.ToScreen(-0.5f, -0.5f);
+  const ImVec2 b = t.ToScreen(static_cast<float>(tex->width) * c - 0.5f,
+                              static_cast<float>(tex->height) * c - 0.5f);
+  dl->AddImage(tex->id, a, b, ImVec2(0, 0), ImVec2(1, 1), ImGui::ColorConvertFloat4ToU32(tint));
+}
+
+// The track-before-detect heat map of `layer` (kTbdResponse or kTbdStatistic) of frame f.
+void DrawTbdLayer(ImDrawList* dl, const Transform& t, TextureCache* textures, const ShownFrame& f,
+                  Layer layer, float alpha) {
+  const bool response = layer == Layer::kTbdResponse;
+  const cv::Mat& img = response ? f.tbd_response_rgba : f.tbd_statistic_rgba;
+  DrawGridLayer(dl, t,
+                textures->Get(response ? TextureCache::kTbdResponse : TextureCache::kTbdStatistic,
+                              f.serial, img, TextureFormat::kAuto),
+                f.result->tbd.cell_px, ImVec4(1, 1, 1, alpha));
+}
+
 // The screen corners (top-left a, bottom-right b) of pixel box r: pixel edges, not centres.
 void ScreenBox(const Transform& t, const cv::Rect2d& r, ImVec2* a, ImVec2* b) {
   *a = t.ToScreen(static_cast<float>(r.x) - 0.5f, static_cast<float>(r.y) - 0.5f);
@@ -212,6 +235,8 @@ void DrawFrameLayers(const ViewInput& in, TextureCache* textures, const Transfor
         dl, t,
         textures->Get(TextureCache::kMask, f->serial, r.detection.mask, TextureFormat::kAlpha),
         TintOf(colors::kMask, L(s, Layer::kMask).opacity * stale_dim));
+  for (Layer l : {Layer::kTbdResponse, Layer::kTbdStatistic})
+    if (L(s, l).visible) DrawTbdLayer(dl, t, textures, *f, l, L(s, l).opacity * stale_dim);
 
   const float radius = std::clamp(t.zoom * 2.5f, 2.0f, 6.0f);
   if (L(s, Layer::kFlow).visible) {
@@ -390,6 +415,10 @@ void DrawSingleLayer(const ViewInput& in, TextureCache* textures, const Transfor
           textures->Get(TextureCache::kMask, f->serial, r.detection.mask, TextureFormat::kAlpha),
           ImVec4(1, 1, 1, 1));
       break;
+    case Layer::kTbdResponse:
+    case Layer::kTbdStatistic:
+      DrawTbdLayer(dl, t, textures, *f, layer, 1.0f);
+      break;
     default:
       DrawImageLayer(dl, t,
                      textures->Get(TextureCache::kFrame, f->serial, r.gray, TextureFormat::kAuto),
@@ -400,6 +429,53 @@ void DrawSingleLayer(const ViewInput& in, TextureCache* textures, const Transfor
     for (const Detection& d : r.detection.detections)
       DrawRect(dl, t, d.bbox_px, colors::kDetection, 1.0f);
   }
+  if (layer == Layer::kTbdResponse || layer == Layer::kTbdStatistic) {
+    for (const Detection& c : r.tbd.detections)
+      DrawCorners(dl, t, c.bbox_px, IM_COL32(255, 0, 255, 255), 1.2f);
+  }
+}
+
+// The scale of a tbd heat map (bottom left of a view): the palette from 0 to its end, the end's
+// value and, for the statistic, the threshold's mark; a line saying so when the frame has no
+// grid (the channel off, or not run on it). `y_offset` (px) stacks several above each other.
+void DrawTbdScale(ImDrawList* dl, ImVec2 view_min, ImVec2 view_max, const FrameResult& r,
+                  Layer layer, float y_offset) {
+  const bool response = layer == Layer::kTbdResponse;
+  const bool has = response ? !r.tbd.response_gl.empty() : !r.tbd.statistic_map.empty();
+  const float bar_w = 120, bar_h = 10, pad = 6;
+  const ImVec2 at(view_min.x + 8, view_max.y - 8 - y_offset - bar_h - ImGui::GetFontSize());
+  char label[96];
+  if (!has) {
+    std::snprintf(label, sizeof label, "%s: no grid (tbd.enabled off, or not run here)",
+                  LayerName(layer));
+    Label(dl, ImVec2(at.x, at.y + bar_h - 4), IM_COL32(230, 230, 230, 255), label);
+    return;
+  }
+  const double end = response ? kTbdResponseScaleGl : TbdStatisticScale(r.tbd.threshold);
+  const ImVec2 box_min(at.x - pad * 0.5f, at.y - pad * 0.5f);
+  if (response)
+    std::snprintf(label, sizeof label, "response 0-%.0f gl", end);
+  else
+    std::snprintf(label, sizeof label, "S 0-%g, threshold %g", end, r.tbd.threshold);
+  const float text_w = ImGui::CalcTextSize(label).x;
+  dl->AddRectFilled(box_min, ImVec2(at.x + bar_w + text_w + 2 * pad, at.y + bar_h + pad * 0.5f),
+                    IM_COL32(0, 0, 0, 170), 2);
+  constexpr int kSteps = 32;
+  for (int i = 0; i < kSteps; ++i) {
+    const float x0 = at.x + bar_w * static_cast<float>(i) / kSteps;
+    const float x1 = at.x + bar_w * static_cast<float>(i + 1) / kSteps;
+    const std::uint32_t rgba = HeatColor((i + 0.5) / kSteps);
+    // The palette's RGBA bytes as an opaque ImGui colour.
+    const ImU32 col = IM_COL32(rgba & 0xff, (rgba >> 8) & 0xff, (rgba >> 16) & 0xff, 255);
+    dl->AddRectFilled(ImVec2(x0, at.y), ImVec2(x1, at.y + bar_h), col);
+  }
+  if (!response) {
+    const float xm = at.x + bar_w * 0.5f;  // the threshold sits mid-scale
+    dl->AddLine(ImVec2(xm, at.y - 2), ImVec2(xm, at.y + bar_h + 2), IM_COL32(255, 255, 255, 255),
+                1.5f);
+  }
+  dl->AddText(ImVec2(at.x + bar_w + pad, at.y + bar_h * 0.5f - ImGui::GetFontSize() * 0.5f),
+              IM_COL32(235, 235, 235, 255), label);
 }
 
 // Zoom by the wheel around the cursor, pan by dragging, double-click to fit.
@@ -466,7 +542,8 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
     ImGui::SameLine();
     ImGui::SetNextItemWidth(190);
     if (ImGui::BeginCombo("##sidelayer", LayerName(s.side_layer))) {
-      for (Layer l : {Layer::kMask, Layer::kMaskRaw, Layer::kDifference})
+      for (Layer l : {Layer::kMask, Layer::kMaskRaw, Layer::kDifference, Layer::kTbdResponse,
+                      Layer::kTbdStatistic})
         if (ImGui::Selectable(LayerName(l), l == s.side_layer))
           cmds->push_back(cmd::SetSideBySide{true, l});
       ImGui::EndCombo();
@@ -547,6 +624,14 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
     DrawLayers(in, textures, left, dl, &out->track_labels, in.ab_a_tracks, 1.0f, true);
   else
     DrawLayers(in, textures, left, dl, &out->track_labels, b_tracks, stale_dim, false);
+  if (shown != nullptr && !split) {
+    float y_offset = 0;
+    for (Layer l : {Layer::kTbdStatistic, Layer::kTbdResponse})
+      if (L(s, l).visible) {
+        DrawTbdScale(dl, origin, out->canvas_max, *shown, l, y_offset);
+        y_offset += ImGui::GetFontSize() + 16;
+      }
+  }
   dl->PopClipRect();
   Transform right = left;
   if (two_views) {
@@ -559,6 +644,9 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
       DrawLayers(in, textures, right, dl, nullptr, b_tracks, stale_dim, true);
     else
       DrawSingleLayer(in, textures, right, s.side_layer, dl);
+    if (!split && shown != nullptr &&
+        (s.side_layer == Layer::kTbdResponse || s.side_layer == Layer::kTbdStatistic))
+      DrawTbdScale(dl, right.origin, rmax, *shown, s.side_layer, 0);
     dl->PopClipRect();
     if (!split)
       Label(dl, ImVec2(right.origin.x + 6, right.origin.y + 6), IM_COL32(230, 230, 230, 255),
@@ -592,6 +680,12 @@ void DrawViewport(const ViewInput& in, TextureCache* textures, CommandQueue* cmd
       out->gray = r.gray.at<unsigned char>(y, x);
       if (!r.detection.diff.empty()) out->diff = r.detection.diff.at<unsigned char>(y, x);
       if (!r.detection.mask.empty()) out->mask = r.detection.mask.at<unsigned char>(y, x);
+      const int cell = r.tbd.cell_px;
+      if (cell > 0 && !r.tbd.response_gl.empty() && y / cell < r.tbd.response_gl.rows &&
+          x / cell < r.tbd.response_gl.cols) {
+        out->tbd_response_gl = r.tbd.response_gl.at<float>(y / cell, x / cell);
+        out->tbd_statistic = r.tbd.statistic_map.at<float>(y / cell, x / cell);
+      }
     }
   }
 
@@ -652,9 +746,16 @@ void DrawLayersPanel(const ViewInput& in, CommandQueue* cmds) {
     ImGui::TableSetupColumn("opacity", ImGuiTableColumnFlags_WidthStretch, 1.0f);
     ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthFixed, value_w);
     ImGui::TableSetupColumn("key", ImGuiTableColumnFlags_WidthFixed, 26.0f);
-    const ImU32 swatch[kLayerCount] = {
-        IM_COL32(250, 140, 30, 255), colors::kMaskRaw,   colors::kMask,         colors::kFlow,
-        colors::kFeatureNew,         colors::kDetection, colors::kTrackCurrent, colors::kTruth};
+    const ImU32 swatch[kLayerCount] = {IM_COL32(250, 140, 30, 255),
+                                       colors::kMaskRaw,
+                                       colors::kMask,
+                                       IM_COL32(250, 170, 40, 255),
+                                       IM_COL32(190, 55, 85, 255),
+                                       colors::kFlow,
+                                       colors::kFeatureNew,
+                                       colors::kDetection,
+                                       colors::kTrackCurrent,
+                                       colors::kTruth};
     for (int i = 0; i < kLayerCount; ++i) {
       const Layer layer = static_cast<Layer>(i);
       const LayerState& l = s.layers[static_cast<size_t>(i)];

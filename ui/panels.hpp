@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,7 +20,7 @@ namespace aw::ui {
 // Uploads a panel's images once per (slot, ShownFrame serial) and hands out ImGui texture ids.
 class TextureCache {
  public:
-  enum Slot { kFrame = 0, kHeat, kMaskRaw, kMask, kSlotCount };
+  enum Slot { kFrame = 0, kHeat, kMaskRaw, kMask, kTbdResponse, kTbdStatistic, kSlotCount };
   explicit TextureCache(RenderTarget* target) : target_(target) {}
   ~TextureCache();
   TextureCache(const TextureCache&) = delete;
@@ -85,6 +86,9 @@ struct ViewportReadout {
   bool hovered = false;
   int pixel_x = -1, pixel_y = -1;  // image pixel under the cursor
   int gray = -1, diff = -1, mask = -1;
+  // The tbd grids' values at the cell under the cursor (NaN without them).
+  double tbd_response_gl = std::numeric_limits<double>::quiet_NaN();
+  double tbd_statistic = std::numeric_limits<double>::quiet_NaN();
   // Screen rectangles of the track labels drawn (min, max), for tests: they never overlap.
   std::vector<std::pair<ImVec2, ImVec2>> track_labels;
 };

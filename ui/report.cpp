@@ -959,20 +959,32 @@ class ReportBuilder {
     const cv::Mat rects = views_.Canvas(b, *MakeShownFrame(r, 1, false), strip_size_);
     char cap[96];
     std::snprintf(cap, sizeof cap, "frame %d  (%.2f s)", k + 1, r->time_s);
+    std::vector<cv::Mat> cells{WithCaption(frame, cap), WithCaption(diff, "warped difference"),
+                               WithCaption(mask, "mask after morphology"),
+                               WithCaption(rects, "detections and track rectangles")};
+    // With the track-before-detect channel on: its filter response and statistic (heat, with
+    // their scales and the channel's candidates).
+    const bool tbd = !r->tbd.statistic_map.empty();
+    if (tbd) {
+      cv::Mat response, statistic;
+      a.side_layer = Layer::kTbdResponse;
+      views_.SideBySide(a, *plain, strip_size_, &unused, &response);
+      a.side_layer = Layer::kTbdStatistic;
+      views_.SideBySide(a, *plain, strip_size_, &unused, &statistic);
+      cells.push_back(WithCaption(response, "tbd filter response"));
+      cells.push_back(WithCaption(statistic, "tbd statistic"));
+    }
     cv::Mat strip;
-    cv::hconcat(
-        std::vector<cv::Mat>{WithCaption(frame, cap), WithCaption(diff, "warped difference"),
-                             WithCaption(mask, "mask after morphology"),
-                             WithCaption(rects, "detections and track rectangles")},
-        strip);
+    cv::hconcat(cells, strip);
     std::string ids;
     for (int id : tf.new_warning_ids) ids += (ids.empty() ? "#" : ", #") + std::to_string(id);
-    char file[64], title[200];
+    char file[64], title[320];
     std::snprintf(file, sizeof file, "warning_frame_%d.jpg", k + 1);
     std::snprintf(title, sizeof title,
                   "First warning of track %s at frame %d (%.2f s): frame, warped difference, "
-                  "mask, rectangles",
-                  ids.c_str(), k + 1, r->time_s);
+                  "mask, rectangles%s",
+                  ids.c_str(), k + 1, r->time_s,
+                  tbd ? ", track-before-detect filter response and statistic" : "");
     strips_.push_back(MakeImage(file, title, strip));
   }
 
@@ -1872,6 +1884,7 @@ ReportOutcome WriteReport(const ReportOptions& o, const TargetFactory& make_targ
   // tracks.csv, frames.csv stream into temporary names during the pass (no rows kept).
   TrackOutputWriter tracks(o.out_dir, /*log=*/false);
   TrackRun run;
+  run.tbd_maps = o.params.tbd.enabled;  // the warning strips show the channel's grids
   run.on_row = [&](const FrameRow& row, const TrackFrame& tf) {
     tracks.Add(row, tf);
     builder.OnRow(row);

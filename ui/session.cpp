@@ -58,6 +58,21 @@ void MakeHeat(const cv::Mat& diff, cv::Mat* out) {
   }
 }
 
+// A CV_32F grid as a heat map over 0..scale (at least one palette step where the value is > 0).
+void MakeGridHeat(const cv::Mat& grid, double scale, cv::Mat* out) {
+  out->create(grid.size(), CV_8UC4);
+  const auto& lut = HeatLut();
+  const float k = static_cast<float>(63.0 / std::max(1e-9, scale));
+  for (int y = 0; y < grid.rows; ++y) {
+    const float* g = grid.ptr<float>(y);
+    std::uint32_t* o = out->ptr<std::uint32_t>(y);
+    for (int x = 0; x < grid.cols; ++x) {
+      const float v = g[x] > 0 ? std::clamp(g[x] * k, 1.0f, 63.0f) : 0.0f;
+      o[x] = lut[static_cast<size_t>(v)];
+    }
+  }
+}
+
 std::shared_ptr<ShownFrame> NewShownFrame(FrameResultPtr result, std::uint64_t params_version,
                                           bool heat) {
   auto shown = std::make_shared<ShownFrame>();
@@ -65,11 +80,20 @@ std::shared_ptr<ShownFrame> NewShownFrame(FrameResultPtr result, std::uint64_t p
   shown->serial = g_serial.fetch_add(1);
   if (heat && result && !result->detection.diff.empty())
     MakeHeat(result->detection.diff, &shown->heat_rgba);
+  if (result && !result->tbd.response_gl.empty())
+    MakeGridHeat(result->tbd.response_gl, kTbdResponseScaleGl, &shown->tbd_response_rgba);
+  if (result && !result->tbd.statistic_map.empty())
+    MakeGridHeat(result->tbd.statistic_map, TbdStatisticScale(result->tbd.threshold),
+                 &shown->tbd_statistic_rgba);
   shown->result = std::move(result);
   return shown;
 }
 
 }  // namespace
+
+std::uint32_t HeatColor(double v) {
+  return HeatLut()[static_cast<size_t>(std::clamp(v * 63.0, 1.0, 63.0))];
+}
 
 ShownFramePtr MakeShownFrame(FrameResultPtr result, std::uint64_t params_version, bool heat) {
   return NewShownFrame(std::move(result), params_version, heat);

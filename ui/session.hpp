@@ -23,7 +23,12 @@ namespace aw::ui {
 struct ShownFrame {
   FrameResultPtr result;
   cv::Mat heat_rgba;  // result->detection.diff as a heat map (CV_8UC4 RGBA, alpha ~ diff)
-  cv::Mat bgr;        // the frame in colour (CV_8UC3 BGR) when the source has it, else empty
+  // result->tbd's grids (when it has them) as heat maps, one texel per cell (CV_8UC4 RGBA):
+  // the filter response over 0..kTbdResponseScaleGl grey levels, the statistic over
+  // 0..TbdStatisticScale(threshold); the palette of heat_rgba, its top at the scale's end.
+  cv::Mat tbd_response_rgba;
+  cv::Mat tbd_statistic_rgba;
+  cv::Mat bgr;  // the frame in colour (CV_8UC3 BGR) when the source has it, else empty
   // The frame stage did not start from a sequential run's state (far seek ahead of the
   // background pass): features, homography and detections may differ from the exact result,
   // which replaces this one once the pass has got there.
@@ -32,6 +37,15 @@ struct ShownFrame {
   std::uint64_t serial = 0;          // unique per ShownFrame (texture caches key on it)
 };
 using ShownFramePtr = std::shared_ptr<const ShownFrame>;
+
+// The ends of the tbd heat maps' scales: grey levels of filter response, and statistic (twice
+// the threshold the candidates reach, so the threshold sits mid-scale).
+inline constexpr double kTbdResponseScaleGl = 64.0;
+inline double TbdStatisticScale(double threshold) {
+  return 2.0 * threshold;
+}
+// The heat palette at fraction v (0..1) of a scale, as RGBA (the colour the heat maps use).
+std::uint32_t HeatColor(double v);
 
 // Derives the viewport images from a result (what the worker does after each Compute).
 // The heat map is made only when `heat` (the difference layer is on screen).

@@ -10,6 +10,10 @@ const char* LayerName(Layer layer) {
       return "mask before morphology";
     case Layer::kMask:
       return "mask after morphology";
+    case Layer::kTbdResponse:
+      return "tbd filter response (heat)";
+    case Layer::kTbdStatistic:
+      return "tbd statistic (heat)";
     case Layer::kFlow:
       return "flow vectors";
     case Layer::kFeatures:
@@ -32,6 +36,8 @@ UiState DefaultUiState() {
   s.layers[static_cast<size_t>(Layer::kDifference)] = {false, 0.6f};
   s.layers[static_cast<size_t>(Layer::kMaskRaw)] = {false, 0.5f};
   s.layers[static_cast<size_t>(Layer::kMask)] = {true, 0.55f};
+  s.layers[static_cast<size_t>(Layer::kTbdResponse)] = {false, 0.7f};
+  s.layers[static_cast<size_t>(Layer::kTbdStatistic)] = {false, 0.7f};
   s.layers[static_cast<size_t>(Layer::kFlow)] = {false, 0.9f};
   s.layers[static_cast<size_t>(Layer::kFeatures)] = {true, 0.8f};
   s.layers[static_cast<size_t>(Layer::kTruth)] = {false, 0.8f};

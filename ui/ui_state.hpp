@@ -15,6 +15,8 @@ enum class Layer : int {
   kDifference = 0,  // warped |difference| as a heat map
   kMaskRaw,         // binary mask before morphology (orange)
   kMask,            // binary mask after morphology (magenta)
+  kTbdResponse,     // track-before-detect: small-target filter response per cell (heat)
+  kTbdStatistic,    // track-before-detect: integrated statistic S per cell (heat)
   kFlow,            // feature flow vectors, previous -> current position
   kFeatures,        // features: green new, red discarded, blue kept
   kDetections,      // detection boxes (cyan)
@@ -74,7 +76,7 @@ struct UiState {
   std::string status;                     // one line shown in the status bar
 };
 
-// Layer defaults: everything on except the raw mask and the difference heat map.
+// Layer defaults: everything on except the raw mask, the heat maps and the flow.
 UiState DefaultUiState();
 
 }  // namespace aw::ui
