@@ -275,7 +275,7 @@ void DrawFrameLayers(const ViewInput& in, TextureCache* textures, const Transfor
       DrawCorners(dl, t, w.bbox_px, WithAlpha(colors::kDetection, 0.7f * a), 1.2f);
     // Track-before-detect candidates (tbd.enabled): magenta corners.
     for (const Detection& c : r.tbd.detections)
-      DrawCorners(dl, t, c.bbox_px, WithAlpha(IM_COL32(255, 0, 255, 255), 0.8f * a), 1.2f);
+      DrawCorners(dl, t, c.bbox_px, WithAlpha(colors::kTbdCandidate, 0.8f * a), 1.2f);
   }
 }
 
@@ -431,7 +431,7 @@ void DrawSingleLayer(const ViewInput& in, TextureCache* textures, const Transfor
   }
   if (layer == Layer::kTbdResponse || layer == Layer::kTbdStatistic) {
     for (const Detection& c : r.tbd.detections)
-      DrawCorners(dl, t, c.bbox_px, IM_COL32(255, 0, 255, 255), 1.2f);
+      DrawCorners(dl, t, c.bbox_px, colors::kTbdCandidate, 1.2f);
   }
 }
 
@@ -470,7 +470,7 @@ void DrawTbdScale(ImDrawList* dl, ImVec2 view_min, ImVec2 view_max, const FrameR
     dl->AddRectFilled(ImVec2(x0, at.y), ImVec2(x1, at.y + bar_h), col);
   }
   if (!response) {
-    const float xm = at.x + bar_w * 0.5f;  // the threshold sits mid-scale
+    const float xm = at.x + bar_w * static_cast<float>(r.tbd.threshold / end);
     dl->AddLine(ImVec2(xm, at.y - 2), ImVec2(xm, at.y + bar_h + 2), IM_COL32(255, 255, 255, 255),
                 1.5f);
   }

@@ -45,11 +45,19 @@ ImagePool& HeatPool() {
 }
 std::mutex g_heat_mu;
 
+// A heat-map buffer of `size` from the pool.
+void AcquireHeat(cv::Size size, cv::Mat* out) {
+  std::lock_guard<std::mutex> lock(g_heat_mu);
+  *out = HeatPool().Acquire(size, CV_8UC4);
+}
+
+// The palette entry at fraction v of a scale: 1..63 (0, transparent, is for "nothing").
+size_t HeatIndex(double v) {
+  return static_cast<size_t>(std::clamp(v * 63.0, 1.0, 63.0));
+}
+
 void MakeHeat(const cv::Mat& diff, cv::Mat* out) {
-  {
-    std::lock_guard<std::mutex> lock(g_heat_mu);
-    *out = HeatPool().Acquire(diff.size(), CV_8UC4);
-  }
+  AcquireHeat(diff.size(), out);
   const auto& lut = HeatLut();
   for (int y = 0; y < diff.rows; ++y) {
     const unsigned char* d = diff.ptr<unsigned char>(y);
@@ -60,16 +68,13 @@ void MakeHeat(const cv::Mat& diff, cv::Mat* out) {
 
 // A CV_32F grid as a heat map over 0..scale (at least one palette step where the value is > 0).
 void MakeGridHeat(const cv::Mat& grid, double scale, cv::Mat* out) {
-  out->create(grid.size(), CV_8UC4);
+  AcquireHeat(grid.size(), out);
   const auto& lut = HeatLut();
-  const float k = static_cast<float>(63.0 / std::max(1e-9, scale));
+  const double k = 1.0 / std::max(1e-9, scale);
   for (int y = 0; y < grid.rows; ++y) {
     const float* g = grid.ptr<float>(y);
     std::uint32_t* o = out->ptr<std::uint32_t>(y);
-    for (int x = 0; x < grid.cols; ++x) {
-      const float v = g[x] > 0 ? std::clamp(g[x] * k, 1.0f, 63.0f) : 0.0f;
-      o[x] = lut[static_cast<size_t>(v)];
-    }
+    for (int x = 0; x < grid.cols; ++x) o[x] = lut[g[x] > 0 ? HeatIndex(g[x] * k) : 0];
   }
 }
 
@@ -92,7 +97,7 @@ std::shared_ptr<ShownFrame> NewShownFrame(FrameResultPtr result, std::uint64_t p
 }  // namespace
 
 std::uint32_t HeatColor(double v) {
-  return HeatLut()[static_cast<size_t>(std::clamp(v * 63.0, 1.0, 63.0))];
+  return HeatLut()[HeatIndex(v)];
 }
 
 ShownFramePtr MakeShownFrame(FrameResultPtr result, std::uint64_t params_version, bool heat) {

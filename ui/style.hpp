@@ -28,8 +28,9 @@ inline constexpr ImU32 kTruth = IM_COL32(255, 255, 255, 255);           // white
 inline constexpr ImU32 kWarning = IM_COL32(235, 30, 30, 255);
 // Warning red for text on the dark panels (kWarning there is too dark to read: contrast ~4:1).
 inline constexpr ImU32 kWarningText = IM_COL32(255, 105, 105, 255);
-inline constexpr ImU32 kMaskRaw = IM_COL32(255, 120, 0, 255);  // orange
-inline constexpr ImU32 kMask = IM_COL32(230, 60, 255, 255);    // magenta
+inline constexpr ImU32 kMaskRaw = IM_COL32(255, 120, 0, 255);       // orange
+inline constexpr ImU32 kMask = IM_COL32(230, 60, 255, 255);         // magenta
+inline constexpr ImU32 kTbdCandidate = IM_COL32(255, 0, 255, 255);  // magenta (corners)
 inline constexpr ImU32 kNoHomography = IM_COL32(150, 150, 150, 255);
 inline constexpr ImU32 kCursor = IM_COL32(255, 255, 255, 255);
 }  // namespace colors

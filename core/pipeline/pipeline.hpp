@@ -61,12 +61,12 @@ class Pipeline {
   explicit Pipeline(const Params& params = Params{})
       : params_(params), baseline_(params.baseline) {}
 
-  // Changing features.*, homography.* or baseline.* takes effect from the next frame; the
-  // tracker state and the newest kept frames are kept (call Reset() for a clean restart).
   // Whether each result's TbdFrame carries the channel's response and statistic grids
   // (response_gl, statistic_map) when tbd.enabled: for views. Off by default (two grid
   // allocations a frame that writers do not read).
   void SetKeepTbdMaps(bool on) { keep_tbd_maps_ = on; }
+  // Changing features.*, homography.* or baseline.* takes effect from the next frame; the
+  // tracker state and the newest kept frames are kept (call Reset() for a clean restart).
   void SetParams(const Params& params) {
     params_ = params;
     baseline_.SetFrames(params.baseline);
