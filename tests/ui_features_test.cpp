@@ -200,15 +200,9 @@ TEST(UiBundled, ThePassRecordsTheTbdStatisticOnTheFramesTheCliLogsAsTbd) {
                              aw::test::ShellQuote(dir / "run") + " --log --set tbd.enabled=true");
   ASSERT_EQ(cli.exit_code, 0) << cli.output;
   std::map<int, std::vector<int>> logged;  // track id -> 0-based frames held by tbd
-  std::istringstream log(aw::ReadFileText(dir / "run/track_log.csv"));
-  std::string line;
-  std::getline(log, line);  // header; the channel is the last column
-  while (std::getline(log, line)) {
-    if (line.size() < 4 || line.compare(line.size() - 4, 4, ",tbd") != 0) continue;
-    int frame = 0, id = 0;
-    ASSERT_EQ(std::sscanf(line.c_str(), "%d,%d,", &frame, &id), 2) << line;
-    logged[id].push_back(frame - 1);
-  }
+  for (const auto& row : aw::test::ReadCsvRecords(dir / "run/track_log.csv"))
+    if (row.at("channel") == "tbd")
+      logged[std::stoi(row.at("id"))].push_back(std::stoi(row.at("frame")) - 1);
   ASSERT_FALSE(logged.empty()) << "no frame of the bundled clip is held by a tbd candidate";
 
   aw::ui::OsmesaTarget target(cv::Size(1280, 800));
